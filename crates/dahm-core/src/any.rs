@@ -1,0 +1,342 @@
+//! The API with the dimension as a run-time value, for callers such as the
+//! Python bindings: flat row-major arrays in and out, every input checked.
+
+use std::sync::Arc;
+
+use crate::error::{invalid, Result};
+use crate::frame::{Frame, Vector};
+use crate::grid::ObstacleGrid;
+use crate::manipulator::Manipulator;
+use crate::module::Module;
+use crate::solver::{self, Options, Status, Step};
+use crate::targets;
+
+#[derive(Debug, Clone)]
+pub enum AnyModule {
+    D2(Arc<Module<2>>),
+    D3(Arc<Module<3>>),
+}
+
+#[derive(Debug, Clone)]
+pub enum AnyManipulator {
+    D2(Manipulator<2>),
+    D3(Manipulator<3>),
+}
+
+#[derive(Debug, Clone)]
+pub enum AnyGrid {
+    D2(ObstacleGrid<2>),
+    D3(ObstacleGrid<3>),
+}
+
+/// A solution with its end frame as a flat `(d+1)×(d+1)` matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnySolution {
+    pub config: Vec<usize>,
+    pub end_frame: Vec<f64>,
+    pub error: f64,
+    pub collision_free: bool,
+    pub status: Status,
+    pub loops: usize,
+    pub online_seconds: f64,
+    pub trace: Vec<Step>,
+}
+
+macro_rules! each_dim {
+    ($value:expr, $enum:ident, |$x:ident| $body:expr) => {
+        match $value {
+            $enum::D2($x) => $body,
+            $enum::D3($x) => $body,
+        }
+    };
+}
+
+/// Runs a function generic over D on a manipulator and an optional grid of
+/// the same dimension.
+macro_rules! with_grid {
+    ($m:expr, $grid:expr, |$mm:ident, $gg:ident| $body:expr) => {
+        match ($m, $grid) {
+            (AnyManipulator::D2($mm), None) => {
+                let $gg: Option<&ObstacleGrid<2>> = None;
+                $body
+            }
+            (AnyManipulator::D3($mm), None) => {
+                let $gg: Option<&ObstacleGrid<3>> = None;
+                $body
+            }
+            (AnyManipulator::D2($mm), Some(AnyGrid::D2(g))) => {
+                let $gg = Some(g);
+                $body
+            }
+            (AnyManipulator::D3($mm), Some(AnyGrid::D3(g))) => {
+                let $gg = Some(g);
+                $body
+            }
+            (m, Some(g)) => Err(invalid!(
+                "obstacles are {}D but the manipulator is {}D",
+                g.dim(),
+                m.dim()
+            )),
+        }
+    };
+}
+
+fn flatten<const D: usize>(frames: impl IntoIterator<Item = Frame<D>>) -> Vec<f64> {
+    frames.into_iter().flat_map(|g| g.to_homogeneous()).collect()
+}
+
+fn points<const D: usize>(flat: &[f64], what: &str) -> Result<Vec<Vector<D>>> {
+    if flat.len() % D != 0 {
+        return Err(invalid!("{what} must have {D} coordinates per point"));
+    }
+    Ok(flat.chunks_exact(D).map(Vector::<D>::from_column_slice).collect())
+}
+
+fn table<const D: usize>(frames: &[f64], corners: &[Vec<f64>]) -> Result<Module<D>> {
+    let n = (D + 1) * (D + 1);
+    if frames.len() % n != 0 {
+        return Err(invalid!("frames must be an array of {}x{} matrices", D + 1, D + 1));
+    }
+    let frames = frames
+        .chunks_exact(n)
+        .enumerate()
+        .map(|(j, f)| Frame::<D>::from_homogeneous(f, &format!("frames[{j}]")))
+        .collect::<Result<Vec<_>>>()?;
+    let corners = corners
+        .iter()
+        .enumerate()
+        .map(|(j, c)| points::<D>(c, &format!("corners[{j}]")))
+        .collect::<Result<Vec<_>>>()?;
+    Module::from_table(frames, corners)
+}
+
+fn check_dim(dim: usize) -> Result<()> {
+    if dim == 2 || dim == 3 {
+        Ok(())
+    } else {
+        Err(invalid!("dim must be 2 or 3, got {dim}"))
+    }
+}
+
+impl AnyModule {
+    pub fn vgt(link: f64, ad: &[f64], ac: &[f64], bc: &[f64]) -> Result<Self> {
+        Ok(AnyModule::D2(Arc::new(Module::vgt(link, ad, ac, bc)?)))
+    }
+
+    pub fn rps(a: f64, b: f64, legs: [&[f64]; 3]) -> Result<Self> {
+        Ok(AnyModule::D3(Arc::new(Module::rps(a, b, legs)?)))
+    }
+
+    /// `frames`: J flat `(dim+1)²` matrices; `corners`: one flat point list
+    /// per configuration.
+    pub fn from_table(dim: usize, frames: &[f64], corners: &[Vec<f64>]) -> Result<Self> {
+        check_dim(dim)?;
+        Ok(match dim {
+            2 => AnyModule::D2(Arc::new(table::<2>(frames, corners)?)),
+            _ => AnyModule::D3(Arc::new(table::<3>(frames, corners)?)),
+        })
+    }
+
+    pub fn dim(&self) -> usize {
+        each_dim!(self, AnyModule, |m| m.dim())
+    }
+    pub fn n_configs(&self) -> usize {
+        each_dim!(self, AnyModule, |m| m.n_configs())
+    }
+    pub fn frames(&self) -> Vec<f64> {
+        each_dim!(self, AnyModule, |m| flatten(m.frames().iter().copied()))
+    }
+    pub fn corners(&self) -> Vec<Vec<f64>> {
+        each_dim!(self, AnyModule, |m| m
+            .corners()
+            .iter()
+            .map(|c| c.iter().flat_map(|p| p.iter().copied()).collect())
+            .collect())
+    }
+    pub fn centers(&self) -> Vec<f64> {
+        each_dim!(self, AnyModule, |m| m.centers().iter().flat_map(|p| p.iter().copied()).collect())
+    }
+    pub fn radii(&self) -> Vec<f64> {
+        each_dim!(self, AnyModule, |m| m.radii().to_vec())
+    }
+    pub fn mean_frame(&self) -> Vec<f64> {
+        each_dim!(self, AnyModule, |m| m.mean_frame().to_homogeneous())
+    }
+}
+
+impl<const D: usize> Module<D> {
+    pub fn dim(&self) -> usize {
+        D
+    }
+}
+
+fn config_of<const D: usize>(m: &Manipulator<D>, config: &[i64]) -> Result<Vec<usize>> {
+    let config = config
+        .iter()
+        .enumerate()
+        .map(|(i, &j)| usize::try_from(j).map_err(|_| invalid!("config[{i}] = {j} is negative")))
+        .collect::<Result<Vec<_>>>()?;
+    m.check_config(&config)?;
+    Ok(config)
+}
+
+fn solve_d<const D: usize>(
+    m: &Manipulator<D>,
+    obstacles: Option<&ObstacleGrid<D>>,
+    target: &[f64],
+    opts: &Options,
+) -> Result<AnySolution> {
+    let target = Frame::<D>::from_homogeneous(target, "target")?;
+    let s = solver::solve(m, &target, obstacles, opts)?;
+    Ok(AnySolution {
+        config: s.config,
+        end_frame: s.end_frame.to_homogeneous(),
+        error: s.error,
+        collision_free: s.collision_free,
+        status: s.status,
+        loops: s.loops,
+        online_seconds: s.online_seconds,
+        trace: s.trace,
+    })
+}
+
+impl AnyManipulator {
+    pub fn new(modules: &[AnyModule]) -> Result<Self> {
+        let Some(first) = modules.first() else {
+            return Err(invalid!("a manipulator needs at least one module"));
+        };
+        let dim = first.dim();
+        if let Some(i) = modules.iter().position(|m| m.dim() != dim) {
+            return Err(invalid!("modules must share one dimension: module 0 is {dim}D, module {i} is {}D", modules[i].dim()));
+        }
+        Ok(match first {
+            AnyModule::D2(_) => AnyManipulator::D2(Manipulator::new(
+                modules.iter().map(|m| match m { AnyModule::D2(m) => m.clone(), _ => unreachable!() }).collect(),
+            )?),
+            AnyModule::D3(_) => AnyManipulator::D3(Manipulator::new(
+                modules.iter().map(|m| match m { AnyModule::D3(m) => m.clone(), _ => unreachable!() }).collect(),
+            )?),
+        })
+    }
+
+    pub fn dim(&self) -> usize {
+        match self {
+            AnyManipulator::D2(_) => 2,
+            AnyManipulator::D3(_) => 3,
+        }
+    }
+    pub fn n_modules(&self) -> usize {
+        each_dim!(self, AnyManipulator, |m| m.n_modules())
+    }
+    pub fn l_min(&self) -> f64 {
+        each_dim!(self, AnyManipulator, |m| m.l_min())
+    }
+    pub fn l_max(&self) -> f64 {
+        each_dim!(self, AnyManipulator, |m| m.l_max())
+    }
+    pub fn modules(&self) -> Vec<AnyModule> {
+        match self {
+            AnyManipulator::D2(m) => m.modules().iter().cloned().map(AnyModule::D2).collect(),
+            AnyManipulator::D3(m) => m.modules().iter().cloned().map(AnyModule::D3).collect(),
+        }
+    }
+    /// The number of configurations of each module.
+    pub fn module_configs(&self) -> Vec<usize> {
+        each_dim!(self, AnyManipulator, |m| m.modules().iter().map(|x| x.n_configs()).collect())
+    }
+
+    pub fn forward(&self, config: &[i64]) -> Result<Vec<f64>> {
+        each_dim!(self, AnyManipulator, |m| Ok(m.forward(&config_of(m, config)?).to_homogeneous()))
+    }
+
+    pub fn module_frames(&self, config: &[i64]) -> Result<Vec<f64>> {
+        each_dim!(self, AnyManipulator, |m| Ok(flatten(m.module_frames(&config_of(m, config)?))))
+    }
+
+    pub fn solve(&self, target: &[f64], obstacles: Option<&AnyGrid>, opts: &Options) -> Result<AnySolution> {
+        with_grid!(self, obstacles, |m, g| solve_d(m, g, target, opts))
+    }
+
+    /// `count` real targets: flat frames and configurations, one per row.
+    pub fn real_targets(&self, obstacles: Option<&AnyGrid>, count: usize, seed: u64) -> Result<(Vec<f64>, Vec<usize>)> {
+        with_grid!(self, obstacles, |m, g| {
+            let drawn = targets::real_targets(m, g, count, seed)?;
+            let frames = flatten(drawn.iter().map(|(f, _)| *f));
+            Ok((frames, drawn.into_iter().flat_map(|(_, c)| c).collect()))
+        })
+    }
+
+    pub fn first_collision(&self, obstacles: &AnyGrid, config: &[i64]) -> Result<Option<usize>> {
+        with_grid!(self, Some(obstacles), |m, g| {
+            let g = g.expect("a grid was given");
+            Ok(g.first_collision(m, &config_of(m, config)?))
+        })
+    }
+
+    pub fn collision_cells(&self, obstacles: &AnyGrid, config: &[i64]) -> Result<usize> {
+        with_grid!(self, Some(obstacles), |m, g| {
+            let g = g.expect("a grid was given");
+            Ok(g.collision_cells(m, &config_of(m, config)?))
+        })
+    }
+}
+
+impl AnyGrid {
+    /// `occupancy` in C order (`[ix, iy]` / `[ix, iy, iz]`) with `shape`.
+    pub fn new(shape: &[usize], occupancy: Vec<bool>, half_size: f64) -> Result<Self> {
+        check_dim(shape.len()).map_err(|_| invalid!("occupancy must be a 2D or 3D array, got {}D", shape.len()))?;
+        let n = shape[0];
+        if shape.iter().any(|&s| s != n) {
+            return Err(invalid!("occupancy must have the same size along every axis, got shape {shape:?}"));
+        }
+        Ok(match shape.len() {
+            2 => AnyGrid::D2(ObstacleGrid::new(occupancy, n, half_size)?),
+            _ => AnyGrid::D3(ObstacleGrid::new(occupancy, n, half_size)?),
+        })
+    }
+
+    pub fn field(name: &str, dim: usize, n: usize, half_size: f64) -> Result<Self> {
+        check_dim(dim)?;
+        match (name, dim) {
+            ("p", 2) => Ok(AnyGrid::D2(ObstacleGrid::p_field(n, half_size)?)),
+            ("p", _) => Ok(AnyGrid::D3(ObstacleGrid::p_field(n, half_size)?)),
+            ("s", 2) => Ok(AnyGrid::D2(ObstacleGrid::s_field(n, half_size)?)),
+            ("s", _) => Ok(AnyGrid::D3(ObstacleGrid::s_field(n, half_size)?)),
+            ("empty", 2) => Ok(AnyGrid::D2(ObstacleGrid::empty(n, half_size)?)),
+            ("empty", _) => Ok(AnyGrid::D3(ObstacleGrid::empty(n, half_size)?)),
+            _ => Err(invalid!("unknown field {name:?}: expected \"p\", \"s\" or \"empty\"")),
+        }
+    }
+
+    pub fn dim(&self) -> usize {
+        match self {
+            AnyGrid::D2(_) => 2,
+            AnyGrid::D3(_) => 3,
+        }
+    }
+    pub fn n(&self) -> usize {
+        each_dim!(self, AnyGrid, |g| g.n())
+    }
+    pub fn half_size(&self) -> f64 {
+        each_dim!(self, AnyGrid, |g| g.half_size())
+    }
+    pub fn occupancy(&self) -> &[bool] {
+        each_dim!(self, AnyGrid, |g| g.occupancy())
+    }
+}
+
+/// The plain distance D of [App. A] between two flat rigid frames of `dim`.
+pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
+    check_dim(dim)?;
+    if !(l.is_finite() && l >= 0.0) {
+        return Err(invalid!("L must be a finite number >= 0, got {l}"));
+    }
+    fn d<const D: usize>(g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
+        let (a, b) = (Frame::<D>::from_homogeneous(g1, "g1")?, Frame::<D>::from_homogeneous(g2, "g2")?);
+        Ok(crate::frame::Metric::plain(l).distance(&a, &b))
+    }
+    match dim {
+        2 => d::<2>(g1, g2, l),
+        _ => d::<3>(g1, g2, l),
+    }
+}

@@ -1,0 +1,52 @@
+//! Collision of module areas with the obstacle grid [2.2.2], [B.2]: a module
+//! area is the box around its bounding circle (sphere) in the base frame.
+
+use crate::frame::Frame;
+use crate::grid::{Area, ObstacleGrid};
+use crate::manipulator::Manipulator;
+use crate::module::Module;
+
+impl<const D: usize> ObstacleGrid<D> {
+    /// The cells covered by `module` in configuration `j` whose base frame is
+    /// `base` (the product of the modules before it).
+    #[inline]
+    pub fn module_area(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> Option<Area<D>> {
+        let centre = base.apply(&module.centers()[j]);
+        self.area(&centre, module.radii()[j])
+    }
+
+    /// Whether that module area covers an occupied cell.
+    #[inline]
+    pub fn collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
+        self.module_area(base, module, j).is_some_and(|a| self.occupied_in(&a) > 0)
+    }
+
+    /// The first colliding module from the base [B], if any.
+    pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
+        let mut base = Frame::identity();
+        for (i, (module, &j)) in m.modules().iter().zip(config).enumerate() {
+            if self.collides(&base, module, j) {
+                return Some(i);
+            }
+            base = base.compose(module.frame(j));
+        }
+        None
+    }
+
+    /// C* [2.3]: occupied cells covered by the union of all module areas.
+    pub fn collision_cells(&self, m: &Manipulator<D>, config: &[usize]) -> usize {
+        let mut cells = Vec::new();
+        let mut base = Frame::identity();
+        for (module, &j) in m.modules().iter().zip(config) {
+            if let Some(area) = self.module_area(&base, module, j) {
+                if self.occupied_in(&area) > 0 {
+                    self.occupied_cells(&area, &mut cells);
+                }
+            }
+            base = base.compose(module.frame(j));
+        }
+        cells.sort_unstable();
+        cells.dedup();
+        cells.len()
+    }
+}

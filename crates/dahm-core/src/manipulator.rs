@@ -1,0 +1,180 @@
+//! A chain of possibly dissimilar modules of one dimension [3], its forward
+//! kinematics, and the frame estimate of a partly decided chain (SPEC 3).
+
+use std::sync::Arc;
+
+use crate::error::{invalid, Result};
+use crate::frame::{Frame, Metric};
+use crate::module::Module;
+
+/// How undecided modules are estimated while the others are being chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeanMode {
+    /// Every undecided module contributes its `g_mean` [3.1 (3)], [A.4.1].
+    ModuleMeans,
+    /// Undecided modules contribute `[[M, b_m], [0, 1]]`; the product's
+    /// rotation is projected at the end [App. B].
+    WorkspaceMean,
+}
+
+impl MeanMode {
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "module-means" => Ok(MeanMode::ModuleMeans),
+            "workspace-mean" => Ok(MeanMode::WorkspaceMean),
+            _ => Err(invalid!("unknown mean {name:?}: expected \"module-means\" or \"workspace-mean\"")),
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+pub struct Manipulator<const D: usize> {
+    modules: Vec<Arc<Module<D>>>,
+    l_min: f64,
+    l_max: f64,
+}
+
+impl<const D: usize> Manipulator<D> {
+    pub fn new(modules: Vec<Arc<Module<D>>>) -> Result<Self> {
+        if modules.is_empty() {
+            return Err(invalid!("a manipulator needs at least one module"));
+        }
+        let reach = |pick: &dyn Fn(&Module<D>) -> usize| {
+            modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b.norm()
+        };
+        let l_min = reach(&|_| 0);
+        let l_max = reach(&|m| m.n_configs() - 1);
+        if !(l_min > 0.0) {
+            return Err(invalid!("L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"));
+        }
+        Ok(Manipulator { modules, l_min, l_max })
+    }
+
+    /// `n` copies of one module (the paper's case studies).
+    pub fn repeat(module: Module<D>, n: usize) -> Result<Self> {
+        let m = Arc::new(module);
+        Manipulator::new(vec![m; n])
+    }
+
+    pub fn modules(&self) -> &[Arc<Module<D>>] {
+        &self.modules
+    }
+    pub fn n_modules(&self) -> usize {
+        self.modules.len()
+    }
+    pub fn l_min(&self) -> f64 {
+        self.l_min
+    }
+    pub fn l_max(&self) -> f64 {
+        self.l_max
+    }
+
+    /// The normalised distance of SPEC 6: lengths divided by L_min.
+    pub fn metric(&self, l: f64) -> Metric {
+        Metric { l, scale: 1.0 / self.l_min }
+    }
+
+    /// Checks a configuration: one valid index per module.
+    pub fn check_config(&self, config: &[usize]) -> Result<()> {
+        if config.len() != self.modules.len() {
+            return Err(invalid!(
+                "config must have one index per module: got {} for {} modules",
+                config.len(),
+                self.modules.len()
+            ));
+        }
+        for (i, (&j, m)) in config.iter().zip(&self.modules).enumerate() {
+            if j >= m.n_configs() {
+                return Err(invalid!("config[{i}] = {j} is out of range: module {i} has {} configurations", m.n_configs()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The end frame `g(1) ∘ … ∘ g(N)`.
+    pub fn forward(&self, config: &[usize]) -> Frame<D> {
+        self.modules.iter().zip(config).fold(Frame::identity(), |g, (m, &j)| g.compose(m.frame(j)))
+    }
+
+    /// The base frame, then the end frame of each module, in the base frame.
+    pub fn module_frames(&self, config: &[usize]) -> Vec<Frame<D>> {
+        let mut out = Vec::with_capacity(self.modules.len() + 1);
+        out.push(Frame::identity());
+        for (m, &j) in self.modules.iter().zip(config) {
+            let g = out.last().unwrap().compose(m.frame(j));
+            out.push(g);
+        }
+        out
+    }
+
+    /// The factor module `i` contributes to the chain: its frame when it is
+    /// decided, its estimate (SPEC 3) when it is not.
+    #[inline]
+    pub fn factor(&self, i: usize, state: Option<usize>, mean: MeanMode) -> &Frame<D> {
+        let m = &self.modules[i];
+        match (state, mean) {
+            (Some(j), _) => m.frame(j),
+            (None, MeanMode::ModuleMeans) => m.mean_frame(),
+            (None, MeanMode::WorkspaceMean) => m.mean_unprojected(),
+        }
+    }
+
+    /// The estimated end frame of a partly decided chain (SPEC 3).
+    pub fn estimate(&self, state: &[Option<usize>], mean: MeanMode) -> Result<Frame<D>> {
+        let g = (0..self.modules.len())
+            .fold(Frame::identity(), |g, i| g.compose(self.factor(i, state[i], mean)));
+        finish_estimate(g, mean, state.iter().any(Option::is_none))
+    }
+}
+
+/// Projects the rotation of a workspace-mean product that holds undecided
+/// factors; module-means products and fully decided chains are already rigid.
+#[inline]
+pub fn finish_estimate<const D: usize>(g: Frame<D>, mean: MeanMode, any_undecided: bool) -> Result<Frame<D>> {
+    if mean == MeanMode::WorkspaceMean && any_undecided {
+        g.projected()
+    } else {
+        Ok(g)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    #[test]
+    fn paper_manipulators_have_unit_minimum_length() {
+        let vgt = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 20).unwrap();
+        assert!((vgt.l_min() - 1.0).abs() < 1e-12, "{}", vgt.l_min());
+        assert!((vgt.l_max() - 1.5).abs() < 1e-12, "{}", vgt.l_max());
+        let rps = Manipulator::repeat(Module::rps(1.0 / 20.0, 1.0 / 20.0, [&S, &S, &S]).unwrap(), 20).unwrap();
+        assert!((rps.l_min() - 1.0).abs() < 1e-12);
+        assert!((rps.l_max() - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn module_frames_end_at_forward() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 5).unwrap();
+        let c = [1, 6, 3, 0, 7];
+        let frames = m.module_frames(&c);
+        assert_eq!(frames.len(), 6);
+        assert_eq!(frames[5], m.forward(&c));
+        assert!(m.check_config(&[0, 8, 0, 0, 0]).is_err());
+        assert!(m.check_config(&[0; 4]).is_err());
+    }
+
+    #[test]
+    fn estimate_of_a_decided_chain_is_forward() {
+        let m = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 4).unwrap();
+        let c = [2, 5, 1, 7];
+        let state: Vec<_> = c.iter().map(|&j| Some(j)).collect();
+        for mean in [MeanMode::ModuleMeans, MeanMode::WorkspaceMean] {
+            assert_eq!(m.estimate(&state, mean).unwrap(), m.forward(&c));
+        }
+        let undecided = vec![None; 4];
+        let g = m.estimate(&undecided, MeanMode::WorkspaceMean).unwrap();
+        assert!((g.r.determinant() - 1.0).abs() < 1e-12);
+    }
+}

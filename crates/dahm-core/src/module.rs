@@ -1,0 +1,135 @@
+//! A module and its offline tables [3.1]: per configuration j the end frame
+//! g_j, the centre C_j, the radius R_j, and the module's mean frame [App. B].
+
+use crate::error::{invalid, Result};
+use crate::frame::{polar, Frame, Rot, Vector};
+
+#[derive(Debug, Clone)]
+pub struct Module<const D: usize> {
+    frames: Vec<Frame<D>>,
+    corners: Vec<Vec<Vector<D>>>,
+    centers: Vec<Vector<D>>,
+    radii: Vec<f64>,
+    mean: Frame<D>,
+    mean_unprojected: Frame<D>,
+}
+
+impl<const D: usize> Module<D> {
+    /// A module given by one end frame and a set of corner points per
+    /// configuration, both in the module's base frame.
+    pub fn from_table(frames: Vec<Frame<D>>, corners: Vec<Vec<Vector<D>>>) -> Result<Self> {
+        if frames.is_empty() {
+            return Err(invalid!("a module needs at least one configuration"));
+        }
+        if corners.len() != frames.len() {
+            return Err(invalid!(
+                "corners must give one point set per configuration: {} frames but {} corner sets",
+                frames.len(),
+                corners.len()
+            ));
+        }
+        if let Some(j) = corners.iter().position(|c| c.is_empty()) {
+            return Err(invalid!("corners of configuration {j} are empty"));
+        }
+        if corners.iter().flatten().any(|p| p.iter().any(|v| !v.is_finite())) {
+            return Err(invalid!("corners have non-finite coordinates"));
+        }
+        let centers: Vec<Vector<D>> = frames.iter().map(|g| g.b / 2.0).collect();
+        let radii = corners
+            .iter()
+            .zip(&centers)
+            .map(|(cs, c)| cs.iter().map(|p| (p - c).norm()).fold(0.0, f64::max))
+            .collect();
+        let n = frames.len() as f64;
+        let b_m = frames.iter().map(|g| g.b).sum::<Vector<D>>() / n;
+        let m = frames.iter().map(|g| g.r).sum::<Rot<D>>() / n;
+        let mean_unprojected = Frame { r: m, b: b_m };
+        let mean = Frame { r: polar(&m)?, b: b_m };
+        Ok(Module { frames, corners, centers, radii, mean, mean_unprojected })
+    }
+
+    pub fn n_configs(&self) -> usize {
+        self.frames.len()
+    }
+    pub fn frames(&self) -> &[Frame<D>] {
+        &self.frames
+    }
+    pub fn frame(&self, j: usize) -> &Frame<D> {
+        &self.frames[j]
+    }
+    pub fn corners(&self) -> &[Vec<Vector<D>>] {
+        &self.corners
+    }
+    pub fn centers(&self) -> &[Vector<D>] {
+        &self.centers
+    }
+    pub fn radii(&self) -> &[f64] {
+        &self.radii
+    }
+    /// `g_mean = (b_m, polar(M))`.
+    pub fn mean_frame(&self) -> &Frame<D> {
+        &self.mean
+    }
+    /// `[[M, b_m], [0, 1]]`, the workspace-mean estimate's contribution.
+    pub fn mean_unprojected(&self) -> &Frame<D> {
+        &self.mean_unprojected
+    }
+}
+
+/// Checks and sorts the discrete states of one actuator (SPEC 2).
+pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
+    if states.is_empty() {
+        return Err(invalid!("{name} needs at least one state"));
+    }
+    if let Some(s) = states.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        return Err(invalid!("{name} states must be positive finite lengths, got {s}"));
+    }
+    let mut sorted = states.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    if sorted.windows(2).any(|w| w[0] == w[1]) {
+        return Err(invalid!("{name} has duplicate states: {states:?}"));
+    }
+    Ok(sorted)
+}
+
+/// Every combination of actuator states in the numbering of SPEC 2: mixed
+/// radix, the first actuator most significant.
+pub(crate) fn configurations<const A: usize>(actuators: &[Vec<f64>; A]) -> Vec<[f64; A]> {
+    let total: usize = actuators.iter().map(Vec::len).product();
+    (0..total)
+        .map(|j| {
+            let mut rest = j;
+            let mut lengths = [0.0; A];
+            for i in (0..A).rev() {
+                let n = actuators[i].len();
+                lengths[i] = actuators[i][rest % n];
+                rest /= n;
+            }
+            lengths
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mixed_radix_first_actuator_most_significant() {
+        let c = configurations(&[vec![1.0, 2.0], vec![10.0, 20.0, 30.0]]);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[0], [1.0, 10.0]);
+        assert_eq!(c[1], [1.0, 20.0]);
+        assert_eq!(c[3], [2.0, 10.0]);
+        assert_eq!(c[5], [2.0, 30.0]);
+    }
+
+    #[test]
+    fn states_are_sorted_and_checked() {
+        assert_eq!(actuator_states("x", &[2.0, 1.0]).unwrap(), vec![1.0, 2.0]);
+        assert!(actuator_states("x", &[1.0, 1.0]).is_err());
+        assert!(actuator_states("x", &[0.0, 1.0]).is_err());
+        assert!(actuator_states("x", &[]).is_err());
+        assert!(actuator_states("x", &[f64::NAN]).is_err());
+    }
+}

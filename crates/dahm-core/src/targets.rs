@@ -1,0 +1,68 @@
+//! Real targets [2.4], [4.2]: end frames of random collision-free
+//! configurations, grown from the base with backtracking (SPEC 8).
+
+use crate::error::{Error, Result};
+use crate::frame::Frame;
+use crate::grid::ObstacleGrid;
+use crate::manipulator::Manipulator;
+use crate::rng::SplitMix64;
+
+/// `count` configurations drawn one after another from one generator, and
+/// their end frames.
+pub fn real_targets<const D: usize>(
+    m: &Manipulator<D>,
+    obstacles: Option<&ObstacleGrid<D>>,
+    count: usize,
+    seed: u64,
+) -> Result<Vec<(Frame<D>, Vec<usize>)>> {
+    let mut rng = SplitMix64::new(seed);
+    (0..count)
+        .map(|_| {
+            let config = grow(m, obstacles, &mut rng)?;
+            Ok((m.forward(&config), config))
+        })
+        .collect()
+}
+
+/// One collision-free configuration: each module reached shuffles its
+/// configurations afresh and takes the first untried one whose own area is
+/// free; a module with none left sends the growth one module back.
+fn grow<const D: usize>(m: &Manipulator<D>, obstacles: Option<&ObstacleGrid<D>>, rng: &mut SplitMix64) -> Result<Vec<usize>> {
+    let n = m.n_modules();
+    let mut untried: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut bases = vec![Frame::identity(); n + 1];
+    let mut config = vec![0; n];
+    let mut i = 0;
+    let mut reached = true;
+    loop {
+        let module = &m.modules()[i];
+        if reached {
+            let mut order: Vec<usize> = (0..module.n_configs()).collect();
+            rng.shuffle(&mut order);
+            order.reverse(); // popped from the back, so tried in shuffled order
+            untried[i] = order;
+        }
+        let free = std::iter::from_fn(|| untried[i].pop())
+            .find(|&j| !obstacles.is_some_and(|g| g.collides(&bases[i], module, j)));
+        match free {
+            Some(j) => {
+                config[i] = j;
+                bases[i + 1] = bases[i].compose(module.frame(j));
+                i += 1;
+                if i == n {
+                    return Ok(config);
+                }
+                reached = true;
+            }
+            None if i == 0 => {
+                return Err(Error::Infeasible(
+                    "the obstacles leave no collision-free configuration".into(),
+                ))
+            }
+            None => {
+                i -= 1;
+                reached = false;
+            }
+        }
+    }
+}

@@ -1,0 +1,89 @@
+"""Argument checks at the API boundary: types and shapes here, values in the
+core. Every failure is a DahmError naming the argument; inputs are never
+modified (arrays are converted into new ones)."""
+
+from __future__ import annotations
+
+import math
+import operator
+
+import numpy as np
+
+from .errors import DahmError
+
+
+def as_int(value, name: str, lo: int = 0, hi: int | None = None) -> int:
+    if isinstance(value, bool):
+        raise DahmError(f"{name} must be an integer, got {value!r}")
+    try:
+        v = operator.index(value)
+    except TypeError:
+        raise DahmError(f"{name} must be an integer, got {value!r}") from None
+    if v < lo or (hi is not None and v >= hi):
+        bound = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
+        raise DahmError(f"{name} must be {bound}, got {v}")
+    return v
+
+
+def as_seed(seed) -> int:
+    return as_int(seed, "seed", 0, 2**64)
+
+
+def as_float(value, name: str, lo: float | None = None) -> float:
+    if isinstance(value, bool):
+        raise DahmError(f"{name} must be a number, got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise DahmError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or (lo is not None and v < lo):
+        raise DahmError(f"{name} must be a finite number{f' >= {lo}' if lo is not None else ''}, got {value!r}")
+    return v
+
+
+def as_name(value, name: str) -> str:
+    if not isinstance(value, str):
+        raise DahmError(f"{name} must be a string, got {value!r}")
+    return value
+
+
+def as_matrix(value, name: str, dim: int) -> np.ndarray:
+    """A (dim+1, dim+1) float64 array; rigidity is checked by the core."""
+    try:
+        g = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise DahmError(f"{name} must be a {dim + 1}x{dim + 1} array of numbers") from None
+    if g.shape != (dim + 1, dim + 1):
+        raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
+    return g
+
+
+def as_float_array(value, name: str, ndim: int) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise DahmError(f"{name} must be an array of numbers") from None
+    if a.ndim != ndim:
+        raise DahmError(f"{name} must be a {ndim}-D array, got {a.ndim}-D")
+    return a
+
+
+def as_config(value, name: str, n_modules: int) -> np.ndarray:
+    """A 1-D int64 array of one configuration index per module."""
+    a = np.asarray(value)
+    if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
+        raise DahmError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
+    if a.shape != (n_modules,):
+        raise DahmError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
+    if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
+        raise DahmError(f"{name} holds a negative or too large index")
+    return np.array(a, dtype=np.int64)
+
+
+def as_occupancy(value) -> np.ndarray:
+    a = np.asarray(value)
+    if a.dtype != np.bool_:
+        raise DahmError(f"occupancy must be a bool array, got dtype {a.dtype}")
+    if a.ndim not in (2, 3):
+        raise DahmError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
+    return np.array(a, dtype=np.bool_, order="C")

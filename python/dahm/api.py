@@ -1,0 +1,93 @@
+"""The functions of the public API: solve, real_targets, distance (SPEC 9)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _convert as cv
+from . import _core
+from .errors import DahmError
+from .model import Manipulator
+from .obstacles import ObstacleGrid
+from .solution import Solution, TraceStep
+
+METHODS = ("suthakorn", "two-by-two", "iteration", "paper")
+MEANS = ("module-means", "workspace-mean")
+
+
+def _manipulator(m) -> Manipulator:
+    if not isinstance(m, Manipulator):
+        raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
+    return m
+
+
+def _obstacles(obstacles):
+    if obstacles is None:
+        return None
+    if not isinstance(obstacles, ObstacleGrid):
+        raise DahmError(f"obstacles must be a dahm.ObstacleGrid or None, got {type(obstacles).__name__}")
+    return obstacles._core
+
+
+def solve(
+    m: Manipulator,
+    target,
+    obstacles: ObstacleGrid | None = None,
+    method: str = "paper",
+    iterations: int = 10,
+    weight: float = 0.5,
+    seed: int = 0,
+    mean: str = "module-means",
+    max_loops: int = 1000,
+    L: float = 0.1,
+) -> Solution:
+    """A configuration of `m` whose end frame is near `target`; with
+    method="paper", one whose module areas also avoid the obstacles [3.2].
+
+    method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
+    obstacles ignored but reported) or "paper" (SPEC 6).
+    """
+    m = _manipulator(m)
+    target = cv.as_matrix(target, "target", m.dim)
+    method = cv.as_name(method, "method")
+    mean = cv.as_name(mean, "mean")
+    if method not in METHODS:
+        raise DahmError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
+    if mean not in MEANS:
+        raise DahmError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
+    config, end_frame, error, collision_free, status, loops, seconds, trace = m._core.solve(
+        target,
+        _obstacles(obstacles),
+        method,
+        cv.as_int(iterations, "iterations"),
+        cv.as_float(weight, "weight", 0.0),
+        cv.as_seed(seed),
+        mean,
+        cv.as_int(max_loops, "max_loops", 1),
+        cv.as_float(L, "L", 0.0),
+    )
+    return Solution(
+        config=config,
+        end_frame=end_frame,
+        error=error,
+        collision_free=collision_free,
+        status=status,
+        loops=loops,
+        online_seconds=seconds,
+        trace=[TraceStep(*row) for row in trace],
+        method=method,
+    )
+
+
+def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):
+    """`count` real targets (SPEC 8): end frames of random collision-free
+    configurations, drawn from one generator. Returns (frames, configs)."""
+    m = _manipulator(m)
+    return m._core.real_targets(_obstacles(obstacles), cv.as_int(count, "count"), cv.as_seed(seed))
+
+
+def distance(g1, g2, L: float = 0.1) -> float:
+    """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ the angle of R1ᵀR2 (not normalised)."""
+    a = np.asarray(g1)
+    dim = a.shape[0] - 1 if a.ndim == 2 and a.shape[0] in (3, 4) else 2
+    return _core.distance(dim, cv.as_matrix(g1, "g1", dim), cv.as_matrix(g2, "g2", dim), cv.as_float(L, "L", 0.0))

@@ -1,0 +1,165 @@
+"""Modules and manipulators (SPEC 2, 3): thin wrappers of the Rust core."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import _convert as cv
+from . import _core
+from .errors import DahmError
+
+PAPER_LINK = 1 / 20
+PAPER_STATES = (1 / 20, 1.5 / 20)
+
+
+def _states(value, name: str) -> list[float]:
+    try:
+        states = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise DahmError(f"{name} must be a sequence of lengths, got {value!r}") from None
+    return states
+
+
+class Module:
+    """One module: per configuration its end frame and corner points, and the
+    offline tables of [3.1] (centres, radii, mean frame)."""
+
+    __slots__ = ("_core",)
+
+    def __init__(self, core: _core.Module):
+        if not isinstance(core, _core.Module):
+            raise DahmError("build modules with Module.vgt, Module.rps or Module.from_table")
+        self._core = core
+
+    @classmethod
+    def vgt(cls, link=PAPER_LINK, ad=PAPER_STATES, ac=PAPER_STATES, bc=PAPER_STATES) -> Module:
+        """The planar VGT module [1]; actuators AD, AC, BC (SPEC 2)."""
+        return cls(_core.Module.vgt(cv.as_float(link, "link"), _states(ad, "ad"), _states(ac, "ac"), _states(bc, "bc")))
+
+    @classmethod
+    def rps(cls, a=PAPER_LINK, b=PAPER_LINK, legs=(PAPER_STATES,) * 3) -> Module:
+        """The spatial 3-RPS module (Fig. 8); legs 1, 2, 3 (SPEC 2)."""
+        legs = list(legs)
+        if len(legs) != 3:
+            raise DahmError(f"legs must give the states of 3 legs, got {len(legs)}")
+        states = [_states(leg, f"legs[{i}]") for i, leg in enumerate(legs)]
+        return cls(_core.Module.rps(cv.as_float(a, "a"), cv.as_float(b, "b"), states))
+
+    @classmethod
+    def from_table(cls, frames, corners) -> Module:
+        """A module given by its end frames (J, d+1, d+1) and, per
+        configuration, its corner points (K_j, d) in its base frame."""
+        frames = cv.as_float_array(frames, "frames", 3)
+        if frames.shape[1] not in (3, 4) or frames.shape[1] != frames.shape[2]:
+            raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
+        dim = frames.shape[1] - 1
+        if isinstance(corners, np.ndarray) and corners.ndim == 3:
+            corners = list(corners)
+        corners = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(corners)]
+        for j, c in enumerate(corners):
+            if c.shape[1] != dim:
+                raise DahmError(f"corners[{j}] must have shape (K, {dim}), got {c.shape}")
+        return cls(_core.Module.from_table(dim, frames, corners))
+
+    @property
+    def dim(self) -> int:
+        return self._core.dim
+
+    @property
+    def n_configs(self) -> int:
+        return self._core.n_configs
+
+    @property
+    def frames(self) -> np.ndarray:
+        return self._core.frames
+
+    @property
+    def corners(self) -> list[np.ndarray]:
+        return self._core.corners
+
+    @property
+    def centers(self) -> np.ndarray:
+        return self._core.centers
+
+    @property
+    def radii(self) -> np.ndarray:
+        return self._core.radii
+
+    @property
+    def mean_frame(self) -> np.ndarray:
+        return self._core.mean_frame
+
+    def __repr__(self) -> str:
+        return f"Module(dim={self.dim}, n_configs={self.n_configs})"
+
+
+class Manipulator:
+    """A chain of modules of one dimension on a fixed base (SPEC 3)."""
+
+    __slots__ = ("_core", "_modules")
+
+    def __init__(self, modules: Sequence[Module]):
+        modules = tuple(modules)
+        if not modules:
+            raise DahmError("a manipulator needs at least one module")
+        for i, mod in enumerate(modules):
+            if not isinstance(mod, Module):
+                raise DahmError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
+        self._modules = modules
+        self._core = _core.Manipulator([mod._core for mod in modules])
+
+    @classmethod
+    def vgt(cls, n_modules: int = 20, **vgt_kw) -> Manipulator:
+        """The paper's 2D case study: `n_modules` equal VGT modules."""
+        n = cv.as_int(n_modules, "n_modules", 1)
+        return cls([Module.vgt(**vgt_kw)] * n)
+
+    @classmethod
+    def rps(cls, n_modules: int = 20, **rps_kw) -> Manipulator:
+        """The paper's 3D case study: `n_modules` equal 3-RPS modules."""
+        n = cv.as_int(n_modules, "n_modules", 1)
+        return cls([Module.rps(**rps_kw)] * n)
+
+    @property
+    def dim(self) -> int:
+        return self._core.dim
+
+    @property
+    def n_modules(self) -> int:
+        return self._core.n_modules
+
+    @property
+    def modules(self) -> tuple[Module, ...]:
+        return self._modules
+
+    @property
+    def module_configs(self) -> tuple[int, ...]:
+        """The number of configurations of each module."""
+        return tuple(self._core.module_configs)
+
+    @property
+    def n_configs(self) -> int:
+        """The number of configurations of the manipulator (exact)."""
+        return math.prod(self._core.module_configs)
+
+    @property
+    def l_min(self) -> float:
+        return self._core.l_min
+
+    @property
+    def l_max(self) -> float:
+        return self._core.l_max
+
+    def forward(self, config) -> np.ndarray:
+        """The end frame `g(1) ∘ … ∘ g(N)` of a configuration."""
+        return self._core.forward(cv.as_config(config, "config", self.n_modules))
+
+    def module_frames(self, config) -> np.ndarray:
+        """(N+1, d+1, d+1): the base frame, then each module's end frame."""
+        return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
+
+    def __repr__(self) -> str:
+        return f"Manipulator(dim={self.dim}, n_modules={self.n_modules}, l_min={self.l_min:.6g}, l_max={self.l_max:.6g})"

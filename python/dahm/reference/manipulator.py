@@ -1,0 +1,138 @@
+"""The manipulator: a serial chain of modules on a fixed base [3.1] (SPEC 3).
+
+Its base frame is the identity and its end frame is ``g(1) ∘ … ∘ g(N)``.
+Partly decided chains (undecided modules have no configuration yet, written None)
+are estimated in one of two modes [2.2.1], [3.1 (3)], [App. B].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import DahmError
+from .frames import identity, polar, scaled_distance
+from .modules import Module
+
+MEAN_MODES = ("module-means", "workspace-mean")
+
+
+class Manipulator:
+    """A list of modules of one dimension, possibly dissimilar (SPEC 3).
+
+    Attributes: ``modules``, ``dim``, ``n_modules``, ``n_configs`` (the total number
+    of configurations, a Python int), ``l_min`` / ``l_max`` (distance from the base to
+    the end origin with every module in configuration 0 / its last configuration).
+    """
+
+    def __init__(self, modules):
+        modules = list(modules)
+        if not modules:
+            raise DahmError("a manipulator needs at least one module")
+        for i, module in enumerate(modules):
+            if not isinstance(module, Module):
+                raise DahmError(f"modules[{i}] is not a Module")
+        dims = {module.dim for module in modules}
+        if len(dims) != 1:
+            raise DahmError(f"all modules must have one dimension, got {sorted(dims)}")
+        self.modules = modules
+        self.dim = modules[0].dim
+        self.n_modules = len(modules)
+        self.n_configs = math.prod(module.n_configs for module in modules)
+        d = self.dim
+        self.l_min = float(np.linalg.norm(self.forward([0] * self.n_modules)[:d, d]))
+        self.l_max = float(
+            np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d])
+        )
+        if self.l_min == 0.0:
+            raise DahmError("L_min is 0: lengths cannot be normalised")
+
+    def __repr__(self) -> str:
+        return f"Manipulator(dim={self.dim}, n_modules={self.n_modules})"
+
+    @classmethod
+    def vgt(cls, n_modules: int = 20, **vgt_kw) -> "Manipulator":
+        """The paper's 2D case [4.1.1]: ``n_modules`` similar VGT modules."""
+        return cls([Module.vgt(**vgt_kw)] * _count(n_modules))
+
+    @classmethod
+    def rps(cls, n_modules: int = 20, **rps_kw) -> "Manipulator":
+        """The paper's 3D case [4.1.2]: ``n_modules`` similar 3-RPS modules."""
+        return cls([Module.rps(**rps_kw)] * _count(n_modules))
+
+    def check_config(self, config) -> list[int]:
+        """A full configuration as a list of ints, one valid index per module."""
+        array = np.asarray(config)
+        if array.ndim != 1 or array.shape[0] != self.n_modules:
+            raise DahmError(f"config must be 1-D of length {self.n_modules}, got shape {array.shape}")
+        if array.dtype.kind not in "iu":
+            raise DahmError(f"config must hold integers, got dtype {array.dtype}")
+        values = [int(v) for v in array]
+        for i, (value, module) in enumerate(zip(values, self.modules)):
+            if not 0 <= value < module.n_configs:
+                raise DahmError(f"config[{i}] = {value} is not in 0 … {module.n_configs - 1}")
+        return values
+
+    def forward(self, config) -> np.ndarray:
+        """The end frame ``g(1) ∘ … ∘ g(N)`` of a full configuration."""
+        return self.module_frames(config)[-1].copy()
+
+    def module_frames(self, config) -> np.ndarray:
+        """(N+1, d+1, d+1): the base (identity), then each module's end frame in the base frame."""
+        values = self.check_config(config)
+        frames = [identity(self.dim)]
+        for module, j in zip(self.modules, values):
+            frames.append(frames[-1] @ module.frames[j])
+        return np.array(frames)
+
+    def chain(self, partial, mean: str, start=None, lo: int = 0, hi: int | None = None) -> np.ndarray:
+        """``start ∘ g(lo) ∘ … ∘ g(hi-1)``, multiplied left to right (start: the identity).
+
+        A decided module contributes ``g_j``; an undecided one (None) its g_mean
+        (module-means) or ``[[M, b_m], [0, 1]]`` (workspace-mean). Splitting a chain at
+        lo / hi gives bit for bit the same product as one pass from the base.
+        """
+        if mean not in MEAN_MODES:
+            raise DahmError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
+        product = identity(self.dim) if start is None else start
+        hi = self.n_modules if hi is None else hi
+        for i in range(lo, hi):
+            module, j = self.modules[i], partial[i]
+            if j is not None:
+                product = product @ module.frames[j]
+            elif mean == "module-means":
+                product = product @ module.mean_frame
+            else:
+                product = product @ module.mean_unprojected
+        return product
+
+    def finish_estimate(self, product: np.ndarray, partial, mean: str) -> np.ndarray:
+        """workspace-mean with an undecided module: replace the rotation block by its polar."""
+        if mean == "workspace-mean" and any(j is None for j in partial):
+            d = self.dim
+            product = product.copy()
+            product[:d, :d] = polar(product[:d, :d])
+        return product
+
+    def estimate(self, partial, mean: str = "module-means") -> np.ndarray:
+        """The (estimated) end frame of a partly decided chain (SPEC 3).
+
+        ``partial[i]`` is a configuration index or None (undecided).
+        module-means: an undecided module contributes its g_mean; compose as usual.
+        workspace-mean: it contributes [[M, b_m], [0, 1]]; compose, then replace the
+        rotation block by its polar. With no undecided module: the plain product.
+        """
+        return self.finish_estimate(self.chain(partial, mean), partial, mean)
+
+    def normalized_distance(self, g, target, L: float) -> float:
+        """D with translations divided by L_min, L not divided [2.4] (SPEC 6)."""
+        return scaled_distance(g, target, L=L, length_unit=self.l_min)
+
+
+def _count(n_modules) -> int:
+    if isinstance(n_modules, bool) or not isinstance(n_modules, (int, np.integer)):
+        raise DahmError(f"n_modules must be an int, got {n_modules!r}")
+    if n_modules < 1:
+        raise DahmError(f"n_modules must be >= 1, got {n_modules}")
+    return int(n_modules)

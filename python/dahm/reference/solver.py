@@ -1,0 +1,171 @@
+"""The obstacle-avoidance solver [2.2], [3.2] (SPEC 6).
+
+Paper method: A inverse kinematics (two-by-two), then the loop
+B first collision → C escaping → D reconfiguration, until no collision is found.
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+import time
+
+import numpy as np
+
+from ..errors import DahmError
+from ..solution import Solution, TraceStep
+from .grid import as_grid
+from .ik import improves, iterate, iteration_method, suthakorn, two_by_two
+from .manipulator import MEAN_MODES, Manipulator
+from .rng import SplitMix64
+
+METHODS = ("suthakorn", "two-by-two", "iteration", "paper")
+
+
+def _check_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool):
+        raise DahmError(f"{name} must be an int, not a bool")
+    try:
+        value = operator.index(value)
+    except TypeError:
+        raise DahmError(f"{name} must be an int, got {value!r}") from None
+    if value < minimum:
+        raise DahmError(f"{name} must be >= {minimum}, got {value}")
+    return value
+
+
+def _check_real(value, name: str, minimum: float | None = None) -> float:
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise DahmError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(value) or (minimum is not None and value < minimum):
+        raise DahmError(f"{name} must be finite" + (f" and >= {minimum}" if minimum is not None else ""))
+    return value
+
+
+def _check_target(m: Manipulator, target) -> np.ndarray:
+    try:
+        target = np.array(target, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise DahmError("target must be a numeric frame") from None
+    if target.shape != (m.dim + 1, m.dim + 1):
+        raise DahmError(f"target must have shape {(m.dim + 1, m.dim + 1)}, got {target.shape}")
+    if not np.all(np.isfinite(target)):
+        raise DahmError("target must be finite")
+    return target
+
+
+def _snapshot(config: list) -> np.ndarray:
+    return np.array(config, dtype=np.int64)
+
+
+def escape(m, config: list, m_col: int, m_pos: int, target, grid, weight: float, L: float) -> int:
+    """Step C: re-choose the posterior module m_pos (C.2 - C.5).
+
+    ``E_j = D(end frame, target) + W·COL_j``, COL_j = 1 when module m_col's area
+    collides with m_pos in configuration j; the least E wins (tie rule).
+    """
+    best_j, best_value = None, None
+    for j in range(m.modules[m_pos].n_configs):
+        config[m_pos] = j
+        frames = m.module_frames(config)
+        collides = grid.area_collides(frames[m_col], m.modules[m_col], config[m_col])
+        value = m.normalized_distance(frames[-1], target, L) + weight * (1.0 if collides else 0.0)
+        if improves(value, best_value):
+            best_j, best_value = j, value
+    config[m_pos] = best_j
+    return best_j
+
+
+def paper_method(m, target, grid, iterations, weight, mean, max_loops, L, rng):
+    """Steps A - D [3.2]; returns (config, status, loops, trace)."""
+    config = two_by_two(m, target, mean, L, rng)  # A
+    trace = [TraceStep("inverse-kinematics", None, None, _snapshot(config))]
+    loops = 0
+    previous_m_col = None
+    m_pos = None
+    while True:
+        # B: first collision, scanning from the base.
+        loops += 1
+        m_col = grid.first_collision(m, config) if grid is not None else None
+        trace.append(TraceStep("first-collision", m_col, None, _snapshot(config)))
+        if m_col is None:
+            return config, "ok", loops, trace
+        if loops == max_loops:
+            return config, "loop-limit", loops, trace
+        # C: escaping (C.1, with D.7 from the second loop on).
+        if previous_m_col is None or m_col != previous_m_col:
+            m_pos = m_col - 1
+        else:
+            m_pos = m_pos - 1
+        if m_pos < 0:
+            return config, "no-escape", loops, trace
+        escape(m, config, m_col, m_pos, target, grid, weight, L)
+        trace.append(TraceStep("escaping", m_col, m_pos, _snapshot(config)))
+        # D: reconfiguration of the anterior part m_col+1 … N-1 (D.1 - D.6).
+        iterate(m, config, m_col + 1, iterations, target, L, rng)
+        trace.append(TraceStep("reconfiguration", m_col, None, _snapshot(config)))
+        previous_m_col = m_col
+
+
+def solve(
+    m,
+    target,
+    obstacles=None,
+    method: str = "paper",
+    iterations: int = 10,
+    weight: float = 0.5,
+    seed: int = 0,
+    mean: str = "module-means",
+    max_loops: int = 1000,
+    L: float = 0.1,
+) -> Solution:
+    """Solve one problem with the plain-Python reference (SPEC 6).
+
+    ``method``: "suthakorn", "two-by-two", "iteration" (inverse kinematics only;
+    obstacles are ignored but reported) or "paper" (steps A - D).
+    """
+    if not isinstance(m, Manipulator):
+        raise DahmError("m must be a Manipulator")
+    if method not in METHODS:
+        raise DahmError(f"method must be one of {METHODS}, got {method!r}")
+    if mean not in MEAN_MODES:
+        raise DahmError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
+    iterations = _check_int(iterations, "iterations", 0)
+    max_loops = _check_int(max_loops, "max_loops", 1)
+    weight = _check_real(weight, "weight")
+    L = _check_real(L, "L", 0.0)
+    target = _check_target(m, target)
+    grid = as_grid(m, obstacles)
+    rng = SplitMix64(seed)
+
+    start = time.perf_counter()
+    if method == "paper":
+        config, status, loops, trace = paper_method(
+            m, target, grid, iterations, weight, mean, max_loops, L, rng
+        )
+    else:
+        if method == "suthakorn":
+            config = suthakorn(m, target, mean, L)
+        elif method == "two-by-two":
+            config = two_by_two(m, target, mean, L, rng)
+        else:
+            config = iteration_method(m, target, mean, L, iterations, rng)
+        status, loops = "ok", 0
+        trace = [TraceStep("inverse-kinematics", None, None, _snapshot(config))]
+    end_frame = m.forward(config)
+    error = m.normalized_distance(end_frame, target, L)
+    collision_free = grid is None or grid.first_collision(m, config) is None
+    online_seconds = time.perf_counter() - start
+    return Solution(
+        config=_snapshot(config),
+        end_frame=end_frame,
+        error=float(error),
+        collision_free=bool(collision_free),
+        status=status,
+        loops=loops,
+        online_seconds=online_seconds,
+        trace=trace,
+        method=method,
+    )
