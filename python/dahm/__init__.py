@@ -9,7 +9,7 @@ frame without touching obstacles (Rust core, NumPy API).
 """
 
 from . import reference
-from .api import distance, real_targets, solve
+from .api import distance, evaluate, real_targets, solve
 from .errors import DahmError
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
@@ -23,6 +23,7 @@ __all__ = [
     "Solution",
     "TraceStep",
     "distance",
+    "evaluate",
     "real_targets",
     "reference",
     "solve",

@@ -68,12 +68,15 @@ def as_float_array(value, name: str, ndim: int) -> np.ndarray:
     return a
 
 
-def as_config(value, name: str, n_modules: int) -> np.ndarray:
-    """A 1-D int64 array of one configuration index per module."""
+def as_config(value, name: str, n_modules: int, batch: bool = False) -> np.ndarray:
+    """An int64 array of one configuration index per module: shape (N,), or
+    (P, N) for a batch. Index ranges are checked by the core."""
     a = np.asarray(value)
     if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
         raise DahmError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
-    if a.shape != (n_modules,):
+    if batch and (a.ndim != 2 or a.shape[1] != n_modules):
+        raise DahmError(f"{name} must have shape (P, {n_modules}), one row per configuration, got {a.shape}")
+    if not batch and a.shape != (n_modules,):
         raise DahmError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
     if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
         raise DahmError(f"{name} holds a negative or too large index")

@@ -86,6 +86,15 @@ def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, see
     return m._core.real_targets(_obstacles(obstacles), cv.as_int(count, "count"), cv.as_seed(seed))
 
 
+def evaluate(m: Manipulator, target, configs, obstacles: ObstacleGrid | None = None, L: float = 0.1):
+    """For a (P, N) batch of configurations: the normalised distance D of each
+    end frame to `target` and C* (0 without obstacles), in one core call."""
+    m = _manipulator(m)
+    target = cv.as_matrix(target, "target", m.dim)
+    rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
+    return m._core.evaluate(target, _obstacles(obstacles), rows, cv.as_float(L, "L", 0.0))
+
+
 def distance(g1, g2, L: float = 0.1) -> float:
     """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ the angle of R1ᵀR2 (not normalised)."""
     a = np.asarray(g1)

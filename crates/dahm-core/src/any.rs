@@ -266,6 +266,31 @@ impl AnyManipulator {
         })
     }
 
+    /// For a batch of configurations (flat, one row of `n_modules` each): the
+    /// normalised distance of each end frame to `target`, and C* when a grid
+    /// is given (0 without one). The GA evaluates a population in one call.
+    pub fn evaluate(&self, target: &[f64], obstacles: Option<&AnyGrid>, configs: &[i64], l: f64) -> Result<(Vec<f64>, Vec<usize>)> {
+        if !(l.is_finite() && l >= 0.0) {
+            return Err(invalid!("L must be a finite number >= 0, got {l}"));
+        }
+        let n = self.n_modules();
+        if configs.len() % n != 0 {
+            return Err(invalid!("configs must have {n} indices per row"));
+        }
+        with_grid!(self, obstacles, |m, g| {
+            let target = Frame::from_homogeneous(target, "target")?;
+            let metric = m.metric(l);
+            let mut distances = Vec::with_capacity(configs.len() / n);
+            let mut cells = Vec::with_capacity(configs.len() / n);
+            for row in configs.chunks_exact(n) {
+                let config = config_of(m, row)?;
+                distances.push(metric.distance(&m.forward(&config), &target));
+                cells.push(g.map_or(0, |g| g.collision_cells(m, &config)));
+            }
+            Ok((distances, cells))
+        })
+    }
+
     pub fn first_collision(&self, obstacles: &AnyGrid, config: &[i64]) -> Result<Option<usize>> {
         with_grid!(self, Some(obstacles), |m, g| {
             let g = g.expect("a grid was given");

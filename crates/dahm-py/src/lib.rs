@@ -218,6 +218,22 @@ impl Manipulator {
             .into_pyobject(py)
     }
 
+    /// `(distances, cells)` for a `(P, N)` batch of configurations.
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        target: PyReadonlyArrayDyn<'_, f64>,
+        grid: Option<PyRef<'_, Grid>>,
+        configs: PyReadonlyArrayDyn<'_, i64>,
+        l: f64,
+    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>)> {
+        let (target, configs) = (flat(&target), flat(&configs));
+        let grid = grid.as_ref().map(|g| &g.0);
+        let (d, c) = py.detach(|| self.0.evaluate(&target, grid, &configs, l)).map_err(err)?;
+        let rows = d.len();
+        Ok((array(py, d, &[rows]), array(py, c.into_iter().map(|v| v as i64).collect(), &[rows])))
+    }
+
     fn real_targets<'py>(
         &self,
         py: Python<'py>,
