@@ -11,7 +11,7 @@ from .model import Manipulator
 from .obstacles import ObstacleGrid
 from .solution import Solution, TraceStep
 
-METHODS = ("suthakorn", "two-by-two", "iteration", "paper")
+METHODS = ("suthakorn", "two-by-two", "iteration", "paper", "ga")
 MEANS = ("module-means", "workspace-mean")
 
 
@@ -45,7 +45,9 @@ def solve(
     method="paper", one whose module areas also avoid the obstacles [3.2].
 
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
-    obstacles ignored but reported) or "paper" (SPEC 6).
+    obstacles ignored but reported), "paper" (SPEC 6) or "ga" (the genetic
+    algorithm baseline, SPEC 7: F = D + weight·C*; iterations, mean and
+    max_loops do not apply).
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -55,6 +57,18 @@ def solve(
         raise DahmError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
     if mean not in MEANS:
         raise DahmError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
+    # --- "ga": the genetic-algorithm baseline (SPEC 7, python/dahm/ga.py) ---
+    if method == "ga":
+        from . import ga
+
+        cv.as_int(iterations, "iterations")
+        cv.as_int(max_loops, "max_loops", 1)
+        _obstacles(obstacles)  # type check; the core checks dimensions and the target on the first evaluate
+        return ga.solve(
+            m, target, obstacles, weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
+            L=cv.as_float(L, "L", 0.0),
+        )
+    # --- end "ga" ---
     config, end_frame, error, collision_free, status, loops, seconds, trace = m._core.solve(
         target,
         _obstacles(obstacles),

@@ -1,4 +1,4 @@
-"""The `dahm` command: `dahm solve` (the main job), `dahm info`."""
+"""The `dahm` command: `dahm solve` (the main job), `dahm info`, `dahm bench`."""
 
 from __future__ import annotations
 
@@ -112,6 +112,37 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
+# --- `dahm bench`: run benches/paper.py of a source checkout ---
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Locate benches/paper.py (in --repo, else the current directory or one
+    of its parents) and run its main() with the given options."""
+    import os
+    import runpy
+    from pathlib import Path
+
+    if args.repo is not None:
+        candidates = [Path(args.repo)]
+    else:
+        here = Path.cwd().resolve()
+        candidates = [here, *here.parents]
+    script = next((c / "benches" / "paper.py" for c in candidates if (c / "benches" / "paper.py").is_file()), None)
+    if script is None:
+        where = f"in {args.repo}" if args.repo is not None else f"in {Path.cwd()} or its parents"
+        raise DahmError(f"benches/paper.py not found {where}: run `dahm bench` in a dahm source checkout "
+                        "or pass --repo PATH")
+    argv = ["--out", args.out]
+    if args.quick:
+        argv.append("--quick")
+    if args.parts is not None:
+        argv += ["--parts", args.parts]
+    if args.targets is not None:
+        argv += ["--targets", str(args.targets)]
+    os.environ["DAHM_BENCH_VIA_CLI"] = "1"
+    bench = runpy.run_path(str(script), run_name="dahm_bench")
+    return int(bench["main"](argv) or 0)
+# --- end `dahm bench` ---
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="dahm", description="Obstacle avoidance for discretely actuated hyper-redundant manipulators.")
     sub = p.add_subparsers(dest="command")
@@ -120,7 +151,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--modules", type=int, default=20, help="number of modules (default 20)")
     s.add_argument("--field", choices=("p", "s", "none"), default="s")
     s.add_argument("--divisions", type=int, default=None, help="grid divisions per axis (default 4 x modules)")
-    s.add_argument("--seed", type=int, default=0, help="seed of the target and of the solver (default 0)")
+    s.add_argument("--seed", type=int, default=7, help="seed of the target and of the solver (default 7, a problem that needs six escapes)")
     s.add_argument("--target", type=float, nargs="+", metavar="V", help="explicit target: x y theta (2D) or x y z rx ry rz (3D)")
     s.add_argument("--method", choices=METHODS, default="paper")
     s.add_argument("--mean", choices=MEANS, default="module-means")
@@ -132,6 +163,13 @@ def parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="print the paper's two manipulators")
     i.add_argument("--modules", type=int, default=20)
     i.set_defaults(run=cmd_info)
+    b = sub.add_parser("bench", help="reproduce the paper's Table 2 and Figures 9-10 (runs benches/paper.py)")
+    b.add_argument("--quick", action="store_true", help="about 10 targets per case (a few minutes at most)")
+    b.add_argument("--out", default="bench-results", help="output folder (default bench-results/)")
+    b.add_argument("--repo", default=None, help="the dahm source checkout holding benches/paper.py (default: search upwards from .)")
+    b.add_argument("--parts", default=None, help="comma-separated subset of table2,fig9,fig10,speed")
+    b.add_argument("--targets", type=int, default=None, help="targets per case (overrides the default)")
+    b.set_defaults(run=cmd_bench)
     return p
 
 

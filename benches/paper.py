@@ -1,0 +1,550 @@
+"""Reproduce the numerical results of the paper [4.2]: Table 2, Figure 9,
+Figure 10, and a speed comparison with the plain-Python reference.
+
+    python benches/paper.py [--quick] [--out DIR] [--parts table2,fig9,fig10,speed]
+    dahm bench [--quick] [--out DIR]            # the same, through the CLI
+
+Writes into DIR (default bench-results/): summary.md (everything), one
+markdown file per part (table2.md, fig9.md, fig10.md, speed.md), fig9.png,
+fig10.png and raw.json (every sample). Needs matplotlib and tqdm
+(`pip install '.[bench]'`). Single-threaded: the core does not spawn threads.
+
+Every target is a real target (SPEC 8) drawn by `dahm.real_targets` with a
+seed named per case below; problem k (0-based) of a case is solved with
+`seed=k` by every method, so each number can be re-run alone with
+`dahm.solve(..., seed=k)`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from collections import Counter
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import dahm
+from dahm import reference as ref
+
+# ---------------------------------------------------------------- settings
+
+N_MODULES = 20
+DIVISIONS = 80  # 4·N [4.1]
+HALF_SIZE = 1.5  # L_max of the paper's manipulators
+WEIGHT = 0.5
+ITERATIONS = 10
+MAX_LOOPS = 1000  # the default of dahm.solve, used for Table 2 and Figure 10
+SPEED_MAX_LOOPS = 100  # both sides of the speed comparison
+
+# Seeds of the real targets, one per case ("a seed names a sample").
+TABLE2_SEEDS = {("2D", "P"): 201, ("2D", "S"): 202, ("3D", "P"): 203, ("3D", "S"): 204}
+FIG9_SEEDS = {"2D": 91, "3D": 92}  # real targets without obstacles
+
+FULL = dict(targets=100, fig9_targets=100, iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30), speed_targets=10, offline_repeats=21)
+QUICK = dict(targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5)
+
+# Table 2 of the paper: offline, online, total CPU time (s), error, unacceptable answers.
+PAPER_TABLE2 = {
+    ("2D", "P", "paper"): (0.0034, 0.0950, 0.0984, 0.0537, 0),
+    ("2D", "P", "ga"): (0.0036, 2.5970, 2.6006, 0.1217, 0),
+    ("2D", "S", "paper"): (0.0069, 0.2039, 0.2108, 0.0632, 0),
+    ("2D", "S", "ga"): (0.0077, 2.6802, 2.6879, 0.2464, 0),
+    ("3D", "P", "paper"): (0.1717, 0.2109, 0.3827, 0.0603, 0),
+    ("3D", "P", "ga"): (0.1706, 7.3702, 7.5408, 0.3725, 1),
+    ("3D", "S", "paper"): (0.4375, 0.8287, 1.2662, 0.1321, 0),
+    ("3D", "S", "ga"): (0.4214, 7.4037, 7.8252, 0.6579, 3),
+}
+
+FIG9_METHODS = (  # (label, method, mean)
+    ("Su-M module-means", "suthakorn", "module-means"),
+    ("Su-M workspace-mean", "suthakorn", "workspace-mean"),
+    ("Tw-M module-means", "two-by-two", "module-means"),
+    ("Tw-M workspace-mean", "two-by-two", "workspace-mean"),
+    ("It-M module-means", "iteration", "module-means"),
+    ("It-M workspace-mean", "iteration", "workspace-mean"),
+    ("GA-M", "ga", "module-means"),
+)
+
+DIMS = ("2D", "3D")
+FIELDS = ("P", "S")
+
+
+# ---------------------------------------------------------------- helpers
+
+
+def need(module: str):
+    try:
+        return __import__(module)
+    except ImportError:
+        sys.exit(f"benches/paper.py needs {module}: pip install '.[bench]' (matplotlib, tqdm)")
+
+
+def progress(iterable, desc: str, total: int | None = None):
+    from tqdm import tqdm
+
+    return tqdm(iterable, desc=desc, total=total, file=sys.stderr, leave=False, dynamic_ncols=True, mininterval=1.0)
+
+
+def manipulator(dim: str):
+    return dahm.Manipulator.vgt(N_MODULES) if dim == "2D" else dahm.Manipulator.rps(N_MODULES)
+
+
+def grid(dim: str, field: str | None):
+    if field is None:
+        return None
+    make = dahm.ObstacleGrid.p_field if field == "P" else dahm.ObstacleGrid.s_field
+    return make(dim=2 if dim == "2D" else 3, n=DIVISIONS, half_size=HALF_SIZE)
+
+
+def case_name(dim: str, field: str | None = None) -> str:
+    robot = "2D VGT" if dim == "2D" else "3D 3-RPS"
+    return robot if field is None else f"{robot}, {field}-field"
+
+
+def record(sol: dahm.Solution, k: int) -> dict:
+    rec = dict(k=k, error=sol.error, collision_free=sol.collision_free, status=sol.status, loops=sol.loops,
+               online_seconds=sol.online_seconds)
+    if sol.status == "loop-limit":
+        rec["cycle"] = cycle_of(sol)
+    return rec
+
+
+def cycle_of(sol: dahm.Solution, last: int = 50) -> dict:
+    """The m_col / m_pos values (1-based, as the paper prints them) of the last
+    `last` escaping steps of a run that hit the loop limit."""
+    esc = [s for s in sol.trace if s.step == "escaping"][-last:]
+    return dict(m_col=sorted({s.m_col + 1 for s in esc}), m_pos=sorted({s.m_pos + 1 for s in esc}))
+
+
+def summary(recs: list[dict]) -> dict:
+    acc = [r["error"] for r in recs if r["collision_free"]]
+    times = [r["online_seconds"] for r in recs]
+    return dict(
+        n=len(recs),
+        n_acc=len(acc),
+        unacceptable=len(recs) - len(acc),
+        error=statistics.fmean(acc) if acc else float("nan"),
+        error_all=statistics.fmean(r["error"] for r in recs) if recs else float("nan"),
+        time=statistics.fmean(times) if times else float("nan"),
+        time_median=statistics.median(times) if times else float("nan"),
+        time_ok=statistics.fmean([r["online_seconds"] for r in recs if r["status"] == "ok"] or [float("nan")]),
+        status=dict(Counter(r["status"] for r in recs)),
+        loops=statistics.fmean(r["loops"] for r in recs) if recs else float("nan"),
+    )
+
+
+def md_table(headers: list[str], rows: list[list]) -> str:
+    out = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def ms(seconds: float) -> str:
+    """Milliseconds, three significant digits."""
+    if seconds != seconds:
+        return "–"
+    v = seconds * 1e3
+    return f"{v:.3g}" if v >= 1e-3 else f"{v:.2e}"
+
+
+def num(x: float, digits: int = 4) -> str:
+    return "–" if x != x else f"{x:.{digits}f}"
+
+
+def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
+    """Wall time of the offline part [3.1]: the manipulator's tables (module
+    frames, centres, radii, mean frames; built once for equal modules) and the
+    obstacle grid. Median and first of `repeats` builds."""
+    samples = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        manipulator(dim)
+        grid(dim, field)
+        samples.append(time.perf_counter() - t)
+    return dict(median=statistics.median(samples), first=samples[0], n=repeats)
+
+
+# ---------------------------------------------------------------- the parts
+
+
+def run_table2(cfg) -> dict:
+    out = {}
+    n = cfg["targets"]
+    for dim in DIMS:
+        m = manipulator(dim)
+        for field in FIELDS:
+            g = grid(dim, field)
+            seed = TABLE2_SEEDS[(dim, field)]
+            frames, _ = dahm.real_targets(m, g, n, seed)
+            offline = timed_offline(dim, field, cfg["offline_repeats"])
+            paper, ga = [], []
+            for k in progress(range(n), f"Table 2 {case_name(dim, field)}"):
+                paper.append(record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS,
+                                               weight=WEIGHT, seed=k, max_loops=MAX_LOOPS), k))
+                ga.append(record(dahm.solve(m, frames[k], g, method="ga", weight=WEIGHT, seed=k), k))
+            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, offline=offline,
+                                         paper=paper, ga=ga)
+    return out
+
+
+def run_fig9(cfg) -> dict:
+    out = {}
+    n = cfg["fig9_targets"]
+    for dim in DIMS:
+        m = manipulator(dim)
+        frames, _ = dahm.real_targets(m, None, n, FIG9_SEEDS[dim])
+        res = {}
+        for label, method, mean in progress(FIG9_METHODS, f"Figure 9 {dim}"):
+            res[label] = [record(dahm.solve(m, frames[k], None, method=method, iterations=ITERATIONS,
+                                            weight=WEIGHT, seed=k, mean=mean), k) for k in range(n)]
+        out[dim] = dict(seed=FIG9_SEEDS[dim], results=res)
+    return out
+
+
+def run_fig10(cfg) -> dict:
+    out = {}
+    n = cfg["targets"]
+    for dim in DIMS:
+        m = manipulator(dim)
+        for field in FIELDS:
+            g = grid(dim, field)
+            seed = TABLE2_SEEDS[(dim, field)]
+            frames, _ = dahm.real_targets(m, g, n, seed)
+            res = {}
+            for it in progress(cfg["iterations"], f"Figure 10 {case_name(dim, field)}"):
+                res[it] = [record(dahm.solve(m, frames[k], g, method="paper", iterations=it, weight=WEIGHT,
+                                             seed=k, max_loops=MAX_LOOPS), k) for k in range(n)]
+            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, results=res)
+    return out
+
+
+def run_speed(cfg) -> dict:
+    """The Rust core against the plain-Python reference on the same problems
+    (the first targets of each Table 2 case), same seeds, max_loops=100."""
+    out = {}
+    n = cfg["speed_targets"]
+    for dim in DIMS:
+        m = manipulator(dim)
+        rm = ref.Manipulator.vgt(N_MODULES) if dim == "2D" else ref.Manipulator.rps(N_MODULES)
+        for field in FIELDS:
+            g = grid(dim, field)
+            make = ref.ObstacleGrid.p_field if field == "P" else ref.ObstacleGrid.s_field
+            rg = make(dim=2 if dim == "2D" else 3, n=DIVISIONS, half_size=HALF_SIZE)
+            frames, _ = dahm.real_targets(m, g, n, TABLE2_SEEDS[(dim, field)])
+            rows = []
+            for k in progress(range(n), f"Speed {case_name(dim, field)}"):
+                kw = dict(method="paper", iterations=ITERATIONS, weight=WEIGHT, seed=k, max_loops=SPEED_MAX_LOOPS)
+                t = time.perf_counter()
+                a = dahm.solve(m, frames[k], g, **kw)
+                core_wall = time.perf_counter() - t
+                t = time.perf_counter()
+                b = ref.solve(rm, frames[k], rg, **kw)
+                ref_wall = time.perf_counter() - t
+                rows.append(dict(k=k, core_online=a.online_seconds, core_wall=core_wall,
+                                 ref_online=b.online_seconds, ref_wall=ref_wall, status=a.status,
+                                 loops=a.loops, same=bool(np.array_equal(a.config, b.config)
+                                                          and a.status == b.status and a.loops == b.loops)))
+            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=TABLE2_SEEDS[(dim, field)], rows=rows)
+    return out
+
+
+# ---------------------------------------------------------------- reports
+
+
+def report_table2(res: dict) -> str:
+    head = ["case", "method", "offline (ms)", "online mean (ms)", "total (ms)", "error (mean, n acc.)",
+            "unacceptable", "status ok / no-escape / loop-limit", "paper: offline / online / total (ms)",
+            "paper: error", "paper: unacc."]
+    rows = []
+    notes = []
+    for key, c in res.items():
+        dim, field = c["dim"], c["field"]
+        off = c["offline"]["median"]
+        for method in ("paper", "ga"):
+            s = summary(c[method])
+            p = PAPER_TABLE2[(dim, field, method)]
+            st = s["status"]
+            status = (f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}"
+                      if method == "paper" else "– (GA)")
+            rows.append([
+                case_name(dim, field) + f" (seed {c['seed']})", "proposed" if method == "paper" else "GA",
+                ms(off), ms(s["time"]), ms(off + s["time"]), f"{num(s['error'])} (n={s['n_acc']})",
+                f"{s['unacceptable']} of {s['n']}", status,
+                f"{p[0] * 1e3:.1f} / {p[1] * 1e3:.1f} / {p[2] * 1e3:.1f}", f"{p[3]:.4f}", f"{p[4]} of 100",
+            ])
+        s = summary(c["paper"])
+        cyc = [r for r in c["paper"] if r["status"] == "loop-limit"]
+        if cyc:
+            desc = "; ".join(f"k={r['k']}: m_col {r['cycle']['m_col']}, m_pos {r['cycle']['m_pos']}" for r in cyc)
+            notes.append(f"- {case_name(dim, field)}: {len(cyc)} of {s['n']} proposed-method runs hit the loop limit "
+                         f"({MAX_LOOPS} loops); modules (1-based) in their last 50 escaping steps: {desc}.")
+        noesc = [r["k"] for r in c["paper"] if r["status"] == "no-escape"]
+        if noesc:
+            notes.append(f"- {case_name(dim, field)}: no-escape for k = {noesc}.")
+    detail_head = ["case", "method", "n", "online median (ms)", "online mean over status ok (ms)",
+                   "mean loops", "error mean incl. unacceptable", "offline first build (ms)"]
+    detail = []
+    for key, c in res.items():
+        for method in ("paper", "ga"):
+            s = summary(c[method])
+            detail.append([case_name(c["dim"], c["field"]), "proposed" if method == "paper" else "GA", s["n"],
+                           ms(s["time_median"]), ms(s["time_ok"]) if method == "paper" else "–",
+                           f"{s['loops']:.1f}" if method == "paper" else "–", num(s["error_all"]),
+                           ms(c["offline"]["first"])])
+    n_off = next(iter(res.values()))["offline"]["n"]
+    text = [
+        "## Table 2: obstacle avoidance, proposed method and GA",
+        "",
+        f"Each case: {next(iter(res.values()))['paper'].__len__()} real targets (`dahm.real_targets`, seed per case "
+        f"as shown), problem k solved with `seed=k`; proposed method with iterations={ITERATIONS}, W={WEIGHT}, "
+        f"max_loops={MAX_LOOPS}; GA population 20, 100 generations, 2 elites, crossover fraction 0.8, W={WEIGHT}. "
+        f"Offline = median wall time of {n_off} builds of the manipulator's tables and the grid (the same tables "
+        "serve both methods). Online = mean of `online_seconds` over all problems (acceptable or not). Error = "
+        "mean normalised D over the acceptable (collision-free) answers, n acc. = how many. Times in ms; the "
+        "paper's in ms converted from its seconds (MATLAB, Intel 1.66 GHz).",
+        "",
+        md_table(head, rows),
+        "",
+        *notes,
+        "",
+        "Details:",
+        "",
+        md_table(detail_head, detail),
+    ]
+    return "\n".join(text)
+
+
+def report_fig9(res: dict) -> str:
+    head = ["case", "method", "n", "error mean", "error median", "time mean (ms)", "time median (ms)"]
+    rows = []
+    for dim, c in res.items():
+        for label, recs in c["results"].items():
+            s = summary(recs)
+            errs = [r["error"] for r in recs]
+            rows.append([f"{case_name(dim)} (seed {c['seed']})", label, s["n"], num(s["error"]),
+                         num(statistics.median(errs)), ms(s["time"]), ms(s["time_median"])])
+    return "\n".join([
+        "## Figure 9: inverse kinematics without obstacles",
+        "",
+        f"Real targets without obstacles (uniform random configurations), problem k solved with `seed=k`; "
+        f"It-M with {ITERATIONS} iterations; GA F = D. Error = normalised D (every answer is acceptable "
+        "without obstacles). Time = `online_seconds`.",
+        "",
+        md_table(head, rows),
+    ])
+
+
+def report_fig10(res: dict) -> str:
+    head = ["case", "iterations", "n", "error mean (n acc.)", "unacceptable", "ok / no-escape / loop-limit",
+            "time mean (ms)", "time median (ms)", "mean loops"]
+    rows = []
+    for key, c in res.items():
+        for it, recs in c["results"].items():
+            s = summary(recs)
+            st = s["status"]
+            rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", it, s["n"],
+                         f"{num(s['error'])} (n={s['n_acc']})", s["unacceptable"],
+                         f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
+                         ms(s["time"]), ms(s["time_median"]), f"{s['loops']:.1f}"])
+    return "\n".join([
+        "## Figure 10: proposed method against the number of iterations",
+        "",
+        f"The Table 2 targets (same seeds), W={WEIGHT}, max_loops={MAX_LOOPS}, problem k solved with `seed=k`. "
+        "Error over the acceptable answers; time = mean `online_seconds` over all answers.",
+        "",
+        md_table(head, rows),
+    ])
+
+
+def report_speed(res: dict) -> str:
+    head = ["case", "n", "statuses", "core online median (ms)", "core call median (ms)",
+            "reference median (ms)", "ratio ref / core online", "ratio ref / core call", "identical answers"]
+    rows = []
+    ratios = []
+    for key, c in res.items():
+        r = c["rows"]
+        co = statistics.median(x["core_online"] for x in r)
+        cw = statistics.median(x["core_wall"] for x in r)
+        ro = statistics.median(x["ref_online"] for x in r)
+        ratios += [x["ref_online"] / x["core_online"] for x in r]
+        st = Counter(x["status"] for x in r)
+        rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", len(r),
+                     ", ".join(f"{k} {v}" for k, v in sorted(st.items())), ms(co), ms(cw), ms(ro),
+                     f"{ro / co:.0f}×", f"{ro / cw:.0f}×", f"{sum(x['same'] for x in r)} of {len(r)}"])
+    return "\n".join([
+        "## Speed: Rust core against the plain-Python reference",
+        "",
+        f"Proposed method, iterations={ITERATIONS}, W={WEIGHT}, max_loops={SPEED_MAX_LOOPS} on both sides, the first "
+        "targets of each Table 2 case, same seeds, run one after the other in the same process. "
+        "`core online` is the core's own `online_seconds`; `core call` is the wall time of the whole "
+        "`dahm.solve` call (argument checks and conversions included); the reference's is its "
+        "`online_seconds`. Identical = same configuration, status and loop count.",
+        "",
+        md_table(head, rows),
+        "",
+        f"Median of the per-problem ratios (reference / core online), n={len(ratios)}: "
+        f"{statistics.median(ratios):.0f}×." if ratios else "",
+    ])
+
+
+# ---------------------------------------------------------------- plots
+
+
+def plot_fig9(res: dict, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
+    colors = ["#4c72b0", "#4c72b0", "#dd8452", "#dd8452", "#55a868", "#55a868", "#c44e52"]
+    hatches = ["", "//", "", "//", "", "//", ""]
+    for row, (dim, c) in enumerate(res.items()):
+        labels = list(c["results"])
+        sums = [summary(c["results"][lab]) for lab in labels]
+        x = np.arange(len(labels))
+        short = [lab.replace(" module-means", "\nmod.-means").replace(" workspace-mean", "\nws-mean") for lab in labels]
+        for col, (key, ylabel, scale) in enumerate((("error", "mean error (normalised D)", 1.0),
+                                                     ("time", "mean CPU time (ms, log)", 1e3))):
+            ax = axes[row, col]
+            vals = [s[key] * scale for s in sums]
+            bars = ax.bar(x, vals, color=colors, hatch=hatches, edgecolor="black", linewidth=0.6)
+            ax.set_xticks(x, short, fontsize=8)
+            ax.set_ylabel(ylabel)
+            if key == "time":
+                ax.set_yscale("log")
+            for b, v in zip(bars, vals):
+                ax.annotate(f"{v:.3g}", (b.get_x() + b.get_width() / 2, v), ha="center", va="bottom", fontsize=7)
+            ax.set_title(f"({'ab'[row]}) {case_name(dim)}: {'error' if key == 'error' else 'online time'}"
+                         f" (n={sums[0]['n']} targets)", fontsize=10)
+    fig.suptitle("Figure 9 (dahm): inverse kinematics without obstacles", fontsize=12)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_fig10(res: dict, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    for col, dim in enumerate(DIMS):
+        ax = axes[col]
+        ax2 = ax.twinx()
+        n = None
+        for field, marker in (("P", "+"), ("S", "s")):
+            c = res.get(f"{dim}-{field}")
+            if c is None:
+                continue
+            its = list(c["results"])
+            sums = [summary(c["results"][it]) for it in its]
+            n = sums[0]["n"]
+            ax.plot(its, [s["error"] for s in sums], "-", marker=marker, color="black", mfc="none",
+                    markersize=8, label=f"{field}-field error")
+            ax2.plot(its, [s["time"] * 1e3 for s in sums], "--", marker=marker, color="tab:blue", mfc="none",
+                     markersize=8, label=f"{field}-field time")
+        ax.set_xlabel("number of iterations")
+        ax.set_ylabel("mean error over acceptable answers (solid)")
+        ax2.set_ylabel("mean online time, ms (dashed)", color="tab:blue")
+        ax.set_ylim(bottom=0)
+        ax2.set_ylim(bottom=0)
+        ax.set_title(f"({'ab'[col]}) {case_name(dim)}, n={n} targets per field", fontsize=10)
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = ax2.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
+    fig.suptitle("Figure 10 (dahm): proposed method against the number of iterations", fontsize=12)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- main
+
+
+def machine() -> str:
+    lines = [f"- {platform.platform()}, Python {platform.python_version()}, NumPy {np.__version__}, "
+             f"dahm {dahm.__version__}", f"- CPUs: {os.cpu_count()} (`os.cpu_count()`)"]
+    try:
+        model = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
+        lines.append(f"- CPU model: {model}")
+    except (OSError, StopIteration):
+        pass
+    return "\n".join(lines)
+
+
+PARTS = ("table2", "fig9", "fig10", "speed")
+
+
+def parse(argv):
+    p = argparse.ArgumentParser(prog="benches/paper.py", description=__doc__.split("\n\n")[0])
+    p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (a few minutes at most)")
+    p.add_argument("--out", default="bench-results", help="output folder (default bench-results/)")
+    p.add_argument("--parts", default=",".join(PARTS), help=f"comma-separated subset of {','.join(PARTS)}")
+    p.add_argument("--targets", type=int, default=None, help="targets per case for Table 2 / Figure 10 / Figure 9")
+    args = p.parse_args(argv)
+    parts = [s.strip() for s in args.parts.split(",") if s.strip()]
+    bad = [s for s in parts if s not in PARTS]
+    if bad:
+        p.error(f"unknown part(s) {', '.join(bad)}: choose from {', '.join(PARTS)}")
+    args.parts = parts
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    need("tqdm")
+    matplotlib = need("matplotlib")
+    matplotlib.use("Agg")
+    cfg = dict(QUICK if args.quick else FULL)
+    if args.targets is not None:
+        cfg["targets"] = cfg["fig9_targets"] = args.targets
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    command = "dahm bench" if os.environ.get("DAHM_BENCH_VIA_CLI") else "python benches/paper.py"
+    command += " " + " ".join(argv if argv is not None else sys.argv[1:])
+    started = time.time()
+    t0 = time.perf_counter()
+    raw, sections, durations = {}, [], {}
+    runners = dict(table2=(run_table2, report_table2), fig9=(run_fig9, report_fig9),
+                   fig10=(run_fig10, report_fig10), speed=(run_speed, report_speed))
+    for part in args.parts:
+        t = time.perf_counter()
+        run, report = runners[part]
+        raw[part] = run(cfg)
+        durations[part] = time.perf_counter() - t
+        text = report(raw[part])
+        (out / f"{part}.md").write_text(text + "\n")
+        sections.append(text)
+        print(f"{part}: {durations[part]:.1f} s", file=sys.stderr)
+        if part == "fig9":
+            plot_fig9(raw[part], out / "fig9.png")
+            sections.append("![Figure 9](fig9.png)")
+        if part == "fig10":
+            plot_fig10(raw[part], out / "fig10.png")
+            sections.append("![Figure 10](fig10.png)")
+    total = time.perf_counter() - t0
+
+    head = [
+        "# dahm: the paper's numerical results" + (" (quick run)" if args.quick else ""),
+        "",
+        f"Command: `{command.strip()}`; started {time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(started))}; "
+        f"took {total:.1f} s ({', '.join(f'{k} {v:.1f} s' for k, v in durations.items())}).",
+        "",
+        machine(),
+        "",
+        f"Settings: {json.dumps({k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()})}",
+    ]
+    (out / "summary.md").write_text("\n\n".join(["\n".join(head), *sections]) + "\n")
+    with open(out / "raw.json", "w") as f:
+        json.dump(dict(settings={k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()},
+                       seconds=durations, results=raw), f, default=str)
+    print(f"wrote {out}/summary.md ({total:.1f} s)", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
