@@ -205,3 +205,69 @@ pub fn solve<const D: usize>(
         trace,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::module::Module;
+    use crate::targets::real_targets;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    fn vgt(n: usize) -> Manipulator<2> {
+        Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), n).unwrap()
+    }
+
+    #[test]
+    fn ok_answers_are_collision_free_and_traced() {
+        let m = vgt(20);
+        let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+        for (target, config) in real_targets(&m, Some(&grid), 20, 3).unwrap() {
+            assert_eq!(grid.first_collision(&m, &config), None, "real targets are collision-free");
+            let s = solve(&m, &target, Some(&grid), &Options::default()).unwrap();
+            assert_eq!(s.collision_free, s.status == Status::Ok);
+            assert_eq!(s.trace[0].kind, StepKind::InverseKinematics);
+            let passes = s.trace.iter().filter(|t| t.kind == StepKind::FirstCollision).count();
+            assert_eq!(passes, s.loops);
+            assert!((s.error - m.metric(0.1).distance(&m.forward(&s.config), &target)).abs() < 1e-15);
+            // The same seed gives the same answer.
+            assert_eq!(solve(&m, &target, Some(&grid), &Options::default()).unwrap().config, s.config);
+        }
+    }
+
+    #[test]
+    fn iterations_reduce_the_two_by_two_error() {
+        let m = vgt(20);
+        let mean_error = |method| {
+            let targets = real_targets(&m, None, 30, 9).unwrap();
+            let opts = Options { method, ..Options::default() };
+            targets.iter().map(|(t, _)| solve(&m, t, None, &opts).unwrap().error).sum::<f64>() / 30.0
+        };
+        let (su, tw, it) = (mean_error(Method::Suthakorn), mean_error(Method::TwoByTwo), mean_error(Method::Iteration));
+        assert!(it < tw && tw < su, "suthakorn {su}, two-by-two {tw}, iteration {it}");
+    }
+
+    #[test]
+    fn without_obstacles_one_pass_suffices() {
+        let m = vgt(7);
+        let (target, _) = real_targets(&m, None, 1, 1).unwrap().remove(0);
+        let s = solve(&m, &target, None, &Options::default()).unwrap();
+        assert_eq!((s.status, s.loops, s.collision_free), (Status::Ok, 1, true));
+        let single = vgt(1);
+        let (target, config) = real_targets(&single, None, 1, 2).unwrap().remove(0);
+        assert_eq!(solve(&single, &target, None, &Options::default()).unwrap().config, config);
+    }
+
+    #[test]
+    fn bad_options_are_errors() {
+        let m = vgt(3);
+        let t = m.forward(&[0, 0, 0]);
+        for opts in [
+            Options { max_loops: 0, ..Options::default() },
+            Options { weight: f64::NAN, ..Options::default() },
+            Options { l: -1.0, ..Options::default() },
+        ] {
+            assert!(solve(&m, &t, None, &opts).is_err());
+        }
+    }
+}
