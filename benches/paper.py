@@ -131,6 +131,7 @@ def summary(recs: list[dict]) -> dict:
         n_acc=len(acc),
         unacceptable=len(recs) - len(acc),
         error=statistics.fmean(acc) if acc else float("nan"),
+        error_se=statistics.stdev(acc) / len(acc) ** 0.5 if len(acc) > 1 else float("nan"),
         error_all=statistics.fmean(r["error"] for r in recs) if recs else float("nan"),
         time=statistics.fmean(times) if times else float("nan"),
         time_median=statistics.median(times) if times else float("nan"),
@@ -259,7 +260,7 @@ def run_speed(cfg) -> dict:
 
 
 def report_table2(res: dict) -> str:
-    head = ["case", "method", "offline (ms)", "online mean (ms)", "total (ms)", "error (mean, n acc.)",
+    head = ["case", "method", "offline (ms)", "online mean (ms)", "total (ms)", "error (mean ± s.e., n acc.)",
             "unacceptable", "status ok / no-escape / loop-limit", "paper: offline / online / total (ms)",
             "paper: error", "paper: unacc."]
     rows = []
@@ -275,7 +276,7 @@ def report_table2(res: dict) -> str:
                       if method == "paper" else "– (GA)")
             rows.append([
                 case_name(dim, field) + f" (seed {c['seed']})", "proposed" if method == "paper" else "GA",
-                ms(off), ms(s["time"]), ms(off + s["time"]), f"{num(s['error'])} (n={s['n_acc']})",
+                ms(off), ms(s["time"]), ms(off + s["time"]), f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})",
                 f"{s['unacceptable']} of {s['n']}", status,
                 f"{p[0] * 1e3:.1f} / {p[1] * 1e3:.1f} / {p[2] * 1e3:.1f}", f"{p[3]:.4f}", f"{p[4]} of 100",
             ])
@@ -298,6 +299,14 @@ def report_table2(res: dict) -> str:
                            ms(s["time_median"]), ms(s["time_ok"]) if method == "paper" else "–",
                            f"{s['loops']:.1f}" if method == "paper" else "–", num(s["error_all"]),
                            ms(c["offline"]["first"])])
+    common_head = ["case", "n (both acceptable)", "proposed error mean", "GA error mean", "proposed lower in"]
+    common = []
+    for key, c in res.items():
+        both = [(p["error"], g["error"]) for p, g in zip(c["paper"], c["ga"]) if p["collision_free"] and g["collision_free"]]
+        if both:
+            common.append([case_name(c["dim"], c["field"]), len(both), num(statistics.fmean(a for a, _ in both)),
+                           num(statistics.fmean(b for _, b in both)),
+                           f"{sum(a < b - 1e-12 for a, b in both)} of {len(both)}"])
     n_off = next(iter(res.values()))["offline"]["n"]
     text = [
         "## Table 2: obstacle avoidance, proposed method and GA",
@@ -307,7 +316,7 @@ def report_table2(res: dict) -> str:
         f"max_loops={MAX_LOOPS}; GA population 20, 100 generations, 2 elites, crossover fraction 0.8, W={WEIGHT}. "
         f"Offline = median wall time of {n_off} builds of the manipulator's tables and the grid (the same tables "
         "serve both methods). Online = mean of `online_seconds` over all problems (acceptable or not). Error = "
-        "mean normalised D over the acceptable (collision-free) answers, n acc. = how many. Times in ms; the "
+        "mean normalised D over the acceptable (collision-free) answers ± its standard error (sd/√n), n acc. = how many. Times in ms; the "
         "paper's in ms converted from its seconds (MATLAB, Intel 1.66 GHz).",
         "",
         md_table(head, rows),
@@ -317,18 +326,22 @@ def report_table2(res: dict) -> str:
         "Details:",
         "",
         md_table(detail_head, detail),
+        "",
+        "The two methods on the same problems (those both answered without collision):",
+        "",
+        md_table(common_head, common),
     ]
     return "\n".join(text)
 
 
 def report_fig9(res: dict) -> str:
-    head = ["case", "method", "n", "error mean", "error median", "time mean (ms)", "time median (ms)"]
+    head = ["case", "method", "n", "error mean ± s.e.", "error median", "time mean (ms)", "time median (ms)"]
     rows = []
     for dim, c in res.items():
         for label, recs in c["results"].items():
             s = summary(recs)
             errs = [r["error"] for r in recs]
-            rows.append([f"{case_name(dim)} (seed {c['seed']})", label, s["n"], num(s["error"]),
+            rows.append([f"{case_name(dim)} (seed {c['seed']})", label, s["n"], f"{num(s['error'])} ± {num(s['error_se'])}",
                          num(statistics.median(errs)), ms(s["time"]), ms(s["time_median"])])
     return "\n".join([
         "## Figure 9: inverse kinematics without obstacles",
@@ -342,7 +355,7 @@ def report_fig9(res: dict) -> str:
 
 
 def report_fig10(res: dict) -> str:
-    head = ["case", "iterations", "n", "error mean (n acc.)", "unacceptable", "ok / no-escape / loop-limit",
+    head = ["case", "iterations", "n", "error mean ± s.e. (n acc.)", "unacceptable", "ok / no-escape / loop-limit",
             "time mean (ms)", "time median (ms)", "mean loops"]
     rows = []
     for key, c in res.items():
@@ -350,14 +363,15 @@ def report_fig10(res: dict) -> str:
             s = summary(recs)
             st = s["status"]
             rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", it, s["n"],
-                         f"{num(s['error'])} (n={s['n_acc']})", s["unacceptable"],
+                         f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})", s["unacceptable"],
                          f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
                          ms(s["time"]), ms(s["time_median"]), f"{s['loops']:.1f}"])
     return "\n".join([
         "## Figure 10: proposed method against the number of iterations",
         "",
         f"The Table 2 targets (same seeds), W={WEIGHT}, max_loops={MAX_LOOPS}, problem k solved with `seed=k`. "
-        "Error over the acceptable answers; time = mean `online_seconds` over all answers.",
+        "Error over the acceptable answers; time = mean `online_seconds` over all answers (and its median; the "
+        "figure's lower panels also show the mean over the status-ok runs).",
         "",
         md_table(head, rows),
     ])
@@ -409,7 +423,7 @@ def plot_fig9(res: dict, path: Path) -> None:
         x = np.arange(len(labels))
         short = [lab.replace(" module-means", "\nmod.-means").replace(" workspace-mean", "\nws-mean") for lab in labels]
         for col, (key, ylabel, scale) in enumerate((("error", "mean error (normalised D)", 1.0),
-                                                     ("time", "mean CPU time (ms, log)", 1e3))):
+                                                     ("time", "mean online time (ms, log scale)", 1e3))):
             ax = axes[row, col]
             vals = [s[key] * scale for s in sums]
             bars = ax.bar(x, vals, color=colors, hatch=hatches, edgecolor="black", linewidth=0.6)
@@ -419,7 +433,8 @@ def plot_fig9(res: dict, path: Path) -> None:
                 ax.set_yscale("log")
             for b, v in zip(bars, vals):
                 ax.annotate(f"{v:.3g}", (b.get_x() + b.get_width() / 2, v), ha="center", va="bottom", fontsize=7)
-            ax.set_title(f"({'ab'[row]}) {case_name(dim)}: {'error' if key == 'error' else 'online time'}"
+            ax.set_title(f"({'ab'[row]}{'' if col == 0 else chr(39)}) {case_name(dim)}: "
+                         f"{'error' if key == 'error' else 'online time'}"
                          f" (n={sums[0]['n']} targets)", fontsize=10)
     fig.suptitle("Figure 9 (dahm): inverse kinematics without obstacles", fontsize=12)
     fig.tight_layout()
@@ -428,12 +443,16 @@ def plot_fig9(res: dict, path: Path) -> None:
 
 
 def plot_fig10(res: dict, path: Path) -> None:
+    """Top row as the paper's Figure 10 (error solid, mean time dashed);
+    bottom row: unacceptable answers and the mean time over status-ok runs
+    (the loop-limit runs dominate the plain mean)."""
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    fig, axes = plt.subplots(2, 2, figsize=(13, 10))
     for col, dim in enumerate(DIMS):
-        ax = axes[col]
-        ax2 = ax.twinx()
+        ax, bx = axes[0, col], axes[1, col]
+        ax2, bx2 = ax.twinx(), bx.twinx()
         n = None
         for field, marker in (("P", "+"), ("S", "s")):
             c = res.get(f"{dim}-{field}")
@@ -442,19 +461,30 @@ def plot_fig10(res: dict, path: Path) -> None:
             its = list(c["results"])
             sums = [summary(c["results"][it]) for it in its]
             n = sums[0]["n"]
-            ax.plot(its, [s["error"] for s in sums], "-", marker=marker, color="black", mfc="none",
-                    markersize=8, label=f"{field}-field error")
-            ax2.plot(its, [s["time"] * 1e3 for s in sums], "--", marker=marker, color="tab:blue", mfc="none",
-                     markersize=8, label=f"{field}-field time")
-        ax.set_xlabel("number of iterations")
+            kw = dict(marker=marker, mfc="none", markersize=8)
+            ax.plot(its, [s["error"] for s in sums], "-", color="black", label=f"{field}-field error", **kw)
+            ax2.plot(its, [s["time"] * 1e3 for s in sums], "--", color="tab:blue", label=f"{field}-field time", **kw)
+            bx.plot(its, [s["unacceptable"] for s in sums], "-", color="tab:red",
+                    label=f"{field}-field unacceptable", **kw)
+            bx2.plot(its, [s["time_ok"] * 1e3 for s in sums], ":", color="tab:blue",
+                     label=f"{field}-field time (ok runs)", **kw)
+        for a in (ax, bx):
+            a.set_xlabel("number of iterations")
         ax.set_ylabel("mean error over acceptable answers (solid)")
         ax2.set_ylabel("mean online time, ms (dashed)", color="tab:blue")
-        ax.set_ylim(bottom=0)
-        ax2.set_ylim(bottom=0)
+        bx.set_ylabel(f"unacceptable answers, count of {n} (solid)", color="tab:red")
+        bx2.set_ylabel("mean online time of status-ok runs, ms (dotted)", color="tab:blue")
+        for a in (ax, ax2, bx, bx2):
+            a.set_ylim(bottom=0)
+        bx.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_title(f"({'ab'[col]}) {case_name(dim)}, n={n} targets per field", fontsize=10)
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = ax2.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper right")
+        bx.set_title(f"({'ab'[col]}') {case_name(dim)}: unacceptable answers, time without loop-limit runs",
+                     fontsize=10)
+        for a, a2 in ((ax, ax2), (bx, bx2)):
+            h1, l1 = a.get_legend_handles_labels()
+            h2, l2 = a2.get_legend_handles_labels()
+            a.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2,
+                     frameon=False)
     fig.suptitle("Figure 10 (dahm): proposed method against the number of iterations", fontsize=12)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

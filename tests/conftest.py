@@ -254,3 +254,18 @@ def assert_same_solution(a, b, tol: float = 1e-12):
 @pytest.fixture(params=sorted(PAPER_CASES))
 def paper_case_pair(request):
     return paper_case(request.param)
+
+
+# Hypothesis: no example database, its caches in the temp dir (the suite writes nothing
+# into the repository),
+# derandomised so that a run is reproducible.
+import tempfile  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from hypothesis import settings as _hyp_settings  # noqa: E402
+from hypothesis.configuration import set_hypothesis_home_dir  # noqa: E402
+
+set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "dahm-tests-hypothesis")
+
+_hyp_settings.register_profile("dahm", database=None, derandomize=True, deadline=None)
+_hyp_settings.load_profile("dahm")

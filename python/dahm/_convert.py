@@ -12,16 +12,19 @@ import numpy as np
 from .errors import DahmError
 
 
-def as_int(value, name: str, lo: int = 0, hi: int | None = None) -> int:
+# The core counts in 64-bit integers.
+INT_LIMIT = 2**63
+
+
+def as_int(value, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     if isinstance(value, bool):
         raise DahmError(f"{name} must be an integer, got {value!r}")
     try:
         v = operator.index(value)
     except TypeError:
         raise DahmError(f"{name} must be an integer, got {value!r}") from None
-    if v < lo or (hi is not None and v >= hi):
-        bound = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
-        raise DahmError(f"{name} must be {bound}, got {v}")
+    if v < lo or v >= hi:
+        raise DahmError(f"{name} must be in [{lo}, {hi}), got {v}")
     return v
 
 
@@ -34,7 +37,7 @@ def as_float(value, name: str, lo: float | None = None) -> float:
         raise DahmError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise DahmError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v) or (lo is not None and v < lo):
         raise DahmError(f"{name} must be a finite number{f' >= {lo}' if lo is not None else ''}, got {value!r}")
@@ -47,22 +50,33 @@ def as_name(value, name: str) -> str:
     return value
 
 
+def as_array(value, name: str, dtype=None) -> np.ndarray:
+    """np.asarray that reports ragged or unconvertible input as a DahmError."""
+    try:
+        return np.asarray(value, dtype=dtype)
+    except (TypeError, ValueError, OverflowError) as e:
+        raise DahmError(f"{name} is not a rectangular array{' of numbers' if dtype else ''}: {e}") from None
+
+
+def as_real(value, name: str) -> np.ndarray:
+    """A new float64 array from real numbers (bool, int or float; a complex
+    or non-numeric input is an error, not silently cast)."""
+    a = as_array(value, name)
+    if a.dtype.kind not in "biuf":
+        raise DahmError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
+    return np.array(a, dtype=np.float64)
+
+
 def as_matrix(value, name: str, dim: int) -> np.ndarray:
     """A (dim+1, dim+1) float64 array; rigidity is checked by the core."""
-    try:
-        g = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise DahmError(f"{name} must be a {dim + 1}x{dim + 1} array of numbers") from None
+    g = as_real(value, name)
     if g.shape != (dim + 1, dim + 1):
         raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
     return g
 
 
 def as_float_array(value, name: str, ndim: int) -> np.ndarray:
-    try:
-        a = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise DahmError(f"{name} must be an array of numbers") from None
+    a = as_real(value, name)
     if a.ndim != ndim:
         raise DahmError(f"{name} must be a {ndim}-D array, got {a.ndim}-D")
     return a
@@ -71,7 +85,7 @@ def as_float_array(value, name: str, ndim: int) -> np.ndarray:
 def as_config(value, name: str, n_modules: int, batch: bool = False) -> np.ndarray:
     """An int64 array of one configuration index per module: shape (N,), or
     (P, N) for a batch. Index ranges are checked by the core."""
-    a = np.asarray(value)
+    a = as_array(value, name)
     if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
         raise DahmError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
     if batch and (a.ndim != 2 or a.shape[1] != n_modules):
@@ -84,9 +98,19 @@ def as_config(value, name: str, n_modules: int, batch: bool = False) -> np.ndarr
 
 
 def as_occupancy(value) -> np.ndarray:
-    a = np.asarray(value)
+    a = as_array(value, "occupancy")
     if a.dtype != np.bool_:
         raise DahmError(f"occupancy must be a bool array, got dtype {a.dtype}")
     if a.ndim not in (2, 3):
         raise DahmError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
     return np.array(a, dtype=np.bool_, order="C")
+
+
+def as_sequence(value, name: str) -> list:
+    """A list of the items of an iterable argument."""
+    if isinstance(value, (str, bytes)):
+        raise DahmError(f"{name} must be a sequence, got {value!r}")
+    try:
+        return list(value)
+    except TypeError:
+        raise DahmError(f"{name} must be a sequence, got {type(value).__name__}") from None

@@ -111,6 +111,6 @@ def evaluate(m: Manipulator, target, configs, obstacles: ObstacleGrid | None = N
 
 def distance(g1, g2, L: float = 0.1) -> float:
     """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ the angle of R1ᵀR2 (not normalised)."""
-    a = np.asarray(g1)
+    a = cv.as_array(g1, "g1")
     dim = a.shape[0] - 1 if a.ndim == 2 and a.shape[0] in (3, 4) else 2
     return _core.distance(dim, cv.as_matrix(g1, "g1", dim), cv.as_matrix(g2, "g2", dim), cv.as_float(L, "L", 0.0))

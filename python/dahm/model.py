@@ -18,7 +18,7 @@ PAPER_STATES = (1 / 20, 1.5 / 20)
 def _states(value, name: str) -> list[float]:
     try:
         states = [float(v) for v in value]
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise DahmError(f"{name} must be a sequence of lengths, got {value!r}") from None
     return states
 
@@ -42,7 +42,7 @@ class Module:
     @classmethod
     def rps(cls, a=PAPER_LINK, b=PAPER_LINK, legs=(PAPER_STATES,) * 3) -> Module:
         """The spatial 3-RPS module (Fig. 8); legs 1, 2, 3 (SPEC 2)."""
-        legs = list(legs)
+        legs = cv.as_sequence(legs, "legs")
         if len(legs) != 3:
             raise DahmError(f"legs must give the states of 3 legs, got {len(legs)}")
         states = [_states(leg, f"legs[{i}]") for i, leg in enumerate(legs)]
@@ -56,8 +56,7 @@ class Module:
         if frames.shape[1] not in (3, 4) or frames.shape[1] != frames.shape[2]:
             raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
         dim = frames.shape[1] - 1
-        if isinstance(corners, np.ndarray) and corners.ndim == 3:
-            corners = list(corners)
+        corners = cv.as_sequence(corners, "corners")
         corners = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(corners)]
         for j, c in enumerate(corners):
             if c.shape[1] != dim:
@@ -102,7 +101,7 @@ class Manipulator:
     __slots__ = ("_core", "_modules")
 
     def __init__(self, modules: Sequence[Module]):
-        modules = tuple(modules)
+        modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
             raise DahmError("a manipulator needs at least one module")
         for i, mod in enumerate(modules):

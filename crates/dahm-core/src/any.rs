@@ -314,6 +314,9 @@ impl AnyGrid {
         if shape.iter().any(|&s| s != n) {
             return Err(invalid!("occupancy must have the same size along every axis, got shape {shape:?}"));
         }
+        if n == 0 || n % 2 != 0 {
+            return Err(invalid!("occupancy must have an even, non-zero size along each axis, got shape {shape:?}"));
+        }
         Ok(match shape.len() {
             2 => AnyGrid::D2(ObstacleGrid::new(occupancy, n, half_size)?),
             _ => AnyGrid::D3(ObstacleGrid::new(occupancy, n, half_size)?),

@@ -1,13 +1,13 @@
 //! The paper's benchmark obstacle fields [4.1], cell for cell as SPEC 4.
 
 use crate::error::{invalid, Result};
-use crate::grid::ObstacleGrid;
+use crate::grid::{cell_count, ObstacleGrid};
 
-fn check_n(n: usize) -> Result<()> {
+fn check_n<const D: usize>(n: usize) -> Result<()> {
     if n < 32 || n % 2 != 0 {
-        return Err(invalid!("benchmark fields need an even n >= 32, got {n}"));
+        return Err(invalid!("benchmark fields need an even n >= 32, got n = {n}"));
     }
-    Ok(())
+    cell_count::<D>(n).map(|_| ())
 }
 
 /// Plus shapes every 10 cells, centred at (5 + 10a, 5 + 10b).
@@ -53,17 +53,17 @@ fn extrude<const D: usize>(occ2: Vec<bool>, n: usize) -> Vec<bool> {
 
 impl<const D: usize> ObstacleGrid<D> {
     pub fn p_field(n: usize, half_size: f64) -> Result<Self> {
-        check_n(n)?;
+        check_n::<D>(n)?;
         ObstacleGrid::new(extrude::<D>(p_field_2d(n), n), n, half_size)
     }
 
     pub fn s_field(n: usize, half_size: f64) -> Result<Self> {
-        check_n(n)?;
+        check_n::<D>(n)?;
         ObstacleGrid::new(extrude::<D>(s_field_2d(n), n), n, half_size)
     }
 
     pub fn empty(n: usize, half_size: f64) -> Result<Self> {
-        ObstacleGrid::new(vec![false; n.pow(D as u32)], n, half_size)
+        ObstacleGrid::new(vec![false; cell_count::<D>(n)?], n, half_size)
     }
 }
 

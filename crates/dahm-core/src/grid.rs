@@ -19,16 +19,29 @@ pub struct ObstacleGrid<const D: usize> {
     summed: Vec<u32>,
 }
 
+/// The most cells a grid may have: the summed-area table takes 4 bytes per
+/// cell, so this bounds a grid's memory near 700 MB.
+pub const MAX_CELLS: usize = 1 << 27;
+
+/// Checks a number of divisions per axis and returns the number of cells.
+pub fn cell_count<const D: usize>(n: usize) -> Result<usize> {
+    if n == 0 || n % 2 != 0 {
+        return Err(invalid!("the grid needs an even number n of divisions per axis, got n = {n}"));
+    }
+    match (n + 1).checked_pow(D as u32) {
+        Some(cells) if cells <= MAX_CELLS => Ok(n.pow(D as u32)),
+        _ => Err(invalid!("a grid of n = {n} divisions per axis in {D}D is too large (at most {MAX_CELLS} cells)")),
+    }
+}
+
 impl<const D: usize> ObstacleGrid<D> {
     pub fn new(occupancy: Vec<bool>, n: usize, half_size: f64) -> Result<Self> {
         if !(half_size.is_finite() && half_size > 0.0) {
             return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
         }
-        if n == 0 || n % 2 != 0 {
-            return Err(invalid!("the grid needs an even number of divisions per axis, got {n}"));
-        }
-        if occupancy.len() != n.pow(D as u32) {
-            return Err(invalid!("occupancy must hold n^{D} = {} cells, got {}", n.pow(D as u32), occupancy.len()));
+        let cells = cell_count::<D>(n)?;
+        if occupancy.len() != cells {
+            return Err(invalid!("occupancy must hold n^{D} = {cells} cells, got {}", occupancy.len()));
         }
         let summed = summed_area_table::<D>(&occupancy, n);
         Ok(ObstacleGrid { n, half_size, delta: (2.0 * half_size) / n as f64, occupancy, summed })

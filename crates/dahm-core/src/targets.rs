@@ -15,13 +15,16 @@ pub fn real_targets<const D: usize>(
     count: usize,
     seed: u64,
 ) -> Result<Vec<(Frame<D>, Vec<usize>)>> {
+    let mut targets = Vec::new();
+    targets
+        .try_reserve_exact(count)
+        .map_err(|_| Error::Invalid(format!("count = {count} real targets do not fit in memory")))?;
     let mut rng = SplitMix64::new(seed);
-    (0..count)
-        .map(|_| {
-            let config = grow(m, obstacles, &mut rng)?;
-            Ok((m.forward(&config), config))
-        })
-        .collect()
+    for _ in 0..count {
+        let config = grow(m, obstacles, &mut rng)?;
+        targets.push((m.forward(&config), config));
+    }
+    Ok(targets)
 }
 
 /// One collision-free configuration: each module reached shuffles its

@@ -1,0 +1,394 @@
+"""Properties of ``dahm.solve`` that hold whatever the reference says (SPEC 6, 9)."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+import dahm
+from dahm import reference as ref
+
+from conftest import PAPER_CASES, field, manipulator, normalised_error, paper_case, random_frame
+
+IK_METHODS = ("suthakorn", "two-by-two", "iteration")
+STEPS = ("inverse-kinematics", "first-collision", "escaping", "reconfiguration")
+
+
+def case_targets(case: str, count: int = 20, seed: int = 31):
+    m_pair, g_pair = paper_case(case)
+    frames, configs = dahm.real_targets(m_pair.rust, g_pair.rust, count, seed)
+    return m_pair.rust, g_pair.rust, frames
+
+
+def solution_fields(s):
+    return (
+        s.config.tolist(),
+        s.end_frame.tolist(),
+        s.error,
+        s.collision_free,
+        s.status,
+        s.loops,
+        s.method,
+        [(t.step, t.m_col, t.m_pos, t.config.tolist()) for t in s.trace],
+    )
+
+
+# ------------------------------------------------------------------ determinism
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_same_inputs_same_solution(case):
+    m, g, frames = case_targets(case, 6)
+    for k, target in enumerate(frames):
+        for method in IK_METHODS + ("paper",):
+            a = dahm.solve(m, target, g, method=method, seed=k, max_loops=200)
+            b = dahm.solve(m, target, g, method=method, seed=k, max_loops=200)
+            assert solution_fields(a) == solution_fields(b)
+
+
+def test_deterministic_across_threads():
+    m, g, frames = case_targets("vgt-S", 8)
+    m3, g3, frames3 = case_targets("rps-P", 8)
+    jobs = [(m, g, f, k) for k, f in enumerate(frames)] + [(m3, g3, f, k) for k, f in enumerate(frames3)]
+
+    def run(job):
+        mm, gg, f, k = job
+        return solution_fields(dahm.solve(mm, f, gg, seed=k, max_loops=300))
+
+    serial = [run(job) for job in jobs]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=8) as pool:
+        for _ in range(3):
+            parallel = list(pool.map(run, jobs * 2))
+            assert parallel == serial * 2
+
+
+def test_different_seeds_give_different_draws():
+    """The seed drives the two-by-two order: over many seeds answers differ."""
+    m, g, frames = case_targets("vgt-P", 1)
+    configs = {tuple(dahm.solve(m, frames[0], method="two-by-two", seed=s).config) for s in range(12)}
+    assert len(configs) > 1
+    # suthakorn draws nothing: the seed does not matter
+    configs = {tuple(dahm.solve(m, frames[0], method="suthakorn", seed=s).config) for s in range(5)}
+    assert len(configs) == 1
+
+
+# ------------------------------------------------------- what a Solution reports
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_solution_fields_are_consistent(case):
+    m, g, frames = case_targets(case, 12)
+    d = m.dim
+    statuses = set()
+    for k, target in enumerate(frames):
+        for method in IK_METHODS + ("paper",):
+            for L in (0.1, 0.4):
+                s = dahm.solve(m, target, g, method=method, seed=k, L=L, max_loops=200)
+                assert s.method == method
+                assert s.config.shape == (m.n_modules,)
+                assert np.issubdtype(s.config.dtype, np.integer)
+                assert all(0 <= j < n for j, n in zip(s.config, m.module_configs))
+                assert s.end_frame.shape == (d + 1, d + 1)
+                np.testing.assert_allclose(s.end_frame, m.forward(s.config), rtol=0, atol=1e-12)
+                assert isinstance(s.error, float)
+                assert abs(s.error - normalised_error(m, s.end_frame, target, L)) <= 1e-12
+                assert abs(s.error - normalised_error(m, m.forward(s.config), target, L)) <= 1e-12
+                assert s.collision_free == (g.first_collision(m, s.config) is None)
+                assert s.status in ("ok", "no-escape", "loop-limit")
+                assert math.isfinite(s.online_seconds) and s.online_seconds >= 0
+                np.testing.assert_array_equal(s.trace[-1].config, s.config)
+                if s.status == "ok" and method == "paper":
+                    assert s.collision_free
+                    assert g.first_collision(m, s.config) is None
+                if method == "paper":
+                    statuses.add(s.status)
+                    if s.status != "ok":
+                        assert not s.collision_free
+    assert "ok" in statuses
+
+
+def test_error_uses_translations_over_l_min():
+    """A manipulator with L_min != 1: the error divides translations by L_min only."""
+    pair = manipulator("vgt7")
+    m = pair.rust
+    assert abs(m.l_min - 0.35) < 1e-12
+    target = m.forward([3, 1, 4, 1, 5, 2, 6])
+    target = target @ np.array([[math.cos(0.2), -math.sin(0.2), 0.01], [math.sin(0.2), math.cos(0.2), -0.02], [0, 0, 1]])
+    for L in (0.0, 0.1, 1.0):
+        s = dahm.solve(m, target, method="suthakorn", L=L)
+        d = 2
+        theta = ref.rotation_angle(s.end_frame[:d, :d].T @ target[:d, :d])
+        t2 = float(np.sum((s.end_frame[:d, d] - target[:d, d]) ** 2))
+        assert abs(s.error - math.sqrt(t2 / 0.35**2 + L * L * theta * theta)) <= 1e-12
+        # not the plain D
+        if t2 > 1e-8:
+            assert abs(s.error - dahm.distance(s.end_frame, target, L=L)) > 1e-6
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_without_obstacles_paper_is_ok_in_one_loop(dim):
+    m = dahm.Manipulator.vgt(20) if dim == 2 else dahm.Manipulator.rps(20)
+    frames, _ = dahm.real_targets(m, None, 10, 4)
+    for k, target in enumerate(frames):
+        s = dahm.solve(m, target, seed=k)
+        assert s.status == "ok"
+        assert s.loops == 1
+        assert s.collision_free
+        assert [t.step for t in s.trace] == ["inverse-kinematics", "first-collision"]
+        assert s.trace[1].m_col is None and s.trace[1].m_pos is None
+        # the paper method's step A is the two-by-two method with the same draws
+        two = dahm.solve(m, target, method="two-by-two", seed=k)
+        np.testing.assert_array_equal(s.config, two.config)
+    # an empty grid behaves as no grid
+    g = dahm.ObstacleGrid.empty(dim, 80, 1.5)
+    s = dahm.solve(m, frames[0], g, seed=3)
+    assert s.status == "ok" and s.loops == 1 and s.collision_free
+
+
+@pytest.mark.parametrize("method", IK_METHODS)
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_ik_only_methods(case, method):
+    m, g, frames = case_targets(case, 5)
+    for k, target in enumerate(frames):
+        for obstacles in (g, None):
+            s = dahm.solve(m, target, obstacles, method=method, seed=k)
+            assert s.status == "ok"
+            assert s.loops == 0
+            assert len(s.trace) == 1
+            step = s.trace[0]
+            assert step.step == "inverse-kinematics"
+            assert step.m_col is None and step.m_pos is None
+            np.testing.assert_array_equal(step.config, s.config)
+            if obstacles is None:
+                assert s.collision_free
+            else:
+                assert s.collision_free == (g.first_collision(m, s.config) is None)
+        # obstacles are ignored by the search itself
+        a = dahm.solve(m, target, g, method=method, seed=k)
+        b = dahm.solve(m, target, None, method=method, seed=k)
+        np.testing.assert_array_equal(a.config, b.config)
+
+
+def test_trace_items_read_by_key():
+    m, g, frames = case_targets("vgt-S", 3)
+    s = dahm.solve(m, frames[0], g, seed=0, max_loops=50)
+    for t in s.trace:
+        assert t["step"] == t.step
+        assert t["m_col"] == t.m_col
+        assert t["m_pos"] == t.m_pos
+        np.testing.assert_array_equal(t["config"], t.config)
+    with pytest.raises(KeyError):
+        s.trace[0]["nope"]
+
+
+# ------------------------------------------------------------ the paper trace
+def check_paper_trace(m, g, s, max_loops, iterations=10):
+    trace = s.trace
+    assert trace[0].step == "inverse-kinematics"
+    assert trace[0].m_col is None and trace[0].m_pos is None
+    rest = trace[1:]
+    # groups of (first-collision, escaping, reconfiguration), then a last first-collision
+    assert len(rest) % 3 == 1
+    groups = [rest[i:i + 3] for i in range(0, len(rest) - 1, 3)]
+    last = rest[-1]
+    assert last.step == "first-collision"
+    assert s.loops == len(groups) + 1
+    previous = None
+    config = trace[0].config
+    for fc, esc, rec in groups:
+        assert (fc.step, esc.step, rec.step) == ("first-collision", "escaping", "reconfiguration")
+        np.testing.assert_array_equal(fc.config, config)
+        assert fc.m_col is not None and fc.m_pos is None
+        assert fc.m_col == g.first_collision(m, fc.config)
+        assert esc.m_col == fc.m_col == rec.m_col
+        assert rec.m_pos is None
+        assert 0 <= esc.m_pos < esc.m_col
+        # [D.7]: the same first collision again steps the posterior module back
+        if previous is not None and previous[0] == fc.m_col:
+            assert esc.m_pos == previous[1] - 1
+        else:
+            assert esc.m_pos == fc.m_col - 1
+        # escaping re-chooses only m_pos; reconfiguration only modules after m_col
+        changed = np.flatnonzero(esc.config != fc.config)
+        assert set(changed) <= {esc.m_pos}
+        changed = np.flatnonzero(rec.config != esc.config)
+        assert all(i > rec.m_col for i in changed)
+        previous = (fc.m_col, esc.m_pos)
+        config = rec.config
+    np.testing.assert_array_equal(last.config, config)
+    np.testing.assert_array_equal(s.config, last.config)
+    assert last.m_pos is None
+    assert last.m_col == g.first_collision(m, last.config)
+    assert (last.m_col is None) == (s.status == "ok")
+    if s.status == "loop-limit":
+        assert s.loops == max_loops
+    elif s.status == "no-escape":
+        assert s.loops < max_loops
+        # the next m_pos would be negative
+        if previous is not None and previous[0] == last.m_col:
+            assert previous[1] - 1 < 0
+        else:
+            assert last.m_col == 0
+    else:
+        assert s.loops <= max_loops
+    assert s.collision_free == (s.status == "ok")
+
+
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_paper_trace_structure(case):
+    m, g, frames = case_targets(case, 20)
+    seen = set()
+    for k, target in enumerate(frames):
+        for max_loops in (60, 3):
+            s = dahm.solve(m, target, g, seed=k, max_loops=max_loops)
+            check_paper_trace(m, g, s, max_loops)
+            seen.add(s.status)
+            # step A of the paper method is the two-by-two method with the same seed
+            two = dahm.solve(m, target, g, method="two-by-two", seed=k)
+            np.testing.assert_array_equal(s.trace[0].config, two.config)
+    assert "ok" in seen
+
+
+def test_paper_trace_structure_other_manipulators():
+    cases = [("vgt7", ("s", 2, 40, 0.5)), ("vgt-dissimilar", ("s", 2, 80, 1.3)), ("rps-table", ("s", 3, 32, 0.35)),
+             ("vgt-three6", ("p", 2, 40, 0.45))]
+    statuses = set()
+    for m_name, grid_key in cases:
+        m, g = manipulator(m_name).rust, field(*grid_key).rust
+        frames, _ = dahm.real_targets(m, g, 10, 12)
+        for k, target in enumerate(frames):
+            for weight, iterations in ((0.5, 10), (0.0, 0), (3.0, 2)):
+                s = dahm.solve(m, target, g, seed=k, weight=weight, iterations=iterations, max_loops=80)
+                check_paper_trace(m, g, s, 80)
+                statuses.add(s.status)
+    assert "ok" in statuses and len(statuses) > 1
+
+
+def test_no_escape_when_the_base_module_collides():
+    """An obstacle on the first module: m_col = 0, no posterior module, 'no-escape'."""
+    m = dahm.Manipulator.vgt(6)
+    occ = np.zeros((40, 40), dtype=bool)
+    occ[19:21, 19:21] = True  # the cells around the base
+    g = dahm.ObstacleGrid(occ, 0.5)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    s = dahm.solve(m, target, g)
+    assert s.status == "no-escape"
+    assert s.loops == 1
+    assert not s.collision_free
+    assert [t.step for t in s.trace] == ["inverse-kinematics", "first-collision"]
+    assert s.trace[-1].m_col == 0
+    r = ref.solve(ref.Manipulator.vgt(6), target, ref.ObstacleGrid(occ, 0.5))
+    assert (r.status, r.loops) == (s.status, s.loops)
+
+
+def test_max_loops_one():
+    m, g, frames = case_targets("vgt-S", 20)
+    for k, target in enumerate(frames):
+        s = dahm.solve(m, target, g, seed=k, max_loops=1)
+        assert s.loops == 1
+        assert len(s.trace) == 2
+        # the limit is checked before escaping: never "no-escape" with one loop
+        assert s.status == ("ok" if s.trace[-1].m_col is None else "loop-limit")
+
+
+# -------------------------------------------------------- quality claims [4.2]
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_iteration_beats_suthakorn_on_real_targets(case):
+    """The paper's claim: the iteration method is more accurate than Suthakorn's."""
+    m, g, frames = case_targets(case, 20, seed=77)
+    suth = [dahm.solve(m, t, method="suthakorn").error for t in frames]
+    two = [dahm.solve(m, t, method="two-by-two", seed=k).error for k, t in enumerate(frames)]
+    itr = [dahm.solve(m, t, method="iteration", seed=k).error for k, t in enumerate(frames)]
+    assert np.mean(itr) < np.mean(suth)
+    assert np.mean(two) < np.mean(suth)
+
+
+@pytest.mark.parametrize("case", sorted(PAPER_CASES))
+def test_iterations_never_worsen_the_two_by_two_answer(case):
+    """Each iteration re-chooses a pair including its current configuration: D cannot rise
+    by more than the tie tolerance."""
+    m, g, frames = case_targets(case, 10, seed=78)
+    for k, t in enumerate(frames):
+        two = dahm.solve(m, t, method="two-by-two", seed=k).error
+        prev = two
+        for n in (1, 5, 20):
+            e = dahm.solve(m, t, method="iteration", seed=k, iterations=n).error
+            assert e <= two + 1e-9
+        assert dahm.solve(m, t, method="iteration", seed=k, iterations=0).error == prev
+
+
+# --------------------------------------------------------------- small manipulators
+@pytest.mark.parametrize("builder", ["vgt", "rps"])
+def test_single_module_manipulator(builder):
+    m = getattr(dahm.Manipulator, builder)(1)
+    assert m.n_modules == 1 and m.n_configs == 8
+    rng = np.random.default_rng(5)
+    for k in range(10):
+        target = random_frame(rng, m.dim, scale=0.05)
+        best = min(range(8), key=lambda j: normalised_error(m, m.forward([j]), target))
+        best_error = normalised_error(m, m.forward([best]), target)
+        for method in IK_METHODS + ("paper",):
+            s = dahm.solve(m, target, method=method, seed=k)
+            assert s.config.shape == (1,)
+            # searched alone: the global optimum (ties within 1e-12)
+            assert s.error <= best_error + 1e-12
+            assert s.status == "ok"
+    # with obstacles: the single module either fits or there is no escape
+    g = dahm.ObstacleGrid.p_field(m.dim, 40, 0.3 if builder == "vgt" else 0.39)
+    for k in range(8):
+        target = m.forward([k])
+        s = dahm.solve(m, target, g, seed=k)
+        assert s.status in ("ok", "no-escape")
+        assert s.loops == 1
+        assert s.collision_free == (g.first_collision(m, s.config) is None)
+        assert (s.status == "ok") == s.collision_free
+
+
+def test_two_module_two_by_two_is_exhaustive():
+    """With N = 2, two-by-two searches the single pair over all 64 configurations."""
+    m = dahm.Manipulator.vgt(2)
+    rng = np.random.default_rng(6)
+    for k in range(10):
+        target = random_frame(rng, 2, scale=0.1)
+        errors = {c: normalised_error(m, m.forward(list(c)), target) for c in itertools.product(range(8), repeat=2)}
+        s = dahm.solve(m, target, method="two-by-two", seed=k)
+        assert s.error <= min(errors.values()) + 1e-12
+
+
+def test_suthakorn_exhaustive_on_the_last_module():
+    """Suthakorn decides module N-1 last with all others decided: that choice is optimal
+    given the others."""
+    m = dahm.Manipulator.rps(6)
+    frames, _ = dahm.real_targets(m, None, 5, 2)
+    for t in frames:
+        s = dahm.solve(m, t, method="suthakorn")
+        cfg = s.config.copy()
+        errs = []
+        for j in range(8):
+            cfg[-1] = j
+            errs.append(normalised_error(m, m.forward(cfg), t))
+        assert s.error <= min(errs) + 1e-12
+
+
+def test_target_given_as_nested_lists_and_other_dtypes():
+    m = dahm.Manipulator.vgt(5)
+    target = m.forward([1, 2, 3, 4, 5])
+    a = dahm.solve(m, target, method="iteration")
+    b = dahm.solve(m, target.tolist(), method="iteration")
+    c = dahm.solve(m, tuple(map(tuple, target)), method="iteration")
+    assert a.config.tolist() == b.config.tolist() == c.config.tolist()
+    assert a.error == b.error == c.error
+
+
+def test_solve_does_not_mutate_its_inputs():
+    m, g, frames = case_targets("vgt-S", 2)
+    target = frames[0].copy()
+    saved = target.copy()
+    occ_before = g.occupancy.copy()
+    dahm.solve(m, target, g, max_loops=30)
+    np.testing.assert_array_equal(target, saved)
+    np.testing.assert_array_equal(g.occupancy, occ_before)
+    lst = target.tolist()
+    lst_saved = [row[:] for row in lst]
+    dahm.solve(m, lst, g, max_loops=30)
+    assert lst == lst_saved
