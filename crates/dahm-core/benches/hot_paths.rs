@@ -48,6 +48,15 @@ fn hot_paths(c: &mut Criterion) {
             black_box(s.config())
         })
     });
+    let (_, decided) = real_targets(&m3, None, 1, 6).unwrap().remove(0);
+    c.bench_function("pair search 3D (64 candidates)", |b| {
+        let mut s = Search::new(&m3, frames, m3.metric(0.1), MeanMode::ModuleMeans);
+        s.set_config(&decided);
+        b.iter(|| {
+            s.search_pair(black_box(4), black_box(13)).unwrap();
+            black_box(s.state[4])
+        })
+    });
     let grid = ObstacleGrid::<3>::s_field(80, 1.5).unwrap();
     let (_, config) = real_targets(&m3, None, 1, 4).unwrap().remove(0);
     c.bench_function("first collision 3D S-field", |b| b.iter(|| black_box(grid.first_collision(&m3, &config))));
