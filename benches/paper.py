@@ -175,23 +175,29 @@ def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
 # ---------------------------------------------------------------- the parts
 
 
-def run_table2(cfg) -> dict:
-    out = {}
-    n = cfg["targets"]
+def obstacle_cases(n: int):
+    """The paper's four cases with their real targets: (dim, field, m, grid, seed, frames)."""
     for dim in DIMS:
         m = manipulator(dim)
         for field in FIELDS:
             g = grid(dim, field)
             seed = TABLE2_SEEDS[(dim, field)]
             frames, _ = dahm.real_targets(m, g, n, seed)
-            offline = timed_offline(dim, field, cfg["offline_repeats"])
-            paper, ga = [], []
-            for k in progress(range(n), f"Table 2 {case_name(dim, field)}"):
-                paper.append(record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS,
-                                               weight=WEIGHT, seed=k, max_loops=MAX_LOOPS), k))
-                ga.append(record(dahm.solve(m, frames[k], g, method="ga", weight=WEIGHT, seed=k), k))
-            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, offline=offline,
-                                         paper=paper, ga=ga)
+            yield dim, field, m, g, seed, frames
+
+
+def run_table2(cfg) -> dict:
+    out = {}
+    n = cfg["targets"]
+    for dim, field, m, g, seed, frames in obstacle_cases(n):
+        offline = timed_offline(dim, field, cfg["offline_repeats"])
+        paper, ga = [], []
+        for k in progress(range(n), f"Table 2 {case_name(dim, field)}"):
+            paper.append(record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS,
+                                           weight=WEIGHT, seed=k, max_loops=MAX_LOOPS), k))
+            ga.append(record(dahm.solve(m, frames[k], g, method="ga", weight=WEIGHT, seed=k), k))
+        out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, offline=offline,
+                                     paper=paper, ga=ga)
     return out
 
 
@@ -212,17 +218,12 @@ def run_fig9(cfg) -> dict:
 def run_fig10(cfg) -> dict:
     out = {}
     n = cfg["targets"]
-    for dim in DIMS:
-        m = manipulator(dim)
-        for field in FIELDS:
-            g = grid(dim, field)
-            seed = TABLE2_SEEDS[(dim, field)]
-            frames, _ = dahm.real_targets(m, g, n, seed)
-            res = {}
-            for it in progress(cfg["iterations"], f"Figure 10 {case_name(dim, field)}"):
-                res[it] = [record(dahm.solve(m, frames[k], g, method="paper", iterations=it, weight=WEIGHT,
-                                             seed=k, max_loops=MAX_LOOPS), k) for k in range(n)]
-            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, results=res)
+    for dim, field, m, g, seed, frames in obstacle_cases(n):
+        res = {}
+        for it in progress(cfg["iterations"], f"Figure 10 {case_name(dim, field)}"):
+            res[it] = [record(dahm.solve(m, frames[k], g, method="paper", iterations=it, weight=WEIGHT,
+                                         seed=k, max_loops=MAX_LOOPS), k) for k in range(n)]
+        out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, results=res)
     return out
 
 

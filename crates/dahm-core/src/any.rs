@@ -8,7 +8,7 @@ use crate::frame::{Frame, Vector};
 use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
 use crate::module::Module;
-use crate::solver::{self, Options, Status, Step};
+use crate::solver::{self, Options, Solution};
 use crate::targets;
 
 #[derive(Debug, Clone)]
@@ -30,17 +30,7 @@ pub enum AnyGrid {
 }
 
 /// A solution with its end frame as a flat `(d+1)×(d+1)` matrix.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AnySolution {
-    pub config: Vec<usize>,
-    pub end_frame: Vec<f64>,
-    pub error: f64,
-    pub collision_free: bool,
-    pub status: Status,
-    pub loops: usize,
-    pub online_seconds: f64,
-    pub trace: Vec<Step>,
-}
+pub type AnySolution = Solution<Vec<f64>>;
 
 macro_rules! each_dim {
     ($value:expr, $enum:ident, |$x:ident| $body:expr) => {
@@ -86,7 +76,7 @@ fn flatten<const D: usize>(frames: impl IntoIterator<Item = Frame<D>>) -> Vec<f6
 }
 
 fn points<const D: usize>(flat: &[f64], what: &str) -> Result<Vec<Vector<D>>> {
-    if flat.len() % D != 0 {
+    if !flat.len().is_multiple_of(D) {
         return Err(invalid!("{what} must have {D} coordinates per point"));
     }
     Ok(flat.chunks_exact(D).map(Vector::<D>::from_column_slice).collect())
@@ -94,7 +84,7 @@ fn points<const D: usize>(flat: &[f64], what: &str) -> Result<Vec<Vector<D>>> {
 
 fn table<const D: usize>(frames: &[f64], corners: &[Vec<f64>]) -> Result<Module<D>> {
     let n = (D + 1) * (D + 1);
-    if frames.len() % n != 0 {
+    if !frames.len().is_multiple_of(n) {
         return Err(invalid!("frames must be an array of {}x{} matrices", D + 1, D + 1));
     }
     let frames = frames
@@ -164,12 +154,6 @@ impl AnyModule {
     }
 }
 
-impl<const D: usize> Module<D> {
-    pub fn dim(&self) -> usize {
-        D
-    }
-}
-
 fn config_of<const D: usize>(m: &Manipulator<D>, config: &[i64]) -> Result<Vec<usize>> {
     let config = config
         .iter()
@@ -187,17 +171,7 @@ fn solve_d<const D: usize>(
     opts: &Options,
 ) -> Result<AnySolution> {
     let target = Frame::<D>::from_homogeneous(target, "target")?;
-    let s = solver::solve(m, &target, obstacles, opts)?;
-    Ok(AnySolution {
-        config: s.config,
-        end_frame: s.end_frame.to_homogeneous(),
-        error: s.error,
-        collision_free: s.collision_free,
-        status: s.status,
-        loops: s.loops,
-        online_seconds: s.online_seconds,
-        trace: s.trace,
-    })
+    Ok(solver::solve(m, &target, obstacles, opts)?.map_end_frame(|g| g.to_homogeneous()))
 }
 
 impl AnyManipulator {
@@ -209,12 +183,13 @@ impl AnyManipulator {
         if let Some(i) = modules.iter().position(|m| m.dim() != dim) {
             return Err(invalid!("modules must share one dimension: module 0 is {dim}D, module {i} is {}D", modules[i].dim()));
         }
+        // Every module has the first one's dimension, so each pick succeeds.
         Ok(match first {
             AnyModule::D2(_) => AnyManipulator::D2(Manipulator::new(
-                modules.iter().map(|m| match m { AnyModule::D2(m) => m.clone(), _ => unreachable!() }).collect(),
+                modules.iter().filter_map(|m| if let AnyModule::D2(m) = m { Some(m.clone()) } else { None }).collect(),
             )?),
             AnyModule::D3(_) => AnyManipulator::D3(Manipulator::new(
-                modules.iter().map(|m| match m { AnyModule::D3(m) => m.clone(), _ => unreachable!() }).collect(),
+                modules.iter().filter_map(|m| if let AnyModule::D3(m) = m { Some(m.clone()) } else { None }).collect(),
             )?),
         })
     }
@@ -274,7 +249,7 @@ impl AnyManipulator {
             return Err(invalid!("L must be a finite number >= 0, got {l}"));
         }
         let n = self.n_modules();
-        if configs.len() % n != 0 {
+        if !configs.len().is_multiple_of(n) {
             return Err(invalid!("configs must have {n} indices per row"));
         }
         with_grid!(self, obstacles, |m, g| {
@@ -314,7 +289,7 @@ impl AnyGrid {
         if shape.iter().any(|&s| s != n) {
             return Err(invalid!("occupancy must have the same size along every axis, got shape {shape:?}"));
         }
-        if n == 0 || n % 2 != 0 {
+        if n == 0 || !n.is_multiple_of(2) {
             return Err(invalid!("occupancy must have an even, non-zero size along each axis, got shape {shape:?}"));
         }
         Ok(match shape.len() {

@@ -18,7 +18,7 @@ impl<const D: usize> Search<'_, D> {
         let colliding = &self.m.modules()[m_col];
         let j_col = self.state[m_col].expect("every module is decided");
         let posterior = &self.m.modules()[m_pos];
-        let mut best = Least::new();
+        let mut best = Least::default();
         for j in 0..posterior.n_configs() {
             let base: Frame<D> = prefix.compose(posterior.frame(j)).compose(&middle);
             let col = if grid.collides(&base, colliding, j_col) { 1.0 } else { 0.0 };

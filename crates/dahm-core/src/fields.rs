@@ -4,7 +4,7 @@ use crate::error::{invalid, Result};
 use crate::grid::{cell_count, ObstacleGrid};
 
 fn check_n<const D: usize>(n: usize) -> Result<()> {
-    if n < 32 || n % 2 != 0 {
+    if n < 32 || !n.is_multiple_of(2) {
         return Err(invalid!("benchmark fields need an even n >= 32, got n = {n}"));
     }
     cell_count::<D>(n).map(|_| ())

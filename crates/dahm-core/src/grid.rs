@@ -25,7 +25,7 @@ pub const MAX_CELLS: usize = 1 << 27;
 
 /// Checks a number of divisions per axis and returns the number of cells.
 pub fn cell_count<const D: usize>(n: usize) -> Result<usize> {
-    if n == 0 || n % 2 != 0 {
+    if n == 0 || !n.is_multiple_of(2) {
         return Err(invalid!("the grid needs an even number n of divisions per axis, got n = {n}"));
     }
     match (n + 1).checked_pow(D as u32) {

@@ -15,13 +15,10 @@ pub const TIE: f64 = 1e-12;
 /// The least value seen in scan order: the first candidate is the incumbent
 /// and a later one wins only if lower by more than [`TIE`], so float noise
 /// never decides a tie.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Least<T>(Option<(T, f64)>);
 
 impl<T: Copy> Least<T> {
-    pub fn new() -> Self {
-        Least(None)
-    }
     #[inline]
     pub fn offer(&mut self, item: T, value: f64) {
         match self.0 {
@@ -84,7 +81,7 @@ impl<'a, const D: usize> Search<'a, D> {
         let (prefix, suffix) = (self.product(0..i), self.product(i + 1..n));
         let estimated = self.undecided_besides(&[i]);
         let module = &self.m.modules()[i];
-        let mut best = Least::new();
+        let mut best = Least::default();
         for j in 0..module.n_configs() {
             let g = prefix.compose(module.frame(j)).compose(&suffix);
             best.offer(j, self.distance(g, estimated)?);
@@ -107,7 +104,7 @@ impl<'a, const D: usize> Search<'a, D> {
         let mut suffixes = std::mem::take(&mut self.suffixes);
         suffixes.clear();
         suffixes.extend(second.frames().iter().map(|g| g.compose(&suffix)));
-        let mut best = Least::new();
+        let mut best = Least::default();
         for j in 0..first.n_configs() {
             let head = prefix.compose(first.frame(j)).compose(&middle);
             for (k, tail) in suffixes.iter().enumerate() {

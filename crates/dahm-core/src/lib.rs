@@ -5,6 +5,9 @@
 //! Everything is generic over the dimension `D` (2 or 3); [`any`] erases it
 //! for callers that learn the dimension at run time (the Python bindings).
 
+// `!(a <= b)` is meant: it is also true when a comparison meets a NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod any;
 mod collision;
 pub mod error;

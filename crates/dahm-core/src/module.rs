@@ -48,6 +48,20 @@ impl<const D: usize> Module<D> {
         Ok(Module { frames, corners, centers, radii, mean, mean_unprojected })
     }
 
+    /// Builds a module from its actuators' states: `assemble` gives the end
+    /// frame and corners for one combination of lengths, numbered as SPEC 2.
+    pub(crate) fn from_actuators<const A: usize>(
+        actuators: &[Vec<f64>; A],
+        assemble: impl Fn([f64; A]) -> Result<(Frame<D>, Vec<Vector<D>>)>,
+    ) -> Result<Self> {
+        let (frames, corners) =
+            configurations(actuators).into_iter().map(assemble).collect::<Result<Vec<_>>>()?.into_iter().unzip();
+        Module::from_table(frames, corners)
+    }
+
+    pub fn dim(&self) -> usize {
+        D
+    }
     pub fn n_configs(&self) -> usize {
         self.frames.len()
     }

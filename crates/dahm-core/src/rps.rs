@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Vector};
-use crate::module::{actuator_states, configurations, Module};
+use crate::module::{actuator_states, Module};
 
 type P = Vector<3>;
 
@@ -86,13 +86,7 @@ impl Module<3> {
             actuator_states("leg 2", legs[1])?,
             actuator_states("leg 3", legs[2])?,
         ];
-        let (frames, corners) = configurations(&actuators)
-            .into_iter()
-            .map(|l| assemble(a, b, l))
-            .collect::<Result<Vec<_>>>()?
-            .into_iter()
-            .unzip();
-        Module::from_table(frames, corners)
+        Module::from_actuators(&actuators, |l| assemble(a, b, l))
     }
 }
 

@@ -120,10 +120,12 @@ pub struct Step {
     pub config: Vec<usize>,
 }
 
+/// An answer; `G` is how the end frame is held (a [`Frame`] in the core, a
+/// flat matrix in the dimension-erased API).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Solution<const D: usize> {
+pub struct Solution<G> {
     pub config: Vec<usize>,
-    pub end_frame: Frame<D>,
+    pub end_frame: G,
     /// D from the end frame to the target, lengths normalised [2.4].
     pub error: f64,
     pub collision_free: bool,
@@ -134,6 +136,21 @@ pub struct Solution<const D: usize> {
     pub trace: Vec<Step>,
 }
 
+impl<G> Solution<G> {
+    pub fn map_end_frame<H>(self, f: impl FnOnce(G) -> H) -> Solution<H> {
+        Solution {
+            config: self.config,
+            end_frame: f(self.end_frame),
+            error: self.error,
+            collision_free: self.collision_free,
+            status: self.status,
+            loops: self.loops,
+            online_seconds: self.online_seconds,
+            trace: self.trace,
+        }
+    }
+}
+
 /// Solves one problem: a configuration whose end frame is near `target`
 /// and, for [`Method::Paper`], whose module areas avoid the obstacles.
 pub fn solve<const D: usize>(
@@ -141,7 +158,7 @@ pub fn solve<const D: usize>(
     target: &Frame<D>,
     obstacles: Option<&ObstacleGrid<D>>,
     opts: &Options,
-) -> Result<Solution<D>> {
+) -> Result<Solution<Frame<D>>> {
     opts.check()?;
     let start = Instant::now();
     let mut rng = SplitMix64::new(opts.seed);

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Rot, Vector};
-use crate::module::{actuator_states, configurations, Module};
+use crate::module::{actuator_states, Module};
 
 type P = Vector<2>;
 
@@ -40,13 +40,7 @@ impl Module<2> {
             return Err(Error::Invalid(format!("VGT link must be a positive length, got {link}")));
         }
         let actuators = [actuator_states("ad", ad)?, actuator_states("ac", ac)?, actuator_states("bc", bc)?];
-        let (frames, corners) = configurations(&actuators)
-            .into_iter()
-            .map(|[ad, ac, bc]| assemble(link, ad, ac, bc))
-            .collect::<Result<Vec<_>>>()?
-            .into_iter()
-            .unzip();
-        Module::from_table(frames, corners)
+        Module::from_actuators(&actuators, |[ad, ac, bc]| assemble(link, ad, ac, bc))
     }
 }
 

@@ -12,6 +12,9 @@ use pyo3::types::PyList;
 
 pyo3::import_exception!(dahm.errors, DahmError);
 
+/// A pair of arrays: frames or distances, and configurations or cell counts.
+type FloatsAndInts<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>);
+
 fn err(e: dahm_core::Error) -> PyErr {
     DahmError::new_err(e.to_string())
 }
@@ -226,7 +229,7 @@ impl Manipulator {
         grid: Option<PyRef<'_, Grid>>,
         configs: PyReadonlyArrayDyn<'_, i64>,
         l: f64,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>)> {
+    ) -> PyResult<FloatsAndInts<'py>> {
         let (target, configs) = (flat(&target), flat(&configs));
         let grid = grid.as_ref().map(|g| &g.0);
         let (d, c) = py.detach(|| self.0.evaluate(&target, grid, &configs, l)).map_err(err)?;
@@ -240,7 +243,7 @@ impl Manipulator {
         grid: Option<PyRef<'_, Grid>>,
         count: usize,
         seed: u64,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>)> {
+    ) -> PyResult<FloatsAndInts<'py>> {
         let grid = grid.as_ref().map(|g| &g.0);
         let (frames, configs) = py.detach(|| self.0.real_targets(grid, count, seed)).map_err(err)?;
         let d = self.0.dim() + 1;
