@@ -91,6 +91,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
     print(f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
           f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms")
+    if args.plot:
+        from .plot import draw_steps
+
+        draw_steps(m, sol, grid, target, path=args.plot)
+        print(f"wrote {args.plot}")
     return 0
 
 
@@ -159,6 +164,7 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--weight", type=float, default=0.5)
     s.add_argument("--max-loops", type=int, default=1000)
     s.add_argument("--steps", type=int, default=40, help="most steps of the table to print")
+    s.add_argument("--plot", metavar="PNG", help="draw the steps like the paper's Figure 4 (needs matplotlib)")
     s.set_defaults(run=cmd_solve)
     i = sub.add_parser("info", help="print the paper's two manipulators")
     i.add_argument("--modules", type=int, default=20)
@@ -174,9 +180,12 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    if args.command is None:
-        args = parser().parse_args(["solve", *(argv or [])])
+    argv = sys.argv[1:] if argv is None else list(argv)
+    p = parser()
+    commands = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices
+    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
+        argv = ["solve", *argv]  # `dahm` alone, or with solve's options, solves
+    args = p.parse_args(argv)
     try:
         return args.run(args)
     except DahmError as e:
