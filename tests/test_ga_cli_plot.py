@@ -80,3 +80,17 @@ def test_plot_draws_the_steps(vgt_s, tmp_path):
     fig = draw_steps(m, sol, grid, frames[2], path=path)
     assert path.stat().st_size > 10_000
     assert len(fig.axes) == min(6, sum(s.step in ("inverse-kinematics", "reconfiguration") for s in sol.trace))
+
+
+def test_reference_accepts_the_same_objects(vgt_s):
+    """dahm.reference.solve has dahm.solve's signature: it takes the very same
+    manipulator and grid objects (rebuilt from their tables)."""
+    m, grid, frames, configs = vgt_s
+    rf, rc = ref.real_targets(m, grid, 5, seed=21)
+    assert np.array_equal(rc, configs)
+    for k, target in enumerate(frames[:3]):
+        a = dahm.solve(m, target, grid, seed=k, max_loops=40)
+        b = ref.solve(m, target, grid, seed=k, max_loops=40)
+        assert np.array_equal(a.config, b.config) and a.status == b.status
+        assert a.error == pytest.approx(b.error, abs=1e-12)
+    assert ref.ObstacleGrid.s_field().first_collision(m, configs[0]) is None

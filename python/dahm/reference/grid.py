@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from ..errors import DahmError
+from .manipulator import as_manipulator
 
 
 def _check_dim(dim) -> int:
@@ -188,6 +189,7 @@ class ObstacleGrid:
 
     def first_collision(self, m, config):
         """The first colliding module from the base (0-based), or None [2.2.2.2], B."""
+        m = as_manipulator(m)
         self._check_manipulator(m)
         values = m.check_config(config)
         base = np.eye(m.dim + 1)
@@ -199,6 +201,7 @@ class ObstacleGrid:
 
     def collision_cells(self, m, config) -> int:
         """C*: occupied cells covered by the union of all module areas [2.3]."""
+        m = as_manipulator(m)
         self._check_manipulator(m)
         values = m.check_config(config)
         covered = np.zeros(self.occupancy.shape, dtype=bool)  # the manipulator matrix A_man

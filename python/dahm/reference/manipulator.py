@@ -136,3 +136,19 @@ def _count(n_modules) -> int:
     if n_modules < 1:
         raise DahmError(f"n_modules must be >= 1, got {n_modules}")
     return int(n_modules)
+
+
+def as_manipulator(m) -> Manipulator:
+    """A reference Manipulator for `m`: itself, or, for another implementation's
+    manipulator (such as ``dahm.Manipulator``), one rebuilt from its modules'
+    tables (``frames``, ``corners``) so both can be given the same object."""
+    if isinstance(m, Manipulator):
+        return m
+    modules = getattr(m, "modules", None)
+    if modules is None or not all(hasattr(x, "frames") and hasattr(x, "corners") for x in modules):
+        raise DahmError("m must be a Manipulator")
+    rebuilt = {}  # one table module per distinct module object, as the original shares them
+    for x in modules:
+        if id(x) not in rebuilt:
+            rebuilt[id(x)] = Module.from_table(x.frames, x.corners)
+    return Manipulator([rebuilt[id(x)] for x in modules])

@@ -16,7 +16,7 @@ from ..errors import DahmError
 from ..solution import Solution, TraceStep
 from .grid import as_grid
 from .ik import improves, iterate, iteration_method, suthakorn, two_by_two
-from .manipulator import MEAN_MODES, Manipulator
+from .manipulator import MEAN_MODES, Manipulator, as_manipulator
 from .rng import SplitMix64
 
 METHODS = ("suthakorn", "two-by-two", "iteration", "paper")
@@ -126,8 +126,7 @@ def solve(
     ``method``: "suthakorn", "two-by-two", "iteration" (inverse kinematics only;
     obstacles are ignored but reported) or "paper" (steps A - D).
     """
-    if not isinstance(m, Manipulator):
-        raise DahmError("m must be a Manipulator")
+    m = as_manipulator(m)
     if method not in METHODS:
         raise DahmError(f"method must be one of {METHODS}, got {method!r}")
     if mean not in MEAN_MODES:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..errors import DahmError
 from .grid import as_grid
-from .manipulator import Manipulator
+from .manipulator import Manipulator, as_manipulator
 from .rng import SplitMix64
 
 
@@ -62,8 +62,7 @@ def real_targets(m, obstacles, count, seed):
     Returns ``(frames (count, d+1, d+1), configs (count, N) int64)``; ``obstacles``
     may be None (no obstacles: uniform random configurations, the same draws).
     """
-    if not isinstance(m, Manipulator):
-        raise DahmError("m must be a Manipulator")
+    m = as_manipulator(m)
     grid = as_grid(m, obstacles)
     if isinstance(count, bool):
         raise DahmError("count must be an int, not a bool")
