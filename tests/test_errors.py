@@ -644,3 +644,16 @@ def test_garbage_tables(frames, corners):
        L=st.one_of(weird_floats, st.just(0.1)))
 def test_garbage_distances(g1, g2, L):
     only_dahm_errors(lambda: dahm.distance(g1, g2, L=L))
+
+
+def test_hand_typed_rigid_target_is_accepted_as_given():
+    """A rotation typed to 7 digits passes the rigidity check (|RᵀR - I| <= 1e-6)
+    and is used as given; a scaled one does not pass."""
+    m = dahm.Manipulator.vgt(4)
+    target = np.array([[0.8660254, -0.5, 0.0], [0.5, 0.8660254, 0.2], [0.0, 0.0, 1.0]])
+    kept = target.copy()
+    sol = dahm.solve(m, target)
+    assert np.array_equal(target, kept)
+    assert sol.status == "ok"
+    with pytest.raises(dahm.DahmError, match="rigid"):
+        dahm.solve(m, target * np.array([[1.001], [1.001], [1.0]]))

@@ -494,3 +494,17 @@ def test_manipulator_builders_pass_module_options():
     m = dahm.Manipulator.rps(2, legs=(THREE_STATES, PAPER_STATES, PAPER_STATES))
     assert m.module_configs == (12, 12)
     assert m.dim == 3
+
+
+def test_polar_with_tied_smallest_singular_values_agrees():
+    """A mean of three half-turns has three equal singular values and a negative
+    determinant: the sign fix then goes to the last column (NumPy's order)."""
+    rotations = [np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0])]
+    frames = np.zeros((3, 4, 4))
+    for j, r in enumerate(rotations):
+        frames[j, :3, :3], frames[j, :3, 3], frames[j, 3, 3] = r, (0.0, 0.0, 0.05), 1.0
+    corners = [np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.05]])] * 3
+    rust = dahm.Module.from_table(frames, corners).mean_frame
+    reference = ref.Module.from_table(frames, corners).mean_frame
+    np.testing.assert_allclose(rust, reference, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.det(rust[:3, :3]), 1.0, atol=1e-12)

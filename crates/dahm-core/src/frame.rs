@@ -8,6 +8,11 @@ use crate::error::{invalid, Result};
 pub type Rot<const D: usize> = SMatrix<f64, D, D>;
 pub type Vector<const D: usize> = SVector<f64, D>;
 
+/// How far a given frame's rotation block may be from orthonormal
+/// (`max |RᵀR - I|`): loose enough for hand-typed frames (0.866 for cos 30°),
+/// tight enough to reject scaled or sheared ones. The frame is used as given.
+pub const RIGID_TOLERANCE: f64 = 1e-6;
+
 /// A homogeneous transform `[[r, b], [0, 1]]`. `r` is a rotation for every
 /// real frame; the unprojected mean of the workspace-mean estimate (SPEC 3)
 /// uses the same type with a general matrix `r`.
@@ -76,7 +81,7 @@ impl<const D: usize> Frame<D> {
         let r = Rot::<D>::from_fn(|i, j| m[i * n + j]);
         let b = Vector::<D>::from_fn(|i, _| m[i * n + D]);
         let off = (r.transpose() * r - Rot::<D>::identity()).abs().max();
-        if off > 1e-9 || determinant(&r) <= 0.0 {
+        if !(off <= RIGID_TOLERANCE) || determinant(&r) <= 0.0 {
             return Err(invalid!(
                 "{what} is not a rigid transform: its rotation block is not orthonormal with determinant +1 (|RᵀR - I| = {off:.3e})"
             ));
@@ -148,16 +153,18 @@ pub fn polar<const D: usize>(m: &Rot<D>) -> Result<Rot<D>> {
         let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
         (Rot::from_fn(|i, j| u[(i, j)]), Vector::from_fn(|i, _| svd.singular_values[i]), Rot::from_fn(|i, j| vt[(i, j)]))
     };
-    let mut order: Vec<usize> = (0..D).collect();
-    order.sort_by(|&a, &b| s[a].total_cmp(&s[b]));
-    if s[order[0]] < 1e-12 && s[order[1]] < 1e-12 {
+    let mut sorted: Vec<f64> = s.iter().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    if sorted[1] < 1e-12 {
         return Err(invalid!(
             "polar: the projection onto SO({D}) is not unique (two singular values below 1e-12)"
         ));
     }
     let mut u = u;
     if determinant(&(u * vt)) < 0.0 {
-        let k = order[0];
+        // Of tied smallest singular values, the last column (as NumPy, whose
+        // singular values come in descending order).
+        let k = (0..D).rev().min_by(|&a, &b| s[a].total_cmp(&s[b])).expect("D > 0");
         for i in 0..D {
             u[(i, k)] = -u[(i, k)];
         }
@@ -199,6 +206,14 @@ mod tests {
         assert!((r.transpose() * r - Rot::<3>::identity()).abs().max() < 1e-12);
         assert!((r.determinant() - 1.0).abs() < 1e-12);
         assert!(polar(&Rot::<2>::zeros()).is_err());
+    }
+
+    #[test]
+    fn svd_orders_singular_values_descending() {
+        // The tie rule of `polar` relies on it.
+        let m = Rot::<3>::new(1.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 2.0);
+        let s = Matrix3::from_fn(|i, j| m[(i, j)]).svd(false, false).singular_values;
+        assert!(s[0] >= s[1] && s[1] >= s[2], "{s:?}");
     }
 
     #[test]

@@ -44,6 +44,10 @@ def _check_real(value, name: str, minimum: float | None = None) -> float:
     return value
 
 
+# How far a target's rotation block may be from orthonormal (as in the core).
+RIGID_TOLERANCE = 1e-6
+
+
 def _check_target(m: Manipulator, target) -> np.ndarray:
     try:
         target = np.array(target, dtype=np.float64)
@@ -53,6 +57,11 @@ def _check_target(m: Manipulator, target) -> np.ndarray:
         raise DahmError(f"target must have shape {(m.dim + 1, m.dim + 1)}, got {target.shape}")
     if not np.all(np.isfinite(target)):
         raise DahmError("target must be finite")
+    d = m.dim
+    r = target[:d, :d]
+    rigid = np.abs(r.T @ r - np.eye(d)).max() <= RIGID_TOLERANCE and np.linalg.det(r) > 0
+    if not rigid or not np.array_equal(target[d], np.eye(d + 1)[d]):
+        raise DahmError("target is not a rigid transform (rotation block orthonormal, det +1, last row [0 ... 0 1])")
     return target
 
 
@@ -133,7 +142,7 @@ def solve(
         raise DahmError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
     iterations = _check_int(iterations, "iterations", 0)
     max_loops = _check_int(max_loops, "max_loops", 1)
-    weight = _check_real(weight, "weight")
+    weight = _check_real(weight, "weight", 0.0)
     L = _check_real(L, "L", 0.0)
     target = _check_target(m, target)
     grid = as_grid(m, obstacles)
