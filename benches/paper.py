@@ -1,7 +1,7 @@
 """Reproduce the numerical results of the paper [4.2]: Table 2, Figure 9,
 Figure 10, and a speed comparison with the plain-Python reference.
 
-    python benches/paper.py [--quick] [--out DIR] [--parts table2,fig9,fig10,speed]
+    python benches/paper.py [--quick] [--out DIR] [--parts table2,fig9,fig10,speed,restarts]
     dahm bench [--quick] [--out DIR]            # the same, through the CLI
 
 Writes into DIR (default bench-results/): summary.md (everything), one
@@ -46,8 +46,11 @@ SPEED_MAX_LOOPS = 100  # both sides of the speed comparison
 TABLE2_SEEDS = {("2D", "P"): 201, ("2D", "S"): 202, ("3D", "P"): 203, ("3D", "S"): 204}
 FIG9_SEEDS = {"2D": 91, "3D": 92}  # real targets without obstacles
 
-FULL = dict(targets=100, fig9_targets=100, iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30), speed_targets=10, offline_repeats=21)
-QUICK = dict(targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5)
+FULL = dict(targets=100, fig9_targets=100, iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30), speed_targets=10,
+            offline_repeats=21, restarts=(1, 2, 4, 8, 16))
+QUICK = dict(targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5,
+             restarts=(1, 4))
+RESTART_SEED_STRIDE = 1000  # restart r of problem k is solved with seed k + 1000·r (r = 0: the Table 2 run)
 
 # Table 2 of the paper: offline, online, total CPU time (s), error, unacceptable answers.
 PAPER_TABLE2 = {
@@ -256,6 +259,22 @@ def run_speed(cfg) -> dict:
     return out
 
 
+def run_restarts(cfg) -> dict:
+    """Beyond the paper: R independent runs of the proposed method (different
+    seeds, so different two-by-two orders and iteration pairs), keeping the
+    collision-free answer of least error. Time = the sum of the R runs."""
+    out = {}
+    n, most = cfg["targets"], max(cfg["restarts"])
+    for dim, field, m, g, seed, frames in obstacle_cases(n):
+        runs = []
+        for k in progress(range(n), f"Restarts {case_name(dim, field)}"):
+            runs.append([record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS, weight=WEIGHT,
+                                           seed=k + RESTART_SEED_STRIDE * r, max_loops=MAX_LOOPS), k)
+                         for r in range(most)])
+        out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, runs=runs)
+    return out
+
+
 # ---------------------------------------------------------------- reports
 
 
@@ -408,6 +427,35 @@ def report_speed(res: dict) -> str:
     ])
 
 
+def report_restarts(res: dict, restarts) -> str:
+    head = ["case", "restarts R", "n", "unacceptable", "error mean ± s.e. (n acc.)", "time mean (ms)", "time median (ms)",
+            "paper: error / unacc. / online (ms)"]
+    rows = []
+    for c in res.values():
+        paper = PAPER_TABLE2[(c["dim"], c["field"], "paper")]
+        for r in restarts:
+            best, seconds = [], []
+            for runs in c["runs"]:
+                ok = [x["error"] for x in runs[:r] if x["collision_free"]]
+                best.append(min(ok) if ok else None)
+                seconds.append(sum(x["online_seconds"] for x in runs[:r]))
+            acc = np.array([b for b in best if b is not None])
+            err = f"{acc.mean():.4f} ± {acc.std(ddof=1) / np.sqrt(len(acc)):.4f} (n={len(acc)})" if len(acc) > 1 else "–"
+            rows.append([case_name(c["dim"], c["field"]), r, len(best), sum(b is None for b in best), err,
+                         ms(float(np.mean(seconds))), ms(float(np.median(seconds))),
+                         f"{paper[3]} / {paper[4]} / {paper[1] * 1e3:.0f}"])
+    return "\n".join([
+        "## Beyond the paper: restarts of the proposed method",
+        "",
+        f"Each Table 2 problem k solved R times by the proposed method with seeds k + {RESTART_SEED_STRIDE}·r "
+        f"(r = 0 … R-1; r = 0 is the Table 2 run), iterations={ITERATIONS}, W={WEIGHT}, max_loops={MAX_LOOPS}; "
+        "the answer is the collision-free one of least error (unacceptable when none of the R is). "
+        "Time = the sum of the R runs' `online_seconds` (run one after another).",
+        "",
+        md_table(head, rows),
+    ])
+
+
 # ---------------------------------------------------------------- plots
 
 
@@ -505,7 +553,7 @@ def machine() -> str:
     return "\n".join(lines)
 
 
-PARTS = ("table2", "fig9", "fig10", "speed")
+PARTS = ("table2", "fig9", "fig10", "speed", "restarts")
 
 
 def parse(argv):
@@ -540,7 +588,8 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     raw, sections, durations = {}, [], {}
     runners = dict(table2=(run_table2, report_table2), fig9=(run_fig9, report_fig9),
-                   fig10=(run_fig10, report_fig10), speed=(run_speed, report_speed))
+                   fig10=(run_fig10, report_fig10), speed=(run_speed, report_speed),
+                   restarts=(run_restarts, lambda res: report_restarts(res, cfg["restarts"])))
     for part in args.parts:
         t = time.perf_counter()
         run, report = runners[part]
