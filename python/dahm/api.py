@@ -56,7 +56,7 @@ def solve(
         raise DahmError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
     if mean not in MEANS:
         raise DahmError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
-    # --- "ga": the genetic-algorithm baseline (SPEC 7, python/dahm/ga.py) ---
+    # The genetic-algorithm baseline (SPEC 7, python/dahm/ga.py).
     if method == "ga":
         from . import ga
 
@@ -67,7 +67,6 @@ def solve(
             m, target, obstacles, weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
             L=cv.as_float(L, "L", 0.0),
         )
-    # --- end "ga" ---
     config, end_frame, error, collision_free, status, loops, seconds, trace = m._core.solve(
         target,
         _obstacles(obstacles),

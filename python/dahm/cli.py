@@ -117,7 +117,6 @@ def cmd_info(args: argparse.Namespace) -> int:
     return 0
 
 
-# --- `dahm bench`: run benches/paper.py of a source checkout ---
 def cmd_bench(args: argparse.Namespace) -> int:
     """Locate benches/paper.py (in --repo, else the current directory or one
     of its parents) and run its main() with the given options."""
@@ -145,7 +144,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     os.environ["DAHM_BENCH_VIA_CLI"] = "1"
     bench = runpy.run_path(str(script), run_name="dahm_bench")
     return int(bench["main"](argv) or 0)
-# --- end `dahm bench` ---
 
 
 def parser() -> argparse.ArgumentParser:
