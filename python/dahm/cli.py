@@ -38,7 +38,7 @@ def _pose(values: list[float], dim: int) -> np.ndarray:
         g[:2, 2] = x, y
     else:
         w = np.array(values[3:])
-        t = np.linalg.norm(w)
+        t = float(np.linalg.norm(w))
         k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / (t if t else 1.0)
         g[:3, :3] = np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
         g[:3, 3] = values[:3]
@@ -58,7 +58,7 @@ def print_steps(sol: Solution, limit: int) -> None:
         detail = ""
         if s.step == "first-collision":
             detail = f" (m_col {s.m_col + 1})" if s.m_col is not None else " (none)"
-        elif s.step == "escaping":
+        elif s.step == "escaping" and s.m_pos is not None:
             detail = f" (m_pos {s.m_pos + 1})"
         rows.append(_row(f"{k}- {s.step}{detail}", s.config))
     if len(rows) > limit:

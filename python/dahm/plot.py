@@ -39,7 +39,7 @@ def draw(m: Manipulator, config, obstacles: ObstacleGrid | None = None, target=N
     if obstacles is not None:
         occ = obstacles.occupancy
         if obstacles.dim == 3:
-            occ = occ.any(axis=0)  # the field is extruded along x: its yz section
+            occ = np.asarray(occ.any(axis=0))  # the field is extruded along x: its yz section
         h = obstacles.half_size
         ax.imshow(occ.T, origin="lower", extent=(-h, h, -h, h), cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest")
     frames = m.module_frames(config)
