@@ -33,12 +33,6 @@ impl<const D: usize> Frame<D> {
         Frame { r: self.r * other.r, b: self.r * other.b + self.b }
     }
 
-    /// The inverse of a rigid frame (`r` must be a rotation).
-    pub fn inverse(&self) -> Self {
-        let rt = self.r.transpose();
-        Frame { r: rt, b: -(rt * self.b) }
-    }
-
     /// A point given in this frame, expressed in the frame's parent.
     #[inline]
     pub fn apply(&self, p: &Vector<D>) -> Vector<D> {
