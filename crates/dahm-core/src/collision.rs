@@ -5,6 +5,7 @@ use crate::frame::Frame;
 use crate::grid::{Area, ObstacleGrid};
 use crate::manipulator::Manipulator;
 use crate::module::Module;
+use crate::obstacle::Obstacles;
 
 impl<const D: usize> ObstacleGrid<D> {
     /// The cells covered by `module` in configuration `j` whose base frame is
@@ -23,14 +24,7 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// The first colliding module from the base [B], if any.
     pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
-        let mut base = Frame::identity();
-        for (i, (module, &j)) in m.modules().iter().zip(config).enumerate() {
-            if self.collides(&base, module, j) {
-                return Some(i);
-            }
-            base = base.compose(module.frame(j));
-        }
-        None
+        Obstacles::first_collision(self, m, config)
     }
 
     /// C* [2.3]: occupied cells covered by the union of all module areas.
@@ -48,5 +42,17 @@ impl<const D: usize> ObstacleGrid<D> {
         cells.sort_unstable();
         cells.dedup();
         cells.len()
+    }
+}
+
+impl<const D: usize> Obstacles<D> for ObstacleGrid<D> {
+    #[inline]
+    fn collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
+        ObstacleGrid::collides(self, base, module, j)
+    }
+
+    /// C*, the occupied cells covered by the union of all module areas.
+    fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64 {
+        self.collision_cells(m, config) as f64
     }
 }

@@ -1,16 +1,21 @@
 //! Inverse kinematics without obstacles [2.2.1], [3.2 A, D]: the Suthakorn
-//! method, the two-by-two searching method and iterations, all built on one
-//! search that re-chooses one or two modules with the others held fixed.
+//! method, the two-by-two searching method, iterations, and their
+//! generalisation to k pending modules, all built on one search that
+//! re-chooses a set of pending modules with the others held fixed.
 
 use std::ops::Range;
 
-use crate::error::Result;
+use crate::error::{invalid, Result};
 use crate::frame::{Frame, Metric};
 use crate::manipulator::{finish_estimate, Manipulator, MeanMode};
 use crate::rng::SplitMix64;
 
 /// Candidates whose values differ by at most this are ties (SPEC 6).
 pub const TIE: f64 = 1e-12;
+
+/// The most candidates one pending-set search may scan (the product of the
+/// pending modules' configuration counts): 2^26, about a second of work.
+pub const MAX_SET_CANDIDATES: usize = 1 << 26;
 
 /// The least value seen in scan order: the first candidate is the incumbent
 /// and a later one wins only if lower by more than [`TIE`], so float noise
@@ -42,11 +47,13 @@ pub struct Search<'a, const D: usize> {
     pub state: Vec<Option<usize>>,
     /// Scratch for the suffix products `g_k ∘ S` of a pair search.
     suffixes: Vec<Frame<D>>,
+    /// Candidate end frames evaluated so far (every search counts its scan).
+    pub evaluations: u64,
 }
 
 impl<'a, const D: usize> Search<'a, D> {
     pub fn new(m: &'a Manipulator<D>, target: Frame<D>, metric: Metric, mean: MeanMode) -> Self {
-        Search { m, target, metric, mean, state: vec![None; m.n_modules()], suffixes: Vec::new() }
+        Search { m, target, metric, mean, state: vec![None; m.n_modules()], suffixes: Vec::new(), evaluations: 0 }
     }
 
     /// The configuration once every module is decided.
@@ -81,6 +88,7 @@ impl<'a, const D: usize> Search<'a, D> {
         let (prefix, suffix) = (self.product(0..i), self.product(i + 1..n));
         let estimated = self.undecided_besides(&[i]);
         let module = &self.m.modules()[i];
+        self.evaluations += module.n_configs() as u64;
         let mut best = Least::default();
         for j in 0..module.n_configs() {
             let g = prefix.compose(module.frame(j)).compose(&suffix);
@@ -104,6 +112,7 @@ impl<'a, const D: usize> Search<'a, D> {
         let mut suffixes = std::mem::take(&mut self.suffixes);
         suffixes.clear();
         suffixes.extend(second.frames().iter().map(|g| g.compose(&suffix)));
+        self.evaluations += (first.n_configs() * second.n_configs()) as u64;
         let mut best = Least::default();
         for j in 0..first.n_configs() {
             let head = prefix.compose(first.frame(j)).compose(&middle);
@@ -115,6 +124,125 @@ impl<'a, const D: usize> Search<'a, D> {
         let (j, k) = best.item();
         self.state[i1] = Some(j);
         self.state[i2] = Some(k);
+        Ok(())
+    }
+
+    /// Re-chooses a set of pending modules (ascending, distinct) jointly:
+    /// every combination of their configurations, the first module's
+    /// outermost. The chain `P ∘ g_a ∘ M_1 ∘ g_b ∘ … ∘ g_z ∘ S` keeps one
+    /// partial product per pending module, so moving the odometer recomposes
+    /// only the products after the module that changed. One and two modules
+    /// use the single and pair searches (the same scan order).
+    pub fn search_set(&mut self, pending: &[usize]) -> Result<()> {
+        debug_assert!(pending.windows(2).all(|w| w[0] < w[1]));
+        match *pending {
+            [] => return Ok(()),
+            [i] => return self.search_single(i),
+            [i1, i2] => return self.search_pair(i1, i2),
+            _ => {}
+        }
+        let modules = self.m.modules();
+        let counts: Vec<usize> = pending.iter().map(|&i| modules[i].n_configs()).collect();
+        let total = counts.iter().try_fold(1usize, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_SET_CANDIDATES));
+        let Some(total) = total else {
+            return Err(invalid!(
+                "a search over modules {pending:?} would scan more than {MAX_SET_CANDIDATES} combinations; choose a smaller k"
+            ));
+        };
+        let k = pending.len();
+        // gaps[t]: the product of the held modules just before pending[t].
+        let mut gaps = Vec::with_capacity(k);
+        let mut lo = 0;
+        for &p in pending {
+            gaps.push(self.product(lo..p));
+            lo = p + 1;
+        }
+        let suffix = self.product(lo..self.m.n_modules());
+        let last = &modules[pending[k - 1]];
+        let tails: Vec<Frame<D>> = last.frames().iter().map(|g| g.compose(&suffix)).collect();
+        let estimated = self.undecided_besides(pending);
+        // heads[t]: the chain up to pending[t]'s base, for the digits before t.
+        let mut digits = vec![0usize; k - 1];
+        let mut heads = vec![gaps[0]; k];
+        let mut from = 1;
+        let mut best = Least::default();
+        let mut linear = 0usize;
+        self.evaluations += total as u64;
+        loop {
+            for t in from..k {
+                heads[t] = heads[t - 1].compose(modules[pending[t - 1]].frame(digits[t - 1])).compose(&gaps[t]);
+            }
+            for tail in &tails {
+                best.offer(linear, self.distance(heads[k - 1].compose(tail), estimated)?);
+                linear += 1;
+            }
+            // The odometer over the first k-1 digits, the last fastest.
+            let mut t = k - 1;
+            loop {
+                if t == 0 {
+                    let mut rest = best.item();
+                    for (&i, &c) in pending.iter().zip(&counts).rev() {
+                        self.state[i] = Some(rest % c);
+                        rest /= c;
+                    }
+                    return Ok(());
+                }
+                t -= 1;
+                digits[t] += 1;
+                if digits[t] < counts[t] {
+                    break;
+                }
+                digits[t] = 0;
+            }
+            from = t + 1;
+        }
+    }
+
+    /// The multi-module search: the two-by-two method with `k` pending
+    /// modules per search. The shuffled order is cut into sets of k; when k
+    /// does not divide N, the r left over are completed by k - r modules
+    /// drawn from the rest. k = 2 is the two-by-two method, draw for draw.
+    pub fn multi_module(&mut self, rng: &mut SplitMix64, k: usize) -> Result<()> {
+        let n = self.m.n_modules();
+        if k == 2 || n == 1 {
+            return self.two_by_two(rng);
+        }
+        let mut order: Vec<usize> = (0..n).collect();
+        rng.shuffle(&mut order);
+        for chunk in order.chunks_exact(k) {
+            self.search_set(&sorted(chunk))?;
+        }
+        let r = n % k;
+        if r > 0 {
+            let mut set = order[n - r..].to_vec();
+            let mut pool = order[..n - r].to_vec();
+            for _ in r..k {
+                set.push(pool.swap_remove(rng.below(pool.len())));
+            }
+            self.search_set(&sorted(&set))?;
+        }
+        Ok(())
+    }
+
+    /// `count` iterations with `k` pending modules drawn among `lo..N`; with
+    /// fewer than k modules there, all of them at once, without draws.
+    /// k = 2 is [`Search::iterate`], draw for draw.
+    pub fn iterate_sets(&mut self, rng: &mut SplitMix64, lo: usize, count: usize, k: usize) -> Result<()> {
+        let n = self.m.n_modules();
+        if k == 2 {
+            return self.iterate(rng, lo, count);
+        }
+        let available = n.saturating_sub(lo);
+        for _ in 0..count {
+            if available == 0 {
+                return Ok(());
+            }
+            if available < k {
+                self.search_set(&(lo..n).collect::<Vec<_>>())?;
+            } else {
+                self.search_set(&rng.random_set(lo, n, k))?;
+            }
+        }
         Ok(())
     }
 
@@ -159,4 +287,10 @@ impl<'a, const D: usize> Search<'a, D> {
         }
         Ok(())
     }
+}
+
+fn sorted(items: &[usize]) -> Vec<usize> {
+    let mut v = items.to_vec();
+    v.sort_unstable();
+    v
 }

@@ -42,6 +42,25 @@ impl SplitMix64 {
         }
         (a.min(b), a.max(b))
     }
+
+    /// `k` distinct modules among `lo..n_modules` (at least k of them),
+    /// ascending: draw t picks among the `m - t` not yet chosen, counted
+    /// upwards past the chosen ones. k = 2 draws as [`SplitMix64::random_pair`].
+    pub fn random_set(&mut self, lo: usize, n_modules: usize, k: usize) -> Vec<usize> {
+        let m = n_modules - lo;
+        let mut chosen: Vec<usize> = Vec::with_capacity(k);
+        for t in 0..k {
+            let mut x = self.below(m - t);
+            for &c in &chosen {
+                if x >= c {
+                    x += 1;
+                }
+            }
+            let at = chosen.partition_point(|&c| c < x);
+            chosen.insert(at, x);
+        }
+        chosen.into_iter().map(|x| x + lo).collect()
+    }
 }
 
 #[cfg(test)]
@@ -56,6 +75,20 @@ mod tests {
         for w in want {
             assert_eq!(r.next_u64(), w);
         }
+    }
+
+    #[test]
+    fn random_sets_of_two_are_random_pairs() {
+        let (mut a, mut b) = (SplitMix64::new(11), SplitMix64::new(11));
+        for lo in 0..5 {
+            let (x, y) = a.random_pair(lo, 9);
+            assert_eq!(b.random_set(lo, 9, 2), vec![x, y]);
+        }
+        for _ in 0..500 {
+            let s = a.random_set(2, 9, 4);
+            assert!(s.windows(2).all(|w| w[0] < w[1]) && s[0] >= 2 && s[3] < 9, "{s:?}");
+        }
+        assert_eq!(a.random_set(3, 6, 3), vec![3, 4, 5]);
     }
 
     #[test]

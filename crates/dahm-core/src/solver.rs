@@ -4,34 +4,60 @@
 use std::time::Instant;
 
 use crate::error::{invalid, Result};
-use crate::frame::Frame;
-use crate::grid::ObstacleGrid;
+use crate::frame::{rotation_angle, Frame};
 use crate::ik::Search;
+use crate::obstacle::Obstacles;
 use crate::manipulator::{Manipulator, MeanMode};
 use crate::rng::SplitMix64;
 
+/// A solution method. Its name is what `dahm.solve(method=...)` takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
+    /// The Suthakorn method: modules chosen one by one from the base.
     Suthakorn,
+    /// The two-by-two searching method [A].
     TwoByTwo,
+    /// Two-by-two, then random pair iterations [D.3–D.5].
     Iteration,
+    /// The paper's obstacle avoidance: two-by-two, then the loop of first
+    /// collision, escaping and reconfiguration [3.2].
     Paper,
+    /// The paper's loop with `k` pending modules per search (k = 2: Paper).
+    MultiModule,
 }
 
 impl Method {
-    pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "suthakorn" => Ok(Method::Suthakorn),
-            "two-by-two" => Ok(Method::TwoByTwo),
-            "iteration" => Ok(Method::Iteration),
-            "paper" => Ok(Method::Paper),
-            _ => Err(invalid!(
-                "unknown method {name:?}: expected \"suthakorn\", \"two-by-two\", \"iteration\" or \"paper\""
-            )),
+    /// Every method of the core, in the order the documentation lists them.
+    pub const ALL: [Method; 5] =
+        [Method::Suthakorn, Method::TwoByTwo, Method::Iteration, Method::Paper, Method::MultiModule];
+
+    /// The name `dahm.solve` and the CLI use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Suthakorn => "suthakorn",
+            Method::TwoByTwo => "two-by-two",
+            Method::Iteration => "iteration",
+            Method::Paper => "paper",
+            Method::MultiModule => "multi-module",
         }
+    }
+
+    /// Whether the method only solves inverse kinematics (obstacles are
+    /// reported, not avoided).
+    pub fn ik_only(self) -> bool {
+        matches!(self, Method::Suthakorn | Method::TwoByTwo | Method::Iteration)
+    }
+
+    /// The method of a name.
+    pub fn parse(name: &str) -> Result<Self> {
+        Method::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
+            let names: Vec<String> = Method::ALL.iter().map(|m| format!("{:?}", m.name())).collect();
+            invalid!("unknown method {name:?}: expected one of {}", names.join(", "))
+        })
     }
 }
 
+/// What a solve is asked to do; [`Options::default`] is the paper's setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
     pub method: Method,
@@ -44,6 +70,13 @@ pub struct Options {
     pub max_loops: usize,
     /// L of the distance D.
     pub l: f64,
+    /// Pending modules per search of [`Method::MultiModule`] (2 ≤ k ≤ N).
+    pub k: usize,
+    /// Whether the solution keeps its trace of steps.
+    pub trace: bool,
+    /// `(position, angle)`: an answer is `reached` when it is collision-free
+    /// and within both (length units, radians).
+    pub tol: Option<(f64, f64)>,
 }
 
 impl Default for Options {
@@ -56,12 +89,16 @@ impl Default for Options {
             mean: MeanMode::ModuleMeans,
             max_loops: 1000,
             l: 0.1,
+            k: 3,
+            trace: true,
+            tol: None,
         }
     }
 }
 
 impl Options {
-    pub fn check(&self) -> Result<()> {
+    /// Checks the options against a manipulator of `n_modules` modules.
+    pub fn check(&self, n_modules: usize) -> Result<()> {
         if !(self.weight.is_finite() && self.weight >= 0.0) {
             return Err(invalid!("weight must be a finite number >= 0, got {}", self.weight));
         }
@@ -71,14 +108,26 @@ impl Options {
         if !(self.l.is_finite() && self.l >= 0.0) {
             return Err(invalid!("L must be a finite number >= 0, got {}", self.l));
         }
+        if self.method == Method::MultiModule && !(2..=n_modules).contains(&self.k) {
+            return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}", self.k));
+        }
+        if let Some((p, a)) = self.tol {
+            if !(p.is_finite() && p >= 0.0 && a.is_finite() && a >= 0.0) {
+                return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p}, {a})"));
+            }
+        }
         Ok(())
     }
 }
 
+/// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Status {
+    /// The answer is collision-free (or there are no obstacles).
     Ok,
+    /// The paper's loop: the posterior module stepped back past the base.
     NoEscape,
+    /// The paper's loop ran `max_loops` passes.
     LoopLimit,
 }
 
@@ -120,6 +169,37 @@ pub struct Step {
     pub config: Vec<usize>,
 }
 
+/// The steps of a solve, kept only when asked for.
+#[derive(Debug, Clone, Default)]
+pub struct Trace {
+    keep: bool,
+    steps: Vec<Step>,
+}
+
+impl Trace {
+    pub fn new(keep: bool) -> Self {
+        Trace { keep, steps: Vec::new() }
+    }
+    pub fn record(&mut self, kind: StepKind, m_col: Option<usize>, m_pos: Option<usize>, config: &[usize]) {
+        if self.keep {
+            self.steps.push(Step { kind, m_col, m_pos, config: config.to_vec() });
+        }
+    }
+    pub fn into_steps(self) -> Vec<Step> {
+        self.steps
+    }
+}
+
+/// What a method found, before the answer is measured.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    pub config: Vec<usize>,
+    pub status: Status,
+    pub loops: usize,
+    pub evaluations: u64,
+    pub trace: Trace,
+}
+
 /// An answer; `G` is how the end frame is held (a [`Frame`] in the core, a
 /// flat matrix in the dimension-erased API).
 #[derive(Debug, Clone, PartialEq)]
@@ -128,10 +208,18 @@ pub struct Solution<G> {
     pub end_frame: G,
     /// D from the end frame to the target, lengths normalised [2.4].
     pub error: f64,
+    /// Distance between the end and target origins, in length units.
+    pub position_error: f64,
+    /// Rotation angle between the end and target frames, in radians.
+    pub angle_error: f64,
     pub collision_free: bool,
+    /// With a tolerance: collision-free and within it; None without one.
+    pub reached: Option<bool>,
     pub status: Status,
     /// Passes of "finding the first collision", the first included.
     pub loops: usize,
+    /// Candidate end frames (or configurations) the method evaluated.
+    pub evaluations: u64,
     pub online_seconds: f64,
     pub trace: Vec<Step>,
 }
@@ -142,9 +230,13 @@ impl<G> Solution<G> {
             config: self.config,
             end_frame: f(self.end_frame),
             error: self.error,
+            position_error: self.position_error,
+            angle_error: self.angle_error,
             collision_free: self.collision_free,
+            reached: self.reached,
             status: self.status,
             loops: self.loops,
+            evaluations: self.evaluations,
             online_seconds: self.online_seconds,
             trace: self.trace,
         }
@@ -152,40 +244,86 @@ impl<G> Solution<G> {
 }
 
 /// Solves one problem: a configuration whose end frame is near `target`
-/// and, for [`Method::Paper`], whose module areas avoid the obstacles.
-pub fn solve<const D: usize>(
+/// and, unless the method is inverse kinematics only, that avoids the
+/// obstacles.
+pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&ObstacleGrid<D>>,
+    obstacles: Option<&O>,
     opts: &Options,
 ) -> Result<Solution<Frame<D>>> {
-    opts.check()?;
+    opts.check(m.n_modules())?;
     let start = Instant::now();
+    let outcome = match opts.method {
+        Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
+            paper_loop(m, target, obstacles, opts)?
+        }
+    };
+    Ok(measure(m, target, obstacles, opts, outcome, start))
+}
+
+/// The answer of an outcome: its end frame, errors and collision verdict.
+fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+    outcome: Outcome,
+    start: Instant,
+) -> Solution<Frame<D>> {
+    let config = outcome.config;
+    let end_frame = m.forward(&config);
+    let collision_free = obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
+    let position_error = (end_frame.b - target.b).norm();
+    let angle_error = rotation_angle(&(end_frame.r.transpose() * target.r));
+    let reached = opts.tol.map(|(p, a)| collision_free && position_error <= p && angle_error <= a);
+    Solution {
+        error: m.metric(opts.l).distance(&end_frame, target),
+        position_error,
+        angle_error,
+        config,
+        end_frame,
+        collision_free,
+        reached,
+        status: outcome.status,
+        loops: outcome.loops,
+        evaluations: outcome.evaluations,
+        online_seconds: start.elapsed().as_secs_f64(),
+        trace: outcome.trace.into_steps(),
+    }
+}
+
+/// Inverse kinematics, then (for Paper and MultiModule) the loop of first
+/// collision, escaping and reconfiguration (SPEC 6).
+fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+) -> Result<Outcome> {
     let mut rng = SplitMix64::new(opts.seed);
     let mut search = Search::new(m, *target, m.metric(opts.l), opts.mean);
-    let mut trace = Vec::new();
-    let mut record = |kind, m_col, m_pos, config: &[usize]| {
-        trace.push(Step { kind, m_col, m_pos, config: config.to_vec() })
-    };
+    let mut trace = Trace::new(opts.trace);
+    let k = if opts.method == Method::MultiModule { opts.k } else { 2 };
     match opts.method {
         Method::Suthakorn => search.suthakorn()?,
-        Method::TwoByTwo | Method::Paper => search.two_by_two(&mut rng)?,
+        Method::TwoByTwo | Method::Paper | Method::MultiModule => search.multi_module(&mut rng, k)?,
         Method::Iteration => {
             search.two_by_two(&mut rng)?;
             search.iterate(&mut rng, 0, opts.iterations)?;
         }
     }
-    record(StepKind::InverseKinematics, None, None, &search.config());
+    trace.record(StepKind::InverseKinematics, None, None, &search.config());
 
     let (mut status, mut loops) = (Status::Ok, 0);
-    if opts.method == Method::Paper {
+    if !opts.method.ik_only() {
         let mut previous: Option<(usize, usize)> = None; // (m_col, m_pos) of the last escaping
         loop {
             loops += 1;
             let config = search.config();
             let m_col = obstacles.and_then(|g| g.first_collision(m, &config));
-            record(StepKind::FirstCollision, m_col, None, &config);
-            let Some(m_col) = m_col else { break };
+            trace.record(StepKind::FirstCollision, m_col, None, &config);
+            let (Some(m_col), Some(grid)) = (m_col, obstacles) else { break };
             if loops == opts.max_loops {
                 status = Status::LoopLimit;
                 break;
@@ -199,34 +337,21 @@ pub fn solve<const D: usize>(
                 status = Status::NoEscape;
                 break;
             };
-            let grid = obstacles.expect("a collision implies a grid");
             search.escape(grid, m_col, m_pos, opts.weight);
-            record(StepKind::Escaping, Some(m_col), Some(m_pos), &search.config());
-            search.iterate(&mut rng, m_col + 1, opts.iterations)?;
-            record(StepKind::Reconfiguration, Some(m_col), None, &search.config());
+            trace.record(StepKind::Escaping, Some(m_col), Some(m_pos), &search.config());
+            search.iterate_sets(&mut rng, m_col + 1, opts.iterations, k)?;
+            trace.record(StepKind::Reconfiguration, Some(m_col), None, &search.config());
             previous = Some((m_col, m_pos));
         }
     }
-
-    let config = search.config();
-    let end_frame = m.forward(&config);
-    let collision_free = obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
-    Ok(Solution {
-        error: m.metric(opts.l).distance(&end_frame, target),
-        config,
-        end_frame,
-        collision_free,
-        status,
-        loops,
-        online_seconds: start.elapsed().as_secs_f64(),
-        trace,
-    })
+    Ok(Outcome { config: search.config(), status, loops, evaluations: search.evaluations, trace })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::module::Module;
+    use crate::grid::ObstacleGrid;
+use crate::module::Module;
     use crate::targets::real_targets;
 
     const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
@@ -256,9 +381,9 @@ mod tests {
     fn iterations_reduce_the_two_by_two_error() {
         let m = vgt(20);
         let mean_error = |method| {
-            let targets = real_targets(&m, None, 30, 9).unwrap();
+            let targets = real_targets(&m, None::<&ObstacleGrid<2>>, 30, 9).unwrap();
             let opts = Options { method, ..Options::default() };
-            targets.iter().map(|(t, _)| solve(&m, t, None, &opts).unwrap().error).sum::<f64>() / 30.0
+            targets.iter().map(|(t, _)| solve(&m, t, None::<&ObstacleGrid<2>>, &opts).unwrap().error).sum::<f64>() / 30.0
         };
         let (su, tw, it) = (mean_error(Method::Suthakorn), mean_error(Method::TwoByTwo), mean_error(Method::Iteration));
         assert!(it < tw && tw < su, "suthakorn {su}, two-by-two {tw}, iteration {it}");
@@ -267,12 +392,12 @@ mod tests {
     #[test]
     fn without_obstacles_one_pass_suffices() {
         let m = vgt(7);
-        let (target, _) = real_targets(&m, None, 1, 1).unwrap().remove(0);
-        let s = solve(&m, &target, None, &Options::default()).unwrap();
+        let (target, _) = real_targets(&m, None::<&ObstacleGrid<2>>, 1, 1).unwrap().remove(0);
+        let s = solve(&m, &target, None::<&ObstacleGrid<2>>, &Options::default()).unwrap();
         assert_eq!((s.status, s.loops, s.collision_free), (Status::Ok, 1, true));
         let single = vgt(1);
-        let (target, config) = real_targets(&single, None, 1, 2).unwrap().remove(0);
-        assert_eq!(solve(&single, &target, None, &Options::default()).unwrap().config, config);
+        let (target, config) = real_targets(&single, None::<&ObstacleGrid<2>>, 1, 2).unwrap().remove(0);
+        assert_eq!(solve(&single, &target, None::<&ObstacleGrid<2>>, &Options::default()).unwrap().config, config);
     }
 
     #[test]
@@ -284,7 +409,7 @@ mod tests {
             Options { weight: f64::NAN, ..Options::default() },
             Options { l: -1.0, ..Options::default() },
         ] {
-            assert!(solve(&m, &t, None, &opts).is_err());
+            assert!(solve(&m, &t, None::<&ObstacleGrid<2>>, &opts).is_err());
         }
     }
 }

@@ -3,15 +3,15 @@
 
 use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
+use crate::obstacle::Obstacles;
 use crate::rng::SplitMix64;
 
 /// `count` configurations drawn one after another from one generator, and
 /// their end frames.
-pub fn real_targets<const D: usize>(
+pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
-    obstacles: Option<&ObstacleGrid<D>>,
+    obstacles: Option<&O>,
     count: usize,
     seed: u64,
 ) -> Result<Vec<(Frame<D>, Vec<usize>)>> {
@@ -30,7 +30,7 @@ pub fn real_targets<const D: usize>(
 /// One collision-free configuration: each module reached shuffles its
 /// configurations afresh and takes the first untried one whose own area is
 /// free; a module with none left sends the growth one module back.
-fn grow<const D: usize>(m: &Manipulator<D>, obstacles: Option<&ObstacleGrid<D>>, rng: &mut SplitMix64) -> Result<Vec<usize>> {
+fn grow<const D: usize, O: Obstacles<D> + ?Sized>(m: &Manipulator<D>, obstacles: Option<&O>, rng: &mut SplitMix64) -> Result<Vec<usize>> {
     let n = m.n_modules();
     let mut untried: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut bases = vec![Frame::identity(); n + 1];
