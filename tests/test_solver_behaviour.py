@@ -392,3 +392,52 @@ def test_solve_does_not_mutate_its_inputs():
     lst_saved = [row[:] for row in lst]
     dahm.solve(m, lst, g, max_loops=30)
     assert lst == lst_saved
+
+
+# ---------------------------------------------------------------- multi-module (docs/algorithm.md §10)
+
+
+@pytest.mark.parametrize("case", ["vgt-S", "rps-P"])
+def test_multi_module_with_k2_is_the_paper_method(case):
+    mp, gp = paper_case(case)
+    m, grid = mp.rust, gp.rust
+    frames, _ = dahm.real_targets(m, grid, 10, 17)
+    for k, target in enumerate(frames):
+        a = dahm.solve(m, target, grid, seed=k)
+        b = dahm.solve(m, target, grid, method="multi-module", k=2, seed=k)
+        assert np.array_equal(a.config, b.config) and (a.status, a.loops) == (b.status, b.loops)
+        assert [s.step for s in a.trace] == [s.step for s in b.trace]
+
+
+def test_multi_module_with_k_n_is_the_exact_obstacle_free_optimum():
+    m = dahm.Manipulator.vgt(4)
+    configs = np.array(list(itertools.product(range(8), repeat=4)), dtype=np.int64)
+    frames, _ = dahm.real_targets(m, None, 5, 3)
+    for seed, target in enumerate(frames):
+        sol = dahm.solve(m, target, method="multi-module", k=4, seed=seed)
+        d, _ = dahm.evaluate(m, target, configs)
+        assert sol.error == pytest.approx(d.min(), abs=1e-12)
+        assert sol.error < 1e-9  # a real target is reachable exactly
+
+
+def test_multi_module_checks_k():
+    m = dahm.Manipulator.vgt(5)
+    t = m.forward([0] * 5)
+    for bad in (1, 6, -1):
+        with pytest.raises(dahm.DahmError, match="k"):
+            dahm.solve(m, t, method="multi-module", k=bad)
+
+
+def test_pose_errors_and_reached():
+    m = dahm.Manipulator.vgt(6)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    sol = dahm.solve(m, target, method="two-by-two", tol=(1e-3, 1e-3))
+    end = sol.end_frame
+    assert sol.position_error == pytest.approx(np.linalg.norm(end[:2, 2] - target[:2, 2]), abs=1e-15)
+    angle = abs(np.arctan2(end[1, 0], end[0, 0]) - np.arctan2(target[1, 0], target[0, 0]))
+    assert sol.angle_error == pytest.approx(min(angle, 2 * np.pi - angle), abs=1e-12)
+    assert sol.reached == (sol.position_error <= 1e-3 and sol.angle_error <= 1e-3)
+    assert dahm.solve(m, target).reached is None
+    assert dahm.solve(m, target, trace=False).trace == []
+    with pytest.raises(dahm.DahmError, match="tol"):
+        dahm.solve(m, target, tol=(1.0, float("nan")))

@@ -44,6 +44,16 @@ def as_float(value, name: str, lo: float | None = None) -> float:
     return v
 
 
+def as_tol(value) -> tuple[float, float] | None:
+    """None, or (position, angle): two finite numbers >= 0."""
+    if value is None:
+        return None
+    items = as_sequence(value, "tol")
+    if len(items) != 2:
+        raise DahmError(f"tol must be (position, angle), got {value!r}")
+    return as_float(items[0], "tol[0] (position)", 0.0), as_float(items[1], "tol[1] (angle)", 0.0)
+
+
 def as_name(value, name: str) -> str:
     if not isinstance(value, str):
         raise DahmError(f"{name} must be a string, got {value!r}")

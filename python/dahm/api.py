@@ -1,4 +1,4 @@
-"""The functions of the public API: solve, real_targets, distance (SPEC 9)."""
+"""The functions of the public API: solve, real_targets, evaluate, distance."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ from .model import Manipulator
 from .obstacles import ObstacleGrid
 from .solution import Solution, TraceStep
 
-METHODS = ("suthakorn", "two-by-two", "iteration", "paper", "ga")
+# The one list of methods: the core's, then the NumPy GA baseline.
+METHODS = (*_core.METHODS, "ga")
 MEANS = ("module-means", "workspace-mean")
 
 
@@ -39,14 +40,23 @@ def solve(
     mean: str = "module-means",
     max_loops: int = 1000,
     L: float = 0.1,
+    *,
+    k: int = 3,
+    tol=None,
+    trace: bool = True,
 ) -> Solution:
-    """A configuration of `m` whose end frame is near `target`; with
-    method="paper", one whose module areas also avoid the obstacles [3.2].
+    """A configuration of `m` whose end frame is near `target`; with an
+    obstacle-avoiding method, one whose modules also avoid the obstacles.
 
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
-    obstacles ignored but reported), "paper" (SPEC 6) or "ga" (the genetic
-    algorithm baseline, SPEC 7: F = D + weight·C*; iterations, mean and
-    max_loops do not apply).
+    obstacles ignored but reported), "paper" (docs/algorithm.md §6),
+    "multi-module" (the paper's loop with `k` pending modules per search, §10)
+    or "ga" (the genetic algorithm baseline, §7: F = D + weight·C*;
+    iterations, mean and max_loops do not apply).
+    k: pending modules per search of "multi-module" (2 <= k <= N; 2 is "paper").
+    tol: (position, angle) in length units and radians; the solution's
+    `reached` is then whether it is collision-free and within both.
+    trace: keep the steps in `Solution.trace` (False keeps none).
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -56,7 +66,10 @@ def solve(
         raise DahmError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
     if mean not in MEANS:
         raise DahmError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
-    # The genetic-algorithm baseline (SPEC 7, python/dahm/ga.py).
+    tol = cv.as_tol(tol)
+    if not isinstance(trace, bool):
+        raise DahmError(f"trace must be True or False, got {trace!r}")
+    # The genetic-algorithm baseline (docs/algorithm.md §7, python/dahm/ga.py).
     if method == "ga":
         from . import ga
 
@@ -65,30 +78,21 @@ def solve(
         _obstacles(obstacles)  # type check; the core checks dimensions and the target on the first evaluate
         return ga.solve(
             m, target, obstacles, weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
-            L=cv.as_float(L, "L", 0.0),
+            L=cv.as_float(L, "L", 0.0), tol=tol,
         )
-    config, end_frame, error, collision_free, status, loops, seconds, trace = m._core.solve(
-        target,
-        _obstacles(obstacles),
-        method,
-        cv.as_int(iterations, "iterations"),
-        cv.as_float(weight, "weight", 0.0),
-        cv.as_seed(seed),
-        mean,
-        cv.as_int(max_loops, "max_loops", 1),
-        cv.as_float(L, "L", 0.0),
-    )
-    return Solution(
-        config=config,
-        end_frame=end_frame,
-        error=error,
-        collision_free=collision_free,
-        status=status,
-        loops=loops,
-        online_seconds=seconds,
-        trace=[TraceStep(*row) for row in trace],
+    options = _core.Options(
         method=method,
+        iterations=cv.as_int(iterations, "iterations"),
+        weight=cv.as_float(weight, "weight", 0.0),
+        seed=cv.as_seed(seed),
+        mean=mean,
+        max_loops=cv.as_int(max_loops, "max_loops", 1),
+        l=cv.as_float(L, "L", 0.0),
+        k=cv.as_int(k, "k"),
+        trace=trace,
+        tol=tol,
     )
+    return Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
 
 
 def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):

@@ -118,32 +118,11 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """Locate benches/paper.py (in --repo, else the current directory or one
-    of its parents) and run its main() with the given options."""
-    import os
-    import runpy
-    from pathlib import Path
+    """The benchmark runner shipped in the package (dahm.bench)."""
+    from . import bench
 
-    if args.repo is not None:
-        candidates = [Path(args.repo)]
-    else:
-        here = Path.cwd().resolve()
-        candidates = [here, *here.parents]
-    script = next((c / "benches" / "paper.py" for c in candidates if (c / "benches" / "paper.py").is_file()), None)
-    if script is None:
-        where = f"in {args.repo}" if args.repo is not None else f"in {Path.cwd()} or its parents"
-        raise DahmError(f"benches/paper.py not found {where}: run `dahm bench` in a dahm source checkout "
-                        "or pass --repo PATH")
-    argv = ["--out", args.out]
-    if args.quick:
-        argv.append("--quick")
-    if args.parts is not None:
-        argv += ["--parts", args.parts]
-    if args.targets is not None:
-        argv += ["--targets", str(args.targets)]
-    os.environ["DAHM_BENCH_VIA_CLI"] = "1"
-    bench = runpy.run_path(str(script), run_name="dahm_bench")
-    return int(bench["main"](argv) or 0)
+    args.parts = bench.check_parts(args.parts, tuple(bench.parts()), args.error)
+    return bench.run(args, "dahm bench " + " ".join(args.argv))
 
 
 def parser() -> argparse.ArgumentParser:
@@ -167,12 +146,11 @@ def parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="print the paper's two manipulators")
     i.add_argument("--modules", type=int, default=20)
     i.set_defaults(run=cmd_info)
-    b = sub.add_parser("bench", help="reproduce the paper's Table 2 and Figures 9-10 (runs benches/paper.py)")
-    b.add_argument("--quick", action="store_true", help="about 10 targets per case (a few minutes at most)")
-    b.add_argument("--out", default="bench-results", help="output folder (default bench-results/)")
-    b.add_argument("--repo", default=None, help="the dahm source checkout holding benches/paper.py (default: search upwards from .)")
-    b.add_argument("--parts", default=None, help="comma-separated subset of table2,fig9,fig10,speed")
-    b.add_argument("--targets", type=int, default=None, help="targets per case (overrides the default)")
+    b = sub.add_parser("bench", help="the paper's Table 2 and Figures 9-10, speed, and the methods beyond the paper")
+    from . import bench
+
+    bench.add_arguments(b, tuple(bench.parts()))
+    b.set_defaults(error=b.error)
     b.set_defaults(run=cmd_bench)
     return p
 
@@ -184,6 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
         argv = ["solve", *argv]  # `dahm` alone, or with solve's options, solves
     args = p.parse_args(argv)
+    args.argv = argv[1:]
     try:
         return args.run(args)
     except DahmError as e:

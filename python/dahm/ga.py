@@ -50,7 +50,7 @@ import time
 
 import numpy as np
 
-from .solution import Solution, TraceStep
+from .solution import Solution, TraceStep, pose_errors
 
 POPULATION = 20
 GENERATIONS = 100
@@ -118,10 +118,10 @@ def run(evaluate, radices, weight: float, rng: np.random.Generator, population: 
         d, c = evaluate(pop)
         fitness = d + weight * c
     best = int(np.argmin(fitness))
-    return pop[best].copy(), float(d[best]), int(c[best])
+    return pop[best].copy(), float(d[best]), float(c[best])
 
 
-def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: float = 0.1) -> Solution:
+def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: float = 0.1, tol=None) -> Solution:
     """The GA answer as a ``Solution`` (status "ok", loops 0). Arguments are
     expected already checked by ``dahm.solve``, which dispatches here."""
     from .api import evaluate  # late: api imports this module
@@ -139,6 +139,8 @@ def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: floa
     end_frame = m.forward(config)
     collision_free = obstacles is None or obstacles.first_collision(m, config) is None
     seconds = time.perf_counter() - start
+    position_error, angle_error = pose_errors(end_frame, target)
+    reached = None if tol is None else bool(collision_free and position_error <= tol[0] and angle_error <= tol[1])
     return Solution(
         config=config,
         end_frame=end_frame,
@@ -149,4 +151,8 @@ def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: floa
         online_seconds=seconds,
         trace=[TraceStep("inverse-kinematics", None, None, config.copy())],
         method="ga",
+        position_error=position_error,
+        angle_error=angle_error,
+        reached=reached,
+        evaluations=POPULATION * (GENERATIONS + 1),
     )

@@ -69,7 +69,7 @@ class ObstacleGrid:
     def collision_cells(self, m: Manipulator, config) -> int:
         """C*: occupied cells covered by the union of all module areas [2.3]."""
         m = self._check(m)
-        return m._core.collision_cells(self._core, cv.as_config(config, "config", m.n_modules))
+        return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
 
     def __repr__(self) -> str:
         return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={int(self.occupancy.sum())})"

@@ -7,6 +7,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+def pose_errors(end_frame: np.ndarray, target: np.ndarray) -> tuple[float, float]:
+    """(position error, angle error): the distance between the two origins
+    (length units) and the rotation angle between the two frames (radians)."""
+    from . import _core
+
+    dim = end_frame.shape[0] - 1
+    rotations = [np.array(g, dtype=np.float64) for g in (end_frame, target)]
+    for g in rotations:
+        g[:dim, dim] = 0.0
+    angle = _core.distance(dim, rotations[0], rotations[1], 1.0)
+    return float(np.linalg.norm(end_frame[:dim, dim] - target[:dim, dim])), float(angle)
+
+
 @dataclass(frozen=True)
 class TraceStep:
     """One step of the online algorithm [3.2] and the configuration after it.
@@ -29,10 +42,14 @@ class TraceStep:
 
 @dataclass(frozen=True)
 class Solution:
-    """An answer of ``dahm.solve`` (SPEC 6).
+    """An answer of ``dahm.solve`` (docs/algorithm.md §6).
 
     ``error`` is the normalised distance D from the end frame to the target;
-    an answer that is not ``collision_free`` is "unacceptable" [2.4].
+    ``position_error`` (length units) and ``angle_error`` (radians) are its
+    two parts, unnormalised. An answer that is not ``collision_free`` is
+    "unacceptable" [2.4]. ``reached`` is None unless ``solve`` was given a
+    ``tol``; then it says whether the answer is collision-free and within it.
+    ``evaluations`` counts the candidate end frames the method evaluated.
     """
 
     config: np.ndarray
@@ -44,6 +61,29 @@ class Solution:
     online_seconds: float
     trace: list[TraceStep] = field(default_factory=list)
     method: str = "paper"
+    position_error: float = float("nan")
+    angle_error: float = float("nan")
+    reached: bool | None = None
+    evaluations: int = 0
+
+    @classmethod
+    def from_core(cls, s, method: str) -> Solution:
+        """The Python view of a core solution."""
+        return cls(
+            config=s.config,
+            end_frame=s.end_frame,
+            error=s.error,
+            collision_free=s.collision_free,
+            status=s.status,
+            loops=s.loops,
+            online_seconds=s.online_seconds,
+            trace=[TraceStep(*row) for row in s.trace],
+            method=method,
+            position_error=s.position_error,
+            angle_error=s.angle_error,
+            reached=s.reached,
+            evaluations=s.evaluations,
+        )
 
     @property
     def acceptable(self) -> bool:

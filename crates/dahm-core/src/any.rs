@@ -8,6 +8,7 @@ use crate::frame::{Frame, Vector};
 use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
 use crate::module::Module;
+use crate::obstacle::Obstacles;
 use crate::solver::{self, Options, Solution};
 use crate::targets;
 
@@ -41,30 +42,47 @@ macro_rules! each_dim {
     };
 }
 
-/// Runs a function generic over D on a manipulator and an optional grid of
+/// Obstacles of either dimension, as the solvers see them (a grid, or a
+/// scene of shapes in one of its collision modes).
+#[derive(Clone, Copy)]
+pub enum AnyObstacles<'a> {
+    D2(&'a dyn Obstacles<2>),
+    D3(&'a dyn Obstacles<3>),
+}
+
+impl AnyObstacles<'_> {
+    pub fn dim(&self) -> usize {
+        match self {
+            AnyObstacles::D2(_) => 2,
+            AnyObstacles::D3(_) => 3,
+        }
+    }
+}
+
+/// Runs a function generic over D on a manipulator and optional obstacles of
 /// the same dimension.
-macro_rules! with_grid {
-    ($m:expr, $grid:expr, |$mm:ident, $gg:ident| $body:expr) => {
-        match ($m, $grid) {
+macro_rules! with_obstacles {
+    ($m:expr, $obstacles:expr, |$mm:ident, $oo:ident| $body:expr) => {
+        match ($m, $obstacles) {
             (AnyManipulator::D2($mm), None) => {
-                let $gg: Option<&ObstacleGrid<2>> = None;
+                let $oo: Option<&dyn Obstacles<2>> = None;
                 $body
             }
             (AnyManipulator::D3($mm), None) => {
-                let $gg: Option<&ObstacleGrid<3>> = None;
+                let $oo: Option<&dyn Obstacles<3>> = None;
                 $body
             }
-            (AnyManipulator::D2($mm), Some(AnyGrid::D2(g))) => {
-                let $gg = Some(g);
+            (AnyManipulator::D2($mm), Some(AnyObstacles::D2(o))) => {
+                let $oo = Some(o);
                 $body
             }
-            (AnyManipulator::D3($mm), Some(AnyGrid::D3(g))) => {
-                let $gg = Some(g);
+            (AnyManipulator::D3($mm), Some(AnyObstacles::D3(o))) => {
+                let $oo = Some(o);
                 $body
             }
-            (m, Some(g)) => Err(invalid!(
+            (m, Some(o)) => Err(invalid!(
                 "obstacles are {}D but the manipulator is {}D",
-                g.dim(),
+                o.dim(),
                 m.dim()
             )),
         }
@@ -166,7 +184,7 @@ fn config_of<const D: usize>(m: &Manipulator<D>, config: &[i64]) -> Result<Vec<u
 
 fn solve_d<const D: usize>(
     m: &Manipulator<D>,
-    obstacles: Option<&ObstacleGrid<D>>,
+    obstacles: Option<&dyn Obstacles<D>>,
     target: &[f64],
     opts: &Options,
 ) -> Result<AnySolution> {
@@ -228,23 +246,24 @@ impl AnyManipulator {
         each_dim!(self, AnyManipulator, |m| Ok(flatten(m.module_frames(&config_of(m, config)?))))
     }
 
-    pub fn solve(&self, target: &[f64], obstacles: Option<&AnyGrid>, opts: &Options) -> Result<AnySolution> {
-        with_grid!(self, obstacles, |m, g| solve_d(m, g, target, opts))
+    pub fn solve(&self, target: &[f64], obstacles: Option<AnyObstacles<'_>>, opts: &Options) -> Result<AnySolution> {
+        with_obstacles!(self, obstacles, |m, o| solve_d(m, o, target, opts))
     }
 
     /// `count` real targets: flat frames and configurations, one per row.
-    pub fn real_targets(&self, obstacles: Option<&AnyGrid>, count: usize, seed: u64) -> Result<(Vec<f64>, Vec<usize>)> {
-        with_grid!(self, obstacles, |m, g| {
-            let drawn = targets::real_targets(m, g, count, seed)?;
+    pub fn real_targets(&self, obstacles: Option<AnyObstacles<'_>>, count: usize, seed: u64) -> Result<(Vec<f64>, Vec<usize>)> {
+        with_obstacles!(self, obstacles, |m, o| {
+            let drawn = targets::real_targets(m, o, count, seed)?;
             let frames = flatten(drawn.iter().map(|(f, _)| *f));
             Ok((frames, drawn.into_iter().flat_map(|(_, c)| c).collect()))
         })
     }
 
     /// For a batch of configurations (flat, one row of `n_modules` each): the
-    /// normalised distance of each end frame to `target`, and C* when a grid
-    /// is given (0 without one). The GA evaluates a population in one call.
-    pub fn evaluate(&self, target: &[f64], obstacles: Option<&AnyGrid>, configs: &[i64], l: f64) -> Result<(Vec<f64>, Vec<usize>)> {
+    /// normalised distance of each end frame to `target`, and the obstacles'
+    /// penalty (C* for a grid; 0 without obstacles). The GA evaluates a
+    /// population in one call.
+    pub fn evaluate(&self, target: &[f64], obstacles: Option<AnyObstacles<'_>>, configs: &[i64], l: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         if !(l.is_finite() && l >= 0.0) {
             return Err(invalid!("L must be a finite number >= 0, got {l}"));
         }
@@ -252,7 +271,7 @@ impl AnyManipulator {
         if !configs.len().is_multiple_of(n) {
             return Err(invalid!("configs must have {n} indices per row"));
         }
-        with_grid!(self, obstacles, |m, g| {
+        with_obstacles!(self, obstacles, |m, o| {
             let target = Frame::from_homogeneous(target, "target")?;
             let metric = m.metric(l);
             let mut distances = Vec::with_capacity(configs.len() / n);
@@ -260,24 +279,27 @@ impl AnyManipulator {
             for row in configs.chunks_exact(n) {
                 let config = config_of(m, row)?;
                 distances.push(metric.distance(&m.forward(&config), &target));
-                cells.push(g.map_or(0, |g| g.collision_cells(m, &config)));
+                cells.push(o.map_or(0.0, |o| o.penalty(m, &config)));
             }
             Ok((distances, cells))
         })
     }
 
-    pub fn first_collision(&self, obstacles: &AnyGrid, config: &[i64]) -> Result<Option<usize>> {
-        with_grid!(self, Some(obstacles), |m, g| {
-            let g = g.expect("a grid was given");
-            Ok(g.first_collision(m, &config_of(m, config)?))
-        })
+    pub fn first_collision(&self, obstacles: AnyObstacles<'_>, config: &[i64]) -> Result<Option<usize>> {
+        match (self, obstacles) {
+            (AnyManipulator::D2(m), AnyObstacles::D2(o)) => Ok(o.first_collision(m, &config_of(m, config)?)),
+            (AnyManipulator::D3(m), AnyObstacles::D3(o)) => Ok(o.first_collision(m, &config_of(m, config)?)),
+            (m, o) => Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim())),
+        }
     }
 
-    pub fn collision_cells(&self, obstacles: &AnyGrid, config: &[i64]) -> Result<usize> {
-        with_grid!(self, Some(obstacles), |m, g| {
-            let g = g.expect("a grid was given");
-            Ok(g.collision_cells(m, &config_of(m, config)?))
-        })
+    /// The obstacles' penalty of a configuration (C* for a grid).
+    pub fn penalty(&self, obstacles: AnyObstacles<'_>, config: &[i64]) -> Result<f64> {
+        match (self, obstacles) {
+            (AnyManipulator::D2(m), AnyObstacles::D2(o)) => Ok(o.penalty(m, &config_of(m, config)?)),
+            (AnyManipulator::D3(m), AnyObstacles::D3(o)) => Ok(o.penalty(m, &config_of(m, config)?)),
+            (m, o) => Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim())),
+        }
     }
 }
 
@@ -325,6 +347,13 @@ impl AnyGrid {
     }
     pub fn occupancy(&self) -> &[bool] {
         each_dim!(self, AnyGrid, |g| g.occupancy())
+    }
+    /// The grid as the solvers see it.
+    pub fn as_obstacles(&self) -> AnyObstacles<'_> {
+        match self {
+            AnyGrid::D2(g) => AnyObstacles::D2(g),
+            AnyGrid::D3(g) => AnyObstacles::D3(g),
+        }
     }
 }
 

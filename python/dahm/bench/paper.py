@@ -1,30 +1,11 @@
-"""Reproduce the numerical results of the paper [4.2]: Table 2, Figure 9,
-Figure 10, and a speed comparison with the plain-Python reference.
-
-    python benches/paper.py [--quick] [--out DIR] [--parts table2,fig9,fig10,speed,restarts]
-    dahm bench [--quick] [--out DIR]            # the same, through the CLI
-
-Writes into DIR (default bench-results/): summary.md (everything), one
-markdown file per part (table2.md, fig9.md, fig10.md, speed.md), fig9.png,
-fig10.png and raw.json (every sample). Needs matplotlib and tqdm
-(`pip install '.[bench]'`). Single-threaded: the core does not spawn threads.
-
-Every target is a real target (SPEC 8) drawn by `dahm.real_targets` with a
-seed named per case below; problem k (0-based) of a case is solved with
-`seed=k` by every method, so each number can be re-run alone with
-`dahm.solve(..., seed=k)`.
-"""
+"""The paper's numerical results [4.2]: Table 2, Figure 9, Figure 10, a
+speed comparison with the plain-Python reference, and seeded restarts."""
 
 from __future__ import annotations
 
-import argparse
-import json
-import os
-import platform
 import statistics
-import sys
-import time
 from collections import Counter
+import time
 from pathlib import Path
 
 import numpy as np
@@ -32,147 +13,11 @@ import numpy as np
 import dahm
 from dahm import reference as ref
 
-# ---------------------------------------------------------------- settings
-
-N_MODULES = 20
-DIVISIONS = 80  # 4·N [4.1]
-HALF_SIZE = 1.5  # L_max of the paper's manipulators
-WEIGHT = 0.5
-ITERATIONS = 10
-MAX_LOOPS = 1000  # the default of dahm.solve, used for Table 2 and Figure 10
-SPEED_MAX_LOOPS = 100  # both sides of the speed comparison
-
-# Seeds of the real targets, one per case ("a seed names a sample").
-TABLE2_SEEDS = {("2D", "P"): 201, ("2D", "S"): 202, ("3D", "P"): 203, ("3D", "S"): 204}
-FIG9_SEEDS = {"2D": 91, "3D": 92}  # real targets without obstacles
-
-FULL = dict(targets=100, fig9_targets=100, iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30), speed_targets=10,
-            offline_repeats=21, restarts=(1, 2, 4, 8, 16))
-QUICK = dict(targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5,
-             restarts=(1, 4))
-RESTART_SEED_STRIDE = 1000  # restart r of problem k is solved with seed k + 1000·r (r = 0: the Table 2 run)
-
-# Table 2 of the paper: offline, online, total CPU time (s), error, unacceptable answers.
-PAPER_TABLE2 = {
-    ("2D", "P", "paper"): (0.0034, 0.0950, 0.0984, 0.0537, 0),
-    ("2D", "P", "ga"): (0.0036, 2.5970, 2.6006, 0.1217, 0),
-    ("2D", "S", "paper"): (0.0069, 0.2039, 0.2108, 0.0632, 0),
-    ("2D", "S", "ga"): (0.0077, 2.6802, 2.6879, 0.2464, 0),
-    ("3D", "P", "paper"): (0.1717, 0.2109, 0.3827, 0.0603, 0),
-    ("3D", "P", "ga"): (0.1706, 7.3702, 7.5408, 0.3725, 1),
-    ("3D", "S", "paper"): (0.4375, 0.8287, 1.2662, 0.1321, 0),
-    ("3D", "S", "ga"): (0.4214, 7.4037, 7.8252, 0.6579, 3),
-}
-
-FIG9_METHODS = (  # (label, method, mean)
-    ("Su-M module-means", "suthakorn", "module-means"),
-    ("Su-M workspace-mean", "suthakorn", "workspace-mean"),
-    ("Tw-M module-means", "two-by-two", "module-means"),
-    ("Tw-M workspace-mean", "two-by-two", "workspace-mean"),
-    ("It-M module-means", "iteration", "module-means"),
-    ("It-M workspace-mean", "iteration", "workspace-mean"),
-    ("GA-M", "ga", "module-means"),
+from .common import (
+    DIMS, DIVISIONS, FIELDS, FIG9_METHODS, FIG9_SEEDS, HALF_SIZE, ITERATIONS, MAX_LOOPS, N_MODULES, PAPER_TABLE2,
+    RESTART_SEED_STRIDE, SPEED_MAX_LOOPS, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator, md_table, ms, num,
+    progress, record, summary, timed_offline,
 )
-
-DIMS = ("2D", "3D")
-FIELDS = ("P", "S")
-
-
-# ---------------------------------------------------------------- helpers
-
-
-def need(module: str):
-    try:
-        return __import__(module)
-    except ImportError:
-        sys.exit(f"benches/paper.py needs {module}: pip install '.[bench]' (matplotlib, tqdm)")
-
-
-def progress(iterable, desc: str, total: int | None = None):
-    from tqdm import tqdm
-
-    return tqdm(iterable, desc=desc, total=total, file=sys.stderr, leave=False, dynamic_ncols=True, mininterval=1.0)
-
-
-def manipulator(dim: str):
-    return dahm.Manipulator.vgt(N_MODULES) if dim == "2D" else dahm.Manipulator.rps(N_MODULES)
-
-
-def grid(dim: str, field: str | None):
-    if field is None:
-        return None
-    make = dahm.ObstacleGrid.p_field if field == "P" else dahm.ObstacleGrid.s_field
-    return make(dim=2 if dim == "2D" else 3, n=DIVISIONS, half_size=HALF_SIZE)
-
-
-def case_name(dim: str, field: str | None = None) -> str:
-    robot = "2D VGT" if dim == "2D" else "3D 3-RPS"
-    return robot if field is None else f"{robot}, {field}-field"
-
-
-def record(sol: dahm.Solution, k: int) -> dict:
-    rec = dict(k=k, error=sol.error, collision_free=sol.collision_free, status=sol.status, loops=sol.loops,
-               online_seconds=sol.online_seconds)
-    if sol.status == "loop-limit":
-        rec["cycle"] = cycle_of(sol)
-    return rec
-
-
-def cycle_of(sol: dahm.Solution, last: int = 50) -> dict:
-    """The m_col / m_pos values (1-based, as the paper prints them) of the last
-    `last` escaping steps of a run that hit the loop limit."""
-    esc = [s for s in sol.trace if s.step == "escaping"][-last:]
-    return dict(m_col=sorted({s.m_col + 1 for s in esc}), m_pos=sorted({s.m_pos + 1 for s in esc}))
-
-
-def summary(recs: list[dict]) -> dict:
-    acc = [r["error"] for r in recs if r["collision_free"]]
-    times = [r["online_seconds"] for r in recs]
-    return dict(
-        n=len(recs),
-        n_acc=len(acc),
-        unacceptable=len(recs) - len(acc),
-        error=statistics.fmean(acc) if acc else float("nan"),
-        error_se=statistics.stdev(acc) / len(acc) ** 0.5 if len(acc) > 1 else float("nan"),
-        error_all=statistics.fmean(r["error"] for r in recs) if recs else float("nan"),
-        time=statistics.fmean(times) if times else float("nan"),
-        time_median=statistics.median(times) if times else float("nan"),
-        time_ok=statistics.fmean([r["online_seconds"] for r in recs if r["status"] == "ok"] or [float("nan")]),
-        status=dict(Counter(r["status"] for r in recs)),
-        loops=statistics.fmean(r["loops"] for r in recs) if recs else float("nan"),
-    )
-
-
-def md_table(headers: list[str], rows: list[list]) -> str:
-    out = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(out)
-
-
-def ms(seconds: float) -> str:
-    """Milliseconds, three significant digits."""
-    if seconds != seconds:
-        return "–"
-    v = seconds * 1e3
-    return f"{v:.3g}" if v >= 1e-3 else f"{v:.2e}"
-
-
-def num(x: float, digits: int = 4) -> str:
-    return "–" if x != x else f"{x:.{digits}f}"
-
-
-def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
-    """Wall time of the offline part [3.1]: the manipulator's tables (module
-    frames, centres, radii, mean frames; built once for equal modules) and the
-    obstacle grid. Median and first of `repeats` builds."""
-    samples = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        manipulator(dim)
-        grid(dim, field)
-        samples.append(time.perf_counter() - t)
-    return dict(median=statistics.median(samples), first=samples[0], n=repeats)
-
 
 # ---------------------------------------------------------------- the parts
 
@@ -539,91 +384,10 @@ def plot_fig10(res: dict, path: Path) -> None:
     plt.close(fig)
 
 
-# ---------------------------------------------------------------- main
-
-
-def machine() -> str:
-    lines = [f"- {platform.platform()}, Python {platform.python_version()}, NumPy {np.__version__}, "
-             f"dahm {dahm.__version__}", f"- CPUs: {os.cpu_count()} (`os.cpu_count()`)"]
-    try:
-        model = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
-        lines.append(f"- CPU model: {model}")
-    except (OSError, StopIteration):
-        pass
-    return "\n".join(lines)
-
-
-PARTS = ("table2", "fig9", "fig10", "speed", "restarts")
-
-
-def parse(argv):
-    p = argparse.ArgumentParser(prog="benches/paper.py", description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (a few minutes at most)")
-    p.add_argument("--out", default="bench-results", help="output folder (default bench-results/)")
-    p.add_argument("--parts", default=",".join(PARTS), help=f"comma-separated subset of {','.join(PARTS)}")
-    p.add_argument("--targets", type=int, default=None, help="targets per case for Table 2 / Figure 10 / Figure 9")
-    args = p.parse_args(argv)
-    parts = [s.strip() for s in args.parts.split(",") if s.strip()]
-    bad = [s for s in parts if s not in PARTS]
-    if bad:
-        p.error(f"unknown part(s) {', '.join(bad)}: choose from {', '.join(PARTS)}")
-    args.parts = parts
-    return args
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = parse(argv)
-    need("tqdm")
-    matplotlib = need("matplotlib")
-    matplotlib.use("Agg")
-    cfg = dict(QUICK if args.quick else FULL)
-    if args.targets is not None:
-        cfg["targets"] = cfg["fig9_targets"] = args.targets
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-
-    command = "dahm bench" if os.environ.get("DAHM_BENCH_VIA_CLI") else "python benches/paper.py"
-    command += " " + " ".join(argv if argv is not None else sys.argv[1:])
-    started = time.time()
-    t0 = time.perf_counter()
-    raw, sections, durations = {}, [], {}
-    runners = dict(table2=(run_table2, report_table2), fig9=(run_fig9, report_fig9),
-                   fig10=(run_fig10, report_fig10), speed=(run_speed, report_speed),
-                   restarts=(run_restarts, lambda res: report_restarts(res, cfg["restarts"])))
-    for part in args.parts:
-        t = time.perf_counter()
-        run, report = runners[part]
-        raw[part] = run(cfg)
-        durations[part] = time.perf_counter() - t
-        text = report(raw[part])
-        (out / f"{part}.md").write_text(text + "\n")
-        sections.append(text)
-        print(f"{part}: {durations[part]:.1f} s", file=sys.stderr)
-        if part == "fig9":
-            plot_fig9(raw[part], out / "fig9.png")
-            sections.append("![Figure 9](fig9.png)")
-        if part == "fig10":
-            plot_fig10(raw[part], out / "fig10.png")
-            sections.append("![Figure 10](fig10.png)")
-    total = time.perf_counter() - t0
-
-    head = [
-        "# dahm: the paper's numerical results" + (" (quick run)" if args.quick else ""),
-        "",
-        f"Command: `{command.strip()}`; started {time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(started))}; "
-        f"took {total:.1f} s ({', '.join(f'{k} {v:.1f} s' for k, v in durations.items())}).",
-        "",
-        machine(),
-        "",
-        f"Settings: {json.dumps({k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()})}",
-    ]
-    (out / "summary.md").write_text("\n\n".join(["\n".join(head), *sections]) + "\n")
-    with open(out / "raw.json", "w") as f:
-        json.dump(dict(settings={k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()},
-                       seconds=durations, results=raw), f, default=str)
-    print(f"wrote {out}/summary.md ({total:.1f} s)", file=sys.stderr)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
+PARTS = {
+    "table2": (run_table2, lambda res, cfg: report_table2(res), None),
+    "fig9": (run_fig9, lambda res, cfg: report_fig9(res), plot_fig9),
+    "fig10": (run_fig10, lambda res, cfg: report_fig10(res), plot_fig10),
+    "speed": (run_speed, lambda res, cfg: report_speed(res), None),
+    "restarts": (run_restarts, lambda res, cfg: report_restarts(res, cfg["restarts"]), None),
+}

@@ -1,0 +1,42 @@
+//! The obstacle grid.
+
+use dahm_core::any::AnyGrid;
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+
+use crate::{array, err, flat};
+
+/// An occupancy grid of the case space (docs/algorithm.md §4).
+#[pyclass(name = "ObstacleGrid", module = "dahm._core", frozen)]
+pub struct Grid(pub AnyGrid);
+
+#[pymethods]
+impl Grid {
+    #[new]
+    fn new(occupancy: PyReadonlyArrayDyn<'_, bool>, half_size: f64) -> PyResult<Self> {
+        let shape = occupancy.as_array().shape().to_vec();
+        AnyGrid::new(&shape, flat(&occupancy), half_size).map(Grid).map_err(err)
+    }
+
+    #[staticmethod]
+    fn field(name: &str, dim: usize, n: usize, half_size: f64) -> PyResult<Self> {
+        AnyGrid::field(name, dim, n, half_size).map(Grid).map_err(err)
+    }
+
+    #[getter]
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    #[getter]
+    fn n(&self) -> usize {
+        self.0.n()
+    }
+    #[getter]
+    fn half_size(&self) -> f64 {
+        self.0.half_size()
+    }
+    #[getter]
+    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        array(py, self.0.occupancy().to_vec(), &vec![self.0.n(); self.0.dim()])
+    }
+}

@@ -1,0 +1,123 @@
+//! Solve options in, typed solutions out.
+
+use dahm_core::any::{self, AnySolution};
+use dahm_core::{MeanMode, Method};
+use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::prelude::*;
+use pyo3::types::PyList;
+
+use crate::{array, err, flat, to_i64};
+
+/// The options of one solve (docs/algorithm.md §6, §10); values are checked
+/// by the core when it solves.
+#[pyclass(name = "Options", module = "dahm._core", frozen)]
+pub struct Options(pub dahm_core::Options);
+
+#[pymethods]
+impl Options {
+    #[new]
+    #[pyo3(signature = (*, method="paper", iterations=10, weight=0.5, seed=0, mean="module-means", max_loops=1000, l=0.1, k=3, trace=true, tol=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        method: &str,
+        iterations: usize,
+        weight: f64,
+        seed: u64,
+        mean: &str,
+        max_loops: usize,
+        l: f64,
+        k: usize,
+        trace: bool,
+        tol: Option<(f64, f64)>,
+    ) -> PyResult<Self> {
+        Ok(Options(dahm_core::Options {
+            method: Method::parse(method).map_err(err)?,
+            iterations,
+            weight,
+            seed,
+            mean: MeanMode::parse(mean).map_err(err)?,
+            max_loops,
+            l,
+            k,
+            trace,
+            tol,
+        }))
+    }
+}
+
+/// What the core found for one problem.
+#[pyclass(name = "Solution", module = "dahm._core", frozen)]
+pub struct Solution {
+    s: AnySolution,
+    dim: usize,
+}
+
+impl Solution {
+    pub fn new(s: AnySolution, dim: usize) -> Self {
+        Solution { s, dim }
+    }
+}
+
+#[pymethods]
+impl Solution {
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
+        array(py, to_i64(&self.s.config), &[self.s.config.len()])
+    }
+    #[getter]
+    fn end_frame<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.s.end_frame.clone(), &[self.dim + 1, self.dim + 1])
+    }
+    #[getter]
+    fn error(&self) -> f64 {
+        self.s.error
+    }
+    #[getter]
+    fn position_error(&self) -> f64 {
+        self.s.position_error
+    }
+    #[getter]
+    fn angle_error(&self) -> f64 {
+        self.s.angle_error
+    }
+    #[getter]
+    fn collision_free(&self) -> bool {
+        self.s.collision_free
+    }
+    #[getter]
+    fn reached(&self) -> Option<bool> {
+        self.s.reached
+    }
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.s.status.name()
+    }
+    #[getter]
+    fn loops(&self) -> usize {
+        self.s.loops
+    }
+    #[getter]
+    fn evaluations(&self) -> u64 {
+        self.s.evaluations
+    }
+    #[getter]
+    fn online_seconds(&self) -> f64 {
+        self.s.online_seconds
+    }
+    /// The steps as `(step, m_col, m_pos, config)` rows.
+    #[getter]
+    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let rows = PyList::empty(py);
+        for step in &self.s.trace {
+            let n = step.config.len();
+            rows.append((step.kind.name(), step.m_col, step.m_pos, array(py, to_i64(&step.config), &[n])))?;
+        }
+        Ok(rows)
+    }
+}
+
+/// The plain distance D of two rigid frames of dimension `dim`.
+#[pyfunction]
+pub fn distance(dim: usize, g1: PyReadonlyArrayDyn<'_, f64>, g2: PyReadonlyArrayDyn<'_, f64>, l: f64) -> PyResult<f64> {
+    any::distance(dim, &flat(&g1), &flat(&g2), l).map_err(err)
+}

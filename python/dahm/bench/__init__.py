@@ -1,0 +1,121 @@
+"""The benchmark runner behind `dahm bench`: the paper's Table 2, Figures 9
+and 10, speed against the plain-Python reference, and the methods beyond the
+paper. It ships inside the package and writes only under its output folder.
+
+    dahm bench [--quick] [--out DIR] [--parts table2,fig9,...] [--targets N]
+    python -m dahm.bench ...                      # the same
+
+Writes into DIR (default: a new folder `dahm-bench-<time>` in the current
+directory): summary.md (everything), one markdown file per part, the
+figures as PNG and raw.json (every sample). Needs matplotlib and tqdm
+(`pip install 'dahm[bench]'`).
+
+Every target is a real target (docs/algorithm.md §8) drawn by
+`dahm.real_targets` with a seed named per case; problem k (0-based) of a case
+is solved with `seed=k` by every method, so each number can be re-run alone
+with `dahm.solve(..., seed=k)`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import time
+from pathlib import Path
+
+from .common import FULL, QUICK, machine, need
+
+# The modules holding parts, in report order; each has PARTS = {name: (run, report, plot)}:
+# run(cfg) -> results, report(results, cfg) -> markdown, plot(results, path) or None.
+PART_MODULES = ("paper",)
+
+
+def parts() -> dict:
+    """Every part by name: (run, report, plot)."""
+    found: dict = {}
+    for name in PART_MODULES:
+        found.update(importlib.import_module(f"{__name__}.{name}").PARTS)
+    return found
+
+
+def default_out() -> Path:
+    """A new folder in the current directory, never inside the package."""
+    return Path.cwd() / time.strftime("dahm-bench-%Y%m%d-%H%M%S")
+
+
+def parse(argv: list[str] | None) -> argparse.Namespace:
+    known = parts()
+    p = argparse.ArgumentParser(prog="dahm bench", description=__doc__.split("\n\n")[0])
+    add_arguments(p, tuple(known))
+    args = p.parse_args(argv)
+    args.parts = check_parts(args.parts, tuple(known), p.error)
+    return args
+
+
+def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
+    """The options of `dahm bench`, shared with the CLI."""
+    p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (seconds)")
+    p.add_argument("--out", default=None, help="output folder (default: a new dahm-bench-<time> folder here)")
+    p.add_argument("--parts", default=",".join(names), help=f"comma-separated subset of {','.join(names)}")
+    p.add_argument("--targets", type=int, default=None, help="targets per case (overrides the default)")
+
+
+def check_parts(value: str, names: tuple[str, ...], error) -> list[str]:
+    chosen = [s.strip() for s in value.split(",") if s.strip()]
+    bad = [s for s in chosen if s not in names]
+    if bad:
+        error(f"unknown part(s) {', '.join(bad)}: choose from {', '.join(names)}")
+    return chosen
+
+
+def run(args: argparse.Namespace, command: str) -> int:
+    """Runs the chosen parts and writes the reports under args.out."""
+    need("tqdm")
+    matplotlib = need("matplotlib")
+    matplotlib.use("Agg")
+    known = parts()
+    cfg = dict(QUICK if args.quick else FULL)
+    if args.targets is not None:
+        cfg["targets"] = cfg["fig9_targets"] = args.targets
+    out = Path(args.out) if args.out is not None else default_out()
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.time()
+    t0 = time.perf_counter()
+    raw, sections, durations = {}, [], {}
+    for part in args.parts:
+        t = time.perf_counter()
+        run_part, report, plot = known[part]
+        raw[part] = run_part(cfg)
+        durations[part] = time.perf_counter() - t
+        text = report(raw[part], cfg)
+        (out / f"{part}.md").write_text(text + "\n")
+        sections.append(text)
+        print(f"{part}: {durations[part]:.1f} s", file=sys.stderr)
+        if plot is not None:
+            plot(raw[part], out / f"{part}.png")
+            sections.append(f"![{part}]({part}.png)")
+    total = time.perf_counter() - t0
+    settings = {k: list(v) if isinstance(v, tuple) else v for k, v in cfg.items()}
+    head = [
+        "# dahm: benchmark results" + (" (quick run)" if args.quick else ""),
+        "",
+        f"Command: `{command.strip()}`; started {time.strftime('%Y-%m-%d %H:%M:%S', time.localtime(started))}; "
+        f"took {total:.1f} s ({', '.join(f'{k} {v:.1f} s' for k, v in durations.items())}).",
+        "",
+        machine(),
+        "",
+        f"Settings: {json.dumps(settings)}",
+    ]
+    (out / "summary.md").write_text("\n\n".join(["\n".join(head), *sections]) + "\n")
+    with open(out / "raw.json", "w") as f:
+        json.dump(dict(settings=settings, seconds=durations, results=raw), f, default=str)
+    print(f"wrote {out}/summary.md ({total:.1f} s)", file=sys.stderr)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m dahm.bench`."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    return run(parse(argv), "dahm bench " + " ".join(argv))

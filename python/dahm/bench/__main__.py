@@ -1,0 +1,7 @@
+"""`python -m dahm.bench`: the benchmark runner."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
