@@ -1,0 +1,54 @@
+site_name: dahm
+site_description: Obstacle avoidance for discretely actuated hyper-redundant manipulators
+docs_dir: docs
+strict: true
+
+theme:
+  name: mkdocs
+  highlightjs: false   # it would load highlight.js from outside the site
+  navigation_depth: 3
+
+markdown_extensions:
+  - toc:
+      permalink: true
+  - admonition
+  - tables
+  - fenced_code
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [python]
+          options:
+            docstring_style: google
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_signature_annotations: true
+            separate_signature: true
+            members_order: source
+            heading_level: 2
+
+nav:
+  - Home: index.md
+  - Algorithm: algorithm.md
+  - How-to:
+      - Solve one problem: howto/solve-one.md
+      - Your own manipulator: howto/own-manipulator.md
+      - Reproduce the paper: howto/reproduce-paper.md
+  - API reference:
+      - dahm.solve: api/solve.md
+      - dahm.real_targets: api/real_targets.md
+      - dahm.evaluate: api/evaluate.md
+      - dahm.distance: api/distance.md
+      - dahm.Manipulator: api/manipulator.md
+      - dahm.Module: api/module.md
+      - dahm.ObstacleGrid: api/obstacle_grid.md
+      - dahm.Solution: api/solution.md
+      - dahm.TraceStep: api/trace_step.md
+      - dahm.DahmError: api/dahm_error.md
+      - dahm.plot: api/plot.md
+      - dahm.reference: api/reference.md
