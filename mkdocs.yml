@@ -1,6 +1,7 @@
 site_name: dahm
 site_description: Obstacle avoidance for discretely actuated hyper-redundant manipulators
 docs_dir: docs
+site_dir: build/site
 strict: true
 
 theme:
@@ -25,6 +26,7 @@ plugins:
           options:
             docstring_style: google
             show_source: false
+            show_if_no_docstring: true
             show_root_heading: true
             show_root_full_path: true
             show_signature_annotations: true
