@@ -155,4 +155,5 @@ def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: floa
         angle_error=angle_error,
         reached=reached,
         evaluations=POPULATION * (GENERATIONS + 1),
+        target=target,
     )

@@ -50,6 +50,9 @@ class Solution:
     "unacceptable" [2.4]. ``reached`` is None unless ``solve`` was given a
     ``tol``; then it says whether the answer is collision-free and within it.
     ``evaluations`` counts the candidate end frames the method evaluated.
+    ``target`` is the target the method steered to: the one given, or its
+    projection onto the nearest rigid transform when it was only near-rigid
+    (docs/algorithm.md §1.1).
     """
 
     config: np.ndarray
@@ -65,6 +68,7 @@ class Solution:
     angle_error: float = float("nan")
     reached: bool | None = None
     evaluations: int = 0
+    target: np.ndarray | None = None
 
     @classmethod
     def from_core(cls, s, method: str) -> Solution:
@@ -83,6 +87,7 @@ class Solution:
             angle_error=s.angle_error,
             reached=s.reached,
             evaluations=s.evaluations,
+            target=s.target,
         )
 
     @property

@@ -38,9 +38,17 @@ fn bench_solves<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D
     }
 }
 
+/// The 80³ field on an n³ grid: each fine cell takes the coarse cell holding
+/// its centre, so the obstacles stay where they are whatever n.
+fn resampled(coarse: &[bool], m: usize, n: usize) -> ObstacleGrid<3> {
+    let to = |i: usize| ((2 * i + 1) * m) / (2 * n);
+    let cells = (0..n * n * n).filter(|&i| coarse[(to(i / (n * n)) * m + to(i / n % n)) * m + to(i % n)]);
+    ObstacleGrid::from_cells(n, 1.5, cells).unwrap()
+}
+
 fn hot_paths(c: &mut Criterion) {
     let (m2, m3) = (vgt(), rps());
-    let (frames, _) = real_targets(&m3, None, 1, 3).unwrap().remove(0);
+    let (frames, _) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 3).unwrap().remove(0);
     c.bench_function("two-by-two 3D (10 pair searches)", |b| {
         b.iter(|| {
             let mut s = Search::new(&m3, frames, m3.metric(0.1), MeanMode::ModuleMeans);
@@ -48,7 +56,7 @@ fn hot_paths(c: &mut Criterion) {
             black_box(s.config())
         })
     });
-    let (_, decided) = real_targets(&m3, None, 1, 6).unwrap().remove(0);
+    let (_, decided) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 6).unwrap().remove(0);
     c.bench_function("pair search 3D (64 candidates)", |b| {
         let mut s = Search::new(&m3, frames, m3.metric(0.1), MeanMode::ModuleMeans);
         s.set_config(&decided);
@@ -57,9 +65,15 @@ fn hot_paths(c: &mut Criterion) {
             black_box(s.state[4])
         })
     });
-    let grid = ObstacleGrid::<3>::s_field(80, 1.5).unwrap();
-    let (_, config) = real_targets(&m3, None, 1, 4).unwrap().remove(0);
-    c.bench_function("first collision 3D S-field", |b| b.iter(|| black_box(grid.first_collision(&m3, &config))));
+    let (_, config) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 4).unwrap().remove(0);
+    let coarse = ObstacleGrid::<3>::s_field(80, 1.5).unwrap().occupancy();
+    for n in [80, 256, 512] {
+        let grid = resampled(&coarse, 80, n);
+        eprintln!("S-field at n={n}: {} occupied cells, {} bytes of tables", grid.n_occupied(), grid.memory_bytes());
+        c.bench_function(&format!("first collision 3D S-field n={n}"), |b| {
+            b.iter(|| black_box(grid.first_collision(&m3, &config)))
+        });
+    }
     bench_solves(c, "2D VGT", &m2);
     bench_solves(c, "3D 3-RPS", &m3);
 }

@@ -189,7 +189,7 @@ fn solve_d<const D: usize>(
     opts: &Options,
 ) -> Result<AnySolution> {
     let target = Frame::<D>::from_homogeneous(target, "target")?;
-    Ok(solver::solve(m, &target, obstacles, opts)?.map_end_frame(|g| g.to_homogeneous()))
+    Ok(solver::solve(m, &target, obstacles, opts)?.map_frames(|g| g.to_homogeneous()))
 }
 
 impl AnyManipulator {
@@ -277,6 +277,7 @@ impl AnyManipulator {
             let mut distances = Vec::with_capacity(configs.len() / n);
             let mut cells = Vec::with_capacity(configs.len() / n);
             for row in configs.chunks_exact(n) {
+                crate::interrupt::check()?;
                 let config = config_of(m, row)?;
                 distances.push(metric.distance(&m.forward(&config), &target));
                 cells.push(o.map_or(0.0, |o| o.penalty(m, &config)));
@@ -345,7 +346,7 @@ impl AnyGrid {
     pub fn half_size(&self) -> f64 {
         each_dim!(self, AnyGrid, |g| g.half_size())
     }
-    pub fn occupancy(&self) -> &[bool] {
+    pub fn occupancy(&self) -> Vec<bool> {
         each_dim!(self, AnyGrid, |g| g.occupancy())
     }
     /// The grid as the solvers see it.

@@ -19,7 +19,7 @@ impl<const D: usize> ObstacleGrid<D> {
     /// Whether that module area covers an occupied cell.
     #[inline]
     pub fn collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
-        self.module_area(base, module, j).is_some_and(|a| self.occupied_in(&a) > 0)
+        self.module_area(base, module, j).is_some_and(|a| self.any_occupied_in(&a))
     }
 
     /// The first colliding module from the base [B], if any.
@@ -33,9 +33,7 @@ impl<const D: usize> ObstacleGrid<D> {
         let mut base = Frame::identity();
         for (module, &j) in m.modules().iter().zip(config) {
             if let Some(area) = self.module_area(&base, module, j) {
-                if self.occupied_in(&area) > 0 {
-                    self.occupied_cells(&area, &mut cells);
-                }
+                self.occupied_cells(&area, &mut cells);
             }
             base = base.compose(module.frame(j));
         }

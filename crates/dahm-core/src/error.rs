@@ -12,6 +12,9 @@ pub enum Error {
     /// The problem has no answer of the kind asked for.
     #[error("{0}")]
     Infeasible(String),
+    /// The work was asked to stop (Ctrl-C) before it finished.
+    #[error("interrupted")]
+    Interrupted,
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

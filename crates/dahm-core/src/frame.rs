@@ -8,10 +8,16 @@ use crate::error::{invalid, Result};
 pub type Rot<const D: usize> = SMatrix<f64, D, D>;
 pub type Vector<const D: usize> = SVector<f64, D>;
 
-/// How far a given frame's rotation block may be from orthonormal
-/// (`max |RᵀR - I|`): loose enough for hand-typed frames (0.866 for cos 30°),
-/// tight enough to reject scaled or sheared ones. The frame is used as given.
+/// Up to this deviation from orthonormal (`max |RᵀR - I|`) a given frame is
+/// used exactly as given: rotations computed in floating point or typed to
+/// seven digits (docs/algorithm.md §1.1).
 pub const RIGID_TOLERANCE: f64 = 1e-6;
+
+/// Up to this deviation a given frame is accepted and projected onto the
+/// nearest rigid transform (its rotation block replaced by its polar
+/// factor): hand-typed frames such as cos 30° written 0.866 (deviation about
+/// 5e-5). Beyond it a frame is refused as scaled or sheared.
+pub const NEAR_RIGID_TOLERANCE: f64 = 1e-3;
 
 /// A homogeneous transform `[[r, b], [0, 1]]`. `r` is a rotation for every
 /// real frame; the unprojected mean of the workspace-mean estimate (SPEC 3)
@@ -59,7 +65,9 @@ impl<const D: usize> Frame<D> {
     }
 
     /// Reads a row-major homogeneous matrix and checks that it is a rigid
-    /// transform: finite, last row `[0 … 0 1]`, `r` orthonormal with det +1.
+    /// transform: finite, last row `[0 … 0 1]`, `r` orthonormal with det +1
+    /// to [`RIGID_TOLERANCE`] (used as given), or to
+    /// [`NEAR_RIGID_TOLERANCE`] (projected onto the nearest rotation).
     pub fn from_homogeneous(m: &[f64], what: &str) -> Result<Self> {
         let n = D + 1;
         if m.len() != n * n {
@@ -75,12 +83,18 @@ impl<const D: usize> Frame<D> {
         let r = Rot::<D>::from_fn(|i, j| m[i * n + j]);
         let b = Vector::<D>::from_fn(|i, _| m[i * n + D]);
         let off = (r.transpose() * r - Rot::<D>::identity()).abs().max();
-        if !(off <= RIGID_TOLERANCE) || determinant(&r) <= 0.0 {
+        if !(off <= NEAR_RIGID_TOLERANCE) || determinant(&r) <= 0.0 {
             return Err(invalid!(
-                "{what} is not a rigid transform: its rotation block is not orthonormal with determinant +1 (|RᵀR - I| = {off:.3e})"
+                "{what} is not a rigid transform: its rotation block must be orthonormal with determinant +1 \
+                 (measured max |RᵀR - I| = {off:.3e}, accepted up to {NEAR_RIGID_TOLERANCE:.0e}; det = {:.6})",
+                determinant(&r)
             ));
         }
-        Ok(Frame { r, b })
+        if off <= RIGID_TOLERANCE {
+            Ok(Frame { r, b })
+        } else {
+            Ok(Frame { r: polar(&r)?, b })
+        }
     }
 }
 
@@ -131,7 +145,10 @@ impl Metric {
 }
 
 /// Projection onto SO(d) [B.3]: `U diag(1, …, s) Vᵀ` with `s = sign det(U Vᵀ)`
-/// applied to the column of U of the smallest singular value.
+/// applied to the column of U of the smallest singular value. When the two
+/// smallest singular values are both below 1e-12 the nearest rotation is not
+/// unique (e.g. the mean of 0° and 180°); the one this SVD gives is taken —
+/// deterministic, and the identity for the zero matrix (docs/algorithm.md §1.3).
 pub fn polar<const D: usize>(m: &Rot<D>) -> Result<Rot<D>> {
     if m.iter().any(|v| !v.is_finite()) {
         return Err(invalid!("polar: the matrix has non-finite entries"));
@@ -147,13 +164,6 @@ pub fn polar<const D: usize>(m: &Rot<D>) -> Result<Rot<D>> {
         let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
         (Rot::from_fn(|i, j| u[(i, j)]), Vector::from_fn(|i, _| svd.singular_values[i]), Rot::from_fn(|i, j| vt[(i, j)]))
     };
-    let mut sorted: Vec<f64> = s.iter().copied().collect();
-    sorted.sort_by(f64::total_cmp);
-    if sorted[1] < 1e-12 {
-        return Err(invalid!(
-            "polar: the projection onto SO({D}) is not unique (two singular values below 1e-12)"
-        ));
-    }
     let mut u = u;
     if determinant(&(u * vt)) < 0.0 {
         // Of tied smallest singular values, the last column (as NumPy, whose
@@ -199,7 +209,12 @@ mod tests {
         let r = polar(&m).unwrap();
         assert!((r.transpose() * r - Rot::<3>::identity()).abs().max() < 1e-12);
         assert!((r.determinant() - 1.0).abs() < 1e-12);
-        assert!(polar(&Rot::<2>::zeros()).is_err());
+        // Not unique: a deterministic rotation, the identity for zero.
+        assert_eq!(polar(&Rot::<2>::zeros()).unwrap(), Rot::<2>::identity());
+        let half_turns = (rot2(0.0) + rot2(std::f64::consts::PI)) / 2.0;
+        let r = polar(&half_turns).unwrap();
+        assert!((r.transpose() * r - Rot::<2>::identity()).abs().max() < 1e-12);
+        assert_eq!(polar(&half_turns).unwrap(), r);
     }
 
     #[test]
@@ -218,6 +233,14 @@ mod tests {
         let mut bad = h.clone();
         bad[0] *= 2.0;
         assert!(Frame::<3>::from_homogeneous(&bad, "g").is_err());
+        // Hand-typed: accepted and projected onto the nearest rotation.
+        let typed = [0.866, -0.5, 0.1, 0.5, 0.866, 0.2, 0.0, 0.0, 1.0];
+        let g = Frame::<2>::from_homogeneous(&typed, "g").unwrap();
+        assert!((g.r.transpose() * g.r - Rot::<2>::identity()).abs().max() < 1e-12);
+        assert!((rotation_angle(&g.r) - std::f64::consts::FRAC_PI_6).abs() < 1e-4);
+        // Rigid to 1e-6: used exactly as given.
+        let close = [0.8660254, -0.5, 0.1, 0.5, 0.8660254, 0.2, 0.0, 0.0, 1.0];
+        assert_eq!(Frame::<2>::from_homogeneous(&close, "g").unwrap().to_homogeneous(), close.to_vec());
         assert!(Frame::<2>::from_homogeneous(&h, "g").is_err());
     }
 

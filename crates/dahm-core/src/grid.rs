@@ -1,6 +1,6 @@
-//! The case space and obstacle matrix [2.2.2.1] on a Cartesian grid, with a
-//! summed-area table so that a module area's query costs O(1) whatever its
-//! size (SPEC 4).
+//! The case space and obstacle matrix [2.2.2.1] on a Cartesian grid
+//! (docs/algorithm.md §4), stored one bit a cell so that 512³ grids fit, with
+//! a per-block summary that answers box queries in free space in O(1).
 
 use crate::error::{invalid, Result};
 use crate::frame::Vector;
@@ -8,43 +8,81 @@ use crate::frame::Vector;
 /// Inclusive cell index ranges `[lo, hi]` along each axis.
 pub type Area<const D: usize> = [(usize, usize); D];
 
+/// Cells per axis of a summary block: a box query first asks the block
+/// summary whether any covering block holds an occupied cell, so boxes in
+/// free space cost O(1); only the others scan their rows of bits.
+const BLOCK: usize = 8;
+
+/// The occupancy of the case space, one bit a cell.
 #[derive(Debug, Clone)]
 pub struct ObstacleGrid<const D: usize> {
     n: usize,
     half_size: f64,
     delta: f64,
-    /// Row-major (C order): `[ix, iy]` / `[ix, iy, iz]`, x first.
-    occupancy: Vec<bool>,
-    /// `(n+1)^D` prefix sums of the occupancy, shifted by one cell per axis.
-    summed: Vec<u32>,
+    /// Bits in C order (`[ix, iy]` / `[ix, iy, iz]`, the last axis fastest),
+    /// each row along the last axis padded to whole words.
+    bits: Vec<u64>,
+    words_per_row: usize,
+    /// `(nb+1)^D` prefix sums of the occupied cells per block (`nb` blocks
+    /// per axis), shifted by one block per axis.
+    blocks: Vec<u32>,
+    nb: usize,
+    occupied: usize,
 }
 
-/// The most cells a grid may have: the summed-area table takes 4 bytes per
-/// cell, so this bounds a grid's memory near 700 MB.
-pub const MAX_CELLS: usize = 1 << 27;
+/// The most cells a grid may have (1024³): its bits then take 128 MiB.
+pub const MAX_CELLS: usize = 1 << 30;
 
 /// Checks a number of divisions per axis and returns the number of cells.
 pub fn cell_count<const D: usize>(n: usize) -> Result<usize> {
     if n == 0 || !n.is_multiple_of(2) {
         return Err(invalid!("the grid needs an even number n of divisions per axis, got n = {n}"));
     }
-    match (n + 1).checked_pow(D as u32) {
-        Some(cells) if cells <= MAX_CELLS => Ok(n.pow(D as u32)),
+    match n.checked_pow(D as u32) {
+        Some(cells) if cells <= MAX_CELLS => Ok(cells),
         _ => Err(invalid!("a grid of n = {n} divisions per axis in {D}D is too large (at most {MAX_CELLS} cells)")),
     }
 }
 
 impl<const D: usize> ObstacleGrid<D> {
+    /// A grid from one bool per cell in C order (`[ix, iy(, iz)]`, x first).
     pub fn new(occupancy: Vec<bool>, n: usize, half_size: f64) -> Result<Self> {
-        if !(half_size.is_finite() && half_size > 0.0) {
-            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
-        }
         let cells = cell_count::<D>(n)?;
         if occupancy.len() != cells {
             return Err(invalid!("occupancy must hold n^{D} = {cells} cells, got {}", occupancy.len()));
         }
-        let summed = summed_area_table::<D>(&occupancy, n);
-        Ok(ObstacleGrid { n, half_size, delta: (2.0 * half_size) / n as f64, occupancy, summed })
+        Self::from_cells(n, half_size, occupancy.iter().enumerate().filter(|(_, &o)| o).map(|(i, _)| i))
+    }
+
+    /// A grid from the linear (C order) indices of its occupied cells.
+    pub fn from_cells(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>) -> Result<Self> {
+        if !(half_size.is_finite() && half_size > 0.0) {
+            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
+        }
+        let cells = cell_count::<D>(n)?;
+        let words_per_row = n.div_ceil(64);
+        let mut bits = vec![0u64; cells / n * words_per_row];
+        for i in occupied {
+            if i >= cells {
+                return Err(invalid!("cell index {i} is outside a grid of {cells} cells"));
+            }
+            let (row, t) = (i / n, i % n);
+            bits[row * words_per_row + t / 64] |= 1 << (t % 64);
+        }
+        let nb = n.div_ceil(BLOCK);
+        let mut grid = ObstacleGrid {
+            n,
+            half_size,
+            delta: (2.0 * half_size) / n as f64,
+            bits,
+            words_per_row,
+            blocks: Vec::new(),
+            nb,
+            occupied: 0,
+        };
+        grid.blocks = grid.block_table();
+        grid.occupied = grid.bits.iter().map(|w| w.count_ones() as usize).sum();
+        Ok(grid)
     }
 
     pub fn n(&self) -> usize {
@@ -53,11 +91,26 @@ impl<const D: usize> ObstacleGrid<D> {
     pub fn half_size(&self) -> f64 {
         self.half_size
     }
-    pub fn occupancy(&self) -> &[bool] {
-        &self.occupancy
+    /// The side Δ = 2h/n of a cell.
+    pub fn cell_size(&self) -> f64 {
+        self.delta
+    }
+    /// One bool per cell in C order.
+    pub fn occupancy(&self) -> Vec<bool> {
+        let n = self.n;
+        (0..n.pow(D as u32)).map(|i| self.bit(i / n, i % n)).collect()
     }
     pub fn n_occupied(&self) -> usize {
-        *self.summed.last().unwrap() as usize
+        self.occupied
+    }
+    /// Bytes held by the grid's tables.
+    pub fn memory_bytes(&self) -> usize {
+        self.bits.len() * 8 + self.blocks.len() * 4
+    }
+
+    #[inline]
+    fn bit(&self, row: usize, t: usize) -> bool {
+        self.bits[row * self.words_per_row + t / 64] >> (t % 64) & 1 == 1
     }
 
     /// The cells covered by the box `[center - radius, center + radius]`
@@ -79,79 +132,131 @@ impl<const D: usize> ObstacleGrid<D> {
         Some(area)
     }
 
-    /// The number of occupied cells in an area, from the summed-area table.
+    /// Whether an area holds an occupied cell.
+    #[inline]
+    pub fn any_occupied_in(&self, area: &Area<D>) -> bool {
+        self.blocks_occupied(area) > 0 && self.rows_of(area).any(|(row, lo, hi)| self.row_count(row, lo, hi) > 0)
+    }
+
+    /// The number of occupied cells in an area.
     #[inline]
     pub fn occupied_in(&self, area: &Area<D>) -> u32 {
-        let side = self.n + 1;
+        if self.blocks_occupied(area) == 0 {
+            return 0;
+        }
+        self.rows_of(area).map(|(row, lo, hi)| self.row_count(row, lo, hi)).sum()
+    }
+
+    /// Linear indices of the occupied cells of an area (for C*).
+    pub fn occupied_cells(&self, area: &Area<D>, out: &mut Vec<usize>) {
+        if self.blocks_occupied(area) == 0 {
+            return;
+        }
+        for (row, lo, hi) in self.rows_of(area) {
+            for t in lo..=hi {
+                if self.bit(row, t) {
+                    out.push(row * self.n + t);
+                }
+            }
+        }
+    }
+
+    /// Occupied cells in the rows `row` between `lo` and `hi` (inclusive).
+    #[inline]
+    fn row_count(&self, row: usize, lo: usize, hi: usize) -> u32 {
+        let base = row * self.words_per_row;
+        let mut count = 0;
+        for w in lo / 64..=hi / 64 {
+            let from = if w == lo / 64 { lo % 64 } else { 0 };
+            let to = if w == hi / 64 { hi % 64 } else { 63 };
+            let mask = (u64::MAX >> (63 - to)) & (u64::MAX << from);
+            count += (self.bits[base + w] & mask).count_ones();
+        }
+        count
+    }
+
+    /// The rows of an area: (row index, lo, hi) along the last axis.
+    fn rows_of(&self, area: &Area<D>) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        let (lo, hi) = area[D - 1];
+        let mut idx = [0usize; D];
+        for k in 0..D - 1 {
+            idx[k] = area[k].0;
+        }
+        let mut done = false;
+        let area = *area;
+        std::iter::from_fn(move || {
+            if done {
+                return None;
+            }
+            let row = idx[..D - 1].iter().fold(0, |acc, &i| acc * self.n + i);
+            // Odometer over the leading axes, the last of them fastest.
+            done = true;
+            for k in (0..D - 1).rev() {
+                if idx[k] < area[k].1 {
+                    idx[k] += 1;
+                    done = false;
+                    break;
+                }
+                idx[k] = area[k].0;
+            }
+            Some((row, lo, hi))
+        })
+    }
+
+    /// Occupied cells in the blocks that cover an area (0 means none in it).
+    #[inline]
+    fn blocks_occupied(&self, area: &Area<D>) -> u32 {
+        let side = self.nb + 1;
         let mut total: i64 = 0;
         for corner in 0..(1usize << D) {
             let mut index = 0;
             let mut sign = 1i64;
             for (k, &(lo, hi)) in area.iter().enumerate() {
                 let take_hi = corner >> k & 1 == 1;
-                index = index * side + if take_hi { hi + 1 } else { lo };
+                index = index * side + if take_hi { hi / BLOCK + 1 } else { lo / BLOCK };
                 if !take_hi {
                     sign = -sign;
                 }
             }
-            total += sign * self.summed[index] as i64;
+            total += sign * self.blocks[index] as i64;
         }
         total as u32
     }
 
-    /// Linear indices of the occupied cells of an area (for C*).
-    pub fn occupied_cells(&self, area: &Area<D>, out: &mut Vec<usize>) {
-        let mut idx = [0usize; D];
-        for (k, &(lo, _)) in area.iter().enumerate() {
-            idx[k] = lo;
-        }
-        loop {
-            let linear = idx.iter().fold(0, |acc, &i| acc * self.n + i);
-            if self.occupancy[linear] {
-                out.push(linear);
-            }
-            // Odometer increment, last axis fastest.
-            let mut k = D;
-            loop {
-                if k == 0 {
-                    return;
+    /// Counts per block, turned into prefix sums by a running sum along
+    /// each axis in turn.
+    fn block_table(&self) -> Vec<u32> {
+        let (n, side) = (self.n, self.nb + 1);
+        let mut table = vec![0u32; side.pow(D as u32)];
+        for row in 0..n.pow(D as u32 - 1) {
+            for w in 0..self.words_per_row {
+                let mut word = self.bits[row * self.words_per_row + w];
+                while word != 0 {
+                    let t = w * 64 + word.trailing_zeros() as usize;
+                    word &= word - 1;
+                    // The block of cell (row's leading indices, t).
+                    let (mut rest, mut index, mut stride) = (row, t / BLOCK + 1, side);
+                    for _ in 0..D - 1 {
+                        index += (rest % n / BLOCK + 1) * stride;
+                        rest /= n;
+                        stride *= side;
+                    }
+                    table[index] += 1;
                 }
-                k -= 1;
-                if idx[k] < area[k].1 {
-                    idx[k] += 1;
-                    break;
-                }
-                idx[k] = area[k].0;
             }
         }
-    }
-}
-
-fn summed_area_table<const D: usize>(occupancy: &[bool], n: usize) -> Vec<u32> {
-    let side = n + 1;
-    let mut table = vec![0u32; side.pow(D as u32)];
-    for (linear, _) in occupancy.iter().enumerate().filter(|(_, &o)| o) {
-        let mut rest = linear;
-        let mut index = 0;
+        // Axis strides: the last axis has stride 1 in this layout.
         let mut stride = 1;
         for _ in 0..D {
-            index += (rest % n + 1) * stride;
-            rest /= n;
+            for i in 0..table.len() {
+                if (i / stride) % side != 0 {
+                    table[i] += table[i - stride];
+                }
+            }
             stride *= side;
         }
-        table[index] = 1;
+        table
     }
-    // A running sum along each axis in turn turns counts into prefix sums.
-    let mut stride = 1;
-    for _ in 0..D {
-        for i in 0..table.len() {
-            if (i / stride) % side != 0 {
-                table[i] += table[i - stride];
-            }
-        }
-        stride *= side;
-    }
-    table
 }
 
 #[cfg(test)]
@@ -159,18 +264,64 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Occupied cells of an area counted directly from the bools.
+    fn direct_count<const D: usize>(occ: &[bool], n: usize, area: &Area<D>) -> usize {
+        (0..occ.len())
+            .filter(|&i| {
+                let mut rest = i;
+                let mut inside = true;
+                for k in (0..D).rev() {
+                    let c = rest % n;
+                    rest /= n;
+                    inside &= area[k].0 <= c && c <= area[k].1;
+                }
+                inside && occ[i]
+            })
+            .count()
+    }
+
     proptest! {
         #[test]
-        fn summed_area_matches_a_direct_count(
-            cells in prop::collection::vec(any::<bool>(), 6 * 6 * 6),
-            a in prop::array::uniform3(0usize..6), b in prop::array::uniform3(0usize..6),
+        fn box_queries_match_a_direct_count_3d(
+            cells in prop::collection::vec(prop::bool::weighted(0.05), 10 * 10 * 10),
+            a in prop::array::uniform3(0usize..10), b in prop::array::uniform3(0usize..10),
         ) {
-            let g = ObstacleGrid::<3>::new(cells, 6, 1.0).unwrap();
+            let g = ObstacleGrid::<3>::new(cells.clone(), 10, 1.0).unwrap();
             let area = [0, 1, 2].map(|k| (a[k].min(b[k]), a[k].max(b[k])));
+            let want = direct_count(&cells, 10, &area);
             let mut found = Vec::new();
             g.occupied_cells(&area, &mut found);
-            prop_assert_eq!(g.occupied_in(&area) as usize, found.len());
+            prop_assert_eq!(g.occupied_in(&area) as usize, want);
+            prop_assert_eq!(found.len(), want);
+            prop_assert!(found.iter().all(|&i| cells[i]));
+            prop_assert_eq!(g.any_occupied_in(&area), want > 0);
+            prop_assert_eq!(g.occupancy(), cells);
         }
+
+        #[test]
+        fn box_queries_match_a_direct_count_2d_across_words(
+            cells in prop::collection::vec(prop::bool::weighted(0.02), 130 * 130),
+            a in prop::array::uniform2(0usize..130), b in prop::array::uniform2(0usize..130),
+        ) {
+            let g = ObstacleGrid::<2>::new(cells.clone(), 130, 1.0).unwrap();
+            let area = [0, 1].map(|k| (a[k].min(b[k]), a[k].max(b[k])));
+            let want = direct_count(&cells, 130, &area);
+            prop_assert_eq!(g.occupied_in(&area) as usize, want);
+            prop_assert_eq!(g.any_occupied_in(&area), want > 0);
+            prop_assert_eq!(g.n_occupied(), cells.iter().filter(|&&c| c).count());
+        }
+    }
+
+    #[test]
+    fn a_512_cube_fits_in_little_memory() {
+        let n = 512;
+        let g = ObstacleGrid::<3>::from_cells(n, 1.5, [0, n * n * n - 1, 12345678]).unwrap();
+        assert!(g.memory_bytes() < 20 << 20, "{} bytes", g.memory_bytes());
+        assert_eq!(g.n_occupied(), 3);
+        assert!(g.any_occupied_in(&[(0, 0), (0, 0), (0, 0)]));
+        assert!(!g.any_occupied_in(&[(1, 100), (1, 100), (1, 100)]));
+        assert!(ObstacleGrid::<3>::from_cells(n, 1.5, [n * n * n]).is_err());
+        assert!(cell_count::<3>(1026).is_err());
     }
 
     #[test]

@@ -115,6 +115,7 @@ impl<'a, const D: usize> Search<'a, D> {
         self.evaluations += (first.n_configs() * second.n_configs()) as u64;
         let mut best = Least::default();
         for j in 0..first.n_configs() {
+            crate::interrupt::check()?;
             let head = prefix.compose(first.frame(j)).compose(&middle);
             for (k, tail) in suffixes.iter().enumerate() {
                 best.offer((j, k), self.distance(head.compose(tail), estimated)?);
@@ -169,6 +170,7 @@ impl<'a, const D: usize> Search<'a, D> {
         let mut linear = 0usize;
         self.evaluations += total as u64;
         loop {
+            crate::interrupt::check()?;
             for t in from..k {
                 heads[t] = heads[t - 1].compose(modules[pending[t - 1]].frame(digits[t - 1])).compose(&gaps[t]);
             }

@@ -16,6 +16,7 @@ pub mod fields;
 pub mod frame;
 pub mod grid;
 pub mod ik;
+pub mod interrupt;
 pub mod manipulator;
 pub mod module;
 pub mod obstacle;

@@ -206,6 +206,9 @@ pub struct Outcome {
 pub struct Solution<G> {
     pub config: Vec<usize>,
     pub end_frame: G,
+    /// The target the method steered to: the given one, or its projection
+    /// onto the nearest rigid transform when it was only near-rigid.
+    pub target: G,
     /// D from the end frame to the target, lengths normalised [2.4].
     pub error: f64,
     /// Distance between the end and target origins, in length units.
@@ -225,10 +228,12 @@ pub struct Solution<G> {
 }
 
 impl<G> Solution<G> {
-    pub fn map_end_frame<H>(self, f: impl FnOnce(G) -> H) -> Solution<H> {
+    /// The same solution with its frames held another way.
+    pub fn map_frames<H>(self, f: impl Fn(G) -> H) -> Solution<H> {
         Solution {
             config: self.config,
             end_frame: f(self.end_frame),
+            target: f(self.target),
             error: self.error,
             position_error: self.position_error,
             angle_error: self.angle_error,
@@ -283,6 +288,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         angle_error,
         config,
         end_frame,
+        target: *target,
         collision_free,
         reached,
         status: outcome.status,
@@ -319,6 +325,7 @@ fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
     if !opts.method.ik_only() {
         let mut previous: Option<(usize, usize)> = None; // (m_col, m_pos) of the last escaping
         loop {
+            crate::interrupt::check()?;
             loops += 1;
             let config = search.config();
             let m_col = obstacles.and_then(|g| g.first_collision(m, &config));

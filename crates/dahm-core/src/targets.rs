@@ -7,6 +7,11 @@ use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
 use crate::rng::SplitMix64;
 
+/// The most module-area checks one configuration's growth may make before
+/// the obstacles are declared to leave (almost) nothing free: ordinary
+/// fields need thousands; a module that always collides would need 8^N.
+pub const GROWTH_BUDGET: u64 = 2_000_000;
+
 /// `count` configurations drawn one after another from one generator, and
 /// their end frames.
 pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
@@ -21,6 +26,7 @@ pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
         .map_err(|_| Error::Invalid(format!("count = {count} real targets do not fit in memory")))?;
     let mut rng = SplitMix64::new(seed);
     for _ in 0..count {
+        crate::interrupt::check()?;
         let config = grow(m, obstacles, &mut rng)?;
         targets.push((m.forward(&config), config));
     }
@@ -37,6 +43,7 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(m: &Manipulator<D>, obstacles:
     let mut config = vec![0; n];
     let mut i = 0;
     let mut reached = true;
+    let (mut checks, mut steps) = (0u64, 0u64);
     loop {
         let module = &m.modules()[i];
         if reached {
@@ -45,8 +52,20 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(m: &Manipulator<D>, obstacles:
             order.reverse(); // popped from the back, so tried in shuffled order
             untried[i] = order;
         }
-        let free = std::iter::from_fn(|| untried[i].pop())
-            .find(|&j| !obstacles.is_some_and(|g| g.collides(&bases[i], module, j)));
+        if checks > GROWTH_BUDGET {
+            return Err(Error::Infeasible(format!(
+                "real_targets: no collision-free configuration found in {GROWTH_BUDGET} module checks; \
+                 the obstacles leave (almost) nothing free"
+            )));
+        }
+        steps += 1;
+        if steps % 4096 == 0 {
+            crate::interrupt::check()?;
+        }
+        let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| {
+            checks += 1;
+            !obstacles.is_some_and(|g| g.collides(&bases[i], module, j))
+        });
         match free {
             Some(j) => {
                 config[i] = j;
@@ -59,7 +78,7 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(m: &Manipulator<D>, obstacles:
             }
             None if i == 0 => {
                 return Err(Error::Infeasible(
-                    "the obstacles leave no collision-free configuration".into(),
+                    "real_targets: the obstacles leave no collision-free configuration (module 0 collides in every configuration)".into(),
                 ))
             }
             None => {

@@ -37,6 +37,6 @@ impl Grid {
     }
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
-        array(py, self.0.occupancy().to_vec(), &vec![self.0.n(); self.0.dim()])
+        array(py, self.0.occupancy(), &vec![self.0.n(); self.0.dim()])
     }
 }

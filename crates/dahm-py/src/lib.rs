@@ -5,7 +5,10 @@
 
 use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
+use std::sync::OnceLock;
+use std::thread::ThreadId;
 
 mod grid;
 mod model;
@@ -14,9 +17,32 @@ mod solve;
 
 pyo3::import_exception!(dahm.errors, DahmError);
 
-/// A core error as a `dahm.DahmError`.
+/// A core error as a `dahm.DahmError` (a stop on Ctrl-C as `KeyboardInterrupt`).
 pub(crate) fn err(e: dahm_core::Error) -> PyErr {
-    DahmError::new_err(e.to_string())
+    match e {
+        dahm_core::Error::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
+        e => DahmError::new_err(e.to_string()),
+    }
+}
+
+/// The thread that imported the module: Python delivers signals there.
+static MAIN_THREAD: OnceLock<ThreadId> = OnceLock::new();
+
+/// The core's interrupt poll: on the main thread, take the GIL for a moment
+/// and let Python run its signal handlers; a raised KeyboardInterrupt stops
+/// the work (it is raised again when the call returns).
+fn ctrl_c_pressed() -> bool {
+    if MAIN_THREAD.get() != Some(&std::thread::current().id()) {
+        return false;
+    }
+    Python::attach(|py| py.check_signals().is_err())
+}
+
+/// Runs core work with the GIL released; Ctrl-C stops it within
+/// milliseconds (the core polls between units of work).
+pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> dahm_core::Result<T>) -> PyResult<T> {
+    dahm_core::interrupt::clear();
+    py.detach(work).map_err(err)
 }
 
 /// A flat row-major buffer as an array of `shape`.
@@ -36,6 +62,8 @@ pub(crate) fn to_i64(config: &[usize]) -> Vec<i64> {
 
 #[pymodule]
 fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
+    let _ = MAIN_THREAD.set(std::thread::current().id());
+    dahm_core::interrupt::set_poll(ctrl_c_pressed);
     m.add_class::<model::Module>()?;
     m.add_class::<model::Manipulator>()?;
     m.add_class::<grid::Grid>()?;

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 
 use crate::obstacles::{held, Held};
 use crate::solve::{Options, Solution};
-use crate::{array, err, flat, to_i64};
+use crate::{array, detached, err, flat, to_i64};
 
 /// A pair of arrays: frames or distances, and configurations.
 type FloatsAndInts<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>);
@@ -139,7 +139,7 @@ impl Manipulator {
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         let opts = options.0;
-        let s = py.detach(|| self.0.solve(&target, view, &opts)).map_err(err)?;
+        let s = detached(py, || self.0.solve(&target, view, &opts))?;
         Ok(Solution::new(s, self.0.dim()))
     }
 
@@ -155,7 +155,7 @@ impl Manipulator {
         let (target, configs) = (flat(&target), flat(&configs));
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
-        let (d, c) = py.detach(|| self.0.evaluate(&target, view, &configs, l)).map_err(err)?;
+        let (d, c) = detached(py, || self.0.evaluate(&target, view, &configs, l))?;
         let rows = d.len();
         Ok((array(py, d, &[rows]), array(py, c, &[rows])))
     }
@@ -163,7 +163,7 @@ impl Manipulator {
     fn real_targets<'py>(&self, py: Python<'py>, obstacles: Option<&Bound<'py, PyAny>>, count: usize, seed: u64) -> PyResult<FloatsAndInts<'py>> {
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
-        let (frames, configs) = py.detach(|| self.0.real_targets(view, count, seed)).map_err(err)?;
+        let (frames, configs) = detached(py, || self.0.real_targets(view, count, seed))?;
         let d = self.0.dim() + 1;
         Ok((array(py, frames, &[count, d, d]), array(py, to_i64(&configs), &[count, self.0.n_modules()])))
     }

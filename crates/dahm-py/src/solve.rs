@@ -69,6 +69,10 @@ impl Solution {
         array(py, self.s.end_frame.clone(), &[self.dim + 1, self.dim + 1])
     }
     #[getter]
+    fn target<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.s.target.clone(), &[self.dim + 1, self.dim + 1])
+    }
+    #[getter]
     fn error(&self) -> f64 {
         self.s.error
     }

@@ -1,0 +1,114 @@
+"""Regression tests of the hardening fixes: near-rigid input, non-unique mean
+rotations, bounded real-target growth, interrupts."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import dahm
+
+
+def test_hand_typed_target_is_projected_and_reported():
+    m = dahm.Manipulator.vgt(6)
+    typed = np.array([[0.866, -0.5, 0.1], [0.5, 0.866, 0.4], [0.0, 0.0, 1.0]])
+    kept = typed.copy()
+    sol = dahm.solve(m, typed)
+    assert np.array_equal(typed, kept), "the argument is not modified"
+    r = sol.target[:2, :2]
+    assert np.abs(r.T @ r - np.eye(2)).max() < 1e-12
+    assert np.allclose(sol.target, typed, atol=1e-3)
+    assert sol.position_error == pytest.approx(np.linalg.norm(sol.end_frame[:2, 2] - sol.target[:2, 2]), abs=1e-15)
+    assert sol.error == pytest.approx(np.hypot(sol.position_error / m.l_min, 0.1 * sol.angle_error), rel=1e-12)
+
+
+def test_a_rigid_target_is_used_as_given():
+    m = dahm.Manipulator.vgt(6)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    assert np.array_equal(dahm.solve(m, target).target, target)
+
+
+def test_a_scaled_target_is_refused_with_the_measured_deviation():
+    m = dahm.Manipulator.vgt(4)
+    g = np.eye(3)
+    g[:2, :2] *= 1.01
+    with pytest.raises(dahm.DahmError, match=r"target is not a rigid transform.*measured.*accepted up to"):
+        dahm.solve(m, g)
+
+
+@pytest.mark.parametrize("angles", [(0.0, np.pi), (np.pi / 2, -np.pi / 2)])
+def test_a_table_module_whose_mean_rotation_is_not_unique_is_accepted(angles):
+    frames = []
+    for a in angles:
+        g = np.eye(3)
+        g[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+        g[:2, 2] = [0.0, 0.05]
+        frames.append(g)
+    corners = [np.array([[0.0, 0.0], [0.0, 0.05]])] * 2
+    mod = dahm.Module.from_table(np.array(frames), corners)
+    r = mod.mean_frame[:2, :2]
+    assert np.abs(r.T @ r - np.eye(2)).max() < 1e-12 and np.linalg.det(r) > 0
+    again = dahm.Module.from_table(np.array(frames), corners)
+    assert np.array_equal(again.mean_frame, mod.mean_frame), "deterministic"
+    m = dahm.Manipulator([mod] * 3)
+    assert dahm.solve(m, m.forward([0, 1, 0])).error < 1e-12
+
+
+def test_real_targets_give_up_when_nothing_is_free():
+    m = dahm.Manipulator.vgt(4)
+    grid = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), m.l_max)
+    with pytest.raises(dahm.DahmError, match="real_targets.*no collision-free"):
+        dahm.real_targets(m, grid, 1, 0)
+
+
+def test_real_targets_growth_is_bounded():
+    # Only module 0's own cell row is free: every deeper module collides, so
+    # unbounded backtracking would take 8^11 steps.
+    m = dahm.Manipulator.vgt(12)
+    occ = np.ones((32, 32), dtype=bool)
+    occ[14:18, 14:18] = False
+    grid = dahm.ObstacleGrid(occ, m.l_max)
+    start = time.perf_counter()
+    with pytest.raises(dahm.DahmError, match="real_targets"):
+        dahm.real_targets(m, grid, 1, 0)
+    assert time.perf_counter() - start < 60  # generous: the machine may be loaded
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_stops_a_long_solve():
+    code = textwrap.dedent(
+        """
+        import sys, numpy as np, dahm
+        m = dahm.Manipulator.vgt(20)
+        grid = dahm.ObstacleGrid.s_field()
+        frames, _ = dahm.real_targets(m, grid, 40, 202)
+        # A run that cycles: the paper method on a problem that hits the loop limit.
+        for k, t in enumerate(frames):
+            if dahm.solve(m, t, grid, seed=k, max_loops=300).status == "loop-limit":
+                break
+        else:
+            sys.exit(3)
+        print("ready", flush=True)
+        try:
+            dahm.solve(m, t, grid, seed=k, max_loops=10**9)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(0)
+        sys.exit(4)
+        """
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    assert p.returncode == 0 and "interrupted" in out
+    assert time.perf_counter() - sent < 10
