@@ -112,3 +112,37 @@ def test_ctrl_c_stops_a_long_solve():
     out, _ = p.communicate(timeout=60)
     assert p.returncode == 0 and "interrupted" in out
     assert time.perf_counter() - sent < 10
+
+
+def test_a_grid_smaller_than_the_reach_warns():
+    m = dahm.Manipulator.vgt(8)
+    small = dahm.ObstacleGrid.empty(2, 32, 0.2)
+    with pytest.warns(dahm.DahmWarning, match="does not contain the manipulator's reach"):
+        sol = dahm.solve(m, m.forward([1] * 8), small)
+    assert sol.warnings
+
+
+def test_a_target_out_of_reach_warns():
+    m = dahm.Manipulator.vgt(8)
+    far = np.eye(3)
+    far[:2, 2] = [5.0, 5.0]
+    with pytest.warns(dahm.DahmWarning, match="beyond the manipulator's reach"):
+        sol = dahm.solve(m, far)
+    assert sol.status == "ok" and sol.error > 1
+
+
+def test_an_obstacle_at_the_base_warns_and_answers_honestly():
+    m = dahm.Manipulator.vgt(8)
+    full = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), m.l_max)
+    with pytest.warns(dahm.DahmWarning, match="module 0 collides"):
+        sol = dahm.solve(m, m.forward([1] * 8), full)
+    assert not sol.collision_free and sol.status != "ok"
+
+
+def test_an_ordinary_problem_does_not_warn(recwarn):
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 3, 1)
+    for t in frames:
+        assert dahm.solve(m, t, grid).warnings == ()
+    assert not [w for w in recwarn if issubclass(w.category, dahm.DahmWarning)]

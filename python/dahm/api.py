@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import warnings
 
 from . import _convert as cv
 from . import _core
-from .errors import DahmError
+from .errors import DahmError, DahmWarning
 from .model import Manipulator
 from .obstacles import ObstacleGrid
 from .solution import Solution, TraceStep
@@ -92,7 +93,10 @@ def solve(
         trace=trace,
         tol=tol,
     )
-    return Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
+    sol = Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
+    for message in sol.warnings:
+        warnings.warn(message, DahmWarning, stacklevel=2)
+    return sol
 
 
 def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):

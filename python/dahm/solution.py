@@ -52,7 +52,8 @@ class Solution:
     ``evaluations`` counts the candidate end frames the method evaluated.
     ``target`` is the target the method steered to: the one given, or its
     projection onto the nearest rigid transform when it was only near-rigid
-    (docs/algorithm.md §1.1).
+    (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
+    the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
     """
 
     config: np.ndarray
@@ -69,6 +70,7 @@ class Solution:
     reached: bool | None = None
     evaluations: int = 0
     target: np.ndarray | None = None
+    warnings: tuple[str, ...] = ()
 
     @classmethod
     def from_core(cls, s, method: str) -> Solution:
@@ -88,6 +90,7 @@ class Solution:
             reached=s.reached,
             evaluations=s.evaluations,
             target=s.target,
+            warnings=tuple(s.warnings),
         )
 
     @property

@@ -49,6 +49,10 @@ impl<const D: usize> Obstacles<D> for ObstacleGrid<D> {
         ObstacleGrid::collides(self, base, module, j)
     }
 
+    fn extent(&self) -> Option<f64> {
+        Some(self.half_size())
+    }
+
     /// C*, the occupied cells covered by the union of all module areas.
     fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64 {
         self.collision_cells(m, config) as f64

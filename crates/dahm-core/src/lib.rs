@@ -8,6 +8,7 @@
 // `!(a <= b)` is meant: it is also true when a comparison meets a NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod advice;
 pub mod any;
 mod collision;
 pub mod error;

@@ -69,6 +69,12 @@ impl<const D: usize> Manipulator<D> {
         self.l_max
     }
 
+    /// A bound on how far the end origin can get from the base: the sum over
+    /// the modules of their longest end-origin offset.
+    pub fn reach(&self) -> f64 {
+        self.modules.iter().map(|m| m.frames().iter().map(|g| g.b.norm()).fold(0.0, f64::max)).sum()
+    }
+
     /// The normalised distance of SPEC 6: lengths divided by L_min.
     pub fn metric(&self, l: f64) -> Metric {
         Metric { l, scale: 1.0 / self.l_min }

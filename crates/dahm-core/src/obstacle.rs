@@ -20,6 +20,12 @@ pub trait Obstacles<const D: usize>: Sync {
     /// collision-free, larger the deeper it is in (C* for the grid).
     fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64;
 
+    /// The half size h of the case space `[-h, h]^d` outside which nothing
+    /// is known to be occupied, if the obstacles have one (a grid does).
+    fn extent(&self) -> Option<f64> {
+        None
+    }
+
     /// The first colliding module from the base [B], if any.
     fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
         first_collision_from(self, m, config, 0, &Frame::identity())

@@ -225,6 +225,8 @@ pub struct Solution<G> {
     pub evaluations: u64,
     pub online_seconds: f64,
     pub trace: Vec<Step>,
+    /// What is suspicious about the problem ([`crate::advice::advice`]).
+    pub warnings: Vec<String>,
 }
 
 impl<G> Solution<G> {
@@ -244,6 +246,7 @@ impl<G> Solution<G> {
             evaluations: self.evaluations,
             online_seconds: self.online_seconds,
             trace: self.trace,
+            warnings: self.warnings,
         }
     }
 }
@@ -296,6 +299,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         evaluations: outcome.evaluations,
         online_seconds: start.elapsed().as_secs_f64(),
         trace: outcome.trace.into_steps(),
+        warnings: crate::advice::advice(m, target, obstacles),
     }
 }
 

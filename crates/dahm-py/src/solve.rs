@@ -108,6 +108,11 @@ impl Solution {
     fn online_seconds(&self) -> f64 {
         self.s.online_seconds
     }
+    /// What is suspicious about the problem, one sentence each.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.s.warnings.clone()
+    }
     /// The steps as `(step, m_col, m_pos, config)` rows.
     #[getter]
     fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
