@@ -12,6 +12,7 @@ pub mod any;
 mod collision;
 pub mod error;
 mod escaping;
+pub mod exhaustive;
 pub mod fields;
 pub mod frame;
 pub mod grid;

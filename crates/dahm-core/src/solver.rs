@@ -4,6 +4,7 @@
 use std::time::Instant;
 
 use crate::error::{invalid, Result};
+use crate::exhaustive;
 use crate::frame::{rotation_angle, Frame};
 use crate::ik::Search;
 use crate::obstacle::Obstacles;
@@ -24,12 +25,20 @@ pub enum Method {
     Paper,
     /// The paper's loop with `k` pending modules per search (k = 2: Paper).
     MultiModule,
+    /// The exact optimum by branch and bound (docs/algorithm.md §12).
+    Exhaustive,
 }
 
 impl Method {
     /// Every method of the core, in the order the documentation lists them.
-    pub const ALL: [Method; 5] =
-        [Method::Suthakorn, Method::TwoByTwo, Method::Iteration, Method::Paper, Method::MultiModule];
+    pub const ALL: [Method; 6] = [
+        Method::Suthakorn,
+        Method::TwoByTwo,
+        Method::Iteration,
+        Method::Paper,
+        Method::MultiModule,
+        Method::Exhaustive,
+    ];
 
     /// The name `dahm.solve` and the CLI use.
     pub fn name(self) -> &'static str {
@@ -39,6 +48,7 @@ impl Method {
             Method::Iteration => "iteration",
             Method::Paper => "paper",
             Method::MultiModule => "multi-module",
+            Method::Exhaustive => "exhaustive",
         }
     }
 
@@ -129,6 +139,8 @@ pub enum Status {
     NoEscape,
     /// The paper's loop ran `max_loops` passes.
     LoopLimit,
+    /// The exhaustive method proved that no configuration is collision-free.
+    Infeasible,
 }
 
 impl Status {
@@ -137,6 +149,7 @@ impl Status {
             Status::Ok => "ok",
             Status::NoEscape => "no-escape",
             Status::LoopLimit => "loop-limit",
+            Status::Infeasible => "infeasible",
         }
     }
 }
@@ -258,6 +271,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
             paper_loop(m, target, obstacles, opts)?
         }
+        Method::Exhaustive => exhaustive::exhaustive(m, target, obstacles, m.metric(opts.l), opts.trace)?,
     };
     Ok(measure(m, target, obstacles, opts, outcome, start))
 }
@@ -312,6 +326,7 @@ fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
             search.two_by_two(&mut rng)?;
             search.iterate(&mut rng, 0, opts.iterations)?;
         }
+        Method::Exhaustive => unreachable!("solve() runs the exhaustive method itself"),
     }
     trace.record(StepKind::InverseKinematics, None, None, &search.config());
 
