@@ -323,8 +323,11 @@ mod tests {
         Manipulator::repeat(Module::rps(1.0 / 20.0, 1.0 / 20.0, [&S, &S, &S]).unwrap(), n).unwrap()
     }
 
-    fn agrees<const D: usize>(m: &Manipulator<D>, grids: &[Option<ObstacleGrid<D>>], seed: u64) {
+    /// Checks exhaustive against brute force on random targets in each
+    /// field; returns how many problems had a free optimum and how many none.
+    fn agrees<const D: usize>(m: &Manipulator<D>, grids: &[Option<ObstacleGrid<D>>], seed: u64) -> (usize, usize) {
         let mut rng = SplitMix64::new(seed);
+        let mut seen = (0, 0);
         for g in grids {
             for _ in 0..6 {
                 // Random frames near the workspace: real targets moved a little.
@@ -333,11 +336,18 @@ mod tests {
                 let want = brute_force(m, &t, g.as_ref());
                 let got = exhaustive(m, &t, g.as_ref(), m.metric(0.1), false).unwrap();
                 match want {
-                    Some(c) => assert_eq!((got.config, got.status), (c, Status::Ok)),
-                    None => assert_eq!(got.status, Status::Infeasible),
+                    Some(c) => {
+                        assert_eq!((got.config, got.status), (c, Status::Ok));
+                        seen.0 += 1;
+                    }
+                    None => {
+                        assert_eq!(got.status, Status::Infeasible);
+                        seen.1 += 1;
+                    }
                 }
             }
         }
+        seen
     }
 
     #[test]
@@ -347,14 +357,16 @@ mod tests {
         let h = m.l_max();
         let grids: Vec<_> = [None]
             .into_iter()
-            .chain((0..4).map(|k| Some(random_grid::<2>(16, h, 0.05 * (k + 1) as f64, &mut rng))))
+            .chain((0..4).map(|k| Some(random_grid::<2>(16, h, 0.015 * (k + 1) as f64, &mut rng))))
             .collect();
-        agrees(&m, &grids, 1);
+        let (free, none) = agrees(&m, &grids, 1);
+        assert!(free >= 20 && none >= 1, "{free} problems with a free optimum, {none} without");
         let m = rps(3);
         let h = m.l_max();
         let grids: Vec<_> =
-            [None].into_iter().chain((0..3).map(|k| Some(random_grid::<3>(8, h, 0.02 * (k + 1) as f64, &mut rng)))).collect();
-        agrees(&m, &grids, 2);
+            [None].into_iter().chain((0..3).map(|k| Some(random_grid::<3>(8, h, [0.01, 0.03, 0.1][k], &mut rng)))).collect();
+        let (free, none) = agrees(&m, &grids, 2);
+        assert!(free >= 15 && none >= 1, "{free} problems with a free optimum, {none} without");
     }
 
     #[test]
