@@ -250,13 +250,13 @@ fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
 /// The exact method: status Ok with the optimum; status Infeasible when no
 /// configuration is collision-free, the answer then being the optimum
 /// without obstacles. `evaluations` counts the nodes generated (a module in
-/// one configuration after a prefix: one composition and one bound).
+/// one configuration after a prefix: one composition and one bound); the
+/// trace is empty (there are no steps of the paper's loop).
 pub fn exhaustive<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
     obstacles: Option<&O>,
     metric: Metric,
-    trace: bool,
 ) -> Result<Outcome> {
     check_size(m)?;
     let mut nodes = 0;
@@ -267,7 +267,7 @@ pub fn exhaustive<const D: usize, O: Obstacles<D> + ?Sized>(
             (free, Status::Infeasible)
         }
     };
-    Ok(Outcome { config, status, loops: 0, evaluations: nodes, trace: Trace::new(trace) })
+    Ok(Outcome { config, status, loops: 0, evaluations: nodes, trace: Trace::default() })
 }
 
 #[cfg(test)]
@@ -334,7 +334,7 @@ mod tests {
                 let (mut t, _) = real_targets(m, None::<&ObstacleGrid<D>>, 1, rng.next_u64()).unwrap().remove(0);
                 t.b += Vector::<D>::from_fn(|_, _| (rng.below(2001) as f64 / 1000.0 - 1.0) * 0.05);
                 let want = brute_force(m, &t, g.as_ref());
-                let got = exhaustive(m, &t, g.as_ref(), m.metric(0.1), false).unwrap();
+                let got = exhaustive(m, &t, g.as_ref(), m.metric(0.1)).unwrap();
                 match want {
                     Some(c) => {
                         assert_eq!((got.config, got.status), (c, Status::Ok));
@@ -389,7 +389,7 @@ mod tests {
         let m = rps(3);
         let grid = ObstacleGrid::<3>::new(vec![true; 8 * 8 * 8], 8, m.l_max()).unwrap();
         let t = m.forward(&[1, 2, 3]);
-        let out = exhaustive(&m, &t, Some(&grid), m.metric(0.1), false).unwrap();
+        let out = exhaustive(&m, &t, Some(&grid), m.metric(0.1)).unwrap();
         assert_eq!(out.status, Status::Infeasible);
         assert_eq!(out.config, brute_force(&m, &t, None).unwrap());
     }
@@ -397,7 +397,7 @@ mod tests {
     #[test]
     fn the_size_limit_is_refused() {
         let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 9).unwrap();
-        let err = exhaustive(&m, &m.forward(&[0; 9]), None::<&ObstacleGrid<2>>, m.metric(0.1), false).unwrap_err();
+        let err = exhaustive(&m, &m.forward(&[0; 9]), None::<&ObstacleGrid<2>>, m.metric(0.1)).unwrap_err();
         assert!(err.to_string().contains("MAX_CONFIGURATIONS"), "{err}");
     }
 }

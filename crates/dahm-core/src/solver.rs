@@ -271,7 +271,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
             paper_loop(m, target, obstacles, opts)?
         }
-        Method::Exhaustive => exhaustive::exhaustive(m, target, obstacles, m.metric(opts.l), opts.trace)?,
+        Method::Exhaustive => exhaustive::exhaustive(m, target, obstacles, m.metric(opts.l))?,
     };
     Ok(measure(m, target, obstacles, opts, outcome, start))
 }
