@@ -70,8 +70,10 @@ def case_seed(dim: str, n: int, field: str) -> int:
 
 def solve_all(m, target, g, k: int) -> dict:
     """The optimum and every method's answer to one problem (seed k)."""
+    t = time.process_time()
     opt = dahm.solve(m, target, g, method="exhaustive", trace=False)
-    rec = dict(k=k, optimum=opt.error, status=opt.status, nodes=opt.evaluations, seconds=opt.online_seconds)
+    rec = dict(k=k, optimum=opt.error, status=opt.status, nodes=opt.evaluations, seconds=opt.online_seconds,
+               cpu_seconds=time.process_time() - t)
     for method in methods():
         s = dahm.solve(m, target, g, method=method, iterations=ITERATIONS, weight=WEIGHT, seed=k, k=K, trace=False)
         rec[method] = dict(error=s.error, collision_free=s.collision_free, seconds=s.online_seconds)
@@ -144,16 +146,18 @@ def report_gap(res: dict, cfg: dict) -> str:
            f"multi-module with k = {res['k']}. Gap = method error − optimal error (normalised D) over the "
            "method's collision-free answers; 'colliding' counts the others.", ""]
     head = ["case", f"free configs (share of {FREE_SAMPLES} random)", "problems", "optimum: status", "optimal error max",
-            "exhaustive time median / max (ms)", "nodes median / max"]
+            "exhaustive wall time median / max (ms)", "CPU time median / max (ms)", "nodes median / max"]
     rows = []
     for c in res["cases"].values():
         recs = c["problems"]
         times = [r["seconds"] for r in recs]
+        cpu = [r["cpu_seconds"] for r in recs]
         nodes = [r["nodes"] for r in recs]
         status = ", ".join(f"{s} {sum(r['status'] == s for r in recs)}" for s in sorted({r["status"] for r in recs}))
         rows.append([f"{c['dim']} N={c['n']} {c['field']}-field", share(c["free"]), len(recs), status,
                      f"{max(r['optimum'] for r in recs):.1e}",
                      f"{ms(statistics.median(times))} / {ms(max(times))}",
+                     f"{ms(statistics.median(cpu))} / {ms(max(cpu))}",
                      f"{statistics.median(nodes):.0f} / {max(nodes)}"])
     out += [md_table(head, rows), ""]
     head = ["case", "method", "collision-free answers", "colliding", "mean gap", "max gap",
