@@ -161,7 +161,8 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> BranchAndBound<'_, D, O> {
     }
 
     /// Expands the node of modules `0..i` decided, their product `prefix`.
-    fn visit(&mut self, i: usize, prefix: &Frame<D>) {
+    fn visit(&mut self, i: usize, prefix: &Frame<D>) -> Result<()> {
+        crate::interrupt::check()?;
         let module = self.m.modules()[i].clone();
         let leaf = i + 1 == self.m.n_modules();
         let mut children = std::mem::take(&mut self.scratch[i]);
@@ -194,10 +195,11 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> BranchAndBound<'_, D, O> {
             if leaf {
                 self.best.offer(&self.config, child.bound);
             } else {
-                self.visit(i + 1, &child.frame);
+                self.visit(i + 1, &child.frame)?;
             }
         }
         self.scratch[i] = children;
+        Ok(())
     }
 }
 
@@ -229,7 +231,7 @@ fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
     obstacles: Option<&O>,
     metric: Metric,
     nodes: &mut u64,
-) -> Option<Vec<usize>> {
+) -> Result<Option<Vec<usize>>> {
     let n = m.n_modules();
     let mut search = BranchAndBound {
         m,
@@ -242,9 +244,9 @@ fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
         best: Best::new(),
         nodes: 0,
     };
-    search.visit(0, &Frame::identity());
+    search.visit(0, &Frame::identity())?;
     *nodes += search.nodes;
-    search.best.answer()
+    Ok(search.best.answer())
 }
 
 /// The exact method: status Ok with the optimum; status Infeasible when no
@@ -260,10 +262,11 @@ pub fn exhaustive<const D: usize, O: Obstacles<D> + ?Sized>(
 ) -> Result<Outcome> {
     check_size(m)?;
     let mut nodes = 0;
-    let (config, status) = match optimum(m, target, obstacles, metric, &mut nodes) {
+    let (config, status) = match optimum(m, target, obstacles, metric, &mut nodes)? {
         Some(config) => (config, Status::Ok),
         None => {
-            let free = optimum(m, target, None::<&O>, metric, &mut nodes).expect("without obstacles every configuration is free");
+            // Without obstacles every configuration is free, so there is an optimum.
+            let free = optimum(m, target, None::<&O>, metric, &mut nodes)?.expect("an unobstructed optimum");
             (free, Status::Infeasible)
         }
     };

@@ -331,12 +331,12 @@ fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
     let k = if opts.method == Method::MultiModule { opts.k } else { 2 };
     match opts.method {
         Method::Suthakorn => search.suthakorn()?,
-        Method::TwoByTwo | Method::Paper | Method::MultiModule => search.multi_module(&mut rng, k)?,
         Method::Iteration => {
             search.two_by_two(&mut rng)?;
             search.iterate(&mut rng, 0, opts.iterations)?;
         }
-        Method::Exhaustive => unreachable!("solve() runs the exhaustive method itself"),
+        // Two-by-two, Paper and MultiModule: k pending modules (2 for the first two).
+        _ => search.multi_module(&mut rng, k)?,
     }
     trace.record(StepKind::InverseKinematics, None, None, &search.config());
 
