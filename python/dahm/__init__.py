@@ -9,13 +9,14 @@ frame without touching obstacles (Rust core, NumPy API).
 """
 
 from . import reference
-from .api import distance, evaluate, real_targets, solve
+from .api import METHODS, distance, evaluate, real_targets, solve
 from .errors import DahmError, DahmWarning
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
 from .solution import Solution, TraceStep
 
 __all__ = [
+    "METHODS",
     "DahmError",
     "DahmWarning",
     "Manipulator",
