@@ -38,7 +38,7 @@ def test_ga_is_deterministic_and_consistent(vgt_s):
     a = dahm.solve(m, frames[1], grid, method="ga", seed=4)
     b = dahm.solve(m, frames[1], grid, method="ga", seed=4)
     assert np.array_equal(a.config, b.config) and a.error == b.error
-    assert a.method == "ga" and a.status == "ok" and a.loops == 0
+    assert a.method == "ga" and a.status == ("ok" if a.collision_free else "collides") and a.loops == 0
     assert a.collision_free == (grid.first_collision(m, a.config) is None)
     assert np.allclose(a.end_frame, m.forward(a.config))
     assert a.error == pytest.approx(dahm.evaluate(m, frames[1], a.config[None])[0][0], abs=1e-15)

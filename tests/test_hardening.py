@@ -146,3 +146,16 @@ def test_an_ordinary_problem_does_not_warn(recwarn):
     for t in frames:
         assert dahm.solve(m, t, grid).warnings == ()
     assert not [w for w in recwarn if issubclass(w.category, dahm.DahmWarning)]
+
+
+@pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration", "ga"])
+def test_a_colliding_answer_never_reads_as_success(method):
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 12, 31)
+    seen = set()
+    for k, t in enumerate(frames):
+        sol = dahm.solve(m, t, grid, method=method, seed=k)
+        assert sol.status == ("ok" if sol.collision_free else "collides")
+        seen.add(sol.status)
+    assert "collides" in seen or method == "ga"

@@ -186,7 +186,7 @@ def test_ik_methods_agree(m_name, method, mean):
         obstacles = g_pair if k != 1 else None  # obstacles are reported, not avoided
         a, b = solve_both(m_pair, target, obstacles, method=method, mean=mean, seed=int(rng.integers(2**63)))
         assert_same_solution(a, b)
-        assert a.status == "ok" and a.loops == 0
+        assert a.status == ("ok" if a.collision_free else "collides") and a.loops == 0
 
 
 @pytest.mark.parametrize("k", range(5))

@@ -94,7 +94,8 @@ def test_solution_fields_are_consistent(case):
                 assert abs(s.error - normalised_error(m, s.end_frame, target, L)) <= 1e-12
                 assert abs(s.error - normalised_error(m, m.forward(s.config), target, L)) <= 1e-12
                 assert s.collision_free == (g.first_collision(m, s.config) is None)
-                assert s.status in ("ok", "no-escape", "loop-limit")
+                assert s.status in (("ok", "no-escape", "loop-limit") if method == "paper" else ("ok", "collides"))
+                assert (s.status == "ok") <= s.collision_free
                 assert math.isfinite(s.online_seconds) and s.online_seconds >= 0
                 np.testing.assert_array_equal(s.trace[-1].config, s.config)
                 if s.status == "ok" and method == "paper":
@@ -152,7 +153,7 @@ def test_ik_only_methods(case, method):
     for k, target in enumerate(frames):
         for obstacles in (g, None):
             s = dahm.solve(m, target, obstacles, method=method, seed=k)
-            assert s.status == "ok"
+            assert s.status == ("ok" if s.collision_free else "collides")
             assert s.loops == 0
             assert len(s.trace) == 1
             step = s.trace[0]

@@ -122,7 +122,8 @@ def run(evaluate, radices, weight: float, rng: np.random.Generator, population: 
 
 
 def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: float = 0.1, tol=None) -> Solution:
-    """The GA answer as a ``Solution`` (status "ok", loops 0). Arguments are
+    """The GA answer as a ``Solution`` (status "ok", or "collides" when the best
+    individual collides; loops 0). Arguments are
     expected already checked by ``dahm.solve``, which dispatches here."""
     from .api import evaluate  # late: api imports this module
 
@@ -146,7 +147,7 @@ def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: floa
         end_frame=end_frame,
         error=error,
         collision_free=bool(collision_free),
-        status="ok",
+        status="ok" if collision_free else "collides",
         loops=0,
         online_seconds=seconds,
         trace=[TraceStep("inverse-kinematics", None, None, config.copy())],

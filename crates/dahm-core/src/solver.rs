@@ -139,6 +139,9 @@ pub enum Status {
     NoEscape,
     /// The paper's loop ran `max_loops` passes.
     LoopLimit,
+    /// The method ended on an answer that collides (inverse kinematics only,
+    /// which does not avoid obstacles, or no collision-free answer found).
+    Collides,
     /// The exhaustive method proved that no configuration is collision-free.
     Infeasible,
 }
@@ -149,6 +152,7 @@ impl Status {
             Status::Ok => "ok",
             Status::NoEscape => "no-escape",
             Status::LoopLimit => "loop-limit",
+            Status::Collides => "collides",
             Status::Infeasible => "infeasible",
         }
     }
@@ -296,6 +300,8 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
     let config = outcome.config;
     let end_frame = m.forward(&config);
     let collision_free = obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
+    // A status never reads as success for an answer that collides.
+    let status = if outcome.status == Status::Ok && !collision_free { Status::Collides } else { outcome.status };
     let position_error = (end_frame.b - target.b).norm();
     let angle_error = rotation_angle(&(end_frame.r.transpose() * target.r));
     let reached = opts.tol.map(|(p, a)| collision_free && position_error <= p && angle_error <= a);
@@ -308,7 +314,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         target: *target,
         collision_free,
         reached,
-        status: outcome.status,
+        status,
         loops: outcome.loops,
         evaluations: outcome.evaluations,
         online_seconds: start.elapsed().as_secs_f64(),

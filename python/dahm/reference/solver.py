@@ -165,6 +165,8 @@ def solve(
     end_frame = m.forward(config)
     error = m.normalized_distance(end_frame, target, L)
     collision_free = grid is None or grid.first_collision(m, config) is None
+    if status == "ok" and not collision_free:
+        status = "collides"  # inverse kinematics only: the answer is not collision-free
     online_seconds = time.perf_counter() - start
     return Solution(
         config=_snapshot(config),
