@@ -10,12 +10,14 @@ frame without touching obstacles (Rust core, NumPy API).
 
 from . import reference
 from .api import distance, evaluate, real_targets, solve
+from .batch import Batch, solve_batch
 from .errors import DahmError
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
 from .solution import Solution, TraceStep
 
 __all__ = [
+    "Batch",
     "DahmError",
     "Manipulator",
     "Module",
@@ -27,5 +29,6 @@ __all__ = [
     "real_targets",
     "reference",
     "solve",
+    "solve_batch",
 ]
 __version__ = "0.1.0"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 
 from . import _convert as cv
 from . import _core
@@ -60,27 +61,39 @@ def solve(
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
+    opts = options(method=method, iterations=iterations, weight=weight, seed=seed, mean=mean,
+                   max_loops=max_loops, L=L, k=k, tol=tol, trace=trace)
+    return solve_checked(m, target, obstacles, opts)
+
+
+def options(
+    method: str = "paper",
+    iterations: int = 10,
+    weight: float = 0.5,
+    seed: int = 0,
+    mean: str = "module-means",
+    max_loops: int = 1000,
+    L: float = 0.1,
+    *,
+    k: int = 3,
+    tol=None,
+    trace: bool = True,
+) -> dict:
+    """The solve options of `solve` (the same names and defaults), checked:
+    the keywords of `_core.Options`. `dahm.solve_batch` checks its options
+    here too, so both accept exactly the same ones.
+
+    Raises DahmError naming the first bad option.
+    """
     method = cv.as_name(method, "method")
     mean = cv.as_name(mean, "mean")
     if method not in METHODS:
         raise DahmError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
     if mean not in MEANS:
         raise DahmError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
-    tol = cv.as_tol(tol)
     if not isinstance(trace, bool):
         raise DahmError(f"trace must be True or False, got {trace!r}")
-    # The genetic-algorithm baseline (docs/algorithm.md §7, python/dahm/ga.py).
-    if method == "ga":
-        from . import ga
-
-        cv.as_int(iterations, "iterations")
-        cv.as_int(max_loops, "max_loops", 1)
-        _obstacles(obstacles)  # type check; the core checks dimensions and the target on the first evaluate
-        return ga.solve(
-            m, target, obstacles, weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
-            L=cv.as_float(L, "L", 0.0), tol=tol,
-        )
-    options = _core.Options(
+    return dict(
         method=method,
         iterations=cv.as_int(iterations, "iterations"),
         weight=cv.as_float(weight, "weight", 0.0),
@@ -90,9 +103,21 @@ def solve(
         l=cv.as_float(L, "L", 0.0),
         k=cv.as_int(k, "k"),
         trace=trace,
-        tol=tol,
+        tol=cv.as_tol(tol),
     )
-    return Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
+
+
+def solve_checked(m: Manipulator, target, obstacles, opts: dict) -> Solution:
+    """`solve` after its arguments are checked: `target` a float64 matrix,
+    `opts` from `options`."""
+    # The genetic-algorithm baseline (docs/algorithm.md §7, python/dahm/ga.py).
+    if opts["method"] == "ga":
+        from . import ga
+
+        _obstacles(obstacles)  # type check; the core checks dimensions and the target on the first evaluate
+        sol = ga.solve(m, target, obstacles, weight=opts["weight"], seed=opts["seed"], L=opts["l"], tol=opts["tol"])
+        return sol if opts["trace"] else replace(sol, trace=[])
+    return Solution.from_core(m._core.solve(target, _obstacles(obstacles), _core.Options(**opts)), opts["method"])
 
 
 def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):

@@ -91,6 +91,11 @@ class Module:
     def mean_frame(self) -> np.ndarray:
         return self._core.mean_frame
 
+    def __reduce__(self):
+        """Pickles as its end frames and corner points: `Module.from_table`
+        rebuilds the same tables (centres, radii, mean frame) from them."""
+        return _module_from_table, (self.frames, tuple(self.corners))
+
     def __repr__(self) -> str:
         return f"Module(dim={self.dim}, n_configs={self.n_configs})"
 
@@ -160,5 +165,35 @@ class Manipulator:
         """(N+1, d+1, d+1): the base frame, then each module's end frame."""
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
+    def __reduce__(self):
+        """Pickles as its distinct modules once (equal tables count as one)
+        and the index of the one at each position: 20 equal modules pickle
+        as one."""
+        distinct: list[Module] = []
+        index = []
+        for mod in self._modules:
+            j = next((j for j, d in enumerate(distinct) if _same_table(d, mod)), len(distinct))
+            if j == len(distinct):
+                distinct.append(mod)
+            index.append(j)
+        return _manipulator_from, (tuple(distinct), tuple(index))
+
     def __repr__(self) -> str:
         return f"Manipulator(dim={self.dim}, n_modules={self.n_modules}, l_min={self.l_min:.6g}, l_max={self.l_max:.6g})"
+
+
+# Pickling (docs/algorithm.md §14): objects pickle as their tables, not as a
+# rebuild recipe that could drift, and unpickle to identical answers.
+
+
+def _module_from_table(frames, corners) -> Module:
+    return Module(_core.Module.from_table(frames.shape[1] - 1, frames, list(corners)))
+
+
+def _manipulator_from(modules, index) -> Manipulator:
+    return Manipulator([modules[i] for i in index])
+
+
+def _same_table(a: Module, b: Module) -> bool:
+    return a is b or (np.array_equal(a.frames, b.frames) and len(a.corners) == len(b.corners)
+                      and all(np.array_equal(x, y) for x, y in zip(a.corners, b.corners)))

@@ -71,5 +71,15 @@ class ObstacleGrid:
         m = self._check(m)
         return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
 
+    def __reduce__(self):
+        """Pickles as its occupancy packed 8 cells a byte, n and half_size."""
+        return _grid_from_bits, (self.dim, self.n, self.half_size, np.packbits(self.occupancy, axis=None))
+
     def __repr__(self) -> str:
         return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={int(self.occupancy.sum())})"
+
+
+def _grid_from_bits(dim: int, n: int, half_size: float, bits: np.ndarray) -> ObstacleGrid:
+    """The grid `ObstacleGrid.__reduce__` packed (docs/algorithm.md §14)."""
+    occupancy = np.unpackbits(bits, count=n**dim).astype(bool).reshape((n,) * dim)
+    return ObstacleGrid(occupancy, half_size)

@@ -372,3 +372,33 @@ pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
         _ => d::<3>(g1, g2, l),
     }
 }
+
+impl AnyManipulator {
+    /// Checks `K` flat targets of a batch (docs/algorithm.md §14) without
+    /// solving them; a bad one is named `targets[i]`. Returns K.
+    pub fn check_targets(&self, targets: &[f64]) -> Result<usize> {
+        each_dim!(self, AnyManipulator, |m| Ok(batch_targets(m, targets, 0)?.len()))
+    }
+
+    /// Solves target `i` of the flat `targets` with the seed `seeds[i]` on
+    /// `threads` worker threads (0: one per core); `first` is the index of
+    /// `targets[0]` in the caller's whole batch, for error messages.
+    pub fn solve_batch(
+        &self,
+        targets: &[f64],
+        seeds: &[u64],
+        obstacles: Option<AnyObstacles<'_>>,
+        opts: &Options,
+        threads: usize,
+        first: usize,
+    ) -> Result<crate::batch::Columns> {
+        with_obstacles!(self, obstacles, |m, o| {
+            crate::batch::solve_batch(m, &batch_targets(m, targets, first)?, seeds, o, opts, threads)
+        })
+    }
+}
+
+/// [`crate::batch::targets`] of the manipulator's dimension (`m` fixes D).
+fn batch_targets<const D: usize>(_m: &Manipulator<D>, targets: &[f64], first: usize) -> Result<Vec<Frame<D>>> {
+    crate::batch::targets::<D>(targets, first)
+}

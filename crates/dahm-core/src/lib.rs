@@ -9,6 +9,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod any;
+pub mod batch;
 mod collision;
 pub mod error;
 mod escaping;
@@ -25,6 +26,7 @@ pub mod solver;
 pub mod targets;
 pub mod vgt;
 
+pub use batch::{solve_batch, Columns};
 pub use error::{Error, Result};
 pub use frame::{polar, rotation_angle, Frame, Metric};
 pub use grid::ObstacleGrid;

@@ -7,6 +7,7 @@ use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
+mod batch;
 mod grid;
 mod model;
 mod obstacles;
@@ -42,6 +43,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<solve::Options>()?;
     m.add_class::<solve::Solution>()?;
     m.add_function(wrap_pyfunction!(solve::distance, m)?)?;
+    batch::register(m)?;
     m.add("METHODS", dahm_core::Method::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }

@@ -1,0 +1,246 @@
+//! Many problems at once (docs/algorithm.md §14): a slice of targets, one
+//! seed per target and one set of options, solved on a pool of worker
+//! threads. Problem `i` is solved exactly as [`solver::solve`] with the seed
+//! `seeds[i]`, so its answer depends only on its target, its seed and the
+//! options: the thread count and the way the work is split change nothing
+//! but the time.
+
+use crate::error::{invalid, Result};
+use crate::frame::Frame;
+use crate::manipulator::Manipulator;
+use crate::obstacle::Obstacles;
+use crate::solver::{self, Options, Solution, Status, Step};
+
+/// The answers of a batch as columns, in input order. End frames are not
+/// kept (each is the forward kinematics of its configuration), so millions
+/// of answers stay small.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Columns {
+    /// N, the length of each configuration row.
+    pub n_modules: usize,
+    /// The configurations, row-major `(K, N)`.
+    pub configs: Vec<usize>,
+    /// D of each end frame to its target, lengths normalised.
+    pub errors: Vec<f64>,
+    pub position_errors: Vec<f64>,
+    pub angle_errors: Vec<f64>,
+    pub collision_free: Vec<bool>,
+    /// With a tolerance, `reached` of each answer; empty without one.
+    pub reached: Vec<bool>,
+    pub statuses: Vec<Status>,
+    pub loops: Vec<usize>,
+    pub evaluations: Vec<u64>,
+    /// Each problem's own solve time (not the batch's wall time).
+    pub online_seconds: Vec<f64>,
+    /// One trace per problem when the options keep traces; empty otherwise.
+    pub traces: Vec<Vec<Step>>,
+}
+
+impl Columns {
+    /// The number of answers.
+    pub fn len(&self) -> usize {
+        self.errors.len()
+    }
+
+    /// Whether there are no answers.
+    pub fn is_empty(&self) -> bool {
+        self.errors.is_empty()
+    }
+
+    fn with_capacity(k: usize, n_modules: usize) -> Self {
+        Columns {
+            n_modules,
+            configs: Vec::with_capacity(k * n_modules),
+            errors: Vec::with_capacity(k),
+            position_errors: Vec::with_capacity(k),
+            angle_errors: Vec::with_capacity(k),
+            collision_free: Vec::with_capacity(k),
+            reached: Vec::new(),
+            statuses: Vec::with_capacity(k),
+            loops: Vec::with_capacity(k),
+            evaluations: Vec::with_capacity(k),
+            online_seconds: Vec::with_capacity(k),
+            traces: Vec::new(),
+        }
+    }
+
+    fn push<G>(&mut self, s: Solution<G>, keep_trace: bool) {
+        self.configs.extend_from_slice(&s.config);
+        self.errors.push(s.error);
+        self.position_errors.push(s.position_error);
+        self.angle_errors.push(s.angle_error);
+        self.collision_free.push(s.collision_free);
+        if let Some(r) = s.reached {
+            self.reached.push(r);
+        }
+        self.statuses.push(s.status);
+        self.loops.push(s.loops);
+        self.evaluations.push(s.evaluations);
+        self.online_seconds.push(s.online_seconds);
+        if keep_trace {
+            self.traces.push(s.trace);
+        }
+    }
+}
+
+/// Reads `K` flat row-major `(D+1)²` matrices as rigid frames; a bad one is
+/// named `targets[first + i]`, its index in the caller's whole batch.
+pub fn targets<const D: usize>(flat: &[f64], first: usize) -> Result<Vec<Frame<D>>> {
+    let n = (D + 1) * (D + 1);
+    if !flat.len().is_multiple_of(n) {
+        return Err(invalid!("targets must be an array of {}x{} matrices", D + 1, D + 1));
+    }
+    flat.chunks_exact(n)
+        .enumerate()
+        .map(|(i, g)| Frame::<D>::from_homogeneous(g, &format!("targets[{}]", first + i)))
+        .collect()
+}
+
+/// Solves problem `i` for every `targets[i]` with the seed `seeds[i]` and
+/// the other options of `opts`, on `threads` worker threads (0: one per
+/// core). Without the `parallel` feature the problems are solved in turn on
+/// the calling thread and `threads` is ignored.
+pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    targets: &[Frame<D>],
+    seeds: &[u64],
+    obstacles: Option<&O>,
+    opts: &Options,
+    threads: usize,
+) -> Result<Columns> {
+    if seeds.len() != targets.len() {
+        return Err(invalid!("seeds must give one seed per target: {} targets but {} seeds", targets.len(), seeds.len()));
+    }
+    opts.check(m.n_modules())?;
+    let one = |i: usize| solver::solve(m, &targets[i], obstacles, &Options { seed: seeds[i], ..*opts });
+    let solutions = run(targets.len(), threads, one)?;
+    let mut columns = Columns::with_capacity(targets.len(), m.n_modules());
+    for (i, s) in solutions.into_iter().enumerate() {
+        // The options were checked above, so a failure here is the problem's own.
+        columns.push(s.map_err(|e| invalid!("targets[{i}]: {e}"))?, opts.trace);
+    }
+    Ok(columns)
+}
+
+/// `f(0) … f(k-1)` in index order, computed on a pool of `threads` threads
+/// (0: one per core).
+#[cfg(feature = "parallel")]
+fn run<T: Send>(k: usize, threads: usize, f: impl Fn(usize) -> T + Sync + Send) -> Result<Vec<T>> {
+    use rayon::prelude::*;
+    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    Ok(pool(threads)?.install(|| (0..k).into_par_iter().map(f).collect()))
+}
+
+/// Without rayon: in turn, on the calling thread.
+#[cfg(not(feature = "parallel"))]
+fn run<T: Send>(k: usize, _threads: usize, f: impl Fn(usize) -> T + Sync + Send) -> Result<Vec<T>> {
+    Ok((0..k).map(f).collect())
+}
+
+/// The pool of `threads` workers, built on first use and kept: callers send
+/// a long batch as many short calls (so that an interrupt can land between
+/// them), and starting threads for each would cost more than some calls.
+/// Rayon's global pool is not used, and the pools are rebuilt in a process
+/// forked from the one that built them (Python's `multiprocessing`): a fork
+/// copies the pools but not their threads, and a copied pool never answers.
+#[cfg(feature = "parallel")]
+fn pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
+    use std::collections::HashMap;
+    use std::sync::{Arc, Mutex};
+    type Pools = (u32, HashMap<usize, Arc<rayon::ThreadPool>>);
+    static POOLS: Mutex<Option<Pools>> = Mutex::new(None);
+    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    let pid = std::process::id();
+    let (owner, pools) = guard.get_or_insert_with(|| (pid, HashMap::new()));
+    if *owner != pid {
+        // The copied pools' threads are gone; dropping a pool would wait for them.
+        std::mem::forget(std::mem::take(pools));
+        *owner = pid;
+    }
+    if let Some(p) = pools.get(&threads) {
+        return Ok(p.clone());
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("dahm-batch-{i}"))
+        .build()
+        .map_err(|e| invalid!("cannot start {threads} worker threads: {e}"))?;
+    let p = Arc::new(p);
+    pools.insert(threads, p.clone());
+    Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::ObstacleGrid;
+    use crate::module::Module;
+    use crate::targets::real_targets;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    fn case() -> (Manipulator<2>, ObstacleGrid<2>, Vec<Frame<2>>) {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 20).unwrap();
+        let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+        let frames = real_targets(&m, Some(&grid), 12, 7).unwrap().into_iter().map(|(f, _)| f).collect();
+        (m, grid, frames)
+    }
+
+    /// Everything but the timing, which differs from run to run.
+    fn answers(c: &Columns) -> Columns {
+        Columns { online_seconds: Vec::new(), ..c.clone() }
+    }
+
+    #[test]
+    fn each_answer_is_the_single_solve_with_its_seed() {
+        let (m, grid, frames) = case();
+        let seeds: Vec<u64> = (0..frames.len() as u64).map(|i| i * 7919 + 3).collect();
+        // Few loops keep the debug-build test short and still leave failures.
+        let opts = Options { trace: true, tol: Some((0.05, 0.1)), max_loops: 20, ..Options::default() };
+        let batch = solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 2).unwrap();
+        assert_eq!(batch.len(), frames.len());
+        assert_eq!(batch.reached.len(), frames.len());
+        for (i, target) in frames.iter().enumerate() {
+            let s = solver::solve(&m, target, Some(&grid), &Options { seed: seeds[i], ..opts }).unwrap();
+            assert_eq!(&batch.configs[i * 20..(i + 1) * 20], &s.config[..], "problem {i}");
+            assert_eq!(batch.errors[i].to_bits(), s.error.to_bits());
+            assert_eq!((batch.statuses[i], batch.loops[i], batch.evaluations[i]), (s.status, s.loops, s.evaluations));
+            assert_eq!((batch.collision_free[i], Some(batch.reached[i])), (s.collision_free, s.reached));
+            assert_eq!(batch.traces[i], s.trace);
+        }
+        assert!(batch.statuses.iter().any(|&s| s != Status::Ok), "the S-field case should have failures too");
+    }
+
+    #[test]
+    fn thread_count_and_splitting_change_nothing() {
+        let (m, grid, frames) = case();
+        let seeds: Vec<u64> = (0..frames.len() as u64).collect();
+        let opts = Options { trace: false, max_loops: 20, ..Options::default() };
+        let whole = answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 1).unwrap());
+        assert!(whole.traces.is_empty() && whole.reached.is_empty());
+        for threads in [0, 2, 3] {
+            assert_eq!(answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads).unwrap()), whole);
+        }
+        let (a, b) = (solve_batch(&m, &frames[..5], &seeds[..5], Some(&grid), &opts, 2).unwrap(),
+                      solve_batch(&m, &frames[5..], &seeds[5..], Some(&grid), &opts, 2).unwrap());
+        assert_eq!([a.errors, b.errors].concat(), whole.errors);
+        assert_eq!([a.configs, b.configs].concat(), whole.configs);
+    }
+
+    #[test]
+    fn bad_inputs_are_named() {
+        let (m, grid, frames) = case();
+        let err = solve_batch(&m, &frames, &[0, 1], Some(&grid), &Options::default(), 1).unwrap_err();
+        assert!(err.to_string().contains("one seed per target"), "{err}");
+        let opts = Options { max_loops: 0, ..Options::default() };
+        assert!(solve_batch(&m, &frames[..1], &[0], Some(&grid), &opts, 1).is_err());
+        let mut flat: Vec<f64> = frames[..3].iter().flat_map(|g| g.to_homogeneous()).collect();
+        assert_eq!(targets::<2>(&flat, 10).unwrap().len(), 3);
+        flat[9] = 2.0; // the second frame's rotation block is no longer orthonormal
+        let err = targets::<2>(&flat, 10).unwrap_err().to_string();
+        assert!(err.starts_with("targets[11] is not a rigid transform"), "{err}");
+        assert!(targets::<2>(&flat[..8], 0).is_err());
+        let empty = solve_batch(&m, &[], &[], Some(&grid), &Options::default(), 2).unwrap();
+        assert!(empty.is_empty());
+    }
+}

@@ -1,0 +1,255 @@
+"""dahm.solve_batch: the same answers as one dahm.solve per target (any
+thread count, chunking or executor), checks before any work, Ctrl-C."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import functools
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import dahm
+import dahm.batch as batch_module
+
+FIELDS = ("error", "position_error", "angle_error", "collision_free", "status", "loops", "evaluations",
+          "reached", "method")
+
+
+@functools.cache
+def case_2d(n_targets: int = 30):
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, n_targets, seed=5)
+    return m, grid, frames
+
+
+@functools.cache
+def case_3d():
+    m = dahm.Manipulator.rps(20)
+    grid = dahm.ObstacleGrid.p_field(dim=3)
+    frames, _ = dahm.real_targets(m, grid, 6, seed=8)
+    return m, grid, frames
+
+
+def assert_same(a: dahm.Solution, b: dahm.Solution, what: str) -> None:
+    """Equal in everything but the solve time."""
+    for name in FIELDS:
+        assert getattr(a, name) == getattr(b, name), f"{what}: {name}"
+    assert np.array_equal(a.config, b.config), what
+    assert np.array_equal(a.end_frame, b.end_frame), what
+    assert len(a.trace) == len(b.trace), what
+    for s, t in zip(a.trace, b.trace):
+        assert (s.step, s.m_col, s.m_pos) == (t.step, t.m_col, t.m_pos) and np.array_equal(s.config, t.config)
+
+
+def assert_batch_is_solves(batch, m, frames, grid, seeds, **options):
+    assert len(batch) == len(frames)
+    for i, sol in enumerate(batch):
+        assert_same(sol, dahm.solve(m, frames[i], grid, seed=int(seeds[i]), **options), f"problem {i}")
+
+
+def same_columns(a: dahm.Batch, b: dahm.Batch) -> bool:
+    names = ("configs", "errors", "position_errors", "angle_errors", "collision_free", "status_codes", "loops",
+             "evaluations")
+    return all(np.array_equal(getattr(a, n), getattr(b, n)) for n in names)
+
+
+def test_each_answer_is_the_single_solve_with_its_seed():
+    m, grid, frames = case_2d()
+    seeds = [3 * i + 2**63 + 11 for i in range(len(frames))]  # beyond int64 too
+    options = dict(max_loops=50, tol=(0.05, 0.1))
+    b = dahm.solve_batch(m, frames, grid, seeds=seeds, threads=2, chunk_size=7, **options)
+    assert_batch_is_solves(b, m, frames, grid, seeds, trace=False, **options)
+    assert b.configs.shape == (len(frames), 20) and b.configs.dtype == np.int64
+    assert set(b.statuses) >= {"ok"} and not b.has_trace
+    assert len(set(b.statuses)) > 1, "the S-field case should have failures too"
+    assert b.reached is not None and b.reached.dtype == bool
+
+
+def test_thread_count_and_chunking_change_nothing():
+    m, grid, frames = case_2d()
+    base = dahm.solve_batch(m, frames, grid, threads=1, max_loops=50)
+    for threads, chunk in ((2, None), (3, 1), (1, 4), (None, 100)):
+        assert same_columns(dahm.solve_batch(m, frames, grid, threads=threads, chunk_size=chunk, max_loops=50), base)
+    assert np.array_equal(base.errors, [dahm.solve(m, f, grid, seed=k, max_loops=50).error for k, f in enumerate(frames)])
+
+
+def test_traces_on_demand():
+    m, grid, frames = case_2d()
+    b = dahm.solve_batch(m, frames[:8], grid, trace=True, threads=2, max_loops=50)
+    assert b.has_trace
+    assert_batch_is_solves(b, m, frames[:8], grid, range(8), trace=True, max_loops=50)
+    assert all(len(s.trace) >= 2 for s in b)
+    default = dahm.solve_batch(m, frames[:3], grid)
+    assert not default.has_trace and default[0].trace == []
+    assert dahm.solve(m, frames[0], grid, trace=False).trace == []
+
+
+@pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration", "multi-module", "ga"])
+def test_every_method(method):
+    m, grid, frames = case_2d()
+    k = 2 if method == "ga" else 10
+    options = dict(method=method, iterations=3, max_loops=20, k=3)
+    b = dahm.solve_batch(m, frames[:k], grid, seeds=range(100, 100 + k), threads=2, trace=True, **options)
+    assert_batch_is_solves(b, m, frames[:k], grid, range(100, 100 + k), trace=True, **options)
+    assert b.method == method
+
+
+def test_3d_and_spatial_objects():
+    m, grid, frames = case_3d()
+
+    class Pose:  # anything with a homogeneous matrix `.A`, as spatialmath's SE3
+        def __init__(self, a):
+            self.A = a
+
+    b = dahm.solve_batch(m, [Pose(f) for f in frames], grid, seeds=np.arange(6, dtype=np.int64) * 5, threads=2)
+    assert_batch_is_solves(b, m, frames, grid, np.arange(6) * 5, trace=False)
+    assert b[-1].config.tolist() == b.configs[5].tolist()
+    with pytest.raises(IndexError):
+        b[6]
+    with pytest.raises(TypeError):
+        b["0"]
+
+
+def test_empty_batch():
+    m, grid, _ = case_2d()
+    b = dahm.solve_batch(m, [], grid)
+    assert len(b) == 0 and b.configs.shape == (0, 20) and list(b) == []
+
+
+def test_bad_arguments_are_named_before_any_work(monkeypatch):
+    m, grid, frames = case_2d()
+    monkeypatch.setattr(batch_module, "solve_chunk", lambda *a: pytest.fail("work started"))
+    bad = frames.copy()
+    bad[17, 0, 0] = 2.0
+    cases = [
+        (dict(targets=bad), "targets[17] is not a rigid transform"),
+        (dict(targets=np.where(np.arange(30)[:, None, None] == 4, np.nan, frames)), "targets[4] has non-finite"),
+        (dict(targets=frames[:, :2]), "targets must have shape (K, 3, 3)"),
+        (dict(targets="abc"), "targets must be a sequence"),
+        (dict(seeds=range(29)), "seeds must give one seed per target"),
+        (dict(seeds=[-1] + [0] * 29), "seeds[0] must be in [0, 18446744073709551616)"),
+        (dict(seeds=[0] * 29 + [2**64]), "seeds[29] must be in [0, 18446744073709551616)"),
+        (dict(seeds=np.zeros(30)), "seeds must be integers"),
+        (dict(threads=0), "threads must be in [1,"),
+        (dict(chunk_size=0), "chunk_size must be in [1,"),
+        (dict(executor=object()), "executor must be a concurrent.futures.Executor"),
+        (dict(progress=1), "progress must be True or False"),
+        (dict(seed=3), "solve_batch takes seeds="),
+        (dict(sed=3), "unknown option 'sed'"),
+        (dict(method="nope"), "unknown method 'nope'"),
+        (dict(max_loops=0), "max_loops must be in [1,"),
+        (dict(k=30, method="multi-module"), "k must be in 2..=20"),
+        (dict(obstacles="grid"), "obstacles must be"),
+        (dict(obstacles=dahm.ObstacleGrid.p_field(dim=3, n=32)), "obstacles are 3D but the manipulator is 2D"),
+        (dict(obstacles=dahm.ObstacleGrid.p_field(dim=3, n=32), method="ga"), "obstacles are 3D"),
+    ]
+    for kw, message in cases:
+        args = dict(targets=frames, obstacles=grid) | kw
+        with pytest.raises(dahm.DahmError) as e:
+            dahm.solve_batch(m, args.pop("targets"), args.pop("obstacles"), **args)
+        assert message in str(e.value), (kw, str(e.value))
+    with pytest.raises(dahm.DahmError, match="m must be a dahm.Manipulator"):
+        dahm.solve_batch("m", frames)
+
+
+def test_progress_bar(monkeypatch, capsys):
+    m, grid, frames = case_2d()
+    b = dahm.solve_batch(m, frames[:5], grid, progress=True)
+    assert same_columns(b, dahm.solve_batch(m, frames[:5], grid))
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    with pytest.raises(dahm.DahmError, match="progress=True needs tqdm"):
+        dahm.solve_batch(m, frames[:5], grid, progress=True)
+
+
+def test_next_chunk_size_aims_at_a_short_chunk():
+    assert batch_module._next_size(8, 0.001, 8) == 32  # quick: at most 4 times larger
+    assert batch_module._next_size(1000, 10.0, 1000) == 500  # slow: at most halved
+    assert batch_module._next_size(100, 0.1, 100) == 100
+    assert batch_module._next_size(1, 5.0, 1) == 1
+
+
+def test_thread_pool_executor_gives_the_local_answers():
+    m, grid, frames = case_2d()
+    local = dahm.solve_batch(m, frames, grid, max_loops=50)
+    with concurrent.futures.ThreadPoolExecutor(3) as ex:
+        remote = dahm.solve_batch(m, frames, grid, executor=ex, chunk_size=4, threads=1, max_loops=50)
+    assert same_columns(local, remote)
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        ga = dahm.solve_batch(m, frames[:2], grid, executor=ex, chunk_size=1, method="ga")
+    assert_batch_is_solves(ga, m, frames[:2], grid, range(2), method="ga", trace=False)
+
+
+def run_script(code: str, timeout: float = 240) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_forked_processes_get_their_own_worker_threads():
+    """A process forked after a batch (multiprocessing's default on Linux)
+    copies the thread pools but not their threads; it must not hang."""
+    r = run_script("""
+        import concurrent.futures, multiprocessing
+        import numpy as np, dahm
+        m = dahm.Manipulator.vgt(20); g = dahm.ObstacleGrid.s_field()
+        frames, _ = dahm.real_targets(m, g, 12, seed=2)
+        local = dahm.solve_batch(m, frames, g, threads=2, max_loops=50)
+        ctx = multiprocessing.get_context("fork")
+        with concurrent.futures.ProcessPoolExecutor(2, mp_context=ctx) as ex:
+            forked = dahm.solve_batch(m, frames, g, executor=ex, chunk_size=3, threads=2, max_loops=50)
+        assert np.array_equal(local.configs, forked.configs) and np.array_equal(local.errors, forked.errors)
+        print("same")
+    """)
+    assert r.returncode == 0 and r.stdout.strip() == "same", r.stderr
+
+
+def test_ctrl_c_stops_a_long_batch():
+    script = """
+        import sys, time
+        import numpy as np, dahm
+        m = dahm.Manipulator.vgt(20); g = dahm.ObstacleGrid.p_field()
+        frames, _ = dahm.real_targets(m, g, 100, seed=1)
+        targets = np.tile(frames, (20000, 1, 1))  # 2·10^6 problems: minutes of work
+        print("start", flush=True)
+        try:
+            dahm.solve_batch(m, targets, g, threads=2)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(0)
+        print("finished", flush=True)
+    """
+    p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(script)], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    try:
+        assert p.stdout.readline().strip() == "start"
+        time.sleep(2.0)  # well into the batch
+        assert p.poll() is None
+        sent = time.perf_counter()
+        os.kill(p.pid, signal.SIGINT)
+        out, err = p.communicate(timeout=30)
+        waited = time.perf_counter() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert out.strip() == "interrupted", err
+    # A chunk aims at 0.1 s; a few seconds allow for a loaded machine.
+    assert waited < 5.0, waited
+
+
+def test_dask_local_cluster_gives_the_local_answers():
+    distributed = pytest.importorskip("distributed")
+    m, grid, frames = case_2d()
+    local = dahm.solve_batch(m, frames, grid, max_loops=50, trace=True)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = dahm.solve_batch(m, frames, grid, executor=client.get_executor(), threads=1, chunk_size=6,
+                                      max_loops=50, trace=True)
+    assert same_columns(local, remote)
+    assert_same(remote[11], local[11], "problem 11")

@@ -1,0 +1,75 @@
+"""Pickling: modules, manipulators and grids travel as their tables and
+unpickle to objects that give identical answers."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+
+import dahm
+from dahm.model import PAPER_STATES
+
+
+def roundtrip(x):
+    return pickle.loads(pickle.dumps(x))
+
+
+def same_tables(a: dahm.Module, b: dahm.Module) -> bool:
+    return (
+        all(np.array_equal(getattr(a, n), getattr(b, n)) for n in ("frames", "centers", "radii", "mean_frame"))
+        and len(a.corners) == len(b.corners)
+        and all(np.array_equal(x, y) for x, y in zip(a.corners, b.corners))
+    )
+
+
+def test_modules_keep_their_tables():
+    three = (1 / 20, 1.25 / 20, 1.5 / 20)
+    for mod in (dahm.Module.vgt(), dahm.Module.vgt(ad=three), dahm.Module.rps(legs=(PAPER_STATES, three, three))):
+        back = roundtrip(mod)
+        assert isinstance(back, dahm.Module) and back is not mod
+        assert same_tables(mod, back)
+    table = dahm.Module.from_table(dahm.Module.vgt().frames[:3], dahm.Module.vgt().corners[:3])
+    assert same_tables(table, roundtrip(table))
+
+
+def test_equal_modules_pickle_once():
+    one = len(pickle.dumps(dahm.Manipulator.vgt(1)))
+    twenty = dahm.Manipulator.vgt(20)
+    assert len(pickle.dumps(twenty)) < one + 200  # 19 more modules cost an index each
+    # Equal tables in distinct objects count as one too; different ones do not.
+    a, b = dahm.Module.vgt(), dahm.Module.vgt(ac=(1 / 20, 1.25 / 20))
+    m = dahm.Manipulator([a, b, dahm.Module.vgt(), b])
+    back = roundtrip(m)
+    mods = back.modules
+    assert mods[0] is mods[2] and mods[1] is mods[3] and mods[0] is not mods[1]
+    assert back.module_configs == m.module_configs
+    assert all(same_tables(x, y) for x, y in zip(m.modules, mods))
+
+
+def test_manipulators_give_identical_answers():
+    for m, grid in ((dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()),
+                    (dahm.Manipulator.rps(20), dahm.ObstacleGrid.s_field(dim=3))):
+        m2, grid2 = roundtrip(m), roundtrip(grid)
+        assert (m2.l_min, m2.l_max, m2.dim, m2.n_modules) == (m.l_min, m.l_max, m.dim, m.n_modules)
+        frames, configs = dahm.real_targets(m, grid, 8, seed=4)
+        frames2, configs2 = dahm.real_targets(m2, grid2, 8, seed=4)
+        assert np.array_equal(frames, frames2) and np.array_equal(configs, configs2)
+        for k, target in enumerate(frames):
+            a = dahm.solve(m, target, grid, seed=k, max_loops=50)
+            b = dahm.solve(m2, target, grid2, seed=k, max_loops=50)
+            assert np.array_equal(a.config, b.config) and a.error == b.error and a.status == b.status
+            assert np.array_equal(a.end_frame, b.end_frame)
+
+
+def test_grids_pickle_as_packed_bits():
+    rng = np.random.default_rng(0)
+    for shape in ((6, 6), (34, 34), (10, 10, 10)):
+        grid = dahm.ObstacleGrid(rng.random(shape) < 0.3, half_size=0.7)
+        back = roundtrip(grid)
+        assert np.array_equal(back.occupancy, grid.occupancy)
+        assert (back.dim, back.n, back.half_size) == (grid.dim, grid.n, grid.half_size)
+    field = dahm.ObstacleGrid.s_field(dim=3)  # 80³ cells
+    data = pickle.dumps(field)
+    assert len(data) < 80**3 // 8 + 400
+    assert np.array_equal(pickle.loads(data).occupancy, field.occupancy)
