@@ -290,6 +290,12 @@ def _run_local(m, frames, obstacles, opts, seeds, threads, chunk_size, out: _Col
         first = last
 
 
+def executor_chunk_size(k: int) -> int:
+    """The default chunk size on an executor: about EXECUTOR_CHUNKS chunks
+    (enough to balance the workers), at most MAX_EXECUTOR_CHUNK targets."""
+    return min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
+
+
 def _next_size(size: int, seconds: float, done: int) -> int:
     """The next chunk's size, aimed at CHUNK_SECONDS of work at the rate just
     seen; it at most quadruples or halves, so one odd chunk does not swing it."""
@@ -302,7 +308,7 @@ def _run_executor(executor, m, frames, obstacles, opts, seeds, threads, chunk_si
     as they come back. On any error or interrupt the pending chunks are
     cancelled."""
     k = len(frames)
-    size = chunk_size or min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
+    size = chunk_size or executor_chunk_size(k)
     futures = {}
     try:
         for first in range(0, k, size):

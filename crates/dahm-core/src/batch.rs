@@ -128,6 +128,11 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
 fn run<T: Send>(k: usize, threads: usize, f: impl Fn(usize) -> T + Sync + Send) -> Result<Vec<T>> {
     use rayon::prelude::*;
     let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    if threads == 1 {
+        // On the calling thread: handing each call to a pool thread costs a
+        // wake-up, which on a loaded machine can take longer than a short call.
+        return Ok((0..k).map(f).collect());
+    }
     Ok(pool(threads)?.install(|| (0..k).into_par_iter().map(f).collect()))
 }
 

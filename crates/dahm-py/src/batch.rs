@@ -40,6 +40,7 @@ fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_
 /// `targets[0]` in the caller's batch, for error messages.
 #[pyfunction]
 #[pyo3(signature = (m, targets, obstacles, options, seeds, threads, first=0))]
+#[allow(clippy::too_many_arguments)]
 fn solve_batch<'py>(
     py: Python<'py>,
     m: &Manipulator,
