@@ -4,9 +4,10 @@ the four Table 2 cases as a Python loop of `dahm.solve`, as `solve_batch` on
 `LocalCluster` of 2 single-thread workers.
 
 Sizes follow the run's `targets` (100 full, 10 quick): 10·targets problems
-per case for the local rates, 1000·targets for the Dask batch (2D, P-field).
-Runs alternate so that the machine's load hits every variant alike; each
-rate is the median of `REPEATS` runs.
+per case for the local rates, 1000·targets for the Dask batch (2D, P-field);
+below 100 targets (quick) one run each and 100·targets for Dask, a smoke run
+of a few seconds. Runs alternate so that the machine's load hits every
+variant alike; each rate is the median of the runs.
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from dahm.batch import executor_chunk_size
 
 from .common import DIMS, FIELDS, ITERATIONS, MAX_LOOPS, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator, md_table
 
-REPEATS = 3
+REPEATS = 3  # runs per variant (1 below FULL_TARGETS)
 DASK_REPEATS = 2
+FULL_TARGETS = 100
 DASK_SEED = 301
 OPTIONS = dict(method="paper", iterations=ITERATIONS, weight=WEIGHT, max_loops=MAX_LOOPS)
 
@@ -48,7 +50,9 @@ def _loop(m, frames, g, trace=False):
 
 def run_batch(cfg) -> dict:
     n = 10 * cfg["targets"]
-    out: dict = dict(cases={}, n=n)
+    full = cfg["targets"] >= FULL_TARGETS
+    repeats = REPEATS if full else 1
+    out: dict = dict(cases={}, n=n, repeats=repeats)
     for dim in DIMS:
         m = manipulator(dim)
         for field in FIELDS:
@@ -59,7 +63,7 @@ def run_batch(cfg) -> dict:
                         batch1=lambda: dahm.solve_batch(m, frames, g, threads=1, **OPTIONS),
                         batch2=lambda: dahm.solve_batch(m, frames, g, threads=2, **OPTIONS))
             times: dict = {name: [] for name in runs}
-            for _ in range(REPEATS):
+            for _ in range(repeats):
                 for name, run in runs.items():
                     times[name].append(_timed(run))
             # The answers agree (the batch is the loop, solved elsewhere).
@@ -67,11 +71,11 @@ def run_batch(cfg) -> dict:
                                        dahm.solve_batch(m, frames[:50], g, threads=2, **OPTIONS).configs))
             out["cases"][f"{dim}-{field}"] = dict(dim=dim, field=field, times=times, same=same,
                                                   load=os.getloadavg()[0])
-    out["dask"] = run_dask(1000 * cfg["targets"])
+    out["dask"] = run_dask((1000 if full else 100) * cfg["targets"], DASK_REPEATS if full else 1)
     return out
 
 
-def run_dask(n: int) -> dict | None:
+def run_dask(n: int, repeats: int) -> dict | None:
     """A 2D P-field batch of `n` targets locally on 2 threads and on a
     LocalCluster of 2 single-thread worker processes, alternately."""
     try:
@@ -87,7 +91,7 @@ def run_dask(n: int) -> dict | None:
         ex = client.get_executor()
         client.submit(sum, [1]).result()  # the workers are up
         local, remote = [], []
-        for _ in range(DASK_REPEATS):
+        for _ in range(repeats):
             local.append(n / _seconds(lambda: dahm.solve_batch(m, frames, g, threads=2, **OPTIONS)))
             t = time.perf_counter()
             b = dahm.solve_batch(m, frames, g, executor=ex, threads=1, **OPTIONS)
@@ -100,8 +104,8 @@ def run_dask(n: int) -> dict | None:
                  targets_per_chunk=chunk * (m.dim + 1) ** 2 * 8, answers_per_chunk=chunk * (m.n_modules * 8 + 8 * 7),
                  rebuild_seconds=statistics.median(_seconds(lambda: pickle.loads(pickle.dumps((m, g))))
                                                    for _ in range(21)))
-    return dict(n=n, local=local, remote=remote, startup=startup, load=os.getloadavg()[0], solve_seconds=solve_seconds, same=same,
-                chunk=chunk, chunks=chunks, sizes=sizes)
+    return dict(n=n, repeats=repeats, local=local, remote=remote, startup=startup, load=os.getloadavg()[0],
+                solve_seconds=solve_seconds, same=same, chunk=chunk, chunks=chunks, sizes=sizes)
 
 
 def report_batch(res: dict, cfg) -> str:
@@ -121,7 +125,7 @@ def report_batch(res: dict, cfg) -> str:
         "",
         f"The paper method (W = {WEIGHT}, N_itr = {ITERATIONS}, max_loops = {MAX_LOOPS}) on {n} real "
         f"targets per case, problem k with seed k, the batch without traces. Rates in problems per second of "
-        f"wall time, median of {REPEATS} alternating runs; loop = `dahm.solve` per target, with its default trace "
+        f"wall time, median of {res['repeats']} alternating runs; loop = `dahm.solve` per target, with its default trace "
         "or with `trace=False`. CPU time is the process's (all threads) per problem, in ms; load = the "
         "1-minute load average after the case (the machine has "
         f"{os.cpu_count()} cores, shared).",
@@ -139,7 +143,7 @@ def report_batch(res: dict, cfg) -> str:
         text += [
             "",
             f"Dask `LocalCluster`, 2 worker processes of 1 thread, {d['n']} targets (2D, P-field) in chunks of "
-            f"{d['chunk']}, against the local batch on 2 threads (median of {DASK_REPEATS} alternating runs; cluster "
+            f"{d['chunk']}, against the local batch on 2 threads (median of {d['repeats']} alternating runs; cluster "
             f"start-up {d['startup']:.1f} s, not counted; load {d['load']:.1f}):",
             "",
             md_table(["local, 2 threads", "Dask, 2 workers", "Dask / local", "same answers"],
