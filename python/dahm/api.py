@@ -9,7 +9,7 @@ from . import _core
 from .errors import DahmError
 from .model import Manipulator
 from .obstacles import ObstacleGrid
-from .solution import Solution, TraceStep
+from .solution import Solution
 
 # The one list of methods: the core's, then the NumPy GA baseline.
 METHODS = (*_core.METHODS, "ga")
