@@ -10,6 +10,7 @@ frame without touching obstacles (Rust core, NumPy API).
 
 from . import reference
 from .api import METHODS, distance, evaluate, real_targets, solve
+from .batch import Batch, solve_batch
 from .errors import DahmError, DahmWarning
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
@@ -17,6 +18,7 @@ from .solution import Solution, TraceStep
 
 __all__ = [
     "METHODS",
+    "Batch",
     "DahmError",
     "DahmWarning",
     "Manipulator",
@@ -29,5 +31,6 @@ __all__ = [
     "real_targets",
     "reference",
     "solve",
+    "solve_batch",
 ]
 __version__ = "0.1.0"

@@ -10,6 +10,7 @@
 
 pub mod advice;
 pub mod any;
+pub mod batch;
 mod collision;
 pub mod error;
 mod escaping;
@@ -28,6 +29,7 @@ pub mod solver;
 pub mod targets;
 pub mod vgt;
 
+pub use batch::{solve_batch, Columns};
 pub use error::{Error, Result};
 pub use frame::{polar, rotation_angle, Frame, Metric};
 pub use grid::ObstacleGrid;

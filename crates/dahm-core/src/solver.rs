@@ -147,6 +147,14 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, in the order of their codes (a batch's `statuses`).
+    pub const ALL: [Status; 5] = [Status::Ok, Status::NoEscape, Status::LoopLimit, Status::Collides, Status::Infeasible];
+
+    /// The status's index in [`Status::ALL`].
+    pub fn code(self) -> u8 {
+        Status::ALL.iter().position(|&s| s == self).unwrap_or(0) as u8
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Status::Ok => "ok",

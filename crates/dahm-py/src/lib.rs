@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 use std::sync::OnceLock;
 use std::thread::ThreadId;
 
+mod batch;
 mod grid;
 mod model;
 mod obstacles;
@@ -70,6 +71,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<solve::Options>()?;
     m.add_class::<solve::Solution>()?;
     m.add_function(wrap_pyfunction!(solve::distance, m)?)?;
+    batch::register(m)?;
     m.add("METHODS", dahm_core::Method::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }
