@@ -21,6 +21,7 @@ pub mod module;
 pub mod obstacle;
 pub mod rng;
 pub mod rps;
+pub mod scene;
 pub mod solver;
 pub mod targets;
 pub mod vgt;

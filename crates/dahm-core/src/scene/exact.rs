@@ -1,0 +1,144 @@
+//! A scene of solids: its conservative grid, and exact collision of module
+//! bodies with the solids (docs/algorithm.md §13).
+
+use crate::error::{invalid, Result};
+use crate::frame::{Frame, Vector};
+use crate::grid::{cell_count, ObstacleGrid};
+use crate::manipulator::Manipulator;
+use crate::module::Module;
+use crate::obstacle::Obstacles;
+
+use super::bodies::BodyCache;
+use super::geometry::{Geo, Geometry};
+use super::raster::{box_shape, rasterise, Cells};
+use super::shape::{ShapeSpec, Solid};
+
+/// Obstacle shapes placed in a manipulator's base frame, in a BVH, with the
+/// grid rasterised from them. As [`Obstacles`] it is the exact test; its
+/// [`Scene::grid`] is the paper's.
+pub struct Scene<const D: usize>
+where
+    Geo<D>: Geometry<D>,
+{
+    specs: Vec<ShapeSpec<D>>,
+    base: Frame<D>,
+    solids: Vec<Solid<D>>,
+    bvh: <Geo<D> as Geometry<D>>::Bvh,
+    grid: ObstacleGrid<D>,
+    cells: Cells,
+    bodies: BodyCache<D>,
+}
+
+impl<const D: usize> Scene<D>
+where
+    Geo<D>: Geometry<D>,
+{
+    /// Places `specs` (world coordinates) in the frame of a base standing at
+    /// `base`, and rasterises them on `n` cells per axis of `[-h, h]^D`.
+    pub fn new(specs: Vec<ShapeSpec<D>>, base: Frame<D>, n: usize, half_size: f64) -> Result<Self> {
+        if !(half_size.is_finite() && half_size > 0.0) {
+            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
+        }
+        let total = cell_count::<D>(n)?;
+        let solids = specs
+            .iter()
+            .enumerate()
+            .map(|(i, s)| s.solid(&base).map_err(|e| invalid!("shapes[{i}]: {e}")))
+            .collect::<Result<Vec<_>>>()?;
+        let cells = Cells::new(n, half_size);
+        let mut occupancy = vec![false; total];
+        for solid in &solids {
+            rasterise(&cells, solid, &mut occupancy);
+        }
+        let grid = ObstacleGrid::new(occupancy, n, half_size)?;
+        let boxes: Vec<_> = solids.iter().map(|s| (s.lo, s.hi)).collect();
+        let bvh = Geo::<D>::bvh(&boxes);
+        Ok(Scene { specs, base, solids, bvh, grid, cells, bodies: BodyCache::default() })
+    }
+
+    /// The conservative grid: a cell is occupied when its closed box meets a shape.
+    pub fn grid(&self) -> &ObstacleGrid<D> {
+        &self.grid
+    }
+    pub fn specs(&self) -> &[ShapeSpec<D>] {
+        &self.specs
+    }
+    pub fn base(&self) -> &Frame<D> {
+        &self.base
+    }
+
+    /// Whether the body of `module` in configuration `j`, its base at `base`,
+    /// meets a solid.
+    pub fn body_collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
+        let corners = &module.corners()[j];
+        let (lo, hi) = bounds(base, corners);
+        let inside = base.apply(&corners[0]);
+        let pose = Geo::<D>::pose(base);
+        self.bodies.with_hull(module, j, |hull| {
+            Geo::<D>::any_near(&self.bvh, &lo, &hi, |i| self.solids[i].meets(&pose, hull, &inside))
+        })
+    }
+
+    /// The occupied cells of the grid that meet the body of `module` in
+    /// configuration `j` (linear indices, added to `out`).
+    fn cells_met(&self, base: &Frame<D>, module: &Module<D>, j: usize, out: &mut Vec<usize>) {
+        let Some(area) = self.grid.module_area(base, module, j) else { return };
+        let mut occupied = Vec::new();
+        self.grid.occupied_cells(&area, &mut occupied);
+        let pose = Geo::<D>::pose(base);
+        self.bodies.with_hull(module, j, |hull| {
+            for linear in occupied {
+                let mut idx = [0usize; D];
+                let mut rest = linear;
+                for k in (0..D).rev() {
+                    idx[k] = rest % self.cells.n;
+                    rest /= self.cells.n;
+                }
+                let (a, b) = self.cells.block(&idx, &idx);
+                let (cell_pose, cell) = box_shape(&a, &b);
+                if Geo::<D>::intersects(&pose, hull, &cell_pose, &cell) {
+                    out.push(linear);
+                }
+            }
+        });
+    }
+}
+
+/// The axis-aligned bounds of corners placed by `base`.
+fn bounds<const D: usize>(base: &Frame<D>, corners: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
+    let first = base.apply(&corners[0]);
+    corners.iter().skip(1).fold((first, first), |(lo, hi), c| {
+        let p = base.apply(c);
+        (lo.inf(&p), hi.sup(&p))
+    })
+}
+
+impl<const D: usize> Obstacles<D> for Scene<D>
+where
+    Geo<D>: Geometry<D>,
+{
+    fn collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
+        self.body_collides(base, module, j)
+    }
+
+    /// The occupied cells of the conservative grid met by the body of a
+    /// colliding module (their union), and 1 for each colliding module that
+    /// meets none (it collides outside the case space): 0 exactly when no
+    /// body meets a shape.
+    fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64 {
+        let mut cells = Vec::new();
+        let mut outside = 0usize;
+        let mut base = Frame::identity();
+        for (module, &j) in m.modules().iter().zip(config) {
+            if self.body_collides(&base, module, j) {
+                let before = cells.len();
+                self.cells_met(&base, module, j, &mut cells);
+                outside += usize::from(cells.len() == before);
+            }
+            base = base.compose(module.frame(j));
+        }
+        cells.sort_unstable();
+        cells.dedup();
+        (cells.len() + outside) as f64
+    }
+}

@@ -1,0 +1,166 @@
+//! The parry glue, one implementation per dimension: parry2d-f64 and
+//! parry3d-f64 are separate crates with the same API, so one macro writes
+//! both impls of [`Geometry`] and the rest of the scene code is generic over
+//! D (docs/algorithm.md §13).
+
+use crate::error::{invalid, Result};
+use crate::frame::{Frame, Vector};
+
+/// The parry types of dimension `D`, named by [`Geo<D>`].
+pub struct Geo<const D: usize>;
+
+/// What the scene needs from parry in dimension `D`.
+pub trait Geometry<const D: usize> {
+    /// A parry shape (`SharedShape`), in its own local frame.
+    type Shape: Clone + Send + Sync + std::fmt::Debug;
+    /// A rigid placement (parry's `Isometry`).
+    type Pose: Copy + Send + Sync + std::fmt::Debug;
+    /// A bounding-volume hierarchy over the shapes' boxes.
+    type Bvh: Send + Sync;
+
+    /// The placement of a rigid frame.
+    fn pose(frame: &Frame<D>) -> Self::Pose;
+    /// A box of these half extents centred on its local origin.
+    fn cuboid(half: &Vector<D>) -> Self::Shape;
+    fn ball(radius: f64) -> Self::Shape;
+    /// The points within `radius` of the segment `a`–`b`.
+    fn capsule(a: &Vector<D>, b: &Vector<D>, radius: f64) -> Self::Shape;
+    /// The convex hull of `points`; None when it is flat (no D-volume).
+    fn hull(points: &[Vector<D>]) -> Option<Self::Shape>;
+    /// The union of convex parts, each given by its points (a flat hull
+    /// replaced by its simplices).
+    fn union_of_simplices(points: &[Vector<D>]) -> Self::Shape;
+    /// A simple polygon as its solid triangles (2D only).
+    fn polygon(points: &[Vector<D>]) -> Result<Self::Shape>;
+    /// A closed, outward-oriented triangle mesh, as its surface with
+    /// pseudo-normals for inside tests (3D only).
+    fn mesh(vertices: &[Vector<D>], triangles: &[[u32; 3]]) -> Result<Self::Shape>;
+
+    /// Whether two placed shapes intersect (touching counts).
+    fn intersects(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> bool;
+    /// Whether a placed shape contains a point (its boundary included).
+    fn contains(pose: &Self::Pose, shape: &Self::Shape, point: &Vector<D>) -> bool;
+    /// The axis-aligned bounds `(lo, hi)` of a placed shape.
+    fn bounds(pose: &Self::Pose, shape: &Self::Shape) -> (Vector<D>, Vector<D>);
+
+    fn bvh(boxes: &[(Vector<D>, Vector<D>)]) -> Self::Bvh;
+    /// Calls `f` with each box index whose box meets `[lo, hi]` until `f`
+    /// returns true; returns whether it did.
+    fn any_near(bvh: &Self::Bvh, lo: &Vector<D>, hi: &Vector<D>, f: impl FnMut(usize) -> bool) -> bool;
+}
+
+macro_rules! geometry {
+    ($d:literal, $parry:ident, $rotation:ty, { $($specific:item)* }) => {
+        impl Geometry<$d> for Geo<$d> {
+            type Shape = $parry::shape::SharedShape;
+            type Pose = $parry::math::Isometry<f64>;
+            type Bvh = $parry::partitioning::Bvh;
+
+            fn pose(frame: &Frame<$d>) -> Self::Pose {
+                let r = nalgebra::Rotation::<f64, $d>::from_matrix_unchecked(frame.r);
+                Self::Pose::from_parts(nalgebra::Translation::from(frame.b), <$rotation>::from_rotation_matrix(&r))
+            }
+            fn cuboid(half: &Vector<$d>) -> Self::Shape {
+                Self::Shape::new($parry::shape::Cuboid::new(*half))
+            }
+            fn ball(radius: f64) -> Self::Shape {
+                Self::Shape::ball(radius)
+            }
+            fn capsule(a: &Vector<$d>, b: &Vector<$d>, radius: f64) -> Self::Shape {
+                Self::Shape::capsule((*a).into(), (*b).into(), radius)
+            }
+            fn hull(points: &[Vector<$d>]) -> Option<Self::Shape> {
+                let points: Vec<_> = points.iter().map(|&p| p.into()).collect();
+                Self::Shape::convex_hull(&points)
+            }
+            fn union_of_simplices(points: &[Vector<$d>]) -> Self::Shape {
+                // Carathéodory: a flat hull is the union of the simplices of
+                // its points one dimension down (segments in 2D, triangles in
+                // 3D); a single point is a ball of radius 0.
+                let id = Self::Pose::identity();
+                let mut parts: Vec<(Self::Pose, Self::Shape)> = Vec::new();
+                let k = points.len();
+                for a in 0..k {
+                    for b in a + 1..k {
+                        if $d == 2 {
+                            parts.push((id, Self::Shape::segment(points[a].into(), points[b].into())));
+                            continue;
+                        }
+                        for c in b + 1..k {
+                            let (p, q, r) = (points[a], points[b], points[c]);
+                            if (q - p).norm() > 0.0 && (r - p).norm() > 0.0 {
+                                parts.push((id, Self::Shape::triangle(p.into(), q.into(), r.into())));
+                            }
+                        }
+                        parts.push((id, Self::Shape::segment(points[a].into(), points[b].into())));
+                    }
+                }
+                if parts.is_empty() {
+                    let at = Self::Pose::from_parts(nalgebra::Translation::from(points[0]), <$rotation>::identity());
+                    parts.push((at, Self::Shape::ball(0.0)));
+                }
+                Self::Shape::compound(parts)
+            }
+            fn intersects(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> bool {
+                // Every pair of the scene's shape kinds is supported by parry.
+                $parry::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref()).unwrap_or(true)
+            }
+            fn contains(pose: &Self::Pose, shape: &Self::Shape, point: &Vector<$d>) -> bool {
+                shape.as_ref().contains_point(pose, &(*point).into())
+            }
+            fn bounds(pose: &Self::Pose, shape: &Self::Shape) -> (Vector<$d>, Vector<$d>) {
+                let aabb = shape.as_ref().compute_aabb(pose);
+                (aabb.mins.coords, aabb.maxs.coords)
+            }
+            fn bvh(boxes: &[(Vector<$d>, Vector<$d>)]) -> Self::Bvh {
+                use $parry::bounding_volume::Aabb;
+                let leaves: Vec<Aabb> = boxes.iter().map(|(lo, hi)| Aabb::new((*lo).into(), (*hi).into())).collect();
+                $parry::partitioning::Bvh::from_leaves($parry::partitioning::BvhBuildStrategy::default(), &leaves)
+            }
+            fn any_near(bvh: &Self::Bvh, lo: &Vector<$d>, hi: &Vector<$d>, mut f: impl FnMut(usize) -> bool) -> bool {
+                let aabb = $parry::bounding_volume::Aabb::new((*lo).into(), (*hi).into());
+                let found = bvh.intersect_aabb(&aabb).any(|i| f(i as usize));
+                found
+            }
+            $($specific)*
+        }
+    };
+}
+
+geometry!(2, parry2d_f64, nalgebra::UnitComplex<f64>, {
+    fn polygon(points: &[Vector<2>]) -> Result<Self::Shape> {
+        let mut pts: Vec<parry2d_f64::math::Point<f64>> = points.iter().map(|&p| p.into()).collect();
+        if signed_area(points) < 0.0 {
+            pts.reverse(); // ear clipping wants counter-clockwise vertices
+        }
+        parry2d_f64::shape::TriMesh::from_polygon(pts)
+            .map(Self::Shape::new)
+            .ok_or_else(|| invalid!("the polygon could not be triangulated: its points must trace a simple polygon"))
+    }
+    fn mesh(_: &[Vector<2>], _: &[[u32; 3]]) -> Result<Self::Shape> {
+        Err(invalid!("a triangle mesh is a 3D obstacle; in 2D use a polygon"))
+    }
+});
+
+geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
+    fn polygon(_: &[Vector<3>]) -> Result<Self::Shape> {
+        Err(invalid!("a polygon is a 2D obstacle; in 3D use a mesh or a convex hull"))
+    }
+    fn mesh(vertices: &[Vector<3>], triangles: &[[u32; 3]]) -> Result<Self::Shape> {
+        use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+        let pts = vertices.iter().map(|&p| p.into()).collect();
+        let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+        TriMesh::with_flags(pts, triangles.to_vec(), flags)
+            .map(Self::Shape::new)
+            .map_err(|e| invalid!("the mesh is not a valid triangle mesh: {e}"))
+    }
+});
+
+/// Twice the signed area of a polygon (positive when counter-clockwise).
+pub fn signed_area(points: &[Vector<2>]) -> f64 {
+    let k = points.len();
+    (0..k).map(|i| {
+        let (p, q) = (points[i], points[(i + 1) % k]);
+        p.x * q.y - q.x * p.y
+    }).sum()
+}

@@ -1,0 +1,22 @@
+//! Obstacles as shapes (parry): boxes, balls, capsules, convex hulls,
+//! polygons and meshes placed in the world; the grid rasterised from them
+//! conservatively; and the exact collision of module bodies with them
+//! (docs/algorithm.md §13).
+
+mod any;
+mod bodies;
+mod exact;
+mod geometry;
+mod mesh_file;
+mod raster;
+mod shape;
+
+pub use any::{AnyScene, Collision};
+pub use exact::Scene;
+pub use geometry::{Geo, Geometry};
+pub use mesh_file::{load_mesh, MeshData};
+pub use raster::TOUCH;
+pub use shape::{Kind, ShapeSpec};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,228 @@
+//! The obstacle shapes a user gives, and the solids they become in the
+//! manipulator's base frame (docs/algorithm.md §13).
+
+use crate::error::{invalid, Result};
+use crate::frame::{Frame, Vector};
+
+use super::geometry::{Geo, Geometry};
+
+/// One obstacle as given: a kind and its pose in the world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeSpec<const D: usize> {
+    pub kind: Kind<D>,
+    /// Where the shape's local frame stands in the world.
+    pub pose: Frame<D>,
+}
+
+/// The kinds of obstacle, each in its local frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Kind<const D: usize> {
+    /// A box `[-half, half]`.
+    Box { half: Vector<D> },
+    Ball { center: Vector<D>, radius: f64 },
+    /// The points within `radius` of the segment `a`–`b`.
+    Capsule { a: Vector<D>, b: Vector<D>, radius: f64 },
+    /// The convex hull of the points.
+    ConvexHull { points: Vec<Vector<D>> },
+    /// A simple polygon, possibly non-convex (2D).
+    Polygon { points: Vec<Vector<D>> },
+    /// A closed triangle mesh (3D); the solid it encloses is the obstacle.
+    Mesh { vertices: Vec<Vector<D>>, triangles: Vec<[u32; 3]> },
+}
+
+/// How a solid answers "does it meet this convex body?".
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fill {
+    /// A convex shape (or a union of solid triangles): parry's test says it.
+    Solid,
+    /// A closed surface: the body meets the solid when it crosses the
+    /// surface, lies inside it, or holds it.
+    Surface,
+}
+
+/// A shape placed in the base frame, ready for queries.
+#[derive(Debug, Clone)]
+pub struct Solid<const D: usize>
+where
+    Geo<D>: Geometry<D>,
+{
+    pub shape: <Geo<D> as Geometry<D>>::Shape,
+    pub pose: <Geo<D> as Geometry<D>>::Pose,
+    pub fill: Fill,
+    /// Whether the solid is convex (a box is inside it when its corners are).
+    pub convex: bool,
+    /// A point of the solid, in the base frame (for a body that holds it).
+    pub point: Vector<D>,
+    /// Axis-aligned bounds in the base frame.
+    pub lo: Vector<D>,
+    pub hi: Vector<D>,
+}
+
+fn finite<const D: usize>(points: &[Vector<D>], what: &str) -> Result<()> {
+    if points.iter().any(|p| p.iter().any(|v| !v.is_finite())) {
+        return Err(invalid!("{what} has non-finite coordinates"));
+    }
+    Ok(())
+}
+
+fn positive(value: f64, what: &str) -> Result<()> {
+    if !(value.is_finite() && value > 0.0) {
+        return Err(invalid!("{what} must be a positive finite length, got {value}"));
+    }
+    Ok(())
+}
+
+impl<const D: usize> ShapeSpec<D>
+where
+    Geo<D>: Geometry<D>,
+{
+    /// Checks the shape and places it in the frame of a manipulator whose
+    /// base stands at `base` in the world.
+    pub fn solid(&self, base: &Frame<D>) -> Result<Solid<D>> {
+        let in_base = inverse(base).compose(&self.pose);
+        let pose = Geo::<D>::pose(&in_base);
+        let (shape, fill, convex, point) = match &self.kind {
+            Kind::Box { half } => {
+                finite(&[*half], "a box's half extents")?;
+                if half.iter().any(|&v| !(v > 0.0)) {
+                    return Err(invalid!("a box's half extents must be positive, got {:?}", half.as_slice()));
+                }
+                (Geo::<D>::cuboid(half), Fill::Solid, true, Vector::zeros())
+            }
+            Kind::Ball { center, radius } => {
+                finite(&[*center], "a ball's center")?;
+                positive(*radius, "a ball's radius")?;
+                let at = Frame { r: in_base.r, b: in_base.apply(center) };
+                return Ok(place(Geo::<D>::ball(*radius), Geo::<D>::pose(&at), Fill::Solid, true, *center, &in_base));
+            }
+            Kind::Capsule { a, b, radius } => {
+                finite(&[*a, *b], "a capsule's end points")?;
+                positive(*radius, "a capsule's radius")?;
+                (Geo::<D>::capsule(a, b, *radius), Fill::Solid, true, *a)
+            }
+            Kind::ConvexHull { points } => {
+                finite(points, "a convex hull's points")?;
+                let shape = Geo::<D>::hull(points).ok_or_else(|| {
+                    invalid!("a convex hull needs {} points that are not all in one {}", D + 1, if D == 2 { "line" } else { "plane" })
+                })?;
+                (shape, Fill::Solid, true, points[0])
+            }
+            Kind::Polygon { .. } | Kind::Mesh { .. } if (D == 2) != matches!(self.kind, Kind::Polygon { .. }) => {
+                return Err(invalid!("polygons are 2D obstacles and meshes 3D ones; this scene is {D}D"));
+            }
+            Kind::Polygon { points } => {
+                finite(points, "a polygon's points")?;
+                check_simple(points)?;
+                (Geo::<D>::polygon(points)?, Fill::Solid, false, points[0])
+            }
+            Kind::Mesh { vertices, triangles } => {
+                finite(vertices, "a mesh's vertices")?;
+                let triangles = closed_outward(vertices, triangles)?;
+                (Geo::<D>::mesh(vertices, &triangles)?, Fill::Surface, false, vertices[triangles[0][0] as usize])
+            }
+        };
+        Ok(place(shape, pose, fill, convex, point, &in_base))
+    }
+}
+
+fn place<const D: usize>(
+    shape: <Geo<D> as Geometry<D>>::Shape,
+    pose: <Geo<D> as Geometry<D>>::Pose,
+    fill: Fill,
+    convex: bool,
+    local_point: Vector<D>,
+    in_base: &Frame<D>,
+) -> Solid<D>
+where
+    Geo<D>: Geometry<D>,
+{
+    let (lo, hi) = Geo::<D>::bounds(&pose, &shape);
+    Solid { shape, pose, fill, convex, point: in_base.apply(&local_point), lo, hi }
+}
+
+/// The inverse of a rigid frame.
+pub fn inverse<const D: usize>(g: &Frame<D>) -> Frame<D> {
+    let rt = g.r.transpose();
+    Frame { r: rt, b: -(rt * g.b) }
+}
+
+/// A polygon is simple: at least 3 points, non-zero area, no two
+/// non-adjacent edges meet.
+fn check_simple<const D: usize>(points: &[Vector<D>]) -> Result<()> {
+    let k = points.len();
+    if k < 3 {
+        return Err(invalid!("a polygon needs at least 3 points, got {k}"));
+    }
+    let p: Vec<(f64, f64)> = points.iter().map(|v| (v[0], v[1])).collect();
+    for i in 0..k {
+        for j in i + 1..k {
+            let adjacent = j == i + 1 || (i == 0 && j == k - 1);
+            if !adjacent && segments_meet(p[i], p[(i + 1) % k], p[j], p[(j + 1) % k]) {
+                return Err(invalid!("a polygon must be simple: its edges {i} and {j} cross"));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn segments_meet(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
+    let orient = |p: (f64, f64), q: (f64, f64), r: (f64, f64)| (q.0 - p.0) * (r.1 - p.1) - (q.1 - p.1) * (r.0 - p.0);
+    let on = |p: (f64, f64), q: (f64, f64), r: (f64, f64)| {
+        r.0 >= p.0.min(q.0) && r.0 <= p.0.max(q.0) && r.1 >= p.1.min(q.1) && r.1 <= p.1.max(q.1)
+    };
+    let (d1, d2, d3, d4) = (orient(c, d, a), orient(c, d, b), orient(a, b, c), orient(a, b, d));
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    (d1 == 0.0 && on(c, d, a)) || (d2 == 0.0 && on(c, d, b)) || (d3 == 0.0 && on(a, b, c)) || (d4 == 0.0 && on(a, b, d))
+}
+
+/// Checks that a mesh is closed (every edge shared by exactly two triangles,
+/// in opposite directions) and returns its triangles oriented outwards.
+fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
+    if triangles.is_empty() {
+        return Err(invalid!("a mesh needs at least one triangle"));
+    }
+    if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
+        return Err(invalid!("a mesh triangle {t:?} refers to a vertex beyond the {} given", vertices.len()));
+    }
+    // Vertices with equal coordinates are one vertex (STL repeats them).
+    let mut order: Vec<usize> = (0..vertices.len()).collect();
+    order.sort_by(|&a, &b| vertices[a].as_slice().partial_cmp(vertices[b].as_slice()).unwrap());
+    let mut same = vec![0usize; vertices.len()];
+    for w in 0..order.len() {
+        same[order[w]] = if w > 0 && vertices[order[w]] == vertices[order[w - 1]] { same[order[w - 1]] } else { order[w] };
+    }
+    // Per undirected edge: how many triangles use it, and the balance of
+    // its two directions.
+    let mut edges = std::collections::HashMap::<(usize, usize), (u32, i32)>::new();
+    for t in triangles {
+        let v = t.map(|i| same[i as usize]);
+        if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
+            return Err(invalid!("a mesh triangle {t:?} is degenerate (two equal vertices)"));
+        }
+        for k in 0..3 {
+            let (a, b) = (v[k], v[(k + 1) % 3]);
+            let e = edges.entry((a.min(b), a.max(b))).or_default();
+            e.0 += 1;
+            e.1 += if a < b { 1 } else { -1 };
+        }
+    }
+    if edges.values().any(|&(count, balance)| count != 2 || balance != 0) {
+        return Err(invalid!(
+            "a mesh must be closed and consistently oriented (every edge shared by two triangles in opposite directions)"
+        ));
+    }
+    // The signed volume tells the orientation; inward meshes are flipped.
+    let volume: f64 = triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
+        })
+        .sum();
+    if volume == 0.0 {
+        return Err(invalid!("a mesh encloses no volume"));
+    }
+    Ok(if volume > 0.0 { triangles.to_vec() } else { triangles.iter().map(|&[a, b, c]| [a, c, b]).collect() })
+}
