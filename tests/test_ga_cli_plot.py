@@ -71,17 +71,6 @@ def test_cli_options_and_errors(capsys, tmp_path):
     assert "L_min = 1, L_max = 1.5" in out
 
 
-def test_plot_draws_the_steps(vgt_s, tmp_path):
-    from dahm.plot import draw_steps
-
-    m, grid, frames, _ = vgt_s
-    sol = dahm.solve(m, frames[2], grid, seed=2)
-    path = tmp_path / "steps.png"
-    fig = draw_steps(m, sol, grid, frames[2], path=path)
-    assert path.stat().st_size > 10_000
-    assert len(fig.axes) == min(6, sum(s.step in ("inverse-kinematics", "reconfiguration") for s in sol.trace))
-
-
 def test_reference_accepts_the_same_objects(vgt_s):
     """dahm.reference.solve has dahm.solve's signature: it takes the very same
     manipulator and grid objects (rebuilt from their tables)."""

@@ -13,19 +13,39 @@ from .api import distance, evaluate, real_targets, solve
 from .errors import DahmError
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
+from .scene import load_scene
+from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Obstacles, Polygon
 from .solution import Solution, TraceStep
 
 __all__ = [
+    "Ball",
+    "Box",
+    "Capsule",
+    "ConvexHull",
     "DahmError",
     "Manipulator",
     "Module",
+    "Mesh",
     "ObstacleGrid",
+    "Obstacles",
+    "Polygon",
     "Solution",
     "TraceStep",
     "distance",
+    "load_scene",
+    "plot",
     "evaluate",
     "real_targets",
     "reference",
     "solve",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    """`dahm.plot` on first use, without importing matplotlib at `import dahm`."""
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -77,12 +77,38 @@ def as_real(value, name: str) -> np.ndarray:
     return np.array(a, dtype=np.float64)
 
 
+def unwrap_pose(value):
+    """A pose object holding its matrix in `.A` (spatialmath's SE2 / SE3) as
+    that matrix; anything else as it is."""
+    if not isinstance(value, np.ndarray) and hasattr(value, "A"):
+        return value.A
+    return value
+
+
 def as_matrix(value, name: str, dim: int) -> np.ndarray:
-    """A (dim+1, dim+1) float64 array; rigidity is checked by the core."""
-    g = as_real(value, name)
+    """A (dim+1, dim+1) float64 array from an array or an object with `.A`;
+    rigidity is checked by the core."""
+    g = as_real(unwrap_pose(value), name)
     if g.shape != (dim + 1, dim + 1):
         raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
     return g
+
+
+def as_pose(value, name: str, dim: int) -> np.ndarray:
+    """A pose: None (the identity), a (dim+1, dim+1) homogeneous matrix, or
+    an object with such a matrix in `.A`."""
+    if value is None:
+        return np.eye(dim + 1)
+    return as_matrix(value, name, dim)
+
+
+def as_points(value, name: str, dims=(2, 3)) -> np.ndarray:
+    """A (K, d) float64 array of K >= 1 points, d in `dims`."""
+    a = as_real(value, name)
+    if a.ndim != 2 or a.shape[1] not in dims or a.shape[0] == 0:
+        want = " or ".join(f"(K, {d})" for d in dims)
+        raise DahmError(f"{name} must be an array of points of shape {want}, got shape {a.shape}")
+    return a
 
 
 def as_float_array(value, name: str, ndim: int) -> np.ndarray:

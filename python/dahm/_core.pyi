@@ -47,8 +47,26 @@ class ObstacleGrid:
 
 TraceRow = tuple[str, int | None, int | None, I64]
 
-# What the solvers accept as obstacles.
-Obstacles = ObstacleGrid
+# One shape: (kind, points (K, d), radius, triangles (flat), pose).
+ShapeArgs = tuple[str, F64, float, list[int], F64]
+
+class Scene:
+    def __init__(self, dim: int, shapes: list[ShapeArgs], base: F64, n: int, half_size: float | None = None) -> None: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def half_size(self) -> float: ...
+    def grid(self) -> ObstacleGrid: ...
+    def within(self, collision: str) -> SceneIn: ...
+
+class SceneIn: ...
+
+def load_mesh_file(path: str) -> tuple[F64, I64]: ...
+
+# What the solvers accept as obstacles (a Scene alone is tested on its grid).
+Obstacles = ObstacleGrid | Scene | SceneIn
 
 METHODS: list[str]
 

@@ -8,7 +8,7 @@ from . import _core
 from .errors import DahmError
 from .model import Manipulator
 from .obstacles import ObstacleGrid
-from .solution import Solution, TraceStep
+from .solution import Solution
 
 # The one list of methods: the core's, then the NumPy GA baseline.
 METHODS = (*_core.METHODS, "ga")
@@ -21,11 +21,37 @@ def _manipulator(m) -> Manipulator:
     return m
 
 
-def _obstacles(obstacles):
+class _InMode:
+    """Obstacles and the collision mode to test them in (for the GA, which
+    hands its obstacles to `evaluate`)."""
+
+    __slots__ = ("obstacles", "collision")
+
+    def __init__(self, obstacles, collision: str):
+        self.obstacles, self.collision = obstacles, collision
+
+    def first_collision(self, m, config):
+        """The obstacles' first collision in this mode."""
+        return self.obstacles.first_collision(m, config, collision=self.collision)
+
+
+def _obstacles(obstacles, collision: str = "grid"):
+    """The core obstacles of an ObstacleGrid or Obstacles in a collision mode."""
+    from .shapes import Obstacles, as_collision
+
+    collision = as_collision(collision)
+    if isinstance(obstacles, _InMode):
+        obstacles, collision = obstacles.obstacles, obstacles.collision
     if obstacles is None:
+        if collision == "exact":
+            raise DahmError("collision='exact' needs obstacles: a dahm.Obstacles of shapes")
         return None
+    if isinstance(obstacles, Obstacles):
+        return obstacles._view(collision)
     if not isinstance(obstacles, ObstacleGrid):
-        raise DahmError(f"obstacles must be a dahm.ObstacleGrid or None, got {type(obstacles).__name__}")
+        raise DahmError(f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}")
+    if collision == "exact":
+        raise DahmError("collision='exact' needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'")
     return obstacles._core
 
 
@@ -44,6 +70,7 @@ def solve(
     k: int = 3,
     tol=None,
     trace: bool = True,
+    collision: str = "grid",
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
@@ -57,6 +84,12 @@ def solve(
     tol: (position, angle) in length units and radians; the solution's
     `reached` is then whether it is collision-free and within both.
     trace: keep the steps in `Solution.trace` (False keeps none).
+    obstacles: a dahm.ObstacleGrid, a dahm.Obstacles (shapes) or None.
+    collision: "grid" (the paper's module-area test, on the grid of an
+    Obstacles) or "exact" (a module collides when its body, the convex hull
+    of its corners, meets a shape; needs an Obstacles; docs/algorithm.md §13).
+    It decides first collision, escaping's COL, the GA's penalty and
+    `collision_free`.
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -75,9 +108,9 @@ def solve(
 
         cv.as_int(iterations, "iterations")
         cv.as_int(max_loops, "max_loops", 1)
-        _obstacles(obstacles)  # type check; the core checks dimensions and the target on the first evaluate
+        _obstacles(obstacles, collision)  # type check; the core checks dimensions and the target on the first evaluate
         return ga.solve(
-            m, target, obstacles, weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
+            m, target, None if obstacles is None else _InMode(obstacles, collision), weight=cv.as_float(weight, "weight", 0.0), seed=cv.as_seed(seed),
             L=cv.as_float(L, "L", 0.0), tol=tol,
         )
     options = _core.Options(
@@ -92,23 +125,29 @@ def solve(
         trace=trace,
         tol=tol,
     )
-    return Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
+    return Solution.from_core(m._core.solve(target, _obstacles(obstacles, collision), options), method)
 
 
-def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):
-    """`count` real targets (SPEC 8): end frames of random collision-free
-    configurations, drawn from one generator. Returns (frames, configs)."""
+def real_targets(m: Manipulator, obstacles, count: int, seed: int = 0, *, collision: str = "grid"):
+    """`count` real targets (docs/algorithm.md §8): end frames of random
+    collision-free configurations, drawn from one generator.
+
+    obstacles: a dahm.ObstacleGrid, a dahm.Obstacles or None.
+    collision: "grid" or "exact" (free bodies; needs an Obstacles).
+    Returns (frames, configs)."""
     m = _manipulator(m)
-    return m._core.real_targets(_obstacles(obstacles), cv.as_int(count, "count"), cv.as_seed(seed))
+    return m._core.real_targets(_obstacles(obstacles, collision), cv.as_int(count, "count"), cv.as_seed(seed))
 
 
-def evaluate(m: Manipulator, target, configs, obstacles: ObstacleGrid | None = None, L: float = 0.1):
+def evaluate(m: Manipulator, target, configs, obstacles=None, L: float = 0.1, *, collision: str = "grid"):
     """For a (P, N) batch of configurations: the normalised distance D of each
-    end frame to `target` and C* (0 without obstacles), in one core call."""
+    end frame to `target` and the obstacles' penalty (C* on a grid, 0 without
+    obstacles; with collision="exact" the occupied grid cells met by colliding
+    bodies, 0 exactly when every body is free), in one core call."""
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
-    return m._core.evaluate(target, _obstacles(obstacles), rows, cv.as_float(L, "L", 0.0))
+    return m._core.evaluate(target, _obstacles(obstacles, collision), rows, cv.as_float(L, "L", 0.0))
 
 
 def distance(g1, g2, L: float = 0.1) -> float:

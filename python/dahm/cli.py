@@ -68,6 +68,10 @@ def print_steps(sol: Solution, limit: int) -> None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
+    if args.scene is not None:
+        from .scene import cli_solve
+
+        return cli_solve(args.scene, args.plot, args.steps)
     m = _manipulator(args.manipulator, args.modules)
     grid = _grid(args.field, m, args.divisions)
     if args.target is not None:
@@ -129,6 +133,7 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="dahm", description="Obstacle avoidance for discretely actuated hyper-redundant manipulators.")
     sub = p.add_subparsers(dest="command")
     s = sub.add_parser("solve", help="solve one problem (default: the paper's VGT in the S-field, a seeded real target)")
+    s.add_argument("scene", nargs="?", help="a TOML scene file (docs/howto/obstacles.md); the other options then come from it")
     s.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt")
     s.add_argument("--modules", type=int, default=20, help="number of modules (default 20)")
     s.add_argument("--field", choices=("p", "s", "none"), default="s")

@@ -122,6 +122,22 @@ class Manipulator:
         n = cv.as_int(n_modules, "n_modules", 1)
         return cls([Module.rps(**rps_kw)] * n)
 
+    def save(self, path) -> None:
+        """Writes the modules' offline tables (frames and corners, each
+        distinct module once) to a .npz file (versioned), so that a large
+        manipulator is built once."""
+        from . import _saved
+
+        _saved.save_manipulator(self, path)
+
+    @classmethod
+    def load(cls, path) -> Manipulator:
+        """Reads a file written by `save`; DahmError for a file of another
+        kind or version, OSError for a missing one."""
+        from . import _saved
+
+        return _saved.load_manipulator(path)
+
     @property
     def dim(self) -> int:
         return self._core.dim

@@ -11,9 +11,24 @@ from .model import Manipulator
 
 
 class ObstacleGrid:
-    """Occupancy of the case space `[-h, h]^d`, indexed `[ix, iy(, iz)]`."""
+    """Occupancy of the case space `[-h, h]^d`, indexed `[ix, iy(, iz)]`
+    (x first), `n` cells per axis with n even, cell size `Δ = 2h / n`
+    (docs/algorithm.md §4). Cell `i` along an axis spans the half-open
+    interval `(-h + iΔ, -h + (i+1)Δ]`, so the base (the origin) is the upper
+    corner of cell `n/2 - 1`; n must be even for the base to sit on cell
+    boundaries.
+
+    occupancy: a bool array (n, n) or (n, n, n).
+    half_size: h > 0.
+    """
 
     __slots__ = ("_core",)
+
+    @classmethod
+    def _from_core(cls, core) -> ObstacleGrid:
+        grid = cls.__new__(cls)
+        grid._core = core
+        return grid
 
     def __init__(self, occupancy, half_size):
         self._core = _core.ObstacleGrid(cv.as_occupancy(occupancy), cv.as_float(half_size, "half_size"))
@@ -40,9 +55,91 @@ class ObstacleGrid:
     def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
         return cls._field("empty", dim, n, half_size)
 
+    @classmethod
+    def from_image(cls, path, half_size, threshold: float = 0.5) -> ObstacleGrid:
+        """A 2D grid from a square image (PNG) of an even number of pixels a
+        side, one pixel per cell: dark pixels (grey level below `threshold`,
+        in [0, 1]; transparent pixels count as white) are obstacles. The
+        image's columns are x, left to right, and its rows y, bottom to top
+        (the picture as it looks, y up): `occupancy[ix, iy]` is pixel
+        `(row n-1-iy, column ix)`. Needs matplotlib (to read the image).
+
+        Raises FileNotFoundError for a missing file, DahmError for an image
+        that is not square, has an odd size, or cannot be read."""
+        import os
+
+        path = os.fspath(path)
+        if not os.path.exists(path):
+            raise FileNotFoundError(f"image file {path} does not exist")
+        threshold = cv.as_float(threshold, "threshold")
+        try:
+            import matplotlib.image
+        except ImportError:
+            raise DahmError("reading images needs matplotlib: pip install 'dahm[plot]'") from None
+        try:
+            pixels = np.asarray(matplotlib.image.imread(path), dtype=np.float64)
+        except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
+            raise DahmError(f"cannot read image {path}: {e}") from None
+        if pixels.max(initial=0.0) > 1.0:
+            pixels = pixels / 255.0  # 8-bit formats other than PNG
+        if pixels.ndim == 3:
+            grey = pixels[..., :3].mean(axis=2) if pixels.shape[2] >= 3 else pixels[..., 0]
+            if pixels.shape[2] in (2, 4):
+                alpha = pixels[..., -1]
+                grey = grey * alpha + (1.0 - alpha)
+        else:
+            grey = pixels
+        if grey.shape[0] != grey.shape[1] or grey.shape[0] % 2:
+            raise DahmError(f"image {path} must be square with an even side (one pixel per cell), got {grey.shape[1]}x{grey.shape[0]} pixels")
+        return cls((grey < threshold)[::-1, :].T, half_size)
+
     @property
     def occupancy(self) -> np.ndarray:
-        return self._core.occupancy
+        """The bool occupancy, read-only (a grid does not change: build a new
+        one from an edited copy, `grid.occupancy.copy()`)."""
+        occ = self._core.occupancy
+        occ.flags.writeable = False
+        return occ
+
+    @property
+    def cell_size(self) -> float:
+        """Δ = 2h / n."""
+        return 2.0 * self.half_size / self.n
+
+    def cell_of(self, points) -> np.ndarray:
+        """The cell indices (…, d) of points (…, d) in the base frame, by the
+        rule of docs/algorithm.md §4: `ceil(p / Δ) + n/2 - 1` per axis (cell i
+        holds `(-h + iΔ, -h + (i+1)Δ]`). Raises DahmError for a point outside
+        the case space."""
+        p = cv.as_real(points, "points")
+        if p.ndim == 0 or p.shape[-1] != self.dim:
+            raise DahmError(f"points must have {self.dim} coordinates along the last axis, got shape {p.shape}")
+        idx = np.ceil(p / self.cell_size) + (self.n // 2 - 1)
+        if not np.all((idx >= 0) & (idx <= self.n - 1)):
+            raise DahmError(f"points must lie in the case space (-{self.half_size:g}, {self.half_size:g}]^{self.dim}")
+        return idx.astype(np.int64)
+
+    def cell_center(self, index) -> np.ndarray:
+        """The centre (…, d) of cells given by indices (…, d): `-h + (i + 1/2)Δ`."""
+        i = cv.as_array(index, "index")
+        if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
+            raise DahmError(f"index must be integer cell indices with {self.dim} per cell, got shape {i.shape}, dtype {i.dtype}")
+        if i.size and (i.min() < 0 or i.max() >= self.n):
+            raise DahmError(f"index must lie in 0 … {self.n - 1}")
+        return -self.half_size + (i + 0.5) * self.cell_size
+
+    def save(self, path) -> None:
+        """Writes the grid to a .npz file (versioned; numpy adds .npz when missing)."""
+        from . import _saved
+
+        _saved.save_grid(self, path)
+
+    @classmethod
+    def load(cls, path) -> ObstacleGrid:
+        """Reads a file written by `save`; DahmError for a file of another kind or version."""
+        from . import _saved
+
+        return _saved.load_grid(path)
 
     @property
     def dim(self) -> int:
@@ -61,9 +158,14 @@ class ObstacleGrid:
             raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
         return m
 
-    def first_collision(self, m: Manipulator, config) -> int | None:
-        """The first module from the base whose area covers an occupied cell."""
+    def first_collision(self, m: Manipulator, config, collision: str = "grid") -> int | None:
+        """The first module from the base whose area covers an occupied cell.
+
+        collision: "grid" only; exact collision needs the shapes
+        (`dahm.Obstacles.first_collision`)."""
         m = self._check(m)
+        if collision != "grid":
+            raise DahmError(f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'")
         return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
 
     def collision_cells(self, m: Manipulator, config) -> int:

@@ -1,16 +1,31 @@
-"""Pictures in the manner of the paper's Figures 4, 11 and 12: the obstacle
-cells, the manipulator's modules and the end and target frames. 3D
-manipulators are drawn projected on the yz-plane, as the paper does.
-Needs matplotlib (`pip install 'dahm[plot]'`)."""
+"""Pictures in the manner of the paper's Figures 4, 11 and 12: obstacle cells
+and shapes, the manipulator's modules and the end and target frames.
+
+2D answers are drawn in the plane (Figure 11). 3D answers are drawn on real
+3D axes and projected on the yz-plane (Figure 12): `draw` with no `ax` makes
+both panels; with an `ax` it draws in 3D on a 3D axes (projection="3d") and
+the yz projection on a 2D one. Obstacles given as a `dahm.Obstacles` are
+drawn as their shapes over their grid's cells. Needs matplotlib
+(`pip install 'dahm[plot]'`).
+
+Colours (fixed, so that pictures can be checked): occupied cells grey,
+shapes red (`SHAPE_COLOUR`), modules blue (`MODULE_COLOUR`); the end frame's
+axes solid, the target's dashed.
+"""
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 
 from .errors import DahmError
 from .model import Manipulator
-from .obstacles import ObstacleGrid
 from .solution import Solution
+
+MODULE_COLOUR = "tab:blue"
+SHAPE_COLOUR = "tab:red"
+CELL_COLOUR = "0.55"
 
 
 def _pyplot():
@@ -24,58 +39,254 @@ def _pyplot():
     return plt
 
 
-def _plane(m: Manipulator) -> list[int]:
-    """The two coordinates drawn: x, y in 2D; y, z in 3D."""
-    return [0, 1] if m.dim == 2 else [1, 2]
+def _split(obstacles):
+    """(grid, shapes, base) of the obstacles argument."""
+    from .obstacles import ObstacleGrid
+    from .shapes import Obstacles
+
+    if obstacles is None:
+        return None, (), None
+    if isinstance(obstacles, Obstacles):
+        return obstacles.grid, obstacles.shapes, obstacles.base
+    if isinstance(obstacles, ObstacleGrid):
+        return obstacles, (), None
+    raise DahmError(f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}")
 
 
-def draw(m: Manipulator, config, obstacles: ObstacleGrid | None = None, target=None, ax=None, title: str | None = None):
-    """Draws one configuration on `ax` (a new figure's axes by default) and
-    returns the axes."""
-    plt = _pyplot()
-    if ax is None:
-        _, ax = plt.subplots(figsize=(5, 5))
-    axes = _plane(m)
-    if obstacles is not None:
-        occ = obstacles.occupancy
-        if obstacles.dim == 3:
-            occ = np.asarray(occ.any(axis=0))  # the field is extruded along x: its yz section
-        h = obstacles.half_size
-        ax.imshow(occ.T, origin="lower", extent=(-h, h, -h, h), cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest")
+def _cross2(a, b) -> float:
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def _hull2(points: np.ndarray) -> np.ndarray:
+    """The convex hull of 2D points, counter-clockwise (monotone chain)."""
+    pts = np.unique(points, axis=0)
+    if len(pts) < 3:
+        return pts
+
+    def half(seq):
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and _cross2(out[-1] - out[-2], p - out[-2]) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return np.array(half(pts) + half(pts[::-1]))
+
+
+def _hull3_faces(points: np.ndarray) -> list[np.ndarray]:
+    """The faces of the convex hull of a few 3D points (triangles whose plane
+    leaves every point on one side); empty when the points are flat."""
+    faces = []
+    k = len(points)
+    span = np.ptp(points, axis=0).max() if k else 0.0
+    for i, j, l in itertools.combinations(range(k), 3):
+        normal = np.cross(points[j] - points[i], points[l] - points[i])
+        if np.linalg.norm(normal) <= 1e-12 * span * span:
+            continue
+        side = (points - points[i]) @ normal
+        if np.all(side <= 1e-12 * span ** 3) or np.all(side >= -1e-12 * span ** 3):
+            faces.append(points[[i, j, l]])
+    return faces
+
+
+def _sphere(center, radius, k: int = 24) -> np.ndarray:
+    """Points on a circle (2D) or sphere (3D)."""
+    t = np.linspace(0, 2 * np.pi, k, endpoint=False)
+    if len(center) == 2:
+        return center + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
+    u, v = np.meshgrid(t, np.linspace(0, np.pi, k // 2))
+    return center + radius * np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1).reshape(-1, 3)
+
+
+def _to_base(points: np.ndarray, pose: np.ndarray, base: np.ndarray | None) -> np.ndarray:
+    """Shape coordinates → world (by the shape's pose) → the base frame."""
+    g = pose if base is None else np.linalg.inv(base) @ pose
+    return points @ g[:-1, :-1].T + g[:-1, -1]
+
+
+def _outline(shape, base) -> np.ndarray:
+    """Points whose convex hull is the shape (hull-like shapes), in the base frame."""
+    kind = shape.kind
+    if kind == "box":
+        h = shape.half_extents
+        local = np.array(list(itertools.product(*[(-x, x) for x in h])))
+    elif kind == "ball":
+        local = _sphere(shape.center, shape.radius)
+    elif kind == "capsule":
+        local = np.concatenate([_sphere(p, shape.radius) for p in shape._points])
+    else:
+        local = shape._points
+    return _to_base(local, shape.pose, base)
+
+
+def _draw_shape_plane(ax, shape, base, axes):
+    """A shape on 2D axes: itself in 2D, its projection on `axes` in 3D."""
+    import matplotlib.patches as mpatches
+    from matplotlib.collections import PolyCollection
+
+    style = dict(facecolor=SHAPE_COLOUR, edgecolor="darkred", alpha=0.55, linewidth=0.8, zorder=2)
+    if shape.kind == "polygon":
+        ax.add_patch(mpatches.Polygon(_to_base(shape._points, shape.pose, base), closed=True, **style))
+    elif shape.kind == "mesh":
+        tris = _to_base(shape.vertices, shape.pose, base)[shape.triangles][:, :, axes]
+        ax.add_collection(PolyCollection(tris, facecolor=SHAPE_COLOUR, edgecolor="none", alpha=0.55, zorder=2))
+    else:
+        ax.add_patch(mpatches.Polygon(_hull2(_outline(shape, base)[:, axes]), closed=True, **style))
+
+
+def _draw_shape_3d(ax, shape, base):
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    if shape.kind == "mesh":
+        faces = _to_base(shape.vertices, shape.pose, base)[shape.triangles]
+    elif shape.kind in ("ball", "capsule"):
+        pts = _outline(shape, base)
+        ax.scatter(*pts.T, s=1, color=SHAPE_COLOUR, alpha=0.5)
+        return
+    else:
+        faces = _hull3_faces(_outline(shape, base))
+    ax.add_collection3d(Poly3DCollection(faces, facecolor=SHAPE_COLOUR, edgecolor="darkred", alpha=0.35, linewidth=0.3))
+
+
+def _module_corners(m: Manipulator, config) -> list[np.ndarray]:
+    """Each module's corners in the base frame."""
     frames = m.module_frames(config)
-    for i, (mod, j) in enumerate(zip(m.modules, np.asarray(config))):
-        corners = mod.corners[j] @ frames[i][:-1, :-1].T + frames[i][:-1, -1]
-        ax.fill(*corners[:, axes].T, facecolor="tab:blue", edgecolor="navy", alpha=0.35, linewidth=0.6)
+    return [mod.corners[j] @ frames[i][:-1, :-1].T + frames[i][:-1, -1] for i, (mod, j) in enumerate(zip(m.modules, config))]
+
+
+def _draw_frame(ax, g, axes, style, scale, label=None):
+    """The frame's axes in the drawn coordinates: solid for the end, dashed for the target."""
+    origin = g[:-1, -1][axes]
+    for n, (k, colour) in enumerate(zip(axes if len(axes) == 2 else range(3), ("tab:red", "tab:green", "tab:purple"))):
+        tip = origin + 0.08 * scale * g[:-1, k][axes]
+        ax.plot(*np.stack([origin, tip]).T, style, color=colour, linewidth=1.6, label=label if n == 0 else None)
+
+
+def _limits(points: np.ndarray, grid, m: Manipulator) -> float:
+    lim = np.abs(points).max() + 0.15 * m.l_min
+    return min(lim, grid.half_size) if grid is not None else lim
+
+
+def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
+    """The picture on 2D axes: the plane (2D) or the yz projection (3D)."""
+    if grid is not None:
+        occ = grid.occupancy
+        if grid.dim == 3:
+            occ = np.asarray(occ.any(axis=0))  # seen along x, as the paper's projection
+        h = grid.half_size
+        ax.imshow(occ.T, origin="lower", extent=(-h, h, -h, h), cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest", zorder=1)
+    for shape in shapes:
+        _draw_shape_plane(ax, shape, base, axes)
+    corners = _module_corners(m, config)
+    for c in corners:
+        ring = _hull2(c[:, axes])
+        ax.fill(*ring.T, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.6, linewidth=0.6, zorder=3)
+    frames = m.module_frames(config)
     spine = frames[:, :-1, -1]
-    ax.plot(*spine[:, axes].T, color="navy", linewidth=0.8, marker=".", markersize=2)
-    _draw_frame(ax, frames[-1], axes, "-", m.l_min)
+    ax.plot(*spine[:, axes].T, color="navy", linewidth=0.8, marker=".", markersize=2, zorder=4)
+    _draw_frame(ax, frames[-1], axes, "-", m.l_min, "end frame")
+    shown = [spine[:, axes]]
     if target is not None:
-        _draw_frame(ax, np.asarray(target, dtype=float), axes, "--", m.l_min)
-    # Zoom on the manipulator and the target, within the case space.
-    shown = [spine[:, axes]] + ([np.asarray(target, dtype=float)[:-1, -1][axes][None]] if target is not None else [])
-    lim = min(np.abs(np.concatenate(shown)).max() + 0.15 * m.l_min, obstacles.half_size if obstacles is not None else m.l_max)
+        _draw_frame(ax, target, axes, "--", m.l_min, "target frame")
+        shown.append(target[:-1, -1][axes][None])
+    lim = _limits(np.concatenate(shown), grid, m)
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_aspect("equal")
     ax.set_xlabel("xyz"[axes[0]])
     ax.set_ylabel("xyz"[axes[1]])
-    if title:
-        ax.set_title(title, fontsize=9)
-    return ax
 
 
-def _draw_frame(ax, g, axes, style, scale):
-    """The frame's two in-plane axes, solid for the end frame, dashed for the target."""
-    origin = g[:-1, -1][axes]
-    for k, colour in zip(axes, ("tab:red", "tab:green")):
-        tip = origin + 0.08 * scale * g[:-1, k][axes]
-        ax.plot([origin[0], tip[0]], [origin[1], tip[1]], style, color=colour, linewidth=1.4)
+def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target):
+    """The picture on 3D axes."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    if grid is not None and not shapes and grid.occupancy.any():
+        # Cells without shapes: the centres of occupied cells (a sample of
+        # at most 4000, evenly spread, to keep the picture light).
+        idx = np.argwhere(grid.occupancy)
+        idx = idx[:: max(1, len(idx) // 4000)]
+        ax.scatter(*grid.cell_center(idx).T, s=2, marker="s", color=CELL_COLOUR, alpha=0.3)
+    for shape in shapes:
+        _draw_shape_3d(ax, shape, base)
+    for c in _module_corners(m, config):
+        faces = _hull3_faces(c)
+        if faces:
+            ax.add_collection3d(Poly3DCollection(faces, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.5, linewidth=0.3))
+        else:
+            ax.plot(*c.T, color=MODULE_COLOUR)
+    frames = m.module_frames(config)
+    spine = frames[:, :-1, -1]
+    ax.plot(*spine.T, color="navy", linewidth=0.8)
+    _draw_frame(ax, frames[-1], [0, 1, 2], "-", m.l_min, "end frame")
+    shown = [spine]
+    if target is not None:
+        _draw_frame(ax, target, [0, 1, 2], "--", m.l_min, "target frame")
+        shown.append(target[:-1, -1][None])
+    lim = _limits(np.concatenate(shown), grid, m)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_zlim(-lim, lim)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
 
 
-def draw_steps(m: Manipulator, sol: Solution, obstacles: ObstacleGrid | None, target, path=None, max_panels: int = 6):
+def draw(m: Manipulator, config, obstacles=None, target=None, ax=None, title: str | None = None, legend: bool = True):
+    """Draws one configuration and returns the axes drawn on.
+
+    m: the manipulator; config: its configuration (one index per module).
+    obstacles: a dahm.ObstacleGrid (cells), a dahm.Obstacles (its shapes over
+        its grid's cells) or None.
+    target: the target frame (drawn dashed), or None.
+    ax: matplotlib axes; default a new figure — for a 3D manipulator with a
+        3D panel and the yz projection, and the 3D axes is returned. A 3D
+        manipulator is drawn in 3D on a 3D axes, projected on yz on a 2D one.
+    title: the panel's title; legend: label the end and target frames.
+    Raises DahmError without matplotlib or for obstacles of another type.
+    """
+    from . import _convert as cv
+
+    if not isinstance(m, Manipulator):
+        raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
+    config = cv.as_config(config, "config", m.n_modules)
+    target = None if target is None else cv.as_matrix(target, "target", m.dim)
+    grid, shapes, base = _split(obstacles)
+    plt = _pyplot()
+    panels = [ax]
+    if ax is None:
+        if m.dim == 2:
+            _, ax = plt.subplots(figsize=(5, 5))
+            panels = [ax]
+        else:
+            fig = plt.figure(figsize=(10, 5))
+            panels = [fig.add_subplot(1, 2, 1, projection="3d"), fig.add_subplot(1, 2, 2)]
+    for panel in panels:
+        if getattr(panel, "name", "") == "3d":
+            if m.dim != 3:
+                raise DahmError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
+            _draw_space(panel, m, config, grid, shapes, base, target)
+        else:
+            _draw_plane(panel, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2])
+        if legend:
+            panel.legend(loc="upper right", fontsize=7)
+        if title:
+            panel.set_title(title if len(panels) == 1 or panel is panels[0] else "yz projection", fontsize=9)
+    return panels[0]
+
+
+def save(ax, path, dpi: int = 130) -> None:
+    """Saves the figure of `ax` to `path` (PNG by its extension)."""
+    ax.figure.savefig(path, dpi=dpi)
+
+
+def draw_steps(m: Manipulator, sol: Solution, obstacles, target, path=None, max_panels: int = 6):
     """The configurations after inverse kinematics, after each reconfiguration
     (at most `max_panels` in all, the last one the answer), side by side like
-    the paper's Figure 4. Saves to `path` when given; returns the figure."""
+    the paper's Figure 4 (3D: yz projections). Saves to `path` when given;
+    returns the figure."""
     plt = _pyplot()
     steps = [s for s in sol.trace if s.step in ("inverse-kinematics", "reconfiguration")]
     if len(steps) > max_panels:
@@ -83,7 +294,7 @@ def draw_steps(m: Manipulator, sol: Solution, obstacles: ObstacleGrid | None, ta
     fig, axs = plt.subplots(1, len(steps), figsize=(3.2 * len(steps), 3.6), squeeze=False)
     for k, (ax, s) in enumerate(zip(axs[0], steps)):
         label = s.step if s.m_col is None else f"{s.step} (m_col {s.m_col + 1})"
-        draw(m, s.config, obstacles, target, ax=ax, title=f"{k + 1}. {label}")
+        draw(m, s.config, obstacles, target, ax=ax, title=f"{k + 1}. {label}", legend=k == 0)
     fig.suptitle(f"status {sol.status}, error {sol.error:.4f}, loops {sol.loops}", fontsize=10)
     fig.tight_layout()
     if path is not None:

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 mod grid;
 mod model;
 mod obstacles;
+mod scene;
 mod solve;
 
 pyo3::import_exception!(dahm.errors, DahmError);
@@ -39,6 +40,9 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<model::Module>()?;
     m.add_class::<model::Manipulator>()?;
     m.add_class::<grid::Grid>()?;
+    m.add_class::<scene::Scene>()?;
+    m.add_class::<scene::SceneIn>()?;
+    m.add_function(wrap_pyfunction!(scene::load_mesh_file, m)?)?;
     m.add_class::<solve::Options>()?;
     m.add_class::<solve::Solution>()?;
     m.add_function(wrap_pyfunction!(solve::distance, m)?)?;

@@ -72,7 +72,7 @@ fn spec<const D: usize>(s: &FlatShape, i: usize) -> Result<ShapeSpec<D>> {
     Ok(ShapeSpec { kind, pose })
 }
 
-fn scene<const D: usize>(shapes: &[FlatShape], base: &[f64], n: usize, half_size: f64) -> Result<Scene<D>>
+fn scene<const D: usize>(shapes: &[FlatShape], base: &[f64], n: usize, half_size: Option<f64>) -> Result<Scene<D>>
 where
     super::Geo<D>: super::Geometry<D>,
 {
@@ -83,7 +83,7 @@ where
 
 impl AnyScene {
     /// A scene of `dim` from flat shapes, its base pose and its grid.
-    pub fn new(dim: usize, shapes: &[FlatShape], base: &[f64], n: usize, half_size: f64) -> Result<Self> {
+    pub fn new(dim: usize, shapes: &[FlatShape], base: &[f64], n: usize, half_size: Option<f64>) -> Result<Self> {
         match dim {
             2 => Ok(AnyScene::D2(scene::<2>(shapes, base, n, half_size)?)),
             3 => Ok(AnyScene::D3(scene::<3>(shapes, base, n, half_size)?)),
@@ -95,6 +95,18 @@ impl AnyScene {
         match self {
             AnyScene::D2(_) => 2,
             AnyScene::D3(_) => 3,
+        }
+    }
+    pub fn n(&self) -> usize {
+        match self {
+            AnyScene::D2(s) => s.grid().n(),
+            AnyScene::D3(s) => s.grid().n(),
+        }
+    }
+    pub fn half_size(&self) -> f64 {
+        match self {
+            AnyScene::D2(s) => s.grid().half_size(),
+            AnyScene::D3(s) => s.grid().half_size(),
         }
     }
 

@@ -34,17 +34,22 @@ where
     Geo<D>: Geometry<D>,
 {
     /// Places `specs` (world coordinates) in the frame of a base standing at
-    /// `base`, and rasterises them on `n` cells per axis of `[-h, h]^D`.
-    pub fn new(specs: Vec<ShapeSpec<D>>, base: Frame<D>, n: usize, half_size: f64) -> Result<Self> {
-        if !(half_size.is_finite() && half_size > 0.0) {
-            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
-        }
+    /// `base`, and rasterises them on `n` cells per axis of `[-h, h]^D`;
+    /// without `half_size`, h is the largest coordinate of the shapes'
+    /// bounds in the base frame (the grid then covers every shape).
+    pub fn new(specs: Vec<ShapeSpec<D>>, base: Frame<D>, n: usize, half_size: Option<f64>) -> Result<Self> {
         let total = cell_count::<D>(n)?;
         let solids = specs
             .iter()
             .enumerate()
             .map(|(i, s)| s.solid(&base).map_err(|e| invalid!("shapes[{i}]: {e}")))
             .collect::<Result<Vec<_>>>()?;
+        let half_size = half_size.unwrap_or_else(|| {
+            solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max)
+        });
+        if !(half_size.is_finite() && half_size > 0.0) {
+            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
+        }
         let cells = Cells::new(n, half_size);
         let mut occupancy = vec![false; total];
         for solid in &solids {

@@ -11,7 +11,7 @@ mod mesh_file;
 mod raster;
 mod shape;
 
-pub use any::{AnyScene, Collision};
+pub use any::{AnyScene, Collision, FlatShape};
 pub use exact::Scene;
 pub use geometry::{Geo, Geometry};
 pub use mesh_file::{load_mesh, MeshData};

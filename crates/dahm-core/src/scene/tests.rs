@@ -74,7 +74,7 @@ fn occupancy<const D: usize>(specs: Vec<ShapeSpec<D>>, n: usize, h: f64) -> Vec<
 where
     Geo<D>: Geometry<D>,
 {
-    Scene::new(specs, Frame::identity(), n, h).unwrap().grid().occupancy().to_vec()
+    Scene::new(specs, Frame::identity(), n, Some(h)).unwrap().grid().occupancy().to_vec()
 }
 
 fn check<const D: usize>(occ: &[bool], n: usize, h: f64, want: impl Fn(&Vector<D>, &Vector<D>) -> bool) {
@@ -160,7 +160,7 @@ fn a_mesh_rasterises_as_the_solid_it_encloses() {
     let flipped = occupancy(vec![ShapeSpec { kind: Kind::Mesh { vertices: vertices.clone(), triangles: inward }, pose }], 32, 1.0);
     assert_eq!(flipped, occ);
     let open = ShapeSpec { kind: Kind::Mesh { vertices, triangles: triangles[1..].to_vec() }, pose };
-    assert!(Scene::new(vec![open], Frame::identity(), 32, 1.0).is_err());
+    assert!(Scene::new(vec![open], Frame::identity(), 32, Some(1.0)).is_err());
 }
 
 #[test]
@@ -183,7 +183,7 @@ fn a_non_convex_polygon_is_the_union_of_its_parts() {
         parts.iter().any(|(c, half)| sat(lo, hi, &Frame { r: pose.r, b: pose.apply(c) }, half))
     });
     let bowtie: Vec<Vector<2>> = [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)].iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect();
-    assert!(Scene::new(vec![ShapeSpec { kind: Kind::Polygon { points: bowtie }, pose }], Frame::identity(), 8, 1.0).is_err());
+    assert!(Scene::new(vec![ShapeSpec { kind: Kind::Polygon { points: bowtie }, pose }], Frame::identity(), 8, Some(1.0)).is_err());
 }
 
 #[test]
@@ -191,8 +191,8 @@ fn the_base_pose_moves_the_shapes_into_the_base_frame() {
     let ball = |c: Vector<2>| ShapeSpec { kind: Kind::Ball { center: c, radius: 0.2 }, pose: Frame::identity() };
     let base = Frame { r: rot2(std::f64::consts::FRAC_PI_2), b: Vector::<2>::new(1.0, 0.0) };
     // World (1, 0.5) is base (0.5, 0) when the base stands at (1, 0) turned by 90°.
-    let moved = Scene::new(vec![ball(Vector::<2>::new(1.0, 0.5))], base, 20, 1.0).unwrap();
-    let here = Scene::new(vec![ball(Vector::<2>::new(0.5, 0.0))], Frame::identity(), 20, 1.0).unwrap();
+    let moved = Scene::new(vec![ball(Vector::<2>::new(1.0, 0.5))], base, 20, Some(1.0)).unwrap();
+    let here = Scene::new(vec![ball(Vector::<2>::new(0.5, 0.0))], Frame::identity(), 20, Some(1.0)).unwrap();
     assert_eq!(moved.grid().occupancy(), here.grid().occupancy());
 }
 
@@ -233,7 +233,7 @@ fn exact_collision_is_the_body_against_the_shape() {
     let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 10).unwrap();
     let mut rng = SplitMix64::new(11);
     let (c, r) = (Vector::<2>::new(0.1, 0.45), 0.08);
-    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }], Frame::identity(), 40, 1.0).unwrap();
+    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }], Frame::identity(), 40, Some(1.0)).unwrap();
     let (mut exact_hits, mut grid_only) = (0, 0);
     for _ in 0..300 {
         let config: Vec<usize> = (0..10).map(|_| rng.below(8)).collect();
@@ -262,7 +262,7 @@ fn exact_collision_in_3d_agrees_with_the_grid_bound() {
     let m = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 8).unwrap();
     let (vertices, triangles) = cube_mesh(0.1);
     let pose = Frame { r: rot3([0.3, 0.2, -0.5]), b: Vector::<3>::new(0.05, -0.02, 0.45) };
-    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Mesh { vertices, triangles }, pose }], Frame::identity(), 32, 1.0).unwrap();
+    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Mesh { vertices, triangles }, pose }], Frame::identity(), 32, Some(1.0)).unwrap();
     let mut rng = SplitMix64::new(3);
     let mut hits = 0;
     for _ in 0..200 {

@@ -1,0 +1,418 @@
+"""Scene files (TOML, read with the standard library's `tomllib`): a
+manipulator, its obstacles, a target and solver options in one file
+(docs/howto/obstacles.md shows one of each kind).
+
+    [manipulator]            kind = "vgt" | "rps", modules = 20
+                             (or [[manipulator.module]] tables, or file = "arm.npz")
+    [obstacles]              n, half_size, base, and one of: [[obstacles.shape]]
+                             tables, image = "plan.png", occupancy = "grid.npy",
+                             field = "p" | "s"
+    [target]                 matrix = [[...]], or position = [...] with angle (2D)
+                             or rotation_vector (3D), or real = true with seed
+    [solver]                 the keywords of dahm.solve (method, collision, ...)
+
+Paths are relative to the scene file. `load_scene` checks everything before
+it returns, so a malformed scene raises one `DahmError` naming the file, the
+key and what was expected, and nothing is half-built.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import DahmError
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What a scene file holds.
+
+    manipulator: the dahm.Manipulator.
+    obstacles: a dahm.Obstacles (shapes), a dahm.ObstacleGrid, or None.
+    target: the (d+1, d+1) target frame.
+    options: keyword arguments for dahm.solve (method, collision, seed, ...).
+    path: the scene file.
+    """
+
+    manipulator: object
+    obstacles: object
+    target: np.ndarray
+    options: dict = field(default_factory=dict)
+    path: Path | None = None
+
+    def solve(self):
+        """`dahm.solve` of the scene's problem with its options."""
+        from .api import solve
+
+        return solve(self.manipulator, self.target, self.obstacles, **self.options)
+
+
+class _Reader:
+    """Reads values out of the parsed file, naming file and key in every error."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def fail(self, key: str, expected: str, got=None) -> DahmError:
+        found = "" if got is None else f", got {got!r}"
+        return DahmError(f"scene {self.path}: {key}: expected {expected}{found}")
+
+    def keys(self, table: dict, where: str, allowed: tuple[str, ...]) -> None:
+        unknown = sorted(set(table) - set(allowed))
+        if unknown:
+            raise self.fail(f"{where}.{unknown[0]}", f"one of the keys {', '.join(allowed)}", None)
+
+    def sub(self, data: dict, key: str, where: str, required: bool = False) -> dict | None:
+        value = data.get(key)
+        if value is None:
+            if required:
+                raise self.fail(f"{where}{key}", "a table")
+            return None
+        if not isinstance(value, dict):
+            raise self.fail(f"{where}{key}", "a table", value)
+        return value
+
+    def number(self, table: dict, key: str, where: str, default=None, positive: bool = False):
+        value = table.get(key, default)
+        if value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (positive and value <= 0):
+            raise self.fail(f"{where}.{key}", "a positive number" if positive else "a number", value)
+        return value
+
+    def integer(self, table: dict, key: str, where: str, default=None, lo: int = 0):
+        value = table.get(key, default)
+        if value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, int) or value < lo:
+            raise self.fail(f"{where}.{key}", f"an integer >= {lo}", value)
+        return value
+
+    def string(self, table: dict, key: str, where: str, choices=None, default=None):
+        value = table.get(key, default)
+        if value is None:
+            return None
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise self.fail(f"{where}.{key}", f"one of {', '.join(map(repr, choices))}" if choices else "a string", value)
+        return value
+
+    def array(self, table: dict, key: str, where: str, shape: tuple, required: bool = True):
+        """A float array whose shape matches `shape` (None entries free)."""
+        value = table.get(key)
+        if value is None:
+            if required:
+                raise self.fail(f"{where}.{key}", f"an array of shape {_shape_text(shape)}")
+            return None
+        try:
+            a = np.array(value, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise self.fail(f"{where}.{key}", f"an array of numbers of shape {_shape_text(shape)}", value) from None
+        if a.ndim != len(shape) or any(s is not None and s != t for s, t in zip(shape, a.shape)):
+            raise self.fail(f"{where}.{key}", f"an array of shape {_shape_text(shape)}", value)
+        return a
+
+    def file(self, table: dict, key: str, where: str) -> Path | None:
+        value = self.string(table, key, where)
+        if value is None:
+            return None
+        p = Path(value) if os.path.isabs(value) else self.path.parent / value
+        if not p.is_file():
+            raise self.fail(f"{where}.{key}", "an existing file (relative to the scene file)", value)
+        return p
+
+    def pose(self, table: dict | None, where: str, dim: int) -> np.ndarray | None:
+        """A pose table: matrix = [[...]], or position with angle (2D) or
+        rotation_vector (3D)."""
+        if table is None:
+            return None
+        if not isinstance(table, dict):
+            raise self.fail(where, "a table with matrix, or position and angle / rotation_vector", table)
+        turn = "angle" if dim == 2 else "rotation_vector"
+        self.keys(table, where, ("matrix", "position", turn))
+        if "matrix" in table:
+            if len(table) > 1:
+                raise self.fail(where, "either matrix or position and rotation, not both")
+            return self.array(table, "matrix", where, (dim + 1, dim + 1))
+        g = np.eye(dim + 1)
+        position = self.array(table, "position", where, (dim,), required=False)
+        if position is not None:
+            g[:dim, dim] = position
+        if dim == 2:
+            t = self.number(table, "angle", where, 0.0)
+            g[:2, :2] = [[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]]
+        else:
+            w = self.array(table, "rotation_vector", where, (3,), required=False)
+            if w is not None:
+                g[:3, :3] = _rotation(w)
+        return g
+
+
+def _shape_text(shape: tuple) -> str:
+    return "(" + ", ".join("K" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+
+
+def _rotation(w: np.ndarray) -> np.ndarray:
+    """The rotation of a rotation vector (Rodrigues)."""
+    t = float(np.linalg.norm(w))
+    if t == 0.0:
+        return np.eye(3)
+    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / t
+    return np.eye(3) + math.sin(t) * k + (1 - math.cos(t)) * k @ k
+
+
+def _guard(r: _Reader, where: str, make):
+    """Runs a constructor, naming the scene key in its error."""
+    try:
+        return make()
+    except DahmError as e:
+        raise DahmError(f"scene {r.path}: {where}: {e}") from None
+
+
+def _manipulator(r: _Reader, data: dict):
+    from .model import Manipulator, Module
+
+    where = "manipulator"
+    t = r.sub(data, "manipulator", "", required=True)
+    r.keys(t, where, ("kind", "modules", "module", "file"))
+    given = [k for k in ("kind", "module", "file") if k in t]
+    if len(given) != 1:
+        raise r.fail(where, "exactly one of kind (with modules), module (a list of module tables) or file")
+    if "file" in t:
+        path = r.file(t, "file", where)
+        return _guard(r, f"{where}.file", lambda: Manipulator.load(path))
+    if "kind" in t:
+        kind = r.string(t, "kind", where, ("vgt", "rps"))
+        count = r.integer(t, "modules", where, 20, lo=1)
+        return _guard(r, where, lambda: Manipulator.vgt(count) if kind == "vgt" else Manipulator.rps(count))
+    specs = t["module"]
+    if not isinstance(specs, list) or not specs:
+        raise r.fail(f"{where}.module", "a non-empty list of module tables ([[manipulator.module]])", specs)
+    modules = []
+    for i, spec in enumerate(specs):
+        w = f"{where}.module[{i}]"
+        if not isinstance(spec, dict):
+            raise r.fail(w, "a table", spec)
+        kind = r.string(spec, "kind", w, ("vgt", "rps"))
+        if kind is None:
+            raise r.fail(f"{w}.kind", "'vgt' or 'rps'")
+        count = r.integer(spec, "count", w, 1, lo=1)
+        if kind == "vgt":
+            r.keys(spec, w, ("kind", "count", "link", "ad", "ac", "bc"))
+            kw = {k: spec[k] for k in ("link", "ad", "ac", "bc") if k in spec}
+            mod = _guard(r, w, lambda: Module.vgt(**kw))
+        else:
+            r.keys(spec, w, ("kind", "count", "a", "b", "legs"))
+            kw = {k: spec[k] for k in ("a", "b", "legs") if k in spec}
+            mod = _guard(r, w, lambda: Module.rps(**kw))
+        modules.extend([mod] * count)
+    return _guard(r, where, lambda: Manipulator(modules))
+
+
+_SHAPE_KEYS = {
+    "box": ("half_extents",),
+    "ball": ("radius", "center"),
+    "capsule": ("a", "b", "radius"),
+    "convex-hull": ("points",),
+    "polygon": ("points",),
+    "mesh": ("file", "vertices", "triangles"),
+}
+
+
+def _shape(r: _Reader, spec, where: str, dim: int):
+    from . import shapes as sh
+
+    if not isinstance(spec, dict):
+        raise r.fail(where, "a table", spec)
+    kind = r.string(spec, "type", where, tuple(_SHAPE_KEYS))
+    if kind is None:
+        raise r.fail(f"{where}.type", f"one of {', '.join(map(repr, _SHAPE_KEYS))}")
+    if (kind == "mesh" and dim != 3) or (kind == "polygon" and dim != 2):
+        raise r.fail(f"{where}.type", "a 2D shape (a mesh is 3D; use a polygon)" if dim == 2 else "a 3D shape (a polygon is 2D; use a mesh or convex-hull)", kind)
+    r.keys(spec, where, ("type", "pose", *_SHAPE_KEYS[kind]))
+    pose = r.pose(spec.get("pose"), f"{where}.pose", dim)
+    if kind == "box":
+        half = r.array(spec, "half_extents", where, (dim,))
+        return _guard(r, where, lambda: sh.Box(half, pose))
+    if kind == "ball":
+        radius = r.number(spec, "radius", where, positive=True)
+        if radius is None:
+            raise r.fail(f"{where}.radius", "a positive number")
+        center = r.array(spec, "center", where, (dim,))
+        return _guard(r, where, lambda: sh.Ball(radius, center, pose))
+    if kind == "capsule":
+        a, b = r.array(spec, "a", where, (dim,)), r.array(spec, "b", where, (dim,))
+        radius = r.number(spec, "radius", where, positive=True)
+        if radius is None:
+            raise r.fail(f"{where}.radius", "a positive number")
+        return _guard(r, where, lambda: sh.Capsule(a, b, radius, pose))
+    if kind in ("convex-hull", "polygon"):
+        points = r.array(spec, "points", where, (None, dim))
+        make = sh.ConvexHull if kind == "convex-hull" else sh.Polygon
+        return _guard(r, where, lambda: make(points, pose))
+    if "file" in spec:
+        if "vertices" in spec or "triangles" in spec:
+            raise r.fail(where, "either file or vertices and triangles, not both")
+        path = r.file(spec, "file", where)
+        return _guard(r, f"{where}.file", lambda: sh.Mesh.load(path, pose))
+    vertices = r.array(spec, "vertices", where, (None, 3))
+    triangles = r.array(spec, "triangles", where, (None, 3))
+    if not np.array_equal(triangles, np.round(triangles)):
+        raise r.fail(f"{where}.triangles", "integer vertex indices")
+    return _guard(r, where, lambda: sh.Mesh(vertices, triangles.astype(np.int64), pose))
+
+
+def _obstacles(r: _Reader, data: dict, m):
+    from .obstacles import ObstacleGrid
+    from .shapes import Obstacles
+
+    where = "obstacles"
+    t = r.sub(data, "obstacles", "")
+    if t is None:
+        return None
+    r.keys(t, where, ("n", "half_size", "base", "shape", "image", "threshold", "occupancy", "field"))
+    given = [k for k in ("shape", "image", "occupancy", "field") if k in t]
+    if len(given) != 1:
+        raise r.fail(where, "exactly one of shape (a list of shape tables), image, occupancy or field")
+    dim = m.dim
+    h = r.number(t, "half_size", where, None, positive=True)
+    if "image" in t or "occupancy" in t:
+        for key in ("n", "base"):
+            if key in t:
+                raise r.fail(f"{where}.{key}", f"nothing: the grid of an {given[0]} file is given cell by cell")
+        if "image" in t:
+            if dim != 2:
+                raise r.fail(f"{where}.image", "a 3D obstacle source (images are 2D)")
+            path = r.file(t, "image", where)
+            threshold = r.number(t, "threshold", where, 0.5)
+            return _guard(r, f"{where}.image", lambda: ObstacleGrid.from_image(path, h if h else m.l_max, threshold))
+        path = r.file(t, "occupancy", where)
+        try:
+            occ = np.load(path, allow_pickle=False)
+        except (ValueError, OSError) as e:
+            raise r.fail(f"{where}.occupancy", "a .npy file of a bool array", str(e)) from None
+        if occ.ndim != dim:
+            raise r.fail(f"{where}.occupancy", f"a {dim}D bool array for a {dim}D manipulator", f"{occ.ndim}D")
+        return _guard(r, f"{where}.occupancy", lambda: ObstacleGrid(occ, h if h else m.l_max))
+    n = r.integer(t, "n", where, 4 * m.n_modules, lo=2)
+    if "field" in t:
+        name = r.string(t, "field", where, ("p", "s"))
+        make = ObstacleGrid.p_field if name == "p" else ObstacleGrid.s_field
+        return _guard(r, where, lambda: make(dim=dim, n=n, half_size=h if h else m.l_max))
+    specs = t["shape"]
+    if not isinstance(specs, list) or not specs:
+        raise r.fail(f"{where}.shape", "a non-empty list of shape tables ([[obstacles.shape]])", specs)
+    items = [_shape(r, spec, f"{where}.shape[{i}]", dim) for i, spec in enumerate(specs)]
+    base = r.pose(t.get("base"), f"{where}.base", dim)
+    return _guard(r, where, lambda: Obstacles(items, n, h if h else m.l_max, base))
+
+
+def _target(r: _Reader, data: dict, m, obstacles, collision: str):
+    from .api import real_targets
+
+    where = "target"
+    t = r.sub(data, "target", "", required=True)
+    if "real" in t:
+        r.keys(t, where, ("real", "seed"))
+        if t["real"] is not True:
+            raise r.fail(f"{where}.real", "true (a real target: the end frame of a random collision-free configuration)", t["real"])
+        seed = r.integer(t, "seed", where, 0)
+        frames, _ = _guard(r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision))
+        return frames[0]
+    g = r.pose(t, where, m.dim)
+    from . import _convert as cv
+
+    return _guard(r, where, lambda: cv.as_matrix(g, "target", m.dim))
+
+
+_SOLVER_KEYS = ("method", "collision", "iterations", "weight", "seed", "mean", "max_loops", "L", "k", "tol")
+
+
+def _options(r: _Reader, data: dict) -> dict:
+    t = r.sub(data, "solver", "") or {}
+    r.keys(t, "solver", _SOLVER_KEYS)
+    return dict(t)
+
+
+def load_scene(path) -> Scene:
+    """Reads a TOML scene file (see the module docstring and
+    docs/howto/obstacles.md).
+
+    path: the scene file; mesh, image, occupancy and manipulator files in it
+    are relative to its folder.
+    Returns a `Scene` (manipulator, obstacles, target, options, path); its
+    `solve()` solves it.
+    Raises FileNotFoundError for a missing scene file and DahmError, naming
+    the file and the key, for a malformed one.
+    """
+    path = Path(os.fspath(path))
+    with open(path, "rb") as f:
+        try:
+            data = tomllib.load(f)
+        except tomllib.TOMLDecodeError as e:
+            raise DahmError(f"scene {path}: not valid TOML: {e}") from None
+    r = _Reader(path)
+    unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver"})
+    if unknown:
+        raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver")
+    options = _options(r, data)
+    m = _manipulator(r, data)
+    obstacles = _obstacles(r, data, m)
+    collision = options.get("collision", "grid")
+    target = _target(r, data, m, obstacles, collision)
+    scene = Scene(m, obstacles, target, options, path)
+    # The options are checked by one solve-free pass of dahm.solve's checks:
+    _check_options(r, scene)
+    return scene
+
+
+def _check_options(r: _Reader, scene: Scene) -> None:
+    """Checks the solver options as dahm.solve would, without solving."""
+    from .api import METHODS, _obstacles as obstacles_of
+    from .shapes import as_collision
+
+    o = scene.options
+    if "method" in o and o["method"] not in METHODS:
+        raise r.fail("solver.method", f"one of {', '.join(METHODS)}", o["method"])
+    _guard(r, "solver.collision", lambda: obstacles_of(scene.obstacles, as_collision(o.get("collision", "grid"))))
+    for key in ("iterations", "max_loops", "k", "seed"):
+        if key in o:
+            r.integer(o, key, "solver", lo=1 if key in ("max_loops", "k") else 0)
+    for key in ("weight", "L"):
+        if key in o:
+            r.number(o, key, "solver")
+
+
+def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
+    """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
+    steps and the verdict, and draws the answer when asked."""
+    from .cli import print_steps
+
+    try:
+        scene = load_scene(scene_path)
+    except FileNotFoundError:
+        raise DahmError(f"scene file {scene_path} does not exist") from None
+    m = scene.manipulator
+    sol = scene.solve()
+    print(f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, "
+          f"collision {scene.options.get('collision', 'grid')})")
+    print("target:")
+    print(np.array2string(scene.target, precision=4, suppress_small=True))
+    print()
+    print_steps(sol, steps)
+    print()
+    verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
+    print(f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
+          f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms")
+    if plot:
+        from .plot import draw, save
+
+        ax = draw(m, sol.config, scene.obstacles, scene.target, title=f"{scene.path.name}: error {sol.error:.4f}")
+        save(ax, plot)
+        print(f"wrote {plot}")
+    return 0
