@@ -18,6 +18,7 @@ pub enum Collision {
 }
 
 impl Collision {
+    /// The mode of a name: "grid" or "exact".
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "grid" => Ok(Collision::Grid),
@@ -91,18 +92,21 @@ impl AnyScene {
         }
     }
 
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         match self {
             AnyScene::D2(_) => 2,
             AnyScene::D3(_) => 3,
         }
     }
+    /// Grid divisions per axis.
     pub fn n(&self) -> usize {
         match self {
             AnyScene::D2(s) => s.grid().n(),
             AnyScene::D3(s) => s.grid().n(),
         }
     }
+    /// h of the case space `[-h, h]^d`.
     pub fn half_size(&self) -> f64 {
         match self {
             AnyScene::D2(s) => s.grid().half_size(),

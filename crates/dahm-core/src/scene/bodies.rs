@@ -23,6 +23,7 @@ impl<const D: usize> Bodies<D>
 where
     Geo<D>: Geometry<D>,
 {
+    /// The hulls of every configuration of `module`.
     pub fn new(module: &Module<D>) -> Self {
         let hulls = module
             .corners()

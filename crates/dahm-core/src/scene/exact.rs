@@ -65,9 +65,11 @@ where
     pub fn grid(&self) -> &ObstacleGrid<D> {
         &self.grid
     }
+    /// The shapes as given (world coordinates).
     pub fn specs(&self) -> &[ShapeSpec<D>] {
         &self.specs
     }
+    /// The pose of the manipulator's base in the world.
     pub fn base(&self) -> &Frame<D> {
         &self.base
     }

@@ -22,6 +22,7 @@ pub trait Geometry<const D: usize> {
     fn pose(frame: &Frame<D>) -> Self::Pose;
     /// A box of these half extents centred on its local origin.
     fn cuboid(half: &Vector<D>) -> Self::Shape;
+    /// A ball (disc in 2D) of `radius` centred on its local origin.
     fn ball(radius: f64) -> Self::Shape;
     /// The points within `radius` of the segment `a`–`b`.
     fn capsule(a: &Vector<D>, b: &Vector<D>, radius: f64) -> Self::Shape;
@@ -43,6 +44,7 @@ pub trait Geometry<const D: usize> {
     /// The axis-aligned bounds `(lo, hi)` of a placed shape.
     fn bounds(pose: &Self::Pose, shape: &Self::Shape) -> (Vector<D>, Vector<D>);
 
+    /// A hierarchy over axis-aligned boxes `(lo, hi)`, leaf i for box i.
     fn bvh(boxes: &[(Vector<D>, Vector<D>)]) -> Self::Bvh;
     /// Calls `f` with each box index whose box meets `[lo, hi]` until `f`
     /// returns true; returns whether it did.

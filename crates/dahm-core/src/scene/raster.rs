@@ -22,6 +22,7 @@ pub struct Cells {
 }
 
 impl Cells {
+    /// `n` cells per axis (even) of `[-half_size, half_size]^D`.
     pub fn new(n: usize, half_size: f64) -> Self {
         Cells { n, half_size, delta: (2.0 * half_size) / n as f64 }
     }

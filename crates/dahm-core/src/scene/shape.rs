@@ -19,6 +19,7 @@ pub struct ShapeSpec<const D: usize> {
 pub enum Kind<const D: usize> {
     /// A box `[-half, half]`.
     Box { half: Vector<D> },
+    /// The points within `radius` of `center`.
     Ball { center: Vector<D>, radius: f64 },
     /// The points within `radius` of the segment `a`–`b`.
     Capsule { a: Vector<D>, b: Vector<D>, radius: f64 },
