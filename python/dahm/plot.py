@@ -1,7 +1,8 @@
 """Pictures in the manner of the paper's Figures 4, 11 and 12: obstacle cells
 and shapes, the manipulator's modules and the end and target frames.
 
-2D answers are drawn in the plane (Figure 11). 3D answers are drawn on real
+2D answers are drawn in the plane (Figure 11), each module as the hull of
+its corners, a VGT also as its truss. 3D answers are drawn on real
 3D axes and projected on the yz-plane (Figure 12): `draw` with no `ax` makes
 both panels; with an `ax` it draws in 3D on a 3D axes (projection="3d") and
 the yz projection on a 2D one. Obstacles given as a `dahm.Obstacles` are
@@ -181,7 +182,11 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
     corners = _module_corners(m, config)
     for c in corners:
         ring = _hull2(c[:, axes])
-        ax.fill(*ring.T, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.6, linewidth=0.6, zorder=3)
+        ax.fill(*ring.T, facecolor=MODULE_COLOUR, edgecolor="none", alpha=0.6, zorder=3)
+        if m.dim == 2 and len(c) == 4:
+            # A VGT's truss (corners A, B, C, D): AB, BC, CD, DA and the diagonal AC.
+            links = c[[0, 1, 2, 3, 0, 2]]
+            ax.plot(*links.T, color="navy", linewidth=0.6, zorder=3)
     frames = m.module_frames(config)
     spine = frames[:, :-1, -1]
     ax.plot(*spine[:, axes].T, color="navy", linewidth=0.8, marker=".", markersize=2, zorder=4)
