@@ -360,3 +360,20 @@ def test_a_saved_manipulator_solves_configuration_for_configuration(tmp_path):
         assert np.array_equal(dahm.solve(m, target, grid, seed=k).config, dahm.solve(again, target, grid, seed=k).config)
     with pytest.raises(FileNotFoundError):
         dahm.Manipulator.load(tmp_path / "none.npz")
+
+
+@pytest.mark.parametrize("corners", [
+    [[0, 0], [0, 0.05]], [[0, 0], [0, 0.025], [0, 0.05]],  # flat bodies in 2D: segments
+    [[0, 0, 0], [0, 0, 0.05]], [[0, 0, 0], [0.02, 0, 0], [0, 0, 0.05]],  # and in 3D: a segment, a triangle
+])
+def test_flat_module_bodies_collide_as_their_points_hull(corners):
+    dim = len(corners[0])
+    g = np.eye(dim + 1)
+    g[dim - 1, dim] = 0.05  # each module stacks 0.05 along its last axis
+    m = dahm.Manipulator([dahm.Module.from_table([g], [np.array(corners, float)])] * 4)
+    centre = np.zeros(dim)
+    centre[dim - 1] = 0.075  # beside module 1, which spans 0.05 … 0.1
+    for gap, want in ((0.011, None), (0.009, 1)):
+        centre[dim - 2] = -gap  # off the body's side away from the triangle's extra corner
+        obs = dahm.Obstacles([dahm.Ball(0.01, centre)], n=16, half_size=1.0)
+        assert obs.first_collision(m, [0] * 4, collision="exact") == want
