@@ -2,7 +2,7 @@
 paper's four cases with their fields given as shapes (boxes), solved with
 the grid test and with exact collision; how many configurations the grid
 rejects are exactly free; the time per collision query in each mode; and the
-time to rasterise shapes on a 256³ grid.
+time to rasterise shapes on a 256³ grid (128³ in the quick run).
 
 The fields as shapes: every run of occupied cells along the last axis is one
 box, inset by 1e-6 of a cell so that the conservative grid of the boxes is
@@ -27,7 +27,7 @@ from .common import (
 
 INSET = 1e-6  # of a cell
 QUERY_CONFIGS = dict(full=2000, quick=300)
-RASTER_N = 256
+RASTER_N = dict(full=256, quick=128)  # the quick (CI) run rasterises 128³
 
 
 def field_shapes(g: dahm.ObstacleGrid) -> list[dahm.Box]:
@@ -122,7 +122,7 @@ def run_exact(cfg) -> dict:
     out = {}
     rng = np.random.default_rng(13)
     for dim, field, m, g, obs, frames in cases(n):
-        configs = rng.integers(0, 8, size=(QUERY_CONFIGS["quick" if n <= 10 else "full"], m.n_modules))
+        configs = rng.integers(0, 8, size=(QUERY_CONFIGS[_size(cfg)], m.n_modules))
         res = dict(dim=dim, field=field, boxes=len(obs.shapes), rejections=_rejections(m, obs, configs),
                    queries=_query_times(m, obs, configs), solves={})
         for method in methods():
@@ -140,13 +140,19 @@ def run_exact(cfg) -> dict:
                     recs.append(rec)
                 res["solves"][f"{method}/{mode}"] = recs
         out[f"{dim}-{field}"] = res
-    out["raster"] = run_raster()
+    out["raster"] = run_raster(RASTER_N[_size(cfg)])
     return out
 
 
-def run_raster() -> dict:
-    """Wall time to build a 256³ scene (rasterise + BVH) of a rotated box, a
-    ball, a capsule and a 1280-triangle mesh (an icosphere); median of 3."""
+def _size(cfg) -> str:
+    """"quick" for the quick run (10 targets or fewer per case), else "full"."""
+    return "quick" if cfg["targets"] <= 10 else "full"
+
+
+def run_raster(n: int) -> dict:
+    """Wall time to build an n³ scene (rasterise, summed-area table, BVH) of a
+    rotated box, a ball, a capsule and a 1280-triangle mesh (an icosphere),
+    each alone and all four; median of 3."""
     from ..shapes import Ball, Box, Capsule, Mesh, Obstacles
 
     pose = np.eye(4)
@@ -168,9 +174,9 @@ def run_raster() -> dict:
         samples = []
         for _ in range(3):
             t0 = time.perf_counter()
-            obs = Obstacles(items, n=RASTER_N, half_size=1.0)
+            obs = Obstacles(items, n=n, half_size=1.0)
             samples.append(time.perf_counter() - t0)
-        out[name] = dict(median=statistics.median(samples), occupied=int(obs.grid.occupancy.sum()))
+        out[name] = dict(n=n, median=statistics.median(samples), occupied=int(obs.grid.occupancy.sum()))
     return out
 
 
@@ -241,9 +247,10 @@ def report_exact(res: dict) -> str:
                      f"{q['grid']['modules']:.1f} / {q['exact']['modules']:.1f}", f"{q['call_overhead'] * 1e6:.2f}"])
     lines += ["Time per first-collision query (`Obstacles.first_collision`, one Python call, random configurations; "
               "the overhead column is the same call on a one-module, empty grid).", "", md_table(head, rows), ""]
-    head = ["shapes", f"build {RASTER_N}³ (s, median of 3)", "occupied cells"]
+    n = next(iter(res["raster"].values()))["n"]
+    head = ["shapes", f"build {n}³ (s, median of 3)", "occupied cells"]
     rows = [[k, f"{v['median']:.3f}", v["occupied"]] for k, v in res["raster"].items()]
-    lines += [f"Conservative rasterisation on a {RASTER_N}³ grid (`dahm.Obstacles(shapes, n={RASTER_N})`, "
+    lines += [f"Conservative rasterisation on a {n}³ grid (`dahm.Obstacles(shapes, n={n})`, "
               "including the summed-area table).", "", md_table(head, rows)]
     return "\n".join(lines)
 

@@ -76,21 +76,40 @@ where
             && (Geo::<D>::contains(&self.pose, &self.shape, inside) || Geo::<D>::contains(pose, body, &self.point))
     }
 
-    /// Whether the closed box `[lo, hi]` lies inside the solid (false when
-    /// that is not cheap to tell: the box is then split further).
-    fn holds(&self, lo: &Vector<D>, hi: &Vector<D>, pose: &<Geo<D> as Geometry<D>>::Pose, body: &<Geo<D> as Geometry<D>>::Shape) -> bool {
-        match (self.convex, self.fill) {
-            (true, _) => (0..1usize << D).all(|c| {
-                let corner = Vector::<D>::from_fn(|k, _| if c >> k & 1 == 1 { hi[k] } else { lo[k] });
-                Geo::<D>::contains(&self.pose, &self.shape, &corner)
-            }),
-            (false, Fill::Surface) => {
-                !Geo::<D>::intersects(pose, body, &self.pose, &self.shape)
-                    && Geo::<D>::contains(&self.pose, &self.shape, &((lo + hi) / 2.0))
-            }
-            (false, Fill::Solid) => false,
+    /// How the closed box `[lo, hi]` (placed shape `pose`, `body`) lies
+    /// against the solid, with one surface test for a mesh.
+    fn classify(&self, lo: &Vector<D>, hi: &Vector<D>, pose: &<Geo<D> as Geometry<D>>::Pose, body: &<Geo<D> as Geometry<D>>::Shape) -> Place {
+        let crosses = Geo::<D>::intersects(pose, body, &self.pose, &self.shape);
+        match self.fill {
+            Fill::Solid if !crosses => Place::Miss,
+            Fill::Solid if self.convex && corners_inside(self, lo, hi) => Place::Inside,
+            Fill::Solid => Place::Partial,
+            Fill::Surface if crosses => Place::Partial,
+            // Off the surface the box is wholly inside or outside the solid.
+            Fill::Surface if Geo::<D>::contains(&self.pose, &self.shape, &((lo + hi) / 2.0)) => Place::Inside,
+            Fill::Surface if Geo::<D>::contains(pose, body, &self.point) => Place::Partial,
+            Fill::Surface => Place::Miss,
         }
     }
+}
+
+/// Where a box of cells lies against a solid.
+enum Place {
+    Miss,
+    Inside,
+    /// It meets the solid and is not known to lie inside it.
+    Partial,
+}
+
+/// Whether every corner of `[lo, hi]` lies in the (convex) solid.
+fn corners_inside<const D: usize>(solid: &Solid<D>, lo: &Vector<D>, hi: &Vector<D>) -> bool
+where
+    Geo<D>: Geometry<D>,
+{
+    (0..1usize << D).all(|c| {
+        let corner = Vector::<D>::from_fn(|k, _| if c >> k & 1 == 1 { hi[k] } else { lo[k] });
+        Geo::<D>::contains(&solid.pose, &solid.shape, &corner)
+    })
 }
 
 /// Marks in `occupancy` (C order, x first) every cell whose closed box meets
@@ -110,13 +129,11 @@ where
 {
     let (a, b) = cells.block(&lo, &hi);
     let (pose, body) = box_shape(&a, &b);
-    if !solid.meets(&pose, &body, &a) {
-        return;
-    }
-    let single = (0..D).all(|k| lo[k] == hi[k]);
-    if single || solid.holds(&a, &b, &pose, &body) {
-        fill(cells.n, &lo, &hi, occupancy);
-        return;
+    match solid.classify(&a, &b, &pose, &body) {
+        Place::Miss => return,
+        Place::Inside => return fill(cells.n, &lo, &hi, occupancy),
+        Place::Partial if (0..D).all(|k| lo[k] == hi[k]) => return fill(cells.n, &lo, &hi, occupancy),
+        Place::Partial => {}
     }
     // Split the longest side in two.
     let k = (0..D).max_by_key(|&k| hi[k] - lo[k]).unwrap();
