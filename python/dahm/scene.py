@@ -363,23 +363,19 @@ def load_scene(path) -> Scene:
     options = _options(r, data)
     m = _manipulator(r, data)
     obstacles = _obstacles(r, data, m)
-    collision = options.get("collision", "grid")
-    target = _target(r, data, m, obstacles, collision)
-    scene = Scene(m, obstacles, target, options, path)
-    # The options are checked by one solve-free pass of dahm.solve's checks:
-    _check_options(r, scene)
-    return scene
+    _check_options(r, options, obstacles)
+    target = _target(r, data, m, obstacles, options.get("collision", "grid"))
+    return Scene(m, obstacles, target, options, path)
 
 
-def _check_options(r: _Reader, scene: Scene) -> None:
+def _check_options(r: _Reader, o: dict, obstacles) -> None:
     """Checks the solver options as dahm.solve would, without solving."""
     from .api import METHODS, _obstacles as obstacles_of
     from .shapes import as_collision
 
-    o = scene.options
     if "method" in o and o["method"] not in METHODS:
         raise r.fail("solver.method", f"one of {', '.join(METHODS)}", o["method"])
-    _guard(r, "solver.collision", lambda: obstacles_of(scene.obstacles, as_collision(o.get("collision", "grid"))))
+    _guard(r, "solver.collision", lambda: obstacles_of(obstacles, as_collision(o.get("collision", "grid"))))
     for key in ("iterations", "max_loops", "k", "seed"):
         if key in o:
             r.integer(o, key, "solver", lo=1 if key in ("max_loops", "k") else 0)
