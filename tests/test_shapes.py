@@ -109,12 +109,18 @@ def test_a_rotated_mesh_rasterises_as_its_solid_and_a_file_loads_the_same(tmp_pa
         f.write("endsolid cube\n")
     obj = tmp_path / "cube.obj"
     obj.write_text("".join(f"v {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in world) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in t))
-    for path in (stl, obj):
+    binary = tmp_path / "cube_binary.stl"
+    record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
+    rows = np.zeros(len(t), dtype=record)
+    rows["vertices"] = world[t]
+    binary.write_bytes(b"\0" * 80 + np.uint32(len(t)).tobytes() + rows.tobytes())
+    for path in (stl, obj, binary):
         loaded = dahm.Mesh.load(path)
         assert len(loaded.triangles) == 12
         grid = dahm.Obstacles([loaded], n=32, half_size=1.0).grid.occupancy
         # The STL holds float32 coordinates: compare away from the boundary.
         assert (grid != got).sum() <= (0 if path.suffix == ".obj" else 8)
+    assert np.allclose(dahm.Mesh.load(binary).vertices, dahm.Mesh.load(stl).vertices)
     with pytest.raises(FileNotFoundError):
         dahm.Mesh.load(tmp_path / "missing.stl")
     (tmp_path / "bad.ply").write_text("ply")
