@@ -257,6 +257,15 @@ def test_exact_solves_are_exactly_free_and_grid_solves_unchanged(method):
             assert exact.collision_free or exact.status != "ok"
 
 
+def test_the_reference_takes_an_obstacles_as_its_grid():
+    m = dahm.Manipulator.vgt(12)
+    obs = dahm.Obstacles([dahm.Box([0.2, 0.04], frame(rot2(0.2), [0.1, 0.35])), dahm.Ball(0.08, [-0.2, 0.4])], n=48, half_size=m.l_max)
+    frames, _ = dahm.real_targets(m, obs, 3, seed=8)
+    for k, target in enumerate(frames):
+        a, b = dahm.solve(m, target, obs, seed=k), dahm.reference.solve(m, target, obs, seed=k)
+        assert np.array_equal(a.config, b.config) and a.status == b.status
+
+
 def test_exact_collision_needs_shapes():
     m = dahm.Manipulator.vgt(3)
     grid = dahm.ObstacleGrid.s_field(n=32)

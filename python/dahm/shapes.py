@@ -279,6 +279,12 @@ class Obstacles:
         return self._grid
 
     @property
+    def occupancy(self) -> np.ndarray:
+        """`grid.occupancy` (read-only), so that code reading a grid's cells
+        (such as `dahm.reference`) takes an Obstacles as its grid."""
+        return self._grid.occupancy
+
+    @property
     def base(self) -> np.ndarray:
         """The pose of the manipulator's base in the world (read-only)."""
         return self._base
