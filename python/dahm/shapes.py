@@ -97,6 +97,7 @@ class Box(Shape):
 
     @property
     def half_extents(self) -> np.ndarray:
+        """The d half side lengths."""
         return self._points[0]
 
     def _args(self):
@@ -117,10 +118,12 @@ class Ball(Shape):
 
     @property
     def radius(self) -> float:
+        """The radius."""
         return self._radius
 
     @property
     def center(self) -> np.ndarray:
+        """The centre (d,)."""
         return self._points[0]
 
     def _args(self):
@@ -141,6 +144,7 @@ class Capsule(Shape):
 
     @property
     def radius(self) -> float:
+        """The radius."""
         return self._radius
 
     def _args(self):
@@ -158,6 +162,7 @@ class ConvexHull(Shape):
 
     @property
     def points(self) -> np.ndarray:
+        """The (K, d) points as given."""
         return self._points
 
     def _args(self):
@@ -176,6 +181,7 @@ class Polygon(Shape):
 
     @property
     def points(self) -> np.ndarray:
+        """The (K, d) points as given."""
         return self._points
 
     def _args(self):
@@ -215,10 +221,12 @@ class Mesh(Shape):
 
     @property
     def vertices(self) -> np.ndarray:
+        """The (V, 3) vertices, in the mesh's own coordinates."""
         return self._points
 
     @property
     def triangles(self) -> np.ndarray:
+        """The (T, 3) vertex indices as given."""
         return self._triangles
 
     def _args(self):
@@ -271,6 +279,7 @@ class Obstacles:
 
     @property
     def shapes(self) -> tuple[Shape, ...]:
+        """The shapes, in world coordinates."""
         return self._shapes
 
     @property
@@ -291,14 +300,17 @@ class Obstacles:
 
     @property
     def dim(self) -> int:
+        """2 or 3."""
         return self._core.dim
 
     @property
     def n(self) -> int:
+        """Grid divisions per axis."""
         return self._core.n
 
     @property
     def half_size(self) -> float:
+        """h of the case space `[-h, h]^d` around the base."""
         return self._core.half_size
 
     def _view(self, collision: str):

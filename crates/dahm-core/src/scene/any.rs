@@ -35,10 +35,15 @@ impl Collision {
 /// `pose` a flat homogeneous matrix.
 #[derive(Debug, Clone, Default)]
 pub struct FlatShape {
+    /// The kind's name.
     pub kind: String,
+    /// The defining points, flat (`dim` coordinates each).
     pub points: Vec<f64>,
+    /// The radius of a ball or capsule (unused otherwise).
     pub radius: f64,
+    /// A mesh's vertex indices, three per triangle (empty otherwise).
     pub triangles: Vec<u32>,
+    /// The shape's pose in the world, a flat `(dim+1)²` matrix.
     pub pose: Vec<f64>,
 }
 
