@@ -14,19 +14,30 @@ from .batch import Batch, solve_batch
 from .errors import DahmError, DahmWarning
 from .model import Manipulator, Module
 from .obstacles import ObstacleGrid
+from .scene import load_scene
+from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Obstacles, Polygon
 from .solution import Solution, TraceStep
 
 __all__ = [
     "METHODS",
     "Batch",
+    "Ball",
+    "Box",
+    "Capsule",
+    "ConvexHull",
     "DahmError",
     "DahmWarning",
     "Manipulator",
     "Module",
+    "Mesh",
     "ObstacleGrid",
+    "Obstacles",
+    "Polygon",
     "Solution",
     "TraceStep",
     "distance",
+    "load_scene",
+    "plot",
     "evaluate",
     "real_targets",
     "reference",
@@ -34,3 +45,12 @@ __all__ = [
     "solve_batch",
 ]
 __version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    """`dahm.plot` on first use, without importing matplotlib at `import dahm`."""
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -182,8 +182,8 @@ def solve_chunk(m, targets: np.ndarray, obstacles, opts: dict, seeds: np.ndarray
     Arguments are those `solve_batch` checked."""
     if opts["method"] == "ga":
         return _ga_chunk(m, targets, obstacles, opts, seeds)
-    options = _core.Options(**opts)
-    return _core.solve_batch(m._core, targets, api._obstacles(obstacles), options, seeds, threads, first)
+    options = api.core_options(opts)
+    return _core.solve_batch(m._core, targets, api._obstacles(obstacles, opts["collision"]), options, seeds, threads, first)
 
 
 def _as_targets(targets, dim: int) -> np.ndarray:
@@ -222,13 +222,13 @@ def _as_seeds(seeds, k: int) -> np.ndarray:
 def _check_obstacles(m, frames: np.ndarray, obstacles, opts: dict) -> None:
     """The obstacles' type and dimension and the options' values, checked
     by the core on zero problems, so that nothing fails after work began."""
-    core_obstacles = api._obstacles(obstacles)
+    core_obstacles = api._obstacles(obstacles, opts["collision"])
     if opts["method"] == "ga":
         if len(frames):
             m._core.evaluate(frames[0], core_obstacles, np.zeros((0, m.n_modules), dtype=np.int64), opts["l"])
         return
     empty = np.zeros((0, m.dim + 1, m.dim + 1))
-    _core.solve_batch(m._core, empty, core_obstacles, _core.Options(**opts), np.zeros(0, dtype=np.uint64), 1, 0)
+    _core.solve_batch(m._core, empty, core_obstacles, api.core_options(opts), np.zeros(0, dtype=np.uint64), 1, 0)
 
 
 def _ga_chunk(m, targets, obstacles, opts, seeds) -> dict:

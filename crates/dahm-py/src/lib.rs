@@ -14,6 +14,7 @@ mod batch;
 mod grid;
 mod model;
 mod obstacles;
+mod scene;
 mod solve;
 
 pyo3::import_exception!(dahm.errors, DahmError);
@@ -68,6 +69,9 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<model::Module>()?;
     m.add_class::<model::Manipulator>()?;
     m.add_class::<grid::Grid>()?;
+    m.add_class::<scene::Scene>()?;
+    m.add_class::<scene::SceneIn>()?;
+    m.add_function(wrap_pyfunction!(scene::load_mesh_file, m)?)?;
     m.add_class::<solve::Options>()?;
     m.add_class::<solve::Solution>()?;
     m.add_function(wrap_pyfunction!(solve::distance, m)?)?;
