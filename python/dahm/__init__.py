@@ -8,6 +8,8 @@ frame without touching obstacles (Rust core, NumPy API).
     sol = dahm.solve(m, frames[0], grid)
 """
 
+from importlib.metadata import version as _version
+
 from . import reference
 from .api import distance, evaluate, real_targets, solve
 from .errors import DahmError
@@ -28,4 +30,5 @@ __all__ = [
     "reference",
     "solve",
 ]
-__version__ = "0.1.0"
+# The installed distribution's version (pyproject.toml), one source of truth.
+__version__ = _version("dahm")

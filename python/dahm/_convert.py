@@ -79,10 +79,22 @@ def as_real(value, name: str) -> np.ndarray:
 
 def as_matrix(value, name: str, dim: int) -> np.ndarray:
     """A (dim+1, dim+1) float64 array; rigidity is checked by the core."""
+    # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
+    shape = _shape(getattr(value, "A", value))
+    if len(shape) == 3 and shape[0] > 1 and shape[1:] == (dim + 1, dim + 1):
+        raise DahmError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(value, name)
     if g.shape != (dim + 1, dim + 1):
         raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
     return g
+
+
+def _shape(value) -> tuple[int, ...]:
+    """np.shape, or () for what has none (ragged or not array-like)."""
+    try:
+        return np.shape(value)
+    except (TypeError, ValueError):
+        return ()
 
 
 def as_float_array(value, name: str, ndim: int) -> np.ndarray:

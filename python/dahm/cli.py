@@ -1,32 +1,119 @@
-"""The `dahm` command: `dahm solve` (the main job), `dahm info`, `dahm bench`."""
+"""The `dahm` command: `dahm solve` (the main job), `dahm info`, `dahm bench`.
+
+Exit status: 0 on success; 1 when `dahm solve` found no collision-free
+answer (or the output pipe was closed early); 2 for a user error, reported as
+one line on stderr; 130 when interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import NoReturn
 
 import numpy as np
+import numpy.typing as npt
 
+from . import __version__
 from .api import MEANS, METHODS, distance, real_targets, solve
 from .errors import DahmError
 from .model import Manipulator
 from .obstacles import ObstacleGrid
-from .solution import Solution
+from .solution import STATUSES, Solution
+
+# The P- and S-fields are defined for an even number of cells n >= 32 per axis (docs/algorithm.md §4);
+# the P-field repeats every 10 cells, so n/2 a multiple of 10 puts the base where the paper has it.
+MIN_FIELD_DIVISIONS = 32
+FIELD_PERIOD = 20
+
+SOLVE_EPILOG = f"""\
+units:
+  Lengths (the target's x y z, L_min, L_max, the grid's half size h) are in the
+  manipulator's units: the paper's modules have links of 1/20, so 20 modules
+  reach from L_min = 1 to L_max = 1.5. Angles (theta; the rotation vector
+  rx ry rz, whose norm is the angle) are in radians. The printed error is the
+  distance D of docs/algorithm.md §1 with lengths divided by L_min.
+
+grid:
+  --field p|s builds the paper's field with the paper's cell size (4N cells
+  across [-L_max, L_max] for N modules), n rounded up to a multiple of 20
+  (at least 40) so that the base lies between the P-field's pluses: n cells
+  per axis over [-h, h]^d, h = n·L_max/(4N) (the paper's 20 modules: n = 80,
+  h = L_max = 1.5). --divisions n (even, >= 32) sets n instead, with h = L_max.
+
+status values:
+{chr(10).join(f"  {name:<11} {meaning}" for name, meaning in STATUSES.items())}
+
+exit status:
+  0 the answer is collision-free; 1 it is not (no collision-free answer was
+  found); 2 a user error.
+"""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error reported as one line on stderr."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _integer(lo: int) -> Callable[[str], int]:
+    """An argparse type: an integer >= lo."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo}, got {value}")
+        return value
+
+    return parse
 
 
 def _manipulator(kind: str, n: int) -> Manipulator:
     return Manipulator.vgt(n) if kind == "vgt" else Manipulator.rps(n)
 
 
-def _grid(field: str, m: Manipulator, n: int | None) -> ObstacleGrid | None:
+def field_size(m: Manipulator) -> tuple[int, float]:
+    """The default grid of `dahm solve`'s field for any number of modules N.
+
+    It keeps the paper's cell size (n = 4N cells over [-L_max, L_max], the
+    paper's n = 80 for N = 20) and rounds n up to a multiple of 20, at least
+    40: the fields need an even n >= 32, and with n/2 a multiple of 10 the
+    base lies between the P-field's pluses as in the paper (otherwise a plus
+    can cover module 1 and no configuration is collision-free). The case
+    space grows with n: h = n·L_max / (4N), which is L_max when 4N is already
+    a multiple of 20 and at least 40.
+
+    Parameters: m, the manipulator.
+    Returns: (n, h), the cells per axis and the half size of the case space.
+    """
+    n_paper = 4 * m.n_modules
+    n = max(2 * FIELD_PERIOD, -(-n_paper // FIELD_PERIOD) * FIELD_PERIOD)
+    return n, m.l_max * n / n_paper
+
+
+def _grid(field: str, m: Manipulator, divisions: int | None) -> ObstacleGrid | None:
     if field == "none":
         return None
-    divisions = n if n is not None else 4 * m.n_modules
+    if divisions is None:
+        n, half_size = field_size(m)
+    elif divisions < MIN_FIELD_DIVISIONS or divisions % 2:
+        raise DahmError(
+            f"--divisions must be an even number >= {MIN_FIELD_DIVISIONS} for the P- and S-fields, got {divisions}"
+        )
+    else:
+        n, half_size = divisions, m.l_max
     make = ObstacleGrid.p_field if field == "p" else ObstacleGrid.s_field
-    return make(dim=m.dim, n=divisions, half_size=m.l_max)
+    return make(dim=m.dim, n=n, half_size=half_size)
 
 
-def _pose(values: list[float], dim: int) -> np.ndarray:
+def _pose(values: list[float], dim: int) -> npt.NDArray[np.float64]:
     """2D: x y θ; 3D: x y z and a rotation vector rx ry rz (radians)."""
     want = 3 if dim == 2 else 6
     if len(values) != want:
@@ -45,12 +132,17 @@ def _pose(values: list[float], dim: int) -> np.ndarray:
     return g
 
 
-def _row(label: str, config: np.ndarray) -> str:
+def _row(label: str, config: npt.NDArray[np.int64]) -> str:
     return f"{label:<34}" + " ".join(f"{j + 1:>2}" for j in config)
 
 
 def print_steps(sol: Solution, limit: int) -> None:
-    """The step table of the paper's Table 1 (configurations printed j + 1)."""
+    """Prints the step table of the paper's Table 1 (configurations printed j + 1).
+
+    Parameters: sol, the solution whose trace is printed; limit, the most
+    steps to print (>= 0). A longer trace prints its first and last steps
+    (up to four of the last) and one line counting the steps left out.
+    """
     n = len(sol.config)
     print(f"{'step (module:)':<34}" + " ".join(f"{i + 1:>2}" for i in range(n)))
     rows = []
@@ -62,12 +154,26 @@ def print_steps(sol: Solution, limit: int) -> None:
             detail = f" (m_pos {s.m_pos + 1})"
         rows.append(_row(f"{k}- {s.step}{detail}", s.config))
     if len(rows) > limit:
-        head, tail = rows[: limit - 4], rows[-4:]
-        rows = head + [f"... {len(rows) - len(head) - len(tail)} steps not shown (--steps to see more)"] + tail
+        tail = min(4, limit // 2)
+        head = limit - tail
+        hidden = len(rows) - limit
+        rows = [*rows[:head], f"... {hidden} steps not shown (--steps to see more)", *rows[len(rows) - tail :]]
     print("\n".join(rows))
 
 
+def _check_plot_path(path: str) -> Path:
+    """The --plot file, checked before solving so that a typo costs no solve."""
+    p = Path(path)
+    if not p.parent.is_dir():
+        raise DahmError(f"--plot: folder {str(p.parent)!r} does not exist")
+    if p.is_dir():
+        raise DahmError(f"--plot: {path!r} is a folder; give a file name such as steps.png")
+    return p
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
+    """`dahm solve`: solves one problem and prints the steps; 0 when the answer is collision-free, else 1."""
+    plot = _check_plot_path(args.plot) if args.plot else None
     m = _manipulator(args.manipulator, args.modules)
     grid = _grid(args.field, m, args.divisions)
     if args.target is not None:
@@ -89,22 +195,30 @@ def cmd_solve(args: argparse.Namespace) -> int:
     print_steps(sol, args.steps)
     print()
     verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
-    print(f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
-          f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms")
-    if args.plot:
+    print(
+        f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
+        f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms"
+    )
+    if plot is not None:
         from .plot import draw_steps
 
-        draw_steps(m, sol, grid, target, path=args.plot)
-        print(f"wrote {args.plot}")
-    return 0
+        try:
+            draw_steps(m, sol, grid, target, path=plot)
+        except OSError as e:
+            raise DahmError(f"--plot: cannot write {str(plot)!r}: {e.strerror or e}") from None
+        print(f"wrote {plot}")
+    return 0 if sol.collision_free else 1
 
 
 def cmd_info(args: argparse.Namespace) -> int:
+    """`dahm info`: the paper's two manipulators and their module tables."""
     for kind in ("vgt", "rps"):
         m = _manipulator(kind, args.modules)
         mod = m.modules[0]
-        print(f"{m.n_modules}-module {'VGT (2D)' if kind == 'vgt' else '3-RPS (3D)'} manipulator: "
-              f"L_min = {m.l_min:.6g}, L_max = {m.l_max:.6g}, {m.n_configs} configurations")
+        print(
+            f"{m.n_modules}-module {'VGT (2D)' if kind == 'vgt' else '3-RPS (3D)'} manipulator: "
+            f"L_min = {m.l_min:.6g}, L_max = {m.l_max:.6g}, {m.n_configs} configurations"
+        )
         axes = "x y" if m.dim == 2 else "x y z"
         print(f"  module configurations (j + 1; end origin {axes}; rotation angle; radius):")
         for j in range(mod.n_configs):
@@ -118,33 +232,56 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """The benchmark runner shipped in the package (dahm.bench)."""
+    """`dahm bench`: the benchmark runner shipped in the package (dahm.bench)."""
     from . import bench
 
     args.parts = bench.check_parts(args.parts, tuple(bench.parts()), args.error)
-    return bench.run(args, "dahm bench " + " ".join(args.argv))
+    return int(bench.run(args, "dahm bench " + " ".join(args.argv)))
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="dahm", description="Obstacle avoidance for discretely actuated hyper-redundant manipulators.")
+    """The parser of the `dahm` command and its subcommands."""
+    p = _Parser(prog="dahm", description="Obstacle avoidance for discretely actuated hyper-redundant manipulators.")
+    p.add_argument("--version", action="version", version=f"dahm {__version__}")
     sub = p.add_subparsers(dest="command")
-    s = sub.add_parser("solve", help="solve one problem (default: the paper's VGT in the S-field, a seeded real target)")
-    s.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt")
-    s.add_argument("--modules", type=int, default=20, help="number of modules (default 20)")
-    s.add_argument("--field", choices=("p", "s", "none"), default="s")
-    s.add_argument("--divisions", type=int, default=None, help="grid divisions per axis (default 4 x modules)")
-    s.add_argument("--seed", type=int, default=7, help="seed of the target and of the solver (default 7, a problem that needs six escapes)")
-    s.add_argument("--target", type=float, nargs="+", metavar="V", help="explicit target: x y theta (2D) or x y z rx ry rz (3D)")
-    s.add_argument("--method", choices=METHODS, default="paper")
-    s.add_argument("--mean", choices=MEANS, default="module-means")
-    s.add_argument("--iterations", type=int, default=10)
-    s.add_argument("--weight", type=float, default=0.5)
-    s.add_argument("--max-loops", type=int, default=1000)
-    s.add_argument("--steps", type=int, default=40, help="most steps of the table to print")
+    s = sub.add_parser(
+        "solve",
+        help="solve one problem (default: the paper's VGT in the S-field, a seeded real target)",
+        description="Solve one problem and print its steps like the paper's Table 1 (configurations printed j + 1).",
+        epilog=SOLVE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    s.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules")
+    s.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    s.add_argument("--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or no obstacles (default s)")
+    s.add_argument(
+        "--divisions", type=int, default=None,
+        help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: see grid below)",
+    )
+    s.add_argument(
+        "--seed", type=_integer(0), default=7,
+        help="seed of the target and of the solver (default 7, a problem that needs six escapes)",
+    )
+    s.add_argument(
+        "--target", type=float, nargs="+", metavar="V",
+        help="explicit target: x y theta (2D) or x y z rx ry rz (3D); lengths in the manipulator's units, angles in radians",
+    )
+    s.add_argument(
+        "--method", choices=METHODS, default="paper",
+        help="suthakorn, two-by-two and iteration are inverse kinematics only (obstacles reported, not avoided)",
+    )
+    s.add_argument("--mean", choices=MEANS, default="module-means", help="the frame estimate of undecided modules")
+    s.add_argument("--iterations", type=_integer(0), default=10, help="reconfiguration iterations N_itr (default 10)")
+    s.add_argument(
+        "--weight", type=float, default=0.5,
+        help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
+    )
+    s.add_argument("--max-loops", type=_integer(1), default=1000, help="most passes of the loop (then loop-limit)")
+    s.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
     s.add_argument("--plot", metavar="PNG", help="draw the steps like the paper's Figure 4 (needs matplotlib)")
     s.set_defaults(run=cmd_solve)
     i = sub.add_parser("info", help="print the paper's two manipulators")
-    i.add_argument("--modules", type=int, default=20)
+    i.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
     i.set_defaults(run=cmd_info)
     b = sub.add_parser("bench", help="the paper's Table 2 and Figures 9-10, speed, and the methods beyond the paper")
     from . import bench
@@ -155,19 +292,45 @@ def parser() -> argparse.ArgumentParser:
     return p
 
 
+def _stdout_gone() -> None:
+    """Points stdout at /dev/null after the reader closed the pipe, so that
+    the interpreter's final flush does not raise BrokenPipeError again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout has no file descriptor (e.g. captured by a test)
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Runs the `dahm` command.
+
+    Parameters: argv, the arguments (default sys.argv[1:]); `dahm` alone,
+    or followed by options of `solve`, runs `dahm solve`.
+    Returns: the exit status (see the module docstring).
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     p = parser()
     commands = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices
-    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help")):
-        argv = ["solve", *argv]  # `dahm` alone, or with solve's options, solves
-    args = p.parse_args(argv)
-    args.argv = argv[1:]
+    if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
+        argv = ["solve", *argv]
     try:
-        return args.run(args)
+        args = p.parse_args(argv)
+        args.argv = argv[1:]
+        code = int(args.run(args))
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return code
+    except SystemExit as e:  # --help, --version, or a usage error already printed as one line
+        return e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
     except DahmError as e:
         print(f"dahm: error: {e}", file=sys.stderr)
         return 2
+    except BrokenPipeError:
+        _stdout_gone()
+        return 1
+    except KeyboardInterrupt:
+        print("dahm: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

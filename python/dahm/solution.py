@@ -2,12 +2,26 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
+
+if TYPE_CHECKING:
+    from . import _core
+
+# The values of Solution.status and what they mean (docs/algorithm.md §6).
+STATUSES = {
+    "ok": "the method finished; from the paper's loop: no module collides (inverse kinematics and the GA say ok"
+    " whether or not the answer collides)",
+    "no-escape": "the same module kept colliding and escaping stepped back past the base (collides)",
+    "loop-limit": "the loop ran max_loops passes (collides)",
+}
 
 
-def pose_errors(end_frame: np.ndarray, target: np.ndarray) -> tuple[float, float]:
+def pose_errors(end_frame: npt.NDArray[np.float64], target: npt.NDArray[np.float64]) -> tuple[float, float]:
     """(position error, angle error): the distance between the two origins
     (length units) and the rotation angle between the two frames (radians)."""
     from . import _core
@@ -20,40 +34,75 @@ def pose_errors(end_frame: np.ndarray, target: np.ndarray) -> tuple[float, float
     return float(np.linalg.norm(end_frame[:dim, dim] - target[:dim, dim])), float(angle)
 
 
-@dataclass(frozen=True)
+def _same(a: object, b: object) -> bool:
+    """Field equality: arrays element by element (shape and values), floats
+    with NaN equal to NaN (an unset error is NaN), the rest with ``==``."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.array_equal(np.asarray(a), np.asarray(b))
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
+        return True
+    return bool(a == b)
+
+
+@dataclass(frozen=True, eq=False)
 class TraceStep:
     """One step of the online algorithm [3.2] and the configuration after it.
 
     ``step`` is "inverse-kinematics", "first-collision", "escaping" or
     "reconfiguration"; ``m_col`` / ``m_pos`` are 0-based module indices or
     None where they do not apply. Items can also be read as ``step["m_col"]``.
+    Two steps are equal when all four items are (the configurations element
+    by element).
     """
 
     step: str
     m_col: int | None
     m_pos: int | None
-    config: np.ndarray
+    config: npt.NDArray[np.int64]
 
-    def __getitem__(self, key: str):
+    def __getitem__(self, key: str) -> Any:
         if key not in ("step", "m_col", "m_pos", "config"):
             raise KeyError(key)
         return getattr(self, key)
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, TraceStep):
+            return NotImplemented
+        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
 
-@dataclass(frozen=True)
+    def to_dict(self) -> dict[str, Any]:
+        """The step as a dict: ``step``, ``m_col``, ``m_pos`` (str, int or None)
+        and ``config`` (a new int64 array)."""
+        return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
+
+
+@dataclass(frozen=True, eq=False, repr=False)
 class Solution:
     """An answer of ``dahm.solve`` (docs/algorithm.md §6).
 
-    ``error`` is the normalised distance D from the end frame to the target;
-    ``position_error`` (length units) and ``angle_error`` (radians) are its
-    two parts, unnormalised. An answer that is not ``collision_free`` is
-    "unacceptable" [2.4]. ``reached`` is None unless ``solve`` was given a
-    ``tol``; then it says whether the answer is collision-free and within it.
-    ``evaluations`` counts the candidate end frames the method evaluated.
+    ``config`` holds one 0-based configuration index per module and
+    ``end_frame`` its end frame, in the manipulator's length units.
+    ``error`` is the normalised distance D from the end frame to the target
+    (lengths divided by L_min); ``position_error`` (length units) and
+    ``angle_error`` (radians) are its two parts, unnormalised. An answer
+    that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
+    of ``STATUSES``: "ok", "no-escape" or "loop-limit" (the last two only
+    from the paper's loop, and never collision-free); an inverse-kinematics
+    method always reports "ok", whether or not its answer collides.
+    ``loops`` counts the passes of the loop (first-collision checks),
+    ``online_seconds`` the time of the solve, ``evaluations`` the candidate
+    end frames the method evaluated. ``reached`` is None unless ``solve`` was
+    given a ``tol``; then it says whether the answer is collision-free and
+    within it. ``trace`` lists the steps (empty with ``trace=False``).
+
+    Two solutions are equal (``==``) when they hold the same answer: every
+    field but ``online_seconds`` agrees, arrays and trace element by element,
+    so the same problem solved twice with the same seed compares equal.
+    Solutions are not hashable (they hold arrays); they pickle.
     """
 
-    config: np.ndarray
-    end_frame: np.ndarray
+    config: npt.NDArray[np.int64]
+    end_frame: npt.NDArray[np.float64]
     error: float
     collision_free: bool
     status: str
@@ -67,8 +116,13 @@ class Solution:
     evaluations: int = 0
 
     @classmethod
-    def from_core(cls, s, method: str) -> Solution:
-        """The Python view of a core solution."""
+    def from_core(cls, s: _core.Solution, method: str) -> Solution:
+        """The Python view of a core solution.
+
+        Parameters: s, the solution of the Rust core; method, the name of
+        the method that produced it.
+        Returns: a new Solution holding the core's arrays.
+        """
         return cls(
             config=s.config,
             end_frame=s.end_frame,
@@ -87,4 +141,37 @@ class Solution:
 
     @property
     def acceptable(self) -> bool:
+        """Whether the answer is collision-free (the paper's "acceptable")."""
         return self.collision_free
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Solution):
+            return NotImplemented
+        return all(
+            _same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self) if f.name != "online_seconds"
+        )
+
+    def __repr__(self) -> str:
+        config = np.array2string(np.asarray(self.config), separator=" ", threshold=24, edgeitems=6, max_line_width=10**6)
+        return (
+            f"Solution(method={self.method!r}, status={self.status!r}, collision_free={self.collision_free}, "
+            f"error={self.error:.4g}, loops={self.loops}, config={config}, trace=<{len(self.trace)} steps>)"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as plain Python and NumPy values: floats, ints, bools,
+        str, None; ``config`` and ``end_frame`` as new arrays; ``trace`` as a
+        list of ``TraceStep.to_dict()``. ``Solution(**d)`` of the dict with
+        ``trace`` mapped back through ``TraceStep(**step)`` rebuilds an equal
+        solution."""
+        d: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "trace":
+                value = [step.to_dict() for step in value]
+            elif isinstance(value, np.ndarray):
+                value = np.array(value)
+            elif isinstance(value, np.generic):
+                value = value.item()
+            d[f.name] = value
+        return d

@@ -73,7 +73,9 @@ def need(module: str):
 def progress(iterable, desc: str, total: int | None = None):
     from tqdm import tqdm
 
-    return tqdm(iterable, desc=desc, total=total, file=sys.stderr, leave=False, dynamic_ncols=True, mininterval=1.0)
+    # Progress bars only on a terminal: a log or a pipe gets none.
+    return tqdm(iterable, desc=desc, total=total, file=sys.stderr, leave=False, dynamic_ncols=True, mininterval=1.0,
+                disable=not sys.stderr.isatty())
 
 
 def manipulator(dim: str):
