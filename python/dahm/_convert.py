@@ -8,6 +8,7 @@ import math
 import operator
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import DahmError
 
@@ -89,10 +90,10 @@ def as_matrix(value, name: str, dim: int) -> np.ndarray:
     return g
 
 
-def _shape(value) -> tuple[int, ...]:
+def _shape(value: npt.ArrayLike) -> tuple[int, ...]:
     """np.shape, or () for what has none (ragged or not array-like)."""
     try:
-        return np.shape(value)
+        return tuple(int(k) for k in np.shape(value))
     except (TypeError, ValueError):
         return ()
 

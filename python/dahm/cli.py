@@ -184,8 +184,15 @@ def cmd_solve(args: argparse.Namespace) -> int:
         target = frames[0]
         origin = f"real target, seed {args.seed}: configuration {' '.join(str(j + 1) for j in configs[0])}"
     sol = solve(
-        m, target, grid, method=args.method, iterations=args.iterations, weight=args.weight,
-        seed=args.seed, mean=args.mean, max_loops=args.max_loops,
+        m,
+        target,
+        grid,
+        method=args.method,
+        iterations=args.iterations,
+        weight=args.weight,
+        seed=args.seed,
+        mean=args.mean,
+        max_loops=args.max_loops,
     )
     field = {"p": "P-field", "s": "S-field", "none": "no obstacles"}[args.field]
     print(f"dahm solve: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}, method {args.method}")
@@ -251,29 +258,44 @@ def parser() -> argparse.ArgumentParser:
         epilog=SOLVE_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules")
-    s.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
-    s.add_argument("--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or no obstacles (default s)")
     s.add_argument(
-        "--divisions", type=int, default=None,
+        "--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules"
+    )
+    s.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    s.add_argument(
+        "--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or no obstacles (default s)"
+    )
+    s.add_argument(
+        "--divisions",
+        type=int,
+        default=None,
         help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: see grid below)",
     )
     s.add_argument(
-        "--seed", type=_integer(0), default=7,
+        "--seed",
+        type=_integer(0),
+        default=7,
         help="seed of the target and of the solver (default 7, a problem that needs six escapes)",
     )
     s.add_argument(
-        "--target", type=float, nargs="+", metavar="V",
-        help="explicit target: x y theta (2D) or x y z rx ry rz (3D); lengths in the manipulator's units, angles in radians",
+        "--target",
+        type=float,
+        nargs="+",
+        metavar="V",
+        help="explicit target: x y theta (2D) or x y z rx ry rz (3D): lengths in the manipulator's units, radians",
     )
     s.add_argument(
-        "--method", choices=METHODS, default="paper",
+        "--method",
+        choices=METHODS,
+        default="paper",
         help="suthakorn, two-by-two and iteration are inverse kinematics only (obstacles reported, not avoided)",
     )
     s.add_argument("--mean", choices=MEANS, default="module-means", help="the frame estimate of undecided modules")
     s.add_argument("--iterations", type=_integer(0), default=10, help="reconfiguration iterations N_itr (default 10)")
     s.add_argument(
-        "--weight", type=float, default=0.5,
+        "--weight",
+        type=float,
+        default=0.5,
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
     s.add_argument("--max-loops", type=_integer(1), default=1000, help="most passes of the loop (then loop-limit)")

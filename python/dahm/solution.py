@@ -152,7 +152,7 @@ class Solution:
         )
 
     def __repr__(self) -> str:
-        config = np.array2string(np.asarray(self.config), separator=" ", threshold=24, edgeitems=6, max_line_width=10**6)
+        config = np.array2string(np.asarray(self.config), threshold=24, edgeitems=6, max_line_width=10**6)
         return (
             f"Solution(method={self.method!r}, status={self.status!r}, collision_free={self.collision_free}, "
             f"error={self.error:.4g}, loops={self.loops}, config={config}, trace=<{len(self.trace)} steps>)"

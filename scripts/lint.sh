@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Every static check CI runs, in one command (from anywhere in the checkout):
+#   bash scripts/lint.sh
+# Needs cargo with rustfmt and clippy, and ruff and mypy (pip install -e '.[dev]').
+# Runs them all, then exits non-zero if any failed, naming them.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+
+failed=()
+check() {
+    echo "== $*"
+    "$@" || failed+=("$*")
+}
+
+check cargo fmt --all --check
+check cargo clippy --workspace --all-targets --quiet -- -D warnings
+check ruff check python tests
+check ruff format --check python tests
+check mypy
+
+if ((${#failed[@]})); then
+    printf 'lint: failed: %s\n' "${failed[@]}" >&2
+    exit 1
+fi
+echo "lint: all checks passed"
