@@ -48,15 +48,44 @@ def solve(
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
 
+    Units: lengths (the target's translation, tol[0]) are in the
+    manipulator's units, angles (tol[1]) in radians. The distance compared
+    and reported (`Solution.error`) is D of docs/algorithm.md §1 with lengths
+    divided by the manipulator's L_min.
+
+    Parameters:
+    m: the manipulator.
+    target: one (d+1, d+1) rigid frame (a NumPy array or nested lists); a
+    stack of several poses is an error, not its first.
+    obstacles: the grid to avoid, or None.
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
     obstacles ignored but reported), "paper" (docs/algorithm.md §6),
     "multi-module" (the paper's loop with `k` pending modules per search, §10)
-    or "ga" (the genetic algorithm baseline, §7: F = D + weight·C*;
-    iterations, mean and max_loops do not apply).
+    or "ga" (the genetic algorithm baseline, §7; iterations, mean and
+    max_loops do not apply).
+    iterations: N_itr, the iterations of the reconfiguration step.
+    weight: W >= 0, the price of a collision. Escaping chooses the posterior
+    module's configuration of least E = D + W·COL, COL being 1 while the
+    colliding module still collides; the GA minimises F = D + W·C*, C* the
+    number of occupied cells the modules cover. A larger weight trades
+    accuracy for clearance; 0 ignores the obstacles in that choice.
+    seed: the seed of the method's random draws (same seed, same answer).
+    mean: the frame estimate of undecided modules, "module-means" or
+    "workspace-mean" (§3).
+    max_loops: the most passes of the loop before status "loop-limit".
+    L: the length weighting the angle in D (not normalised).
     k: pending modules per search of "multi-module" (2 <= k <= N; 2 is "paper").
     tol: (position, angle) in length units and radians; the solution's
     `reached` is then whether it is collision-free and within both.
     trace: keep the steps in `Solution.trace` (False keeps none).
+
+    Returns: a Solution. Its status is "ok" (for the paper's loop: no
+    module collides), "no-escape" (the same module kept colliding and
+    escaping stepped back past the base) or "loop-limit" (max_loops passes);
+    the inverse-kinematics methods and the GA always say "ok", so read
+    `collision_free` to know whether the answer avoids the obstacles.
+
+    Raises: DahmError naming the argument for bad input.
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -96,15 +125,27 @@ def solve(
 
 
 def real_targets(m: Manipulator, obstacles: ObstacleGrid | None, count: int, seed: int = 0):
-    """`count` real targets (SPEC 8): end frames of random collision-free
-    configurations, drawn from one generator. Returns (frames, configs)."""
+    """`count` real targets (docs/algorithm.md §8): end frames of random
+    collision-free configurations, drawn from one generator seeded by `seed`.
+
+    Returns: (frames, configs), a (count, d+1, d+1) float64 array of end
+    frames and the (count, N) int64 configurations that reach them.
+    Raises: DahmError for bad arguments, or when the obstacles leave no
+    collision-free configuration.
+    """
     m = _manipulator(m)
     return m._core.real_targets(_obstacles(obstacles), cv.as_int(count, "count"), cv.as_seed(seed))
 
 
 def evaluate(m: Manipulator, target, configs, obstacles: ObstacleGrid | None = None, L: float = 0.1):
     """For a (P, N) batch of configurations: the normalised distance D of each
-    end frame to `target` and C* (0 without obstacles), in one core call."""
+    end frame to `target` (lengths divided by L_min) and C*, the number of
+    occupied cells covered by its modules (0 without obstacles), in one core
+    call.
+
+    Returns: (D, C*), two float64 arrays of length P.
+    Raises: DahmError naming the argument for bad input.
+    """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
@@ -112,7 +153,12 @@ def evaluate(m: Manipulator, target, configs, obstacles: ObstacleGrid | None = N
 
 
 def distance(g1, g2, L: float = 0.1) -> float:
-    """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ the angle of R1ᵀR2 (not normalised)."""
+    """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ in radians the rotation angle
+    of R1ᵀR2, lengths in the frames' units (not normalised).
+
+    Returns: the distance (float). Raises: DahmError naming the argument for
+    bad input (e.g. frames of different dimensions).
+    """
     a = cv.as_array(g1, "g1")
     dim = a.shape[0] - 1 if a.ndim == 2 and a.shape[0] in (3, 4) else 2
     return _core.distance(dim, cv.as_matrix(g1, "g1", dim), cv.as_matrix(g2, "g2", dim), cv.as_float(L, "L", 0.0))

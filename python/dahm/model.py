@@ -36,12 +36,46 @@ class Module:
 
     @classmethod
     def vgt(cls, link=PAPER_LINK, ad=PAPER_STATES, ac=PAPER_STATES, bc=PAPER_STATES) -> Module:
-        """The planar VGT module [1]; actuators AD, AC, BC (SPEC 2)."""
+        """The planar variable-geometry-truss module [1] (docs/algorithm.md §2).
+
+        Two fixed links AB (the base) and CD (the top) of length `link`, and
+        three actuated links AD, AC and BC. The base frame has its origin at
+        the midpoint of AB and x along A→B; C lies on the left of A→B, D on
+        the side of AC away from B; the end frame has its origin at the
+        midpoint of CD and x along D→C.
+
+        Parameters: link, the length of AB and CD; ad, ac, bc, the discrete
+        lengths (states) of each actuator, any number each (sorted; positive
+        and distinct). Lengths are in the manipulator's units. Configurations
+        number the states in mixed radix, AD most significant: the paper's two
+        states each give 8 configurations.
+        Returns: the module. Raises DahmError for bad lengths or for states
+        that cannot close a triangle.
+        """
         return cls(_core.Module.vgt(cv.as_float(link, "link"), _states(ad, "ad"), _states(ac, "ac"), _states(bc, "bc")))
 
     @classmethod
     def rps(cls, a=PAPER_LINK, b=PAPER_LINK, legs=(PAPER_STATES,) * 3) -> Module:
-        """The spatial 3-RPS module (Fig. 8); legs 1, 2, 3 (SPEC 2)."""
+        """The spatial 3-RPS parallel module (Fig. 8, docs/algorithm.md §2).
+
+        The base corners A1, A2, A3 lie on a circle of radius `a` (the base
+        circumradius) at 0°, 120° and 240° about z, A1 on the x axis; the
+        moving plate is an equilateral triangle B1 B2 B3 of circumradius `b`.
+        Leg i joins A_i to B_i through a revolute joint at A_i whose axis is
+        parallel to the opposite side of the base triangle, so the leg stays
+        in the vertical plane through z and A_i; a spherical joint sits at B_i.
+        The plate is assembled above the base. The end frame has its origin at
+        the plate's centroid, z normal to the plate ((B2 - B1) × (B3 - B1)) and
+        x from the centroid towards B1. With a = b and equal legs of length l
+        the module is a pure translation by l along z.
+
+        Parameters: a, b, the circumradii (manipulator's units); legs, the
+        discrete lengths (states) of legs 1, 2 and 3, any number each (sorted;
+        positive and distinct). Configurations number the states in mixed
+        radix, leg 1 most significant: the paper's two states each give 8.
+        Returns: the module. Raises DahmError for bad lengths or a plate that
+        cannot be assembled.
+        """
         legs = cv.as_sequence(legs, "legs")
         if len(legs) != 3:
             raise DahmError(f"legs must give the states of 3 legs, got {len(legs)}")

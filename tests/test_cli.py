@@ -1,0 +1,268 @@
+"""The `dahm` command as a user meets it: help, version, errors, exit status, pipes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import dahm
+from dahm import cli
+from dahm.cli import main
+
+
+def run_dahm(*args: str, **kw: object) -> subprocess.CompletedProcess[str]:
+    """`python -m dahm ...` in a child process (exit status and pipes are real)."""
+    return subprocess.run([sys.executable, "-m", "dahm", *args], capture_output=True, text=True, timeout=300, **kw)
+
+
+def table_rows(out: str) -> list[str]:
+    """The step rows of `dahm solve`'s table (numbered "k- step ...")."""
+    return [line for line in out.splitlines() if line.split("-", 1)[0].isdigit()]
+
+
+# ----------------------------------------------------------------- version and help
+
+
+def test_version(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"dahm {dahm.__version__}"
+
+
+def test_solve_help_states_units_statuses_and_methods(capsys):
+    assert main(["solve", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "radians" in out and "manipulator's units" in out
+    for status in dahm.solution.STATUSES:
+        assert f"\n  {status} " in out
+    for method in dahm.api.METHODS:  # --method choices come from the API
+        assert method in out
+    assert "h = n·L_max/(4N)" in out  # how the grid follows from the number of modules
+    assert "exit status" in out
+
+
+def test_method_choices_follow_dahm_methods(monkeypatch, capsys):
+    monkeypatch.setattr(cli, "METHODS", (*dahm.api.METHODS, "future-method"))
+    assert main(["solve", "--help"]) == 0
+    assert "future-method" in capsys.readouterr().out
+
+
+# ----------------------------------------------------------------- the step table
+
+
+def default_problem():
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 1, 7)
+    return m, frames[0], grid
+
+
+def test_steps_2_prints_two_steps(capsys):
+    total = len(dahm.solve(*default_problem(), seed=7).trace)
+    assert main(["solve", "--steps", "2"]) == 0
+    out = capsys.readouterr().out
+    rows = table_rows(out)
+    assert len(rows) == 2
+    assert rows[0].startswith("1- inverse-kinematics")
+    assert rows[1].startswith(f"{total}- first-collision (none)")
+    (hidden,) = [line for line in out.splitlines() if line.startswith("...")]
+    assert hidden.startswith(f"... {total - 2} steps not shown")
+
+
+@pytest.mark.parametrize("limit", [0, 1, 3, 5, 8])
+def test_steps_limit_is_the_number_of_rows(capsys, limit):
+    total = len(dahm.solve(*default_problem(), seed=7).trace)
+    assert total > 8
+    assert main(["--steps", str(limit)]) == 0
+    out = capsys.readouterr().out
+    rows = table_rows(out)
+    assert len(rows) == limit
+    numbers = [int(r.split("-", 1)[0]) for r in rows]
+    assert numbers == sorted(set(numbers))  # no step printed twice
+    if limit >= 2:
+        assert numbers[0] == 1 and numbers[-1] == total
+    assert f"... {total - limit} steps not shown" in out
+
+
+def test_all_steps_print_without_an_ellipsis(capsys):
+    assert main(["--steps", "1000"]) == 0
+    out = capsys.readouterr().out
+    assert len(table_rows(out)) == len(dahm.solve(*default_problem(), seed=7).trace)
+    assert "not shown" not in out
+
+
+# ----------------------------------------------------------------- any number of modules
+
+
+@pytest.mark.parametrize("manipulator", ["vgt", "rps"])
+@pytest.mark.parametrize("field", ["p", "s"])
+@pytest.mark.parametrize("modules", [1, 2, 5, 7, 12, 13, 33])
+def test_any_number_of_modules_solves(capsys, manipulator, field, modules):
+    code = main(["--manipulator", manipulator, "--field", field, "--modules", str(modules), "--steps", "0"])
+    out = capsys.readouterr()
+    assert code in (0, 1), out.err
+    assert out.err == ""
+    assert f"{modules}-module {manipulator.upper()}" in out.out
+    assert "status " in out.out
+
+
+@pytest.mark.parametrize("modules", [1, 5, 8, 10, 20, 33])
+def test_field_size_keeps_the_paper_cell_size(modules):
+    m = dahm.Manipulator.vgt(modules)
+    n, h = cli.field_size(m)
+    assert n % 20 == 0 and n >= 40 and n >= 4 * modules
+    assert 2 * h / n == pytest.approx(2 * m.l_max / (4 * modules))  # the paper's cell: 4N cells over 2 L_max
+    if modules == 20:
+        assert (n, h) == (80, pytest.approx(1.5))
+
+
+def test_divisions_are_checked(capsys):
+    assert main(["--divisions", "31"]) == 2
+    assert "--divisions must be an even number >= 32" in capsys.readouterr().err
+    assert main(["--divisions", "40", "--modules", "10", "--steps", "0"]) in (0, 1)
+
+
+# ----------------------------------------------------------------- user errors: one line, exit 2
+
+
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["--modules", "0"], "--modules: must be >= 1"),
+        (["--modules", "five"], "--modules: expected an integer"),
+        (["--steps", "-1"], "--steps: must be >= 0"),
+        (["--method", "nope"], "--method: invalid choice"),
+        (["--target", "1", "2"], "--target takes 3 numbers"),
+        (["--weight", "-1"], "weight must be a finite number >= 0"),
+        (["--bogus"], "unrecognized arguments: --bogus"),
+        (["bench", "--parts", "nope"], "unknown part(s) nope"),
+    ],
+)
+def test_user_errors_are_one_line(capsys, argv, says):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert says in err
+    assert len(err.strip().splitlines()) == 1, err
+
+
+def test_plot_into_a_missing_folder_is_a_one_line_error(tmp_path, capsys):
+    path = tmp_path / "no-such-folder" / "steps.png"
+    assert main(["--plot", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == f"dahm: error: --plot: folder {str(path.parent)!r} does not exist"
+    assert not path.parent.exists()
+
+
+def test_plot_onto_a_folder_is_an_error(tmp_path, capsys):
+    assert main(["--plot", str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+
+
+def test_plot_writes_the_file(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    path = tmp_path / "steps.png"
+    assert main(["--plot", str(path), "--steps", "0", "--modules", "6"]) == 0
+    assert f"wrote {path}" in capsys.readouterr().out
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_user_error_in_a_child_process_has_no_traceback(tmp_path):
+    r = run_dahm("solve", "--plot", str(tmp_path / "missing" / "x.png"))
+    assert r.returncode == 2
+    assert r.stdout == ""
+    assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
+
+
+# ----------------------------------------------------------------- exit status and pipes
+
+
+def test_exit_status_is_1_without_a_collision_free_answer(capsys):
+    # The default problem needs seven passes of the loop: one pass ends at the loop limit, colliding.
+    assert main(["--max-loops", "1"]) == 1
+    assert "status loop-limit; UNACCEPTABLE" in capsys.readouterr().out
+
+
+def test_exit_status_in_a_child_process():
+    assert run_dahm("solve", "--steps", "0").returncode == 0
+    r = run_dahm("solve", "--max-loops", "1", "--steps", "0")
+    assert r.returncode == 1 and "UNACCEPTABLE" in r.stdout and r.stderr == ""
+
+
+def test_a_closed_pipe_ends_quietly():
+    # The reader is gone before dahm writes anything, as with `dahm solve | head -0`.
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "dahm", "solve", "--steps", "1000"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait(timeout=300) == 1
+    assert err == ""
+
+
+def test_piping_into_head_ends_quietly():
+    r = subprocess.run(
+        f"{sys.executable} -m dahm solve --steps 1000 | head -n 1",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.stdout.startswith("dahm solve: 20-module VGT")
+    assert r.stdout.count("\n") == 1
+    assert "Error" not in r.stderr and "Traceback" not in r.stderr
+
+
+# ----------------------------------------------------------------- dahm bench
+
+
+def test_bench_writes_under_out(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("tqdm")
+    out = tmp_path / "results"
+    argv = ["bench", "--quick", "--parts", "table2", "--targets", "1", "--out", str(out)]
+    assert main(argv) == 0
+    assert {p.name for p in out.iterdir()} >= {"summary.md", "table2.md", "raw.json"}
+    assert "--out" in (out / "summary.md").read_text()
+
+
+def test_bench_default_output_is_a_new_folder_in_the_working_directory(tmp_path, monkeypatch, capsys):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("tqdm")
+    package = Path(dahm.__file__).parent
+    before = set(package.rglob("*"))
+    monkeypatch.chdir(tmp_path)
+    assert main(["bench", "--quick", "--parts", "table2", "--targets", "1"]) == 0
+    (made,) = tmp_path.iterdir()
+    assert made.name.startswith("dahm-bench-") and (made / "summary.md").is_file()
+    assert {p for p in package.rglob("*") if "__pycache__" not in p.parts} <= before
+
+
+class Stream:
+    """A stand-in for sys.stderr that is, or is not, a terminal."""
+
+    def __init__(self, tty: bool):
+        self.tty = tty
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, text: str) -> int:
+        return len(text)
+
+    def flush(self) -> None:
+        pass
+
+
+@pytest.mark.parametrize("tty", [False, True])
+def test_progress_bars_only_on_a_terminal(monkeypatch, tty):
+    pytest.importorskip("tqdm")
+    from dahm.bench.common import progress
+
+    monkeypatch.setattr(sys, "stderr", Stream(tty))
+    assert progress(range(3), "x").disable is (not tty)
