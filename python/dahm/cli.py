@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import textwrap
 from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
@@ -29,6 +30,11 @@ from .solution import STATUSES, Solution
 MIN_FIELD_DIVISIONS = 32
 FIELD_PERIOD = 20
 
+STATUS_HELP = "\n".join(
+    textwrap.fill(text, 78, initial_indent=f"  {name:<11} ", subsequent_indent=" " * 14)
+    for name, text in STATUSES.items()
+)
+
 SOLVE_EPILOG = f"""\
 units:
   Lengths (the target's x y z, L_min, L_max, the grid's half size h) are in the
@@ -45,7 +51,7 @@ grid:
   h = L_max = 1.5). --divisions n (even, >= 32) sets n instead, with h = L_max.
 
 status values:
-{chr(10).join(f"  {name:<11} {meaning}" for name, meaning in STATUSES.items())}
+{STATUS_HELP}
 
 exit status:
   0 the answer is collision-free; 1 it is not (no collision-free answer was
