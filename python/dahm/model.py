@@ -1,4 +1,4 @@
-"""Modules and manipulators (SPEC 2, 3): thin wrappers of the Rust core."""
+"""Modules and manipulators (docs/algorithm.md §2, §3): thin wrappers of the Rust core."""
 
 from __future__ import annotations
 
@@ -130,7 +130,7 @@ class Module:
 
 
 class Manipulator:
-    """A chain of modules of one dimension on a fixed base (SPEC 3)."""
+    """A chain of modules of one dimension on a fixed base (docs/algorithm.md §3)."""
 
     __slots__ = ("_core", "_modules")
 
