@@ -8,6 +8,8 @@ frame without touching obstacles (Rust core, NumPy API).
     sol = dahm.solve(m, frames[0], grid)
 """
 
+from importlib.metadata import version as _version
+
 from . import reference
 from .api import METHODS, distance, evaluate, real_targets, solve
 from .batch import Batch, solve_batch
@@ -44,7 +46,8 @@ __all__ = [
     "solve",
     "solve_batch",
 ]
-__version__ = "0.1.0"
+# The installed distribution's version (pyproject.toml), one source of truth.
+__version__ = _version("dahm")
 
 
 def __getattr__(name: str):

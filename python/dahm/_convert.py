@@ -8,6 +8,7 @@ import math
 import operator
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import DahmError
 
@@ -88,6 +89,10 @@ def unwrap_pose(value):
 def as_matrix(value, name: str, dim: int) -> np.ndarray:
     """A (dim+1, dim+1) float64 array from an array or an object with `.A`;
     rigidity is checked by the core."""
+    # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
+    shape = _shape(getattr(value, "A", value))
+    if len(shape) == 3 and shape[0] > 1 and shape[1:] == (dim + 1, dim + 1):
+        raise DahmError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(unwrap_pose(value), name)
     if g.shape != (dim + 1, dim + 1):
         raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
@@ -109,6 +114,14 @@ def as_points(value, name: str, dims=(2, 3)) -> np.ndarray:
         want = " or ".join(f"(K, {d})" for d in dims)
         raise DahmError(f"{name} must be an array of points of shape {want}, got shape {a.shape}")
     return a
+
+
+def _shape(value: npt.ArrayLike) -> tuple[int, ...]:
+    """np.shape, or () for what has none (ragged or not array-like)."""
+    try:
+        return tuple(int(k) for k in np.shape(value))
+    except (TypeError, ValueError):
+        return ()
 
 
 def as_float_array(value, name: str, ndim: int) -> np.ndarray:

@@ -84,11 +84,32 @@ def solve(
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
 
+    Units: lengths (the target's translation, tol[0]) are in the
+    manipulator's units, angles (tol[1]) in radians. The distance compared
+    and reported (`Solution.error`) is D of docs/algorithm.md §1 with lengths
+    divided by the manipulator's L_min.
+
+    Parameters:
+    m: the manipulator.
+    target: one (d+1, d+1) rigid frame (a NumPy array or nested lists); a
+    stack of several poses is an error, not its first.
+    obstacles: the grid to avoid, or None.
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
     obstacles ignored but reported), "paper" (docs/algorithm.md §6),
     "multi-module" (the paper's loop with `k` pending modules per search, §10)
-    or "ga" (the genetic algorithm baseline, §7: F = D + weight·C*;
-    iterations, mean and max_loops do not apply).
+    or "ga" (the genetic algorithm baseline, §7; iterations, mean and
+    max_loops do not apply).
+    iterations: N_itr, the iterations of the reconfiguration step.
+    weight: W >= 0, the price of a collision. Escaping chooses the posterior
+    module's configuration of least E = D + W·COL, COL being 1 while the
+    colliding module still collides; the GA minimises F = D + W·C*, C* the
+    number of occupied cells the modules cover. A larger weight trades
+    accuracy for clearance; 0 ignores the obstacles in that choice.
+    seed: the seed of the method's random draws (same seed, same answer).
+    mean: the frame estimate of undecided modules, "module-means" or
+    "workspace-mean" (§3).
+    max_loops: the most passes of the loop before status "loop-limit".
+    L: the length weighting the angle in D (not normalised).
     k: pending modules per search of "multi-module" (2 <= k <= N; 2 is "paper").
     tol: (position, angle) in length units and radians; the solution's
     `reached` is then whether it is collision-free and within both.
@@ -99,6 +120,16 @@ def solve(
     of its corners, meets a shape; needs an Obstacles; docs/algorithm.md §13).
     It decides first collision, escaping's COL, the GA's penalty and
     `collision_free`.
+
+    Returns: a Solution. Its status (`dahm.solution.STATUSES`,
+    docs/algorithm.md §6.9) is "ok" only for a collision-free answer;
+    "collides" for an answer that collides (inverse kinematics only, the GA,
+    refine without a collision-free find); the paper's loop ends in
+    "no-escape" (the same module kept colliding and escaping stepped back
+    past the base) or "loop-limit" (max_loops passes); exhaustive proves
+    "infeasible" when no configuration is collision-free.
+
+    Raises: DahmError naming the argument for bad input.
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -181,7 +212,11 @@ def real_targets(m: Manipulator, obstacles, count: int, seed: int = 0, *, collis
 
     obstacles: a dahm.ObstacleGrid, a dahm.Obstacles or None.
     collision: "grid" or "exact" (free bodies; needs an Obstacles).
-    Returns (frames, configs)."""
+    Returns: (frames, configs), a (count, d+1, d+1) float64 array of end
+    frames and the (count, N) int64 configurations that reach them.
+    Raises: DahmError for bad arguments, or when the obstacles leave no
+    collision-free configuration.
+    """
     m = _manipulator(m)
     return m._core.real_targets(_obstacles(obstacles, collision), cv.as_int(count, "count"), cv.as_seed(seed))
 
@@ -190,7 +225,11 @@ def evaluate(m: Manipulator, target, configs, obstacles=None, L: float = 0.1, *,
     """For a (P, N) batch of configurations: the normalised distance D of each
     end frame to `target` and the obstacles' penalty (C* on a grid, 0 without
     obstacles; with collision="exact" the occupied grid cells met by colliding
-    bodies, 0 exactly when every body is free), in one core call."""
+    bodies, 0 exactly when every body is free), in one core call.
+
+    Returns: (D, penalty), two float64 arrays of length P.
+    Raises: DahmError naming the argument for bad input.
+    """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
@@ -198,7 +237,12 @@ def evaluate(m: Manipulator, target, configs, obstacles=None, L: float = 0.1, *,
 
 
 def distance(g1, g2, L: float = 0.1) -> float:
-    """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ the angle of R1ᵀR2 (not normalised)."""
+    """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ in radians the rotation angle
+    of R1ᵀR2, lengths in the frames' units (not normalised).
+
+    Returns: the distance (float). Raises: DahmError naming the argument for
+    bad input (e.g. frames of different dimensions).
+    """
     a = cv.as_array(g1, "g1")
     dim = a.shape[0] - 1 if a.ndim == 2 and a.shape[0] in (3, 4) else 2
     return _core.distance(dim, cv.as_matrix(g1, "g1", dim), cv.as_matrix(g2, "g2", dim), cv.as_float(L, "L", 0.0))

@@ -386,7 +386,8 @@ def _check_options(r: _Reader, o: dict, obstacles) -> None:
 
 def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
     """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
-    steps and the verdict, and draws the answer when asked."""
+    steps and the verdict, and draws the answer when asked; 0 when the
+    answer is collision-free, else 1."""
     from .cli import print_steps
 
     try:
@@ -411,4 +412,4 @@ def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
         ax = draw(m, sol.config, scene.obstacles, scene.target, title=f"{scene.path.name}: error {sol.error:.4f}")
         save(ax, plot)
         print(f"wrote {plot}")
-    return 0
+    return 0 if sol.collision_free else 1
