@@ -80,7 +80,7 @@ def _table_data(name: str):
     raise KeyError(name)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def module_pair(spec) -> Pair:
     kind = spec[0]
     if kind == "vgt":
@@ -130,11 +130,36 @@ MANIPULATOR_SPECS = {
     "vgt7": (VGT_PAPER,) * 7,
     "vgt11": (VGT_PAPER,) * 11,
     "rps11": (RPS_PAPER,) * 11,
-    "vgt-dissimilar": (VGT_PAPER, VGT_WIDE, VGT_MIXED, VGT_PAPER, VGT_ONE_STATE, VGT_WIDE, VGT_MIXED,
-                       VGT_PAPER, VGT_THREE, VGT_WIDE, VGT_PAPER, VGT_MIXED, VGT_PAPER, VGT_WIDE,
-                       VGT_ONE_STATE, VGT_PAPER, VGT_THREE),
-    "rps-dissimilar": (RPS_PAPER, RPS_SMALL_PLATE, RPS_THREE, RPS_PAPER, RPS_SMALL_PLATE, RPS_PAPER,
-                       RPS_THREE, RPS_SMALL_PLATE, RPS_PAPER),
+    "vgt-dissimilar": (
+        VGT_PAPER,
+        VGT_WIDE,
+        VGT_MIXED,
+        VGT_PAPER,
+        VGT_ONE_STATE,
+        VGT_WIDE,
+        VGT_MIXED,
+        VGT_PAPER,
+        VGT_THREE,
+        VGT_WIDE,
+        VGT_PAPER,
+        VGT_MIXED,
+        VGT_PAPER,
+        VGT_WIDE,
+        VGT_ONE_STATE,
+        VGT_PAPER,
+        VGT_THREE,
+    ),
+    "rps-dissimilar": (
+        RPS_PAPER,
+        RPS_SMALL_PLATE,
+        RPS_THREE,
+        RPS_PAPER,
+        RPS_SMALL_PLATE,
+        RPS_PAPER,
+        RPS_THREE,
+        RPS_SMALL_PLATE,
+        RPS_PAPER,
+    ),
     "vgt-three6": (VGT_THREE,) * 6,
     "rps-three6": (RPS_THREE,) * 6,
     "vgt-three12": (VGT_THREE,) * 12,
@@ -147,7 +172,7 @@ MANIPULATOR_SPECS = {
 }
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def manipulator(name: str) -> Pair:
     specs = MANIPULATOR_SPECS[name]
     pairs = [module_pair(s) for s in specs]
@@ -155,7 +180,7 @@ def manipulator(name: str) -> Pair:
 
 
 # ------------------------------------------------------------------------------ grids
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def field(kind: str, dim: int, n: int = PAPER_N, half_size: float = PAPER_H) -> Pair:
     """kind: "p", "s" or "empty"."""
     method = {"p": "p_field", "s": "s_field", "empty": "empty"}[kind]

@@ -18,8 +18,17 @@ import pytest
 import dahm
 import dahm.batch as batch_module
 
-FIELDS = ("error", "position_error", "angle_error", "collision_free", "status", "loops", "evaluations",
-          "reached", "method")
+FIELDS = (
+    "error",
+    "position_error",
+    "angle_error",
+    "collision_free",
+    "status",
+    "loops",
+    "evaluations",
+    "reached",
+    "method",
+)
 
 
 @functools.cache
@@ -56,8 +65,16 @@ def assert_batch_is_solves(batch, m, frames, grid, seeds, **options):
 
 
 def same_columns(a: dahm.Batch, b: dahm.Batch) -> bool:
-    names = ("configs", "errors", "position_errors", "angle_errors", "collision_free", "status_codes", "loops",
-             "evaluations")
+    names = (
+        "configs",
+        "errors",
+        "position_errors",
+        "angle_errors",
+        "collision_free",
+        "status_codes",
+        "loops",
+        "evaluations",
+    )
     return all(np.array_equal(getattr(a, n), getattr(b, n)) for n in names)
 
 
@@ -78,7 +95,9 @@ def test_thread_count_and_chunking_change_nothing():
     base = dahm.solve_batch(m, frames, grid, threads=1, max_loops=50)
     for threads, chunk in ((2, None), (3, 1), (1, 4), (None, 100)):
         assert same_columns(dahm.solve_batch(m, frames, grid, threads=threads, chunk_size=chunk, max_loops=50), base)
-    assert np.array_equal(base.errors, [dahm.solve(m, f, grid, seed=k, max_loops=50).error for k, f in enumerate(frames)])
+    assert np.array_equal(
+        base.errors, [dahm.solve(m, f, grid, seed=k, max_loops=50).error for k, f in enumerate(frames)]
+    )
 
 
 def test_traces_on_demand():
@@ -188,8 +207,9 @@ def test_thread_pool_executor_gives_the_local_answers():
 
 
 def run_script(code: str, timeout: float = 240) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=timeout
+    )
 
 
 def test_forked_processes_get_their_own_worker_threads():
@@ -225,8 +245,9 @@ def test_ctrl_c_stops_a_long_batch():
             sys.exit(0)
         print("finished", flush=True)
     """
-    p = subprocess.Popen([sys.executable, "-c", textwrap.dedent(script)], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
     try:
         assert p.stdout.readline().strip() == "start"
         time.sleep(2.0)  # well into the batch
@@ -249,7 +270,8 @@ def test_dask_local_cluster_gives_the_local_answers():
     local = dahm.solve_batch(m, frames, grid, max_loops=50, trace=True)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
-            remote = dahm.solve_batch(m, frames, grid, executor=client.get_executor(), threads=1, chunk_size=6,
-                                      max_loops=50, trace=True)
+            remote = dahm.solve_batch(
+                m, frames, grid, executor=client.get_executor(), threads=1, chunk_size=6, max_loops=50, trace=True
+            )
     assert same_columns(local, remote)
     assert_same(remote[11], local[11], "problem 11")

@@ -16,9 +16,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import dahm
-from dahm import DahmError
-
 from conftest import W, frame, rot2, rot3
+from dahm import DahmError
 
 M2 = dahm.Manipulator.vgt(5)
 M3 = dahm.Manipulator.rps(4)
@@ -111,15 +110,31 @@ def test_nearly_rigid_target_is_accepted():
         None,
         "occupancy",
     ],
-    ids=["1d", "4d", "0d", "non-square", "non-cube", "odd-n", "odd-n-3d", "empty", "int", "float", "uint8",
-         "none", "string"],
+    ids=[
+        "1d",
+        "4d",
+        "0d",
+        "non-square",
+        "non-cube",
+        "odd-n",
+        "odd-n-3d",
+        "empty",
+        "int",
+        "float",
+        "uint8",
+        "none",
+        "string",
+    ],
 )
 def test_bad_occupancy(occupancy):
     raises(lambda: dahm.ObstacleGrid(occupancy, 1.0), r"occupancy")
 
 
-@pytest.mark.parametrize("half_size", [0.0, -1.0, np.nan, np.inf, -np.inf, "abc", None, 10**400],
-                         ids=["0", "-1", "nan", "inf", "-inf", "string", "none", "10**400"])
+@pytest.mark.parametrize(
+    "half_size",
+    [0.0, -1.0, np.nan, np.inf, -np.inf, "abc", None, 10**400],
+    ids=["0", "-1", "nan", "inf", "-inf", "string", "none", "10**400"],
+)
 def test_bad_half_size(half_size):
     occ = np.zeros((4, 4), dtype=bool)
     raises(lambda: dahm.ObstacleGrid(occ, half_size), r"half_size")
@@ -302,8 +317,19 @@ def test_vgt_that_cannot_close(kw):
 
 @pytest.mark.parametrize("actuator", ["ad", "ac", "bc"])
 @pytest.mark.parametrize(
-    "states", [(1 / 20, 1 / 20), (1.5 / 20, 1 / 20, 1.5 / 20), (0.0, 1 / 20), (-1 / 20, 1 / 20), (np.nan,),
-               (np.inf,), (), "abc", None, 5],
+    "states",
+    [
+        (1 / 20, 1 / 20),
+        (1.5 / 20, 1 / 20, 1.5 / 20),
+        (0.0, 1 / 20),
+        (-1 / 20, 1 / 20),
+        (np.nan,),
+        (np.inf,),
+        (),
+        "abc",
+        None,
+        5,
+    ],
     ids=["duplicate", "duplicate-unsorted", "zero", "negative", "nan", "inf", "empty", "string", "none", "scalar"],
 )
 def test_bad_vgt_states(actuator, states):
@@ -418,7 +444,10 @@ def _run_isolated(code: str, timeout: float = 60.0):
     )
     return subprocess.run(
         [sys.executable, "-c", prelude + textwrap.dedent(code)],
-        capture_output=True, text=True, timeout=timeout, env={"RUST_BACKTRACE": "0", "PATH": ""},
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={"RUST_BACKTRACE": "0", "PATH": ""},
     )
 
 
@@ -496,8 +525,11 @@ def near_frames(draw, dim):
     if dim == 2:
         R = rot2(draw(st.floats(-4.0, 4.0)))
     else:
-        axis = draw(st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
-            lambda a: sum(x * x for x in a) > 1e-3))
+        axis = draw(
+            st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1)).filter(
+                lambda a: sum(x * x for x in a) > 1e-3
+            )
+        )
         R = rot3(axis, draw(st.floats(0.0, math.pi)))
     b = np.array(draw(st.lists(st.floats(-3.0, 3.0), min_size=dim, max_size=dim)))
     g = frame(R, b)
@@ -538,8 +570,10 @@ def mostly(valid, bad):
 
 @settings(max_examples=400, deadline=None)
 @given(
-    method=mostly(st.sampled_from(["paper", "suthakorn", "two-by-two", "iteration"]),
-                  st.one_of(st.sampled_from(["bogus", "", "Paper"]), garbage)),
+    method=mostly(
+        st.sampled_from(["paper", "suthakorn", "two-by-two", "iteration"]),
+        st.one_of(st.sampled_from(["bogus", "", "Paper"]), garbage),
+    ),
     mean=mostly(st.sampled_from(["module-means", "workspace-mean"]), st.one_of(st.just("workspace"), garbage)),
     iterations=mostly(st.integers(0, 3), st.one_of(st.integers(-(2**80), -1), st.integers(2**64, 2**80), garbage)),
     max_loops=mostly(st.integers(1, 5), st.one_of(st.integers(-(2**80), 0), st.integers(2**64, 2**80), garbage)),
@@ -549,15 +583,29 @@ def mostly(valid, bad):
     obstacles=mostly(st.sampled_from([None, G2]), st.one_of(st.just(G3), garbage)),
 )
 def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed, L, obstacles):
-    only_dahm_errors(lambda: dahm.solve(M2, T2, obstacles, method=method, iterations=iterations, weight=weight,
-                                        seed=seed, mean=mean, max_loops=max_loops, L=L))
+    only_dahm_errors(
+        lambda: dahm.solve(
+            M2,
+            T2,
+            obstacles,
+            method=method,
+            iterations=iterations,
+            weight=weight,
+            seed=seed,
+            mean=mean,
+            max_loops=max_loops,
+            L=L,
+        )
+    )
 
 
 # the same, with the int-range overflow bug kept out (so that other failures show)
 @settings(max_examples=400, deadline=None)
 @given(
-    method=mostly(st.sampled_from(["paper", "suthakorn", "two-by-two", "iteration"]),
-                  st.one_of(st.sampled_from(["bogus", "", "Paper"]), garbage)),
+    method=mostly(
+        st.sampled_from(["paper", "suthakorn", "two-by-two", "iteration"]),
+        st.one_of(st.sampled_from(["bogus", "", "Paper"]), garbage),
+    ),
     mean=mostly(st.sampled_from(["module-means", "workspace-mean"]), st.one_of(st.just("workspace"), garbage)),
     iterations=mostly(st.integers(0, 3), st.one_of(st.integers(-(2**80), -1), weird_floats, st.text(max_size=3))),
     max_loops=mostly(st.integers(1, 5), st.one_of(st.integers(-(2**80), 0), weird_floats, st.none())),
@@ -567,22 +615,38 @@ def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed
     obstacles=st.sampled_from([None, G2, G3, "grid", 0]),
 )
 def test_garbage_solve_options_within_int_ranges(method, mean, iterations, max_loops, weight, seed, L, obstacles):
-    only_dahm_errors(lambda: dahm.solve(M2, T2, obstacles, method=method, iterations=iterations, weight=weight,
-                                        seed=seed, mean=mean, max_loops=max_loops, L=L))
+    only_dahm_errors(
+        lambda: dahm.solve(
+            M2,
+            T2,
+            obstacles,
+            method=method,
+            iterations=iterations,
+            weight=weight,
+            seed=seed,
+            mean=mean,
+            max_loops=max_loops,
+            L=L,
+        )
+    )
 
 
 configs = st.one_of(
     garbage,
     st.lists(st.integers(), min_size=0, max_size=7),
     st.lists(st.integers(-2, 9), min_size=4, max_size=6),
-    hnp.arrays(dtype=st.sampled_from([np.int64, np.uint64, np.int8, np.int32, np.uint8, np.float64]),
-               shape=st.integers(0, 7)),
+    hnp.arrays(
+        dtype=st.sampled_from([np.int64, np.uint64, np.int8, np.int32, np.uint8, np.float64]), shape=st.integers(0, 7)
+    ),
 )
 
 
 @settings(max_examples=400, deadline=None)
-@given(config=configs, dim=st.sampled_from([2, 3]), which=st.sampled_from(["forward", "module_frames",
-                                                                           "first_collision", "collision_cells"]))
+@given(
+    config=configs,
+    dim=st.sampled_from([2, 3]),
+    which=st.sampled_from(["forward", "module_frames", "first_collision", "collision_cells"]),
+)
 def test_garbage_configs(config, dim, which):
     m, g = (M2, G2) if dim == 2 else (M3, G3)
     if which in ("forward", "module_frames"):
@@ -593,8 +657,11 @@ def test_garbage_configs(config, dim, which):
 
 @settings(max_examples=200, deadline=None)
 @given(
-    occupancy=st.one_of(garbage, garbage_arrays(max_dims=4),
-                        hnp.arrays(np.bool_, st.sampled_from([(2, 2), (4, 4), (6, 6, 6), (2, 2, 2), (8, 8)]))),
+    occupancy=st.one_of(
+        garbage,
+        garbage_arrays(max_dims=4),
+        hnp.arrays(np.bool_, st.sampled_from([(2, 2), (4, 4), (6, 6, 6), (2, 2, 2), (8, 8)])),
+    ),
     half_size=st.one_of(weird_floats, st.integers(-(10**300), 10**300), garbage),
     config=st.lists(st.integers(0, 7), min_size=4, max_size=5),
 )
@@ -625,23 +692,30 @@ def test_garbage_vgt_modules(link, ad, ac, bc):
 @given(
     a=st.one_of(st.floats(0.001, 1.0), weird_floats),
     b=st.one_of(st.floats(0.001, 1.0), weird_floats),
-    legs=st.one_of(st.lists(st.lists(st.floats(0.001, 1.0), min_size=1, max_size=2), min_size=3, max_size=3),
-                   st.lists(st.lists(weird_floats, max_size=2), max_size=4)),
+    legs=st.one_of(
+        st.lists(st.lists(st.floats(0.001, 1.0), min_size=1, max_size=2), min_size=3, max_size=3),
+        st.lists(st.lists(weird_floats, max_size=2), max_size=4),
+    ),
 )
 def test_garbage_rps_modules(a, b, legs):
     only_dahm_errors(lambda: dahm.Module.rps(a=a, b=b, legs=legs))
 
 
 @settings(max_examples=200, deadline=None)
-@given(frames=st.one_of(garbage, garbage_arrays(max_dims=3), st.builds(lambda k: _table(k)[0], st.integers(1, 3))),
-       corners=st.one_of(st.lists(garbage_arrays(max_dims=3), max_size=3), st.lists(garbage, max_size=3)))
+@given(
+    frames=st.one_of(garbage, garbage_arrays(max_dims=3), st.builds(lambda k: _table(k)[0], st.integers(1, 3))),
+    corners=st.one_of(st.lists(garbage_arrays(max_dims=3), max_size=3), st.lists(garbage, max_size=3)),
+)
 def test_garbage_tables(frames, corners):
     only_dahm_errors(lambda: dahm.Module.from_table(frames, corners))
 
 
 @settings(max_examples=200, deadline=None)
-@given(g1=st.one_of(garbage, near_frames(2), near_frames(3)), g2=st.one_of(garbage, near_frames(2), near_frames(3)),
-       L=st.one_of(weird_floats, st.just(0.1)))
+@given(
+    g1=st.one_of(garbage, near_frames(2), near_frames(3)),
+    g2=st.one_of(garbage, near_frames(2), near_frames(3)),
+    L=st.one_of(weird_floats, st.just(0.1)),
+)
 def test_garbage_distances(g1, g2, L):
     only_dahm_errors(lambda: dahm.distance(g1, g2, L=L))
 

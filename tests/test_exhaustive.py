@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dahm
-from conftest import manipulator, module_pair, random_grid, VGT_MIXED, VGT_PAPER, VGT_THREE, RPS_PAPER, RPS_SMALL_PLATE
+from conftest import RPS_PAPER, RPS_SMALL_PLATE, VGT_MIXED, VGT_PAPER, VGT_THREE, manipulator, module_pair, random_grid
 
 TIE = 1e-12
 

@@ -62,7 +62,27 @@ def test_cli_solves_the_default_problem(capsys):
 
 
 def test_cli_options_and_errors(capsys, tmp_path):
-    assert main(["solve", "--manipulator", "rps", "--modules", "6", "--field", "none", "--target", "0", "0", "0.3", "0", "0", "0"]) == 0
+    assert (
+        main(
+            [
+                "solve",
+                "--manipulator",
+                "rps",
+                "--modules",
+                "6",
+                "--field",
+                "none",
+                "--target",
+                "0",
+                "0",
+                "0.3",
+                "0",
+                "0",
+                "0",
+            ]
+        )
+        == 0
+    )
     assert "status ok" in capsys.readouterr().out
     assert main(["--target", "1", "2"]) == 2
     assert "--target takes 3 numbers" in capsys.readouterr().err

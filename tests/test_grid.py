@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm import reference as ref
-
 from conftest import (
     PAPER_H,
     field,
@@ -19,6 +17,7 @@ from conftest import (
     random_configs,
     random_grid,
 )
+from dahm import reference as ref
 
 
 # ------------------------------------------------------------------- the fields
@@ -93,10 +92,10 @@ def test_3d_fields_are_extrusions(kind, n):
 def test_s_field_leaves_the_base_and_the_openings_free():
     occ = dahm.ObstacleGrid.s_field(2, 80, 1.5).occupancy
     c = 40
-    assert not occ[c - 12:c + 12, c - 12:c + 12].any()  # inside the fence
+    assert not occ[c - 12 : c + 12, c - 12 : c + 12].any()  # inside the fence
     for lo in (c + 11, c - 16):
         for lo2 in (c + 11, c - 16):
-            assert not occ[lo:lo + 5, lo2:lo2 + 5].any()  # the four corner openings
+            assert not occ[lo : lo + 5, lo2 : lo2 + 5].any()  # the four corner openings
     assert occ[c, c + 12] and occ[c + 12, c] and occ[c, c - 13] and occ[c - 15, c]
 
 
@@ -223,9 +222,17 @@ def _check_agreement(m_pair, g_pair, configs):
 
 
 PAPER_AGREEMENT = [
-    ("vgt20", "p", 2, 1.5), ("vgt20", "s", 2, 1.5), ("rps20", "p", 3, 1.5), ("rps20", "s", 3, 1.5),
-    ("vgt-dissimilar", "s", 2, 1.5), ("rps-dissimilar", "p", 3, 1.5), ("vgt-three12", "s", 2, 1.5),
-    ("vgt-table", "p", 2, 1.5), ("rps-table", "s", 3, 0.6), ("vgt7", "s", 2, 0.6), ("rps11", "s", 3, 0.9),
+    ("vgt20", "p", 2, 1.5),
+    ("vgt20", "s", 2, 1.5),
+    ("rps20", "p", 3, 1.5),
+    ("rps20", "s", 3, 1.5),
+    ("vgt-dissimilar", "s", 2, 1.5),
+    ("rps-dissimilar", "p", 3, 1.5),
+    ("vgt-three12", "s", 2, 1.5),
+    ("vgt-table", "p", 2, 1.5),
+    ("rps-table", "s", 3, 0.6),
+    ("vgt7", "s", 2, 0.6),
+    ("rps11", "s", 3, 0.9),
 ]
 
 
@@ -253,7 +260,11 @@ def test_collisions_agree_on_real_targets(m_name, kind, dim, half_size):
 def test_collisions_agree_on_random_grids(seed):
     rng = np.random.default_rng(1000 + seed)
     dim = 2 if seed % 2 == 0 else 3
-    names = ["vgt20", "vgt-dissimilar", "vgt-table", "vgt7"] if dim == 2 else ["rps20", "rps-dissimilar", "rps-table", "rps11"]
+    names = (
+        ["vgt20", "vgt-dissimilar", "vgt-table", "vgt7"]
+        if dim == 2
+        else ["rps20", "rps-dissimilar", "rps-table", "rps11"]
+    )
     m_pair = manipulator(names[seed // 2 % 4])
     n = int(rng.choice([2, 4, 6, 10, 16, 24, 40]))
     # small half sizes put most of the manipulator outside the case space

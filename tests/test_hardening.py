@@ -3,7 +3,6 @@ rotations, bounded real-target growth, interrupts."""
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys

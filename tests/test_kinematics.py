@@ -11,8 +11,6 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm import reference as ref
-
 from conftest import (
     MANIPULATOR_SPECS,
     MODULE_SPECS,
@@ -27,6 +25,7 @@ from conftest import (
     rot2,
     rot3,
 )
+from dahm import reference as ref
 
 TOL = 1e-12
 IMPLS = {"rust": dahm, "ref": ref}
@@ -198,8 +197,18 @@ def test_module_tables_agree(name):
     assert np.asarray(a.mean_frame).shape == (a.dim + 1, a.dim + 1)
 
 
-KINEMATIC_MANIPULATORS = ["vgt20", "rps20", "vgt11", "vgt-dissimilar", "rps-dissimilar",
-                          "vgt-three12", "rps-three12", "vgt-table", "rps-table", "vgt1"]
+KINEMATIC_MANIPULATORS = [
+    "vgt20",
+    "rps20",
+    "vgt11",
+    "vgt-dissimilar",
+    "rps-dissimilar",
+    "vgt-three12",
+    "rps-three12",
+    "vgt-table",
+    "rps-table",
+    "vgt1",
+]
 
 
 @pytest.mark.parametrize("name", KINEMATIC_MANIPULATORS)

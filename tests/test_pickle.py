@@ -48,8 +48,10 @@ def test_equal_modules_pickle_once():
 
 
 def test_manipulators_give_identical_answers():
-    for m, grid in ((dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()),
-                    (dahm.Manipulator.rps(20), dahm.ObstacleGrid.s_field(dim=3))):
+    for m, grid in (
+        (dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()),
+        (dahm.Manipulator.rps(20), dahm.ObstacleGrid.s_field(dim=3)),
+    ):
         m2, grid2 = roundtrip(m), roundtrip(grid)
         assert (m2.l_min, m2.l_max, m2.dim, m2.n_modules) == (m.l_min, m.l_max, m.dim, m.n_modules)
         frames, configs = dahm.real_targets(m, grid, 8, seed=4)

@@ -75,8 +75,11 @@ def test_3d_answers_draw_on_3d_axes_and_in_projection(tmp_path):
     plt = mpl.pyplot
     m = dahm.Manipulator.rps(10)
     config = np.zeros(10, dtype=np.int64)  # straight up z
-    obs = dahm.Obstacles([dahm.Box([0.2, 0.1, 0.1], np.array([[1, 0, 0, 0], [0, 1, 0, 0.4], [0, 0, 1, 0.3], [0, 0, 0, 1]]))],
-                         n=32, half_size=m.l_max)
+    obs = dahm.Obstacles(
+        [dahm.Box([0.2, 0.1, 0.1], np.array([[1, 0, 0, 0], [0, 1, 0, 0.4], [0, 0, 1, 0.3], [0, 0, 0, 1]]))],
+        n=32,
+        half_size=m.l_max,
+    )
     fig = plt.figure()
     ax3 = fig.add_subplot(projection="3d")
     assert dahm.plot.draw(m, config, obs, m.forward(config), ax=ax3) is ax3

@@ -17,9 +17,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import dahm
-from dahm import reference as ref
-
 from conftest import normalised_error
+from dahm import reference as ref
 
 LINK = 1 / 20
 

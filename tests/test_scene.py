@@ -57,9 +57,13 @@ def test_a_scene_builds_what_it_says(tmp_path):
     obs = scene.obstacles
     assert isinstance(obs, dahm.Obstacles) and obs.n == 40 and obs.half_size == pytest.approx(m.l_max)
     c, s = np.cos(0.5), np.sin(0.5)
-    want = dahm.Obstacles([dahm.Box([0.2, 0.05], [[c, -s, 0.2], [s, c, 0.4], [0, 0, 1]]), dahm.Ball(0.1, [-0.2, 0.5])], 40, m.l_max)
+    want = dahm.Obstacles(
+        [dahm.Box([0.2, 0.05], [[c, -s, 0.2], [s, c, 0.4], [0, 0, 1]]), dahm.Ball(0.1, [-0.2, 0.5])], 40, m.l_max
+    )
     assert np.array_equal(obs.grid.occupancy, want.grid.occupancy)
-    assert np.allclose(scene.target[:2, 2], [0.1, 0.6]) and np.isclose(np.arctan2(scene.target[1, 0], scene.target[0, 0]), 0.2)
+    assert np.allclose(scene.target[:2, 2], [0.1, 0.6]) and np.isclose(
+        np.arctan2(scene.target[1, 0], scene.target[0, 0]), 0.2
+    )
     sol = scene.solve()
     direct = dahm.solve(m, scene.target, obs, method="paper", collision="exact", seed=4)
     assert np.array_equal(sol.config, direct.config)
@@ -69,7 +73,10 @@ def test_modules_lists_real_targets_fields_and_npy_grids(tmp_path):
     occ = np.zeros((24, 24), bool)
     occ[3, 20] = True
     np.save(tmp_path / "grid.npy", occ)
-    scene = dahm.load_scene(write(tmp_path, """
+    scene = dahm.load_scene(
+        write(
+            tmp_path,
+            """
 [manipulator]
 [[manipulator.module]]
 kind = "vgt"
@@ -84,15 +91,25 @@ half_size = 0.5
 [target]
 real = true
 seed = 3
-"""))
+""",
+        )
+    )
     m = scene.manipulator
     assert list(m.module_configs) == [8, 8, 8, 12, 12]
     assert np.array_equal(scene.obstacles.occupancy, occ) and scene.obstacles.half_size == 0.5
     frames, _ = dahm.real_targets(m, scene.obstacles, 1, seed=3)
     assert np.array_equal(scene.target, frames[0])
-    field = dahm.load_scene(write(tmp_path, '[manipulator]\nkind = "rps"\nmodules = 4\n[obstacles]\nfield = "s"\nn = 32\n'
-                                  '[target]\nmatrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0.3],[0,0,0,1]]\n', "f.toml"))
-    assert np.array_equal(field.obstacles.occupancy, dahm.ObstacleGrid.s_field(3, 32, field.manipulator.l_max).occupancy)
+    field = dahm.load_scene(
+        write(
+            tmp_path,
+            '[manipulator]\nkind = "rps"\nmodules = 4\n[obstacles]\nfield = "s"\nn = 32\n'
+            "[target]\nmatrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0.3],[0,0,0,1]]\n",
+            "f.toml",
+        )
+    )
+    assert np.array_equal(
+        field.obstacles.occupancy, dahm.ObstacleGrid.s_field(3, 32, field.manipulator.l_max).occupancy
+    )
 
 
 def test_the_example_scenes_load_and_mesh_paths_are_relative(tmp_path):
@@ -103,19 +120,26 @@ def test_the_example_scenes_load_and_mesh_paths_are_relative(tmp_path):
     assert any(s.kind == "mesh" for s in mesh_scene.obstacles.shapes)
 
 
-@pytest.mark.parametrize("change, key, expected", [
-    (("kind = \"vgt\"", "kind = \"snake\""), "manipulator.kind", "'vgt', 'rps'"),
-    (("modules = 10", "modules = 0"), "manipulator.modules", "an integer >= 1"),
-    (("radius = 0.1", "radius = -0.1"), "obstacles.shape[1].radius", "a positive number"),
-    (("half_extents = [0.2, 0.05]", "half_extents = [0.2, 0.05, 0.1]"), "obstacles.shape[0].half_extents", "shape (2,)"),
-    (("type = \"box\"", "type = \"cone\""), "obstacles.shape[0].type", "one of"),
-    (("angle = 0.5 }", "angle = 0.5, spin = 1 }"), "obstacles.shape[0].pose.spin", "one of the keys"),
-    (("n = 40", "n = 41"), "obstacles", "even"),
-    (("collision = \"exact\"", "collision = \"close\""), "solver.collision", "collision"),
-    (("method = \"paper\"", "method = \"magic\""), "solver.method", "one of"),
-    (("[target]", "[targets]"), "targets", "one of the tables"),
-    (("position = [0.1, 0.6]", "position = [0.1, \"up\"]"), "target.position", "numbers"),
-])
+@pytest.mark.parametrize(
+    "change, key, expected",
+    [
+        (('kind = "vgt"', 'kind = "snake"'), "manipulator.kind", "'vgt', 'rps'"),
+        (("modules = 10", "modules = 0"), "manipulator.modules", "an integer >= 1"),
+        (("radius = 0.1", "radius = -0.1"), "obstacles.shape[1].radius", "a positive number"),
+        (
+            ("half_extents = [0.2, 0.05]", "half_extents = [0.2, 0.05, 0.1]"),
+            "obstacles.shape[0].half_extents",
+            "shape (2,)",
+        ),
+        (('type = "box"', 'type = "cone"'), "obstacles.shape[0].type", "one of"),
+        (("angle = 0.5 }", "angle = 0.5, spin = 1 }"), "obstacles.shape[0].pose.spin", "one of the keys"),
+        (("n = 40", "n = 41"), "obstacles", "even"),
+        (('collision = "exact"', 'collision = "close"'), "solver.collision", "collision"),
+        (('method = "paper"', 'method = "magic"'), "solver.method", "one of"),
+        (("[target]", "[targets]"), "targets", "one of the tables"),
+        (("position = [0.1, 0.6]", 'position = [0.1, "up"]'), "target.position", "numbers"),
+    ],
+)
 def test_a_malformed_scene_names_the_file_the_key_and_the_expectation(tmp_path, change, key, expected):
     path = write(tmp_path, BASIC.replace(*change))
     with pytest.raises(dahm.DahmError) as e:
@@ -129,7 +153,10 @@ def test_missing_files_and_bad_toml(tmp_path):
         dahm.load_scene(tmp_path / "none.toml")
     with pytest.raises(dahm.DahmError, match="not valid TOML"):
         dahm.load_scene(write(tmp_path, "[manipulator\nkind="))
-    text = '[manipulator]\nkind = "rps"\nmodules = 3\n[obstacles]\n[[obstacles.shape]]\ntype = "mesh"\nfile = "gone.stl"\n[target]\nreal = true\n'
+    text = (
+        '[manipulator]\nkind = "rps"\nmodules = 3\n[obstacles]\n[[obstacles.shape]]\n'
+        'type = "mesh"\nfile = "gone.stl"\n[target]\nreal = true\n'
+    )
     with pytest.raises(dahm.DahmError, match=r"obstacles.shape\[0\].file: expected an existing file"):
         dahm.load_scene(write(tmp_path, text))
     with pytest.raises(dahm.DahmError, match="polygon"):

@@ -57,8 +57,22 @@ def segment_box_distance(a, b, lo, hi, steps: int = 80):
 
 def cube(half: float):
     v = np.array(list(itertools.product(*[(-half, half)] * 3)))[:, ::-1]  # bit 0 = x
-    t = np.array([[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-                  [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]])
+    t = np.array(
+        [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ]
+    )
     return v, t
 
 
@@ -108,7 +122,10 @@ def test_a_rotated_mesh_rasterises_as_its_solid_and_a_file_loads_the_same(tmp_pa
             f.write("  endloop\n endfacet\n")
         f.write("endsolid cube\n")
     obj = tmp_path / "cube.obj"
-    obj.write_text("".join(f"v {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in world) + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in t))
+    obj.write_text(
+        "".join(f"v {p[0]:.17g} {p[1]:.17g} {p[2]:.17g}\n" for p in world)
+        + "".join(f"f {a + 1} {b + 1} {c + 1}\n" for a, b, c in t)
+    )
     binary = tmp_path / "cube_binary.stl"
     record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
     rows = np.zeros(len(t), dtype=record)
@@ -225,8 +242,14 @@ def test_exact_collision_is_the_body_against_the_shape():
     grid_only = 0
     for config in rng.integers(0, 8, size=(300, 10)):
         frames = m.module_frames(config)
-        by_hand = next((i for i, (mod, j) in enumerate(zip(m.modules, config))
-                        if convex_distance(c, mod.corners[j] @ frames[i][:2, :2].T + frames[i][:2, 2]) <= r), None)
+        by_hand = next(
+            (
+                i
+                for i, (mod, j) in enumerate(zip(m.modules, config))
+                if convex_distance(c, mod.corners[j] @ frames[i][:2, :2].T + frames[i][:2, 2]) <= r
+            ),
+            None,
+        )
         exact = obs.first_collision(m, config, collision="exact")
         assert exact == by_hand
         assert (obs.penalty(m, config, collision="exact") == 0) == (exact is None)
@@ -259,7 +282,9 @@ def test_exact_solves_are_exactly_free_and_grid_solves_unchanged(method):
 
 def test_the_reference_takes_an_obstacles_as_its_grid():
     m = dahm.Manipulator.vgt(12)
-    obs = dahm.Obstacles([dahm.Box([0.2, 0.04], frame(rot2(0.2), [0.1, 0.35])), dahm.Ball(0.08, [-0.2, 0.4])], n=48, half_size=m.l_max)
+    obs = dahm.Obstacles(
+        [dahm.Box([0.2, 0.04], frame(rot2(0.2), [0.1, 0.35])), dahm.Ball(0.08, [-0.2, 0.4])], n=48, half_size=m.l_max
+    )
     frames, _ = dahm.real_targets(m, obs, 3, seed=8)
     for k, target in enumerate(frames):
         a, b = dahm.solve(m, target, obs, seed=k), dahm.reference.solve(m, target, obs, seed=k)
@@ -342,9 +367,13 @@ def test_a_grid_from_an_image_has_x_along_columns_and_y_up(tmp_path):
 # ----------------------------------------------------------------- save, load, pickle
 def test_shapes_and_obstacles_pickle_and_save(tmp_path):
     v, t = cube(0.1)
-    shapes3 = [dahm.Box([0.1, 0.2, 0.3], frame(rot3([0, 0, 1], 0.3), [0.1, 0, 0.4])), dahm.Ball(0.1, [0, 0.3, 0.5]),
-               dahm.Capsule([0, 0, 0.2], [0.2, 0.1, 0.5], 0.05), dahm.Mesh(v, t, frame(np.eye(3), [0, -0.3, 0.5])),
-               dahm.ConvexHull(np.random.default_rng(0).uniform(-0.2, 0.2, (10, 3)) + [0, 0, 0.6])]
+    shapes3 = [
+        dahm.Box([0.1, 0.2, 0.3], frame(rot3([0, 0, 1], 0.3), [0.1, 0, 0.4])),
+        dahm.Ball(0.1, [0, 0.3, 0.5]),
+        dahm.Capsule([0, 0, 0.2], [0.2, 0.1, 0.5], 0.05),
+        dahm.Mesh(v, t, frame(np.eye(3), [0, -0.3, 0.5])),
+        dahm.ConvexHull(np.random.default_rng(0).uniform(-0.2, 0.2, (10, 3)) + [0, 0, 0.6]),
+    ]
     shapes2 = [dahm.Polygon([(0, 0), (0.3, 0), (0.3, 0.3), (0.2, 0.1)]), dahm.Box([0.1, 0.1])]
     for shapes in (shapes3, shapes2):
         obs = dahm.Obstacles(shapes, n=16, half_size=1.0, base=np.eye(len(shapes[0].pose)))
@@ -372,15 +401,22 @@ def test_a_saved_manipulator_solves_configuration_for_configuration(tmp_path):
     grid = dahm.ObstacleGrid.s_field(n=40, half_size=m.l_max)
     frames, _ = dahm.real_targets(m, grid, 3, seed=2)
     for k, target in enumerate(frames):
-        assert np.array_equal(dahm.solve(m, target, grid, seed=k).config, dahm.solve(again, target, grid, seed=k).config)
+        assert np.array_equal(
+            dahm.solve(m, target, grid, seed=k).config, dahm.solve(again, target, grid, seed=k).config
+        )
     with pytest.raises(FileNotFoundError):
         dahm.Manipulator.load(tmp_path / "none.npz")
 
 
-@pytest.mark.parametrize("corners", [
-    [[0, 0], [0, 0.05]], [[0, 0], [0, 0.025], [0, 0.05]],  # flat bodies in 2D: segments
-    [[0, 0, 0], [0, 0, 0.05]], [[0, 0, 0], [0.02, 0, 0], [0, 0, 0.05]],  # and in 3D: a segment, a triangle
-])
+@pytest.mark.parametrize(
+    "corners",
+    [
+        [[0, 0], [0, 0.05]],
+        [[0, 0], [0, 0.025], [0, 0.05]],  # flat bodies in 2D: segments
+        [[0, 0, 0], [0, 0, 0.05]],
+        [[0, 0, 0], [0.02, 0, 0], [0, 0, 0.05]],  # and in 3D: a segment, a triangle
+    ],
+)
 def test_flat_module_bodies_collide_as_their_points_hull(corners):
     dim = len(corners[0])
     g = np.eye(dim + 1)

@@ -14,9 +14,8 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm import reference as ref
-
 from conftest import PAPER_CASES, assert_same_solution, field, manipulator, paper_case
+from dahm import reference as ref
 
 N_PROBLEMS = 20
 
@@ -25,7 +24,7 @@ def max_loops_for(kind: str) -> int:
     return 40 if kind == "s" else 100
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def targets(m_name: str, grid_key, count: int, seed: int):
     """Real targets from the Rust implementation (checked against the reference below)."""
     m = manipulator(m_name).rust

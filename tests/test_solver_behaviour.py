@@ -10,9 +10,8 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm import reference as ref
-
 from conftest import PAPER_CASES, field, manipulator, normalised_error, paper_case, random_frame
+from dahm import reference as ref
 
 IK_METHODS = ("suthakorn", "two-by-two", "iteration")
 STEPS = ("inverse-kinematics", "first-collision", "escaping", "reconfiguration")
@@ -114,7 +113,9 @@ def test_error_uses_translations_over_l_min():
     m = pair.rust
     assert abs(m.l_min - 0.35) < 1e-12
     target = m.forward([3, 1, 4, 1, 5, 2, 6])
-    target = target @ np.array([[math.cos(0.2), -math.sin(0.2), 0.01], [math.sin(0.2), math.cos(0.2), -0.02], [0, 0, 1]])
+    target = target @ np.array(
+        [[math.cos(0.2), -math.sin(0.2), 0.01], [math.sin(0.2), math.cos(0.2), -0.02], [0, 0, 1]]
+    )
     for L in (0.0, 0.1, 1.0):
         s = dahm.solve(m, target, method="suthakorn", L=L)
         d = 2
@@ -190,7 +191,7 @@ def check_paper_trace(m, g, s, max_loops, iterations=10):
     rest = trace[1:]
     # groups of (first-collision, escaping, reconfiguration), then a last first-collision
     assert len(rest) % 3 == 1
-    groups = [rest[i:i + 3] for i in range(0, len(rest) - 1, 3)]
+    groups = [rest[i : i + 3] for i in range(0, len(rest) - 1, 3)]
     last = rest[-1]
     assert last.step == "first-collision"
     assert s.loops == len(groups) + 1
@@ -251,8 +252,12 @@ def test_paper_trace_structure(case):
 
 
 def test_paper_trace_structure_other_manipulators():
-    cases = [("vgt7", ("s", 2, 40, 0.5)), ("vgt-dissimilar", ("s", 2, 80, 1.3)), ("rps-table", ("s", 3, 32, 0.35)),
-             ("vgt-three6", ("p", 2, 40, 0.45))]
+    cases = [
+        ("vgt7", ("s", 2, 40, 0.5)),
+        ("vgt-dissimilar", ("s", 2, 80, 1.3)),
+        ("rps-table", ("s", 3, 32, 0.35)),
+        ("vgt-three6", ("p", 2, 40, 0.45)),
+    ]
     statuses = set()
     for m_name, grid_key in cases:
         m, g = manipulator(m_name).rust, field(*grid_key).rust

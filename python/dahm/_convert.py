@@ -12,7 +12,6 @@ import numpy.typing as npt
 
 from .errors import DahmError
 
-
 # The core counts in 64-bit integers.
 INT_LIMIT = 2**63
 

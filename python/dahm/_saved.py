@@ -92,8 +92,11 @@ def load_manipulator(path):
 
 def save_obstacles(obstacles, path) -> None:
     arrays = {
-        "dim": np.array(obstacles.dim), "n": np.array(obstacles.n), "half_size": np.array(obstacles.half_size),
-        "base": obstacles.base, "count": np.array(len(obstacles.shapes)),
+        "dim": np.array(obstacles.dim),
+        "n": np.array(obstacles.n),
+        "half_size": np.array(obstacles.half_size),
+        "base": obstacles.base,
+        "count": np.array(len(obstacles.shapes)),
     }
     for i, s in enumerate(obstacles.shapes):
         arrays[f"shape{i}_class"] = np.array(type(s).__name__)
@@ -126,6 +129,8 @@ def load_obstacles(path):
             if make is None:
                 raise DahmError(f"shape{i}_class is {name!r}, not a dahm shape")
             items.append(make())
-        return sh.Obstacles(items, int(_key(data, path, "n")), float(_key(data, path, "half_size")), _key(data, path, "base"))
+        return sh.Obstacles(
+            items, int(_key(data, path, "n")), float(_key(data, path, "half_size")), _key(data, path, "base")
+        )
     except (DahmError, IndexError) as e:
         raise DahmError(f"{os.fspath(path)}: {e}") from None

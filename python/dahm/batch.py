@@ -15,8 +15,7 @@ import time
 import numpy as np
 
 from . import _convert as cv
-from . import _core
-from . import api
+from . import _core, api
 from .errors import DahmError
 from .solution import Solution, TraceStep
 
@@ -48,8 +47,22 @@ class Batch:
     its trace is there only if the batch was run with ``trace=True``.
     """
 
-    __slots__ = ("_m", "method", "configs", "errors", "position_errors", "angle_errors", "collision_free",
-                 "reached", "status_codes", "loops", "evaluations", "online_seconds", "wall_seconds", "_traces")
+    __slots__ = (
+        "_m",
+        "method",
+        "configs",
+        "errors",
+        "position_errors",
+        "angle_errors",
+        "collision_free",
+        "reached",
+        "status_codes",
+        "loops",
+        "evaluations",
+        "online_seconds",
+        "wall_seconds",
+        "_traces",
+    )
 
     def __init__(self, m, method: str, columns: dict, wall_seconds: float):
         self._m = m
@@ -109,11 +122,23 @@ class Batch:
 
     def __repr__(self) -> str:
         ok = int(self.collision_free.sum())
-        return f"Batch(method={self.method!r}, n={len(self)}, collision_free={ok}, wall_seconds={self.wall_seconds:.3g})"
+        return (
+            f"Batch(method={self.method!r}, n={len(self)}, collision_free={ok}, wall_seconds={self.wall_seconds:.3g})"
+        )
 
 
-def solve_batch(m, targets, obstacles=None, *, seeds=None, threads=None, executor=None, chunk_size=None,
-                progress: bool = False, **options) -> Batch:
+def solve_batch(
+    m,
+    targets,
+    obstacles=None,
+    *,
+    seeds=None,
+    threads=None,
+    executor=None,
+    chunk_size=None,
+    progress: bool = False,
+    **options,
+) -> Batch:
     """Solves K problems: target ``targets[i]`` with the seed ``seeds[i]`` and
     the same ``options``. Answer i is the one of ``dahm.solve(m, targets[i],
     obstacles, seed=seeds[i], **options)`` on any thread count, chunking or
@@ -183,7 +208,9 @@ def solve_chunk(m, targets: np.ndarray, obstacles, opts: dict, seeds: np.ndarray
     if opts["method"] == "ga":
         return _ga_chunk(m, targets, obstacles, opts, seeds)
     options = api.core_options(opts)
-    return _core.solve_batch(m._core, targets, api._obstacles(obstacles, opts["collision"]), options, seeds, threads, first)
+    return _core.solve_batch(
+        m._core, targets, api._obstacles(obstacles, opts["collision"]), options, seeds, threads, first
+    )
 
 
 def _as_targets(targets, dim: int) -> np.ndarray:
@@ -270,7 +297,7 @@ class _Columns:
         n = len(chunk["errors"])
         for name, column in self.columns.items():
             if column is not None:
-                column[first:first + n] = chunk[name]
+                column[first : first + n] = chunk[name]
 
 
 def _run_local(m, frames, obstacles, opts, seeds, threads, chunk_size, out: _Columns, bar) -> None:

@@ -268,7 +268,9 @@ def parser() -> argparse.ArgumentParser:
         epilog=SOLVE_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s.add_argument("scene", nargs="?", help="a TOML scene file (docs/howto/obstacles.md); the other options then come from it")
+    s.add_argument(
+        "scene", nargs="?", help="a TOML scene file (docs/howto/obstacles.md); the other options then come from it"
+    )
     s.add_argument(
         "--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules"
     )

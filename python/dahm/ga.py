@@ -94,9 +94,17 @@ def uniform_mutation(parents: np.ndarray, radices: np.ndarray, rate: float, rng:
     return children
 
 
-def run(evaluate, radices, weight: float, rng: np.random.Generator, population: int = POPULATION,
-        generations: int = GENERATIONS, elites: int = ELITES, crossover_fraction: float = CROSSOVER_FRACTION,
-        mutation_rate: float = MUTATION_RATE):
+def run(
+    evaluate,
+    radices,
+    weight: float,
+    rng: np.random.Generator,
+    population: int = POPULATION,
+    generations: int = GENERATIONS,
+    elites: int = ELITES,
+    crossover_fraction: float = CROSSOVER_FRACTION,
+    mutation_rate: float = MUTATION_RATE,
+):
     """The GA loop. `evaluate(batch) -> (D, C*)` for a (P, N) int64 batch.
     Returns (best configuration, its D, its C*)."""
     radices = np.asarray(radices, dtype=np.int64)
@@ -112,8 +120,8 @@ def run(evaluate, radices, weight: float, rng: np.random.Generator, population: 
         order = np.argsort(fitness, kind="stable")
         parents = stochastic_uniform(rank_scaling(fitness, n_parents), n_parents, rng)
         parents = parents[rng.permutation(n_parents)]
-        xover = scattered_crossover(pop[parents[0:2 * n_xover:2]], pop[parents[1:2 * n_xover:2]], rng)
-        mutants = uniform_mutation(pop[parents[2 * n_xover:]], radices, mutation_rate, rng)
+        xover = scattered_crossover(pop[parents[0 : 2 * n_xover : 2]], pop[parents[1 : 2 * n_xover : 2]], rng)
+        mutants = uniform_mutation(pop[parents[2 * n_xover :]], radices, mutation_rate, rng)
         pop = np.concatenate([pop[order[:elites]], xover, mutants])
         d, c = evaluate(pop)
         fitness = d + weight * c

@@ -229,7 +229,9 @@ class Manipulator:
         return _manipulator_from, (tuple(distinct), tuple(index))
 
     def __repr__(self) -> str:
-        return f"Manipulator(dim={self.dim}, n_modules={self.n_modules}, l_min={self.l_min:.6g}, l_max={self.l_max:.6g})"
+        return (
+            f"Manipulator(dim={self.dim}, n_modules={self.n_modules}, l_min={self.l_min:.6g}, l_max={self.l_max:.6g})"
+        )
 
 
 # Pickling (docs/algorithm.md §14): objects pickle as their tables, not as a
@@ -245,5 +247,8 @@ def _manipulator_from(modules, index) -> Manipulator:
 
 
 def _same_table(a: Module, b: Module) -> bool:
-    return a is b or (np.array_equal(a.frames, b.frames) and len(a.corners) == len(b.corners)
-                      and all(np.array_equal(x, y) for x, y in zip(a.corners, b.corners)))
+    return a is b or (
+        np.array_equal(a.frames, b.frames)
+        and len(a.corners) == len(b.corners)
+        and all(np.array_equal(x, y) for x, y in zip(a.corners, b.corners))
+    )

@@ -90,7 +90,10 @@ class ObstacleGrid:
         else:
             grey = pixels
         if grey.shape[0] != grey.shape[1] or grey.shape[0] % 2:
-            raise DahmError(f"image {path} must be square with an even side (one pixel per cell), got {grey.shape[1]}x{grey.shape[0]} pixels")
+            raise DahmError(
+                f"image {path} must be square with an even side (one pixel per cell), "
+                f"got {grey.shape[1]}x{grey.shape[0]} pixels"
+            )
         return cls((grey < threshold)[::-1, :].T, half_size)
 
     @property
@@ -123,7 +126,9 @@ class ObstacleGrid:
         """The centre (…, d) of cells given by indices (…, d): `-h + (i + 1/2)Δ`."""
         i = cv.as_array(index, "index")
         if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
-            raise DahmError(f"index must be integer cell indices with {self.dim} per cell, got shape {i.shape}, dtype {i.dtype}")
+            raise DahmError(
+                f"index must be integer cell indices with {self.dim} per cell, got shape {i.shape}, dtype {i.dtype}"
+            )
         if i.size and (i.min() < 0 or i.max() >= self.n):
             raise DahmError(f"index must lie in 0 … {self.n - 1}")
         return -self.half_size + (i + 0.5) * self.cell_size
@@ -165,7 +170,9 @@ class ObstacleGrid:
         (`dahm.Obstacles.first_collision`)."""
         m = self._check(m)
         if collision != "grid":
-            raise DahmError(f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'")
+            raise DahmError(
+                f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'"
+            )
         return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
 
     def collision_cells(self, m: Manipulator, config) -> int:
@@ -178,7 +185,8 @@ class ObstacleGrid:
         return _grid_from_bits, (self.dim, self.n, self.half_size, np.packbits(self.occupancy, axis=None))
 
     def __repr__(self) -> str:
-        return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={int(self.occupancy.sum())})"
+        occupied = int(self.occupancy.sum())
+        return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={occupied})"
 
 
 def _grid_from_bits(dim: int, n: int, half_size: float, bits: np.ndarray) -> ObstacleGrid:

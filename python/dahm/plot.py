@@ -86,7 +86,7 @@ def _hull3_faces(points: np.ndarray) -> list[np.ndarray]:
         if np.linalg.norm(normal) <= 1e-12 * span * span:
             continue
         side = (points - points[i]) @ normal
-        if np.all(side <= 1e-12 * span ** 3) or np.all(side >= -1e-12 * span ** 3):
+        if np.all(side <= 1e-12 * span**3) or np.all(side >= -1e-12 * span**3):
             faces.append(points[[i, j, l]])
     return faces
 
@@ -153,7 +153,9 @@ def _draw_shape_3d(ax, shape, base):
 def _module_corners(m: Manipulator, config) -> list[np.ndarray]:
     """Each module's corners in the base frame."""
     frames = m.module_frames(config)
-    return [mod.corners[j] @ frames[i][:-1, :-1].T + frames[i][:-1, -1] for i, (mod, j) in enumerate(zip(m.modules, config))]
+    return [
+        mod.corners[j] @ frames[i][:-1, :-1].T + frames[i][:-1, -1] for i, (mod, j) in enumerate(zip(m.modules, config))
+    ]
 
 
 def _draw_frame(ax, g, axes, style, scale, label=None):
@@ -176,7 +178,16 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
         if grid.dim == 3:
             occ = np.asarray(occ.any(axis=0))  # seen along x, as the paper's projection
         h = grid.half_size
-        ax.imshow(occ.T, origin="lower", extent=(-h, h, -h, h), cmap="Greys", vmin=0, vmax=1.6, interpolation="nearest", zorder=1)
+        ax.imshow(
+            occ.T,
+            origin="lower",
+            extent=(-h, h, -h, h),
+            cmap="Greys",
+            vmin=0,
+            vmax=1.6,
+            interpolation="nearest",
+            zorder=1,
+        )
     for shape in shapes:
         _draw_shape_plane(ax, shape, base, axes)
     corners = _module_corners(m, config)
@@ -218,7 +229,9 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target):
     for c in _module_corners(m, config):
         faces = _hull3_faces(c)
         if faces:
-            ax.add_collection3d(Poly3DCollection(faces, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.5, linewidth=0.3))
+            ax.add_collection3d(
+                Poly3DCollection(faces, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.5, linewidth=0.3)
+            )
         else:
             ax.plot(*c.T, color=MODULE_COLOUR)
     frames = m.module_frames(config)

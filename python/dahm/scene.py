@@ -82,7 +82,12 @@ class _Reader:
         value = table.get(key, default)
         if value is None:
             return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or (positive and value <= 0):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+            or (positive and value <= 0)
+        ):
             raise self.fail(f"{where}.{key}", "a positive number" if positive else "a number", value)
         return value
 
@@ -99,7 +104,9 @@ class _Reader:
         if value is None:
             return None
         if not isinstance(value, str) or (choices and value not in choices):
-            raise self.fail(f"{where}.{key}", f"one of {', '.join(map(repr, choices))}" if choices else "a string", value)
+            raise self.fail(
+                f"{where}.{key}", f"one of {', '.join(map(repr, choices))}" if choices else "a string", value
+            )
         return value
 
     def array(self, table: dict, key: str, where: str, shape: tuple, required: bool = True):
@@ -233,7 +240,13 @@ def _shape(r: _Reader, spec, where: str, dim: int):
     if kind is None:
         raise r.fail(f"{where}.type", f"one of {', '.join(map(repr, _SHAPE_KEYS))}")
     if (kind == "mesh" and dim != 3) or (kind == "polygon" and dim != 2):
-        raise r.fail(f"{where}.type", "a 2D shape (a mesh is 3D; use a polygon)" if dim == 2 else "a 3D shape (a polygon is 2D; use a mesh or convex-hull)", kind)
+        raise r.fail(
+            f"{where}.type",
+            "a 2D shape (a mesh is 3D; use a polygon)"
+            if dim == 2
+            else "a 3D shape (a polygon is 2D; use a mesh or convex-hull)",
+            kind,
+        )
     r.keys(spec, where, ("type", "pose", *_SHAPE_KEYS[kind]))
     pose = r.pose(spec.get("pose"), f"{where}.pose", dim)
     if kind == "box":
@@ -320,7 +333,11 @@ def _target(r: _Reader, data: dict, m, obstacles, collision: str):
     if "real" in t:
         r.keys(t, where, ("real", "seed"))
         if t["real"] is not True:
-            raise r.fail(f"{where}.real", "true (a real target: the end frame of a random collision-free configuration)", t["real"])
+            raise r.fail(
+                f"{where}.real",
+                "true (a real target: the end frame of a random collision-free configuration)",
+                t["real"],
+            )
         seed = r.integer(t, "seed", where, 0)
         frames, _ = _guard(r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision))
         return frames[0]
@@ -370,7 +387,8 @@ def load_scene(path) -> Scene:
 
 def _check_options(r: _Reader, o: dict, obstacles) -> None:
     """Checks the solver options as dahm.solve would, without solving."""
-    from .api import METHODS, _obstacles as obstacles_of
+    from .api import METHODS
+    from .api import _obstacles as obstacles_of
     from .shapes import as_collision
 
     if "method" in o and o["method"] not in METHODS:
@@ -396,16 +414,20 @@ def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
         raise DahmError(f"scene file {scene_path} does not exist") from None
     m = scene.manipulator
     sol = scene.solve()
-    print(f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, "
-          f"collision {scene.options.get('collision', 'grid')})")
+    print(
+        f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, "
+        f"collision {scene.options.get('collision', 'grid')})"
+    )
     print("target:")
     print(np.array2string(scene.target, precision=4, suppress_small=True))
     print()
     print_steps(sol, steps)
     print()
     verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
-    print(f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
-          f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms")
+    print(
+        f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
+        f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms"
+    )
     if plot:
         from .plot import draw, save
 

@@ -65,9 +65,7 @@ class Shape:
         return (type(self), self._args())
 
     def __eq__(self, other) -> bool:
-        return type(self) is type(other) and all(
-            np.array_equal(a, b) for a, b in zip(self._state(), other._state())
-        )
+        return type(self) is type(other) and all(np.array_equal(a, b) for a, b in zip(self._state(), other._state()))
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, self._points.tobytes()))
@@ -268,7 +266,9 @@ class Obstacles:
             if not isinstance(s, Shape):
                 raise DahmError(f"shapes[{i}] must be a dahm shape (Box, Ball, ...), got {type(s).__name__}")
             if s.dim != shapes[0].dim:
-                raise DahmError(f"shapes must share one dimension: shapes[0] is {shapes[0].dim}D, shapes[{i}] is {s.dim}D")
+                raise DahmError(
+                    f"shapes must share one dimension: shapes[0] is {shapes[0].dim}D, shapes[{i}] is {s.dim}D"
+                )
         dim = shapes[0].dim
         self._shapes = shapes
         self._base = cv.as_pose(base, "base", dim)

@@ -88,7 +88,10 @@ fn scenes(c: &mut Criterion) {
     bench_queries(c, "3D", &rps, "P", ObstacleGrid::<3>::p_field(80, 1.5).unwrap());
     bench_queries(c, "3D", &rps, "S", ObstacleGrid::<3>::s_field(80, 1.5).unwrap());
 
-    let ball = ShapeSpec { kind: Kind::Ball { center: Vector::<3>::new(0.3, 0.3, 0.3), radius: 0.35 }, pose: Frame::identity() };
+    let ball = ShapeSpec {
+        kind: Kind::Ball { center: Vector::<3>::new(0.3, 0.3, 0.3), radius: 0.35 },
+        pose: Frame::identity(),
+    };
     let mut g = c.benchmark_group("rasterise 256^3");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.bench_function("ball (scene: raster + summed-area table)", |b| {

@@ -80,11 +80,7 @@ macro_rules! with_obstacles {
                 let $oo = Some(o);
                 $body
             }
-            (m, Some(o)) => Err(invalid!(
-                "obstacles are {}D but the manipulator is {}D",
-                o.dim(),
-                m.dim()
-            )),
+            (m, Some(o)) => Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim())),
         }
     };
 }
@@ -199,7 +195,10 @@ impl AnyManipulator {
         };
         let dim = first.dim();
         if let Some(i) = modules.iter().position(|m| m.dim() != dim) {
-            return Err(invalid!("modules must share one dimension: module 0 is {dim}D, module {i} is {}D", modules[i].dim()));
+            return Err(invalid!(
+                "modules must share one dimension: module 0 is {dim}D, module {i} is {}D",
+                modules[i].dim()
+            ));
         }
         // Every module has the first one's dimension, so each pick succeeds.
         Ok(match first {
@@ -251,7 +250,12 @@ impl AnyManipulator {
     }
 
     /// `count` real targets: flat frames and configurations, one per row.
-    pub fn real_targets(&self, obstacles: Option<AnyObstacles<'_>>, count: usize, seed: u64) -> Result<(Vec<f64>, Vec<usize>)> {
+    pub fn real_targets(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        count: usize,
+        seed: u64,
+    ) -> Result<(Vec<f64>, Vec<usize>)> {
         with_obstacles!(self, obstacles, |m, o| {
             let drawn = targets::real_targets(m, o, count, seed)?;
             let frames = flatten(drawn.iter().map(|(f, _)| *f));
@@ -263,7 +267,13 @@ impl AnyManipulator {
     /// normalised distance of each end frame to `target`, and the obstacles'
     /// penalty (C* for a grid; 0 without obstacles). The GA evaluates a
     /// population in one call.
-    pub fn evaluate(&self, target: &[f64], obstacles: Option<AnyObstacles<'_>>, configs: &[i64], l: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+    pub fn evaluate(
+        &self,
+        target: &[f64],
+        obstacles: Option<AnyObstacles<'_>>,
+        configs: &[i64],
+        l: f64,
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
         if !(l.is_finite() && l >= 0.0) {
             return Err(invalid!("L must be a finite number >= 0, got {l}"));
         }

@@ -109,7 +109,11 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
     threads: usize,
 ) -> Result<Columns> {
     if seeds.len() != targets.len() {
-        return Err(invalid!("seeds must give one seed per target: {} targets but {} seeds", targets.len(), seeds.len()));
+        return Err(invalid!(
+            "seeds must give one seed per target: {} targets but {} seeds",
+            targets.len(),
+            seeds.len()
+        ));
     }
     opts.check(m.n_modules())?;
     let one = |i: usize| solver::solve(m, &targets[i], obstacles, &Options { seed: seeds[i], ..*opts });
@@ -230,8 +234,10 @@ mod tests {
         for threads in [0, 2, 3] {
             assert_eq!(answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads).unwrap()), whole);
         }
-        let (a, b) = (solve_batch(&m, &frames[..5], &seeds[..5], Some(&grid), &opts, 2).unwrap(),
-                      solve_batch(&m, &frames[5..], &seeds[5..], Some(&grid), &opts, 2).unwrap());
+        let (a, b) = (
+            solve_batch(&m, &frames[..5], &seeds[..5], Some(&grid), &opts, 2).unwrap(),
+            solve_batch(&m, &frames[5..], &seeds[5..], Some(&grid), &opts, 2).unwrap(),
+        );
         assert_eq!([a.errors, b.errors].concat(), whole.errors);
         assert_eq!([a.configs, b.configs].concat(), whole.configs);
     }

@@ -287,7 +287,11 @@ mod tests {
 
     /// Every configuration in scan order, the least D of the free ones kept
     /// by the rule of [`optimum`].
-    fn brute_force<const D: usize>(m: &Manipulator<D>, t: &Frame<D>, o: Option<&ObstacleGrid<D>>) -> Option<Vec<usize>> {
+    fn brute_force<const D: usize>(
+        m: &Manipulator<D>,
+        t: &Frame<D>,
+        o: Option<&ObstacleGrid<D>>,
+    ) -> Option<Vec<usize>> {
         let metric = m.metric(0.1);
         let counts: Vec<usize> = m.modules().iter().map(|x| x.n_configs()).collect();
         let total: usize = counts.iter().product();
@@ -366,8 +370,10 @@ mod tests {
         assert!(free >= 20 && none >= 1, "{free} problems with a free optimum, {none} without");
         let m = rps(3);
         let h = m.l_max();
-        let grids: Vec<_> =
-            [None].into_iter().chain((0..3).map(|k| Some(random_grid::<3>(8, h, [0.01, 0.03, 0.1][k], &mut rng)))).collect();
+        let grids: Vec<_> = [None]
+            .into_iter()
+            .chain((0..3).map(|k| Some(random_grid::<3>(8, h, [0.01, 0.03, 0.1][k], &mut rng))))
+            .collect();
         let (free, none) = agrees(&m, &grids, 2);
         assert!(free >= 15 && none >= 1, "{free} problems with a free optimum, {none} without");
     }

@@ -104,10 +104,8 @@ pub fn rotation_angle<const D: usize>(r: &Rot<D>) -> f64 {
     if D == 2 {
         r[(1, 0)].atan2(r[(0, 0)]).abs()
     } else {
-        let s = ((r[(2, 1)] - r[(1, 2)]).powi(2)
-            + (r[(0, 2)] - r[(2, 0)]).powi(2)
-            + (r[(1, 0)] - r[(0, 1)]).powi(2))
-        .sqrt();
+        let s = ((r[(2, 1)] - r[(1, 2)]).powi(2) + (r[(0, 2)] - r[(2, 0)]).powi(2) + (r[(1, 0)] - r[(0, 1)]).powi(2))
+            .sqrt();
         s.atan2(r[(0, 0)] + r[(1, 1)] + r[(2, 2)] - 1.0)
     }
 }
@@ -158,11 +156,19 @@ pub fn polar<const D: usize>(m: &Rot<D>) -> Result<Rot<D>> {
     let (u, s, vt): (Rot<D>, Vector<D>, Rot<D>) = if D == 2 {
         let svd = Matrix2::from_fn(|i, j| m[(i, j)]).svd(true, true);
         let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
-        (Rot::from_fn(|i, j| u[(i, j)]), Vector::from_fn(|i, _| svd.singular_values[i]), Rot::from_fn(|i, j| vt[(i, j)]))
+        (
+            Rot::from_fn(|i, j| u[(i, j)]),
+            Vector::from_fn(|i, _| svd.singular_values[i]),
+            Rot::from_fn(|i, j| vt[(i, j)]),
+        )
     } else {
         let svd = Matrix3::from_fn(|i, j| m[(i, j)]).svd(true, true);
         let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
-        (Rot::from_fn(|i, j| u[(i, j)]), Vector::from_fn(|i, _| svd.singular_values[i]), Rot::from_fn(|i, j| vt[(i, j)]))
+        (
+            Rot::from_fn(|i, j| u[(i, j)]),
+            Vector::from_fn(|i, _| svd.singular_values[i]),
+            Rot::from_fn(|i, j| vt[(i, j)]),
+        )
     };
     let mut u = u;
     if determinant(&(u * vt)) < 0.0 {

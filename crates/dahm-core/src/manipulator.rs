@@ -91,7 +91,10 @@ impl<const D: usize> Manipulator<D> {
         }
         for (i, (&j, m)) in config.iter().zip(&self.modules).enumerate() {
             if j >= m.n_configs() {
-                return Err(invalid!("config[{i}] = {j} is out of range: module {i} has {} configurations", m.n_configs()));
+                return Err(invalid!(
+                    "config[{i}] = {j} is out of range: module {i} has {} configurations",
+                    m.n_configs()
+                ));
             }
         }
         Ok(())
@@ -127,8 +130,7 @@ impl<const D: usize> Manipulator<D> {
 
     /// The estimated end frame of a partly decided chain (SPEC 3).
     pub fn estimate(&self, state: &[Option<usize>], mean: MeanMode) -> Result<Frame<D>> {
-        let g = (0..self.modules.len())
-            .fold(Frame::identity(), |g, i| g.compose(self.factor(i, state[i], mean)));
+        let g = (0..self.modules.len()).fold(Frame::identity(), |g, i| g.compose(self.factor(i, state[i], mean)));
         finish_estimate(g, mean, state.iter().any(Option::is_none))
     }
 }

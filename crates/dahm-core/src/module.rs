@@ -35,11 +35,8 @@ impl<const D: usize> Module<D> {
             return Err(invalid!("corners have non-finite coordinates"));
         }
         let centers: Vec<Vector<D>> = frames.iter().map(|g| g.b / 2.0).collect();
-        let radii = corners
-            .iter()
-            .zip(&centers)
-            .map(|(cs, c)| cs.iter().map(|p| (p - c).norm()).fold(0.0, f64::max))
-            .collect();
+        let radii =
+            corners.iter().zip(&centers).map(|(cs, c)| cs.iter().map(|p| (p - c).norm()).fold(0.0, f64::max)).collect();
         let n = frames.len() as f64;
         let b_m = frames.iter().map(|g| g.b).sum::<Vector<D>>() / n;
         let m = frames.iter().map(|g| g.r).sum::<Rot<D>>() / n;

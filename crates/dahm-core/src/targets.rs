@@ -36,7 +36,11 @@ pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
 /// One collision-free configuration: each module reached shuffles its
 /// configurations afresh and takes the first untried one whose own area is
 /// free; a module with none left sends the growth one module back.
-fn grow<const D: usize, O: Obstacles<D> + ?Sized>(m: &Manipulator<D>, obstacles: Option<&O>, rng: &mut SplitMix64) -> Result<Vec<usize>> {
+fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    obstacles: Option<&O>,
+    rng: &mut SplitMix64,
+) -> Result<Vec<usize>> {
     let n = m.n_modules();
     let mut untried: Vec<Vec<usize>> = vec![Vec::new(); n];
     let mut bases = vec![Frame::identity(); n + 1];

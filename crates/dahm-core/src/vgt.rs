@@ -12,9 +12,7 @@ fn left_intersection(p0: P, r0: f64, p1: P, r1: f64, what: &str) -> Result<P> {
     let a = (r0 * r0 - r1 * r1 + d * d) / (2.0 * d);
     let h2 = r0 * r0 - a * a;
     if !(d > 0.0 && h2 > 0.0) {
-        return Err(Error::Geometry(format!(
-            "VGT: the lengths cannot close triangle {what} (sides {d}, {r0}, {r1})"
-        )));
+        return Err(Error::Geometry(format!("VGT: the lengths cannot close triangle {what} (sides {d}, {r0}, {r1})")));
     }
     let ex = (p1 - p0) / d;
     let left = P::new(-ex.y, ex.x);

@@ -14,7 +14,6 @@ use crate::{array, detached, flat, to_i64};
 /// The status names in the order of their codes in a batch's `statuses`.
 const STATUSES: [Status; 5] = Status::ALL;
 
-
 /// Checks `(K, d+1, d+1)` targets as rigid frames, naming a bad one
 /// `targets[i]`, without solving anything. Returns K.
 #[pyfunction]

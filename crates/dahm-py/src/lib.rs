@@ -47,8 +47,16 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> da
     py.detach(work).map_err(err)
 }
 
+/// Two arrays returned together (frames and configurations, distances and
+/// penalties).
+pub(crate) type ArrayPair<'py, A, B> = (Bound<'py, PyArrayDyn<A>>, Bound<'py, PyArrayDyn<B>>);
+
 /// A flat row-major buffer as an array of `shape`.
-pub(crate) fn array<'py, T: numpy::Element>(py: Python<'py>, flat: Vec<T>, shape: &[usize]) -> Bound<'py, PyArrayDyn<T>> {
+pub(crate) fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    flat: Vec<T>,
+    shape: &[usize],
+) -> Bound<'py, PyArrayDyn<T>> {
     Array::from_shape_vec(IxDyn(shape), flat).expect("the core returns whole arrays").into_pyarray(py)
 }
 

@@ -7,10 +7,8 @@ use pyo3::prelude::*;
 
 use crate::obstacles::{held, Held};
 use crate::solve::{Options, Solution};
-use crate::{array, detached, err, flat, to_i64};
+use crate::{array, detached, err, flat, to_i64, ArrayPair};
 
-/// A pair of arrays: frames or distances, and configurations.
-type FloatsAndInts<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>);
 
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
@@ -29,7 +27,11 @@ impl Module {
     }
 
     #[staticmethod]
-    fn from_table(dim: usize, frames: PyReadonlyArrayDyn<'_, f64>, corners: Vec<PyReadonlyArrayDyn<'_, f64>>) -> PyResult<Self> {
+    fn from_table(
+        dim: usize,
+        frames: PyReadonlyArrayDyn<'_, f64>,
+        corners: Vec<PyReadonlyArrayDyn<'_, f64>>,
+    ) -> PyResult<Self> {
         let corners: Vec<Vec<f64>> = corners.iter().map(flat).collect();
         AnyModule::from_table(dim, &flat(&frames), &corners).map(Module).map_err(err)
     }
@@ -111,18 +113,30 @@ impl Manipulator {
         self.0.modules().into_iter().map(Module).collect()
     }
 
-    fn forward<'py>(&self, py: Python<'py>, config: PyReadonlyArray1<'_, i64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn forward<'py>(
+        &self,
+        py: Python<'py>,
+        config: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let d = self.0.dim() + 1;
         Ok(array(py, self.0.forward(config.as_slice()?).map_err(err)?, &[d, d]))
     }
 
-    fn module_frames<'py>(&self, py: Python<'py>, config: PyReadonlyArray1<'_, i64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    fn module_frames<'py>(
+        &self,
+        py: Python<'py>,
+        config: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let d = self.0.dim() + 1;
         let frames = self.0.module_frames(config.as_slice()?).map_err(err)?;
         Ok(array(py, frames, &[self.0.n_modules() + 1, d, d]))
     }
 
-    fn first_collision(&self, obstacles: &Bound<'_, PyAny>, config: PyReadonlyArray1<'_, i64>) -> PyResult<Option<usize>> {
+    fn first_collision(
+        &self,
+        obstacles: &Bound<'_, PyAny>,
+        config: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Option<usize>> {
         let o = Held::of(obstacles)?;
         self.0.first_collision(o.view(), config.as_slice()?).map_err(err)
     }
@@ -134,7 +148,13 @@ impl Manipulator {
     }
 
     /// Solves one problem; the GIL is released while the core works.
-    fn solve(&self, py: Python<'_>, target: PyReadonlyArrayDyn<'_, f64>, obstacles: Option<&Bound<'_, PyAny>>, options: &Options) -> PyResult<Solution> {
+    fn solve(
+        &self,
+        py: Python<'_>,
+        target: PyReadonlyArrayDyn<'_, f64>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        options: &Options,
+    ) -> PyResult<Solution> {
         let target = flat(&target);
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
@@ -151,7 +171,7 @@ impl Manipulator {
         obstacles: Option<&Bound<'py, PyAny>>,
         configs: PyReadonlyArrayDyn<'_, i64>,
         l: f64,
-    ) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>)> {
+    ) -> PyResult<ArrayPair<'py, f64, f64>> {
         let (target, configs) = (flat(&target), flat(&configs));
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
@@ -160,7 +180,13 @@ impl Manipulator {
         Ok((array(py, d, &[rows]), array(py, c, &[rows])))
     }
 
-    fn real_targets<'py>(&self, py: Python<'py>, obstacles: Option<&Bound<'py, PyAny>>, count: usize, seed: u64) -> PyResult<FloatsAndInts<'py>> {
+    fn real_targets<'py>(
+        &self,
+        py: Python<'py>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        count: usize,
+        seed: u64,
+    ) -> PyResult<ArrayPair<'py, f64, i64>> {
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         let (frames, configs) = detached(py, || self.0.real_targets(view, count, seed))?;

@@ -2,7 +2,7 @@
 //! arrays, their conservative grid, a collision mode, and mesh files.
 
 use dahm_core::scene::{load_mesh, AnyScene, Collision, FlatShape};
-use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::PyReadonlyArrayDyn;
 use pyo3::prelude::*;
 
 use crate::grid::Grid;
@@ -19,7 +19,14 @@ pub struct Scene(pub AnyScene);
 impl Scene {
     #[new]
     #[pyo3(signature = (dim, shapes, base, n, half_size=None))]
-    fn new(py: Python<'_>, dim: usize, shapes: Vec<ShapeArgs<'_>>, base: PyReadonlyArrayDyn<'_, f64>, n: usize, half_size: Option<f64>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        dim: usize,
+        shapes: Vec<ShapeArgs<'_>>,
+        base: PyReadonlyArrayDyn<'_, f64>,
+        n: usize,
+        half_size: Option<f64>,
+    ) -> PyResult<Self> {
         let shapes: Vec<FlatShape> = shapes
             .iter()
             .map(|(kind, points, radius, triangles, pose)| FlatShape {
@@ -68,7 +75,10 @@ pub struct SceneIn {
 
 /// The vertices (V, 3) and triangles (T, 3) of an STL or OBJ file.
 #[pyfunction]
-pub fn load_mesh_file<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<(Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<i64>>)> {
+pub fn load_mesh_file<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<crate::ArrayPair<'py, f64, i64>> {
     let (vertices, triangles) = py.detach(|| load_mesh(&path)).map_err(err)?;
     let (nv, nt) = (vertices.len(), triangles.len());
     let v = vertices.into_iter().flatten().collect();

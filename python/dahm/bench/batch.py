@@ -58,19 +58,24 @@ def run_batch(cfg) -> dict:
         for field in FIELDS:
             g = grid(dim, field)
             frames, _ = dahm.real_targets(m, g, n, TABLE2_SEEDS[(dim, field)])
-            runs = dict(loop_trace=lambda: _loop(m, frames, g, trace=True),
-                        loop=lambda: _loop(m, frames, g),
-                        batch1=lambda: dahm.solve_batch(m, frames, g, threads=1, **OPTIONS),
-                        batch2=lambda: dahm.solve_batch(m, frames, g, threads=2, **OPTIONS))
+            runs = dict(
+                loop_trace=lambda: _loop(m, frames, g, trace=True),
+                loop=lambda: _loop(m, frames, g),
+                batch1=lambda: dahm.solve_batch(m, frames, g, threads=1, **OPTIONS),
+                batch2=lambda: dahm.solve_batch(m, frames, g, threads=2, **OPTIONS),
+            )
             times: dict = {name: [] for name in runs}
             for _ in range(repeats):
                 for name, run in runs.items():
                     times[name].append(_timed(run))
             # The answers agree (the batch is the loop, solved elsewhere).
-            same = bool(np.array_equal(np.array([s.config for s in _loop(m, frames[:50], g)]),
-                                       dahm.solve_batch(m, frames[:50], g, threads=2, **OPTIONS).configs))
-            out["cases"][f"{dim}-{field}"] = dict(dim=dim, field=field, times=times, same=same,
-                                                  load=os.getloadavg()[0])
+            same = bool(
+                np.array_equal(
+                    np.array([s.config for s in _loop(m, frames[:50], g)]),
+                    dahm.solve_batch(m, frames[:50], g, threads=2, **OPTIONS).configs,
+                )
+            )
+            out["cases"][f"{dim}-{field}"] = dict(dim=dim, field=field, times=times, same=same, load=os.getloadavg()[0])
     out["dask"] = run_dask((1000 if full else 100) * cfg["targets"], DASK_REPEATS if full else 1)
     return out
 
@@ -85,8 +90,10 @@ def run_dask(n: int, repeats: int) -> dict | None:
     m, g = manipulator("2D"), grid("2D", "P")
     frames, _ = dahm.real_targets(m, g, n, DASK_SEED)
     t = time.perf_counter()
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         startup = time.perf_counter() - t
         ex = client.get_executor()
         client.submit(sum, [1]).result()  # the workers are up
@@ -100,12 +107,26 @@ def run_dask(n: int, repeats: int) -> dict | None:
         solve_seconds = float(b.online_seconds.sum())
         same = bool(np.array_equal(b.configs, dahm.solve_batch(m, frames, g, threads=2, **OPTIONS).configs))
     chunk = executor_chunk_size(n)
-    sizes = dict(manipulator=len(pickle.dumps(m)), grid=len(pickle.dumps(g)),
-                 targets_per_chunk=chunk * (m.dim + 1) ** 2 * 8, answers_per_chunk=chunk * (m.n_modules * 8 + 8 * 7),
-                 rebuild_seconds=statistics.median(_seconds(lambda: pickle.loads(pickle.dumps((m, g))))
-                                                   for _ in range(21)))
-    return dict(n=n, repeats=repeats, local=local, remote=remote, startup=startup, load=os.getloadavg()[0],
-                solve_seconds=solve_seconds, same=same, chunk=chunk, chunks=chunks, sizes=sizes)
+    sizes = dict(
+        manipulator=len(pickle.dumps(m)),
+        grid=len(pickle.dumps(g)),
+        targets_per_chunk=chunk * (m.dim + 1) ** 2 * 8,
+        answers_per_chunk=chunk * (m.n_modules * 8 + 8 * 7),
+        rebuild_seconds=statistics.median(_seconds(lambda: pickle.loads(pickle.dumps((m, g)))) for _ in range(21)),
+    )
+    return dict(
+        n=n,
+        repeats=repeats,
+        local=local,
+        remote=remote,
+        startup=startup,
+        load=os.getloadavg()[0],
+        solve_seconds=solve_seconds,
+        same=same,
+        chunk=chunk,
+        chunks=chunks,
+        sizes=sizes,
+    )
 
 
 def report_batch(res: dict, cfg) -> str:
@@ -115,24 +136,48 @@ def report_batch(res: dict, cfg) -> str:
     for c in res["cases"].values():
         wall = {k: n / med(w for w, _ in v) for k, v in c["times"].items()}
         cpu = {k: med(cp for _, cp in v) / n * 1e3 for k, v in c["times"].items()}
-        rows.append([case_name(c["dim"], c["field"]), f"{wall['loop_trace']:.0f}", f"{wall['loop']:.0f}",
-                     f"{wall['batch1']:.0f}", f"{wall['batch2']:.0f}", f"{wall['batch1'] / wall['loop']:.2f}×",
-                     f"{wall['batch1'] / wall['loop_trace']:.2f}×", f"{wall['batch2'] / wall['batch1']:.2f}×",
-                     " / ".join(f"{cpu[k]:.3f}" for k in ("loop_trace", "loop", "batch1", "batch2")),
-                     f"{c['load']:.1f}", "yes" if c["same"] else "**no**"])
+        rows.append(
+            [
+                case_name(c["dim"], c["field"]),
+                f"{wall['loop_trace']:.0f}",
+                f"{wall['loop']:.0f}",
+                f"{wall['batch1']:.0f}",
+                f"{wall['batch2']:.0f}",
+                f"{wall['batch1'] / wall['loop']:.2f}×",
+                f"{wall['batch1'] / wall['loop_trace']:.2f}×",
+                f"{wall['batch2'] / wall['batch1']:.2f}×",
+                " / ".join(f"{cpu[k]:.3f}" for k in ("loop_trace", "loop", "batch1", "batch2")),
+                f"{c['load']:.1f}",
+                "yes" if c["same"] else "**no**",
+            ]
+        )
     text = [
         "## Throughput of many problems (solve_batch)",
         "",
         f"The paper method (W = {WEIGHT}, N_itr = {ITERATIONS}, max_loops = {MAX_LOOPS}) on {n} real "
         f"targets per case, problem k with seed k, the batch without traces. Rates in problems per second of "
-        f"wall time, median of {res['repeats']} alternating runs; loop = `dahm.solve` per target, with its default trace "
+        f"wall time, median of {res['repeats']} alternating runs; "
+        "loop = `dahm.solve` per target, with its default trace "
         "or with `trace=False`. CPU time is the process's (all threads) per problem, in ms; load = the "
         "1-minute load average after the case (the machine has "
         f"{os.cpu_count()} cores, shared).",
         "",
-        md_table(["case", "loop (trace)", "loop (no trace)", "batch, 1 thread", "batch, 2 threads",
-                  "1 thread / loop", "1 thread / loop (trace)", "2 threads / 1 thread",
-                  "CPU ms: loop (trace) / loop / batch 1 / batch 2", "load", "same answers"], rows),
+        md_table(
+            [
+                "case",
+                "loop (trace)",
+                "loop (no trace)",
+                "batch, 1 thread",
+                "batch, 2 threads",
+                "1 thread / loop",
+                "1 thread / loop (trace)",
+                "2 threads / 1 thread",
+                "CPU ms: loop (trace) / loop / batch 1 / batch 2",
+                "load",
+                "same answers",
+            ],
+            rows,
+        ),
     ]
     d = res["dask"]
     if d is None:
@@ -146,8 +191,10 @@ def report_batch(res: dict, cfg) -> str:
             f"{d['chunk']}, against the local batch on 2 threads (median of {d['repeats']} alternating runs; cluster "
             f"start-up {d['startup']:.1f} s, not counted; load {d['load']:.1f}):",
             "",
-            md_table(["local, 2 threads", "Dask, 2 workers", "Dask / local", "same answers"],
-                     [[f"{lo:.0f}/s", f"{re_:.0f}/s", f"{re_ / lo:.0%}", "yes" if d["same"] else "**no**"]]),
+            md_table(
+                ["local, 2 threads", "Dask, 2 workers", "Dask / local", "same answers"],
+                [[f"{lo:.0f}/s", f"{re_:.0f}/s", f"{re_ / lo:.0%}", "yes" if d["same"] else "**no**"]],
+            ),
             "",
             f"Each chunk ships the pickled manipulator ({s['manipulator']} B), grid ({s['grid']} B) and its targets "
             f"({s['targets_per_chunk']} B) and brings back its answers (~{s['answers_per_chunk']} B) for each of "

@@ -28,10 +28,17 @@ SPEED_MAX_LOOPS = 100  # both sides of the speed comparison
 TABLE2_SEEDS = {("2D", "P"): 201, ("2D", "S"): 202, ("3D", "P"): 203, ("3D", "S"): 204}
 FIG9_SEEDS = {"2D": 91, "3D": 92}  # real targets without obstacles
 
-FULL = dict(targets=100, fig9_targets=100, iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30), speed_targets=10,
-            offline_repeats=21, restarts=(1, 2, 4, 8, 16))
-QUICK = dict(targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5,
-             restarts=(1, 4))
+FULL = dict(
+    targets=100,
+    fig9_targets=100,
+    iterations=(0, 1, 2, 5, 10, 15, 20, 25, 30),
+    speed_targets=10,
+    offline_repeats=21,
+    restarts=(1, 2, 4, 8, 16),
+)
+QUICK = dict(
+    targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5, restarts=(1, 4)
+)
 RESTART_SEED_STRIDE = 1000  # restart r of problem k is solved with seed k + 1000·r (r = 0: the Table 2 run)
 
 # Table 2 of the paper: offline, online, total CPU time (s), error, unacceptable answers.
@@ -67,15 +74,23 @@ def need(module: str):
     try:
         return __import__(module)
     except ImportError:
-        raise dahm.DahmError(f"dahm bench needs {module}: pip install 'dahm[bench]' (matplotlib, tqdm)")
+        raise dahm.DahmError(f"dahm bench needs {module}: pip install 'dahm[bench]' (matplotlib, tqdm)") from None
 
 
 def progress(iterable, desc: str, total: int | None = None):
     from tqdm import tqdm
 
     # Progress bars only on a terminal: a log or a pipe gets none.
-    return tqdm(iterable, desc=desc, total=total, file=sys.stderr, leave=False, dynamic_ncols=True, mininterval=1.0,
-                disable=not sys.stderr.isatty())
+    return tqdm(
+        iterable,
+        desc=desc,
+        total=total,
+        file=sys.stderr,
+        leave=False,
+        dynamic_ncols=True,
+        mininterval=1.0,
+        disable=not sys.stderr.isatty(),
+    )
 
 
 def manipulator(dim: str):
@@ -95,8 +110,14 @@ def case_name(dim: str, field: str | None = None) -> str:
 
 
 def record(sol: dahm.Solution, k: int) -> dict:
-    rec = dict(k=k, error=sol.error, collision_free=sol.collision_free, status=sol.status, loops=sol.loops,
-               online_seconds=sol.online_seconds)
+    rec = dict(
+        k=k,
+        error=sol.error,
+        collision_free=sol.collision_free,
+        status=sol.status,
+        loops=sol.loops,
+        online_seconds=sol.online_seconds,
+    )
     if sol.status == "loop-limit":
         rec["cycle"] = cycle_of(sol)
     return rec
@@ -159,8 +180,10 @@ def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
 
 
 def machine() -> str:
-    lines = [f"- {platform.platform()}, Python {platform.python_version()}, NumPy {np.__version__}, "
-             f"dahm {dahm.__version__}", f"- CPUs: {os.cpu_count()} (`os.cpu_count()`)"]
+    lines = [
+        f"- {platform.platform()}, Python {platform.python_version()}, NumPy {np.__version__}, dahm {dahm.__version__}",
+        f"- CPUs: {os.cpu_count()} (`os.cpu_count()`)",
+    ]
     try:
         model = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
         lines.append(f"- CPU model: {model}")

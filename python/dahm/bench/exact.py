@@ -21,8 +21,21 @@ import numpy as np
 import dahm
 
 from .common import (
-    DIMS, FIELDS, ITERATIONS, MAX_LOOPS, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator, md_table, ms, num,
-    progress, record, summary,
+    DIMS,
+    FIELDS,
+    ITERATIONS,
+    MAX_LOOPS,
+    TABLE2_SEEDS,
+    WEIGHT,
+    case_name,
+    grid,
+    manipulator,
+    md_table,
+    ms,
+    num,
+    progress,
+    record,
+    summary,
 )
 
 INSET = 1e-6  # of a cell
@@ -113,8 +126,13 @@ def _rejections(m, obs, configs) -> dict:
         prefix = dahm.Manipulator(list(m.modules[: g + 1]))
         modules_rejected += 1
         modules_free += obs.first_collision(prefix, config[: g + 1], collision="exact") is None
-    return dict(configs=len(configs), grid_rejects=grid_hits, exactly_free=exact_free,
-                modules_rejected=modules_rejected, modules_free=modules_free)
+    return dict(
+        configs=len(configs),
+        grid_rejects=grid_hits,
+        exactly_free=exact_free,
+        modules_rejected=modules_rejected,
+        modules_free=modules_free,
+    )
 
 
 def run_exact(cfg) -> dict:
@@ -123,19 +141,42 @@ def run_exact(cfg) -> dict:
     rng = np.random.default_rng(13)
     for dim, field, m, g, obs, frames in cases(n):
         configs = rng.integers(0, 8, size=(QUERY_CONFIGS[_size(cfg)], m.n_modules))
-        res = dict(dim=dim, field=field, boxes=len(obs.shapes), rejections=_rejections(m, obs, configs),
-                   queries=_query_times(m, obs, configs), solves={})
+        res = dict(
+            dim=dim,
+            field=field,
+            boxes=len(obs.shapes),
+            rejections=_rejections(m, obs, configs),
+            queries=_query_times(m, obs, configs),
+            solves={},
+        )
         for method in methods():
             for mode in ("grid", "exact"):
                 recs = []
                 for k in progress(range(n), f"exact {case_name(dim, field)} {method} {mode}"):
-                    sol = dahm.solve(m, frames[k], obs, method=method, iterations=ITERATIONS, weight=WEIGHT, seed=k,
-                                     max_loops=MAX_LOOPS, collision=mode)
+                    sol = dahm.solve(
+                        m,
+                        frames[k],
+                        obs,
+                        method=method,
+                        iterations=ITERATIONS,
+                        weight=WEIGHT,
+                        seed=k,
+                        max_loops=MAX_LOOPS,
+                        collision=mode,
+                    )
                     rec = record(sol, k)
                     rec["exactly_free"] = obs.first_collision(m, sol.config, collision="exact") is None
                     if mode == "grid":
-                        same = dahm.solve(m, frames[k], g, method=method, iterations=ITERATIONS, weight=WEIGHT,
-                                          seed=k, max_loops=MAX_LOOPS)
+                        same = dahm.solve(
+                            m,
+                            frames[k],
+                            g,
+                            method=method,
+                            iterations=ITERATIONS,
+                            weight=WEIGHT,
+                            seed=k,
+                            max_loops=MAX_LOOPS,
+                        )
                         rec["same_as_paper_grid"] = bool(np.array_equal(same.config, sol.config))
                     recs.append(rec)
                 res["solves"][f"{method}/{mode}"] = recs
@@ -145,7 +186,7 @@ def run_exact(cfg) -> dict:
 
 
 def _size(cfg) -> str:
-    """"quick" for the quick run (10 targets or fewer per case), else "full"."""
+    """ "quick" for the quick run (10 targets or fewer per case), else "full"."""
     return "quick" if cfg["targets"] <= 10 else "full"
 
 
@@ -182,12 +223,43 @@ def run_raster(n: int) -> dict:
 
 def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
     """A unit sphere mesh: an icosahedron subdivided `levels` times."""
-    p = (1 + 5 ** 0.5) / 2
-    v = [(-1, p, 0), (1, p, 0), (-1, -p, 0), (1, -p, 0), (0, -1, p), (0, 1, p), (0, -1, -p), (0, 1, -p),
-         (p, 0, -1), (p, 0, 1), (-p, 0, -1), (-p, 0, 1)]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2), (10, 7, 6),
-         (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10),
-         (8, 6, 7), (9, 8, 1)]
+    p = (1 + 5**0.5) / 2
+    v = [
+        (-1, p, 0),
+        (1, p, 0),
+        (-1, -p, 0),
+        (1, -p, 0),
+        (0, -1, p),
+        (0, 1, p),
+        (0, -1, -p),
+        (0, 1, -p),
+        (p, 0, -1),
+        (p, 0, 1),
+        (-p, 0, -1),
+        (-p, 0, 1),
+    ]
+    f = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     verts = [np.array(x, float) / np.linalg.norm(x) for x in v]
     for _ in range(levels):
         mid: dict = {}
@@ -200,58 +272,121 @@ def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
                 mid[key] = len(verts) - 1
             return mid[key]
 
-        f = [t for a, b, c in f for t in ((a, middle(a, b), middle(c, a)), (b, middle(b, c), middle(a, b)),
-                                          (c, middle(c, a), middle(b, c)), (middle(a, b), middle(b, c), middle(c, a)))]
+        f = [
+            t
+            for a, b, c in f
+            for t in (
+                (a, middle(a, b), middle(c, a)),
+                (b, middle(b, c), middle(a, b)),
+                (c, middle(c, a), middle(b, c)),
+                (middle(a, b), middle(b, c), middle(c, a)),
+            )
+        ]
     return np.array(verts), np.array(f)
 
 
 def report_exact(res: dict) -> str:
-    lines = ["## Exact collision: what the bounding-box test costs",
-             "",
-             "The paper's fields as boxes (one per run of cells, inset by 1e-6 of a cell, so that their conservative "
-             "grid is the field itself), the Table 2 real targets and seeds. *grid*: the paper's module-area test; "
-             "*exact*: a module collides when the convex hull of its corners meets a box. Unacceptable = not exactly "
-             "collision-free in the mode's own sense; *exactly free* counts answers whose bodies miss every box.",
-             ""]
-    head = ["case", "random configs", "grid rejects", "of which exactly free", "first grid-colliding module: exactly free"]
+    lines = [
+        "## Exact collision: what the bounding-box test costs",
+        "",
+        "The paper's fields as boxes (one per run of cells, inset by 1e-6 of a cell, so that their conservative "
+        "grid is the field itself), the Table 2 real targets and seeds. *grid*: the paper's module-area test; "
+        "*exact*: a module collides when the convex hull of its corners meets a box. Unacceptable = not exactly "
+        "collision-free in the mode's own sense; *exactly free* counts answers whose bodies miss every box.",
+        "",
+    ]
+    head = [
+        "case",
+        "random configs",
+        "grid rejects",
+        "of which exactly free",
+        "first grid-colliding module: exactly free",
+    ]
     rows = []
     cases_ = [k for k in res if k != "raster"]
     for key in cases_:
         r = res[key]["rejections"]
-        rows.append([case_name(res[key]["dim"], res[key]["field"]), r["configs"], r["grid_rejects"],
-                     f"{r['exactly_free']} ({100 * r['exactly_free'] / max(1, r['grid_rejects']):.0f}%)",
-                     f"{r['modules_free']} of {r['modules_rejected']} ({100 * r['modules_free'] / max(1, r['modules_rejected']):.0f}%)"])
+        rows.append(
+            [
+                case_name(res[key]["dim"], res[key]["field"]),
+                r["configs"],
+                r["grid_rejects"],
+                f"{r['exactly_free']} ({100 * r['exactly_free'] / max(1, r['grid_rejects']):.0f}%)",
+                f"{r['modules_free']} of {r['modules_rejected']} "
+                f"({100 * r['modules_free'] / max(1, r['modules_rejected']):.0f}%)",
+            ]
+        )
     lines += [md_table(head, rows), ""]
-    head = ["case", "method / collision", "n", "error mean ± s.e. (n acc.)", "unacceptable", "exactly free",
-            "ok / no-escape / loop-limit", "time median (ms)", "grid answers = ObstacleGrid answers"]
+    head = [
+        "case",
+        "method / collision",
+        "n",
+        "error mean ± s.e. (n acc.)",
+        "unacceptable",
+        "exactly free",
+        "ok / no-escape / loop-limit",
+        "time median (ms)",
+        "grid answers = ObstacleGrid answers",
+    ]
     rows = []
     for key in cases_:
         for name, recs in res[key]["solves"].items():
             s = summary(recs)
             same = [r["same_as_paper_grid"] for r in recs if "same_as_paper_grid" in r]
             st = s["status"]
-            rows.append([case_name(res[key]["dim"], res[key]["field"]), name, s["n"],
-                         f"{num(s['error'])} ± {num(s['error_se'])} ({s['n_acc']})", s["unacceptable"],
-                         sum(r["exactly_free"] for r in recs),
-                         f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
-                         ms(s["time_median"]), f"{sum(same)} of {len(same)}" if same else "–"])
+            rows.append(
+                [
+                    case_name(res[key]["dim"], res[key]["field"]),
+                    name,
+                    s["n"],
+                    f"{num(s['error'])} ± {num(s['error_se'])} ({s['n_acc']})",
+                    s["unacceptable"],
+                    sum(r["exactly_free"] for r in recs),
+                    f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
+                    ms(s["time_median"]),
+                    f"{sum(same)} of {len(same)}" if same else "–",
+                ]
+            )
     lines += [md_table(head, rows), ""]
-    head = ["case", "boxes", "grid query median (µs)", "exact query median (µs)", "ratio exact / grid",
-            "modules scanned per query (grid / exact)", "Python call overhead (µs)"]
+    head = [
+        "case",
+        "boxes",
+        "grid query median (µs)",
+        "exact query median (µs)",
+        "ratio exact / grid",
+        "modules scanned per query (grid / exact)",
+        "Python call overhead (µs)",
+    ]
     rows = []
     for key in cases_:
         q = res[key]["queries"]
-        rows.append([case_name(res[key]["dim"], res[key]["field"]), res[key]["boxes"],
-                     f"{q['grid']['median'] * 1e6:.2f}", f"{q['exact']['median'] * 1e6:.2f}",
-                     f"{q['exact']['median'] / q['grid']['median']:.1f}",
-                     f"{q['grid']['modules']:.1f} / {q['exact']['modules']:.1f}", f"{q['call_overhead'] * 1e6:.2f}"])
-    lines += ["Time per first-collision query (`Obstacles.first_collision`, one Python call, random configurations; "
-              "the overhead column is the same call on a one-module, empty grid).", "", md_table(head, rows), ""]
+        rows.append(
+            [
+                case_name(res[key]["dim"], res[key]["field"]),
+                res[key]["boxes"],
+                f"{q['grid']['median'] * 1e6:.2f}",
+                f"{q['exact']['median'] * 1e6:.2f}",
+                f"{q['exact']['median'] / q['grid']['median']:.1f}",
+                f"{q['grid']['modules']:.1f} / {q['exact']['modules']:.1f}",
+                f"{q['call_overhead'] * 1e6:.2f}",
+            ]
+        )
+    lines += [
+        "Time per first-collision query (`Obstacles.first_collision`, one Python call, random configurations; "
+        "the overhead column is the same call on a one-module, empty grid).",
+        "",
+        md_table(head, rows),
+        "",
+    ]
     n = next(iter(res["raster"].values()))["n"]
     head = ["shapes", f"build {n}³ (s, median of 3)", "occupied cells"]
     rows = [[k, f"{v['median']:.3f}", v["occupied"]] for k, v in res["raster"].items()]
-    lines += [f"Conservative rasterisation on a {n}³ grid (`dahm.Obstacles(shapes, n={n})`, "
-              "including the summed-area table).", "", md_table(head, rows)]
+    lines += [
+        f"Conservative rasterisation on a {n}³ grid (`dahm.Obstacles(shapes, n={n})`, "
+        "including the summed-area table).",
+        "",
+        md_table(head, rows),
+    ]
     return "\n".join(lines)
 
 

@@ -72,8 +72,14 @@ def solve_all(m, target, g, k: int) -> dict:
     """The optimum and every method's answer to one problem (seed k)."""
     t = time.process_time()
     opt = dahm.solve(m, target, g, method="exhaustive", trace=False)
-    rec = dict(k=k, optimum=opt.error, status=opt.status, nodes=opt.evaluations, seconds=opt.online_seconds,
-               cpu_seconds=time.process_time() - t)
+    rec = dict(
+        k=k,
+        optimum=opt.error,
+        status=opt.status,
+        nodes=opt.evaluations,
+        seconds=opt.online_seconds,
+        cpu_seconds=time.process_time() - t,
+    )
     for method in methods():
         s = dahm.solve(m, target, g, method=method, iterations=ITERATIONS, weight=WEIGHT, seed=k, k=K, trace=False)
         rec[method] = dict(error=s.error, collision_free=s.collision_free, seconds=s.online_seconds)
@@ -100,9 +106,16 @@ def worst_case(dim: str, n: int) -> dict:
         t = time.process_time()
         runs.append(dahm.solve(m, target, g, method="exhaustive", trace=False))
         cpu.append(time.process_time() - t)
-    full_tree = sum(int(np.prod(m.module_configs[:i + 1])) for i in range(n))
-    return dict(dim=dim, n=n, status=runs[0].status, nodes=runs[0].evaluations, full_tree=full_tree,
-                seconds=[r.online_seconds for r in runs], cpu_seconds=cpu)
+    full_tree = sum(int(np.prod(m.module_configs[: i + 1])) for i in range(n))
+    return dict(
+        dim=dim,
+        n=n,
+        status=runs[0].status,
+        nodes=runs[0].evaluations,
+        full_tree=full_tree,
+        seconds=[r.online_seconds for r in runs],
+        cpu_seconds=cpu,
+    )
 
 
 def run_gap(cfg: dict) -> dict:
@@ -117,10 +130,10 @@ def run_gap(cfg: dict) -> dict:
                 g = field_grid(m, field)
                 seed = case_seed(dim, n, field)
                 frames, _ = dahm.real_targets(m, g, count, seed)
-                recs = [solve_all(m, frames[k], g, k)
-                        for k in progress(range(count), f"gap {dim} N={n} {field}-field")]
-                cases[f"{dim}-{n}-{field}"] = dict(dim=dim, n=n, field=field, seed=seed,
-                                                   free=free_share(m, g, seed), problems=recs)
+                recs = [solve_all(m, frames[k], g, k) for k in progress(range(count), f"gap {dim} N={n} {field}-field")]
+                cases[f"{dim}-{n}-{field}"] = dict(
+                    dim=dim, n=n, field=field, seed=seed, free=free_share(m, g, seed), problems=recs
+                )
     worst = [worst_case(dim, max(sizes)) for dim in DIMS]
     return dict(methods=list(methods()), divisions=DIVISIONS, k=K, cases=cases, worst=worst)
 
@@ -129,9 +142,15 @@ def gap_row(recs: list[dict], method: str) -> list:
     free = [r for r in recs if r[method]["collision_free"]]
     gaps = [r[method]["error"] - r["optimum"] for r in free]
     times = [r[method]["seconds"] for r in recs]
-    return [method, len(free), len(recs) - len(free),
-            f"{statistics.fmean(gaps):.4f}" if gaps else "–", f"{max(gaps):.4f}" if gaps else "–",
-            f"{min(gaps):.1e}" if gaps else "–", ms(statistics.median(times))]
+    return [
+        method,
+        len(free),
+        len(recs) - len(free),
+        f"{statistics.fmean(gaps):.4f}" if gaps else "–",
+        f"{max(gaps):.4f}" if gaps else "–",
+        f"{min(gaps):.1e}" if gaps else "–",
+        ms(statistics.median(times)),
+    ]
 
 
 def share(x: float) -> str:
@@ -140,13 +159,25 @@ def share(x: float) -> str:
 
 
 def report_gap(res: dict, cfg: dict) -> str:
-    out = ["## Optimality gap (docs/algorithm.md §12)", "",
-           f"Fields: the paper's P and S fields with n = {res['divisions']} divisions per axis on the case space "
-           f"[-L_max, L_max]^d of each manipulator; real targets; problem k solved with seed = k; "
-           f"multi-module with k = {res['k']}. Gap = method error − optimal error (normalised D) over the "
-           "method's collision-free answers; 'colliding' counts the others.", ""]
-    head = ["case", f"free configs (share of {FREE_SAMPLES} random)", "problems", "optimum: status", "optimal error max",
-            "exhaustive wall time median / max (ms)", "CPU time median / max (ms)", "nodes median / max"]
+    out = [
+        "## Optimality gap (docs/algorithm.md §12)",
+        "",
+        f"Fields: the paper's P and S fields with n = {res['divisions']} divisions per axis on the case space "
+        f"[-L_max, L_max]^d of each manipulator; real targets; problem k solved with seed = k; "
+        f"multi-module with k = {res['k']}. Gap = method error − optimal error (normalised D) over the "
+        "method's collision-free answers; 'colliding' counts the others.",
+        "",
+    ]
+    head = [
+        "case",
+        f"free configs (share of {FREE_SAMPLES} random)",
+        "problems",
+        "optimum: status",
+        "optimal error max",
+        "exhaustive wall time median / max (ms)",
+        "CPU time median / max (ms)",
+        "nodes median / max",
+    ]
     rows = []
     for c in res["cases"].values():
         recs = c["problems"]
@@ -154,28 +185,62 @@ def report_gap(res: dict, cfg: dict) -> str:
         cpu = [r["cpu_seconds"] for r in recs]
         nodes = [r["nodes"] for r in recs]
         status = ", ".join(f"{s} {sum(r['status'] == s for r in recs)}" for s in sorted({r["status"] for r in recs}))
-        rows.append([f"{c['dim']} N={c['n']} {c['field']}-field", share(c["free"]), len(recs), status,
-                     f"{max(r['optimum'] for r in recs):.1e}",
-                     f"{ms(statistics.median(times))} / {ms(max(times))}",
-                     f"{ms(statistics.median(cpu))} / {ms(max(cpu))}",
-                     f"{statistics.median(nodes):.0f} / {max(nodes)}"])
+        rows.append(
+            [
+                f"{c['dim']} N={c['n']} {c['field']}-field",
+                share(c["free"]),
+                len(recs),
+                status,
+                f"{max(r['optimum'] for r in recs):.1e}",
+                f"{ms(statistics.median(times))} / {ms(max(times))}",
+                f"{ms(statistics.median(cpu))} / {ms(max(cpu))}",
+                f"{statistics.median(nodes):.0f} / {max(nodes)}",
+            ]
+        )
     out += [md_table(head, rows), ""]
-    head = ["case", "method", "collision-free answers", "colliding", "mean gap", "max gap",
-            "least gap (≥ -1e-12: none beats the optimum)", "median time (ms)"]
+    head = [
+        "case",
+        "method",
+        "collision-free answers",
+        "colliding",
+        "mean gap",
+        "max gap",
+        "least gap (≥ -1e-12: none beats the optimum)",
+        "median time (ms)",
+    ]
     rows = []
     for c in res["cases"].values():
         for method in res["methods"]:
             rows.append([f"{c['dim']} N={c['n']} {c['field']}-field", *gap_row(c["problems"], method)])
-    out += [md_table(head, rows), "",
-            "### Worst case inside the size limit", "",
-            "The last module's area covers the whole case space and one far corner cell is occupied, so every "
-            "prefix is free, every complete configuration collides and no node is cut; the search then proves "
-            "infeasibility and solves again without obstacles (three runs).", ""]
-    head = ["manipulator", "status", "nodes", "full tree (nodes)", "wall time median / max (ms)",
-            "CPU time median (ms)"]
-    rows = [[f"{w['dim']} N={w['n']}", w["status"], w["nodes"], w["full_tree"],
-             f"{ms(statistics.median(w['seconds']))} / {ms(max(w['seconds']))}",
-             ms(statistics.median(w["cpu_seconds"]))] for w in res["worst"]]
+    out += [
+        md_table(head, rows),
+        "",
+        "### Worst case inside the size limit",
+        "",
+        "The last module's area covers the whole case space and one far corner cell is occupied, so every "
+        "prefix is free, every complete configuration collides and no node is cut; the search then proves "
+        "infeasibility and solves again without obstacles (three runs).",
+        "",
+    ]
+    head = [
+        "manipulator",
+        "status",
+        "nodes",
+        "full tree (nodes)",
+        "wall time median / max (ms)",
+        "CPU time median (ms)",
+    ]
+    rows = [
+        [
+            f"{w['dim']} N={w['n']}",
+            w["status"],
+            w["nodes"],
+            w["full_tree"],
+            f"{ms(statistics.median(w['seconds']))} / {ms(max(w['seconds']))}",
+            ms(statistics.median(w["cpu_seconds"])),
+        ]
+        for w in res["worst"]
+    ]
     out.append(md_table(head, rows))
     return "\n".join(out)
 

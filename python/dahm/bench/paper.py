@@ -4,8 +4,8 @@ speed comparison with the plain-Python reference, and seeded restarts."""
 from __future__ import annotations
 
 import statistics
-from collections import Counter
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -14,9 +14,30 @@ import dahm
 from dahm import reference as ref
 
 from .common import (
-    DIMS, DIVISIONS, FIELDS, FIG9_METHODS, FIG9_SEEDS, HALF_SIZE, ITERATIONS, MAX_LOOPS, N_MODULES, PAPER_TABLE2,
-    RESTART_SEED_STRIDE, SPEED_MAX_LOOPS, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator, md_table, ms, num,
-    progress, record, summary, timed_offline,
+    DIMS,
+    DIVISIONS,
+    FIELDS,
+    FIG9_METHODS,
+    FIG9_SEEDS,
+    HALF_SIZE,
+    ITERATIONS,
+    MAX_LOOPS,
+    N_MODULES,
+    PAPER_TABLE2,
+    RESTART_SEED_STRIDE,
+    SPEED_MAX_LOOPS,
+    TABLE2_SEEDS,
+    WEIGHT,
+    case_name,
+    grid,
+    manipulator,
+    md_table,
+    ms,
+    num,
+    progress,
+    record,
+    summary,
+    timed_offline,
 )
 
 # ---------------------------------------------------------------- the parts
@@ -40,11 +61,23 @@ def run_table2(cfg) -> dict:
         offline = timed_offline(dim, field, cfg["offline_repeats"])
         paper, ga = [], []
         for k in progress(range(n), f"Table 2 {case_name(dim, field)}"):
-            paper.append(record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS,
-                                           weight=WEIGHT, seed=k, max_loops=MAX_LOOPS), k))
+            paper.append(
+                record(
+                    dahm.solve(
+                        m,
+                        frames[k],
+                        g,
+                        method="paper",
+                        iterations=ITERATIONS,
+                        weight=WEIGHT,
+                        seed=k,
+                        max_loops=MAX_LOOPS,
+                    ),
+                    k,
+                )
+            )
             ga.append(record(dahm.solve(m, frames[k], g, method="ga", weight=WEIGHT, seed=k), k))
-        out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, offline=offline,
-                                     paper=paper, ga=ga)
+        out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, offline=offline, paper=paper, ga=ga)
     return out
 
 
@@ -56,8 +89,15 @@ def run_fig9(cfg) -> dict:
         frames, _ = dahm.real_targets(m, None, n, FIG9_SEEDS[dim])
         res = {}
         for label, method, mean in progress(FIG9_METHODS, f"Figure 9 {dim}"):
-            res[label] = [record(dahm.solve(m, frames[k], None, method=method, iterations=ITERATIONS,
-                                            weight=WEIGHT, seed=k, mean=mean), k) for k in range(n)]
+            res[label] = [
+                record(
+                    dahm.solve(
+                        m, frames[k], None, method=method, iterations=ITERATIONS, weight=WEIGHT, seed=k, mean=mean
+                    ),
+                    k,
+                )
+                for k in range(n)
+            ]
         out[dim] = dict(seed=FIG9_SEEDS[dim], results=res)
     return out
 
@@ -68,8 +108,15 @@ def run_fig10(cfg) -> dict:
     for dim, field, m, g, seed, frames in obstacle_cases(n):
         res = {}
         for it in progress(cfg["iterations"], f"Figure 10 {case_name(dim, field)}"):
-            res[it] = [record(dahm.solve(m, frames[k], g, method="paper", iterations=it, weight=WEIGHT,
-                                         seed=k, max_loops=MAX_LOOPS), k) for k in range(n)]
+            res[it] = [
+                record(
+                    dahm.solve(
+                        m, frames[k], g, method="paper", iterations=it, weight=WEIGHT, seed=k, max_loops=MAX_LOOPS
+                    ),
+                    k,
+                )
+                for k in range(n)
+            ]
         out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, results=res)
     return out
 
@@ -96,10 +143,18 @@ def run_speed(cfg) -> dict:
                 t = time.perf_counter()
                 b = ref.solve(rm, frames[k], rg, **kw)
                 ref_wall = time.perf_counter() - t
-                rows.append(dict(k=k, core_online=a.online_seconds, core_wall=core_wall,
-                                 ref_online=b.online_seconds, ref_wall=ref_wall, status=a.status,
-                                 loops=a.loops, same=bool(np.array_equal(a.config, b.config)
-                                                          and a.status == b.status and a.loops == b.loops)))
+                rows.append(
+                    dict(
+                        k=k,
+                        core_online=a.online_seconds,
+                        core_wall=core_wall,
+                        ref_online=b.online_seconds,
+                        ref_wall=ref_wall,
+                        status=a.status,
+                        loops=a.loops,
+                        same=bool(np.array_equal(a.config, b.config) and a.status == b.status and a.loops == b.loops),
+                    )
+                )
             out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=TABLE2_SEEDS[(dim, field)], rows=rows)
     return out
 
@@ -113,9 +168,24 @@ def run_restarts(cfg) -> dict:
     for dim, field, m, g, seed, frames in obstacle_cases(n):
         runs = []
         for k in progress(range(n), f"Restarts {case_name(dim, field)}"):
-            runs.append([record(dahm.solve(m, frames[k], g, method="paper", iterations=ITERATIONS, weight=WEIGHT,
-                                           seed=k + RESTART_SEED_STRIDE * r, max_loops=MAX_LOOPS), k)
-                         for r in range(most)])
+            runs.append(
+                [
+                    record(
+                        dahm.solve(
+                            m,
+                            frames[k],
+                            g,
+                            method="paper",
+                            iterations=ITERATIONS,
+                            weight=WEIGHT,
+                            seed=k + RESTART_SEED_STRIDE * r,
+                            max_loops=MAX_LOOPS,
+                        ),
+                        k,
+                    )
+                    for r in range(most)
+                ]
+            )
         out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, runs=runs)
     return out
 
@@ -124,53 +194,101 @@ def run_restarts(cfg) -> dict:
 
 
 def report_table2(res: dict) -> str:
-    head = ["case", "method", "offline (ms)", "online mean (ms)", "total (ms)", "error (mean ± s.e., n acc.)",
-            "unacceptable", "status ok / no-escape / loop-limit", "paper: offline / online / total (ms)",
-            "paper: error", "paper: unacc."]
+    head = [
+        "case",
+        "method",
+        "offline (ms)",
+        "online mean (ms)",
+        "total (ms)",
+        "error (mean ± s.e., n acc.)",
+        "unacceptable",
+        "status ok / no-escape / loop-limit",
+        "paper: offline / online / total (ms)",
+        "paper: error",
+        "paper: unacc.",
+    ]
     rows = []
     notes = []
-    for key, c in res.items():
+    for c in res.values():
         dim, field = c["dim"], c["field"]
         off = c["offline"]["median"]
         for method in ("paper", "ga"):
             s = summary(c[method])
             p = PAPER_TABLE2[(dim, field, method)]
             st = s["status"]
-            status = (f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}"
-                      if method == "paper" else "– (GA)")
-            rows.append([
-                case_name(dim, field) + f" (seed {c['seed']})", "proposed" if method == "paper" else "GA",
-                ms(off), ms(s["time"]), ms(off + s["time"]), f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})",
-                f"{s['unacceptable']} of {s['n']}", status,
-                f"{p[0] * 1e3:.1f} / {p[1] * 1e3:.1f} / {p[2] * 1e3:.1f}", f"{p[3]:.4f}", f"{p[4]} of 100",
-            ])
+            status = (
+                f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}"
+                if method == "paper"
+                else "– (GA)"
+            )
+            rows.append(
+                [
+                    case_name(dim, field) + f" (seed {c['seed']})",
+                    "proposed" if method == "paper" else "GA",
+                    ms(off),
+                    ms(s["time"]),
+                    ms(off + s["time"]),
+                    f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})",
+                    f"{s['unacceptable']} of {s['n']}",
+                    status,
+                    f"{p[0] * 1e3:.1f} / {p[1] * 1e3:.1f} / {p[2] * 1e3:.1f}",
+                    f"{p[3]:.4f}",
+                    f"{p[4]} of 100",
+                ]
+            )
         s = summary(c["paper"])
         cyc = [r for r in c["paper"] if r["status"] == "loop-limit"]
         if cyc:
             desc = "; ".join(f"k={r['k']}: m_col {r['cycle']['m_col']}, m_pos {r['cycle']['m_pos']}" for r in cyc)
-            notes.append(f"- {case_name(dim, field)}: {len(cyc)} of {s['n']} proposed-method runs hit the loop limit "
-                         f"({MAX_LOOPS} loops); modules (1-based) in their last 50 escaping steps: {desc}.")
+            notes.append(
+                f"- {case_name(dim, field)}: {len(cyc)} of {s['n']} proposed-method runs hit the loop limit "
+                f"({MAX_LOOPS} loops); modules (1-based) in their last 50 escaping steps: {desc}."
+            )
         noesc = [r["k"] for r in c["paper"] if r["status"] == "no-escape"]
         if noesc:
             notes.append(f"- {case_name(dim, field)}: no-escape for k = {noesc}.")
-    detail_head = ["case", "method", "n", "online median (ms)", "online mean over status ok (ms)",
-                   "mean loops", "error mean incl. unacceptable", "offline first build (ms)"]
+    detail_head = [
+        "case",
+        "method",
+        "n",
+        "online median (ms)",
+        "online mean over status ok (ms)",
+        "mean loops",
+        "error mean incl. unacceptable",
+        "offline first build (ms)",
+    ]
     detail = []
-    for key, c in res.items():
+    for c in res.values():
         for method in ("paper", "ga"):
             s = summary(c[method])
-            detail.append([case_name(c["dim"], c["field"]), "proposed" if method == "paper" else "GA", s["n"],
-                           ms(s["time_median"]), ms(s["time_ok"]) if method == "paper" else "–",
-                           f"{s['loops']:.1f}" if method == "paper" else "–", num(s["error_all"]),
-                           ms(c["offline"]["first"])])
+            detail.append(
+                [
+                    case_name(c["dim"], c["field"]),
+                    "proposed" if method == "paper" else "GA",
+                    s["n"],
+                    ms(s["time_median"]),
+                    ms(s["time_ok"]) if method == "paper" else "–",
+                    f"{s['loops']:.1f}" if method == "paper" else "–",
+                    num(s["error_all"]),
+                    ms(c["offline"]["first"]),
+                ]
+            )
     common_head = ["case", "n (both acceptable)", "proposed error mean", "GA error mean", "proposed lower in"]
     common = []
-    for key, c in res.items():
-        both = [(p["error"], g["error"]) for p, g in zip(c["paper"], c["ga"]) if p["collision_free"] and g["collision_free"]]
+    for c in res.values():
+        both = [
+            (p["error"], g["error"]) for p, g in zip(c["paper"], c["ga"]) if p["collision_free"] and g["collision_free"]
+        ]
         if both:
-            common.append([case_name(c["dim"], c["field"]), len(both), num(statistics.fmean(a for a, _ in both)),
-                           num(statistics.fmean(b for _, b in both)),
-                           f"{sum(a < b - 1e-12 for a, b in both)} of {len(both)}"])
+            common.append(
+                [
+                    case_name(c["dim"], c["field"]),
+                    len(both),
+                    num(statistics.fmean(a for a, _ in both)),
+                    num(statistics.fmean(b for _, b in both)),
+                    f"{sum(a < b - 1e-12 for a, b in both)} of {len(both)}",
+                ]
+            )
     n_off = next(iter(res.values()))["offline"]["n"]
     text = [
         "## Table 2: obstacle avoidance, proposed method and GA",
@@ -180,7 +298,8 @@ def report_table2(res: dict) -> str:
         f"max_loops={MAX_LOOPS}; GA population 20, 100 generations, 2 elites, crossover fraction 0.8, W={WEIGHT}. "
         f"Offline = median wall time of {n_off} builds of the manipulator's tables and the grid (the same tables "
         "serve both methods). Online = mean of `online_seconds` over all problems (acceptable or not). Error = "
-        "mean normalised D over the acceptable (collision-free) answers ± its standard error (sd/√n), n acc. = how many. Times in ms; the "
+        "mean normalised D over the acceptable (collision-free) answers ± its standard error (sd/√n), "
+        "n acc. = how many. Times in ms; the "
         "paper's in ms converted from its seconds (MATLAB, Intel 1.66 GHz).",
         "",
         md_table(head, rows),
@@ -205,76 +324,139 @@ def report_fig9(res: dict) -> str:
         for label, recs in c["results"].items():
             s = summary(recs)
             errs = [r["error"] for r in recs]
-            rows.append([f"{case_name(dim)} (seed {c['seed']})", label, s["n"], f"{num(s['error'])} ± {num(s['error_se'])}",
-                         num(statistics.median(errs)), ms(s["time"]), ms(s["time_median"])])
-    return "\n".join([
-        "## Figure 9: inverse kinematics without obstacles",
-        "",
-        f"Real targets without obstacles (uniform random configurations), problem k solved with `seed=k`; "
-        f"It-M with {ITERATIONS} iterations; GA F = D. Error = normalised D (every answer is acceptable "
-        "without obstacles). Time = `online_seconds`.",
-        "",
-        md_table(head, rows),
-    ])
+            rows.append(
+                [
+                    f"{case_name(dim)} (seed {c['seed']})",
+                    label,
+                    s["n"],
+                    f"{num(s['error'])} ± {num(s['error_se'])}",
+                    num(statistics.median(errs)),
+                    ms(s["time"]),
+                    ms(s["time_median"]),
+                ]
+            )
+    return "\n".join(
+        [
+            "## Figure 9: inverse kinematics without obstacles",
+            "",
+            f"Real targets without obstacles (uniform random configurations), problem k solved with `seed=k`; "
+            f"It-M with {ITERATIONS} iterations; GA F = D. Error = normalised D (every answer is acceptable "
+            "without obstacles). Time = `online_seconds`.",
+            "",
+            md_table(head, rows),
+        ]
+    )
 
 
 def report_fig10(res: dict) -> str:
-    head = ["case", "iterations", "n", "error mean ± s.e. (n acc.)", "unacceptable", "ok / no-escape / loop-limit",
-            "time mean (ms)", "time median (ms)", "mean loops"]
+    head = [
+        "case",
+        "iterations",
+        "n",
+        "error mean ± s.e. (n acc.)",
+        "unacceptable",
+        "ok / no-escape / loop-limit",
+        "time mean (ms)",
+        "time median (ms)",
+        "mean loops",
+    ]
     rows = []
-    for key, c in res.items():
+    for c in res.values():
         for it, recs in c["results"].items():
             s = summary(recs)
             st = s["status"]
-            rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", it, s["n"],
-                         f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})", s["unacceptable"],
-                         f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
-                         ms(s["time"]), ms(s["time_median"]), f"{s['loops']:.1f}"])
-    return "\n".join([
-        "## Figure 10: proposed method against the number of iterations",
-        "",
-        f"The Table 2 targets (same seeds), W={WEIGHT}, max_loops={MAX_LOOPS}, problem k solved with `seed=k`. "
-        "Error over the acceptable answers; time = mean `online_seconds` over all answers (and its median; the "
-        "figure's lower panels also show the mean over the status-ok runs).",
-        "",
-        md_table(head, rows),
-    ])
+            rows.append(
+                [
+                    f"{case_name(c['dim'], c['field'])} (seed {c['seed']})",
+                    it,
+                    s["n"],
+                    f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})",
+                    s["unacceptable"],
+                    f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
+                    ms(s["time"]),
+                    ms(s["time_median"]),
+                    f"{s['loops']:.1f}",
+                ]
+            )
+    return "\n".join(
+        [
+            "## Figure 10: proposed method against the number of iterations",
+            "",
+            f"The Table 2 targets (same seeds), W={WEIGHT}, max_loops={MAX_LOOPS}, problem k solved with `seed=k`. "
+            "Error over the acceptable answers; time = mean `online_seconds` over all answers (and its median; the "
+            "figure's lower panels also show the mean over the status-ok runs).",
+            "",
+            md_table(head, rows),
+        ]
+    )
 
 
 def report_speed(res: dict) -> str:
-    head = ["case", "n", "statuses", "core online median (ms)", "core call median (ms)",
-            "reference median (ms)", "ratio ref / core online", "ratio ref / core call", "identical answers"]
+    head = [
+        "case",
+        "n",
+        "statuses",
+        "core online median (ms)",
+        "core call median (ms)",
+        "reference median (ms)",
+        "ratio ref / core online",
+        "ratio ref / core call",
+        "identical answers",
+    ]
     rows = []
     ratios = []
-    for key, c in res.items():
+    for c in res.values():
         r = c["rows"]
         co = statistics.median(x["core_online"] for x in r)
         cw = statistics.median(x["core_wall"] for x in r)
         ro = statistics.median(x["ref_online"] for x in r)
         ratios += [x["ref_online"] / x["core_online"] for x in r]
         st = Counter(x["status"] for x in r)
-        rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", len(r),
-                     ", ".join(f"{k} {v}" for k, v in sorted(st.items())), ms(co), ms(cw), ms(ro),
-                     f"{ro / co:.0f}×", f"{ro / cw:.0f}×", f"{sum(x['same'] for x in r)} of {len(r)}"])
-    return "\n".join([
-        "## Speed: Rust core against the plain-Python reference",
-        "",
-        f"Proposed method, iterations={ITERATIONS}, W={WEIGHT}, max_loops={SPEED_MAX_LOOPS} on both sides, the first "
-        "targets of each Table 2 case, same seeds, run one after the other in the same process. "
-        "`core online` is the core's own `online_seconds`; `core call` is the wall time of the whole "
-        "`dahm.solve` call (argument checks and conversions included); the reference's is its "
-        "`online_seconds`. Identical = same configuration, status and loop count.",
-        "",
-        md_table(head, rows),
-        "",
-        f"Median of the per-problem ratios (reference / core online), n={len(ratios)}: "
-        f"{statistics.median(ratios):.0f}×." if ratios else "",
-    ])
+        rows.append(
+            [
+                f"{case_name(c['dim'], c['field'])} (seed {c['seed']})",
+                len(r),
+                ", ".join(f"{k} {v}" for k, v in sorted(st.items())),
+                ms(co),
+                ms(cw),
+                ms(ro),
+                f"{ro / co:.0f}×",
+                f"{ro / cw:.0f}×",
+                f"{sum(x['same'] for x in r)} of {len(r)}",
+            ]
+        )
+    return "\n".join(
+        [
+            "## Speed: Rust core against the plain-Python reference",
+            "",
+            f"Proposed method, iterations={ITERATIONS}, W={WEIGHT}, max_loops={SPEED_MAX_LOOPS} "
+            "on both sides, the first "
+            "targets of each Table 2 case, same seeds, run one after the other in the same process. "
+            "`core online` is the core's own `online_seconds`; `core call` is the wall time of the whole "
+            "`dahm.solve` call (argument checks and conversions included); the reference's is its "
+            "`online_seconds`. Identical = same configuration, status and loop count.",
+            "",
+            md_table(head, rows),
+            "",
+            f"Median of the per-problem ratios (reference / core online), n={len(ratios)}: "
+            f"{statistics.median(ratios):.0f}×."
+            if ratios
+            else "",
+        ]
+    )
 
 
 def report_restarts(res: dict, restarts) -> str:
-    head = ["case", "restarts R", "n", "unacceptable", "error mean ± s.e. (n acc.)", "time mean (ms)", "time median (ms)",
-            "paper: error / unacc. / online (ms)"]
+    head = [
+        "case",
+        "restarts R",
+        "n",
+        "unacceptable",
+        "error mean ± s.e. (n acc.)",
+        "time mean (ms)",
+        "time median (ms)",
+        "paper: error / unacc. / online (ms)",
+    ]
     rows = []
     for c in res.values():
         paper = PAPER_TABLE2[(c["dim"], c["field"], "paper")]
@@ -285,20 +467,33 @@ def report_restarts(res: dict, restarts) -> str:
                 best.append(min(ok) if ok else None)
                 seconds.append(sum(x["online_seconds"] for x in runs[:r]))
             acc = np.array([b for b in best if b is not None])
-            err = f"{acc.mean():.4f} ± {acc.std(ddof=1) / np.sqrt(len(acc)):.4f} (n={len(acc)})" if len(acc) > 1 else "–"
-            rows.append([case_name(c["dim"], c["field"]), r, len(best), sum(b is None for b in best), err,
-                         ms(float(np.mean(seconds))), ms(float(np.median(seconds))),
-                         f"{paper[3]} / {paper[4]} / {paper[1] * 1e3:.0f}"])
-    return "\n".join([
-        "## Beyond the paper: restarts of the proposed method",
-        "",
-        f"Each Table 2 problem k solved R times by the proposed method with seeds k + {RESTART_SEED_STRIDE}·r "
-        f"(r = 0 … R-1; r = 0 is the Table 2 run), iterations={ITERATIONS}, W={WEIGHT}, max_loops={MAX_LOOPS}; "
-        "the answer is the collision-free one of least error (unacceptable when none of the R is). "
-        "Time = the sum of the R runs' `online_seconds` (run one after another).",
-        "",
-        md_table(head, rows),
-    ])
+            err = (
+                f"{acc.mean():.4f} ± {acc.std(ddof=1) / np.sqrt(len(acc)):.4f} (n={len(acc)})" if len(acc) > 1 else "–"
+            )
+            rows.append(
+                [
+                    case_name(c["dim"], c["field"]),
+                    r,
+                    len(best),
+                    sum(b is None for b in best),
+                    err,
+                    ms(float(np.mean(seconds))),
+                    ms(float(np.median(seconds))),
+                    f"{paper[3]} / {paper[4]} / {paper[1] * 1e3:.0f}",
+                ]
+            )
+    return "\n".join(
+        [
+            "## Beyond the paper: restarts of the proposed method",
+            "",
+            f"Each Table 2 problem k solved R times by the proposed method with seeds k + {RESTART_SEED_STRIDE}·r "
+            f"(r = 0 … R-1; r = 0 is the Table 2 run), iterations={ITERATIONS}, W={WEIGHT}, max_loops={MAX_LOOPS}; "
+            "the answer is the collision-free one of least error (unacceptable when none of the R is). "
+            "Time = the sum of the R runs' `online_seconds` (run one after another).",
+            "",
+            md_table(head, rows),
+        ]
+    )
 
 
 # ---------------------------------------------------------------- plots
@@ -315,8 +510,9 @@ def plot_fig9(res: dict, path: Path) -> None:
         sums = [summary(c["results"][lab]) for lab in labels]
         x = np.arange(len(labels))
         short = [lab.replace(" module-means", "\nmod.-means").replace(" workspace-mean", "\nws-mean") for lab in labels]
-        for col, (key, ylabel, scale) in enumerate((("error", "mean error (normalised D)", 1.0),
-                                                     ("time", "mean online time (ms, log scale)", 1e3))):
+        for col, (key, ylabel, scale) in enumerate(
+            (("error", "mean error (normalised D)", 1.0), ("time", "mean online time (ms, log scale)", 1e3))
+        ):
             ax = axes[row, col]
             vals = [s[key] * scale for s in sums]
             bars = ax.bar(x, vals, color=colors, hatch=hatches, edgecolor="black", linewidth=0.6)
@@ -326,9 +522,12 @@ def plot_fig9(res: dict, path: Path) -> None:
                 ax.set_yscale("log")
             for b, v in zip(bars, vals):
                 ax.annotate(f"{v:.3g}", (b.get_x() + b.get_width() / 2, v), ha="center", va="bottom", fontsize=7)
-            ax.set_title(f"({'ab'[row]}{'' if col == 0 else chr(39)}) {case_name(dim)}: "
-                         f"{'error' if key == 'error' else 'online time'}"
-                         f" (n={sums[0]['n']} targets)", fontsize=10)
+            ax.set_title(
+                f"({'ab'[row]}{'' if col == 0 else chr(39)}) {case_name(dim)}: "
+                f"{'error' if key == 'error' else 'online time'}"
+                f" (n={sums[0]['n']} targets)",
+                fontsize=10,
+            )
     fig.suptitle("Figure 9 (dahm): inverse kinematics without obstacles", fontsize=12)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -357,10 +556,17 @@ def plot_fig10(res: dict, path: Path) -> None:
             kw = dict(marker=marker, mfc="none", markersize=8)
             ax.plot(its, [s["error"] for s in sums], "-", color="black", label=f"{field}-field error", **kw)
             ax2.plot(its, [s["time"] * 1e3 for s in sums], "--", color="tab:blue", label=f"{field}-field time", **kw)
-            bx.plot(its, [s["unacceptable"] for s in sums], "-", color="tab:red",
-                    label=f"{field}-field unacceptable", **kw)
-            bx2.plot(its, [s["time_ok"] * 1e3 for s in sums], ":", color="tab:blue",
-                     label=f"{field}-field time (ok runs)", **kw)
+            bx.plot(
+                its, [s["unacceptable"] for s in sums], "-", color="tab:red", label=f"{field}-field unacceptable", **kw
+            )
+            bx2.plot(
+                its,
+                [s["time_ok"] * 1e3 for s in sums],
+                ":",
+                color="tab:blue",
+                label=f"{field}-field time (ok runs)",
+                **kw,
+            )
         for a in (ax, bx):
             a.set_xlabel("number of iterations")
         ax.set_ylabel("mean error over acceptable answers (solid)")
@@ -371,13 +577,15 @@ def plot_fig10(res: dict, path: Path) -> None:
             a.set_ylim(bottom=0)
         bx.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_title(f"({'ab'[col]}) {case_name(dim)}, n={n} targets per field", fontsize=10)
-        bx.set_title(f"({'ab'[col]}') {case_name(dim)}: unacceptable answers, time without loop-limit runs",
-                     fontsize=10)
+        bx.set_title(
+            f"({'ab'[col]}') {case_name(dim)}: unacceptable answers, time without loop-limit runs", fontsize=10
+        )
         for a, a2 in ((ax, ax2), (bx, bx2)):
             h1, l1 = a.get_legend_handles_labels()
             h2, l2 = a2.get_legend_handles_labels()
-            a.legend(h1 + h2, l1 + l2, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2,
-                     frameon=False)
+            a.legend(
+                h1 + h2, l1 + l2, fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, frameon=False
+            )
     fig.suptitle("Figure 10 (dahm): proposed method against the number of iterations", fontsize=12)
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -42,9 +42,7 @@ def rotation_angle(R) -> float:
     if R.shape == (2, 2):
         return abs(math.atan2(R[1, 0], R[0, 0]))
     if R.shape == (3, 3):
-        s = math.sqrt(
-            (R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2 + (R[1, 0] - R[0, 1]) ** 2
-        )
+        s = math.sqrt((R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2 + (R[1, 0] - R[0, 1]) ** 2)
         c = R[0, 0] + R[1, 1] + R[2, 2] - 1.0
         return math.atan2(s, c)
     raise DahmError(f"a rotation must be 2x2 or 3x3, got shape {R.shape}")

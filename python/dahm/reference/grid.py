@@ -107,19 +107,19 @@ class ObstacleGrid:
 
     # --- the benchmark fields [4.1] -------------------------------------------------
     @classmethod
-    def p_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> "ObstacleGrid":
+    def p_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
         """The easy-to-pass plus field [4.1.1 (1)], [4.1.2]."""
         occ = p_field_2d(_check_field_n(n))
         return cls(occ if _check_dim(dim) == 2 else extrude(occ), half_size)
 
     @classmethod
-    def s_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> "ObstacleGrid":
+    def s_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
         """The difficult-to-pass square fence [4.1.1 (2)], [4.1.2]."""
         occ = s_field_2d(_check_field_n(n))
         return cls(occ if _check_dim(dim) == 2 else extrude(occ), half_size)
 
     @classmethod
-    def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> "ObstacleGrid":
+    def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
         """A case space with no obstacle."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
             raise DahmError(f"n must be an int, got {n!r}")

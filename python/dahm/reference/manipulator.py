@@ -42,9 +42,7 @@ class Manipulator:
         self.n_configs = math.prod(module.n_configs for module in modules)
         d = self.dim
         self.l_min = float(np.linalg.norm(self.forward([0] * self.n_modules)[:d, d]))
-        self.l_max = float(
-            np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d])
-        )
+        self.l_max = float(np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d]))
         if self.l_min == 0.0:
             raise DahmError("L_min is 0: lengths cannot be normalised")
 
@@ -52,12 +50,12 @@ class Manipulator:
         return f"Manipulator(dim={self.dim}, n_modules={self.n_modules})"
 
     @classmethod
-    def vgt(cls, n_modules: int = 20, **vgt_kw) -> "Manipulator":
+    def vgt(cls, n_modules: int = 20, **vgt_kw) -> Manipulator:
         """The paper's 2D case [4.1.1]: ``n_modules`` similar VGT modules."""
         return cls([Module.vgt(**vgt_kw)] * _count(n_modules))
 
     @classmethod
-    def rps(cls, n_modules: int = 20, **rps_kw) -> "Manipulator":
+    def rps(cls, n_modules: int = 20, **rps_kw) -> Manipulator:
         """The paper's 3D case [4.1.2]: ``n_modules`` similar 3-RPS modules."""
         return cls([Module.rps(**rps_kw)] * _count(n_modules))
 

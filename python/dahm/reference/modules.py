@@ -119,20 +119,14 @@ def rps_configuration(a: float, b: float, legs):
 
     def plate(theta):
         return [
-            (a + legs[i] * math.cos(theta[i])) * radial[i] + legs[i] * math.sin(theta[i]) * z_axis
-            for i in range(3)
+            (a + legs[i] * math.cos(theta[i])) * radial[i] + legs[i] * math.sin(theta[i]) * z_axis for i in range(3)
         ]
 
     def residuals(B):
-        return np.array(
-            [float(np.dot(B[i] - B[k], B[i] - B[k])) - 3.0 * b * b for i, k in pairs]
-        )
+        return np.array([float(np.dot(B[i] - B[k], B[i] - B[k])) - 3.0 * b * b for i, k in pairs])
 
     def jacobian(theta, B):
-        dB = [
-            legs[i] * (-math.sin(theta[i]) * radial[i] + math.cos(theta[i]) * z_axis)
-            for i in range(3)
-        ]
+        dB = [legs[i] * (-math.sin(theta[i]) * radial[i] + math.cos(theta[i]) * z_axis) for i in range(3)]
         J = np.zeros((3, 3))
         for row, (i, k) in enumerate(pairs):
             J[row, i] = 2.0 * float(np.dot(B[i] - B[k], dB[i]))
@@ -214,10 +208,7 @@ class Module:
         # [3.1 (4)]: C_j = g_j ∘ [0, …, 0, 0.5]ᵀ = b_j / 2; R_j = max_k |Corner_jk - C_j|.
         self.centers = _frozen(frames[:, :d, d] / 2.0)
         self.radii = _frozen(
-            [
-                max(float(np.linalg.norm(p - self.centers[j])) for p in corner_arrays[j])
-                for j in range(n_configs)
-            ]
+            [max(float(np.linalg.norm(p - self.centers[j])) for p in corner_arrays[j]) for j in range(n_configs)]
         )
         # [App. B] (B.1)-(B.3): the module's own workspace mean.
         self.mean_translation = _frozen(frames[:, :d, d].sum(axis=0) / n_configs)
@@ -229,7 +220,7 @@ class Module:
         return f"Module(kind={self.kind!r}, dim={self.dim}, n_configs={self.n_configs})"
 
     @classmethod
-    def from_table(cls, frames, corners) -> "Module":
+    def from_table(cls, frames, corners) -> Module:
         """A module given directly: one end frame per configuration and its corners (SPEC 2)."""
         return cls(frames, corners, kind="table")
 

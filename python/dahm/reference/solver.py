@@ -150,9 +150,7 @@ def solve(
 
     start = time.perf_counter()
     if method == "paper":
-        config, status, loops, trace = paper_method(
-            m, target, grid, iterations, weight, mean, max_loops, L, rng
-        )
+        config, status, loops, trace = paper_method(m, target, grid, iterations, weight, mean, max_loops, L, rng)
     else:
         if method == "suthakorn":
             config = suthakorn(m, target, mean, L)

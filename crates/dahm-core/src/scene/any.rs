@@ -60,7 +60,13 @@ fn spec<const D: usize>(s: &FlatShape, i: usize) -> Result<ShapeSpec<D>> {
         return Err(what(invalid!("points must have {D} coordinates each")));
     }
     let points: Vec<Vector<D>> = s.points.chunks_exact(D).map(Vector::<D>::from_column_slice).collect();
-    let count = |k: usize| if points.len() == k { Ok(()) } else { Err(what(invalid!("needs {k} points, got {}", points.len()))) };
+    let count = |k: usize| {
+        if points.len() == k {
+            Ok(())
+        } else {
+            Err(what(invalid!("needs {k} points, got {}", points.len())))
+        }
+    };
     let kind = match s.kind.as_str() {
         "box" => count(1).map(|_| Kind::Box { half: points[0] })?,
         "ball" => count(1).map(|_| Kind::Ball { center: points[0], radius: s.radius })?,
@@ -71,7 +77,10 @@ fn spec<const D: usize>(s: &FlatShape, i: usize) -> Result<ShapeSpec<D>> {
             if !s.triangles.len().is_multiple_of(3) {
                 return Err(what(invalid!("triangles must have 3 vertex indices each")));
             }
-            Kind::Mesh { vertices: points, triangles: s.triangles.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect() }
+            Kind::Mesh {
+                vertices: points,
+                triangles: s.triangles.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
+            }
         }
         other => return Err(invalid!("shapes[{i}]: unknown kind {other:?}")),
     };

@@ -59,7 +59,12 @@ where
 {
     /// Calls `f` with the body of `module` in configuration `j`, building
     /// the module's table on first use.
-    pub fn with_hull<R>(&self, module: &Module<D>, j: usize, f: impl FnOnce(&<Geo<D> as Geometry<D>>::Shape) -> R) -> R {
+    pub fn with_hull<R>(
+        &self,
+        module: &Module<D>,
+        j: usize,
+        f: impl FnOnce(&<Geo<D> as Geometry<D>>::Shape) -> R,
+    ) -> R {
         let key = module as *const Module<D> as usize;
         // The same address with the same corners of j has the same hull j.
         let matches = |b: &Bodies<D>| b.corners.get(j).map(Vec::as_slice) == Some(module.corners()[j].as_slice());

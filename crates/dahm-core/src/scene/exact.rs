@@ -44,9 +44,8 @@ where
             .enumerate()
             .map(|(i, s)| s.solid(&base).map_err(|e| invalid!("shapes[{i}]: {e}")))
             .collect::<Result<Vec<_>>>()?;
-        let half_size = half_size.unwrap_or_else(|| {
-            solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max)
-        });
+        let half_size = half_size
+            .unwrap_or_else(|| solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max));
         if !(half_size.is_finite() && half_size > 0.0) {
             return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
         }

@@ -161,8 +161,10 @@ geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
 /// Twice the signed area of a polygon (positive when counter-clockwise).
 pub fn signed_area(points: &[Vector<2>]) -> f64 {
     let k = points.len();
-    (0..k).map(|i| {
-        let (p, q) = (points[i], points[(i + 1) % k]);
-        p.x * q.y - q.x * p.y
-    }).sum()
+    (0..k)
+        .map(|i| {
+            let (p, q) = (points[i], points[(i + 1) % k]);
+            p.x * q.y - q.x * p.y
+        })
+        .sum()
 }

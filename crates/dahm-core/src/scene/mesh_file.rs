@@ -18,11 +18,7 @@ pub fn load_mesh(path: &Path) -> Result<MeshData> {
             let mut file = std::fs::File::open(path).map_err(|e| invalid!("cannot open mesh file {name}: {e}"))?;
             let mesh = stl_io::read_stl(&mut file).map_err(|e| invalid!("{name} is not a valid STL file: {e}"))?;
             let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
-            let triangles = mesh
-                .faces
-                .iter()
-                .map(|f| f.vertices.map(|i| i as u32))
-                .collect();
+            let triangles = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
             (vertices, triangles)
         }
         Some("obj") => {
@@ -34,7 +30,8 @@ pub fn load_mesh(path: &Path) -> Result<MeshData> {
             for model in &models {
                 let offset = vertices.len() as u32;
                 vertices.extend(model.mesh.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
-                triangles.extend(model.mesh.indices.chunks_exact(3).map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]));
+                triangles
+                    .extend(model.mesh.indices.chunks_exact(3).map(|t| [t[0] + offset, t[1] + offset, t[2] + offset]));
             }
             (vertices, triangles)
         }

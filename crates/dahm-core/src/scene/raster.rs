@@ -52,7 +52,10 @@ impl Cells {
 }
 
 /// A closed axis-aligned box as a parry shape and placement.
-pub fn box_shape<const D: usize>(lo: &Vector<D>, hi: &Vector<D>) -> (<Geo<D> as Geometry<D>>::Pose, <Geo<D> as Geometry<D>>::Shape)
+pub fn box_shape<const D: usize>(
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+) -> (<Geo<D> as Geometry<D>>::Pose, <Geo<D> as Geometry<D>>::Shape)
 where
     Geo<D>: Geometry<D>,
 {
@@ -66,7 +69,12 @@ where
 {
     /// Whether the solid meets a convex body (placed shape) whose vertex
     /// `inside` is one of its points.
-    pub fn meets(&self, pose: &<Geo<D> as Geometry<D>>::Pose, body: &<Geo<D> as Geometry<D>>::Shape, inside: &Vector<D>) -> bool {
+    pub fn meets(
+        &self,
+        pose: &<Geo<D> as Geometry<D>>::Pose,
+        body: &<Geo<D> as Geometry<D>>::Shape,
+        inside: &Vector<D>,
+    ) -> bool {
         if Geo::<D>::intersects(pose, body, &self.pose, &self.shape) {
             return true;
         }
@@ -78,7 +86,13 @@ where
 
     /// How the closed box `[lo, hi]` (placed shape `pose`, `body`) lies
     /// against the solid, with one surface test for a mesh.
-    fn classify(&self, lo: &Vector<D>, hi: &Vector<D>, pose: &<Geo<D> as Geometry<D>>::Pose, body: &<Geo<D> as Geometry<D>>::Shape) -> Place {
+    fn classify(
+        &self,
+        lo: &Vector<D>,
+        hi: &Vector<D>,
+        pose: &<Geo<D> as Geometry<D>>::Pose,
+        body: &<Geo<D> as Geometry<D>>::Shape,
+    ) -> Place {
         let crosses = Geo::<D>::intersects(pose, body, &self.pose, &self.shape);
         match self.fill {
             Fill::Solid if !crosses => Place::Miss,

@@ -104,7 +104,11 @@ where
             Kind::ConvexHull { points } => {
                 finite(points, "a convex hull's points")?;
                 let shape = Geo::<D>::hull(points).ok_or_else(|| {
-                    invalid!("a convex hull needs {} points that are not all in one {}", D + 1, if D == 2 { "line" } else { "plane" })
+                    invalid!(
+                        "a convex hull needs {} points that are not all in one {}",
+                        D + 1,
+                        if D == 2 { "line" } else { "plane" }
+                    )
                 })?;
                 (shape, Fill::Solid, true, points[0])
             }
@@ -192,7 +196,8 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
     order.sort_by(|&a, &b| vertices[a].as_slice().partial_cmp(vertices[b].as_slice()).unwrap());
     let mut same = vec![0usize; vertices.len()];
     for w in 0..order.len() {
-        same[order[w]] = if w > 0 && vertices[order[w]] == vertices[order[w - 1]] { same[order[w - 1]] } else { order[w] };
+        same[order[w]] =
+            if w > 0 && vertices[order[w]] == vertices[order[w - 1]] { same[order[w - 1]] } else { order[w] };
     }
     // Per undirected edge: how many triangles use it, and the balance of
     // its two directions.

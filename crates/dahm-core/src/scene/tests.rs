@@ -92,13 +92,17 @@ fn check<const D: usize>(occ: &[bool], n: usize, h: f64, want: impl Fn(&Vector<D
 fn rotated_boxes_rasterise_as_the_separating_axis_test_says() {
     let mut rng = SplitMix64::new(5);
     for _ in 0..6 {
-        let pose2 = Frame { r: rot2(uniform(&mut rng, 0.0, 6.0)), b: Vector::<2>::new(uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5)) };
+        let pose2 = Frame {
+            r: rot2(uniform(&mut rng, 0.0, 6.0)),
+            b: Vector::<2>::new(uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5)),
+        };
         let half2 = Vector::<2>::new(uniform(&mut rng, 0.05, 0.4), uniform(&mut rng, 0.05, 0.4));
         let occ = occupancy(vec![ShapeSpec { kind: Kind::Box { half: half2 }, pose: pose2 }], 40, 1.0);
         check::<2>(&occ, 40, 1.0, |lo, hi| sat(lo, hi, &pose2, &half2));
         let w = [uniform(&mut rng, -2.0, 2.0), uniform(&mut rng, -2.0, 2.0), uniform(&mut rng, -2.0, 2.0)];
         let pose3 = Frame { r: rot3(w), b: Vector::<3>::new(uniform(&mut rng, -0.3, 0.3), 0.1, -0.2) };
-        let half3 = Vector::<3>::new(uniform(&mut rng, 0.05, 0.4), uniform(&mut rng, 0.05, 0.4), uniform(&mut rng, 0.05, 0.4));
+        let half3 =
+            Vector::<3>::new(uniform(&mut rng, 0.05, 0.4), uniform(&mut rng, 0.05, 0.4), uniform(&mut rng, 0.05, 0.4));
         let occ = occupancy(vec![ShapeSpec { kind: Kind::Box { half: half3 }, pose: pose3 }], 24, 1.0);
         check::<3>(&occ, 24, 1.0, |lo, hi| sat(lo, hi, &pose3, &half3));
     }
@@ -108,7 +112,10 @@ fn rotated_boxes_rasterise_as_the_separating_axis_test_says() {
 fn an_aligned_box_touching_cell_faces_occupies_those_cells() {
     // n = 8, h = 1: faces at multiples of 0.25; the box [-0.25, 0.5]² touches
     // the cells beyond each face, which a closed box counts.
-    let spec = ShapeSpec { kind: Kind::Box { half: Vector::<2>::new(0.375, 0.375) }, pose: Frame { r: Rot::<2>::identity(), b: Vector::<2>::new(0.125, 0.125) } };
+    let spec = ShapeSpec {
+        kind: Kind::Box { half: Vector::<2>::new(0.375, 0.375) },
+        pose: Frame { r: Rot::<2>::identity(), b: Vector::<2>::new(0.125, 0.125) },
+    };
     let occ = occupancy(vec![spec], 8, 1.0);
     check::<2>(&occ, 8, 1.0, |lo, hi| lo[0] <= 0.5 && hi[0] >= -0.25 && lo[1] <= 0.5 && hi[1] >= -0.25);
     assert_eq!(occ.iter().filter(|&&o| o).count(), 25);
@@ -118,20 +125,30 @@ fn an_aligned_box_touching_cell_faces_occupies_those_cells() {
 fn balls_and_capsules_rasterise_by_their_distance() {
     let mut rng = SplitMix64::new(8);
     for _ in 0..5 {
-        let c = Vector::<3>::new(uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5));
+        let c =
+            Vector::<3>::new(uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5), uniform(&mut rng, -0.5, 0.5));
         let r = uniform(&mut rng, 0.05, 0.5);
-        let occ = occupancy(vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }], 20, 1.0);
+        let occ =
+            occupancy(vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }], 20, 1.0);
         check::<3>(&occ, 20, 1.0, |lo, hi| dist_to_box(&c, lo, hi) <= r);
-        let (a, b) = (Vector::<2>::new(uniform(&mut rng, -0.8, 0.8), uniform(&mut rng, -0.8, 0.8)), Vector::<2>::new(uniform(&mut rng, -0.8, 0.8), 0.3));
+        let (a, b) = (
+            Vector::<2>::new(uniform(&mut rng, -0.8, 0.8), uniform(&mut rng, -0.8, 0.8)),
+            Vector::<2>::new(uniform(&mut rng, -0.8, 0.8), 0.3),
+        );
         let r = uniform(&mut rng, 0.02, 0.2);
-        let occ = occupancy(vec![ShapeSpec { kind: Kind::Capsule { a, b, radius: r }, pose: Frame::identity() }], 50, 1.0);
+        let occ =
+            occupancy(vec![ShapeSpec { kind: Kind::Capsule { a, b, radius: r }, pose: Frame::identity() }], 50, 1.0);
         // The distance to a box is convex along the segment: ternary search.
         check::<2>(&occ, 50, 1.0, |lo, hi| {
             let f = |t: f64| dist_to_box(&(a + (b - a) * t), lo, hi);
             let (mut x, mut y) = (0.0, 1.0);
             for _ in 0..100 {
                 let (m1, m2) = (x + (y - x) / 3.0, y - (y - x) / 3.0);
-                if f(m1) < f(m2) { y = m2 } else { x = m1 }
+                if f(m1) < f(m2) {
+                    y = m2
+                } else {
+                    x = m1
+                }
             }
             f(x).min(f(0.0)).min(f(1.0)) <= r
         });
@@ -139,11 +156,29 @@ fn balls_and_capsules_rasterise_by_their_distance() {
 }
 
 fn cube_mesh(half: f64) -> (Vec<Vector<3>>, Vec<[u32; 3]>) {
-    let v = (0..8).map(|i| Vector::<3>::new(if i & 1 == 1 { half } else { -half }, if i & 2 == 2 { half } else { -half }, if i & 4 == 4 { half } else { -half })).collect();
+    let v = (0..8)
+        .map(|i| {
+            Vector::<3>::new(
+                if i & 1 == 1 { half } else { -half },
+                if i & 2 == 2 { half } else { -half },
+                if i & 4 == 4 { half } else { -half },
+            )
+        })
+        .collect();
     // Outward faces of the cube on vertices 0..8 (bit 0 = x, 1 = y, 2 = z).
     let t = vec![
-        [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-        [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
     ];
     (v, t)
 }
@@ -152,12 +187,20 @@ fn cube_mesh(half: f64) -> (Vec<Vector<3>>, Vec<[u32; 3]>) {
 fn a_mesh_rasterises_as_the_solid_it_encloses() {
     let (vertices, triangles) = cube_mesh(0.3);
     let pose = Frame { r: rot3([0.4, -0.7, 0.2]), b: Vector::<3>::new(0.1, -0.05, 0.2) };
-    let occ = occupancy(vec![ShapeSpec { kind: Kind::Mesh { vertices: vertices.clone(), triangles: triangles.clone() }, pose }], 32, 1.0);
+    let occ = occupancy(
+        vec![ShapeSpec { kind: Kind::Mesh { vertices: vertices.clone(), triangles: triangles.clone() }, pose }],
+        32,
+        1.0,
+    );
     let half = Vector::<3>::new(0.3, 0.3, 0.3);
     check::<3>(&occ, 32, 1.0, |lo, hi| sat(lo, hi, &pose, &half));
     // Inward triangles are the same solid; an open mesh is an error.
     let inward: Vec<_> = triangles.iter().map(|&[a, b, c]| [a, c, b]).collect();
-    let flipped = occupancy(vec![ShapeSpec { kind: Kind::Mesh { vertices: vertices.clone(), triangles: inward }, pose }], 32, 1.0);
+    let flipped = occupancy(
+        vec![ShapeSpec { kind: Kind::Mesh { vertices: vertices.clone(), triangles: inward }, pose }],
+        32,
+        1.0,
+    );
     assert_eq!(flipped, occ);
     let open = ShapeSpec { kind: Kind::Mesh { vertices, triangles: triangles[1..].to_vec() }, pose };
     assert!(Scene::new(vec![open], Frame::identity(), 32, Some(1.0)).is_err());
@@ -175,15 +218,27 @@ fn a_tiny_mesh_inside_one_cell_occupies_it() {
 fn a_non_convex_polygon_is_the_union_of_its_parts() {
     // An L: [-0.5, 0.5] x [-0.5, -0.1] and [-0.5, -0.1] x [-0.5, 0.5], clockwise.
     let l: Vec<Vector<2>> = [(-0.5, -0.5), (-0.5, 0.5), (-0.1, 0.5), (-0.1, -0.1), (0.5, -0.1), (0.5, -0.5)]
-        .iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect();
+        .iter()
+        .map(|&(x, y)| Vector::<2>::new(x, y))
+        .collect();
     let pose = Frame { r: rot2(0.3), b: Vector::<2>::new(0.05, 0.1) };
     let occ = occupancy(vec![ShapeSpec { kind: Kind::Polygon { points: l }, pose }], 64, 1.0);
-    let parts = [(Vector::<2>::new(0.0, -0.3), Vector::<2>::new(0.5, 0.2)), (Vector::<2>::new(-0.3, 0.0), Vector::<2>::new(0.2, 0.5))];
+    let parts = [
+        (Vector::<2>::new(0.0, -0.3), Vector::<2>::new(0.5, 0.2)),
+        (Vector::<2>::new(-0.3, 0.0), Vector::<2>::new(0.2, 0.5)),
+    ];
     check::<2>(&occ, 64, 1.0, |lo, hi| {
         parts.iter().any(|(c, half)| sat(lo, hi, &Frame { r: pose.r, b: pose.apply(c) }, half))
     });
-    let bowtie: Vec<Vector<2>> = [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)].iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect();
-    assert!(Scene::new(vec![ShapeSpec { kind: Kind::Polygon { points: bowtie }, pose }], Frame::identity(), 8, Some(1.0)).is_err());
+    let bowtie: Vec<Vector<2>> =
+        [(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)].iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect();
+    assert!(Scene::new(
+        vec![ShapeSpec { kind: Kind::Polygon { points: bowtie }, pose }],
+        Frame::identity(),
+        8,
+        Some(1.0)
+    )
+    .is_err());
 }
 
 #[test]
@@ -221,11 +276,13 @@ fn distance_to_convex_polygon(p: &Vector<2>, poly: &[Vector<2>]) -> f64 {
     if inside {
         return 0.0;
     }
-    (0..k).map(|i| {
-        let (a, b) = (hull[i], hull[(i + 1) % k]);
-        let t = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
-        (p - (a + (b - a) * t)).norm()
-    }).fold(f64::INFINITY, f64::min)
+    (0..k)
+        .map(|i| {
+            let (a, b) = (hull[i], hull[(i + 1) % k]);
+            let t = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+            (p - (a + (b - a) * t)).norm()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 #[test]
@@ -233,7 +290,13 @@ fn exact_collision_is_the_body_against_the_shape() {
     let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 10).unwrap();
     let mut rng = SplitMix64::new(11);
     let (c, r) = (Vector::<2>::new(0.1, 0.45), 0.08);
-    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }], Frame::identity(), 40, Some(1.0)).unwrap();
+    let scene = Scene::new(
+        vec![ShapeSpec { kind: Kind::Ball { center: c, radius: r }, pose: Frame::identity() }],
+        Frame::identity(),
+        40,
+        Some(1.0),
+    )
+    .unwrap();
     let (mut exact_hits, mut grid_only) = (0, 0);
     for _ in 0..300 {
         let config: Vec<usize> = (0..10).map(|_| rng.below(8)).collect();
@@ -262,7 +325,13 @@ fn exact_collision_in_3d_agrees_with_the_grid_bound() {
     let m = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 8).unwrap();
     let (vertices, triangles) = cube_mesh(0.1);
     let pose = Frame { r: rot3([0.3, 0.2, -0.5]), b: Vector::<3>::new(0.05, -0.02, 0.45) };
-    let scene = Scene::new(vec![ShapeSpec { kind: Kind::Mesh { vertices, triangles }, pose }], Frame::identity(), 32, Some(1.0)).unwrap();
+    let scene = Scene::new(
+        vec![ShapeSpec { kind: Kind::Mesh { vertices, triangles }, pose }],
+        Frame::identity(),
+        32,
+        Some(1.0),
+    )
+    .unwrap();
     let mut rng = SplitMix64::new(3);
     let mut hits = 0;
     for _ in 0..200 {
