@@ -1,6 +1,8 @@
 //! The case space and obstacle matrix [2.2.2.1] on a Cartesian grid
 //! (docs/algorithm.md §4), stored one bit a cell so that 512³ grids fit, with
-//! a per-block summary that answers box queries in free space in O(1).
+//! a summed-area table of occupied cells per block: per cell (exact O(1) box
+//! queries) up to 2^25 entries (256³), per 8³ block beyond, where a box query is
+//! O(1) in free space and scans its rows of bits otherwise.
 
 use crate::error::{invalid, Result};
 use crate::frame::Vector;
@@ -8,10 +10,15 @@ use crate::frame::Vector;
 /// Inclusive cell index ranges `[lo, hi]` along each axis.
 pub type Area<const D: usize> = [(usize, usize); D];
 
-/// Cells per axis of a summary block: a box query first asks the block
-/// summary whether any covering block holds an occupied cell, so boxes in
-/// free space cost O(1); only the others scan their rows of bits.
+/// Cells per axis of a summary block on large grids: a box query first asks
+/// the block summary whether any covering block holds an occupied cell, so
+/// boxes in free space cost O(1); only the others scan their rows of bits.
 const BLOCK: usize = 8;
+
+/// Up to this many summary entries the summary is per cell (blocks of one
+/// cell, 128 MiB at most): every box query is then exact in O(1), as fast as
+/// the paper's grids need.
+const CELL_SUMMARY_LIMIT: usize = 1 << 25;
 
 /// The occupancy of the case space, one bit a cell.
 #[derive(Debug, Clone)]
@@ -24,8 +31,9 @@ pub struct ObstacleGrid<const D: usize> {
     bits: Vec<u64>,
     words_per_row: usize,
     /// `(nb+1)^D` prefix sums of the occupied cells per block (`nb` blocks
-    /// per axis), shifted by one block per axis.
+    /// of `block` cells per axis), shifted by one block per axis.
     blocks: Vec<u32>,
+    block: usize,
     nb: usize,
     occupied: usize,
 }
@@ -56,6 +64,12 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// A grid from the linear (C order) indices of its occupied cells.
     pub fn from_cells(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>) -> Result<Self> {
+        let block = if (n + 1).pow(D as u32) <= CELL_SUMMARY_LIMIT { 1 } else { BLOCK };
+        Self::with_blocks(n, half_size, occupied, block)
+    }
+
+    /// [`ObstacleGrid::from_cells`] with summary blocks of `block` cells per axis.
+    fn with_blocks(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>, block: usize) -> Result<Self> {
         if !(half_size.is_finite() && half_size > 0.0) {
             return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
         }
@@ -69,7 +83,7 @@ impl<const D: usize> ObstacleGrid<D> {
             let (row, t) = (i / n, i % n);
             bits[row * words_per_row + t / 64] |= 1 << (t % 64);
         }
-        let nb = n.div_ceil(BLOCK);
+        let nb = n.div_ceil(block);
         let mut grid = ObstacleGrid {
             n,
             half_size,
@@ -77,6 +91,7 @@ impl<const D: usize> ObstacleGrid<D> {
             bits,
             words_per_row,
             blocks: Vec::new(),
+            block,
             nb,
             occupied: 0,
         };
@@ -135,14 +150,16 @@ impl<const D: usize> ObstacleGrid<D> {
     /// Whether an area holds an occupied cell.
     #[inline]
     pub fn any_occupied_in(&self, area: &Area<D>) -> bool {
-        self.blocks_occupied(area) > 0 && self.rows_of(area).any(|(row, lo, hi)| self.row_count(row, lo, hi) > 0)
+        let covering = self.blocks_occupied(area);
+        covering > 0 && (self.block == 1 || self.rows_of(area).any(|(row, lo, hi)| self.row_count(row, lo, hi) > 0))
     }
 
     /// The number of occupied cells in an area.
     #[inline]
     pub fn occupied_in(&self, area: &Area<D>) -> u32 {
-        if self.blocks_occupied(area) == 0 {
-            return 0;
+        let covering = self.blocks_occupied(area);
+        if covering == 0 || self.block == 1 {
+            return covering;
         }
         self.rows_of(area).map(|(row, lo, hi)| self.row_count(row, lo, hi)).sum()
     }
@@ -213,7 +230,7 @@ impl<const D: usize> ObstacleGrid<D> {
             let mut sign = 1i64;
             for (k, &(lo, hi)) in area.iter().enumerate() {
                 let take_hi = corner >> k & 1 == 1;
-                index = index * side + if take_hi { hi / BLOCK + 1 } else { lo / BLOCK };
+                index = index * side + if take_hi { hi / self.block + 1 } else { lo / self.block };
                 if !take_hi {
                     sign = -sign;
                 }
@@ -226,7 +243,7 @@ impl<const D: usize> ObstacleGrid<D> {
     /// Counts per block, turned into prefix sums by a running sum along
     /// each axis in turn.
     fn block_table(&self) -> Vec<u32> {
-        let (n, side) = (self.n, self.nb + 1);
+        let (n, side, block) = (self.n, self.nb + 1, self.block);
         let mut table = vec![0u32; side.pow(D as u32)];
         for row in 0..n.pow(D as u32 - 1) {
             for w in 0..self.words_per_row {
@@ -235,9 +252,9 @@ impl<const D: usize> ObstacleGrid<D> {
                     let t = w * 64 + word.trailing_zeros() as usize;
                     word &= word - 1;
                     // The block of cell (row's leading indices, t).
-                    let (mut rest, mut index, mut stride) = (row, t / BLOCK + 1, side);
+                    let (mut rest, mut index, mut stride) = (row, t / block + 1, side);
                     for _ in 0..D - 1 {
-                        index += (rest % n / BLOCK + 1) * stride;
+                        index += (rest % n / block + 1) * stride;
                         rest /= n;
                         stride *= side;
                     }
@@ -286,16 +303,19 @@ mod tests {
             cells in prop::collection::vec(prop::bool::weighted(0.05), 10 * 10 * 10),
             a in prop::array::uniform3(0usize..10), b in prop::array::uniform3(0usize..10),
         ) {
-            let g = ObstacleGrid::<3>::new(cells.clone(), 10, 1.0).unwrap();
             let area = [0, 1, 2].map(|k| (a[k].min(b[k]), a[k].max(b[k])));
             let want = direct_count(&cells, 10, &area);
-            let mut found = Vec::new();
-            g.occupied_cells(&area, &mut found);
-            prop_assert_eq!(g.occupied_in(&area) as usize, want);
-            prop_assert_eq!(found.len(), want);
-            prop_assert!(found.iter().all(|&i| cells[i]));
-            prop_assert_eq!(g.any_occupied_in(&area), want > 0);
-            prop_assert_eq!(g.occupancy(), cells);
+            let occupied = cells.iter().enumerate().filter(|(_, &c)| c).map(|(i, _)| i);
+            for block in [1, BLOCK] {
+                let g = ObstacleGrid::<3>::with_blocks(10, 1.0, occupied.clone(), block).unwrap();
+                let mut found = Vec::new();
+                g.occupied_cells(&area, &mut found);
+                prop_assert_eq!(g.occupied_in(&area) as usize, want);
+                prop_assert_eq!(found.len(), want);
+                prop_assert!(found.iter().all(|&i| cells[i]));
+                prop_assert_eq!(g.any_occupied_in(&area), want > 0);
+                prop_assert_eq!(g.occupancy(), cells.clone());
+            }
         }
 
         #[test]
@@ -303,12 +323,15 @@ mod tests {
             cells in prop::collection::vec(prop::bool::weighted(0.02), 130 * 130),
             a in prop::array::uniform2(0usize..130), b in prop::array::uniform2(0usize..130),
         ) {
-            let g = ObstacleGrid::<2>::new(cells.clone(), 130, 1.0).unwrap();
             let area = [0, 1].map(|k| (a[k].min(b[k]), a[k].max(b[k])));
             let want = direct_count(&cells, 130, &area);
-            prop_assert_eq!(g.occupied_in(&area) as usize, want);
-            prop_assert_eq!(g.any_occupied_in(&area), want > 0);
-            prop_assert_eq!(g.n_occupied(), cells.iter().filter(|&&c| c).count());
+            let occupied = cells.iter().enumerate().filter(|(_, &c)| c).map(|(i, _)| i);
+            for block in [1, BLOCK] {
+                let g = ObstacleGrid::<2>::with_blocks(130, 1.0, occupied.clone(), block).unwrap();
+                prop_assert_eq!(g.occupied_in(&area) as usize, want);
+                prop_assert_eq!(g.any_occupied_in(&area), want > 0);
+                prop_assert_eq!(g.n_occupied(), cells.iter().filter(|&&c| c).count());
+            }
         }
     }
 
