@@ -252,7 +252,7 @@ def random_frame(rng: np.random.Generator, dim: int, scale: float = 1.0) -> np.n
 
 
 def normalised_error(m, g, target, L: float = 0.1) -> float:
-    """SPEC 6: D with translations divided by L_min, written out here from SPEC 1."""
+    """docs/algorithm.md §6: D with translations divided by L_min, written out here from docs/algorithm.md §1."""
     g = np.asarray(g, dtype=float)
     target = np.asarray(target, dtype=float)
     d = g.shape[0] - 1
@@ -262,7 +262,7 @@ def normalised_error(m, g, target, L: float = 0.1) -> float:
 
 
 def assert_same_solution(a, b, tol: float = 1e-12):
-    """Two Solutions agree to the last configuration index (SPEC 9 / 6)."""
+    """Two Solutions agree to the last configuration index (docs/algorithm.md §9 / §6)."""
     assert a.status == b.status, (a.status, b.status)
     assert a.loops == b.loops, (a.loops, b.loops)
     np.testing.assert_array_equal(a.config, b.config)

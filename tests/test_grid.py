@@ -1,4 +1,4 @@
-"""Obstacle grid, benchmark fields and collision checking (SPEC 4)."""
+"""Obstacle grid, benchmark fields and collision checking (docs/algorithm.md §4)."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ from dahm import reference as ref
 
 # ------------------------------------------------------------------- the fields
 def spec_p_field(n: int) -> np.ndarray:
-    """SPEC 4 written out: pluses centred at (5 + 10a, 5 + 10b), 5 + 10a <= n - 2."""
+    """docs/algorithm.md §4 written out: pluses centred at (5 + 10a, 5 + 10b), 5 + 10a <= n - 2."""
     occ = np.zeros((n, n), dtype=bool)
     centres = [5 + 10 * a for a in range(n) if 5 + 10 * a <= n - 2]
     for x in centres:
@@ -133,7 +133,7 @@ def test_non_contiguous_and_fortran_occupancy():
         assert g1.first_collision(m, config) == g2.first_collision(m, config) == g3.first_collision(m, config)
 
 
-# ----------------------------------------------------------- the cell rule of SPEC 4
+# ----------------------------------------------------------- the cell rule of docs/algorithm.md §4
 def _probe_manipulator(dim, centre, radius):
     """A one-module manipulator whose area is the box [centre - radius, centre + radius]."""
     centre = np.asarray(centre, dtype=float)

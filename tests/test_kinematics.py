@@ -1,4 +1,4 @@
-"""Modules, manipulators and the distance D (SPEC 1, 2, 3)."""
+"""Modules, manipulators and the distance D (docs/algorithm.md §1, §2, §3)."""
 
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ TOL = 1e-12
 IMPLS = {"rust": dahm, "ref": ref}
 
 
-# ------------------------------------------------------------------ SPEC 2 check values
+# ------------------------------------------------------------------ docs/algorithm.md §2 check values
 @pytest.mark.parametrize("impl", sorted(IMPLS))
 def test_vgt_check_values(impl):
     mod = IMPLS[impl].Module.vgt()
@@ -75,7 +75,7 @@ def test_default_manipulators_are_the_paper_ones():
         assert abs(m.l_min - 1.0) <= TOL and abs(m.l_max - 1.5) <= TOL
 
 
-# -------------------------------------------------------- geometry checked from SPEC 2
+# -------------------------------------------------------- geometry checked from docs/algorithm.md §2
 def _digits(j, radices):
     out = []
     for n in reversed(radices):
@@ -302,7 +302,7 @@ def test_distance_agrees_with_reference(dim, L):
         b = ref.distance(g1, g2, L=L)
         assert isinstance(a, float)
         assert abs(a - b) <= TOL
-        # SPEC 1 written out
+        # docs/algorithm.md §1 written out
         d = dim
         theta = ref.rotation_angle(g1[:d, :d].T @ g2[:d, :d])
         assert 0.0 <= theta <= math.pi

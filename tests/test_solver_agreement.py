@@ -1,5 +1,5 @@
 """``dahm.solve`` against ``dahm.reference.solve``: the same configuration, status,
-loops and trace, to the last index (SPEC 5, 6, 8).
+loops and trace, to the last index (docs/algorithm.md §5, §6, §8).
 
 The reference costs ~9 ms per loop in 2D, so the S-field problems (which may cycle
 to the loop limit) run with max_loops=40 and the P-field ones with max_loops=100;
@@ -90,7 +90,7 @@ def test_real_targets_draw_one_after_another_from_one_generator():
 
 
 def test_real_targets_without_obstacles_are_spread_uniformly():
-    """SPEC 8: with no obstacles a target is a uniform random configuration."""
+    """docs/algorithm.md §8: with no obstacles a target is a uniform random configuration."""
     m = dahm.Manipulator.vgt(20)
     _, configs = dahm.real_targets(m, None, 400, 3)
     counts = np.bincount(configs.ravel(), minlength=8)
@@ -274,7 +274,7 @@ def test_arbitrary_targets_agree():
             assert_same_solution(a, b)
 
 
-# ------------------------------------------------- the shared generator (SPEC 5)
+# ------------------------------------------------- the shared generator (docs/algorithm.md §5)
 def test_splitmix64_published_values():
     r = ref.SplitMix64(0)
     assert [r.next() for _ in range(3)] == [0xE220A8397B1DCDAF, 0x6E789E6AA1B965F4, 0x06C45D188009454F]
@@ -294,7 +294,7 @@ def _spec_next(state):
 
 @pytest.mark.parametrize("seed", [0, 1, 12345, 2**63, 2**64 - 1])
 def test_reference_generator_follows_spec_5(seed):
-    """The reference is the oracle: check its draws against SPEC 5 written out here."""
+    """The reference is the oracle: check its draws against docs/algorithm.md §5 written out here."""
     r = ref.SplitMix64(seed)
     state = seed
     for n in (1, 1, 2, 3, 7, 20, 2**40, 1):

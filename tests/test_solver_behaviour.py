@@ -1,4 +1,4 @@
-"""Properties of ``dahm.solve`` that hold whatever the reference says (SPEC 6, 9)."""
+"""Properties of ``dahm.solve`` that hold whatever the reference says (docs/algorithm.md §6, §9)."""
 
 from __future__ import annotations
 

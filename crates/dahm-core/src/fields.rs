@@ -1,4 +1,4 @@
-//! The paper's benchmark obstacle fields [4.1], cell for cell as SPEC 4.
+//! The paper's benchmark obstacle fields [4.1], cell for cell as docs/algorithm.md §4.
 
 use crate::error::{invalid, Result};
 use crate::grid::{cell_count, ObstacleGrid};

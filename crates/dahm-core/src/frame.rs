@@ -20,7 +20,7 @@ pub const RIGID_TOLERANCE: f64 = 1e-6;
 pub const NEAR_RIGID_TOLERANCE: f64 = 1e-3;
 
 /// A homogeneous transform `[[r, b], [0, 1]]`. `r` is a rotation for every
-/// real frame; the unprojected mean of the workspace-mean estimate (SPEC 3)
+/// real frame; the unprojected mean of the workspace-mean estimate (docs/algorithm.md §3)
 /// uses the same type with a general matrix `r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frame<const D: usize> {
@@ -98,7 +98,7 @@ impl<const D: usize> Frame<D> {
     }
 }
 
-/// The rotation angle θ ∈ [0, π] of `r` (SPEC 1), well conditioned near 0.
+/// The rotation angle θ ∈ [0, π] of `r` (docs/algorithm.md §1), well conditioned near 0.
 #[inline]
 pub fn rotation_angle<const D: usize>(r: &Rot<D>) -> f64 {
     if D == 2 {

@@ -10,7 +10,7 @@ use crate::frame::{Frame, Metric};
 use crate::manipulator::{finish_estimate, Manipulator, MeanMode};
 use crate::rng::SplitMix64;
 
-/// Candidates whose values differ by at most this are ties (SPEC 6).
+/// Candidates whose values differ by at most this are ties (docs/algorithm.md §6).
 pub const TIE: f64 = 1e-12;
 
 /// The most candidates one pending-set search may scan (the product of the

@@ -1,5 +1,5 @@
 //! A chain of possibly dissimilar modules of one dimension [3], its forward
-//! kinematics, and the frame estimate of a partly decided chain (SPEC 3).
+//! kinematics, and the frame estimate of a partly decided chain (docs/algorithm.md §3).
 
 use std::sync::Arc;
 
@@ -75,7 +75,7 @@ impl<const D: usize> Manipulator<D> {
         self.modules.iter().map(|m| m.frames().iter().map(|g| g.b.norm()).fold(0.0, f64::max)).sum()
     }
 
-    /// The normalised distance of SPEC 6: lengths divided by L_min.
+    /// The normalised distance of docs/algorithm.md §6: lengths divided by L_min.
     pub fn metric(&self, l: f64) -> Metric {
         Metric { l, scale: 1.0 / self.l_min }
     }
@@ -117,7 +117,7 @@ impl<const D: usize> Manipulator<D> {
     }
 
     /// The factor module `i` contributes to the chain: its frame when it is
-    /// decided, its estimate (SPEC 3) when it is not.
+    /// decided, its estimate (docs/algorithm.md §3) when it is not.
     #[inline]
     pub fn factor(&self, i: usize, state: Option<usize>, mean: MeanMode) -> &Frame<D> {
         let m = &self.modules[i];
@@ -128,7 +128,7 @@ impl<const D: usize> Manipulator<D> {
         }
     }
 
-    /// The estimated end frame of a partly decided chain (SPEC 3).
+    /// The estimated end frame of a partly decided chain (docs/algorithm.md §3).
     pub fn estimate(&self, state: &[Option<usize>], mean: MeanMode) -> Result<Frame<D>> {
         let g = (0..self.modules.len()).fold(Frame::identity(), |g, i| g.compose(self.factor(i, state[i], mean)));
         finish_estimate(g, mean, state.iter().any(Option::is_none))

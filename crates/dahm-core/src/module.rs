@@ -46,7 +46,7 @@ impl<const D: usize> Module<D> {
     }
 
     /// Builds a module from its actuators' states: `assemble` gives the end
-    /// frame and corners for one combination of lengths, numbered as SPEC 2.
+    /// frame and corners for one combination of lengths, numbered as docs/algorithm.md §2.
     pub(crate) fn from_actuators<const A: usize>(
         actuators: &[Vec<f64>; A],
         assemble: impl Fn([f64; A]) -> Result<(Frame<D>, Vec<Vector<D>>)>,
@@ -87,7 +87,7 @@ impl<const D: usize> Module<D> {
     }
 }
 
-/// Checks and sorts the discrete states of one actuator (SPEC 2).
+/// Checks and sorts the discrete states of one actuator (docs/algorithm.md §2).
 pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
     if states.is_empty() {
         return Err(invalid!("{name} needs at least one state"));
@@ -103,7 +103,7 @@ pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
     Ok(sorted)
 }
 
-/// Every combination of actuator states in the numbering of SPEC 2: mixed
+/// Every combination of actuator states in the numbering of docs/algorithm.md §2: mixed
 /// radix, the first actuator most significant.
 pub(crate) fn configurations<const A: usize>(actuators: &[Vec<f64>; A]) -> Vec<[f64; A]> {
     let total: usize = actuators.iter().map(Vec::len).product();

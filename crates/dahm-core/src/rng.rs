@@ -1,4 +1,4 @@
-//! SplitMix64 and the draws of SPEC 5, shared bit for bit with the reference.
+//! SplitMix64 and the draws of docs/algorithm.md §5, shared bit for bit with the reference.
 
 #[derive(Debug, Clone)]
 pub struct SplitMix64 {
@@ -23,7 +23,7 @@ impl SplitMix64 {
         ((self.next_u64() as u128 * n as u128) >> 64) as usize
     }
 
-    /// Fisher–Yates from the back, as SPEC 5 orders the draws.
+    /// Fisher–Yates from the back, as docs/algorithm.md §5 orders the draws.
     pub fn shuffle<T>(&mut self, items: &mut [T]) {
         for i in (1..items.len()).rev() {
             let k = self.below(i + 1);

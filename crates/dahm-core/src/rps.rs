@@ -1,4 +1,4 @@
-//! The spatial 3-RPS module [4.1.2], Fig. 8, as SPEC 2 fixes it.
+//! The spatial 3-RPS module [4.1.2], Fig. 8, as docs/algorithm.md §2 fixes it.
 
 use std::f64::consts::PI;
 

@@ -1,5 +1,5 @@
 //! Real targets [2.4], [4.2]: end frames of random collision-free
-//! configurations, grown from the base with backtracking (SPEC 8).
+//! configurations, grown from the base with backtracking (docs/algorithm.md §8).
 
 use crate::error::{Error, Result};
 use crate::frame::Frame;

@@ -1,4 +1,4 @@
-//! The planar VGT module [1], [4.1.1], as SPEC 2 fixes it.
+//! The planar VGT module [1], [4.1.1], as docs/algorithm.md §2 fixes it.
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Rot, Vector};
