@@ -193,7 +193,10 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
     }
     // Vertices with equal coordinates are one vertex (STL repeats them).
     let mut order: Vec<usize> = (0..vertices.len()).collect();
-    order.sort_by(|&a, &b| vertices[a].as_slice().partial_cmp(vertices[b].as_slice()).unwrap());
+    order.sort_by(|&a, &b| {
+        let pairs = vertices[a].iter().zip(vertices[b].iter());
+        pairs.map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
+    });
     let mut same = vec![0usize; vertices.len()];
     for w in 0..order.len() {
         same[order[w]] =
