@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 import operator
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -16,7 +18,7 @@ from .errors import DahmError
 INT_LIMIT = 2**63
 
 
-def as_int(value, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
+def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     if isinstance(value, bool):
         raise DahmError(f"{name} must be an integer, got {value!r}")
     try:
@@ -28,11 +30,11 @@ def as_int(value, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     return v
 
 
-def as_seed(seed) -> int:
+def as_seed(seed: Any) -> int:
     return as_int(seed, "seed", 0, 2**64)
 
 
-def as_float(value, name: str, lo: float | None = None) -> float:
+def as_float(value: Any, name: str, lo: float | None = None) -> float:
     if isinstance(value, bool):
         raise DahmError(f"{name} must be a number, got {value!r}")
     try:
@@ -44,7 +46,7 @@ def as_float(value, name: str, lo: float | None = None) -> float:
     return v
 
 
-def as_tol(value) -> tuple[float, float] | None:
+def as_tol(value: Any) -> tuple[float, float] | None:
     """None, or (position, angle): two finite numbers >= 0."""
     if value is None:
         return None
@@ -54,13 +56,13 @@ def as_tol(value) -> tuple[float, float] | None:
     return as_float(items[0], "tol[0] (position)", 0.0), as_float(items[1], "tol[1] (angle)", 0.0)
 
 
-def as_name(value, name: str) -> str:
+def as_name(value: Any, name: str) -> str:
     if not isinstance(value, str):
         raise DahmError(f"{name} must be a string, got {value!r}")
     return value
 
 
-def as_array(value, name: str, dtype=None) -> np.ndarray:
+def as_array(value: Any, name: str, dtype: npt.DTypeLike | None = None) -> np.ndarray:
     """np.asarray that reports ragged or unconvertible input as a DahmError."""
     try:
         return np.asarray(value, dtype=dtype)
@@ -68,7 +70,7 @@ def as_array(value, name: str, dtype=None) -> np.ndarray:
         raise DahmError(f"{name} is not a rectangular array{' of numbers' if dtype else ''}: {e}") from None
 
 
-def as_real(value, name: str) -> np.ndarray:
+def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
     """A new float64 array from real numbers (bool, int or float; a complex
     or non-numeric input is an error, not silently cast)."""
     a = as_array(value, name)
@@ -77,7 +79,7 @@ def as_real(value, name: str) -> np.ndarray:
     return np.array(a, dtype=np.float64)
 
 
-def unwrap_pose(value):
+def unwrap_pose(value: Any) -> Any:
     """A pose object holding its matrix in `.A` (spatialmath's SE2 / SE3) as
     that matrix; anything else as it is."""
     if not isinstance(value, np.ndarray) and hasattr(value, "A"):
@@ -85,7 +87,7 @@ def unwrap_pose(value):
     return value
 
 
-def as_matrix(value, name: str, dim: int) -> np.ndarray:
+def as_matrix(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
     """A (dim+1, dim+1) float64 array from an array or an object with `.A`;
     rigidity is checked by the core."""
     # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
@@ -98,7 +100,7 @@ def as_matrix(value, name: str, dim: int) -> np.ndarray:
     return g
 
 
-def as_pose(value, name: str, dim: int) -> np.ndarray:
+def as_pose(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
     """A pose: None (the identity), a (dim+1, dim+1) homogeneous matrix, or
     an object with such a matrix in `.A`."""
     if value is None:
@@ -106,7 +108,7 @@ def as_pose(value, name: str, dim: int) -> np.ndarray:
     return as_matrix(value, name, dim)
 
 
-def as_points(value, name: str, dims=(2, 3)) -> np.ndarray:
+def as_points(value: Any, name: str, dims: Sequence[int] = (2, 3)) -> npt.NDArray[np.float64]:
     """A (K, d) float64 array of K >= 1 points, d in `dims`."""
     a = as_real(value, name)
     if a.ndim != 2 or a.shape[1] not in dims or a.shape[0] == 0:
@@ -123,14 +125,14 @@ def _shape(value: npt.ArrayLike) -> tuple[int, ...]:
         return ()
 
 
-def as_float_array(value, name: str, ndim: int) -> np.ndarray:
+def as_float_array(value: Any, name: str, ndim: int) -> npt.NDArray[np.float64]:
     a = as_real(value, name)
     if a.ndim != ndim:
         raise DahmError(f"{name} must be a {ndim}-D array, got {a.ndim}-D")
     return a
 
 
-def as_config(value, name: str, n_modules: int, batch: bool = False) -> np.ndarray:
+def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt.NDArray[np.int64]:
     """An int64 array of one configuration index per module: shape (N,), or
     (P, N) for a batch. Index ranges are checked by the core."""
     a = as_array(value, name)
@@ -145,7 +147,7 @@ def as_config(value, name: str, n_modules: int, batch: bool = False) -> np.ndarr
     return np.array(a, dtype=np.int64)
 
 
-def as_occupancy(value) -> np.ndarray:
+def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:
     a = as_array(value, "occupancy")
     if a.dtype != np.bool_:
         raise DahmError(f"occupancy must be a bool array, got dtype {a.dtype}")
@@ -154,7 +156,7 @@ def as_occupancy(value) -> np.ndarray:
     return np.array(a, dtype=np.bool_, order="C")
 
 
-def as_sequence(value, name: str) -> list:
+def as_sequence(value: Any, name: str) -> list[Any]:
     """A list of the items of an iterable argument."""
     if isinstance(value, (str, bytes)):
         raise DahmError(f"{name} must be a sequence, got {value!r}")

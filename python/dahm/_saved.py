@@ -5,19 +5,26 @@ built once (docs/algorithm.md §13)."""
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .errors import DahmError
 
+if TYPE_CHECKING:
+    from .model import Manipulator
+    from .obstacles import ObstacleGrid
+    from .shapes import Obstacles, Shape
+
 VERSION = 1
 
 
-def _write(path, kind: str, **arrays) -> None:
+def _write(path: str | os.PathLike[str], kind: str, **arrays: Any) -> None:
     np.savez_compressed(os.fspath(path), format=np.array(kind), version=np.array(VERSION), **arrays)
 
 
-def _read(path, kind: str) -> dict:
+def _read(path: str | os.PathLike[str], kind: str) -> dict[str, np.ndarray]:
     path = os.fspath(path)
     try:
         with np.load(path, allow_pickle=False) as f:
@@ -34,17 +41,17 @@ def _read(path, kind: str) -> dict:
     return data
 
 
-def _key(data: dict, path, key: str) -> np.ndarray:
+def _key(data: dict[str, np.ndarray], path: str | os.PathLike[str], key: str) -> np.ndarray:
     if key not in data:
         raise DahmError(f"{os.fspath(path)} lacks the key {key!r}")
     return data[key]
 
 
-def save_grid(grid, path) -> None:
+def save_grid(grid: ObstacleGrid, path: str | os.PathLike[str]) -> None:
     _write(path, "dahm.ObstacleGrid", occupancy=grid.occupancy, half_size=np.array(grid.half_size))
 
 
-def load_grid(path):
+def load_grid(path: str | os.PathLike[str]) -> ObstacleGrid:
     from .obstacles import ObstacleGrid
 
     data = _read(path, "dahm.ObstacleGrid")
@@ -54,11 +61,11 @@ def load_grid(path):
         raise DahmError(f"{os.fspath(path)}: {e}") from None
 
 
-def save_manipulator(m, path) -> None:
+def save_manipulator(m: Manipulator, path: str | os.PathLike[str]) -> None:
     """Distinct modules once each (frames and corners), and which module
     each position of the chain holds."""
-    distinct: list = []
-    index = []
+    distinct: list[Any] = []
+    index: list[int] = []
     for mod in m.modules:
         found = next((k for k, d in enumerate(distinct) if d is mod), None)
         if found is None:
@@ -74,7 +81,7 @@ def save_manipulator(m, path) -> None:
     _write(path, "dahm.Manipulator", **arrays)
 
 
-def load_manipulator(path):
+def load_manipulator(path: str | os.PathLike[str]) -> Manipulator:
     from .model import Manipulator, Module
 
     data = _read(path, "dahm.Manipulator")
@@ -90,7 +97,7 @@ def load_manipulator(path):
         raise DahmError(f"{os.fspath(path)}: {e}") from None
 
 
-def save_obstacles(obstacles, path) -> None:
+def save_obstacles(obstacles: Obstacles, path: str | os.PathLike[str]) -> None:
     arrays = {
         "dim": np.array(obstacles.dim),
         "n": np.array(obstacles.n),
@@ -107,18 +114,18 @@ def save_obstacles(obstacles, path) -> None:
     _write(path, "dahm.Obstacles", **arrays)
 
 
-def load_obstacles(path):
+def load_obstacles(path: str | os.PathLike[str]) -> Obstacles:
     from . import shapes as sh
 
     data = _read(path, "dahm.Obstacles")
-    items = []
+    items: list[Shape] = []
     try:
         for i in range(int(_key(data, path, "count"))):
             name = str(_key(data, path, f"shape{i}_class"))
             points = _key(data, path, f"shape{i}_points")
             radius = float(_key(data, path, f"shape{i}_radius"))
             pose = _key(data, path, f"shape{i}_pose")
-            make = {
+            make: Callable[[], Shape] | None = {
                 "Box": lambda: sh.Box(points[0], pose),
                 "Ball": lambda: sh.Ball(radius, points[0], pose),
                 "Capsule": lambda: sh.Capsule(points[0], points[1], radius, pose),

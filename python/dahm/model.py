@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
@@ -15,7 +18,7 @@ PAPER_LINK = 1 / 20
 PAPER_STATES = (1 / 20, 1.5 / 20)
 
 
-def _states(value, name: str) -> list[float]:
+def _states(value: Any, name: str) -> list[float]:
     try:
         states = [float(v) for v in value]
     except (TypeError, ValueError, OverflowError):
@@ -29,13 +32,19 @@ class Module:
 
     __slots__ = ("_core",)
 
-    def __init__(self, core: _core.Module):
+    def __init__(self, core: _core.Module) -> None:
         if not isinstance(core, _core.Module):
             raise DahmError("build modules with Module.vgt, Module.rps or Module.from_table")
         self._core = core
 
     @classmethod
-    def vgt(cls, link=PAPER_LINK, ad=PAPER_STATES, ac=PAPER_STATES, bc=PAPER_STATES) -> Module:
+    def vgt(
+        cls,
+        link: float = PAPER_LINK,
+        ad: Sequence[float] = PAPER_STATES,
+        ac: Sequence[float] = PAPER_STATES,
+        bc: Sequence[float] = PAPER_STATES,
+    ) -> Module:
         """The planar variable-geometry-truss module [1] (docs/algorithm.md §2).
 
         Two fixed links AB (the base) and CD (the top) of length `link`, and
@@ -55,7 +64,9 @@ class Module:
         return cls(_core.Module.vgt(cv.as_float(link, "link"), _states(ad, "ad"), _states(ac, "ac"), _states(bc, "bc")))
 
     @classmethod
-    def rps(cls, a=PAPER_LINK, b=PAPER_LINK, legs=(PAPER_STATES,) * 3) -> Module:
+    def rps(
+        cls, a: float = PAPER_LINK, b: float = PAPER_LINK, legs: Sequence[Sequence[float]] = (PAPER_STATES,) * 3
+    ) -> Module:
         """The spatial 3-RPS parallel module (Fig. 8, docs/algorithm.md §2).
 
         The base corners A1, A2, A3 lie on a circle of radius `a` (the base
@@ -76,26 +87,26 @@ class Module:
         Returns: the module. Raises DahmError for bad lengths or a plate that
         cannot be assembled.
         """
-        legs = cv.as_sequence(legs, "legs")
-        if len(legs) != 3:
-            raise DahmError(f"legs must give the states of 3 legs, got {len(legs)}")
-        states = [_states(leg, f"legs[{i}]") for i, leg in enumerate(legs)]
+        items = cv.as_sequence(legs, "legs")
+        if len(items) != 3:
+            raise DahmError(f"legs must give the states of 3 legs, got {len(items)}")
+        states = [_states(leg, f"legs[{i}]") for i, leg in enumerate(items)]
         return cls(_core.Module.rps(cv.as_float(a, "a"), cv.as_float(b, "b"), states))
 
     @classmethod
-    def from_table(cls, frames, corners) -> Module:
+    def from_table(cls, frames: npt.ArrayLike, corners: Sequence[npt.ArrayLike]) -> Module:
         """A module given by its end frames (J, d+1, d+1) and, per
         configuration, its corner points (K_j, d) in its base frame."""
-        frames = cv.as_float_array(frames, "frames", 3)
-        if frames.shape[1] not in (3, 4) or frames.shape[1] != frames.shape[2]:
-            raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
-        dim = frames.shape[1] - 1
-        corners = cv.as_sequence(corners, "corners")
-        corners = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(corners)]
-        for j, c in enumerate(corners):
+        table = cv.as_float_array(frames, "frames", 3)
+        if table.shape[1] not in (3, 4) or table.shape[1] != table.shape[2]:
+            raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {table.shape}")
+        dim = table.shape[1] - 1
+        items = cv.as_sequence(corners, "corners")
+        points = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(items)]
+        for j, c in enumerate(points):
             if c.shape[1] != dim:
                 raise DahmError(f"corners[{j}] must have shape (K, {dim}), got {c.shape}")
-        return cls(_core.Module.from_table(dim, frames, corners))
+        return cls(_core.Module.from_table(dim, table, points))
 
     @property
     def dim(self) -> int:
@@ -125,7 +136,7 @@ class Module:
     def mean_frame(self) -> np.ndarray:
         return self._core.mean_frame
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, tuple[np.ndarray, tuple[np.ndarray, ...]]]:
         """Pickles as its end frames and corner points: `Module.from_table`
         rebuilds the same tables (centres, radii, mean frame) from them."""
         return _module_from_table, (self.frames, tuple(self.corners))
@@ -139,7 +150,7 @@ class Manipulator:
 
     __slots__ = ("_core", "_modules")
 
-    def __init__(self, modules: Sequence[Module]):
+    def __init__(self, modules: Sequence[Module]) -> None:
         modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
             raise DahmError("a manipulator needs at least one module")
@@ -150,18 +161,18 @@ class Manipulator:
         self._core = _core.Manipulator([mod._core for mod in modules])
 
     @classmethod
-    def vgt(cls, n_modules: int = 20, **vgt_kw) -> Manipulator:
+    def vgt(cls, n_modules: int = 20, **vgt_kw: Any) -> Manipulator:
         """The paper's 2D case study: `n_modules` equal VGT modules."""
         n = cv.as_int(n_modules, "n_modules", 1)
         return cls([Module.vgt(**vgt_kw)] * n)
 
     @classmethod
-    def rps(cls, n_modules: int = 20, **rps_kw) -> Manipulator:
+    def rps(cls, n_modules: int = 20, **rps_kw: Any) -> Manipulator:
         """The paper's 3D case study: `n_modules` equal 3-RPS modules."""
         n = cv.as_int(n_modules, "n_modules", 1)
         return cls([Module.rps(**rps_kw)] * n)
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the modules' offline tables (frames and corners, each
         distinct module once) to a .npz file (versioned), so that a large
         manipulator is built once."""
@@ -170,7 +181,7 @@ class Manipulator:
         _saved.save_manipulator(self, path)
 
     @classmethod
-    def load(cls, path) -> Manipulator:
+    def load(cls, path: str | os.PathLike[str]) -> Manipulator:
         """Reads a file written by `save`; DahmError for a file of another
         kind or version, OSError for a missing one."""
         from . import _saved
@@ -207,20 +218,20 @@ class Manipulator:
     def l_max(self) -> float:
         return self._core.l_max
 
-    def forward(self, config) -> np.ndarray:
+    def forward(self, config: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The end frame `g(1) ∘ … ∘ g(N)` of a configuration."""
         return self._core.forward(cv.as_config(config, "config", self.n_modules))
 
-    def module_frames(self, config) -> np.ndarray:
+    def module_frames(self, config: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """(N+1, d+1, d+1): the base frame, then each module's end frame."""
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, tuple[tuple[Module, ...], tuple[int, ...]]]:
         """Pickles as its distinct modules once (equal tables count as one)
         and the index of the one at each position: 20 equal modules pickle
         as one."""
         distinct: list[Module] = []
-        index = []
+        index: list[int] = []
         for mod in self._modules:
             j = next((j for j, d in enumerate(distinct) if _same_table(d, mod)), len(distinct))
             if j == len(distinct):
@@ -238,11 +249,11 @@ class Manipulator:
 # rebuild recipe that could drift, and unpickle to identical answers.
 
 
-def _module_from_table(frames, corners) -> Module:
+def _module_from_table(frames: np.ndarray, corners: Sequence[np.ndarray]) -> Module:
     return Module(_core.Module.from_table(frames.shape[1] - 1, frames, list(corners)))
 
 
-def _manipulator_from(modules, index) -> Manipulator:
+def _manipulator_from(modules: Sequence[Module], index: Sequence[int]) -> Manipulator:
     return Manipulator([modules[i] for i in index])
 
 

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import os
+from typing import Any
+
 import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
@@ -25,16 +29,16 @@ class ObstacleGrid:
     __slots__ = ("_core",)
 
     @classmethod
-    def _from_core(cls, core) -> ObstacleGrid:
+    def _from_core(cls, core: _core.ObstacleGrid) -> ObstacleGrid:
         grid = cls.__new__(cls)
         grid._core = core
         return grid
 
-    def __init__(self, occupancy, half_size):
+    def __init__(self, occupancy: npt.ArrayLike, half_size: float) -> None:
         self._core = _core.ObstacleGrid(cv.as_occupancy(occupancy), cv.as_float(half_size, "half_size"))
 
     @classmethod
-    def _field(cls, name: str, dim, n, half_size) -> ObstacleGrid:
+    def _field(cls, name: str, dim: int, n: int, half_size: float) -> ObstacleGrid:
         grid = cls.__new__(cls)
         grid._core = _core.ObstacleGrid.field(
             name, cv.as_int(dim, "dim"), cv.as_int(n, "n"), cv.as_float(half_size, "half_size")
@@ -56,7 +60,7 @@ class ObstacleGrid:
         return cls._field("empty", dim, n, half_size)
 
     @classmethod
-    def from_image(cls, path, half_size, threshold: float = 0.5) -> ObstacleGrid:
+    def from_image(cls, path: str | os.PathLike[str], half_size: float, threshold: float = 0.5) -> ObstacleGrid:
         """A 2D grid from a square image (PNG) of an even number of pixels a
         side, one pixel per cell: dark pixels (grey level below `threshold`,
         in [0, 1]; transparent pixels count as white) are obstacles. The
@@ -66,8 +70,6 @@ class ObstacleGrid:
 
         Raises FileNotFoundError for a missing file, DahmError for an image
         that is not square, has an odd size, or cannot be read."""
-        import os
-
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
@@ -109,7 +111,7 @@ class ObstacleGrid:
         """Δ = 2h / n."""
         return 2.0 * self.half_size / self.n
 
-    def cell_of(self, points) -> np.ndarray:
+    def cell_of(self, points: npt.ArrayLike) -> npt.NDArray[np.int64]:
         """The cell indices (…, d) of points (…, d) in the base frame, by the
         rule of docs/algorithm.md §4: `ceil(p / Δ) + n/2 - 1` per axis (cell i
         holds `(-h + iΔ, -h + (i+1)Δ]`). Raises DahmError for a point outside
@@ -122,7 +124,7 @@ class ObstacleGrid:
             raise DahmError(f"points must lie in the case space (-{self.half_size:g}, {self.half_size:g}]^{self.dim}")
         return idx.astype(np.int64)
 
-    def cell_center(self, index) -> np.ndarray:
+    def cell_center(self, index: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The centre (…, d) of cells given by indices (…, d): `-h + (i + 1/2)Δ`."""
         i = cv.as_array(index, "index")
         if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
@@ -133,14 +135,14 @@ class ObstacleGrid:
             raise DahmError(f"index must lie in 0 … {self.n - 1}")
         return -self.half_size + (i + 0.5) * self.cell_size
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the grid to a .npz file (versioned; numpy adds .npz when missing)."""
         from . import _saved
 
         _saved.save_grid(self, path)
 
     @classmethod
-    def load(cls, path) -> ObstacleGrid:
+    def load(cls, path: str | os.PathLike[str]) -> ObstacleGrid:
         """Reads a file written by `save`; DahmError for a file of another kind or version."""
         from . import _saved
 
@@ -158,12 +160,12 @@ class ObstacleGrid:
     def half_size(self) -> float:
         return self._core.half_size
 
-    def _check(self, m) -> Manipulator:
+    def _check(self, m: object) -> Manipulator:
         if not isinstance(m, Manipulator):
             raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
         return m
 
-    def first_collision(self, m: Manipulator, config, collision: str = "grid") -> int | None:
+    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
         """The first module from the base whose area covers an occupied cell.
 
         collision: "grid" only; exact collision needs the shapes
@@ -175,12 +177,12 @@ class ObstacleGrid:
             )
         return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
 
-    def collision_cells(self, m: Manipulator, config) -> int:
+    def collision_cells(self, m: Manipulator, config: npt.ArrayLike) -> int:
         """C*: occupied cells covered by the union of all module areas [2.3]."""
         m = self._check(m)
         return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[Any, tuple[int, int, float, np.ndarray]]:
         """Pickles as its occupancy packed 8 cells a byte, n and half_size."""
         return _grid_from_bits, (self.dim, self.n, self.half_size, np.packbits(self.occupancy, axis=None))
 

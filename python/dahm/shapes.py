@@ -12,8 +12,10 @@ shape raises `dahm.DahmError` naming the argument.
 from __future__ import annotations
 
 import os
+from typing import Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
@@ -31,7 +33,14 @@ class Shape:
     __slots__ = ("_points", "_radius", "_triangles", "_pose")
     kind = ""
 
-    def _init(self, points: np.ndarray, radius: float, triangles, pose) -> None:
+    _points: npt.NDArray[np.float64]
+    _radius: float
+    _triangles: npt.NDArray[np.int64]
+    _pose: npt.NDArray[np.float64]
+
+    def _init(
+        self, points: npt.NDArray[np.float64], radius: float, triangles: npt.NDArray[np.int64] | None, pose: Any
+    ) -> None:
         self._points = points
         self._radius = float(radius)
         self._triangles = np.zeros((0, 3), dtype=np.int64) if triangles is None else triangles
@@ -44,33 +53,33 @@ class Shape:
         except DahmError as e:
             raise DahmError(f"{type(self).__name__}: {str(e).split(': ', 1)[-1]}") from None
 
-    def _flat(self) -> tuple:
+    def _flat(self) -> _core.ShapeArgs:
         """(kind, points, radius, triangles, pose) as the core takes them."""
         return (self.kind, self._points, self._radius, [int(i) for i in self._triangles.ravel()], self._pose)
 
     @property
     def dim(self) -> int:
         """2 or 3."""
-        return self._points.shape[1]
+        return int(self._points.shape[1])
 
     @property
     def pose(self) -> np.ndarray:
         """The (d+1, d+1) pose of the shape's coordinates in the world (read-only)."""
         return self._pose
 
-    def _args(self) -> tuple:
+    def _args(self) -> tuple[Any, ...]:
         raise NotImplementedError
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[Shape], tuple[Any, ...]]:
         return (type(self), self._args())
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return type(self) is type(other) and all(np.array_equal(a, b) for a, b in zip(self._state(), other._state()))
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, self._points.tobytes()))
 
-    def _state(self) -> tuple:
+    def _state(self) -> tuple[np.ndarray, ...]:
         return (self._points, np.array(self._radius), self._triangles, self._pose)
 
     def __repr__(self) -> str:
@@ -87,7 +96,7 @@ class Box(Shape):
     __slots__ = ()
     kind = "box"
 
-    def __init__(self, half_extents, pose=None):
+    def __init__(self, half_extents: npt.ArrayLike, pose: Any = None) -> None:
         half = cv.as_real(half_extents, "half_extents")
         if half.shape not in ((2,), (3,)):
             raise DahmError(f"half_extents must hold 2 or 3 numbers, got shape {half.shape}")
@@ -96,9 +105,9 @@ class Box(Shape):
     @property
     def half_extents(self) -> np.ndarray:
         """The d half side lengths."""
-        return self._points[0]
+        return cast("npt.NDArray[np.float64]", self._points[0])
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._points[0], self._pose)
 
 
@@ -108,7 +117,7 @@ class Ball(Shape):
     __slots__ = ()
     kind = "ball"
 
-    def __init__(self, radius, center, pose=None):
+    def __init__(self, radius: float, center: npt.ArrayLike, pose: Any = None) -> None:
         c = cv.as_real(center, "center")
         if c.shape not in ((2,), (3,)):
             raise DahmError(f"center must hold 2 or 3 numbers, got shape {c.shape}")
@@ -122,9 +131,9 @@ class Ball(Shape):
     @property
     def center(self) -> np.ndarray:
         """The centre (d,)."""
-        return self._points[0]
+        return cast("npt.NDArray[np.float64]", self._points[0])
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._radius, self._points[0], self._pose)
 
 
@@ -134,7 +143,7 @@ class Capsule(Shape):
     __slots__ = ()
     kind = "capsule"
 
-    def __init__(self, a, b, radius, pose=None):
+    def __init__(self, a: npt.ArrayLike, b: npt.ArrayLike, radius: float, pose: Any = None) -> None:
         a, b = cv.as_real(a, "a"), cv.as_real(b, "b")
         if a.shape not in ((2,), (3,)) or b.shape != a.shape:
             raise DahmError(f"a and b must be two points of 2 or 3 numbers each, got shapes {a.shape} and {b.shape}")
@@ -145,7 +154,7 @@ class Capsule(Shape):
         """The radius."""
         return self._radius
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._points[0], self._points[1], self._radius, self._pose)
 
 
@@ -155,7 +164,7 @@ class ConvexHull(Shape):
     __slots__ = ()
     kind = "convex-hull"
 
-    def __init__(self, points, pose=None):
+    def __init__(self, points: npt.ArrayLike, pose: Any = None) -> None:
         self._init(cv.as_points(points, "points"), 0.0, None, pose)
 
     @property
@@ -163,7 +172,7 @@ class ConvexHull(Shape):
         """The (K, d) points as given."""
         return self._points
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._points, self._pose)
 
 
@@ -174,7 +183,7 @@ class Polygon(Shape):
     __slots__ = ()
     kind = "polygon"
 
-    def __init__(self, points, pose=None):
+    def __init__(self, points: npt.ArrayLike, pose: Any = None) -> None:
         self._init(cv.as_points(points, "points", (2,)), 0.0, None, pose)
 
     @property
@@ -182,7 +191,7 @@ class Polygon(Shape):
         """The (K, d) points as given."""
         return self._points
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._points, self._pose)
 
 
@@ -197,7 +206,7 @@ class Mesh(Shape):
     __slots__ = ()
     kind = "mesh"
 
-    def __init__(self, vertices, triangles, pose=None):
+    def __init__(self, vertices: npt.ArrayLike, triangles: npt.ArrayLike, pose: Any = None) -> None:
         v = cv.as_points(vertices, "vertices", (3,))
         t = cv.as_array(triangles, "triangles")
         if t.ndim != 2 or t.shape[1] != 3 or t.shape[0] == 0 or not np.issubdtype(t.dtype, np.integer):
@@ -207,7 +216,7 @@ class Mesh(Shape):
         self._init(v, 0.0, np.array(t, dtype=np.int64), pose)
 
     @classmethod
-    def load(cls, path, pose=None) -> Mesh:
+    def load(cls, path: str | os.PathLike[str], pose: Any = None) -> Mesh:
         """A mesh from an STL (ASCII or binary) or OBJ file (chosen by the
         extension); OBJ polygon faces are triangulated and all objects merged.
         Raises FileNotFoundError for a missing file, DahmError for a bad one."""
@@ -227,16 +236,16 @@ class Mesh(Shape):
         """The (T, 3) vertex indices as given."""
         return self._triangles
 
-    def _args(self):
+    def _args(self) -> tuple[Any, ...]:
         return (self._points, self._triangles, self._pose)
 
 
-def as_collision(value) -> str:
+def as_collision(value: Any) -> str:
     """A collision mode: "grid" (the paper's module-area test) or "exact"."""
-    value = cv.as_name(value, "collision")
-    if value not in COLLISIONS:
-        raise DahmError(f"unknown collision {value!r}: expected one of {', '.join(COLLISIONS)}")
-    return value
+    name = cv.as_name(value, "collision")
+    if name not in COLLISIONS:
+        raise DahmError(f"unknown collision {name!r}: expected one of {', '.join(COLLISIONS)}")
+    return name
 
 
 class Obstacles:
@@ -258,7 +267,7 @@ class Obstacles:
 
     __slots__ = ("_shapes", "_base", "_core", "_grid")
 
-    def __init__(self, shapes, n: int = 80, half_size=None, base=None):
+    def __init__(self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None) -> None:
         shapes = tuple(cv.as_sequence(shapes, "shapes"))
         if not shapes:
             raise DahmError("shapes must hold at least one shape")
@@ -270,7 +279,7 @@ class Obstacles:
                     f"shapes must share one dimension: shapes[0] is {shapes[0].dim}D, shapes[{i}] is {s.dim}D"
                 )
         dim = shapes[0].dim
-        self._shapes = shapes
+        self._shapes: tuple[Shape, ...] = shapes
         self._base = cv.as_pose(base, "base", dim)
         self._base.flags.writeable = False
         h = None if half_size is None else cv.as_float(half_size, "half_size")
@@ -313,11 +322,11 @@ class Obstacles:
         """h of the case space `[-h, h]^d` around the base."""
         return self._core.half_size
 
-    def _view(self, collision: str):
+    def _view(self, collision: str) -> _core.SceneIn:
         """The core obstacles for one collision mode."""
         return self._core.within(as_collision(collision))
 
-    def first_collision(self, m: Manipulator, config, collision: str = "grid") -> int | None:
+    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
         """The first module from the base that collides, or None.
 
         collision: "grid" (its module area covers an occupied cell of `grid`)
@@ -325,28 +334,28 @@ class Obstacles:
         m = self.grid._check(m)
         return m._core.first_collision(self._view(collision), cv.as_config(config, "config", m.n_modules))
 
-    def penalty(self, m: Manipulator, config, collision: str = "grid") -> float:
+    def penalty(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> float:
         """What escaping and the GA minimise: C* on the grid, or in exact mode
         the occupied grid cells met by colliding bodies (0 exactly when no body
         meets a shape; docs/algorithm.md §13)."""
         m = self.grid._check(m)
         return float(m._core.penalty(self._view(collision), cv.as_config(config, "config", m.n_modules)))
 
-    def save(self, path) -> None:
+    def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the shapes, base and grid size to a .npz file (versioned)."""
         from . import _saved
 
         _saved.save_obstacles(self, path)
 
     @classmethod
-    def load(cls, path) -> Obstacles:
+    def load(cls, path: str | os.PathLike[str]) -> Obstacles:
         """Reads a file written by `save`; raises DahmError for a file of
         another kind or version, OSError for a missing one."""
         from . import _saved
 
         return _saved.load_obstacles(path)
 
-    def __reduce__(self):
+    def __reduce__(self) -> tuple[type[Obstacles], tuple[Any, ...]]:
         return (Obstacles, (self._shapes, self.n, self.half_size, self._base))
 
     def __repr__(self) -> str:
