@@ -4,6 +4,8 @@ Arguments are already checked and converted by the Python layer; these
 classes are not the public API (see dahm.Module, dahm.Manipulator, ...).
 """
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -51,7 +53,9 @@ TraceRow = tuple[str, int | None, int | None, I64]
 ShapeArgs = tuple[str, F64, float, list[int], F64]
 
 class Scene:
-    def __init__(self, dim: int, shapes: list[ShapeArgs], base: F64, n: int, half_size: float | None = None) -> None: ...
+    def __init__(
+        self, dim: int, shapes: list[ShapeArgs], base: F64, n: int, half_size: float | None = None
+    ) -> None: ...
     @property
     def dim(self) -> int: ...
     @property
@@ -72,8 +76,17 @@ METHODS: list[str]
 
 class Options:
     def __init__(
-        self, *, method: str = "paper", iterations: int = 10, weight: float = 0.5, seed: int = 0,
-        mean: str = "module-means", max_loops: int = 1000, l: float = 0.1, k: int = 3, trace: bool = True,
+        self,
+        *,
+        method: str = "paper",
+        iterations: int = 10,
+        weight: float = 0.5,
+        seed: int = 0,
+        mean: str = "module-means",
+        max_loops: int = 1000,
+        l: float = 0.1,
+        k: int = 3,
+        trace: bool = True,
         tol: tuple[float, float] | None = None,
     ) -> None: ...
 
@@ -136,6 +149,11 @@ STATUSES: list[str]
 
 def check_targets(m: Manipulator, targets: F64) -> int: ...
 def solve_batch(
-    m: Manipulator, targets: F64, obstacles: Obstacles | None, options: Options, seeds: npt.NDArray[np.uint64],
-    threads: int, first: int = 0,
-) -> dict[str, object]: ...
+    m: Manipulator,
+    targets: F64,
+    obstacles: Obstacles | None,
+    options: Options,
+    seeds: npt.NDArray[np.uint64],
+    threads: int,
+    first: int = 0,
+) -> dict[str, Any]: ...

@@ -11,13 +11,21 @@ import operator
 import os
 import sys
 import time
+from collections.abc import Iterator
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core, api
 from .errors import DahmError
 from .solution import Solution, TraceStep
+
+if TYPE_CHECKING:
+    from .model import Manipulator
+    from .obstacles import ObstacleGrid
+    from .shapes import Obstacles
 
 # A chunk (one core call) aims at this wall time, so Ctrl-C lands within it.
 CHUNK_SECONDS = 0.1
@@ -64,7 +72,22 @@ class Batch:
         "_traces",
     )
 
-    def __init__(self, m, method: str, columns: dict, wall_seconds: float):
+    _m: Manipulator
+    method: str
+    configs: npt.NDArray[np.int64]
+    errors: npt.NDArray[np.float64]
+    position_errors: npt.NDArray[np.float64]
+    angle_errors: npt.NDArray[np.float64]
+    collision_free: npt.NDArray[np.bool_]
+    reached: npt.NDArray[np.bool_] | None
+    status_codes: npt.NDArray[np.uint8]
+    loops: npt.NDArray[np.int64]
+    evaluations: npt.NDArray[np.uint64]
+    online_seconds: npt.NDArray[np.float64]
+    wall_seconds: float
+    _traces: list[list[_core.TraceRow]] | None
+
+    def __init__(self, m: Manipulator, method: str, columns: dict[str, Any], wall_seconds: float) -> None:
         self._m = m
         self.method = method
         for name in ("configs", *_FLOAT_COLUMNS, "collision_free", "reached", "loops", "evaluations"):
@@ -74,10 +97,10 @@ class Batch:
         self.wall_seconds = wall_seconds
 
     @property
-    def statuses(self) -> np.ndarray:
+    def statuses(self) -> npt.NDArray[np.str_]:
         """Each answer's status ("ok", "no-escape", "loop-limit"), built on
         each access from ``status_codes``."""
-        return np.array(_core.STATUSES)[self.status_codes]
+        return cast("npt.NDArray[np.str_]", np.array(_core.STATUSES)[self.status_codes])
 
     @property
     def has_trace(self) -> bool:
@@ -87,7 +110,7 @@ class Batch:
     def __len__(self) -> int:
         return len(self.errors)
 
-    def __getitem__(self, i) -> Solution:
+    def __getitem__(self, i: int) -> Solution:
         """The `dahm.Solution` of problem ``i`` (an int; negative counts from the end).
 
         Raises IndexError out of range, TypeError for a non-integer index.
@@ -117,7 +140,7 @@ class Batch:
             evaluations=int(self.evaluations[i]),
         )
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Solution]:
         return (self[i] for i in range(len(self)))
 
     def __repr__(self) -> str:
@@ -128,16 +151,16 @@ class Batch:
 
 
 def solve_batch(
-    m,
-    targets,
-    obstacles=None,
+    m: Manipulator,
+    targets: Any,
+    obstacles: ObstacleGrid | Obstacles | None = None,
     *,
-    seeds=None,
-    threads=None,
-    executor=None,
-    chunk_size=None,
+    seeds: npt.ArrayLike | None = None,
+    threads: int | None = None,
+    executor: concurrent.futures.Executor | None = None,
+    chunk_size: int | None = None,
     progress: bool = False,
-    **options,
+    **options: Any,
 ) -> Batch:
     """Solves K problems: target ``targets[i]`` with the seed ``seeds[i]`` and
     the same ``options``. Answer i is the one of ``dahm.solve(m, targets[i],
@@ -201,7 +224,15 @@ def solve_batch(
     return Batch(m, opts["method"], out.columns, time.perf_counter() - start)
 
 
-def solve_chunk(m, targets: np.ndarray, obstacles, opts: dict, seeds: np.ndarray, threads: int, first: int) -> dict:
+def solve_chunk(
+    m: Manipulator,
+    targets: npt.NDArray[np.float64],
+    obstacles: Any,
+    opts: dict[str, Any],
+    seeds: npt.NDArray[np.uint64],
+    threads: int,
+    first: int,
+) -> dict[str, Any]:
     """One chunk where it runs (in this process or on an executor's
     worker): the columns of targets ``first … first + len(targets) - 1``.
     Arguments are those `solve_batch` checked."""
@@ -213,7 +244,7 @@ def solve_chunk(m, targets: np.ndarray, obstacles, opts: dict, seeds: np.ndarray
     )
 
 
-def _as_targets(targets, dim: int) -> np.ndarray:
+def _as_targets(targets: Any, dim: int) -> npt.NDArray[np.float64]:
     """(K, d+1, d+1) float64 from an array or a sequence of matrices (or of
     objects with a ``.A`` matrix); rigidity is checked by the core."""
     if not isinstance(targets, np.ndarray):
@@ -227,7 +258,7 @@ def _as_targets(targets, dim: int) -> np.ndarray:
     return np.ascontiguousarray(a)
 
 
-def _as_seeds(seeds, k: int) -> np.ndarray:
+def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
     """K seeds in [0, 2**64) as uint64 (default 0 … K-1)."""
     if seeds is None:
         return np.arange(k, dtype=np.uint64)
@@ -246,7 +277,7 @@ def _as_seeds(seeds, k: int) -> np.ndarray:
     raise DahmError(f"seeds must be integers, got dtype {a.dtype}")
 
 
-def _check_obstacles(m, frames: np.ndarray, obstacles, opts: dict) -> None:
+def _check_obstacles(m: Manipulator, frames: npt.NDArray[np.float64], obstacles: Any, opts: dict[str, Any]) -> None:
     """The obstacles' type and dimension and the options' values, checked
     by the core on zero problems, so that nothing fails after work began."""
     core_obstacles = api._obstacles(obstacles, opts["collision"])
@@ -258,7 +289,13 @@ def _check_obstacles(m, frames: np.ndarray, obstacles, opts: dict) -> None:
     _core.solve_batch(m._core, empty, core_obstacles, api.core_options(opts), np.zeros(0, dtype=np.uint64), 1, 0)
 
 
-def _ga_chunk(m, targets, obstacles, opts, seeds) -> dict:
+def _ga_chunk(
+    m: Manipulator,
+    targets: npt.NDArray[np.float64],
+    obstacles: Any,
+    opts: dict[str, Any],
+    seeds: npt.NDArray[np.uint64],
+) -> dict[str, Any]:
     """Method "ga" (python/dahm/ga.py), one target after another."""
     out = _Columns(len(targets), m.n_modules, opts)
     cols = out.columns
@@ -280,8 +317,8 @@ def _ga_chunk(m, targets, obstacles, opts, seeds) -> dict:
 class _Columns:
     """The batch's arrays, allocated once and filled chunk by chunk."""
 
-    def __init__(self, k: int, n: int, opts: dict):
-        self.columns = dict(
+    def __init__(self, k: int, n: int, opts: dict[str, Any]) -> None:
+        self.columns: dict[str, Any] = dict(
             configs=np.zeros((k, n), dtype=np.int64),
             **{name: np.zeros(k) for name in _FLOAT_COLUMNS},
             collision_free=np.zeros(k, dtype=bool),
@@ -292,7 +329,7 @@ class _Columns:
             traces=[[] for _ in range(k)] if opts["trace"] else None,
         )
 
-    def put(self, first: int, chunk: dict) -> None:
+    def put(self, first: int, chunk: dict[str, Any]) -> None:
         """Copies a chunk's columns into rows ``first …``."""
         n = len(chunk["errors"])
         for name, column in self.columns.items():
@@ -300,7 +337,17 @@ class _Columns:
                 column[first : first + n] = chunk[name]
 
 
-def _run_local(m, frames, obstacles, opts, seeds, threads, chunk_size, out: _Columns, bar) -> None:
+def _run_local(
+    m: Manipulator,
+    frames: npt.NDArray[np.float64],
+    obstacles: Any,
+    opts: dict[str, Any],
+    seeds: npt.NDArray[np.uint64],
+    threads: int,
+    chunk_size: int | None,
+    out: _Columns,
+    bar: Any,
+) -> None:
     """Chunks in turn on this machine; between two chunks (each one core
     call with the GIL released) Python handles signals, so Ctrl-C lands."""
     k = len(frames)
@@ -330,13 +377,24 @@ def _next_size(size: int, seconds: float, done: int) -> int:
     return int(min(MAX_CHUNK, 4 * size, max(1, size // 2, wanted)))
 
 
-def _run_executor(executor, m, frames, obstacles, opts, seeds, threads, chunk_size, out: _Columns, bar) -> None:
+def _run_executor(
+    executor: concurrent.futures.Executor,
+    m: Manipulator,
+    frames: npt.NDArray[np.float64],
+    obstacles: Any,
+    opts: dict[str, Any],
+    seeds: npt.NDArray[np.uint64],
+    threads: int,
+    chunk_size: int | None,
+    out: _Columns,
+    bar: Any,
+) -> None:
     """Every chunk submitted at once; answers placed by their first index
     as they come back. On any error or interrupt the pending chunks are
     cancelled."""
     k = len(frames)
     size = chunk_size or executor_chunk_size(k)
-    futures = {}
+    futures: dict[concurrent.futures.Future[dict[str, Any]], int] = {}
     try:
         for first in range(0, k, size):
             last = min(k, first + size)
@@ -353,7 +411,7 @@ def _run_executor(executor, m, frames, obstacles, opts, seeds, threads, chunk_si
         raise
 
 
-def _bar(total: int):
+def _bar(total: int) -> Any:
     try:
         from tqdm import tqdm
     except ImportError:

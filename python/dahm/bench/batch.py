@@ -16,6 +16,7 @@ import os
 import pickle
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 
@@ -28,7 +29,7 @@ REPEATS = 3  # runs per variant (1 below FULL_TARGETS)
 DASK_REPEATS = 2
 FULL_TARGETS = 100
 DASK_SEED = 301
-OPTIONS = dict(method="paper", iterations=ITERATIONS, weight=WEIGHT, max_loops=MAX_LOOPS)
+OPTIONS: dict[str, Any] = dict(method="paper", iterations=ITERATIONS, weight=WEIGHT, max_loops=MAX_LOOPS)
 
 
 def _seconds(run) -> float:
