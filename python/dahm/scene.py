@@ -22,11 +22,24 @@ import math
 import os
 import tomllib
 from dataclasses import dataclass, field
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, TypeVar, overload
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import DahmError
+
+if TYPE_CHECKING:
+    from .model import Manipulator
+    from .obstacles import ObstacleGrid
+    from .shapes import Obstacles, Shape
+    from .solution import Solution
+
+# A parsed TOML table: its values are whatever the file holds, checked by `_Reader`.
+Table = dict[str, Any]
+_T = TypeVar("_T")
 
 
 @dataclass(frozen=True)
@@ -40,13 +53,13 @@ class Scene:
     path: the scene file.
     """
 
-    manipulator: object
-    obstacles: object
-    target: np.ndarray
-    options: dict = field(default_factory=dict)
+    manipulator: Manipulator
+    obstacles: Obstacles | ObstacleGrid | None
+    target: npt.NDArray[np.float64]
+    options: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
 
-    def solve(self):
+    def solve(self) -> Solution:
         """`dahm.solve` of the scene's problem with its options."""
         from .api import solve
 
@@ -56,19 +69,23 @@ class Scene:
 class _Reader:
     """Reads values out of the parsed file, naming file and key in every error."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path) -> None:
         self.path = path
 
-    def fail(self, key: str, expected: str, got=None) -> DahmError:
+    def fail(self, key: str, expected: str, got: object = None) -> DahmError:
         found = "" if got is None else f", got {got!r}"
         return DahmError(f"scene {self.path}: {key}: expected {expected}{found}")
 
-    def keys(self, table: dict, where: str, allowed: tuple[str, ...]) -> None:
+    def keys(self, table: Table, where: str, allowed: tuple[str, ...]) -> None:
         unknown = sorted(set(table) - set(allowed))
         if unknown:
             raise self.fail(f"{where}.{unknown[0]}", f"one of the keys {', '.join(allowed)}", None)
 
-    def sub(self, data: dict, key: str, where: str, required: bool = False) -> dict | None:
+    @overload
+    def sub(self, data: Table, key: str, where: str, required: Literal[True]) -> Table: ...
+    @overload
+    def sub(self, data: Table, key: str, where: str, required: bool = False) -> Table | None: ...
+    def sub(self, data: Table, key: str, where: str, required: bool = False) -> Table | None:
         value = data.get(key)
         if value is None:
             if required:
@@ -78,7 +95,7 @@ class _Reader:
             raise self.fail(f"{where}{key}", "a table", value)
         return value
 
-    def number(self, table: dict, key: str, where: str, default=None, positive: bool = False):
+    def number(self, table: Table, key: str, where: str, default: float | None = None, positive: bool = False) -> Any:
         value = table.get(key, default)
         if value is None:
             return None
@@ -91,7 +108,7 @@ class _Reader:
             raise self.fail(f"{where}.{key}", "a positive number" if positive else "a number", value)
         return value
 
-    def integer(self, table: dict, key: str, where: str, default=None, lo: int = 0):
+    def integer(self, table: Table, key: str, where: str, default: int | None = None, lo: int = 0) -> Any:
         value = table.get(key, default)
         if value is None:
             return None
@@ -99,7 +116,9 @@ class _Reader:
             raise self.fail(f"{where}.{key}", f"an integer >= {lo}", value)
         return value
 
-    def string(self, table: dict, key: str, where: str, choices=None, default=None):
+    def string(
+        self, table: Table, key: str, where: str, choices: tuple[str, ...] | None = None, default: str | None = None
+    ) -> Any:
         value = table.get(key, default)
         if value is None:
             return None
@@ -109,7 +128,17 @@ class _Reader:
             )
         return value
 
-    def array(self, table: dict, key: str, where: str, shape: tuple, required: bool = True):
+    @overload
+    def array(
+        self, table: Table, key: str, where: str, shape: tuple[int | None, ...], required: Literal[True] = True
+    ) -> npt.NDArray[np.float64]: ...
+    @overload
+    def array(
+        self, table: Table, key: str, where: str, shape: tuple[int | None, ...], required: bool
+    ) -> npt.NDArray[np.float64] | None: ...
+    def array(
+        self, table: Table, key: str, where: str, shape: tuple[int | None, ...], required: bool = True
+    ) -> npt.NDArray[np.float64] | None:
         """A float array whose shape matches `shape` (None entries free)."""
         value = table.get(key)
         if value is None:
@@ -124,7 +153,7 @@ class _Reader:
             raise self.fail(f"{where}.{key}", f"an array of shape {_shape_text(shape)}", value)
         return a
 
-    def file(self, table: dict, key: str, where: str) -> Path | None:
+    def file(self, table: Table, key: str, where: str) -> Path | None:
         value = self.string(table, key, where)
         if value is None:
             return None
@@ -133,7 +162,7 @@ class _Reader:
             raise self.fail(f"{where}.{key}", "an existing file (relative to the scene file)", value)
         return p
 
-    def pose(self, table: dict | None, where: str, dim: int) -> np.ndarray | None:
+    def pose(self, table: Any, where: str, dim: int) -> npt.NDArray[np.float64] | None:
         """A pose table: matrix = [[...]], or position with angle (2D) or
         rotation_vector (3D)."""
         if table is None:
@@ -160,11 +189,11 @@ class _Reader:
         return g
 
 
-def _shape_text(shape: tuple) -> str:
+def _shape_text(shape: tuple[int | None, ...]) -> str:
     return "(" + ", ".join("K" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
 
 
-def _rotation(w: np.ndarray) -> np.ndarray:
+def _rotation(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """The rotation of a rotation vector (Rodrigues)."""
     t = float(np.linalg.norm(w))
     if t == 0.0:
@@ -173,7 +202,7 @@ def _rotation(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + math.sin(t) * k + (1 - math.cos(t)) * k @ k
 
 
-def _guard(r: _Reader, where: str, make):
+def _guard(r: _Reader, where: str, make: Callable[[], _T]) -> _T:
     """Runs a constructor, naming the scene key in its error."""
     try:
         return make()
@@ -181,7 +210,7 @@ def _guard(r: _Reader, where: str, make):
         raise DahmError(f"scene {r.path}: {where}: {e}") from None
 
 
-def _manipulator(r: _Reader, data: dict):
+def _manipulator(r: _Reader, data: Table) -> Manipulator:
     from .model import Manipulator, Module
 
     where = "manipulator"
@@ -192,6 +221,7 @@ def _manipulator(r: _Reader, data: dict):
         raise r.fail(where, "exactly one of kind (with modules), module (a list of module tables) or file")
     if "file" in t:
         path = r.file(t, "file", where)
+        assert path is not None  # the key is there
         return _guard(r, f"{where}.file", lambda: Manipulator.load(path))
     if "kind" in t:
         kind = r.string(t, "kind", where, ("vgt", "rps"))
@@ -200,7 +230,7 @@ def _manipulator(r: _Reader, data: dict):
     specs = t["module"]
     if not isinstance(specs, list) or not specs:
         raise r.fail(f"{where}.module", "a non-empty list of module tables ([[manipulator.module]])", specs)
-    modules = []
+    modules: list[Module] = []
     for i, spec in enumerate(specs):
         w = f"{where}.module[{i}]"
         if not isinstance(spec, dict):
@@ -231,7 +261,7 @@ _SHAPE_KEYS = {
 }
 
 
-def _shape(r: _Reader, spec, where: str, dim: int):
+def _shape(r: _Reader, spec: Any, where: str, dim: int) -> Shape:
     from . import shapes as sh
 
     if not isinstance(spec, dict):
@@ -272,6 +302,7 @@ def _shape(r: _Reader, spec, where: str, dim: int):
         if "vertices" in spec or "triangles" in spec:
             raise r.fail(where, "either file or vertices and triangles, not both")
         path = r.file(spec, "file", where)
+        assert path is not None  # the key is there
         return _guard(r, f"{where}.file", lambda: sh.Mesh.load(path, pose))
     vertices = r.array(spec, "vertices", where, (None, 3))
     triangles = r.array(spec, "triangles", where, (None, 3))
@@ -280,7 +311,7 @@ def _shape(r: _Reader, spec, where: str, dim: int):
     return _guard(r, where, lambda: sh.Mesh(vertices, triangles.astype(np.int64), pose))
 
 
-def _obstacles(r: _Reader, data: dict, m):
+def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleGrid | None:
     from .obstacles import ObstacleGrid
     from .shapes import Obstacles
 
@@ -301,10 +332,12 @@ def _obstacles(r: _Reader, data: dict, m):
         if "image" in t:
             if dim != 2:
                 raise r.fail(f"{where}.image", "a 3D obstacle source (images are 2D)")
-            path = r.file(t, "image", where)
+            image = r.file(t, "image", where)
+            assert image is not None  # the key is there
             threshold = r.number(t, "threshold", where, 0.5)
-            return _guard(r, f"{where}.image", lambda: ObstacleGrid.from_image(path, h if h else m.l_max, threshold))
+            return _guard(r, f"{where}.image", lambda: ObstacleGrid.from_image(image, h if h else m.l_max, threshold))
         path = r.file(t, "occupancy", where)
+        assert path is not None  # the key is there
         try:
             occ = np.load(path, allow_pickle=False)
         except (ValueError, OSError) as e:
@@ -325,7 +358,9 @@ def _obstacles(r: _Reader, data: dict, m):
     return _guard(r, where, lambda: Obstacles(items, n, h if h else m.l_max, base))
 
 
-def _target(r: _Reader, data: dict, m, obstacles, collision: str):
+def _target(
+    r: _Reader, data: Table, m: Manipulator, obstacles: Obstacles | ObstacleGrid | None, collision: str
+) -> npt.NDArray[np.float64]:
     from .api import real_targets
 
     where = "target"
@@ -340,7 +375,8 @@ def _target(r: _Reader, data: dict, m, obstacles, collision: str):
             )
         seed = r.integer(t, "seed", where, 0)
         frames, _ = _guard(r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision))
-        return frames[0]
+        target: npt.NDArray[np.float64] = frames[0]
+        return target
     g = r.pose(t, where, m.dim)
     from . import _convert as cv
 
@@ -350,13 +386,13 @@ def _target(r: _Reader, data: dict, m, obstacles, collision: str):
 _SOLVER_KEYS = ("method", "collision", "iterations", "weight", "seed", "mean", "max_loops", "L", "k", "tol")
 
 
-def _options(r: _Reader, data: dict) -> dict:
+def _options(r: _Reader, data: Table) -> dict[str, Any]:
     t = r.sub(data, "solver", "") or {}
     r.keys(t, "solver", _SOLVER_KEYS)
     return dict(t)
 
 
-def load_scene(path) -> Scene:
+def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Reads a TOML scene file (see the module docstring and
     docs/howto/obstacles.md).
 
@@ -385,7 +421,7 @@ def load_scene(path) -> Scene:
     return Scene(m, obstacles, target, options, path)
 
 
-def _check_options(r: _Reader, o: dict, obstacles) -> None:
+def _check_options(r: _Reader, o: Table, obstacles: Obstacles | ObstacleGrid | None) -> None:
     """Checks the solver options as dahm.solve would, without solving."""
     from .api import METHODS
     from .api import _obstacles as obstacles_of
@@ -402,7 +438,7 @@ def _check_options(r: _Reader, o: dict, obstacles) -> None:
             r.number(o, key, "solver")
 
 
-def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
+def cli_solve(scene_path: str | os.PathLike[str], plot: str | None = None, steps: int = 40) -> int:
     """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
     steps and the verdict, and draws the answer when asked; 0 when the
     answer is collision-free, else 1."""
@@ -413,6 +449,7 @@ def cli_solve(scene_path, plot=None, steps: int = 40) -> int:
     except FileNotFoundError:
         raise DahmError(f"scene file {scene_path} does not exist") from None
     m = scene.manipulator
+    assert scene.path is not None  # load_scene sets it
     sol = scene.solve()
     print(
         f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, "
