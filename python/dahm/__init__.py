@@ -9,6 +9,7 @@ frame without touching obstacles (Rust core, NumPy API).
 """
 
 from importlib.metadata import version as _version
+from types import ModuleType as _ModuleType
 
 from . import reference
 from .api import METHODS, distance, evaluate, real_targets, solve
@@ -50,7 +51,7 @@ __all__ = [
 __version__ = _version("dahm")
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> _ModuleType:
     """`dahm.plot` on first use, without importing matplotlib at `import dahm`."""
     if name == "plot":
         import importlib

@@ -21,8 +21,8 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from dataclasses import dataclass, field
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, TypeVar, overload
 
@@ -438,7 +438,7 @@ def _check_options(r: _Reader, o: Table, obstacles: Obstacles | ObstacleGrid | N
             r.number(o, key, "solver")
 
 
-def cli_solve(scene_path: str | os.PathLike[str], plot: str | None = None, steps: int = 40) -> int:
+def cli_solve(scene_path: str | os.PathLike[str], plot: str | os.PathLike[str] | None = None, steps: int = 40) -> int:
     """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
     steps and the verdict, and draws the answer when asked; 0 when the
     answer is collision-free, else 1."""

@@ -9,6 +9,7 @@ import statistics
 import sys
 import time
 from collections import Counter
+from typing import Any, cast
 
 import numpy as np
 
@@ -36,7 +37,7 @@ FULL = dict(
     offline_repeats=21,
     restarts=(1, 2, 4, 8, 16),
 )
-QUICK = dict(
+QUICK: dict[str, Any] = dict(
     targets=10, fig9_targets=10, iterations=(0, 2, 10, 30), speed_targets=3, offline_repeats=5, restarts=(1, 4)
 )
 RESTART_SEED_STRIDE = 1000  # restart r of problem k is solved with seed k + 1000·r (r = 0: the Table 2 run)
@@ -127,7 +128,10 @@ def cycle_of(sol: dahm.Solution, last: int = 50) -> dict:
     """The m_col / m_pos values (1-based, as the paper prints them) of the last
     `last` escaping steps of a run that hit the loop limit."""
     esc = [s for s in sol.trace if s.step == "escaping"][-last:]
-    return dict(m_col=sorted({s.m_col + 1 for s in esc}), m_pos=sorted({s.m_pos + 1 for s in esc}))
+    # Escaping steps always name both modules.
+    return dict(
+        m_col=sorted({cast(int, s.m_col) + 1 for s in esc}), m_pos=sorted({cast(int, s.m_pos) + 1 for s in esc})
+    )
 
 
 def summary(recs: list[dict]) -> dict:

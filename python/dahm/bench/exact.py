@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import statistics
 import time
+from typing import Any
 
 import numpy as np
 
@@ -90,7 +91,7 @@ def methods() -> list[str]:
 def _query_times(m, obs, configs) -> dict:
     """Median time of one first-collision query (a Python call scanning the
     chain from the base) in each mode, and the modules scanned per query."""
-    out = {}
+    out: dict[str, Any] = {}
     for mode in ("grid", "exact"):
         samples, scanned = [], 0
         for config in configs:

@@ -13,6 +13,8 @@ the other modules.
 
 from __future__ import annotations
 
+from typing import Any, cast
+
 from .rng import SplitMix64
 
 #: A later candidate must beat the incumbent by more than this (SPEC 6).
@@ -37,6 +39,7 @@ def search_module(m, partial: list, i: int, target, mean: str, L: float) -> int:
         value = score(m, partial, target, mean, L)
         if improves(value, best_value):
             best_j, best_value = j, value
+    assert best_j is not None  # a module has at least one configuration
     partial[i] = best_j
     return best_j
 
@@ -47,7 +50,8 @@ def search_pair(m, partial: list, i1: int, i2: int, target, mean: str, L: float)
     The chain below i1, and for each j the chain below i2, are shared between
     candidates; the products are the same left-to-right products as ``score``'s.
     """
-    best, best_value = None, None
+    best: tuple[int, int] | None = None
+    best_value = None
     below_i1 = m.chain(partial, mean, hi=i1)
     for j in range(m.modules[i1].n_configs):
         partial[i1] = j
@@ -59,13 +63,14 @@ def search_pair(m, partial: list, i1: int, i2: int, target, mean: str, L: float)
             value = m.normalized_distance(estimate, target, L)
             if improves(value, best_value):
                 best, best_value = (j, k), value
+    assert best is not None  # a module has at least one configuration
     partial[i1], partial[i2] = best
     return best
 
 
 def suthakorn(m, target, mean: str, L: float) -> list[int]:
     """Suthakorn and Chirikjian [14]: module i = 0 … N-1 pending in turn; no draws."""
-    partial = [None] * m.n_modules
+    partial: list[Any] = [None] * m.n_modules
     for i in range(m.n_modules):
         search_module(m, partial, i, target, mean, L)
     return partial
@@ -85,12 +90,12 @@ def order_pairs(n_modules: int, rng: SplitMix64) -> list[tuple[int, int]]:
     if n_modules % 2:
         partner = order[rng.below(n_modules - 1)]
         pairs.append(tuple(sorted((order[n_modules - 1], partner))))
-    return pairs
+    return cast("list[tuple[int, int]]", pairs)  # each a sorted pair
 
 
 def two_by_two(m, target, mean: str, L: float, rng: SplitMix64) -> list[int]:
     """The two-by-two searching method [2.2.1], steps A.2 - A.5."""
-    partial = [None] * m.n_modules
+    partial: list[Any] = [None] * m.n_modules
     if m.n_modules == 1:
         search_module(m, partial, 0, target, mean, L)
         return partial

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import DahmError
 from .frames import frame, polar
@@ -25,7 +26,7 @@ NEWTON_MAX_STEPS = 50
 NEWTON_RESIDUAL_TOLERANCE = 1e-12  # times b²
 
 
-def _frozen(array: np.ndarray) -> np.ndarray:
+def _frozen(array: npt.ArrayLike) -> np.ndarray:
     array = np.array(array, dtype=np.float64)
     array.setflags(write=False)
     return array

@@ -83,6 +83,7 @@ def escape(m, config: list, m_col: int, m_pos: int, target, grid, weight: float,
         value = m.normalized_distance(frames[-1], target, L) + weight * (1.0 if collides else 0.0)
         if improves(value, best_value):
             best_j, best_value = j, value
+    assert best_j is not None  # a module has at least one configuration
     config[m_pos] = best_j
     return best_j
 
@@ -107,6 +108,7 @@ def paper_method(m, target, grid, iterations, weight, mean, max_loops, L, rng):
         if previous_m_col is None or m_col != previous_m_col:
             m_pos = m_col - 1
         else:
+            assert m_pos is not None  # set in the loop that found previous_m_col
             m_pos = m_pos - 1
         if m_pos < 0:
             return config, "no-escape", loops, trace

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import operator
+from typing import Any
 
 import numpy as np
 
@@ -21,8 +22,8 @@ def grow_configuration(m: Manipulator, grid, rng: SplitMix64) -> list[int]:
     is left, step back to module i-1 and go on with its next untried configuration.
     """
     n = m.n_modules
-    chosen = [None] * n
-    orders = [None] * n  # the shuffled list of each reached module
+    chosen: list[Any] = [None] * n
+    orders: list[Any] = [None] * n  # the shuffled list of each reached module
     tried = [0] * n  # how many of that list were tried
     bases = [np.eye(m.dim + 1)] + [None] * n  # bases[i]: the frame module i sits on
 
