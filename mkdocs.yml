@@ -4,6 +4,13 @@ docs_dir: docs
 site_dir: build/site
 strict: true
 
+# Pages the lead will fold into algorithm.md: built, but not in the nav (no warning for that).
+not_in_nav: |
+  /exhaustive.md
+  /batch.md
+  /exact-collision.md
+  /limits.md
+
 theme:
   name: mkdocs
   highlightjs: false   # it would load highlight.js from outside the site
@@ -41,16 +48,30 @@ nav:
       - Solve one problem: howto/solve-one.md
       - Your own manipulator: howto/own-manipulator.md
       - Reproduce the paper: howto/reproduce-paper.md
+      - Give the obstacles: howto/obstacles.md
+      - Solve many problems at once: howto/many-problems.md
   - API reference:
       - dahm.solve: api/solve.md
+      - dahm.solve_batch: api/solve_batch.md
+      - dahm.Batch: api/batch.md
       - dahm.real_targets: api/real_targets.md
       - dahm.evaluate: api/evaluate.md
       - dahm.distance: api/distance.md
       - dahm.Manipulator: api/manipulator.md
       - dahm.Module: api/module.md
       - dahm.ObstacleGrid: api/obstacle_grid.md
+      - dahm.Obstacles: api/obstacles.md
+      - dahm.Box: api/box.md
+      - dahm.Ball: api/ball.md
+      - dahm.Capsule: api/capsule.md
+      - dahm.ConvexHull: api/convex_hull.md
+      - dahm.Polygon: api/polygon.md
+      - dahm.Mesh: api/mesh.md
+      - dahm.load_scene: api/load_scene.md
       - dahm.Solution: api/solution.md
       - dahm.TraceStep: api/trace_step.md
       - dahm.DahmError: api/dahm_error.md
+      - dahm.DahmWarning: api/dahm_warning.md
+      - dahm.METHODS: api/methods.md
       - dahm.plot: api/plot.md
       - dahm.reference: api/reference.md
