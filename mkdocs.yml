@@ -5,12 +5,6 @@ site_dir: build/site
 strict: true
 
 # Pages the lead will fold into algorithm.md: built, but not in the nav (no warning for that).
-not_in_nav: |
-  /exhaustive.md
-  /batch.md
-  /exact-collision.md
-  /limits.md
-
 theme:
   name: mkdocs
   highlightjs: false   # it would load highlight.js from outside the site
