@@ -158,3 +158,34 @@ def test_a_colliding_answer_never_reads_as_success(method):
         assert sol.status == ("ok" if sol.collision_free else "collides")
         seen.add(sol.status)
     assert "collides" in seen or method == "ga"
+
+
+def test_module_states_refuse_booleans():
+    with pytest.raises(dahm.DahmError, match="booleans"):
+        dahm.Module.vgt(ad=[True, 1.5 / 20])
+    with pytest.raises(dahm.DahmError, match=r"legs\[1\]"):
+        dahm.Module.rps(legs=[(0.05, 0.075), (np.True_, 0.075), (0.05, 0.075)])
+
+
+def test_distance_errors_speak_of_frames():
+    with pytest.raises(dahm.DahmError, match="g2 must have shape \\(3, 3\\) for a 2D frame pair") as e:
+        dahm.distance(np.eye(3), np.eye(4))
+    assert "manipulator" not in str(e.value)
+
+
+def test_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
+    m = dahm.Manipulator.vgt(3)
+    path = tmp_path / "arm.npz"
+    m.save(path)
+    before = path.read_bytes()
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez_compressed", broken)
+    with pytest.raises(OSError, match="disk full"):
+        dahm.Manipulator.vgt(5).save(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.npz"], "no temporary file is left"
+    monkeypatch.undo()
+    assert dahm.Manipulator.load(path).n_modules == 3

@@ -87,16 +87,17 @@ def unwrap_pose(value: Any) -> Any:
     return value
 
 
-def as_matrix(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
+def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.NDArray[np.float64]:
     """A (dim+1, dim+1) float64 array from an array or an object with `.A`;
-    rigidity is checked by the core."""
+    rigidity is checked by the core. `of` names what fixes the dimension in
+    the error message ("for a 2D manipulator")."""
     # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
     shape = _shape(getattr(value, "A", value))
     if len(shape) == 3 and shape[0] > 1 and shape[1:] == (dim + 1, dim + 1):
         raise DahmError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(unwrap_pose(value), name)
     if g.shape != (dim + 1, dim + 1):
-        raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D manipulator, got {g.shape}")
+        raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D {of}, got {g.shape}")
     return g
 
 

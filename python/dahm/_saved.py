@@ -4,7 +4,9 @@ built once (docs/algorithm.md §13)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import tempfile
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -21,7 +23,24 @@ VERSION = 1
 
 
 def _write(path: str | os.PathLike[str], kind: str, **arrays: Any) -> None:
-    np.savez_compressed(os.fspath(path), format=np.array(kind), version=np.array(VERSION), **arrays)
+    """Writes the file whole or not at all: into a temporary file beside it,
+    then renamed over it, so a failed save leaves any old file as it was.
+    Like numpy, adds `.npz` to a name without it."""
+    final = os.fspath(path)
+    if not final.endswith(".npz"):
+        final += ".npz"
+    folder = os.path.dirname(os.path.abspath(final))
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"cannot save {final}: folder {folder} does not exist")
+    fd, temporary = tempfile.mkstemp(dir=folder, prefix=".dahm-", suffix=".npz")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, format=np.array(kind), version=np.array(VERSION), **arrays)
+        os.replace(temporary, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
 
 
 def _read(path: str | os.PathLike[str], kind: str) -> dict[str, np.ndarray]:

@@ -245,4 +245,5 @@ def distance(g1, g2, L: float = 0.1) -> float:
     """
     a = cv.as_array(g1, "g1")
     dim = a.shape[0] - 1 if a.ndim == 2 and a.shape[0] in (3, 4) else 2
-    return _core.distance(dim, cv.as_matrix(g1, "g1", dim), cv.as_matrix(g2, "g2", dim), cv.as_float(L, "L", 0.0))
+    g1, g2 = cv.as_matrix(g1, "g1", dim, "frame pair"), cv.as_matrix(g2, "g2", dim, "frame pair")
+    return _core.distance(dim, g1, g2, cv.as_float(L, "L", 0.0))

@@ -19,8 +19,11 @@ PAPER_STATES = (1 / 20, 1.5 / 20)
 
 
 def _states(value: Any, name: str) -> list[float]:
+    items = cv.as_sequence(value, name)
+    if any(isinstance(v, (bool, np.bool_)) for v in items):
+        raise DahmError(f"{name} must be a sequence of lengths, got booleans in {value!r}")
     try:
-        states = [float(v) for v in value]
+        states = [float(v) for v in items]
     except (TypeError, ValueError, OverflowError):
         raise DahmError(f"{name} must be a sequence of lengths, got {value!r}") from None
     return states
