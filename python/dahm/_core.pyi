@@ -56,7 +56,7 @@ class Options:
     def __init__(
         self, *, method: str = "paper", iterations: int = 10, weight: float = 0.5, seed: int = 0,
         mean: str = "module-means", max_loops: int = 1000, l: float = 0.1, k: int = 3, trace: bool = True,
-        tol: tuple[float, float] | None = None,
+        tol: tuple[float, float] | None = None, budget: int | None = None, restarts: int | None = None,
     ) -> None: ...
 
 class Solution:

@@ -44,19 +44,33 @@ def solve(
     k: int = 3,
     tol=None,
     trace: bool = True,
+    budget: int | None = None,
+    restarts: int | None = None,
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
 
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
     obstacles ignored but reported), "paper" (docs/algorithm.md §6),
-    "multi-module" (the paper's loop with `k` pending modules per search, §10)
-    or "ga" (the genetic algorithm baseline, §7: F = D + weight·C*;
+    "multi-module" (the paper's loop with `k` pending modules per search, §10),
+    "refine" (the paper's answers improved by collision-aware local moves
+    within a budget of evaluations, §11; status "collides" when it found no
+    collision-free configuration) or "ga" (the genetic algorithm baseline, §7: F = D + weight·C*;
     iterations, mean and max_loops do not apply).
     k: pending modules per search of "multi-module" (2 <= k <= N; 2 is "paper").
     tol: (position, angle) in length units and radians; the solution's
     `reached` is then whether it is collision-free and within both.
-    trace: keep the steps in `Solution.trace` (False keeps none).
+    trace: keep the steps in `Solution.trace` (False keeps none; "refine"
+    keeps none).
+    budget: "refine" only: the most evaluations it may spend (an int >= 1;
+    None: 200000). One evaluation is one distance, or lower bound of a
+    distance, to the target computed for a candidate (§11); the answer
+    depends only on the inputs, the seed and the budget, never on the machine.
+    restarts: "refine" only: paper starts, seeds seed + 1000·r (an int >= 1;
+    None: 8).
+
+    Returns a dahm.Solution. Raises dahm.DahmError on bad input (the message
+    names the argument).
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
@@ -91,6 +105,8 @@ def solve(
         k=cv.as_int(k, "k"),
         trace=trace,
         tol=tol,
+        budget=None if budget is None else cv.as_int(budget, "budget", 1, 2**64),
+        restarts=None if restarts is None else cv.as_int(restarts, "restarts", 1),
     )
     return Solution.from_core(m._core.solve(target, _obstacles(obstacles), options), method)
 

@@ -19,6 +19,7 @@ pub mod ik;
 pub mod manipulator;
 pub mod module;
 pub mod obstacle;
+pub mod refine;
 pub mod rng;
 pub mod rps;
 pub mod solver;

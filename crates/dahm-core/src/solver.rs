@@ -24,12 +24,15 @@ pub enum Method {
     Paper,
     /// The paper's loop with `k` pending modules per search (k = 2: Paper).
     MultiModule,
+    /// The paper's answer (or a steered growth) improved by collision-aware
+    /// local moves within a budget of evaluations (docs/algorithm.md §11).
+    Refine,
 }
 
 impl Method {
     /// Every method of the core, in the order the documentation lists them.
-    pub const ALL: [Method; 5] =
-        [Method::Suthakorn, Method::TwoByTwo, Method::Iteration, Method::Paper, Method::MultiModule];
+    pub const ALL: [Method; 6] =
+        [Method::Suthakorn, Method::TwoByTwo, Method::Iteration, Method::Paper, Method::MultiModule, Method::Refine];
 
     /// The name `dahm.solve` and the CLI use.
     pub fn name(self) -> &'static str {
@@ -39,6 +42,7 @@ impl Method {
             Method::Iteration => "iteration",
             Method::Paper => "paper",
             Method::MultiModule => "multi-module",
+            Method::Refine => "refine",
         }
     }
 
@@ -77,6 +81,12 @@ pub struct Options {
     /// `(position, angle)`: an answer is `reached` when it is collision-free
     /// and within both (length units, radians).
     pub tol: Option<(f64, f64)>,
+    /// Evaluations [`Method::Refine`] may spend at most (None: its default,
+    /// [`crate::refine::DEFAULT_BUDGET`]); docs/algorithm.md §11.
+    pub budget: Option<u64>,
+    /// Paper starts of [`Method::Refine`] (None: its default,
+    /// [`crate::refine::DEFAULT_RESTARTS`]).
+    pub restarts: Option<usize>,
 }
 
 impl Default for Options {
@@ -92,6 +102,8 @@ impl Default for Options {
             k: 3,
             trace: true,
             tol: None,
+            budget: None,
+            restarts: None,
         }
     }
 }
@@ -116,6 +128,12 @@ impl Options {
                 return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p}, {a})"));
             }
         }
+        if self.restarts == Some(0) {
+            return Err(invalid!("restarts must be at least 1, got 0"));
+        }
+        if self.budget == Some(0) {
+            return Err(invalid!("budget must be at least 1 evaluation, got 0"));
+        }
         Ok(())
     }
 }
@@ -129,6 +147,8 @@ pub enum Status {
     NoEscape,
     /// The paper's loop ran `max_loops` passes.
     LoopLimit,
+    /// Refine found no collision-free configuration within its budget.
+    Collides,
 }
 
 impl Status {
@@ -137,6 +157,7 @@ impl Status {
             Status::Ok => "ok",
             Status::NoEscape => "no-escape",
             Status::LoopLimit => "loop-limit",
+            Status::Collides => "collides",
         }
     }
 }
@@ -258,6 +279,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
             paper_loop(m, target, obstacles, opts)?
         }
+        Method::Refine => crate::refine::refine(m, target, obstacles, opts)?,
     };
     Ok(measure(m, target, obstacles, opts, outcome, start))
 }
@@ -307,7 +329,8 @@ fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
     let k = if opts.method == Method::MultiModule { opts.k } else { 2 };
     match opts.method {
         Method::Suthakorn => search.suthakorn()?,
-        Method::TwoByTwo | Method::Paper | Method::MultiModule => search.multi_module(&mut rng, k)?,
+        // Refine never reaches this loop; its paper start runs as Paper.
+        Method::TwoByTwo | Method::Paper | Method::MultiModule | Method::Refine => search.multi_module(&mut rng, k)?,
         Method::Iteration => {
             search.two_by_two(&mut rng)?;
             search.iterate(&mut rng, 0, opts.iterations)?;

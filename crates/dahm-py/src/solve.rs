@@ -8,7 +8,7 @@ use pyo3::types::PyList;
 
 use crate::{array, err, flat, to_i64};
 
-/// The options of one solve (docs/algorithm.md §6, §10); values are checked
+/// The options of one solve (docs/algorithm.md §6, §10, §11); values are checked
 /// by the core when it solves.
 #[pyclass(name = "Options", module = "dahm._core", frozen)]
 pub struct Options(pub dahm_core::Options);
@@ -16,7 +16,7 @@ pub struct Options(pub dahm_core::Options);
 #[pymethods]
 impl Options {
     #[new]
-    #[pyo3(signature = (*, method="paper", iterations=10, weight=0.5, seed=0, mean="module-means", max_loops=1000, l=0.1, k=3, trace=true, tol=None))]
+    #[pyo3(signature = (*, method="paper", iterations=10, weight=0.5, seed=0, mean="module-means", max_loops=1000, l=0.1, k=3, trace=true, tol=None, budget=None, restarts=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         method: &str,
@@ -29,6 +29,8 @@ impl Options {
         k: usize,
         trace: bool,
         tol: Option<(f64, f64)>,
+        budget: Option<u64>,
+        restarts: Option<usize>,
     ) -> PyResult<Self> {
         Ok(Options(dahm_core::Options {
             method: Method::parse(method).map_err(err)?,
@@ -41,6 +43,8 @@ impl Options {
             k,
             trace,
             tol,
+            budget,
+            restarts,
         }))
     }
 }

@@ -1,0 +1,110 @@
+//! The incumbent of a refine run: a configuration with its module base
+//! frames and value D, the collision tests a move needs, and the budget of
+//! evaluations (docs/algorithm.md §11).
+
+use crate::frame::{Frame, Metric};
+use crate::manipulator::Manipulator;
+use crate::obstacle::Obstacles;
+
+/// A count of evaluations that never passes its limit.
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    pub used: u64,
+    pub limit: u64,
+}
+
+impl Budget {
+    /// Spends `n` evaluations, or none (and false) if that would pass the limit.
+    #[inline]
+    pub fn spend(&mut self, n: u64) -> bool {
+        if self.used + n > self.limit {
+            return false;
+        }
+        self.used += n;
+        true
+    }
+}
+
+/// A whole configuration, its frames and its distance to the target.
+pub struct Chain<'a, const D: usize, O: Obstacles<D> + ?Sized> {
+    pub m: &'a Manipulator<D>,
+    pub obstacles: Option<&'a O>,
+    pub target: Frame<D>,
+    pub metric: Metric,
+    pub config: Vec<usize>,
+    /// `bases[i]`: the base frame of module i; `bases[N]`: the end frame.
+    pub bases: Vec<Frame<D>>,
+    /// D from the end frame to the target, lengths normalised.
+    pub value: f64,
+}
+
+// Not derived: that would ask `O: Clone`, and only the reference is copied.
+impl<const D: usize, O: Obstacles<D> + ?Sized> Clone for Chain<'_, D, O> {
+    fn clone(&self) -> Self {
+        Chain {
+            m: self.m,
+            obstacles: self.obstacles,
+            target: self.target,
+            metric: self.metric,
+            config: self.config.clone(),
+            bases: self.bases.clone(),
+            value: self.value,
+        }
+    }
+}
+
+impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
+    pub fn new(m: &'a Manipulator<D>, obstacles: Option<&'a O>, target: Frame<D>, metric: Metric, config: Vec<usize>) -> Self {
+        let mut chain = Chain { m, obstacles, target, metric, config, bases: vec![Frame::identity(); m.n_modules() + 1], value: 0.0 };
+        chain.update_from(0);
+        chain
+    }
+
+    /// Recomputes the frames of modules `from..N` and the value after a
+    /// change of those modules' configurations.
+    pub fn update_from(&mut self, from: usize) {
+        for i in from..self.config.len() {
+            self.bases[i + 1] = self.bases[i].compose(self.m.modules()[i].frame(self.config[i]));
+        }
+        self.value = self.metric.distance(&self.bases[self.config.len()], &self.target);
+    }
+
+    /// Whether modules `from..to`, module k in configuration `config(k)` and
+    /// module `from` based at `base`, are collision-free; if so, the frame
+    /// at the end of module `to - 1`.
+    #[inline]
+    pub fn segment_free(&self, from: usize, to: usize, base: &Frame<D>, config: impl Fn(usize) -> usize) -> Option<Frame<D>> {
+        let mut g = *base;
+        for k in from..to {
+            let module = &self.m.modules()[k];
+            let j = config(k);
+            if self.obstacles.is_some_and(|o| o.collides(&g, module, j)) {
+                return None;
+            }
+            g = g.compose(module.frame(j));
+        }
+        Some(g)
+    }
+
+    /// Whether the whole chain is collision-free.
+    pub fn collision_free(&self) -> bool {
+        self.segment_free(0, self.config.len(), &Frame::identity(), |k| self.config[k]).is_some()
+    }
+
+    /// Whether the answer is within a tolerance `(position, angle)` (the
+    /// chain being collision-free).
+    pub fn within(&self, tol: Option<(f64, f64)>) -> bool {
+        tol.is_some_and(|(p, a)| {
+            let end = &self.bases[self.config.len()];
+            (end.b - self.target.b).norm() <= p
+                && crate::frame::rotation_angle(&(end.r.transpose() * self.target.r)) <= a
+        })
+    }
+}
+
+/// `g⁻¹ ∘ h` for a rigid `g`.
+#[inline]
+pub fn left_divide<const D: usize>(g: &Frame<D>, h: &Frame<D>) -> Frame<D> {
+    let rt = g.r.transpose();
+    Frame { r: rt * h.r, b: rt * (h.b - g.b) }
+}

@@ -1,0 +1,204 @@
+//! `method="refine"` (docs/algorithm.md §11): the paper method's answer, or
+//! a steered growth when that collides, improved by collision-aware local
+//! moves that keep the whole chain collision-free, within a fixed budget of
+//! evaluations.
+//!
+//! One evaluation is one distance (or lower bound of a distance) to the
+//! target computed for a candidate: a configuration of the paper start's
+//! searches, a changed prefix, a table entry, or a k-d tree cell. Collision
+//! tests are not counted; each belongs to a counted candidate.
+
+mod chain;
+mod kdtree;
+mod moves;
+mod start;
+mod tail;
+
+use crate::error::Result;
+use crate::frame::Frame;
+use crate::ik::TIE;
+use crate::manipulator::Manipulator;
+use crate::obstacle::Obstacles;
+use crate::rng::SplitMix64;
+use crate::solver::{self, Method, Options, Outcome, Status, Trace};
+
+use chain::{Budget, Chain};
+use moves::{Exhausted, Refiner};
+pub use tail::{TailTable, MAX_TAIL_ENTRIES};
+
+/// The default budget of evaluations of one refine solve.
+pub const DEFAULT_BUDGET: u64 = 200_000;
+
+/// The paper starts and their single-move descents may use at most
+/// 1/START_SHARE of the budget: each start's max_loops is lowered until its
+/// worst case fits in half of what is left of that share (so that a paper
+/// run caught in a cycle of escapes leaves room for the next).
+const START_SHARE: u64 = 2;
+
+/// The default number of paper starts.
+pub const DEFAULT_RESTARTS: usize = 8;
+
+/// Start r uses the seed `seed + RESTART_STRIDE·r` (r = 0: the caller's).
+pub const RESTART_STRIDE: u64 = 1000;
+
+/// Prefix modules a kick moves at random.
+const KICK_MODULES: usize = 2;
+
+/// Kicks in a row without a better answer after which refine stops.
+const STALL_KICKS: usize = 8;
+
+/// Draws a kick makes before it gives up (each costs an evaluation).
+const KICK_TRIES: usize = 32;
+
+/// Solves one problem with refine; see the module documentation.
+pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+) -> Result<Outcome> {
+    let metric = m.metric(opts.l);
+    let table = TailTable::cached(m, metric);
+    let mut budget = Budget { used: 0, limit: opts.budget.unwrap_or(DEFAULT_BUDGET) };
+    let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
+
+    // The starts: the paper method's answers with seeds seed + STRIDE·r,
+    // each descended by single moves.
+    let mut starts: Vec<Chain<'_, D, O>> = Vec::new();
+    let mut first_start: Option<(Vec<usize>, usize)> = None;
+    let mut exhausted = false;
+    for r in 0..restarts {
+        let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64));
+        let share = (budget.limit / START_SHARE).saturating_sub(budget.used) / 2;
+        let Some((config, loops)) = paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)? else { break };
+        let chain = Chain::new(m, obstacles, *target, metric, config);
+        if first_start.is_none() {
+            first_start = Some((chain.config.clone(), loops));
+        }
+        if !chain.collision_free() {
+            continue;
+        }
+        let mut refiner = Refiner::new(chain, &table, budget, opts.tol);
+        exhausted = refiner.descend(false).is_err();
+        budget = refiner.budget;
+        starts.push(refiner.chain);
+        if exhausted || starts.last().is_some_and(|c| c.within(opts.tol)) {
+            break;
+        }
+    }
+    let (fallback, loops) = first_start.unwrap_or_else(|| (vec![0; m.n_modules()], 0));
+    // One more start, of another kind: the steered growth from the base
+    // (from the first collision of the first start when no start is free).
+    if !exhausted {
+        let mut chain = Chain::new(m, obstacles, *target, metric, fallback.clone());
+        let grown = if starts.is_empty() {
+            repair(&mut chain, &table, &mut budget)
+        } else {
+            start::grow(&mut chain, &table, 0, &mut budget) == Ok(true)
+        };
+        if grown {
+            let mut refiner = Refiner::new(chain, &table, budget, opts.tol);
+            exhausted = refiner.descend(false).is_err();
+            budget = refiner.budget;
+            starts.push(refiner.chain);
+        }
+    }
+    if starts.is_empty() {
+        return Ok(outcome(fallback, Status::Collides, loops, budget.used));
+    }
+
+    // The starts from the best: descended with pair moves too, while the
+    // budget lasts.
+    let mut order: Vec<usize> = (0..starts.len()).collect();
+    order.sort_by(|&a, &b| starts[a].value.total_cmp(&starts[b].value).then(a.cmp(&b)));
+    let mut best = starts[order[0]].clone();
+    let mut refiner = Refiner::new(best.clone(), &table, budget, opts.tol);
+    for &s in &order {
+        if exhausted || best.within(opts.tol) {
+            break;
+        }
+        refiner.chain = starts[s].clone();
+        exhausted = refiner.descend(true).is_err();
+        if refiner.chain.value < best.value - TIE {
+            best = refiner.chain.clone();
+        }
+    }
+
+    // Iterated local search on the best: kick, descend, keep only a better
+    // result; it stops after STALL_KICKS kicks in a row without one.
+    let mut rng = SplitMix64::new(opts.seed);
+    let mut stalled = 0;
+    while !exhausted && !best.within(opts.tol) && stalled < STALL_KICKS {
+        refiner.chain = best.clone();
+        match refiner.kick(&mut rng, KICK_MODULES, KICK_TRIES) {
+            Ok(true) => {}
+            Ok(false) | Err(Exhausted) => break,
+        }
+        exhausted = refiner.descend(true).is_err();
+        if refiner.chain.value < best.value - TIE {
+            best = refiner.chain.clone();
+            stalled = 0;
+        } else {
+            stalled += 1;
+        }
+    }
+    Ok(outcome(best.config, Status::Ok, loops, refiner.budget.used))
+}
+
+fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -> Outcome {
+    Outcome { config, status, loops, evaluations, trace: Trace::new(false) }
+}
+
+/// The paper method with the caller's options and seed, its max_loops
+/// lowered so that its worst case fits in `share` evaluations (none when
+/// even one loop does not fit). Returns its configuration and loops.
+fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+    share: u64,
+    budget: &mut Budget,
+) -> Result<Option<(Vec<usize>, usize)>> {
+    let (ik, per_loop) = paper_cost(m, opts.iterations);
+    if share < ik + per_loop || budget.used + share > budget.limit {
+        return Ok(None);
+    }
+    let max_loops = opts.max_loops.min(((share - ik) / per_loop) as usize).max(1);
+    let paper = Options { method: Method::Paper, max_loops, trace: false, tol: None, ..*opts };
+    let s = solver::solve(m, target, obstacles, &paper)?;
+    budget.used += s.evaluations;
+    Ok(Some((s.config, s.loops)))
+}
+
+/// Upper bounds of the evaluations of the paper method's inverse kinematics
+/// and of each of its loops (escaping and `iterations` pair searches).
+fn paper_cost<const D: usize>(m: &Manipulator<D>, iterations: usize) -> (u64, u64) {
+    let j = m.modules().iter().map(|x| x.n_configs() as u64).max().unwrap_or(1);
+    let pairs = m.n_modules().div_ceil(2) as u64;
+    (pairs * j * j, j + iterations as u64 * j * j)
+}
+
+/// Makes a colliding chain collision-free: the growth from its first
+/// collision (the modules before it kept), then from the base. False when
+/// both fail within the budget.
+fn repair<const D: usize, O: Obstacles<D> + ?Sized>(
+    chain: &mut Chain<'_, D, O>,
+    table: &TailTable<D>,
+    budget: &mut Budget,
+) -> bool {
+    let m_col = chain.obstacles.and_then(|o| o.first_collision(chain.m, &chain.config)).unwrap_or(0);
+    let from = m_col.min(table.first);
+    let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
+    for &from in attempts {
+        match start::grow(chain, table, from, budget) {
+            Ok(true) => return true,
+            Ok(false) if from > 0 => continue,
+            _ => return false,
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,258 @@
+//! The collision-aware local moves of refine (docs/algorithm.md §11): one or
+//! two prefix modules re-chosen together with the best collision-free tail
+//! from the table, a descent over them, and the kicks that leave a local
+//! optimum.
+
+use std::collections::BinaryHeap;
+
+use crate::frame::Frame;
+use crate::ik::TIE;
+use crate::obstacle::Obstacles;
+use crate::refine::chain::{left_divide, Budget, Chain};
+use crate::refine::kdtree::{Item, Miss};
+use crate::refine::tail::TailTable;
+use crate::rng::SplitMix64;
+
+/// The budget ran out: the run ends with the best answer so far.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Exhausted;
+
+/// Reusable buffers of the tail queries.
+#[derive(Default)]
+pub struct Scratch {
+    heap: BinaryHeap<Item>,
+    tail: Vec<usize>,
+}
+
+/// The nearest tail after a prefix ending at `head` whose D is below
+/// `radius` and that is collision-free there, trying at most `tries` tails.
+/// `prefix_free` (the prefix's own collision test) is asked only once some
+/// tail is below the radius. Returns the entry and its D.
+#[allow(clippy::too_many_arguments)]
+pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
+    chain: &Chain<'_, D, O>,
+    table: &TailTable<D>,
+    scratch: &mut Scratch,
+    budget: &mut Budget,
+    head: &Frame<D>,
+    radius: f64,
+    tries: usize,
+    prefix_free: impl FnOnce() -> bool,
+) -> Result<Option<(usize, f64)>, Exhausted> {
+    let query = left_divide(head, &chain.target);
+    let first = table.first;
+    let tail = &mut scratch.tail;
+    tail.resize(chain.config.len() - first, 0);
+    let mut prefix_free = Some(prefix_free);
+    let (mut blocked, mut left) = (false, tries);
+    let found = table.tree.first_accepted(&query, radius, &mut scratch.heap, (&mut budget.used, budget.limit), |index, _| {
+        if let Some(check) = prefix_free.take() {
+            if !check() {
+                blocked = true;
+                return true;
+            }
+        }
+        if left == 0 {
+            blocked = true;
+            return true;
+        }
+        left -= 1;
+        table.decode(index, tail);
+        chain.segment_free(first, chain.config.len(), head, |k| tail[k - first]).is_some()
+    });
+    match found {
+        Ok(_) if blocked => Ok(None),
+        Ok(hit) => Ok(Some(hit)),
+        Err(Miss::None) => Ok(None),
+        Err(Miss::Budget) => Err(Exhausted),
+    }
+}
+
+/// A descent's state: the incumbent, the table and the budget.
+pub struct Refiner<'a, const D: usize, O: Obstacles<D> + ?Sized> {
+    pub chain: Chain<'a, D, O>,
+    pub table: &'a TailTable<D>,
+    pub budget: Budget,
+    pub tol: Option<(f64, f64)>,
+    scratch: Scratch,
+}
+
+impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
+    pub fn new(chain: Chain<'a, D, O>, table: &'a TailTable<D>, budget: Budget, tol: Option<(f64, f64)>) -> Self {
+        Refiner { chain, table, budget, tol, scratch: Scratch::default() }
+    }
+
+    /// Whether the incumbent is collision-free and within the tolerance.
+    pub fn reached(&self) -> bool {
+        self.chain.within(self.tol)
+    }
+
+    /// [`best_tail`] for a prefix that is known to be collision-free.
+    fn tail_query(&mut self, head: &Frame<D>, radius: f64, tries: usize, prefix_free: impl FnOnce() -> bool) -> Result<Option<(usize, f64)>, Exhausted> {
+        best_tail(&self.chain, self.table, &mut self.scratch, &mut self.budget, head, radius, tries, prefix_free)
+    }
+
+    /// Sets prefix modules `changes` and the tail of entry `index`.
+    fn apply(&mut self, changes: &[(usize, usize)], index: usize) {
+        let first = self.table.first;
+        for &(i, j) in changes {
+            self.chain.config[i] = j;
+        }
+        self.table.decode(index, &mut self.chain.config[first..]);
+        let from = changes.iter().map(|c| c.0).min().unwrap_or(first);
+        self.chain.update_from(from);
+    }
+
+    /// `after[i]`: the product of the prefix modules `i..first`.
+    fn prefix_suffixes(&self) -> Vec<Frame<D>> {
+        let first = self.table.first;
+        let mut after = vec![Frame::identity(); first + 1];
+        for i in (0..first).rev() {
+            after[i] = self.chain.m.modules()[i].frame(self.chain.config[i]).compose(&after[i + 1]);
+        }
+        after
+    }
+
+    /// The tail alone, then each prefix module in turn with the best tail:
+    /// its best configuration is kept when it improves. True if any did.
+    pub fn single_sweep(&mut self) -> Result<bool, Exhausted> {
+        let first = self.table.first;
+        let mut improved = false;
+        let head = self.chain.bases[first];
+        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, usize::MAX, || true)? {
+            self.apply(&[], index);
+            improved = true;
+        }
+        let after = self.prefix_suffixes();
+        for i in 0..first {
+            let mut best = None;
+            let mut radius = self.chain.value - TIE;
+            let base = self.chain.bases[i];
+            for j in 0..self.chain.m.modules()[i].n_configs() {
+                if j == self.chain.config[i] {
+                    continue;
+                }
+                if !self.budget.spend(1) {
+                    return Err(Exhausted);
+                }
+                let module = &self.chain.m.modules()[i];
+                let head = base.compose(module.frame(j)).compose(&after[i + 1]);
+                let chain = &self.chain;
+                let prefix = || chain.segment_free(i, first, &base, |k| if k == i { j } else { chain.config[k] }).is_some();
+                if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, usize::MAX, prefix)? {
+                    best = Some((j, index));
+                    radius = d - TIE;
+                }
+            }
+            if let Some((j, index)) = best {
+                self.apply(&[(i, j)], index);
+                improved = true;
+                if self.reached() {
+                    return Ok(true);
+                }
+            }
+        }
+        Ok(improved)
+    }
+
+    /// Every pair of prefix modules in turn, both changed, with the best
+    /// tail: the pair's best is kept when it improves. True if any did.
+    pub fn pair_sweep(&mut self) -> Result<bool, Exhausted> {
+        let first = self.table.first;
+        let mut improved = false;
+        let mut after = self.prefix_suffixes();
+        let m = self.chain.m;
+        let modules = m.modules();
+        for i1 in 0..first {
+            let mut middle = Frame::identity();
+            for i2 in i1 + 1..first {
+                let base = self.chain.bases[i1];
+                let (c1, c2) = (self.chain.config[i1], self.chain.config[i2]);
+                let heads: Vec<(usize, Frame<D>)> = (0..modules[i1].n_configs())
+                    .filter(|&a| a != c1)
+                    .map(|a| (a, base.compose(modules[i1].frame(a)).compose(&middle)))
+                    .collect();
+                let tails: Vec<(usize, Frame<D>)> = (0..modules[i2].n_configs())
+                    .filter(|&b| b != c2)
+                    .map(|b| (b, modules[i2].frame(b).compose(&after[i2 + 1])))
+                    .collect();
+                let mut best = None;
+                let mut radius = self.chain.value - TIE;
+                for &(a, ref x) in &heads {
+                    for &(b, ref y) in &tails {
+                        if !self.budget.spend(1) {
+                            return Err(Exhausted);
+                        }
+                        let head = x.compose(y);
+                        let chain = &self.chain;
+                        let pick = |k| if k == i1 { a } else if k == i2 { b } else { chain.config[k] };
+                        let prefix = || chain.segment_free(i1, first, &base, pick).is_some();
+                        if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, usize::MAX, prefix)? {
+                            best = Some((a, b, index));
+                            radius = d - TIE;
+                        }
+                    }
+                }
+                if let Some((a, b, index)) = best {
+                    self.apply(&[(i1, a), (i2, b)], index);
+                    after = self.prefix_suffixes();
+                    improved = true;
+                    if self.reached() {
+                        return Ok(true);
+                    }
+                }
+                middle = middle.compose(modules[i2].frame(self.chain.config[i2]));
+            }
+        }
+        Ok(improved)
+    }
+
+    /// Single sweeps until none improves, then (with `pairs`) a pair sweep,
+    /// until neither improves (a local optimum of both neighbourhoods) or the tolerance is
+    /// reached. Every accepted move lowers D by more than the tie margin, so
+    /// a descent never revisits a configuration.
+    pub fn descend(&mut self, pairs: bool) -> Result<(), Exhausted> {
+        loop {
+            while self.single_sweep()? {
+                if self.reached() {
+                    return Ok(());
+                }
+            }
+            if !pairs || self.reached() || !self.pair_sweep()? || self.reached() {
+                return Ok(());
+            }
+        }
+    }
+
+    /// Moves `count` random prefix modules to random configurations that
+    /// keep the chain collision-free (up to `tries` draws; each costs one
+    /// evaluation) and re-chooses the tail. False if no draw was free.
+    pub fn kick(&mut self, rng: &mut SplitMix64, count: usize, tries: usize) -> Result<bool, Exhausted> {
+        let first = self.table.first;
+        let count = count.min(first);
+        if count == 0 {
+            return Ok(false);
+        }
+        for _ in 0..tries {
+            if !self.budget.spend(1) {
+                return Err(Exhausted);
+            }
+            let set = if count == first { (0..first).collect() } else { rng.random_set(0, first, count) };
+            let mut config = self.chain.config.clone();
+            for &i in &set {
+                config[i] = rng.below(self.chain.m.modules()[i].n_configs());
+            }
+            let lo = set[0];
+            let Some(head) = self.chain.segment_free(lo, first, &self.chain.bases[lo], |k| config[k]) else { continue };
+            if let Some((index, _)) = self.tail_query(&head, f64::INFINITY, KICK_TAIL_TRIES, || true)? {
+                let changes: Vec<(usize, usize)> = set.iter().map(|&i| (i, config[i])).collect();
+                self.apply(&changes, index);
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+}
+
+/// Tails a kick tries after its prefix before it draws again.
+const KICK_TAIL_TRIES: usize = 64;

@@ -1,0 +1,90 @@
+//! A collision-free start for refine when the paper method's answer
+//! collides (docs/algorithm.md §11): a backtracking growth from the base,
+//! steered towards the target, that ends every prefix with the nearest
+//! collision-free tail of the table.
+
+use crate::frame::Frame;
+use crate::obstacle::Obstacles;
+use crate::refine::chain::{Budget, Chain};
+use crate::refine::moves::{best_tail, Exhausted, Scratch};
+use crate::refine::tail::TailTable;
+
+/// Tails tried after each grown prefix before the growth steps back.
+pub const GROW_TAIL_TRIES: usize = 64;
+
+/// Grows modules `from..first` of `chain` (the modules before `from` kept)
+/// depth first: each module reached orders its configurations by the
+/// distance to the target of the chain completed with the later modules'
+/// mean frames (one evaluation each) and takes the first whose own area is
+/// free; a complete prefix takes the nearest collision-free tail among its
+/// [`GROW_TAIL_TRIES`] nearest; a dead end steps back one module. Returns
+/// whether a collision-free configuration was found (then in `chain`).
+pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
+    chain: &mut Chain<'_, D, O>,
+    table: &TailTable<D>,
+    from: usize,
+    budget: &mut Budget,
+) -> Result<bool, Exhausted> {
+    let m = chain.m;
+    let first = table.first;
+    let n = m.n_modules();
+    // means[i]: the mean-frame estimate of modules i..N.
+    let mut means = vec![Frame::<D>::identity(); n + 1];
+    for i in (0..n).rev() {
+        means[i] = m.modules()[i].mean_frame().compose(&means[i + 1]);
+    }
+    if chain.segment_free(0, from, &Frame::identity(), |k| chain.config[k]).is_none() {
+        return Ok(false);
+    }
+    chain.update_from(0);
+    let mut scratch = Scratch::default();
+    let mut untried: Vec<Vec<usize>> = vec![Vec::new(); first.max(from)];
+    let mut i = from;
+    let mut reached = true;
+    loop {
+        if i == first {
+            let head = chain.bases[first];
+            let found = best_tail(chain, table, &mut scratch, budget, &head, f64::INFINITY, GROW_TAIL_TRIES, || true)?;
+            if let Some((index, _)) = found {
+                table.decode(index, &mut chain.config[first..]);
+                chain.update_from(first);
+                return Ok(true);
+            }
+            if i == from {
+                return Ok(false);
+            }
+            i -= 1;
+            reached = false;
+        }
+        let module = &m.modules()[i];
+        if reached {
+            let count = module.n_configs();
+            if !budget.spend(count as u64) {
+                return Err(Exhausted);
+            }
+            let base = chain.bases[i];
+            let mut order: Vec<(f64, usize)> = (0..count)
+                .map(|j| (chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target), j))
+                .collect();
+            // Nearest last: popped from the back.
+            order.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+            untried[i] = order.into_iter().map(|(_, j)| j).collect();
+        }
+        let base = chain.bases[i];
+        let free = std::iter::from_fn(|| untried[i].pop())
+            .find(|&j| !chain.obstacles.is_some_and(|o| o.collides(&base, module, j)));
+        match free {
+            Some(j) => {
+                chain.config[i] = j;
+                chain.bases[i + 1] = base.compose(module.frame(j));
+                i += 1;
+                reached = true;
+            }
+            None if i == from => return Ok(false),
+            None => {
+                i -= 1;
+                reached = false;
+            }
+        }
+    }
+}
