@@ -62,53 +62,57 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut budget = Budget { used: 0, limit: opts.budget.unwrap_or(DEFAULT_BUDGET) };
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
 
-    // The starts: the paper method's answers with seeds seed + STRIDE·r,
-    // each descended by single moves.
+    // The starts, within 1/START_SHARE of the budget, each given at most
+    // half of what is left of that share: the paper method's answer with
+    // the caller's seed, the steered growth from the base, then the paper
+    // method's answers with seeds seed + STRIDE·r; each descended by single
+    // moves.
+    let share_end = budget.limit / START_SHARE;
+    let half_left = |b: &Budget| share_end.saturating_sub(b.used) / 2;
     let mut starts: Vec<Chain<'_, D, O>> = Vec::new();
     let mut first_start: Option<(Vec<usize>, usize)> = None;
-    let mut exhausted = false;
-    for r in 0..restarts {
-        let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64));
-        let share = (budget.limit / START_SHARE).saturating_sub(budget.used) / 2;
-        let Some((config, loops)) = paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)? else { break };
-        let chain = Chain::new(m, obstacles, *target, metric, config);
-        if first_start.is_none() {
-            first_start = Some((chain.config.clone(), loops));
-        }
-        if !chain.collision_free() {
-            continue;
-        }
-        let mut refiner = Refiner::new(chain, &table, budget, opts.tol);
-        exhausted = refiner.descend(false).is_err();
-        budget = refiner.budget;
-        starts.push(refiner.chain);
-        if exhausted || starts.last().is_some_and(|c| c.within(opts.tol)) {
+    for r in 0..=restarts {
+        let chain = if r == 1 {
+            let mut chain = Chain::new(m, obstacles, *target, metric, first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()));
+            let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used + half_left(&budget)) };
+            let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty());
+            budget.used = sub.used;
+            if !grown {
+                continue;
+            }
+            chain
+        } else {
+            let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r.saturating_sub(1) as u64));
+            let share = half_left(&budget);
+            let Some((config, loops)) = paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)? else { break };
+            let chain = Chain::new(m, obstacles, *target, metric, config);
+            if first_start.is_none() {
+                first_start = Some((chain.config.clone(), loops));
+            }
+            if !chain.collision_free() {
+                continue;
+            }
+            chain
+        };
+        let cap = half_left(&budget);
+        starts.push(descend_within(chain, &table, &mut budget, cap, opts.tol));
+        if starts.last().is_some_and(|c| c.within(opts.tol)) {
             break;
         }
     }
     let (fallback, loops) = first_start.unwrap_or_else(|| (vec![0; m.n_modules()], 0));
-    // One more start, of another kind: the steered growth from the base
-    // (from the first collision of the first start when no start is free).
-    if !exhausted {
-        let mut chain = Chain::new(m, obstacles, *target, metric, fallback.clone());
-        let grown = if starts.is_empty() {
-            repair(&mut chain, &table, &mut budget)
-        } else {
-            start::grow(&mut chain, &table, 0, &mut budget) == Ok(true)
-        };
-        if grown {
-            let mut refiner = Refiner::new(chain, &table, budget, opts.tol);
-            exhausted = refiner.descend(false).is_err();
-            budget = refiner.budget;
-            starts.push(refiner.chain);
-        }
-    }
     if starts.is_empty() {
-        return Ok(outcome(fallback, Status::Collides, loops, budget.used));
+        // No start is collision-free: the growth may use the whole budget.
+        let mut chain = Chain::new(m, obstacles, *target, metric, fallback.clone());
+        if !grow_start(&mut chain, &table, &mut budget, true) {
+            return Ok(outcome(fallback, Status::Collides, loops, budget.used));
+        }
+        starts.push(chain);
     }
 
     // The starts from the best: descended with pair moves too, while the
     // budget lasts.
+    let mut exhausted = budget.used >= budget.limit;
     let mut order: Vec<usize> = (0..starts.len()).collect();
     order.sort_by(|&a, &b| starts[a].value.total_cmp(&starts[b].value).then(a.cmp(&b)));
     let mut best = starts[order[0]].clone();
@@ -118,7 +122,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             break;
         }
         refiner.chain = starts[s].clone();
-        exhausted = refiner.descend(true).is_err();
+        exhausted = refiner.descend(true, usize::MAX).is_err();
         if refiner.chain.value < best.value - TIE {
             best = refiner.chain.clone();
         }
@@ -134,7 +138,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             Ok(true) => {}
             Ok(false) | Err(Exhausted) => break,
         }
-        exhausted = refiner.descend(true).is_err();
+        exhausted = refiner.descend(true, usize::MAX).is_err();
         if refiner.chain.value < best.value - TIE {
             best = refiner.chain.clone();
             stalled = 0;
@@ -143,6 +147,23 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
     Ok(outcome(best.config, Status::Ok, loops, refiner.budget.used))
+}
+
+/// A chain descended by single moves within `cap` more evaluations (and the
+/// budget).
+fn descend_within<'a, const D: usize, O: Obstacles<D> + ?Sized>(
+    chain: Chain<'a, D, O>,
+    table: &'a TailTable<D>,
+    budget: &mut Budget,
+    cap: u64,
+    tol: Option<(f64, f64)>,
+) -> Chain<'a, D, O> {
+    let sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
+    let mut refiner = Refiner::new(chain, table, sub, tol);
+    // Running out of the cap only ends this descent; the moves made stay.
+    let _ = refiner.descend(false, usize::MAX);
+    budget.used = refiner.budget.used;
+    refiner.chain
 }
 
 fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -> Outcome {
@@ -179,16 +200,17 @@ fn paper_cost<const D: usize>(m: &Manipulator<D>, iterations: usize) -> (u64, u6
     (pairs * j * j, j + iterations as u64 * j * j)
 }
 
-/// Makes a colliding chain collision-free: the growth from its first
-/// collision (the modules before it kept), then from the base. False when
-/// both fail within the budget.
-fn repair<const D: usize, O: Obstacles<D> + ?Sized>(
+/// The steered growth from the base; with `repair`, first from the first
+/// collision of `chain` (the modules before it kept). Whether it found a
+/// collision-free configuration (then in `chain`) within the budget.
+fn grow_start<const D: usize, O: Obstacles<D> + ?Sized>(
     chain: &mut Chain<'_, D, O>,
     table: &TailTable<D>,
     budget: &mut Budget,
+    repair: bool,
 ) -> bool {
     let m_col = chain.obstacles.and_then(|o| o.first_collision(chain.m, &chain.config)).unwrap_or(0);
-    let from = m_col.min(table.first);
+    let from = if repair { m_col.min(table.first) } else { 0 };
     let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
     for &from in attempts {
         match start::grow(chain, table, from, budget) {

@@ -119,7 +119,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let first = self.table.first;
         let mut improved = false;
         let head = self.chain.bases[first];
-        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, usize::MAX, || true)? {
+        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, SWEEP_TAIL_TRIES, || true)? {
             self.apply(&[], index);
             improved = true;
         }
@@ -139,7 +139,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 let head = base.compose(module.frame(j)).compose(&after[i + 1]);
                 let chain = &self.chain;
                 let prefix = || chain.segment_free(i, first, &base, |k| if k == i { j } else { chain.config[k] }).is_some();
-                if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, usize::MAX, prefix)? {
+                if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, SWEEP_TAIL_TRIES, prefix)? {
                     best = Some((j, index));
                     radius = d - TIE;
                 }
@@ -187,7 +187,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                         let chain = &self.chain;
                         let pick = |k| if k == i1 { a } else if k == i2 { b } else { chain.config[k] };
                         let prefix = || chain.segment_free(i1, first, &base, pick).is_some();
-                        if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, usize::MAX, prefix)? {
+                        if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, SWEEP_TAIL_TRIES, prefix)? {
                             best = Some((a, b, index));
                             radius = d - TIE;
                         }
@@ -211,9 +211,11 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
     /// until neither improves (a local optimum of both neighbourhoods) or the tolerance is
     /// reached. Every accepted move lowers D by more than the tie margin, so
     /// a descent never revisits a configuration.
-    pub fn descend(&mut self, pairs: bool) -> Result<(), Exhausted> {
+    pub fn descend(&mut self, pairs: bool, sweeps: usize) -> Result<(), Exhausted> {
         loop {
-            while self.single_sweep()? {
+            let mut left = sweeps;
+            while left > 0 && self.single_sweep()? {
+                left -= 1;
                 if self.reached() {
                     return Ok(());
                 }
@@ -253,6 +255,10 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         Ok(false)
     }
 }
+
+/// Tails a sweep's query tries (nearest first) before it takes the prefix
+/// as blocked: far from the target many tails are below the radius.
+const SWEEP_TAIL_TRIES: usize = 64;
 
 /// Tails a kick tries after its prefix before it draws again.
 const KICK_TAIL_TRIES: usize = 64;

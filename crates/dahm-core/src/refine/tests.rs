@@ -3,12 +3,21 @@ use crate::grid::ObstacleGrid;
 use crate::module::Module;
 use crate::targets::real_targets;
 use std::time::Instant;
+use crate::frame::Frame;
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
 
 fn run<const D: usize>(m: &Manipulator<D>, grid: &ObstacleGrid<D>, name: &str, budget: Option<u64>, restarts: Option<usize>) {
     let n = 30;
-    let targets = real_targets(m, Some(grid), n, 7).unwrap();
+    let targets: Vec<(Frame<D>, Vec<usize>)> = if std::env::var("UNIFORM").is_ok() {
+        let mut rng = crate::rng::SplitMix64::new(99);
+        let mut out = vec![];
+        while out.len() < n {
+            let c: Vec<usize> = m.modules().iter().map(|x| rng.below(x.n_configs())).collect();
+            if grid.first_collision(m, &c).is_none() { out.push((m.forward(&c), c)); }
+        }
+        out
+    } else { real_targets(m, Some(grid), n, std::env::var("TSEED").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap() };
     let t0 = Instant::now();
     let _ = crate::solver::solve(m, &targets[0].0, Some(grid), &Options { method: Method::Refine, ..Options::default() });
     let build = t0.elapsed().as_secs_f64();
