@@ -75,7 +75,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         let chain = if r == 1 {
             let mut chain = Chain::new(m, obstacles, *target, metric, first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()));
             let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used + half_left(&budget)) };
-            let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty());
+            let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty(), None);
             budget.used = sub.used;
             if !grown {
                 continue;
@@ -104,8 +104,18 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     if starts.is_empty() {
         // No start is collision-free: the growth may use the whole budget.
         let mut chain = Chain::new(m, obstacles, *target, metric, fallback.clone());
-        if !grow_start(&mut chain, &table, &mut budget, true) {
-            return Ok(outcome(fallback, Status::Collides, loops, budget.used));
+        // Steered first, within half of what is left; then the real
+        // targets' random growth, with the rest.
+        let mut sub = Budget { used: budget.used, limit: budget.used + (budget.limit - budget.used) / 2 };
+        let steered = grow_start(&mut chain, &table, &mut sub, true, None);
+        budget.used = sub.used;
+        let mut rng = SplitMix64::new(opts.seed);
+        if !steered && !grow_start(&mut chain, &table, &mut budget, false, Some(&mut rng)) {
+            // Honest either way: the fallback (the first start, or every
+            // module in configuration 0 when the budget allowed no start) is
+            // tested, a test that costs no evaluation.
+            let free = Chain::new(m, obstacles, *target, metric, fallback.clone()).collision_free();
+            return Ok(outcome(fallback, if free { Status::Ok } else { Status::Collides }, loops, budget.used));
         }
         starts.push(chain);
     }
@@ -200,20 +210,22 @@ fn paper_cost<const D: usize>(m: &Manipulator<D>, iterations: usize) -> (u64, u6
     (pairs * j * j, j + iterations as u64 * j * j)
 }
 
-/// The steered growth from the base; with `repair`, first from the first
-/// collision of `chain` (the modules before it kept). Whether it found a
-/// collision-free configuration (then in `chain`) within the budget.
+/// The growth from the base (steered, or shuffled by `rng`); with `repair`,
+/// first from the first collision of `chain` (the modules before it kept).
+/// Whether it found a collision-free configuration (then in `chain`) within
+/// the budget.
 fn grow_start<const D: usize, O: Obstacles<D> + ?Sized>(
     chain: &mut Chain<'_, D, O>,
     table: &TailTable<D>,
     budget: &mut Budget,
     repair: bool,
+    mut rng: Option<&mut SplitMix64>,
 ) -> bool {
     let m_col = chain.obstacles.and_then(|o| o.first_collision(chain.m, &chain.config)).unwrap_or(0);
     let from = if repair { m_col.min(table.first) } else { 0 };
     let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
     for &from in attempts {
-        match start::grow(chain, table, from, budget) {
+        match start::grow(chain, table, from, budget, rng.as_deref_mut()) {
             Ok(true) => return true,
             Ok(false) if from > 0 => continue,
             _ => return false,

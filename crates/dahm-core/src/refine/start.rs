@@ -8,6 +8,7 @@ use crate::obstacle::Obstacles;
 use crate::refine::chain::{Budget, Chain};
 use crate::refine::moves::{best_tail, Exhausted, Scratch};
 use crate::refine::tail::TailTable;
+use crate::rng::SplitMix64;
 
 /// Tails tried after each grown prefix before the growth steps back.
 pub const GROW_TAIL_TRIES: usize = 64;
@@ -17,17 +18,22 @@ pub const GROW_TAIL_TRIES: usize = 64;
 /// distance to the target of the chain completed with the later modules'
 /// mean frames (one evaluation each) and takes the first whose own area is
 /// free; a complete prefix takes the nearest collision-free tail among its
-/// [`GROW_TAIL_TRIES`] nearest; a dead end steps back one module. Returns
-/// whether a collision-free configuration was found (then in `chain`).
+/// [`GROW_TAIL_TRIES`] nearest; a dead end steps back one module.
+///
+/// With `shuffle`, the growth of the real targets instead (SPEC 8): every
+/// module to the last in a random order (one evaluation per configuration),
+/// no table; it finds a free configuration wherever the real targets do.
+/// Returns whether a collision-free configuration was found (then in `chain`).
 pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     chain: &mut Chain<'_, D, O>,
     table: &TailTable<D>,
     from: usize,
     budget: &mut Budget,
+    mut shuffle: Option<&mut SplitMix64>,
 ) -> Result<bool, Exhausted> {
     let m = chain.m;
-    let first = table.first;
     let n = m.n_modules();
+    let first = if shuffle.is_some() { n } else { table.first };
     // means[i]: the mean-frame estimate of modules i..N.
     let mut means = vec![Frame::<D>::identity(); n + 1];
     for i in (0..n).rev() {
@@ -42,6 +48,10 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut i = from;
     let mut reached = true;
     loop {
+        if i == n {
+            chain.update_from(n);
+            return Ok(true);
+        }
         if i == first {
             let head = chain.bases[first];
             let found = best_tail(chain, table, &mut scratch, budget, &head, f64::INFINITY, GROW_TAIL_TRIES, || true)?;
@@ -63,12 +73,18 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 return Err(Exhausted);
             }
             let base = chain.bases[i];
-            let mut order: Vec<(f64, usize)> = (0..count)
-                .map(|j| (chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target), j))
-                .collect();
-            // Nearest last: popped from the back.
-            order.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
-            untried[i] = order.into_iter().map(|(_, j)| j).collect();
+            untried[i] = if let Some(rng) = shuffle.as_deref_mut() {
+                let mut order: Vec<usize> = (0..count).collect();
+                rng.shuffle(&mut order);
+                order
+            } else {
+                let mut order: Vec<(f64, usize)> = (0..count)
+                    .map(|j| (chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target), j))
+                    .collect();
+                order.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+                order.into_iter().map(|(_, j)| j).collect()
+            };
+            // Tried from the back: the nearest (or the first drawn) last.
         }
         let base = chain.bases[i];
         let free = std::iter::from_fn(|| untried[i].pop())

@@ -1,53 +1,82 @@
 use super::*;
 use crate::grid::ObstacleGrid;
 use crate::module::Module;
+use crate::solver::solve;
 use crate::targets::real_targets;
-use std::time::Instant;
-use crate::frame::Frame;
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
 
-fn run<const D: usize>(m: &Manipulator<D>, grid: &ObstacleGrid<D>, name: &str, budget: Option<u64>, restarts: Option<usize>) {
-    let n = 30;
-    let targets: Vec<(Frame<D>, Vec<usize>)> = if std::env::var("UNIFORM").is_ok() {
-        let mut rng = crate::rng::SplitMix64::new(99);
-        let mut out = vec![];
-        while out.len() < n {
-            let c: Vec<usize> = m.modules().iter().map(|x| rng.below(x.n_configs())).collect();
-            if grid.first_collision(m, &c).is_none() { out.push((m.forward(&c), c)); }
-        }
-        out
-    } else { real_targets(m, Some(grid), n, std::env::var("TSEED").map(|s| s.parse().unwrap()).unwrap_or(7)).unwrap() };
-    let t0 = Instant::now();
-    let _ = crate::solver::solve(m, &targets[0].0, Some(grid), &Options { method: Method::Refine, ..Options::default() });
-    let build = t0.elapsed().as_secs_f64();
-    let (mut err, mut bad, mut evals, mut times, mut perr, mut errs) = (0.0, 0, 0u64, vec![], 0.0, vec![]);
-    for (k, (t, _)) in targets.iter().enumerate() {
-        let opts = Options { method: Method::Refine, seed: k as u64, budget, restarts, ..Options::default() };
-        let s = crate::solver::solve(m, t, Some(grid), &opts).unwrap();
-        let p = crate::solver::solve(m, t, Some(grid), &Options { seed: k as u64, ..Options::default() }).unwrap();
-        perr += p.error;
-        if s.collision_free { err += s.error; errs.push(s.error) } else { bad += 1 }
-        evals += s.evaluations;
-        if std::env::var("VERBOSE").is_ok() { println!("  k={k} err {:.5} paper {:.4} free {} paper-free {} evals {}", s.error, p.error, s.collision_free, p.collision_free, s.evaluations); }
-        times.push(s.online_seconds);
-    }
-    times.sort_by(f64::total_cmp);
-    errs.sort_by(f64::total_cmp);
-    let e = errs.len();
-    println!("  errors median {:.5} worst {:?}", errs[e / 2], errs[e.saturating_sub(4)..].iter().map(|x| format!("{x:.4}")).collect::<Vec<_>>());
-    println!("{name}: mean err {:.5} (paper {:.4}) bad {bad} evals {} median {:.2} ms max {:.2} ms first {:.1} ms", err / (n - bad) as f64, perr / n as f64, evals / n as u64, times[n / 2] * 1e3, times[n - 1] * 1e3, build * 1e3);
+fn vgt(n: usize) -> Manipulator<2> {
+    Manipulator::repeat(Module::vgt(0.05, &S, &S, &S).unwrap(), n).unwrap()
+}
+
+fn refine_opts(seed: u64, budget: Option<u64>) -> Options {
+    Options { method: Method::Refine, seed, budget, ..Options::default() }
 }
 
 #[test]
-#[ignore]
-fn experiment() {
-    let budget = std::env::var("BUDGET").ok().map(|b| b.parse().unwrap());
-    let restarts = std::env::var("RESTARTS").ok().map(|b| b.parse().unwrap());
-    let vgt = Manipulator::repeat(Module::vgt(0.05, &S, &S, &S).unwrap(), 20).unwrap();
-    let rps = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 20).unwrap();
-    run(&vgt, &ObstacleGrid::<2>::p_field(80, 1.5).unwrap(), "2D P", budget, restarts);
-    run(&vgt, &ObstacleGrid::<2>::s_field(80, 1.5).unwrap(), "2D S", budget, restarts);
-    run(&rps, &ObstacleGrid::<3>::p_field(80, 1.5).unwrap(), "3D P", budget, restarts);
-    run(&rps, &ObstacleGrid::<3>::s_field(80, 1.5).unwrap(), "3D S", budget, restarts);
+fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_start() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    for (k, (target, _)) in real_targets(&m, Some(&grid), 6, 17).unwrap().into_iter().enumerate() {
+        let opts = refine_opts(k as u64, Some(40_000));
+        let s = solve(&m, &target, Some(&grid), &opts).unwrap();
+        assert_eq!((s.status, s.collision_free), (Status::Ok, true));
+        assert_eq!(grid.first_collision(&m, &s.config), None);
+        assert!(s.evaluations <= 40_000);
+        assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
+        // The first start, exactly as refine runs it.
+        let mut budget = Budget { used: 0, limit: 40_000 };
+        let (start, _) = paper_start(&m, &target, Some(&grid), &opts, 40_000 / START_SHARE / 2, &mut budget).unwrap().unwrap();
+        if grid.first_collision(&m, &start).is_none() {
+            let d = m.metric(0.1).distance(&m.forward(&start), &target);
+            assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
+        }
+    }
+}
+
+#[test]
+fn small_manipulators_are_solved_exactly() {
+    let m = vgt(2);
+    let grid = ObstacleGrid::<2>::p_field(40, 0.3).unwrap();
+    let metric = m.metric(0.1);
+    for (k, config) in [[1, 6], [7, 0], [3, 3]].into_iter().enumerate() {
+        let target = m.forward(&config).compose(&m.forward(&[2]));
+        let best = (0..64)
+            .map(|c| vec![c / 8, c % 8])
+            .filter(|c| grid.first_collision(&m, c).is_none())
+            .map(|c| metric.distance(&m.forward(&c), &target))
+            .fold(f64::INFINITY, f64::min);
+        let s = solve(&m, &target, Some(&grid), &refine_opts(k as u64, None)).unwrap();
+        assert_eq!(s.status, Status::Ok);
+        assert!(s.error <= best + 1e-12, "{} > {best}", s.error);
+    }
+}
+
+#[test]
+fn collides_when_no_configuration_is_free() {
+    let m = vgt(6);
+    let mut occ = vec![false; 40 * 40];
+    for (ix, iy) in [(19, 19), (19, 20), (20, 19), (20, 20)] {
+        occ[ix * 40 + iy] = true;
+    }
+    let grid = ObstacleGrid::<2>::new(occ, 40, 0.5).unwrap();
+    let s = solve(&m, &m.forward(&[1, 2, 3, 4, 5, 6]), Some(&grid), &refine_opts(0, Some(10_000))).unwrap();
+    assert_eq!((s.status, s.collision_free), (Status::Collides, false));
+    assert!(s.evaluations <= 10_000);
+}
+
+#[test]
+fn tiny_budgets_are_honoured() {
+    let m = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 9).unwrap();
+    let grid = ObstacleGrid::<3>::p_field(36, m.l_max()).unwrap();
+    let (target, _) = real_targets(&m, Some(&grid), 1, 3).unwrap().remove(0);
+    for budget in [1, 2, 50, 999, 4_000] {
+        let s = solve(&m, &target, Some(&grid), &refine_opts(1, Some(budget))).unwrap();
+        assert!(s.evaluations <= budget, "{} > {budget}", s.evaluations);
+        assert_eq!(s.status == Status::Ok, s.collision_free);
+    }
+    assert!(solve(&m, &target, Some(&grid), &refine_opts(1, Some(0))).is_err());
+    let no_restarts = Options { restarts: Some(0), ..refine_opts(1, None) };
+    assert!(solve(&m, &target, Some(&grid), &no_restarts).is_err());
 }
