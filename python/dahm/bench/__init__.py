@@ -29,7 +29,7 @@ from .common import FULL, QUICK, machine, need
 
 # The modules holding parts, in report order; each has PARTS = {name: (run, report, plot)}:
 # run(cfg) -> results, report(results, cfg) -> markdown, plot(results, path) or None.
-PART_MODULES = ("paper",)
+PART_MODULES = ("paper", "beyond")
 
 
 def parts() -> dict:
