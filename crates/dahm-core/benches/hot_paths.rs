@@ -4,8 +4,9 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use dahm_core::refine::TailTable;
 use dahm_core::{
-    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Module, ObstacleGrid, Options, SplitMix64,
+    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Module, ObstacleGrid, Options, SplitMix64, Method,
 };
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
@@ -40,7 +41,7 @@ fn bench_solves<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D
 
 fn hot_paths(c: &mut Criterion) {
     let (m2, m3) = (vgt(), rps());
-    let (frames, _) = real_targets(&m3, None, 1, 3).unwrap().remove(0);
+    let (frames, _) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 3).unwrap().remove(0);
     c.bench_function("two-by-two 3D (10 pair searches)", |b| {
         b.iter(|| {
             let mut s = Search::new(&m3, frames, m3.metric(0.1), MeanMode::ModuleMeans);
@@ -48,7 +49,7 @@ fn hot_paths(c: &mut Criterion) {
             black_box(s.config())
         })
     });
-    let (_, decided) = real_targets(&m3, None, 1, 6).unwrap().remove(0);
+    let (_, decided) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 6).unwrap().remove(0);
     c.bench_function("pair search 3D (64 candidates)", |b| {
         let mut s = Search::new(&m3, frames, m3.metric(0.1), MeanMode::ModuleMeans);
         s.set_config(&decided);
@@ -58,10 +59,31 @@ fn hot_paths(c: &mut Criterion) {
         })
     });
     let grid = ObstacleGrid::<3>::s_field(80, 1.5).unwrap();
-    let (_, config) = real_targets(&m3, None, 1, 4).unwrap().remove(0);
+    let (_, config) = real_targets(&m3, None::<&ObstacleGrid<3>>, 1, 4).unwrap().remove(0);
     c.bench_function("first collision 3D S-field", |b| b.iter(|| black_box(grid.first_collision(&m3, &config))));
     bench_solves(c, "2D VGT", &m2);
     bench_solves(c, "3D 3-RPS", &m3);
+    bench_refine(c, "2D VGT", &m2);
+    bench_refine(c, "3D 3-RPS", &m3);
+}
+
+/// The offline tail table of refine (docs/algorithm.md §11) and whole refine
+/// solves with its default budget on S-field real targets.
+fn bench_refine<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D>) {
+    let t = TailTable::length(m);
+    c.bench_function(&format!("refine tail table build {name} (t = {t})"), |b| {
+        b.iter(|| black_box(TailTable::build(m, t, m.metric(0.1))))
+    });
+    let grid = ObstacleGrid::<D>::s_field(80, 1.5).unwrap();
+    let targets: Vec<Frame<D>> = real_targets(m, Some(&grid), 20, 2).unwrap().into_iter().map(|(f, _)| f).collect();
+    let mut next = 0;
+    c.bench_function(&format!("refine solve {name} S-field"), |b| {
+        b.iter(|| {
+            next = (next + 1) % targets.len();
+            let opts = Options { method: Method::Refine, seed: next as u64, ..Options::default() };
+            black_box(solve(m, &targets[next], Some(&grid), &opts).unwrap())
+        })
+    });
 }
 
 criterion_group!(benches, hot_paths);

@@ -9,7 +9,9 @@ use crate::obstacle::Obstacles;
 /// A count of evaluations that never passes its limit.
 #[derive(Debug, Clone, Copy)]
 pub struct Budget {
+    /// Evaluations spent so far.
     pub used: u64,
+    /// The most that may be spent.
     pub limit: u64,
 }
 
@@ -27,10 +29,12 @@ impl Budget {
 
 /// A whole configuration, its frames and its distance to the target.
 pub struct Chain<'a, const D: usize, O: Obstacles<D> + ?Sized> {
+    /// The manipulator, its obstacles, the target and the normalised D.
     pub m: &'a Manipulator<D>,
     pub obstacles: Option<&'a O>,
     pub target: Frame<D>,
     pub metric: Metric,
+    /// One configuration index per module.
     pub config: Vec<usize>,
     /// `bases[i]`: the base frame of module i; `bases[N]`: the end frame.
     pub bases: Vec<Frame<D>>,
@@ -54,8 +58,23 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> Clone for Chain<'_, D, O> {
 }
 
 impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
-    pub fn new(m: &'a Manipulator<D>, obstacles: Option<&'a O>, target: Frame<D>, metric: Metric, config: Vec<usize>) -> Self {
-        let mut chain = Chain { m, obstacles, target, metric, config, bases: vec![Frame::identity(); m.n_modules() + 1], value: 0.0 };
+    /// The chain of `config`, its frames and value computed.
+    pub fn new(
+        m: &'a Manipulator<D>,
+        obstacles: Option<&'a O>,
+        target: Frame<D>,
+        metric: Metric,
+        config: Vec<usize>,
+    ) -> Self {
+        let mut chain = Chain {
+            m,
+            obstacles,
+            target,
+            metric,
+            config,
+            bases: vec![Frame::identity(); m.n_modules() + 1],
+            value: 0.0,
+        };
         chain.update_from(0);
         chain
     }
@@ -73,7 +92,13 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
     /// module `from` based at `base`, are collision-free; if so, the frame
     /// at the end of module `to - 1`.
     #[inline]
-    pub fn segment_free(&self, from: usize, to: usize, base: &Frame<D>, config: impl Fn(usize) -> usize) -> Option<Frame<D>> {
+    pub fn segment_free(
+        &self,
+        from: usize,
+        to: usize,
+        base: &Frame<D>,
+        config: impl Fn(usize) -> usize,
+    ) -> Option<Frame<D>> {
         let mut g = *base;
         for k in from..to {
             let module = &self.m.modules()[k];

@@ -98,12 +98,20 @@ impl<const D: usize> KdTree<D> {
             embed(g, &metric, &mut all);
         }
         let mut order: Vec<u32> = (0..frames.len() as u32).collect();
-        let mut tree =
-            KdTree { width, metric, coords: Vec::new(), frames: Vec::new(), ids: Vec::new(), nodes: Vec::new(), boxes: Vec::new() };
+        let mut tree = KdTree {
+            width,
+            metric,
+            coords: Vec::new(),
+            frames: Vec::new(),
+            ids: Vec::new(),
+            nodes: Vec::new(),
+            boxes: Vec::new(),
+        };
         if !frames.is_empty() {
             tree.split(&all, &mut order, 0);
         }
-        tree.coords = order.iter().flat_map(|&i| all[i as usize * width..(i as usize + 1) * width].iter().copied()).collect();
+        tree.coords =
+            order.iter().flat_map(|&i| all[i as usize * width..(i as usize + 1) * width].iter().copied()).collect();
         tree.frames = order.iter().map(|&i| frames[i as usize]).collect();
         tree.ids = order;
         tree
@@ -280,7 +288,8 @@ mod tests {
                 false
             });
             assert_eq!(miss, Err(Miss::None));
-            let mut want: Vec<(usize, f64)> = frames.iter().enumerate().map(|(i, g)| (i, metric.distance(g, &q))).collect();
+            let mut want: Vec<(usize, f64)> =
+                frames.iter().enumerate().map(|(i, g)| (i, metric.distance(g, &q))).collect();
             want.sort_by(|a, b| a.1.total_cmp(&b.1));
             assert_eq!(seen.len(), 500);
             for (s, w) in seen.iter().zip(&want) {
@@ -292,7 +301,10 @@ mod tests {
             let odd = want.iter().take(4).find(|w| w.0 % 2 == 1).copied();
             assert_eq!(got.ok().map(|g| g.0), odd.map(|o| o.0));
             let mut used = 0;
-            assert_eq!(tree.first_accepted(&q, f64::INFINITY, &mut heap, (&mut used, 5), |_, _| false), Err(Miss::Budget));
+            assert_eq!(
+                tree.first_accepted(&q, f64::INFINITY, &mut heap, (&mut used, 5), |_, _| false),
+                Err(Miss::Budget)
+            );
             assert!(used <= 5);
         }
     }

@@ -73,7 +73,13 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut first_start: Option<(Vec<usize>, usize)> = None;
     for r in 0..=restarts {
         let chain = if r == 1 {
-            let mut chain = Chain::new(m, obstacles, *target, metric, first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()));
+            let mut chain = Chain::new(
+                m,
+                obstacles,
+                *target,
+                metric,
+                first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()),
+            );
             let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used + half_left(&budget)) };
             let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty(), None);
             budget.used = sub.used;
@@ -84,7 +90,11 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         } else {
             let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r.saturating_sub(1) as u64));
             let share = half_left(&budget);
-            let Some((config, loops)) = paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)? else { break };
+            let Some((config, loops)) =
+                paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)?
+            else {
+                break;
+            };
             let chain = Chain::new(m, obstacles, *target, metric, config);
             if first_start.is_none() {
                 first_start = Some((chain.config.clone(), loops));
@@ -132,7 +142,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             break;
         }
         refiner.chain = starts[s].clone();
-        exhausted = refiner.descend(true, usize::MAX).is_err();
+        exhausted = refiner.descend(true).is_err();
         if refiner.chain.value < best.value - TIE {
             best = refiner.chain.clone();
         }
@@ -148,7 +158,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             Ok(true) => {}
             Ok(false) | Err(Exhausted) => break,
         }
-        exhausted = refiner.descend(true, usize::MAX).is_err();
+        exhausted = refiner.descend(true).is_err();
         if refiner.chain.value < best.value - TIE {
             best = refiner.chain.clone();
             stalled = 0;
@@ -171,7 +181,7 @@ fn descend_within<'a, const D: usize, O: Obstacles<D> + ?Sized>(
     let sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
     let mut refiner = Refiner::new(chain, table, sub, tol);
     // Running out of the cap only ends this descent; the moves made stay.
-    let _ = refiner.descend(false, usize::MAX);
+    let _ = refiner.descend(false);
     budget.used = refiner.budget.used;
     refiner.chain
 }

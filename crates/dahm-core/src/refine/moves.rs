@@ -45,21 +45,22 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
     tail.resize(chain.config.len() - first, 0);
     let mut prefix_free = Some(prefix_free);
     let (mut blocked, mut left) = (false, tries);
-    let found = table.tree.first_accepted(&query, radius, &mut scratch.heap, (&mut budget.used, budget.limit), |index, _| {
-        if let Some(check) = prefix_free.take() {
-            if !check() {
+    let found =
+        table.tree.first_accepted(&query, radius, &mut scratch.heap, (&mut budget.used, budget.limit), |index, _| {
+            if let Some(check) = prefix_free.take() {
+                if !check() {
+                    blocked = true;
+                    return true;
+                }
+            }
+            if left == 0 {
                 blocked = true;
                 return true;
             }
-        }
-        if left == 0 {
-            blocked = true;
-            return true;
-        }
-        left -= 1;
-        table.decode(index, tail);
-        chain.segment_free(first, chain.config.len(), head, |k| tail[k - first]).is_some()
-    });
+            left -= 1;
+            table.decode(index, tail);
+            chain.segment_free(first, chain.config.len(), head, |k| tail[k - first]).is_some()
+        });
     match found {
         Ok(_) if blocked => Ok(None),
         Ok(hit) => Ok(Some(hit)),
@@ -70,6 +71,7 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
 
 /// A descent's state: the incumbent, the table and the budget.
 pub struct Refiner<'a, const D: usize, O: Obstacles<D> + ?Sized> {
+    /// The incumbent, the tail table, the budget and the caller's tolerance.
     pub chain: Chain<'a, D, O>,
     pub table: &'a TailTable<D>,
     pub budget: Budget,
@@ -78,6 +80,7 @@ pub struct Refiner<'a, const D: usize, O: Obstacles<D> + ?Sized> {
 }
 
 impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
+    /// A descent from `chain`.
     pub fn new(chain: Chain<'a, D, O>, table: &'a TailTable<D>, budget: Budget, tol: Option<(f64, f64)>) -> Self {
         Refiner { chain, table, budget, tol, scratch: Scratch::default() }
     }
@@ -88,7 +91,13 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
     }
 
     /// [`best_tail`] for a prefix that is known to be collision-free.
-    fn tail_query(&mut self, head: &Frame<D>, radius: f64, tries: usize, prefix_free: impl FnOnce() -> bool) -> Result<Option<(usize, f64)>, Exhausted> {
+    fn tail_query(
+        &mut self,
+        head: &Frame<D>,
+        radius: f64,
+        tries: usize,
+        prefix_free: impl FnOnce() -> bool,
+    ) -> Result<Option<(usize, f64)>, Exhausted> {
         best_tail(&self.chain, self.table, &mut self.scratch, &mut self.budget, head, radius, tries, prefix_free)
     }
 
@@ -138,8 +147,18 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 let module = &self.chain.m.modules()[i];
                 let head = base.compose(module.frame(j)).compose(&after[i + 1]);
                 let chain = &self.chain;
-                let prefix = || chain.segment_free(i, first, &base, |k| if k == i { j } else { chain.config[k] }).is_some();
-                if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, SWEEP_TAIL_TRIES, prefix)? {
+                let prefix =
+                    || chain.segment_free(i, first, &base, |k| if k == i { j } else { chain.config[k] }).is_some();
+                if let Some((index, d)) = best_tail(
+                    chain,
+                    self.table,
+                    &mut self.scratch,
+                    &mut self.budget,
+                    &head,
+                    radius,
+                    SWEEP_TAIL_TRIES,
+                    prefix,
+                )? {
                     best = Some((j, index));
                     radius = d - TIE;
                 }
@@ -185,9 +204,26 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                         }
                         let head = x.compose(y);
                         let chain = &self.chain;
-                        let pick = |k| if k == i1 { a } else if k == i2 { b } else { chain.config[k] };
+                        let pick = |k| {
+                            if k == i1 {
+                                a
+                            } else if k == i2 {
+                                b
+                            } else {
+                                chain.config[k]
+                            }
+                        };
                         let prefix = || chain.segment_free(i1, first, &base, pick).is_some();
-                        if let Some((index, d)) = best_tail(chain, self.table, &mut self.scratch, &mut self.budget, &head, radius, SWEEP_TAIL_TRIES, prefix)? {
+                        if let Some((index, d)) = best_tail(
+                            chain,
+                            self.table,
+                            &mut self.scratch,
+                            &mut self.budget,
+                            &head,
+                            radius,
+                            SWEEP_TAIL_TRIES,
+                            prefix,
+                        )? {
                             best = Some((a, b, index));
                             radius = d - TIE;
                         }
@@ -211,11 +247,9 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
     /// until neither improves (a local optimum of both neighbourhoods) or the tolerance is
     /// reached. Every accepted move lowers D by more than the tie margin, so
     /// a descent never revisits a configuration.
-    pub fn descend(&mut self, pairs: bool, sweeps: usize) -> Result<(), Exhausted> {
+    pub fn descend(&mut self, pairs: bool) -> Result<(), Exhausted> {
         loop {
-            let mut left = sweeps;
-            while left > 0 && self.single_sweep()? {
-                left -= 1;
+            while self.single_sweep()? {
                 if self.reached() {
                     return Ok(());
                 }

@@ -79,7 +79,9 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 order
             } else {
                 let mut order: Vec<(f64, usize)> = (0..count)
-                    .map(|j| (chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target), j))
+                    .map(|j| {
+                        (chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target), j)
+                    })
                     .collect();
                 order.sort_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
                 order.into_iter().map(|(_, j)| j).collect()

@@ -26,6 +26,7 @@ pub struct TailTable<const D: usize> {
     pub first: usize,
     /// Configuration counts of the tail modules.
     counts: Vec<usize>,
+    /// The tail end frames, searched by distance.
     pub tree: KdTree<D>,
 }
 
@@ -100,7 +101,8 @@ impl<const D: usize> TailTable<D> {
         // A poisoned lock only means another solve panicked mid-build: the
         // entries themselves are complete, so keep using them.
         let mut tables = cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(found) = tables.iter().find(|(k, _)| *k == key).and_then(|(_, t)| t.clone().downcast::<Self>().ok()) {
+        if let Some(found) = tables.iter().find(|(k, _)| *k == key).and_then(|(_, t)| t.clone().downcast::<Self>().ok())
+        {
             return found;
         }
         let table = Arc::new(Self::build(m, t, metric));
