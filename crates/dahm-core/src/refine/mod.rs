@@ -35,6 +35,11 @@ pub const DEFAULT_BUDGET: u64 = 200_000;
 /// run caught in a cycle of escapes leaves room for the next).
 const START_SHARE: u64 = 2;
 
+/// No paper start may use more than 1/PAPER_SHARE of the starts' share: a
+/// paper run that needs more loops is most likely caught in a cycle of
+/// escapes (its answer would collide), and the next seed is a better use.
+const PAPER_SHARE: u64 = 8;
+
 /// The default number of paper starts.
 pub const DEFAULT_RESTARTS: usize = 8;
 
@@ -62,8 +67,9 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut budget = Budget { used: 0, limit: opts.budget.unwrap_or(DEFAULT_BUDGET) };
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
 
-    // The starts, within 1/START_SHARE of the budget, each given at most
-    // half of what is left of that share: the paper method's answer with
+    // The starts, within 1/START_SHARE of the budget, each paper run and
+    // each descent given at most half of what is left of that share and at
+    // most 1/PAPER_SHARE of it: the paper method's answer with
     // the caller's seed, the steered growth from the base, then the paper
     // method's answers with seeds seed + STRIDE·r; each descended by single
     // moves.
@@ -89,7 +95,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             chain
         } else {
             let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r.saturating_sub(1) as u64));
-            let share = half_left(&budget);
+            let share = half_left(&budget).min(share_end / PAPER_SHARE);
             let Some((config, loops)) =
                 paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)?
             else {
@@ -104,7 +110,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             }
             chain
         };
-        let cap = half_left(&budget);
+        let cap = half_left(&budget).min(share_end / PAPER_SHARE);
         starts.push(descend_within(chain, &table, &mut budget, cap, opts.tol));
         if starts.last().is_some_and(|c| c.within(opts.tol)) {
             break;

@@ -27,8 +27,16 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
         assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
         // The first start, exactly as refine runs it.
         let mut budget = Budget { used: 0, limit: 40_000 };
-        let (start, _) =
-            paper_start(&m, &target, Some(&grid), &opts, 40_000 / START_SHARE / 2, &mut budget).unwrap().unwrap();
+        let (start, _) = paper_start(
+            &m,
+            &target,
+            Some(&grid),
+            &opts,
+            (40_000 / START_SHARE / 2).min(40_000 / START_SHARE / PAPER_SHARE),
+            &mut budget,
+        )
+        .unwrap()
+        .unwrap();
         if grid.first_collision(&m, &start).is_none() {
             let d = m.metric(0.1).distance(&m.forward(&start), &target);
             assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
