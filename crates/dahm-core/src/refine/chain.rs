@@ -19,7 +19,7 @@ impl Budget {
     /// Spends `n` evaluations, or none (and false) if that would pass the limit.
     #[inline]
     pub fn spend(&mut self, n: u64) -> bool {
-        if self.used + n > self.limit {
+        if self.used.saturating_add(n) > self.limit {
             return false;
         }
         self.used += n;

@@ -193,7 +193,7 @@ impl<const D: usize> KdTree<D> {
         let mut q = Vec::with_capacity(self.width);
         embed(query, &self.metric, &mut q);
         let spend = |n: u64, used: &mut u64| -> bool {
-            if *used + n > limit {
+            if used.saturating_add(n) > limit {
                 return false;
             }
             *used += n;

@@ -86,7 +86,8 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
                 metric,
                 first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()),
             );
-            let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used + half_left(&budget)) };
+            let mut sub =
+                Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(half_left(&budget))) };
             let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty(), None);
             budget.used = sub.used;
             if !grown {
@@ -208,7 +209,7 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     budget: &mut Budget,
 ) -> Result<Option<(Vec<usize>, usize)>> {
     let (ik, per_loop) = paper_cost(m, opts.iterations);
-    if share < ik + per_loop || budget.used + share > budget.limit {
+    if share < ik.saturating_add(per_loop) || budget.used.saturating_add(share) > budget.limit {
         return Ok(None);
     }
     let max_loops = opts.max_loops.min(((share - ik) / per_loop) as usize).max(1);
@@ -223,7 +224,8 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
 fn paper_cost<const D: usize>(m: &Manipulator<D>, iterations: usize) -> (u64, u64) {
     let j = m.modules().iter().map(|x| x.n_configs() as u64).max().unwrap_or(1);
     let pairs = m.n_modules().div_ceil(2) as u64;
-    (pairs * j * j, j + iterations as u64 * j * j)
+    let pair = j.saturating_mul(j);
+    (pairs.saturating_mul(pair), j.saturating_add((iterations as u64).saturating_mul(pair)))
 }
 
 /// The growth from the base (steered, or shuffled by `rng`); with `repair`,

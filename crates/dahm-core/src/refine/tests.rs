@@ -89,3 +89,15 @@ fn tiny_budgets_are_honoured() {
     let no_restarts = Options { restarts: Some(0), ..refine_opts(1, None) };
     assert!(solve(&m, &target, Some(&grid), &no_restarts).is_err());
 }
+
+#[test]
+fn an_unbounded_budget_still_ends_at_a_local_optimum() {
+    let m = vgt(8);
+    let grid = ObstacleGrid::<2>::s_field(32, 1.2 * m.l_max()).unwrap();
+    let (target, _) = real_targets(&m, Some(&grid), 1, 8).unwrap().remove(0);
+    // Iterations so large that no paper start fits: the growth starts alone.
+    let opts = Options { iterations: usize::MAX / 2, ..refine_opts(2, Some(u64::MAX)) };
+    let s = solve(&m, &target, Some(&grid), &opts).unwrap();
+    assert_eq!((s.status, s.collision_free), (Status::Ok, true));
+    assert!(s.evaluations < u64::MAX);
+}
