@@ -106,10 +106,23 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             if first_start.is_none() {
                 first_start = Some((chain.config.clone(), loops));
             }
-            if !chain.collision_free() {
-                continue;
+            if chain.collision_free() {
+                chain
+            } else {
+                // Repaired: its modules before the first collision kept, the
+                // rest grown (steered) within the start's allowance.
+                let mut chain = chain;
+                let m_col = obstacles.and_then(|o| o.first_collision(m, &chain.config)).unwrap_or(0);
+                let from = m_col.min(table.first);
+                let cap = half_left(&budget).min(share_end / PAPER_SHARE);
+                let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
+                let grown = from > 0 && start::grow(&mut chain, &table, from, &mut sub, None) == Ok(true);
+                budget.used = sub.used;
+                if !grown {
+                    continue;
+                }
+                chain
             }
-            chain
         };
         let cap = half_left(&budget).min(share_end / PAPER_SHARE);
         starts.push(descend_within(chain, &table, &mut budget, cap, opts.tol));
