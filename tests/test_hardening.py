@@ -81,7 +81,11 @@ def test_real_targets_growth_is_bounded():
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-def test_ctrl_c_stops_a_long_solve():
+@pytest.mark.parametrize("long_call", [
+    "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
+    "dahm.real_targets(m, grid, 10**6, 1)",
+])
+def test_ctrl_c_stops_a_long_solve(long_call):
     code = textwrap.dedent(
         """
         import sys, numpy as np, dahm
@@ -96,13 +100,13 @@ def test_ctrl_c_stops_a_long_solve():
             sys.exit(3)
         print("ready", flush=True)
         try:
-            dahm.solve(m, t, grid, seed=k, max_loops=10**9)
+            LONG_CALL
         except KeyboardInterrupt:
             print("interrupted", flush=True)
             sys.exit(0)
         sys.exit(4)
         """
-    )
+    ).replace("LONG_CALL", long_call)
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "ready"
     time.sleep(0.5)

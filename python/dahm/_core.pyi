@@ -88,6 +88,8 @@ class Options:
         k: int = 3,
         trace: bool = True,
         tol: tuple[float, float] | None = None,
+        budget: int | None = None,
+        restarts: int | None = None,
     ) -> None: ...
 
 class Solution:

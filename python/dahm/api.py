@@ -80,6 +80,8 @@ def solve(
     tol=None,
     trace: bool = True,
     collision: str = "grid",
+    budget: int | None = None,
+    restarts: int | None = None,
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
@@ -96,9 +98,11 @@ def solve(
     obstacles: the grid to avoid, or None.
     method: "suthakorn", "two-by-two", "iteration" (inverse kinematics only,
     obstacles ignored but reported), "paper" (docs/algorithm.md §6),
-    "multi-module" (the paper's loop with `k` pending modules per search, §10)
-    or "ga" (the genetic algorithm baseline, §7; iterations, mean and
-    max_loops do not apply).
+    "multi-module" (the paper's loop with `k` pending modules per search, §10),
+    "refine" (the paper's answers improved by collision-aware local moves
+    within a budget of evaluations, §11), "exhaustive" (the exact optimum by
+    branch and bound, for small manipulators, §12) or "ga" (the genetic
+    algorithm baseline, §7; iterations, mean and max_loops do not apply).
     iterations: N_itr, the iterations of the reconfiguration step.
     weight: W >= 0, the price of a collision. Escaping chooses the posterior
     module's configuration of least E = D + W·COL, COL being 1 while the
@@ -113,7 +117,14 @@ def solve(
     k: pending modules per search of "multi-module" (2 <= k <= N; 2 is "paper").
     tol: (position, angle) in length units and radians; the solution's
     `reached` is then whether it is collision-free and within both.
-    trace: keep the steps in `Solution.trace` (False keeps none).
+    trace: keep the steps in `Solution.trace` (False keeps none; "refine"
+    and "exhaustive" keep none).
+    budget: "refine" only: the most evaluations it may spend (an int >= 1;
+    None: 200000). One evaluation is one distance, or lower bound of a
+    distance, to the target computed for a candidate (§11); the answer
+    depends only on the inputs, the seed and the budget, never on the machine.
+    restarts: "refine" only: paper starts, seeds seed + 1000·r (an int >= 1;
+    None: 8).
     obstacles: a dahm.ObstacleGrid, a dahm.Obstacles (shapes) or None.
     collision: "grid" (the paper's module-area test, on the grid of an
     Obstacles) or "exact" (a module collides when its body, the convex hull
@@ -134,7 +145,8 @@ def solve(
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     opts = options(method=method, iterations=iterations, weight=weight, seed=seed, mean=mean,
-                   max_loops=max_loops, L=L, k=k, tol=tol, trace=trace, collision=collision)
+                   max_loops=max_loops, L=L, k=k, tol=tol, trace=trace, collision=collision,
+                   budget=budget, restarts=restarts)
     sol = solve_checked(m, target, obstacles, opts)
     for message in sol.warnings:
         warnings.warn(message, DahmWarning, stacklevel=2)
@@ -154,6 +166,8 @@ def options(
     tol=None,
     trace: bool = True,
     collision: str = "grid",
+    budget: int | None = None,
+    restarts: int | None = None,
 ) -> dict:
     """The solve options of `solve` (the same names and defaults), checked:
     the keywords of `_core.Options`. `dahm.solve_batch` checks its options
@@ -181,6 +195,8 @@ def options(
         trace=trace,
         tol=cv.as_tol(tol),
         collision=as_collision(collision),
+        budget=None if budget is None else cv.as_int(budget, "budget", 1, 2**64),
+        restarts=None if restarts is None else cv.as_int(restarts, "restarts", 1),
     )
 
 

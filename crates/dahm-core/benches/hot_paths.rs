@@ -4,8 +4,9 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use dahm_core::refine::TailTable;
 use dahm_core::{
-    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Module, ObstacleGrid, Options, SplitMix64,
+    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Module, ObstacleGrid, Options, SplitMix64, Method,
 };
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
@@ -76,6 +77,27 @@ fn hot_paths(c: &mut Criterion) {
     }
     bench_solves(c, "2D VGT", &m2);
     bench_solves(c, "3D 3-RPS", &m3);
+    bench_refine(c, "2D VGT", &m2);
+    bench_refine(c, "3D 3-RPS", &m3);
+}
+
+/// The offline tail table of refine (docs/algorithm.md §11) and whole refine
+/// solves with its default budget on S-field real targets.
+fn bench_refine<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D>) {
+    let t = TailTable::length(m);
+    c.bench_function(&format!("refine tail table build {name} (t = {t})"), |b| {
+        b.iter(|| black_box(TailTable::build(m, t, m.metric(0.1))))
+    });
+    let grid = ObstacleGrid::<D>::s_field(80, 1.5).unwrap();
+    let targets: Vec<Frame<D>> = real_targets(m, Some(&grid), 20, 2).unwrap().into_iter().map(|(f, _)| f).collect();
+    let mut next = 0;
+    c.bench_function(&format!("refine solve {name} S-field"), |b| {
+        b.iter(|| {
+            next = (next + 1) % targets.len();
+            let opts = Options { method: Method::Refine, seed: next as u64, ..Options::default() };
+            black_box(solve(m, &targets[next], Some(&grid), &opts).unwrap())
+        })
+    });
 }
 
 criterion_group!(benches, hot_paths);

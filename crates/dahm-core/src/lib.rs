@@ -23,6 +23,7 @@ pub mod interrupt;
 pub mod manipulator;
 pub mod module;
 pub mod obstacle;
+pub mod refine;
 pub mod rng;
 pub mod rps;
 pub mod scene;

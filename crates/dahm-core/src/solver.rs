@@ -27,16 +27,20 @@ pub enum Method {
     MultiModule,
     /// The exact optimum by branch and bound (docs/algorithm.md §12).
     Exhaustive,
+    /// The paper's answer (or a steered growth) improved by collision-aware
+    /// local moves within a budget of evaluations (docs/algorithm.md §11).
+    Refine,
 }
 
 impl Method {
     /// Every method of the core, in the order the documentation lists them.
-    pub const ALL: [Method; 6] = [
+    pub const ALL: [Method; 7] = [
         Method::Suthakorn,
         Method::TwoByTwo,
         Method::Iteration,
         Method::Paper,
         Method::MultiModule,
+        Method::Refine,
         Method::Exhaustive,
     ];
 
@@ -48,6 +52,7 @@ impl Method {
             Method::Iteration => "iteration",
             Method::Paper => "paper",
             Method::MultiModule => "multi-module",
+            Method::Refine => "refine",
             Method::Exhaustive => "exhaustive",
         }
     }
@@ -87,6 +92,12 @@ pub struct Options {
     /// `(position, angle)`: an answer is `reached` when it is collision-free
     /// and within both (length units, radians).
     pub tol: Option<(f64, f64)>,
+    /// Evaluations [`Method::Refine`] may spend at most (None: its default,
+    /// [`crate::refine::DEFAULT_BUDGET`]); docs/algorithm.md §11.
+    pub budget: Option<u64>,
+    /// Paper starts of [`Method::Refine`] (None: its default,
+    /// [`crate::refine::DEFAULT_RESTARTS`]).
+    pub restarts: Option<usize>,
 }
 
 impl Default for Options {
@@ -102,6 +113,8 @@ impl Default for Options {
             k: 3,
             trace: true,
             tol: None,
+            budget: None,
+            restarts: None,
         }
     }
 }
@@ -126,6 +139,12 @@ impl Options {
                 return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p}, {a})"));
             }
         }
+        if self.restarts == Some(0) {
+            return Err(invalid!("restarts must be at least 1, got 0"));
+        }
+        if self.budget == Some(0) {
+            return Err(invalid!("budget must be at least 1 evaluation, got 0"));
+        }
         Ok(())
     }
 }
@@ -140,7 +159,8 @@ pub enum Status {
     /// The paper's loop ran `max_loops` passes.
     LoopLimit,
     /// The method ended on an answer that collides (inverse kinematics only,
-    /// which does not avoid obstacles, or no collision-free answer found).
+    /// which does not avoid obstacles; the GA's best; refine when it found
+    /// no collision-free configuration within its budget).
     Collides,
     /// The exhaustive method proved that no configuration is collision-free.
     Infeasible,
@@ -291,6 +311,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
             paper_loop(m, target, obstacles, opts)?
         }
+        Method::Refine => crate::refine::refine(m, target, obstacles, opts)?,
         Method::Exhaustive => exhaustive::exhaustive(m, target, obstacles, m.metric(opts.l))?,
     };
     Ok(measure(m, target, obstacles, opts, outcome, start))

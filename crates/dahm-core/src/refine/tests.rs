@@ -1,0 +1,103 @@
+use super::*;
+use crate::grid::ObstacleGrid;
+use crate::module::Module;
+use crate::solver::solve;
+use crate::targets::real_targets;
+
+const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+fn vgt(n: usize) -> Manipulator<2> {
+    Manipulator::repeat(Module::vgt(0.05, &S, &S, &S).unwrap(), n).unwrap()
+}
+
+fn refine_opts(seed: u64, budget: Option<u64>) -> Options {
+    Options { method: Method::Refine, seed, budget, ..Options::default() }
+}
+
+#[test]
+fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_start() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    for (k, (target, _)) in real_targets(&m, Some(&grid), 6, 17).unwrap().into_iter().enumerate() {
+        let opts = refine_opts(k as u64, Some(40_000));
+        let s = solve(&m, &target, Some(&grid), &opts).unwrap();
+        assert_eq!((s.status, s.collision_free), (Status::Ok, true));
+        assert_eq!(grid.first_collision(&m, &s.config), None);
+        assert!(s.evaluations <= 40_000);
+        assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
+        // The first start, exactly as refine runs it.
+        let mut budget = Budget { used: 0, limit: 40_000 };
+        let (start, _) = paper_start(
+            &m,
+            &target,
+            Some(&grid),
+            &opts,
+            (40_000 / START_SHARE / 2).min(40_000 / START_SHARE / PAPER_SHARE),
+            &mut budget,
+        )
+        .unwrap()
+        .unwrap();
+        if grid.first_collision(&m, &start).is_none() {
+            let d = m.metric(0.1).distance(&m.forward(&start), &target);
+            assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
+        }
+    }
+}
+
+#[test]
+fn small_manipulators_are_solved_exactly() {
+    let m = vgt(2);
+    let grid = ObstacleGrid::<2>::p_field(40, 0.3).unwrap();
+    let metric = m.metric(0.1);
+    for (k, config) in [[1, 6], [7, 0], [3, 3]].into_iter().enumerate() {
+        let target = m.forward(&config).compose(&m.forward(&[2]));
+        let best = (0..64)
+            .map(|c| vec![c / 8, c % 8])
+            .filter(|c| grid.first_collision(&m, c).is_none())
+            .map(|c| metric.distance(&m.forward(&c), &target))
+            .fold(f64::INFINITY, f64::min);
+        let s = solve(&m, &target, Some(&grid), &refine_opts(k as u64, None)).unwrap();
+        assert_eq!(s.status, Status::Ok);
+        assert!(s.error <= best + 1e-12, "{} > {best}", s.error);
+    }
+}
+
+#[test]
+fn collides_when_no_configuration_is_free() {
+    let m = vgt(6);
+    let mut occ = vec![false; 40 * 40];
+    for (ix, iy) in [(19, 19), (19, 20), (20, 19), (20, 20)] {
+        occ[ix * 40 + iy] = true;
+    }
+    let grid = ObstacleGrid::<2>::new(occ, 40, 0.5).unwrap();
+    let s = solve(&m, &m.forward(&[1, 2, 3, 4, 5, 6]), Some(&grid), &refine_opts(0, Some(10_000))).unwrap();
+    assert_eq!((s.status, s.collision_free), (Status::Collides, false));
+    assert!(s.evaluations <= 10_000);
+}
+
+#[test]
+fn tiny_budgets_are_honoured() {
+    let m = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 9).unwrap();
+    let grid = ObstacleGrid::<3>::p_field(36, m.l_max()).unwrap();
+    let (target, _) = real_targets(&m, Some(&grid), 1, 3).unwrap().remove(0);
+    for budget in [1, 2, 50, 999, 4_000] {
+        let s = solve(&m, &target, Some(&grid), &refine_opts(1, Some(budget))).unwrap();
+        assert!(s.evaluations <= budget, "{} > {budget}", s.evaluations);
+        assert_eq!(s.status == Status::Ok, s.collision_free);
+    }
+    assert!(solve(&m, &target, Some(&grid), &refine_opts(1, Some(0))).is_err());
+    let no_restarts = Options { restarts: Some(0), ..refine_opts(1, None) };
+    assert!(solve(&m, &target, Some(&grid), &no_restarts).is_err());
+}
+
+#[test]
+fn an_unbounded_budget_still_ends_at_a_local_optimum() {
+    let m = vgt(8);
+    let grid = ObstacleGrid::<2>::s_field(32, 1.2 * m.l_max()).unwrap();
+    let (target, _) = real_targets(&m, Some(&grid), 1, 8).unwrap().remove(0);
+    // Iterations so large that no paper start fits: the growth starts alone.
+    let opts = Options { iterations: usize::MAX / 2, ..refine_opts(2, Some(u64::MAX)) };
+    let s = solve(&m, &target, Some(&grid), &opts).unwrap();
+    assert_eq!((s.status, s.collision_free), (Status::Ok, true));
+    assert!(s.evaluations < u64::MAX);
+}
