@@ -81,10 +81,13 @@ def test_real_targets_growth_is_bounded():
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-@pytest.mark.parametrize("long_call", [
-    "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
-    "dahm.real_targets(m, grid, 10**6, 1)",
-])
+@pytest.mark.parametrize(
+    "long_call",
+    [
+        "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
+        "dahm.real_targets(m, grid, 10**6, 1)",
+    ],
+)
 def test_ctrl_c_stops_a_long_solve(long_call):
     code = textwrap.dedent(
         """

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dahm
-from conftest import manipulator, paper_case, random_frame, normalised_error
+from conftest import manipulator, normalised_error, paper_case, random_frame
 
 PAPER_CASES = ("vgt-P", "vgt-S", "rps-P", "rps-S")
 BUDGET = 60_000  # smaller than the default: these tests check behaviour, not accuracy
@@ -108,9 +108,19 @@ def test_three_modules():
         assert s.error < 1e-9  # the target's own configuration is in the table
 
 
-@pytest.mark.parametrize("name, field", [("vgt11", "p_field"), ("rps11", "s_field"), ("vgt-dissimilar", "s_field"),
-                                         ("rps-dissimilar", "p_field"), ("vgt-three12", "p_field"),
-                                         ("rps-three12", "s_field"), ("vgt-table", "p_field"), ("rps-table", "s_field")])
+@pytest.mark.parametrize(
+    "name, field",
+    [
+        ("vgt11", "p_field"),
+        ("rps11", "s_field"),
+        ("vgt-dissimilar", "s_field"),
+        ("rps-dissimilar", "p_field"),
+        ("vgt-three12", "p_field"),
+        ("rps-three12", "s_field"),
+        ("vgt-table", "p_field"),
+        ("rps-table", "s_field"),
+    ],
+)
 def test_odd_dissimilar_and_multi_state_manipulators(name, field):
     m = manipulator(name).rust
     # A case space twice the reach: the paper's fields with room for the base.
@@ -158,9 +168,17 @@ def test_much_more_accurate_than_the_paper_method():
     assert np.mean([s.error for s in refine]) < 0.2 * np.mean([s.error for s in paper])
 
 
-@pytest.mark.parametrize("kw, name", [(dict(budget=0), "budget"), (dict(budget=-5), "budget"),
-                                      (dict(budget=1.5), "budget"), (dict(budget=True), "budget"),
-                                      (dict(restarts=0), "restarts"), (dict(restarts="2"), "restarts")])
+@pytest.mark.parametrize(
+    "kw, name",
+    [
+        (dict(budget=0), "budget"),
+        (dict(budget=-5), "budget"),
+        (dict(budget=1.5), "budget"),
+        (dict(budget=True), "budget"),
+        (dict(restarts=0), "restarts"),
+        (dict(restarts="2"), "restarts"),
+    ],
+)
 def test_bad_options_name_the_argument(kw, name):
     m = dahm.Manipulator.vgt(4)
     with pytest.raises(dahm.DahmError, match=name):

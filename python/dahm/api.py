@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
@@ -12,12 +16,21 @@ from .model import Manipulator
 from .obstacles import ObstacleGrid
 from .solution import Solution
 
-# The one list of methods: the core's, then the NumPy GA baseline.
-METHODS = (*_core.METHODS, "ga")
+if TYPE_CHECKING:
+    from .shapes import Obstacles
+
+#: Every method name `solve` takes: the core's (suthakorn, two-by-two,
+#: iteration, paper, multi-module, refine, exhaustive), then the NumPy GA
+#: baseline "ga" — the one list of methods (docs/algorithm.md §6.9).
+METHODS: tuple[str, ...] = (*_core.METHODS, "ga")
+#: The frame estimates of undecided modules (docs/algorithm.md §3.5).
 MEANS = ("module-means", "workspace-mean")
 
+#: Checked solve options: the keywords of `_core.Options` plus "collision".
+Options = dict[str, Any]
 
-def _manipulator(m) -> Manipulator:
+
+def _manipulator(m: object) -> Manipulator:
     if not isinstance(m, Manipulator):
         raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
     return m
@@ -29,28 +42,29 @@ class _InMode:
 
     __slots__ = ("obstacles", "collision")
 
-    def __init__(self, obstacles, collision: str):
+    def __init__(self, obstacles: ObstacleGrid | Obstacles, collision: str):
         self.obstacles, self.collision = obstacles, collision
 
-    def first_collision(self, m, config):
+    def first_collision(self, m: Manipulator, config: npt.ArrayLike) -> int | None:
         """The obstacles' first collision in this mode."""
         return self.obstacles.first_collision(m, config, collision=self.collision)
 
 
-def as_collision(collision) -> str:
+def as_collision(collision: object) -> str:
     """A checked collision mode, "grid" or "exact"."""
     from .shapes import as_collision as check
 
     return check(collision)
 
 
-def _obstacles(obstacles, collision: str = "grid"):
+def _obstacles(obstacles: object, collision: str = "grid") -> Any:
     """The core obstacles of an ObstacleGrid or Obstacles in a collision mode."""
     from .shapes import Obstacles, as_collision
 
     collision = as_collision(collision)
     if isinstance(obstacles, _InMode):
-        obstacles, collision = obstacles.obstacles, obstacles.collision
+        in_mode: _InMode = obstacles
+        obstacles, collision = in_mode.obstacles, in_mode.collision
     if obstacles is None:
         if collision == "exact":
             raise DahmError("collision='exact' needs obstacles: a dahm.Obstacles of shapes")
@@ -58,7 +72,9 @@ def _obstacles(obstacles, collision: str = "grid"):
     if isinstance(obstacles, Obstacles):
         return obstacles._view(collision)
     if not isinstance(obstacles, ObstacleGrid):
-        raise DahmError(f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}")
+        raise DahmError(
+            f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}"
+        )
     if collision == "exact":
         raise DahmError("collision='exact' needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'")
     return obstacles._core
@@ -66,8 +82,8 @@ def _obstacles(obstacles, collision: str = "grid"):
 
 def solve(
     m: Manipulator,
-    target,
-    obstacles: ObstacleGrid | None = None,
+    target: Any,
+    obstacles: ObstacleGrid | Obstacles | None = None,
     method: str = "paper",
     iterations: int = 10,
     weight: float = 0.5,
@@ -77,7 +93,7 @@ def solve(
     L: float = 0.1,
     *,
     k: int = 3,
-    tol=None,
+    tol: tuple[float, float] | None = None,
     trace: bool = True,
     collision: str = "grid",
     budget: int | None = None,
@@ -144,9 +160,21 @@ def solve(
     """
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
-    opts = options(method=method, iterations=iterations, weight=weight, seed=seed, mean=mean,
-                   max_loops=max_loops, L=L, k=k, tol=tol, trace=trace, collision=collision,
-                   budget=budget, restarts=restarts)
+    opts = options(
+        method=method,
+        iterations=iterations,
+        weight=weight,
+        seed=seed,
+        mean=mean,
+        max_loops=max_loops,
+        L=L,
+        k=k,
+        tol=tol,
+        trace=trace,
+        collision=collision,
+        budget=budget,
+        restarts=restarts,
+    )
     sol = solve_checked(m, target, obstacles, opts)
     for message in sol.warnings:
         warnings.warn(message, DahmWarning, stacklevel=2)
@@ -163,12 +191,12 @@ def options(
     L: float = 0.1,
     *,
     k: int = 3,
-    tol=None,
+    tol: tuple[float, float] | None = None,
     trace: bool = True,
     collision: str = "grid",
     budget: int | None = None,
     restarts: int | None = None,
-) -> dict:
+) -> Options:
     """The solve options of `solve` (the same names and defaults), checked:
     the keywords of `_core.Options`. `dahm.solve_batch` checks its options
     here too, so both accept exactly the same ones.
@@ -200,13 +228,13 @@ def options(
     )
 
 
-def core_options(opts: dict):
+def core_options(opts: Options) -> _core.Options:
     """The `_core.Options` of checked options (the collision mode goes with
     the obstacles instead)."""
     return _core.Options(**{key: value for key, value in opts.items() if key != "collision"})
 
 
-def solve_checked(m: Manipulator, target, obstacles, opts: dict) -> Solution:
+def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: Any, opts: Options) -> Solution:
     """`solve` after its arguments are checked: `target` a float64 matrix,
     `opts` from `options`."""
     collision = opts["collision"]
@@ -222,7 +250,14 @@ def solve_checked(m: Manipulator, target, obstacles, opts: dict) -> Solution:
     return Solution.from_core(core, opts["method"])
 
 
-def real_targets(m: Manipulator, obstacles, count: int, seed: int = 0, *, collision: str = "grid"):
+def real_targets(
+    m: Manipulator,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    count: int = 1,
+    seed: int = 0,
+    *,
+    collision: str = "grid",
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
     """`count` real targets (docs/algorithm.md §8): end frames of random
     collision-free configurations, drawn from one generator.
 
@@ -237,7 +272,15 @@ def real_targets(m: Manipulator, obstacles, count: int, seed: int = 0, *, collis
     return m._core.real_targets(_obstacles(obstacles, collision), cv.as_int(count, "count"), cv.as_seed(seed))
 
 
-def evaluate(m: Manipulator, target, configs, obstacles=None, L: float = 0.1, *, collision: str = "grid"):
+def evaluate(
+    m: Manipulator,
+    target: Any,
+    configs: npt.ArrayLike,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    L: float = 0.1,
+    *,
+    collision: str = "grid",
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """For a (P, N) batch of configurations: the normalised distance D of each
     end frame to `target` and the obstacles' penalty (C* on a grid, 0 without
     obstacles; with collision="exact" the occupied grid cells met by colliding
@@ -252,7 +295,7 @@ def evaluate(m: Manipulator, target, configs, obstacles=None, L: float = 0.1, *,
     return m._core.evaluate(target, _obstacles(obstacles, collision), rows, cv.as_float(L, "L", 0.0))
 
 
-def distance(g1, g2, L: float = 0.1) -> float:
+def distance(g1: Any, g2: Any, L: float = 0.1) -> float:
     """D of [App. A]: sqrt(|b1 - b2|² + L²θ²), θ in radians the rotation angle
     of R1ᵀR2, lengths in the frames' units (not normalised).
 

@@ -1,4 +1,4 @@
-"""The genetic-algorithm baseline of [2.3], [4.2] (SPEC 7), NumPy-based.
+"""The genetic-algorithm baseline of [2.3], [4.2] (docs/algorithm.md §7), NumPy-based.
 
 The paper compares its method with MATLAB's ``ga`` run with population 20,
 100 generations, elite count 2 and crossover fraction 0.8; the genes are the
@@ -41,7 +41,7 @@ not name its operators beyond these numbers, so this module uses MATLAB's
 Each generation is evaluated in ONE call to the core (``dahm.evaluate``), a
 (20, N) integer batch. A numpy Generator seeded with ``seed``
 (``np.random.default_rng(seed)``) drives every draw, so a seed names a run.
-The GA is exempt from the cross-implementation identity of SPEC 5 / 6.
+The GA is exempt from the cross-implementation identity of docs/algorithm.md §5 / §6.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The obstacle grid of [2.2.2] and the paper's benchmark fields (SPEC 4)."""
+"""The obstacle grid of [2.2.2] and the paper's benchmark fields (docs/algorithm.md §4)."""
 
 from __future__ import annotations
 

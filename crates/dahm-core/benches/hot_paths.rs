@@ -6,7 +6,7 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion};
 use dahm_core::refine::TailTable;
 use dahm_core::{
-    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Module, ObstacleGrid, Options, SplitMix64, Method,
+    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Method, Module, ObstacleGrid, Options, SplitMix64,
 };
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
@@ -26,8 +26,7 @@ fn fields<const D: usize>() -> [(&'static str, ObstacleGrid<D>); 2] {
 /// Solves each of a fixed set of real targets in turn, one per iteration.
 fn bench_solves<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D>) {
     for (field, grid) in fields::<D>() {
-        let targets: Vec<Frame<D>> =
-            real_targets(m, Some(&grid), 50, 1).unwrap().into_iter().map(|(f, _)| f).collect();
+        let targets: Vec<Frame<D>> = real_targets(m, Some(&grid), 50, 1).unwrap().into_iter().map(|(f, _)| f).collect();
         let mut next = 0;
         c.bench_function(&format!("paper solve {name} {field}-field"), |b| {
             b.iter(|| {

@@ -1,5 +1,5 @@
 //! The online algorithm [3.2], Fig. 3: inverse kinematics, then the loop of
-//! finding the first collision, escaping and reconfiguration (SPEC 6).
+//! finding the first collision, escaping and reconfiguration (docs/algorithm.md §6).
 
 use std::time::Instant;
 
@@ -7,8 +7,8 @@ use crate::error::{invalid, Result};
 use crate::exhaustive;
 use crate::frame::{rotation_angle, Frame};
 use crate::ik::Search;
-use crate::obstacle::Obstacles;
 use crate::manipulator::{Manipulator, MeanMode};
+use crate::obstacle::Obstacles;
 use crate::rng::SplitMix64;
 
 /// A solution method. Its name is what `dahm.solve(method=...)` takes.
@@ -168,7 +168,8 @@ pub enum Status {
 
 impl Status {
     /// Every status, in the order of their codes (a batch's `statuses`).
-    pub const ALL: [Status; 5] = [Status::Ok, Status::NoEscape, Status::LoopLimit, Status::Collides, Status::Infeasible];
+    pub const ALL: [Status; 5] =
+        [Status::Ok, Status::NoEscape, Status::LoopLimit, Status::Collides, Status::Infeasible];
 
     /// The status's index in [`Status::ALL`].
     pub fn code(self) -> u8 {
@@ -353,7 +354,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
 }
 
 /// Inverse kinematics, then (for Paper and MultiModule) the loop of first
-/// collision, escaping and reconfiguration (SPEC 6).
+/// collision, escaping and reconfiguration (docs/algorithm.md §6).
 fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
@@ -412,7 +413,7 @@ fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
 mod tests {
     use super::*;
     use crate::grid::ObstacleGrid;
-use crate::module::Module;
+    use crate::module::Module;
     use crate::targets::real_targets;
 
     const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
@@ -444,7 +445,8 @@ use crate::module::Module;
         let mean_error = |method| {
             let targets = real_targets(&m, None::<&ObstacleGrid<2>>, 30, 9).unwrap();
             let opts = Options { method, ..Options::default() };
-            targets.iter().map(|(t, _)| solve(&m, t, None::<&ObstacleGrid<2>>, &opts).unwrap().error).sum::<f64>() / 30.0
+            targets.iter().map(|(t, _)| solve(&m, t, None::<&ObstacleGrid<2>>, &opts).unwrap().error).sum::<f64>()
+                / 30.0
         };
         let (su, tw, it) = (mean_error(Method::Suthakorn), mean_error(Method::TwoByTwo), mean_error(Method::Iteration));
         assert!(it < tw && tw < su, "suthakorn {su}, two-by-two {tw}, iteration {it}");

@@ -9,7 +9,6 @@ use crate::obstacles::{held, Held};
 use crate::solve::{Options, Solution};
 use crate::{array, detached, err, flat, to_i64, ArrayPair};
 
-
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
 pub struct Module(pub AnyModule);

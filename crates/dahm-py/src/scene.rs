@@ -75,10 +75,7 @@ pub struct SceneIn {
 
 /// The vertices (V, 3) and triangles (T, 3) of an STL or OBJ file.
 #[pyfunction]
-pub fn load_mesh_file<'py>(
-    py: Python<'py>,
-    path: std::path::PathBuf,
-) -> PyResult<crate::ArrayPair<'py, f64, i64>> {
+pub fn load_mesh_file<'py>(py: Python<'py>, path: std::path::PathBuf) -> PyResult<crate::ArrayPair<'py, f64, i64>> {
     let (vertices, triangles) = py.detach(|| load_mesh(&path)).map_err(err)?;
     let (nv, nt) = (vertices.len(), triangles.len());
     let v = vertices.into_iter().flatten().collect();

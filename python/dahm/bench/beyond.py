@@ -8,14 +8,26 @@ from __future__ import annotations
 import statistics
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 import dahm
 
 from .common import (
-    DIMS, FIELDS, ITERATIONS, MAX_LOOPS, RESTART_SEED_STRIDE, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator,
-    md_table, ms, progress,
+    DIMS,
+    FIELDS,
+    ITERATIONS,
+    MAX_LOOPS,
+    RESTART_SEED_STRIDE,
+    TABLE2_SEEDS,
+    WEIGHT,
+    case_name,
+    grid,
+    manipulator,
+    md_table,
+    ms,
+    progress,
 )
 
 RESTARTS = 16  # "restarts": the best of this many paper runs
@@ -29,22 +41,29 @@ METHODS = ("paper", "ga", "restarts", "multi-module", "refine")
 
 
 def rec(sol, seconds: float | None = None) -> dict:
-    return dict(error=sol.error, collision_free=sol.collision_free, status=sol.status,
-                online_seconds=sol.online_seconds if seconds is None else seconds, evaluations=sol.evaluations)
+    return dict(
+        error=sol.error,
+        collision_free=sol.collision_free,
+        status=sol.status,
+        online_seconds=sol.online_seconds if seconds is None else seconds,
+        evaluations=sol.evaluations,
+    )
 
 
 def solve_all(m, g, frames, budgets=()) -> dict:
     """Every method on every target (problem k with seed k), one after another."""
-    out = {name: [] for name in METHODS}
+    out: dict[str, Any] = {name: [] for name in METHODS}
     out["sweep"] = {b: [] for b in budgets}
     t = time.perf_counter()
     dahm.solve(m, frames[0], g, method="refine", seed=0)
     out["first_call_seconds"] = time.perf_counter() - t  # includes the tail table's build when not yet cached
     for k, target in enumerate(progress(frames, "beyond")):
-        kw = dict(iterations=ITERATIONS, weight=WEIGHT, max_loops=MAX_LOOPS)
+        kw: dict[str, Any] = dict(iterations=ITERATIONS, weight=WEIGHT, max_loops=MAX_LOOPS)
         out["paper"].append(rec(dahm.solve(m, target, g, method="paper", seed=k, **kw)))
         out["ga"].append(rec(dahm.solve(m, target, g, method="ga", weight=WEIGHT, seed=k)))
-        runs = [dahm.solve(m, target, g, method="paper", seed=k + RESTART_SEED_STRIDE * r, **kw) for r in range(RESTARTS)]
+        runs = [
+            dahm.solve(m, target, g, method="paper", seed=k + RESTART_SEED_STRIDE * r, **kw) for r in range(RESTARTS)
+        ]
         ok = [s for s in runs if s.collision_free]
         best = min(ok, key=lambda s: s.error) if ok else runs[0]
         out["restarts"].append(rec(best, sum(s.online_seconds for s in runs)))
@@ -78,8 +97,9 @@ def run_beyond(cfg) -> dict:
             g = grid(dim, field)
             seed = TABLE2_SEEDS[(dim, field)]
             frames, _ = dahm.real_targets(m, g, cfg["targets"], seed)
-            out[f"{dim}-{field}"] = dict(dim=dim, field=field, seed=seed, budgets=list(budgets),
-                                         **solve_all(m, g, frames, budgets))
+            out[f"{dim}-{field}"] = dict(
+                dim=dim, field=field, seed=seed, budgets=list(budgets), **solve_all(m, g, frames, budgets)
+            )
     return out
 
 
@@ -98,11 +118,21 @@ def run_uniform(cfg) -> dict:
 def stats(recs: list[dict]) -> dict:
     acc = np.array([r["error"] for r in recs if r["collision_free"]])
     times = np.array([r["online_seconds"] for r in recs])
-    q = (lambda a, p: float(np.percentile(a, p)) if len(a) else float("nan"))
-    return dict(n=len(recs), unacceptable=len(recs) - len(acc), mean=float(acc.mean()) if len(acc) else float("nan"),
-                median=q(acc, 50), p95=q(acc, 95), max=float(acc.max()) if len(acc) else float("nan"),
-                t_median=q(times, 50), t_p95=q(times, 95),
-                evaluations=statistics.fmean(r["evaluations"] for r in recs) if recs else float("nan"))
+
+    def q(a: np.ndarray, p: float) -> float:
+        return float(np.percentile(a, p)) if len(a) else float("nan")
+
+    return dict(
+        n=len(recs),
+        unacceptable=len(recs) - len(acc),
+        mean=float(acc.mean()) if len(acc) else float("nan"),
+        median=q(acc, 50),
+        p95=q(acc, 95),
+        max=float(acc.max()) if len(acc) else float("nan"),
+        t_median=q(times, 50),
+        t_p95=q(times, 95),
+        evaluations=statistics.fmean(r["evaluations"] for r in recs) if recs else float("nan"),
+    )
 
 
 def e(x: float) -> str:
@@ -110,16 +140,39 @@ def e(x: float) -> str:
 
 
 def methods_table(res: dict) -> tuple[str, list[str]]:
-    head = ["case", "method", "n", "error mean", "median", "p95", "max", "unacceptable", "time median (ms)",
-            "time p95 (ms)", "evaluations (mean)"]
+    head = [
+        "case",
+        "method",
+        "n",
+        "error mean",
+        "median",
+        "p95",
+        "max",
+        "unacceptable",
+        "time median (ms)",
+        "time p95 (ms)",
+        "evaluations (mean)",
+    ]
     rows, verdicts = [], []
     for c in res.values():
         s = {name: stats(c[name]) for name in METHODS}
         for name in METHODS:
             x = s[name]
-            rows.append([f"{case_name(c['dim'], c['field'])} (seed {c['seed']})", name, x["n"], e(x["mean"]),
-                         e(x["median"]), e(x["p95"]), e(x["max"]), x["unacceptable"], ms(x["t_median"]),
-                         ms(x["t_p95"]), f"{x['evaluations']:.0f}"])
+            rows.append(
+                [
+                    f"{case_name(c['dim'], c['field'])} (seed {c['seed']})",
+                    name,
+                    x["n"],
+                    e(x["mean"]),
+                    e(x["median"]),
+                    e(x["p95"]),
+                    e(x["max"]),
+                    x["unacceptable"],
+                    ms(x["t_median"]),
+                    ms(x["t_p95"]),
+                    f"{x['evaluations']:.0f}",
+                ]
+            )
         r, ga = s["refine"], s["ga"]
         goal = GOALS[c["dim"]]
         verdicts.append(
@@ -128,7 +181,8 @@ def methods_table(res: dict) -> tuple[str, list[str]]:
             f"{'met' if r['unacceptable'] == 0 else 'MISSED'}), median time {ms(r['t_median'])} ms against GA "
             f"{ms(ga['t_median'])} ms, ratio {r['t_median'] / ga['t_median']:.2f} (goal ≤ 1: "
             f"{'met' if r['t_median'] <= ga['t_median'] else 'MISSED'}); first refine call of the case "
-            f"{ms(c['first_call_seconds'])} ms (the tail table's build included when not cached).")
+            f"{ms(c['first_call_seconds'])} ms (the tail table's build included when not cached)."
+        )
     return md_table(head, rows), verdicts
 
 
@@ -138,47 +192,63 @@ def sweep_table(res: dict) -> str:
     for c in res.values():
         for b in c["budgets"]:
             x = stats(c["sweep"][b])
-            rows.append([case_name(c["dim"], c["field"]), b, e(x["mean"]), e(x["median"]), e(x["p95"]),
-                         x["unacceptable"], ms(x["t_median"]), f"{x['evaluations']:.0f}"])
+            rows.append(
+                [
+                    case_name(c["dim"], c["field"]),
+                    b,
+                    e(x["mean"]),
+                    e(x["median"]),
+                    e(x["p95"]),
+                    x["unacceptable"],
+                    ms(x["t_median"]),
+                    f"{x['evaluations']:.0f}",
+                ]
+            )
     return md_table(head, rows)
 
 
 def report_beyond(res: dict, cfg) -> str:
     table, verdicts = methods_table(res)
-    return "\n".join([
-        "## Beyond the paper: refine against the other methods (Table 2 protocol)",
-        "",
-        f"Each case: {cfg['targets']} real targets (`dahm.real_targets`, the Table 2 seeds), problem k solved with "
-        f"`seed=k`, one after another in one process. paper: iterations={ITERATIONS}, W={WEIGHT}, "
-        f"max_loops={MAX_LOOPS}; ga: the GA baseline; restarts: the best collision-free answer of {RESTARTS} paper "
-        f"runs with seeds k + {RESTART_SEED_STRIDE}·r (time: their sum); multi-module: k={MULTI_K}; refine: its "
-        "defaults (budget 200000 evaluations, 8 paper starts). Errors over the acceptable (collision-free) answers; "
-        "time = `online_seconds` (for the GA the same field).",
-        "",
-        table,
-        "",
-        "Goals (issue 7):",
-        "",
-        *verdicts,
-        "",
-        "refine over its budget (the same targets and seeds):",
-        "",
-        sweep_table(res),
-    ])
+    return "\n".join(
+        [
+            "## Beyond the paper: refine against the other methods (Table 2 protocol)",
+            "",
+            f"Each case: {cfg['targets']} real targets (`dahm.real_targets`, the Table 2 seeds), problem k solved with "
+            f"`seed=k`, one after another in one process. paper: iterations={ITERATIONS}, W={WEIGHT}, "
+            f"max_loops={MAX_LOOPS}; ga: the GA baseline; restarts: the best collision-free answer of {RESTARTS} "
+            "paper "
+            f"runs with seeds k + {RESTART_SEED_STRIDE}·r (time: their sum); multi-module: k={MULTI_K}; refine: its "
+            "defaults (budget 200000 evaluations, 8 paper starts). "
+            "Errors over the acceptable (collision-free) answers; "
+            "time = `online_seconds` (for the GA the same field).",
+            "",
+            table,
+            "",
+            "Goals (issue 7):",
+            "",
+            *verdicts,
+            "",
+            "refine over its budget (the same targets and seeds):",
+            "",
+            sweep_table(res),
+        ]
+    )
 
 
 def report_uniform(res: dict, cfg) -> str:
     table, verdicts = methods_table(res)
-    return "\n".join([
-        "## Beyond the paper: a second target distribution",
-        "",
-        f"Each case: {cfg['targets']} end frames of uniform random configurations kept only if collision-free "
-        "(NumPy `default_rng(seed)`, the seeds shown), otherwise as the Table 2 protocol above.",
-        "",
-        table,
-        "",
-        *verdicts,
-    ])
+    return "\n".join(
+        [
+            "## Beyond the paper: a second target distribution",
+            "",
+            f"Each case: {cfg['targets']} end frames of uniform random configurations kept only if collision-free "
+            "(NumPy `default_rng(seed)`, the seeds shown), otherwise as the Table 2 protocol above.",
+            "",
+            table,
+            "",
+            *verdicts,
+        ]
+    )
 
 
 def plot_beyond(res: dict, path: Path) -> None:
@@ -189,15 +259,30 @@ def plot_beyond(res: dict, path: Path) -> None:
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))
     for ax, c in zip(axes.flat, res.values()):
         sweep = [stats(c["sweep"][b]) for b in c["budgets"]]
-        ax.plot([x["t_median"] * 1e3 for x in sweep], [x["mean"] for x in sweep], "o-", color="tab:blue",
-                label="refine, budget sweep")
+        ax.plot(
+            [x["t_median"] * 1e3 for x in sweep],
+            [x["mean"] for x in sweep],
+            "o-",
+            color="tab:blue",
+            label="refine, budget sweep",
+        )
         for b, x in zip(c["budgets"], sweep):
-            ax.annotate(f"{b // 1000}k" + (f" ({x['unacceptable']} unacc.)" if x["unacceptable"] else ""),
-                        (x["t_median"] * 1e3, x["mean"]), textcoords="offset points", xytext=(4, 4), fontsize=7)
+            ax.annotate(
+                f"{b // 1000}k" + (f" ({x['unacceptable']} unacc.)" if x["unacceptable"] else ""),
+                (x["t_median"] * 1e3, x["mean"]),
+                textcoords="offset points",
+                xytext=(4, 4),
+                fontsize=7,
+            )
         for name, style in (("paper", "s"), ("ga", "^"), ("restarts", "D"), ("multi-module", "v"), ("refine", "*")):
             x = stats(c[name])
-            ax.plot([x["t_median"] * 1e3], [x["mean"]], style, markersize=9 if name == "refine" else 7,
-                    label=f"{name} ({x['unacceptable']} unacc.)")
+            ax.plot(
+                [x["t_median"] * 1e3],
+                [x["mean"]],
+                style,
+                markersize=9 if name == "refine" else 7,
+                label=f"{name} ({x['unacceptable']} unacc.)",
+            )
         ax.axhline(GOALS[c["dim"]], color="gray", linestyle=":", linewidth=1, label="goal")
         ax.set_xscale("log")
         ax.set_yscale("log")

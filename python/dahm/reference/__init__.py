@@ -1,4 +1,4 @@
-"""dahm.reference: a plain-Python transcription of SPEC sections 1-6 and 8.
+"""dahm.reference: a plain-Python transcription of docs/algorithm.md §1–§6 and §8.
 
 Written to be read next to the paper ("A new obstacle avoidance method for discretely
 actuated hyper-redundant manipulators"); clarity over speed, NumPy only for arrays.
@@ -6,9 +6,9 @@ It is the independent oracle the Rust core is tested against, configuration for
 configuration, and it never imports the compiled core.
 
     frames.py       frames, distance D [App. A], rotation angle, polar [App. B]
-    rng.py          SplitMix64, below, shuffle, random_pair (SPEC 5)
+    rng.py          SplitMix64, below, shuffle, random_pair (docs/algorithm.md §5)
     modules.py      Module: VGT, 3-RPS, tables; offline tables [3.1]
-    manipulator.py  Manipulator, forward kinematics, L_min / L_max, estimates (SPEC 3)
+    manipulator.py  Manipulator, forward kinematics, L_min / L_max, estimates (docs/algorithm.md §3)
     grid.py         ObstacleGrid, P-field, S-field, module areas, collisions [2.2.2]
     ik.py           Suthakorn, two-by-two, iteration [2.2.1], [3.2 A]
     solver.py       solve: steps A - D of the paper method [3.2]

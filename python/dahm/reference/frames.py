@@ -1,6 +1,6 @@
 """Frames, their composition and distance [App. A], projection onto SO(d) [App. B].
 
-SPEC section 1. A frame is a homogeneous matrix ``g = [[R, b], [0, 1]]``
+docs/algorithm.md §1. A frame is a homogeneous matrix ``g = [[R, b], [0, 1]]``
 (float64, (3, 3) in 2D and (4, 4) in 3D); ``g1 ∘ g2`` is the matrix product.
 """
 
@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import DahmError
 
-#: Below this the two smallest singular values make the polar projection ambiguous (SPEC 1).
+#: Below this the two smallest singular values make the polar projection ambiguous (docs/algorithm.md §1).
 POLAR_TOLERANCE = 1e-12
 
 
@@ -33,7 +33,7 @@ def compose(frames) -> np.ndarray:
 
 
 def rotation_angle(R) -> float:
-    """θ ∈ [0, π], the norm of the rotation vector of R (SPEC 1).
+    """θ ∈ [0, π], the norm of the rotation vector of R (docs/algorithm.md §1).
 
     2D: ``|atan2(r10, r00)|``. 3D: ``atan2(√((r21-r12)² + (r02-r20)² + (r10-r01)²),
     r00 + r11 + r22 - 1)``, well conditioned near 0.
@@ -67,7 +67,7 @@ def scaled_distance(g1, g2, L: float, length_unit: float) -> float:
     """D with translations divided by ``length_unit`` (L is not divided) [2.4].
 
     ``sqrt(|b1 - b2|² / length_unit² + L² θ²)``; with ``length_unit = L_min`` this is
-    the normalised distance every solver compares (SPEC 6).
+    the normalised distance every solver compares (docs/algorithm.md §6).
     """
     g1 = _check_frame(g1, "g1")
     g2 = _check_frame(g2, "g2")
@@ -82,7 +82,7 @@ def scaled_distance(g1, g2, L: float, length_unit: float) -> float:
 
 
 def polar(M) -> np.ndarray:
-    """The rotation closest to M, ``M (MᵀM)^(-1/2)`` (B.3), taken in SO(d) (SPEC 1).
+    """The rotation closest to M, ``M (MᵀM)^(-1/2)`` (B.3), taken in SO(d) (docs/algorithm.md §1).
 
     ``U diag(1, …, 1, s) Vᵀ`` from the SVD ``M = U Σ Vᵀ``, ``s = sign(det(U Vᵀ))``
     multiplying the column of U of the smallest singular value. Raises DahmError when

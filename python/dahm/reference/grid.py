@@ -1,4 +1,4 @@
-"""Case space, obstacle matrix and collision checking [2.2.2], [3.2 B] (SPEC 4).
+"""Case space, obstacle matrix and collision checking [2.2.2], [3.2 B] (docs/algorithm.md §4).
 
 The case space ``[-h, h]^d`` is cut into ``n`` cells per axis (n even), cell size
 ``Δ = 2h / n``; cell i along an axis covers ``(-h + iΔ, -h + (i+1)Δ]``. Occupancy is

@@ -1,7 +1,7 @@
-"""Inverse kinematics without obstacles [2.2.1], [3.2 A], [3.2 D] (SPEC 6).
+"""Inverse kinematics without obstacles [2.2.1], [3.2 A], [3.2 D] (docs/algorithm.md §6).
 
 A configuration in progress is a list with one entry per module: a configuration
-index (decided module) or None (undecided module, replaced by the SPEC 3
+index (decided module) or None (undecided module, replaced by the docs/algorithm.md §3
 estimate). Every candidate is scored by the normalised distance D of the
 (estimated) end frame to the target.
 
@@ -17,7 +17,7 @@ from typing import Any, cast
 
 from .rng import SplitMix64
 
-#: A later candidate must beat the incumbent by more than this (SPEC 6).
+#: A later candidate must beat the incumbent by more than this (docs/algorithm.md §6).
 TIE_TOLERANCE = 1e-12
 
 
@@ -107,7 +107,7 @@ def two_by_two(m, target, mean: str, L: float, rng: SplitMix64) -> list[int]:
 def iterate(m, config: list, lo: int, iterations: int, target, L: float, rng: SplitMix64) -> list[int]:
     """``iterations`` re-choices among the (all decided) modules lo … N-1 (D.3 - D.5).
 
-    Two or more allowed: a random pair (SPEC 5) searched as in A.4; exactly one: it is
+    Two or more allowed: a random pair (docs/algorithm.md §5) searched as in A.4; exactly one: it is
     searched alone (no draw); none: nothing.
     """
     allowed = m.n_modules - lo

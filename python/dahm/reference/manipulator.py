@@ -1,4 +1,4 @@
-"""The manipulator: a serial chain of modules on a fixed base [3.1] (SPEC 3).
+"""The manipulator: a serial chain of modules on a fixed base [3.1] (docs/algorithm.md §3).
 
 Its base frame is the identity and its end frame is ``g(1) ∘ … ∘ g(N)``.
 Partly decided chains (undecided modules have no configuration yet, written None)
@@ -19,7 +19,7 @@ MEAN_MODES = ("module-means", "workspace-mean")
 
 
 class Manipulator:
-    """A list of modules of one dimension, possibly dissimilar (SPEC 3).
+    """A list of modules of one dimension, possibly dissimilar (docs/algorithm.md §3).
 
     Attributes: ``modules``, ``dim``, ``n_modules``, ``n_configs`` (the total number
     of configurations, a Python int), ``l_min`` / ``l_max`` (distance from the base to
@@ -114,7 +114,7 @@ class Manipulator:
         return product
 
     def estimate(self, partial, mean: str = "module-means") -> np.ndarray:
-        """The (estimated) end frame of a partly decided chain (SPEC 3).
+        """The (estimated) end frame of a partly decided chain (docs/algorithm.md §3).
 
         ``partial[i]`` is a configuration index or None (undecided).
         module-means: an undecided module contributes its g_mean; compose as usual.
@@ -124,7 +124,7 @@ class Manipulator:
         return self.finish_estimate(self.chain(partial, mean), partial, mean)
 
     def normalized_distance(self, g, target, L: float) -> float:
-        """D with translations divided by L_min, L not divided [2.4] (SPEC 6)."""
+        """D with translations divided by L_min, L not divided [2.4] (docs/algorithm.md §6)."""
         return scaled_distance(g, target, L=L, length_unit=self.l_min)
 
 

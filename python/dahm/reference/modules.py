@@ -1,4 +1,4 @@
-"""Modules and their offline tables [3.1] (SPEC 2 and 3).
+"""Modules and their offline tables [3.1] (docs/algorithm.md §2 and §3).
 
 A module knows, for each of its configurations j (0-based; the paper prints j + 1):
 its end frame ``g_j`` in its base frame, its corner points, its centre
@@ -20,7 +20,7 @@ import numpy.typing as npt
 from ..errors import DahmError
 from .frames import frame, polar
 
-#: Newton settings of the 3-RPS forward kinematics (SPEC 2).
+#: Newton settings of the 3-RPS forward kinematics (docs/algorithm.md §2).
 NEWTON_STEP_TOLERANCE = 1e-15
 NEWTON_MAX_STEPS = 50
 NEWTON_RESIDUAL_TOLERANCE = 1e-12  # times b²
@@ -90,7 +90,7 @@ def _left_intersection(P, rP: float, Q, rQ: float, what: str) -> np.ndarray:
 
 
 def vgt_configuration(w: float, ad: float, ac: float, bc: float):
-    """End frame and corners A, B, C, D of a VGT module [1], [4.1.1] (SPEC 2).
+    """End frame and corners A, B, C, D of a VGT module [1], [4.1.1] (docs/algorithm.md §2).
 
     Base frame: origin at the midpoint of AB, x along A→B. C on the left of A→B,
     D on the left of A→C; end frame: origin at the midpoint of CD, x along D→C.
@@ -107,7 +107,7 @@ def vgt_configuration(w: float, ad: float, ac: float, bc: float):
 
 
 def rps_configuration(a: float, b: float, legs):
-    """End frame and corners A1..A3, B1..B3 of a 3-RPS module [4.1.2], Fig. 8 (SPEC 2).
+    """End frame and corners A1..A3, B1..B3 of a 3-RPS module [4.1.2], Fig. 8 (docs/algorithm.md §2).
 
     ``B_i = (a + l_i cos θ_i)·r_i + l_i sin θ_i·z``; Newton on
     ``f = |B_i - B_k|² - 3b²`` for (1,2), (2,3), (3,1), started at θ = (π/2,)*3.
@@ -222,7 +222,7 @@ class Module:
 
     @classmethod
     def from_table(cls, frames, corners) -> Module:
-        """A module given directly: one end frame per configuration and its corners (SPEC 2)."""
+        """A module given directly: one end frame per configuration and its corners (docs/algorithm.md §2)."""
         return cls(frames, corners, kind="table")
 
     @classmethod

@@ -1,4 +1,4 @@
-"""The random generator shared by the Rust core and this reference (SPEC 5).
+"""The random generator shared by the Rust core and this reference (docs/algorithm.md §5).
 
 SplitMix64 with wrapping u64 arithmetic; ``below``, ``shuffle`` and ``random_pair``
 are the only ways the solvers draw (the random order list of step A.2 and the random
@@ -54,7 +54,7 @@ class SplitMix64:
             items[i], items[k] = items[k], items[i]
 
     def random_pair(self, lo: int, n_modules: int) -> tuple[int, int]:
-        """Two distinct modules in ``lo … n_modules-1`` as (a, b), a < b (SPEC 5, D.3)."""
+        """Two distinct modules in ``lo … n_modules-1`` as (a, b), a < b (docs/algorithm.md §5, D.3)."""
         m = n_modules - lo
         if lo < 0 or m < 2:
             raise DahmError(f"random_pair needs at least two modules in {lo} … {n_modules - 1}")

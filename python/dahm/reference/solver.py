@@ -1,4 +1,4 @@
-"""The obstacle-avoidance solver [2.2], [3.2] (SPEC 6).
+"""The obstacle-avoidance solver [2.2], [3.2] (docs/algorithm.md §6).
 
 Paper method: A inverse kinematics (two-by-two), then the loop
 B first collision → C escaping → D reconfiguration, until no collision is found.
@@ -132,7 +132,7 @@ def solve(
     max_loops: int = 1000,
     L: float = 0.1,
 ) -> Solution:
-    """Solve one problem with the plain-Python reference (SPEC 6).
+    """Solve one problem with the plain-Python reference (docs/algorithm.md §6).
 
     ``method``: "suthakorn", "two-by-two", "iteration" (inverse kinematics only;
     obstacles are ignored but reported) or "paper" (steps A - D).

@@ -1,4 +1,4 @@
-"""Real targets [2.4], [4.2] (SPEC 8): end frames of random collision-free configurations."""
+"""Real targets [2.4], [4.2] (docs/algorithm.md §8): end frames of random collision-free configurations."""
 
 from __future__ import annotations
 

@@ -20,7 +20,7 @@ pub const GROW_TAIL_TRIES: usize = 64;
 /// free; a complete prefix takes the nearest collision-free tail among its
 /// [`GROW_TAIL_TRIES`] nearest; a dead end steps back one module.
 ///
-/// With `shuffle`, the growth of the real targets instead (SPEC 8): every
+/// With `shuffle`, the growth of the real targets instead (docs/algorithm.md §8): every
 /// module to the last in a random order (one evaluation per configuration),
 /// no table; it finds a free configuration wherever the real targets do.
 /// Returns whether a collision-free configuration was found (then in `chain`).
