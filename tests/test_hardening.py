@@ -196,3 +196,31 @@ def test_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.npz"], "no temporary file is left"
     monkeypatch.undo()
     assert dahm.Manipulator.load(path).n_modules == 3
+
+
+def test_evaluate_takes_obstacles_in_either_place():
+    m = dahm.Manipulator.vgt(6)
+    grid = dahm.ObstacleGrid.p_field(2, 32, m.l_max)
+    configs = np.array([[0] * 6, [7] * 6, [1, 2, 3, 4, 5, 6]], dtype=np.int64)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    d1, c1 = dahm.evaluate(m, target, configs, grid)
+    d2, c2 = dahm.evaluate(m, target, grid, configs)
+    assert np.array_equal(d1, d2) and np.array_equal(c1, c2)
+    assert c1.max() > 0, "the P-field at n = 32 covers the base: penalties are not all 0"
+    d3, c3 = dahm.evaluate(m, target, None, configs)
+    assert np.array_equal(d1, d3) and not c3.any()
+
+
+@pytest.mark.parametrize(
+    "points",
+    [
+        [[0.1, 0.1]] * 3,
+        [[0.0, 0.0], [0.1, 0.1], [0.2, 0.2]],
+        [[0.1, 0.1, 0.1]] * 4,
+        [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]],
+    ],
+)
+def test_a_degenerate_convex_hull_is_an_error_not_a_crash(points):
+    # Found by fuzzing: parry's hull asserts on point sets that span no area/volume.
+    with pytest.raises(dahm.DahmError, match="convex hull"):
+        dahm.Obstacles([dahm.ConvexHull(np.array(points, dtype=float) * 0.1)], n=16, half_size=1.0)

@@ -275,8 +275,8 @@ def real_targets(
 def evaluate(
     m: Manipulator,
     target: Any,
-    configs: npt.ArrayLike,
-    obstacles: ObstacleGrid | Obstacles | None = None,
+    configs: Any,
+    obstacles: Any = None,
     L: float = 0.1,
     *,
     collision: str = "grid",
@@ -286,9 +286,20 @@ def evaluate(
     obstacles; with collision="exact" the occupied grid cells met by colliding
     bodies, 0 exactly when every body is free), in one core call.
 
+    The obstacles may also come third, in `solve`'s order
+    (`evaluate(m, target, obstacles, configs)`): a grid, an Obstacles or
+    None there, and an array fourth, cannot be mistaken for the other order.
+
     Returns: (D, penalty), two float64 arrays of length P.
     Raises: DahmError naming the argument for bad input.
     """
+    from .shapes import Obstacles
+
+    obstacle_types = (ObstacleGrid, Obstacles, _InMode)
+    if (configs is None or isinstance(configs, obstacle_types)) and not (
+        obstacles is None or isinstance(obstacles, obstacle_types)
+    ):
+        configs, obstacles = obstacles, configs  # solve's order: (m, target, obstacles, configs)
     m = _manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)

@@ -72,6 +72,11 @@ macro_rules! geometry {
                 Self::Shape::capsule((*a).into(), (*b).into(), radius)
             }
             fn hull(points: &[Vector<$d>]) -> Option<Self::Shape> {
+                // parry asserts on point sets that do not span the space
+                // (found by fuzzing): those have no solid hull.
+                if !spans(points) {
+                    return None;
+                }
                 let points: Vec<_> = points.iter().map(|&p| p.into()).collect();
                 Self::Shape::convex_hull(&points)
             }
@@ -159,6 +164,38 @@ geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
 });
 
 /// Twice the signed area of a polygon (positive when counter-clockwise).
+/// Whether points span the space (not all on one line in 2D, one plane in
+/// 3D), with a tolerance relative to their spread.
+pub fn spans<const D: usize>(points: &[Vector<D>]) -> bool {
+    let Some(p0) = points.first() else { return false };
+    let far = |from: &Vector<D>| points.iter().max_by(|a, b| (*a - from).norm().total_cmp(&(*b - from).norm()));
+    let Some(p1) = far(p0) else { return false };
+    let u = p1 - p0;
+    let scale = u.norm();
+    if !(scale > 0.0) {
+        return false;
+    }
+    // The point farthest from the line p0 p1, then (3D) from the plane.
+    let off_line = |p: &Vector<D>| {
+        let w = p - p0;
+        (w - u * (w.dot(&u) / (scale * scale))).norm()
+    };
+    let Some(p2) = points.iter().max_by(|a, b| off_line(a).total_cmp(&off_line(b))) else { return false };
+    if !(off_line(p2) > 1e-9 * scale) {
+        return false;
+    }
+    if D == 2 {
+        return true;
+    }
+    let v = p2 - p0;
+    let normal = Vector::<3>::new(u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]);
+    let n = normal / normal.norm();
+    points.iter().any(|p| {
+        let w = p - p0;
+        (w[0] * n[0] + w[1] * n[1] + w[2] * n[2]).abs() > 1e-9 * scale
+    })
+}
+
 pub fn signed_area(points: &[Vector<2>]) -> f64 {
     let k = points.len();
     (0..k)
