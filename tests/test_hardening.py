@@ -8,6 +8,7 @@ import subprocess
 import sys
 import textwrap
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -224,3 +225,35 @@ def test_a_degenerate_convex_hull_is_an_error_not_a_crash(points):
     # Found by fuzzing: parry's hull asserts on point sets that span no area/volume.
     with pytest.raises(dahm.DahmError, match="convex hull"):
         dahm.Obstacles([dahm.ConvexHull(np.array(points, dtype=float) * 0.1)], n=16, half_size=1.0)
+
+
+HOPELESS_METHODS = ["suthakorn", "two-by-two", "iteration", "paper", "multi-module", "refine", "ga"]
+
+
+@pytest.mark.parametrize("method", HOPELESS_METHODS)
+@pytest.mark.parametrize("problem", ["blocked", "base-in-obstacle", "far-target"])
+def test_hopeless_problems_get_an_honest_answer_quickly(method, problem):
+    m = dahm.Manipulator.vgt(20)
+    n = 80
+    if problem == "blocked":
+        grid = dahm.ObstacleGrid(np.ones((n, n), dtype=bool), m.l_max)
+        target = m.forward([3] * 20)
+    elif problem == "base-in-obstacle":
+        occ = np.zeros((n, n), dtype=bool)
+        occ[38:42, 38:42] = True
+        grid = dahm.ObstacleGrid(occ, m.l_max)
+        target = m.forward([3] * 20)
+    else:
+        grid = dahm.ObstacleGrid.p_field()
+        target = np.eye(3)
+        target[:2, 2] = [50.0, 0.0]
+    start = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)
+        sol = dahm.solve(m, target, grid, method=method, seed=1)
+    assert time.perf_counter() - start < 10  # the goal is well under a second; the machine may be loaded
+    assert (sol.status == "ok") == sol.collision_free
+    if problem != "far-target":
+        assert not sol.collision_free and sol.status != "ok"
+    else:
+        assert sol.error > 10

@@ -102,3 +102,20 @@ def test_real_targets_are_collision_free_or_refused(problem):  # 40 random probl
     for g, c in zip(frames, configs):
         assert ref_grid.first_collision(m, c) is None
         np.testing.assert_allclose(g, m.forward(c), atol=1e-15)
+
+
+@settings(max_examples=40, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(problems(), st.sampled_from(["paper", "iteration", "refine"]), st.integers(1, 3))
+def test_a_batch_is_the_single_solves(problem, method, threads):  # 40 random problems
+    m, grid, target = problem
+    targets = np.stack([target, m.forward(np.zeros(m.n_modules, dtype=np.int64))])
+    options = {"budget": 2000} if method == "refine" else {"max_loops": 50}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)
+        batch = dahm.solve_batch(m, targets, grid, method=method, seeds=[5, 6], threads=threads, **options)
+        singles = [
+            dahm.solve(m, t, grid, method=method, seed=s, trace=False, **options) for t, s in zip(targets, (5, 6))
+        ]
+    for i, single in enumerate(singles):
+        assert np.array_equal(batch.configs[i], single.config)
+        assert batch[i].status == single.status and batch.errors[i] == single.error
