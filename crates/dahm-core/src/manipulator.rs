@@ -32,6 +32,8 @@ pub struct Manipulator<const D: usize> {
     modules: Vec<Arc<Module<D>>>,
     l_min: f64,
     l_max: f64,
+    /// See [`Manipulator::reach`]; computed once (every solve's advice asks).
+    reach: f64,
 }
 
 impl<const D: usize> Manipulator<D> {
@@ -47,7 +49,8 @@ impl<const D: usize> Manipulator<D> {
         if !(l_min > 0.0) {
             return Err(invalid!("L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"));
         }
-        Ok(Manipulator { modules, l_min, l_max })
+        let reach = modules.iter().map(|m| m.frames().iter().map(|g| g.b.norm()).fold(0.0, f64::max)).sum();
+        Ok(Manipulator { modules, l_min, l_max, reach })
     }
 
     /// `n` copies of one module (the paper's case studies).
@@ -72,7 +75,7 @@ impl<const D: usize> Manipulator<D> {
     /// A bound on how far the end origin can get from the base: the sum over
     /// the modules of their longest end-origin offset.
     pub fn reach(&self) -> f64 {
-        self.modules.iter().map(|m| m.frames().iter().map(|g| g.b.norm()).fold(0.0, f64::max)).sum()
+        self.reach
     }
 
     /// The normalised distance of docs/algorithm.md §6: lengths divided by L_min.
