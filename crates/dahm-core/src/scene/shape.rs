@@ -59,16 +59,21 @@ where
     pub hi: Vector<D>,
 }
 
+/// The largest coordinate or length a shape may have: products of two stay
+/// far from overflow, which parry's predicates do not survive (found by
+/// fuzzing: a NaN cross product aborts its polygon triangulation).
+pub const MAX_LENGTH: f64 = 1e9;
+
 fn finite<const D: usize>(points: &[Vector<D>], what: &str) -> Result<()> {
-    if points.iter().any(|p| p.iter().any(|v| !v.is_finite())) {
-        return Err(invalid!("{what} has non-finite coordinates"));
+    if points.iter().any(|p| p.iter().any(|v| !(v.abs() <= MAX_LENGTH))) {
+        return Err(invalid!("{what} must have finite coordinates of magnitude at most {MAX_LENGTH:e}"));
     }
     Ok(())
 }
 
 fn positive(value: f64, what: &str) -> Result<()> {
-    if !(value.is_finite() && value > 0.0) {
-        return Err(invalid!("{what} must be a positive finite length, got {value}"));
+    if !(value > 0.0 && value <= MAX_LENGTH) {
+        return Err(invalid!("{what} must be a positive finite length at most {MAX_LENGTH:e}, got {value}"));
     }
     Ok(())
 }
