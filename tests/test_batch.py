@@ -17,6 +17,7 @@ import pytest
 
 import dahm
 import dahm.batch as batch_module
+from dahm import api
 
 FIELDS = (
     "error",
@@ -188,11 +189,46 @@ def test_progress_bar(monkeypatch, capsys):
         dahm.solve_batch(m, frames[:5], grid, progress=True)
 
 
-def test_next_chunk_size_aims_at_a_short_chunk():
-    assert batch_module._next_size(8, 0.001, 8) == 32  # quick: at most 4 times larger
-    assert batch_module._next_size(1000, 10.0, 1000) == 500  # slow: at most halved
-    assert batch_module._next_size(100, 0.1, 100) == 100
-    assert batch_module._next_size(1, 5.0, 1) == 1
+@pytest.mark.parametrize("threads", [1, 2])
+def test_progress_is_reported_during_a_core_call(threads):
+    m, grid, frames = case_2d()
+    seen = []
+    chunk = batch_module.solve_chunk(
+        m, frames, grid, api.options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, seen.append
+    )
+    assert len(chunk["errors"]) == 30
+    # Called once before the first problem, then as problems are solved (every ~50 ms).
+    assert seen[0] == 0 and seen == sorted(seen) and seen[-1] <= 30, seen
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_failing_progress_callback_stops_the_batch_with_its_error(threads):
+    m, grid, frames = case_2d()
+
+    def fail(done):
+        raise RuntimeError(f"bar broke at {done}")
+
+    with pytest.raises(RuntimeError, match="bar broke at 0"):
+        batch_module.solve_chunk(
+            m, frames, grid, api.options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, fail
+        )
+    # The pool is left in order: the next batch runs in full.
+    assert same_columns(dahm.solve_batch(m, frames[:4], grid, threads=threads), dahm.solve_batch(m, frames[:4], grid))
+
+
+def test_progress_bar_reaches_the_batch_size(monkeypatch):
+    pytest.importorskip("tqdm")
+    m, grid, frames = case_2d()
+    bars = []
+    real = batch_module._bar
+
+    def keep(total):
+        bars.append(real(total))
+        return bars[-1]
+
+    monkeypatch.setattr(batch_module, "_bar", keep)
+    dahm.solve_batch(m, frames, grid, progress=True, chunk_size=7, max_loops=50)
+    assert bars[0].n == 30 and bars[0].total == 30
 
 
 def test_thread_pool_executor_gives_the_local_answers():
@@ -260,7 +296,7 @@ def test_ctrl_c_stops_a_long_batch():
         if p.poll() is None:
             p.kill()
     assert out.strip() == "interrupted", err
-    # A chunk aims at 0.1 s; a few seconds allow for a loaded machine.
+    # The core looks for Ctrl-C every ~50 ms; a few seconds allow for a loaded machine.
     assert waited < 5.0, waited
 
 

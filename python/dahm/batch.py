@@ -8,7 +8,6 @@ from __future__ import annotations
 import concurrent.futures
 import inspect
 import operator
-import os
 import sys
 import time
 from collections.abc import Iterator
@@ -27,8 +26,10 @@ if TYPE_CHECKING:
     from .obstacles import ObstacleGrid
     from .shapes import Obstacles
 
-# A chunk (one core call) aims at this wall time, so Ctrl-C lands within it.
-CHUNK_SECONDS = 0.1
+# Targets per core call on this machine: the core's threads share one pool
+# of work per call, so a chunk ends on one straggler at most; the bound keeps
+# one chunk's answers in flight small (progress and Ctrl-C are handled
+# inside a call, about every 50 ms).
 MAX_CHUNK = 65536
 # Without chunk_size, an executor gets about this many chunks (bounded below).
 EXECUTOR_CHUNKS = 64
@@ -175,16 +176,17 @@ def solve_batch(
     `concurrent.futures.Executor` (e.g. ``distributed.Client(...)
     .get_executor()``) to map chunks of targets over; each chunk is solved
     by the core's threads where the executor runs it, and the answers come
-    back in order. chunk_size: targets per chunk (default: about 0.1 s of
-    work each locally, ~64 chunks on an executor). progress: show a tqdm
-    bar (needs tqdm) once the batch takes more than half a second.
+    back in order. chunk_size: targets per chunk (default: up to 65 536
+    per core call locally, ~64 chunks on an executor). progress: show a
+    tqdm bar (needs tqdm) once the batch takes more than half a second.
     options: every option of `dahm.solve` except ``seed``; ``trace``
     defaults to False here.
 
-    Runs in the core with the GIL released, one chunk per call; Ctrl-C
-    raises KeyboardInterrupt after the running chunk. Method "ga" runs in
-    Python, one target after another: it is not parallel unless an
-    executor is given.
+    Runs in the core with the GIL released, one chunk per call, the
+    threads taking problems one by one from the whole chunk; Ctrl-C stops
+    the problems in flight and raises KeyboardInterrupt within about
+    50 ms. Method "ga" runs in Python, one target after another: it is not
+    parallel unless an executor is given.
 
     Returns a `Batch`. Raises DahmError naming the bad argument (a bad
     target as ``targets[i]``) before any problem is solved.
@@ -232,16 +234,17 @@ def solve_chunk(
     seeds: npt.NDArray[np.uint64],
     threads: int,
     first: int,
+    progress: Any = None,
 ) -> dict[str, Any]:
     """One chunk where it runs (in this process or on an executor's
     worker): the columns of targets ``first … first + len(targets) - 1``.
-    Arguments are those `solve_batch` checked."""
+    Arguments are those `solve_batch` checked; ``progress``, if given, is
+    called with the number of the chunk's problems solved so far."""
     if opts["method"] == "ga":
-        return _ga_chunk(m, targets, obstacles, opts, seeds)
+        return _ga_chunk(m, targets, obstacles, opts, seeds, progress)
     options = api.core_options(opts)
-    return _core.solve_batch(
-        m._core, targets, api._obstacles(obstacles, opts["collision"]), options, seeds, threads, first
-    )
+    obstacles = api._obstacles(obstacles, opts["collision"])
+    return _core.solve_batch(m._core, targets, obstacles, options, seeds, threads, first, progress)
 
 
 def _as_targets(targets: Any, dim: int) -> npt.NDArray[np.float64]:
@@ -295,6 +298,7 @@ def _ga_chunk(
     obstacles: Any,
     opts: dict[str, Any],
     seeds: npt.NDArray[np.uint64],
+    progress: Any = None,
 ) -> dict[str, Any]:
     """Method "ga" (python/dahm/ga.py), one target after another."""
     out = _Columns(len(targets), m.n_modules, opts)
@@ -311,6 +315,8 @@ def _ga_chunk(
         cols["loops"][i], cols["evaluations"][i] = s.loops, s.evaluations
         if cols["traces"] is not None:
             cols["traces"][i] = [(t.step, t.m_col, t.m_pos, t.config) for t in s.trace]
+        if progress is not None:
+            progress(i + 1)
     return cols
 
 
@@ -348,33 +354,33 @@ def _run_local(
     out: _Columns,
     bar: Any,
 ) -> None:
-    """Chunks in turn on this machine; between two chunks (each one core
-    call with the GIL released) Python handles signals, so Ctrl-C lands."""
+    """Chunks in turn on this machine, each one core call with the GIL
+    released; the core hands back progress and looks for Ctrl-C meanwhile."""
     k = len(frames)
-    size = chunk_size or 4 * (threads or os.cpu_count() or 1)
-    first = 0
-    while first < k:
+    size = chunk_size or MAX_CHUNK
+    for first in range(0, k, size):
         last = min(k, first + size)
-        t = time.perf_counter()
-        out.put(first, solve_chunk(m, frames[first:last], obstacles, opts, seeds[first:last], threads, first))
-        if chunk_size is None:
-            size = _next_size(size, time.perf_counter() - t, last - first)
+        progress = None if bar is None else _Progress(bar, first)
+        out.put(first, solve_chunk(m, frames[first:last], obstacles, opts, seeds[first:last], threads, first, progress))
         if bar is not None:
-            bar.update(last - first)
-        first = last
+            bar.update(last - bar.n)
+
+
+class _Progress:
+    """A chunk's progress callback: moves the bar to ``first + done``."""
+
+    def __init__(self, bar: Any, first: int) -> None:
+        self.bar, self.first = bar, first
+
+    def __call__(self, done: int) -> None:
+        if self.first + done > self.bar.n:
+            self.bar.update(self.first + done - self.bar.n)
 
 
 def executor_chunk_size(k: int) -> int:
     """The default chunk size on an executor: about EXECUTOR_CHUNKS chunks
     (enough to balance the workers), at most MAX_EXECUTOR_CHUNK targets."""
     return min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
-
-
-def _next_size(size: int, seconds: float, done: int) -> int:
-    """The next chunk's size, aimed at CHUNK_SECONDS of work at the rate just
-    seen; it at most quadruples or halves, so one odd chunk does not swing it."""
-    wanted = CHUNK_SECONDS * done / seconds if seconds > 0 else MAX_CHUNK
-    return int(min(MAX_CHUNK, 4 * size, max(1, size // 2, wanted)))
 
 
 def _run_executor(

@@ -392,8 +392,11 @@ impl AnyManipulator {
     }
 
     /// Solves target `i` of the flat `targets` with the seed `seeds[i]` on
-    /// `threads` worker threads (0: one per core); `first` is the index of
-    /// `targets[0]` in the caller's whole batch, for error messages.
+    /// `threads` worker threads (0: one per core), the calling thread
+    /// calling `watch` meanwhile (see [`crate::batch::solve_batch`]);
+    /// `first` is the index of `targets[0]` in the caller's whole batch, for
+    /// error messages.
+    #[allow(clippy::too_many_arguments)]
     pub fn solve_batch(
         &self,
         targets: &[f64],
@@ -402,9 +405,10 @@ impl AnyManipulator {
         opts: &Options,
         threads: usize,
         first: usize,
+        watch: &mut dyn FnMut(usize) -> bool,
     ) -> Result<crate::batch::Columns> {
         with_obstacles!(self, obstacles, |m, o| {
-            crate::batch::solve_batch(m, &batch_targets(m, targets, first)?, seeds, o, opts, threads)
+            crate::batch::solve_batch(m, &batch_targets(m, targets, first)?, seeds, o, opts, threads, watch)
         })
     }
 }

@@ -5,6 +5,11 @@
 //! options: the thread count and the way the work is split change nothing
 //! but the time.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+#[cfg(feature = "parallel")]
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
 use crate::error::{invalid, Error, Result};
 use crate::frame::Frame;
 use crate::manipulator::Manipulator;
@@ -96,10 +101,24 @@ pub fn targets<const D: usize>(flat: &[f64], first: usize) -> Result<Vec<Frame<D
         .collect()
 }
 
+/// How often the calling thread hands progress to the caller's watch while
+/// the workers solve: often enough that Ctrl-C lands at once, rarely enough
+/// to cost nothing.
+pub const WATCH_EVERY: Duration = Duration::from_millis(50);
+
 /// Solves problem `i` for every `targets[i]` with the seed `seeds[i]` and
 /// the other options of `opts`, on `threads` worker threads (0: one per
-/// core). Without the `parallel` feature the problems are solved in turn on
-/// the calling thread and `threads` is ignored.
+/// core; one thread solves on the calling thread). Without the `parallel`
+/// feature the problems are solved in turn on the calling thread and
+/// `threads` is ignored.
+///
+/// The whole slice is one pool of work that the threads steal from, so a
+/// long problem holds up no other. The calling thread calls `watch(0)`
+/// before the first problem, then `watch(done)` about every [`WATCH_EVERY`]
+/// with the number of problems solved so far; when it returns false, no
+/// further problem starts, the watch is not called again, and the
+/// batch ends with [`Error::Interrupted`] (problems already running finish,
+/// unless the watch also calls [`crate::interrupt::request`]).
 pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     targets: &[Frame<D>],
@@ -107,6 +126,7 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
     obstacles: Option<&O>,
     opts: &Options,
     threads: usize,
+    watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Columns> {
     if seeds.len() != targets.len() {
         return Err(invalid!(
@@ -116,8 +136,22 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
         ));
     }
     opts.check(m.n_modules())?;
-    let one = |i: usize| solver::solve(m, &targets[i], obstacles, &Options { seed: seeds[i], ..*opts });
-    let solutions = run(targets.len(), threads, one)?;
+    let stopped = AtomicBool::new(false);
+    let one = |i: usize| {
+        if stopped.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        solver::solve(m, &targets[i], obstacles, &Options { seed: seeds[i], ..*opts })
+    };
+    let mut watch_and_stop = |done: usize| {
+        // Once stopped, the watch is not asked again.
+        let go_on = !stopped.load(Ordering::Relaxed) && watch(done);
+        if !go_on {
+            stopped.store(true, Ordering::Relaxed);
+        }
+        go_on
+    };
+    let solutions = run(targets.len(), threads, one, &mut watch_and_stop)?;
     let mut columns = Columns::with_capacity(targets.len(), m.n_modules());
     for (i, s) in solutions.into_iter().enumerate() {
         // The options were checked above, so a failure here is the problem's own.
@@ -130,24 +164,105 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
     Ok(columns)
 }
 
+/// `f(0) … f(k-1)` in index order on the calling thread, calling `watch`
+/// first and then between two calls once [`WATCH_EVERY`] has passed. A false
+/// watch stops nothing here: `f` sees it (through the caller's flag) and
+/// returns early.
+fn in_turn<T>(k: usize, f: impl Fn(usize) -> T, watch: &mut dyn FnMut(usize) -> bool) -> Vec<T> {
+    watch(0);
+    let mut last = Instant::now();
+    (0..k)
+        .map(|i| {
+            let out = f(i);
+            if last.elapsed() >= WATCH_EVERY {
+                watch(i + 1);
+                last = Instant::now();
+            }
+            out
+        })
+        .collect()
+}
+
 /// `f(0) … f(k-1)` in index order, computed on a pool of `threads` threads
-/// (0: one per core).
+/// (0: one per core) while the calling thread watches.
 #[cfg(feature = "parallel")]
-fn run<T: Send>(k: usize, threads: usize, f: impl Fn(usize) -> T + Sync + Send) -> Result<Vec<T>> {
+fn run<T: Send>(
+    k: usize,
+    threads: usize,
+    f: impl Fn(usize) -> T + Sync + Send,
+    watch: &mut dyn FnMut(usize) -> bool,
+) -> Result<Vec<T>> {
     use rayon::prelude::*;
+    use std::sync::atomic::AtomicUsize;
     let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
     if threads == 1 {
-        // On the calling thread: handing each call to a pool thread costs a
-        // wake-up, which on a loaded machine can take longer than a short call.
-        return Ok((0..k).map(f).collect());
+        // On the calling thread: a pool thread would only add a wake-up.
+        return Ok(in_turn(k, f, watch));
     }
-    Ok(pool(threads)?.install(|| (0..k).into_par_iter().map(f).collect()))
+    watch(0);
+    let done = AtomicUsize::new(0);
+    let finished = Finished::default();
+    let out = Mutex::new(Vec::new());
+    pool(threads)?.in_place_scope(|s| {
+        s.spawn(|_| {
+            let _signal = finished.on_drop();
+            let all: Vec<T> = (0..k)
+                .into_par_iter()
+                .map(|i| {
+                    let x = f(i);
+                    done.fetch_add(1, Ordering::Relaxed);
+                    x
+                })
+                .collect();
+            *out.lock().unwrap_or_else(|e| e.into_inner()) = all;
+        });
+        while !finished.wait(WATCH_EVERY) {
+            watch(done.load(Ordering::Relaxed));
+        }
+    });
+    Ok(out.into_inner().unwrap_or_else(|e| e.into_inner()))
 }
 
 /// Without rayon: in turn, on the calling thread.
 #[cfg(not(feature = "parallel"))]
-fn run<T: Send>(k: usize, _threads: usize, f: impl Fn(usize) -> T + Sync + Send) -> Result<Vec<T>> {
-    Ok((0..k).map(f).collect())
+fn run<T: Send>(
+    k: usize,
+    _threads: usize,
+    f: impl Fn(usize) -> T + Sync + Send,
+    watch: &mut dyn FnMut(usize) -> bool,
+) -> Result<Vec<T>> {
+    Ok(in_turn(k, f, watch))
+}
+
+/// The end of the workers' job, signalled to the watching thread.
+#[cfg(feature = "parallel")]
+#[derive(Default)]
+struct Finished {
+    done: Mutex<bool>,
+    cv: std::sync::Condvar,
+}
+
+#[cfg(feature = "parallel")]
+impl Finished {
+    /// A guard that signals the end when dropped, so that a job that
+    /// unwinds still releases the watcher (the scope then re-raises).
+    fn on_drop(&self) -> impl Drop + '_ {
+        struct Signal<'a>(&'a Finished);
+        impl Drop for Signal<'_> {
+            fn drop(&mut self) {
+                *self.0.done.lock().unwrap_or_else(|e| e.into_inner()) = true;
+                self.0.cv.notify_all();
+            }
+        }
+        Signal(self)
+    }
+
+    /// Waits up to `timeout` for the end; whether it came.
+    fn wait(&self, timeout: Duration) -> bool {
+        let done = self.done.lock().unwrap_or_else(|e| e.into_inner());
+        let (done, _) = self.cv.wait_timeout_while(done, timeout, |d| !*d).unwrap_or_else(|e| e.into_inner());
+        *done
+    }
 }
 
 /// The pool of `threads` workers, built on first use and kept: callers send
@@ -210,7 +325,7 @@ mod tests {
         let seeds: Vec<u64> = (0..frames.len() as u64).map(|i| i * 7919 + 3).collect();
         // Few loops keep the debug-build test short and still leave failures.
         let opts = Options { trace: true, tol: Some((0.05, 0.1)), max_loops: 20, ..Options::default() };
-        let batch = solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 2).unwrap();
+        let batch = solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 2, &mut |_| true).unwrap();
         assert_eq!(batch.len(), frames.len());
         assert_eq!(batch.reached.len(), frames.len());
         for (i, target) in frames.iter().enumerate() {
@@ -229,33 +344,60 @@ mod tests {
         let (m, grid, frames) = case();
         let seeds: Vec<u64> = (0..frames.len() as u64).collect();
         let opts = Options { trace: false, max_loops: 20, ..Options::default() };
-        let whole = answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 1).unwrap());
+        let whole = answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, 1, &mut |_| true).unwrap());
         assert!(whole.traces.is_empty() && whole.reached.is_empty());
         for threads in [0, 2, 3] {
-            assert_eq!(answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads).unwrap()), whole);
+            assert_eq!(
+                answers(&solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads, &mut |_| true).unwrap()),
+                whole
+            );
         }
         let (a, b) = (
-            solve_batch(&m, &frames[..5], &seeds[..5], Some(&grid), &opts, 2).unwrap(),
-            solve_batch(&m, &frames[5..], &seeds[5..], Some(&grid), &opts, 2).unwrap(),
+            solve_batch(&m, &frames[..5], &seeds[..5], Some(&grid), &opts, 2, &mut |_| true).unwrap(),
+            solve_batch(&m, &frames[5..], &seeds[5..], Some(&grid), &opts, 2, &mut |_| true).unwrap(),
         );
         assert_eq!([a.errors, b.errors].concat(), whole.errors);
         assert_eq!([a.configs, b.configs].concat(), whole.configs);
     }
 
     #[test]
+    fn the_watch_sees_progress_and_can_stop_the_batch() {
+        let (m, grid, frames) = case();
+        let seeds: Vec<u64> = (0..frames.len() as u64).collect();
+        let opts = Options { trace: false, ..Options::default() };
+        for threads in [1, 2] {
+            let mut seen = Vec::new();
+            let all = solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads, &mut |done| {
+                seen.push(done);
+                true
+            })
+            .unwrap();
+            assert_eq!(all.len(), frames.len());
+            assert_eq!(seen.first(), Some(&0));
+            assert!(seen.windows(2).all(|w| w[0] <= w[1]) && seen.iter().all(|&d| d <= frames.len()), "{seen:?}");
+            let mut calls = 0;
+            let stop = solve_batch(&m, &frames, &seeds, Some(&grid), &opts, threads, &mut |_| {
+                calls += 1;
+                false
+            });
+            assert_eq!((stop.unwrap_err(), calls), (Error::Interrupted, 1), "{threads} threads");
+        }
+    }
+
+    #[test]
     fn bad_inputs_are_named() {
         let (m, grid, frames) = case();
-        let err = solve_batch(&m, &frames, &[0, 1], Some(&grid), &Options::default(), 1).unwrap_err();
+        let err = solve_batch(&m, &frames, &[0, 1], Some(&grid), &Options::default(), 1, &mut |_| true).unwrap_err();
         assert!(err.to_string().contains("one seed per target"), "{err}");
         let opts = Options { max_loops: 0, ..Options::default() };
-        assert!(solve_batch(&m, &frames[..1], &[0], Some(&grid), &opts, 1).is_err());
+        assert!(solve_batch(&m, &frames[..1], &[0], Some(&grid), &opts, 1, &mut |_| true).is_err());
         let mut flat: Vec<f64> = frames[..3].iter().flat_map(|g| g.to_homogeneous()).collect();
         assert_eq!(targets::<2>(&flat, 10).unwrap().len(), 3);
         flat[9] = 2.0; // the second frame's rotation block is no longer orthonormal
         let err = targets::<2>(&flat, 10).unwrap_err().to_string();
         assert!(err.starts_with("targets[11] is not a rigid transform"), "{err}");
         assert!(targets::<2>(&flat[..8], 0).is_err());
-        let empty = solve_batch(&m, &[], &[], Some(&grid), &Options::default(), 2).unwrap();
+        let empty = solve_batch(&m, &[], &[], Some(&grid), &Options::default(), 2, &mut |_| true).unwrap();
         assert!(empty.is_empty());
     }
 }

@@ -136,9 +136,21 @@ impl Metric {
 
     #[inline]
     pub fn distance<const D: usize>(&self, g1: &Frame<D>, g2: &Frame<D>) -> f64 {
-        let t = (g1.b - g2.b).norm_squared() * self.scale * self.scale;
+        let t = self.position_squared(&g1.b, &g2.b);
         let theta = rotation_angle(&(g1.r.transpose() * g2.r));
         (t + self.l * self.l * theta * theta).sqrt()
+    }
+
+    /// The position part of D, `|b1-b2|·s`: never above D of frames at
+    /// `b1` and `b2`, whatever their rotations (also after rounding).
+    #[inline]
+    pub fn position_part<const D: usize>(&self, b1: &Vector<D>, b2: &Vector<D>) -> f64 {
+        self.position_squared(b1, b2).sqrt()
+    }
+
+    #[inline]
+    fn position_squared<const D: usize>(&self, b1: &Vector<D>, b2: &Vector<D>) -> f64 {
+        (b1 - b2).norm_squared() * self.scale * self.scale
     }
 }
 

@@ -31,6 +31,12 @@ impl<T: Copy> Least<T> {
             _ => self.0 = Some((item, value)),
         }
     }
+    /// The value a candidate must be below to win, once there is an incumbent.
+    #[inline]
+    pub fn bar(&self) -> Option<f64> {
+        self.0.map(|(_, incumbent)| incumbent - TIE)
+    }
+
     /// The winner; every search offers at least one candidate.
     pub fn item(&self) -> T {
         self.0.expect("a search offers at least one candidate").0
@@ -82,6 +88,31 @@ impl<'a, const D: usize> Search<'a, D> {
         Ok(self.metric.distance(&g, &self.target))
     }
 
+    /// Offers the candidate end frame `head ∘ tail` to `best`. Its position
+    /// is formed first: D is at least its position part, in floating point
+    /// too (adding the non-negative rotation part cannot round below it), so
+    /// a candidate whose position part already misses `best`'s bar could not
+    /// win and its rotation (the product, the angle, a projection) is never
+    /// computed. The winner is the one the full scan picks.
+    #[inline]
+    fn offer<T: Copy>(
+        &self,
+        best: &mut Least<T>,
+        item: T,
+        head: &Frame<D>,
+        tail: &Frame<D>,
+        estimated: bool,
+    ) -> Result<()> {
+        let b = head.apply(&tail.b);
+        if let Some(bar) = best.bar() {
+            if !(self.metric.position_part(&b, &self.target.b) < bar) {
+                return Ok(());
+            }
+        }
+        best.offer(item, self.distance(Frame { r: head.r * tail.r, b }, estimated)?);
+        Ok(())
+    }
+
     /// Re-chooses module `i` alone, the others held.
     pub fn search_single(&mut self, i: usize) -> Result<()> {
         let n = self.m.n_modules();
@@ -91,8 +122,7 @@ impl<'a, const D: usize> Search<'a, D> {
         self.evaluations += module.n_configs() as u64;
         let mut best = Least::default();
         for j in 0..module.n_configs() {
-            let g = prefix.compose(module.frame(j)).compose(&suffix);
-            best.offer(j, self.distance(g, estimated)?);
+            self.offer(&mut best, j, &prefix.compose(module.frame(j)), &suffix, estimated)?;
         }
         self.state[i] = Some(best.item());
         Ok(())
@@ -118,7 +148,7 @@ impl<'a, const D: usize> Search<'a, D> {
             crate::interrupt::check()?;
             let head = prefix.compose(first.frame(j)).compose(&middle);
             for (k, tail) in suffixes.iter().enumerate() {
-                best.offer((j, k), self.distance(head.compose(tail), estimated)?);
+                self.offer(&mut best, (j, k), &head, tail, estimated)?;
             }
         }
         self.suffixes = suffixes;
@@ -175,7 +205,7 @@ impl<'a, const D: usize> Search<'a, D> {
                 heads[t] = heads[t - 1].compose(modules[pending[t - 1]].frame(digits[t - 1])).compose(&gaps[t]);
             }
             for tail in &tails {
-                best.offer(linear, self.distance(heads[k - 1].compose(tail), estimated)?);
+                self.offer(&mut best, linear, &heads[k - 1], tail, estimated)?;
                 linear += 1;
             }
             // The odometer over the first k-1 digits, the last fastest.

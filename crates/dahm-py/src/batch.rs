@@ -28,9 +28,13 @@ fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_
 /// (None without a tolerance), statuses (codes into `STATUSES`), loops,
 /// evaluations, online_seconds, and traces (a list of trace rows per
 /// problem, None unless the options keep traces). `first` is the index of
-/// `targets[0]` in the caller's batch, for error messages.
+/// `targets[0]` in the caller's batch, for error messages. `progress`, if
+/// given, is called with the number of problems solved so far, about every
+/// 50 ms while the workers solve; an exception it raises stops the batch
+/// and is raised again. Ctrl-C is looked for as often (on the main thread)
+/// and stops every problem in flight.
 #[pyfunction]
-#[pyo3(signature = (m, targets, obstacles, options, seeds, threads, first=0))]
+#[pyo3(signature = (m, targets, obstacles, options, seeds, threads, first=0, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn solve_batch<'py>(
     py: Python<'py>,
@@ -41,13 +45,34 @@ fn solve_batch<'py>(
     seeds: PyReadonlyArray1<'_, u64>,
     threads: usize,
     first: usize,
+    progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (targets, seeds) = (flat(&targets), seeds.as_array().to_vec());
     let o = held(obstacles)?;
     let view = o.as_ref().map(Held::view);
     let opts = options.0;
-    let c = detached(py, || m.0.solve_batch(&targets, &seeds, view, &opts, threads, first))?;
-    columns(py, c, opts.trace, opts.tol.is_some())
+    let mut failure = None;
+    let mut watch = |done: usize| {
+        Python::attach(|py| {
+            if py.check_signals().is_err() {
+                // Ctrl-C (raised again as KeyboardInterrupt): stop the running problems too.
+                dahm_core::interrupt::request();
+                return false;
+            }
+            match progress.as_ref().map(|p| p.call1(py, (done,))) {
+                Some(Err(e)) => {
+                    failure = Some(e);
+                    false
+                }
+                _ => true,
+            }
+        })
+    };
+    let c = detached(py, || m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut watch));
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    columns(py, c?, opts.trace, opts.tol.is_some())
 }
 
 fn columns<'py>(py: Python<'py>, c: Columns, keep_trace: bool, has_tol: bool) -> PyResult<Bound<'py, PyDict>> {
