@@ -4,6 +4,7 @@ Arguments are already checked and converted by the Python layer; these
 classes are not the public API (see dahm.Module, dahm.Manipulator, ...).
 """
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -158,4 +159,5 @@ def solve_batch(
     seeds: npt.NDArray[np.uint64],
     threads: int,
     first: int = 0,
+    progress: Callable[[int], object] | None = None,
 ) -> dict[str, Any]: ...

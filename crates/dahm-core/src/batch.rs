@@ -206,8 +206,11 @@ fn run<T: Send>(
     pool(threads)?.in_place_scope(|s| {
         s.spawn(|_| {
             let _signal = finished.on_drop();
+            // Split down to single problems: a block left whole would be
+            // solved by one thread while the others wait.
             let all: Vec<T> = (0..k)
                 .into_par_iter()
+                .with_max_len(1)
                 .map(|i| {
                     let x = f(i);
                     done.fetch_add(1, Ordering::Relaxed);

@@ -25,7 +25,7 @@ from dahm.batch import executor_chunk_size
 
 from .common import DIMS, FIELDS, ITERATIONS, MAX_LOOPS, TABLE2_SEEDS, WEIGHT, case_name, grid, manipulator, md_table
 
-REPEATS = 3  # runs per variant (1 below FULL_TARGETS)
+REPEATS = 7  # runs per variant (1 below FULL_TARGETS)
 DASK_REPEATS = 2
 FULL_TARGETS = 100
 DASK_SEED = 301
