@@ -326,3 +326,87 @@ fn sorted(items: &[usize]) -> Vec<usize> {
     v.sort_unstable();
     v
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::module::Module;
+    use proptest::prelude::*;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    fn chains() -> (Manipulator<2>, Manipulator<3>) {
+        (
+            Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 6).unwrap(),
+            Manipulator::repeat(Module::rps(1.0 / 20.0, 1.0 / 20.0, [&S, &S, &S]).unwrap(), 6).unwrap(),
+        )
+    }
+
+    /// The single and pair searches as they were before the position-part
+    /// shortcut: every candidate's frame composed in full and its D computed.
+    fn full_scan<const D: usize>(s: &Search<'_, D>, pending: &[usize]) -> Vec<usize> {
+        let n = s.m.n_modules();
+        let estimated = s.undecided_besides(pending);
+        let modules = s.m.modules();
+        match *pending {
+            [i] => {
+                let (prefix, suffix) = (s.product(0..i), s.product(i + 1..n));
+                let mut best = Least::default();
+                for j in 0..modules[i].n_configs() {
+                    let g = prefix.compose(modules[i].frame(j)).compose(&suffix);
+                    best.offer(j, s.distance(g, estimated).unwrap());
+                }
+                vec![best.item()]
+            }
+            [i1, i2] => {
+                let (prefix, middle, suffix) = (s.product(0..i1), s.product(i1 + 1..i2), s.product(i2 + 1..n));
+                let tails: Vec<Frame<D>> = modules[i2].frames().iter().map(|g| g.compose(&suffix)).collect();
+                let mut best = Least::default();
+                for j in 0..modules[i1].n_configs() {
+                    let head = prefix.compose(modules[i1].frame(j)).compose(&middle);
+                    for (k, tail) in tails.iter().enumerate() {
+                        best.offer((j, k), s.distance(head.compose(tail), estimated).unwrap());
+                    }
+                }
+                let (j, k) = best.item();
+                vec![j, k]
+            }
+            _ => unreachable!("one or two modules"),
+        }
+    }
+
+    fn check<const D: usize>(m: &Manipulator<D>, target: &[usize], held: &[Option<usize>], pending: &[usize], l: f64) {
+        for mean in [MeanMode::ModuleMeans, MeanMode::WorkspaceMean] {
+            let mut s = Search::new(m, m.forward(target), m.metric(l), mean);
+            s.state = held.to_vec();
+            let expected = full_scan(&s, pending);
+            s.search_set(pending).unwrap();
+            let chosen: Vec<usize> = pending.iter().map(|&i| s.state[i].unwrap()).collect();
+            assert_eq!(chosen, expected, "{D}D, {mean:?}, pending {pending:?}, held {held:?}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        /// Skipping candidates whose position part misses the bar picks the
+        /// winner of the full scan, in 2D and 3D, with either estimate.
+        #[test]
+        fn the_shortcut_picks_the_full_scans_winner(
+            target in proptest::collection::vec(0usize..8, 6),
+            held in proptest::collection::vec(proptest::option::of(0usize..8), 6),
+            a in 0usize..6,
+            b in 0usize..6,
+            l in prop_oneof![Just(0.0), Just(0.1), 0.0f64..2.0],
+        ) {
+            let (vgt, rps) = chains();
+            let pending = if a == b { vec![a] } else { vec![a.min(b), a.max(b)] };
+            let mut held = held;
+            for &i in &pending {
+                held[i] = None;
+            }
+            check(&vgt, &target, &held, &pending, l);
+            check(&rps, &target, &held, &pending, l);
+        }
+    }
+}
