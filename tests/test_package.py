@@ -96,6 +96,28 @@ def test_equality_compares_the_trace_configurations(sol):
     assert TraceStep(last.step, last.m_col, last.m_pos, last.config.copy()) == last
 
 
+def test_a_trace_reads_as_a_list_of_steps(sol):
+    trace = sol.trace
+    steps = list(trace)
+    assert len(trace) == len(steps) > 3 and trace == steps and steps == trace
+    assert trace[-1] == steps[-1] and trace[1:3] == steps[1:3] and trace[::-1] == steps[::-1]
+    assert steps[0].step == "inverse-kinematics" and steps[0].m_col is None
+    assert all(isinstance(s.m_col, (int, type(None))) for s in steps)
+    assert {s.step for s in steps} <= {"inverse-kinematics", "first-collision", "escaping", "reconfiguration"}
+    assert trace != steps[:-1] and trace != "steps"
+    with pytest.raises(IndexError):
+        trace[len(steps)]
+    with pytest.raises(TypeError):
+        trace["0"]
+    # Each access gives its own configuration: changing one changes nothing kept.
+    trace[0].config[0] = 99
+    assert trace[0].config[0] != 99
+    # The configurations are the solve's: the last step's is the answer.
+    assert np.array_equal(steps[-1].config, sol.config)
+    again = pickle.loads(pickle.dumps(trace))
+    assert isinstance(again, list) and again == trace
+
+
 def test_unset_errors_compare_equal():
     a = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1)
     b = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.2)

@@ -74,6 +74,7 @@ def load_mesh_file(path: str) -> tuple[F64, I64]: ...
 Obstacles = ObstacleGrid | Scene | SceneIn
 
 METHODS: list[str]
+STEP_KINDS: list[str]
 
 class Options:
     def __init__(
@@ -119,7 +120,9 @@ class Solution:
     @property
     def online_seconds(self) -> float: ...
     @property
-    def trace(self) -> list[TraceRow]: ...
+    def trace_columns(
+        self,
+    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]: ...
     @property
     def warnings(self) -> list[str]: ...
 

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+import operator
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -77,31 +79,96 @@ class TraceStep:
         return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
 
 
+class Trace(Sequence[TraceStep]):
+    """The steps of a solve, held as the core's four columns and read as a
+    sequence of `TraceStep` (a new step, with its own configuration array,
+    on each access): keeping a loop-limit run's thousands of steps costs
+    four arrays, not thousands of objects.
+
+    ``len``, indexing (negative too; a slice gives a list), iteration and
+    ``==`` (with any sequence of steps, e.g. a list) behave as for a list
+    of steps; it pickles as one.
+    """
+
+    __slots__ = ("_kinds", "_m_col", "_m_pos", "_configs")
+
+    def __init__(
+        self,
+        kinds: npt.NDArray[np.uint8],
+        m_col: npt.NDArray[np.int64],
+        m_pos: npt.NDArray[np.int64],
+        configs: npt.NDArray[np.int64],
+    ) -> None:
+        self._kinds, self._m_col, self._m_pos, self._configs = kinds, m_col, m_pos, configs
+
+    def __len__(self) -> int:
+        return len(self._kinds)
+
+    @overload
+    def __getitem__(self, i: int) -> TraceStep: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[TraceStep]: ...
+
+    def __getitem__(self, i: int | slice) -> TraceStep | list[TraceStep]:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        k = len(self)
+        i = operator.index(i)
+        if not -k <= i < k:
+            raise IndexError(f"trace index {i} out of range for {k} steps")
+        i %= k
+        from . import _core
+
+        m_col, m_pos = int(self._m_col[i]), int(self._m_pos[i])
+        return TraceStep(
+            _core.STEP_KINDS[self._kinds[i]],
+            None if m_col < 0 else m_col,
+            None if m_pos < 0 else m_pos,
+            self._configs[i].copy(),
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or isinstance(other, str | bytes):
+            return NotImplemented
+        return len(self) == len(other) and all(a == b for a, b in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return repr(list(self))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (list, (list(self),))
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class Solution:
     """An answer of ``dahm.solve`` (docs/algorithm.md §6).
 
-    ``config`` holds one 0-based configuration index per module and
-    ``end_frame`` its end frame, in the manipulator's length units.
-    ``error`` is the normalised distance D from the end frame to the target
-    (lengths divided by L_min); ``position_error`` (length units) and
-    ``angle_error`` (radians) are its two parts, unnormalised. An answer
-    that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
-    of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a collision-free
-    answer. ``loops`` counts the passes of the loop (first-collision checks),
-    ``online_seconds`` the time of the solve, ``evaluations`` the candidate
-    end frames the method evaluated. ``reached`` is None unless ``solve`` was
-    given a ``tol``; then it says whether the answer is collision-free and
-    within it. ``trace`` lists the steps (empty with ``trace=False``).
-    ``target`` is the target the method steered to: the one given, or its
-    projection onto the nearest rigid transform when it was only near-rigid
-    (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
-    the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
+        ``config`` holds one 0-based configuration index per module and
+        ``end_frame`` its end frame, in the manipulator's length units.
+        ``error`` is the normalised distance D from the end frame to the target
+        (lengths divided by L_min); ``position_error`` (length units) and
+        ``angle_error`` (radians) are its two parts, unnormalised. An answer
+        that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
+        of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a collision-free
+        answer. ``loops`` counts the passes of the loop (first-collision checks),
+        ``online_seconds`` the time of the solve, ``evaluations`` the candidate
+        end frames the method evaluated. ``reached`` is None unless ``solve`` was
+        given a ``tol``; then it says whether the answer is collision-free and
+        within it. ``trace`` holds the steps, a sequence of `TraceStep` (a
+    `Trace` read from the core's arrays, or a list; empty with
+    ``trace=False``).
+        ``target`` is the target the method steered to: the one given, or its
+        projection onto the nearest rigid transform when it was only near-rigid
+        (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
+        the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
 
-    Two solutions are equal (``==``) when they hold the same answer: every
-    field but ``online_seconds`` agrees, arrays and trace element by element,
-    so the same problem solved twice with the same seed compares equal.
-    Solutions are not hashable (they hold arrays); they pickle.
+        Two solutions are equal (``==``) when they hold the same answer: every
+        field but ``online_seconds`` agrees, arrays and trace element by element,
+        so the same problem solved twice with the same seed compares equal.
+        Solutions are not hashable (they hold arrays); they pickle.
     """
 
     config: npt.NDArray[np.int64]
@@ -111,7 +178,7 @@ class Solution:
     status: str
     loops: int
     online_seconds: float
-    trace: list[TraceStep] = field(default_factory=list)
+    trace: Sequence[TraceStep] = field(default_factory=list)
     method: str = "paper"
     position_error: float = float("nan")
     angle_error: float = float("nan")
@@ -136,7 +203,7 @@ class Solution:
             status=s.status,
             loops=s.loops,
             online_seconds=s.online_seconds,
-            trace=[TraceStep(*row) for row in s.trace],
+            trace=Trace(*s.trace_columns),
             method=method,
             position_error=s.position_error,
             angle_error=s.angle_error,

@@ -196,6 +196,15 @@ pub enum StepKind {
 }
 
 impl StepKind {
+    /// Every kind of step, in the order of their codes.
+    pub const ALL: [StepKind; 4] =
+        [StepKind::InverseKinematics, StepKind::FirstCollision, StepKind::Escaping, StepKind::Reconfiguration];
+
+    /// The kind's index in [`StepKind::ALL`].
+    pub fn code(self) -> u8 {
+        StepKind::ALL.iter().position(|&k| k == self).unwrap_or(0) as u8
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             StepKind::InverseKinematics => "inverse-kinematics",

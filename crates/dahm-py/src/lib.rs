@@ -85,5 +85,6 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve::distance, m)?)?;
     batch::register(m)?;
     m.add("METHODS", dahm_core::Method::ALL.map(|x| x.name()).to_vec())?;
+    m.add("STEP_KINDS", dahm_core::StepKind::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }

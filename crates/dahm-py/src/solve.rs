@@ -4,7 +4,6 @@ use dahm_core::any::{self, AnySolution};
 use dahm_core::{MeanMode, Method};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
-use pyo3::types::PyList;
 
 use crate::{array, err, flat, to_i64};
 
@@ -117,17 +116,27 @@ impl Solution {
     fn warnings(&self) -> Vec<String> {
         self.s.warnings.clone()
     }
-    /// The steps as `(step, m_col, m_pos, config)` rows.
+    /// The steps as columns: kind codes (indices into `STEP_KINDS`), m_col
+    /// and m_pos (-1 where they do not apply) and the configuration after
+    /// each step, `(steps, N)`. Four arrays, however long the trace, so a
+    /// kept trace costs little until its steps are read.
     #[getter]
-    fn trace<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        let rows = PyList::empty(py);
-        for step in &self.s.trace {
-            let n = step.config.len();
-            rows.append((step.kind.name(), step.m_col, step.m_pos, array(py, to_i64(&step.config), &[n])))?;
-        }
-        Ok(rows)
+    fn trace_columns<'py>(&self, py: Python<'py>) -> TraceColumns<'py> {
+        let steps = &self.s.trace;
+        let n = self.s.config.len();
+        let module = |m: Option<usize>| m.map_or(-1, |i| i as i64);
+        (
+            array(py, steps.iter().map(|t| t.kind.code()).collect(), &[steps.len()]),
+            array(py, steps.iter().map(|t| module(t.m_col)).collect(), &[steps.len()]),
+            array(py, steps.iter().map(|t| module(t.m_pos)).collect(), &[steps.len()]),
+            array(py, steps.iter().flat_map(|t| to_i64(&t.config)).collect(), &[steps.len(), n]),
+        )
     }
 }
+
+/// A trace's columns: kind codes, m_col, m_pos, configurations.
+type TraceColumns<'py> =
+    (Bound<'py, PyArrayDyn<u8>>, Bound<'py, PyArrayDyn<i64>>, Bound<'py, PyArrayDyn<i64>>, Bound<'py, PyArrayDyn<i64>>);
 
 /// The plain distance D of two rigid frames of dimension `dim`.
 #[pyfunction]
