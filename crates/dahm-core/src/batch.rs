@@ -268,9 +268,9 @@ impl Finished {
     }
 }
 
-/// The pool of `threads` workers, built on first use and kept: callers send
-/// a long batch as many short calls (so that an interrupt can land between
-/// them), and starting threads for each would cost more than some calls.
+/// The pool of `threads` workers, built on first use and kept: callers may
+/// send many small batches (an executor's chunks, a loop over designs), and
+/// starting threads for each would cost more than some of them.
 /// Rayon's global pool is not used, and the pools are rebuilt in a process
 /// forked from the one that built them (Python's `multiprocessing`): a fork
 /// copies the pools but not their threads, and a copied pool never answers.
