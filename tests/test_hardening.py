@@ -121,6 +121,33 @@ def test_ctrl_c_stops_a_long_solve(long_call):
     assert time.perf_counter() - sent < 10
 
 
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_ctrl_c_stops_building_a_fine_scene():
+    # 300 balls on a 512³ grid take ~15 s to rasterise (40 take 2 s here):
+    # an answer within 5 s means the work stopped, not that it ended.
+    code = textwrap.dedent(
+        """
+        import sys, dahm
+        balls = [dahm.Ball(0.2, [0.002 * i - 0.3, 0, 0]) for i in range(300)]
+        print("ready", flush=True)
+        try:
+            dahm.Obstacles(balls, n=512, half_size=1.0)
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(0)
+        sys.exit(4)
+        """
+    )
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=120)
+    assert p.returncode == 0 and "interrupted" in out
+    assert time.perf_counter() - sent < 5
+
+
 def test_a_grid_smaller_than_the_reach_warns():
     m = dahm.Manipulator.vgt(8)
     small = dahm.ObstacleGrid.empty(2, 32, 0.2)

@@ -6,7 +6,7 @@ use numpy::PyReadonlyArrayDyn;
 use pyo3::prelude::*;
 
 use crate::grid::Grid;
-use crate::{array, err, flat};
+use crate::{array, detached, err, flat};
 
 /// One shape as flat arrays: (kind, points (K, d), radius, triangles (T, 3), pose).
 type ShapeArgs<'py> = (String, PyReadonlyArrayDyn<'py, f64>, f64, Vec<u32>, PyReadonlyArrayDyn<'py, f64>);
@@ -38,7 +38,7 @@ impl Scene {
             })
             .collect();
         let base = flat(&base);
-        py.detach(|| AnyScene::new(dim, &shapes, &base, n, half_size)).map(Scene).map_err(err)
+        detached(py, || AnyScene::new(dim, &shapes, &base, n, half_size)).map(Scene)
     }
 
     #[getter]

@@ -52,7 +52,7 @@ where
         let cells = Cells::new(n, half_size);
         let mut occupancy = vec![false; total];
         for solid in &solids {
-            rasterise(&cells, solid, &mut occupancy);
+            rasterise(&cells, solid, &mut occupancy)?;
         }
         let grid = ObstacleGrid::new(occupancy, n, half_size)?;
         let boxes: Vec<_> = solids.iter().map(|s| (s.lo, s.hi)).collect();

@@ -3,6 +3,7 @@
 //! whole and split only where a solid's boundary passes, so the cost grows
 //! with the boundary's cells, not the volume's.
 
+use crate::error::Result;
 use crate::frame::{Frame, Vector};
 
 use super::geometry::{Geo, Geometry};
@@ -127,26 +128,41 @@ where
 }
 
 /// Marks in `occupancy` (C order, x first) every cell whose closed box meets
-/// the solid.
-pub fn rasterise<const D: usize>(cells: &Cells, solid: &Solid<D>, occupancy: &mut [bool])
+/// the solid. A fine grid of a curved shape takes a second or more, so each
+/// block tested is a unit of work that a stop request ends (docs/algorithm.md §15.1).
+pub fn rasterise<const D: usize>(cells: &Cells, solid: &Solid<D>, occupancy: &mut [bool]) -> Result<()>
 where
     Geo<D>: Geometry<D>,
 {
-    if let Some((lo, hi)) = cells.range(&solid.lo, &solid.hi) {
-        visit(cells, solid, lo, hi, occupancy);
+    match cells.range(&solid.lo, &solid.hi) {
+        Some((lo, hi)) => visit(cells, solid, lo, hi, occupancy),
+        None => Ok(()),
     }
 }
 
-fn visit<const D: usize>(cells: &Cells, solid: &Solid<D>, lo: [usize; D], hi: [usize; D], occupancy: &mut [bool])
+fn visit<const D: usize>(
+    cells: &Cells,
+    solid: &Solid<D>,
+    lo: [usize; D],
+    hi: [usize; D],
+    occupancy: &mut [bool],
+) -> Result<()>
 where
     Geo<D>: Geometry<D>,
 {
+    crate::interrupt::check()?;
     let (a, b) = cells.block(&lo, &hi);
     let (pose, body) = box_shape(&a, &b);
     match solid.classify(&a, &b, &pose, &body) {
-        Place::Miss => return,
-        Place::Inside => return fill(cells.n, &lo, &hi, occupancy),
-        Place::Partial if (0..D).all(|k| lo[k] == hi[k]) => return fill(cells.n, &lo, &hi, occupancy),
+        Place::Miss => return Ok(()),
+        Place::Inside => {
+            fill(cells.n, &lo, &hi, occupancy);
+            return Ok(());
+        }
+        Place::Partial if (0..D).all(|k| lo[k] == hi[k]) => {
+            fill(cells.n, &lo, &hi, occupancy);
+            return Ok(());
+        }
         Place::Partial => {}
     }
     // Split the longest side in two.
@@ -155,8 +171,8 @@ where
     let (mut hi1, mut lo2) = (hi, lo);
     hi1[k] = mid;
     lo2[k] = mid + 1;
-    visit(cells, solid, lo, hi1, occupancy);
-    visit(cells, solid, lo2, hi, occupancy);
+    visit(cells, solid, lo, hi1, occupancy)?;
+    visit(cells, solid, lo2, hi, occupancy)
 }
 
 fn fill<const D: usize>(n: usize, lo: &[usize; D], hi: &[usize; D], occupancy: &mut [bool]) {
