@@ -96,26 +96,26 @@ def test_equality_compares_the_trace_configurations(sol):
     assert TraceStep(last.step, last.m_col, last.m_pos, last.config.copy()) == last
 
 
-def test_a_trace_reads_as_a_list_of_steps(sol):
+def test_a_trace_is_a_list_made_when_first_read(problem):
+    m, frames, grid = problem
+    sol = dahm.solve(m, frames[0], grid, seed=7)
+    assert type(sol.__dict__["_trace"]).__name__ == "_Columns"  # no step objects yet
     trace = sol.trace
-    steps = list(trace)
-    assert len(trace) == len(steps) > 3 and trace == steps and steps == trace
-    assert trace[-1] == steps[-1] and trace[1:3] == steps[1:3] and trace[::-1] == steps[::-1]
-    assert steps[0].step == "inverse-kinematics" and steps[0].m_col is None
-    assert all(isinstance(s.m_col, (int, type(None))) for s in steps)
-    assert {s.step for s in steps} <= {"inverse-kinematics", "first-collision", "escaping", "reconfiguration"}
-    assert trace != steps[:-1] and trace != "steps"
-    with pytest.raises(IndexError):
-        trace[len(steps)]
-    with pytest.raises(TypeError):
-        trace["0"]
-    # Each access gives its own configuration: changing one changes nothing kept.
+    assert isinstance(trace, list) and sol.trace is trace and len(trace) > 3
+    assert trace[0].step == "inverse-kinematics" and trace[0].m_col is None
+    assert all(isinstance(s.m_col, (int, type(None))) and isinstance(s.m_pos, (int, type(None))) for s in trace)
+    assert {s.step for s in trace} <= {"inverse-kinematics", "first-collision", "escaping", "reconfiguration"}
+    assert np.array_equal(trace[-1].config, sol.config)  # the last step's configuration is the answer
+    # Each step has its own configuration: changing one changes no other.
+    before = [s.config.copy() for s in trace]
     trace[0].config[0] = 99
-    assert trace[0].config[0] != 99
-    # The configurations are the solve's: the last step's is the answer.
-    assert np.array_equal(steps[-1].config, sol.config)
-    again = pickle.loads(pickle.dumps(trace))
-    assert isinstance(again, list) and again == trace
+    assert all(np.array_equal(s.config, c) for s, c in zip(trace[1:], before[1:]))
+    # Unread traces pickle, copy and compare as their lists.
+    fresh = dahm.solve(m, frames[0], grid, seed=7)
+    again = pickle.loads(pickle.dumps(fresh))
+    assert isinstance(again.trace, list) and again == dahm.solve(m, frames[0], grid, seed=7)
+    assert copy.deepcopy(dahm.solve(m, frames[0], grid, seed=7)) == fresh
+    assert Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1).trace == []
 
 
 def test_unset_errors_compare_equal():

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import math
-import operator
-from collections.abc import Sequence
-from dataclasses import dataclass, field, fields
-from typing import TYPE_CHECKING, Any, overload
+from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, Any, cast, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -79,67 +77,54 @@ class TraceStep:
         return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
 
 
-class Trace(Sequence[TraceStep]):
-    """The steps of a solve, held as the core's four columns and read as a
-    sequence of `TraceStep` (a new step, with its own configuration array,
-    on each access): keeping a loop-limit run's thousands of steps costs
-    four arrays, not thousands of objects.
+class _Columns:
+    """A core solve's trace as its four arrays (step kind codes, m_col and
+    m_pos with -1 for None, the configurations), until it is first read."""
 
-    ``len``, indexing (negative too; a slice gives a list), iteration and
-    ``==`` (with any sequence of steps, e.g. a list) behave as for a list
-    of steps; it pickles as one.
-    """
+    __slots__ = ("kinds", "m_col", "m_pos", "configs")
 
-    __slots__ = ("_kinds", "_m_col", "_m_pos", "_configs")
+    def __init__(self, columns: tuple[npt.NDArray[Any], ...]) -> None:
+        self.kinds, self.m_col, self.m_pos, self.configs = columns
 
-    def __init__(
-        self,
-        kinds: npt.NDArray[np.uint8],
-        m_col: npt.NDArray[np.int64],
-        m_pos: npt.NDArray[np.int64],
-        configs: npt.NDArray[np.int64],
-    ) -> None:
-        self._kinds, self._m_col, self._m_pos, self._configs = kinds, m_col, m_pos, configs
-
-    def __len__(self) -> int:
-        return len(self._kinds)
-
-    @overload
-    def __getitem__(self, i: int) -> TraceStep: ...
-
-    @overload
-    def __getitem__(self, i: slice) -> list[TraceStep]: ...
-
-    def __getitem__(self, i: int | slice) -> TraceStep | list[TraceStep]:
-        if isinstance(i, slice):
-            return [self[j] for j in range(*i.indices(len(self)))]
-        k = len(self)
-        i = operator.index(i)
-        if not -k <= i < k:
-            raise IndexError(f"trace index {i} out of range for {k} steps")
-        i %= k
+    def steps(self) -> list[TraceStep]:
+        """The steps; each configuration is its own row of one array."""
         from . import _core
 
-        m_col, m_pos = int(self._m_col[i]), int(self._m_pos[i])
-        return TraceStep(
-            _core.STEP_KINDS[self._kinds[i]],
-            None if m_col < 0 else m_col,
-            None if m_pos < 0 else m_pos,
-            self._configs[i].copy(),
-        )
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Sequence) or isinstance(other, str | bytes):
-            return NotImplemented
-        return len(self) == len(other) and all(a == b for a, b in zip(self, other))
-
-    __hash__ = None  # type: ignore[assignment]
-
-    def __repr__(self) -> str:
-        return repr(list(self))
+        names = _core.STEP_KINDS
+        return [
+            TraceStep(names[k], None if c < 0 else c, None if p < 0 else p, row)
+            for k, c, p, row in zip(self.kinds.tolist(), self.m_col.tolist(), self.m_pos.tolist(), self.configs)
+        ]
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (list, (list(self),))
+        return (list, (self.steps(),))
+
+
+class _TraceField:
+    """`Solution.trace`, a list of steps. A core solution hands over the
+    trace's four arrays and the list is made on first read, so a solve whose
+    trace is never read (a loop-limit run keeps thousands of steps) costs no
+    step objects."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.slot = "_" + name
+
+    @overload
+    def __get__(self, obj: None, owner: type | None = None) -> tuple[()]: ...
+
+    @overload
+    def __get__(self, obj: object, owner: type | None = None) -> list[TraceStep]: ...
+
+    def __get__(self, obj: object, owner: type | None = None) -> list[TraceStep] | tuple[()]:
+        if obj is None:
+            return ()  # the field's default: no steps (a new list for each solution)
+        value = obj.__dict__[self.slot]
+        if isinstance(value, _Columns):
+            value = obj.__dict__[self.slot] = value.steps()
+        return cast("list[TraceStep]", value)
+
+    def __set__(self, obj: object, value: Any) -> None:
+        obj.__dict__[self.slot] = list(value) if isinstance(value, tuple) else value
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -178,7 +163,7 @@ class Solution:
     status: str
     loops: int
     online_seconds: float
-    trace: Sequence[TraceStep] = field(default_factory=list)
+    trace: list[TraceStep] = _TraceField()  # type: ignore[assignment]
     method: str = "paper"
     position_error: float = float("nan")
     angle_error: float = float("nan")
@@ -203,7 +188,7 @@ class Solution:
             status=s.status,
             loops=s.loops,
             online_seconds=s.online_seconds,
-            trace=Trace(*s.trace_columns),
+            trace=_Columns(s.trace_columns),  # type: ignore[arg-type]
             method=method,
             position_error=s.position_error,
             angle_error=s.angle_error,
