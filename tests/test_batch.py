@@ -216,6 +216,38 @@ def test_a_failing_progress_callback_stops_the_batch_with_its_error(threads):
     assert same_columns(dahm.solve_batch(m, frames[:4], grid, threads=threads), dahm.solve_batch(m, frames[:4], grid))
 
 
+def test_a_small_batch_beside_a_large_one_does_not_wait_for_it():
+    import threading
+
+    m, grid, frames = case_2d()
+    many = np.tile(frames, (100, 1, 1))  # 3000 problems: seconds on two threads
+    big = threading.Thread(target=lambda: dahm.solve_batch(m, many, grid, threads=2))
+    big.start()
+    try:
+        time.sleep(0.2)
+        small = dahm.solve_batch(m, frames[:4], grid, threads=2)
+        # Its own workers: it ends long before the large batch (one shared pool made it wait for all of it).
+        assert big.is_alive()
+    finally:
+        big.join()
+    assert same_columns(small, dahm.solve_batch(m, frames[:4], grid, threads=1))
+
+
+def test_a_keyboard_interrupt_from_the_progress_callback_is_raised():
+    m, grid, frames = case_2d()
+
+    def interrupt(done):
+        if done:
+            raise KeyboardInterrupt
+
+    many = np.tile(frames, (20, 1, 1))
+    with pytest.raises(KeyboardInterrupt):
+        batch_module.solve_chunk(
+            m, many, grid, api.options(trace=False), np.arange(len(many), dtype=np.uint64), 2, 0, interrupt
+        )
+    assert same_columns(dahm.solve_batch(m, frames[:4], grid, threads=2), dahm.solve_batch(m, frames[:4], grid))
+
+
 def test_progress_bar_reaches_the_batch_size(monkeypatch):
     pytest.importorskip("tqdm")
     m, grid, frames = case_2d()

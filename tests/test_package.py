@@ -118,6 +118,31 @@ def test_a_trace_is_a_list_made_when_first_read(problem):
     assert Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1).trace == []
 
 
+def test_trace_field_edge_cases(problem):
+    import threading
+
+    m, frames, grid = problem
+    made = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1, trace=(s for s in []))
+    assert made.trace == [] and isinstance(made.trace, list)
+    # Concurrent first reads all get the one list.
+    sol = dahm.solve(m, frames[0], grid, seed=7)
+    seen = []
+    readers = [threading.Thread(target=lambda: seen.append(sol.trace)) for _ in range(8)]
+    for r in readers:
+        r.start()
+    for r in readers:
+        r.join()
+    assert len({id(t) for t in seen}) == 1 and seen[0] is sol.trace
+    # A solution whose state names the trace "trace" (pickled before) still reads it; none at all is an AttributeError.
+    old = object.__new__(Solution)
+    old.__dict__.update(sol.__dict__)
+    old.__dict__["trace"] = old.__dict__.pop("_trace")
+    assert old.trace == sol.trace
+    bare = object.__new__(Solution)
+    assert getattr(bare, "trace", "none") == "none" and not hasattr(bare, "trace")
+    assert "steps>" in repr(dahm.solve(m, frames[0], grid, seed=7))
+
+
 def test_unset_errors_compare_equal():
     a = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1)
     b = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.2)

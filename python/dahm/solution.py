@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any, cast, overload
 
@@ -107,7 +108,7 @@ class _TraceField:
     step objects."""
 
     def __set_name__(self, owner: type, name: str) -> None:
-        self.slot = "_" + name
+        self.name, self.slot = name, "_" + name
 
     @overload
     def __get__(self, obj: None, owner: type | None = None) -> tuple[()]: ...
@@ -118,42 +119,61 @@ class _TraceField:
     def __get__(self, obj: object, owner: type | None = None) -> list[TraceStep] | tuple[()]:
         if obj is None:
             return ()  # the field's default: no steps (a new list for each solution)
-        value = obj.__dict__[self.slot]
+        held = obj.__dict__
+        # A solution pickled before traces were held this way keeps "trace".
+        value = held.get(self.slot, held.get(self.name, _MISSING))
+        if value is _MISSING:
+            raise AttributeError(f"{type(obj).__name__!r} object has no attribute {self.name!r}")
         if isinstance(value, _Columns):
-            value = obj.__dict__[self.slot] = value.steps()
+            with _FIRST_READ:
+                # Another thread may have made the list meanwhile: all readers get one list.
+                value = held[self.slot]
+                if isinstance(value, _Columns):
+                    value = held[self.slot] = value.steps()
         return cast("list[TraceStep]", value)
 
     def __set__(self, obj: object, value: Any) -> None:
-        obj.__dict__[self.slot] = list(value) if isinstance(value, tuple) else value
+        obj.__dict__[self.slot] = value if isinstance(value, (list, _Columns)) else list(value)
+
+    @staticmethod
+    def length(obj: object) -> int:
+        """The number of steps, without making them."""
+        value = obj.__dict__.get("_trace")
+        if isinstance(value, _Columns):
+            return len(value.kinds)
+        return len(cast("Solution", obj).trace)
+
+
+_MISSING = object()
+_FIRST_READ = threading.Lock()
 
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Solution:
     """An answer of ``dahm.solve`` (docs/algorithm.md §6).
 
-        ``config`` holds one 0-based configuration index per module and
-        ``end_frame`` its end frame, in the manipulator's length units.
-        ``error`` is the normalised distance D from the end frame to the target
-        (lengths divided by L_min); ``position_error`` (length units) and
-        ``angle_error`` (radians) are its two parts, unnormalised. An answer
-        that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
-        of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a collision-free
-        answer. ``loops`` counts the passes of the loop (first-collision checks),
-        ``online_seconds`` the time of the solve, ``evaluations`` the candidate
-        end frames the method evaluated. ``reached`` is None unless ``solve`` was
-        given a ``tol``; then it says whether the answer is collision-free and
-        within it. ``trace`` holds the steps, a sequence of `TraceStep` (a
-    `Trace` read from the core's arrays, or a list; empty with
-    ``trace=False``).
-        ``target`` is the target the method steered to: the one given, or its
-        projection onto the nearest rigid transform when it was only near-rigid
-        (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
-        the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
+    ``config`` holds one 0-based configuration index per module and
+    ``end_frame`` its end frame, in the manipulator's length units.
+    ``error`` is the normalised distance D from the end frame to the target
+    (lengths divided by L_min); ``position_error`` (length units) and
+    ``angle_error`` (radians) are its two parts, unnormalised. An answer
+    that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
+    of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a collision-free
+    answer. ``loops`` counts the passes of the loop (first-collision checks),
+    ``online_seconds`` the time of the solve, ``evaluations`` the candidate
+    end frames the method evaluated. ``reached`` is None unless ``solve`` was
+    given a ``tol``; then it says whether the answer is collision-free and
+    within it. ``trace`` lists the steps, `TraceStep` objects (empty with
+    ``trace=False``); a solve's steps are made when ``trace`` is first read.
+    ``target`` is the target the method steered to: the one given, or its
+    projection onto the nearest rigid transform when it was only near-rigid
+    (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
+    the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
 
-        Two solutions are equal (``==``) when they hold the same answer: every
-        field but ``online_seconds`` agrees, arrays and trace element by element,
-        so the same problem solved twice with the same seed compares equal.
-        Solutions are not hashable (they hold arrays); they pickle.
+    Two solutions are equal (``==``) when they hold the same answer: every
+    field but ``online_seconds`` agrees, arrays and trace element by element,
+    so the same problem solved twice with the same seed compares equal.
+    Solutions are not hashable (they hold arrays); they pickle.
     """
 
     config: npt.NDArray[np.int64]
@@ -214,7 +234,7 @@ class Solution:
         config = np.array2string(np.asarray(self.config), threshold=24, edgeitems=6, max_line_width=10**6)
         return (
             f"Solution(method={self.method!r}, status={self.status!r}, collision_free={self.collision_free}, "
-            f"error={self.error:.4g}, loops={self.loops}, config={config}, trace=<{len(self.trace)} steps>)"
+            f"error={self.error:.4g}, loops={self.loops}, config={config}, trace=<{_TraceField.length(self)} steps>)"
         )
 
     def to_dict(self) -> dict[str, Any]:

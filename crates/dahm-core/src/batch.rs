@@ -152,6 +152,11 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
         go_on
     };
     let solutions = run(targets.len(), threads, one, &mut watch_and_stop)?;
+    if stopped.load(Ordering::Relaxed) {
+        // Asked to stop, even if every problem had started: the caller's
+        // reason to stop (a Ctrl-C it consumed) must not be lost.
+        return Err(Error::Interrupted);
+    }
     let mut columns = Columns::with_capacity(targets.len(), m.n_modules());
     for (i, s) in solutions.into_iter().enumerate() {
         // The options were checked above, so a failure here is the problem's own.
@@ -203,7 +208,8 @@ fn run<T: Send>(
     let done = AtomicUsize::new(0);
     let finished = Finished::default();
     let out = Mutex::new(Vec::new());
-    pool(threads)?.in_place_scope(|s| {
+    let lease = Lease::new(threads)?;
+    lease.pool().in_place_scope(|s| {
         s.spawn(|_| {
             let _signal = finished.on_drop();
             // Split down to single problems: a block left whole would be
@@ -268,37 +274,76 @@ impl Finished {
     }
 }
 
-/// The pool of `threads` workers, built on first use and kept: callers may
-/// send many small batches (an executor's chunks, a loop over designs), and
-/// starting threads for each would cost more than some of them.
-/// Rayon's global pool is not used, and the pools are rebuilt in a process
-/// forked from the one that built them (Python's `multiprocessing`): a fork
-/// copies the pools but not their threads, and a copied pool never answers.
+/// Pools whose workers are idle, by thread count, and the process that
+/// built them.
 #[cfg(feature = "parallel")]
-fn pool(threads: usize) -> Result<std::sync::Arc<rayon::ThreadPool>> {
-    use std::collections::HashMap;
-    use std::sync::{Arc, Mutex};
-    type Pools = (u32, HashMap<usize, Arc<rayon::ThreadPool>>);
-    static POOLS: Mutex<Option<Pools>> = Mutex::new(None);
-    let mut guard = POOLS.lock().unwrap_or_else(|e| e.into_inner());
-    let pid = std::process::id();
-    let (owner, pools) = guard.get_or_insert_with(|| (pid, HashMap::new()));
+type Idle = (u32, std::collections::HashMap<usize, Vec<rayon::ThreadPool>>);
+
+#[cfg(feature = "parallel")]
+static IDLE: Mutex<Option<Idle>> = Mutex::new(None);
+
+/// A pool of worker threads that one call has to itself, handed back to
+/// the idle pools when the call ends. Pools are kept because callers may
+/// send many small batches (an executor's chunks, a loop over designs) and
+/// starting threads for each would cost more than some of them; a call
+/// never shares its pool, because rayon serves a second caller's work only
+/// when the first leaves nothing to steal, so a small batch beside a large
+/// one would wait for all of it. Rayon's global pool is not used, and a
+/// process forked from the one that built the pools (Python's
+/// `multiprocessing`) builds its own: a fork copies a pool but not its
+/// threads, and a copied pool never answers.
+#[cfg(feature = "parallel")]
+struct Lease {
+    threads: usize,
+    pid: u32,
+    pool: Option<rayon::ThreadPool>,
+}
+
+#[cfg(feature = "parallel")]
+impl Lease {
+    fn new(threads: usize) -> Result<Lease> {
+        let pid = std::process::id();
+        let idle = with_idle(pid, |idle| idle.get_mut(&threads).and_then(Vec::pop));
+        let pool = match idle {
+            Some(p) => p,
+            None => rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .thread_name(|i| format!("dahm-batch-{i}"))
+                .build()
+                .map_err(|e| invalid!("cannot start {threads} worker threads: {e}"))?,
+        };
+        Ok(Lease { threads, pid, pool: Some(pool) })
+    }
+
+    fn pool(&self) -> &rayon::ThreadPool {
+        self.pool.as_ref().expect("a lease holds its pool until dropped")
+    }
+}
+
+#[cfg(feature = "parallel")]
+impl Drop for Lease {
+    fn drop(&mut self) {
+        let Some(pool) = self.pool.take() else { return };
+        if std::process::id() != self.pid {
+            // Built by the parent: its threads are gone, and dropping it would wait for them.
+            std::mem::forget(pool);
+            return;
+        }
+        with_idle(self.pid, |idle| idle.entry(self.threads).or_default().push(pool));
+    }
+}
+
+/// Runs `f` on the idle pools of process `pid`, forgetting (never dropping)
+/// pools inherited from a parent process.
+#[cfg(feature = "parallel")]
+fn with_idle<R>(pid: u32, f: impl FnOnce(&mut std::collections::HashMap<usize, Vec<rayon::ThreadPool>>) -> R) -> R {
+    let mut guard = IDLE.lock().unwrap_or_else(|e| e.into_inner());
+    let (owner, idle) = guard.get_or_insert_with(|| (pid, Default::default()));
     if *owner != pid {
-        // The copied pools' threads are gone; dropping a pool would wait for them.
-        std::mem::forget(std::mem::take(pools));
+        std::mem::forget(std::mem::take(idle));
         *owner = pid;
     }
-    if let Some(p) = pools.get(&threads) {
-        return Ok(p.clone());
-    }
-    let p = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .thread_name(|i| format!("dahm-batch-{i}"))
-        .build()
-        .map_err(|e| invalid!("cannot start {threads} worker threads: {e}"))?;
-    let p = Arc::new(p);
-    pools.insert(threads, p.clone());
-    Ok(p)
+    f(idle)
 }
 
 #[cfg(test)]

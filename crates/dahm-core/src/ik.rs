@@ -342,8 +342,10 @@ mod tests {
         )
     }
 
-    /// The single and pair searches as they were before the position-part
-    /// shortcut: every candidate's frame composed in full and its D computed.
+    /// The searches without the position-part shortcut: every candidate's
+    /// frame composed in full and its D computed (single and pair exactly
+    /// as before the shortcut; larger sets as plain products, which round
+    /// differently only far below the tie margin).
     fn full_scan<const D: usize>(s: &Search<'_, D>, pending: &[usize]) -> Vec<usize> {
         let n = s.m.n_modules();
         let estimated = s.undecided_besides(pending);
@@ -371,7 +373,30 @@ mod tests {
                 let (j, k) = best.item();
                 vec![j, k]
             }
-            _ => unreachable!("one or two modules"),
+            _ => {
+                // Every combination, the first module outermost, each end
+                // frame as the plain product of the chain's factors.
+                let counts: Vec<usize> = pending.iter().map(|&i| modules[i].n_configs()).collect();
+                let total: usize = counts.iter().product();
+                let mut trial = Search::new(s.m, s.target, s.metric, s.mean);
+                trial.state = s.state.clone();
+                let mut best = Least::default();
+                for linear in 0..total {
+                    let mut rest = linear;
+                    for (&i, &c) in pending.iter().zip(&counts).rev() {
+                        trial.state[i] = Some(rest % c);
+                        rest /= c;
+                    }
+                    best.offer(linear, trial.distance(trial.product(0..n), estimated).unwrap());
+                }
+                let mut rest = best.item();
+                let mut chosen = vec![0; pending.len()];
+                for (t, &c) in counts.iter().enumerate().rev() {
+                    chosen[t] = rest % c;
+                    rest /= c;
+                }
+                chosen
+            }
         }
     }
 
@@ -390,17 +415,21 @@ mod tests {
         #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
 
         /// Skipping candidates whose position part misses the bar picks the
-        /// winner of the full scan, in 2D and 3D, with either estimate.
+        /// winner of the full scan (one, two or three pending modules), in
+        /// 2D and 3D, with either estimate.
         #[test]
         fn the_shortcut_picks_the_full_scans_winner(
             target in proptest::collection::vec(0usize..8, 6),
             held in proptest::collection::vec(proptest::option::of(0usize..8), 6),
             a in 0usize..6,
             b in 0usize..6,
+            c in proptest::option::of(0usize..6),
             l in prop_oneof![Just(0.0), Just(0.1), 0.0f64..2.0],
         ) {
             let (vgt, rps) = chains();
-            let pending = if a == b { vec![a] } else { vec![a.min(b), a.max(b)] };
+            let mut pending: Vec<usize> = [Some(a), Some(b), c].into_iter().flatten().collect();
+            pending.sort_unstable();
+            pending.dedup();
             let mut held = held;
             for &i in &pending {
                 held[i] = None;

@@ -3,6 +3,7 @@
 
 use dahm_core::{Columns, Status};
 use numpy::{PyReadonlyArray1, PyReadonlyArrayDyn};
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -31,8 +32,10 @@ fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_
 /// `targets[0]` in the caller's batch, for error messages. `progress`, if
 /// given, is called with the number of problems solved so far, about every
 /// 50 ms while the workers solve; an exception it raises stops the batch
-/// and is raised again. Ctrl-C is looked for as often (on the main thread)
-/// and stops every problem in flight.
+/// (no further problem starts) and is raised again. Python's signal
+/// handlers run as often (on the main thread): an exception from one, such
+/// as Ctrl-C's KeyboardInterrupt, stops the problems in flight too and is
+/// raised again.
 #[pyfunction]
 #[pyo3(signature = (m, targets, obstacles, options, seeds, threads, first=0, progress=None))]
 #[allow(clippy::too_many_arguments)]
@@ -54,17 +57,23 @@ fn solve_batch<'py>(
     let mut failure = None;
     let mut watch = |done: usize| {
         Python::attach(|py| {
-            if py.check_signals().is_err() {
-                // Ctrl-C (raised again as KeyboardInterrupt): stop the running problems too.
-                dahm_core::interrupt::request();
-                return false;
-            }
-            match progress.as_ref().map(|p| p.call1(py, (done,))) {
-                Some(Err(e)) => {
+            // Python's signal handlers (Ctrl-C raises KeyboardInterrupt), then the callback.
+            let signalled = py.check_signals();
+            let stop_all = signalled.is_err();
+            let outcome = signalled.and_then(|()| match &progress {
+                Some(p) => p.call1(py, (done,)).map(drop),
+                None => Ok(()),
+            });
+            match outcome {
+                Ok(()) => true,
+                Err(e) => {
+                    if stop_all || e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                        // The problems in flight stop too, not only the ones not yet started.
+                        dahm_core::interrupt::request();
+                    }
                     failure = Some(e);
                     false
                 }
-                _ => true,
             }
         })
     };
