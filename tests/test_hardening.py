@@ -81,27 +81,12 @@ def test_real_targets_growth_is_bounded():
     assert time.perf_counter() - start < 60  # generous: the machine may be loaded
 
 
-@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-@pytest.mark.parametrize(
-    "long_call",
-    [
-        "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
-        "dahm.real_targets(m, grid, 10**6, 1)",
-    ],
-)
-def test_ctrl_c_stops_a_long_solve(long_call):
-    code = textwrap.dedent(
+def interrupted_within(setup: str, long_call: str) -> float:
+    """Runs ``setup`` then ``long_call`` in a child Python, sends SIGINT 0.5 s
+    into the call and returns the seconds until the child, having caught
+    KeyboardInterrupt from the call, exits."""
+    code = textwrap.dedent(setup) + textwrap.dedent(
         """
-        import sys, numpy as np, dahm
-        m = dahm.Manipulator.vgt(20)
-        grid = dahm.ObstacleGrid.s_field()
-        frames, _ = dahm.real_targets(m, grid, 40, 202)
-        # A run that cycles: the paper method on a problem that hits the loop limit.
-        for k, t in enumerate(frames):
-            if dahm.solve(m, t, grid, seed=k, max_loops=300).status == "loop-limit":
-                break
-        else:
-            sys.exit(3)
         print("ready", flush=True)
         try:
             LONG_CALL
@@ -116,36 +101,44 @@ def test_ctrl_c_stops_a_long_solve(long_call):
     time.sleep(0.5)
     sent = time.perf_counter()
     p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
+    out, _ = p.communicate(timeout=120)
     assert p.returncode == 0 and "interrupted" in out
-    assert time.perf_counter() - sent < 10
+    return time.perf_counter() - sent
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+@pytest.mark.parametrize(
+    "long_call",
+    [
+        "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
+        "dahm.real_targets(m, grid, 10**6, 1)",
+    ],
+)
+def test_ctrl_c_stops_a_long_solve(long_call):
+    setup = """
+        import sys, numpy as np, dahm
+        m = dahm.Manipulator.vgt(20)
+        grid = dahm.ObstacleGrid.s_field()
+        frames, _ = dahm.real_targets(m, grid, 40, 202)
+        # A run that cycles: the paper method on a problem that hits the loop limit.
+        for k, t in enumerate(frames):
+            if dahm.solve(m, t, grid, seed=k, max_loops=300).status == "loop-limit":
+                break
+        else:
+            sys.exit(3)
+        """
+    assert interrupted_within(setup, long_call) < 10
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_ctrl_c_stops_building_a_fine_scene():
     # 300 balls on a 512³ grid take ~15 s to rasterise (40 take 2 s here):
     # an answer within 5 s means the work stopped, not that it ended.
-    code = textwrap.dedent(
-        """
+    setup = """
         import sys, dahm
         balls = [dahm.Ball(0.2, [0.002 * i - 0.3, 0, 0]) for i in range(300)]
-        print("ready", flush=True)
-        try:
-            dahm.Obstacles(balls, n=512, half_size=1.0)
-        except KeyboardInterrupt:
-            print("interrupted", flush=True)
-            sys.exit(0)
-        sys.exit(4)
         """
-    )
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "ready"
-    time.sleep(0.5)
-    sent = time.perf_counter()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=120)
-    assert p.returncode == 0 and "interrupted" in out
-    assert time.perf_counter() - sent < 5
+    assert interrupted_within(setup, "dahm.Obstacles(balls, n=512, half_size=1.0)") < 5
 
 
 def test_a_grid_smaller_than_the_reach_warns():
