@@ -11,7 +11,7 @@ import operator
 import sys
 import time
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -215,11 +215,12 @@ def solve_batch(
 
     start = time.perf_counter()
     out = _Columns(k, m.n_modules, opts)
+    job = _Job(m, frames, obstacles, opts, seeds, threads, chunk_size)
     try:
         if executor is None:
-            _run_local(m, frames, obstacles, opts, seeds, threads, chunk_size, out, bar)
+            _run_local(job, out, bar)
         else:
-            _run_executor(executor, m, frames, obstacles, opts, seeds, threads, chunk_size, out, bar)
+            _run_executor(executor, job, out, bar)
     finally:
         if bar is not None:
             bar.close()
@@ -343,27 +344,35 @@ class _Columns:
                 column[first : first + n] = chunk[name]
 
 
-def _run_local(
-    m: Manipulator,
-    frames: npt.NDArray[np.float64],
-    obstacles: Any,
-    opts: dict[str, Any],
-    seeds: npt.NDArray[np.uint64],
-    threads: int,
-    chunk_size: int | None,
-    out: _Columns,
-    bar: Any,
-) -> None:
+class _Job(NamedTuple):
+    """What `solve_batch` checked, shared by its local and executor runners."""
+
+    m: Manipulator
+    frames: npt.NDArray[np.float64]
+    obstacles: Any
+    opts: dict[str, Any]
+    seeds: npt.NDArray[np.uint64]
+    threads: int
+    chunk_size: int | None
+
+    def chunk(
+        self, first: int, last: int
+    ) -> tuple[Manipulator, npt.NDArray[np.float64], Any, dict[str, Any], npt.NDArray[np.uint64], int, int]:
+        """The arguments of `solve_chunk` for targets ``first … last - 1``."""
+        return (self.m, self.frames[first:last], self.obstacles, self.opts, self.seeds[first:last], self.threads, first)
+
+
+def _run_local(job: _Job, out: _Columns, bar: Any) -> None:
     """Chunks in turn on this machine, each one core call with the GIL
     released; the core hands back progress and looks for Ctrl-C meanwhile."""
-    k = len(frames)
-    size = chunk_size or MAX_CHUNK
+    k = len(job.frames)
+    size = job.chunk_size or MAX_CHUNK
     for first in range(0, k, size):
         last = min(k, first + size)
         progress = None if bar is None else _Progress(bar, first)
-        out.put(first, solve_chunk(m, frames[first:last], obstacles, opts, seeds[first:last], threads, first, progress))
-        if bar is not None:
-            bar.update(last - bar.n)
+        out.put(first, solve_chunk(*job.chunk(first, last), progress))
+        if progress is not None:
+            progress(last - first)
 
 
 class _Progress:
@@ -383,28 +392,17 @@ def executor_chunk_size(k: int) -> int:
     return min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
 
 
-def _run_executor(
-    executor: concurrent.futures.Executor,
-    m: Manipulator,
-    frames: npt.NDArray[np.float64],
-    obstacles: Any,
-    opts: dict[str, Any],
-    seeds: npt.NDArray[np.uint64],
-    threads: int,
-    chunk_size: int | None,
-    out: _Columns,
-    bar: Any,
-) -> None:
+def _run_executor(executor: concurrent.futures.Executor, job: _Job, out: _Columns, bar: Any) -> None:
     """Every chunk submitted at once; answers placed by their first index
     as they come back. On any error or interrupt the pending chunks are
     cancelled."""
-    k = len(frames)
-    size = chunk_size or executor_chunk_size(k)
+    k = len(job.frames)
+    size = job.chunk_size or executor_chunk_size(k)
     futures: dict[concurrent.futures.Future[dict[str, Any]], int] = {}
     try:
         for first in range(0, k, size):
             last = min(k, first + size)
-            f = executor.submit(solve_chunk, m, frames[first:last], obstacles, opts, seeds[first:last], threads, first)
+            f = executor.submit(solve_chunk, *job.chunk(first, last))
             futures[f] = first
         for f in concurrent.futures.as_completed(futures):
             chunk = f.result()
