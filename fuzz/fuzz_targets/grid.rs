@@ -3,7 +3,7 @@
 //! and the paper method use, never a panic.
 #![no_main]
 
-use dahm_core::any::{AnyGrid, AnyManipulator, AnyModule};
+use dahm_core::flat::{AnyGrid, AnyManipulator, AnyModule};
 use dahm_core::Options;
 use libfuzzer_sys::fuzz_target;
 

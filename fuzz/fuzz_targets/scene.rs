@@ -4,7 +4,7 @@
 //! use, never a panic.
 #![no_main]
 
-use dahm_core::any::{AnyManipulator, AnyModule};
+use dahm_core::flat::{AnyManipulator, AnyModule};
 use dahm_core::scene::{AnyScene, Collision, FlatShape};
 use dahm_core::Options;
 use libfuzzer_sys::fuzz_target;

@@ -3,7 +3,7 @@
 //! the multi-module method solve with, never a panic.
 #![no_main]
 
-use dahm_core::any::{AnyManipulator, AnyModule};
+use dahm_core::flat::{AnyManipulator, AnyModule};
 use dahm_core::{Method, Options};
 use libfuzzer_sys::fuzz_target;
 

@@ -4,10 +4,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use dahm_core::refine::TailTable;
-use dahm_core::{
-    ik::Search, real_targets, solve, Frame, Manipulator, MeanMode, Method, Module, ObstacleGrid, Options, SplitMix64,
-};
+use dahm_core::bench::{Search, TailTable};
+use dahm_core::{real_targets, solve, Frame, Manipulator, MeanMode, Method, Module, ObstacleGrid, Options, SplitMix64};
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
 

@@ -11,10 +11,10 @@
 
 use crate::error::{invalid, Result};
 use crate::frame::{rotation_angle, Frame, Metric, Vector};
-use crate::ik::TIE;
+use crate::least::TIE;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
-use crate::solver::{Outcome, Status, Trace};
+use crate::problem::{Outcome, Status, Trace};
 
 /// The most configurations (the product of the modules' configuration
 /// counts) the method accepts: 2^24, eight modules of eight configurations.

@@ -2,42 +2,60 @@
 //! manipulators (DAHMs), after "A new obstacle avoidance method for
 //! discretely actuated hyper-redundant manipulators".
 //!
-//! Everything is generic over the dimension `D` (2 or 3); [`any`] erases it
-//! for callers that learn the dimension at run time (the Python bindings).
+//! Everything is generic over the dimension `D` (2 or 3); [`flat`] erases it
+//! for callers that learn the dimension at run time (the Python bindings and
+//! the fuzz targets), with flat row-major arrays in and out.
+//!
+//! The files depend in one direction, each only on those before it: frames
+//! ([`frame`]), modules, the manipulator, obstacles (the grid and scenes of
+//! shapes), the searches (the tie rule, inverse kinematics, escaping), the
+//! methods (the paper's loop, refine, exhaustive, real targets), one solve,
+//! batches, and the flat layer.
 
+#![warn(missing_docs)]
 // `!(a <= b)` is meant: it is also true when a comparison meets a NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod advice;
-pub mod any;
-pub mod batch;
-mod collision;
+mod advice;
+mod batch;
 pub mod error;
-mod escaping;
-pub mod exhaustive;
-pub mod fields;
+mod exhaustive;
+pub mod flat;
 pub mod frame;
-pub mod grid;
-pub mod ik;
+mod grid;
 pub mod interrupt;
-pub mod manipulator;
-pub mod module;
-pub mod obstacle;
-pub mod refine;
-pub mod rng;
-pub mod rps;
+mod least;
+mod manipulator;
+mod module;
+mod obstacle;
+mod paper;
+mod problem;
+mod refine;
+mod rng;
 pub mod scene;
-pub mod solver;
-pub mod targets;
-pub mod vgt;
+mod search;
+mod solve;
+mod targets;
 
-pub use batch::{solve_batch, Columns};
+pub use batch::{solve_batch, Columns, WATCH_EVERY};
 pub use error::{Error, Result};
+pub use exhaustive::MAX_CONFIGURATIONS;
 pub use frame::{polar, rotation_angle, Frame, Metric};
-pub use grid::ObstacleGrid;
+pub use grid::{ObstacleGrid, MAX_CELLS};
+pub use least::TIE;
 pub use manipulator::{Manipulator, MeanMode};
 pub use module::Module;
 pub use obstacle::Obstacles;
+pub use problem::{Method, Options, Solution, Status, Step, StepKind};
+pub use refine::{DEFAULT_BUDGET, DEFAULT_RESTARTS, RESTART_STRIDE};
 pub use rng::SplitMix64;
-pub use solver::{solve, Method, Options, Solution, Status, Step, StepKind};
-pub use targets::real_targets;
+pub use solve::solve;
+pub use targets::{real_targets, GROWTH_BUDGET};
+
+/// What the criterion benches measure below the public surface: the
+/// pending-pair search and the refine tail table. Not a stable API.
+#[doc(hidden)]
+pub mod bench {
+    pub use crate::refine::TailTable;
+    pub use crate::search::Search;
+}

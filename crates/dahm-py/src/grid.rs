@@ -1,6 +1,6 @@
 //! The obstacle grid.
 
-use dahm_core::any::AnyGrid;
+use dahm_core::flat::AnyGrid;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 

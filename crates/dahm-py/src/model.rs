@@ -1,7 +1,7 @@
 //! Modules and manipulators: their tables, forward kinematics, collision
 //! queries, real targets and batch evaluation.
 
-use dahm_core::any::{AnyManipulator, AnyModule};
+use dahm_core::flat::{AnyManipulator, AnyModule};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 

@@ -1,6 +1,6 @@
 //! Whatever Python passes as obstacles, as the core's solvers see it.
 
-use dahm_core::any::AnyObstacles;
+use dahm_core::flat::AnyObstacles;
 use dahm_core::scene::Collision;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

@@ -1,6 +1,6 @@
 //! Solve options in, typed solutions out.
 
-use dahm_core::any::{self, AnySolution};
+use dahm_core::flat::AnySolution;
 use dahm_core::{MeanMode, Method};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -141,5 +141,5 @@ type TraceColumns<'py> =
 /// The plain distance D of two rigid frames of dimension `dim`.
 #[pyfunction]
 pub fn distance(dim: usize, g1: PyReadonlyArrayDyn<'_, f64>, g2: PyReadonlyArrayDyn<'_, f64>, l: f64) -> PyResult<f64> {
-    any::distance(dim, &flat(&g1), &flat(&g2), l).map_err(err)
+    dahm_core::flat::distance(dim, &flat(&g1), &flat(&g2), l).map_err(err)
 }

@@ -16,15 +16,16 @@ mod tail;
 
 use crate::error::Result;
 use crate::frame::Frame;
-use crate::ik::TIE;
+use crate::least::TIE;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
+use crate::paper::paper_loop;
+use crate::problem::{Method, Options, Outcome, Status, Trace};
 use crate::rng::SplitMix64;
-use crate::solver::{self, Method, Options, Outcome, Status, Trace};
 
 use chain::{Budget, Chain};
 use moves::{Exhausted, Refiner};
-pub use tail::{TailTable, MAX_TAIL_ENTRIES};
+pub use tail::TailTable;
 
 /// The default budget of evaluations of one refine solve.
 pub const DEFAULT_BUDGET: u64 = 200_000;
@@ -229,7 +230,7 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     }
     let max_loops = opts.max_loops.min(((share - ik) / per_loop) as usize).max(1);
     let paper = Options { method: Method::Paper, max_loops, trace: false, tol: None, ..*opts };
-    let s = solver::solve(m, target, obstacles, &paper)?;
+    let s = paper_loop(m, target, obstacles, &paper)?;
     budget.used += s.evaluations;
     Ok(Some((s.config, s.loops)))
 }

@@ -6,7 +6,7 @@
 use std::collections::BinaryHeap;
 
 use crate::frame::Frame;
-use crate::ik::TIE;
+use crate::least::TIE;
 use crate::obstacle::Obstacles;
 use crate::refine::chain::{left_divide, Budget, Chain};
 use crate::refine::kdtree::{Item, Miss};

@@ -1,7 +1,7 @@
 use super::*;
 use crate::grid::ObstacleGrid;
 use crate::module::Module;
-use crate::solver::solve;
+use crate::solve::solve;
 use crate::targets::real_targets;
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];

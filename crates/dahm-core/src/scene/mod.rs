@@ -3,16 +3,16 @@
 //! conservatively; and the exact collision of module bodies with them
 //! (docs/algorithm.md §13).
 
-mod any;
 mod bodies;
 mod exact;
+mod flat;
 mod geometry;
 mod mesh_file;
 mod raster;
 mod shape;
 
-pub use any::{AnyScene, Collision, FlatShape};
 pub use exact::Scene;
+pub use flat::{AnyScene, Collision, FlatShape};
 pub use geometry::{Geo, Geometry};
 pub use mesh_file::{load_mesh, MeshData};
 pub use raster::TOUCH;

@@ -4,6 +4,9 @@
 //! queries) up to 2^25 entries (256³), per 8³ block beyond, where a box query is
 //! O(1) in free space and scans its rows of bits otherwise.
 
+mod benchmark_fields;
+mod collision;
+
 use crate::error::{invalid, Result};
 use crate::frame::Vector;
 

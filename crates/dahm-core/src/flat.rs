@@ -9,7 +9,8 @@ use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
 use crate::module::Module;
 use crate::obstacle::Obstacles;
-use crate::solver::{self, Options, Solution};
+use crate::problem::{Options, Solution};
+use crate::solve::solve;
 use crate::targets;
 
 #[derive(Debug, Clone)]
@@ -185,7 +186,7 @@ fn solve_d<const D: usize>(
     opts: &Options,
 ) -> Result<AnySolution> {
     let target = Frame::<D>::from_homogeneous(target, "target")?;
-    Ok(solver::solve(m, &target, obstacles, opts)?.map_frames(|g| g.to_homogeneous()))
+    Ok(solve(m, &target, obstacles, opts)?.map_frames(|g| g.to_homogeneous()))
 }
 
 impl AnyManipulator {

@@ -2,7 +2,9 @@
 //! first collision module stops colliding, keeping the end near the target.
 
 use crate::frame::Frame;
-use crate::ik::{Least, Search};
+use crate::least::Least;
+
+use super::Search;
 use crate::obstacle::Obstacles;
 
 impl<const D: usize> Search<'_, D> {

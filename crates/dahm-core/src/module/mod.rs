@@ -1,6 +1,9 @@
 //! A module and its offline tables [3.1]: per configuration j the end frame
 //! g_j, the centre C_j, the radius R_j, and the module's mean frame [App. B].
 
+mod rps;
+mod vgt;
+
 use crate::error::{invalid, Result};
 use crate::frame::{polar, Frame, Rot, Vector};
 

@@ -1,8 +1,8 @@
 //! The scene with its dimension as a run-time value (for the bindings), and
 //! the collision mode a solve uses.
 
-use crate::any::AnyObstacles;
 use crate::error::{invalid, Result};
+use crate::flat::AnyObstacles;
 use crate::frame::{Frame, Vector};
 
 use super::exact::Scene;
@@ -129,10 +129,10 @@ impl AnyScene {
     }
 
     /// The conservative grid as a dimension-erased grid.
-    pub fn grid(&self) -> crate::any::AnyGrid {
+    pub fn grid(&self) -> crate::flat::AnyGrid {
         match self {
-            AnyScene::D2(s) => crate::any::AnyGrid::D2(s.grid().clone()),
-            AnyScene::D3(s) => crate::any::AnyGrid::D3(s.grid().clone()),
+            AnyScene::D2(s) => crate::flat::AnyGrid::D2(s.grid().clone()),
+            AnyScene::D3(s) => crate::flat::AnyGrid::D3(s.grid().clone()),
         }
     }
 
