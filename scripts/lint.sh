@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every static check CI runs, in one command (from anywhere in the checkout):
 #   bash scripts/lint.sh
+# (cargo fmt, clippy, rustdoc with warnings denied, the core's one-direction layering check, ruff, mypy)
 # Needs cargo with rustfmt and clippy, and ruff and mypy (pip install -e '.[dev]').
 # Runs them all, then exits non-zero if any failed, naming them.
 set -uo pipefail
@@ -14,6 +15,8 @@ check() {
 
 check cargo fmt --all --check
 check cargo clippy --workspace --all-targets --quiet -- -D warnings
+check env RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+check python3 scripts/check_layers.py
 check ruff check python tests
 check ruff format --check python tests
 check mypy

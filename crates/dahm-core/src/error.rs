@@ -17,6 +17,7 @@ pub enum Error {
     Interrupted,
 }
 
+/// The core's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Shorthand for an [`Error::Invalid`] with a formatted message.

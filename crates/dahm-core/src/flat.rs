@@ -13,21 +13,30 @@ use crate::problem::{Options, Solution};
 use crate::solve::solve;
 use crate::targets;
 
+/// A module of either dimension, shared (modules are immutable).
 #[derive(Debug, Clone)]
 pub enum AnyModule {
+    /// In two dimensions.
     D2(Arc<Module<2>>),
+    /// In three dimensions.
     D3(Arc<Module<3>>),
 }
 
+/// A manipulator of either dimension.
 #[derive(Debug, Clone)]
 pub enum AnyManipulator {
+    /// In two dimensions.
     D2(Manipulator<2>),
+    /// In three dimensions.
     D3(Manipulator<3>),
 }
 
+/// An obstacle grid of either dimension.
 #[derive(Debug, Clone)]
 pub enum AnyGrid {
+    /// In two dimensions.
     D2(ObstacleGrid<2>),
+    /// In three dimensions.
     D3(ObstacleGrid<3>),
 }
 
@@ -47,11 +56,14 @@ macro_rules! each_dim {
 /// scene of shapes in one of its collision modes).
 #[derive(Clone, Copy)]
 pub enum AnyObstacles<'a> {
+    /// In two dimensions.
     D2(&'a dyn Obstacles<2>),
+    /// In three dimensions.
     D3(&'a dyn Obstacles<3>),
 }
 
 impl AnyObstacles<'_> {
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         match self {
             AnyObstacles::D2(_) => 2,
@@ -124,10 +136,12 @@ fn check_dim(dim: usize) -> Result<()> {
 }
 
 impl AnyModule {
+    /// A VGT module ([`Module::vgt`]).
     pub fn vgt(link: f64, ad: &[f64], ac: &[f64], bc: &[f64]) -> Result<Self> {
         Ok(AnyModule::D2(Arc::new(Module::vgt(link, ad, ac, bc)?)))
     }
 
+    /// A 3-RPS module ([`Module::rps`]).
     pub fn rps(a: f64, b: f64, legs: [&[f64]; 3]) -> Result<Self> {
         Ok(AnyModule::D3(Arc::new(Module::rps(a, b, legs)?)))
     }
@@ -142,15 +156,19 @@ impl AnyModule {
         })
     }
 
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         each_dim!(self, AnyModule, |m| m.dim())
     }
+    /// The number of configurations.
     pub fn n_configs(&self) -> usize {
         each_dim!(self, AnyModule, |m| m.n_configs())
     }
+    /// The end frames, J flat `(d+1)²` matrices.
     pub fn frames(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| flatten(m.frames().iter().copied()))
     }
+    /// The corner points of each configuration, flat.
     pub fn corners(&self) -> Vec<Vec<f64>> {
         each_dim!(self, AnyModule, |m| m
             .corners()
@@ -158,12 +176,15 @@ impl AnyModule {
             .map(|c| c.iter().flat_map(|p| p.iter().copied()).collect())
             .collect())
     }
+    /// The centres, J flat points.
     pub fn centers(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.centers().iter().flat_map(|p| p.iter().copied()).collect())
     }
+    /// The radii, one per configuration.
     pub fn radii(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.radii().to_vec())
     }
+    /// The module's mean frame, a flat matrix.
     pub fn mean_frame(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.mean_frame().to_homogeneous())
     }
@@ -190,6 +211,7 @@ fn solve_d<const D: usize>(
 }
 
 impl AnyManipulator {
+    /// A chain of modules, which must share one dimension.
     pub fn new(modules: &[AnyModule]) -> Result<Self> {
         let Some(first) = modules.first() else {
             return Err(invalid!("a manipulator needs at least one module"));
@@ -212,21 +234,26 @@ impl AnyManipulator {
         })
     }
 
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         match self {
             AnyManipulator::D2(_) => 2,
             AnyManipulator::D3(_) => 3,
         }
     }
+    /// N, the number of modules.
     pub fn n_modules(&self) -> usize {
         each_dim!(self, AnyManipulator, |m| m.n_modules())
     }
+    /// L_min ([`Manipulator::l_min`]).
     pub fn l_min(&self) -> f64 {
         each_dim!(self, AnyManipulator, |m| m.l_min())
     }
+    /// L_max ([`Manipulator::l_max`]).
     pub fn l_max(&self) -> f64 {
         each_dim!(self, AnyManipulator, |m| m.l_max())
     }
+    /// The modules, base first.
     pub fn modules(&self) -> Vec<AnyModule> {
         match self {
             AnyManipulator::D2(m) => m.modules().iter().cloned().map(AnyModule::D2).collect(),
@@ -238,14 +265,17 @@ impl AnyManipulator {
         each_dim!(self, AnyManipulator, |m| m.modules().iter().map(|x| x.n_configs()).collect())
     }
 
+    /// The end frame of a configuration (checked), a flat matrix.
     pub fn forward(&self, config: &[i64]) -> Result<Vec<f64>> {
         each_dim!(self, AnyManipulator, |m| Ok(m.forward(&config_of(m, config)?).to_homogeneous()))
     }
 
+    /// The base frame and each module's end frame, N + 1 flat matrices.
     pub fn module_frames(&self, config: &[i64]) -> Result<Vec<f64>> {
         each_dim!(self, AnyManipulator, |m| Ok(flatten(m.module_frames(&config_of(m, config)?))))
     }
 
+    /// Solves one problem ([`crate::solve()`]) for a flat target frame.
     pub fn solve(&self, target: &[f64], obstacles: Option<AnyObstacles<'_>>, opts: &Options) -> Result<AnySolution> {
         with_obstacles!(self, obstacles, |m, o| solve_d(m, o, target, opts))
     }
@@ -297,6 +327,7 @@ impl AnyManipulator {
         })
     }
 
+    /// The first colliding module of a configuration (checked), if any.
     pub fn first_collision(&self, obstacles: AnyObstacles<'_>, config: &[i64]) -> Result<Option<usize>> {
         match (self, obstacles) {
             (AnyManipulator::D2(m), AnyObstacles::D2(o)) => Ok(o.first_collision(m, &config_of(m, config)?)),
@@ -332,6 +363,7 @@ impl AnyGrid {
         })
     }
 
+    /// A benchmark field by name: "p", "s" or "empty".
     pub fn field(name: &str, dim: usize, n: usize, half_size: f64) -> Result<Self> {
         check_dim(dim)?;
         match (name, dim) {
@@ -345,18 +377,22 @@ impl AnyGrid {
         }
     }
 
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         match self {
             AnyGrid::D2(_) => 2,
             AnyGrid::D3(_) => 3,
         }
     }
+    /// The divisions per axis.
     pub fn n(&self) -> usize {
         each_dim!(self, AnyGrid, |g| g.n())
     }
+    /// h of the case space.
     pub fn half_size(&self) -> f64 {
         each_dim!(self, AnyGrid, |g| g.half_size())
     }
+    /// One bool per cell in C order.
     pub fn occupancy(&self) -> Vec<bool> {
         each_dim!(self, AnyGrid, |g| g.occupancy())
     }

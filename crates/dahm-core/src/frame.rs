@@ -5,7 +5,9 @@ use nalgebra::{Matrix2, Matrix3, SMatrix, SVector};
 
 use crate::error::{invalid, Result};
 
+/// A D×D matrix: a rotation block, or a general matrix in the mean-frame estimate.
 pub type Rot<const D: usize> = SMatrix<f64, D, D>;
+/// A point or translation of D coordinates.
 pub type Vector<const D: usize> = SVector<f64, D>;
 
 /// Up to this deviation from orthonormal (`max |RᵀR - I|`) a given frame is
@@ -24,11 +26,14 @@ pub const NEAR_RIGID_TOLERANCE: f64 = 1e-3;
 /// uses the same type with a general matrix `r`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Frame<const D: usize> {
+    /// The rotation block R.
     pub r: Rot<D>,
+    /// The translation b.
     pub b: Vector<D>,
 }
 
 impl<const D: usize> Frame<D> {
+    /// The identity frame (the manipulator's base).
     pub fn identity() -> Self {
         Frame { r: Rot::<D>::identity(), b: Vector::<D>::zeros() }
     }
@@ -125,15 +130,19 @@ pub fn determinant<const D: usize>(m: &Rot<D>) -> f64 {
 /// lengths by L_min to normalise them [2.4] (`s = 1` for the plain D).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metric {
+    /// L, the length that weights the angle.
     pub l: f64,
+    /// The factor applied to translations (1 / L_min for the normalised D).
     pub scale: f64,
 }
 
 impl Metric {
+    /// The distance D of [App. A] without normalisation.
     pub fn plain(l: f64) -> Self {
         Metric { l, scale: 1.0 }
     }
 
+    /// D between two frames: `sqrt(|b1-b2|²·s² + L²θ²)`, θ the rotation angle of R1ᵀR2.
     #[inline]
     pub fn distance<const D: usize>(&self, g1: &Frame<D>, g2: &Frame<D>) -> f64 {
         let t = self.position_squared(&g1.b, &g2.b);

@@ -12,9 +12,7 @@
 //! methods (the paper's loop, refine, exhaustive, real targets), one solve,
 //! batches, and the flat layer.
 
-#![warn(missing_docs)]
-// `!(a <= b)` is meant: it is also true when a comparison meets a NaN.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![forbid(unsafe_code)]
 
 mod advice;
 mod batch;

@@ -18,6 +18,7 @@ pub enum MeanMode {
 }
 
 impl MeanMode {
+    /// The mode of a name: "module-means" or "workspace-mean".
     pub fn parse(name: &str) -> Result<Self> {
         match name {
             "module-means" => Ok(MeanMode::ModuleMeans),
@@ -27,6 +28,7 @@ impl MeanMode {
     }
 }
 
+/// A chain of modules on a fixed base: the base frame is the identity, the end frame `g(1) ∘ … ∘ g(N)`.
 #[derive(Debug, Clone)]
 pub struct Manipulator<const D: usize> {
     modules: Vec<Arc<Module<D>>>,
@@ -37,6 +39,7 @@ pub struct Manipulator<const D: usize> {
 }
 
 impl<const D: usize> Manipulator<D> {
+    /// A chain of the given modules, base first; its reach and L_min are measured once.
     pub fn new(modules: Vec<Arc<Module<D>>>) -> Result<Self> {
         if modules.is_empty() {
             return Err(invalid!("a manipulator needs at least one module"));
@@ -59,15 +62,19 @@ impl<const D: usize> Manipulator<D> {
         Manipulator::new(vec![m; n])
     }
 
+    /// The modules, base first.
     pub fn modules(&self) -> &[Arc<Module<D>>] {
         &self.modules
     }
+    /// N, the number of modules.
     pub fn n_modules(&self) -> usize {
         self.modules.len()
     }
+    /// L_min: the distance from the base to the end origin with every module in configuration 0.
     pub fn l_min(&self) -> f64 {
         self.l_min
     }
+    /// L_max: the distance from the base to the end origin with every module in its last configuration.
     pub fn l_max(&self) -> f64 {
         self.l_max
     }

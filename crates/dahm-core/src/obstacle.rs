@@ -1,5 +1,5 @@
 //! The one obstacle abstraction the solvers see: whether a module placed in
-//! the chain collides, the first collision of a configuration [B], and the
+//! the chain collides, the first collision of a configuration [3.2 B], and the
 //! penalty that escaping's neighbours and the GA minimise [2.3].
 //!
 //! The voxel grid (the paper's module-area test) and a scene of exact shapes
@@ -26,7 +26,7 @@ pub trait Obstacles<const D: usize>: Sync {
         None
     }
 
-    /// The first colliding module from the base [B], if any.
+    /// The first colliding module from the base [3.2 B], if any.
     fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
         first_collision_from(self, m, config, 0, &Frame::identity())
     }

@@ -10,7 +10,7 @@ use crate::manipulator::MeanMode;
 pub enum Method {
     /// The Suthakorn method: modules chosen one by one from the base.
     Suthakorn,
-    /// The two-by-two searching method [A].
+    /// The two-by-two searching method [3.2 A].
     TwoByTwo,
     /// Two-by-two, then random pair iterations [D.3–D.5].
     Iteration,
@@ -69,13 +69,17 @@ impl Method {
 /// What a solve is asked to do; [`Options::default`] is the paper's setting.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
+    /// The method that solves the problem.
     pub method: Method,
     /// N_itr: iterations of the iteration method and of each reconfiguration.
     pub iterations: usize,
     /// W of escaping's E = D + W·COL.
     pub weight: f64,
+    /// The seed of the method's random draws (one SplitMix64 for the whole solve, docs/algorithm.md §5).
     pub seed: u64,
+    /// How undecided modules are estimated (docs/algorithm.md §3.5).
     pub mean: MeanMode,
+    /// The most passes of the loop before [`Status::LoopLimit`].
     pub max_loops: usize,
     /// L of the distance D.
     pub l: f64,
@@ -87,10 +91,10 @@ pub struct Options {
     /// and within both (length units, radians).
     pub tol: Option<(f64, f64)>,
     /// Evaluations [`Method::Refine`] may spend at most (None: its default,
-    /// [`crate::refine::DEFAULT_BUDGET`]); docs/algorithm.md §11.
+    /// [`crate::DEFAULT_BUDGET`]); docs/algorithm.md §11.
     pub budget: Option<u64>,
     /// Paper starts of [`Method::Refine`] (None: its default,
-    /// [`crate::refine::DEFAULT_RESTARTS`]).
+    /// [`crate::DEFAULT_RESTARTS`]).
     pub restarts: Option<usize>,
 }
 
@@ -170,6 +174,7 @@ impl Status {
         Status::ALL.iter().position(|&s| s == self).unwrap_or(0) as u8
     }
 
+    /// The name `dahm.solve` and the batch columns use.
     pub fn name(self) -> &'static str {
         match self {
             Status::Ok => "ok",
@@ -181,11 +186,16 @@ impl Status {
     }
 }
 
+/// The kind of a step of the paper's loop (the rows of Table 1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepKind {
+    /// Step 1: every module decided by inverse kinematics.
     InverseKinematics,
+    /// Step 2: the first module from the base that collides was looked for.
     FirstCollision,
+    /// Step 3: the posterior module re-chosen so that the first collision ends.
     Escaping,
+    /// Step 4: the anterior part re-chosen by iterations.
     Reconfiguration,
 }
 
@@ -199,6 +209,7 @@ impl StepKind {
         StepKind::ALL.iter().position(|&k| k == self).unwrap_or(0) as u8
     }
 
+    /// The name a trace step carries (`TraceStep.step` in Python).
     pub fn name(self) -> &'static str {
         match self {
             StepKind::InverseKinematics => "inverse-kinematics",
@@ -212,9 +223,13 @@ impl StepKind {
 /// One row of Table 1: a step and the configuration after it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Step {
+    /// What the step did.
     pub kind: StepKind,
+    /// The first collision module, where the step has one.
     pub m_col: Option<usize>,
+    /// The posterior module of an escaping step.
     pub m_pos: Option<usize>,
+    /// The configuration after the step.
     pub config: Vec<usize>,
 }
 
@@ -226,14 +241,17 @@ pub struct Trace {
 }
 
 impl Trace {
+    /// A trace that records steps only when `keep` is true.
     pub fn new(keep: bool) -> Self {
         Trace { keep, steps: Vec::new() }
     }
+    /// Records one step (nothing unless the trace keeps steps).
     pub fn record(&mut self, kind: StepKind, m_col: Option<usize>, m_pos: Option<usize>, config: &[usize]) {
         if self.keep {
             self.steps.push(Step { kind, m_col, m_pos, config: config.to_vec() });
         }
     }
+    /// The recorded steps, in order.
     pub fn into_steps(self) -> Vec<Step> {
         self.steps
     }
@@ -242,18 +260,25 @@ impl Trace {
 /// What a method found, before the answer is measured.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// The configuration found.
     pub config: Vec<usize>,
+    /// How the method ended (before the answer is checked against the obstacles).
     pub status: Status,
+    /// Passes of "finding the first collision", the first included.
     pub loops: usize,
+    /// Candidate end frames (or configurations) the method evaluated.
     pub evaluations: u64,
+    /// The steps, when kept.
     pub trace: Trace,
 }
 
-/// An answer; `G` is how the end frame is held (a [`Frame`] in the core, a
+/// An answer; `G` is how the end frame is held (a [`crate::Frame`] in the core, a
 /// flat matrix in the dimension-erased API).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution<G> {
+    /// One configuration index per module, 0-based.
     pub config: Vec<usize>,
+    /// The end frame of the configuration.
     pub end_frame: G,
     /// The target the method steered to: the given one, or its projection
     /// onto the nearest rigid transform when it was only near-rigid.
@@ -264,17 +289,21 @@ pub struct Solution<G> {
     pub position_error: f64,
     /// Rotation angle between the end and target frames, in radians.
     pub angle_error: f64,
+    /// Whether no module collides with the obstacles (true without obstacles).
     pub collision_free: bool,
     /// With a tolerance: collision-free and within it; None without one.
     pub reached: Option<bool>,
+    /// How the solve ended; [`Status::Ok`] only for a collision-free answer.
     pub status: Status,
     /// Passes of "finding the first collision", the first included.
     pub loops: usize,
     /// Candidate end frames (or configurations) the method evaluated.
     pub evaluations: u64,
+    /// The time the solve took, in seconds.
     pub online_seconds: f64,
+    /// The steps of the paper's loop, when kept (empty otherwise).
     pub trace: Vec<Step>,
-    /// What is suspicious about the problem ([`crate::advice::advice`]).
+    /// What is suspicious about the problem (docs/algorithm.md §15.3).
     pub warnings: Vec<String>,
 }
 

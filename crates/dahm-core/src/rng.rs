@@ -1,15 +1,18 @@
 //! SplitMix64 and the draws of docs/algorithm.md §5, shared bit for bit with the reference.
 
+/// The SplitMix64 generator of docs/algorithm.md §5.1; one drives a whole solve.
 #[derive(Debug, Clone)]
 pub struct SplitMix64 {
     state: u64,
 }
 
 impl SplitMix64 {
+    /// A generator whose state starts at `seed`.
     pub fn new(seed: u64) -> Self {
         SplitMix64 { state: seed }
     }
 
+    /// The next 64 random bits (one draw).
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;

@@ -30,13 +30,19 @@ pub struct Columns {
     pub configs: Vec<usize>,
     /// D of each end frame to its target, lengths normalised.
     pub errors: Vec<f64>,
+    /// Distance between each end origin and its target's, in length units.
     pub position_errors: Vec<f64>,
+    /// Rotation angle between each end frame and its target, in radians.
     pub angle_errors: Vec<f64>,
+    /// Whether each answer is collision-free.
     pub collision_free: Vec<bool>,
     /// With a tolerance, `reached` of each answer; empty without one.
     pub reached: Vec<bool>,
+    /// How each solve ended.
     pub statuses: Vec<Status>,
+    /// Passes of "finding the first collision" of each solve.
     pub loops: Vec<usize>,
+    /// Candidates each solve evaluated.
     pub evaluations: Vec<u64>,
     /// Each problem's own solve time (not the batch's wall time).
     pub online_seconds: Vec<f64>,

@@ -52,16 +52,19 @@ fn extrude<const D: usize>(occ2: Vec<bool>, n: usize) -> Vec<bool> {
 }
 
 impl<const D: usize> ObstacleGrid<D> {
+    /// The paper's P-field [4.1]: plus shapes every 10 cells (an easy field); in 3D extruded along x. Needs an even n >= 32.
     pub fn p_field(n: usize, half_size: f64) -> Result<Self> {
         check_n::<D>(n)?;
         ObstacleGrid::new(extrude::<D>(p_field_2d(n), n), n, half_size)
     }
 
+    /// The paper's S-field [4.1]: a square fence around the base, open at its corners (a hard field); in 3D extruded along x. Needs an even n >= 32.
     pub fn s_field(n: usize, half_size: f64) -> Result<Self> {
         check_n::<D>(n)?;
         ObstacleGrid::new(extrude::<D>(s_field_2d(n), n), n, half_size)
     }
 
+    /// A grid of `n` cells per axis with no occupied cell.
     pub fn empty(n: usize, half_size: f64) -> Result<Self> {
         ObstacleGrid::new(vec![false; cell_count::<D>(n)?], n, half_size)
     }

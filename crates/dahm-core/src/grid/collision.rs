@@ -22,7 +22,7 @@ impl<const D: usize> ObstacleGrid<D> {
         self.module_area(base, module, j).is_some_and(|a| self.any_occupied_in(&a))
     }
 
-    /// The first colliding module from the base [B], if any.
+    /// The first colliding module from the base [3.2 B], if any.
     pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
         Obstacles::first_collision(self, m, config)
     }

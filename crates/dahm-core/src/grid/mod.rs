@@ -103,9 +103,11 @@ impl<const D: usize> ObstacleGrid<D> {
         Ok(grid)
     }
 
+    /// The divisions n per axis.
     pub fn n(&self) -> usize {
         self.n
     }
+    /// h of the case space `[-h, h]^D`.
     pub fn half_size(&self) -> f64 {
         self.half_size
     }
@@ -118,6 +120,7 @@ impl<const D: usize> ObstacleGrid<D> {
         let n = self.n;
         (0..n.pow(D as u32)).map(|i| self.bit(i / n, i % n)).collect()
     }
+    /// The number of occupied cells.
     pub fn n_occupied(&self) -> usize {
         self.occupied
     }

@@ -7,6 +7,7 @@ mod vgt;
 use crate::error::{invalid, Result};
 use crate::frame::{polar, Frame, Rot, Vector};
 
+/// One module: per configuration its end frame and corner points in its base frame, and the offline tables built from them.
 #[derive(Debug, Clone)]
 pub struct Module<const D: usize> {
     frames: Vec<Frame<D>>,
@@ -59,24 +60,31 @@ impl<const D: usize> Module<D> {
         Module::from_table(frames, corners)
     }
 
+    /// 2 or 3.
     pub fn dim(&self) -> usize {
         D
     }
+    /// The number of configurations J.
     pub fn n_configs(&self) -> usize {
         self.frames.len()
     }
+    /// The end frame g_j of each configuration, in the module's base frame.
     pub fn frames(&self) -> &[Frame<D>] {
         &self.frames
     }
+    /// The end frame g_j of configuration `j`.
     pub fn frame(&self, j: usize) -> &Frame<D> {
         &self.frames[j]
     }
+    /// The corner points of each configuration, in the module's base frame.
     pub fn corners(&self) -> &[Vec<Vector<D>>] {
         &self.corners
     }
+    /// The centre C_j = b_j / 2 of each configuration.
     pub fn centers(&self) -> &[Vector<D>] {
         &self.centers
     }
+    /// The radius R_j of each configuration: the largest distance from C_j to a corner.
     pub fn radii(&self) -> &[f64] {
         &self.radii
     }

@@ -49,7 +49,9 @@ pub struct FlatShape {
 
 /// A scene of either dimension.
 pub enum AnyScene {
+    /// In two dimensions.
     D2(Scene<2>),
+    /// In three dimensions.
     D3(Scene<3>),
 }
 

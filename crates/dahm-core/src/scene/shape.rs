@@ -9,6 +9,7 @@ use super::geometry::{Geo, Geometry};
 /// One obstacle as given: a kind and its pose in the world.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShapeSpec<const D: usize> {
+    /// What the shape is, in its local frame.
     pub kind: Kind<D>,
     /// Where the shape's local frame stands in the world.
     pub pose: Frame<D>,
@@ -18,17 +19,43 @@ pub struct ShapeSpec<const D: usize> {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Kind<const D: usize> {
     /// A box `[-half, half]`.
-    Box { half: Vector<D> },
+    Box {
+        /// The half side lengths, all positive.
+        half: Vector<D>,
+    },
     /// The points within `radius` of `center`.
-    Ball { center: Vector<D>, radius: f64 },
+    Ball {
+        /// The centre.
+        center: Vector<D>,
+        /// The radius, positive.
+        radius: f64,
+    },
     /// The points within `radius` of the segment `a`–`b`.
-    Capsule { a: Vector<D>, b: Vector<D>, radius: f64 },
+    Capsule {
+        /// One end of the segment.
+        a: Vector<D>,
+        /// The other end of the segment.
+        b: Vector<D>,
+        /// The radius, positive.
+        radius: f64,
+    },
     /// The convex hull of the points.
-    ConvexHull { points: Vec<Vector<D>> },
+    ConvexHull {
+        /// At least D + 1 points not all on one line (plane).
+        points: Vec<Vector<D>>,
+    },
     /// A simple polygon, possibly non-convex (2D).
-    Polygon { points: Vec<Vector<D>> },
+    Polygon {
+        /// The corners in order around the polygon, either direction.
+        points: Vec<Vector<D>>,
+    },
     /// A closed triangle mesh (3D); the solid it encloses is the obstacle.
-    Mesh { vertices: Vec<Vector<D>>, triangles: Vec<[u32; 3]> },
+    Mesh {
+        /// The vertices.
+        vertices: Vec<Vector<D>>,
+        /// Three vertex indices per triangle.
+        triangles: Vec<[u32; 3]>,
+    },
 }
 
 /// How a solid answers "does it meet this convex body?".

@@ -21,10 +21,15 @@ pub const MAX_SET_CANDIDATES: usize = 1 << 26;
 /// The state of a solve: which modules are decided and in which
 /// configuration, and what they are steered towards.
 pub struct Search<'a, const D: usize> {
+    /// The manipulator.
     pub m: &'a Manipulator<D>,
+    /// The target frame the searches steer to.
     pub target: Frame<D>,
+    /// The normalised distance D.
     pub metric: Metric,
+    /// How undecided modules are estimated.
     pub mean: MeanMode,
+    /// Per module: its configuration once decided, None while undecided.
     pub state: Vec<Option<usize>>,
     /// Scratch for the suffix products `g_k ∘ S` of a pair search.
     suffixes: Vec<Frame<D>>,
@@ -33,6 +38,7 @@ pub struct Search<'a, const D: usize> {
 }
 
 impl<'a, const D: usize> Search<'a, D> {
+    /// A search with every module undecided.
     pub fn new(m: &'a Manipulator<D>, target: Frame<D>, metric: Metric, mean: MeanMode) -> Self {
         Search { m, target, metric, mean, state: vec![None; m.n_modules()], suffixes: Vec::new(), evaluations: 0 }
     }
@@ -42,6 +48,7 @@ impl<'a, const D: usize> Search<'a, D> {
         self.state.iter().map(|s| s.expect("every module is decided")).collect()
     }
 
+    /// Decides every module: module i in configuration `config[i]`.
     pub fn set_config(&mut self, config: &[usize]) {
         self.state = config.iter().map(|&j| Some(j)).collect();
     }
