@@ -25,11 +25,10 @@ pub fn advice<const D: usize, O: Obstacles<D> + ?Sized>(
     }
     let Some(obstacles) = obstacles else { return out };
     if let Some(h) = obstacles.extent() {
-        if h < m.l_max() * (1.0 - 1e-9) {
+        if h < reach * (1.0 - 1e-9) {
             out.push(format!(
                 "the obstacles' case space [-h, h] (h = {h:.4}) does not contain the manipulator's reach \
-                 (L_max = {:.4}): everything outside it counts as free",
-                m.l_max()
+                 (its reach bound is {reach:.4}): everything outside it counts as free"
             ));
         }
     }

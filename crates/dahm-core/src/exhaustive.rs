@@ -13,7 +13,7 @@ use crate::error::{invalid, Result};
 use crate::frame::{rotation_angle, Frame, Metric, Vector};
 use crate::least::TIE;
 use crate::manipulator::Manipulator;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Avoid, Obstacles};
 use crate::problem::{Outcome, Status, Trace};
 
 /// The most configurations (the product of the modules' configuration
@@ -131,9 +131,11 @@ struct BranchAndBound<'a, const D: usize, O: ?Sized> {
     m: &'a Manipulator<D>,
     target: Frame<D>,
     metric: Metric,
-    obstacles: Option<&'a O>,
+    avoid: Avoid<'a, D, O>,
     env: Vec<Envelope<D>>,
     config: Vec<usize>,
+    /// The base frame of each module of the prefix being expanded.
+    bases: Vec<Frame<D>>,
     /// Per depth, the children of the node being expanded (reused).
     scratch: Vec<Vec<Child<D>>>,
     best: Best,
@@ -163,6 +165,7 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> BranchAndBound<'_, D, O> {
     /// Expands the node of modules `0..i` decided, their product `prefix`.
     fn visit(&mut self, i: usize, prefix: &Frame<D>) -> Result<()> {
         crate::interrupt::check()?;
+        self.bases[i] = *prefix;
         let module = self.m.modules()[i].clone();
         let leaf = i + 1 == self.m.n_modules();
         let mut children = std::mem::take(&mut self.scratch[i]);
@@ -188,7 +191,8 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> BranchAndBound<'_, D, O> {
                 continue;
             }
             // The modules before i were checked on the way down.
-            if self.obstacles.is_some_and(|o| o.collides(prefix, &module, child.j)) {
+            let (bases, config) = (&self.bases, &self.config);
+            if self.avoid.module_collides(self.m, i, child.j, prefix, |k| (bases[k], config[k])) {
                 continue;
             }
             self.config[i] = child.j;
@@ -228,7 +232,7 @@ pub fn check_size<const D: usize>(m: &Manipulator<D>) -> Result<()> {
 fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     metric: Metric,
     nodes: &mut u64,
 ) -> Result<Option<Vec<usize>>> {
@@ -237,9 +241,10 @@ fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
         m,
         target: *target,
         metric,
-        obstacles,
+        avoid: *avoid,
         env: envelopes(m),
         config: vec![0; n],
+        bases: vec![Frame::identity(); n],
         scratch: vec![Vec::new(); n],
         best: Best::new(),
         nodes: 0,
@@ -251,22 +256,23 @@ fn optimum<const D: usize, O: Obstacles<D> + ?Sized>(
 
 /// The exact method: status Ok with the optimum; status Infeasible when no
 /// configuration is collision-free, the answer then being the optimum
-/// without obstacles. `evaluations` counts the nodes generated (a module in
+/// when nothing is avoided. `evaluations` counts the nodes generated (a module in
 /// one configuration after a prefix: one composition and one bound); the
 /// trace is empty (there are no steps of the paper's loop).
 pub fn exhaustive<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     metric: Metric,
 ) -> Result<Outcome> {
     check_size(m)?;
     let mut nodes = 0;
-    let (config, status) = match optimum(m, target, obstacles, metric, &mut nodes)? {
+    let (config, status) = match optimum(m, target, avoid, metric, &mut nodes)? {
         Some(config) => (config, Status::Ok),
         None => {
-            // Without obstacles every configuration is free, so there is an optimum.
-            let free = optimum(m, target, None::<&O>, metric, &mut nodes)?.expect("an unobstructed optimum");
+            // Avoiding nothing, every configuration is free, so there is an optimum.
+            let nothing = Avoid::<D, O>::new(None, false);
+            let free = optimum(m, target, &nothing, metric, &mut nodes)?.expect("an unobstructed optimum");
             (free, Status::Infeasible)
         }
     };
@@ -291,6 +297,7 @@ mod tests {
         m: &Manipulator<D>,
         t: &Frame<D>,
         o: Option<&ObstacleGrid<D>>,
+        itself: bool,
     ) -> Option<Vec<usize>> {
         let metric = m.metric(0.1);
         let counts: Vec<usize> = m.modules().iter().map(|x| x.n_configs()).collect();
@@ -305,6 +312,7 @@ mod tests {
                 c
             })
             .filter(|c| o.is_none_or(|g| g.first_collision(m, c).is_none()))
+            .filter(|c| !itself || m.self_collisions(c).is_empty())
             .map(|c| {
                 let d = metric.distance(&m.forward(&c), t);
                 (c, d)
@@ -332,7 +340,12 @@ mod tests {
 
     /// Checks exhaustive against brute force on random targets in each
     /// field; returns how many problems had a free optimum and how many none.
-    fn agrees<const D: usize>(m: &Manipulator<D>, grids: &[Option<ObstacleGrid<D>>], seed: u64) -> (usize, usize) {
+    fn agrees<const D: usize>(
+        m: &Manipulator<D>,
+        grids: &[Option<ObstacleGrid<D>>],
+        seed: u64,
+        itself: bool,
+    ) -> (usize, usize) {
         let mut rng = SplitMix64::new(seed);
         let mut seen = (0, 0);
         for g in grids {
@@ -340,8 +353,8 @@ mod tests {
                 // Random frames near the workspace: real targets moved a little.
                 let (mut t, _) = real_targets(m, None::<&ObstacleGrid<D>>, 1, rng.next_u64()).unwrap().remove(0);
                 t.b += Vector::<D>::from_fn(|_, _| (rng.below(2001) as f64 / 1000.0 - 1.0) * 0.05);
-                let want = brute_force(m, &t, g.as_ref());
-                let got = exhaustive(m, &t, g.as_ref(), m.metric(0.1)).unwrap();
+                let want = brute_force(m, &t, g.as_ref(), itself);
+                let got = exhaustive(m, &t, &Avoid::new(g.as_ref(), itself), m.metric(0.1)).unwrap();
                 match want {
                     Some(c) => {
                         assert_eq!((got.config, got.status), (c, Status::Ok));
@@ -366,7 +379,7 @@ mod tests {
             .into_iter()
             .chain((0..4).map(|k| Some(random_grid::<2>(16, h, 0.015 * (k + 1) as f64, &mut rng))))
             .collect();
-        let (free, none) = agrees(&m, &grids, 1);
+        let (free, none) = agrees(&m, &grids, 1, false);
         assert!(free >= 20 && none >= 1, "{free} problems with a free optimum, {none} without");
         let m = rps(3);
         let h = m.l_max();
@@ -374,8 +387,42 @@ mod tests {
             .into_iter()
             .chain((0..3).map(|k| Some(random_grid::<3>(8, h, [0.01, 0.03, 0.1][k], &mut rng))))
             .collect();
-        let (free, none) = agrees(&m, &grids, 2);
+        let (free, none) = agrees(&m, &grids, 2, false);
         assert!(free >= 15 && none >= 1, "{free} problems with a free optimum, {none} without");
+    }
+
+    /// A planar snake: a link of 0.05 turning by one of five angles, its
+    /// body the segment from its base to its tip. Six of them curl onto
+    /// themselves often.
+    fn snake(n: usize) -> Manipulator<2> {
+        let (frames, corners) = [-1.6f64, -0.8, 0.0, 0.8, 1.6]
+            .iter()
+            .map(|&q| {
+                let tip = Vector::<2>::new(-0.05 * q.sin(), 0.05 * q.cos());
+                let r = crate::frame::Rot::<2>::new(q.cos(), -q.sin(), q.sin(), q.cos());
+                (Frame { r, b: tip }, vec![Vector::<2>::zeros(), tip])
+            })
+            .unzip();
+        Manipulator::repeat(Module::from_table(frames, corners).unwrap(), n).unwrap()
+    }
+
+    #[test]
+    fn equals_brute_force_with_self_collision() {
+        let m = snake(6);
+        let mut rng = SplitMix64::new(8);
+        let grids = [None, Some(random_grid::<2>(16, m.l_max(), 0.03, &mut rng))];
+        let (free, _) = agrees(&m, &grids, 3, true);
+        assert!(free >= 10);
+        // The answers differ from those that ignore the chain itself somewhere.
+        let mut differ = 0;
+        for seed in 0..40 {
+            let (t, _) = real_targets(&m, None::<&ObstacleGrid<2>>, 1, seed).unwrap().remove(0);
+            let with = exhaustive(&m, &t, &Avoid::new(None::<&ObstacleGrid<2>>, true), m.metric(0.1)).unwrap();
+            let without = exhaustive(&m, &t, &Avoid::new(None::<&ObstacleGrid<2>>, false), m.metric(0.1)).unwrap();
+            assert!(m.self_collisions(&with.config).is_empty());
+            differ += usize::from(with.config != without.config);
+        }
+        assert!(differ > 0, "self-collision never mattered");
     }
 
     #[test]
@@ -398,15 +445,16 @@ mod tests {
         let m = rps(3);
         let grid = ObstacleGrid::<3>::new(vec![true; 8 * 8 * 8], 8, m.l_max()).unwrap();
         let t = m.forward(&[1, 2, 3]);
-        let out = exhaustive(&m, &t, Some(&grid), m.metric(0.1)).unwrap();
+        let out = exhaustive(&m, &t, &Avoid::new(Some(&grid), true), m.metric(0.1)).unwrap();
         assert_eq!(out.status, Status::Infeasible);
-        assert_eq!(out.config, brute_force(&m, &t, None).unwrap());
+        assert_eq!(out.config, brute_force(&m, &t, None, false).unwrap());
     }
 
     #[test]
     fn the_size_limit_is_refused() {
         let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 9).unwrap();
-        let err = exhaustive(&m, &m.forward(&[0; 9]), None::<&ObstacleGrid<2>>, m.metric(0.1)).unwrap_err();
+        let nothing = Avoid::new(None::<&ObstacleGrid<2>>, false);
+        let err = exhaustive(&m, &m.forward(&[0; 9]), &nothing, m.metric(0.1)).unwrap_err();
         assert!(err.to_string().contains("MAX_CONFIGURATIONS"), "{err}");
     }
 }

@@ -36,24 +36,64 @@ pub struct Manipulator<const D: usize> {
     l_max: f64,
     /// See [`Manipulator::reach`]; computed once (every solve's advice asks).
     reach: f64,
+    /// See [`Manipulator::self_gap`].
+    self_gap: usize,
 }
 
+/// The default [`Manipulator::self_gap`]: every pair of modules that are not
+/// neighbours is tested.
+pub const DEFAULT_SELF_GAP: usize = 2;
+
 impl<const D: usize> Manipulator<D> {
-    /// A chain of the given modules, base first; its reach and L_min are measured once.
+    /// A chain of the given modules, base first; its lengths (docs/algorithm.md
+    /// §3.2) are measured once. With every module built from actuators,
+    /// L_min and L_max are the paper's: the distance from the base to the
+    /// end origin with every actuator at its smallest (configuration 0) or
+    /// largest state (the last configuration). A chain that holds a table
+    /// module has no such configurations, so its L_min and L_max are the
+    /// sums over the modules of their shortest and longest end offsets
+    /// `min_j |b_j|`, `max_j |b_j|` (the length of the chain stretched
+    /// straight, whatever the order of the table's rows). For the paper's
+    /// modules the two rules agree.
     pub fn new(modules: Vec<Arc<Module<D>>>) -> Result<Self> {
         if modules.is_empty() {
             return Err(invalid!("a manipulator needs at least one module"));
         }
-        let reach = |pick: &dyn Fn(&Module<D>) -> usize| {
-            modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b.norm()
+        let offsets = |m: &Module<D>| m.frames().iter().map(|g| g.b.norm()).collect::<Vec<f64>>();
+        let (l_min, l_max) = if modules.iter().all(|m| m.has_actuators()) {
+            let length = |pick: &dyn Fn(&Module<D>) -> usize| {
+                modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b.norm()
+            };
+            (length(&|_| 0), length(&|m| m.n_configs() - 1))
+        } else {
+            let sum = |pick: fn(f64, f64) -> f64, start: f64| {
+                modules.iter().map(|m| offsets(m).into_iter().fold(start, pick)).sum::<f64>()
+            };
+            (sum(f64::min, f64::INFINITY), sum(f64::max, 0.0))
         };
-        let l_min = reach(&|_| 0);
-        let l_max = reach(&|m| m.n_configs() - 1);
         if !(l_min > 0.0) {
-            return Err(invalid!("L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"));
+            return Err(invalid!(
+                "L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"
+            ));
         }
-        let reach = modules.iter().map(|m| m.frames().iter().map(|g| g.b.norm()).fold(0.0, f64::max)).sum();
-        Ok(Manipulator { modules, l_min, l_max, reach })
+        let reach = modules.iter().map(|m| offsets(m).into_iter().fold(0.0, f64::max)).sum();
+        Ok(Manipulator { modules, l_min, l_max, reach, self_gap: DEFAULT_SELF_GAP })
+    }
+
+    /// The same chain with pairs of modules at least `gap` apart tested for
+    /// self-collision (docs/algorithm.md §16): for modules whose
+    /// neighbours-but-one cannot meet. At least 2 (neighbours share a face).
+    pub fn with_self_gap(self, gap: usize) -> Result<Self> {
+        if gap < 2 {
+            return Err(invalid!("self_gap must be at least 2 (modules next to each other share a face), got {gap}"));
+        }
+        Ok(Manipulator { self_gap: gap, ..self })
+    }
+
+    /// The least distance, in modules, between two modules tested for
+    /// self-collision.
+    pub fn self_gap(&self) -> usize {
+        self.self_gap
     }
 
     /// `n` copies of one module (the paper's case studies).
@@ -70,17 +110,19 @@ impl<const D: usize> Manipulator<D> {
     pub fn n_modules(&self) -> usize {
         self.modules.len()
     }
-    /// L_min: the distance from the base to the end origin with every module in configuration 0.
+    /// L_min, the length that normalises distances (see [`Manipulator::new`]).
     pub fn l_min(&self) -> f64 {
         self.l_min
     }
-    /// L_max: the distance from the base to the end origin with every module in its last configuration.
+    /// L_max (see [`Manipulator::new`]).
     pub fn l_max(&self) -> f64 {
         self.l_max
     }
 
-    /// A bound on how far the end origin can get from the base: the sum over
-    /// the modules of their longest end-origin offset.
+    /// The reach bound: how far the end origin can get from the base, at
+    /// most. The sum over the modules of their longest end offset
+    /// `max_j |b_j|` (by the triangle inequality); exact for the paper's
+    /// modules, whose longest configurations stretch the chain straight.
     pub fn reach(&self) -> f64 {
         self.reach
     }
@@ -170,6 +212,40 @@ mod tests {
         let rps = Manipulator::repeat(Module::rps(1.0 / 20.0, 1.0 / 20.0, [&S, &S, &S]).unwrap(), 20).unwrap();
         assert!((rps.l_min() - 1.0).abs() < 1e-12);
         assert!((rps.l_max() - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_table_copy_in_another_order_has_the_same_lengths() {
+        let vgt = Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap();
+        let order = [5, 2, 7, 0, 3, 6, 1, 4];
+        let copy = Module::from_table(
+            order.iter().map(|&j| *vgt.frame(j)).collect(),
+            order.iter().map(|&j| vgt.corners()[j].clone()).collect(),
+        )
+        .unwrap();
+        assert!(!copy.has_actuators() && vgt.has_actuators());
+        let (a, b) = (Manipulator::repeat(vgt, 20).unwrap(), Manipulator::repeat(copy, 20).unwrap());
+        for (x, y) in [(a.l_min(), b.l_min()), (a.l_max(), b.l_max()), (a.reach(), b.reach())] {
+            assert!((x - y).abs() < 1e-12, "{x} vs {y}");
+        }
+        // The paper's modules: the reach bound is exact.
+        assert!((a.reach() - a.l_max()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_serial_arm_of_tables_is_as_long_as_its_links() {
+        // A link of 0.08 turning by ±0.5 rad: every configuration has the
+        // same offset, and its first and last configurations curl the chain.
+        let (frames, corners) = [-0.5f64, 0.5]
+            .iter()
+            .map(|&q| {
+                let tip = crate::frame::Vector::<2>::new(-0.08 * q.sin(), 0.08 * q.cos());
+                let r = crate::frame::Rot::<2>::new(q.cos(), -q.sin(), q.sin(), q.cos());
+                (Frame { r, b: tip }, vec![crate::frame::Vector::<2>::zeros(), tip])
+            })
+            .unzip();
+        let m = Manipulator::repeat(Module::from_table(frames, corners).unwrap(), 15).unwrap();
+        assert!((m.l_min() - 1.2).abs() < 1e-12 && (m.l_max() - 1.2).abs() < 1e-12 && (m.reach() - 1.2).abs() < 1e-12);
     }
 
     #[test]

@@ -50,3 +50,78 @@ pub fn first_collision_from<const D: usize, O: Obstacles<D> + ?Sized>(
     }
     None
 }
+
+/// What a configuration must not touch: the obstacles, if any, and, when
+/// `itself` is set, its own modules (docs/algorithm.md §16). The methods
+/// test collisions only through it, so that "collides" means the same in
+/// every step of every method.
+pub struct Avoid<'a, const D: usize, O: ?Sized> {
+    /// The obstacles, or None.
+    pub obstacles: Option<&'a O>,
+    /// Whether a module that meets an earlier module (at least the
+    /// manipulator's `self_gap` before it) collides.
+    pub itself: bool,
+}
+
+// Not derived: that would ask `O: Clone`, and only the reference is copied.
+impl<const D: usize, O: ?Sized> Clone for Avoid<'_, D, O> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<const D: usize, O: ?Sized> Copy for Avoid<'_, D, O> {}
+
+impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Avoid<'a, D, O> {
+    /// The obstacles, and the manipulator itself when `itself` is set.
+    pub fn new(obstacles: Option<&'a O>, itself: bool) -> Self {
+        Avoid { obstacles, itself }
+    }
+
+    /// Whether anything is to be avoided.
+    #[inline]
+    pub fn any(&self) -> bool {
+        self.obstacles.is_some() || self.itself
+    }
+
+    /// Whether module `i` in configuration `j`, its base frame at `base`,
+    /// collides: it meets an obstacle or (with `itself`) a module `k <= i -
+    /// self_gap` whose base frame and configuration are `earlier(k)`.
+    #[inline]
+    pub fn module_collides(
+        &self,
+        m: &Manipulator<D>,
+        i: usize,
+        j: usize,
+        base: &Frame<D>,
+        earlier: impl Fn(usize) -> (Frame<D>, usize),
+    ) -> bool {
+        self.obstacles.is_some_and(|o| o.collides(base, &m.modules()[i], j))
+            || (self.itself && m.meets_earlier(i, j, base, earlier).is_some())
+    }
+
+    /// The first colliding module from the base: the first that meets an
+    /// obstacle or (with `itself`) an earlier module.
+    pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
+        let obstacle = self.obstacles.and_then(|o| o.first_collision(m, config));
+        // Modules after the first obstacle collision cannot come first.
+        let itself = if self.itself && obstacle != Some(0) { m.first_self_collision(config) } else { None };
+        match (obstacle, itself) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Whether no module collides.
+    pub fn is_free(&self, m: &Manipulator<D>, config: &[usize]) -> bool {
+        self.first_collision(m, config).is_none()
+    }
+
+    /// How much a configuration collides: the obstacles' penalty, plus (with
+    /// `itself`) one for each pair of modules that meet; 0 exactly when no
+    /// module collides.
+    pub fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64 {
+        let obstacles = self.obstacles.map_or(0.0, |o| o.penalty(m, config));
+        let itself = if self.itself { m.self_collisions(config).len() as f64 } else { 0.0 };
+        obstacles + itself
+    }
+}

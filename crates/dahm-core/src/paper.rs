@@ -6,7 +6,7 @@
 use crate::error::Result;
 use crate::frame::Frame;
 use crate::manipulator::Manipulator;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Avoid, Obstacles};
 use crate::problem::{Method, Options, Outcome, Status, StepKind, Trace};
 use crate::rng::SplitMix64;
 use crate::search::Search;
@@ -18,7 +18,7 @@ use crate::search::Search;
 pub(crate) fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     opts: &Options,
 ) -> Result<Outcome> {
     let mut rng = SplitMix64::new(opts.seed);
@@ -35,9 +35,9 @@ pub(crate) fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
             crate::interrupt::check()?;
             loops += 1;
             let config = search.config();
-            let m_col = obstacles.and_then(|o| o.first_collision(m, &config));
+            let m_col = avoid.first_collision(m, &config);
             trace.record(StepKind::FirstCollision, m_col, None, &config);
-            let (Some(m_col), Some(obstacles)) = (m_col, obstacles) else { break };
+            let Some(m_col) = m_col else { break };
             if loops == opts.max_loops {
                 status = Status::LoopLimit;
                 break;
@@ -46,7 +46,7 @@ pub(crate) fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
                 status = Status::NoEscape;
                 break;
             };
-            search.escape(obstacles, m_col, m_pos, opts.weight);
+            search.escape(avoid, m_col, m_pos, opts.weight);
             trace.record(StepKind::Escaping, Some(m_col), Some(m_pos), &search.config());
             reconfigure(&mut search, &mut rng, m_col, opts.iterations, k)?;
             trace.record(StepKind::Reconfiguration, Some(m_col), None, &search.config());

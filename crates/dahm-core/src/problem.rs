@@ -57,6 +57,14 @@ impl Method {
         matches!(self, Method::Suthakorn | Method::TwoByTwo | Method::Iteration)
     }
 
+    /// Whether the method avoids the chain's collision with itself unless
+    /// told otherwise: the methods beyond the paper do; the paper's method
+    /// and inverse kinematics keep the paper's setting (they do not), so that
+    /// their answers stay the paper's configuration for configuration.
+    pub fn avoids_itself_by_default(self) -> bool {
+        !(self.ik_only() || self == Method::Paper)
+    }
+
     /// The method of a name.
     pub fn parse(name: &str) -> Result<Self> {
         Method::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
@@ -96,6 +104,10 @@ pub struct Options {
     /// Paper starts of [`Method::Refine`] (None: its default,
     /// [`crate::DEFAULT_RESTARTS`]).
     pub restarts: Option<usize>,
+    /// Whether a module that meets another module of the chain collides
+    /// (docs/algorithm.md §16); None: the method's default
+    /// ([`Method::avoids_itself_by_default`]).
+    pub self_collision: Option<bool>,
 }
 
 impl Default for Options {
@@ -113,11 +125,17 @@ impl Default for Options {
             tol: None,
             budget: None,
             restarts: None,
+            self_collision: None,
         }
     }
 }
 
 impl Options {
+    /// Whether the solve avoids the chain's collision with itself.
+    pub fn avoids_itself(&self) -> bool {
+        self.self_collision.unwrap_or_else(|| self.method.avoids_itself_by_default())
+    }
+
     /// Checks the options against a manipulator of `n_modules` modules.
     pub fn check(&self, n_modules: usize) -> Result<()> {
         if !(self.weight.is_finite() && self.weight >= 0.0) {
@@ -291,6 +309,9 @@ pub struct Solution<G> {
     pub angle_error: f64,
     /// Whether no module collides with the obstacles (true without obstacles).
     pub collision_free: bool,
+    /// Whether no two modules of the answer meet (docs/algorithm.md §16),
+    /// reported whatever the option.
+    pub self_collision_free: bool,
     /// With a tolerance: collision-free and within it; None without one.
     pub reached: Option<bool>,
     /// How the solve ended; [`Status::Ok`] only for a collision-free answer.
@@ -318,6 +339,7 @@ impl<G> Solution<G> {
             position_error: self.position_error,
             angle_error: self.angle_error,
             collision_free: self.collision_free,
+            self_collision_free: self.self_collision_free,
             reached: self.reached,
             status: self.status,
             loops: self.loops,

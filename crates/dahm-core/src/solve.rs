@@ -9,14 +9,14 @@ use crate::error::Result;
 use crate::exhaustive::exhaustive;
 use crate::frame::{rotation_angle, Frame};
 use crate::manipulator::Manipulator;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Avoid, Obstacles};
 use crate::paper::paper_loop;
 use crate::problem::{Method, Options, Outcome, Solution, Status};
 use crate::refine::refine;
 
 /// Solves one problem: a configuration whose end frame is near `target`
 /// and, unless the method is inverse kinematics only, that avoids the
-/// obstacles.
+/// obstacles and (when the options say so) itself.
 pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
@@ -25,33 +25,51 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
 ) -> Result<Solution<Frame<D>>> {
     opts.check(m.n_modules())?;
     let start = Instant::now();
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let outcome = match opts.method {
         Method::Suthakorn | Method::TwoByTwo | Method::Iteration | Method::Paper | Method::MultiModule => {
-            paper_loop(m, target, obstacles, opts)?
+            paper_loop(m, target, &avoid, opts)?
         }
-        Method::Refine => refine(m, target, obstacles, opts)?,
-        Method::Exhaustive => exhaustive(m, target, obstacles, m.metric(opts.l))?,
+        Method::Refine => refine(m, target, &avoid, opts)?,
+        Method::Exhaustive => exhaustive(m, target, &avoid, m.metric(opts.l))?,
     };
-    Ok(measure(m, target, obstacles, opts, outcome, start))
+    Ok(measure(m, target, &avoid, opts, outcome, start))
 }
 
-/// The answer of an outcome: its end frame, errors and collision verdict.
+/// The most pairs of meeting modules a warning names.
+const NAMED_PAIRS: usize = 4;
+
+/// The answer of an outcome: its end frame, errors and collision verdicts.
 fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     opts: &Options,
     outcome: Outcome,
     start: Instant,
 ) -> Solution<Frame<D>> {
     let config = outcome.config;
     let end_frame = m.forward(&config);
-    let collision_free = obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
+    let collision_free = avoid.obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
+    let meeting = m.self_collisions(&config);
+    let self_collision_free = meeting.is_empty();
+    let free = collision_free && (self_collision_free || !avoid.itself);
     // A status never reads as success for an answer that collides.
-    let status = if outcome.status == Status::Ok && !collision_free { Status::Collides } else { outcome.status };
+    let status = if outcome.status == Status::Ok && !free { Status::Collides } else { outcome.status };
     let position_error = (end_frame.b - target.b).norm();
     let angle_error = rotation_angle(&(end_frame.r.transpose() * target.r));
-    let reached = opts.tol.map(|(p, a)| collision_free && position_error <= p && angle_error <= a);
+    let reached = opts.tol.map(|(p, a)| free && position_error <= p && angle_error <= a);
+    let mut warnings = advice(m, target, avoid.obstacles);
+    if !avoid.itself && !self_collision_free {
+        let named: Vec<String> = meeting.iter().take(NAMED_PAIRS).map(|(k, i)| format!("{k} and {i}")).collect();
+        let more = meeting.len().saturating_sub(NAMED_PAIRS);
+        warnings.push(format!(
+            "the answer meets itself: modules {}{} intersect (self_collision was off; a built manipulator \
+             cannot take this configuration)",
+            named.join(", "),
+            if more > 0 { format!(" and {more} more pairs") } else { String::new() }
+        ));
+    }
     Solution {
         error: m.metric(opts.l).distance(&end_frame, target),
         position_error,
@@ -60,13 +78,14 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         end_frame,
         target: *target,
         collision_free,
+        self_collision_free,
         reached,
         status,
         loops: outcome.loops,
         evaluations: outcome.evaluations,
         online_seconds: start.elapsed().as_secs_f64(),
         trace: outcome.trace.into_steps(),
-        warnings: advice(m, target, obstacles),
+        warnings,
     }
 }
 
@@ -123,6 +142,57 @@ mod tests {
         let single = vgt(1);
         let (target, config) = real_targets(&single, None::<&ObstacleGrid<2>>, 1, 2).unwrap().remove(0);
         assert_eq!(solve(&single, &target, None::<&ObstacleGrid<2>>, &Options::default()).unwrap().config, config);
+    }
+
+    #[test]
+    fn with_self_collision_an_ok_answer_never_meets_itself() {
+        let m = vgt(20);
+        let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+        let (mut ok, mut met_off) = (0, 0);
+        for (k, (target, _)) in real_targets(&m, Some(&grid), 30, 11).unwrap().into_iter().enumerate() {
+            for method in [Method::Paper, Method::MultiModule, Method::TwoByTwo] {
+                let on =
+                    Options { method, seed: k as u64, max_loops: 60, self_collision: Some(true), ..Options::default() };
+                let s = solve(&m, &target, Some(&grid), &on).unwrap();
+                assert_eq!(s.self_collision_free, m.self_collisions(&s.config).is_empty());
+                if s.status == Status::Ok {
+                    assert!(s.collision_free && s.self_collision_free, "{method:?} {k}");
+                    ok += 1;
+                }
+                // Off, an answer says when it meets itself.
+                let off = Options { self_collision: Some(false), ..on };
+                let s = solve(&m, &target, Some(&grid), &off).unwrap();
+                assert_eq!(s.warnings.iter().any(|w| w.contains("meets itself")), !s.self_collision_free);
+                met_off += usize::from(!s.self_collision_free && method == Method::Paper);
+            }
+        }
+        assert!(ok > 30, "{ok} ok answers");
+        assert!(met_off > 0, "no paper answer met itself: the test shows nothing");
+    }
+
+    #[test]
+    fn a_table_copy_in_another_order_gives_the_same_answers() {
+        let vgt = Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap();
+        let order = [5, 2, 7, 0, 3, 6, 1, 4];
+        let copy = Module::from_table(
+            order.iter().map(|&j| *vgt.frame(j)).collect(),
+            order.iter().map(|&j| vgt.corners()[j].clone()).collect(),
+        )
+        .unwrap();
+        let (a, b) = (Manipulator::repeat(vgt, 6).unwrap(), Manipulator::repeat(copy, 6).unwrap());
+        let grid = ObstacleGrid::<2>::p_field(40, a.l_max()).unwrap();
+        let moved = |c: &[usize]| -> Vec<usize> { c.iter().map(|&j| order[j]).collect() };
+        for (k, (target, _)) in real_targets(&a, None::<&ObstacleGrid<2>>, 8, 3).unwrap().into_iter().enumerate() {
+            for method in [Method::Suthakorn, Method::Exhaustive, Method::Refine] {
+                let opts = Options { method, seed: k as u64, ..Options::default() };
+                let (x, y) =
+                    (solve(&a, &target, Some(&grid), &opts).unwrap(), solve(&b, &target, Some(&grid), &opts).unwrap());
+                assert!((x.error - y.error).abs() < 1e-12, "{method:?}: {} vs {}", x.error, y.error);
+                if method == Method::Suthakorn {
+                    assert_eq!(x.config, moved(&y.config));
+                }
+            }
+        }
     }
 
     #[test]

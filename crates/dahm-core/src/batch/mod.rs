@@ -36,6 +36,8 @@ pub struct Columns {
     pub angle_errors: Vec<f64>,
     /// Whether each answer is collision-free.
     pub collision_free: Vec<bool>,
+    /// Whether no two modules of each answer meet.
+    pub self_collision_free: Vec<bool>,
     /// With a tolerance, `reached` of each answer; empty without one.
     pub reached: Vec<bool>,
     /// How each solve ended.
@@ -69,6 +71,7 @@ impl Columns {
             position_errors: Vec::with_capacity(k),
             angle_errors: Vec::with_capacity(k),
             collision_free: Vec::with_capacity(k),
+            self_collision_free: Vec::with_capacity(k),
             reached: Vec::new(),
             statuses: Vec::with_capacity(k),
             loops: Vec::with_capacity(k),
@@ -84,6 +87,7 @@ impl Columns {
         self.position_errors.push(s.position_error);
         self.angle_errors.push(s.angle_error);
         self.collision_free.push(s.collision_free);
+        self.self_collision_free.push(s.self_collision_free);
         if let Some(r) = s.reached {
             self.reached.push(r);
         }

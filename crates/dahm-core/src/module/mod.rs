@@ -1,11 +1,27 @@
 //! A module and its offline tables [3.1]: per configuration j the end frame
-//! g_j, the centre C_j, the radius R_j, and the module's mean frame [App. B].
+//! g_j, the centre C_j, the radius R_j, the module's mean frame [App. B],
+//! and its body (the convex hull of its corners, docs/algorithm.md §13).
 
 mod rps;
 mod vgt;
 
+use std::sync::OnceLock;
+
 use crate::error::{invalid, Result};
 use crate::frame::{polar, Frame, Rot, Vector};
+use crate::geometry::{Bodies, Geo, Geometry};
+
+/// How a module was built: from actuators (with the geometry that assembles
+/// it from any lengths) or from a table of configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Build {
+    /// Given by its end frames and corners: no actuators.
+    Table,
+    /// A VGT module: its fixed link and the states of AD, AC, BC.
+    Vgt { link: f64, states: [Vec<f64>; 3] },
+    /// A 3-RPS module: its circumradii and the states of its three legs.
+    Rps { a: f64, b: f64, states: [Vec<f64>; 3] },
+}
 
 /// One module: per configuration its end frame and corner points in its base frame, and the offline tables built from them.
 #[derive(Debug, Clone)]
@@ -16,6 +32,9 @@ pub struct Module<const D: usize> {
     radii: Vec<f64>,
     mean: Frame<D>,
     mean_unprojected: Frame<D>,
+    build: Build,
+    /// Built on first use (a module whose bodies are never asked for pays nothing).
+    bodies: OnceLock<Bodies>,
 }
 
 impl<const D: usize> Module<D> {
@@ -46,18 +65,28 @@ impl<const D: usize> Module<D> {
         let m = frames.iter().map(|g| g.r).sum::<Rot<D>>() / n;
         let mean_unprojected = Frame { r: m, b: b_m };
         let mean = Frame { r: polar(&m)?, b: b_m };
-        Ok(Module { frames, corners, centers, radii, mean, mean_unprojected })
+        Ok(Module {
+            frames,
+            corners,
+            centers,
+            radii,
+            mean,
+            mean_unprojected,
+            build: Build::Table,
+            bodies: OnceLock::new(),
+        })
     }
 
     /// Builds a module from its actuators' states: `assemble` gives the end
     /// frame and corners for one combination of lengths, numbered as docs/algorithm.md §2.
     pub(crate) fn from_actuators<const A: usize>(
         actuators: &[Vec<f64>; A],
+        build: Build,
         assemble: impl Fn([f64; A]) -> Result<(Frame<D>, Vec<Vector<D>>)>,
     ) -> Result<Self> {
         let (frames, corners) =
             configurations(actuators).into_iter().map(assemble).collect::<Result<Vec<_>>>()?.into_iter().unzip();
-        Module::from_table(frames, corners)
+        Ok(Module { build, ..Module::from_table(frames, corners)? })
     }
 
     /// 2 or 3.
@@ -72,6 +101,27 @@ impl<const D: usize> Module<D> {
     pub fn frames(&self) -> &[Frame<D>] {
         &self.frames
     }
+    /// Whether the module was built from actuators (a VGT or 3-RPS module),
+    /// not given as a table: its configuration 0 then has every actuator at
+    /// its smallest state and its last configuration every one at its largest.
+    pub fn has_actuators(&self) -> bool {
+        self.build != Build::Table
+    }
+
+    /// The bodies of every configuration, built on first use.
+    pub(crate) fn bodies(&self) -> &Bodies {
+        self.bodies.get_or_init(|| Bodies::of(&self.corners))
+    }
+
+    /// The body of configuration `j` in the module's base frame: the convex
+    /// hull of its corners (a flat hull as the union of its simplices).
+    pub fn body(&self, j: usize) -> &<Geo<D> as Geometry<D>>::Shape
+    where
+        Geo<D>: Geometry<D>,
+    {
+        Geo::<D>::body(self.bodies(), j)
+    }
+
     /// The end frame g_j of configuration `j`.
     pub fn frame(&self, j: usize) -> &Frame<D> {
         &self.frames[j]

@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Vector};
-use crate::module::{actuator_states, Module};
+use crate::module::{actuator_states, Build, Module};
 
 type P = Vector<3>;
 
@@ -86,7 +86,8 @@ impl Module<3> {
             actuator_states("leg 2", legs[1])?,
             actuator_states("leg 3", legs[2])?,
         ];
-        Module::from_actuators(&actuators, |l| assemble(a, b, l))
+        let build = Build::Rps { a, b, states: actuators.clone() };
+        Module::from_actuators(&actuators, build, |l| assemble(a, b, l))
     }
 }
 

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Rot, Vector};
-use crate::module::{actuator_states, Module};
+use crate::module::{actuator_states, Build, Module};
 
 type P = Vector<2>;
 
@@ -38,7 +38,8 @@ impl Module<2> {
             return Err(Error::Invalid(format!("VGT link must be a positive length, got {link}")));
         }
         let actuators = [actuator_states("ad", ad)?, actuator_states("ac", ac)?, actuator_states("bc", bc)?];
-        Module::from_actuators(&actuators, |[ad, ac, bc]| assemble(link, ad, ac, bc))
+        let build = Build::Vgt { link, states: actuators.clone() };
+        Module::from_actuators(&actuators, build, |[ad, ac, bc]| assemble(link, ad, ac, bc))
     }
 }
 

@@ -2,9 +2,11 @@
 //! frames and value D, the collision tests a move needs, and the budget of
 //! evaluations (docs/algorithm.md §11).
 
+use std::cell::RefCell;
+
 use crate::frame::{Frame, Metric};
 use crate::manipulator::Manipulator;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Avoid, Obstacles};
 
 /// A count of evaluations that never passes its limit.
 #[derive(Debug, Clone, Copy)]
@@ -30,12 +32,32 @@ impl Budget {
     }
 }
 
+/// Where the modules before a tested segment stand (for self-collision).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Earlier {
+    /// As in the chain.
+    Chain,
+    /// As the last tests left them staged (a prefix just tested).
+    Staged,
+}
+
+/// The base frames and configurations of the candidate being tested, for
+/// the self-collision test of its later modules.
+#[derive(Debug, Clone, Default)]
+struct Staged<const D: usize> {
+    bases: Vec<Frame<D>>,
+    config: Vec<usize>,
+}
+
 /// A whole configuration, its frames and its distance to the target.
 pub struct Chain<'a, const D: usize, O: Obstacles<D> + ?Sized> {
-    /// The manipulator, its obstacles, the target and the normalised D.
+    /// The manipulator.
     pub m: &'a Manipulator<D>,
-    pub obstacles: Option<&'a O>,
+    /// What the chain must not touch.
+    pub avoid: Avoid<'a, D, O>,
+    /// The target.
     pub target: Frame<D>,
+    /// The normalised D.
     pub metric: Metric,
     /// One configuration index per module.
     pub config: Vec<usize>,
@@ -43,6 +65,8 @@ pub struct Chain<'a, const D: usize, O: Obstacles<D> + ?Sized> {
     pub bases: Vec<Frame<D>>,
     /// D from the end frame to the target, lengths normalised.
     pub value: f64,
+    /// Scratch of the self-collision tests (empty when the chain may meet itself).
+    staged: RefCell<Staged<D>>,
 }
 
 // Not derived: that would ask `O: Clone`, and only the reference is copied.
@@ -50,12 +74,13 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> Clone for Chain<'_, D, O> {
     fn clone(&self) -> Self {
         Chain {
             m: self.m,
-            obstacles: self.obstacles,
+            avoid: self.avoid,
             target: self.target,
             metric: self.metric,
             config: self.config.clone(),
             bases: self.bases.clone(),
             value: self.value,
+            staged: self.staged.clone(),
         }
     }
 }
@@ -64,19 +89,26 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
     /// The chain of `config`, its frames and value computed.
     pub fn new(
         m: &'a Manipulator<D>,
-        obstacles: Option<&'a O>,
+        avoid: Avoid<'a, D, O>,
         target: Frame<D>,
         metric: Metric,
         config: Vec<usize>,
     ) -> Self {
+        let n = m.n_modules();
+        let staged = if avoid.itself {
+            Staged { bases: vec![Frame::identity(); n + 1], config: vec![0; n] }
+        } else {
+            Staged::default()
+        };
         let mut chain = Chain {
             m,
-            obstacles,
+            avoid,
             target,
             metric,
             config,
-            bases: vec![Frame::identity(); m.n_modules() + 1],
+            bases: vec![Frame::identity(); n + 1],
             value: 0.0,
+            staged: RefCell::new(staged),
         };
         chain.update_from(0);
         chain
@@ -93,7 +125,10 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
 
     /// Whether modules `from..to`, module k in configuration `config(k)` and
     /// module `from` based at `base`, are collision-free; if so, the frame
-    /// at the end of module `to - 1`.
+    /// at the end of module `to - 1`. With self-collision, each module is
+    /// also tested against the modules before it, those before `from`
+    /// standing as `earlier` says; the segment is then staged for the tests
+    /// that follow ([`Earlier::Staged`]).
     #[inline]
     pub fn segment_free(
         &self,
@@ -101,13 +136,26 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
         to: usize,
         base: &Frame<D>,
         config: impl Fn(usize) -> usize,
+        earlier: Earlier,
     ) -> Option<Frame<D>> {
+        let mut staged = self.avoid.itself.then(|| self.staged.borrow_mut());
+        if let (Some(s), Earlier::Chain) = (staged.as_mut(), earlier) {
+            s.bases[..from].copy_from_slice(&self.bases[..from]);
+            s.config[..from].copy_from_slice(&self.config[..from]);
+        }
         let mut g = *base;
         for k in from..to {
             let module = &self.m.modules()[k];
             let j = config(k);
-            if self.obstacles.is_some_and(|o| o.collides(&g, module, j)) {
+            if self.avoid.obstacles.is_some_and(|o| o.collides(&g, module, j)) {
                 return None;
+            }
+            if let Some(s) = staged.as_mut() {
+                if self.m.meets_earlier(k, j, &g, |e| (s.bases[e], s.config[e])).is_some() {
+                    return None;
+                }
+                s.bases[k] = g;
+                s.config[k] = j;
             }
             g = g.compose(module.frame(j));
         }
@@ -116,7 +164,13 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
 
     /// Whether the whole chain is collision-free.
     pub fn collision_free(&self) -> bool {
-        self.segment_free(0, self.config.len(), &Frame::identity(), |k| self.config[k]).is_some()
+        self.segment_free(0, self.config.len(), &Frame::identity(), |k| self.config[k], Earlier::Chain).is_some()
+    }
+
+    /// Whether module `i` in configuration `j` collides when based at the
+    /// chain's frame `bases[i]`, the modules before it as in the chain.
+    pub fn module_collides(&self, i: usize, j: usize) -> bool {
+        self.avoid.module_collides(self.m, i, j, &self.bases[i], |e| (self.bases[e], self.config[e]))
     }
 
     /// Whether the answer is within a tolerance `(position, angle)` (the

@@ -18,7 +18,7 @@ use crate::error::Result;
 use crate::frame::Frame;
 use crate::least::TIE;
 use crate::manipulator::Manipulator;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Avoid, Obstacles};
 use crate::paper::paper_loop;
 use crate::problem::{Method, Options, Outcome, Status, Trace};
 use crate::rng::SplitMix64;
@@ -60,9 +60,10 @@ const KICK_TRIES: usize = 32;
 pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     opts: &Options,
 ) -> Result<Outcome> {
+    let avoid = *avoid;
     let metric = m.metric(opts.l);
     let table = TailTable::cached(m, metric);
     let mut budget = Budget { used: 0, limit: opts.budget.unwrap_or(DEFAULT_BUDGET) };
@@ -82,7 +83,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         let chain = if r == 1 {
             let mut chain = Chain::new(
                 m,
-                obstacles,
+                avoid,
                 *target,
                 metric,
                 first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()),
@@ -98,12 +99,11 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         } else {
             let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r.saturating_sub(1) as u64));
             let share = half_left(&budget).min(share_end / PAPER_SHARE);
-            let Some((config, loops)) =
-                paper_start(m, target, obstacles, &Options { seed, ..*opts }, share, &mut budget)?
+            let Some((config, loops)) = paper_start(m, target, &avoid, &Options { seed, ..*opts }, share, &mut budget)?
             else {
                 break;
             };
-            let chain = Chain::new(m, obstacles, *target, metric, config);
+            let chain = Chain::new(m, avoid, *target, metric, config);
             if first_start.is_none() {
                 first_start = Some((chain.config.clone(), loops));
             }
@@ -113,7 +113,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
                 // Repaired: its modules before the first collision kept, the
                 // rest grown (steered) within the start's allowance.
                 let mut chain = chain;
-                let m_col = obstacles.and_then(|o| o.first_collision(m, &chain.config)).unwrap_or(0);
+                let m_col = avoid.first_collision(m, &chain.config).unwrap_or(0);
                 let from = m_col.min(table.first);
                 let cap = half_left(&budget).min(share_end / PAPER_SHARE);
                 let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
@@ -134,7 +134,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let (fallback, loops) = first_start.unwrap_or_else(|| (vec![0; m.n_modules()], 0));
     if starts.is_empty() {
         // No start is collision-free: the growth may use the whole budget.
-        let mut chain = Chain::new(m, obstacles, *target, metric, fallback.clone());
+        let mut chain = Chain::new(m, avoid, *target, metric, fallback.clone());
         // Steered first, within half of what is left; then the real
         // targets' random growth, with the rest.
         let mut sub = Budget { used: budget.used, limit: budget.used + (budget.limit - budget.used) / 2 };
@@ -145,7 +145,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
             // Honest either way: the fallback (the first start, or every
             // module in configuration 0 when the budget allowed no start) is
             // tested, a test that costs no evaluation.
-            let free = Chain::new(m, obstacles, *target, metric, fallback.clone()).collision_free();
+            let free = Chain::new(m, avoid, *target, metric, fallback.clone()).collision_free();
             crate::interrupt::check()?;
             return Ok(outcome(fallback, if free { Status::Ok } else { Status::Collides }, loops, budget.used));
         }
@@ -219,7 +219,7 @@ fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -
 fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
-    obstacles: Option<&O>,
+    avoid: &Avoid<'_, D, O>,
     opts: &Options,
     share: u64,
     budget: &mut Budget,
@@ -230,7 +230,7 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     }
     let max_loops = opts.max_loops.min(((share - ik) / per_loop) as usize).max(1);
     let paper = Options { method: Method::Paper, max_loops, trace: false, tol: None, ..*opts };
-    let s = paper_loop(m, target, obstacles, &paper)?;
+    let s = paper_loop(m, target, avoid, &paper)?;
     budget.used += s.evaluations;
     Ok(Some((s.config, s.loops)))
 }
@@ -255,7 +255,7 @@ fn grow_start<const D: usize, O: Obstacles<D> + ?Sized>(
     repair: bool,
     mut rng: Option<&mut SplitMix64>,
 ) -> bool {
-    let m_col = chain.obstacles.and_then(|o| o.first_collision(chain.m, &chain.config)).unwrap_or(0);
+    let m_col = chain.avoid.first_collision(chain.m, &chain.config).unwrap_or(0);
     let from = if repair { m_col.min(table.first) } else { 0 };
     let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
     for &from in attempts {

@@ -8,7 +8,7 @@ use std::collections::BinaryHeap;
 use crate::frame::Frame;
 use crate::least::TIE;
 use crate::obstacle::Obstacles;
-use crate::refine::chain::{left_divide, Budget, Chain};
+use crate::refine::chain::{left_divide, Budget, Chain, Earlier};
 use crate::refine::kdtree::{Item, Miss};
 use crate::refine::tail::TailTable;
 use crate::rng::SplitMix64;
@@ -24,12 +24,27 @@ pub struct Scratch {
     tail: Vec<usize>,
 }
 
+/// The prefix a tail query completes.
+pub enum Prefix<F: FnOnce() -> bool> {
+    /// The chain's own, known to be collision-free.
+    Chain,
+    /// One just tested collision-free by [`Chain::segment_free`] (so staged).
+    Staged,
+    /// One to test (by `segment_free`, with [`Earlier::Chain`]) once some
+    /// tail is below the radius: the closure says whether it is free.
+    Check(F),
+}
+
+/// A prefix that needs no test (the type of [`Prefix::Chain`] and
+/// [`Prefix::Staged`]).
+pub type Known = Prefix<fn() -> bool>;
+
 /// The nearest tail after a prefix ending at `head` whose D is below
 /// `radius` and that is collision-free there, trying at most `tries` tails.
-/// `prefix_free` (the prefix's own collision test) is asked only once some
-/// tail is below the radius. Returns the entry and its D.
+/// A prefix to check is asked only once some tail is below the radius.
+/// Returns the entry and its D.
 #[allow(clippy::too_many_arguments)]
-pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
+pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
     chain: &Chain<'_, D, O>,
     table: &TailTable<D>,
     scratch: &mut Scratch,
@@ -37,17 +52,22 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
     head: &Frame<D>,
     radius: f64,
     tries: usize,
-    prefix_free: impl FnOnce() -> bool,
+    prefix: Prefix<F>,
 ) -> Result<Option<(usize, f64)>, Exhausted> {
     let query = left_divide(head, &chain.target);
     let first = table.first;
     let tail = &mut scratch.tail;
     tail.resize(chain.config.len() - first, 0);
-    let mut prefix_free = Some(prefix_free);
+    // The first tail tested stages the chain's prefix; the others find it staged.
+    let (mut check, mut earlier) = match prefix {
+        Prefix::Chain => (None, Earlier::Chain),
+        Prefix::Staged => (None, Earlier::Staged),
+        Prefix::Check(f) => (Some(f), Earlier::Staged),
+    };
     let (mut blocked, mut left) = (false, tries);
     let found =
         table.tree.first_accepted(&query, radius, &mut scratch.heap, (&mut budget.used, budget.limit), |index, _| {
-            if let Some(check) = prefix_free.take() {
+            if let Some(check) = check.take() {
                 if !check() {
                     blocked = true;
                     return true;
@@ -59,7 +79,9 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized>(
             }
             left -= 1;
             table.decode(index, tail);
-            chain.segment_free(first, chain.config.len(), head, |k| tail[k - first]).is_some()
+            let free = chain.segment_free(first, chain.config.len(), head, |k| tail[k - first], earlier).is_some();
+            earlier = Earlier::Staged;
+            free
         });
     match found {
         Ok(_) if blocked => Ok(None),
@@ -96,9 +118,9 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         head: &Frame<D>,
         radius: f64,
         tries: usize,
-        prefix_free: impl FnOnce() -> bool,
+        prefix: Known,
     ) -> Result<Option<(usize, f64)>, Exhausted> {
-        best_tail(&self.chain, self.table, &mut self.scratch, &mut self.budget, head, radius, tries, prefix_free)
+        best_tail(&self.chain, self.table, &mut self.scratch, &mut self.budget, head, radius, tries, prefix)
     }
 
     /// Sets prefix modules `changes` and the tail of entry `index`.
@@ -128,7 +150,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let first = self.table.first;
         let mut improved = false;
         let head = self.chain.bases[first];
-        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, SWEEP_TAIL_TRIES, || true)? {
+        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, SWEEP_TAIL_TRIES, Known::Chain)? {
             self.apply(&[], index);
             improved = true;
         }
@@ -147,8 +169,8 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 let module = &self.chain.m.modules()[i];
                 let head = base.compose(module.frame(j)).compose(&after[i + 1]);
                 let chain = &self.chain;
-                let prefix =
-                    || chain.segment_free(i, first, &base, |k| if k == i { j } else { chain.config[k] }).is_some();
+                let pick = |k| if k == i { j } else { chain.config[k] };
+                let prefix = || chain.segment_free(i, first, &base, pick, Earlier::Chain).is_some();
                 if let Some((index, d)) = best_tail(
                     chain,
                     self.table,
@@ -157,7 +179,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                     &head,
                     radius,
                     SWEEP_TAIL_TRIES,
-                    prefix,
+                    Prefix::Check(prefix),
                 )? {
                     best = Some((j, index));
                     radius = d - TIE;
@@ -213,7 +235,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                                 chain.config[k]
                             }
                         };
-                        let prefix = || chain.segment_free(i1, first, &base, pick).is_some();
+                        let prefix = || chain.segment_free(i1, first, &base, pick, Earlier::Chain).is_some();
                         if let Some((index, d)) = best_tail(
                             chain,
                             self.table,
@@ -222,7 +244,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                             &head,
                             radius,
                             SWEEP_TAIL_TRIES,
-                            prefix,
+                            Prefix::Check(prefix),
                         )? {
                             best = Some((a, b, index));
                             radius = d - TIE;
@@ -279,8 +301,9 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 config[i] = rng.below(self.chain.m.modules()[i].n_configs());
             }
             let lo = set[0];
-            let Some(head) = self.chain.segment_free(lo, first, &self.chain.bases[lo], |k| config[k]) else { continue };
-            if let Some((index, _)) = self.tail_query(&head, f64::INFINITY, KICK_TAIL_TRIES, || true)? {
+            let base = self.chain.bases[lo];
+            let Some(head) = self.chain.segment_free(lo, first, &base, |k| config[k], Earlier::Chain) else { continue };
+            if let Some((index, _)) = self.tail_query(&head, f64::INFINITY, KICK_TAIL_TRIES, Known::Staged)? {
                 let changes: Vec<(usize, usize)> = set.iter().map(|&i| (i, config[i])).collect();
                 self.apply(&changes, index);
                 return Ok(true);

@@ -5,8 +5,8 @@
 
 use crate::frame::Frame;
 use crate::obstacle::Obstacles;
-use crate::refine::chain::{Budget, Chain};
-use crate::refine::moves::{best_tail, Exhausted, Scratch};
+use crate::refine::chain::{Budget, Chain, Earlier};
+use crate::refine::moves::{best_tail, Exhausted, Known, Scratch};
 use crate::refine::tail::TailTable;
 use crate::rng::SplitMix64;
 
@@ -39,7 +39,7 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     for i in (0..n).rev() {
         means[i] = m.modules()[i].mean_frame().compose(&means[i + 1]);
     }
-    if chain.segment_free(0, from, &Frame::identity(), |k| chain.config[k]).is_none() {
+    if chain.segment_free(0, from, &Frame::identity(), |k| chain.config[k], Earlier::Chain).is_none() {
         return Ok(false);
     }
     chain.update_from(0);
@@ -54,7 +54,8 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
         }
         if i == first {
             let head = chain.bases[first];
-            let found = best_tail(chain, table, &mut scratch, budget, &head, f64::INFINITY, GROW_TAIL_TRIES, || true)?;
+            let tries = GROW_TAIL_TRIES;
+            let found = best_tail(chain, table, &mut scratch, budget, &head, f64::INFINITY, tries, Known::Chain)?;
             if let Some((index, _)) = found {
                 table.decode(index, &mut chain.config[first..]);
                 chain.update_from(first);
@@ -89,8 +90,7 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             // Tried from the back: the nearest (or the first drawn) last.
         }
         let base = chain.bases[i];
-        let free = std::iter::from_fn(|| untried[i].pop())
-            .find(|&j| !chain.obstacles.is_some_and(|o| o.collides(&base, module, j)));
+        let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| !chain.module_collides(i, j));
         match free {
             Some(j) => {
                 chain.config[i] = j;

@@ -21,8 +21,9 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
     for (k, (target, _)) in real_targets(&m, Some(&grid), 6, 17).unwrap().into_iter().enumerate() {
         let opts = refine_opts(k as u64, Some(40_000));
         let s = solve(&m, &target, Some(&grid), &opts).unwrap();
-        assert_eq!((s.status, s.collision_free), (Status::Ok, true));
+        assert_eq!((s.status, s.collision_free, s.self_collision_free), (Status::Ok, true, true));
         assert_eq!(grid.first_collision(&m, &s.config), None);
+        assert!(m.self_collisions(&s.config).is_empty());
         assert!(s.evaluations <= 40_000);
         assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
         // The first start, exactly as refine runs it.
@@ -30,14 +31,14 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
         let (start, _) = paper_start(
             &m,
             &target,
-            Some(&grid),
+            &Avoid::new(Some(&grid), true),
             &opts,
             (40_000 / START_SHARE / 2).min(40_000 / START_SHARE / PAPER_SHARE),
             &mut budget,
         )
         .unwrap()
         .unwrap();
-        if grid.first_collision(&m, &start).is_none() {
+        if grid.first_collision(&m, &start).is_none() && m.self_collisions(&start).is_empty() {
             let d = m.metric(0.1).distance(&m.forward(&start), &target);
             assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
         }
@@ -83,7 +84,7 @@ fn tiny_budgets_are_honoured() {
     for budget in [1, 2, 50, 999, 4_000] {
         let s = solve(&m, &target, Some(&grid), &refine_opts(1, Some(budget))).unwrap();
         assert!(s.evaluations <= budget, "{} > {budget}", s.evaluations);
-        assert_eq!(s.status == Status::Ok, s.collision_free);
+        assert_eq!(s.status == Status::Ok, s.collision_free && s.self_collision_free);
     }
     assert!(solve(&m, &target, Some(&grid), &refine_opts(1, Some(0))).is_err());
     let no_restarts = Options { restarts: Some(0), ..refine_opts(1, None) };
@@ -100,4 +101,23 @@ fn an_unbounded_budget_still_ends_at_a_local_optimum() {
     let s = solve(&m, &target, Some(&grid), &opts).unwrap();
     assert_eq!((s.status, s.collision_free), (Status::Ok, true));
     assert!(s.evaluations < u64::MAX);
+}
+
+#[test]
+fn answers_avoid_the_chain_itself_unless_told_not_to() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    let (mut met_without, mut differ) = (0, 0);
+    for (k, (target, _)) in real_targets(&m, Some(&grid), 12, 5).unwrap().into_iter().enumerate() {
+        let with = solve(&m, &target, Some(&grid), &refine_opts(k as u64, Some(40_000))).unwrap();
+        assert!(with.self_collision_free && m.self_collisions(&with.config).is_empty());
+        let off = Options { self_collision: Some(false), ..refine_opts(k as u64, Some(40_000)) };
+        let without = solve(&m, &target, Some(&grid), &off).unwrap();
+        assert_eq!(without.self_collision_free, m.self_collisions(&without.config).is_empty());
+        met_without += usize::from(!without.self_collision_free);
+        differ += usize::from(with.config != without.config);
+        // Off, an answer that meets itself says so.
+        assert_eq!(without.warnings.iter().any(|w| w.contains("meets itself")), !without.self_collision_free);
+    }
+    assert!(differ > 0, "self-collision changed no answer ({met_without} met themselves without it)");
 }

@@ -8,10 +8,9 @@ use crate::manipulator::Manipulator;
 use crate::module::Module;
 use crate::obstacle::Obstacles;
 
-use super::bodies::BodyCache;
-use super::geometry::{Geo, Geometry};
 use super::raster::{box_shape, rasterise, Cells};
 use super::shape::{ShapeSpec, Solid};
+use crate::geometry::{Geo, Geometry};
 
 /// Obstacle shapes placed in a manipulator's base frame, in a BVH, with the
 /// grid rasterised from them. As [`Obstacles`] it is the exact test; its
@@ -26,7 +25,6 @@ where
     bvh: <Geo<D> as Geometry<D>>::Bvh,
     grid: ObstacleGrid<D>,
     cells: Cells,
-    bodies: BodyCache<D>,
 }
 
 impl<const D: usize> Scene<D>
@@ -57,7 +55,7 @@ where
         let grid = ObstacleGrid::new(occupancy, n, half_size)?;
         let boxes: Vec<_> = solids.iter().map(|s| (s.lo, s.hi)).collect();
         let bvh = Geo::<D>::bvh(&boxes);
-        Ok(Scene { specs, base, solids, bvh, grid, cells, bodies: BodyCache::default() })
+        Ok(Scene { specs, base, solids, bvh, grid, cells })
     }
 
     /// The conservative grid: a cell is occupied when its closed box meets a shape.
@@ -80,9 +78,8 @@ where
         let (lo, hi) = bounds(base, corners);
         let inside = base.apply(&corners[0]);
         let pose = Geo::<D>::pose(base);
-        self.bodies.with_hull(module, j, |hull| {
-            Geo::<D>::any_near(&self.bvh, &lo, &hi, |i| self.solids[i].meets(&pose, hull, &inside))
-        })
+        let hull = module.body(j);
+        Geo::<D>::any_near(&self.bvh, &lo, &hi, |i| self.solids[i].meets(&pose, hull, &inside))
     }
 
     /// The occupied cells of the grid that meet the body of `module` in
@@ -92,21 +89,20 @@ where
         let mut occupied = Vec::new();
         self.grid.occupied_cells(&area, &mut occupied);
         let pose = Geo::<D>::pose(base);
-        self.bodies.with_hull(module, j, |hull| {
-            for linear in occupied {
-                let mut idx = [0usize; D];
-                let mut rest = linear;
-                for k in (0..D).rev() {
-                    idx[k] = rest % self.cells.n;
-                    rest /= self.cells.n;
-                }
-                let (a, b) = self.cells.block(&idx, &idx);
-                let (cell_pose, cell) = box_shape(&a, &b);
-                if Geo::<D>::intersects(&pose, hull, &cell_pose, &cell) {
-                    out.push(linear);
-                }
+        let hull = module.body(j);
+        for linear in occupied {
+            let mut idx = [0usize; D];
+            let mut rest = linear;
+            for k in (0..D).rev() {
+                idx[k] = rest % self.cells.n;
+                rest /= self.cells.n;
             }
-        });
+            let (a, b) = self.cells.block(&idx, &idx);
+            let (cell_pose, cell) = box_shape(&a, &b);
+            if Geo::<D>::intersects(&pose, hull, &cell_pose, &cell) {
+                out.push(linear);
+            }
+        }
     }
 }
 

@@ -3,17 +3,15 @@
 //! conservatively; and the exact collision of module bodies with them
 //! (docs/algorithm.md §13).
 
-mod bodies;
 mod exact;
 mod flat;
-mod geometry;
 mod mesh_file;
 mod raster;
 mod shape;
 
+pub use crate::geometry::{Geo, Geometry};
 pub use exact::Scene;
 pub use flat::{AnyScene, Collision, FlatShape};
-pub use geometry::{Geo, Geometry};
 pub use mesh_file::{load_mesh, MeshData};
 pub use raster::TOUCH;
 pub use shape::{Kind, ShapeSpec};

@@ -6,8 +6,8 @@
 use crate::error::Result;
 use crate::frame::{Frame, Vector};
 
-use super::geometry::{Geo, Geometry};
 use super::shape::{Fill, Solid};
+use crate::geometry::{Geo, Geometry};
 
 /// Closed boxes are grown by this fraction of a cell, so that a shape that
 /// touches a cell's face exactly still occupies the cell whatever parry's

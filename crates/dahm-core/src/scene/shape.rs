@@ -4,7 +4,7 @@
 use crate::error::{invalid, Result};
 use crate::frame::{Frame, Vector};
 
-use super::geometry::{Geo, Geometry};
+use crate::geometry::{Geo, Geometry};
 
 /// One obstacle as given: a kind and its pose in the world.
 #[derive(Debug, Clone, PartialEq)]

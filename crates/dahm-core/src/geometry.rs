@@ -1,7 +1,9 @@
 //! The parry glue, one implementation per dimension: parry2d-f64 and
 //! parry3d-f64 are separate crates with the same API, so one macro writes
-//! both impls of [`Geometry`] and the rest of the scene code is generic over
-//! D (docs/algorithm.md §13).
+//! both impls of [`Geometry`] and the rest of the code is generic over D
+//! (docs/algorithm.md §13). Module bodies ([`Bodies`]) are held for either
+//! dimension, so that modules and the chain's self-collision test need no
+//! bound on D.
 
 use crate::error::{invalid, Result};
 use crate::frame::{Frame, Vector};
@@ -49,6 +51,9 @@ pub trait Geometry<const D: usize> {
     /// Calls `f` with each box index whose box meets `[lo, hi]` until `f`
     /// returns true; returns whether it did.
     fn any_near(bvh: &Self::Bvh, lo: &Vector<D>, hi: &Vector<D>, f: impl FnMut(usize) -> bool) -> bool;
+
+    /// Body `j` of a module's bodies (which are of this dimension).
+    fn body(bodies: &Bodies, j: usize) -> &Self::Shape;
 }
 
 macro_rules! geometry {
@@ -135,6 +140,12 @@ macro_rules! geometry {
 }
 
 geometry!(2, parry2d_f64, nalgebra::UnitComplex<f64>, {
+    fn body(bodies: &Bodies, j: usize) -> &Self::Shape {
+        match bodies {
+            Bodies::D2(b) => &b[j],
+            Bodies::D3(_) => unreachable!("2D code holds 2D bodies"),
+        }
+    }
     fn polygon(points: &[Vector<2>]) -> Result<Self::Shape> {
         let mut pts: Vec<parry2d_f64::math::Point<f64>> = points.iter().map(|&p| p.into()).collect();
         if signed_area(points) < 0.0 {
@@ -150,6 +161,12 @@ geometry!(2, parry2d_f64, nalgebra::UnitComplex<f64>, {
 });
 
 geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
+    fn body(bodies: &Bodies, j: usize) -> &Self::Shape {
+        match bodies {
+            Bodies::D3(b) => &b[j],
+            Bodies::D2(_) => unreachable!("3D code holds 3D bodies"),
+        }
+    }
     fn polygon(_: &[Vector<3>]) -> Result<Self::Shape> {
         Err(invalid!("a polygon is a 2D obstacle; in 3D use a mesh or a convex hull"))
     }
@@ -162,6 +179,70 @@ geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
             .map_err(|e| invalid!("the mesh is not a valid triangle mesh: {e}"))
     }
 });
+
+/// The bodies of one module: per configuration the convex hull of its
+/// corner points in its base frame (a flat hull as the union of its
+/// simplices), held for either dimension so that D-generic code can place
+/// and test them without a bound on D.
+#[derive(Debug, Clone)]
+pub enum Bodies {
+    /// Planar bodies (parry2d).
+    D2(Vec<parry2d_f64::shape::SharedShape>),
+    /// Spatial bodies (parry3d).
+    D3(Vec<parry3d_f64::shape::SharedShape>),
+}
+
+/// The same point with its coordinates read as another (equal) dimension.
+fn recast<const D: usize, const E: usize>(p: &Vector<D>) -> Vector<E> {
+    Vector::<E>::from_fn(|i, _| p[i])
+}
+
+/// The same frame read as another (equal) dimension.
+fn recast_frame<const D: usize, const E: usize>(g: &Frame<D>) -> Frame<E> {
+    Frame { r: crate::frame::Rot::<E>::from_fn(|i, j| g.r[(i, j)]), b: recast(&g.b) }
+}
+
+fn body_of<const E: usize>(corners: &[Vector<E>]) -> <Geo<E> as Geometry<E>>::Shape
+where
+    Geo<E>: Geometry<E>,
+{
+    Geo::<E>::hull(corners).unwrap_or_else(|| Geo::<E>::union_of_simplices(corners))
+}
+
+impl Bodies {
+    /// The bodies of a module whose configurations have these corner points
+    /// (D is 2 or 3).
+    pub fn of<const D: usize>(corners: &[Vec<Vector<D>>]) -> Self {
+        fn each<const D: usize, const E: usize>(corners: &[Vec<Vector<D>>]) -> Vec<<Geo<E> as Geometry<E>>::Shape>
+        where
+            Geo<E>: Geometry<E>,
+        {
+            corners.iter().map(|c| body_of::<E>(&c.iter().map(recast::<D, E>).collect::<Vec<_>>())).collect()
+        }
+        if D == 2 {
+            Bodies::D2(each::<D, 2>(corners))
+        } else {
+            Bodies::D3(each::<D, 3>(corners))
+        }
+    }
+
+    /// Whether body `a` of these bodies meets body `b` of `other` when the
+    /// second's base frame, seen from the first's, is `relative` (touching
+    /// counts).
+    pub fn meet<const D: usize>(&self, a: usize, other: &Bodies, b: usize, relative: &Frame<D>) -> bool {
+        match (self, other) {
+            (Bodies::D2(x), Bodies::D2(y)) => {
+                let pose = Geo::<2>::pose(&recast_frame::<D, 2>(relative));
+                Geo::<2>::intersects(&Default::default(), &x[a], &pose, &y[b])
+            }
+            (Bodies::D3(x), Bodies::D3(y)) => {
+                let pose = Geo::<3>::pose(&recast_frame::<D, 3>(relative));
+                Geo::<3>::intersects(&Default::default(), &x[a], &pose, &y[b])
+            }
+            _ => unreachable!("the modules of one manipulator share its dimension"),
+        }
+    }
+}
 
 /// Twice the signed area of a polygon (positive when counter-clockwise).
 /// Whether points span the space (not all on one line in 2D, one plane in

@@ -1,0 +1,231 @@
+//! The chain's collision with itself (docs/algorithm.md §16): a module's
+//! body is the convex hull of its corners in its configuration; modules next
+//! to each other share a face and never count; any two modules at least the
+//! manipulator's `self_gap` apart (2 by default) collide when their bodies
+//! intersect.
+//!
+//! Every test first compares the modules' bounding spheres (the centres C_j
+//! and radii R_j of the offline tables, placed in the base frame): a pair
+//! whose spheres are apart cannot meet, so only pairs that are close pay
+//! parry's hull test. A whole chain is swept along one axis, so that a long
+//! chain pays for the pairs that are near each other, not for all N² pairs.
+
+use crate::frame::{Frame, Vector};
+use crate::manipulator::Manipulator;
+
+/// A module placed in the chain: its base frame, its configuration, and its
+/// bounding sphere in the base frame of the manipulator.
+#[derive(Debug, Clone, Copy)]
+struct Placed<const D: usize> {
+    base: Frame<D>,
+    j: usize,
+    centre: Vector<D>,
+    radius: f64,
+}
+
+/// `g⁻¹ ∘ h` for a rigid `g`.
+#[inline]
+fn relative<const D: usize>(g: &Frame<D>, h: &Frame<D>) -> Frame<D> {
+    let rt = g.r.transpose();
+    Frame { r: rt * h.r, b: rt * (h.b - g.b) }
+}
+
+impl<const D: usize> Manipulator<D> {
+    #[inline]
+    fn placed(&self, i: usize, j: usize, base: &Frame<D>) -> Placed<D> {
+        let module = &self.modules()[i];
+        Placed { base: *base, j, centre: base.apply(&module.centers()[j]), radius: module.radii()[j] }
+    }
+
+    /// Whether modules `a` and `b` (placed) meet: their spheres overlap and
+    /// their bodies intersect.
+    #[inline]
+    fn pair_meets(&self, a: usize, pa: &Placed<D>, b: usize, pb: &Placed<D>) -> bool {
+        let reach = pa.radius + pb.radius;
+        if (pa.centre - pb.centre).norm_squared() > reach * reach {
+            return false;
+        }
+        let (ma, mb) = (&self.modules()[a], &self.modules()[b]);
+        ma.bodies().meet(pa.j, mb.bodies(), pb.j, &relative(&pa.base, &pb.base))
+    }
+
+    /// The first module `k <= i - self_gap` that module `i` meets, module
+    /// `i` in configuration `j` with base frame `base`, and `earlier(k)` the
+    /// base frame and configuration of module k (asked only for those k).
+    #[inline]
+    pub fn meets_earlier(
+        &self,
+        i: usize,
+        j: usize,
+        base: &Frame<D>,
+        earlier: impl Fn(usize) -> (Frame<D>, usize),
+    ) -> Option<usize> {
+        let last = i.checked_sub(self.self_gap())?;
+        let p = self.placed(i, j, base);
+        (0..=last).find(|&k| {
+            let (g, jk) = earlier(k);
+            self.pair_meets(k, &self.placed(k, jk, &g), i, &p)
+        })
+    }
+
+    /// The placed modules of `config` and the pairs `(k, i)`, `k + self_gap
+    /// <= i`, whose spheres overlap, in ascending order of `(i, k)`: a sweep
+    /// along the axis on which the spheres spread most.
+    fn close_pairs(&self, config: &[usize]) -> (Vec<Placed<D>>, Vec<(usize, usize)>) {
+        let frames = self.module_frames(config);
+        let placed: Vec<Placed<D>> = (0..config.len()).map(|i| self.placed(i, config[i], &frames[i])).collect();
+        let axis = (0..D).max_by(|&a, &b| spread(&placed, a).total_cmp(&spread(&placed, b))).expect("a dimension");
+        let mut order: Vec<usize> = (0..placed.len()).collect();
+        order.sort_by(|&a, &b| low(&placed[a], axis).total_cmp(&low(&placed[b], axis)).then(a.cmp(&b)));
+        let gap = self.self_gap();
+        let mut pairs = Vec::new();
+        let mut open: Vec<usize> = Vec::new();
+        for &i in &order {
+            let lo = low(&placed[i], axis);
+            open.retain(|&k| high(&placed[k], axis) >= lo);
+            for &k in &open {
+                let (a, b) = (k.min(i), k.max(i));
+                let reach = placed[a].radius + placed[b].radius;
+                if b - a >= gap && (placed[a].centre - placed[b].centre).norm_squared() <= reach * reach {
+                    pairs.push((a, b));
+                }
+            }
+            open.push(i);
+        }
+        pairs.sort_unstable_by_key(|&(k, i)| (i, k));
+        (placed, pairs)
+    }
+
+    /// Every pair `(k, i)`, `k + self_gap <= i`, of modules of `config` that
+    /// meet, in ascending order of `(i, k)`.
+    pub fn self_collisions(&self, config: &[usize]) -> Vec<(usize, usize)> {
+        let (placed, mut pairs) = self.close_pairs(config);
+        pairs.retain(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i]));
+        pairs
+    }
+
+    /// The first module from the base that meets an earlier module (at
+    /// least `self_gap` before it), if any: the bodies of the close pairs
+    /// are tested in that order until one meets.
+    pub fn first_self_collision(&self, config: &[usize]) -> Option<usize> {
+        let (placed, pairs) = self.close_pairs(config);
+        pairs.into_iter().find(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i])).map(|(_, i)| i)
+    }
+}
+
+fn low<const D: usize>(p: &Placed<D>, axis: usize) -> f64 {
+    p.centre[axis] - p.radius
+}
+
+fn high<const D: usize>(p: &Placed<D>, axis: usize) -> f64 {
+    p.centre[axis] + p.radius
+}
+
+fn spread<const D: usize>(placed: &[Placed<D>], axis: usize) -> f64 {
+    let (lo, hi) = placed
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.centre[axis]), hi.max(p.centre[axis])));
+    hi - lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::module::Module;
+    use crate::rng::SplitMix64;
+    use std::sync::Arc;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    fn vgt(n: usize) -> Manipulator<2> {
+        Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), n).unwrap()
+    }
+
+    fn rps(n: usize) -> Manipulator<3> {
+        Manipulator::repeat(Module::rps(1.0 / 20.0, 1.0 / 20.0, [&S, &S, &S]).unwrap(), n).unwrap()
+    }
+
+    /// Every pair tested with parry directly, no broad phase.
+    fn brute_force<const D: usize>(m: &Manipulator<D>, config: &[usize]) -> Vec<(usize, usize)> {
+        let frames = m.module_frames(config);
+        let mut pairs = Vec::new();
+        for i in 0..config.len() {
+            for k in 0..i {
+                if i - k < m.self_gap() {
+                    continue;
+                }
+                let (mk, mi) = (&m.modules()[k], &m.modules()[i]);
+                if mk.bodies().meet(config[k], mi.bodies(), config[i], &relative(&frames[k], &frames[i])) {
+                    pairs.push((k, i));
+                }
+            }
+        }
+        pairs
+    }
+
+    /// A random configuration of runs of equal configurations (runs of a
+    /// turning configuration fold the chain onto itself).
+    fn random_config<const D: usize>(m: &Manipulator<D>, rng: &mut SplitMix64) -> Vec<usize> {
+        let mut config = Vec::new();
+        while config.len() < m.n_modules() {
+            let j = rng.below(m.modules()[config.len()].n_configs());
+            for _ in 0..1 + rng.below(12) {
+                config.push(j);
+            }
+        }
+        config.truncate(m.n_modules());
+        config
+    }
+
+    #[test]
+    fn the_sweep_finds_every_meeting_pair() {
+        let mut rng = SplitMix64::new(4);
+        let (m2, m3) = (vgt(30), rps(30));
+        let mut met = (0, 0);
+        for _ in 0..200 {
+            let c = random_config(&m2, &mut rng);
+            let pairs = m2.self_collisions(&c);
+            assert_eq!(pairs, brute_force(&m2, &c), "{c:?}");
+            met.0 += usize::from(!pairs.is_empty());
+            let c = random_config(&m3, &mut rng);
+            let pairs = m3.self_collisions(&c);
+            assert_eq!(pairs, brute_force(&m3, &c), "{c:?}");
+            met.1 += usize::from(!pairs.is_empty());
+        }
+        // Random long chains fold onto themselves often enough to test both answers.
+        assert!(met.0 > 20 && met.0 < 180 && met.1 > 20 && met.1 < 180, "{met:?}");
+    }
+
+    #[test]
+    fn meets_earlier_agrees_with_the_pairs() {
+        let mut rng = SplitMix64::new(9);
+        let m = vgt(25);
+        for _ in 0..200 {
+            let c = random_config(&m, &mut rng);
+            let frames = m.module_frames(&c);
+            let pairs = m.self_collisions(&c);
+            for i in 0..c.len() {
+                let expected = pairs.iter().filter(|p| p.1 == i).map(|p| p.0).min();
+                assert_eq!(m.meets_earlier(i, c[i], &frames[i], |k| (frames[k], c[k])), expected);
+            }
+            assert_eq!(m.first_self_collision(&c), pairs.first().map(|p| p.1));
+        }
+    }
+
+    #[test]
+    fn straight_chains_and_neighbours_never_count() {
+        for m in [vgt(40)] {
+            for j in 0..8 {
+                assert!(m.self_collisions(&vec![j; 40]).is_empty() || j != 0 && j != 7, "config {j}");
+            }
+        }
+        assert!(rps(40).self_collisions(&[0; 40]).is_empty());
+        // Neighbours share a face: counted only when the gap allows it.
+        let m = vgt(3);
+        let touching = Manipulator::new(m.modules().to_vec()).unwrap().with_self_gap(1);
+        assert!(touching.is_err());
+        let a = Arc::new(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap());
+        let far = Manipulator::new(vec![a; 6]).unwrap().with_self_gap(4).unwrap();
+        assert_eq!(far.self_gap(), 4);
+    }
+}
