@@ -45,7 +45,7 @@ pub use grid::{ObstacleGrid, MAX_CELLS};
 pub use least::TIE;
 pub use manipulator::{Manipulator, MeanMode, DEFAULT_SELF_GAP};
 pub use module::Module;
-pub use obstacle::Obstacles;
+pub use obstacle::{Avoid, Contact, Met, Obstacles};
 pub use problem::{Method, Options, Solution, Status, Step, StepKind};
 pub use refine::{DEFAULT_BUDGET, DEFAULT_RESTARTS, RESTART_STRIDE};
 pub use rng::SplitMix64;

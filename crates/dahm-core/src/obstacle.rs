@@ -51,6 +51,38 @@ pub fn first_collision_from<const D: usize, O: Obstacles<D> + ?Sized>(
     None
 }
 
+/// What the first colliding module of a configuration meets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Met {
+    /// An obstacle.
+    Obstacle,
+    /// The module of this index (before it in the chain).
+    Module(usize),
+}
+
+/// The first collision of a configuration: the first module from the base
+/// that collides, and what it meets (an obstacle when it meets both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Contact {
+    /// The first colliding module.
+    pub module: usize,
+    /// What it meets.
+    pub met: Met,
+}
+
+impl Contact {
+    /// The modules before the collision that can be kept when the
+    /// configuration is repaired: those before the colliding module, or,
+    /// when it meets an earlier module k, those up to k (the chain folds
+    /// back between k and it).
+    pub fn kept(&self) -> usize {
+        match self.met {
+            Met::Obstacle => self.module,
+            Met::Module(k) => k + 1,
+        }
+    }
+}
+
 /// What a configuration must not touch: the obstacles, if any, and, when
 /// `itself` is set, its own modules (docs/algorithm.md §16). The methods
 /// test collisions only through it, so that "collides" means the same in
@@ -102,12 +134,20 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Avoid<'a, D, O> {
     /// The first colliding module from the base: the first that meets an
     /// obstacle or (with `itself`) an earlier module.
     pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
+        self.first_contact(m, config).map(|c| c.module)
+    }
+
+    /// The first collision and what it meets.
+    pub fn first_contact(&self, m: &Manipulator<D>, config: &[usize]) -> Option<Contact> {
         let obstacle = self.obstacles.and_then(|o| o.first_collision(m, config));
         // Modules after the first obstacle collision cannot come first.
         let itself = if self.itself && obstacle != Some(0) { m.first_self_collision(config) } else { None };
+        let at_obstacle = |module| Contact { module, met: Met::Obstacle };
         match (obstacle, itself) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
+            (Some(a), Some((k, b))) if b < a => Some(Contact { module: b, met: Met::Module(k) }),
+            (Some(a), _) => Some(at_obstacle(a)),
+            (None, Some((k, b))) => Some(Contact { module: b, met: Met::Module(k) }),
+            (None, None) => None,
         }
     }
 

@@ -105,11 +105,12 @@ impl<const D: usize> Manipulator<D> {
     }
 
     /// The first module from the base that meets an earlier module (at
-    /// least `self_gap` before it), if any: the bodies of the close pairs
-    /// are tested in that order until one meets.
-    pub fn first_self_collision(&self, config: &[usize]) -> Option<usize> {
+    /// least `self_gap` before it), if any, as `(k, i)`: module i meets
+    /// module k (the first it meets). The bodies of the close pairs are
+    /// tested in that order until one meets.
+    pub fn first_self_collision(&self, config: &[usize]) -> Option<(usize, usize)> {
         let (placed, pairs) = self.close_pairs(config);
-        pairs.into_iter().find(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i])).map(|(_, i)| i)
+        pairs.into_iter().find(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i]))
     }
 }
 
@@ -208,7 +209,7 @@ mod tests {
                 let expected = pairs.iter().filter(|p| p.1 == i).map(|p| p.0).min();
                 assert_eq!(m.meets_earlier(i, c[i], &frames[i], |k| (frames[k], c[k])), expected);
             }
-            assert_eq!(m.first_self_collision(&c), pairs.first().map(|p| p.1));
+            assert_eq!(m.first_self_collision(&c), pairs.first().copied());
         }
     }
 

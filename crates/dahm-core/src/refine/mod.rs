@@ -113,8 +113,8 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
                 // Repaired: its modules before the first collision kept, the
                 // rest grown (steered) within the start's allowance.
                 let mut chain = chain;
-                let m_col = avoid.first_collision(m, &chain.config).unwrap_or(0);
-                let from = m_col.min(table.first);
+                let kept = avoid.first_contact(m, &chain.config).map_or(0, |c| c.kept());
+                let from = kept.min(table.first);
                 let cap = half_left(&budget).min(share_end / PAPER_SHARE);
                 let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
                 let grown = from > 0 && start::grow(&mut chain, &table, from, &mut sub, None) == Ok(true);
@@ -255,8 +255,8 @@ fn grow_start<const D: usize, O: Obstacles<D> + ?Sized>(
     repair: bool,
     mut rng: Option<&mut SplitMix64>,
 ) -> bool {
-    let m_col = chain.avoid.first_collision(chain.m, &chain.config).unwrap_or(0);
-    let from = if repair { m_col.min(table.first) } else { 0 };
+    let kept = chain.avoid.first_contact(chain.m, &chain.config).map_or(0, |c| c.kept());
+    let from = if repair { kept.min(table.first) } else { 0 };
     let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
     for &from in attempts {
         match start::grow(chain, table, from, budget, rng.as_deref_mut()) {
