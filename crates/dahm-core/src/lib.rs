@@ -36,6 +36,7 @@ mod search;
 mod self_collision;
 mod solve;
 mod targets;
+mod workspace;
 
 pub use batch::{solve_batch, Columns, WATCH_EVERY};
 pub use error::{Error, Result};
@@ -51,6 +52,7 @@ pub use refine::{DEFAULT_BUDGET, DEFAULT_RESTARTS, RESTART_STRIDE};
 pub use rng::SplitMix64;
 pub use solve::solve;
 pub use targets::{real_targets, GROWTH_BUDGET};
+pub use workspace::{workspace, Workspace, WorkspaceOptions, DEFAULT_SAMPLES, MAX_ENUMERATED, MAX_MAP_CELLS};
 
 /// What the criterion benches measure below the public surface: the
 /// pending-pair search and the refine tail table. Not a stable API.
