@@ -28,6 +28,9 @@ mod manipulator;
 mod module;
 mod obstacle;
 mod paper;
+// Wired to the switch test of plan/ once it lands (issue 17).
+#[cfg(test)]
+mod planner;
 mod problem;
 mod refine;
 mod rng;

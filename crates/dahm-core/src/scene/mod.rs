@@ -3,6 +3,7 @@
 //! conservatively; and the exact collision of module bodies with them
 //! (docs/algorithm.md §13).
 
+mod drawing;
 mod exact;
 mod flat;
 mod mesh_file;
@@ -10,6 +11,7 @@ mod raster;
 mod shape;
 
 pub use crate::geometry::{Geo, Geometry};
+pub use drawing::{Draw, Drawing};
 pub use exact::Scene;
 pub use flat::{AnyScene, Collision, FlatShape};
 pub use mesh_file::{load_mesh, MeshData};

@@ -1,0 +1,360 @@
+//! The search for a switching plan (docs/algorithm.md §17.4): a sequence
+//! of configurations from a start to a goal, consecutive ones one switch
+//! apart (one module to another state), every configuration and every
+//! switch collision-free.
+//!
+//! The switch graph of a 20-module manipulator has 8^20 nodes, so the search
+//! is guided: direct orders first (the differing modules switched one at a
+//! time, from the tip or from the base), then a bidirectional, lazy,
+//! weighted best-first search whose heuristic is the number of modules not
+//! yet in the other end's state. Switches are symmetric (the motion from a
+//! to b is that from b to a, reversed), so both directions test the same
+//! edges; an edge is tested only when the search reaches it, and each test
+//! is remembered.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use crate::error::Result;
+
+/// What the search asks of the scene: whether a configuration is
+/// collision-free and whether switching one module is, at every instant.
+pub trait Steps {
+    /// Whether `config` is collision-free.
+    fn free(&mut self, config: &[usize]) -> Result<bool>;
+    /// Whether switching module `i` of `config` to state `j` is collision-free
+    /// at every instant (`config` itself being free).
+    fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool>;
+    /// The number of configurations of module `i`.
+    fn states(&self, i: usize) -> usize;
+}
+
+/// How a plan was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Strategy {
+    /// The start is the goal.
+    Empty,
+    /// The differing modules switched one at a time, from the tip.
+    TipFirst,
+    /// The differing modules switched one at a time, from the base.
+    BaseFirst,
+    /// The bidirectional best-first search.
+    Search,
+}
+
+impl Strategy {
+    /// The name a plan reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::Empty => "empty",
+            Strategy::TipFirst => "tip-first",
+            Strategy::BaseFirst => "base-first",
+            Strategy::Search => "search",
+        }
+    }
+}
+
+/// How a search ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Found {
+    /// A plan: the configurations from the start to the goal.
+    Plan(Vec<Vec<usize>>, Strategy),
+    /// No plan: `proven` when the search exhausted the configurations
+    /// reachable from one end (so none exists), else it stopped at its limit.
+    None {
+        /// Whether it is proven that no plan exists.
+        proven: bool,
+    },
+}
+
+/// The weight of the heuristic: f = g + W·h. Above 1 the search prefers
+/// depth (fewer expansions) to optimality; 2 keeps plans near the shortest
+/// on the benchmark's connected pairs while expanding few nodes.
+pub const HEURISTIC_WEIGHT: u32 = 2;
+
+/// The search: direct orders, then the bidirectional search, within `limit`
+/// tests (configurations and switches). Returns what it found and the tests made.
+pub fn search(steps: &mut dyn Steps, start: &[usize], goal: &[usize], limit: u64) -> Result<(Found, u64)> {
+    let mut tests = Tests { steps, made: 0, limit, switches: HashMap::new(), configs: HashMap::new() };
+    if start == goal {
+        return Ok((Found::Plan(vec![start.to_vec()], Strategy::Empty), 0));
+    }
+    for (order, strategy) in [(Order::TipFirst, Strategy::TipFirst), (Order::BaseFirst, Strategy::BaseFirst)] {
+        match direct(&mut tests, start, goal, order)? {
+            Some(path) => return Ok((Found::Plan(path, strategy), tests.made)),
+            None if tests.spent() => return Ok((Found::None { proven: false }, tests.made)),
+            None => {}
+        }
+    }
+    let found = bidirectional(&mut tests, start, goal)?;
+    Ok((found, tests.made))
+}
+
+/// The tests of one search, remembered, and their count against the limit.
+struct Tests<'a> {
+    steps: &'a mut dyn Steps,
+    made: u64,
+    limit: u64,
+    /// Per unordered edge (the smaller configuration first) whether it is free.
+    switches: HashMap<(Vec<usize>, usize, usize), bool>,
+    configs: HashMap<Vec<usize>, bool>,
+}
+
+impl Tests<'_> {
+    fn spent(&self) -> bool {
+        self.made >= self.limit
+    }
+
+    /// Whether `config` is free (None once the limit is reached).
+    fn free(&mut self, config: &[usize]) -> Result<Option<bool>> {
+        if let Some(&free) = self.configs.get(config) {
+            return Ok(Some(free));
+        }
+        if self.spent() {
+            return Ok(None);
+        }
+        self.made += 1;
+        let free = self.steps.free(config)?;
+        self.configs.insert(config.to_vec(), free);
+        Ok(Some(free))
+    }
+
+    /// Whether the switch of module `i` of `from` to state `j` is free, and
+    /// `from` with it (None once the limit is reached).
+    fn switch(&mut self, from: &[usize], i: usize, j: usize) -> Result<Option<bool>> {
+        let mut to = from.to_vec();
+        to[i] = j;
+        // The same motion either way: key it by the lower end.
+        let key = if from < to.as_slice() { (from.to_vec(), i, j) } else { (to.clone(), i, from[i]) };
+        if let Some(&free) = self.switches.get(&key) {
+            return Ok(Some(free));
+        }
+        match self.free(&to)? {
+            None => return Ok(None),
+            Some(false) => {
+                self.switches.insert(key, false);
+                return Ok(Some(false));
+            }
+            Some(true) => {}
+        }
+        if self.spent() {
+            return Ok(None);
+        }
+        self.made += 1;
+        let free = self.steps.switch_free(from, i, j)?;
+        self.switches.insert(key, free);
+        Ok(Some(free))
+    }
+}
+
+#[derive(Clone, Copy)]
+enum Order {
+    TipFirst,
+    BaseFirst,
+}
+
+/// The differing modules switched one at a time in `order`, if every
+/// switch is free.
+fn direct(tests: &mut Tests<'_>, start: &[usize], goal: &[usize], order: Order) -> Result<Option<Vec<Vec<usize>>>> {
+    let mut differing: Vec<usize> = (0..start.len()).filter(|&i| start[i] != goal[i]).collect();
+    if let Order::TipFirst = order {
+        differing.reverse();
+    }
+    let mut path = vec![start.to_vec()];
+    let mut config = start.to_vec();
+    for i in differing {
+        crate::interrupt::check()?;
+        if tests.switch(&config, i, goal[i])? != Some(true) {
+            return Ok(None);
+        }
+        config[i] = goal[i];
+        path.push(config.clone());
+    }
+    Ok(Some(path))
+}
+
+/// A candidate edge: the switch of module `i` of node `parent` to state `j`,
+/// ordered by `f`, then `h`, then the order it was offered in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Candidate {
+    f: u32,
+    h: u32,
+    order: u64,
+    parent: usize,
+    i: usize,
+    j: usize,
+}
+
+/// One end of the bidirectional search.
+struct Side {
+    /// Configurations reached, each with its parent's index (None for the root).
+    nodes: Vec<(Vec<usize>, Option<usize>, u32)>,
+    /// Reached configurations by value.
+    index: HashMap<Vec<usize>, usize>,
+    /// Candidate edges, least first.
+    open: BinaryHeap<Reverse<Candidate>>,
+    pushed: u64,
+}
+
+impl Side {
+    fn new(root: &[usize]) -> Self {
+        let mut index = HashMap::new();
+        index.insert(root.to_vec(), 0);
+        Side { nodes: vec![(root.to_vec(), None, 0)], index, open: BinaryHeap::new(), pushed: 0 }
+    }
+
+    /// Offers every switch of node `n` (one module to another state).
+    fn expand(&mut self, steps: &dyn Steps, n: usize, other_end: &[usize]) {
+        let (config, _, g) = &self.nodes[n];
+        let h = hamming(config, other_end);
+        for i in 0..config.len() {
+            for j in 0..steps.states(i) {
+                if j == config[i] {
+                    continue;
+                }
+                let h_child = if config[i] == other_end[i] {
+                    h + 1
+                } else if j == other_end[i] {
+                    h - 1
+                } else {
+                    h
+                };
+                let f = g + 1 + HEURISTIC_WEIGHT * h_child;
+                self.open.push(Reverse(Candidate { f, h: h_child, order: self.pushed, parent: n, i, j }));
+                self.pushed += 1;
+            }
+        }
+    }
+
+    /// The configurations from the root to node `n`.
+    fn path_to(&self, mut n: usize) -> Vec<Vec<usize>> {
+        let mut path = vec![self.nodes[n].0.clone()];
+        while let Some(p) = self.nodes[n].1 {
+            path.push(self.nodes[p].0.clone());
+            n = p;
+        }
+        path.reverse();
+        path
+    }
+}
+
+fn hamming(a: &[usize], b: &[usize]) -> u32 {
+    a.iter().zip(b).filter(|(x, y)| x != y).count() as u32
+}
+
+/// The bidirectional lazy weighted best-first search: each round pops the
+/// best candidate edge of the side with the smaller open list, tests it, and
+/// on success adds its configuration to that side; the sides meet when one
+/// reaches a configuration the other has.
+fn bidirectional(tests: &mut Tests<'_>, start: &[usize], goal: &[usize]) -> Result<Found> {
+    let mut sides = [Side::new(start), Side::new(goal)];
+    let ends = [goal.to_vec(), start.to_vec()];
+    sides[0].expand(tests.steps, 0, &ends[0]);
+    sides[1].expand(tests.steps, 0, &ends[1]);
+    loop {
+        crate::interrupt::check()?;
+        // An exhausted side proves there is no plan: it reached every configuration it can.
+        let s = match (sides[0].open.is_empty(), sides[1].open.is_empty()) {
+            (true, _) | (_, true) => return Ok(Found::None { proven: true }),
+            _ if sides[0].open.len() <= sides[1].open.len() => 0,
+            _ => 1,
+        };
+        let Reverse(Candidate { parent, i, j, .. }) = sides[s].open.pop().expect("not empty");
+        let mut child = sides[s].nodes[parent].0.clone();
+        child[i] = j;
+        if sides[s].index.contains_key(&child) {
+            continue;
+        }
+        let from = sides[s].nodes[parent].0.clone();
+        match tests.switch(&from, i, j)? {
+            None => return Ok(Found::None { proven: false }),
+            Some(false) => continue,
+            Some(true) => {}
+        }
+        let g = sides[s].nodes[parent].2 + 1;
+        let n = sides[s].nodes.len();
+        sides[s].nodes.push((child.clone(), Some(parent), g));
+        sides[s].index.insert(child.clone(), n);
+        if let Some(&m) = sides[1 - s].index.get(&child) {
+            let (mut forward, mut backward) = if s == 0 {
+                (sides[0].path_to(n), sides[1].path_to(m))
+            } else {
+                (sides[0].path_to(m), sides[1].path_to(n))
+            };
+            backward.reverse();
+            forward.pop();
+            forward.extend(backward);
+            return Ok(Found::Plan(forward, Strategy::Search));
+        }
+        sides[s].expand(tests.steps, n, &ends[s]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A toy scene: modules of `k` states; a configuration is free unless
+    /// `blocked` says so, a switch unless `wall` says so.
+    struct Toy {
+        k: usize,
+        blocked: fn(&[usize]) -> bool,
+        wall: fn(&[usize], usize, usize) -> bool,
+    }
+
+    impl Steps for Toy {
+        fn free(&mut self, config: &[usize]) -> Result<bool> {
+            Ok(!(self.blocked)(config))
+        }
+        fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool> {
+            Ok(!(self.wall)(config, i, j))
+        }
+        fn states(&self, _: usize) -> usize {
+            self.k
+        }
+    }
+
+    fn check_plan(toy: &mut Toy, plan: &[Vec<usize>], start: &[usize], goal: &[usize]) {
+        assert_eq!((plan.first().unwrap().as_slice(), plan.last().unwrap().as_slice()), (start, goal));
+        for w in plan.windows(2) {
+            let i: Vec<usize> = (0..w[0].len()).filter(|&i| w[0][i] != w[1][i]).collect();
+            assert_eq!(i.len(), 1, "{w:?}");
+            assert!(toy.free(&w[1]).unwrap() && toy.switch_free(&w[0], i[0], w[1][i[0]]).unwrap());
+        }
+    }
+
+    #[test]
+    fn direct_orders_come_first() {
+        let mut toy = Toy { k: 3, blocked: |_| false, wall: |_, _, _| false };
+        let (found, tests) = search(&mut toy, &[0, 0, 0], &[2, 1, 0], 1000).unwrap();
+        assert_eq!(found, Found::Plan(vec![vec![0, 0, 0], vec![0, 1, 0], vec![2, 1, 0]], Strategy::TipFirst));
+        assert_eq!(tests, 4);
+        assert_eq!(Strategy::TipFirst.name(), "tip-first");
+        assert_eq!(
+            search(&mut toy, &[1, 1], &[1, 1], 10).unwrap(),
+            (Found::Plan(vec![vec![1, 1]], Strategy::Empty), 0)
+        );
+    }
+
+    #[test]
+    fn detours_through_other_states() {
+        // Module 0 may only change while module 1 is in state 2: no direct order works.
+        let mut toy = Toy { k: 3, blocked: |_| false, wall: |c, i, _| i == 0 && c[1] != 2 };
+        let (start, goal) = ([0, 0, 1], [1, 0, 1]);
+        let (found, _) = search(&mut toy, &start, &goal, 10_000).unwrap();
+        let Found::Plan(plan, strategy) = found else { panic!("no plan") };
+        assert_eq!(strategy, Strategy::Search);
+        check_plan(&mut toy, &plan, &start, &goal);
+        assert_eq!(plan.len(), 4, "{plan:?}");
+    }
+
+    #[test]
+    fn a_separated_goal_is_proven_unreachable_or_stops_at_the_limit() {
+        // Module 0 never switches: configurations with another module 0 are out of reach.
+        let mut toy = Toy { k: 4, blocked: |_| false, wall: |_, i, _| i == 0 };
+        let (found, _) = search(&mut toy, &[0, 0, 0], &[1, 2, 3], 1_000_000).unwrap();
+        assert_eq!(found, Found::None { proven: true });
+        let (found, tests) = search(&mut toy, &[0, 0, 0], &[1, 2, 3], 20).unwrap();
+        assert_eq!((found, tests), (Found::None { proven: false }, 20));
+    }
+}
