@@ -45,7 +45,7 @@ pub use batch::{solve_batch, Columns, WATCH_EVERY};
 pub use error::{Error, Result};
 pub use exhaustive::MAX_CONFIGURATIONS;
 pub use frame::{polar, rotation_angle, Frame, Metric};
-pub use grid::{ObstacleGrid, MAX_CELLS};
+pub use grid::{ObstacleGrid, Quad, MAX_CELLS};
 pub use least::TIE;
 pub use manipulator::{Manipulator, MeanMode, DEFAULT_SELF_GAP};
 pub use module::Module;

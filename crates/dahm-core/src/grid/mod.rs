@@ -6,6 +6,9 @@
 
 mod benchmark_fields;
 mod collision;
+mod surface;
+
+pub use surface::Quad;
 
 use crate::error::{invalid, Result};
 use crate::frame::Vector;
