@@ -1,19 +1,15 @@
 //! Many problems in one call (docs/algorithm.md §14): the core's batch
 //! columns as NumPy arrays, the GIL released while the worker threads solve.
 
-use dahm_core::{Columns, Status};
-use numpy::{PyReadonlyArray1, PyReadonlyArrayDyn};
+use dahm_core::{Columns, Frame};
+use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 
 use crate::model::Manipulator;
 use crate::obstacles::{held, Held};
-use crate::solve::Options;
+use crate::solve::{trace_columns, Options, TraceColumns};
 use crate::{array, detached, flat, to_i64};
-
-/// The status names in the order of their codes in a batch's `statuses`.
-const STATUSES: [Status; 5] = Status::ALL;
 
 /// Checks `(K, d+1, d+1)` targets as rigid frames, naming a bad one
 /// `targets[i]`, without solving anything. Returns K.
@@ -24,18 +20,14 @@ fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_
 }
 
 /// Solves `targets[i]` with `seeds[i]` and the other `options` on `threads`
-/// worker threads (0: one per core). Returns a dict of arrays: configs
-/// (K, N), errors, position_errors, angle_errors, collision_free, reached
-/// (None without a tolerance), statuses (codes into `STATUSES`), loops,
-/// evaluations, online_seconds, and traces (a list of trace rows per
-/// problem, None unless the options keep traces). `first` is the index of
-/// `targets[0]` in the caller's batch, for error messages. `progress`, if
-/// given, is called with the number of problems solved so far, about every
-/// 50 ms while the workers solve; an exception it raises stops the batch
-/// (no further problem starts) and is raised again. Python's signal
-/// handlers run as often (on the main thread): an exception from one, such
-/// as Ctrl-C's KeyboardInterrupt, stops the problems in flight too and is
-/// raised again.
+/// worker threads (0: one per core). Returns the answers as `BatchColumns`.
+/// `first` is the index of `targets[0]` in the caller's batch, for error
+/// messages. `progress`, if given, is called with the number of problems
+/// solved so far, about every 50 ms while the workers solve; an exception
+/// it raises stops the batch (no further problem starts) and is raised
+/// again. Python's signal handlers run as often (on the main thread): an
+/// exception from one, such as Ctrl-C's KeyboardInterrupt, stops the
+/// problems in flight too and is raised again.
 #[pyfunction]
 #[pyo3(signature = (m, targets, obstacles, options, seeds, threads, first=0, progress=None))]
 #[allow(clippy::too_many_arguments)]
@@ -49,11 +41,12 @@ fn solve_batch<'py>(
     threads: usize,
     first: usize,
     progress: Option<Py<PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<BatchColumns> {
     let (targets, seeds) = (flat(&targets), seeds.as_array().to_vec());
     let o = held(obstacles)?;
     let view = o.as_ref().map(Held::view);
     let opts = options.0;
+    let dim = m.0.dim();
     let mut failure = None;
     let mut watch = |done: usize| {
         Python::attach(|py| {
@@ -77,48 +70,121 @@ fn solve_batch<'py>(
             }
         })
     };
-    let c = detached(py, || m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut watch));
+    let c = detached(py, || {
+        let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut watch)?;
+        Ok((c, steered(dim, &targets)))
+    });
     if let Some(e) = failure {
         return Err(e);
     }
-    columns(py, c?, opts.trace, opts.tol.is_some())
+    let (c, targets) = c?;
+    Ok(BatchColumns { c, targets, dim, keep_trace: opts.trace, has_tol: opts.tol.is_some() })
 }
 
-fn columns<'py>(py: Python<'py>, c: Columns, keep_trace: bool, has_tol: bool) -> PyResult<Bound<'py, PyDict>> {
-    let (k, n) = (c.len(), c.n_modules);
-    let out = PyDict::new(py);
-    out.set_item("configs", array(py, to_i64(&c.configs), &[k, n]))?;
-    out.set_item("errors", array(py, c.errors, &[k]))?;
-    out.set_item("position_errors", array(py, c.position_errors, &[k]))?;
-    out.set_item("angle_errors", array(py, c.angle_errors, &[k]))?;
-    out.set_item("collision_free", array(py, c.collision_free, &[k]))?;
-    let reached = has_tol.then(|| array(py, c.reached, &[k]));
-    out.set_item("reached", reached)?;
-    out.set_item("statuses", array(py, c.statuses.into_iter().map(Status::code).collect(), &[k]))?;
-    out.set_item("loops", array(py, c.loops.into_iter().map(|x| x as i64).collect(), &[k]))?;
-    out.set_item("evaluations", array(py, c.evaluations, &[k]))?;
-    out.set_item("online_seconds", array(py, c.online_seconds, &[k]))?;
-    if keep_trace {
-        let traces = PyList::empty(py);
-        for steps in &c.traces {
-            let rows = PyList::empty(py);
-            for step in steps {
-                let cfg = array(py, to_i64(&step.config), &[step.config.len()]);
-                rows.append((step.kind.name(), step.m_col, step.m_pos, cfg))?;
-            }
-            traces.append(rows)?;
-        }
-        out.set_item("traces", traces)?;
-    } else {
-        out.set_item("traces", py.None())?;
+/// The targets the core steered to, flat: each checked target read as the
+/// core reads it (`Frame::from_homogeneous`: a near-rigid one projected).
+fn steered(dim: usize, targets: &[f64]) -> Vec<f64> {
+    fn read<const D: usize>(targets: &[f64]) -> Vec<f64> {
+        let n = (D + 1) * (D + 1);
+        targets
+            .chunks_exact(n)
+            .flat_map(|g| Frame::<D>::from_homogeneous(g, "target").expect("the core checked it").to_homogeneous())
+            .collect()
     }
-    Ok(out)
+    if dim == 2 {
+        read::<2>(targets)
+    } else {
+        read::<3>(targets)
+    }
 }
 
-/// Adds the batch functions and `STATUSES` to the extension module.
+/// The answers of one batch call, a column per `dahm.Solution` field
+/// (docs/algorithm.md §14): each getter returns a new array (or list).
+/// End frames are not kept (each is the forward kinematics of its
+/// configuration).
+#[pyclass(name = "BatchColumns", module = "dahm._core", frozen)]
+pub struct BatchColumns {
+    c: Columns,
+    /// The targets steered to, flat `(K, d+1, d+1)`.
+    targets: Vec<f64>,
+    dim: usize,
+    keep_trace: bool,
+    has_tol: bool,
+}
+
+#[pymethods]
+impl BatchColumns {
+    fn __len__(&self) -> usize {
+        self.c.len()
+    }
+    /// The configurations, `(K, N)` int64.
+    #[getter]
+    fn configs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
+        array(py, to_i64(&self.c.configs), &[self.c.len(), self.c.n_modules])
+    }
+    /// The targets steered to, `(K, d+1, d+1)` float64.
+    #[getter]
+    fn targets<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let d = self.dim + 1;
+        array(py, self.targets.clone(), &[self.c.len(), d, d])
+    }
+    #[getter]
+    fn errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.c.errors.clone(), &[self.c.len()])
+    }
+    #[getter]
+    fn position_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.c.position_errors.clone(), &[self.c.len()])
+    }
+    #[getter]
+    fn angle_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.c.angle_errors.clone(), &[self.c.len()])
+    }
+    #[getter]
+    fn collision_free<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        array(py, self.c.collision_free.clone(), &[self.c.len()])
+    }
+    /// `reached` of each answer; None without a tolerance.
+    #[getter]
+    fn reached<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<bool>>> {
+        self.has_tol.then(|| array(py, self.c.reached.clone(), &[self.c.len()]))
+    }
+    /// Status codes: indices into `STATUSES`.
+    #[getter]
+    fn status_codes<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        array(py, self.c.statuses.iter().map(|s| s.code()).collect(), &[self.c.len()])
+    }
+    #[getter]
+    fn loops<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<i64>> {
+        array(py, self.c.loops.iter().map(|&x| x as i64).collect(), &[self.c.len()])
+    }
+    #[getter]
+    fn evaluations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u64>> {
+        array(py, self.c.evaluations.clone(), &[self.c.len()])
+    }
+    #[getter]
+    fn online_seconds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.c.online_seconds.clone(), &[self.c.len()])
+    }
+    /// Each problem's trace as the four columns of `Solution.trace_columns`;
+    /// None unless the options keep traces.
+    #[getter]
+    fn traces<'py>(&self, py: Python<'py>) -> Option<Vec<TraceColumns<'py>>> {
+        let n = self.c.n_modules;
+        self.keep_trace.then(|| self.c.traces.iter().map(|steps| trace_columns(py, steps, n)).collect())
+    }
+    /// Each problem's warnings (the core's advice, docs/algorithm.md §15.3);
+    /// None while the core's `Columns` does not keep them.
+    #[getter]
+    fn warnings(&self) -> Option<Vec<Vec<String>>> {
+        None
+    }
+}
+
+/// Adds the batch functions and `BatchColumns` to the extension module.
 pub fn register(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
+    m.add_class::<BatchColumns>()?;
     m.add_function(wrap_pyfunction!(check_targets, m)?)?;
     m.add_function(wrap_pyfunction!(solve_batch, m)?)?;
-    m.add("STATUSES", STATUSES.map(|s| s.name()).to_vec())?;
     Ok(())
 }

@@ -1,5 +1,6 @@
 //! Python bindings of dahm-core: conversion between NumPy and the core's
-//! flat arrays, errors as `dahm.DahmError`, and the GIL released around work.
+//! flat arrays, errors as the subclasses of `dahm.DahmError` (one per kind
+//! of the core's `Error`), and the GIL released around work.
 //! Argument types and shapes are checked by the Python layer (python/dahm);
 //! values are checked by the core. No algorithm lives here.
 
@@ -17,13 +18,21 @@ mod obstacles;
 mod scene;
 mod solve;
 
-pyo3::import_exception!(dahm.errors, DahmError);
+pyo3::import_exception!(dahm.errors, InvalidInputError);
+pyo3::import_exception!(dahm.errors, GeometryError);
+pyo3::import_exception!(dahm.errors, InfeasibleError);
 
-/// A core error as a `dahm.DahmError` (a stop on Ctrl-C as `KeyboardInterrupt`).
+/// A core error as the `dahm.DahmError` of its kind: `Invalid` as
+/// `dahm.InvalidInputError`, `Geometry` as `dahm.GeometryError`,
+/// `Infeasible` as `dahm.InfeasibleError`; a stop on Ctrl-C as
+/// `KeyboardInterrupt`. The message is the core's.
 pub(crate) fn err(e: dahm_core::Error) -> PyErr {
+    use dahm_core::Error;
     match e {
-        dahm_core::Error::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
-        e => DahmError::new_err(e.to_string()),
+        Error::Invalid(message) => InvalidInputError::new_err(message),
+        Error::Geometry(message) => GeometryError::new_err(message),
+        Error::Infeasible(message) => InfeasibleError::new_err(message),
+        Error::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
     }
 }
 
@@ -80,11 +89,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;
     m.add_function(wrap_pyfunction!(scene::load_mesh_file, m)?)?;
-    m.add_class::<solve::Options>()?;
-    m.add_class::<solve::Solution>()?;
-    m.add_function(wrap_pyfunction!(solve::distance, m)?)?;
+    solve::register(m)?;
     batch::register(m)?;
-    m.add("METHODS", dahm_core::Method::ALL.map(|x| x.name()).to_vec())?;
-    m.add("STEP_KINDS", dahm_core::StepKind::ALL.map(|x| x.name()).to_vec())?;
     Ok(())
 }

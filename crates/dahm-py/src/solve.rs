@@ -1,21 +1,34 @@
 //! Solve options in, typed solutions out.
 
 use dahm_core::flat::AnySolution;
+use dahm_core::Frame;
 use dahm_core::{MeanMode, Method};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
 use crate::{array, err, flat, to_i64};
 
-/// The options of one solve (docs/algorithm.md §6, §10, §11); values are checked
-/// by the core when it solves.
+/// The names of the frame estimates, in the order of the documentation
+/// (docs/algorithm.md §3.5). The core parses them (`MeanMode::parse`) but
+/// does not list them; this is the one list the bindings hand to Python.
+const MEANS: [&str; 2] = ["module-means", "workspace-mean"];
+
+/// The name of a frame estimate, as `MeanMode::parse` reads it.
+fn mean_name(mean: MeanMode) -> &'static str {
+    MEANS.into_iter().find(|name| MeanMode::parse(name) == Ok(mean)).expect("MEANS names every MeanMode")
+}
+
+/// The options of one solve (docs/algorithm.md §6, §10, §11); values are
+/// checked by the core when it solves. Every argument is required: the
+/// defaults are the core's `Options::default()`, read with `defaults()`.
 #[pyclass(name = "Options", module = "dahm._core", frozen)]
 pub struct Options(pub dahm_core::Options);
 
 #[pymethods]
 impl Options {
     #[new]
-    #[pyo3(signature = (*, method="paper", iterations=10, weight=0.5, seed=0, mean="module-means", max_loops=1000, l=0.1, k=3, trace=true, tol=None, budget=None, restarts=None))]
+    #[pyo3(signature = (*, method, iterations, weight, seed, mean, max_loops, l, k, trace, tol, budget, restarts))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         method: &str,
@@ -44,8 +57,46 @@ impl Options {
             tol,
             budget,
             restarts,
+            // The lead's core change (issue 16): the method's default until the option reaches Python.
+            self_collision: None,
         }))
     }
+
+    /// The core's `Options::default()` as a dict keyed by the arguments of
+    /// `Options(...)` (the method and mean by name).
+    #[staticmethod]
+    fn defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let o = dahm_core::Options::default();
+        let d = PyDict::new(py);
+        d.set_item("method", o.method.name())?;
+        d.set_item("iterations", o.iterations)?;
+        d.set_item("weight", o.weight)?;
+        d.set_item("seed", o.seed)?;
+        d.set_item("mean", mean_name(o.mean))?;
+        d.set_item("max_loops", o.max_loops)?;
+        d.set_item("l", o.l)?;
+        d.set_item("k", o.k)?;
+        d.set_item("trace", o.trace)?;
+        d.set_item("tol", o.tol)?;
+        d.set_item("budget", o.budget)?;
+        d.set_item("restarts", o.restarts)?;
+        Ok(d)
+    }
+}
+
+/// Adds the option names and constants to the extension module.
+pub fn register(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
+    m.add_class::<Options>()?;
+    m.add_class::<Solution>()?;
+    m.add_function(wrap_pyfunction!(distance, m)?)?;
+    m.add_function(wrap_pyfunction!(rigid_frame, m)?)?;
+    m.add("METHODS", Method::ALL.map(|x| x.name()).to_vec())?;
+    m.add("MEANS", MEANS.to_vec())?;
+    m.add("STEP_KINDS", dahm_core::StepKind::ALL.map(|x| x.name()).to_vec())?;
+    m.add("STATUSES", dahm_core::Status::ALL.map(|s| s.name()).to_vec())?;
+    m.add("DEFAULT_BUDGET", dahm_core::DEFAULT_BUDGET)?;
+    m.add("DEFAULT_RESTARTS", dahm_core::DEFAULT_RESTARTS)?;
+    Ok(())
 }
 
 /// What the core found for one problem.
@@ -122,24 +173,46 @@ impl Solution {
     /// kept trace costs little until its steps are read.
     #[getter]
     fn trace_columns<'py>(&self, py: Python<'py>) -> TraceColumns<'py> {
-        let steps = &self.s.trace;
-        let n = self.s.config.len();
-        let module = |m: Option<usize>| m.map_or(-1, |i| i as i64);
-        (
-            array(py, steps.iter().map(|t| t.kind.code()).collect(), &[steps.len()]),
-            array(py, steps.iter().map(|t| module(t.m_col)).collect(), &[steps.len()]),
-            array(py, steps.iter().map(|t| module(t.m_pos)).collect(), &[steps.len()]),
-            array(py, steps.iter().flat_map(|t| to_i64(&t.config)).collect(), &[steps.len(), n]),
-        )
+        trace_columns(py, &self.s.trace, self.s.config.len())
     }
 }
 
 /// A trace's columns: kind codes, m_col, m_pos, configurations.
-type TraceColumns<'py> =
+pub(crate) type TraceColumns<'py> =
     (Bound<'py, PyArrayDyn<u8>>, Bound<'py, PyArrayDyn<i64>>, Bound<'py, PyArrayDyn<i64>>, Bound<'py, PyArrayDyn<i64>>);
 
 /// The plain distance D of two rigid frames of dimension `dim`.
 #[pyfunction]
 pub fn distance(dim: usize, g1: PyReadonlyArrayDyn<'_, f64>, g2: PyReadonlyArrayDyn<'_, f64>, l: f64) -> PyResult<f64> {
     dahm_core::flat::distance(dim, &flat(&g1), &flat(&g2), l).map_err(err)
+}
+
+/// A `(d+1, d+1)` matrix read as a rigid frame the way the core reads a
+/// target (a near-rigid one projected onto the nearest rigid transform,
+/// docs/algorithm.md §1.1); `what` names it in the error.
+#[pyfunction]
+pub fn rigid_frame<'py>(
+    py: Python<'py>,
+    dim: usize,
+    g: PyReadonlyArrayDyn<'_, f64>,
+    what: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let g = flat(&g);
+    let frame = match dim {
+        2 => Frame::<2>::from_homogeneous(&g, what).map(|f| f.to_homogeneous()),
+        3 => Frame::<3>::from_homogeneous(&g, what).map(|f| f.to_homogeneous()),
+        _ => return Err(err(dahm_core::Error::Invalid(format!("dim must be 2 or 3, got {dim}")))),
+    };
+    Ok(array(py, frame.map_err(err)?, &[dim + 1, dim + 1]))
+}
+
+/// A trace's steps as its four columns (see `Solution.trace_columns`).
+pub(crate) fn trace_columns<'py>(py: Python<'py>, steps: &[dahm_core::Step], n: usize) -> TraceColumns<'py> {
+    let module = |m: Option<usize>| m.map_or(-1, |i| i as i64);
+    (
+        array(py, steps.iter().map(|t| t.kind.code()).collect(), &[steps.len()]),
+        array(py, steps.iter().map(|t| module(t.m_col)).collect(), &[steps.len()]),
+        array(py, steps.iter().map(|t| module(t.m_pos)).collect(), &[steps.len()]),
+        array(py, steps.iter().flat_map(|t| to_i64(&t.config)).collect(), &[steps.len(), n]),
+    )
 }
