@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Every static check CI runs, in one command (from anywhere in the checkout):
 #   bash scripts/lint.sh
-# (cargo fmt, clippy, rustdoc with warnings denied, the core's one-direction layering check, ruff, mypy)
-# Needs cargo with rustfmt and clippy, and ruff and mypy (pip install -e '.[dev]').
+# (cargo fmt, clippy, rustdoc with warnings denied, the core's one-direction layering check, ruff, mypy, the
+# extension's stub against the extension, and the Python package's import check)
+# Needs cargo with rustfmt and clippy, and ruff and mypy (pip install -e '.[dev]', which also builds the
+# extension that stubtest imports).
 # Runs them all, then exits non-zero if any failed, naming them.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +22,10 @@ check python3 scripts/check_layers.py
 check ruff check python tests
 check ruff format --check python tests
 check mypy
+# The stub of the compiled extension against the extension itself (needs the package built: pip install -e .).
+check python3 -m mypy.stubtest dahm._core
+# No import circle between the package's modules; imports at the top but for optional dependencies.
+check python3 scripts/check_imports.py
 
 if ((${#failed[@]})); then
     printf 'lint: failed: %s\n' "${failed[@]}" >&2

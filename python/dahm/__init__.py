@@ -9,16 +9,18 @@ frame without touching obstacles (Rust core, NumPy API).
 """
 
 from importlib.metadata import version as _version
-from types import ModuleType as _ModuleType
 
-from . import reference
-from .api import METHODS, distance, evaluate, real_targets, solve
+# dahm.plot imports matplotlib (optional) only when it draws, so it is imported here too.
+from . import plot, reference
+from .api import distance, evaluate, real_targets, solve
 from .batch import Batch, solve_batch
-from .errors import DahmError, DahmWarning
+from .errors import DahmError, DahmWarning, GeometryError, InfeasibleError, InvalidInputError
+from .grid import ObstacleGrid
 from .model import Manipulator, Module
-from .obstacles import ObstacleGrid
-from .scene import load_scene
-from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Obstacles, Polygon
+from .obstacles import Obstacles
+from .options import METHODS, Options
+from .scene import Scene, load_scene
+from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Polygon
 from .solution import Solution, TraceStep
 
 __all__ = [
@@ -30,12 +32,17 @@ __all__ = [
     "ConvexHull",
     "DahmError",
     "DahmWarning",
+    "GeometryError",
+    "InfeasibleError",
+    "InvalidInputError",
     "Manipulator",
     "Module",
     "Mesh",
     "ObstacleGrid",
     "Obstacles",
+    "Options",
     "Polygon",
+    "Scene",
     "Solution",
     "TraceStep",
     "distance",
@@ -50,11 +57,3 @@ __all__ = [
 # The installed distribution's version (pyproject.toml), one source of truth.
 __version__ = _version("dahm")
 
-
-def __getattr__(name: str) -> _ModuleType:
-    """`dahm.plot` on first use, without importing matplotlib at `import dahm`."""
-    if name == "plot":
-        import importlib
-
-        return importlib.import_module(".plot", __name__)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

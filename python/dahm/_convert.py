@@ -1,6 +1,6 @@
 """Argument checks at the API boundary: types and shapes here, values in the
-core. Every failure is a DahmError naming the argument; inputs are never
-modified (arrays are converted into new ones)."""
+core. Every failure is an `InvalidInputError` (a `DahmError`) naming the
+argument; inputs are never modified (arrays are converted into new ones)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .errors import DahmError
+from .errors import InvalidInputError
 
 # The core counts in 64-bit integers.
 INT_LIMIT = 2**63
@@ -20,13 +20,13 @@ INT_LIMIT = 2**63
 
 def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     if isinstance(value, bool):
-        raise DahmError(f"{name} must be an integer, got {value!r}")
+        raise InvalidInputError(f"{name} must be an integer, got {value!r}")
     try:
         v = operator.index(value)
     except TypeError:
-        raise DahmError(f"{name} must be an integer, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be an integer, got {value!r}") from None
     if v < lo or v >= hi:
-        raise DahmError(f"{name} must be in [{lo}, {hi}), got {v}")
+        raise InvalidInputError(f"{name} must be in [{lo}, {hi}), got {v}")
     return v
 
 
@@ -36,13 +36,13 @@ def as_seed(seed: Any) -> int:
 
 def as_float(value: Any, name: str, lo: float | None = None) -> float:
     if isinstance(value, bool):
-        raise DahmError(f"{name} must be a number, got {value!r}")
+        raise InvalidInputError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise DahmError(f"{name} must be a number, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v) or (lo is not None and v < lo):
-        raise DahmError(f"{name} must be a finite number{f' >= {lo}' if lo is not None else ''}, got {value!r}")
+        raise InvalidInputError(f"{name} must be a finite number{f' >= {lo}' if lo is not None else ''}, got {value!r}")
     return v
 
 
@@ -52,22 +52,22 @@ def as_tol(value: Any) -> tuple[float, float] | None:
         return None
     items = as_sequence(value, "tol")
     if len(items) != 2:
-        raise DahmError(f"tol must be (position, angle), got {value!r}")
+        raise InvalidInputError(f"tol must be (position, angle), got {value!r}")
     return as_float(items[0], "tol[0] (position)", 0.0), as_float(items[1], "tol[1] (angle)", 0.0)
 
 
 def as_name(value: Any, name: str) -> str:
     if not isinstance(value, str):
-        raise DahmError(f"{name} must be a string, got {value!r}")
+        raise InvalidInputError(f"{name} must be a string, got {value!r}")
     return value
 
 
 def as_array(value: Any, name: str, dtype: npt.DTypeLike | None = None) -> np.ndarray:
-    """np.asarray that reports ragged or unconvertible input as a DahmError."""
+    """np.asarray that reports ragged or unconvertible input as an InvalidInputError."""
     try:
         return np.asarray(value, dtype=dtype)
     except (TypeError, ValueError, OverflowError) as e:
-        raise DahmError(f"{name} is not a rectangular array{' of numbers' if dtype else ''}: {e}") from None
+        raise InvalidInputError(f"{name} is not a rectangular array{' of numbers' if dtype else ''}: {e}") from None
 
 
 def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
@@ -75,7 +75,7 @@ def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
     or non-numeric input is an error, not silently cast)."""
     a = as_array(value, name)
     if a.dtype.kind not in "biuf":
-        raise DahmError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
+        raise InvalidInputError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
     return np.array(a, dtype=np.float64)
 
 
@@ -94,10 +94,10 @@ def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.N
     # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
     shape = _shape(getattr(value, "A", value))
     if len(shape) == 3 and shape[0] > 1 and shape[1:] == (dim + 1, dim + 1):
-        raise DahmError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
+        raise InvalidInputError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(unwrap_pose(value), name)
     if g.shape != (dim + 1, dim + 1):
-        raise DahmError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D {of}, got {g.shape}")
+        raise InvalidInputError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D {of}, got {g.shape}")
     return g
 
 
@@ -114,7 +114,7 @@ def as_points(value: Any, name: str, dims: Sequence[int] = (2, 3)) -> npt.NDArra
     a = as_real(value, name)
     if a.ndim != 2 or a.shape[1] not in dims or a.shape[0] == 0:
         want = " or ".join(f"(K, {d})" for d in dims)
-        raise DahmError(f"{name} must be an array of points of shape {want}, got shape {a.shape}")
+        raise InvalidInputError(f"{name} must be an array of points of shape {want}, got shape {a.shape}")
     return a
 
 
@@ -129,7 +129,7 @@ def _shape(value: npt.ArrayLike) -> tuple[int, ...]:
 def as_float_array(value: Any, name: str, ndim: int) -> npt.NDArray[np.float64]:
     a = as_real(value, name)
     if a.ndim != ndim:
-        raise DahmError(f"{name} must be a {ndim}-D array, got {a.ndim}-D")
+        raise InvalidInputError(f"{name} must be a {ndim}-D array, got {a.ndim}-D")
     return a
 
 
@@ -138,30 +138,30 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
     (P, N) for a batch. Index ranges are checked by the core."""
     a = as_array(value, name)
     if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
-        raise DahmError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
+        raise InvalidInputError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
     if batch and (a.ndim != 2 or a.shape[1] != n_modules):
-        raise DahmError(f"{name} must have shape (P, {n_modules}), one row per configuration, got {a.shape}")
+        raise InvalidInputError(f"{name} must have shape (P, {n_modules}), one row per configuration, got {a.shape}")
     if not batch and a.shape != (n_modules,):
-        raise DahmError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
+        raise InvalidInputError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
     if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
-        raise DahmError(f"{name} holds a negative or too large index")
+        raise InvalidInputError(f"{name} holds a negative or too large index")
     return np.array(a, dtype=np.int64)
 
 
 def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:
     a = as_array(value, "occupancy")
     if a.dtype != np.bool_:
-        raise DahmError(f"occupancy must be a bool array, got dtype {a.dtype}")
+        raise InvalidInputError(f"occupancy must be a bool array, got dtype {a.dtype}")
     if a.ndim not in (2, 3):
-        raise DahmError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
+        raise InvalidInputError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
     return np.array(a, dtype=np.bool_, order="C")
 
 
 def as_sequence(value: Any, name: str) -> list[Any]:
     """A list of the items of an iterable argument."""
     if isinstance(value, (str, bytes)):
-        raise DahmError(f"{name} must be a sequence, got {value!r}")
+        raise InvalidInputError(f"{name} must be a sequence, got {value!r}")
     try:
         return list(value)
     except TypeError:
-        raise DahmError(f"{name} must be a sequence, got {type(value).__name__}") from None
+        raise InvalidInputError(f"{name} must be a sequence, got {type(value).__name__}") from None

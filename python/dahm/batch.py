@@ -6,25 +6,28 @@ targets on the core's worker threads, or over any
 from __future__ import annotations
 
 import concurrent.futures
-import inspect
 import operator
 import sys
 import time
 from collections.abc import Iterator
+from dataclasses import fields
 from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
-from . import _core, api
-from .errors import DahmError
-from .solution import Solution, TraceStep
+from . import _core
+from .api import solve_checked
+from .errors import DahmError, InvalidInputError
+from .model import Manipulator, as_manipulator
+from .obstacles import core_view
+from .options import NAMES, Options
+from .solution import Solution, _TraceColumns
 
 if TYPE_CHECKING:
-    from .model import Manipulator
-    from .obstacles import ObstacleGrid
-    from .shapes import Obstacles
+    from .grid import ObstacleGrid
+    from .obstacles import Obstacles
 
 # Targets per core call on this machine: the core's threads share one pool
 # of work per call, so a chunk ends on one straggler at most; the bound keeps
@@ -35,47 +38,91 @@ MAX_CHUNK = 65536
 EXECUTOR_CHUNKS = 64
 MAX_EXECUTOR_CHUNK = 5000
 
-# The options solve_batch passes on to `dahm.solve`'s checks.
-OPTION_NAMES = tuple(inspect.signature(api.options).parameters)
-_FLOAT_COLUMNS = ("errors", "position_errors", "angle_errors", "online_seconds")
+
+class _Column(NamedTuple):
+    """How a batch keeps one field of `dahm.Solution`."""
+
+    #: The Batch attribute and the getter of the core's `BatchColumns`.
+    name: str
+    #: The dtype of its cells; None: a list with one Python value per problem.
+    dtype: type | None = None
+    #: The shape of one cell: "" a scalar, "N" one per module, "frame" (d+1, d+1).
+    cell: str = ""
+    #: Whether the Batch attribute is public (else it is ``_`` + name).
+    public: bool = True
+
+    @property
+    def attribute(self) -> str:
+        """The attribute of `Batch` that holds the column."""
+        return self.name if self.public else "_" + self.name
+
+
+# Every field of `dahm.Solution`, and how a batch keeps it: a column per field
+# (docs/algorithm.md §14) but `end_frame` (the forward kinematics of `config`)
+# and `method` (the batch's). `Batch.__getitem__`, the GA's chunks, the
+# allocation of the batch's arrays and its pickles all read this one table; the
+# check below keeps it and the fields of `Solution` one list.
+COLUMNS: dict[str, _Column] = {
+    "config": _Column("configs", np.int64, "N"),
+    "error": _Column("errors", np.float64),
+    "collision_free": _Column("collision_free", np.bool_),
+    "status": _Column("status_codes", np.uint8),
+    "loops": _Column("loops", np.int64),
+    "online_seconds": _Column("online_seconds", np.float64),
+    "trace": _Column("traces", public=False),
+    "position_error": _Column("position_errors", np.float64),
+    "angle_error": _Column("angle_errors", np.float64),
+    "reached": _Column("reached", np.bool_),
+    "evaluations": _Column("evaluations", np.uint64),
+    "target": _Column("targets", np.float64, "frame"),
+    "warnings": _Column("warnings"),
+}
+_NOT_KEPT = ("end_frame", "method")
+if sorted([*COLUMNS, *_NOT_KEPT]) != sorted(f.name for f in fields(Solution)):
+    raise ImportError("dahm.batch.COLUMNS must name every field of dahm.Solution")
+# Column cells held coded: a status by its index in _core.STATUSES, a trace as
+# its four arrays (a list made on first read), warnings as a list.
+_DECODE: dict[str, Any] = {"status": _core.STATUSES.__getitem__, "trace": _TraceColumns, "warnings": tuple}
 
 
 class Batch:
     """The answers of `solve_batch`, in target order, as arrays.
 
-    Arrays (length K unless said): ``configs`` (K, N) int64, ``errors``,
-    ``position_errors``, ``angle_errors``, ``online_seconds`` (each
-    problem's own solve time) float64, ``collision_free`` bool, ``reached``
-    bool (None without a ``tol``), ``statuses`` str, ``status_codes`` uint8
-    (indices into ``dahm._core.STATUSES``), ``loops`` int64,
-    ``evaluations`` uint64. ``wall_seconds`` is the whole batch's wall time.
-
     ``batch[i]`` is the `dahm.Solution` that ``dahm.solve(m, targets[i],
-    obstacles, seed=seeds[i], **options)`` returns (its ``online_seconds``
-    aside, a time): its end frame is recomputed from the configuration, and
-    its trace is there only if the batch was run with ``trace=True``.
+    obstacles, seed=seeds[i], **options)`` returns, equal to it by
+    ``Solution.__eq__`` (which leaves out ``online_seconds``, a time): its end
+    frame is the forward kinematics of its configuration, and its trace is
+    there only if the batch was run with ``trace=True``. ``len(batch)`` is K;
+    iterating gives the solutions in order. A batch pickles.
+
+    Attributes:
+        method: The method that solved the problems.
+        configs: (K, N) int64, the configurations.
+        targets: (K, d+1, d+1) float64, the targets steered to (each given
+            target, or its projection onto the nearest rigid transform when it
+            was only near-rigid).
+        errors: (K,) float64, D of each end frame to its target (normalised).
+        position_errors: (K,) float64, in length units.
+        angle_errors: (K,) float64, in radians.
+        collision_free: (K,) bool.
+        reached: (K,) bool, or None without a ``tol``.
+        status_codes: (K,) uint8, indices into ``dahm._core.STATUSES``
+            (`statuses` has the names).
+        loops: (K,) int64, passes of the loop of each solve.
+        evaluations: (K,) uint64, candidates each solve evaluated.
+        online_seconds: (K,) float64, each problem's own solve time.
+        warnings: One list of sentences per problem (`Solution.warnings`), or
+            None when the core did not report them (core methods, until the
+            core's batch columns keep its advice).
+        wall_seconds: The whole batch's wall time, in seconds.
     """
 
-    __slots__ = (
-        "_m",
-        "method",
-        "configs",
-        "errors",
-        "position_errors",
-        "angle_errors",
-        "collision_free",
-        "reached",
-        "status_codes",
-        "loops",
-        "evaluations",
-        "online_seconds",
-        "wall_seconds",
-        "_traces",
-    )
+    __slots__ = ("_m", "method", "wall_seconds", *(c.attribute for c in COLUMNS.values()))
 
     _m: Manipulator
     method: str
     configs: npt.NDArray[np.int64]
+    targets: npt.NDArray[np.float64]
     errors: npt.NDArray[np.float64]
     position_errors: npt.NDArray[np.float64]
     angle_errors: npt.NDArray[np.float64]
@@ -85,22 +132,33 @@ class Batch:
     loops: npt.NDArray[np.int64]
     evaluations: npt.NDArray[np.uint64]
     online_seconds: npt.NDArray[np.float64]
+    warnings: list[list[str]] | None
     wall_seconds: float
-    _traces: list[list[_core.TraceRow]] | None
+    _traces: list[tuple[npt.NDArray[Any], ...]] | None
 
     def __init__(self, m: Manipulator, method: str, columns: dict[str, Any], wall_seconds: float) -> None:
+        """Holds the columns of a batch.
+
+        Args:
+            m: The manipulator (for the end frames of `__getitem__`).
+            method: The method that solved the problems.
+            columns: Every column of `COLUMNS`, by name.
+            wall_seconds: The batch's wall time.
+        """
         self._m = m
         self.method = method
-        for name in ("configs", *_FLOAT_COLUMNS, "collision_free", "reached", "loops", "evaluations"):
-            setattr(self, name, columns[name])
-        self.status_codes = columns["statuses"]
-        self._traces = columns["traces"]
+        for c in COLUMNS.values():
+            setattr(self, c.attribute, columns[c.name])
         self.wall_seconds = wall_seconds
+
+    def _columns(self) -> dict[str, Any]:
+        """Every column by name."""
+        return {c.name: getattr(self, c.attribute) for c in COLUMNS.values()}
 
     @property
     def statuses(self) -> npt.NDArray[np.str_]:
-        """Each answer's status ("ok", "no-escape", "loop-limit"), built on
-        each access from ``status_codes``."""
+        """Each answer's status ("ok", "no-escape", ...), built on each
+        access from ``status_codes``."""
         return cast("npt.NDArray[np.str_]", np.array(_core.STATUSES)[self.status_codes])
 
     @property
@@ -112,9 +170,17 @@ class Batch:
         return len(self.errors)
 
     def __getitem__(self, i: int) -> Solution:
-        """The `dahm.Solution` of problem ``i`` (an int; negative counts from the end).
+        """The `dahm.Solution` of problem ``i``.
 
-        Raises IndexError out of range, TypeError for a non-integer index.
+        Args:
+            i: An int; negative counts from the end.
+
+        Returns:
+            The solution, every field read from the columns.
+
+        Raises:
+            IndexError: out of range.
+            TypeError: for a non-integer index.
         """
         k = len(self)
         try:
@@ -124,25 +190,25 @@ class Batch:
         if not -k <= i < k:
             raise IndexError(f"batch index {i} out of range for {k} answers")
         i %= k
-        config = self.configs[i].copy()
-        return Solution(
-            config=config,
-            end_frame=self._m.forward(config),
-            error=float(self.errors[i]),
-            collision_free=bool(self.collision_free[i]),
-            status=_core.STATUSES[self.status_codes[i]],
-            loops=int(self.loops[i]),
-            online_seconds=float(self.online_seconds[i]),
-            trace=[TraceStep(*row) for row in self._traces[i]] if self._traces is not None else [],
-            method=self.method,
-            position_error=float(self.position_errors[i]),
-            angle_error=float(self.angle_errors[i]),
-            reached=None if self.reached is None else bool(self.reached[i]),
-            evaluations=int(self.evaluations[i]),
-        )
+        values: dict[str, Any] = {"method": self.method}
+        for field, c in COLUMNS.items():
+            column = getattr(self, c.attribute)
+            if column is None:
+                continue  # not kept: the field's default (no trace, no tolerance, no warnings)
+            cell = column[i]
+            cell = (
+                cell.copy() if isinstance(cell, np.ndarray) else cell.item() if isinstance(cell, np.generic) else cell
+            )
+            values[field] = _DECODE[field](cell) if field in _DECODE else cell
+        values["end_frame"] = self._m.forward(values["config"])
+        return Solution(**values)
 
     def __iter__(self) -> Iterator[Solution]:
         return (self[i] for i in range(len(self)))
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickles as its manipulator, method, columns and wall time."""
+        return Batch, (self._m, self.method, self._columns(), self.wall_seconds)
 
     def __repr__(self) -> str:
         ok = int(self.collision_free.sum())
@@ -164,41 +230,53 @@ def solve_batch(
     **options: Any,
 ) -> Batch:
     """Solves K problems: target ``targets[i]`` with the seed ``seeds[i]`` and
-    the same ``options``. Answer i is the one of ``dahm.solve(m, targets[i],
-    obstacles, seed=seeds[i], **options)`` on any thread count, chunking or
-    executor.
+    the same options.
 
-    m: a `dahm.Manipulator`. targets: (K, d+1, d+1) rigid frames, or a
-    sequence of them (or of objects with a ``.A`` matrix). obstacles: as
-    for `dahm.solve` (passed on unchanged). seeds: K integers in [0, 2**64)
-    (default ``range(K)``). threads: worker threads of the core (default:
-    one per core; on an executor, per worker). executor: a
-    `concurrent.futures.Executor` (e.g. ``distributed.Client(...)
-    .get_executor()``) to map chunks of targets over; each chunk is solved
-    by the core's threads where the executor runs it, and the answers come
-    back in order. chunk_size: targets per chunk (default: up to 65 536
-    per core call locally, ~64 chunks on an executor). progress: show a
-    tqdm bar (needs tqdm) once the batch takes more than half a second.
-    options: every option of `dahm.solve` except ``seed``; ``trace``
-    defaults to False here.
+    Answer i is the one of ``dahm.solve(m, targets[i], obstacles,
+    seed=seeds[i], **options)`` on any thread count, chunking or executor.
+    Runs in the core with the GIL released, one chunk per call, the threads
+    taking problems one by one from the whole chunk; Ctrl-C stops the
+    problems in flight and raises KeyboardInterrupt within about 50 ms.
+    Method "ga" runs in Python, one target after another: it is not parallel
+    unless an executor is given. Every argument is checked before any
+    problem is solved.
 
-    Runs in the core with the GIL released, one chunk per call, the
-    threads taking problems one by one from the whole chunk; Ctrl-C stops
-    the problems in flight and raises KeyboardInterrupt within about
-    50 ms. Method "ga" runs in Python, one target after another: it is not
-    parallel unless an executor is given.
+    Args:
+        m: The manipulator.
+        targets: (K, d+1, d+1) rigid frames, or a sequence of them (or of
+            objects with a ``.A`` matrix).
+        obstacles: As for `dahm.solve` (passed on unchanged).
+        seeds: K integers in [0, 2**64) (default ``range(K)``).
+        threads: Worker threads of the core (default: one per core; on an
+            executor, per worker).
+        executor: A `concurrent.futures.Executor` (e.g.
+            ``distributed.Client(...).get_executor()``) to map chunks of
+            targets over; each chunk is solved by the core's threads where the
+            executor runs it, and the answers come back in order.
+        chunk_size: Targets per chunk (default: up to 65 536 per core call
+            locally, ~64 chunks on an executor).
+        progress: Show a tqdm bar (needs tqdm) once the batch takes more than
+            half a second.
+        **options: Every option of `dahm.solve` (`dahm.Options`) but ``seed``;
+            ``trace`` defaults to False here.
 
-    Returns a `Batch`. Raises DahmError naming the bad argument (a bad
-    target as ``targets[i]``) before any problem is solved.
+    Returns:
+        The answers.
+
+    Raises:
+        InvalidInputError: naming the bad argument (a bad target as
+            ``targets[i]``), before any problem is solved.
+        TypeError: for a keyword that is not an option, or ``seed``.
+        KeyboardInterrupt: on Ctrl-C.
     """
-    m = api._manipulator(m)
-    unknown = sorted(set(options) - set(OPTION_NAMES) - {"seed"})
+    m = as_manipulator(m)
+    unknown = sorted(set(options) - set(NAMES))
     if unknown:
-        raise DahmError(f"unknown option {unknown[0]!r}: solve_batch takes {', '.join(OPTION_NAMES)}")
+        raise TypeError(f"solve_batch() got an unexpected keyword argument {unknown[0]!r}")
     if "seed" in options:
-        raise DahmError("solve_batch takes seeds= (one per target), not seed=")
+        raise TypeError("solve_batch() takes seeds= (one per target), not seed=")
     options.setdefault("trace", False)
-    opts = api.options(**options)
+    opts = Options(**options)
     frames = _as_targets(targets, m.dim)
     k = len(frames)
     _core.check_targets(m._core, frames)
@@ -207,14 +285,14 @@ def solve_batch(
     if chunk_size is not None:
         chunk_size = cv.as_int(chunk_size, "chunk_size", 1)
     if executor is not None and not isinstance(executor, concurrent.futures.Executor):
-        raise DahmError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+        raise InvalidInputError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
     if not isinstance(progress, bool):
-        raise DahmError(f"progress must be True or False, got {progress!r}")
+        raise InvalidInputError(f"progress must be True or False, got {progress!r}")
     bar = _bar(k) if progress else None
     _check_obstacles(m, frames, obstacles, opts)
 
     start = time.perf_counter()
-    out = _Columns(k, m.n_modules, opts)
+    out = _Answers(k, m, opts)
     job = _Job(m, frames, obstacles, opts, seeds, threads, chunk_size)
     try:
         if executor is None:
@@ -224,28 +302,40 @@ def solve_batch(
     finally:
         if bar is not None:
             bar.close()
-    return Batch(m, opts["method"], out.columns, time.perf_counter() - start)
+    return Batch(m, opts.method, out.columns, time.perf_counter() - start)
 
 
 def solve_chunk(
     m: Manipulator,
     targets: npt.NDArray[np.float64],
     obstacles: Any,
-    opts: dict[str, Any],
+    opts: Options,
     seeds: npt.NDArray[np.uint64],
     threads: int,
     first: int,
     progress: Any = None,
 ) -> dict[str, Any]:
-    """One chunk where it runs (in this process or on an executor's
-    worker): the columns of targets ``first … first + len(targets) - 1``.
-    Arguments are those `solve_batch` checked; ``progress``, if given, is
-    called with the number of the chunk's problems solved so far."""
-    if opts["method"] == "ga":
+    """One chunk where it runs (in this process or on an executor's worker).
+
+    Args:
+        m: The manipulator.
+        targets: The chunk's targets, ``first … first + len(targets) - 1`` of the batch.
+        obstacles: As given to `solve_batch`.
+        opts: The checked options.
+        seeds: One per target.
+        threads: The core's worker threads (0: one per core).
+        first: The index of ``targets[0]`` in the batch (for error messages).
+        progress: If given, called with the number of the chunk's problems
+            solved so far.
+
+    Returns:
+        Every column of `COLUMNS` by name (None where not kept).
+    """
+    if opts.method == "ga":
         return _ga_chunk(m, targets, obstacles, opts, seeds, progress)
-    options = api.core_options(opts)
-    obstacles = api._obstacles(obstacles, opts["collision"])
-    return _core.solve_batch(m._core, targets, obstacles, options, seeds, threads, first, progress)
+    view = core_view(obstacles, opts.collision)
+    columns = _core.solve_batch(m._core, targets, view, opts.core(), seeds, threads, first, progress)
+    return {c.name: getattr(columns, c.name) for c in COLUMNS.values()}
 
 
 def _as_targets(targets: Any, dim: int) -> npt.NDArray[np.float64]:
@@ -258,7 +348,9 @@ def _as_targets(targets: Any, dim: int) -> npt.NDArray[np.float64]:
         targets = [getattr(t, "A", t) for t in items]
     a = cv.as_real(targets, "targets")
     if a.ndim != 3 or a.shape[1:] != (dim + 1, dim + 1):
-        raise DahmError(f"targets must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}")
+        raise InvalidInputError(
+            f"targets must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}"
+        )
     return np.ascontiguousarray(a)
 
 
@@ -268,79 +360,90 @@ def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
         return np.arange(k, dtype=np.uint64)
     a = cv.as_array(seeds, "seeds")
     if a.shape != (k,):
-        raise DahmError(f"seeds must give one seed per target: shape ({k},), got {a.shape}")
+        raise InvalidInputError(f"seeds must give one seed per target: shape ({k},), got {a.shape}")
     if a.dtype.kind == "u":
         return a.astype(np.uint64)
     if a.dtype.kind == "i":
         if k and a.min() < 0:
             i = int(np.argmax(a < 0))
-            raise DahmError(f"seeds[{i}] must be in [0, {2**64}), got {a[i]}")
+            raise InvalidInputError(f"seeds[{i}] must be in [0, {2**64}), got {a[i]}")
         return a.astype(np.uint64)
     if a.dtype == object or k == 0:  # Python ints beyond int64, or an empty list
         return np.array([cv.as_int(s, f"seeds[{i}]", 0, 2**64) for i, s in enumerate(a)], dtype=np.uint64)
-    raise DahmError(f"seeds must be integers, got dtype {a.dtype}")
+    raise InvalidInputError(f"seeds must be integers, got dtype {a.dtype}")
 
 
-def _check_obstacles(m: Manipulator, frames: npt.NDArray[np.float64], obstacles: Any, opts: dict[str, Any]) -> None:
+def _check_obstacles(m: Manipulator, frames: npt.NDArray[np.float64], obstacles: Any, opts: Options) -> None:
     """The obstacles' type and dimension and the options' values, checked
     by the core on zero problems, so that nothing fails after work began."""
-    core_obstacles = api._obstacles(obstacles, opts["collision"])
-    if opts["method"] == "ga":
+    view = core_view(obstacles, opts.collision)
+    if opts.method == "ga":
         if len(frames):
-            m._core.evaluate(frames[0], core_obstacles, np.zeros((0, m.n_modules), dtype=np.int64), opts["l"])
+            m._core.evaluate(frames[0], view, np.zeros((0, m.n_modules), dtype=np.int64), opts.L)
         return
     empty = np.zeros((0, m.dim + 1, m.dim + 1))
-    _core.solve_batch(m._core, empty, core_obstacles, api.core_options(opts), np.zeros(0, dtype=np.uint64), 1, 0)
+    _core.solve_batch(m._core, empty, view, opts.core(), np.zeros(0, dtype=np.uint64), 1, 0)
 
 
 def _ga_chunk(
     m: Manipulator,
     targets: npt.NDArray[np.float64],
     obstacles: Any,
-    opts: dict[str, Any],
+    opts: Options,
     seeds: npt.NDArray[np.uint64],
     progress: Any = None,
 ) -> dict[str, Any]:
     """Method "ga" (python/dahm/ga.py), one target after another."""
-    out = _Columns(len(targets), m.n_modules, opts)
-    cols = out.columns
+    out = _Answers(len(targets), m, opts)
     for i, (target, seed) in enumerate(zip(targets, seeds)):
-        s = api.solve_checked(m, target, obstacles, {**opts, "seed": int(seed)})
-        cols["configs"][i] = s.config
-        for name, value in zip(_FLOAT_COLUMNS, (s.error, s.position_error, s.angle_error, s.online_seconds)):
-            cols[name][i] = value
-        cols["collision_free"][i] = s.collision_free
-        if cols["reached"] is not None:
-            cols["reached"][i] = s.reached
-        cols["statuses"][i] = _core.STATUSES.index(s.status)
-        cols["loops"][i], cols["evaluations"][i] = s.loops, s.evaluations
-        if cols["traces"] is not None:
-            cols["traces"][i] = [(t.step, t.m_col, t.m_pos, t.config) for t in s.trace]
+        out.set(i, solve_checked(m, target, obstacles, opts.replace(seed=int(seed))))
         if progress is not None:
             progress(i + 1)
-    return cols
+    return out.columns
 
 
-class _Columns:
-    """The batch's arrays, allocated once and filled chunk by chunk."""
+class _Answers:
+    """A batch's columns (`COLUMNS`), allocated once and filled chunk by
+    chunk (or solution by solution, for the GA)."""
 
-    def __init__(self, k: int, n: int, opts: dict[str, Any]) -> None:
-        self.columns: dict[str, Any] = dict(
-            configs=np.zeros((k, n), dtype=np.int64),
-            **{name: np.zeros(k) for name in _FLOAT_COLUMNS},
-            collision_free=np.zeros(k, dtype=bool),
-            reached=None if opts["tol"] is None else np.zeros(k, dtype=bool),
-            statuses=np.zeros(k, dtype=np.uint8),
-            loops=np.zeros(k, dtype=np.int64),
-            evaluations=np.zeros(k, dtype=np.uint64),
-            traces=[[] for _ in range(k)] if opts["trace"] else None,
-        )
+    def __init__(self, k: int, m: Manipulator, opts: Options) -> None:
+        shapes = {"": (), "N": (m.n_modules,), "frame": (m.dim + 1, m.dim + 1)}
+        kept = {"reached": opts.tol is not None, "trace": opts.trace}
+        self.columns: dict[str, Any] = {}
+        for field, c in COLUMNS.items():
+            column: Any
+            if not kept.get(field, True):
+                column = None
+            elif c.dtype is None:
+                column = [None] * k
+            else:
+                column = np.zeros((k, *shapes[c.cell]), dtype=c.dtype)
+            self.columns[c.name] = column
+        self.n_modules = m.n_modules
+
+    def set(self, i: int, s: Solution) -> None:
+        """Puts solution ``s`` in row ``i``: each field coded as its column holds it."""
+        for field, c in COLUMNS.items():
+            column = self.columns[c.name]
+            if column is None:
+                continue
+            value = getattr(s, field)
+            if field == "status":
+                value = _core.STATUSES.index(value)
+            elif field == "trace":
+                value = _TraceColumns.of(value, self.n_modules).columns()
+            elif field == "warnings":
+                value = list(value)
+            column[i] = value
 
     def put(self, first: int, chunk: dict[str, Any]) -> None:
-        """Copies a chunk's columns into rows ``first …``."""
-        n = len(chunk["errors"])
+        """Copies a chunk's columns into rows ``first …``; a column the chunk
+        does not report (None) is not kept."""
+        n = len(chunk[COLUMNS["error"].name])
         for name, column in self.columns.items():
-            if column is not None:
+            if chunk[name] is None:
+                self.columns[name] = None
+            elif column is not None:
                 column[first : first + n] = chunk[name]
 
 
@@ -350,19 +453,19 @@ class _Job(NamedTuple):
     m: Manipulator
     frames: npt.NDArray[np.float64]
     obstacles: Any
-    opts: dict[str, Any]
+    opts: Options
     seeds: npt.NDArray[np.uint64]
     threads: int
     chunk_size: int | None
 
     def chunk(
         self, first: int, last: int
-    ) -> tuple[Manipulator, npt.NDArray[np.float64], Any, dict[str, Any], npt.NDArray[np.uint64], int, int]:
+    ) -> tuple[Manipulator, npt.NDArray[np.float64], Any, Options, npt.NDArray[np.uint64], int, int]:
         """The arguments of `solve_chunk` for targets ``first … last - 1``."""
         return (self.m, self.frames[first:last], self.obstacles, self.opts, self.seeds[first:last], self.threads, first)
 
 
-def _run_local(job: _Job, out: _Columns, bar: Any) -> None:
+def _run_local(job: _Job, out: _Answers, bar: Any) -> None:
     """Chunks in turn on this machine, each one core call with the GIL
     released; the core hands back progress and looks for Ctrl-C meanwhile."""
     k = len(job.frames)
@@ -392,7 +495,7 @@ def executor_chunk_size(k: int) -> int:
     return min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
 
 
-def _run_executor(executor: concurrent.futures.Executor, job: _Job, out: _Columns, bar: Any) -> None:
+def _run_executor(executor: concurrent.futures.Executor, job: _Job, out: _Answers, bar: Any) -> None:
     """Every chunk submitted at once; answers placed by their first index
     as they come back. On any error or interrupt the pending chunks are
     cancelled."""
@@ -408,7 +511,7 @@ def _run_executor(executor: concurrent.futures.Executor, job: _Job, out: _Column
             chunk = f.result()
             out.put(futures[f], chunk)
             if bar is not None:
-                bar.update(len(chunk["errors"]))
+                bar.update(len(chunk[COLUMNS["error"].name]))
     except BaseException:
         for f in futures:
             f.cancel()

@@ -19,10 +19,12 @@ import numpy as np
 import numpy.typing as npt
 
 from . import __version__
-from .api import MEANS, METHODS, distance, real_targets, solve
-from .errors import DahmError
+from .api import distance, real_targets, solve
+from .errors import DahmError, InvalidInputError
+from .grid import ObstacleGrid
 from .model import Manipulator
-from .obstacles import ObstacleGrid
+from .options import MEANS, METHODS, Options
+from .scene import load_scene
 from .solution import STATUSES, Solution
 
 # The P- and S-fields are defined for an even number of cells n >= 32 per axis (docs/algorithm.md §4);
@@ -110,7 +112,7 @@ def _grid(field: str, m: Manipulator, divisions: int | None) -> ObstacleGrid | N
     if divisions is None:
         n, half_size = field_size(m)
     elif divisions < MIN_FIELD_DIVISIONS or divisions % 2:
-        raise DahmError(
+        raise InvalidInputError(
             f"--divisions must be an even number >= {MIN_FIELD_DIVISIONS} for the P- and S-fields, got {divisions}"
         )
     else:
@@ -123,7 +125,7 @@ def _pose(values: list[float], dim: int) -> npt.NDArray[np.float64]:
     """2D: x y θ; 3D: x y z and a rotation vector rx ry rz (radians)."""
     want = 3 if dim == 2 else 6
     if len(values) != want:
-        raise DahmError(f"--target takes {want} numbers for a {dim}D manipulator, got {len(values)}")
+        raise InvalidInputError(f"--target takes {want} numbers for a {dim}D manipulator, got {len(values)}")
     g = np.eye(dim + 1)
     if dim == 2:
         x, y, t = values
@@ -171,9 +173,9 @@ def _check_plot_path(path: str) -> Path:
     """The --plot file, checked before solving so that a typo costs no solve."""
     p = Path(path)
     if not p.parent.is_dir():
-        raise DahmError(f"--plot: folder {str(p.parent)!r} does not exist")
+        raise InvalidInputError(f"--plot: folder {str(p.parent)!r} does not exist")
     if p.is_dir():
-        raise DahmError(f"--plot: {path!r} is a folder; give a file name such as steps.png")
+        raise InvalidInputError(f"--plot: {path!r} is a folder; give a file name such as steps.png")
     return p
 
 
@@ -181,9 +183,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     """`dahm solve`: solves one problem and prints the steps; 0 when the answer is collision-free, else 1."""
     plot = _check_plot_path(args.plot) if args.plot else None
     if args.scene is not None:
-        from .scene import cli_solve
-
-        return cli_solve(args.scene, plot, args.steps)
+        return _solve_scene(args.scene, plot, args.steps)
     m = _manipulator(args.manipulator, args.modules)
     grid = _grid(args.field, m, args.divisions)
     if args.target is not None:
@@ -206,25 +206,53 @@ def cmd_solve(args: argparse.Namespace) -> int:
     )
     field = {"p": "P-field", "s": "S-field", "none": "no obstacles"}[args.field]
     print(f"dahm solve: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}, method {args.method}")
-    print(f"target ({origin}):")
-    print(np.array2string(target, precision=4, suppress_small=True))
-    print()
-    print_steps(sol, args.steps)
-    print()
-    verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
-    print(
-        f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
-        f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms"
-    )
+    _print_answer(f"target ({origin}):", target, sol, args.steps)
     if plot is not None:
         from .plot import draw_steps
 
         try:
             draw_steps(m, sol, grid, target, path=plot)
         except OSError as e:
-            raise DahmError(f"--plot: cannot write {str(plot)!r}: {e.strerror or e}") from None
+            raise InvalidInputError(f"--plot: cannot write {str(plot)!r}: {e.strerror or e}") from None
         print(f"wrote {plot}")
     return 0 if sol.collision_free else 1
+
+
+def _solve_scene(scene_path: str, plot: Path | None, steps: int) -> int:
+    """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
+    steps and the verdict, and draws the answer when asked; 0 when the
+    answer is collision-free, else 1."""
+    try:
+        scene = load_scene(scene_path)
+    except FileNotFoundError:
+        raise InvalidInputError(f"scene file {scene_path} does not exist") from None
+    m = scene.manipulator
+    assert scene.path is not None  # load_scene sets it
+    sol = scene.solve()
+    collision = Options(**scene.options).collision
+    print(f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, collision {collision})")
+    _print_answer("target:", scene.target, sol, steps)
+    if plot is not None:
+        from .plot import draw, save
+
+        ax = draw(m, sol.config, scene.obstacles, scene.target, title=f"{scene.path.name}: error {sol.error:.4f}")
+        save(ax, plot)
+        print(f"wrote {plot}")
+    return 0 if sol.collision_free else 1
+
+
+def _print_answer(heading: str, target: npt.NDArray[np.float64], sol: Solution, steps: int) -> None:
+    """The target, the step table and the verdict line."""
+    print(heading)
+    print(np.array2string(target, precision=4, suppress_small=True))
+    print()
+    print_steps(sol, steps)
+    print()
+    verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
+    print(
+        f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
+        f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms"
+    )
 
 
 def cmd_info(args: argparse.Namespace) -> int:

@@ -38,25 +38,32 @@ not name its operators beyond these numbers, so this module uses MATLAB's
 - Answer: the individual of least F in the last population (with elitism it
   is the best ever seen); ties go to the first in population order.
 
-Each generation is evaluated in ONE call to the core (``dahm.evaluate``), a
-(20, N) integer batch. A numpy Generator seeded with ``seed``
-(``np.random.default_rng(seed)``) drives every draw, so a seed names a run.
-The GA is exempt from the cross-implementation identity of docs/algorithm.md §5 / §6.
+This module is the optimiser alone, in NumPy: `run` takes the cost as a
+function of a (P, N) batch of genes and returns the best genes. `dahm.solve`
+(python/dahm/api.py) evaluates each generation in ONE call to the core, a
+(20, N) integer batch, and measures the answer as it measures every other
+method's. A numpy Generator seeded with ``seed`` (``np.random.default_rng(seed)``)
+drives every draw, so a seed names a run. The GA is exempt from the
+cross-implementation identity of docs/algorithm.md §5 / §6.
 """
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable
 
 import numpy as np
-
-from .solution import Solution, TraceStep, pose_errors
+import numpy.typing as npt
 
 POPULATION = 20
 GENERATIONS = 100
 ELITES = 2
 CROSSOVER_FRACTION = 0.8
 MUTATION_RATE = 0.1
+#: Evaluations of F in one run: the initial population and one per generation.
+EVALUATIONS = POPULATION * (GENERATIONS + 1)
+
+#: The cost parts of a (P, N) int64 batch of genes: (D, C*), two float arrays of length P.
+Evaluate = Callable[[npt.NDArray[np.int64]], tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]
 
 
 def rank_scaling(fitness: np.ndarray, n_parents: int) -> np.ndarray:
@@ -95,8 +102,8 @@ def uniform_mutation(parents: np.ndarray, radices: np.ndarray, rate: float, rng:
 
 
 def run(
-    evaluate,
-    radices,
+    evaluate: Evaluate,
+    radices: npt.ArrayLike,
     weight: float,
     rng: np.random.Generator,
     population: int = POPULATION,
@@ -104,9 +111,24 @@ def run(
     elites: int = ELITES,
     crossover_fraction: float = CROSSOVER_FRACTION,
     mutation_rate: float = MUTATION_RATE,
-):
-    """The GA loop. `evaluate(batch) -> (D, C*)` for a (P, N) int64 batch.
-    Returns (best configuration, its D, its C*)."""
+) -> npt.NDArray[np.int64]:
+    """The GA loop: minimises F = D + weight·C* over integer genes.
+
+    Args:
+        evaluate: ``evaluate(batch) -> (D, C*)`` for a (P, N) int64 batch of genes.
+        radices: J_i, the number of values of each gene (the module's configurations).
+        weight: W, the price of a collision.
+        rng: The generator that drives every draw.
+        population: Individuals per generation.
+        generations: Generations after the initial population.
+        elites: Individuals of least F passed on unchanged.
+        crossover_fraction: The share of the other children made by crossover.
+        mutation_rate: The probability that a mutant's gene is re-drawn.
+
+    Returns:
+        The genes of least F in the last population (a new (N,) int64 array;
+        ties go to the first in population order).
+    """
     radices = np.asarray(radices, dtype=np.int64)
     n_kids = population - elites
     n_xover = int(round(crossover_fraction * n_kids))
@@ -126,43 +148,5 @@ def run(
         d, c = evaluate(pop)
         fitness = d + weight * c
     best = int(np.argmin(fitness))
-    return pop[best].copy(), float(d[best]), float(c[best])
-
-
-def solve(m, target, obstacles=None, weight: float = 0.5, seed: int = 0, L: float = 0.1, tol=None) -> Solution:
-    """The GA answer as a ``Solution`` (status "ok", or "collides" when the best
-    individual collides; loops 0). Arguments are
-    expected already checked by ``dahm.solve``, which dispatches here."""
-    from .api import evaluate  # late: api imports this module
-
-    rng = np.random.default_rng(seed)
-    radices = np.array(m.module_configs, dtype=np.int64)
-    use_cells = obstacles is not None
-
-    def batch(configs):
-        d, c = evaluate(m, target, configs, obstacles, L)
-        return d, (c if use_cells else np.zeros_like(d))
-
-    start = time.perf_counter()
-    config, error, _ = run(batch, radices, weight, rng)
-    end_frame = m.forward(config)
-    collision_free = obstacles is None or obstacles.first_collision(m, config) is None
-    seconds = time.perf_counter() - start
-    position_error, angle_error = pose_errors(end_frame, target)
-    reached = None if tol is None else bool(collision_free and position_error <= tol[0] and angle_error <= tol[1])
-    return Solution(
-        config=config,
-        end_frame=end_frame,
-        error=error,
-        collision_free=bool(collision_free),
-        status="ok" if collision_free else "collides",
-        loops=0,
-        online_seconds=seconds,
-        trace=[TraceStep("inverse-kinematics", None, None, config.copy())],
-        method="ga",
-        position_error=position_error,
-        angle_error=angle_error,
-        reached=reached,
-        evaluations=POPULATION * (GENERATIONS + 1),
-        target=target,
-    )
+    genes: npt.NDArray[np.int64] = pop[best].copy()
+    return genes

@@ -9,9 +9,9 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
-from . import _core
-from .errors import DahmError
-from .model import Manipulator
+from . import _core, _saved
+from .errors import DahmError, InvalidInputError
+from .model import Manipulator, as_manipulator
 
 
 class ObstacleGrid:
@@ -81,7 +81,7 @@ class ObstacleGrid:
         try:
             pixels = np.asarray(matplotlib.image.imread(path), dtype=np.float64)
         except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
-            raise DahmError(f"cannot read image {path}: {e}") from None
+            raise InvalidInputError(f"cannot read image {path}: {e}") from None
         if pixels.max(initial=0.0) > 1.0:
             pixels = pixels / 255.0  # 8-bit formats other than PNG
         if pixels.ndim == 3:
@@ -92,7 +92,7 @@ class ObstacleGrid:
         else:
             grey = pixels
         if grey.shape[0] != grey.shape[1] or grey.shape[0] % 2:
-            raise DahmError(
+            raise InvalidInputError(
                 f"image {path} must be square with an even side (one pixel per cell), "
                 f"got {grey.shape[1]}x{grey.shape[0]} pixels"
             )
@@ -118,35 +118,52 @@ class ObstacleGrid:
         the case space."""
         p = cv.as_real(points, "points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
-            raise DahmError(f"points must have {self.dim} coordinates along the last axis, got shape {p.shape}")
+            raise InvalidInputError(f"points must have {self.dim} coordinates along the last axis, got shape {p.shape}")
         idx = np.ceil(p / self.cell_size) + (self.n // 2 - 1)
         if not np.all((idx >= 0) & (idx <= self.n - 1)):
-            raise DahmError(f"points must lie in the case space (-{self.half_size:g}, {self.half_size:g}]^{self.dim}")
+            raise InvalidInputError(
+                f"points must lie in the case space (-{self.half_size:g}, {self.half_size:g}]^{self.dim}"
+            )
         return idx.astype(np.int64)
 
     def cell_center(self, index: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The centre (…, d) of cells given by indices (…, d): `-h + (i + 1/2)Δ`."""
         i = cv.as_array(index, "index")
         if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
-            raise DahmError(
+            raise InvalidInputError(
                 f"index must be integer cell indices with {self.dim} per cell, got shape {i.shape}, dtype {i.dtype}"
             )
         if i.size and (i.min() < 0 or i.max() >= self.n):
-            raise DahmError(f"index must lie in 0 … {self.n - 1}")
+            raise InvalidInputError(f"index must lie in 0 … {self.n - 1}")
         return -self.half_size + (i + 0.5) * self.cell_size
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Writes the grid to a .npz file (versioned; numpy adds .npz when missing)."""
-        from . import _saved
+        """Writes the grid to a .npz file (versioned): what a pickle holds.
 
-        _saved.save_grid(self, path)
+        Args:
+            path: The file; `.npz` is added to a name without it.
+
+        Raises:
+            FileNotFoundError: when the folder does not exist.
+            OSError: when the file cannot be written (an old file stays).
+        """
+        _saved.save(path, _KIND, self._state())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> ObstacleGrid:
-        """Reads a file written by `save`; DahmError for a file of another kind or version."""
-        from . import _saved
+        """Reads a file written by `save`.
 
-        return _saved.load_grid(path)
+        Args:
+            path: The file.
+
+        Returns:
+            The grid.
+
+        Raises:
+            FileNotFoundError: for a missing file.
+            InvalidInputError: for a file of another kind or version.
+        """
+        return _saved.load(path, _KIND, cls._from_state)
 
     @property
     def dim(self) -> int:
@@ -160,38 +177,52 @@ class ObstacleGrid:
     def half_size(self) -> float:
         return self._core.half_size
 
-    def _check(self, m: object) -> Manipulator:
-        if not isinstance(m, Manipulator):
-            raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
-        return m
-
     def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
         """The first module from the base whose area covers an occupied cell.
 
         collision: "grid" only; exact collision needs the shapes
         (`dahm.Obstacles.first_collision`)."""
-        m = self._check(m)
+        m = as_manipulator(m)
         if collision != "grid":
-            raise DahmError(
+            raise InvalidInputError(
                 f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'"
             )
         return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
 
     def collision_cells(self, m: Manipulator, config: npt.ArrayLike) -> int:
         """C*: occupied cells covered by the union of all module areas [2.3]."""
-        m = self._check(m)
+        m = as_manipulator(m)
         return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
 
-    def __reduce__(self) -> tuple[Any, tuple[int, int, float, np.ndarray]]:
-        """Pickles as its occupancy packed 8 cells a byte, n and half_size."""
-        return _grid_from_bits, (self.dim, self.n, self.half_size, np.packbits(self.occupancy, axis=None))
+    def _state(self) -> dict[str, Any]:
+        """The grid as an array and numbers (what pickles and .npz files
+        hold): its occupancy packed 8 cells a byte (C order), dim, n and
+        half_size."""
+        return {
+            "dim": self.dim,
+            "n": self.n,
+            "half_size": self.half_size,
+            "bits": np.packbits(self.occupancy, axis=None),
+        }
+
+    @classmethod
+    def _from_state(cls, state: dict[str, Any]) -> ObstacleGrid:
+        """The grid of a `_state` (or of a file saved before occupancy was
+        packed: its ``occupancy`` array)."""
+        half_size = float(state["half_size"])
+        if "occupancy" in state:
+            return cls(state["occupancy"], half_size)
+        dim, n = int(state["dim"]), int(state["n"])
+        occupancy = np.unpackbits(state["bits"], count=n**dim).astype(bool).reshape((n,) * dim)
+        return cls(occupancy, half_size)
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickles as `_state`: 8 cells a byte."""
+        return type(self)._from_state, (self._state(),)
 
     def __repr__(self) -> str:
         occupied = int(self.occupancy.sum())
         return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={occupied})"
 
 
-def _grid_from_bits(dim: int, n: int, half_size: float, bits: np.ndarray) -> ObstacleGrid:
-    """The grid `ObstacleGrid.__reduce__` packed (docs/algorithm.md §14)."""
-    occupancy = np.unpackbits(bits, count=n**dim).astype(bool).reshape((n,) * dim)
-    return ObstacleGrid(occupancy, half_size)
+_KIND = "dahm.ObstacleGrid"

@@ -11,8 +11,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
-from . import _core
-from .errors import DahmError
+from . import _core, _saved
+from .errors import InvalidInputError
 
 PAPER_LINK = 1 / 20
 PAPER_STATES = (1 / 20, 1.5 / 20)
@@ -21,11 +21,11 @@ PAPER_STATES = (1 / 20, 1.5 / 20)
 def _states(value: Any, name: str) -> list[float]:
     items = cv.as_sequence(value, name)
     if any(isinstance(v, (bool, np.bool_)) for v in items):
-        raise DahmError(f"{name} must be a sequence of lengths, got booleans in {value!r}")
+        raise InvalidInputError(f"{name} must be a sequence of lengths, got booleans in {value!r}")
     try:
         states = [float(v) for v in items]
     except (TypeError, ValueError, OverflowError):
-        raise DahmError(f"{name} must be a sequence of lengths, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be a sequence of lengths, got {value!r}") from None
     return states
 
 
@@ -37,7 +37,7 @@ class Module:
 
     def __init__(self, core: _core.Module) -> None:
         if not isinstance(core, _core.Module):
-            raise DahmError("build modules with Module.vgt, Module.rps or Module.from_table")
+            raise InvalidInputError("build modules with Module.vgt, Module.rps or Module.from_table")
         self._core = core
 
     @classmethod
@@ -92,7 +92,7 @@ class Module:
         """
         items = cv.as_sequence(legs, "legs")
         if len(items) != 3:
-            raise DahmError(f"legs must give the states of 3 legs, got {len(items)}")
+            raise InvalidInputError(f"legs must give the states of 3 legs, got {len(items)}")
         states = [_states(leg, f"legs[{i}]") for i, leg in enumerate(items)]
         return cls(_core.Module.rps(cv.as_float(a, "a"), cv.as_float(b, "b"), states))
 
@@ -102,13 +102,13 @@ class Module:
         configuration, its corner points (K_j, d) in its base frame."""
         table = cv.as_float_array(frames, "frames", 3)
         if table.shape[1] not in (3, 4) or table.shape[1] != table.shape[2]:
-            raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {table.shape}")
+            raise InvalidInputError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {table.shape}")
         dim = table.shape[1] - 1
         items = cv.as_sequence(corners, "corners")
         points = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(items)]
         for j, c in enumerate(points):
             if c.shape[1] != dim:
-                raise DahmError(f"corners[{j}] must have shape (K, {dim}), got {c.shape}")
+                raise InvalidInputError(f"corners[{j}] must have shape (K, {dim}), got {c.shape}")
         return cls(_core.Module.from_table(dim, table, points))
 
     @property
@@ -139,10 +139,26 @@ class Module:
     def mean_frame(self) -> np.ndarray:
         return self._core.mean_frame
 
-    def __reduce__(self) -> tuple[Any, tuple[np.ndarray, tuple[np.ndarray, ...]]]:
-        """Pickles as its end frames and corner points: `Module.from_table`
+    def _state(self) -> dict[str, np.ndarray]:
+        """The module as arrays: its end frames, its corner points end to end
+        and the number of corners of each configuration. `_from_state`
         rebuilds the same tables (centres, radii, mean frame) from them."""
-        return _module_from_table, (self.frames, tuple(self.corners))
+        corners = self.corners
+        return {
+            "frames": self.frames,
+            "corners": np.concatenate(corners),
+            "counts": np.array([len(c) for c in corners], dtype=np.int64),
+        }
+
+    @classmethod
+    def _from_state(cls, state: dict[str, np.ndarray]) -> Module:
+        """The module of a `_state`."""
+        corners = np.split(np.asarray(state["corners"]), np.cumsum(state["counts"])[:-1])
+        return cls.from_table(state["frames"], corners)
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
+        """Pickles as `_state`: the tables, not a recipe that could drift."""
+        return type(self)._from_state, (self._state(),)
 
     def __repr__(self) -> str:
         return f"Module(dim={self.dim}, n_configs={self.n_configs})"
@@ -156,10 +172,10 @@ class Manipulator:
     def __init__(self, modules: Sequence[Module]) -> None:
         modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
-            raise DahmError("a manipulator needs at least one module")
+            raise InvalidInputError("a manipulator needs at least one module")
         for i, mod in enumerate(modules):
             if not isinstance(mod, Module):
-                raise DahmError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
+                raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
         self._modules = modules
         self._core = _core.Manipulator([mod._core for mod in modules])
 
@@ -176,20 +192,36 @@ class Manipulator:
         return cls([Module.rps(**rps_kw)] * n)
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Writes the modules' offline tables (frames and corners, each
-        distinct module once) to a .npz file (versioned), so that a large
-        manipulator is built once."""
-        from . import _saved
+        """Writes the modules' offline tables to a .npz file (versioned).
 
-        _saved.save_manipulator(self, path)
+        The file holds what a pickle holds: each distinct module's frames
+        and corners once and the index of the module at each position, so a
+        large manipulator is built once.
+
+        Args:
+            path: The file; `.npz` is added to a name without it.
+
+        Raises:
+            FileNotFoundError: when the folder does not exist.
+            OSError: when the file cannot be written (an old file stays).
+        """
+        _saved.save(path, _KIND, self._state())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Manipulator:
-        """Reads a file written by `save`; DahmError for a file of another
-        kind or version, OSError for a missing one."""
-        from . import _saved
+        """Reads a file written by `save`.
 
-        return _saved.load_manipulator(path)
+        Args:
+            path: The file.
+
+        Returns:
+            The manipulator, with the same tables as the one saved.
+
+        Raises:
+            FileNotFoundError: for a missing file.
+            InvalidInputError: for a file of another kind or version.
+        """
+        return _saved.load(path, _KIND, cls._from_state)
 
     @property
     def dim(self) -> int:
@@ -229,10 +261,10 @@ class Manipulator:
         """(N+1, d+1, d+1): the base frame, then each module's end frame."""
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
-    def __reduce__(self) -> tuple[Any, tuple[tuple[Module, ...], tuple[int, ...]]]:
-        """Pickles as its distinct modules once (equal tables count as one)
-        and the index of the one at each position: 20 equal modules pickle
-        as one."""
+    def _state(self) -> dict[str, np.ndarray]:
+        """The manipulator as arrays: each distinct module's state once
+        (equal tables count as one), its keys suffixed ``_k``, and
+        ``module_index``, the distinct module at each position."""
         distinct: list[Module] = []
         index: list[int] = []
         for mod in self._modules:
@@ -240,7 +272,25 @@ class Manipulator:
             if j == len(distinct):
                 distinct.append(mod)
             index.append(j)
-        return _manipulator_from, (tuple(distinct), tuple(index))
+        state = {"module_index": np.array(index, dtype=np.int64)}
+        for k, mod in enumerate(distinct):
+            state.update({f"{name}_{k}": value for name, value in mod._state().items()})
+        return state
+
+    @classmethod
+    def _from_state(cls, state: dict[str, np.ndarray]) -> Manipulator:
+        """The manipulator of a `_state` (positions holding one distinct
+        module share one `Module`)."""
+        index = np.asarray(state["module_index"])
+        distinct = [
+            Module._from_state({name: state[f"{name}_{k}"] for name in ("frames", "corners", "counts")})
+            for k in range(int(index.max(initial=-1)) + 1)
+        ]
+        return cls([distinct[i] for i in index])
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
+        """Pickles as `_state`: 20 equal modules pickle as one."""
+        return type(self)._from_state, (self._state(),)
 
     def __repr__(self) -> str:
         return (
@@ -248,16 +298,21 @@ class Manipulator:
         )
 
 
-# Pickling (docs/algorithm.md §14): objects pickle as their tables, not as a
-# rebuild recipe that could drift, and unpickle to identical answers.
+def as_manipulator(m: object) -> Manipulator:
+    """``m``, checked to be a manipulator.
+
+    Raises:
+        InvalidInputError: when it is not a `dahm.Manipulator`.
+    """
+    if not isinstance(m, Manipulator):
+        raise InvalidInputError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
+    return m
 
 
-def _module_from_table(frames: np.ndarray, corners: Sequence[np.ndarray]) -> Module:
-    return Module(_core.Module.from_table(frames.shape[1] - 1, frames, list(corners)))
-
-
-def _manipulator_from(modules: Sequence[Module], index: Sequence[int]) -> Manipulator:
-    return Manipulator([modules[i] for i in index])
+# Pickling and .npz files (docs/algorithm.md §14): objects travel as their
+# tables, not as a rebuild recipe that could drift, and come back to
+# identical answers.
+_KIND = "dahm.Manipulator"
 
 
 def _same_table(a: Module, b: Module) -> bool:

@@ -20,8 +20,11 @@ import itertools
 
 import numpy as np
 
-from .errors import DahmError
-from .model import Manipulator
+from . import _convert as cv
+from .errors import DahmError, InvalidInputError
+from .grid import ObstacleGrid
+from .model import Manipulator, as_manipulator
+from .obstacles import Obstacles
 from .solution import Solution
 
 MODULE_COLOUR = "tab:blue"
@@ -42,16 +45,15 @@ def _pyplot():
 
 def _split(obstacles):
     """(grid, shapes, base) of the obstacles argument."""
-    from .obstacles import ObstacleGrid
-    from .shapes import Obstacles
-
     if obstacles is None:
         return None, (), None
     if isinstance(obstacles, Obstacles):
         return obstacles.grid, obstacles.shapes, obstacles.base
     if isinstance(obstacles, ObstacleGrid):
         return obstacles, (), None
-    raise DahmError(f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}")
+    raise InvalidInputError(
+        f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}"
+    )
 
 
 def _cross2(a, b) -> float:
@@ -265,10 +267,7 @@ def draw(m: Manipulator, config, obstacles=None, target=None, ax=None, title: st
     title: the panel's title; legend: label the end and target frames.
     Raises DahmError without matplotlib or for obstacles of another type.
     """
-    from . import _convert as cv
-
-    if not isinstance(m, Manipulator):
-        raise DahmError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
+    m = as_manipulator(m)
     config = cv.as_config(config, "config", m.n_modules)
     target = None if target is None else cv.as_matrix(target, "target", m.dim)
     grid, shapes, base = _split(obstacles)
@@ -284,7 +283,7 @@ def draw(m: Manipulator, config, obstacles=None, target=None, ax=None, title: st
     for panel in panels:
         if getattr(panel, "name", "") == "3d":
             if m.dim != 3:
-                raise DahmError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
+                raise InvalidInputError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
             _draw_space(panel, m, config, grid, shapes, base, target)
         else:
             _draw_plane(panel, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2])

@@ -24,18 +24,20 @@ import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, TypeVar, overload
+from typing import Any, Literal, TypeVar, overload
 
 import numpy as np
 import numpy.typing as npt
 
-from .errors import DahmError
-
-if TYPE_CHECKING:
-    from .model import Manipulator
-    from .obstacles import ObstacleGrid
-    from .shapes import Obstacles, Shape
-    from .solution import Solution
+from . import _convert as cv
+from . import shapes as sh
+from .api import real_targets, solve
+from .errors import DahmError, InvalidInputError
+from .grid import ObstacleGrid
+from .model import Manipulator, Module
+from .obstacles import Obstacles, core_view
+from .options import NAMES, Options
+from .solution import Solution
 
 # A parsed TOML table: its values are whatever the file holds, checked by `_Reader`.
 Table = dict[str, Any]
@@ -60,9 +62,11 @@ class Scene:
     path: Path | None = None
 
     def solve(self) -> Solution:
-        """`dahm.solve` of the scene's problem with its options."""
-        from .api import solve
+        """`dahm.solve` of the scene's problem with its options.
 
+        Returns:
+            The answer.
+        """
         return solve(self.manipulator, self.target, self.obstacles, **self.options)
 
 
@@ -72,9 +76,9 @@ class _Reader:
     def __init__(self, path: Path) -> None:
         self.path = path
 
-    def fail(self, key: str, expected: str, got: object = None) -> DahmError:
+    def fail(self, key: str, expected: str, got: object = None) -> InvalidInputError:
         found = "" if got is None else f", got {got!r}"
-        return DahmError(f"scene {self.path}: {key}: expected {expected}{found}")
+        return InvalidInputError(f"scene {self.path}: {key}: expected {expected}{found}")
 
     def keys(self, table: Table, where: str, allowed: tuple[str, ...]) -> None:
         unknown = sorted(set(table) - set(allowed))
@@ -203,16 +207,14 @@ def _rotation(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
 
 
 def _guard(r: _Reader, where: str, make: Callable[[], _T]) -> _T:
-    """Runs a constructor, naming the scene key in its error."""
+    """Runs a constructor, naming the scene key in its error (of the same class)."""
     try:
         return make()
     except DahmError as e:
-        raise DahmError(f"scene {r.path}: {where}: {e}") from None
+        raise type(e)(f"scene {r.path}: {where}: {e}") from None
 
 
 def _manipulator(r: _Reader, data: Table) -> Manipulator:
-    from .model import Manipulator, Module
-
     where = "manipulator"
     t = r.sub(data, "manipulator", "", required=True)
     r.keys(t, where, ("kind", "modules", "module", "file"))
@@ -261,9 +263,7 @@ _SHAPE_KEYS = {
 }
 
 
-def _shape(r: _Reader, spec: Any, where: str, dim: int) -> Shape:
-    from . import shapes as sh
-
+def _shape(r: _Reader, spec: Any, where: str, dim: int) -> sh.Shape:
     if not isinstance(spec, dict):
         raise r.fail(where, "a table", spec)
     kind = r.string(spec, "type", where, tuple(_SHAPE_KEYS))
@@ -312,9 +312,6 @@ def _shape(r: _Reader, spec: Any, where: str, dim: int) -> Shape:
 
 
 def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleGrid | None:
-    from .obstacles import ObstacleGrid
-    from .shapes import Obstacles
-
     where = "obstacles"
     t = r.sub(data, "obstacles", "")
     if t is None:
@@ -361,8 +358,6 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
 def _target(
     r: _Reader, data: Table, m: Manipulator, obstacles: Obstacles | ObstacleGrid | None, collision: str
 ) -> npt.NDArray[np.float64]:
-    from .api import real_targets
-
     where = "target"
     t = r.sub(data, "target", "", required=True)
     if "real" in t:
@@ -378,97 +373,54 @@ def _target(
         target: npt.NDArray[np.float64] = frames[0]
         return target
     g = r.pose(t, where, m.dim)
-    from . import _convert as cv
-
     return _guard(r, where, lambda: cv.as_matrix(g, "target", m.dim))
 
 
-_SOLVER_KEYS = ("method", "collision", "iterations", "weight", "seed", "mean", "max_loops", "L", "k", "tol")
-
-
-def _options(r: _Reader, data: Table) -> dict[str, Any]:
+def _options(r: _Reader, data: Table) -> tuple[dict[str, Any], Options]:
+    """The [solver] table as given, and checked as `dahm.Options` (each key
+    alone first, so that the error names it)."""
     t = r.sub(data, "solver", "") or {}
-    r.keys(t, "solver", _SOLVER_KEYS)
-    return dict(t)
+    r.keys(t, "solver", NAMES)
+    for key, value in t.items():
+        _guard(r, f"solver.{key}", lambda: Options(**{key: value}))
+    return dict(t), _guard(r, "solver", lambda: Options(**t))
 
 
 def load_scene(path: str | os.PathLike[str]) -> Scene:
     """Reads a TOML scene file (see the module docstring and
     docs/howto/obstacles.md).
 
-    path: the scene file; mesh, image, occupancy and manipulator files in it
-    are relative to its folder.
-    Returns a `Scene` (manipulator, obstacles, target, options, path); its
-    `solve()` solves it.
-    Raises FileNotFoundError for a missing scene file and DahmError, naming
-    the file and the key, for a malformed one.
+    Everything is checked before it returns, so a malformed scene raises one
+    error naming the file, the key and what was expected, and nothing is
+    half-built.
+
+    Args:
+        path: The scene file; mesh, image, occupancy and manipulator files in
+            it are relative to its folder.
+
+    Returns:
+        The scene (manipulator, obstacles, target, options, path); its
+        ``solve()`` solves it.
+
+    Raises:
+        FileNotFoundError: for a missing scene file.
+        InvalidInputError: naming the file and the key, for a malformed one
+            (`GeometryError` for modules that cannot be made,
+            `InfeasibleError` for a real target the obstacles leave no room for).
     """
     path = Path(os.fspath(path))
     with open(path, "rb") as f:
         try:
             data = tomllib.load(f)
         except tomllib.TOMLDecodeError as e:
-            raise DahmError(f"scene {path}: not valid TOML: {e}") from None
+            raise InvalidInputError(f"scene {path}: not valid TOML: {e}") from None
     r = _Reader(path)
     unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver"})
     if unknown:
         raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver")
-    options = _options(r, data)
+    options, checked = _options(r, data)
     m = _manipulator(r, data)
     obstacles = _obstacles(r, data, m)
-    _check_options(r, options, obstacles)
-    target = _target(r, data, m, obstacles, options.get("collision", "grid"))
+    _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
+    target = _target(r, data, m, obstacles, checked.collision)
     return Scene(m, obstacles, target, options, path)
-
-
-def _check_options(r: _Reader, o: Table, obstacles: Obstacles | ObstacleGrid | None) -> None:
-    """Checks the solver options as dahm.solve would, without solving."""
-    from .api import METHODS
-    from .api import _obstacles as obstacles_of
-    from .shapes import as_collision
-
-    if "method" in o and o["method"] not in METHODS:
-        raise r.fail("solver.method", f"one of {', '.join(METHODS)}", o["method"])
-    _guard(r, "solver.collision", lambda: obstacles_of(obstacles, as_collision(o.get("collision", "grid"))))
-    for key in ("iterations", "max_loops", "k", "seed"):
-        if key in o:
-            r.integer(o, key, "solver", lo=1 if key in ("max_loops", "k") else 0)
-    for key in ("weight", "L"):
-        if key in o:
-            r.number(o, key, "solver")
-
-
-def cli_solve(scene_path: str | os.PathLike[str], plot: str | os.PathLike[str] | None = None, steps: int = 40) -> int:
-    """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
-    steps and the verdict, and draws the answer when asked; 0 when the
-    answer is collision-free, else 1."""
-    from .cli import print_steps
-
-    try:
-        scene = load_scene(scene_path)
-    except FileNotFoundError:
-        raise DahmError(f"scene file {scene_path} does not exist") from None
-    m = scene.manipulator
-    assert scene.path is not None  # load_scene sets it
-    sol = scene.solve()
-    print(
-        f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, "
-        f"collision {scene.options.get('collision', 'grid')})"
-    )
-    print("target:")
-    print(np.array2string(scene.target, precision=4, suppress_small=True))
-    print()
-    print_steps(sol, steps)
-    print()
-    verdict = "collision-free" if sol.collision_free else "UNACCEPTABLE (collides)"
-    print(
-        f"status {sol.status}; {verdict}; error {sol.error:.4f} (normalised D); "
-        f"loops {sol.loops}; online time {sol.online_seconds * 1e3:.3f} ms"
-    )
-    if plot:
-        from .plot import draw, save
-
-        ax = draw(m, sol.config, scene.obstacles, scene.target, title=f"{scene.path.name}: error {sol.error:.4f}")
-        save(ax, plot)
-        print(f"wrote {plot}")
-    return 0 if sol.collision_free else 1

@@ -1,6 +1,6 @@
-"""Obstacles as shapes (docs/algorithm.md §13): boxes, balls, capsules,
-convex hulls, 2D polygons and 3D meshes, and `Obstacles`, a set of them
-placed around a manipulator's base with the grid rasterised from them.
+"""Obstacle shapes (docs/algorithm.md §13): boxes, balls, capsules, convex
+hulls, 2D polygons and 3D meshes. `dahm.Obstacles` (python/dahm/obstacles.py)
+places a set of them around a manipulator's base.
 
 Shapes are given in world coordinates; every shape takes an optional `pose`
 (a (d+1, d+1) homogeneous matrix, or an object holding one in `.A` such as
@@ -19,11 +19,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
-from .errors import DahmError
-from .model import Manipulator
-from .obstacles import ObstacleGrid
-
-COLLISIONS = ("grid", "exact")
+from .errors import DahmError, InvalidInputError
 
 
 class Shape:
@@ -51,9 +47,9 @@ class Shape:
         try:
             _core.Scene(self.dim, [self._flat()], np.eye(self.dim + 1), 2, 1.0)
         except DahmError as e:
-            raise DahmError(f"{type(self).__name__}: {str(e).split(': ', 1)[-1]}") from None
+            raise type(e)(f"{type(self).__name__}: {str(e).split(': ', 1)[-1]}") from None
 
-    def _flat(self) -> _core.ShapeArgs:
+    def _flat(self) -> _core._ShapeArgs:
         """(kind, points, radius, triangles, pose) as the core takes them."""
         return (self.kind, self._points, self._radius, [int(i) for i in self._triangles.ravel()], self._pose)
 
@@ -67,20 +63,47 @@ class Shape:
         """The (d+1, d+1) pose of the shape's coordinates in the world (read-only)."""
         return self._pose
 
-    def _args(self) -> tuple[Any, ...]:
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Shape:
+        """The shape of the class from its defining arrays (as `_state` holds them)."""
         raise NotImplementedError
 
-    def __reduce__(self) -> tuple[type[Shape], tuple[Any, ...]]:
-        return (type(self), self._args())
+    def _state(self) -> dict[str, Any]:
+        """The shape as arrays: its class name, defining points, radius,
+        triangles and pose (what pickles and .npz files hold)."""
+        return {
+            "class": type(self).__name__,
+            "points": self._points,
+            "radius": self._radius,
+            "triangles": self._triangles,
+            "pose": self._pose,
+        }
+
+    @staticmethod
+    def _from_state(state: dict[str, Any]) -> Shape:
+        """The shape of a `_state`.
+
+        Raises:
+            InvalidInputError: for a class name that is not a dahm shape.
+        """
+        name = str(state["class"])
+        kind = _SHAPES.get(name)
+        if kind is None:
+            raise InvalidInputError(f"class is {name!r}, not a dahm shape")
+        return kind._make(state["points"], float(state["radius"]), state["triangles"], state["pose"])
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickles as `_state`."""
+        return Shape._from_state, (self._state(),)
 
     def __eq__(self, other: object) -> bool:
-        return type(self) is type(other) and all(np.array_equal(a, b) for a, b in zip(self._state(), other._state()))
+        if type(self) is not type(other):
+            return False
+        mine, theirs = self._state(), other._state()
+        return all(np.array_equal(mine[k], theirs[k]) for k in mine)
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, self._points.tobytes()))
-
-    def _state(self) -> tuple[np.ndarray, ...]:
-        return (self._points, np.array(self._radius), self._triangles, self._pose)
 
     def __repr__(self) -> str:
         return f"dahm.{type(self).__name__}(dim={self.dim})"
@@ -99,7 +122,7 @@ class Box(Shape):
     def __init__(self, half_extents: npt.ArrayLike, pose: Any = None) -> None:
         half = cv.as_real(half_extents, "half_extents")
         if half.shape not in ((2,), (3,)):
-            raise DahmError(f"half_extents must hold 2 or 3 numbers, got shape {half.shape}")
+            raise InvalidInputError(f"half_extents must hold 2 or 3 numbers, got shape {half.shape}")
         self._init(half[None, :], 0.0, None, pose)
 
     @property
@@ -107,8 +130,9 @@ class Box(Shape):
         """The d half side lengths."""
         return cast("npt.NDArray[np.float64]", self._points[0])
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._points[0], self._pose)
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Box:
+        return cls(points[0], pose)
 
 
 class Ball(Shape):
@@ -120,7 +144,7 @@ class Ball(Shape):
     def __init__(self, radius: float, center: npt.ArrayLike, pose: Any = None) -> None:
         c = cv.as_real(center, "center")
         if c.shape not in ((2,), (3,)):
-            raise DahmError(f"center must hold 2 or 3 numbers, got shape {c.shape}")
+            raise InvalidInputError(f"center must hold 2 or 3 numbers, got shape {c.shape}")
         self._init(c[None, :], cv.as_float(radius, "radius"), None, pose)
 
     @property
@@ -133,8 +157,9 @@ class Ball(Shape):
         """The centre (d,)."""
         return cast("npt.NDArray[np.float64]", self._points[0])
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._radius, self._points[0], self._pose)
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Ball:
+        return cls(radius, points[0], pose)
 
 
 class Capsule(Shape):
@@ -146,7 +171,9 @@ class Capsule(Shape):
     def __init__(self, a: npt.ArrayLike, b: npt.ArrayLike, radius: float, pose: Any = None) -> None:
         a, b = cv.as_real(a, "a"), cv.as_real(b, "b")
         if a.shape not in ((2,), (3,)) or b.shape != a.shape:
-            raise DahmError(f"a and b must be two points of 2 or 3 numbers each, got shapes {a.shape} and {b.shape}")
+            raise InvalidInputError(
+                f"a and b must be two points of 2 or 3 numbers each, got shapes {a.shape} and {b.shape}"
+            )
         self._init(np.stack([a, b]), cv.as_float(radius, "radius"), None, pose)
 
     @property
@@ -154,8 +181,9 @@ class Capsule(Shape):
         """The radius."""
         return self._radius
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._points[0], self._points[1], self._radius, self._pose)
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Capsule:
+        return cls(points[0], points[1], radius, pose)
 
 
 class ConvexHull(Shape):
@@ -172,8 +200,9 @@ class ConvexHull(Shape):
         """The (K, d) points as given."""
         return self._points
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._points, self._pose)
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> ConvexHull:
+        return cls(points, pose)
 
 
 class Polygon(Shape):
@@ -191,8 +220,9 @@ class Polygon(Shape):
         """The (K, d) points as given."""
         return self._points
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._points, self._pose)
+    @classmethod
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Polygon:
+        return cls(points, pose)
 
 
 class Mesh(Shape):
@@ -210,9 +240,11 @@ class Mesh(Shape):
         v = cv.as_points(vertices, "vertices", (3,))
         t = cv.as_array(triangles, "triangles")
         if t.ndim != 2 or t.shape[1] != 3 or t.shape[0] == 0 or not np.issubdtype(t.dtype, np.integer):
-            raise DahmError(f"triangles must be a (T, 3) array of vertex indices, got shape {t.shape}, dtype {t.dtype}")
+            raise InvalidInputError(
+                f"triangles must be a (T, 3) array of vertex indices, got shape {t.shape}, dtype {t.dtype}"
+            )
         if t.min() < 0 or t.max() >= len(v):
-            raise DahmError(f"triangles must index the {len(v)} vertices (0 … {len(v) - 1})")
+            raise InvalidInputError(f"triangles must index the {len(v)} vertices (0 … {len(v) - 1})")
         self._init(v, 0.0, np.array(t, dtype=np.int64), pose)
 
     @classmethod
@@ -236,127 +268,10 @@ class Mesh(Shape):
         """The (T, 3) vertex indices as given."""
         return self._triangles
 
-    def _args(self) -> tuple[Any, ...]:
-        return (self._points, self._triangles, self._pose)
-
-
-def as_collision(value: Any) -> str:
-    """A collision mode: "grid" (the paper's module-area test) or "exact"."""
-    name = cv.as_name(value, "collision")
-    if name not in COLLISIONS:
-        raise DahmError(f"unknown collision {name!r}: expected one of {', '.join(COLLISIONS)}")
-    return name
-
-
-class Obstacles:
-    """A set of shapes around a manipulator, with its conservative grid.
-
-    shapes: a sequence of `Shape`s of one dimension, in world coordinates.
-    n: grid divisions per axis (even; docs/algorithm.md §4).
-    half_size: h of the case space `[-h, h]^d` around the base; default the
-        largest coordinate of the shapes' bounds in the base frame (so that the
-        grid holds every shape); use the manipulator's `l_max` for the paper's.
-    base: the pose of the manipulator's base in the world (default the
-        identity); the grid is built in the base frame.
-
-    `grid` is an `ObstacleGrid` whose cell is occupied exactly when its closed
-    box meets a shape. Solvers use it with `collision="grid"`; with
-    `collision="exact"` a module collides when its body (the convex hull of its
-    corners) meets a shape. Picklable; `save` / `load` keep it in a .npz file.
-    """
-
-    __slots__ = ("_shapes", "_base", "_core", "_grid")
-
-    def __init__(self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None) -> None:
-        shapes = tuple(cv.as_sequence(shapes, "shapes"))
-        if not shapes:
-            raise DahmError("shapes must hold at least one shape")
-        for i, s in enumerate(shapes):
-            if not isinstance(s, Shape):
-                raise DahmError(f"shapes[{i}] must be a dahm shape (Box, Ball, ...), got {type(s).__name__}")
-            if s.dim != shapes[0].dim:
-                raise DahmError(
-                    f"shapes must share one dimension: shapes[0] is {shapes[0].dim}D, shapes[{i}] is {s.dim}D"
-                )
-        dim = shapes[0].dim
-        self._shapes: tuple[Shape, ...] = shapes
-        self._base = cv.as_pose(base, "base", dim)
-        self._base.flags.writeable = False
-        h = None if half_size is None else cv.as_float(half_size, "half_size")
-        self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
-        self._grid = ObstacleGrid._from_core(self._core.grid())
-
-    @property
-    def shapes(self) -> tuple[Shape, ...]:
-        """The shapes, in world coordinates."""
-        return self._shapes
-
-    @property
-    def grid(self) -> ObstacleGrid:
-        """The conservative grid (a cell is occupied when its closed box meets a shape)."""
-        return self._grid
-
-    @property
-    def occupancy(self) -> np.ndarray:
-        """`grid.occupancy` (read-only), so that code reading a grid's cells
-        (such as `dahm.reference`) takes an Obstacles as its grid."""
-        return self._grid.occupancy
-
-    @property
-    def base(self) -> np.ndarray:
-        """The pose of the manipulator's base in the world (read-only)."""
-        return self._base
-
-    @property
-    def dim(self) -> int:
-        """2 or 3."""
-        return self._core.dim
-
-    @property
-    def n(self) -> int:
-        """Grid divisions per axis."""
-        return self._core.n
-
-    @property
-    def half_size(self) -> float:
-        """h of the case space `[-h, h]^d` around the base."""
-        return self._core.half_size
-
-    def _view(self, collision: str) -> _core.SceneIn:
-        """The core obstacles for one collision mode."""
-        return self._core.within(as_collision(collision))
-
-    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
-        """The first module from the base that collides, or None.
-
-        collision: "grid" (its module area covers an occupied cell of `grid`)
-        or "exact" (its body meets a shape)."""
-        m = self.grid._check(m)
-        return m._core.first_collision(self._view(collision), cv.as_config(config, "config", m.n_modules))
-
-    def penalty(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> float:
-        """What escaping and the GA minimise: C* on the grid, or in exact mode
-        the occupied grid cells met by colliding bodies (0 exactly when no body
-        meets a shape; docs/algorithm.md §13)."""
-        m = self.grid._check(m)
-        return float(m._core.penalty(self._view(collision), cv.as_config(config, "config", m.n_modules)))
-
-    def save(self, path: str | os.PathLike[str]) -> None:
-        """Writes the shapes, base and grid size to a .npz file (versioned)."""
-        from . import _saved
-
-        _saved.save_obstacles(self, path)
-
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> Obstacles:
-        """Reads a file written by `save`; raises DahmError for a file of
-        another kind or version, OSError for a missing one."""
-        from . import _saved
+    def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Mesh:
+        return cls(points, triangles, pose)
 
-        return _saved.load_obstacles(path)
 
-    def __reduce__(self) -> tuple[type[Obstacles], tuple[Any, ...]]:
-        return (Obstacles, (self._shapes, self.n, self.half_size, self._base))
-
-    def __repr__(self) -> str:
-        return f"dahm.Obstacles({len(self._shapes)} shapes, dim={self.dim}, n={self.n}, half_size={self.half_size:.6g})"
+# The shapes by class name, for `Shape._from_state`.
+_SHAPES: dict[str, type[Shape]] = {kind.__name__: kind for kind in (Box, Ball, Capsule, ConvexHull, Polygon, Mesh)}

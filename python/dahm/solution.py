@@ -5,13 +5,12 @@ from __future__ import annotations
 import math
 import threading
 from dataclasses import dataclass, fields
-from typing import TYPE_CHECKING, Any, cast, overload
+from typing import Any, cast, overload
 
 import numpy as np
 import numpy.typing as npt
 
-if TYPE_CHECKING:
-    from . import _core
+from . import _core
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
 STATUSES = {
@@ -26,8 +25,6 @@ STATUSES = {
 def pose_errors(end_frame: npt.NDArray[np.float64], target: npt.NDArray[np.float64]) -> tuple[float, float]:
     """(position error, angle error): the distance between the two origins
     (length units) and the rotation angle between the two frames (radians)."""
-    from . import _core
-
     dim = end_frame.shape[0] - 1
     rotations = [np.array(g, dtype=np.float64) for g in (end_frame, target)]
     for g in rotations:
@@ -78,7 +75,7 @@ class TraceStep:
         return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
 
 
-class _Columns:
+class _TraceColumns:
     """A core solve's trace as its four arrays (step kind codes, m_col and
     m_pos with -1 for None, the configurations), until it is first read."""
 
@@ -87,10 +84,26 @@ class _Columns:
     def __init__(self, columns: tuple[npt.NDArray[Any], ...]) -> None:
         self.kinds, self.m_col, self.m_pos, self.configs = columns
 
+    @classmethod
+    def of(cls, steps: list[TraceStep], n_modules: int) -> _TraceColumns:
+        """The columns of a list of steps (configurations of ``n_modules``)."""
+        codes = {name: code for code, name in enumerate(_core.STEP_KINDS)}
+        configs = np.array([s.config for s in steps], dtype=np.int64).reshape(len(steps), n_modules)
+        return cls(
+            (
+                np.array([codes[s.step] for s in steps], dtype=np.uint8),
+                np.array([-1 if s.m_col is None else s.m_col for s in steps], dtype=np.int64),
+                np.array([-1 if s.m_pos is None else s.m_pos for s in steps], dtype=np.int64),
+                configs,
+            )
+        )
+
+    def columns(self) -> tuple[npt.NDArray[Any], ...]:
+        """The four arrays."""
+        return self.kinds, self.m_col, self.m_pos, self.configs
+
     def steps(self) -> list[TraceStep]:
         """The steps; each configuration is its own row of one array."""
-        from . import _core
-
         names = _core.STEP_KINDS
         return [
             TraceStep(names[k], None if c < 0 else c, None if p < 0 else p, row)
@@ -98,7 +111,8 @@ class _Columns:
         ]
 
     def __reduce__(self) -> tuple[Any, ...]:
-        return (list, (self.steps(),))
+        """Pickles as the four arrays: the steps are still made on first read."""
+        return (_TraceColumns, (self.columns(),))
 
 
 class _TraceField:
@@ -124,24 +138,30 @@ class _TraceField:
         value = held.get(self.slot, held.get(self.name, _MISSING))
         if value is _MISSING:
             raise AttributeError(f"{type(obj).__name__!r} object has no attribute {self.name!r}")
-        if isinstance(value, _Columns):
+        if isinstance(value, _TraceColumns):
             with _FIRST_READ:
                 # Another thread may have made the list meanwhile: all readers get one list.
                 value = held[self.slot]
-                if isinstance(value, _Columns):
+                if isinstance(value, _TraceColumns):
                     value = held[self.slot] = value.steps()
         return cast("list[TraceStep]", value)
 
     def __set__(self, obj: object, value: Any) -> None:
-        obj.__dict__[self.slot] = value if isinstance(value, (list, _Columns)) else list(value)
+        obj.__dict__[self.slot] = value if isinstance(value, (list, _TraceColumns)) else list(value)
+
+    @staticmethod
+    def held(obj: object) -> list[TraceStep] | _TraceColumns:
+        """The trace as held: the list, or the columns not yet read."""
+        value = obj.__dict__.get("_trace")
+        if isinstance(value, _TraceColumns):
+            return value
+        return cast("Solution", obj).trace
 
     @staticmethod
     def length(obj: object) -> int:
         """The number of steps, without making them."""
-        value = obj.__dict__.get("_trace")
-        if isinstance(value, _Columns):
-            return len(value.kinds)
-        return len(cast("Solution", obj).trace)
+        value = _TraceField.held(obj)
+        return len(value.kinds) if isinstance(value, _TraceColumns) else len(value)
 
 
 _MISSING = object()
@@ -208,7 +228,7 @@ class Solution:
             status=s.status,
             loops=s.loops,
             online_seconds=s.online_seconds,
-            trace=_Columns(s.trace_columns),  # type: ignore[arg-type]
+            trace=_TraceColumns(s.trace_columns),  # type: ignore[arg-type]
             method=method,
             position_error=s.position_error,
             angle_error=s.angle_error,
@@ -217,6 +237,14 @@ class Solution:
             target=s.target,
             warnings=tuple(s.warnings),
         )
+
+    def _fields(self) -> dict[str, Any]:
+        """Every field by name; the trace as held (its columns until first read)."""
+        return {f.name: _TraceField.held(self) if f.name == "trace" else getattr(self, f.name) for f in fields(self)}
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickles as its fields (an unread trace as its four arrays)."""
+        return _solution, (self._fields(),)
 
     @property
     def acceptable(self) -> bool:
@@ -254,3 +282,8 @@ class Solution:
                 value = value.item()
             d[f.name] = value
         return d
+
+
+def _solution(values: dict[str, Any]) -> Solution:
+    """The solution of `Solution._fields` (unpickling)."""
+    return Solution(**values)

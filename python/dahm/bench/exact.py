@@ -85,7 +85,7 @@ def cases(n: int):
 
 def methods() -> list[str]:
     """The obstacle-avoiding methods compared: the paper's, and refine when the core has it."""
-    return [x for x in ("paper", "refine") if x in dahm.api.METHODS]
+    return [x for x in ("paper", "refine") if x in dahm.METHODS]
 
 
 def _query_times(m, obs, configs) -> dict:
@@ -195,8 +195,7 @@ def run_raster(n: int) -> dict:
     """Wall time to build an n³ scene (rasterise, summed-area table, BVH) of a
     rotated box, a ball, a capsule and a 1280-triangle mesh (an icosphere),
     each alone and all four; median of 3."""
-    from ..shapes import Ball, Box, Capsule, Mesh, Obstacles
-
+    Ball, Box, Capsule, Mesh, Obstacles = dahm.Ball, dahm.Box, dahm.Capsule, dahm.Mesh, dahm.Obstacles
     pose = np.eye(4)
     c, s = np.cos(0.5), np.sin(0.5)
     pose[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]

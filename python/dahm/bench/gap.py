@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 import dahm
-from dahm.api import METHODS
+from dahm import METHODS
 
 from .common import DIMS, FIELDS, ITERATIONS, QUICK, WEIGHT, md_table, ms, progress
 

@@ -3,7 +3,8 @@
 Written to be read next to the paper ("A new obstacle avoidance method for discretely
 actuated hyper-redundant manipulators"); clarity over speed, NumPy only for arrays.
 It is the independent oracle the Rust core is tested against, configuration for
-configuration, and it never imports the compiled core.
+configuration, and it never calls the compiled core: only the option names and
+defaults (`dahm.Options`) are shared with the rest of the package.
 
     frames.py       frames, distance D [App. A], rotation angle, polar [App. B]
     rng.py          SplitMix64, below, shuffle, random_pair (docs/algorithm.md §5)

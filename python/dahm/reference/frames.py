@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..errors import DahmError
+from ..errors import InvalidInputError
 
 #: Below this the two smallest singular values make the polar projection ambiguous (docs/algorithm.md §1).
 POLAR_TOLERANCE = 1e-12
@@ -25,7 +25,7 @@ def compose(frames) -> np.ndarray:
     """``g(1) ∘ g(2) ∘ … ∘ g(n)``, multiplied left to right, starting from the identity."""
     frames = list(frames)
     if not frames:
-        raise DahmError("compose needs at least one frame")
+        raise InvalidInputError("compose needs at least one frame")
     product = np.eye(frames[0].shape[0])
     for g in frames:
         product = product @ g
@@ -45,13 +45,13 @@ def rotation_angle(R) -> float:
         s = math.sqrt((R[2, 1] - R[1, 2]) ** 2 + (R[0, 2] - R[2, 0]) ** 2 + (R[1, 0] - R[0, 1]) ** 2)
         c = R[0, 0] + R[1, 1] + R[2, 2] - 1.0
         return math.atan2(s, c)
-    raise DahmError(f"a rotation must be 2x2 or 3x3, got shape {R.shape}")
+    raise InvalidInputError(f"a rotation must be 2x2 or 3x3, got shape {R.shape}")
 
 
 def _check_frame(g, name: str) -> np.ndarray:
     g = np.asarray(g, dtype=np.float64)
     if g.shape not in ((3, 3), (4, 4)):
-        raise DahmError(f"{name} must be a (3, 3) or (4, 4) frame, got shape {g.shape}")
+        raise InvalidInputError(f"{name} must be a (3, 3) or (4, 4) frame, got shape {g.shape}")
     return g
 
 
@@ -72,7 +72,7 @@ def scaled_distance(g1, g2, L: float, length_unit: float) -> float:
     g1 = _check_frame(g1, "g1")
     g2 = _check_frame(g2, "g2")
     if g1.shape != g2.shape:
-        raise DahmError(f"frames of different dimension: {g1.shape} and {g2.shape}")
+        raise InvalidInputError(f"frames of different dimension: {g1.shape} and {g2.shape}")
     d = g1.shape[0] - 1
     R1, b1 = g1[:d, :d], g1[:d, d]
     R2, b2 = g2[:d, :d], g2[:d, d]
@@ -85,17 +85,17 @@ def polar(M) -> np.ndarray:
     """The rotation closest to M, ``M (MᵀM)^(-1/2)`` (B.3), taken in SO(d) (docs/algorithm.md §1).
 
     ``U diag(1, …, 1, s) Vᵀ`` from the SVD ``M = U Σ Vᵀ``, ``s = sign(det(U Vᵀ))``
-    multiplying the column of U of the smallest singular value. Raises DahmError when
+    multiplying the column of U of the smallest singular value. Raises InvalidInputError when
     the two smallest singular values are both below 1e-12 (not unique).
     """
     M = np.asarray(M, dtype=np.float64)
     if M.ndim != 2 or M.shape[0] != M.shape[1] or M.shape[0] < 2:
-        raise DahmError(f"polar needs a square matrix of size >= 2, got shape {M.shape}")
+        raise InvalidInputError(f"polar needs a square matrix of size >= 2, got shape {M.shape}")
     if not np.all(np.isfinite(M)):
-        raise DahmError("polar needs a finite matrix")
+        raise InvalidInputError("polar needs a finite matrix")
     U, sigma, Vt = np.linalg.svd(M)  # sigma descending: the last is the smallest
     if sigma[-1] < POLAR_TOLERANCE and sigma[-2] < POLAR_TOLERANCE:
-        raise DahmError("the polar projection is not unique (two singular values below 1e-12)")
+        raise InvalidInputError("the polar projection is not unique (two singular values below 1e-12)")
     s = 1.0 if np.linalg.det(U @ Vt) >= 0.0 else -1.0
     signs = np.ones(M.shape[0])
     signs[-1] = s

@@ -13,21 +13,21 @@ import math
 
 import numpy as np
 
-from ..errors import DahmError
+from ..errors import InvalidInputError
 from .manipulator import as_manipulator
 
 
 def _check_dim(dim) -> int:
     if dim not in (2, 3) or isinstance(dim, bool):
-        raise DahmError(f"dim must be 2 or 3, got {dim!r}")
+        raise InvalidInputError(f"dim must be 2 or 3, got {dim!r}")
     return int(dim)
 
 
 def _check_field_n(n) -> int:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-        raise DahmError(f"n must be an int, got {n!r}")
+        raise InvalidInputError(f"n must be an int, got {n!r}")
     if n < 32 or n % 2:
-        raise DahmError(f"a benchmark field needs an even n >= 32, got {n}")
+        raise InvalidInputError(f"a benchmark field needs an even n >= 32, got {n}")
     return int(n)
 
 
@@ -78,20 +78,20 @@ class ObstacleGrid:
             if occ.dtype.kind in "iu" and np.all((occ == 0) | (occ == 1)):
                 occ = occ.astype(bool)
             else:
-                raise DahmError(f"occupancy must be a bool array, got dtype {occ.dtype}")
+                raise InvalidInputError(f"occupancy must be a bool array, got dtype {occ.dtype}")
         if occ.ndim not in (2, 3):
-            raise DahmError(f"occupancy must be (n, n) or (n, n, n), got shape {occ.shape}")
+            raise InvalidInputError(f"occupancy must be (n, n) or (n, n, n), got shape {occ.shape}")
         n = occ.shape[0]
         if any(size != n for size in occ.shape):
-            raise DahmError(f"occupancy must have equal axes, got shape {occ.shape}")
+            raise InvalidInputError(f"occupancy must have equal axes, got shape {occ.shape}")
         if n < 2 or n % 2:
-            raise DahmError(f"the number of divisions n must be even and positive, got {n}")
+            raise InvalidInputError(f"the number of divisions n must be even and positive, got {n}")
         try:
             h = float(half_size)
         except (TypeError, ValueError):
-            raise DahmError(f"half_size must be a number, got {half_size!r}") from None
+            raise InvalidInputError(f"half_size must be a number, got {half_size!r}") from None
         if not (math.isfinite(h) and h > 0.0):
-            raise DahmError(f"half_size must be positive and finite, got {half_size!r}")
+            raise InvalidInputError(f"half_size must be positive and finite, got {half_size!r}")
         self.occupancy = np.array(occ, dtype=bool)  # a copy
         self.dim = occ.ndim
         self.n = n
@@ -122,7 +122,7 @@ class ObstacleGrid:
     def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
         """A case space with no obstacle."""
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
-            raise DahmError(f"n must be an int, got {n!r}")
+            raise InvalidInputError(f"n must be an int, got {n!r}")
         return cls(np.zeros((int(n),) * _check_dim(dim), dtype=bool), half_size)
 
     # --- module areas (B.2.2 - B.2.4) ------------------------------------------------
@@ -157,7 +157,7 @@ class ObstacleGrid:
         """The covered cell ranges of module i's area (see ``cell_ranges``)."""
         self._check_manipulator(m)
         if not 0 <= i < m.n_modules:
-            raise DahmError(f"module index {i} is not in 0 … {m.n_modules - 1}")
+            raise InvalidInputError(f"module index {i} is not in 0 … {m.n_modules - 1}")
         center, radius = self.module_area(m, config, i)
         return self.cell_ranges(center, radius)
 
@@ -180,7 +180,7 @@ class ObstacleGrid:
 
     def _check_manipulator(self, m) -> None:
         if m.dim != self.dim:
-            raise DahmError(f"a {m.dim}D manipulator in a {self.dim}D obstacle grid")
+            raise InvalidInputError(f"a {m.dim}D manipulator in a {self.dim}D obstacle grid")
 
     # --- collision queries ------------------------------------------------------------
     def module_collides(self, m, config, i: int) -> bool:
@@ -224,7 +224,7 @@ def as_grid(m, obstacles):
         return None
     if not isinstance(obstacles, ObstacleGrid):
         if not (hasattr(obstacles, "occupancy") and hasattr(obstacles, "half_size")):
-            raise DahmError("obstacles must be an ObstacleGrid or None")
+            raise InvalidInputError("obstacles must be an ObstacleGrid or None")
         obstacles = ObstacleGrid(np.asarray(obstacles.occupancy), obstacles.half_size)
     obstacles._check_manipulator(m)
     return obstacles

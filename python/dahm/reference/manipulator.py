@@ -11,11 +11,13 @@ import math
 
 import numpy as np
 
-from ..errors import DahmError
+from ..errors import InvalidInputError
+from ..options import MEANS
 from .frames import identity, polar, scaled_distance
 from .modules import Module
 
-MEAN_MODES = ("module-means", "workspace-mean")
+#: The frame estimates of undecided modules (docs/algorithm.md §3.5): the names `dahm.solve` takes.
+MEAN_MODES = MEANS
 
 
 class Manipulator:
@@ -29,13 +31,13 @@ class Manipulator:
     def __init__(self, modules):
         modules = list(modules)
         if not modules:
-            raise DahmError("a manipulator needs at least one module")
+            raise InvalidInputError("a manipulator needs at least one module")
         for i, module in enumerate(modules):
             if not isinstance(module, Module):
-                raise DahmError(f"modules[{i}] is not a Module")
+                raise InvalidInputError(f"modules[{i}] is not a Module")
         dims = {module.dim for module in modules}
         if len(dims) != 1:
-            raise DahmError(f"all modules must have one dimension, got {sorted(dims)}")
+            raise InvalidInputError(f"all modules must have one dimension, got {sorted(dims)}")
         self.modules = modules
         self.dim = modules[0].dim
         self.n_modules = len(modules)
@@ -44,7 +46,7 @@ class Manipulator:
         self.l_min = float(np.linalg.norm(self.forward([0] * self.n_modules)[:d, d]))
         self.l_max = float(np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d]))
         if self.l_min == 0.0:
-            raise DahmError("L_min is 0: lengths cannot be normalised")
+            raise InvalidInputError("L_min is 0: lengths cannot be normalised")
 
     def __repr__(self) -> str:
         return f"Manipulator(dim={self.dim}, n_modules={self.n_modules})"
@@ -63,13 +65,13 @@ class Manipulator:
         """A full configuration as a list of ints, one valid index per module."""
         array = np.asarray(config)
         if array.ndim != 1 or array.shape[0] != self.n_modules:
-            raise DahmError(f"config must be 1-D of length {self.n_modules}, got shape {array.shape}")
+            raise InvalidInputError(f"config must be 1-D of length {self.n_modules}, got shape {array.shape}")
         if array.dtype.kind not in "iu":
-            raise DahmError(f"config must hold integers, got dtype {array.dtype}")
+            raise InvalidInputError(f"config must hold integers, got dtype {array.dtype}")
         values = [int(v) for v in array]
         for i, (value, module) in enumerate(zip(values, self.modules)):
             if not 0 <= value < module.n_configs:
-                raise DahmError(f"config[{i}] = {value} is not in 0 … {module.n_configs - 1}")
+                raise InvalidInputError(f"config[{i}] = {value} is not in 0 … {module.n_configs - 1}")
         return values
 
     def forward(self, config) -> np.ndarray:
@@ -92,7 +94,7 @@ class Manipulator:
         lo / hi gives bit for bit the same product as one pass from the base.
         """
         if mean not in MEAN_MODES:
-            raise DahmError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
+            raise InvalidInputError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
         product = identity(self.dim) if start is None else start
         hi = self.n_modules if hi is None else hi
         for i in range(lo, hi):
@@ -130,9 +132,9 @@ class Manipulator:
 
 def _count(n_modules) -> int:
     if isinstance(n_modules, bool) or not isinstance(n_modules, (int, np.integer)):
-        raise DahmError(f"n_modules must be an int, got {n_modules!r}")
+        raise InvalidInputError(f"n_modules must be an int, got {n_modules!r}")
     if n_modules < 1:
-        raise DahmError(f"n_modules must be >= 1, got {n_modules}")
+        raise InvalidInputError(f"n_modules must be >= 1, got {n_modules}")
     return int(n_modules)
 
 
@@ -144,7 +146,7 @@ def as_manipulator(m) -> Manipulator:
         return m
     modules = getattr(m, "modules", None)
     if modules is None or not all(hasattr(x, "frames") and hasattr(x, "corners") for x in modules):
-        raise DahmError("m must be a Manipulator")
+        raise InvalidInputError("m must be a Manipulator")
     rebuilt = {}  # one table module per distinct module object, as the original shares them
     for x in modules:
         if id(x) not in rebuilt:

@@ -17,7 +17,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from ..errors import DahmError
+from ..errors import GeometryError, InvalidInputError
 from .frames import frame, polar
 
 #: Newton settings of the 3-RPS forward kinematics (docs/algorithm.md §2).
@@ -36,9 +36,9 @@ def _positive_length(value, name: str) -> float:
     try:
         value = float(value)
     except (TypeError, ValueError):
-        raise DahmError(f"{name} must be a number, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
     if not (math.isfinite(value) and value > 0.0):
-        raise DahmError(f"{name} must be a positive finite length, got {value}")
+        raise InvalidInputError(f"{name} must be a positive finite length, got {value}")
     return value
 
 
@@ -52,11 +52,11 @@ def actuator_states(states, name: str) -> tuple[float, ...]:
         states = [states]
     values = [_positive_length(s, f"{name} state") for s in list(states)]
     if not values:
-        raise DahmError(f"{name} needs at least one state")
+        raise InvalidInputError(f"{name} needs at least one state")
     values.sort()
     for lower, upper in zip(values, values[1:]):
         if lower == upper:
-            raise DahmError(f"{name} has the duplicate state {lower}")
+            raise InvalidInputError(f"{name} has the duplicate state {lower}")
     return tuple(values)
 
 
@@ -79,11 +79,11 @@ def _left_intersection(P, rP: float, Q, rQ: float, what: str) -> np.ndarray:
     Q = np.asarray(Q, dtype=np.float64)
     d = math.hypot(Q[0] - P[0], Q[1] - P[1])
     if d == 0.0:
-        raise DahmError(f"{what}: the two circle centres coincide")
+        raise GeometryError(f"{what}: the two circle centres coincide")
     a = (rP * rP - rQ * rQ + d * d) / (2.0 * d)
     h2 = rP * rP - a * a
     if not h2 > 0.0:
-        raise DahmError(f"{what}: the lengths cannot close a triangle")
+        raise GeometryError(f"{what}: the lengths cannot close a triangle")
     u = (Q - P) / d
     left = np.array([-u[1], u[0]])
     return P + a * u + math.sqrt(h2) * left
@@ -143,16 +143,16 @@ def rps_configuration(a: float, b: float, legs):
         try:
             delta = np.linalg.solve(J, -f)
         except np.linalg.LinAlgError:
-            raise DahmError(f"{what}: singular Jacobian in Newton's method") from None
+            raise GeometryError(f"{what}: singular Jacobian in Newton's method") from None
         theta = theta + delta
         if np.max(np.abs(delta)) <= NEWTON_STEP_TOLERANCE:
             break
     B = plate(theta)
     f = residuals(B)
     if not np.max(np.abs(f)) <= NEWTON_RESIDUAL_TOLERANCE * b * b:
-        raise DahmError(f"{what}: Newton's method did not converge")
+        raise GeometryError(f"{what}: Newton's method did not converge")
     if not all(math.sin(t) > 0.0 for t in theta):
-        raise DahmError(f"{what}: Newton's method left the assembly above the base")
+        raise GeometryError(f"{what}: Newton's method left the assembly above the base")
 
     centroid = (B[0] + B[1] + B[2]) / 3.0
     normal = np.cross(B[1] - B[0], B[2] - B[0])
@@ -176,27 +176,27 @@ class Module:
     def __init__(self, frames, corners, *, kind: str = "table", actuators=None):
         frames = np.array(frames, dtype=np.float64)
         if frames.ndim != 3 or frames.shape[1] != frames.shape[2] or frames.shape[1] not in (3, 4):
-            raise DahmError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
+            raise InvalidInputError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
         n_configs = frames.shape[0]
         if n_configs < 1:
-            raise DahmError("a module needs at least one configuration")
+            raise InvalidInputError("a module needs at least one configuration")
         if not np.all(np.isfinite(frames)):
-            raise DahmError("frames must be finite")
+            raise InvalidInputError("frames must be finite")
         d = frames.shape[1] - 1
         bottom = np.zeros(d + 1)
         bottom[d] = 1.0
         if not np.all(frames[:, d, :] == bottom):
-            raise DahmError("every frame must have the bottom row [0, …, 0, 1]")
+            raise InvalidInputError("every frame must have the bottom row [0, …, 0, 1]")
         corners = list(corners)
         if len(corners) != n_configs:
-            raise DahmError(f"{n_configs} frames but {len(corners)} corner arrays")
+            raise InvalidInputError(f"{n_configs} frames but {len(corners)} corner arrays")
         corner_arrays = []
         for j, points in enumerate(corners):
             points = np.array(points, dtype=np.float64)
             if points.ndim != 2 or points.shape[1] != d or points.shape[0] < 1:
-                raise DahmError(f"corners[{j}] must have shape (K, {d}) with K >= 1, got {points.shape}")
+                raise InvalidInputError(f"corners[{j}] must have shape (K, {d}) with K >= 1, got {points.shape}")
             if not np.all(np.isfinite(points)):
-                raise DahmError(f"corners[{j}] must be finite")
+                raise InvalidInputError(f"corners[{j}] must be finite")
             points.setflags(write=False)
             corner_arrays.append(points)
 
@@ -246,7 +246,7 @@ class Module:
         b = _positive_length(b, "b")
         legs = list(legs)
         if len(legs) != 3:
-            raise DahmError(f"a 3-RPS module has three legs, got {len(legs)}")
+            raise InvalidInputError(f"a 3-RPS module has three legs, got {len(legs)}")
         states = tuple(actuator_states(leg, f"leg {i + 1}") for i, leg in enumerate(legs))
         radices = [len(s) for s in states]
         frames, corners = [], []

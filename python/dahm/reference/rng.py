@@ -9,21 +9,21 @@ from __future__ import annotations
 
 import operator
 
-from ..errors import DahmError
+from ..errors import InvalidInputError
 
 MASK64 = (1 << 64) - 1
 
 
 def check_seed(seed) -> int:
-    """A seed is an int in [0, 2**64); anything else is a DahmError."""
+    """A seed is an int in [0, 2**64); anything else is an InvalidInputError."""
     if isinstance(seed, bool):
-        raise DahmError("seed must be an int in [0, 2**64), not a bool")
+        raise InvalidInputError("seed must be an int in [0, 2**64), not a bool")
     try:
         value = operator.index(seed)
     except TypeError:
-        raise DahmError(f"seed must be an int in [0, 2**64), got {seed!r}") from None
+        raise InvalidInputError(f"seed must be an int in [0, 2**64), got {seed!r}") from None
     if not 0 <= value <= MASK64:
-        raise DahmError(f"seed must be an int in [0, 2**64), got {value}")
+        raise InvalidInputError(f"seed must be an int in [0, 2**64), got {value}")
     return value
 
 
@@ -44,7 +44,7 @@ class SplitMix64:
     def below(self, n: int) -> int:
         """``(next() · n) >> 64``: an int in [0, n); always exactly one ``next()``."""
         if n < 1:
-            raise DahmError(f"below(n) needs n >= 1, got {n}")
+            raise InvalidInputError(f"below(n) needs n >= 1, got {n}")
         return (self.next() * n) >> 64
 
     def shuffle(self, items: list) -> None:
@@ -57,7 +57,7 @@ class SplitMix64:
         """Two distinct modules in ``lo … n_modules-1`` as (a, b), a < b (docs/algorithm.md §5, D.3)."""
         m = n_modules - lo
         if lo < 0 or m < 2:
-            raise DahmError(f"random_pair needs at least two modules in {lo} … {n_modules - 1}")
+            raise InvalidInputError(f"random_pair needs at least two modules in {lo} … {n_modules - 1}")
         a = lo + self.below(m)
         b = lo + self.below(m - 1)
         if b >= a:

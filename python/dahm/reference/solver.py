@@ -6,42 +6,19 @@ B first collision → C escaping → D reconfiguration, until no collision is fo
 
 from __future__ import annotations
 
-import math
-import operator
 import time
 
 import numpy as np
 
-from ..errors import DahmError
+from ..errors import InvalidInputError
+from ..options import Options
 from ..solution import Solution, TraceStep
 from .grid import as_grid
 from .ik import improves, iterate, iteration_method, suthakorn, two_by_two
-from .manipulator import MEAN_MODES, Manipulator, as_manipulator
+from .manipulator import Manipulator, as_manipulator
 from .rng import SplitMix64
 
 METHODS = ("suthakorn", "two-by-two", "iteration", "paper")
-
-
-def _check_int(value, name: str, minimum: int) -> int:
-    if isinstance(value, bool):
-        raise DahmError(f"{name} must be an int, not a bool")
-    try:
-        value = operator.index(value)
-    except TypeError:
-        raise DahmError(f"{name} must be an int, got {value!r}") from None
-    if value < minimum:
-        raise DahmError(f"{name} must be >= {minimum}, got {value}")
-    return value
-
-
-def _check_real(value, name: str, minimum: float | None = None) -> float:
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise DahmError(f"{name} must be a number, got {value!r}") from None
-    if not math.isfinite(value) or (minimum is not None and value < minimum):
-        raise DahmError(f"{name} must be finite" + (f" and >= {minimum}" if minimum is not None else ""))
-    return value
 
 
 # How far a target's rotation block may be from orthonormal (as in the core).
@@ -52,16 +29,18 @@ def _check_target(m: Manipulator, target) -> np.ndarray:
     try:
         target = np.array(target, dtype=np.float64)
     except (TypeError, ValueError):
-        raise DahmError("target must be a numeric frame") from None
+        raise InvalidInputError("target must be a numeric frame") from None
     if target.shape != (m.dim + 1, m.dim + 1):
-        raise DahmError(f"target must have shape {(m.dim + 1, m.dim + 1)}, got {target.shape}")
+        raise InvalidInputError(f"target must have shape {(m.dim + 1, m.dim + 1)}, got {target.shape}")
     if not np.all(np.isfinite(target)):
-        raise DahmError("target must be finite")
+        raise InvalidInputError("target must be finite")
     d = m.dim
     r = target[:d, :d]
     rigid = np.abs(r.T @ r - np.eye(d)).max() <= RIGID_TOLERANCE and np.linalg.det(r) > 0
     if not rigid or not np.array_equal(target[d], np.eye(d + 1)[d]):
-        raise DahmError("target is not a rigid transform (rotation block orthonormal, det +1, last row [0 ... 0 1])")
+        raise InvalidInputError(
+            "target is not a rigid transform (rotation block orthonormal, det +1, last row [0 ... 0 1])"
+        )
     return target
 
 
@@ -124,28 +103,52 @@ def solve(
     m,
     target,
     obstacles=None,
-    method: str = "paper",
-    iterations: int = 10,
-    weight: float = 0.5,
-    seed: int = 0,
-    mean: str = "module-means",
-    max_loops: int = 1000,
-    L: float = 0.1,
+    method: str = Options.method,
+    iterations: int = Options.iterations,
+    weight: float = Options.weight,
+    seed: int = Options.seed,
+    mean: str = Options.mean,
+    max_loops: int = Options.max_loops,
+    L: float = Options.L,
 ) -> Solution:
     """Solve one problem with the plain-Python reference (docs/algorithm.md §6).
 
-    ``method``: "suthakorn", "two-by-two", "iteration" (inverse kinematics only;
-    obstacles are ignored but reported) or "paper" (steps A - D).
+    The options are those of `dahm.solve` (the same names, defaults and
+    checks: `dahm.Options`), for the methods the reference implements.
+
+    Args:
+        m: A `dahm.reference.Manipulator`, or a `dahm.Manipulator` (rebuilt from its tables).
+        target: One (d+1, d+1) rigid frame.
+        obstacles: A `dahm.reference.ObstacleGrid`, anything with a grid's
+            cells (a `dahm.ObstacleGrid`, a `dahm.Obstacles`) or None.
+        method: "suthakorn", "two-by-two", "iteration" (inverse kinematics
+            only; obstacles are ignored but reported) or "paper" (steps A - D).
+        iterations: N_itr, the iterations of the reconfiguration step.
+        weight: W >= 0, the price of a collision in escaping.
+        seed: The seed of the SplitMix64 draws.
+        mean: The frame estimate of undecided modules.
+        max_loops: The most passes of the loop before status "loop-limit".
+        L: The length weighting the angle in D.
+
+    Returns:
+        A `dahm.Solution` (without ``position_error``, ``angle_error``,
+        ``evaluations``, ``target`` or ``warnings``).
+
+    Raises:
+        InvalidInputError: naming the bad argument.
     """
     m = as_manipulator(m)
     if method not in METHODS:
-        raise DahmError(f"method must be one of {METHODS}, got {method!r}")
-    if mean not in MEAN_MODES:
-        raise DahmError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
-    iterations = _check_int(iterations, "iterations", 0)
-    max_loops = _check_int(max_loops, "max_loops", 1)
-    weight = _check_real(weight, "weight", 0.0)
-    L = _check_real(L, "L", 0.0)
+        raise InvalidInputError(f"method must be one of {METHODS}, got {method!r}")
+    opts = Options(method=method, iterations=iterations, weight=weight, seed=seed, mean=mean, max_loops=max_loops, L=L)
+    iterations, max_loops, weight, L, mean, seed = (
+        opts.iterations,
+        opts.max_loops,
+        opts.weight,
+        opts.L,
+        opts.mean,
+        opts.seed,
+    )
     target = _check_target(m, target)
     grid = as_grid(m, obstacles)
     rng = SplitMix64(seed)

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import DahmError
+from ..errors import InfeasibleError, InvalidInputError
 from .grid import as_grid
 from .manipulator import Manipulator, as_manipulator
 from .rng import SplitMix64
@@ -46,7 +46,7 @@ def grow_configuration(m: Manipulator, grid, rng: SplitMix64) -> list[int]:
                 break
         if taken is None:
             if i == 0:
-                raise DahmError("obstacles leave no collision-free configuration")
+                raise InfeasibleError("obstacles leave no collision-free configuration")
             i -= 1  # step back; its list and position are kept
             continue
         chosen[i] = taken
@@ -66,13 +66,13 @@ def real_targets(m, obstacles, count, seed):
     m = as_manipulator(m)
     grid = as_grid(m, obstacles)
     if isinstance(count, bool):
-        raise DahmError("count must be an int, not a bool")
+        raise InvalidInputError("count must be an int, not a bool")
     try:
         count = operator.index(count)
     except TypeError:
-        raise DahmError(f"count must be an int, got {count!r}") from None
+        raise InvalidInputError(f"count must be an int, got {count!r}") from None
     if count < 0:
-        raise DahmError(f"count must be >= 0, got {count}")
+        raise InvalidInputError(f"count must be >= 0, got {count}")
     rng = SplitMix64(seed)
     d = m.dim
     frames = np.zeros((count, d + 1, d + 1))

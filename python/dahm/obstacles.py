@@ -1,0 +1,213 @@
+"""`Obstacles`: a set of obstacle shapes placed around a manipulator's base,
+with the conservative grid rasterised from them (docs/algorithm.md §13), and
+`core_view`, the obstacles of any kind as the Rust core takes them."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _convert as cv
+from . import _core, _saved
+from .errors import DahmError, InvalidInputError
+from .grid import ObstacleGrid
+from .model import Manipulator, as_manipulator
+from .options import as_collision
+from .shapes import Shape
+
+
+class Obstacles:
+    """A set of shapes around a manipulator, with its conservative grid.
+
+    shapes: a sequence of `Shape`s of one dimension, in world coordinates.
+    n: grid divisions per axis (even; docs/algorithm.md §4).
+    half_size: h of the case space `[-h, h]^d` around the base; default the
+        largest coordinate of the shapes' bounds in the base frame (so that the
+        grid holds every shape); use the manipulator's `l_max` for the paper's.
+    base: the pose of the manipulator's base in the world (default the
+        identity); the grid is built in the base frame.
+
+    `grid` is an `ObstacleGrid` whose cell is occupied exactly when its closed
+    box meets a shape. Solvers use it with `collision="grid"`; with
+    `collision="exact"` a module collides when its body (the convex hull of its
+    corners) meets a shape. Picklable; `save` / `load` keep it in a .npz file.
+    """
+
+    __slots__ = ("_shapes", "_base", "_core", "_grid")
+
+    def __init__(self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None) -> None:
+        shapes = tuple(cv.as_sequence(shapes, "shapes"))
+        if not shapes:
+            raise InvalidInputError("shapes must hold at least one shape")
+        for i, s in enumerate(shapes):
+            if not isinstance(s, Shape):
+                raise InvalidInputError(f"shapes[{i}] must be a dahm shape (Box, Ball, ...), got {type(s).__name__}")
+            if s.dim != shapes[0].dim:
+                raise InvalidInputError(
+                    f"shapes must share one dimension: shapes[0] is {shapes[0].dim}D, shapes[{i}] is {s.dim}D"
+                )
+        dim = shapes[0].dim
+        self._shapes: tuple[Shape, ...] = shapes
+        self._base = cv.as_pose(base, "base", dim)
+        self._base.flags.writeable = False
+        h = None if half_size is None else cv.as_float(half_size, "half_size")
+        self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
+        self._grid = ObstacleGrid._from_core(self._core.grid())
+
+    @property
+    def shapes(self) -> tuple[Shape, ...]:
+        """The shapes, in world coordinates."""
+        return self._shapes
+
+    @property
+    def grid(self) -> ObstacleGrid:
+        """The conservative grid (a cell is occupied when its closed box meets a shape)."""
+        return self._grid
+
+    @property
+    def occupancy(self) -> np.ndarray:
+        """`grid.occupancy` (read-only), so that code reading a grid's cells
+        (such as `dahm.reference`) takes an Obstacles as its grid."""
+        return self._grid.occupancy
+
+    @property
+    def base(self) -> np.ndarray:
+        """The pose of the manipulator's base in the world (read-only)."""
+        return self._base
+
+    @property
+    def dim(self) -> int:
+        """2 or 3."""
+        return self._core.dim
+
+    @property
+    def n(self) -> int:
+        """Grid divisions per axis."""
+        return self._core.n
+
+    @property
+    def half_size(self) -> float:
+        """h of the case space `[-h, h]^d` around the base."""
+        return self._core.half_size
+
+    def _view(self, collision: str) -> _core.SceneIn:
+        """The core obstacles for one collision mode."""
+        return self._core.within(as_collision(collision))
+
+    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
+        """The first module from the base that collides, or None.
+
+        collision: "grid" (its module area covers an occupied cell of `grid`)
+        or "exact" (its body meets a shape)."""
+        m = as_manipulator(m)
+        return m._core.first_collision(self._view(collision), cv.as_config(config, "config", m.n_modules))
+
+    def penalty(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> float:
+        """What escaping and the GA minimise: C* on the grid, or in exact mode
+        the occupied grid cells met by colliding bodies (0 exactly when no body
+        meets a shape; docs/algorithm.md §13)."""
+        m = as_manipulator(m)
+        return float(m._core.penalty(self._view(collision), cv.as_config(config, "config", m.n_modules)))
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Writes the shapes, base and grid size to a .npz file (versioned):
+        what a pickle holds. The grid is built again on `load`.
+
+        Args:
+            path: The file; `.npz` is added to a name without it.
+
+        Raises:
+            FileNotFoundError: when the folder does not exist.
+            OSError: when the file cannot be written (an old file stays).
+        """
+        _saved.save(path, _KIND, self._state())
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Obstacles:
+        """Reads a file written by `save`.
+
+        Args:
+            path: The file.
+
+        Returns:
+            The obstacles, their grid rebuilt from the shapes.
+
+        Raises:
+            FileNotFoundError: for a missing file.
+            InvalidInputError: for a file of another kind or version.
+        """
+        return _saved.load(path, _KIND, cls._from_state)
+
+    def _state(self) -> dict[str, Any]:
+        """The obstacles as arrays and numbers: dim, n, half_size, base, the
+        number of shapes and each shape's state, its keys prefixed ``shape{i}_``."""
+        state: dict[str, Any] = {
+            "dim": self.dim,
+            "n": self.n,
+            "half_size": self.half_size,
+            "base": self._base,
+            "count": len(self._shapes),
+        }
+        for i, shape in enumerate(self._shapes):
+            state.update({f"shape{i}_{name}": value for name, value in shape._state().items()})
+        return state
+
+    @classmethod
+    def _from_state(cls, state: dict[str, Any]) -> Obstacles:
+        """The obstacles of a `_state` (the grid rasterised again)."""
+        shapes = []
+        for i in range(int(state["count"])):
+            prefix = f"shape{i}_"
+            try:
+                shapes.append(
+                    Shape._from_state({k[len(prefix) :]: v for k, v in state.items() if k.startswith(prefix)})
+                )
+            except KeyError as e:
+                raise KeyError(prefix + e.args[0]) from None
+            except DahmError as e:
+                raise type(e)(f"{prefix}{e}") from None
+        return cls(shapes, int(state["n"]), float(state["half_size"]), state["base"])
+
+    def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
+        """Pickles as `_state`."""
+        return type(self)._from_state, (self._state(),)
+
+    def __repr__(self) -> str:
+        return f"dahm.Obstacles({len(self._shapes)} shapes, dim={self.dim}, n={self.n}, half_size={self.half_size:.6g})"
+
+
+_KIND = "dahm.Obstacles"
+
+
+def core_view(obstacles: object, collision: str = "grid") -> _core._Obstacles | None:
+    """The obstacles as the core's solvers take them, in a collision mode.
+
+    Args:
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
+        collision: "grid" or "exact" (which needs a `dahm.Obstacles`).
+
+    Returns:
+        The core's grid, its scene in the collision mode, or None.
+
+    Raises:
+        InvalidInputError: for obstacles of another type, or "exact" without shapes.
+    """
+    collision = as_collision(collision)
+    if obstacles is None:
+        if collision == "exact":
+            raise InvalidInputError("collision='exact' needs obstacles: a dahm.Obstacles of shapes")
+        return None
+    if isinstance(obstacles, Obstacles):
+        return obstacles._view(collision)
+    if not isinstance(obstacles, ObstacleGrid):
+        raise InvalidInputError(
+            f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}"
+        )
+    if collision == "exact":
+        raise InvalidInputError(
+            "collision='exact' needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'"
+        )
+    return obstacles._core

@@ -1,0 +1,181 @@
+"""The options of a solve: `Options`, one frozen object holding the 13
+keywords of `dahm.solve`, checked when it is made. Their defaults are read
+once from the Rust core (its `Options::default()`), so Python and Rust
+cannot disagree about them; `dahm.solve`, `dahm.solve_batch`, scene files
+(`[solver]`) and `dahm.reference.solve` all read them from here.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from . import _convert as cv
+from . import _core
+from .errors import InvalidInputError
+
+#: Every method name `dahm.solve` takes: the core's (suthakorn, two-by-two,
+#: iteration, paper, multi-module, refine, exhaustive), then the NumPy GA
+#: baseline "ga" (docs/algorithm.md §6, §7, §10–§12).
+METHODS: tuple[str, ...] = (*_core.METHODS, "ga")
+#: The frame estimates of undecided modules (docs/algorithm.md §3.5), as the core names them.
+MEANS: tuple[str, ...] = tuple(_core.MEANS)
+#: The collision modes (docs/algorithm.md §13): "grid", the paper's module-area
+#: test on the grid, and "exact", a module's body against the shapes.
+COLLISIONS: tuple[str, ...] = ("grid", "exact")
+
+# The core's defaults, read once. The core calls L `l`; the collision mode is
+# not a core option (it goes with the obstacles), and "grid" is the paper's.
+_CORE: dict[str, Any] = _core.Options.defaults()
+
+
+@dataclass(frozen=True, kw_only=True)
+class Options:
+    """The options of one solve, checked when made (docs/algorithm.md §6).
+
+    Every field is a keyword of `dahm.solve` with the same name and default,
+    and `dahm.solve(m, target, obstacles, **dataclasses.asdict(options))`
+    solves with them; `dahm.solve_batch` takes the same keywords but
+    ``seed`` (its ``seeds`` give one per target). The defaults are the Rust
+    core's (``Options::default()``), read once at import. Options are
+    immutable and hashable; `replace` makes a checked copy with some changed.
+
+    Attributes:
+        method: One of `dahm.METHODS`: "suthakorn", "two-by-two", "iteration"
+            (inverse kinematics only), "paper" (the paper's method),
+            "multi-module", "refine", "exhaustive" or "ga" (the genetic
+            algorithm baseline). Default `'paper'`.
+        iterations: N_itr, the iterations of the reconfiguration step (an int
+            >= 0). Default `10`.
+        weight: W >= 0, the price of a collision in escaping's E = D + W·COL
+            and the GA's F = D + W·C*. Default `0.5`.
+        seed: The seed of the method's random draws, in [0, 2**64).
+            Default `0`.
+        mean: The frame estimate of undecided modules, one of "module-means"
+            and "workspace-mean" (docs/algorithm.md §3.5). Default
+            `'module-means'`.
+        max_loops: The most passes of the paper's loop before status
+            "loop-limit" (an int >= 1). Default `1000`.
+        L: The length weighting the angle in D (a number >= 0).
+            Default `0.1`.
+        k: Pending modules per search of "multi-module" (2 <= k <= N).
+            Default `3`.
+        tol: None, or (position, angle) in length units and radians: an
+            answer is then ``reached`` when it is collision-free and within
+            both. Default `None`.
+        trace: Whether the solution keeps its steps. Default `True`.
+        collision: One of `COLLISIONS`: "grid" (the paper's module-area test,
+            on the grid of a `dahm.Obstacles`) or "exact" (a module's body
+            against the shapes; needs a `dahm.Obstacles`). Default `'grid'`.
+        budget: "refine" only: the most evaluations it may spend (an int >= 1),
+            or None for the core's ``DEFAULT_BUDGET``. Default `None`.
+        restarts: "refine" only: the paper starts it runs (an int >= 1), or
+            None for the core's ``DEFAULT_RESTARTS``. Default `None`.
+    """
+
+    method: str = _CORE["method"]
+    iterations: int = _CORE["iterations"]
+    weight: float = _CORE["weight"]
+    seed: int = _CORE["seed"]
+    mean: str = _CORE["mean"]
+    max_loops: int = _CORE["max_loops"]
+    L: float = _CORE["l"]
+    k: int = _CORE["k"]
+    tol: tuple[float, float] | None = _CORE["tol"]
+    trace: bool = _CORE["trace"]
+    collision: str = COLLISIONS[0]
+    budget: int | None = _CORE["budget"]
+    restarts: int | None = _CORE["restarts"]
+
+    def __post_init__(self) -> None:
+        """Checks every option and keeps it in its normal form (ints as int,
+        numbers as float, ``tol`` as a tuple of two floats).
+
+        Raises:
+            InvalidInputError: naming the first bad option.
+        """
+        method = cv.as_name(self.method, "method")
+        mean = cv.as_name(self.mean, "mean")
+        if method not in METHODS:
+            raise InvalidInputError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
+        if mean not in MEANS:
+            raise InvalidInputError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
+        if not isinstance(self.trace, bool):
+            raise InvalidInputError(f"trace must be True or False, got {self.trace!r}")
+        checked = dict(
+            iterations=cv.as_int(self.iterations, "iterations"),
+            weight=cv.as_float(self.weight, "weight", 0.0),
+            seed=cv.as_seed(self.seed),
+            max_loops=cv.as_int(self.max_loops, "max_loops", 1),
+            L=cv.as_float(self.L, "L", 0.0),
+            k=cv.as_int(self.k, "k"),
+            tol=cv.as_tol(self.tol),
+            collision=as_collision(self.collision),
+            budget=None if self.budget is None else cv.as_int(self.budget, "budget", 1, 2**64),
+            restarts=None if self.restarts is None else cv.as_int(self.restarts, "restarts", 1),
+        )
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    def replace(self, **changes: Any) -> Options:
+        """A copy with some options changed, checked again.
+
+        Args:
+            **changes: Options by name, as for `Options(...)`.
+
+        Returns:
+            The new options.
+
+        Raises:
+            TypeError: for a name that is not an option.
+            InvalidInputError: naming the first bad option.
+        """
+        return dataclasses.replace(self, **changes)
+
+    def core(self) -> _core.Options:
+        """The options as the Rust core takes them (all but ``collision``,
+        which goes with the obstacles).
+
+        Returns:
+            A ``dahm._core.Options``.
+
+        Raises:
+            InvalidInputError: for a method the core does not run ("ga").
+        """
+        return _core.Options(
+            method=self.method,
+            iterations=self.iterations,
+            weight=self.weight,
+            seed=self.seed,
+            mean=self.mean,
+            max_loops=self.max_loops,
+            l=self.L,
+            k=self.k,
+            trace=self.trace,
+            tol=self.tol,
+            budget=self.budget,
+            restarts=self.restarts,
+        )
+
+
+#: The option names, in the order of `dahm.solve`'s signature.
+NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Options))
+
+
+def as_collision(value: Any) -> str:
+    """A checked collision mode.
+
+    Args:
+        value: "grid" or "exact".
+
+    Returns:
+        The mode.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
+    name = cv.as_name(value, "collision")
+    if name not in COLLISIONS:
+        raise InvalidInputError(f"unknown collision {name!r}: expected one of {', '.join(COLLISIONS)}")
+    return name
