@@ -9,7 +9,13 @@ immutable, and the paper fields are not cheap to build in the reference.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
+import signal
+import subprocess
+import sys
+import textwrap
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -294,3 +300,96 @@ set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "dahm-tests-hypothesis")
 
 _hyp_settings.register_profile("dahm", database=None, derandomize=True, deadline=None)
 _hyp_settings.load_profile("dahm")
+
+
+# --------------------------------------------------------------------------- Ctrl-C in a child interpreter
+def interrupted_within(setup: str, long_call: str) -> float:
+    """Runs ``setup`` then ``long_call`` in a child Python, sends SIGINT 0.5 s
+    into the call and returns the seconds until the child, having caught
+    KeyboardInterrupt from the call, exits."""
+    code = textwrap.dedent(setup) + textwrap.dedent(
+        """
+        print("ready", flush=True)
+        try:
+            LONG_CALL
+        except KeyboardInterrupt:
+            print("interrupted", flush=True)
+            sys.exit(0)
+        sys.exit(4)
+        """
+    ).replace("LONG_CALL", long_call)
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=120)
+    assert p.returncode == 0 and "interrupted" in out
+    return time.perf_counter() - sent
+
+
+@pytest.fixture(scope="module")
+def vgt_s():
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, grid, 5, seed=21)
+    return m, grid, frames, configs
+
+
+# ---------------------------------------------------------- shapes
+def cube(half: float):
+    v = np.array(list(itertools.product(*[(-half, half)] * 3)))[:, ::-1]  # bit 0 = x
+    t = np.array(
+        [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ]
+    )
+    return v, t
+
+
+# ----------------------------------------------------- scene files
+def write_scene(tmp_path, text: str, name: str = "scene.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+BASIC_SCENE = """
+[manipulator]
+kind = "vgt"
+modules = 10
+
+[obstacles]
+n = 40
+base = { position = [0.0, 0.0], angle = 0.0 }
+
+[[obstacles.shape]]
+type = "box"
+half_extents = [0.2, 0.05]
+pose = { position = [0.2, 0.4], angle = 0.5 }
+
+[[obstacles.shape]]
+type = "ball"
+radius = 0.1
+center = [-0.2, 0.5]
+
+[target]
+position = [0.1, 0.6]
+angle = 0.2
+
+[solver]
+method = "paper"
+collision = "exact"
+seed = 4
+"""

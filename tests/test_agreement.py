@@ -318,3 +318,33 @@ def test_reference_generator_follows_spec_5(seed):
             b += 1
         assert a_b == (min(a, b), max(a, b))
         assert lo <= a_b[0] < a_b[1] < n
+
+
+# --------------- evaluate, and the reference on dahm's own objects
+def test_evaluate_agrees_with_the_reference(vgt_s):
+    m, grid, frames, _ = vgt_s
+    rm, rg = ref.Manipulator.vgt(20), ref.ObstacleGrid.s_field()
+    batch = np.random.default_rng(3).integers(0, 8, size=(12, 20))
+    d, cells = dahm.evaluate(m, frames[0], batch, grid)
+    for row, di, ci in zip(batch, d, cells):
+        g = rm.forward(row)
+        b = (g[:2, 2] - frames[0][:2, 2]) / rm.l_min
+        want = np.hypot(np.linalg.norm(b), 0.1 * ref.rotation_angle(g[:2, :2].T @ frames[0][:2, :2]))
+        assert di == pytest.approx(want, abs=1e-12)
+        assert ci == rg.collision_cells(rm, row)
+    d0, c0 = dahm.evaluate(m, frames[0], batch)
+    assert np.array_equal(d0, d) and not c0.any()
+
+
+def test_reference_accepts_the_same_objects(vgt_s):
+    """dahm.reference.solve has dahm.solve's signature: it takes the very same
+    manipulator and grid objects (rebuilt from their tables)."""
+    m, grid, frames, configs = vgt_s
+    rf, rc = ref.real_targets(m, grid, 5, seed=21)
+    assert np.array_equal(rc, configs)
+    for k, target in enumerate(frames[:3]):
+        a = dahm.solve(m, target, grid, seed=k, max_loops=40)
+        b = ref.solve(m, target, grid, seed=k, max_loops=40)
+        assert np.array_equal(a.config, b.config) and a.status == b.status
+        assert a.error == pytest.approx(b.error, abs=1e-12)
+    assert ref.ObstacleGrid.s_field().first_collision(m, configs[0]) is None

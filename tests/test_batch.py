@@ -17,7 +17,6 @@ import pytest
 
 import dahm
 import dahm.batch as batch_module
-from dahm import api
 
 FIELDS = (
     "error",
@@ -162,8 +161,6 @@ def test_bad_arguments_are_named_before_any_work(monkeypatch):
         (dict(chunk_size=0), "chunk_size must be in [1,"),
         (dict(executor=object()), "executor must be a concurrent.futures.Executor"),
         (dict(progress=1), "progress must be True or False"),
-        (dict(seed=3), "solve_batch takes seeds="),
-        (dict(sed=3), "unknown option 'sed'"),
         (dict(method="nope"), "unknown method 'nope'"),
         (dict(max_loops=0), "max_loops must be in [1,"),
         (dict(k=30, method="multi-module"), "k must be in 2..=20"),
@@ -178,6 +175,16 @@ def test_bad_arguments_are_named_before_any_work(monkeypatch):
         assert message in str(e.value), (kw, str(e.value))
     with pytest.raises(dahm.DahmError, match="m must be a dahm.Manipulator"):
         dahm.solve_batch("m", frames)
+    # A keyword that is not an option is a TypeError, as for any Python function (and as in dahm.solve).
+    for kw, message in (
+        (dict(seed=3), "solve_batch() takes seeds="),
+        (dict(sed=3), "unexpected keyword argument 'sed'"),
+    ):
+        with pytest.raises(TypeError) as e:
+            dahm.solve_batch(m, frames, grid, **kw)
+        assert message in str(e.value), (kw, str(e.value))
+    with pytest.raises(TypeError, match="unexpected keyword argument 'sed'"):
+        dahm.solve(m, frames[0], grid, sed=3)
 
 
 def test_progress_bar(monkeypatch, capsys):
@@ -194,7 +201,7 @@ def test_progress_is_reported_during_a_core_call(threads):
     m, grid, frames = case_2d()
     seen = []
     chunk = batch_module.solve_chunk(
-        m, frames, grid, api.options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, seen.append
+        m, frames, grid, dahm.Options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, seen.append
     )
     assert len(chunk["errors"]) == 30
     # Called once before the first problem, then as problems are solved (every ~50 ms).
@@ -210,7 +217,7 @@ def test_a_failing_progress_callback_stops_the_batch_with_its_error(threads):
 
     with pytest.raises(RuntimeError, match="bar broke at 0"):
         batch_module.solve_chunk(
-            m, frames, grid, api.options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, fail
+            m, frames, grid, dahm.Options(trace=False), np.arange(30, dtype=np.uint64), threads, 0, fail
         )
     # The pool is left in order: the next batch runs in full.
     assert same_columns(dahm.solve_batch(m, frames[:4], grid, threads=threads), dahm.solve_batch(m, frames[:4], grid))
@@ -243,7 +250,7 @@ def test_a_keyboard_interrupt_from_the_progress_callback_is_raised():
     many = np.tile(frames, (20, 1, 1))
     with pytest.raises(KeyboardInterrupt):
         batch_module.solve_chunk(
-            m, many, grid, api.options(trace=False), np.arange(len(many), dtype=np.uint64), 2, 0, interrupt
+            m, many, grid, dahm.Options(trace=False), np.arange(len(many), dtype=np.uint64), 2, 0, interrupt
         )
     assert same_columns(dahm.solve_batch(m, frames[:4], grid, threads=2), dahm.solve_batch(m, frames[:4], grid))
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 import dahm
+from conftest import BASIC_SCENE, write_scene
 from dahm import cli
 from dahm.cli import main
 
@@ -37,14 +38,14 @@ def test_solve_help_states_units_statuses_and_methods(capsys):
     assert "radians" in out and "manipulator's units" in out
     for status in dahm.solution.STATUSES:
         assert f"\n  {status} " in out
-    for method in dahm.api.METHODS:  # --method choices come from the API
+    for method in dahm.METHODS:  # --method choices come from the API
         assert method in out
     assert "h = n·L_max/(4N)" in out  # how the grid follows from the number of modules
     assert "exit status" in out
 
 
 def test_method_choices_follow_dahm_methods(monkeypatch, capsys):
-    monkeypatch.setattr(cli, "METHODS", (*dahm.api.METHODS, "future-method"))
+    monkeypatch.setattr(cli, "METHODS", (*dahm.METHODS, "future-method"))
     assert main(["solve", "--help"]) == 0
     assert "future-method" in capsys.readouterr().out
 
@@ -266,3 +267,54 @@ def test_progress_bars_only_on_a_terminal(monkeypatch, tty):
 
     monkeypatch.setattr(sys, "stderr", Stream(tty))
     assert progress(range(3), "x").disable is (not tty)
+
+
+# --------------------------------- the default problem and options
+def test_cli_solves_the_default_problem(capsys):
+    assert main([]) == 0
+    out = capsys.readouterr().out
+    assert "1- inverse-kinematics" in out and "first-collision" in out
+    assert "status ok; collision-free" in out
+
+
+def test_cli_options_and_errors(capsys, tmp_path):
+    assert (
+        main(
+            [
+                "solve",
+                "--manipulator",
+                "rps",
+                "--modules",
+                "6",
+                "--field",
+                "none",
+                "--target",
+                "0",
+                "0",
+                "0.3",
+                "0",
+                "0",
+                "0",
+            ]
+        )
+        == 0
+    )
+    assert "status ok" in capsys.readouterr().out
+    assert main(["--target", "1", "2"]) == 2
+    assert "--target takes 3 numbers" in capsys.readouterr().err
+    assert main(["info", "--modules", "20"]) == 0
+    out = capsys.readouterr().out
+    assert "L_min = 1, L_max = 1.5" in out
+
+
+# ----------------------------------------------------- scene files
+def test_cli_solves_a_scene_and_plots_it(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "out.png"
+    assert main(["solve", str(write_scene(tmp_path, BASIC_SCENE)), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    assert "collision exact" in out and "status" in out and png.stat().st_size > 5_000
+    assert main([str(tmp_path / "missing.toml")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert main(["solve", str(write_scene(tmp_path, BASIC_SCENE.replace("n = 40", "n = 41"), "bad.toml"))]) == 2
+    assert "obstacles" in capsys.readouterr().err

@@ -731,3 +731,25 @@ def test_hand_typed_rigid_target_is_accepted_as_given():
     assert sol.status == "ok"
     with pytest.raises(dahm.DahmError, match="rigid"):
         dahm.solve(m, target * np.array([[1.001], [1.001], [1.0]]))
+
+
+# ------------------------------------------------ hand-typed input
+def test_a_scaled_target_is_refused_with_the_measured_deviation():
+    m = dahm.Manipulator.vgt(4)
+    g = np.eye(3)
+    g[:2, :2] *= 1.01
+    with pytest.raises(dahm.DahmError, match=r"target is not a rigid transform.*measured.*accepted up to"):
+        dahm.solve(m, g)
+
+
+def test_module_states_refuse_booleans():
+    with pytest.raises(dahm.DahmError, match="booleans"):
+        dahm.Module.vgt(ad=[True, 1.5 / 20])
+    with pytest.raises(dahm.DahmError, match=r"legs\[1\]"):
+        dahm.Module.rps(legs=[(0.05, 0.075), (np.True_, 0.075), (0.05, 0.075)])
+
+
+def test_distance_errors_speak_of_frames():
+    with pytest.raises(dahm.DahmError, match="g2 must have shape \\(3, 3\\) for a 2D frame pair") as e:
+        dahm.distance(np.eye(3), np.eye(4))
+    assert "manipulator" not in str(e.value)

@@ -517,3 +517,22 @@ def test_polar_with_tied_smallest_singular_values_agrees():
     reference = ref.Module.from_table(frames, corners).mean_frame
     np.testing.assert_allclose(rust, reference, atol=1e-12)
     np.testing.assert_allclose(np.linalg.det(rust[:3, :3]), 1.0, atol=1e-12)
+
+
+# --------------------------------------------------- table modules
+@pytest.mark.parametrize("angles", [(0.0, np.pi), (np.pi / 2, -np.pi / 2)])
+def test_a_table_module_whose_mean_rotation_is_not_unique_is_accepted(angles):
+    frames = []
+    for a in angles:
+        g = np.eye(3)
+        g[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+        g[:2, 2] = [0.0, 0.05]
+        frames.append(g)
+    corners = [np.array([[0.0, 0.0], [0.0, 0.05]])] * 2
+    mod = dahm.Module.from_table(np.array(frames), corners)
+    r = mod.mean_frame[:2, :2]
+    assert np.abs(r.T @ r - np.eye(2)).max() < 1e-12 and np.linalg.det(r) > 0
+    again = dahm.Module.from_table(np.array(frames), corners)
+    assert np.array_equal(again.mean_frame, mod.mean_frame), "deterministic"
+    m = dahm.Manipulator([mod] * 3)
+    assert dahm.solve(m, m.forward([0, 1, 0])).error < 1e-12

@@ -99,7 +99,7 @@ def test_equality_compares_the_trace_configurations(sol):
 def test_a_trace_is_a_list_made_when_first_read(problem):
     m, frames, grid = problem
     sol = dahm.solve(m, frames[0], grid, seed=7)
-    assert type(sol.__dict__["_trace"]).__name__ == "_Columns"  # no step objects yet
+    assert type(sol.__dict__["_trace"]).__name__ == "_TraceColumns"  # no step objects yet
     trace = sol.trace
     assert isinstance(trace, list) and sol.trace is trace and len(trace) > 3
     assert trace[0].step == "inverse-kinematics" and trace[0].m_col is None

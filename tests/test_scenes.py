@@ -9,49 +9,13 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm.cli import main
+from conftest import BASIC_SCENE, write_scene
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
-def write(tmp_path, text: str, name: str = "scene.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
-BASIC = """
-[manipulator]
-kind = "vgt"
-modules = 10
-
-[obstacles]
-n = 40
-base = { position = [0.0, 0.0], angle = 0.0 }
-
-[[obstacles.shape]]
-type = "box"
-half_extents = [0.2, 0.05]
-pose = { position = [0.2, 0.4], angle = 0.5 }
-
-[[obstacles.shape]]
-type = "ball"
-radius = 0.1
-center = [-0.2, 0.5]
-
-[target]
-position = [0.1, 0.6]
-angle = 0.2
-
-[solver]
-method = "paper"
-collision = "exact"
-seed = 4
-"""
-
-
 def test_a_scene_builds_what_it_says(tmp_path):
-    scene = dahm.load_scene(write(tmp_path, BASIC))
+    scene = dahm.load_scene(write_scene(tmp_path, BASIC_SCENE))
     m = scene.manipulator
     assert m.n_modules == 10 and m.dim == 2
     obs = scene.obstacles
@@ -74,7 +38,7 @@ def test_modules_lists_real_targets_fields_and_npy_grids(tmp_path):
     occ[3, 20] = True
     np.save(tmp_path / "grid.npy", occ)
     scene = dahm.load_scene(
-        write(
+        write_scene(
             tmp_path,
             """
 [manipulator]
@@ -100,7 +64,7 @@ seed = 3
     frames, _ = dahm.real_targets(m, scene.obstacles, 1, seed=3)
     assert np.array_equal(scene.target, frames[0])
     field = dahm.load_scene(
-        write(
+        write_scene(
             tmp_path,
             '[manipulator]\nkind = "rps"\nmodules = 4\n[obstacles]\nfield = "s"\nn = 32\n'
             "[target]\nmatrix = [[1,0,0,0],[0,1,0,0],[0,0,1,0.3],[0,0,0,1]]\n",
@@ -141,7 +105,7 @@ def test_the_example_scenes_load_and_mesh_paths_are_relative(tmp_path):
     ],
 )
 def test_a_malformed_scene_names_the_file_the_key_and_the_expectation(tmp_path, change, key, expected):
-    path = write(tmp_path, BASIC.replace(*change))
+    path = write_scene(tmp_path, BASIC_SCENE.replace(*change))
     with pytest.raises(dahm.DahmError) as e:
         dahm.load_scene(path)
     message = str(e.value)
@@ -152,24 +116,12 @@ def test_missing_files_and_bad_toml(tmp_path):
     with pytest.raises(FileNotFoundError):
         dahm.load_scene(tmp_path / "none.toml")
     with pytest.raises(dahm.DahmError, match="not valid TOML"):
-        dahm.load_scene(write(tmp_path, "[manipulator\nkind="))
+        dahm.load_scene(write_scene(tmp_path, "[manipulator\nkind="))
     text = (
         '[manipulator]\nkind = "rps"\nmodules = 3\n[obstacles]\n[[obstacles.shape]]\n'
         'type = "mesh"\nfile = "gone.stl"\n[target]\nreal = true\n'
     )
     with pytest.raises(dahm.DahmError, match=r"obstacles.shape\[0\].file: expected an existing file"):
-        dahm.load_scene(write(tmp_path, text))
+        dahm.load_scene(write_scene(tmp_path, text))
     with pytest.raises(dahm.DahmError, match="polygon"):
-        dahm.load_scene(write(tmp_path, BASIC.replace('type = "ball"', 'type = "mesh"')))
-
-
-def test_cli_solves_a_scene_and_plots_it(tmp_path, capsys):
-    pytest.importorskip("matplotlib")
-    png = tmp_path / "out.png"
-    assert main(["solve", str(write(tmp_path, BASIC)), "--plot", str(png)]) == 0
-    out = capsys.readouterr().out
-    assert "collision exact" in out and "status" in out and png.stat().st_size > 5_000
-    assert main([str(tmp_path / "missing.toml")]) == 2
-    assert "does not exist" in capsys.readouterr().err
-    assert main(["solve", str(write(tmp_path, BASIC.replace("n = 40", "n = 41"), "bad.toml"))]) == 2
-    assert "obstacles" in capsys.readouterr().err
+        dahm.load_scene(write_scene(tmp_path, BASIC_SCENE.replace('type = "ball"', 'type = "mesh"')))

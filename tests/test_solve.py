@@ -5,12 +5,14 @@ from __future__ import annotations
 import concurrent.futures
 import itertools
 import math
+import sys
+import time
 
 import numpy as np
 import pytest
 
 import dahm
-from conftest import PAPER_CASES, field, manipulator, normalised_error, paper_case, random_frame
+from conftest import PAPER_CASES, field, interrupted_within, manipulator, normalised_error, paper_case, random_frame
 from dahm import reference as ref
 
 IK_METHODS = ("suthakorn", "two-by-two", "iteration")
@@ -447,3 +449,116 @@ def test_pose_errors_and_reached():
     assert dahm.solve(m, target, trace=False).trace == []
     with pytest.raises(dahm.DahmError, match="tol"):
         dahm.solve(m, target, tol=(1.0, float("nan")))
+
+
+# ------------------------------ targets, real targets and evaluate
+def test_hand_typed_target_is_projected_and_reported():
+    m = dahm.Manipulator.vgt(6)
+    typed = np.array([[0.866, -0.5, 0.1], [0.5, 0.866, 0.4], [0.0, 0.0, 1.0]])
+    kept = typed.copy()
+    sol = dahm.solve(m, typed)
+    assert np.array_equal(typed, kept), "the argument is not modified"
+    r = sol.target[:2, :2]
+    assert np.abs(r.T @ r - np.eye(2)).max() < 1e-12
+    assert np.allclose(sol.target, typed, atol=1e-3)
+    assert sol.position_error == pytest.approx(np.linalg.norm(sol.end_frame[:2, 2] - sol.target[:2, 2]), abs=1e-15)
+    assert sol.error == pytest.approx(np.hypot(sol.position_error / m.l_min, 0.1 * sol.angle_error), rel=1e-12)
+
+
+def test_a_rigid_target_is_used_as_given():
+    m = dahm.Manipulator.vgt(6)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    assert np.array_equal(dahm.solve(m, target).target, target)
+
+
+def test_real_targets_give_up_when_nothing_is_free():
+    m = dahm.Manipulator.vgt(4)
+    grid = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), m.l_max)
+    with pytest.raises(dahm.DahmError, match="real_targets.*no collision-free"):
+        dahm.real_targets(m, grid, 1, 0)
+
+
+def test_real_targets_growth_is_bounded():
+    # Only module 0's own cell row is free: every deeper module collides, so
+    # unbounded backtracking would take 8^11 steps.
+    m = dahm.Manipulator.vgt(12)
+    occ = np.ones((32, 32), dtype=bool)
+    occ[14:18, 14:18] = False
+    grid = dahm.ObstacleGrid(occ, m.l_max)
+    start = time.perf_counter()
+    with pytest.raises(dahm.DahmError, match="real_targets"):
+        dahm.real_targets(m, grid, 1, 0)
+    assert time.perf_counter() - start < 60  # generous: the machine may be loaded
+
+
+def test_evaluate_takes_obstacles_in_either_place():
+    m = dahm.Manipulator.vgt(6)
+    grid = dahm.ObstacleGrid.p_field(2, 32, m.l_max)
+    configs = np.array([[0] * 6, [7] * 6, [1, 2, 3, 4, 5, 6]], dtype=np.int64)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    d1, c1 = dahm.evaluate(m, target, configs, grid)
+    d2, c2 = dahm.evaluate(m, target, grid, configs)
+    assert np.array_equal(d1, d2) and np.array_equal(c1, c2)
+    assert c1.max() > 0, "the P-field at n = 32 covers the base: penalties are not all 0"
+    d3, c3 = dahm.evaluate(m, target, None, configs)
+    assert np.array_equal(d1, d3) and not c3.any()
+
+
+# -------------------------------------------------------- warnings
+def test_a_grid_smaller_than_the_reach_warns():
+    m = dahm.Manipulator.vgt(8)
+    small = dahm.ObstacleGrid.empty(2, 32, 0.2)
+    with pytest.warns(dahm.DahmWarning, match="does not contain the manipulator's reach"):
+        sol = dahm.solve(m, m.forward([1] * 8), small)
+    assert sol.warnings
+
+
+def test_a_target_out_of_reach_warns():
+    m = dahm.Manipulator.vgt(8)
+    far = np.eye(3)
+    far[:2, 2] = [5.0, 5.0]
+    with pytest.warns(dahm.DahmWarning, match="beyond the manipulator's reach"):
+        sol = dahm.solve(m, far)
+    assert sol.status == "ok" and sol.error > 1
+
+
+def test_an_obstacle_at_the_base_warns_and_answers_honestly():
+    m = dahm.Manipulator.vgt(8)
+    full = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), m.l_max)
+    with pytest.warns(dahm.DahmWarning, match="module 0 collides"):
+        sol = dahm.solve(m, m.forward([1] * 8), full)
+    assert not sol.collision_free and sol.status != "ok"
+
+
+def test_an_ordinary_problem_does_not_warn(recwarn):
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 3, 1)
+    for t in frames:
+        assert dahm.solve(m, t, grid).warnings == ()
+    assert not [w for w in recwarn if issubclass(w.category, dahm.DahmWarning)]
+
+
+# ---------------------------------------------------------- Ctrl-C
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+@pytest.mark.parametrize(
+    "long_call",
+    [
+        "dahm.solve(m, t, grid, seed=k, max_loops=10**9)",
+        "dahm.real_targets(m, grid, 10**6, 1)",
+    ],
+)
+def test_ctrl_c_stops_a_long_solve(long_call):
+    setup = """
+        import sys, numpy as np, dahm
+        m = dahm.Manipulator.vgt(20)
+        grid = dahm.ObstacleGrid.s_field()
+        frames, _ = dahm.real_targets(m, grid, 40, 202)
+        # A run that cycles: the paper method on a problem that hits the loop limit.
+        for k, t in enumerate(frames):
+            if dahm.solve(m, t, grid, seed=k, max_loops=300).status == "loop-limit":
+                break
+        else:
+            sys.exit(3)
+        """
+    assert interrupted_within(setup, long_call) < 10

@@ -1,0 +1,74 @@
+"""Files: manipulators, grids and obstacle sets saved to .npz and loaded back
+(docs/algorithm.md §13), what a failed save leaves, and that a file and a
+pickle hold the same state."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import dahm
+from conftest import cube, frame, rot3
+
+
+def test_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
+    m = dahm.Manipulator.vgt(3)
+    path = tmp_path / "arm.npz"
+    m.save(path)
+    before = path.read_bytes()
+
+    def broken(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(np, "savez_compressed", broken)
+    with pytest.raises(OSError, match="disk full"):
+        dahm.Manipulator.vgt(5).save(path)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.npz"], "no temporary file is left"
+    monkeypatch.undo()
+    assert dahm.Manipulator.load(path).n_modules == 3
+
+
+def test_shapes_and_obstacles_pickle_and_save(tmp_path):
+    v, t = cube(0.1)
+    shapes3 = [
+        dahm.Box([0.1, 0.2, 0.3], frame(rot3([0, 0, 1], 0.3), [0.1, 0, 0.4])),
+        dahm.Ball(0.1, [0, 0.3, 0.5]),
+        dahm.Capsule([0, 0, 0.2], [0.2, 0.1, 0.5], 0.05),
+        dahm.Mesh(v, t, frame(np.eye(3), [0, -0.3, 0.5])),
+        dahm.ConvexHull(np.random.default_rng(0).uniform(-0.2, 0.2, (10, 3)) + [0, 0, 0.6]),
+    ]
+    shapes2 = [dahm.Polygon([(0, 0), (0.3, 0), (0.3, 0.3), (0.2, 0.1)]), dahm.Box([0.1, 0.1])]
+    for shapes in (shapes3, shapes2):
+        obs = dahm.Obstacles(shapes, n=16, half_size=1.0, base=np.eye(len(shapes[0].pose)))
+        again = pickle.loads(pickle.dumps(obs))
+        assert again.shapes == obs.shapes and np.array_equal(again.grid.occupancy, obs.grid.occupancy)
+        obs.save(tmp_path / "obs.npz")
+        loaded = dahm.Obstacles.load(tmp_path / "obs.npz")
+        assert loaded.shapes == obs.shapes and loaded.n == 16 and loaded.half_size == 1.0
+        assert np.array_equal(loaded.grid.occupancy, obs.grid.occupancy)
+    grid = dahm.ObstacleGrid.p_field(n=32)
+    grid.save(tmp_path / "grid.npz")
+    assert np.array_equal(dahm.ObstacleGrid.load(tmp_path / "grid.npz").occupancy, grid.occupancy)
+    with pytest.raises(dahm.DahmError, match="expected 'dahm.Obstacles'"):
+        dahm.Obstacles.load(tmp_path / "grid.npz")
+    np.savez(tmp_path / "future.npz", format=np.array("dahm.ObstacleGrid"), version=np.array(99))
+    with pytest.raises(dahm.DahmError, match="version"):
+        dahm.ObstacleGrid.load(tmp_path / "future.npz")
+
+
+def test_a_saved_manipulator_solves_configuration_for_configuration(tmp_path):
+    m = dahm.Manipulator([dahm.Module.vgt()] * 6 + [dahm.Module.vgt(ad=(0.05, 0.06, 0.075))] * 4)
+    m.save(tmp_path / "arm.npz")
+    again = dahm.Manipulator.load(tmp_path / "arm.npz")
+    assert again.n_modules == 10 and again.modules[0] is again.modules[5]
+    grid = dahm.ObstacleGrid.s_field(n=40, half_size=m.l_max)
+    frames, _ = dahm.real_targets(m, grid, 3, seed=2)
+    for k, target in enumerate(frames):
+        assert np.array_equal(
+            dahm.solve(m, target, grid, seed=k).config, dahm.solve(again, target, grid, seed=k).config
+        )
+    with pytest.raises(FileNotFoundError):
+        dahm.Manipulator.load(tmp_path / "none.npz")
