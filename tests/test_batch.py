@@ -4,19 +4,23 @@ thread count, chunking or executor), checks before any work, Ctrl-C."""
 from __future__ import annotations
 
 import concurrent.futures
+import dataclasses
 import functools
 import os
+import pickle
 import signal
 import subprocess
 import sys
 import textwrap
 import time
+import warnings
 
 import numpy as np
 import pytest
 
 import dahm
 import dahm.batch as batch_module
+import dahm.cli
 
 FIELDS = (
     "error",
@@ -350,3 +354,86 @@ def test_dask_local_cluster_gives_the_local_answers():
             )
     assert same_columns(local, remote)
     assert_same(remote[11], local[11], "problem 11")
+
+
+# ----------------------------------------------------------------- one list of answer fields
+def _keeps_warnings() -> bool:
+    """Whether the core's batch columns report each problem's warnings."""
+    m = dahm.Manipulator.vgt(2)
+    return dahm.solve_batch(m, [m.forward([0, 0])]).warnings is not None
+
+
+CORE_KEEPS_WARNINGS = _keeps_warnings()
+
+
+@functools.cache
+def small_case(method: str):
+    """A small manipulator for each method (exhaustive searches all 8^5), in a P-field that leaves room."""
+    m = dahm.Manipulator.vgt(5 if method == "exhaustive" else 7)
+    n, h = dahm.cli.field_size(m)
+    grid = dahm.ObstacleGrid.p_field(n=n, half_size=h)
+    frames, _ = dahm.real_targets(m, grid, 4, seed=3)
+    return m, grid, frames
+
+
+@pytest.mark.parametrize("method", dahm.METHODS)
+def test_batch_items_equal_the_single_solves(method):
+    m, grid, frames = small_case(method)
+    seeds = np.array([5, 9, 13, 2**64 - 1], dtype=np.uint64)
+    options = dict(method=method, trace=True, tol=(0.02, 0.05), max_loops=30, budget=3000)
+    b = dahm.solve_batch(m, frames, grid, seeds=seeds, threads=2, chunk_size=3, **options)
+    for i, target in enumerate(frames):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", dahm.DahmWarning)  # these problems warn of nothing
+            sol = dahm.solve(m, target, grid, seed=int(seeds[i]), **options)
+        assert b[i] == sol, (method, i)
+        assert np.array_equal(b[i].target, sol.target) and b[i].warnings == sol.warnings == ()
+    assert b.targets.shape == (4, 3, 3) and np.array_equal(b.targets, frames)
+    assert pickle.loads(pickle.dumps(b))[3] == b[3]
+
+
+@pytest.mark.parametrize(
+    "method",
+    [
+        pytest.param(
+            method,
+            marks=pytest.mark.xfail(
+                method != "ga" and not CORE_KEEPS_WARNINGS,
+                reason="the core's batch Columns does not keep each problem's warnings yet",
+                strict=True,
+            ),
+        )
+        for method in dahm.METHODS
+    ],
+)
+def test_batch_items_keep_the_warnings_and_the_projected_target(method):
+    m = dahm.Manipulator.vgt(5)
+    far = np.eye(3)
+    far[:2, 2] = [5.0, 0.0]
+    typed = np.array([[0.866, -0.5, 0.1], [0.5, 0.866, 0.3], [0.0, 0.0, 1.0]])  # near-rigid: projected
+    options = dict(method=method, trace=True, budget=2000)
+    b = dahm.solve_batch(m, [far, typed], threads=1, **options)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)
+        sols = [dahm.solve(m, t, seed=k, **options) for k, t in enumerate((far, typed))]
+    assert np.array_equal(b[1].target, sols[1].target) and not np.array_equal(b[1].target, typed)
+    assert [b[0] == sols[0], b[1] == sols[1]] == [True, True]
+    assert b[0].warnings == sols[0].warnings
+
+
+def test_the_columns_are_the_fields_of_a_solution():
+    names = {f.name for f in dataclasses.fields(dahm.Solution)}
+    assert set(batch_module.COLUMNS) | {"end_frame", "method"} == names
+    # The core's BatchColumns has one getter per column, of the dtype and cell shape the table says.
+    m, grid, frames = small_case("paper")
+    opts = dahm.Options(trace=True, tol=(0.1, 0.1))
+    chunk = batch_module.solve_chunk(m, frames, grid, opts, np.arange(4, dtype=np.uint64), 1, 0)
+    ga = batch_module.solve_chunk(m, frames[:1], grid, opts.replace(method="ga"), np.zeros(1, np.uint64), 1, 0)
+    cells = {"": (), "N": (m.n_modules,), "frame": (3, 3)}
+    for field, c in batch_module.COLUMNS.items():
+        for columns, k in ((chunk, 4), (ga, 1)):
+            column = columns[c.name]
+            if c.dtype is None:
+                assert isinstance(column, list) and len(column) == k or (column is None and field == "warnings")
+            else:
+                assert column.dtype == c.dtype and column.shape == (k, *cells[c.cell]), field

@@ -43,6 +43,73 @@ def test_dahm_error_is_a_value_error():
         dahm.solve(M2, np.eye(4))
 
 
+# ------------------------------------------------------------------- the kinds of error
+KINDS = (dahm.InvalidInputError, dahm.GeometryError, dahm.InfeasibleError)
+
+
+def test_the_kinds_are_dahm_errors_and_distinct():
+    for kind in KINDS:
+        assert issubclass(kind, dahm.DahmError) and issubclass(kind, ValueError)
+        assert kind.__doc__ and kind.__module__ == "dahm.errors"
+    assert len({k for a in KINDS for k in KINDS if issubclass(a, k)}) == 3, "no kind is another's subclass"
+
+
+def kind_of(fn) -> type:
+    with pytest.raises(DahmError) as info:
+        fn()
+    return type(info.value)
+
+
+def test_the_cores_kinds_stay_distinguishable():
+    # Error::Invalid: a bad argument, checked by the core.
+    assert kind_of(lambda: dahm.solve(M2, np.diag([1.1, 1.0, 1.0]))) is dahm.InvalidInputError
+    assert kind_of(lambda: dahm.solve(M2, T2, method="multi-module", k=9)) is dahm.InvalidInputError
+    # Error::Geometry: lengths that cannot make the module.
+    assert kind_of(lambda: dahm.Module.vgt(link=1.0, ad=[0.01], ac=[0.01], bc=[0.01])) is dahm.GeometryError
+    assert kind_of(lambda: dahm.Module.rps(a=1.0, b=0.01, legs=[[0.01]] * 3)) is dahm.GeometryError
+    # Error::Infeasible: nothing of the kind asked for exists.
+    full = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), M2.l_max)
+    assert kind_of(lambda: dahm.real_targets(M2, full, 1)) is dahm.InfeasibleError
+    # The same kinds from the plain-Python reference.
+    assert kind_of(lambda: dahm.reference.Module.vgt(link=1.0, ad=[0.01], ac=[0.01], bc=[0.01])) is dahm.GeometryError
+    assert kind_of(lambda: dahm.reference.real_targets(M2, full, 1, 0)) is dahm.InfeasibleError
+    assert kind_of(lambda: dahm.reference.solve(M2, T2, iterations=-1)) is dahm.InvalidInputError
+
+
+def test_python_checks_raise_invalid_input():
+    for fn in (
+        lambda: dahm.solve("m", T2),
+        lambda: dahm.solve(M2, np.eye(4)),
+        lambda: dahm.solve(M2, T2, seed=-1),
+        lambda: dahm.Options(trace="yes"),
+        lambda: dahm.solve_batch(M2, [T2], threads=0),
+        lambda: dahm.ObstacleGrid(np.zeros((4, 4)), 1.0),
+        lambda: dahm.Box([1.0]),
+        lambda: dahm.Obstacles([]),
+        lambda: dahm.evaluate(M2, T2, [[0.5] * 5]),
+        lambda: dahm.distance(np.eye(3), np.eye(4)),
+        lambda: dahm.Manipulator([]),
+    ):
+        assert kind_of(fn) is dahm.InvalidInputError
+    # A wrapped message keeps its kind: a shape's own check, a scene's key.
+    assert kind_of(lambda: dahm.ConvexHull([[0.1, 0.1]] * 3)) is dahm.InvalidInputError
+
+
+def test_a_scene_keeps_the_kind_of_its_error(tmp_path):
+    scene = tmp_path / "arm.toml"
+    scene.write_text(
+        '[manipulator]\n[[manipulator.module]]\nkind = "vgt"\nlink = 1.0\nad = [0.01]\nac = [0.01]\nbc = [0.01]\n'
+        "[target]\nposition = [0.1, 0.1]\n"
+    )
+    with pytest.raises(dahm.GeometryError, match=r"scene .*arm.toml: manipulator.module\[0\]: VGT"):
+        dahm.load_scene(scene)
+    scene.write_text(
+        '[manipulator]\nkind = "vgt"\nmodules = 3\n[target]\nposition = [0.1, 0.1]\n[solver]\nweight = -1\n'
+    )
+    with pytest.raises(dahm.InvalidInputError, match="solver.weight: weight must be"):
+        dahm.load_scene(scene)
+
+
 # ------------------------------------------------------------------------ targets
 BAD_TARGETS_2D = {
     "shape-3x4": np.zeros((3, 4)),

@@ -72,3 +72,52 @@ def test_a_saved_manipulator_solves_configuration_for_configuration(tmp_path):
         )
     with pytest.raises(FileNotFoundError):
         dahm.Manipulator.load(tmp_path / "none.npz")
+
+
+def test_a_file_and_a_pickle_hold_one_state(tmp_path):
+    """One serialisation path per class: the arrays of a saved file are the state the object pickles as."""
+    v, t = cube(0.1)
+    m = dahm.Manipulator([dahm.Module.vgt()] * 3 + [dahm.Module.vgt(ad=(0.05, 0.06, 0.075))] * 2)
+    grid = dahm.ObstacleGrid.p_field(n=32)
+    obs = dahm.Obstacles([dahm.Mesh(v, t), dahm.Ball(0.1, [0, 0.3, 0.5])], n=16, half_size=1.0)
+    for thing in (m, grid, obs):
+        path = tmp_path / f"{type(thing).__name__}.npz"
+        thing.save(path)
+        with np.load(path) as f:
+            saved = {k: f[k] for k in f.files if k not in ("format", "version")}
+        build, (state,) = thing.__reduce__()
+        assert build == type(thing)._from_state
+        assert sorted(saved) == sorted(state)
+        assert all(np.array_equal(saved[k], np.asarray(state[k])) for k in state), type(thing).__name__
+    # Equal modules are stored once in both (equal tables count as one, not only the same object).
+    assert sorted(k for k in m._state() if k.startswith("frames_")) == ["frames_0", "frames_1"]
+
+
+def test_a_grid_file_of_the_first_format_still_loads(tmp_path):
+    grid = dahm.ObstacleGrid.s_field(n=40)
+    np.savez_compressed(
+        tmp_path / "old.npz",
+        format=np.array("dahm.ObstacleGrid"),
+        version=np.array(1),
+        occupancy=grid.occupancy,
+        half_size=np.array(grid.half_size),
+    )
+    again = dahm.ObstacleGrid.load(tmp_path / "old.npz")
+    assert np.array_equal(again.occupancy, grid.occupancy) and again.half_size == grid.half_size
+
+
+def test_bad_files_are_invalid_input_naming_the_file_and_key(tmp_path):
+    np.savez(tmp_path / "empty.npz", format=np.array("dahm.Manipulator"), version=np.array(1))
+    with pytest.raises(dahm.InvalidInputError, match=r"empty.npz lacks the key 'module_index'"):
+        dahm.Manipulator.load(tmp_path / "empty.npz")
+    (tmp_path / "text.npz").write_text("not a zip")
+    with pytest.raises(dahm.InvalidInputError, match="is not a dahm .npz file"):
+        dahm.ObstacleGrid.load(tmp_path / "text.npz")
+    obs = dahm.Obstacles([dahm.Box([0.1, 0.1])], n=16, half_size=1.0)
+    obs.save(tmp_path / "obs.npz")
+    with np.load(tmp_path / "obs.npz") as f:
+        data = {k: f[k] for k in f.files}
+    data["shape0_class"] = np.array("Cone")
+    np.savez(tmp_path / "cone.npz", **data)
+    with pytest.raises(dahm.InvalidInputError, match=r"cone.npz: shape0_class is 'Cone', not a dahm shape"):
+        dahm.Obstacles.load(tmp_path / "cone.npz")

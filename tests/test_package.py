@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import importlib.util
 import pickle
 import subprocess
 import sys
@@ -233,3 +234,31 @@ def test_docstrings_state_geometry_weight_and_units():
     assert "radians" in solve and "L_min" in solve
     for name in STATUSES:
         assert name in solve
+
+
+# ----------------------------------------------------------------- layout
+def test_no_import_circle_between_the_package_modules(tmp_path):
+    """scripts/check_imports.py (also in scripts/lint.sh): the modules import each other in one direction, at the
+    top of the module (inside functions only the optional matplotlib, tqdm, distributed and the bench)."""
+    root = Path(__file__).parent.parent
+    spec = importlib.util.spec_from_file_location("check_imports", root / "scripts" / "check_imports.py")
+    check_imports = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check_imports)
+    assert check_imports.check(Path(dahm.__file__).parent) == []
+    # The checker finds a circle and a misplaced import.
+    fake = tmp_path / "pkg"
+    fake.mkdir()
+    (fake / "__init__.py").write_text("")
+    (fake / "a.py").write_text("from .b import x\n")
+    (fake / "b.py").write_text("x = 1\n\n\ndef f():\n    from . import a\n    import json\n")
+    found = check_imports.check(fake)
+    assert [p.split(": ")[0] for p in found] == [f"{fake / 'b.py'}:5", f"{fake / 'b.py'}:6"]
+    assert all("import inside a function" in p for p in found)
+    (fake / "b.py").write_text("from .a import y\nx = 1\n")
+    assert check_imports.check(fake) == ["import circle: pkg.a <-> pkg.b"]
+
+
+def test_public_names():
+    for name in ("Options", "Scene", "InvalidInputError", "GeometryError", "InfeasibleError", "METHODS", "plot"):
+        assert name in dahm.__all__ and hasattr(dahm, name)
+    assert all(hasattr(dahm, name) for name in dahm.__all__)

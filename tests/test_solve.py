@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import concurrent.futures
+import dataclasses
+import inspect
 import itertools
 import math
 import sys
@@ -562,3 +564,77 @@ def test_ctrl_c_stops_a_long_solve(long_call):
             sys.exit(3)
         """
     assert interrupted_within(setup, long_call) < 10
+
+
+# ----------------------------------------------------------------- one options object
+def test_the_options_defaults_are_the_cores():
+    core = dahm._core.Options.defaults()
+    python = {f.name: f.default for f in dataclasses.fields(dahm.Options)}
+    # Every core option is an Options field of the same default (the core calls L `l`); "collision" goes with the
+    # obstacles, not to the core.
+    assert {("l" if name == "L" else name): value for name, value in python.items() if name != "collision"} == core
+    assert python["collision"] == "grid" == dahm.options.COLLISIONS[0]
+    assert dahm.Options() == dahm.Options(**python)
+    assert (core["method"], core["mean"]) == ("paper", "module-means")
+    assert dahm.METHODS[: len(dahm._core.METHODS)] == tuple(dahm._core.METHODS) and dahm.METHODS[-1] == "ga"
+    assert dahm.options.MEANS == tuple(dahm._core.MEANS)
+    # The core's own defaults give the answers of dahm.Options() (the Rust side of the agreement).
+    m = dahm.Manipulator.vgt(8)
+    grid = dahm.ObstacleGrid.p_field(n=40, half_size=m.l_max)
+    target = dahm.real_targets(m, grid, 1, seed=4)[0][0]
+    direct = m._core.solve(target, grid._core, dahm._core.Options(**core))
+    assert dahm.Solution.from_core(direct, "paper") == dahm.solve(m, target, grid)
+
+
+def test_solve_and_the_reference_take_the_options_with_their_defaults():
+    fields = {f.name: f.default for f in dataclasses.fields(dahm.Options)}
+    params = inspect.signature(dahm.solve).parameters
+    assert list(params)[:3] == ["m", "target", "obstacles"]
+    assert {name: p.default for name, p in list(params.items())[3:]} == fields
+    assert list(fields) == list(params)[3:], "the fields are in solve's order"
+    ref_params = inspect.signature(ref.solve).parameters
+    assert {name: p.default for name, p in list(ref_params.items())[3:]} == {k: fields[k] for k in list(ref_params)[3:]}
+    # The documentation (the Attributes section) states each default as it is.
+    entries: dict[str, str] = {}
+    for line in dahm.Options.__doc__.split("Attributes:\n", 1)[1].splitlines():
+        if line.startswith(" " * 8) and not line.startswith(" " * 9):
+            name, text = line.strip().split(": ", 1)
+            entries[name] = text
+        elif line.startswith(" " * 12):
+            entries[name] += " " + line.strip()
+    assert list(entries) == list(fields)
+    for name, default in fields.items():
+        assert entries[name].endswith(f"Default `{default!r}`."), (name, entries[name])
+
+
+def test_options_are_checked_frozen_and_replaced():
+    o = dahm.Options(method="refine", tol=[0.01, 0.1], L=1, budget=500)
+    assert o.tol == (0.01, 0.1) and type(o.L) is float and o.budget == 500
+    assert hash(o) == hash(dahm.Options(method="refine", tol=(0.01, 0.1), L=1.0, budget=500))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        o.method = "paper"
+    assert o.replace(seed=3).seed == 3 and o.seed == 0
+    with pytest.raises(dahm.InvalidInputError, match="unknown method 'nope'"):
+        o.replace(method="nope")
+    with pytest.raises(TypeError):
+        dahm.Options(sed=3)
+    with pytest.raises(TypeError):
+        dahm.Options("paper")  # keywords only
+    with pytest.raises(dahm.InvalidInputError, match="collision"):
+        dahm.Options(collision="close")
+    # Options solve as their keywords.
+    m = dahm.Manipulator.vgt(6)
+    target = m.forward([1, 2, 3, 4, 5, 6])
+    assert dahm.solve(m, target, **dataclasses.asdict(o)) == dahm.solve(
+        m, target, method="refine", tol=(0.01, 0.1), L=1, budget=500
+    )
+
+
+def test_an_unknown_keyword_is_a_type_error():
+    m = dahm.Manipulator.vgt(3)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'iteration'"):
+        dahm.solve(m, np.eye(3), iteration=3)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'iteration'"):
+        dahm.solve_batch(m, [np.eye(3)], iteration=3)
+    with pytest.raises(TypeError, match="seeds="):
+        dahm.solve_batch(m, [np.eye(3)], seed=3)
