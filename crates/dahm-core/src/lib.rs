@@ -9,6 +9,7 @@
 //! The files depend in one direction, each only on those before it: frames
 //! ([`frame`]), modules, the manipulator, obstacles (the grid and scenes of
 //! shapes), the searches (the tie rule, inverse kinematics, escaping), the
+//! worker threads (`pool.rs`, shared by refine and batches), the
 //! methods (the paper's loop, refine, exhaustive, real targets), one solve,
 //! batches, and the flat layer.
 
@@ -31,6 +32,7 @@ mod paper;
 // Wired to the switch test of plan/ once it lands (issue 17).
 #[cfg(test)]
 mod planner;
+mod pool;
 mod problem;
 mod refine;
 mod rng;

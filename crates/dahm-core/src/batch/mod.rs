@@ -5,19 +5,16 @@
 //! options: the thread count and the way the work is split change nothing
 //! but the time.
 
-mod pool;
-
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::error::{invalid, Error, Result};
 use crate::frame::Frame;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
+use crate::pool::run;
+pub use crate::pool::WATCH_EVERY;
 use crate::problem::{Options, Solution, Status, Step};
 use crate::solve::solve;
-
-use pool::run;
-pub use pool::WATCH_EVERY;
 
 /// The answers of a batch as columns, in input order. End frames are not
 /// kept (each is the forward kinematics of its configuration), so millions

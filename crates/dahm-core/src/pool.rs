@@ -1,6 +1,8 @@
 //! The worker threads of one call: `k` jobs in index order on a pool that
 //! the call has to itself, while the calling thread watches (progress and
 //! Ctrl-C), and the idle pools kept for the next call (docs/algorithm.md §14).
+//! Batches run their problems on it, and refine the independent parts of
+//! one problem (§11); it sits below both.
 
 #[cfg(feature = "parallel")]
 use std::sync::Mutex;
@@ -154,7 +156,7 @@ impl Lease {
             Some(p) => p,
             None => rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
-                .thread_name(|i| format!("dahm-batch-{i}"))
+                .thread_name(|i| format!("dahm-worker-{i}"))
                 .build()
                 .map_err(|e| invalid!("cannot start {threads} worker threads: {e}"))?,
         };
