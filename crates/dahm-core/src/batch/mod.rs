@@ -47,6 +47,8 @@ pub struct Columns {
     pub online_seconds: Vec<f64>,
     /// One trace per problem when the options keep traces; empty otherwise.
     pub traces: Vec<Vec<Step>>,
+    /// What is suspicious about each problem or answer (docs/algorithm.md §15.3).
+    pub warnings: Vec<Vec<String>>,
 }
 
 impl Columns {
@@ -75,6 +77,7 @@ impl Columns {
             evaluations: Vec::with_capacity(k),
             online_seconds: Vec::with_capacity(k),
             traces: Vec::new(),
+            warnings: Vec::with_capacity(k),
         }
     }
 
@@ -95,6 +98,7 @@ impl Columns {
         if keep_trace {
             self.traces.push(s.trace);
         }
+        self.warnings.push(s.warnings);
     }
 }
 
@@ -211,6 +215,7 @@ mod tests {
             assert_eq!((batch.statuses[i], batch.loops[i], batch.evaluations[i]), (s.status, s.loops, s.evaluations));
             assert_eq!((batch.collision_free[i], Some(batch.reached[i])), (s.collision_free, s.reached));
             assert_eq!(batch.traces[i], s.trace);
+            assert_eq!(batch.warnings[i], s.warnings);
         }
         assert!(batch.statuses.iter().any(|&s| s != Status::Ok), "the S-field case should have failures too");
     }
