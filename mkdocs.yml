@@ -25,6 +25,9 @@ plugins:
         python:
           paths: [python]
           options:
+            # The option defaults dahm reads from its core, shown as values (needs dahm installed).
+            extensions: [scripts/griffe_defaults.py]
+            filters: ["!^_"]
             docstring_style: google
             show_source: false
             show_if_no_docstring: true
@@ -34,6 +37,7 @@ plugins:
             separate_signature: true
             members_order: source
             heading_level: 2
+            merge_init_into_class: true
 
 nav:
   - Home: index.md
@@ -45,7 +49,9 @@ nav:
       - Give the obstacles: howto/obstacles.md
       - Solve many problems at once: howto/many-problems.md
   - API reference:
+      - The API in brief: api/index.md
       - dahm.solve: api/solve.md
+      - dahm.Options: api/options.md
       - dahm.solve_batch: api/solve_batch.md
       - dahm.Batch: api/batch.md
       - dahm.real_targets: api/real_targets.md
@@ -61,11 +67,10 @@ nav:
       - dahm.ConvexHull: api/convex_hull.md
       - dahm.Polygon: api/polygon.md
       - dahm.Mesh: api/mesh.md
-      - dahm.load_scene: api/load_scene.md
+      - dahm.load_scene, dahm.Scene: api/load_scene.md
       - dahm.Solution: api/solution.md
       - dahm.TraceStep: api/trace_step.md
-      - dahm.DahmError: api/dahm_error.md
-      - dahm.DahmWarning: api/dahm_warning.md
+      - Errors and warnings: api/errors.md
       - dahm.METHODS: api/methods.md
       - dahm.plot: api/plot.md
       - dahm.reference: api/reference.md

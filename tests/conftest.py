@@ -268,7 +268,7 @@ def normalised_error(m, g, target, L: float = 0.1) -> float:
 
 
 def assert_same_solution(a, b, tol: float = 1e-12):
-    """Two Solutions agree to the last configuration index (docs/algorithm.md §9 / §6)."""
+    """Two Solutions agree to the last configuration index (docs/algorithm.md §6)."""
     assert a.status == b.status, (a.status, b.status)
     assert a.loops == b.loops, (a.loops, b.loops)
     np.testing.assert_array_equal(a.config, b.config)

@@ -1,4 +1,4 @@
-"""Bad input raises ``dahm.DahmError`` (a ValueError) naming the argument (docs/algorithm.md §9);
+"""Bad input raises ``dahm.DahmError`` (a ValueError) naming the argument (docs/api/errors.md);
 random garbage never raises anything else and never crashes the interpreter."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Properties of ``dahm.solve`` that hold whatever the reference says (docs/algorithm.md §6, §9)."""
+"""Properties of ``dahm.solve`` that hold whatever the reference says (docs/algorithm.md §6, docs/api/index.md)."""
 
 from __future__ import annotations
 
@@ -603,6 +603,10 @@ def test_solve_and_the_reference_take_the_options_with_their_defaults():
         elif line.startswith(" " * 12):
             entries[name] += " " + line.strip()
     assert list(entries) == list(fields)
+    # solve's docstring states refine's defaults for None as the core has them.
+    budget = f"{dahm._core.DEFAULT_BUDGET:,}".replace(",", " ")
+    assert f"``DEFAULT_BUDGET``, {budget})" in dahm.solve.__doc__
+    assert f"``DEFAULT_RESTARTS``, {dahm._core.DEFAULT_RESTARTS})" in dahm.solve.__doc__
     for name, default in fields.items():
         assert entries[name].endswith(f"Default `{default!r}`."), (name, entries[name])
 

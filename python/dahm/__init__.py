@@ -56,4 +56,3 @@ __all__ = [
 ]
 # The installed distribution's version (pyproject.toml), one source of truth.
 __version__ = _version("dahm")
-

@@ -102,8 +102,8 @@ def solve(
             one distance, or lower bound of a distance, to the target computed
             for a candidate (§11); the answer depends only on the inputs, the
             seed and the budget, never on the machine.
-        restarts: "refine" only: paper starts, seeds seed + 1000·r (an int
-            >= 1; None: the core's ``DEFAULT_RESTARTS``, 8).
+        restarts: "refine" only: paper starts, seeds seed + 1000·r (an int at
+            least 1; None: the core's ``DEFAULT_RESTARTS``, 8).
 
     Returns:
         The answer. Its status (`dahm.solution.STATUSES`, docs/algorithm.md

@@ -490,8 +490,15 @@ class _Progress:
 
 
 def executor_chunk_size(k: int) -> int:
-    """The default chunk size on an executor: about EXECUTOR_CHUNKS chunks
-    (enough to balance the workers), at most MAX_EXECUTOR_CHUNK targets."""
+    """The default chunk size on an executor.
+
+    Args:
+        k: The number of targets.
+
+    Returns:
+        About K / EXECUTOR_CHUNKS (enough chunks to balance the workers), at
+        least 1 and at most MAX_EXECUTOR_CHUNK.
+    """
     return min(MAX_EXECUTOR_CHUNK, max(1, -(-k // EXECUTOR_CHUNKS)))
 
 

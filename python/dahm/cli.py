@@ -98,8 +98,11 @@ def field_size(m: Manipulator) -> tuple[int, float]:
     space grows with n: h = n·L_max / (4N), which is L_max when 4N is already
     a multiple of 20 and at least 40.
 
-    Parameters: m, the manipulator.
-    Returns: (n, h), the cells per axis and the half size of the case space.
+    Args:
+        m: The manipulator.
+
+    Returns:
+        (n, h), the cells per axis and the half size of the case space.
     """
     n_paper = 4 * m.n_modules
     n = max(2 * FIELD_PERIOD, -(-n_paper // FIELD_PERIOD) * FIELD_PERIOD)
@@ -147,9 +150,12 @@ def _row(label: str, config: npt.NDArray[np.int64]) -> str:
 def print_steps(sol: Solution, limit: int) -> None:
     """Prints the step table of the paper's Table 1 (configurations printed j + 1).
 
-    Parameters: sol, the solution whose trace is printed; limit, the most
-    steps to print (>= 0). A longer trace prints its first and last steps
-    (up to four of the last) and one line counting the steps left out.
+    A longer trace than `limit` prints its first and last steps (up to four
+    of the last) and one line counting the steps left out.
+
+    Args:
+        sol: The solution whose trace is printed.
+        limit: The most steps to print (>= 0).
     """
     n = len(sol.config)
     print(f"{'step (module:)':<34}" + " ".join(f"{i + 1:>2}" for i in range(n)))
@@ -180,7 +186,17 @@ def _check_plot_path(path: str) -> Path:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    """`dahm solve`: solves one problem and prints the steps; 0 when the answer is collision-free, else 1."""
+    """`dahm solve`: solves one problem (or a scene file) and prints the steps.
+
+    Args:
+        args: The parsed arguments of `dahm solve`.
+
+    Returns:
+        0 when the answer is collision-free, else 1.
+
+    Raises:
+        InvalidInputError: for a user error (reported as one line by `main`).
+    """
     plot = _check_plot_path(args.plot) if args.plot else None
     if args.scene is not None:
         return _solve_scene(args.scene, plot, args.steps)
@@ -256,7 +272,14 @@ def _print_answer(heading: str, target: npt.NDArray[np.float64], sol: Solution, 
 
 
 def cmd_info(args: argparse.Namespace) -> int:
-    """`dahm info`: the paper's two manipulators and their module tables."""
+    """`dahm info`: the paper's two manipulators and their module tables.
+
+    Args:
+        args: The parsed arguments of `dahm info`.
+
+    Returns:
+        0.
+    """
     for kind in ("vgt", "rps"):
         m = _manipulator(kind, args.modules)
         mod = m.modules[0]
@@ -277,7 +300,14 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    """`dahm bench`: the benchmark runner shipped in the package (dahm.bench)."""
+    """`dahm bench`: the benchmark runner shipped in the package (dahm.bench).
+
+    Args:
+        args: The parsed arguments of `dahm bench`.
+
+    Returns:
+        The runner's exit status.
+    """
     from . import bench
 
     args.parts = bench.check_parts(args.parts, tuple(bench.parts()), args.error)
@@ -285,7 +315,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def parser() -> argparse.ArgumentParser:
-    """The parser of the `dahm` command and its subcommands."""
+    """The parser of the `dahm` command and its subcommands.
+
+    Returns:
+        The parser; each subcommand sets ``run``, the function that runs it.
+    """
     p = _Parser(prog="dahm", description="Obstacle avoidance for discretely actuated hyper-redundant manipulators.")
     p.add_argument("--version", action="version", version=f"dahm {__version__}")
     sub = p.add_subparsers(dest="command")
@@ -368,9 +402,12 @@ def _stdout_gone() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Runs the `dahm` command.
 
-    Parameters: argv, the arguments (default sys.argv[1:]); `dahm` alone,
-    or followed by options of `solve`, runs `dahm solve`.
-    Returns: the exit status (see the module docstring).
+    Args:
+        argv: The arguments (default ``sys.argv[1:]``); `dahm` alone, or
+            followed by options of `solve`, runs `dahm solve`.
+
+    Returns:
+        The exit status (see the module docstring).
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     p = parser()

@@ -67,7 +67,15 @@ Evaluate = Callable[[npt.NDArray[np.int64]], tuple[npt.NDArray[np.float64], npt.
 
 
 def rank_scaling(fitness: np.ndarray, n_parents: int) -> np.ndarray:
-    """MATLAB ``fitscalingrank``: expectation ∝ 1/√rank, summing to n_parents."""
+    """MATLAB ``fitscalingrank``: expectation ∝ 1/√rank, summing to n_parents.
+
+    Args:
+        fitness: F of each individual (less is better).
+        n_parents: The number of parents to select.
+
+    Returns:
+        Each individual's expectation.
+    """
     order = np.argsort(fitness, kind="stable")
     scores = np.empty(len(fitness))
     scores[order] = 1.0 / np.sqrt(np.arange(1, len(fitness) + 1))
@@ -76,7 +84,16 @@ def rank_scaling(fitness: np.ndarray, n_parents: int) -> np.ndarray:
 
 def stochastic_uniform(expectation: np.ndarray, n_parents: int, rng: np.random.Generator) -> np.ndarray:
     """MATLAB ``selectionstochunif``: equally spaced pointers on the line of
-    expectations, one uniform random offset. Returns parent indices."""
+    expectations, one uniform random offset.
+
+    Args:
+        expectation: Each individual's expectation (`rank_scaling`).
+        n_parents: The number of parents.
+        rng: The generator.
+
+    Returns:
+        The parents' indices.
+    """
     edges = np.cumsum(expectation)
     step = edges[-1] / n_parents
     pointers = rng.uniform(0.0, step) + step * np.arange(n_parents)
@@ -85,13 +102,32 @@ def stochastic_uniform(expectation: np.ndarray, n_parents: int, rng: np.random.G
 
 
 def scattered_crossover(mothers: np.ndarray, fathers: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """MATLAB ``crossoverscattered``: each gene from either parent by a fair coin."""
+    """MATLAB ``crossoverscattered``: each gene from either parent by a fair coin.
+
+    Args:
+        mothers: (P, N) genes.
+        fathers: (P, N) genes.
+        rng: The generator.
+
+    Returns:
+        The (P, N) children.
+    """
     return np.where(rng.random(mothers.shape) < 0.5, mothers, fathers)
 
 
 def uniform_mutation(parents: np.ndarray, radices: np.ndarray, rate: float, rng: np.random.Generator) -> np.ndarray:
     """Each gene, with probability `rate`, re-drawn uniformly among the
-    module's other configurations (a gene of a one-configuration module stays)."""
+    module's other configurations (a gene of a one-configuration module stays).
+
+    Args:
+        parents: (P, N) genes.
+        radices: J_i of each gene.
+        rate: The probability that a gene is re-drawn.
+        rng: The generator.
+
+    Returns:
+        The (P, N) mutants (new arrays).
+    """
     children = parents.copy()
     hit = (rng.random(parents.shape) < rate) & (radices > 1)
     # A uniform draw among the J - 1 other values: draw in [0, J - 1), skip the current one.

@@ -20,10 +20,23 @@ class ObstacleGrid:
     (docs/algorithm.md §4). Cell `i` along an axis spans the half-open
     interval `(-h + iΔ, -h + (i+1)Δ]`, so the base (the origin) is the upper
     corner of cell `n/2 - 1`; n must be even for the base to sit on cell
-    boundaries.
+    boundaries. Grids are immutable and pickle as their occupancy bits;
+    `save` / `load` keep them in a .npz file.
 
-    occupancy: a bool array (n, n) or (n, n, n).
-    half_size: h > 0.
+    Args:
+        occupancy: A bool array (n, n) or (n, n, n), n even.
+        half_size: h > 0.
+
+    Raises:
+        InvalidInputError: for a grid that is not square (cubic), of odd n, or
+            of a bad half size.
+
+    Attributes:
+        dim: 2 or 3.
+        n: Cells per axis.
+        half_size: h.
+        cell_size: Δ = 2h / n.
+        occupancy: The bool occupancy, read-only.
     """
 
     __slots__ = ("_core",)
@@ -47,16 +60,52 @@ class ObstacleGrid:
 
     @classmethod
     def p_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
-        """Plus-shaped obstacles every 10 cells, an easy field [4.1]."""
+        """The paper's P-field: plus-shaped obstacles every 10 cells, an easy
+        field [4.1] (docs/algorithm.md §4.5; in 3D extruded along z).
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis (even, >= 32).
+            half_size: h (the paper's: L_max = 1.5 for its 20 modules).
+
+        Returns:
+            The grid.
+
+        Raises:
+            InvalidInputError: for a bad dimension, n or half size.
+        """
         return cls._field("p", dim, n, half_size)
 
     @classmethod
     def s_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
-        """A square fence around the base, open at its corners, a hard field [4.1]."""
+        """The paper's S-field: a square fence around the base with four
+        openings, a hard field [4.1] (docs/algorithm.md §4.5).
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis (even, >= 32).
+            half_size: h.
+
+        Returns:
+            The grid.
+
+        Raises:
+            InvalidInputError: for a bad dimension, n or half size.
+        """
         return cls._field("s", dim, n, half_size)
 
     @classmethod
     def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
+        """A grid without obstacles.
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis (even).
+            half_size: h.
+
+        Returns:
+            The grid.
+        """
         return cls._field("empty", dim, n, half_size)
 
     @classmethod
@@ -68,8 +117,20 @@ class ObstacleGrid:
         (the picture as it looks, y up): `occupancy[ix, iy]` is pixel
         `(row n-1-iy, column ix)`. Needs matplotlib (to read the image).
 
-        Raises FileNotFoundError for a missing file, DahmError for an image
-        that is not square, has an odd size, or cannot be read."""
+        Args:
+            path: The image file.
+            half_size: h of the case space the image covers.
+            threshold: The grey level in [0, 1] below which a pixel is an obstacle.
+
+        Returns:
+            The grid.
+
+        Raises:
+            FileNotFoundError: for a missing file.
+            InvalidInputError: for an image that is not square, has an odd
+                size, or cannot be read.
+            DahmError: without matplotlib.
+        """
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
@@ -112,10 +173,18 @@ class ObstacleGrid:
         return 2.0 * self.half_size / self.n
 
     def cell_of(self, points: npt.ArrayLike) -> npt.NDArray[np.int64]:
-        """The cell indices (…, d) of points (…, d) in the base frame, by the
-        rule of docs/algorithm.md §4: `ceil(p / Δ) + n/2 - 1` per axis (cell i
-        holds `(-h + iΔ, -h + (i+1)Δ]`). Raises DahmError for a point outside
-        the case space."""
+        """The cells of points, by the rule of docs/algorithm.md §4:
+        `ceil(p / Δ) + n/2 - 1` per axis (cell i holds `(-h + iΔ, -h + (i+1)Δ]`).
+
+        Args:
+            points: (…, d) points in the base frame.
+
+        Returns:
+            (…, d) int64 cell indices.
+
+        Raises:
+            InvalidInputError: for a point outside the case space.
+        """
         p = cv.as_real(points, "points")
         if p.ndim == 0 or p.shape[-1] != self.dim:
             raise InvalidInputError(f"points must have {self.dim} coordinates along the last axis, got shape {p.shape}")
@@ -127,7 +196,17 @@ class ObstacleGrid:
         return idx.astype(np.int64)
 
     def cell_center(self, index: npt.ArrayLike) -> npt.NDArray[np.float64]:
-        """The centre (…, d) of cells given by indices (…, d): `-h + (i + 1/2)Δ`."""
+        """The centres of cells: `-h + (i + 1/2)Δ` per axis.
+
+        Args:
+            index: (…, d) integer cell indices.
+
+        Returns:
+            (…, d) float64 points.
+
+        Raises:
+            InvalidInputError: for indices outside 0 … n-1.
+        """
         i = cv.as_array(index, "index")
         if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
             raise InvalidInputError(
@@ -167,21 +246,34 @@ class ObstacleGrid:
 
     @property
     def dim(self) -> int:
+        """2 or 3."""
         return self._core.dim
 
     @property
     def n(self) -> int:
+        """Cells per axis."""
         return self._core.n
 
     @property
     def half_size(self) -> float:
+        """h of the case space `[-h, h]^d`."""
         return self._core.half_size
 
     def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
         """The first module from the base whose area covers an occupied cell.
 
-        collision: "grid" only; exact collision needs the shapes
-        (`dahm.Obstacles.first_collision`)."""
+        Args:
+            m: The manipulator.
+            config: One configuration index per module.
+            collision: "grid" only; exact collision needs the shapes
+                (`dahm.Obstacles.first_collision`).
+
+        Returns:
+            The module's 0-based index, or None when no module collides.
+
+        Raises:
+            InvalidInputError: for a bad configuration or collision mode.
+        """
         m = as_manipulator(m)
         if collision != "grid":
             raise InvalidInputError(
@@ -190,7 +282,18 @@ class ObstacleGrid:
         return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
 
     def collision_cells(self, m: Manipulator, config: npt.ArrayLike) -> int:
-        """C*: occupied cells covered by the union of all module areas [2.3]."""
+        """C*: occupied cells covered by the union of all module areas [2.3].
+
+        Args:
+            m: The manipulator.
+            config: One configuration index per module.
+
+        Returns:
+            The number of cells.
+
+        Raises:
+            InvalidInputError: for a bad configuration.
+        """
         m = as_manipulator(m)
         return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
 

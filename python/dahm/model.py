@@ -31,7 +31,22 @@ def _states(value: Any, name: str) -> list[float]:
 
 class Module:
     """One module: per configuration its end frame and corner points, and the
-    offline tables of [3.1] (centres, radii, mean frame)."""
+    offline tables of [3.1] (centres, radii, mean frame).
+
+    Build one with `vgt`, `rps` or `from_table`; the constructor takes the
+    core's module and is not for direct use. Modules are immutable, compare
+    by identity and pickle as their tables.
+
+    Attributes:
+        dim: 2 or 3.
+        n_configs: J, the number of configurations.
+        frames: (J, d+1, d+1) float64, the end frame of each configuration in
+            the module's base frame.
+        corners: J arrays (K_j, d), the corner points of each configuration.
+        centers: (J, d), the centre of each configuration's module area (§3.3).
+        radii: (J,), the radius of each configuration's module area (§3.3).
+        mean_frame: (d+1, d+1), the module's mean frame g_mean (§3.4).
+    """
 
     __slots__ = ("_core",)
 
@@ -56,13 +71,23 @@ class Module:
         the side of AC away from B; the end frame has its origin at the
         midpoint of CD and x along D→C.
 
-        Parameters: link, the length of AB and CD; ad, ac, bc, the discrete
-        lengths (states) of each actuator, any number each (sorted; positive
-        and distinct). Lengths are in the manipulator's units. Configurations
-        number the states in mixed radix, AD most significant: the paper's two
-        states each give 8 configurations.
-        Returns: the module. Raises DahmError for bad lengths or for states
-        that cannot close a triangle.
+        Configurations number the states in mixed radix, AD most significant:
+        the paper's two states each give 8 configurations. Lengths are in the
+        manipulator's units.
+
+        Args:
+            link: The length of AB and CD.
+            ad: The discrete lengths (states) of actuator AD, any number
+                (sorted; positive and distinct).
+            ac: The states of actuator AC.
+            bc: The states of actuator BC.
+
+        Returns:
+            The module.
+
+        Raises:
+            InvalidInputError: for bad lengths.
+            GeometryError: for states that cannot close a triangle.
         """
         return cls(_core.Module.vgt(cv.as_float(link, "link"), _states(ad, "ad"), _states(ac, "ac"), _states(bc, "bc")))
 
@@ -83,12 +108,21 @@ class Module:
         x from the centroid towards B1. With a = b and equal legs of length l
         the module is a pure translation by l along z.
 
-        Parameters: a, b, the circumradii (manipulator's units); legs, the
-        discrete lengths (states) of legs 1, 2 and 3, any number each (sorted;
-        positive and distinct). Configurations number the states in mixed
-        radix, leg 1 most significant: the paper's two states each give 8.
-        Returns: the module. Raises DahmError for bad lengths or a plate that
-        cannot be assembled.
+        Configurations number the states in mixed radix, leg 1 most
+        significant: the paper's two states each give 8.
+
+        Args:
+            a: The base circumradius (manipulator's units).
+            b: The plate circumradius.
+            legs: The discrete lengths (states) of legs 1, 2 and 3, any number
+                each (sorted; positive and distinct).
+
+        Returns:
+            The module.
+
+        Raises:
+            InvalidInputError: for bad lengths.
+            GeometryError: for a plate that cannot be assembled.
         """
         items = cv.as_sequence(legs, "legs")
         if len(items) != 3:
@@ -98,8 +132,21 @@ class Module:
 
     @classmethod
     def from_table(cls, frames: npt.ArrayLike, corners: Sequence[npt.ArrayLike]) -> Module:
-        """A module given by its end frames (J, d+1, d+1) and, per
-        configuration, its corner points (K_j, d) in its base frame."""
+        """A module given by its table (docs/algorithm.md §2.4).
+
+        Args:
+            frames: (J, d+1, d+1) rigid end frames, one per configuration, in
+                the module's base frame.
+            corners: J arrays (K_j, d), each configuration's corner points in
+                the module's base frame (its body is their convex hull).
+
+        Returns:
+            The module.
+
+        Raises:
+            InvalidInputError: for frames that are not rigid, or corners of the
+                wrong shape or count.
+        """
         table = cv.as_float_array(frames, "frames", 3)
         if table.shape[1] not in (3, 4) or table.shape[1] != table.shape[2]:
             raise InvalidInputError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {table.shape}")
@@ -113,30 +160,37 @@ class Module:
 
     @property
     def dim(self) -> int:
+        """2 or 3."""
         return self._core.dim
 
     @property
     def n_configs(self) -> int:
+        """J, the number of configurations."""
         return self._core.n_configs
 
     @property
     def frames(self) -> np.ndarray:
+        """(J, d+1, d+1): the end frame of each configuration (a new array)."""
         return self._core.frames
 
     @property
     def corners(self) -> list[np.ndarray]:
+        """J arrays (K_j, d): the corner points of each configuration."""
         return self._core.corners
 
     @property
     def centers(self) -> np.ndarray:
+        """(J, d): the centre of each configuration's module area."""
         return self._core.centers
 
     @property
     def radii(self) -> np.ndarray:
+        """(J,): the radius of each configuration's module area."""
         return self._core.radii
 
     @property
     def mean_frame(self) -> np.ndarray:
+        """(d+1, d+1): the mean frame g_mean of [3.1 (2)]."""
         return self._core.mean_frame
 
     def _state(self) -> dict[str, np.ndarray]:
@@ -165,7 +219,27 @@ class Module:
 
 
 class Manipulator:
-    """A chain of modules of one dimension on a fixed base (docs/algorithm.md §3)."""
+    """A chain of modules of one dimension on a fixed base (docs/algorithm.md §3).
+
+    The base frame is the identity; the end frame of a configuration is
+    g(1) ∘ … ∘ g(N). Manipulators are immutable and pickle as their distinct
+    modules' tables; `save` / `load` keep them in a .npz file.
+
+    Args:
+        modules: The modules, base first, all of one dimension (at least one).
+
+    Raises:
+        InvalidInputError: for no modules, or something that is not a `Module`.
+
+    Attributes:
+        dim: 2 or 3.
+        n_modules: N.
+        modules: The modules, base first.
+        module_configs: The number of configurations of each module.
+        n_configs: The number of configurations of the chain (exact).
+        l_min: L_min, the length that normalises D (docs/algorithm.md §3.2).
+        l_max: L_max, the chain's longest reach by the same rule.
+    """
 
     __slots__ = ("_core", "_modules")
 
@@ -181,13 +255,29 @@ class Manipulator:
 
     @classmethod
     def vgt(cls, n_modules: int = 20, **vgt_kw: Any) -> Manipulator:
-        """The paper's 2D case study: `n_modules` equal VGT modules."""
+        """The paper's 2D case study: `n_modules` equal VGT modules.
+
+        Args:
+            n_modules: N >= 1.
+            **vgt_kw: The arguments of `Module.vgt` (default the paper's module).
+
+        Returns:
+            The manipulator.
+        """
         n = cv.as_int(n_modules, "n_modules", 1)
         return cls([Module.vgt(**vgt_kw)] * n)
 
     @classmethod
     def rps(cls, n_modules: int = 20, **rps_kw: Any) -> Manipulator:
-        """The paper's 3D case study: `n_modules` equal 3-RPS modules."""
+        """The paper's 3D case study: `n_modules` equal 3-RPS modules.
+
+        Args:
+            n_modules: N >= 1.
+            **rps_kw: The arguments of `Module.rps` (default the paper's module).
+
+        Returns:
+            The manipulator.
+        """
         n = cv.as_int(n_modules, "n_modules", 1)
         return cls([Module.rps(**rps_kw)] * n)
 
@@ -225,14 +315,17 @@ class Manipulator:
 
     @property
     def dim(self) -> int:
+        """2 or 3."""
         return self._core.dim
 
     @property
     def n_modules(self) -> int:
+        """N, the number of modules."""
         return self._core.n_modules
 
     @property
     def modules(self) -> tuple[Module, ...]:
+        """The modules, base first."""
         return self._modules
 
     @property
@@ -247,18 +340,40 @@ class Manipulator:
 
     @property
     def l_min(self) -> float:
+        """L_min, the length that normalises D (docs/algorithm.md §3.2)."""
         return self._core.l_min
 
     @property
     def l_max(self) -> float:
+        """L_max, the chain's longest reach by the rule of L_min (docs/algorithm.md §3.2)."""
         return self._core.l_max
 
     def forward(self, config: npt.ArrayLike) -> npt.NDArray[np.float64]:
-        """The end frame `g(1) ∘ … ∘ g(N)` of a configuration."""
+        """The end frame `g(1) ∘ … ∘ g(N)` of a configuration.
+
+        Args:
+            config: One 0-based configuration index per module.
+
+        Returns:
+            The (d+1, d+1) end frame.
+
+        Raises:
+            InvalidInputError: for a configuration of the wrong shape or range.
+        """
         return self._core.forward(cv.as_config(config, "config", self.n_modules))
 
     def module_frames(self, config: npt.ArrayLike) -> npt.NDArray[np.float64]:
-        """(N+1, d+1, d+1): the base frame, then each module's end frame."""
+        """Every module's end frame in the base frame.
+
+        Args:
+            config: One 0-based configuration index per module.
+
+        Returns:
+            (N+1, d+1, d+1): the base frame, then each module's end frame.
+
+        Raises:
+            InvalidInputError: for a configuration of the wrong shape or range.
+        """
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
     def _state(self) -> dict[str, np.ndarray]:
@@ -300,6 +415,12 @@ class Manipulator:
 
 def as_manipulator(m: object) -> Manipulator:
     """``m``, checked to be a manipulator.
+
+    Args:
+        m: Anything.
+
+    Returns:
+        ``m``.
 
     Raises:
         InvalidInputError: when it is not a `dahm.Manipulator`.

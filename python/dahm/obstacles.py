@@ -22,18 +22,36 @@ from .shapes import Shape
 class Obstacles:
     """A set of shapes around a manipulator, with its conservative grid.
 
-    shapes: a sequence of `Shape`s of one dimension, in world coordinates.
-    n: grid divisions per axis (even; docs/algorithm.md §4).
-    half_size: h of the case space `[-h, h]^d` around the base; default the
-        largest coordinate of the shapes' bounds in the base frame (so that the
-        grid holds every shape); use the manipulator's `l_max` for the paper's.
-    base: the pose of the manipulator's base in the world (default the
-        identity); the grid is built in the base frame.
-
     `grid` is an `ObstacleGrid` whose cell is occupied exactly when its closed
-    box meets a shape. Solvers use it with `collision="grid"`; with
-    `collision="exact"` a module collides when its body (the convex hull of its
-    corners) meets a shape. Picklable; `save` / `load` keep it in a .npz file.
+    box meets a shape. Solvers use it with ``collision="grid"``; with
+    ``collision="exact"`` a module collides when its body (the convex hull of
+    its corners) meets a shape. Building the grid stops on Ctrl-C. Picklable;
+    `save` / `load` keep it in a .npz file.
+
+    Args:
+        shapes: A sequence of `dahm.Shape`s of one dimension, in world coordinates.
+        n: Grid divisions per axis (even; docs/algorithm.md §4).
+        half_size: h of the case space `[-h, h]^d` around the base; default the
+            largest coordinate of the shapes' bounds in the base frame (so that
+            the grid holds every shape); use the manipulator's `l_max` for the
+            paper's.
+        base: The pose of the manipulator's base in the world (default the
+            identity); the grid is built in the base frame.
+
+    Raises:
+        InvalidInputError: for no shapes, shapes of two dimensions, or a bad
+            grid size.
+        KeyboardInterrupt: on Ctrl-C while the grid is built.
+
+    Attributes:
+        shapes: The shapes, in world coordinates.
+        grid: The conservative `ObstacleGrid`.
+        occupancy: ``grid.occupancy`` (read-only), so that code reading a
+            grid's cells (such as `dahm.reference`) takes an Obstacles as its grid.
+        base: The pose of the manipulator's base in the world (read-only).
+        dim: 2 or 3.
+        n: Grid divisions per axis.
+        half_size: h of the case space.
     """
 
     __slots__ = ("_shapes", "_base", "_core", "_grid")
@@ -98,17 +116,39 @@ class Obstacles:
         return self._core.within(as_collision(collision))
 
     def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
-        """The first module from the base that collides, or None.
+        """The first module from the base that collides.
 
-        collision: "grid" (its module area covers an occupied cell of `grid`)
-        or "exact" (its body meets a shape)."""
+        Args:
+            m: The manipulator.
+            config: One configuration index per module.
+            collision: "grid" (its module area covers an occupied cell of
+                `grid`) or "exact" (its body meets a shape).
+
+        Returns:
+            The module's 0-based index, or None when no module collides.
+
+        Raises:
+            InvalidInputError: for a bad configuration or collision mode.
+        """
         m = as_manipulator(m)
         return m._core.first_collision(self._view(collision), cv.as_config(config, "config", m.n_modules))
 
     def penalty(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> float:
-        """What escaping and the GA minimise: C* on the grid, or in exact mode
-        the occupied grid cells met by colliding bodies (0 exactly when no body
-        meets a shape; docs/algorithm.md §13)."""
+        """What escaping and the GA minimise (docs/algorithm.md §13).
+
+        Args:
+            m: The manipulator.
+            config: One configuration index per module.
+            collision: "grid": C*, the occupied cells the module areas cover;
+                "exact": the occupied grid cells met by colliding bodies (0
+                exactly when no body meets a shape).
+
+        Returns:
+            The penalty.
+
+        Raises:
+            InvalidInputError: for a bad configuration or collision mode.
+        """
         m = as_manipulator(m)
         return float(m._core.penalty(self._view(collision), cv.as_config(config, "config", m.n_modules)))
 

@@ -46,8 +46,8 @@ class Options:
             (inverse kinematics only), "paper" (the paper's method),
             "multi-module", "refine", "exhaustive" or "ga" (the genetic
             algorithm baseline). Default `'paper'`.
-        iterations: N_itr, the iterations of the reconfiguration step (an int
-            >= 0). Default `10`.
+        iterations: N_itr, the iterations of the reconfiguration step, an int
+            at least 0. Default `10`.
         weight: W >= 0, the price of a collision in escaping's E = D + W·COL
             and the GA's F = D + W·C*. Default `0.5`.
         seed: The seed of the method's random draws, in [0, 2**64).
@@ -84,7 +84,7 @@ class Options:
     k: int = _CORE["k"]
     tol: tuple[float, float] | None = _CORE["tol"]
     trace: bool = _CORE["trace"]
-    collision: str = COLLISIONS[0]
+    collision: str = "grid"  # the paper's test; not a core option (the mode goes with the obstacles)
     budget: int | None = _CORE["budget"]
     restarts: int | None = _CORE["restarts"]
 

@@ -17,8 +17,11 @@ axes solid, the target's dashed.
 from __future__ import annotations
 
 import itertools
+import os
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _convert as cv
 from .errors import DahmError, InvalidInputError
@@ -254,18 +257,36 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target):
     ax.set_zlabel("z")
 
 
-def draw(m: Manipulator, config, obstacles=None, target=None, ax=None, title: str | None = None, legend: bool = True):
-    """Draws one configuration and returns the axes drawn on.
+def draw(
+    m: Manipulator,
+    config: npt.ArrayLike,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    target: npt.ArrayLike | None = None,
+    ax: Any = None,
+    title: str | None = None,
+    legend: bool = True,
+) -> Any:
+    """Draws one configuration.
 
-    m: the manipulator; config: its configuration (one index per module).
-    obstacles: a dahm.ObstacleGrid (cells), a dahm.Obstacles (its shapes over
-        its grid's cells) or None.
-    target: the target frame (drawn dashed), or None.
-    ax: matplotlib axes; default a new figure — for a 3D manipulator with a
-        3D panel and the yz projection, and the 3D axes is returned. A 3D
-        manipulator is drawn in 3D on a 3D axes, projected on yz on a 2D one.
-    title: the panel's title; legend: label the end and target frames.
-    Raises DahmError without matplotlib or for obstacles of another type.
+    Args:
+        m: The manipulator.
+        config: Its configuration (one index per module).
+        obstacles: A `dahm.ObstacleGrid` (cells), a `dahm.Obstacles` (its
+            shapes over its grid's cells) or None.
+        target: The target frame (drawn dashed), or None.
+        ax: Matplotlib axes; default a new figure, for a 3D manipulator with a
+            3D panel and the yz projection (the 3D axes is returned). A 3D
+            manipulator is drawn in 3D on a 3D axes, projected on yz on a 2D one.
+        title: The panel's title.
+        legend: Whether to label the end and target frames.
+
+    Returns:
+        The axes drawn on.
+
+    Raises:
+        InvalidInputError: for obstacles of another type, or a 2D manipulator
+            on 3D axes.
+        DahmError: without matplotlib.
     """
     m = as_manipulator(m)
     config = cv.as_config(config, "config", m.n_modules)
@@ -294,16 +315,42 @@ def draw(m: Manipulator, config, obstacles=None, target=None, ax=None, title: st
     return panels[0]
 
 
-def save(ax, path, dpi: int = 130) -> None:
-    """Saves the figure of `ax` to `path` (PNG by its extension)."""
+def save(ax: Any, path: str | os.PathLike[str], dpi: int = 130) -> None:
+    """Saves the figure of `ax`.
+
+    Args:
+        ax: Axes `draw` drew on.
+        path: The file (PNG by its extension).
+        dpi: Dots per inch.
+    """
     ax.figure.savefig(path, dpi=dpi)
 
 
-def draw_steps(m: Manipulator, sol: Solution, obstacles, target, path=None, max_panels: int = 6):
-    """The configurations after inverse kinematics, after each reconfiguration
-    (at most `max_panels` in all, the last one the answer), side by side like
-    the paper's Figure 4 (3D: yz projections). Saves to `path` when given;
-    returns the figure."""
+def draw_steps(
+    m: Manipulator,
+    sol: Solution,
+    obstacles: ObstacleGrid | Obstacles | None,
+    target: npt.ArrayLike | None,
+    path: str | os.PathLike[str] | None = None,
+    max_panels: int = 6,
+) -> Any:
+    """The configurations after inverse kinematics and after each
+    reconfiguration, side by side like the paper's Figure 4 (3D: yz projections).
+
+    Args:
+        m: The manipulator.
+        sol: A solution with its trace (``trace=True``).
+        obstacles: As for `draw`.
+        target: The target frame, or None.
+        path: Where to save the figure, or None.
+        max_panels: The most panels (the last one the answer).
+
+    Returns:
+        The matplotlib figure.
+
+    Raises:
+        DahmError: without matplotlib.
+    """
     plt = _pyplot()
     steps = [s for s in sol.trace if s.step in ("inverse-kinematics", "reconfiguration")]
     if len(steps) > max_panels:

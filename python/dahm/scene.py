@@ -46,13 +46,15 @@ _T = TypeVar("_T")
 
 @dataclass(frozen=True)
 class Scene:
-    """What a scene file holds.
+    """What a scene file holds (`dahm.load_scene` reads one).
 
-    manipulator: the dahm.Manipulator.
-    obstacles: a dahm.Obstacles (shapes), a dahm.ObstacleGrid, or None.
-    target: the (d+1, d+1) target frame.
-    options: keyword arguments for dahm.solve (method, collision, seed, ...).
-    path: the scene file.
+    Attributes:
+        manipulator: The `dahm.Manipulator`.
+        obstacles: A `dahm.Obstacles` (shapes), a `dahm.ObstacleGrid`, or None.
+        target: The (d+1, d+1) target frame.
+        options: The keywords of `dahm.solve` from the ``[solver]`` table, as
+            given (checked with `dahm.Options` by `load_scene`).
+        path: The scene file.
     """
 
     manipulator: Manipulator

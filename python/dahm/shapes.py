@@ -23,8 +23,14 @@ from .errors import DahmError, InvalidInputError
 
 
 class Shape:
-    """An obstacle shape; see the subclasses. Shapes are immutable and
-    picklable (by their defining arrays)."""
+    """An obstacle shape; see the subclasses. Shapes are immutable, compare
+    equal when their defining arrays are, and pickle as them.
+
+    Attributes:
+        kind: The shape's name in scene files ("box", "ball", ...).
+        dim: 2 or 3.
+        pose: The (d+1, d+1) pose of the shape's coordinates in the world.
+    """
 
     __slots__ = ("_points", "_radius", "_triangles", "_pose")
     kind = ""
@@ -112,8 +118,17 @@ class Shape:
 class Box(Shape):
     """The box `[-half_extents, half_extents]` in its own coordinates, placed by `pose`.
 
-    half_extents: d positive half side lengths (d = 2 or 3).
-    pose: where the box's centre and axes stand in the world (default: the origin, axis-aligned).
+    Args:
+        half_extents: d positive half side lengths (d = 2 or 3).
+        pose: Where the box's centre and axes stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        half_extents: The d half side lengths.
     """
 
     __slots__ = ()
@@ -136,7 +151,22 @@ class Box(Shape):
 
 
 class Ball(Shape):
-    """A disc (2D) or ball (3D) of `radius` around `center` (d numbers)."""
+    """A disc (2D) or ball (3D) of `radius` around `center`.
+
+    Args:
+        radius: The radius, > 0.
+        center: The centre, d numbers.
+        pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        radius: The radius.
+        center: The centre (d,).
+    """
 
     __slots__ = ()
     kind = "ball"
@@ -163,7 +193,22 @@ class Ball(Shape):
 
 
 class Capsule(Shape):
-    """The points within `radius` of the segment from `a` to `b` (d numbers each)."""
+    """The points within `radius` of the segment from `a` to `b`.
+
+    Args:
+        a: One end of the segment, d numbers.
+        b: The other end.
+        radius: The radius, > 0.
+        pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        radius: The radius.
+    """
 
     __slots__ = ()
     kind = "capsule"
@@ -187,7 +232,20 @@ class Capsule(Shape):
 
 
 class ConvexHull(Shape):
-    """The convex hull of `points` (K, d): at least d + 1 points not all on one line (plane)."""
+    """The convex hull of `points`.
+
+    Args:
+        points: (K, d): at least d + 1 points, not all on one line (plane).
+        pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        points: The (K, d) points as given.
+    """
 
     __slots__ = ()
     kind = "convex-hull"
@@ -206,8 +264,20 @@ class ConvexHull(Shape):
 
 
 class Polygon(Shape):
-    """A simple polygon in 2D (its edges do not cross), possibly non-convex:
-    `points` (K, 2) in order around it, either direction."""
+    """A simple polygon in 2D (its edges do not cross), possibly non-convex.
+
+    Args:
+        points: (K, 2), in order around it, either direction.
+        pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        points: The (K, 2) points as given.
+    """
 
     __slots__ = ()
     kind = "polygon"
@@ -228,9 +298,23 @@ class Polygon(Shape):
 class Mesh(Shape):
     """The solid enclosed by a closed triangle mesh in 3D.
 
-    vertices: (V, 3) points; triangles: (T, 3) vertex indices. The mesh must
-    be closed and consistently oriented (every edge shared by two triangles
-    in opposite directions); inward-facing meshes are turned outwards.
+    The mesh must be closed and consistently oriented (every edge shared by
+    two triangles in opposite directions); inward-facing meshes are turned
+    outwards.
+
+    Args:
+        vertices: (V, 3) points.
+        triangles: (T, 3) vertex indices.
+        pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
+            homogeneous matrix or an object holding one in ``.A`` (default: the
+            identity).
+
+    Raises:
+        InvalidInputError: for bad arguments or geometry the core refuses.
+
+    Attributes:
+        vertices: The (V, 3) vertices, in the mesh's own coordinates.
+        triangles: The (T, 3) vertex indices as given.
     """
 
     __slots__ = ()
@@ -251,7 +335,18 @@ class Mesh(Shape):
     def load(cls, path: str | os.PathLike[str], pose: Any = None) -> Mesh:
         """A mesh from an STL (ASCII or binary) or OBJ file (chosen by the
         extension); OBJ polygon faces are triangulated and all objects merged.
-        Raises FileNotFoundError for a missing file, DahmError for a bad one."""
+
+        Args:
+            path: The file.
+            pose: As for `Mesh`.
+
+        Returns:
+            The mesh.
+
+        Raises:
+            FileNotFoundError: for a missing file.
+            InvalidInputError: for a file that is not a closed mesh.
+        """
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"mesh file {path} does not exist")

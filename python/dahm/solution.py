@@ -23,8 +23,16 @@ STATUSES = {
 
 
 def pose_errors(end_frame: npt.NDArray[np.float64], target: npt.NDArray[np.float64]) -> tuple[float, float]:
-    """(position error, angle error): the distance between the two origins
-    (length units) and the rotation angle between the two frames (radians)."""
+    """The two parts of the distance between an end frame and a target.
+
+    Args:
+        end_frame: A (d+1, d+1) rigid frame.
+        target: A rigid frame of the same dimension.
+
+    Returns:
+        (position error, angle error): the distance between the two origins
+        (length units) and the rotation angle between the two frames (radians).
+    """
     dim = end_frame.shape[0] - 1
     rotations = [np.array(g, dtype=np.float64) for g in (end_frame, target)]
     for g in rotations:
@@ -47,11 +55,15 @@ def _same(a: object, b: object) -> bool:
 class TraceStep:
     """One step of the online algorithm [3.2] and the configuration after it.
 
-    ``step`` is "inverse-kinematics", "first-collision", "escaping" or
-    "reconfiguration"; ``m_col`` / ``m_pos`` are 0-based module indices or
-    None where they do not apply. Items can also be read as ``step["m_col"]``.
-    Two steps are equal when all four items are (the configurations element
-    by element).
+    Items can also be read as ``step["m_col"]``. Two steps are equal when all
+    four items are (the configurations element by element).
+
+    Attributes:
+        step: "inverse-kinematics", "first-collision", "escaping" or
+            "reconfiguration".
+        m_col: The colliding module (0-based), or None where it does not apply.
+        m_pos: The posterior module escaping re-chose (0-based), or None.
+        config: The configuration after the step, (N,) int64.
     """
 
     step: str
@@ -70,8 +82,12 @@ class TraceStep:
         return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
 
     def to_dict(self) -> dict[str, Any]:
-        """The step as a dict: ``step``, ``m_col``, ``m_pos`` (str, int or None)
-        and ``config`` (a new int64 array)."""
+        """The step as a dict.
+
+        Returns:
+            ``step``, ``m_col``, ``m_pos`` (str, int or None) and ``config`` (a
+            new int64 array).
+        """
         return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
 
 
@@ -170,30 +186,42 @@ _FIRST_READ = threading.Lock()
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Solution:
-    """An answer of ``dahm.solve`` (docs/algorithm.md §6).
-
-    ``config`` holds one 0-based configuration index per module and
-    ``end_frame`` its end frame, in the manipulator's length units.
-    ``error`` is the normalised distance D from the end frame to the target
-    (lengths divided by L_min); ``position_error`` (length units) and
-    ``angle_error`` (radians) are its two parts, unnormalised. An answer
-    that is not ``collision_free`` is "unacceptable" [2.4]. ``status`` is one
-    of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a collision-free
-    answer. ``loops`` counts the passes of the loop (first-collision checks),
-    ``online_seconds`` the time of the solve, ``evaluations`` the candidate
-    end frames the method evaluated. ``reached`` is None unless ``solve`` was
-    given a ``tol``; then it says whether the answer is collision-free and
-    within it. ``trace`` lists the steps, `TraceStep` objects (empty with
-    ``trace=False``); a solve's steps are made when ``trace`` is first read.
-    ``target`` is the target the method steered to: the one given, or its
-    projection onto the nearest rigid transform when it was only near-rigid
-    (docs/algorithm.md §1.1). ``warnings`` says what is suspicious about
-    the problem (also emitted as ``dahm.DahmWarning`` by ``dahm.solve``).
+    """An answer of `dahm.solve` (docs/algorithm.md §6.10).
 
     Two solutions are equal (``==``) when they hold the same answer: every
     field but ``online_seconds`` agrees, arrays and trace element by element,
-    so the same problem solved twice with the same seed compares equal.
-    Solutions are not hashable (they hold arrays); they pickle.
+    so the same problem solved twice with the same seed compares equal (and
+    ``batch[i]`` of `dahm.solve_batch` equals its single solve). Solutions
+    are not hashable (they hold arrays); they pickle. These fields are the one
+    list of answer fields: `dahm.Batch` keeps a column for each
+    (`dahm.batch.COLUMNS`).
+
+    Attributes:
+        config: One 0-based configuration index per module, (N,) int64.
+        end_frame: Its end frame, (d+1, d+1), in the manipulator's length units.
+        error: The normalised distance D from the end frame to the target
+            (lengths divided by L_min).
+        collision_free: Whether no module collides; an answer that is not is
+            "unacceptable" [2.4].
+        status: One of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a
+            collision-free answer.
+        loops: The passes of the loop (first-collision checks).
+        online_seconds: The time of the solve, in seconds.
+        trace: The steps, `TraceStep` objects (empty with ``trace=False``); a
+            solve's steps are made when ``trace`` is first read.
+        method: The method that produced the answer.
+        position_error: The distance between the end and target origins, in
+            length units (D's position part, unnormalised).
+        angle_error: The rotation angle between the end and target frames, in
+            radians.
+        reached: None unless ``solve`` was given a ``tol``; then whether the
+            answer is collision-free and within it.
+        evaluations: The candidate end frames the method evaluated.
+        target: The target the method steered to: the one given, or its
+            projection onto the nearest rigid transform when it was only
+            near-rigid (docs/algorithm.md §1.1).
+        warnings: What is suspicious about the problem, one sentence each (also
+            issued as `dahm.DahmWarning` by `dahm.solve`).
     """
 
     config: npt.NDArray[np.int64]
@@ -216,9 +244,13 @@ class Solution:
     def from_core(cls, s: _core.Solution, method: str) -> Solution:
         """The Python view of a core solution.
 
-        Parameters: s, the solution of the Rust core; method, the name of
-        the method that produced it.
-        Returns: a new Solution holding the core's arrays.
+        Args:
+            s: The solution of the Rust core.
+            method: The name of the method that produced it.
+
+        Returns:
+            A new Solution holding the core's arrays (its trace as the core's
+            four columns until first read).
         """
         return cls(
             config=s.config,
@@ -266,11 +298,16 @@ class Solution:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """Every field as plain Python and NumPy values: floats, ints, bools,
-        str, None; ``config`` and ``end_frame`` as new arrays; ``trace`` as a
-        list of ``TraceStep.to_dict()``. ``Solution(**d)`` of the dict with
-        ``trace`` mapped back through ``TraceStep(**step)`` rebuilds an equal
-        solution."""
+        """Every field as plain Python and NumPy values.
+
+        ``Solution(**d)`` of the dict with ``trace`` mapped back through
+        ``TraceStep(**step)`` rebuilds an equal solution.
+
+        Returns:
+            The fields by name: floats, ints, bools, str, None; ``config``,
+            ``end_frame`` and ``target`` as new arrays; ``trace`` as a list of
+            ``TraceStep.to_dict()``; ``warnings`` as a tuple of str.
+        """
         d: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)

@@ -33,7 +33,11 @@ PART_MODULES = ("paper", "beyond", "gap", "exact", "batch")
 
 
 def parts() -> dict:
-    """Every part by name: (run, report, plot)."""
+    """Every part by name: (run, report, plot).
+
+    Returns:
+        The parts by name.
+    """
     found: dict = {}
     for name in PART_MODULES:
         found.update(importlib.import_module(f"{__name__}.{name}").PARTS)
@@ -41,11 +45,23 @@ def parts() -> dict:
 
 
 def default_out() -> Path:
-    """A new folder in the current directory, never inside the package."""
+    """A new folder in the current directory, never inside the package.
+
+    Returns:
+        The folder's path (not yet made).
+    """
     return Path.cwd() / time.strftime("dahm-bench-%Y%m%d-%H%M%S")
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:
+    """The options of `python -m dahm.bench`.
+
+    Args:
+        argv: The arguments.
+
+    Returns:
+        The parsed options, ``parts`` as a checked list.
+    """
     known = parts()
     p = argparse.ArgumentParser(prog="dahm bench", description=__doc__.split("\n\n")[0])
     add_arguments(p, tuple(known))
@@ -55,7 +71,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 
 
 def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
-    """The options of `dahm bench`, shared with the CLI."""
+    """The options of `dahm bench`, shared with the CLI.
+
+    Args:
+        p: The parser to add them to.
+        names: The parts' names (the default of ``--parts``).
+    """
     p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (seconds)")
     p.add_argument("--out", default=None, help="output folder (default: a new dahm-bench-<time> folder here)")
     p.add_argument("--parts", default=",".join(names), help=f"comma-separated subset of {','.join(names)}")
@@ -63,6 +84,16 @@ def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
 
 
 def check_parts(value: str, names: tuple[str, ...], error) -> list[str]:
+    """The parts named in ``--parts``, checked.
+
+    Args:
+        value: The comma-separated names.
+        names: The known parts.
+        error: Called with a message for an unknown part (the parser's ``error``).
+
+    Returns:
+        The chosen parts, in the order given.
+    """
     chosen = [s.strip() for s in value.split(",") if s.strip()]
     bad = [s for s in chosen if s not in names]
     if bad:
@@ -71,7 +102,18 @@ def check_parts(value: str, names: tuple[str, ...], error) -> list[str]:
 
 
 def run(args: argparse.Namespace, command: str) -> int:
-    """Runs the chosen parts and writes the reports under args.out."""
+    """Runs the chosen parts and writes the reports under args.out.
+
+    Args:
+        args: The parsed options (quick, out, parts, targets).
+        command: The command line, for the summary.
+
+    Returns:
+        0.
+
+    Raises:
+        DahmError: without matplotlib or tqdm.
+    """
     need("tqdm")
     matplotlib = need("matplotlib")
     matplotlib.use("Agg")
@@ -116,6 +158,13 @@ def run(args: argparse.Namespace, command: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m dahm.bench`."""
+    """`python -m dahm.bench`.
+
+    Args:
+        argv: The arguments (default ``sys.argv[1:]``).
+
+    Returns:
+        The exit status.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     return run(parse(argv), "dahm bench " + " ".join(argv))

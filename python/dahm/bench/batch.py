@@ -50,6 +50,14 @@ def _loop(m, frames, g, trace=False):
 
 
 def run_batch(cfg) -> dict:
+    """Throughput of `dahm.solve_batch`: threads, chunking, a Python loop of `dahm.solve`, and Dask.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     n = 10 * cfg["targets"]
     full = cfg["targets"] >= FULL_TARGETS
     repeats = REPEATS if full else 1
@@ -83,7 +91,16 @@ def run_batch(cfg) -> dict:
 
 def run_dask(n: int, repeats: int) -> dict | None:
     """A 2D P-field batch of `n` targets locally on 2 threads and on a
-    LocalCluster of 2 single-thread worker processes, alternately."""
+    LocalCluster of 2 single-thread worker processes, alternately.
+
+    Args:
+        n: The number of targets.
+        repeats: Runs of each.
+
+    Returns:
+        Local and remote wall times, start-up, load, whether the answers agree,
+        chunking and pickle sizes; None without distributed.
+    """
     try:
         import distributed
     except ImportError:
@@ -131,6 +148,15 @@ def run_dask(n: int, repeats: int) -> dict | None:
 
 
 def report_batch(res: dict, cfg) -> str:
+    """The batch part's tables.
+
+    Args:
+        res: The part's results (what its run returned).
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The part's markdown.
+    """
     n = res["n"]
     med = statistics.median
     rows = []

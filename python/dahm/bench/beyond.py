@@ -41,6 +41,15 @@ METHODS = ("paper", "ga", "restarts", "multi-module", "refine")
 
 
 def rec(sol, seconds: float | None = None) -> dict:
+    """A solution as a record of the raw results.
+
+    Args:
+        sol: The solution.
+        seconds: Its wall time, if measured outside the solve.
+
+    Returns:
+        The record.
+    """
     return dict(
         error=sol.error,
         collision_free=sol.collision_free,
@@ -51,7 +60,17 @@ def rec(sol, seconds: float | None = None) -> dict:
 
 
 def solve_all(m, g, frames, budgets=()) -> dict:
-    """Every method on every target (problem k with seed k), one after another."""
+    """Every method on every target (problem k with seed k), one after another.
+
+    Args:
+        m: The manipulator.
+        g: The grid.
+        frames: The targets.
+        budgets: Refine's budgets to sweep besides its default.
+
+    Returns:
+        The records by method (and by budget for refine).
+    """
     out: dict[str, Any] = {name: [] for name in METHODS}
     out["sweep"] = {b: [] for b in budgets}
     t = time.perf_counter()
@@ -75,7 +94,17 @@ def solve_all(m, g, frames, budgets=()) -> dict:
 
 
 def uniform_targets(m, g, count: int, seed: int) -> np.ndarray:
-    """End frames of uniform random configurations, kept only if collision-free."""
+    """End frames of uniform random configurations, kept only if collision-free.
+
+    Args:
+        m: The manipulator.
+        g: The grid.
+        count: The number of targets.
+        seed: The seed of the draws.
+
+    Returns:
+        (count, d+1, d+1) frames.
+    """
     rng = np.random.default_rng(seed)
     sizes = np.array(m.module_configs)
     frames = []
@@ -89,6 +118,14 @@ def uniform_targets(m, g, count: int, seed: int) -> np.ndarray:
 
 
 def run_beyond(cfg) -> dict:
+    """Every method on the paper's real targets, refine over its budget.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     budgets = QUICK_BUDGETS if cfg["targets"] <= 10 else FULL_BUDGETS  # the quick run has 10 targets
     out = {}
     for dim in DIMS:
@@ -104,6 +141,14 @@ def run_beyond(cfg) -> dict:
 
 
 def run_uniform(cfg) -> dict:
+    """Every method on targets of uniform random configurations.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     out = {}
     for dim in DIMS:
         m = manipulator(dim)
@@ -116,6 +161,15 @@ def run_uniform(cfg) -> dict:
 
 
 def stats(recs: list[dict]) -> dict:
+    """The statistics of one method's records.
+
+    Args:
+        recs: The records.
+
+    Returns:
+        Unacceptable answers, error (mean, median, 95th percentile and max of
+        the acceptable ones), time (median, 95th percentile) and mean evaluations.
+    """
     acc = np.array([r["error"] for r in recs if r["collision_free"]])
     times = np.array([r["online_seconds"] for r in recs])
 
@@ -136,10 +190,26 @@ def stats(recs: list[dict]) -> dict:
 
 
 def e(x: float) -> str:
+    """An error with four significant digits, or "–".
+
+    Args:
+        x: The error.
+
+    Returns:
+        The text.
+    """
     return "–" if x != x else f"{x:.2e}"
 
 
 def methods_table(res: dict) -> tuple[str, list[str]]:
+    """The methods compared, one row per method and case.
+
+    Args:
+        res: The part's results.
+
+    Returns:
+        (the table, the notes under it).
+    """
     head = [
         "case",
         "method",
@@ -187,6 +257,14 @@ def methods_table(res: dict) -> tuple[str, list[str]]:
 
 
 def sweep_table(res: dict) -> str:
+    """Refine's error and time over its budget.
+
+    Args:
+        res: The part's results.
+
+    Returns:
+        The table.
+    """
     head = ["case", "budget", "error mean", "median", "p95", "unacceptable", "time median (ms)", "evaluations (mean)"]
     rows = []
     for c in res.values():
@@ -208,6 +286,15 @@ def sweep_table(res: dict) -> str:
 
 
 def report_beyond(res: dict, cfg) -> str:
+    """The beyond part's tables.
+
+    Args:
+        res: The part's results (what its run returned).
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The part's markdown.
+    """
     table, verdicts = methods_table(res)
     return "\n".join(
         [
@@ -236,6 +323,15 @@ def report_beyond(res: dict, cfg) -> str:
 
 
 def report_uniform(res: dict, cfg) -> str:
+    """The uniform-targets part's table.
+
+    Args:
+        res: The part's results (what its run returned).
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The part's markdown.
+    """
     table, verdicts = methods_table(res)
     return "\n".join(
         [
@@ -253,7 +349,12 @@ def report_uniform(res: dict, cfg) -> str:
 
 def plot_beyond(res: dict, path: Path) -> None:
     """Error against median time: refine over its budget (a line), the other
-    methods as points, one panel per case."""
+    methods as points, one panel per case.
+
+    Args:
+        res: The part's results.
+        path: The PNG file to write.
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 9))

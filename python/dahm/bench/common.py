@@ -72,6 +72,17 @@ FIELDS = ("P", "S")
 
 
 def need(module: str):
+    """An optional dependency of the bench, imported.
+
+    Args:
+        module: Its name.
+
+    Returns:
+        The module.
+
+    Raises:
+        DahmError: when it is not installed.
+    """
     try:
         return __import__(module)
     except ImportError:
@@ -79,6 +90,16 @@ def need(module: str):
 
 
 def progress(iterable, desc: str, total: int | None = None):
+    """A tqdm bar over `iterable`, shown only on a terminal.
+
+    Args:
+        iterable: What to iterate.
+        desc: The bar's label.
+        total: The number of items, if `iterable` has no length.
+
+    Returns:
+        The wrapped iterable.
+    """
     from tqdm import tqdm
 
     # Progress bars only on a terminal: a log or a pipe gets none.
@@ -95,10 +116,27 @@ def progress(iterable, desc: str, total: int | None = None):
 
 
 def manipulator(dim: str):
+    """The paper's manipulator of a case.
+
+    Args:
+        dim: "2D" (20 VGT modules) or "3D" (20 3-RPS modules).
+
+    Returns:
+        The manipulator.
+    """
     return dahm.Manipulator.vgt(N_MODULES) if dim == "2D" else dahm.Manipulator.rps(N_MODULES)
 
 
 def grid(dim: str, field: str | None):
+    """The paper's field of a case.
+
+    Args:
+        dim: "2D" or "3D".
+        field: "P", "S" or None.
+
+    Returns:
+        The grid (n = 80, h = 1.5), or None.
+    """
     if field is None:
         return None
     make = dahm.ObstacleGrid.p_field if field == "P" else dahm.ObstacleGrid.s_field
@@ -106,11 +144,29 @@ def grid(dim: str, field: str | None):
 
 
 def case_name(dim: str, field: str | None = None) -> str:
+    """The name of a case in the reports.
+
+    Args:
+        dim: "2D" or "3D".
+        field: "P", "S" or None.
+
+    Returns:
+        E.g. "2D VGT, S-field".
+    """
     robot = "2D VGT" if dim == "2D" else "3D 3-RPS"
     return robot if field is None else f"{robot}, {field}-field"
 
 
 def record(sol: dahm.Solution, k: int) -> dict:
+    """One solution as a record of the raw results.
+
+    Args:
+        sol: The solution.
+        k: The problem's index (its seed).
+
+    Returns:
+        k, error, collision_free, status, loops, online_seconds (and the cycle of a loop-limit run).
+    """
     rec = dict(
         k=k,
         error=sol.error,
@@ -126,7 +182,15 @@ def record(sol: dahm.Solution, k: int) -> dict:
 
 def cycle_of(sol: dahm.Solution, last: int = 50) -> dict:
     """The m_col / m_pos values (1-based, as the paper prints them) of the last
-    `last` escaping steps of a run that hit the loop limit."""
+    `last` escaping steps of a run that hit the loop limit.
+
+    Args:
+        sol: A loop-limit solution with its trace.
+        last: How many escaping steps to look at.
+
+    Returns:
+        ``{"m_col": [...], "m_pos": [...]}``, sorted.
+    """
     esc = [s for s in sol.trace if s.step == "escaping"][-last:]
     # Escaping steps always name both modules.
     return dict(
@@ -135,6 +199,14 @@ def cycle_of(sol: dahm.Solution, last: int = 50) -> dict:
 
 
 def summary(recs: list[dict]) -> dict:
+    """The statistics of a case's records.
+
+    Args:
+        recs: Records made by `record`.
+
+    Returns:
+        Counts, mean errors (of the acceptable answers, with their standard error, and of all), times and statuses.
+    """
     acc = [r["error"] for r in recs if r["collision_free"]]
     times = [r["online_seconds"] for r in recs]
     return dict(
@@ -153,13 +225,29 @@ def summary(recs: list[dict]) -> dict:
 
 
 def md_table(headers: list[str], rows: list[list]) -> str:
+    """A markdown table.
+
+    Args:
+        headers: The column names.
+        rows: The rows, one value per column.
+
+    Returns:
+        The table's text.
+    """
     out = ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
     out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(out)
 
 
 def ms(seconds: float) -> str:
-    """Milliseconds, three significant digits."""
+    """Milliseconds, three significant digits.
+
+    Args:
+        seconds: A time, or NaN.
+
+    Returns:
+        The text ("–" for NaN).
+    """
     if seconds != seconds:
         return "–"
     v = seconds * 1e3
@@ -167,13 +255,31 @@ def ms(seconds: float) -> str:
 
 
 def num(x: float, digits: int = 4) -> str:
+    """A number with `digits` decimals, or "–" for NaN.
+
+    Args:
+        x: The number.
+        digits: Decimals.
+
+    Returns:
+        The text.
+    """
     return "–" if x != x else f"{x:.{digits}f}"
 
 
 def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
     """Wall time of the offline part [3.1]: the manipulator's tables (module
     frames, centres, radii, mean frames; built once for equal modules) and the
-    obstacle grid. Median and first of `repeats` builds."""
+    obstacle grid. Median and first of `repeats` builds.
+
+    Args:
+        dim: "2D" or "3D".
+        field: "P", "S" or None.
+        repeats: The number of builds.
+
+    Returns:
+        ``{"median", "first", "n"}`` in seconds.
+    """
     samples = []
     for _ in range(repeats):
         t = time.perf_counter()
@@ -184,6 +290,11 @@ def timed_offline(dim: str, field: str | None, repeats: int) -> dict:
 
 
 def machine() -> str:
+    """The machine the bench ran on, as markdown bullets.
+
+    Returns:
+        Platform, Python, NumPy and dahm versions, CPU count and model.
+    """
     lines = [
         f"- {platform.platform()}, Python {platform.python_version()}, NumPy {np.__version__}, dahm {dahm.__version__}",
         f"- CPUs: {os.cpu_count()} (`os.cpu_count()`)",

@@ -45,7 +45,14 @@ RASTER_N = dict(full=256, quick=128)  # the quick (CI) run rasterises 128³
 
 
 def field_shapes(g: dahm.ObstacleGrid) -> list[dahm.Box]:
-    """The occupied cells of a field as boxes: one per run along the last axis."""
+    """The occupied cells of a field as boxes: one per run along the last axis.
+
+    Args:
+        g: The grid.
+
+    Returns:
+        The boxes.
+    """
     occ, h, d = g.occupancy, g.half_size, g.cell_size
     shapes = []
     if g.dim == 3:
@@ -71,7 +78,14 @@ def field_shapes(g: dahm.ObstacleGrid) -> list[dahm.Box]:
 
 
 def cases(n: int):
-    """(dim, field, m, paper grid, Obstacles of boxes, real targets)."""
+    """(dim, field, m, paper grid, Obstacles of boxes, real targets).
+
+    Args:
+        n: Real targets per case.
+
+    Yields:
+        One tuple per case.
+    """
     for dim in DIMS:
         m = manipulator(dim)
         for field in FIELDS:
@@ -84,7 +98,11 @@ def cases(n: int):
 
 
 def methods() -> list[str]:
-    """The obstacle-avoiding methods compared: the paper's, and refine when the core has it."""
+    """The obstacle-avoiding methods compared: the paper's, and refine when the core has it.
+
+    Returns:
+        The methods' names.
+    """
     return [x for x in ("paper", "refine") if x in dahm.METHODS]
 
 
@@ -137,6 +155,14 @@ def _rejections(m, obs, configs) -> dict:
 
 
 def run_exact(cfg) -> dict:
+    """Grid against exact collision on the paper's fields given as boxes, and the cost of building scenes.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     n = cfg["targets"]
     out = {}
     rng = np.random.default_rng(13)
@@ -194,7 +220,14 @@ def _size(cfg) -> str:
 def run_raster(n: int) -> dict:
     """Wall time to build an n³ scene (rasterise, summed-area table, BVH) of a
     rotated box, a ball, a capsule and a 1280-triangle mesh (an icosphere),
-    each alone and all four; median of 3."""
+    each alone and all four; median of 3.
+
+    Args:
+        n: Cells per axis.
+
+    Returns:
+        Median seconds per scene.
+    """
     Ball, Box, Capsule, Mesh, Obstacles = dahm.Ball, dahm.Box, dahm.Capsule, dahm.Mesh, dahm.Obstacles
     pose = np.eye(4)
     c, s = np.cos(0.5), np.sin(0.5)
@@ -222,7 +255,14 @@ def run_raster(n: int) -> dict:
 
 
 def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
-    """A unit sphere mesh: an icosahedron subdivided `levels` times."""
+    """A unit sphere mesh: an icosahedron subdivided `levels` times.
+
+    Args:
+        levels: Subdivisions.
+
+    Returns:
+        (vertices (V, 3), triangles (T, 3)).
+    """
     p = (1 + 5**0.5) / 2
     v = [
         (-1, p, 0),
@@ -286,6 +326,14 @@ def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def report_exact(res: dict) -> str:
+    """The exact part's tables.
+
+    Args:
+        res: The part's results (what its run returned).
+
+    Returns:
+        The part's markdown.
+    """
     lines = [
         "## Exact collision: what the bounding-box test costs",
         "",

@@ -35,28 +35,65 @@ BASE_METHODS = ("suthakorn", "two-by-two", "iteration", "paper", "multi-module",
 
 
 def methods() -> tuple[str, ...]:
-    """The compared methods present in this build."""
+    """The compared methods present in this build.
+
+    Returns:
+        The methods' names.
+    """
     return BASE_METHODS + (("refine",) if "refine" in METHODS else ())
 
 
 def is_quick(cfg: dict) -> bool:
     """Whether the runner was started with --quick (its iteration list is
-    the one setting --targets never overrides)."""
+    the one setting --targets never overrides).
+
+    Args:
+        cfg: The run's settings.
+
+    Returns:
+        Whether it is the quick run.
+    """
     return list(cfg["iterations"]) == list(QUICK["iterations"])
 
 
 def manipulator(dim: str, n: int) -> dahm.Manipulator:
+    """A small manipulator for the exact optimum.
+
+    Args:
+        dim: 2 (VGT) or 3 (3-RPS).
+        n: The number of modules.
+
+    Returns:
+        The manipulator.
+    """
     return dahm.Manipulator.vgt(n) if dim == "2D" else dahm.Manipulator.rps(n)
 
 
 def field_grid(m: dahm.Manipulator, field: str) -> dahm.ObstacleGrid:
-    """The benchmark field scaled to the manipulator: case space [-L_max, L_max]^d."""
+    """The benchmark field scaled to the manipulator: case space [-L_max, L_max]^d.
+
+    Args:
+        m: The manipulator.
+        field: "P" or "S".
+
+    Returns:
+        The grid.
+    """
     make = dahm.ObstacleGrid.p_field if field == "P" else dahm.ObstacleGrid.s_field
     return make(dim=m.dim, n=DIVISIONS, half_size=m.l_max)
 
 
 def free_share(m: dahm.Manipulator, g: dahm.ObstacleGrid, seed: int) -> float:
-    """The share of collision-free configurations among FREE_SAMPLES uniform ones."""
+    """The share of collision-free configurations among FREE_SAMPLES uniform ones.
+
+    Args:
+        m: The manipulator.
+        g: The grid.
+        seed: The seed of the samples.
+
+    Returns:
+        The share.
+    """
     rng = np.random.default_rng(seed)
     configs = (rng.random((FREE_SAMPLES, m.n_modules)) * np.array(m.module_configs)).astype(np.int64)
     _, cells = dahm.evaluate(m, np.eye(m.dim + 1), configs, g)
@@ -64,12 +101,31 @@ def free_share(m: dahm.Manipulator, g: dahm.ObstacleGrid, seed: int) -> float:
 
 
 def case_seed(dim: str, n: int, field: str) -> int:
-    """The real-target seed of a case: 7000 + 100·dim + 10·N + field."""
+    """The real-target seed of a case: 7000 + 100·dim + 10·N + field.
+
+    Args:
+        dim: 2 or 3.
+        n: The number of modules.
+        field: "P" or "S".
+
+    Returns:
+        The seed.
+    """
     return 7000 + 100 * int(dim[0]) + 10 * n + FIELDS.index(field)
 
 
 def solve_all(m, target, g, k: int) -> dict:
-    """The optimum and every method's answer to one problem (seed k)."""
+    """The optimum and every method's answer to one problem (seed k).
+
+    Args:
+        m: The manipulator.
+        target: The target.
+        g: The grid.
+        k: The problem's index (its seed).
+
+    Returns:
+        The records by method, with the optimum's.
+    """
     t = time.process_time()
     opt = dahm.solve(m, target, g, method="exhaustive", trace=False)
     rec = dict(
@@ -91,7 +147,15 @@ def worst_case(dim: str, n: int) -> dict:
     the whole case space (a far corner point), with one occupied cell in a
     corner the others never reach. Every prefix is free and every last module
     collides, so nothing is cut: the search visits every node, proves
-    infeasibility, then solves again without obstacles."""
+    infeasibility, then solves again without obstacles.
+
+    Args:
+        dim: 2 or 3.
+        n: The number of modules.
+
+    Returns:
+        The exhaustive search's status, nodes (against the full tree) and times on it.
+    """
     m0 = manipulator(dim, n)
     last = m0.modules[-1]
     far = 4 * m0.l_max * np.eye(m0.dim)[0]
@@ -119,6 +183,14 @@ def worst_case(dim: str, n: int) -> dict:
 
 
 def run_gap(cfg: dict) -> dict:
+    """Optimality gaps: every method against the exact optimum of small manipulators.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     quick = is_quick(cfg)
     count = min(cfg["targets"], QUICK_TARGETS) if quick else cfg["targets"]
     sizes = MODULES["quick" if quick else "full"]
@@ -139,6 +211,15 @@ def run_gap(cfg: dict) -> dict:
 
 
 def gap_row(recs: list[dict], method: str) -> list:
+    """One method's row of the gap table.
+
+    Args:
+        recs: The records of a case.
+        method: The method.
+
+    Returns:
+        The row's cells.
+    """
     free = [r for r in recs if r[method]["collision_free"]]
     gaps = [r[method]["error"] - r["optimum"] for r in free]
     times = [r[method]["seconds"] for r in recs]
@@ -154,11 +235,27 @@ def gap_row(recs: list[dict], method: str) -> list:
 
 
 def share(x: float) -> str:
-    """A share of FREE_SAMPLES samples; none found reads as below one sample."""
+    """A share of FREE_SAMPLES samples; none found reads as below one sample.
+
+    Args:
+        x: The share.
+
+    Returns:
+        The text.
+    """
     return f"{x:.2g}" if x > 0 else f"< {1 / FREE_SAMPLES:.0e}"
 
 
 def report_gap(res: dict, cfg: dict) -> str:
+    """The gap part's tables.
+
+    Args:
+        res: The part's results (what its run returned).
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The part's markdown.
+    """
     out = [
         "## Optimality gap (docs/algorithm.md §12)",
         "",

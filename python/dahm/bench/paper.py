@@ -44,7 +44,14 @@ from .common import (
 
 
 def obstacle_cases(n: int):
-    """The paper's four cases with their real targets: (dim, field, m, grid, seed, frames)."""
+    """The paper's four cases with their real targets: (dim, field, m, grid, seed, frames).
+
+    Args:
+        n: Real targets per case.
+
+    Yields:
+        One tuple per case.
+    """
     for dim in DIMS:
         m = manipulator(dim)
         for field in FIELDS:
@@ -55,6 +62,14 @@ def obstacle_cases(n: int):
 
 
 def run_table2(cfg) -> dict:
+    """The paper's Table 2: the proposed method and the GA on the four cases.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     out = {}
     n = cfg["targets"]
     for dim, field, m, g, seed, frames in obstacle_cases(n):
@@ -82,6 +97,14 @@ def run_table2(cfg) -> dict:
 
 
 def run_fig9(cfg) -> dict:
+    """The paper's Figure 9: the inverse-kinematics methods without obstacles.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     out = {}
     n = cfg["fig9_targets"]
     for dim in DIMS:
@@ -103,6 +126,14 @@ def run_fig9(cfg) -> dict:
 
 
 def run_fig10(cfg) -> dict:
+    """The paper's Figure 10: error and time against the iterations of reconfiguration.
+
+    Args:
+        cfg: The run's settings (`FULL` or `QUICK`, with ``--targets``).
+
+    Returns:
+        The results, JSON-ready (raw.json keeps them).
+    """
     out = {}
     n = cfg["targets"]
     for dim, field, m, g, seed, frames in obstacle_cases(n):
@@ -123,7 +154,14 @@ def run_fig10(cfg) -> dict:
 
 def run_speed(cfg) -> dict:
     """The Rust core against the plain-Python reference on the same problems
-    (the first targets of each Table 2 case), same seeds, max_loops=100."""
+    (the first targets of each Table 2 case), same seeds, max_loops=100.
+
+    Args:
+        cfg: The run's settings.
+
+    Returns:
+        The times of both implementations per case.
+    """
     out = {}
     n = cfg["speed_targets"]
     for dim in DIMS:
@@ -162,7 +200,14 @@ def run_speed(cfg) -> dict:
 def run_restarts(cfg) -> dict:
     """Beyond the paper: R independent runs of the proposed method (different
     seeds, so different two-by-two orders and iteration pairs), keeping the
-    collision-free answer of least error. Time = the sum of the R runs."""
+    collision-free answer of least error. Time = the sum of the R runs.
+
+    Args:
+        cfg: The run's settings.
+
+    Returns:
+        Error and time per number of restarts and case.
+    """
     out = {}
     n, most = cfg["targets"], max(cfg["restarts"])
     for dim, field, m, g, seed, frames in obstacle_cases(n):
@@ -194,6 +239,14 @@ def run_restarts(cfg) -> dict:
 
 
 def report_table2(res: dict) -> str:
+    """Table 2 beside the paper's numbers.
+
+    Args:
+        res: The part's results (what its run returned).
+
+    Returns:
+        The part's markdown.
+    """
     head = [
         "case",
         "method",
@@ -318,6 +371,14 @@ def report_table2(res: dict) -> str:
 
 
 def report_fig9(res: dict) -> str:
+    """Figure 9 as a table.
+
+    Args:
+        res: The part's results (what its run returned).
+
+    Returns:
+        The part's markdown.
+    """
     head = ["case", "method", "n", "error mean ± s.e.", "error median", "time mean (ms)", "time median (ms)"]
     rows = []
     for dim, c in res.items():
@@ -349,6 +410,14 @@ def report_fig9(res: dict) -> str:
 
 
 def report_fig10(res: dict) -> str:
+    """Figure 10 as a table.
+
+    Args:
+        res: The part's results (what its run returned).
+
+    Returns:
+        The part's markdown.
+    """
     head = [
         "case",
         "iterations",
@@ -392,6 +461,14 @@ def report_fig10(res: dict) -> str:
 
 
 def report_speed(res: dict) -> str:
+    """The core against the reference.
+
+    Args:
+        res: The part's results (what its run returned).
+
+    Returns:
+        The part's markdown.
+    """
     head = [
         "case",
         "n",
@@ -447,6 +524,15 @@ def report_speed(res: dict) -> str:
 
 
 def report_restarts(res: dict, restarts) -> str:
+    """Restarts of the proposed method.
+
+    Args:
+        res: The part's results (what its run returned).
+        restarts: The numbers of restarts run.
+
+    Returns:
+        The part's markdown.
+    """
     head = [
         "case",
         "restarts R",
@@ -500,6 +586,12 @@ def report_restarts(res: dict, restarts) -> str:
 
 
 def plot_fig9(res: dict, path: Path) -> None:
+    """The paper's Figure 9: mean error of each inverse-kinematics method.
+
+    Args:
+        res: The part's results.
+        path: The PNG file to write.
+    """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5))
@@ -537,7 +629,12 @@ def plot_fig9(res: dict, path: Path) -> None:
 def plot_fig10(res: dict, path: Path) -> None:
     """Top row as the paper's Figure 10 (error solid, mean time dashed);
     bottom row: unacceptable answers and the mean time over status-ok runs
-    (the loop-limit runs dominate the plain mean)."""
+    (the loop-limit runs dominate the plain mean).
+
+    Args:
+        res: The part's results.
+        path: The PNG file to write.
+    """
     import matplotlib.pyplot as plt
     from matplotlib.ticker import MaxNLocator
 

@@ -7,8 +7,10 @@ docs/algorithm.md §1. A frame is a homogeneous matrix ``g = [[R, b], [0, 1]]``
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InvalidInputError
 
@@ -17,12 +19,29 @@ POLAR_TOLERANCE = 1e-12
 
 
 def identity(dim: int) -> np.ndarray:
-    """The base frame of a ``dim``-dimensional manipulator."""
+    """The base frame of a ``dim``-dimensional manipulator.
+
+    Args:
+        dim: 2 or 3.
+
+    Returns:
+        The (dim+1, dim+1) identity.
+    """
     return np.eye(dim + 1)
 
 
-def compose(frames) -> np.ndarray:
-    """``g(1) ∘ g(2) ∘ … ∘ g(n)``, multiplied left to right, starting from the identity."""
+def compose(frames: Iterable[np.ndarray]) -> np.ndarray:
+    """``g(1) ∘ g(2) ∘ … ∘ g(n)``, multiplied left to right, starting from the identity.
+
+    Args:
+        frames: Homogeneous matrices of one dimension (at least one).
+
+    Returns:
+        Their product.
+
+    Raises:
+        InvalidInputError: for no frames.
+    """
     frames = list(frames)
     if not frames:
         raise InvalidInputError("compose needs at least one frame")
@@ -32,11 +51,17 @@ def compose(frames) -> np.ndarray:
     return product
 
 
-def rotation_angle(R) -> float:
+def rotation_angle(R: npt.ArrayLike) -> float:
     """θ ∈ [0, π], the norm of the rotation vector of R (docs/algorithm.md §1).
 
     2D: ``|atan2(r10, r00)|``. 3D: ``atan2(√((r21-r12)² + (r02-r20)² + (r10-r01)²),
     r00 + r11 + r22 - 1)``, well conditioned near 0.
+
+    Args:
+        R: A 2x2 or 3x3 rotation.
+
+    Returns:
+        θ in radians.
     """
     R = np.asarray(R, dtype=np.float64)
     if R.shape == (2, 2):
@@ -55,19 +80,36 @@ def _check_frame(g, name: str) -> np.ndarray:
     return g
 
 
-def distance(g1, g2, L: float = 0.1) -> float:
+def distance(g1: npt.ArrayLike, g2: npt.ArrayLike, L: float = 0.1) -> float:
     """``D(g1, g2) = sqrt(|b1 - b2|² + L² θ²)``, θ the rotation angle of ``R1ᵀ R2`` (A.2).
 
     Plain (not normalised): lengths are taken as they are.
+
+    Args:
+        g1: A rigid frame.
+        g2: A rigid frame of the same dimension.
+        L: The length weighting the angle.
+
+    Returns:
+        D.
     """
     return scaled_distance(g1, g2, L=L, length_unit=1.0)
 
 
-def scaled_distance(g1, g2, L: float, length_unit: float) -> float:
+def scaled_distance(g1: npt.ArrayLike, g2: npt.ArrayLike, L: float, length_unit: float) -> float:
     """D with translations divided by ``length_unit`` (L is not divided) [2.4].
 
     ``sqrt(|b1 - b2|² / length_unit² + L² θ²)``; with ``length_unit = L_min`` this is
     the normalised distance every solver compares (docs/algorithm.md §6).
+
+    Args:
+        g1: A rigid frame.
+        g2: A rigid frame of the same dimension.
+        L: The length weighting the angle.
+        length_unit: The length translations are divided by.
+
+    Returns:
+        D.
     """
     g1 = _check_frame(g1, "g1")
     g2 = _check_frame(g2, "g2")
@@ -81,12 +123,18 @@ def scaled_distance(g1, g2, L: float, length_unit: float) -> float:
     return math.sqrt(squared_translation + L * L * theta * theta)
 
 
-def polar(M) -> np.ndarray:
+def polar(M: npt.ArrayLike) -> np.ndarray:
     """The rotation closest to M, ``M (MᵀM)^(-1/2)`` (B.3), taken in SO(d) (docs/algorithm.md §1).
 
     ``U diag(1, …, 1, s) Vᵀ`` from the SVD ``M = U Σ Vᵀ``, ``s = sign(det(U Vᵀ))``
     multiplying the column of U of the smallest singular value. Raises InvalidInputError when
     the two smallest singular values are both below 1e-12 (not unique).
+
+    Args:
+        M: A square matrix (2x2 or larger).
+
+    Returns:
+        The rotation.
     """
     M = np.asarray(M, dtype=np.float64)
     if M.ndim != 2 or M.shape[0] != M.shape[1] or M.shape[0] < 2:
@@ -102,8 +150,16 @@ def polar(M) -> np.ndarray:
     return (U * signs) @ Vt
 
 
-def frame(R, b) -> np.ndarray:
-    """``[[R, b], [0, 1]]``."""
+def frame(R: npt.ArrayLike, b: npt.ArrayLike) -> np.ndarray:
+    """``[[R, b], [0, 1]]``.
+
+    Args:
+        R: A d x d rotation.
+        b: A translation of d numbers.
+
+    Returns:
+        The (d+1, d+1) frame.
+    """
     R = np.asarray(R, dtype=np.float64)
     d = R.shape[0]
     g = np.eye(d + 1)

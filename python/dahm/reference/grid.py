@@ -10,11 +10,15 @@ around its centre in the base frame (B.2.2, B.2.3).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InvalidInputError
-from .manipulator import as_manipulator
+from .manipulator import Manipulator, as_manipulator
+from .modules import Module
 
 
 def _check_dim(dim) -> int:
@@ -32,7 +36,14 @@ def _check_field_n(n) -> int:
 
 
 def p_field_2d(n: int) -> np.ndarray:
-    """Plus shapes centred at (5 + 10a, 5 + 10b), 5 + 10a <= n - 2 [4.1.1 (1)]."""
+    """Plus shapes centred at (5 + 10a, 5 + 10b), 5 + 10a <= n - 2 [4.1.1 (1)].
+
+    Args:
+        n: Cells per axis.
+
+    Returns:
+        The (n, n) bool occupancy.
+    """
     occ = np.zeros((n, n), dtype=bool)
     centres = range(5, n - 1, 10)  # 5 + 10a <= n - 2
     for cx in centres:
@@ -48,6 +59,12 @@ def s_field_2d(n: int) -> np.ndarray:
     Wall cells ``c+12 … c+14`` and ``c-15 … c-13`` (c = n/2); a fence cell has one index
     in the walls and the other in ``c-15 … c+14``; the openings clear every cell whose
     two indices both lie in ``c+11 … c+15`` or in ``c-16 … c-12``.
+
+    Args:
+        n: Cells per axis (even, >= 32).
+
+    Returns:
+        The (n, n) bool occupancy.
     """
     c = n // 2
     walls = set(range(c + 12, c + 15)) | set(range(c - 15, c - 12))
@@ -64,15 +81,34 @@ def s_field_2d(n: int) -> np.ndarray:
 
 
 def extrude(occ2: np.ndarray) -> np.ndarray:
-    """3D fields [4.1.2]: ``occ3[ix, iy, iz] = occ2[iy, iz]`` (yz-plane, extruded along x)."""
+    """3D fields [4.1.2]: ``occ3[ix, iy, iz] = occ2[iy, iz]`` (yz-plane, extruded along x).
+
+    Args:
+        occ2: A 2D occupancy (n, n).
+
+    Returns:
+        The 3D occupancy (n, n, n).
+    """
     n = occ2.shape[0]
     return np.broadcast_to(occ2[np.newaxis, :, :], (n, n, n)).copy()
 
 
 class ObstacleGrid:
-    """The obstacle matrix A_obs of a case space ``[-h, h]^d`` [2.2.2.1]."""
+    """The obstacle matrix A_obs of a case space ``[-h, h]^d`` [2.2.2.1].
 
-    def __init__(self, occupancy, half_size):
+    Args:
+        occupancy: A bool array (n, n) or (n, n, n), n even.
+        half_size: h > 0.
+
+    Attributes:
+        occupancy: The bool occupancy, indexed [ix, iy(, iz)].
+        half_size: h.
+        dim: 2 or 3.
+        n: Cells per axis.
+        cell_size: Δ = 2h / n.
+    """
+
+    def __init__(self, occupancy: npt.ArrayLike, half_size: float) -> None:
         occ = np.asarray(occupancy)
         if occ.dtype != bool:
             if occ.dtype.kind in "iu" and np.all((occ == 0) | (occ == 1)):
@@ -108,29 +144,63 @@ class ObstacleGrid:
     # --- the benchmark fields [4.1] -------------------------------------------------
     @classmethod
     def p_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
-        """The easy-to-pass plus field [4.1.1 (1)], [4.1.2]."""
+        """The easy-to-pass plus field [4.1.1 (1)], [4.1.2].
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis.
+            half_size: h.
+
+        Returns:
+            The grid.
+        """
         occ = p_field_2d(_check_field_n(n))
         return cls(occ if _check_dim(dim) == 2 else extrude(occ), half_size)
 
     @classmethod
     def s_field(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
-        """The difficult-to-pass square fence [4.1.1 (2)], [4.1.2]."""
+        """The difficult-to-pass square fence [4.1.1 (2)], [4.1.2].
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis.
+            half_size: h.
+
+        Returns:
+            The grid.
+        """
         occ = s_field_2d(_check_field_n(n))
         return cls(occ if _check_dim(dim) == 2 else extrude(occ), half_size)
 
     @classmethod
     def empty(cls, dim: int = 2, n: int = 80, half_size: float = 1.5) -> ObstacleGrid:
-        """A case space with no obstacle."""
+        """A case space with no obstacle.
+
+        Args:
+            dim: 2 or 3.
+            n: Cells per axis.
+            half_size: h.
+
+        Returns:
+            The grid.
+        """
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
             raise InvalidInputError(f"n must be an int, got {n!r}")
         return cls(np.zeros((int(n),) * _check_dim(dim), dtype=bool), half_size)
 
     # --- module areas (B.2.2 - B.2.4) ------------------------------------------------
-    def cell_ranges(self, center, radius: float):
+    def cell_ranges(self, center: np.ndarray, radius: float) -> list[tuple[int, int]] | None:
         """Per axis the inclusive range (first, last) of cells the box [Cen-R, Cen+R] covers.
 
         ``ceil(lo / Δ) + n/2 - 1 … ceil(hi / Δ) + n/2 - 1``, intersected with [0, n-1];
         None when the range is empty on some axis (the box covers nothing).
+
+        Args:
+            center: The box's centre (d,).
+            radius: Its half side.
+
+        Returns:
+            A list of (first, last) per axis, or None.
         """
         delta = (2.0 * self.half_size) / self.n
         offset = self.n // 2 - 1
@@ -145,16 +215,34 @@ class ObstacleGrid:
             ranges.append((first, last))
         return ranges
 
-    def module_area(self, m, config, i: int):
-        """(Cen_i, R_i): module i's centre in the base frame and its radius (B.2.2)."""
+    def module_area(self, m: Manipulator, config: Sequence[int], i: int) -> tuple[np.ndarray, float]:
+        """(Cen_i, R_i): module i's centre in the base frame and its radius (B.2.2).
+
+        Args:
+            m: The manipulator.
+            config: A full configuration.
+            i: The module (0-based).
+
+        Returns:
+            (centre (d,), radius).
+        """
         values = m.check_config(config)
         base = np.eye(m.dim + 1)
         for module, j in zip(m.modules[:i], values[:i]):
             base = base @ module.frames[j]
         return self._area(base, m.modules[i], values[i])
 
-    def module_area_ranges(self, m, config, i: int):
-        """The covered cell ranges of module i's area (see ``cell_ranges``)."""
+    def module_area_ranges(self, m: Manipulator, config: Sequence[int], i: int) -> list[tuple[int, int]] | None:
+        """The covered cell ranges of module i's area (see ``cell_ranges``).
+
+        Args:
+            m: The manipulator.
+            config: A full configuration.
+            i: The module (0-based).
+
+        Returns:
+            A list of (first, last) per axis, or None.
+        """
         self._check_manipulator(m)
         if not 0 <= i < m.n_modules:
             raise InvalidInputError(f"module index {i} is not in 0 … {m.n_modules - 1}")
@@ -173,8 +261,17 @@ class ObstacleGrid:
         box = tuple(slice(first, last + 1) for first, last in ranges)
         return bool(self.occupancy[box].any())
 
-    def area_collides(self, base: np.ndarray, module, j: int) -> bool:
-        """Does a module in configuration j, sitting on frame ``base``, cover an occupied cell?"""
+    def area_collides(self, base: np.ndarray, module: Module, j: int) -> bool:
+        """Does a module in configuration j, sitting on frame ``base``, cover an occupied cell?
+
+        Args:
+            base: The frame the module sits on.
+            module: The module.
+            j: Its configuration.
+
+        Returns:
+            Whether its area covers an occupied cell.
+        """
         center, radius = self._area(base, module, j)
         return self._ranges_collide(self.cell_ranges(center, radius))
 
@@ -183,12 +280,29 @@ class ObstacleGrid:
             raise InvalidInputError(f"a {m.dim}D manipulator in a {self.dim}D obstacle grid")
 
     # --- collision queries ------------------------------------------------------------
-    def module_collides(self, m, config, i: int) -> bool:
-        """Does module i's area cover an occupied cell?"""
+    def module_collides(self, m: Manipulator, config: Sequence[int], i: int) -> bool:
+        """Does module i's area cover an occupied cell?
+
+        Args:
+            m: The manipulator.
+            config: A full configuration.
+            i: The module (0-based).
+
+        Returns:
+            Whether its area covers an occupied cell.
+        """
         return self._ranges_collide(self.module_area_ranges(m, config, i))
 
-    def first_collision(self, m, config):
-        """The first colliding module from the base (0-based), or None [2.2.2.2], B."""
+    def first_collision(self, m: Any, config: npt.ArrayLike) -> int | None:
+        """The first colliding module from the base (0-based), or None [2.2.2.2], B.
+
+        Args:
+            m: The manipulator.
+            config: A full configuration.
+
+        Returns:
+            The module's index, or None.
+        """
         m = as_manipulator(m)
         self._check_manipulator(m)
         values = m.check_config(config)
@@ -199,8 +313,16 @@ class ObstacleGrid:
             base = base @ module.frames[j]
         return None
 
-    def collision_cells(self, m, config) -> int:
-        """C*: occupied cells covered by the union of all module areas [2.3]."""
+    def collision_cells(self, m: Any, config: npt.ArrayLike) -> int:
+        """C*: occupied cells covered by the union of all module areas [2.3].
+
+        Args:
+            m: The manipulator.
+            config: A full configuration.
+
+        Returns:
+            The number of cells.
+        """
         m = as_manipulator(m)
         self._check_manipulator(m)
         values = m.check_config(config)
@@ -219,6 +341,16 @@ def as_grid(m, obstacles):
 
     Any object with ``occupancy`` and ``half_size`` (e.g. the compiled core's grid) is
     copied into a reference ObstacleGrid.
+
+    Args:
+        m: The manipulator (its dimension).
+        obstacles: None, a reference ObstacleGrid, or anything with ``occupancy`` and ``half_size``.
+
+    Returns:
+        A reference ObstacleGrid, or None.
+
+    Raises:
+        InvalidInputError: for obstacles of another kind or dimension.
     """
     if obstacles is None:
         return None

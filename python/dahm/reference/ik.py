@@ -22,17 +22,48 @@ TIE_TOLERANCE = 1e-12
 
 
 def improves(value: float, incumbent: float | None) -> bool:
-    """The tie rule: does ``value`` replace ``incumbent`` (None: no candidate yet)?"""
+    """The tie rule: does ``value`` replace ``incumbent`` (None: no candidate yet)?
+
+    Args:
+        value: A candidate's value.
+        incumbent: The best value so far, or None.
+
+    Returns:
+        Whether the candidate wins (docs/algorithm.md §6.2).
+    """
     return incumbent is None or value < incumbent - TIE_TOLERANCE
 
 
 def score(m, partial, target, mean: str, L: float) -> float:
-    """Normalised D between the estimated end frame of ``partial`` and the target."""
+    """Normalised D between the estimated end frame of ``partial`` and the target.
+
+    Args:
+        m: The manipulator.
+        partial: One configuration index or None (undecided) per module.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+
+    Returns:
+        The normalised D.
+    """
     return m.normalized_distance(m.estimate(partial, mean), target, L)
 
 
 def search_module(m, partial: list, i: int, target, mean: str, L: float) -> int:
-    """Choose module i alone: try every j, keep the least D (the pending module [2.2.1])."""
+    """Choose module i alone: try every j, keep the least D (the pending module [2.2.1]).
+
+    Args:
+        m: The manipulator.
+        partial: The partial configuration (module i is set to the winner).
+        i: The module.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+
+    Returns:
+        The winning configuration of module i.
+    """
     best_j, best_value = None, None
     for j in range(m.modules[i].n_configs):
         partial[i] = j
@@ -49,6 +80,18 @@ def search_pair(m, partial: list, i1: int, i2: int, target, mean: str, L: float)
 
     The chain below i1, and for each j the chain below i2, are shared between
     candidates; the products are the same left-to-right products as ``score``'s.
+
+    Args:
+        m: The manipulator.
+        partial: The partial configuration (modules i1 and i2 are set to the winners).
+        i1: The first module.
+        i2: The second module, i1 < i2.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+
+    Returns:
+        The winning (j, k).
     """
     best: tuple[int, int] | None = None
     best_value = None
@@ -69,7 +112,17 @@ def search_pair(m, partial: list, i1: int, i2: int, target, mean: str, L: float)
 
 
 def suthakorn(m, target, mean: str, L: float) -> list[int]:
-    """Suthakorn and Chirikjian [14]: module i = 0 … N-1 pending in turn; no draws."""
+    """Suthakorn and Chirikjian [14]: module i = 0 … N-1 pending in turn; no draws.
+
+    Args:
+        m: The manipulator.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+
+    Returns:
+        The configuration.
+    """
     partial: list[Any] = [None] * m.n_modules
     for i in range(m.n_modules):
         search_module(m, partial, i, target, mean, L)
@@ -81,6 +134,13 @@ def order_pairs(n_modules: int, rng: SplitMix64) -> list[tuple[int, int]]:
 
     Odd N: after all other pairs, ``sorted(L[N-1], L[below(N-1)])``. N = 1: no draws,
     no pairs (the single module is searched alone).
+
+    Args:
+        n_modules: N.
+        rng: The generator.
+
+    Returns:
+        The pairs, in order.
     """
     if n_modules == 1:
         return []
@@ -94,7 +154,18 @@ def order_pairs(n_modules: int, rng: SplitMix64) -> list[tuple[int, int]]:
 
 
 def two_by_two(m, target, mean: str, L: float, rng: SplitMix64) -> list[int]:
-    """The two-by-two searching method [2.2.1], steps A.2 - A.5."""
+    """The two-by-two searching method [2.2.1], steps A.2 - A.5.
+
+    Args:
+        m: The manipulator.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+        rng: The generator.
+
+    Returns:
+        The configuration.
+    """
     partial: list[Any] = [None] * m.n_modules
     if m.n_modules == 1:
         search_module(m, partial, 0, target, mean, L)
@@ -109,6 +180,18 @@ def iterate(m, config: list, lo: int, iterations: int, target, L: float, rng: Sp
 
     Two or more allowed: a random pair (docs/algorithm.md §5) searched as in A.4; exactly one: it is
     searched alone (no draw); none: nothing.
+
+    Args:
+        m: The manipulator.
+        config: The full configuration, changed in place.
+        lo: The first module that may change.
+        iterations: N_itr.
+        target: The target frame.
+        L: The length weighting the angle.
+        rng: The generator.
+
+    Returns:
+        ``config``.
     """
     allowed = m.n_modules - lo
     for _ in range(iterations):
@@ -121,6 +204,18 @@ def iterate(m, config: list, lo: int, iterations: int, target, L: float, rng: Sp
 
 
 def iteration_method(m, target, mean: str, L: float, iterations: int, rng: SplitMix64) -> list[int]:
-    """The iteration method [2.2.1]: two-by-two, then ``iterations`` random pairs over all modules."""
+    """The iteration method [2.2.1]: two-by-two, then ``iterations`` random pairs over all modules.
+
+    Args:
+        m: The manipulator.
+        target: The target frame.
+        mean: The frame estimate of undecided modules.
+        L: The length weighting the angle.
+        iterations: N_itr.
+        rng: The generator.
+
+    Returns:
+        The configuration.
+    """
     config = two_by_two(m, target, mean, L, rng)
     return iterate(m, config, 0, iterations, target, L, rng)

@@ -8,8 +8,11 @@ are estimated in one of two modes [2.2.1], [3.1 (3)], [App. B].
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InvalidInputError
 from ..options import MEANS
@@ -23,12 +26,20 @@ MEAN_MODES = MEANS
 class Manipulator:
     """A list of modules of one dimension, possibly dissimilar (docs/algorithm.md §3).
 
-    Attributes: ``modules``, ``dim``, ``n_modules``, ``n_configs`` (the total number
-    of configurations, a Python int), ``l_min`` / ``l_max`` (distance from the base to
-    the end origin with every module in configuration 0 / its last configuration).
+    Args:
+        modules: The modules, base first.
+
+    Attributes:
+        modules: The modules, base first.
+        dim: 2 or 3.
+        n_modules: N.
+        n_configs: The total number of configurations, a Python int.
+        l_min: The distance from the base to the end origin with every module in
+            configuration 0.
+        l_max: The same with every module in its last configuration.
     """
 
-    def __init__(self, modules):
+    def __init__(self, modules: Sequence[Module]) -> None:
         modules = list(modules)
         if not modules:
             raise InvalidInputError("a manipulator needs at least one module")
@@ -52,17 +63,43 @@ class Manipulator:
         return f"Manipulator(dim={self.dim}, n_modules={self.n_modules})"
 
     @classmethod
-    def vgt(cls, n_modules: int = 20, **vgt_kw) -> Manipulator:
-        """The paper's 2D case [4.1.1]: ``n_modules`` similar VGT modules."""
+    def vgt(cls, n_modules: int = 20, **vgt_kw: Any) -> Manipulator:
+        """The paper's 2D case [4.1.1]: ``n_modules`` similar VGT modules.
+
+        Args:
+            n_modules: N.
+            **vgt_kw: The arguments of `Module.vgt`.
+
+        Returns:
+            The manipulator.
+        """
         return cls([Module.vgt(**vgt_kw)] * _count(n_modules))
 
     @classmethod
-    def rps(cls, n_modules: int = 20, **rps_kw) -> Manipulator:
-        """The paper's 3D case [4.1.2]: ``n_modules`` similar 3-RPS modules."""
+    def rps(cls, n_modules: int = 20, **rps_kw: Any) -> Manipulator:
+        """The paper's 3D case [4.1.2]: ``n_modules`` similar 3-RPS modules.
+
+        Args:
+            n_modules: N.
+            **rps_kw: The arguments of `Module.rps`.
+
+        Returns:
+            The manipulator.
+        """
         return cls([Module.rps(**rps_kw)] * _count(n_modules))
 
-    def check_config(self, config) -> list[int]:
-        """A full configuration as a list of ints, one valid index per module."""
+    def check_config(self, config: npt.ArrayLike) -> list[int]:
+        """A full configuration as a list of ints, one valid index per module.
+
+        Args:
+            config: One index per module.
+
+        Returns:
+            The indices as ints.
+
+        Raises:
+            InvalidInputError: for a configuration of the wrong length, type or range.
+        """
         array = np.asarray(config)
         if array.ndim != 1 or array.shape[0] != self.n_modules:
             raise InvalidInputError(f"config must be 1-D of length {self.n_modules}, got shape {array.shape}")
@@ -74,24 +111,55 @@ class Manipulator:
                 raise InvalidInputError(f"config[{i}] = {value} is not in 0 … {module.n_configs - 1}")
         return values
 
-    def forward(self, config) -> np.ndarray:
-        """The end frame ``g(1) ∘ … ∘ g(N)`` of a full configuration."""
+    def forward(self, config: npt.ArrayLike) -> np.ndarray:
+        """The end frame ``g(1) ∘ … ∘ g(N)`` of a full configuration.
+
+        Args:
+            config: One index per module.
+
+        Returns:
+            The (d+1, d+1) end frame.
+        """
         return self.module_frames(config)[-1].copy()
 
-    def module_frames(self, config) -> np.ndarray:
-        """(N+1, d+1, d+1): the base (identity), then each module's end frame in the base frame."""
+    def module_frames(self, config: npt.ArrayLike) -> np.ndarray:
+        """(N+1, d+1, d+1): the base (identity), then each module's end frame in the base frame.
+
+        Args:
+            config: One index per module.
+
+        Returns:
+            The (N+1, d+1, d+1) frames.
+        """
         values = self.check_config(config)
         frames = [identity(self.dim)]
         for module, j in zip(self.modules, values):
             frames.append(frames[-1] @ module.frames[j])
         return np.array(frames)
 
-    def chain(self, partial, mean: str, start=None, lo: int = 0, hi: int | None = None) -> np.ndarray:
+    def chain(
+        self,
+        partial: Sequence[int | None],
+        mean: str,
+        start: np.ndarray | None = None,
+        lo: int = 0,
+        hi: int | None = None,
+    ) -> np.ndarray:
         """``start ∘ g(lo) ∘ … ∘ g(hi-1)``, multiplied left to right (start: the identity).
 
         A decided module contributes ``g_j``; an undecided one (None) its g_mean
         (module-means) or ``[[M, b_m], [0, 1]]`` (workspace-mean). Splitting a chain at
         lo / hi gives bit for bit the same product as one pass from the base.
+
+        Args:
+            partial: One configuration index or None per module.
+            mean: The frame estimate of undecided modules.
+            start: The frame to start from (default the identity).
+            lo: The first module of the product.
+            hi: One past the last (default N).
+
+        Returns:
+            The product.
         """
         if mean not in MEAN_MODES:
             raise InvalidInputError(f"mean must be one of {MEAN_MODES}, got {mean!r}")
@@ -107,26 +175,51 @@ class Manipulator:
                 product = product @ module.mean_unprojected
         return product
 
-    def finish_estimate(self, product: np.ndarray, partial, mean: str) -> np.ndarray:
-        """workspace-mean with an undecided module: replace the rotation block by its polar."""
+    def finish_estimate(self, product: np.ndarray, partial: Sequence[int | None], mean: str) -> np.ndarray:
+        """workspace-mean with an undecided module: replace the rotation block by its polar.
+
+        Args:
+            product: A chain's product.
+            partial: The partial configuration it was made of.
+            mean: The frame estimate of undecided modules.
+
+        Returns:
+            The estimate.
+        """
         if mean == "workspace-mean" and any(j is None for j in partial):
             d = self.dim
             product = product.copy()
             product[:d, :d] = polar(product[:d, :d])
         return product
 
-    def estimate(self, partial, mean: str = "module-means") -> np.ndarray:
+    def estimate(self, partial: Sequence[int | None], mean: str = "module-means") -> np.ndarray:
         """The (estimated) end frame of a partly decided chain (docs/algorithm.md §3).
 
         ``partial[i]`` is a configuration index or None (undecided).
         module-means: an undecided module contributes its g_mean; compose as usual.
         workspace-mean: it contributes [[M, b_m], [0, 1]]; compose, then replace the
         rotation block by its polar. With no undecided module: the plain product.
+
+        Args:
+            partial: One configuration index or None per module.
+            mean: "module-means" or "workspace-mean".
+
+        Returns:
+            The (d+1, d+1) estimated end frame.
         """
         return self.finish_estimate(self.chain(partial, mean), partial, mean)
 
-    def normalized_distance(self, g, target, L: float) -> float:
-        """D with translations divided by L_min, L not divided [2.4] (docs/algorithm.md §6)."""
+    def normalized_distance(self, g: np.ndarray, target: np.ndarray, L: float) -> float:
+        """D with translations divided by L_min, L not divided [2.4] (docs/algorithm.md §6).
+
+        Args:
+            g: A frame.
+            target: The target frame.
+            L: The length weighting the angle.
+
+        Returns:
+            The normalised D.
+        """
         return scaled_distance(g, target, L=L, length_unit=self.l_min)
 
 
@@ -138,10 +231,20 @@ def _count(n_modules) -> int:
     return int(n_modules)
 
 
-def as_manipulator(m) -> Manipulator:
+def as_manipulator(m: Any) -> Manipulator:
     """A reference Manipulator for `m`: itself, or, for another implementation's
     manipulator (such as ``dahm.Manipulator``), one rebuilt from its modules'
-    tables (``frames``, ``corners``) so both can be given the same object."""
+    tables (``frames``, ``corners``) so both can be given the same object.
+
+    Args:
+        m: A reference Manipulator, or another implementation's.
+
+    Returns:
+        A reference Manipulator.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
     if isinstance(m, Manipulator):
         return m
     modules = getattr(m, "modules", None)

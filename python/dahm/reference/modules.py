@@ -13,6 +13,7 @@ significant: ``j = ((s_1 · n_2) + s_2) · n_3 + s_3 …``.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -47,6 +48,16 @@ def actuator_states(states, name: str) -> tuple[float, ...]:
 
     Any number of states (at least one); duplicate or non-positive lengths are an error.
     A single number is taken as a one-state actuator.
+
+    Args:
+        states: A number or a sequence of lengths.
+        name: The actuator's name in errors.
+
+    Returns:
+        The sorted states.
+
+    Raises:
+        InvalidInputError: for no, duplicate or non-positive states.
     """
     if np.ndim(states) == 0:
         states = [states]
@@ -61,7 +72,15 @@ def actuator_states(states, name: str) -> tuple[float, ...]:
 
 
 def mixed_radix_digits(j: int, radices) -> list[int]:
-    """State indices (s_1, s_2, …) of configuration j, the first actuator most significant."""
+    """State indices (s_1, s_2, …) of configuration j, the first actuator most significant.
+
+    Args:
+        j: The configuration.
+        radices: The number of states of each actuator.
+
+    Returns:
+        The state index of each actuator.
+    """
     digits = []
     for n in reversed(list(radices)):
         digits.append(j % n)
@@ -94,6 +113,18 @@ def vgt_configuration(w: float, ad: float, ac: float, bc: float):
 
     Base frame: origin at the midpoint of AB, x along A→B. C on the left of A→B,
     D on the left of A→C; end frame: origin at the midpoint of CD, x along D→C.
+
+    Args:
+        w: The link length (AB and CD).
+        ad: The length of AD.
+        ac: The length of AC.
+        bc: The length of BC.
+
+    Returns:
+        (end frame (3, 3), corners (4, 2)).
+
+    Raises:
+        GeometryError: for lengths that cannot close a triangle.
     """
     A = np.array([-w / 2.0, 0.0])
     B = np.array([w / 2.0, 0.0])
@@ -111,6 +142,17 @@ def rps_configuration(a: float, b: float, legs):
 
     ``B_i = (a + l_i cos θ_i)·r_i + l_i sin θ_i·z``; Newton on
     ``f = |B_i - B_k|² - 3b²`` for (1,2), (2,3), (3,1), started at θ = (π/2,)*3.
+
+    Args:
+        a: The base circumradius.
+        b: The plate circumradius.
+        legs: The three leg lengths.
+
+    Returns:
+        (end frame (4, 4), corners (6, 3)).
+
+    Raises:
+        GeometryError: when Newton's method fails or leaves the plate below the base.
     """
     phis = (0.0, 2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0)
     radial = [np.array([math.cos(p), math.sin(p), 0.0]) for p in phis]
@@ -166,14 +208,35 @@ def rps_configuration(a: float, b: float, legs):
 class Module:
     """One module: its offline tables [3.1 (1), (2), (4)].
 
-    Attributes: ``dim`` (2 or 3), ``n_configs``, ``frames`` (J, d+1, d+1),
-    ``corners`` (list of J arrays (K_j, d)), ``centers`` (J, d), ``radii`` (J,),
-    ``mean_frame`` = g_mean, and the unprojected mean ``mean_rotation`` (M),
-    ``mean_translation`` (b_m), ``mean_unprojected`` = [[M, b_m], [0, 1]].
-    ``kind`` is "vgt", "rps" or "table"; ``actuators`` the sorted state lists (or None).
+    Args:
+        frames: (J, d+1, d+1) end frames.
+        corners: J arrays (K_j, d) of corner points.
+        kind: "vgt", "rps" or "table".
+        actuators: The sorted state lists of the actuators, or None.
+
+    Attributes:
+        dim: 2 or 3.
+        n_configs: J.
+        frames: (J, d+1, d+1) end frames.
+        corners: A list of J arrays (K_j, d).
+        centers: (J, d) module-area centres.
+        radii: (J,) module-area radii.
+        mean_frame: g_mean.
+        mean_rotation: M, the unprojected mean rotation.
+        mean_translation: b_m, the mean translation.
+        mean_unprojected: [[M, b_m], [0, 1]].
+        kind: "vgt", "rps" or "table".
+        actuators: The sorted state lists (or None).
     """
 
-    def __init__(self, frames, corners, *, kind: str = "table", actuators=None):
+    def __init__(
+        self,
+        frames: npt.ArrayLike,
+        corners: Sequence[npt.ArrayLike],
+        *,
+        kind: str = "table",
+        actuators: Sequence[Sequence[float]] | None = None,
+    ) -> None:
         frames = np.array(frames, dtype=np.float64)
         if frames.ndim != 3 or frames.shape[1] != frames.shape[2] or frames.shape[1] not in (3, 4):
             raise InvalidInputError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {frames.shape}")
@@ -221,13 +284,37 @@ class Module:
         return f"Module(kind={self.kind!r}, dim={self.dim}, n_configs={self.n_configs})"
 
     @classmethod
-    def from_table(cls, frames, corners) -> Module:
-        """A module given directly: one end frame per configuration and its corners (docs/algorithm.md §2)."""
+    def from_table(cls, frames: npt.ArrayLike, corners: Sequence[npt.ArrayLike]) -> Module:
+        """A module given directly: one end frame per configuration and its corners (docs/algorithm.md §2).
+
+        Args:
+            frames: (J, d+1, d+1) end frames.
+            corners: J arrays (K_j, d).
+
+        Returns:
+            The module.
+        """
         return cls(frames, corners, kind="table")
 
     @classmethod
-    def vgt(cls, link=1 / 20, ad=(1 / 20, 1.5 / 20), ac=(1 / 20, 1.5 / 20), bc=(1 / 20, 1.5 / 20)):
-        """A planar VGT module [1], [4.1.1]; actuators AD, AC, BC in that order."""
+    def vgt(
+        cls,
+        link: float = 1 / 20,
+        ad: Sequence[float] | float = (1 / 20, 1.5 / 20),
+        ac: Sequence[float] | float = (1 / 20, 1.5 / 20),
+        bc: Sequence[float] | float = (1 / 20, 1.5 / 20),
+    ) -> Module:
+        """A planar VGT module [1], [4.1.1]; actuators AD, AC, BC in that order.
+
+        Args:
+            link: The length of AB and CD.
+            ad: The states of AD.
+            ac: The states of AC.
+            bc: The states of BC.
+
+        Returns:
+            The module.
+        """
         w = _positive_length(link, "link")
         states = (actuator_states(ad, "ad"), actuator_states(ac, "ac"), actuator_states(bc, "bc"))
         radices = [len(s) for s in states]
@@ -240,8 +327,19 @@ class Module:
         return cls(np.array(frames), corners, kind="vgt", actuators=states)
 
     @classmethod
-    def rps(cls, a=1 / 20, b=1 / 20, legs=((1 / 20, 1.5 / 20),) * 3):
-        """A spatial 3-RPS module [4.1.2], Fig. 8; actuators legs 1, 2, 3 in that order."""
+    def rps(
+        cls, a: float = 1 / 20, b: float = 1 / 20, legs: Sequence[Sequence[float] | float] = ((1 / 20, 1.5 / 20),) * 3
+    ) -> Module:
+        """A spatial 3-RPS module [4.1.2], Fig. 8; actuators legs 1, 2, 3 in that order.
+
+        Args:
+            a: The base circumradius.
+            b: The plate circumradius.
+            legs: The states of legs 1, 2 and 3.
+
+        Returns:
+            The module.
+        """
         a = _positive_length(a, "a")
         b = _positive_length(b, "b")
         legs = list(legs)

@@ -7,8 +7,10 @@ B first collision → C escaping → D reconfiguration, until no collision is fo
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InvalidInputError
 from ..options import Options
@@ -53,6 +55,19 @@ def escape(m, config: list, m_col: int, m_pos: int, target, grid, weight: float,
 
     ``E_j = D(end frame, target) + W·COL_j``, COL_j = 1 when module m_col's area
     collides with m_pos in configuration j; the least E wins (tie rule).
+
+    Args:
+        m: The manipulator.
+        config: The full configuration (module m_pos is set to the winner).
+        m_col: The colliding module.
+        m_pos: The posterior module to re-choose.
+        target: The target frame.
+        grid: The obstacle grid.
+        weight: W.
+        L: The length weighting the angle.
+
+    Returns:
+        The winning configuration of m_pos.
     """
     best_j, best_value = None, None
     for j in range(m.modules[m_pos].n_configs):
@@ -68,7 +83,22 @@ def escape(m, config: list, m_col: int, m_pos: int, target, grid, weight: float,
 
 
 def paper_method(m, target, grid, iterations, weight, mean, max_loops, L, rng):
-    """Steps A - D [3.2]; returns (config, status, loops, trace)."""
+    """Steps A - D [3.2]; returns (config, status, loops, trace).
+
+    Args:
+        m: The manipulator.
+        target: The target frame.
+        grid: The obstacle grid, or None.
+        iterations: N_itr.
+        weight: W.
+        mean: The frame estimate of undecided modules.
+        max_loops: The most passes of the loop.
+        L: The length weighting the angle.
+        rng: The generator.
+
+    Returns:
+        (config, status, loops, trace).
+    """
     config = two_by_two(m, target, mean, L, rng)  # A
     trace = [TraceStep("inverse-kinematics", None, None, _snapshot(config))]
     loops = 0
@@ -100,9 +130,9 @@ def paper_method(m, target, grid, iterations, weight, mean, max_loops, L, rng):
 
 
 def solve(
-    m,
-    target,
-    obstacles=None,
+    m: Any,
+    target: npt.ArrayLike,
+    obstacles: Any = None,
     method: str = Options.method,
     iterations: int = Options.iterations,
     weight: float = Options.weight,

@@ -20,6 +20,17 @@ def grow_configuration(m: Manipulator, grid, rng: SplitMix64) -> list[int]:
     ``list(range(J_i))`` is shuffled and tried in that order: the first untried
     configuration whose own area is free (given the chosen prefix) is taken. When none
     is left, step back to module i-1 and go on with its next untried configuration.
+
+    Args:
+        m: The manipulator.
+        grid: The obstacle grid, or None.
+        rng: The generator.
+
+    Returns:
+        The configuration.
+
+    Raises:
+        InfeasibleError: when the obstacles leave no collision-free configuration.
     """
     n = m.n_modules
     chosen: list[Any] = [None] * n
@@ -57,11 +68,23 @@ def grow_configuration(m: Manipulator, grid, rng: SplitMix64) -> list[int]:
     return chosen
 
 
-def real_targets(m, obstacles, count, seed):
+def real_targets(m: Any, obstacles: Any, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """``count`` real targets drawn one after another from one SplitMix64(seed).
 
     Returns ``(frames (count, d+1, d+1), configs (count, N) int64)``; ``obstacles``
     may be None (no obstacles: uniform random configurations, the same draws).
+
+    Args:
+        m: The manipulator.
+        obstacles: The obstacles, or None.
+        count: The number of targets.
+        seed: The seed.
+
+    Returns:
+        (frames, configs).
+
+    Raises:
+        InfeasibleError: when the obstacles leave no collision-free configuration.
     """
     m = as_manipulator(m)
     grid = as_grid(m, obstacles)
