@@ -83,6 +83,8 @@ if sorted([*COLUMNS, *_NOT_KEPT]) != sorted(f.name for f in fields(Solution)):
 # Column cells held coded: a status by its index in _core.STATUSES, a trace as
 # its four arrays (a list made on first read), warnings as a list.
 _DECODE: dict[str, Any] = {"status": _core.STATUSES.__getitem__, "trace": _TraceColumns, "warnings": tuple}
+# What `Batch.__getitem__` reads: (field, Batch attribute, decoder or None) per column.
+_READ = tuple((field, c.attribute, _DECODE.get(field)) for field, c in COLUMNS.items())
 
 
 class Batch:
@@ -191,16 +193,17 @@ class Batch:
             raise IndexError(f"batch index {i} out of range for {k} answers")
         i %= k
         values: dict[str, Any] = {"method": self.method}
-        for field, c in COLUMNS.items():
-            column = getattr(self, c.attribute)
+        for field, attribute, decode in _READ:
+            column = getattr(self, attribute)
             if column is None:
                 continue  # not kept: the field's default (no trace, no tolerance, no warnings)
             cell = column[i]
-            cell = (
-                cell.copy() if isinstance(cell, np.ndarray) else cell.item() if isinstance(cell, np.generic) else cell
-            )
-            values[field] = _DECODE[field](cell) if field in _DECODE else cell
-        values["end_frame"] = self._m.forward(values["config"])
+            if isinstance(cell, np.ndarray):
+                cell = cell.copy()
+            elif isinstance(cell, np.generic):
+                cell = cell.item()
+            values[field] = cell if decode is None else decode(cell)
+        values["end_frame"] = self._m._core.forward(values["config"])  # an int64 row of the core's
         return Solution(**values)
 
     def __iter__(self) -> Iterator[Solution]:
