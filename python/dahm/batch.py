@@ -9,7 +9,7 @@ import concurrent.futures
 import operator
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, NamedTuple, cast
 
@@ -83,6 +83,12 @@ if sorted([*COLUMNS, *_NOT_KEPT]) != sorted(f.name for f in fields(Solution)):
 # Column cells held coded: a status by its index in _core.STATUSES, a trace as
 # its four arrays (a list made on first read), warnings as a list.
 _DECODE: dict[str, Any] = {"status": _core.STATUSES.__getitem__, "trace": _TraceColumns, "warnings": tuple}
+# And how the GA's chunks put a Solution's value in its cell (the inverse of _DECODE), given N.
+_ENCODE: dict[str, Callable[[Any, int], Any]] = {
+    "status": lambda status, n: _core.STATUSES.index(status),
+    "trace": lambda steps, n: _TraceColumns.of(steps, n).columns(),
+    "warnings": lambda sentences, n: list(sentences),
+}
 # What `Batch.__getitem__` reads: (field, Batch attribute, decoder or None) per column.
 _READ = tuple((field, c.attribute, _DECODE.get(field)) for field, c in COLUMNS.items())
 
@@ -431,13 +437,7 @@ class _Answers:
             if column is None:
                 continue
             value = getattr(s, field)
-            if field == "status":
-                value = _core.STATUSES.index(value)
-            elif field == "trace":
-                value = _TraceColumns.of(value, self.n_modules).columns()
-            elif field == "warnings":
-                value = list(value)
-            column[i] = value
+            column[i] = _ENCODE[field](value, self.n_modules) if field in _ENCODE else value
 
     def put(self, first: int, chunk: dict[str, Any]) -> None:
         """Copies a chunk's columns into rows ``first …``; a column the chunk

@@ -29,7 +29,8 @@ class Obstacles:
     `save` / `load` keep it in a .npz file.
 
     Args:
-        shapes: A sequence of `dahm.Shape`s of one dimension, in world coordinates.
+        shapes: A sequence of shapes (`dahm.Box`, `dahm.Ball`, ...) of one dimension,
+            in world coordinates.
         n: Grid divisions per axis (even; docs/algorithm.md §4).
         half_size: h of the case space `[-h, h]^d` around the base; default the
             largest coordinate of the shapes' bounds in the base frame (so that

@@ -19,17 +19,17 @@ with `dahm.solve(..., seed=k)`.
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import sys
 import time
 from pathlib import Path
 
+from . import batch, beyond, exact, gap, paper
 from .common import FULL, QUICK, machine, need
 
 # The modules holding parts, in report order; each has PARTS = {name: (run, report, plot)}:
 # run(cfg) -> results, report(results, cfg) -> markdown, plot(results, path) or None.
-PART_MODULES = ("paper", "beyond", "gap", "exact", "batch")
+PART_MODULES = (paper, beyond, gap, exact, batch)
 
 
 def parts() -> dict:
@@ -39,8 +39,8 @@ def parts() -> dict:
         The parts by name.
     """
     found: dict = {}
-    for name in PART_MODULES:
-        found.update(importlib.import_module(f"{__name__}.{name}").PARTS)
+    for module in PART_MODULES:
+        found.update(module.PARTS)
     return found
 
 
