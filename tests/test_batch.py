@@ -357,15 +357,6 @@ def test_dask_local_cluster_gives_the_local_answers():
 
 
 # ----------------------------------------------------------------- one list of answer fields
-def _keeps_warnings() -> bool:
-    """Whether the core's batch columns report each problem's warnings."""
-    m = dahm.Manipulator.vgt(2)
-    return dahm.solve_batch(m, [m.forward([0, 0])]).warnings is not None
-
-
-CORE_KEEPS_WARNINGS = _keeps_warnings()
-
-
 @functools.cache
 def small_case(method: str):
     """A small manipulator for each method (exhaustive searches all 8^5), in a P-field that leaves room."""
@@ -392,20 +383,7 @@ def test_batch_items_equal_the_single_solves(method):
     assert pickle.loads(pickle.dumps(b))[3] == b[3]
 
 
-@pytest.mark.parametrize(
-    "method",
-    [
-        pytest.param(
-            method,
-            marks=pytest.mark.xfail(
-                method != "ga" and not CORE_KEEPS_WARNINGS,
-                reason="the core's batch Columns does not keep each problem's warnings yet",
-                strict=True,
-            ),
-        )
-        for method in dahm.METHODS
-    ],
-)
+@pytest.mark.parametrize("method", dahm.METHODS)
 def test_batch_items_keep_the_warnings_and_the_projected_target(method):
     m = dahm.Manipulator.vgt(5)
     far = np.eye(3)
@@ -419,6 +397,8 @@ def test_batch_items_keep_the_warnings_and_the_projected_target(method):
     assert np.array_equal(b[1].target, sols[1].target) and not np.array_equal(b[1].target, typed)
     assert [b[0] == sols[0], b[1] == sols[1]] == [True, True]
     assert b[0].warnings == sols[0].warnings
+    assert b.warnings[0] == list(sols[0].warnings)
+    assert method == "ga" or "beyond the manipulator's reach" in b.warnings[0][0]  # the GA is measured in Python
 
 
 def test_the_columns_are_the_fields_of_a_solution():
@@ -434,6 +414,6 @@ def test_the_columns_are_the_fields_of_a_solution():
         for columns, k in ((chunk, 4), (ga, 1)):
             column = columns[c.name]
             if c.dtype is None:
-                assert isinstance(column, list) and len(column) == k or (column is None and field == "warnings")
+                assert isinstance(column, list) and len(column) == k, field
             else:
                 assert column.dtype == c.dtype and column.shape == (k, *cells[c.cell]), field

@@ -119,9 +119,7 @@ class Batch:
         loops: (K,) int64, passes of the loop of each solve.
         evaluations: (K,) uint64, candidates each solve evaluated.
         online_seconds: (K,) float64, each problem's own solve time.
-        warnings: One list of sentences per problem (`Solution.warnings`), or
-            None when the core did not report them (core methods, until the
-            core's batch columns keep its advice).
+        warnings: One list of sentences per problem, its `Solution.warnings`.
         wall_seconds: The whole batch's wall time, in seconds.
     """
 
@@ -140,7 +138,7 @@ class Batch:
     loops: npt.NDArray[np.int64]
     evaluations: npt.NDArray[np.uint64]
     online_seconds: npt.NDArray[np.float64]
-    warnings: list[list[str]] | None
+    warnings: list[list[str]]
     wall_seconds: float
     _traces: list[tuple[npt.NDArray[Any], ...]] | None
 

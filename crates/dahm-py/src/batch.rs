@@ -173,11 +173,10 @@ impl BatchColumns {
         let n = self.c.n_modules;
         self.keep_trace.then(|| self.c.traces.iter().map(|steps| trace_columns(py, steps, n)).collect())
     }
-    /// Each problem's warnings (the core's advice, docs/algorithm.md §15.3);
-    /// None while the core's `Columns` does not keep them.
+    /// Each problem's warnings (the core's advice, docs/algorithm.md §15.3).
     #[getter]
-    fn warnings(&self) -> Option<Vec<Vec<String>>> {
-        None
+    fn warnings(&self) -> Vec<Vec<String>> {
+        self.c.warnings.clone()
     }
 }
 
