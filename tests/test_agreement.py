@@ -325,14 +325,14 @@ def test_evaluate_agrees_with_the_reference(vgt_s):
     m, grid, frames, _ = vgt_s
     rm, rg = ref.Manipulator.vgt(20), ref.ObstacleGrid.s_field()
     batch = np.random.default_rng(3).integers(0, 8, size=(12, 20))
-    d, cells = dahm.evaluate(m, frames[0], batch, grid)
+    d, cells, _ = dahm.evaluate(m, frames[0], batch, grid)
     for row, di, ci in zip(batch, d, cells):
         g = rm.forward(row)
         b = (g[:2, 2] - frames[0][:2, 2]) / rm.l_min
         want = np.hypot(np.linalg.norm(b), 0.1 * ref.rotation_angle(g[:2, :2].T @ frames[0][:2, :2]))
         assert di == pytest.approx(want, abs=1e-12)
         assert ci == rg.collision_cells(rm, row)
-    d0, c0 = dahm.evaluate(m, frames[0], batch)
+    d0, c0, _ = dahm.evaluate(m, frames[0], batch)
     assert np.array_equal(d0, d) and not c0.any()
 
 

@@ -89,8 +89,33 @@ def test_a_file_and_a_pickle_hold_one_state(tmp_path):
         assert build == type(thing)._from_state
         assert sorted(saved) == sorted(state)
         assert all(np.array_equal(saved[k], np.asarray(state[k])) for k in state), type(thing).__name__
-    # Equal modules are stored once in both (equal tables count as one, not only the same object).
-    assert sorted(k for k in m._state() if k.startswith("frames_")) == ["frames_0", "frames_1"]
+    # Equal modules are stored once in both (equal states count as one, not only the same object).
+    assert sorted(k for k in m._state() if k.endswith("_kind")) == ["m0_kind", "m1_kind"]
+    twins = dahm.Manipulator([dahm.Module.vgt(), dahm.Module.vgt()])
+    assert sorted(k for k in twins._state() if k.endswith("_kind")) == ["m0_kind"]
+
+
+def test_modules_travel_as_what_built_them(tmp_path):
+    """A module built from actuators comes back with its actuators (the paper's lengths, its switches'
+    motion); a table module as its tables; a file of the first format (every module a table) still loads."""
+    vgt = dahm.Module.vgt(ad=(0.05, 0.06, 0.075))
+    table = dahm.Module.from_table(vgt.frames[::-1], vgt.corners[::-1])
+    m = dahm.Manipulator([vgt, vgt, table, dahm.Module.vgt()], self_gap=3)
+    for again in (pickle.loads(pickle.dumps(m)), _saved_and_loaded(m, tmp_path / "m.npz")):
+        assert [x.kind for x in again.modules] == ["vgt", "vgt", "table", "vgt"]
+        assert (again.l_min, again.l_max, again.self_gap) == (m.l_min, m.l_max, 3)
+        for x, y in zip(again.modules, m.modules):
+            assert np.array_equal(x.frames, y.frames)
+    old = {"module_index": np.array([0, 0]), "frames_0": vgt.frames}
+    old["corners_0"], old["counts_0"] = np.concatenate(vgt.corners), np.array([len(c) for c in vgt.corners])
+    np.savez_compressed(tmp_path / "v1.npz", format=np.array("dahm.Manipulator"), version=np.array(1), **old)
+    first = dahm.Manipulator.load(tmp_path / "v1.npz")
+    assert [x.kind for x in first.modules] == ["table", "table"] and first.self_gap == 2
+
+
+def _saved_and_loaded(m, path):
+    m.save(path)
+    return dahm.Manipulator.load(path)
 
 
 def test_a_grid_file_of_the_first_format_still_loads(tmp_path):

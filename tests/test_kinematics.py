@@ -254,14 +254,31 @@ def test_forward_and_module_frames_agree(name):
         assert abs(np.linalg.det(R) - 1.0) <= 1e-12
 
 
-@pytest.mark.parametrize("name", ["vgt20", "rps20", "vgt-dissimilar", "vgt-table"])
+@pytest.mark.parametrize("name", ["vgt20", "rps20", "vgt-dissimilar"])
 def test_l_min_l_max_are_the_extreme_configurations(name):
+    # Modules built from actuators: the paper's L_min and L_max (docs/algorithm.md §3.2).
     m = manipulator(name).rust
     d = m.dim
     lo = m.forward(np.zeros(m.n_modules, dtype=np.int64))
     hi = m.forward(np.array(m.module_configs) - 1)
     assert abs(np.linalg.norm(lo[:d, d]) - m.l_min) <= TOL
     assert abs(np.linalg.norm(hi[:d, d]) - m.l_max) <= TOL
+
+
+def test_a_chain_with_a_table_module_is_measured_by_its_module_offsets():
+    # docs/algorithm.md §16.5: the sums of the shortest and longest end offsets, in any row order.
+    pair = manipulator("vgt-table")
+    m, d = pair.rust, pair.rust.dim
+    offsets = [np.linalg.norm(x.frames[:, :d, d], axis=1) for x in m.modules]
+    assert m.l_min == pytest.approx(sum(o.min() for o in offsets), abs=TOL)
+    assert m.l_max == pytest.approx(sum(o.max() for o in offsets), abs=TOL)
+    assert m.reach == pytest.approx(m.l_max, abs=TOL)
+    assert (pair.ref.l_min, pair.ref.l_max) == pytest.approx((m.l_min, m.l_max), abs=TOL)
+    table = m.modules[-1]
+    order = np.random.default_rng(3).permutation(table.n_configs)
+    shuffled = dahm.Module.from_table(table.frames[order], [table.corners[j] for j in order])
+    again = dahm.Manipulator([*m.modules[:-1], shuffled])
+    assert (again.l_min, again.l_max, again.reach) == pytest.approx((m.l_min, m.l_max, m.reach), abs=TOL)
 
 
 def test_n_configs():

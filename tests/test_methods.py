@@ -267,7 +267,7 @@ def test_ga_beats_random_configurations_without_obstacles():
     random = np.random.default_rng(0).integers(0, 8, size=(200, 10))
     for k, target in enumerate(frames):
         sol = dahm.solve(m, target, method="ga", seed=k)
-        d, _ = dahm.evaluate(m, target, random)
+        d = dahm.evaluate(m, target, random).distance
         assert sol.error < np.quantile(d, 0.01)
 
 
@@ -280,12 +280,13 @@ def all_configs(m) -> np.ndarray:
     return np.array(list(itertools.product(*(range(c) for c in m.module_configs))), dtype=np.int64)
 
 
-def brute_force(m, target, grid):
+def brute_force(m, target, grid, itself=True):
     """The first configuration in scan order within 1e-12 of the least D
-    among those without collision (C* = 0, i.e. no first collision), or None."""
+    among those without collision (C* = 0, i.e. no first collision, and, with
+    `itself`, no two modules that meet: exhaustive's default), or None."""
     configs = all_configs(m)
-    d, cells = dahm.evaluate(m, target, configs, grid)
-    d, free = np.asarray(d), np.asarray(cells) == 0
+    d, cells, apart = dahm.evaluate(m, target, configs, grid)
+    d, free = np.asarray(d), (np.asarray(cells) == 0) & (apart | (not itself))
     if not free.any():
         return None
     least = d[free].min()
@@ -355,7 +356,7 @@ def test_infeasible_returns_the_optimum_without_obstacles():
         target = m.forward(np.ones(m.n_modules, dtype=np.int64))
         sol = dahm.solve(m, target, blocked, method="exhaustive")
         assert sol.status == "infeasible" and not sol.collision_free
-        np.testing.assert_array_equal(sol.config, brute_force(m, target, None))
+        np.testing.assert_array_equal(sol.config, brute_force(m, target, None, itself=False))
 
 
 def test_deterministic_and_independent_of_seed():

@@ -425,7 +425,7 @@ def test_multi_module_with_k_n_is_the_exact_obstacle_free_optimum():
     frames, _ = dahm.real_targets(m, None, 5, 3)
     for seed, target in enumerate(frames):
         sol = dahm.solve(m, target, method="multi-module", k=4, seed=seed)
-        d, _ = dahm.evaluate(m, target, configs)
+        d = dahm.evaluate(m, target, configs).distance
         assert sol.error == pytest.approx(d.min(), abs=1e-12)
         assert sol.error < 1e-9  # a real target is reachable exactly
 
@@ -498,11 +498,11 @@ def test_evaluate_takes_obstacles_in_either_place():
     grid = dahm.ObstacleGrid.p_field(2, 32, m.l_max)
     configs = np.array([[0] * 6, [7] * 6, [1, 2, 3, 4, 5, 6]], dtype=np.int64)
     target = m.forward([1, 2, 3, 4, 5, 6])
-    d1, c1 = dahm.evaluate(m, target, configs, grid)
-    d2, c2 = dahm.evaluate(m, target, grid, configs)
+    d1, c1, _ = dahm.evaluate(m, target, configs, grid)
+    d2, c2, _ = dahm.evaluate(m, target, grid, configs)
     assert np.array_equal(d1, d2) and np.array_equal(c1, c2)
     assert c1.max() > 0, "the P-field at n = 32 covers the base: penalties are not all 0"
-    d3, c3 = dahm.evaluate(m, target, None, configs)
+    d3, c3, _ = dahm.evaluate(m, target, None, configs)
     assert np.array_equal(d1, d3) and not c3.any()
 
 

@@ -12,7 +12,7 @@ from importlib.metadata import version as _version
 
 # dahm.plot imports matplotlib (optional) only when it draws, so it is imported here too.
 from . import plot, reference
-from .api import distance, evaluate, real_targets, solve
+from .api import Contact, Evaluation, distance, evaluate, first_collision, real_targets, solve
 from .batch import Batch, solve_batch
 from .errors import DahmError, DahmWarning, GeometryError, InfeasibleError, InvalidInputError
 from .grid import ObstacleGrid
@@ -29,9 +29,11 @@ __all__ = [
     "Ball",
     "Box",
     "Capsule",
+    "Contact",
     "ConvexHull",
     "DahmError",
     "DahmWarning",
+    "Evaluation",
     "GeometryError",
     "InfeasibleError",
     "InvalidInputError",
@@ -46,6 +48,7 @@ __all__ = [
     "Solution",
     "TraceStep",
     "distance",
+    "first_collision",
     "load_scene",
     "plot",
     "evaluate",

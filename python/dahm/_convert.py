@@ -34,6 +34,24 @@ def as_seed(seed: Any) -> int:
     return as_int(seed, "seed", 0, 2**64)
 
 
+def as_bool(value: Any, name: str) -> bool:
+    """A bool (True or False, NumPy's bools too; not 0, 1 or None).
+
+    Args:
+        value: The argument.
+        name: Its name, for the message.
+
+    Returns:
+        The bool.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InvalidInputError(f"{name} must be True or False, got {value!r}")
+
+
 def as_float(value: Any, name: str, lo: float | None = None) -> float:
     if isinstance(value, bool):
         raise InvalidInputError(f"{name} must be a number, got {value!r}")

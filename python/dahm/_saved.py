@@ -22,7 +22,12 @@ import numpy as np
 
 from .errors import DahmError, InvalidInputError
 
-VERSION = 1
+#: The format version written. Version 2 (self-collision, issue 16) keeps a
+#: module built from actuators as its actuators; version 1 files, whose
+#: modules are all tables, still load.
+VERSION = 2
+#: The versions read.
+READABLE = (1, 2)
 _T = TypeVar("_T")
 
 
@@ -89,8 +94,9 @@ def load(path: str | os.PathLike[str], kind: str, build: Callable[[dict[str, Any
     if found != kind:
         raise InvalidInputError(f"{name} holds {found!r}, expected {kind!r}")
     version = data.pop("version", None)
-    if version is None or int(version) != VERSION:
-        raise InvalidInputError(f"{name} has format version {version}, this dahm reads version {VERSION}")
+    if version is None or int(version) not in READABLE:
+        readable = " and ".join(map(str, READABLE))
+        raise InvalidInputError(f"{name} has format version {version}, this dahm reads versions {readable}")
     try:
         return build(data)
     except KeyError as e:

@@ -1,13 +1,15 @@
-"""The functions of the public API: `solve`, `real_targets`, `evaluate` and
-`distance`. Arguments are checked here (types and shapes) and by the Rust
-core (values); the answers are measured by the core, and the GA baseline's
-(python/dahm/ga.py) by `measure`, which mirrors the core."""
+"""The functions of the public API: `solve`, `real_targets`, `evaluate`,
+`first_collision` and `distance`. Arguments are checked here (types and
+shapes) and by the Rust core (values); every answer is measured by the core,
+the GA baseline's (python/dahm/ga.py) too."""
 
 from __future__ import annotations
 
+import dataclasses
 import time
 import warnings
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -19,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
-from .solution import Solution, TraceStep, pose_errors
+from .solution import Solution, TraceStep
 
 
 def solve(
@@ -40,6 +42,7 @@ def solve(
     collision: str = Options.collision,
     budget: int | None = Options.budget,
     restarts: int | None = Options.restarts,
+    self_collision: bool | None = Options.self_collision,
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
@@ -104,6 +107,13 @@ def solve(
             seed and the budget, never on the machine.
         restarts: "refine" only: paper starts, seeds seed + 1000·r (an int at
             least 1; None: the core's ``DEFAULT_RESTARTS``, 8).
+        self_collision: Whether a module that meets another module of the
+            chain collides (docs/algorithm.md §16), in the first collision,
+            escaping, refine's and exhaustive's tests and the GA's penalty:
+            True, False, or None for the method's default (on for the methods
+            beyond the paper, off for "paper" and inverse kinematics). With it
+            on, "ok" also means the answer does not meet itself; with it off,
+            an answer that does gets a warning naming the modules.
 
     Returns:
         The answer. Its status (`dahm.solution.STATUSES`, docs/algorithm.md
@@ -136,6 +146,7 @@ def solve(
         collision=collision,
         budget=budget,
         restarts=restarts,
+        self_collision=self_collision,
     )
     sol = solve_checked(m, target, obstacles, opts)
     for message in sol.warnings:
@@ -163,71 +174,21 @@ def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: An
 
 def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: Options) -> Solution:
     """The GA baseline (docs/algorithm.md §7): each generation evaluated in
-    one core call, the best genes measured by `measure`."""
-    steered = _core.rigid_frame(m.dim, target, "target")
+    one core call, the best genes measured by the core as every method's."""
+    itself = opts.avoids_itself
 
     def cost(configs: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-        d, c = m._core.evaluate(target, view, configs, opts.L)
-        return d, (c if view is not None else np.zeros_like(d))
+        d, c, _ = m._core.evaluate(target, view, configs, opts.L, itself)
+        return d, c
 
     start = time.perf_counter()
     config = ga.run(cost, m.module_configs, opts.weight, np.random.default_rng(opts.seed))
+    # The core measures the answer: the GA's own options (self-collision as the GA avoided it).
+    measured = opts.replace(method="paper", self_collision=itself, trace=False).core()
+    core = m._core.measure(target, view, config, measured, ga.EVALUATIONS, time.perf_counter() - start)
+    sol = Solution.from_core(core, "ga")
     trace = [TraceStep("inverse-kinematics", None, None, config.copy())] if opts.trace else []
-    return measure(m, steered, view, config, opts, loops=0, evaluations=ga.EVALUATIONS, trace=trace, start=start)
-
-
-def measure(
-    m: Manipulator,
-    target: npt.NDArray[np.float64],
-    view: Any,
-    config: npt.NDArray[np.int64],
-    opts: Options,
-    *,
-    loops: int,
-    evaluations: int,
-    trace: list[TraceStep],
-    start: float,
-) -> Solution:
-    """The answer of a configuration found in Python, measured as the core
-    measures its own (crates/dahm-core/src/solve.rs): end frame, D,
-    position and angle errors, the collision verdict, the status ("ok" only
-    when collision-free) and ``reached``.
-
-    Args:
-        m: The manipulator.
-        target: The rigid target steered to (as the core reads it).
-        view: The core obstacles (`core_view`) or None.
-        config: The configuration found.
-        opts: The options (method, L, tol).
-        loops: Passes of the method's loop.
-        evaluations: Candidates the method evaluated.
-        trace: Its steps.
-        start: ``time.perf_counter()`` when the method started.
-
-    Returns:
-        The answer.
-    """
-    end_frame = m._core.forward(config)
-    error = float(m._core.evaluate(target, None, config[None], opts.L)[0][0])
-    collision_free = view is None or m._core.first_collision(view, config) is None
-    position_error, angle_error = pose_errors(end_frame, target)
-    tol = opts.tol
-    return Solution(
-        config=config,
-        end_frame=end_frame,
-        error=error,
-        collision_free=collision_free,
-        status="ok" if collision_free else "collides",
-        loops=loops,
-        online_seconds=time.perf_counter() - start,
-        trace=trace,
-        method=opts.method,
-        position_error=position_error,
-        angle_error=angle_error,
-        reached=None if tol is None else bool(collision_free and position_error <= tol[0] and angle_error <= tol[1]),
-        evaluations=evaluations,
-        target=target,
-    )
+    return dataclasses.replace(sol, trace=trace)
 
 
 def real_targets(
@@ -260,6 +221,18 @@ def real_targets(
     return m._core.real_targets(core_view(obstacles, collision), cv.as_int(count, "count"), cv.as_seed(seed))
 
 
+class Evaluation(NamedTuple):
+    """What `evaluate` measures of a batch of configurations."""
+
+    #: (P,) float64: the normalised distance D of each end frame to the target.
+    distance: npt.NDArray[np.float64]
+    #: (P,) float64: what each configuration's collisions cost (C* on a grid,
+    #: plus one per pair of modules that meet when ``self_collision``).
+    penalty: npt.NDArray[np.float64]
+    #: (P,) bool: whether no two modules of each configuration meet.
+    self_collision_free: npt.NDArray[np.bool_]
+
+
 def evaluate(
     m: Manipulator,
     target: Any,
@@ -268,16 +241,19 @@ def evaluate(
     L: float = Options.L,
     *,
     collision: str = Options.collision,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """The normalised distance D and the obstacles' penalty of a batch of
-    configurations, in one core call.
+    self_collision: bool = False,
+) -> Evaluation:
+    """The normalised distance D, the collision penalty and the
+    self-collision verdict of a batch of configurations, in one core call.
 
     The penalty is C* on a grid (occupied cells covered by the union of the
     module areas), 0 without obstacles; with ``collision="exact"`` the
     occupied grid cells met by colliding bodies, 0 exactly when every body is
-    free. The obstacles may also come third, in `solve`'s order
-    (``evaluate(m, target, obstacles, configs)``): a grid, an Obstacles or
-    None there, and an array fourth, cannot be mistaken for the other order.
+    free; with ``self_collision`` one more for each pair of modules that meet
+    (docs/algorithm.md §16). The obstacles may also come third, in `solve`'s
+    order (``evaluate(m, target, obstacles, configs)``): a grid, an Obstacles
+    or None there, and an array fourth, cannot be mistaken for the other
+    order.
 
     Args:
         m: The manipulator.
@@ -286,9 +262,12 @@ def evaluate(
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
         L: The length weighting the angle in D.
         collision: "grid" or "exact" (needs an Obstacles).
+        self_collision: Whether the penalty counts the pairs of modules that
+            meet (the verdict is reported either way).
 
     Returns:
-        ``(D, penalty)``: two float64 arrays of length P.
+        ``(distance, penalty, self_collision_free)``, an `Evaluation`: arrays
+        of length P.
 
     Raises:
         InvalidInputError: naming the argument, for bad input.
@@ -301,7 +280,60 @@ def evaluate(
     m = as_manipulator(m)
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
-    return m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0))
+    itself = cv.as_bool(self_collision, "self_collision")
+    return Evaluation(
+        *m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0), itself)
+    )
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The first collision of a configuration (`first_collision`).
+
+    Attributes:
+        module: The first module from the base that collides.
+        other: The earlier module it meets, or None when it meets an obstacle
+            (an obstacle is named when it meets both).
+    """
+
+    module: int
+    other: int | None
+
+    @property
+    def obstacle(self) -> bool:
+        """Whether the module meets an obstacle."""
+        return self.other is None
+
+
+def first_collision(
+    m: Manipulator,
+    config: Any,
+    obstacles: Any = None,
+    *,
+    collision: str = Options.collision,
+    self_collision: bool = True,
+) -> Contact | None:
+    """The first module from the base that collides, and what it meets.
+
+    Args:
+        m: The manipulator.
+        config: One configuration index per module.
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
+        collision: "grid" or "exact" (needs an Obstacles).
+        self_collision: Whether a module that meets a module at least
+            ``m.self_gap`` before it collides (docs/algorithm.md §16).
+
+    Returns:
+        The first collision, or None when no module collides.
+
+    Raises:
+        InvalidInputError: naming the argument, for bad input.
+    """
+    m = as_manipulator(m)
+    rows = cv.as_config(config, "config", m.n_modules)
+    itself = cv.as_bool(self_collision, "self_collision")
+    contact = m._core.first_contact(core_view(obstacles, collision), rows, itself)
+    return None if contact is None else Contact(*contact)
 
 
 def distance(g1: Any, g2: Any, L: float = Options.L) -> float:

@@ -76,6 +76,7 @@ COLUMNS: dict[str, _Column] = {
     "evaluations": _Column("evaluations", np.uint64),
     "target": _Column("targets", np.float64, "frame"),
     "warnings": _Column("warnings"),
+    "self_collision_free": _Column("self_collision_free", np.bool_),
 }
 _NOT_KEPT = ("end_frame", "method")
 if sorted([*COLUMNS, *_NOT_KEPT]) != sorted(f.name for f in fields(Solution)):
@@ -113,6 +114,7 @@ class Batch:
         position_errors: (K,) float64, in length units.
         angle_errors: (K,) float64, in radians.
         collision_free: (K,) bool.
+        self_collision_free: (K,) bool, whether no two modules of each answer meet.
         reached: (K,) bool, or None without a ``tol``.
         status_codes: (K,) uint8, indices into ``dahm._core.STATUSES``
             (`statuses` has the names).
@@ -133,6 +135,7 @@ class Batch:
     position_errors: npt.NDArray[np.float64]
     angle_errors: npt.NDArray[np.float64]
     collision_free: npt.NDArray[np.bool_]
+    self_collision_free: npt.NDArray[np.bool_]
     reached: npt.NDArray[np.bool_] | None
     status_codes: npt.NDArray[np.uint8]
     loops: npt.NDArray[np.int64]
@@ -386,7 +389,7 @@ def _check_obstacles(m: Manipulator, frames: npt.NDArray[np.float64], obstacles:
     view = core_view(obstacles, opts.collision)
     if opts.method == "ga":
         if len(frames):
-            m._core.evaluate(frames[0], view, np.zeros((0, m.n_modules), dtype=np.int64), opts.L)
+            m._core.evaluate(frames[0], view, np.zeros((0, m.n_modules), dtype=np.int64), opts.L, opts.avoids_itself)
         return
     empty = np.zeros((0, m.dim + 1, m.dim + 1))
     _core.solve_batch(m._core, empty, view, opts.core(), np.zeros(0, dtype=np.uint64), 1, 0)

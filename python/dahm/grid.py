@@ -259,14 +259,20 @@ class ObstacleGrid:
         """h of the case space `[-h, h]^d`."""
         return self._core.half_size
 
-    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
-        """The first module from the base whose area covers an occupied cell.
+    def first_collision(
+        self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid", *, self_collision: bool = False
+    ) -> int | None:
+        """The first module from the base whose area covers an occupied cell
+        (with ``self_collision``, or that meets an earlier module;
+        `dahm.first_collision` also says which).
 
         Args:
             m: The manipulator.
             config: One configuration index per module.
             collision: "grid" only; exact collision needs the shapes
                 (`dahm.Obstacles.first_collision`).
+            self_collision: Whether a module that meets a module at least
+                ``m.self_gap`` before it collides (docs/algorithm.md §16).
 
         Returns:
             The module's 0-based index, or None when no module collides.
@@ -279,7 +285,9 @@ class ObstacleGrid:
             raise InvalidInputError(
                 f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'"
             )
-        return m._core.first_collision(self._core, cv.as_config(config, "config", m.n_modules))
+        config = cv.as_config(config, "config", m.n_modules)
+        contact = m._core.first_contact(self._core, config, cv.as_bool(self_collision, "self_collision"))
+        return None if contact is None else contact[0]
 
     def collision_cells(self, m: Manipulator, config: npt.ArrayLike) -> int:
         """C*: occupied cells covered by the union of all module areas [2.3].
@@ -295,7 +303,7 @@ class ObstacleGrid:
             InvalidInputError: for a bad configuration.
         """
         m = as_manipulator(m)
-        return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules)))
+        return int(m._core.penalty(self._core, cv.as_config(config, "config", m.n_modules), False))
 
     def _state(self) -> dict[str, Any]:
         """The grid as an array and numbers (what pickles and .npz files

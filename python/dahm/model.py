@@ -193,12 +193,26 @@ class Module:
         """(d+1, d+1): the mean frame g_mean of [3.1 (2)]."""
         return self._core.mean_frame
 
+    @property
+    def kind(self) -> str:
+        """How the module was built: "vgt", "rps" (from actuators, which also
+        move it through its switches, docs/algorithm.md §17) or "table"."""
+        return self._core.build[0]
+
     def _state(self) -> dict[str, np.ndarray]:
-        """The module as arrays: its end frames, its corner points end to end
-        and the number of corners of each configuration. `_from_state`
-        rebuilds the same tables (centres, radii, mean frame) from them."""
+        """The module as arrays. A module built from actuators is its kind,
+        its lengths and its actuators' states (``states_0`` … ``states_2``),
+        from which `_from_state` assembles it again (the same tables, bit for
+        bit, and the actuators that move it); a table module is its end
+        frames, its corner points end to end and the number of corners of
+        each configuration."""
+        kind, lengths, states = self._core.build
+        if kind != "table":
+            arrays = {f"states_{i}": np.array(s) for i, s in enumerate(states)}
+            return {"kind": np.array(kind), "lengths": np.array(lengths), **arrays}
         corners = self.corners
         return {
+            "kind": np.array(kind),
             "frames": self.frames,
             "corners": np.concatenate(corners),
             "counts": np.array([len(c) for c in corners], dtype=np.int64),
@@ -206,16 +220,24 @@ class Module:
 
     @classmethod
     def _from_state(cls, state: dict[str, np.ndarray]) -> Module:
-        """The module of a `_state`."""
+        """The module of a `_state` (a state without a kind is a table, as
+        files of format version 1 hold every module)."""
+        kind = str(state.get("kind", "table"))
+        if kind == "vgt":
+            (link,) = state["lengths"]
+            return cls.vgt(float(link), *(state[f"states_{i}"].tolist() for i in range(3)))
+        if kind == "rps":
+            a, b = state["lengths"]
+            return cls.rps(float(a), float(b), [state[f"states_{i}"].tolist() for i in range(3)])
         corners = np.split(np.asarray(state["corners"]), np.cumsum(state["counts"])[:-1])
         return cls.from_table(state["frames"], corners)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
-        """Pickles as `_state`: the tables, not a recipe that could drift."""
+        """Pickles as `_state`."""
         return type(self)._from_state, (self._state(),)
 
     def __repr__(self) -> str:
-        return f"Module(dim={self.dim}, n_configs={self.n_configs})"
+        return f"Module(kind={self.kind!r}, dim={self.dim}, n_configs={self.n_configs})"
 
 
 class Manipulator:
@@ -227,9 +249,14 @@ class Manipulator:
 
     Args:
         modules: The modules, base first, all of one dimension (at least one).
+        self_gap: Pairs of modules at least this far apart are tested for
+            self-collision (docs/algorithm.md §16): 2, the default, tests
+            every pair of modules that are not neighbours; a larger gap suits
+            modules whose neighbours-but-one cannot meet.
 
     Raises:
-        InvalidInputError: for no modules, or something that is not a `Module`.
+        InvalidInputError: for no modules, something that is not a `Module`,
+            or a gap below 2.
 
     Attributes:
         dim: 2 or 3.
@@ -237,13 +264,18 @@ class Manipulator:
         modules: The modules, base first.
         module_configs: The number of configurations of each module.
         n_configs: The number of configurations of the chain (exact).
-        l_min: L_min, the length that normalises D (docs/algorithm.md §3.2).
+        l_min: L_min, the length that normalises D (docs/algorithm.md §3.2,
+            §16.5).
         l_max: L_max, the chain's longest reach by the same rule.
+        reach: The reach bound: how far the end origin can be from the base,
+            at most (§16.5); size a grid's case space from it.
+        self_gap: The least distance between two modules tested for
+            self-collision.
     """
 
     __slots__ = ("_core", "_modules")
 
-    def __init__(self, modules: Sequence[Module]) -> None:
+    def __init__(self, modules: Sequence[Module], self_gap: int = 2) -> None:
         modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
             raise InvalidInputError("a manipulator needs at least one module")
@@ -251,35 +283,37 @@ class Manipulator:
             if not isinstance(mod, Module):
                 raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
         self._modules = modules
-        self._core = _core.Manipulator([mod._core for mod in modules])
+        self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap", 2))
 
     @classmethod
-    def vgt(cls, n_modules: int = 20, **vgt_kw: Any) -> Manipulator:
+    def vgt(cls, n_modules: int = 20, *, self_gap: int = 2, **vgt_kw: Any) -> Manipulator:
         """The paper's 2D case study: `n_modules` equal VGT modules.
 
         Args:
             n_modules: N >= 1.
+            self_gap: As for `Manipulator`.
             **vgt_kw: The arguments of `Module.vgt` (default the paper's module).
 
         Returns:
             The manipulator.
         """
         n = cv.as_int(n_modules, "n_modules", 1)
-        return cls([Module.vgt(**vgt_kw)] * n)
+        return cls([Module.vgt(**vgt_kw)] * n, self_gap)
 
     @classmethod
-    def rps(cls, n_modules: int = 20, **rps_kw: Any) -> Manipulator:
+    def rps(cls, n_modules: int = 20, *, self_gap: int = 2, **rps_kw: Any) -> Manipulator:
         """The paper's 3D case study: `n_modules` equal 3-RPS modules.
 
         Args:
             n_modules: N >= 1.
+            self_gap: As for `Manipulator`.
             **rps_kw: The arguments of `Module.rps` (default the paper's module).
 
         Returns:
             The manipulator.
         """
         n = cv.as_int(n_modules, "n_modules", 1)
-        return cls([Module.rps(**rps_kw)] * n)
+        return cls([Module.rps(**rps_kw)] * n, self_gap)
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the modules' offline tables to a .npz file (versioned).
@@ -348,6 +382,18 @@ class Manipulator:
         """L_max, the chain's longest reach by the rule of L_min (docs/algorithm.md §3.2)."""
         return self._core.l_max
 
+    @property
+    def reach(self) -> float:
+        """The reach bound (docs/algorithm.md §16.5): the sum of the modules'
+        longest end offsets, how far the end origin can be from the base at
+        most; exact for the paper's modules. Size a case space from it."""
+        return self._core.reach
+
+    @property
+    def self_gap(self) -> int:
+        """The least distance between two modules tested for self-collision."""
+        return self._core.self_gap
+
     def forward(self, config: npt.ArrayLike) -> npt.NDArray[np.float64]:
         """The end frame `g(1) ∘ … ∘ g(N)` of a configuration.
 
@@ -377,31 +423,49 @@ class Manipulator:
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
     def _state(self) -> dict[str, np.ndarray]:
-        """The manipulator as arrays: each distinct module's state once
-        (equal tables count as one), its keys suffixed ``_k``, and
-        ``module_index``, the distinct module at each position."""
-        distinct: list[Module] = []
+        """The manipulator as arrays: each distinct module's state once (equal
+        states count as one, found by their bytes, so the cost is linear in
+        the modules), its keys prefixed ``m{k}_``; ``module_index``, the
+        distinct module at each position; and ``self_gap``."""
+        states: list[dict[str, np.ndarray]] = []
+        seen: dict[int, int] = {}
+        by_bytes: dict[tuple[tuple[str, str, bytes], ...], int] = {}
         index: list[int] = []
         for mod in self._modules:
-            j = next((j for j, d in enumerate(distinct) if _same_table(d, mod)), len(distinct))
-            if j == len(distinct):
-                distinct.append(mod)
-            index.append(j)
-        state = {"module_index": np.array(index, dtype=np.int64)}
-        for k, mod in enumerate(distinct):
-            state.update({f"{name}_{k}": value for name, value in mod._state().items()})
+            k = seen.get(id(mod))
+            if k is None:
+                s = mod._state()
+                key = tuple((name, str(a.dtype), a.tobytes()) for name, a in s.items())
+                k = by_bytes.setdefault(key, len(states))
+                if k == len(states):
+                    states.append(s)
+                seen[id(mod)] = k
+            index.append(k)
+        state = {"module_index": np.array(index, dtype=np.int64), "self_gap": np.array(self.self_gap)}
+        for k, s in enumerate(states):
+            state.update({f"m{k}_{name}": value for name, value in s.items()})
         return state
 
     @classmethod
     def _from_state(cls, state: dict[str, np.ndarray]) -> Manipulator:
         """The manipulator of a `_state` (positions holding one distinct
-        module share one `Module`)."""
+        module share one `Module`); a version-1 state (keys suffixed ``_k``,
+        every module a table, the default gap) too."""
         index = np.asarray(state["module_index"])
-        distinct = [
-            Module._from_state({name: state[f"{name}_{k}"] for name in ("frames", "corners", "counts")})
-            for k in range(int(index.max(initial=-1)) + 1)
-        ]
-        return cls([distinct[i] for i in index])
+        count = int(index.max(initial=-1)) + 1
+        if "m0_kind" in state or count == 0:
+            grouped: list[dict[str, np.ndarray]] = [{} for _ in range(count)]
+            for key, value in state.items():
+                if key.startswith("m") and "_" in key:
+                    k, name = key[1:].split("_", 1)
+                    if k.isdigit() and int(k) < count:
+                        grouped[int(k)][name] = value
+        else:
+            grouped = [{name: state[f"{name}_{k}"] for name in ("frames", "corners", "counts")} for k in range(count)]
+        if index.size and index.min() < 0:
+            raise InvalidInputError(f"module_index holds a negative index {int(index.min())}")
+        distinct = [Module._from_state(g) for g in grouped]
+        return cls([distinct[i] for i in index], int(state.get("self_gap", 2)))
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
         """Pickles as `_state`: 20 equal modules pickle as one."""
@@ -430,15 +494,8 @@ def as_manipulator(m: object) -> Manipulator:
     return m
 
 
-# Pickling and .npz files (docs/algorithm.md §14): objects travel as their
-# tables, not as a rebuild recipe that could drift, and come back to
-# identical answers.
+# Pickling and .npz files (docs/algorithm.md §14): a table module travels as
+# its tables, a module built from actuators as its actuators (assembled again
+# by the same code, so the same tables bit for bit, and the motion of its
+# switches kept); both come back to identical answers.
 _KIND = "dahm.Manipulator"
-
-
-def _same_table(a: Module, b: Module) -> bool:
-    return a is b or (
-        np.array_equal(a.frames, b.frames)
-        and len(a.corners) == len(b.corners)
-        and all(np.array_equal(x, y) for x, y in zip(a.corners, b.corners))
-    )

@@ -116,14 +116,20 @@ class Obstacles:
         """The core obstacles for one collision mode."""
         return self._core.within(as_collision(collision))
 
-    def first_collision(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> int | None:
-        """The first module from the base that collides.
+    def first_collision(
+        self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid", *, self_collision: bool = False
+    ) -> int | None:
+        """The first module from the base that collides (with
+        ``self_collision``, or that meets an earlier module;
+        `dahm.first_collision` also says which).
 
         Args:
             m: The manipulator.
             config: One configuration index per module.
             collision: "grid" (its module area covers an occupied cell of
                 `grid`) or "exact" (its body meets a shape).
+            self_collision: Whether a module that meets a module at least
+                ``m.self_gap`` before it collides (docs/algorithm.md §16).
 
         Returns:
             The module's 0-based index, or None when no module collides.
@@ -132,9 +138,13 @@ class Obstacles:
             InvalidInputError: for a bad configuration or collision mode.
         """
         m = as_manipulator(m)
-        return m._core.first_collision(self._view(collision), cv.as_config(config, "config", m.n_modules))
+        config = cv.as_config(config, "config", m.n_modules)
+        contact = m._core.first_contact(self._view(collision), config, cv.as_bool(self_collision, "self_collision"))
+        return None if contact is None else contact[0]
 
-    def penalty(self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid") -> float:
+    def penalty(
+        self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid", *, self_collision: bool = False
+    ) -> float:
         """What escaping and the GA minimise (docs/algorithm.md §13).
 
         Args:
@@ -143,6 +153,7 @@ class Obstacles:
             collision: "grid": C*, the occupied cells the module areas cover;
                 "exact": the occupied grid cells met by colliding bodies (0
                 exactly when no body meets a shape).
+            self_collision: Whether each pair of modules that meet adds one.
 
         Returns:
             The penalty.
@@ -151,7 +162,9 @@ class Obstacles:
             InvalidInputError: for a bad configuration or collision mode.
         """
         m = as_manipulator(m)
-        return float(m._core.penalty(self._view(collision), cv.as_config(config, "config", m.n_modules)))
+        config = cv.as_config(config, "config", m.n_modules)
+        itself = cv.as_bool(self_collision, "self_collision")
+        return float(m._core.penalty(self._view(collision), config, itself))
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the shapes, base and grid size to a .npz file (versioned):

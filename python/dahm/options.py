@@ -1,4 +1,4 @@
-"""The options of a solve: `Options`, one frozen object holding the 13
+"""The options of a solve: `Options`, one frozen object holding the 14
 keywords of `dahm.solve`, checked when it is made. Their defaults are read
 once from the Rust core (its `Options::default()`), so Python and Rust
 cannot disagree about them; `dahm.solve`, `dahm.solve_batch`, scene files
@@ -23,7 +23,10 @@ METHODS: tuple[str, ...] = (*_core.METHODS, "ga")
 MEANS: tuple[str, ...] = tuple(_core.MEANS)
 #: The collision modes (docs/algorithm.md §13): "grid", the paper's module-area
 #: test on the grid, and "exact", a module's body against the shapes.
-COLLISIONS: tuple[str, ...] = ("grid", "exact")
+COLLISIONS: tuple[str, ...] = tuple(_core.COLLISIONS)
+#: The methods that avoid the chain's collision with itself unless told not to
+#: (docs/algorithm.md §16.3): those beyond the paper, the GA included.
+SELF_COLLISION_METHODS: tuple[str, ...] = (*_core.SELF_COLLISION_METHODS, "ga")
 
 # The core's defaults, read once. The core calls L `l`; the collision mode is
 # not a core option (it goes with the obstacles), and "grid" is the paper's.
@@ -72,6 +75,12 @@ class Options:
             or None for the core's ``DEFAULT_BUDGET``. Default `None`.
         restarts: "refine" only: the paper starts it runs (an int >= 1), or
             None for the core's ``DEFAULT_RESTARTS``. Default `None`.
+        self_collision: Whether a module that meets another module of the
+            chain (at least the manipulator's ``self_gap`` apart) collides
+            (docs/algorithm.md §16): True or False, or None for the method's
+            default — on for the methods beyond the paper
+            (`SELF_COLLISION_METHODS`), off for "paper" and the inverse
+            kinematics methods, which thereby stay the paper's. Default `None`.
     """
 
     method: str = _CORE["method"]
@@ -87,6 +96,7 @@ class Options:
     collision: str = "grid"  # the paper's test; not a core option (the mode goes with the obstacles)
     budget: int | None = _CORE["budget"]
     restarts: int | None = _CORE["restarts"]
+    self_collision: bool | None = _CORE["self_collision"]
 
     def __post_init__(self) -> None:
         """Checks every option and keeps it in its normal form (ints as int,
@@ -103,6 +113,8 @@ class Options:
             raise InvalidInputError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
         if not isinstance(self.trace, bool):
             raise InvalidInputError(f"trace must be True or False, got {self.trace!r}")
+        if self.self_collision is not None and not isinstance(self.self_collision, bool):
+            raise InvalidInputError(f"self_collision must be True, False or None, got {self.self_collision!r}")
         checked = dict(
             iterations=cv.as_int(self.iterations, "iterations"),
             weight=cv.as_float(self.weight, "weight", 0.0),
@@ -156,7 +168,16 @@ class Options:
             tol=self.tol,
             budget=self.budget,
             restarts=self.restarts,
+            self_collision=self.self_collision,
         )
+
+    @property
+    def avoids_itself(self) -> bool:
+        """Whether the solve avoids the chain's collision with itself (the
+        option, or the method's default)."""
+        if self.self_collision is not None:
+            return self.self_collision
+        return self.method in SELF_COLLISION_METHODS
 
 
 #: The option names, in the order of `dahm.solve`'s signature.

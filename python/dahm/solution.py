@@ -201,10 +201,11 @@ class Solution:
         end_frame: Its end frame, (d+1, d+1), in the manipulator's length units.
         error: The normalised distance D from the end frame to the target
             (lengths divided by L_min).
-        collision_free: Whether no module collides; an answer that is not is
-            "unacceptable" [2.4].
+        collision_free: Whether no module collides with the obstacles; an
+            answer that is not is "unacceptable" [2.4].
         status: One of ``STATUSES`` (docs/algorithm.md §6.9); "ok" only for a
-            collision-free answer.
+            collision-free answer (and, when the solve avoided it, one that
+            does not meet itself).
         loops: The passes of the loop (first-collision checks).
         online_seconds: The time of the solve, in seconds.
         trace: The steps, `TraceStep` objects (empty with ``trace=False``); a
@@ -221,7 +222,10 @@ class Solution:
             projection onto the nearest rigid transform when it was only
             near-rigid (docs/algorithm.md §1.1).
         warnings: What is suspicious about the problem, one sentence each (also
-            issued as `dahm.DahmWarning` by `dahm.solve`).
+            issued as `dahm.DahmWarning` by `dahm.solve`); an answer that meets
+            itself while ``self_collision`` was off says which modules meet.
+        self_collision_free: Whether no two modules of the answer meet
+            (docs/algorithm.md §16), reported whatever the option.
     """
 
     config: npt.NDArray[np.int64]
@@ -239,6 +243,7 @@ class Solution:
     evaluations: int = 0
     target: np.ndarray | None = None
     warnings: tuple[str, ...] = ()
+    self_collision_free: bool = True
 
     @classmethod
     def from_core(cls, s: _core.Solution, method: str) -> Solution:
@@ -268,6 +273,7 @@ class Solution:
             evaluations=s.evaluations,
             target=s.target,
             warnings=tuple(s.warnings),
+            self_collision_free=s.self_collision_free,
         )
 
     def _fields(self) -> dict[str, Any]:

@@ -7,10 +7,10 @@ use crate::error::{invalid, Result};
 use crate::frame::{Frame, Vector};
 use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
-use crate::module::Module;
-use crate::obstacle::Obstacles;
+use crate::module::{Build, Module};
+use crate::obstacle::{Avoid, Contact, Obstacles};
 use crate::problem::{Options, Solution};
-use crate::solve::solve;
+use crate::solve::{answer, solve};
 use crate::targets;
 
 /// A module of either dimension, shared (modules are immutable).
@@ -184,6 +184,11 @@ impl AnyModule {
     pub fn radii(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.radii().to_vec())
     }
+    /// How the module was built (its actuators, or a table).
+    pub fn build(&self) -> Build {
+        each_dim!(self, AnyModule, |m| m.build().clone())
+    }
+
     /// The module's mean frame, a flat matrix.
     pub fn mean_frame(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.mean_frame().to_homogeneous())
@@ -253,6 +258,21 @@ impl AnyManipulator {
     pub fn l_max(&self) -> f64 {
         each_dim!(self, AnyManipulator, |m| m.l_max())
     }
+    /// The reach bound ([`Manipulator::reach`]).
+    pub fn reach(&self) -> f64 {
+        each_dim!(self, AnyManipulator, |m| m.reach())
+    }
+    /// The least distance between two modules tested for self-collision.
+    pub fn self_gap(&self) -> usize {
+        each_dim!(self, AnyManipulator, |m| m.self_gap())
+    }
+    /// The same chain with another self-collision gap ([`Manipulator::with_self_gap`]).
+    pub fn with_self_gap(&self, gap: usize) -> Result<Self> {
+        Ok(match self {
+            AnyManipulator::D2(m) => AnyManipulator::D2(m.clone().with_self_gap(gap)?),
+            AnyManipulator::D3(m) => AnyManipulator::D3(m.clone().with_self_gap(gap)?),
+        })
+    }
     /// The modules, base first.
     pub fn modules(&self) -> Vec<AnyModule> {
         match self {
@@ -295,16 +315,19 @@ impl AnyManipulator {
     }
 
     /// For a batch of configurations (flat, one row of `n_modules` each): the
-    /// normalised distance of each end frame to `target`, and the obstacles'
-    /// penalty (C* for a grid; 0 without obstacles). The GA evaluates a
-    /// population in one call.
+    /// normalised distance of each end frame to `target`, what it must avoid
+    /// costs (the obstacles' penalty, C* for a grid, plus with `itself` one
+    /// per pair of modules that meet; 0 without anything to avoid), and
+    /// whether no two of its modules meet. The GA evaluates a population in
+    /// one call.
     pub fn evaluate(
         &self,
         target: &[f64],
         obstacles: Option<AnyObstacles<'_>>,
         configs: &[i64],
         l: f64,
-    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        itself: bool,
+    ) -> Result<Evaluation> {
         if !(l.is_finite() && l >= 0.0) {
             return Err(invalid!("L must be a finite number >= 0, got {l}"));
         }
@@ -315,35 +338,74 @@ impl AnyManipulator {
         with_obstacles!(self, obstacles, |m, o| {
             let target = Frame::from_homogeneous(target, "target")?;
             let metric = m.metric(l);
-            let mut distances = Vec::with_capacity(configs.len() / n);
-            let mut cells = Vec::with_capacity(configs.len() / n);
+            let avoid = Avoid::new(o, itself);
+            let rows = configs.len() / n;
+            let mut out = Evaluation {
+                distances: Vec::with_capacity(rows),
+                penalties: Vec::with_capacity(rows),
+                self_collision_free: Vec::with_capacity(rows),
+            };
             for row in configs.chunks_exact(n) {
                 crate::interrupt::check()?;
                 let config = config_of(m, row)?;
-                distances.push(metric.distance(&m.forward(&config), &target));
-                cells.push(o.map_or(0.0, |o| o.penalty(m, &config)));
+                out.distances.push(metric.distance(&m.forward(&config), &target));
+                let meeting = m.self_collisions(&config).len();
+                let obstacles = avoid.obstacles.map_or(0.0, |o| o.penalty(m, &config));
+                out.penalties.push(obstacles + if itself { meeting as f64 } else { 0.0 });
+                out.self_collision_free.push(meeting == 0);
             }
-            Ok((distances, cells))
+            Ok(out)
         })
     }
 
-    /// The first colliding module of a configuration (checked), if any.
-    pub fn first_collision(&self, obstacles: AnyObstacles<'_>, config: &[i64]) -> Result<Option<usize>> {
-        match (self, obstacles) {
-            (AnyManipulator::D2(m), AnyObstacles::D2(o)) => Ok(o.first_collision(m, &config_of(m, config)?)),
-            (AnyManipulator::D3(m), AnyObstacles::D3(o)) => Ok(o.first_collision(m, &config_of(m, config)?)),
-            (m, o) => Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim())),
-        }
+    /// The first collision of a configuration (checked), if any: the first
+    /// module that meets the obstacles or, with `itself`, an earlier module.
+    pub fn first_contact(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        config: &[i64],
+        itself: bool,
+    ) -> Result<Option<Contact>> {
+        with_obstacles!(self, obstacles, |m, o| Ok(Avoid::new(o, itself).first_contact(m, &config_of(m, config)?)))
     }
 
-    /// The obstacles' penalty of a configuration (C* for a grid).
-    pub fn penalty(&self, obstacles: AnyObstacles<'_>, config: &[i64]) -> Result<f64> {
-        match (self, obstacles) {
-            (AnyManipulator::D2(m), AnyObstacles::D2(o)) => Ok(o.penalty(m, &config_of(m, config)?)),
-            (AnyManipulator::D3(m), AnyObstacles::D3(o)) => Ok(o.penalty(m, &config_of(m, config)?)),
-            (m, o) => Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim())),
-        }
+    /// The pairs `(k, i)` of modules of a configuration (checked) that meet
+    /// (docs/algorithm.md §16), in ascending order of `(i, k)`.
+    pub fn self_collisions(&self, config: &[i64]) -> Result<Vec<(usize, usize)>> {
+        each_dim!(self, AnyManipulator, |m| Ok(m.self_collisions(&config_of(m, config)?)))
     }
+
+    /// The obstacles' penalty of a configuration (C* for a grid), plus with
+    /// `itself` one per pair of modules that meet.
+    pub fn penalty(&self, obstacles: Option<AnyObstacles<'_>>, config: &[i64], itself: bool) -> Result<f64> {
+        with_obstacles!(self, obstacles, |m, o| Ok(Avoid::new(o, itself).penalty(m, &config_of(m, config)?)))
+    }
+
+    /// The answer `config` (checked) gives to the problem of `target`, as
+    /// [`crate::solve()`] measures its method's: for a method that runs
+    /// outside the core (the GA), with its own loops and evaluations.
+    pub fn measure(
+        &self,
+        target: &[f64],
+        obstacles: Option<AnyObstacles<'_>>,
+        config: &[i64],
+        opts: &Options,
+        evaluations: u64,
+        seconds: f64,
+    ) -> Result<AnySolution> {
+        with_obstacles!(self, obstacles, |m, o| measure_d(m, o, target, config, opts, (evaluations, seconds)))
+    }
+}
+
+/// What [`AnyManipulator::evaluate`] measures of a batch of configurations.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// The normalised distance of each end frame to the target.
+    pub distances: Vec<f64>,
+    /// What each configuration's collisions cost.
+    pub penalties: Vec<f64>,
+    /// Whether no two modules of each configuration meet.
+    pub self_collision_free: Vec<bool>,
 }
 
 impl AnyGrid {
@@ -419,6 +481,21 @@ pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
         2 => d::<2>(g1, g2, l),
         _ => d::<3>(g1, g2, l),
     }
+}
+
+/// [`AnyManipulator::measure`] in dimension D: `spent` is the method's
+/// evaluations and seconds.
+fn measure_d<const D: usize>(
+    m: &Manipulator<D>,
+    obstacles: Option<&dyn Obstacles<D>>,
+    target: &[f64],
+    config: &[i64],
+    opts: &Options,
+    spent: (u64, f64),
+) -> Result<AnySolution> {
+    let target = Frame::<D>::from_homogeneous(target, "target")?;
+    let config = config_of(m, config)?;
+    Ok(answer(m, &target, obstacles, opts, config, spent)?.map_frames(|g| g.to_homogeneous()))
 }
 
 impl AnyManipulator {

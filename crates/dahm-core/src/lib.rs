@@ -50,12 +50,12 @@ pub use frame::{polar, rotation_angle, Frame, Metric};
 pub use grid::{ObstacleGrid, Quad, MAX_CELLS};
 pub use least::TIE;
 pub use manipulator::{Manipulator, MeanMode, DEFAULT_SELF_GAP};
-pub use module::Module;
+pub use module::{Build, Module};
 pub use obstacle::{Avoid, Contact, Met, Obstacles};
 pub use problem::{Method, Options, Solution, Status, Step, StepKind};
 pub use refine::{DEFAULT_BUDGET, DEFAULT_RESTARTS, RESTART_STRIDE};
 pub use rng::SplitMix64;
-pub use solve::solve;
+pub use solve::{answer, solve};
 pub use targets::{real_targets, GROWTH_BUDGET};
 pub use workspace::{workspace, Workspace, WorkspaceOptions, DEFAULT_SAMPLES, MAX_ENUMERATED, MAX_MAP_CELLS};
 

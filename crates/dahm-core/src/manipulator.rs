@@ -18,13 +18,23 @@ pub enum MeanMode {
 }
 
 impl MeanMode {
+    /// Every mode, the default first.
+    pub const ALL: [MeanMode; 2] = [MeanMode::ModuleMeans, MeanMode::WorkspaceMean];
+
+    /// The name `dahm.solve(mean=...)` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            MeanMode::ModuleMeans => "module-means",
+            MeanMode::WorkspaceMean => "workspace-mean",
+        }
+    }
+
     /// The mode of a name: "module-means" or "workspace-mean".
     pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "module-means" => Ok(MeanMode::ModuleMeans),
-            "workspace-mean" => Ok(MeanMode::WorkspaceMean),
-            _ => Err(invalid!("unknown mean {name:?}: expected \"module-means\" or \"workspace-mean\"")),
-        }
+        MeanMode::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| invalid!("unknown mean {name:?}: expected \"module-means\" or \"workspace-mean\""))
     }
 }
 

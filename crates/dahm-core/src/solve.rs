@@ -33,7 +33,25 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Refine => refine(m, target, &avoid, opts)?,
         Method::Exhaustive => exhaustive(m, target, &avoid, m.metric(opts.l))?,
     };
-    Ok(measure(m, target, &avoid, opts, outcome, start))
+    Ok(measure(m, target, &avoid, opts, outcome, start.elapsed().as_secs_f64()))
+}
+
+/// The answer `config` gives, measured as [`solve`] measures a method's
+/// (its status `ok` unless it collides): for a method that runs outside
+/// the core (the GA), with the evaluations and seconds it spent.
+pub fn answer<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+    config: Vec<usize>,
+    (evaluations, seconds): (u64, f64),
+) -> Result<Solution<Frame<D>>> {
+    opts.check(m.n_modules())?;
+    m.check_config(&config)?;
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
+    let outcome = Outcome { config, status: Status::Ok, loops: 0, evaluations, trace: Default::default() };
+    Ok(measure(m, target, &avoid, opts, outcome, seconds))
 }
 
 /// The most pairs of meeting modules a warning names.
@@ -46,7 +64,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
     avoid: &Avoid<'_, D, O>,
     opts: &Options,
     outcome: Outcome,
-    start: Instant,
+    seconds: f64,
 ) -> Solution<Frame<D>> {
     let config = outcome.config;
     let end_frame = m.forward(&config);
@@ -83,7 +101,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         status,
         loops: outcome.loops,
         evaluations: outcome.evaluations,
-        online_seconds: start.elapsed().as_secs_f64(),
+        online_seconds: seconds,
         trace: outcome.trace.into_steps(),
         warnings,
     }

@@ -144,6 +144,10 @@ impl BatchColumns {
     fn collision_free<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
         array(py, self.c.collision_free.clone(), &[self.c.len()])
     }
+    #[getter]
+    fn self_collision_free<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
+        array(py, self.c.self_collision_free.clone(), &[self.c.len()])
+    }
     /// `reached` of each answer; None without a tolerance.
     #[getter]
     fn reached<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArrayDyn<bool>>> {

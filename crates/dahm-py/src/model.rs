@@ -2,6 +2,7 @@
 //! queries, real targets and batch evaluation.
 
 use dahm_core::flat::{AnyManipulator, AnyModule};
+use dahm_core::{Build, Met};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
@@ -35,6 +36,17 @@ impl Module {
         AnyModule::from_table(dim, &flat(&frames), &corners).map(Module).map_err(err)
     }
 
+    /// How the module was built: `(kind, lengths, states)`, kind "vgt"
+    /// (lengths `[link]`, states of AD, AC, BC), "rps" (lengths `[a, b]`,
+    /// states of legs 1–3) or "table" (both empty).
+    #[getter]
+    fn build(&self) -> (&'static str, Vec<f64>, Vec<Vec<f64>>) {
+        match self.0.build() {
+            Build::Table => ("table", Vec::new(), Vec::new()),
+            Build::Vgt { link, states } => ("vgt", vec![link], states.to_vec()),
+            Build::Rps { a, b, states } => ("rps", vec![a, b], states.to_vec()),
+        }
+    }
     #[getter]
     fn dim(&self) -> usize {
         self.0.dim()
@@ -75,6 +87,9 @@ impl Module {
     }
 }
 
+/// What `evaluate` returns: distances, penalties, self-collision verdicts.
+type Evaluated<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>);
+
 /// A chain of modules on a fixed base (docs/algorithm.md §3).
 #[pyclass(name = "Manipulator", module = "dahm._core", frozen)]
 pub struct Manipulator(pub AnyManipulator);
@@ -82,9 +97,14 @@ pub struct Manipulator(pub AnyManipulator);
 #[pymethods]
 impl Manipulator {
     #[new]
-    fn new(modules: Vec<PyRef<'_, Module>>) -> PyResult<Self> {
+    #[pyo3(signature = (modules, self_gap=None))]
+    fn new(modules: Vec<PyRef<'_, Module>>, self_gap: Option<usize>) -> PyResult<Self> {
         let modules: Vec<AnyModule> = modules.iter().map(|m| m.0.clone()).collect();
-        AnyManipulator::new(&modules).map(Manipulator).map_err(err)
+        let m = AnyManipulator::new(&modules).map_err(err)?;
+        match self_gap {
+            Some(gap) if gap != m.self_gap() => m.with_self_gap(gap).map(Manipulator).map_err(err),
+            _ => Ok(Manipulator(m)),
+        }
     }
 
     #[getter]
@@ -106,6 +126,14 @@ impl Manipulator {
     #[getter]
     fn l_max(&self) -> f64 {
         self.0.l_max()
+    }
+    #[getter]
+    fn reach(&self) -> f64 {
+        self.0.reach()
+    }
+    #[getter]
+    fn self_gap(&self) -> usize {
+        self.0.self_gap()
     }
     #[getter]
     fn modules(&self) -> Vec<Module> {
@@ -131,19 +159,61 @@ impl Manipulator {
         Ok(array(py, frames, &[self.0.n_modules() + 1, d, d]))
     }
 
-    fn first_collision(
+    /// The first collision of a configuration: `(module, met)`, `met` None
+    /// for an obstacle or the index of the earlier module it meets.
+    fn first_contact(
         &self,
-        obstacles: &Bound<'_, PyAny>,
+        obstacles: Option<&Bound<'_, PyAny>>,
         config: PyReadonlyArray1<'_, i64>,
-    ) -> PyResult<Option<usize>> {
-        let o = Held::of(obstacles)?;
-        self.0.first_collision(o.view(), config.as_slice()?).map_err(err)
+        itself: bool,
+    ) -> PyResult<Option<(usize, Option<usize>)>> {
+        let o = held(obstacles)?;
+        let contact = self.0.first_contact(o.as_ref().map(Held::view), config.as_slice()?, itself).map_err(err)?;
+        Ok(contact.map(|c| {
+            let met = match c.met {
+                Met::Obstacle => None,
+                Met::Module(k) => Some(k),
+            };
+            (c.module, met)
+        }))
     }
 
-    /// The obstacles' penalty of a configuration (C* for a grid).
-    fn penalty(&self, obstacles: &Bound<'_, PyAny>, config: PyReadonlyArray1<'_, i64>) -> PyResult<f64> {
-        let o = Held::of(obstacles)?;
-        self.0.penalty(o.view(), config.as_slice()?).map_err(err)
+    /// The pairs `(k, i)` of modules of a configuration that meet.
+    fn self_collisions(&self, config: PyReadonlyArray1<'_, i64>) -> PyResult<Vec<(usize, usize)>> {
+        self.0.self_collisions(config.as_slice()?).map_err(err)
+    }
+
+    /// The obstacles' penalty of a configuration (C* for a grid), plus with
+    /// `itself` one per pair of modules that meet.
+    fn penalty(
+        &self,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        config: PyReadonlyArray1<'_, i64>,
+        itself: bool,
+    ) -> PyResult<f64> {
+        let o = held(obstacles)?;
+        self.0.penalty(o.as_ref().map(Held::view), config.as_slice()?, itself).map_err(err)
+    }
+
+    /// The answer `config` gives, measured as the core measures a method's
+    /// (for the GA, which runs in Python).
+    #[allow(clippy::too_many_arguments)]
+    fn measure(
+        &self,
+        py: Python<'_>,
+        target: PyReadonlyArrayDyn<'_, f64>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        config: PyReadonlyArray1<'_, i64>,
+        options: &Options,
+        evaluations: u64,
+        seconds: f64,
+    ) -> PyResult<Solution> {
+        let (target, config) = (flat(&target), config.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let opts = options.0;
+        let s = detached(py, || self.0.measure(&target, view, &config, &opts, evaluations, seconds))?;
+        Ok(Solution::new(s, self.0.dim()))
     }
 
     /// Solves one problem; the GIL is released while the core works.
@@ -162,7 +232,8 @@ impl Manipulator {
         Ok(Solution::new(s, self.0.dim()))
     }
 
-    /// `(distances, penalties)` for a `(P, N)` batch of configurations.
+    /// `(distances, penalties, self_collision_free)` for a `(P, N)` batch
+    /// of configurations.
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
@@ -170,13 +241,18 @@ impl Manipulator {
         obstacles: Option<&Bound<'py, PyAny>>,
         configs: PyReadonlyArrayDyn<'_, i64>,
         l: f64,
-    ) -> PyResult<ArrayPair<'py, f64, f64>> {
+        itself: bool,
+    ) -> PyResult<Evaluated<'py>> {
         let (target, configs) = (flat(&target), flat(&configs));
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
-        let (d, c) = detached(py, || self.0.evaluate(&target, view, &configs, l))?;
-        let rows = d.len();
-        Ok((array(py, d, &[rows]), array(py, c, &[rows])))
+        let e = detached(py, || self.0.evaluate(&target, view, &configs, l, itself))?;
+        let rows = e.distances.len();
+        Ok((
+            array(py, e.distances, &[rows]),
+            array(py, e.penalties, &[rows]),
+            array(py, e.self_collision_free, &[rows]),
+        ))
     }
 
     fn real_targets<'py>(

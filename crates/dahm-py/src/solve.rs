@@ -9,16 +9,6 @@ use pyo3::types::PyDict;
 
 use crate::{array, err, flat, to_i64};
 
-/// The names of the frame estimates, in the order of the documentation
-/// (docs/algorithm.md §3.5). The core parses them (`MeanMode::parse`) but
-/// does not list them; this is the one list the bindings hand to Python.
-const MEANS: [&str; 2] = ["module-means", "workspace-mean"];
-
-/// The name of a frame estimate, as `MeanMode::parse` reads it.
-fn mean_name(mean: MeanMode) -> &'static str {
-    MEANS.into_iter().find(|name| MeanMode::parse(name) == Ok(mean)).expect("MEANS names every MeanMode")
-}
-
 /// The options of one solve (docs/algorithm.md §6, §10, §11); values are
 /// checked by the core when it solves. Every argument is required: the
 /// defaults are the core's `Options::default()`, read with `defaults()`.
@@ -28,7 +18,7 @@ pub struct Options(pub dahm_core::Options);
 #[pymethods]
 impl Options {
     #[new]
-    #[pyo3(signature = (*, method, iterations, weight, seed, mean, max_loops, l, k, trace, tol, budget, restarts))]
+    #[pyo3(signature = (*, method, iterations, weight, seed, mean, max_loops, l, k, trace, tol, budget, restarts, self_collision))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         method: &str,
@@ -43,6 +33,7 @@ impl Options {
         tol: Option<(f64, f64)>,
         budget: Option<u64>,
         restarts: Option<usize>,
+        self_collision: Option<bool>,
     ) -> PyResult<Self> {
         Ok(Options(dahm_core::Options {
             method: Method::parse(method).map_err(err)?,
@@ -57,8 +48,7 @@ impl Options {
             tol,
             budget,
             restarts,
-            // The lead's core change (issue 16): the method's default until the option reaches Python.
-            self_collision: None,
+            self_collision,
         }))
     }
 
@@ -72,7 +62,7 @@ impl Options {
         d.set_item("iterations", o.iterations)?;
         d.set_item("weight", o.weight)?;
         d.set_item("seed", o.seed)?;
-        d.set_item("mean", mean_name(o.mean))?;
+        d.set_item("mean", o.mean.name())?;
         d.set_item("max_loops", o.max_loops)?;
         d.set_item("l", o.l)?;
         d.set_item("k", o.k)?;
@@ -80,6 +70,7 @@ impl Options {
         d.set_item("tol", o.tol)?;
         d.set_item("budget", o.budget)?;
         d.set_item("restarts", o.restarts)?;
+        d.set_item("self_collision", o.self_collision)?;
         Ok(d)
     }
 }
@@ -91,7 +82,12 @@ pub fn register(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distance, m)?)?;
     m.add_function(wrap_pyfunction!(rigid_frame, m)?)?;
     m.add("METHODS", Method::ALL.map(|x| x.name()).to_vec())?;
-    m.add("MEANS", MEANS.to_vec())?;
+    m.add("MEANS", MeanMode::ALL.map(|x| x.name()).to_vec())?;
+    m.add("COLLISIONS", dahm_core::scene::Collision::ALL.map(|x| x.name()).to_vec())?;
+    m.add(
+        "SELF_COLLISION_METHODS",
+        Method::ALL.into_iter().filter(|x| x.avoids_itself_by_default()).map(|x| x.name()).collect::<Vec<_>>(),
+    )?;
     m.add("STEP_KINDS", dahm_core::StepKind::ALL.map(|x| x.name()).to_vec())?;
     m.add("STATUSES", dahm_core::Status::ALL.map(|s| s.name()).to_vec())?;
     m.add("DEFAULT_BUDGET", dahm_core::DEFAULT_BUDGET)?;
@@ -141,6 +137,10 @@ impl Solution {
     #[getter]
     fn collision_free(&self) -> bool {
         self.s.collision_free
+    }
+    #[getter]
+    fn self_collision_free(&self) -> bool {
+        self.s.self_collision_free
     }
     #[getter]
     fn reached(&self) -> Option<bool> {

@@ -96,7 +96,7 @@ def free_share(m: dahm.Manipulator, g: dahm.ObstacleGrid, seed: int) -> float:
     """
     rng = np.random.default_rng(seed)
     configs = (rng.random((FREE_SAMPLES, m.n_modules)) * np.array(m.module_configs)).astype(np.int64)
-    _, cells = dahm.evaluate(m, np.eye(m.dim + 1), configs, g)
+    cells = dahm.evaluate(m, np.eye(m.dim + 1), configs, g).penalty
     return float(np.mean(np.asarray(cells) == 0))
 
 

@@ -34,9 +34,11 @@ class Manipulator:
         dim: 2 or 3.
         n_modules: N.
         n_configs: The total number of configurations, a Python int.
-        l_min: The distance from the base to the end origin with every module in
-            configuration 0.
-        l_max: The same with every module in its last configuration.
+        l_min: The length that normalises D (docs/algorithm.md §3.2, §16.5):
+            with every module built from actuators, the distance from the base
+            to the end origin with every module in configuration 0; with a
+            table module, the sum of the modules' shortest end offsets.
+        l_max: The same with the last configurations, or the longest offsets.
     """
 
     def __init__(self, modules: Sequence[Module]) -> None:
@@ -54,8 +56,13 @@ class Manipulator:
         self.n_modules = len(modules)
         self.n_configs = math.prod(module.n_configs for module in modules)
         d = self.dim
-        self.l_min = float(np.linalg.norm(self.forward([0] * self.n_modules)[:d, d]))
-        self.l_max = float(np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d]))
+        if all(module.kind != "table" for module in modules):
+            self.l_min = float(np.linalg.norm(self.forward([0] * self.n_modules)[:d, d]))
+            self.l_max = float(np.linalg.norm(self.forward([mod.n_configs - 1 for mod in modules])[:d, d]))
+        else:
+            offsets = [np.linalg.norm(module.frames[:, :d, d], axis=1) for module in modules]
+            self.l_min = float(sum(float(o.min()) for o in offsets))
+            self.l_max = float(sum(float(o.max()) for o in offsets))
         if self.l_min == 0.0:
             raise InvalidInputError("L_min is 0: lengths cannot be normalised")
 
@@ -253,5 +260,6 @@ def as_manipulator(m: Any) -> Manipulator:
     rebuilt = {}  # one table module per distinct module object, as the original shares them
     for x in modules:
         if id(x) not in rebuilt:
-            rebuilt[id(x)] = Module.from_table(x.frames, x.corners)
+            # The tables, and how the module was built (which decides L_min).
+            rebuilt[id(x)] = Module(x.frames, x.corners, kind=getattr(x, "kind", "table"))
     return Manipulator([rebuilt[id(x)] for x in modules])

@@ -14,13 +14,25 @@ use crate::geometry::{Bodies, Geo, Geometry};
 /// How a module was built: from actuators (with the geometry that assembles
 /// it from any lengths) or from a table of configurations.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Build {
+pub enum Build {
     /// Given by its end frames and corners: no actuators.
     Table,
     /// A VGT module: its fixed link and the states of AD, AC, BC.
-    Vgt { link: f64, states: [Vec<f64>; 3] },
+    Vgt {
+        /// The length of the fixed links AB and CD.
+        link: f64,
+        /// The sorted states of AD, AC and BC.
+        states: [Vec<f64>; 3],
+    },
     /// A 3-RPS module: its circumradii and the states of its three legs.
-    Rps { a: f64, b: f64, states: [Vec<f64>; 3] },
+    Rps {
+        /// The base's circumradius.
+        a: f64,
+        /// The plate's circumradius.
+        b: f64,
+        /// The sorted states of legs 1, 2 and 3.
+        states: [Vec<f64>; 3],
+    },
 }
 
 /// One module: per configuration its end frame and corner points in its base frame, and the offline tables built from them.
@@ -106,6 +118,11 @@ impl<const D: usize> Module<D> {
     /// its smallest state and its last configuration every one at its largest.
     pub fn has_actuators(&self) -> bool {
         self.build != Build::Table
+    }
+
+    /// How the module was built (its actuators' geometry and states).
+    pub(crate) fn build(&self) -> &Build {
+        &self.build
     }
 
     /// The bodies of every configuration, built on first use.

@@ -9,22 +9,33 @@ use super::exact::Scene;
 use super::shape::{Kind, ShapeSpec};
 
 /// How a module is tested against a scene.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Collision {
     /// The paper's module-area test on the conservative grid (§4).
+    #[default]
     Grid,
     /// The module's body (the hull of its corners) against the shapes (§13).
     Exact,
 }
 
 impl Collision {
+    /// Every mode, the default first.
+    pub const ALL: [Collision; 2] = [Collision::Grid, Collision::Exact];
+
+    /// The name `dahm.solve(collision=...)` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Collision::Grid => "grid",
+            Collision::Exact => "exact",
+        }
+    }
+
     /// The mode of a name: "grid" or "exact".
     pub fn parse(name: &str) -> Result<Self> {
-        match name {
-            "grid" => Ok(Collision::Grid),
-            "exact" => Ok(Collision::Exact),
-            _ => Err(invalid!("unknown collision {name:?}: expected \"grid\" or \"exact\"")),
-        }
+        Collision::ALL
+            .into_iter()
+            .find(|c| c.name() == name)
+            .ok_or_else(|| invalid!("unknown collision {name:?}: expected \"grid\" or \"exact\""))
     }
 }
 
