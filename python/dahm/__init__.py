@@ -22,6 +22,7 @@ from .options import METHODS, Options
 from .scene import Scene, load_scene
 from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Polygon
 from .solution import Solution, TraceStep
+from .workspace import Workspace, workspace
 
 __all__ = [
     "METHODS",
@@ -47,6 +48,7 @@ __all__ = [
     "Scene",
     "Solution",
     "TraceStep",
+    "Workspace",
     "distance",
     "first_collision",
     "load_scene",
@@ -56,6 +58,7 @@ __all__ = [
     "reference",
     "solve",
     "solve_batch",
+    "workspace",
 ]
 # The installed distribution's version (pyproject.toml), one source of truth.
 __version__ = _version("dahm")

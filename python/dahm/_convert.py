@@ -34,6 +34,26 @@ def as_seed(seed: Any) -> int:
     return as_int(seed, "seed", 0, 2**64)
 
 
+#: The most worker threads a call may ask for: more would only start threads
+#: until the system refuses.
+MAX_THREADS = 1024
+
+
+def as_threads(value: Any) -> int:
+    """Worker threads: None for one per core (0 to the core), else 1 … `MAX_THREADS`.
+
+    Args:
+        value: The argument.
+
+    Returns:
+        The count the core takes.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
+    return 0 if value is None else as_int(value, "threads", 1, MAX_THREADS + 1)
+
+
 def as_bool(value: Any, name: str) -> bool:
     """A bool (True or False, NumPy's bools too; not 0, 1 or None).
 

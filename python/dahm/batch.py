@@ -291,7 +291,7 @@ def solve_batch(
     k = len(frames)
     _core.check_targets(m._core, frames)
     seeds = _as_seeds(seeds, k)
-    threads = 0 if threads is None else cv.as_int(threads, "threads", 1)
+    threads = cv.as_threads(threads)
     if chunk_size is not None:
         chunk_size = cv.as_int(chunk_size, "chunk_size", 1)
     if executor is not None and not isinstance(executor, concurrent.futures.Executor):

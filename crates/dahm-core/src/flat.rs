@@ -12,6 +12,7 @@ use crate::obstacle::{Avoid, Contact, Obstacles};
 use crate::problem::{Options, Solution};
 use crate::solve::{answer, solve};
 use crate::targets;
+use crate::workspace::{workspace, Workspace, WorkspaceOptions};
 
 /// A module of either dimension, shared (modules are immutable).
 #[derive(Debug, Clone)]
@@ -397,6 +398,22 @@ impl AnyManipulator {
     }
 }
 
+impl AnyManipulator {
+    /// The workspace map of the manipulator (docs/algorithm.md §18): avoiding
+    /// the obstacles and, with `itself`, its own collisions, on `threads`
+    /// threads while `watch` is called about every [`crate::WATCH_EVERY`].
+    pub fn workspace(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
+        opts: &WorkspaceOptions,
+        threads: usize,
+        watch: &mut dyn FnMut(usize) -> bool,
+    ) -> Result<Workspace> {
+        with_obstacles!(self, obstacles, |m, o| workspace(m, &Avoid::new(o, itself), opts, threads, watch))
+    }
+}
+
 /// What [`AnyManipulator::evaluate`] measures of a batch of configurations.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
@@ -453,6 +470,15 @@ impl AnyGrid {
     /// h of the case space.
     pub fn half_size(&self) -> f64 {
         each_dim!(self, AnyGrid, |g| g.half_size())
+    }
+    /// The occupied cells as few rectangles (`ObstacleGrid::surface`): Q
+    /// quads of four flat corner points each.
+    pub fn surface(&self) -> Vec<f64> {
+        each_dim!(self, AnyGrid, |g| g
+            .surface()
+            .iter()
+            .flat_map(|q| q.iter().flat_map(|p| p.iter().copied()))
+            .collect())
     }
     /// One bool per cell in C order.
     pub fn occupancy(&self) -> Vec<bool> {

@@ -10,7 +10,9 @@
 //! configurations, sample `i` drawn from its own generator so that the map
 //! depends only on the seed and the number of samples, never on the threads.
 
-use crate::error::{invalid, Result};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use crate::error::{invalid, Error, Result};
 use crate::frame::{Frame, Vector};
 use crate::manipulator::Manipulator;
 use crate::obstacle::{Avoid, Obstacles};
@@ -162,14 +164,33 @@ impl Tally {
     }
 }
 
-/// The map of `m` (docs/algorithm.md §18), avoiding what `avoid` says.
+/// The map of `m` (docs/algorithm.md §18), avoiding what `avoid` says, on
+/// `threads` worker threads (0: one per core) while the calling thread calls
+/// `watch` with the units done so far about every [`crate::WATCH_EVERY`]; a
+/// false watch stops the work (`Error::Interrupted`). The map is the same
+/// on any number of threads.
 pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     avoid: &Avoid<'_, D, O>,
     opts: &WorkspaceOptions,
+    threads: usize,
+    watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Workspace> {
-    let map = |k: usize, work: &dyn Fn(usize) -> Result<Tally>| -> Result<Vec<Result<Tally>>> {
-        Ok((0..k).map(work).collect())
+    let stopped = AtomicBool::new(false);
+    let mut map = |k: usize, work: &(dyn Fn(usize) -> Result<Tally> + Sync)| -> Result<Vec<Result<Tally>>> {
+        let one = |u: usize| if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { work(u) };
+        let mut go_on = |done: usize| {
+            let go = !stopped.load(Ordering::Relaxed) && watch(done);
+            if !go {
+                stopped.store(true, Ordering::Relaxed);
+            }
+            go
+        };
+        let out = crate::pool::run(k, threads, one, &mut go_on)?;
+        if stopped.load(Ordering::Relaxed) {
+            return Err(Error::Interrupted);
+        }
+        Ok(out)
     };
     let n = opts.n;
     let cells_count = n.checked_pow(D as u32).filter(|&c| n >= 1 && c <= MAX_MAP_CELLS).ok_or_else(|| {
@@ -339,7 +360,7 @@ mod tests {
     fn enumeration_counts_every_configuration_once() {
         let m = vgt(5);
         let grid = ObstacleGrid::<2>::p_field(40, m.l_max()).unwrap();
-        let map = workspace(&m, &Avoid::new(Some(&grid), true), &opts(16, None)).unwrap();
+        let map = workspace(&m, &Avoid::new(Some(&grid), true), &opts(16, None), 2, &mut |_| true).unwrap();
         assert!(map.exact);
         assert_eq!(map.total, 8u64.pow(5));
         assert_eq!(map.counts.iter().sum::<u64>() + map.outside, map.total);
@@ -360,7 +381,9 @@ mod tests {
     fn samples_are_one_generator_whatever_the_chunks() {
         let m = vgt(6);
         let samples = 2 * CHUNK + 17;
-        let map = workspace(&m, &Avoid::new(None::<&ObstacleGrid<2>>, false), &opts(8, Some(samples))).unwrap();
+        let map =
+            workspace(&m, &Avoid::new(None::<&ObstacleGrid<2>>, false), &opts(8, Some(samples)), 3, &mut |_| true)
+                .unwrap();
         assert!(!map.exact);
         assert_eq!(map.total, samples);
         let cells = Cells::<2> { n: 8, half_size: m.reach(), delta: 2.0 * m.reach() / 8.0 };
@@ -381,8 +404,10 @@ mod tests {
         let m = vgt(6);
         let grid = ObstacleGrid::<2>::s_field(40, m.l_max()).unwrap();
         let avoid = Avoid::new(Some(&grid), false);
-        let exact = workspace(&m, &avoid, &opts(10, None)).unwrap();
-        let sampled = workspace(&m, &avoid, &opts(10, Some(20_000))).unwrap();
+        let exact = workspace(&m, &avoid, &opts(10, None), 1, &mut |_| true).unwrap();
+        let sampled = workspace(&m, &avoid, &opts(10, Some(20_000)), 2, &mut |_| true).unwrap();
+        let stopped = workspace(&m, &avoid, &opts(10, Some(20_000)), 2, &mut |_| false);
+        assert_eq!(stopped, Err(Error::Interrupted));
         let (p, e) = (sampled.free_fraction(), sampled.free_fraction_error());
         assert!(e > 0.0 && (p - exact.free_fraction()).abs() < 4.0 * e, "{p} ± {e} vs {}", exact.free_fraction());
     }
@@ -391,10 +416,10 @@ mod tests {
     fn bad_sizes_are_refused() {
         let m = vgt(3);
         let nothing = Avoid::new(None::<&ObstacleGrid<2>>, false);
-        assert!(workspace(&m, &nothing, &opts(0, None)).is_err());
-        assert!(workspace(&m, &nothing, &opts(1 << 13, None)).is_err());
-        assert!(workspace(&m, &nothing, &opts(8, Some(0))).is_err());
+        assert!(workspace(&m, &nothing, &opts(0, None), 1, &mut |_| true).is_err());
+        assert!(workspace(&m, &nothing, &opts(1 << 13, None), 1, &mut |_| true).is_err());
+        assert!(workspace(&m, &nothing, &opts(8, Some(0)), 1, &mut |_| true).is_err());
         let bad = WorkspaceOptions { half_size: Some(f64::NAN), ..opts(8, None) };
-        assert!(workspace(&m, &nothing, &bad).is_err());
+        assert!(workspace(&m, &nothing, &bad, 1, &mut |_| true).is_err());
     }
 }

@@ -3,13 +3,12 @@
 
 use dahm_core::{Columns, Frame};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
-use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 
 use crate::model::Manipulator;
 use crate::obstacles::{held, Held};
 use crate::solve::{trace_columns, Options, TraceColumns};
-use crate::{array, detached, flat, to_i64};
+use crate::{array, detached, flat, to_i64, Watch};
 
 /// Checks `(K, d+1, d+1)` targets as rigid frames, naming a bad one
 /// `targets[i]`, without solving anything. Returns K.
@@ -47,37 +46,12 @@ fn solve_batch<'py>(
     let view = o.as_ref().map(Held::view);
     let opts = options.0;
     let dim = m.0.dim();
-    let mut failure = None;
-    let mut watch = |done: usize| {
-        Python::attach(|py| {
-            // Python's signal handlers (Ctrl-C raises KeyboardInterrupt), then the callback.
-            let signalled = py.check_signals();
-            let stop_all = signalled.is_err();
-            let outcome = signalled.and_then(|()| match &progress {
-                Some(p) => p.call1(py, (done,)).map(drop),
-                None => Ok(()),
-            });
-            match outcome {
-                Ok(()) => true,
-                Err(e) => {
-                    if stop_all || e.is_instance_of::<PyKeyboardInterrupt>(py) {
-                        // The problems in flight stop too, not only the ones not yet started.
-                        dahm_core::interrupt::request();
-                    }
-                    failure = Some(e);
-                    false
-                }
-            }
-        })
-    };
+    let mut watch = Watch::new(progress);
     let c = detached(py, || {
-        let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut watch)?;
+        let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut |done| watch.call(done))?;
         Ok((c, steered(dim, &targets)))
     });
-    if let Some(e) = failure {
-        return Err(e);
-    }
-    let (c, targets) = c?;
+    let (c, targets) = watch.finish(c)?;
     Ok(BatchColumns { c, targets, dim, keep_trace: opts.trace, has_tol: opts.tol.is_some() })
 }
 

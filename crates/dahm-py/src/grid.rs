@@ -35,6 +35,13 @@ impl Grid {
     fn half_size(&self) -> f64 {
         self.0.half_size()
     }
+    /// The occupied cells as few rectangles to draw: (Q, 4, d) corners.
+    fn surface<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let flat = self.0.surface();
+        let d = self.0.dim();
+        let q = flat.len() / (4 * d);
+        array(py, flat, &[q, 4, d])
+    }
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
         array(py, self.0.occupancy(), &vec![self.0.n(); self.0.dim()])

@@ -56,6 +56,53 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> da
     py.detach(work).map_err(err)
 }
 
+/// The calling thread's watch over core work on worker threads: Python's
+/// signal handlers (Ctrl-C raises KeyboardInterrupt), then the caller's
+/// progress callback, about every 50 ms. An exception from either stops the
+/// work and is raised again by [`Watch::finish`]; one from a signal handler
+/// (or a KeyboardInterrupt) stops the work in flight too.
+pub(crate) struct Watch {
+    progress: Option<Py<PyAny>>,
+    failure: Option<PyErr>,
+}
+
+impl Watch {
+    pub(crate) fn new(progress: Option<Py<PyAny>>) -> Self {
+        Watch { progress, failure: None }
+    }
+
+    /// Called with the units of work done so far; false stops the work.
+    pub(crate) fn call(&mut self, done: usize) -> bool {
+        Python::attach(|py| {
+            let signalled = py.check_signals();
+            let stop_all = signalled.is_err();
+            let outcome = signalled.and_then(|()| match &self.progress {
+                Some(p) => p.call1(py, (done,)).map(drop),
+                None => Ok(()),
+            });
+            match outcome {
+                Ok(()) => true,
+                Err(e) => {
+                    if stop_all || e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                        // The work in flight stops too, not only the work not yet started.
+                        dahm_core::interrupt::request();
+                    }
+                    self.failure = Some(e);
+                    false
+                }
+            }
+        })
+    }
+
+    /// The work's result, or the exception that stopped it.
+    pub(crate) fn finish<T>(self, result: PyResult<T>) -> PyResult<T> {
+        match self.failure {
+            Some(e) => Err(e),
+            None => result,
+        }
+    }
+}
+
 /// Two arrays returned together (frames and configurations, distances and
 /// penalties).
 pub(crate) type ArrayPair<'py, A, B> = (Bound<'py, PyArrayDyn<A>>, Bound<'py, PyArrayDyn<B>>);

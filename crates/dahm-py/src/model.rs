@@ -2,13 +2,13 @@
 //! queries, real targets and batch evaluation.
 
 use dahm_core::flat::{AnyManipulator, AnyModule};
-use dahm_core::{Build, Met};
+use dahm_core::{Build, Met, WorkspaceOptions};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::obstacles::{held, Held};
 use crate::solve::{Options, Solution};
-use crate::{array, detached, err, flat, to_i64, ArrayPair};
+use crate::{array, detached, err, flat, to_i64, ArrayPair, Watch};
 
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
@@ -86,6 +86,9 @@ impl Module {
         array(py, self.0.mean_frame(), &[d, d])
     }
 }
+
+/// What `workspace` returns: counts, free counts, totals, exactness, half size.
+type WorkspaceMap<'py> = (Bound<'py, PyArrayDyn<u64>>, Bound<'py, PyArrayDyn<u64>>, u64, u64, u64, bool, f64);
 
 /// What `evaluate` returns: distances, penalties, self-collision verdicts.
 type Evaluated<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>);
@@ -252,6 +255,42 @@ impl Manipulator {
             array(py, e.distances, &[rows]),
             array(py, e.penalties, &[rows]),
             array(py, e.self_collision_free, &[rows]),
+        ))
+    }
+
+    /// The workspace map (docs/algorithm.md §18): `(counts, free, total,
+    /// free_total, outside, exact, half_size)`, the counts as `(n,)*d`
+    /// arrays; on `threads` threads (0: one per core), the GIL released,
+    /// `progress` called with the units done as `solve_batch`'s is.
+    #[pyo3(signature = (obstacles, itself, n, half_size, samples, seed, threads, progress=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn workspace<'py>(
+        &self,
+        py: Python<'py>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        itself: bool,
+        n: usize,
+        half_size: Option<f64>,
+        samples: Option<u64>,
+        seed: u64,
+        threads: usize,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<WorkspaceMap<'py>> {
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let opts = WorkspaceOptions { n, half_size, samples, seed };
+        let mut watch = Watch::new(progress);
+        let w = detached(py, || self.0.workspace(view, itself, &opts, threads, &mut |done| watch.call(done)));
+        let w = watch.finish(w)?;
+        let shape = vec![w.n; self.0.dim()];
+        Ok((
+            array(py, w.counts, &shape),
+            array(py, w.free, &shape),
+            w.total,
+            w.free_total,
+            w.outside,
+            w.exact,
+            w.half_size,
         ))
     }
 

@@ -54,6 +54,20 @@ impl Scene {
         self.0.half_size()
     }
 
+    /// Every shape drawn in the base frame: `(vertices (V, d), triangles
+    /// (T, 3))` each (2D: no triangles, the vertices trace its outline).
+    fn drawings<'py>(&self, py: Python<'py>) -> Vec<crate::ArrayPair<'py, f64, u32>> {
+        let d = self.0.dim();
+        self.0
+            .drawings()
+            .into_iter()
+            .map(|(v, t)| {
+                let (nv, nt) = (v.len() / d, t.len() / 3);
+                (array(py, v, &[nv, d]), array(py, t, &[nt, 3]))
+            })
+            .collect()
+    }
+
     /// The conservative grid, as an `ObstacleGrid`.
     fn grid(&self) -> Grid {
         Grid(self.0.grid())

@@ -141,6 +141,18 @@ impl AnyScene {
         }
     }
 
+    /// Every shape drawn in the base frame (`Scene::drawings`): flat vertices
+    /// and triangles (none in 2D, where the vertices trace an outline).
+    pub fn drawings(&self) -> Vec<(Vec<f64>, Vec<u32>)> {
+        fn flat<const D: usize>(d: super::Drawing<D>) -> (Vec<f64>, Vec<u32>) {
+            (d.vertices.iter().flat_map(|p| p.iter().copied()).collect(), d.triangles.into_iter().flatten().collect())
+        }
+        match self {
+            AnyScene::D2(s) => s.drawings().into_iter().map(flat).collect(),
+            AnyScene::D3(s) => s.drawings().into_iter().map(flat).collect(),
+        }
+    }
+
     /// The conservative grid as a dimension-erased grid.
     pub fn grid(&self) -> crate::flat::AnyGrid {
         match self {

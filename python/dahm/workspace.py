@@ -1,0 +1,158 @@
+"""Workspace maps (docs/algorithm.md §18): where a manipulator's end origin
+can be, as counts of configurations per cell of a grid over `[-h, h]^d`,
+and, with obstacles (or the chain itself) to avoid, how many of them are
+collision-free. Computed in the Rust core on every core; exact by
+enumeration up to 2^24 configurations, sampled beyond.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _convert as cv
+from .grid import ObstacleGrid
+from .model import Manipulator, as_manipulator
+from .obstacles import Obstacles, core_view
+from .options import Options
+
+#: Cells per axis of a map unless told otherwise.
+DEFAULT_CELLS = {2: 128, 3: 48}
+
+
+@dataclass(frozen=True, eq=False)
+class Workspace:
+    """A workspace map of `dahm.workspace`.
+
+    Attributes:
+        counts: ``(n,) * d`` uint64, indexed ``[ix, iy(, iz)]`` (x first, as
+            grids are): the configurations (or samples) whose end origin lies
+            in each cell of ``[-half_size, half_size]^d``.
+        free: The same, of those that are collision-free (equal to ``counts``
+            when nothing was avoided).
+        total: The configurations enumerated, or the samples drawn.
+        free_total: Of them, collision-free.
+        outside: End origins outside the mapped cube (in ``total``, in no cell).
+        exact: Whether every configuration was enumerated (else sampled).
+        half_size: h: the map covers ``[-h, h]^d``.
+    """
+
+    counts: npt.NDArray[np.uint64]
+    free: npt.NDArray[np.uint64]
+    total: int
+    free_total: int
+    outside: int
+    exact: bool
+    half_size: float
+
+    @property
+    def dim(self) -> int:
+        """2 or 3."""
+        return int(self.counts.ndim)
+
+    @property
+    def n(self) -> int:
+        """Cells per axis."""
+        return int(self.counts.shape[0])
+
+    @property
+    def cell_size(self) -> float:
+        """The side of a cell."""
+        return 2.0 * self.half_size / self.n
+
+    @property
+    def edges(self) -> npt.NDArray[np.float64]:
+        """(n + 1,): the cell boundaries along each axis."""
+        return np.linspace(-self.half_size, self.half_size, self.n + 1)
+
+    @property
+    def centers(self) -> npt.NDArray[np.float64]:
+        """(n,): the cell centres along each axis."""
+        e = self.edges
+        return (e[:-1] + e[1:]) / 2
+
+    @property
+    def density(self) -> npt.NDArray[np.float64]:
+        """The share of all configurations whose end origin lies in each cell."""
+        return self.counts / max(self.total, 1)
+
+    @property
+    def free_density(self) -> npt.NDArray[np.float64]:
+        """The share of all configurations that are collision-free and end in each cell."""
+        return self.free / max(self.total, 1)
+
+    @property
+    def free_fraction(self) -> float:
+        """The share of configurations that are collision-free."""
+        return self.free_total / self.total if self.total else 0.0
+
+    @property
+    def free_fraction_error(self) -> float:
+        """The standard error of `free_fraction`: 0 when exact,
+        ``sqrt(p (1 - p) / samples)`` when sampled."""
+        if self.exact or not self.total:
+            return 0.0
+        p = self.free_fraction
+        return math.sqrt(p * (1 - p) / self.total)
+
+    @property
+    def reachable(self) -> npt.NDArray[np.bool_]:
+        """The cells some configuration (or sample) ends in."""
+        return self.counts > 0
+
+
+def workspace(
+    m: Manipulator,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    n: int | None = None,
+    samples: int | None = None,
+    seed: int = 0,
+    half_size: float | None = None,
+    collision: str = Options.collision,
+    self_collision: bool = True,
+    threads: int | None = None,
+) -> Workspace:
+    """The map of where `m`'s end origin can be (docs/algorithm.md §18).
+
+    Exact (every configuration enumerated, a walk that composes each frame
+    once per prefix) when `samples` is None and the manipulator has at most
+    2^24 configurations; otherwise ``samples`` uniform random configurations
+    (default 2^20), drawn from one SplitMix64 generator seeded with `seed`,
+    so the map is the same on any number of threads.
+
+    Args:
+        m: The manipulator.
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None: with
+            them, ``free`` counts the collision-free configurations.
+        n: Cells per axis (default 128 in 2D, 48 in 3D).
+        samples: Samples of a sampled map, or None (exact when possible).
+        seed: The seed of the samples.
+        half_size: h of the mapped cube ``[-h, h]^d``; default the reach bound.
+        collision: "grid" or "exact" (needs an Obstacles).
+        self_collision: Whether a configuration that meets itself counts as
+            colliding (docs/algorithm.md §16).
+        threads: Worker threads (default one per core).
+
+    Returns:
+        The map.
+
+    Raises:
+        InvalidInputError: naming the argument, for bad input (a map of more
+            than 2^24 cells, a bad half size, zero samples).
+        KeyboardInterrupt: on Ctrl-C, within about 50 ms.
+    """
+    m = as_manipulator(m)
+    cells = DEFAULT_CELLS[m.dim] if n is None else cv.as_int(n, "n", 1)
+    h = None if half_size is None else cv.as_float(half_size, "half_size")
+    k = None if samples is None else cv.as_int(samples, "samples", 1, 2**64)
+    threads_ = cv.as_threads(threads)
+    itself = cv.as_bool(self_collision, "self_collision")
+    view = core_view(obstacles, collision)
+    counts, free, total, free_total, outside, exact, h = m._core.workspace(
+        view, itself, cells, h, k, cv.as_seed(seed), threads_
+    )
+    return Workspace(counts, free, int(total), int(free_total), int(outside), bool(exact), float(h))
