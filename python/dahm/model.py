@@ -422,6 +422,24 @@ class Manipulator:
         """
         return self._core.module_frames(cv.as_config(config, "config", self.n_modules))
 
+    def self_collisions(self, config: npt.ArrayLike) -> list[tuple[int, int]]:
+        """The pairs of modules that meet each other in a configuration
+        (docs/algorithm.md §16.1): bodies (the convex hulls of their corners)
+        that intersect, of modules at least `self_gap` apart.
+
+        Args:
+            config: One 0-based configuration index per module.
+
+        Returns:
+            The pairs ``(k, i)``, ``k < i``, in ascending order; empty when
+            the chain misses itself.
+
+        Raises:
+            InvalidInputError: for a configuration of the wrong shape or range.
+        """
+        pairs = self._core.self_collisions(cv.as_config(config, "config", self.n_modules))
+        return sorted((int(k), int(i)) for k, i in pairs)
+
     def _state(self) -> dict[str, np.ndarray]:
         """The manipulator as arrays: each distinct module's state once (equal
         states count as one, found by their bytes, so the cost is linear in
