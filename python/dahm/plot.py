@@ -10,29 +10,43 @@ drawn as their shapes over their grid's cells. Needs matplotlib
 (`pip install 'dahm[plot]'`).
 
 Colours (fixed, so that pictures can be checked): occupied cells grey,
-shapes red (`SHAPE_COLOUR`), modules blue (`MODULE_COLOUR`); the end frame's
-axes solid, the target's dashed.
+shapes red (`SHAPE_COLOUR`), modules blue (`MODULE_COLOUR`), modules that
+meet another module of the chain (docs/algorithm.md §16) pink
+(`SELF_COLOUR`, with a legend entry); the end frame's axes solid, the
+target's dashed.
+
+`workspace` draws a workspace map (`dahm.workspace`): a heat map in 2D,
+three projections in 3D.
 """
 
 from __future__ import annotations
 
 import itertools
 import os
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from ._hull import hull2, hull3_triangles
+from ._maps import log_share, summary
 from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles
 from .solution import Solution
+from .workspace import Workspace
 
 MODULE_COLOUR = "tab:blue"
 SHAPE_COLOUR = "tab:red"
 CELL_COLOUR = "0.55"
+#: Modules that meet another module of the chain.
+SELF_COLOUR = "tab:pink"
+SELF_LABEL = "meets another module"
+#: Cells of a workspace map that some configuration reaches but none collision-free.
+UNFREE_COLOUR = "0.8"
 
 
 def _pyplot():
@@ -59,41 +73,14 @@ def _split(obstacles):
     )
 
 
-def _cross2(a, b) -> float:
-    return a[0] * b[1] - a[1] * b[0]
-
-
-def _hull2(points: np.ndarray) -> np.ndarray:
-    """The convex hull of 2D points, counter-clockwise (monotone chain)."""
-    pts = np.unique(points, axis=0)
-    if len(pts) < 3:
-        return pts
-
-    def half(seq):
-        out: list = []
-        for p in seq:
-            while len(out) >= 2 and _cross2(out[-1] - out[-2], p - out[-2]) <= 0:
-                out.pop()
-            out.append(p)
-        return out[:-1]
-
-    return np.array(half(pts) + half(pts[::-1]))
+# The hull of 2D points (kept under this name: tests and callers use it).
+_hull2 = hull2
 
 
 def _hull3_faces(points: np.ndarray) -> list[np.ndarray]:
-    """The faces of the convex hull of a few 3D points (triangles whose plane
-    leaves every point on one side); empty when the points are flat."""
-    faces = []
-    k = len(points)
-    span = np.ptp(points, axis=0).max() if k else 0.0
-    for i, j, l in itertools.combinations(range(k), 3):
-        normal = np.cross(points[j] - points[i], points[l] - points[i])
-        if np.linalg.norm(normal) <= 1e-12 * span * span:
-            continue
-        side = (points - points[i]) @ normal
-        if np.all(side <= 1e-12 * span**3) or np.all(side >= -1e-12 * span**3):
-            faces.append(points[[i, j, l]])
-    return faces
+    """The faces of the convex hull of a few 3D points, as point triples
+    (empty when the points are collinear)."""
+    return [points[t] for t in hull3_triangles(points)]
 
 
 def _sphere(center, radius, k: int = 24) -> np.ndarray:
@@ -176,7 +163,12 @@ def _limits(points: np.ndarray, grid, m: Manipulator) -> float:
     return min(lim, grid.half_size) if grid is not None else lim
 
 
-def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
+def _meeting(m: Manipulator, config) -> set[int]:
+    """The modules that meet another module of the chain (docs/algorithm.md §16)."""
+    return {i for pair in m.self_collisions(config) for i in pair}
+
+
+def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, meeting=frozenset()):
     """The picture on 2D axes: the plane (2D) or the yz projection (3D)."""
     if grid is not None:
         occ = grid.occupancy
@@ -196,9 +188,14 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
     for shape in shapes:
         _draw_shape_plane(ax, shape, base, axes)
     corners = _module_corners(m, config)
-    for c in corners:
+    labelled = False
+    for i, c in enumerate(corners):
         ring = _hull2(c[:, axes])
-        ax.fill(*ring.T, facecolor=MODULE_COLOUR, edgecolor="none", alpha=0.6, zorder=3)
+        meets = i in meeting
+        label = SELF_LABEL if meets and not labelled else None
+        labelled |= meets
+        colour = SELF_COLOUR if meets else MODULE_COLOUR
+        ax.fill(*ring.T, facecolor=colour, edgecolor="none", alpha=0.6, zorder=3.5 if meets else 3, label=label)
         if m.dim == 2 and len(c) == 4:
             # A VGT's truss (corners A, B, C, D): AB, BC, CD, DA and the diagonal AC.
             links = c[[0, 1, 2, 3, 0, 2]]
@@ -219,7 +216,7 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes):
     ax.set_ylabel("xyz"[axes[1]])
 
 
-def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target):
+def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, meeting=frozenset()):
     """The picture on 3D axes."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
@@ -231,14 +228,15 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target):
         ax.scatter(*grid.cell_center(idx).T, s=2, marker="s", color=CELL_COLOUR, alpha=0.3)
     for shape in shapes:
         _draw_shape_3d(ax, shape, base)
-    for c in _module_corners(m, config):
+    for i, c in enumerate(_module_corners(m, config)):
         faces = _hull3_faces(c)
+        colour = SELF_COLOUR if i in meeting else MODULE_COLOUR
         if faces:
-            ax.add_collection3d(
-                Poly3DCollection(faces, facecolor=MODULE_COLOUR, edgecolor="navy", alpha=0.5, linewidth=0.3)
-            )
+            ax.add_collection3d(Poly3DCollection(faces, facecolor=colour, edgecolor="navy", alpha=0.5, linewidth=0.3))
         else:
-            ax.plot(*c.T, color=MODULE_COLOUR)
+            ax.plot(*c.T, color=colour)
+    if meeting:
+        ax.plot([], [], [], color=SELF_COLOUR, linewidth=6, label=SELF_LABEL)  # the legend's entry
     frames = m.module_frames(config)
     spine = frames[:, :-1, -1]
     ax.plot(*spine.T, color="navy", linewidth=0.8)
@@ -266,7 +264,9 @@ def draw(
     title: str | None = None,
     legend: bool = True,
 ) -> Any:
-    """Draws one configuration.
+    """Draws one configuration. Modules that meet another module of the
+    chain (docs/algorithm.md §16) are drawn in `SELF_COLOUR`, with a legend
+    entry.
 
     Args:
         m: The manipulator.
@@ -292,6 +292,7 @@ def draw(
     config = cv.as_config(config, "config", m.n_modules)
     target = None if target is None else cv.as_matrix(target, "target", m.dim)
     grid, shapes, base = _split(obstacles)
+    meeting = _meeting(m, config)
     plt = _pyplot()
     panels = [ax]
     if ax is None:
@@ -305,9 +306,9 @@ def draw(
         if getattr(panel, "name", "") == "3d":
             if m.dim != 3:
                 raise InvalidInputError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
-            _draw_space(panel, m, config, grid, shapes, base, target)
+            _draw_space(panel, m, config, grid, shapes, base, target, meeting)
         else:
-            _draw_plane(panel, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2])
+            _draw_plane(panel, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2], meeting)
         if legend:
             panel.legend(loc="upper right", fontsize=7)
         if title:
@@ -361,6 +362,141 @@ def draw_steps(
         draw(m, s.config, obstacles, target, ax=ax, title=f"{k + 1}. {label}", legend=k == 0)
     fig.suptitle(f"status {sol.status}, error {sol.error:.4f}, loops {sol.loops}", fontsize=10)
     fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+    return fig
+
+
+def _map_image(ax, free, counts, total, extent, which, norm, cmap):
+    """One heat map of a map (or a projection of one): log share of
+    configurations per cell, cells reached but never collision-free grey."""
+    shown = free if which == "free" else counts
+    image = ax.imshow(
+        log_share(shown, total).T, origin="lower", extent=extent, cmap=cmap, norm=norm, interpolation="nearest"
+    )
+    if which == "free":
+        unfree = (counts > 0) & (free == 0)
+        if unfree.any():
+            ax.imshow(
+                np.where(unfree, 1.0, np.nan).T,
+                origin="lower",
+                extent=extent,
+                cmap=_flat_cmap(UNFREE_COLOUR),
+                vmin=0,
+                vmax=1,
+                interpolation="nearest",
+            )
+    return image
+
+
+def _flat_cmap(colour):
+    from matplotlib.colors import ListedColormap
+
+    return ListedColormap([colour])
+
+
+def workspace(
+    ws: Workspace,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    which: str = "free",
+    axes: Sequence[Any] | None = None,
+    title: str | None = None,
+    path: str | os.PathLike[str] | None = None,
+) -> Any:
+    """Pictures of a workspace map (`dahm.workspace`, docs/algorithm.md §18),
+    to compare manipulators at a glance.
+
+    2D: a heat map over the mapped square. 3D: three projections, the map
+    summed along z (the xy plane), along y (xz) and along x (yz). Colour: the
+    log10 share of all configurations whose end origin lies in the cell (or
+    column), one colour bar for all panels; with ``which="free"`` the
+    collision-free configurations, and cells that some configuration reaches
+    but none collision-free in light grey (`UNFREE_COLOUR`); white: never
+    reached. The title gives the numbers: exact or sampled, the
+    collision-free share (± its standard error when sampled), the reachable
+    area (volume) and the part reached collision-free.
+
+    Args:
+        ws: The map.
+        obstacles: A grid or shapes to draw over it (2D: their occupied cells
+            in translucent black; 3D: outlines of their projected cells), or None.
+        which: "free" (collision-free configurations, the default) or "all".
+        axes: Matplotlib axes to draw on: one in 2D, three in 3D (default a
+            new figure).
+        title: A title before the numbers.
+        path: Where to save the figure (PNG by its extension), or None.
+
+    Returns:
+        The matplotlib figure.
+
+    Raises:
+        InvalidInputError: for something that is not a `dahm.Workspace`, a bad
+            `which`, the wrong number of axes, or obstacles of another dimension.
+        DahmError: without matplotlib.
+    """
+    if not isinstance(ws, Workspace):
+        raise InvalidInputError(f"ws must be a dahm.Workspace, got {type(ws).__name__}")
+    if which not in ("free", "all"):
+        raise InvalidInputError(f"which must be 'free' or 'all', got {which!r}")
+    grid, _, _ = _split(obstacles)
+    if grid is not None and grid.dim != ws.dim:
+        raise InvalidInputError(f"obstacles are {grid.dim}D, the map is {ws.dim}D")
+    plt = _pyplot()
+    from matplotlib.colors import Normalize
+
+    panels = 1 if ws.dim == 2 else 3
+    if axes is None:
+        fig, made = plt.subplots(1, panels, figsize=(5.6 * panels, 5.0), squeeze=False)
+        axes = list(made[0])
+    else:
+        axes = list(axes)
+        if len(axes) != panels:
+            raise InvalidInputError(f"axes must hold {panels} axes for a {ws.dim}D map, got {len(axes)}")
+        fig = axes[0].figure
+    h = ws.half_size
+    extent = (-h, h, -h, h)
+    # (the two axes shown, the axis summed along) per panel
+    views = [((0, 1), None)] if ws.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+    layers = []
+    for _, along in views:
+        if along is None:
+            layers.append((ws.free, ws.counts))
+        else:
+            layers.append((ws.free.sum(axis=along), ws.counts.sum(axis=along)))
+    values = [log_share(f if which == "free" else c, ws.total) for f, c in layers]
+    finite = np.concatenate([v[np.isfinite(v)] for v in values])
+    norm = Normalize(float(finite.min()), float(finite.max())) if finite.size else Normalize(-1.0, 0.0)
+    image = None
+    for ax, (shown, along), (free, counts) in zip(axes, views, layers):
+        image = _map_image(ax, free, counts, ws.total, extent, which, norm, "viridis")
+        if grid is not None:
+            occ = grid.occupancy if along is None else grid.occupancy.any(axis=along)
+            g = grid.half_size
+            if along is None:
+                ax.imshow(
+                    np.where(occ, 1.0, np.nan).T,
+                    origin="lower",
+                    extent=(-g, g, -g, g),
+                    cmap=_flat_cmap("black"),
+                    alpha=0.45,
+                    interpolation="nearest",
+                )
+            else:
+                c = (np.arange(grid.n) + 0.5) * grid.cell_size - g
+                ax.contour(c, c, occ.T.astype(float), levels=[0.5], colors="black", linewidths=0.8)
+        ax.plot([0], [0], marker="^", color="black", markersize=6, linestyle="none")
+        ax.set_xlim(-h, h)
+        ax.set_ylim(-h, h)
+        ax.set_aspect("equal")
+        ax.set_xlabel("xyz"[shown[0]])
+        ax.set_ylabel("xyz"[shown[1]])
+        if along is not None:
+            ax.set_title(f"{'xyz'[shown[0]]}{'xyz'[shown[1]]}: summed along {'xyz'[along]}", fontsize=9)
+    what = "collision-free configurations" if which == "free" else "configurations"
+    fig.colorbar(image, ax=axes, shrink=0.85, label=f"log₁₀ share of {what}")
+    heading = summary(ws)
+    fig.suptitle(f"{title}\n{heading}" if title else heading, fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=130)
     return fig
