@@ -19,9 +19,11 @@ from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles
 from .options import METHODS, Options
+from .plan import Plan, plan
 from .scene import Scene, load_scene
 from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Polygon
 from .solution import Solution, TraceStep
+from .viewer import view
 from .workspace import Workspace, workspace
 
 __all__ = [
@@ -44,6 +46,7 @@ __all__ = [
     "ObstacleGrid",
     "Obstacles",
     "Options",
+    "Plan",
     "Polygon",
     "Scene",
     "Solution",
@@ -52,12 +55,14 @@ __all__ = [
     "distance",
     "first_collision",
     "load_scene",
+    "plan",
     "plot",
     "evaluate",
     "real_targets",
     "reference",
     "solve",
     "solve_batch",
+    "view",
     "workspace",
 ]
 # The installed distribution's version (pyproject.toml), one source of truth.

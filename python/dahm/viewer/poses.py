@@ -1,0 +1,288 @@
+"""The chain at one instant (a *pose*: every module in a state, or some of
+them half-way through a switch) and what each of its modules meets, as the
+Rust core tests it. Nothing here needs plotly.
+
+A module in a state is drawn from its own tables (`Manipulator.module_frames`,
+`Module.corners`); a module during a switch from `Module.transition`. What a
+module meets is asked of the core: the obstacles by `first_contact` (module
+after module: the chain from module k on stands on two one-point table
+modules that reach module k's base frame by way of a point far outside every
+obstacle), the chain itself by `self_collisions`. A pose during a switch is
+tested as the chain of table modules of its instant.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ..model import Manipulator, Module
+from .style import ROLES
+
+_F64 = npt.NDArray[np.float64]
+_I64 = npt.NDArray[np.int64]
+
+
+class Tables:
+    """Each distinct module's end frames and corners, read once."""
+
+    def __init__(self, m: Manipulator) -> None:
+        self.m = m
+        self._frames: dict[int, _F64] = {}
+        self._corners: dict[int, list[_F64]] = {}
+
+    def frame(self, i: int, j: int) -> _F64:
+        """Module i's end frame in configuration j, in its base frame."""
+        mod = self.m.modules[i]
+        table = self._frames.get(id(mod))
+        if table is None:
+            table = self._frames[id(mod)] = mod.frames
+        frame: _F64 = table[j]
+        return frame
+
+    def corners(self, i: int, j: int) -> _F64:
+        """Module i's corners in configuration j, in its base frame."""
+        mod = self.m.modules[i]
+        table = self._corners.get(id(mod))
+        if table is None:
+            table = self._corners[id(mod)] = mod.corners
+        return table[j]
+
+
+@dataclass(frozen=True, eq=False)
+class Pose:
+    """The chain at one instant.
+
+    Attributes:
+        frames: (N+1, d+1, d+1): each module's base frame, then the end
+            frame, in the manipulator's base frame.
+        corners: N arrays (K_i, d): each module's corners, in the
+            manipulator's base frame.
+        local: The same corners in each module's own base frame.
+        states: Each module's state as shown: ``"3"``, or ``"3→5"`` during a switch.
+        parts: Each module as the core can test it: (module, configuration);
+            a module during a switch is a one-configuration table module of
+            its instant.
+        config: The configuration, when every module is in a state (else None).
+        moving: The modules during a switch.
+    """
+
+    frames: _F64
+    corners: list[_F64]
+    local: list[_F64]
+    states: list[str]
+    parts: list[tuple[Module, int]]
+    config: _I64 | None
+    moving: frozenset[int]
+
+
+def _placed(corners: _F64, g: _F64) -> _F64:
+    """Points of a module's base frame `g`, in the manipulator's base frame."""
+    d = g.shape[0] - 1
+    out: _F64 = corners @ g[:d, :d].T + g[:d, d]
+    return out
+
+
+def at_config(m: Manipulator, config: _I64, tables: Tables, moves: Mapping[int, tuple[int, int]] | None = None) -> Pose:
+    """The pose of a configuration (every module in its state).
+
+    Args:
+        m: The manipulator.
+        config: The configuration (checked: an index out of range is an
+            `InvalidInputError` of `module_frames`).
+        tables: The manipulator's tables.
+        moves: Modules shown as switching, ``{module: (from, to)}`` (the
+            pose is still the configuration's: a switch's start or end).
+
+    Returns:
+        The pose.
+    """
+    frames = m.module_frames(config)
+    cfg = [int(j) for j in config]
+    moves = moves or {}
+    local = [tables.corners(i, j) for i, j in enumerate(cfg)]
+    corners = [_placed(c, g) for c, g in zip(local, frames)]
+    states = [f"{moves[i][0]}→{moves[i][1]}" if i in moves else str(j) for i, j in enumerate(cfg)]
+    parts = [(mod, j) for mod, j in zip(m.modules, cfg)]
+    return Pose(frames, corners, local, states, parts, np.array(config, dtype=np.int64), frozenset(moves))
+
+
+def in_switch(m: Manipulator, config: _I64, moves: Mapping[int, tuple[int, int]], s: float, tables: Tables) -> Pose:
+    """The pose at instant `s` of a switch from `config`.
+
+    Args:
+        m: The manipulator.
+        config: The configuration the switch starts from.
+        moves: The modules that switch, ``{module: (from, to)}``.
+        s: The instant, 0 (the start) to 1 (the end).
+        tables: The manipulator's tables.
+
+    Returns:
+        The pose; at s = 0 and s = 1 exactly the configurations' own.
+    """
+    if s <= 0.0:
+        return at_config(m, config, tables, moves)
+    if s >= 1.0:
+        after = np.array(config, dtype=np.int64)
+        for i, (_, b) in moves.items():
+            after[i] = b
+        return at_config(m, after, tables, moves)
+    d = m.dim
+    frames = np.empty((m.n_modules + 1, d + 1, d + 1))
+    frames[0] = np.eye(d + 1)
+    corners: list[_F64] = []
+    locals_: list[_F64] = []
+    states: list[str] = []
+    parts: list[tuple[Module, int]] = []
+    for i, (mod, j) in enumerate(zip(m.modules, (int(j) for j in config))):
+        if i in moves:
+            a, b = moves[i]
+            g, local = mod.transition(a, b, s)
+            parts.append((Module.from_table(g[None], [local]), 0))
+            states.append(f"{a}→{b}")
+        else:
+            g, local = tables.frame(i, j), tables.corners(i, j)
+            parts.append((mod, j))
+            states.append(str(j))
+        locals_.append(local)
+        corners.append(_placed(local, frames[i]))
+        frames[i + 1] = frames[i] @ g
+    return Pose(frames, corners, locals_, states, parts, None, frozenset(moves))
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """What each module of a pose meets.
+
+    Attributes:
+        obstacle: Per module, whether it meets an obstacle.
+        meets: Per module, the modules of the chain it meets (ascending).
+    """
+
+    obstacle: tuple[bool, ...]
+    meets: tuple[tuple[int, ...], ...]
+
+    def collides(self, i: int) -> bool:
+        """Whether module i meets anything."""
+        return self.obstacle[i] or bool(self.meets[i])
+
+
+def _stand_ins(frame: _F64, far: float) -> list[Module]:
+    """Two one-configuration table modules that put the next module's base
+    at `frame` and meet nothing: the first steps `far` out along x, the
+    second back to `frame`; each is a point at the centre of its module area
+    (docs/algorithm.md §3.3: half-way along its step), far outside every
+    obstacle, so neither covers a cell nor meets a shape."""
+    d = frame.shape[0] - 1
+    out = np.eye(d + 1)
+    out[0, d] = far
+    back = np.array(frame, dtype=np.float64)
+    back[0, d] -= far
+    return [
+        Module.from_table(out[None], [out[:d, d][None] / 2]),
+        Module.from_table(back[None], [back[:d, d][None] / 2]),
+    ]
+
+
+def contacts(m: Manipulator, pose: Pose, view: object, itself: bool, far: float) -> Contacts:
+    """What each module of a pose meets, as the core tests it.
+
+    Args:
+        m: The manipulator.
+        pose: The pose.
+        view: The obstacles as the core takes them (`core_view`), or None.
+        itself: Whether to find the modules that meet each other.
+        far: A distance from the base beyond every obstacle.
+
+    Returns:
+        The contacts.
+    """
+    n = m.n_modules
+    hit = [False] * n
+    if view is not None:
+        start = 0
+        while start < n:
+            rest = pose.parts[start:]
+            if start == 0:
+                chain, offset = (m if pose.config is not None else Manipulator([mod for mod, _ in rest])), 0
+            else:
+                chain, offset = Manipulator(_stand_ins(pose.frames[start], far) + [mod for mod, _ in rest]), 2
+            cfg = np.array([0] * offset + [j for _, j in rest], dtype=np.int64)
+            found = chain._core.first_contact(view, cfg, False)  # type: ignore[arg-type]
+            if found is None:
+                break
+            k = start + found[0] - offset
+            hit[k] = True
+            start = k + 1
+    meets: list[list[int]] = [[] for _ in range(n)]
+    if itself and n > m.self_gap:
+        if pose.config is not None:
+            pairs = m.self_collisions(pose.config)
+        else:
+            chain = Manipulator([mod for mod, _ in pose.parts], m.self_gap)
+            pairs = chain.self_collisions(np.array([j for _, j in pose.parts], dtype=np.int64))
+        for k, i in pairs:
+            meets[k].append(i)
+            meets[i].append(k)
+    return Contacts(tuple(hit), tuple(tuple(sorted(x)) for x in meets))
+
+
+def roles(n: int, found: Contacts, marks: Mapping[int, str]) -> list[str]:
+    """Each module's role: the first of `ROLES` it has.
+
+    Args:
+        n: The number of modules.
+        found: What they meet.
+        marks: Roles given by the step shown (``first-collision``,
+            ``escaping``, ``switching``), by module.
+
+    Returns:
+        One role per module.
+    """
+    out = []
+    for i in range(n):
+        has = {marks[i]} if i in marks else set()
+        if found.obstacle[i]:
+            has.add("obstacle")
+        if found.meets[i]:
+            has.add("self")
+        out.append(next((r for r in ROLES if r in has), "free"))
+    return out
+
+
+def _modules_text(ks: Sequence[int]) -> str:
+    if len(ks) == 1:
+        return f"module {ks[0]}"
+    return "modules " + ", ".join(str(k) for k in ks[:-1]) + f" and {ks[-1]}"
+
+
+def hover(i: int, pose: Pose, found: Contacts, marks: Mapping[int, str], test: str) -> str:
+    """The hover text of module i: its index, its state, what it meets.
+
+    Args:
+        i: The module (0-based).
+        pose: The pose.
+        found: What the modules meet.
+        marks: Roles given by the step shown.
+        test: The collision test ("grid" or "exact"), named with an obstacle.
+
+    Returns:
+        Lines joined by ``<br>``.
+    """
+    met = []
+    if found.obstacle[i]:
+        met.append(f"an obstacle ({test} test)")
+    if found.meets[i]:
+        met.append(_modules_text(found.meets[i]))
+    lines = [f"<b>module {i}</b>", f"state {pose.states[i]}", "collides: " + (" and ".join(met) if met else "no")]
+    mark = marks.get(i)
+    if mark == "first-collision":
+        lines.append("first collision (m_col)")
+    elif mark == "escaping":
+        lines.append("escaping (m_pos)")
+    elif mark == "switching":
+        lines.append("switching")
+    return "<br>".join(lines)
