@@ -1,4 +1,5 @@
-"""The `dahm` command: `dahm solve` (the main job), `dahm info`, `dahm bench`.
+"""The `dahm` command: `dahm solve` (the main job), `dahm view` (a scene as
+an interactive page), `dahm info`, `dahm bench`.
 
 Exit status: 0 on success; 1 when `dahm solve` found no collision-free
 answer (or the output pipe was closed early); 2 for a user error, reported as
@@ -24,8 +25,9 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
 from .options import MEANS, METHODS, Options
-from .scene import load_scene
+from .scene import Scene, load_scene
 from .solution import STATUSES, Solution
+from .viewer import view
 
 # The P- and S-fields are defined for an even number of cells n >= 32 per axis (docs/algorithm.md §4);
 # the P-field repeats every 10 cells, so n/2 a multiple of 10 puts the base where the paper has it.
@@ -175,14 +177,39 @@ def print_steps(sol: Solution, limit: int) -> None:
     print("\n".join(rows))
 
 
-def _check_plot_path(path: str) -> Path:
-    """The --plot file, checked before solving so that a typo costs no solve."""
+def _check_out_path(path: str, option: str = "--plot", example: str = "steps.png") -> Path:
+    """An output file (--plot, --html), checked before solving so that a typo costs no solve."""
     p = Path(path)
     if not p.parent.is_dir():
-        raise InvalidInputError(f"--plot: folder {str(p.parent)!r} does not exist")
+        raise InvalidInputError(f"{option}: folder {str(p.parent)!r} does not exist")
     if p.is_dir():
-        raise InvalidInputError(f"--plot: {path!r} is a folder; give a file name such as steps.png")
+        raise InvalidInputError(f"{option}: {path!r} is a folder; give a file name such as {example}")
     return p
+
+
+def _check_plot_path(path: str) -> Path:
+    """The --plot file, checked before solving."""
+    return _check_out_path(path)
+
+
+def write_html(fig: object, path: Path, cdn: bool = False) -> None:
+    """Writes a `dahm.view` figure as one HTML page and says so (the
+    subcommands' ``--html``).
+
+    Args:
+        fig: The figure.
+        path: The page (checked beforehand with `_check_out_path`).
+        cdn: Load plotly.js from its CDN (a small page that needs a network)
+            instead of embedding it (a self-contained page of about 5 MB).
+
+    Raises:
+        InvalidInputError: when the page cannot be written.
+    """
+    try:
+        fig.write_html(path, include_plotlyjs="cdn" if cdn else True)  # type: ignore[attr-defined]
+    except OSError as e:
+        raise InvalidInputError(f"--html: cannot write {str(path)!r}: {e.strerror or e}") from None
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -198,8 +225,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         InvalidInputError: for a user error (reported as one line by `main`).
     """
     plot = _check_plot_path(args.plot) if args.plot else None
+    html = _check_out_path(args.html, "--html", "answer.html") if args.html else None
     if args.scene is not None:
-        return _solve_scene(args.scene, plot, args.steps)
+        return _solve_scene(args.scene, plot, args.steps, html, args.cdn)
     m = _manipulator(args.manipulator, args.modules)
     grid = _grid(args.field, m, args.divisions)
     if args.target is not None:
@@ -231,19 +259,29 @@ def cmd_solve(args: argparse.Namespace) -> int:
         except OSError as e:
             raise InvalidInputError(f"--plot: cannot write {str(plot)!r}: {e.strerror or e}") from None
         print(f"wrote {plot}")
+    if html is not None:
+        title = f"{m.n_modules}-module {args.manipulator.upper()}, {field}"
+        write_html(view(m, sol, grid, target=target, title=title), html, args.cdn)
     return 0 if sol.collision_free else 1
 
 
-def _solve_scene(scene_path: str, plot: Path | None, steps: int) -> int:
-    """`dahm solve scene.toml [--plot out.png]`: solves the scene, prints the
-    steps and the verdict, and draws the answer when asked; 0 when the
-    answer is collision-free, else 1."""
+def _load_scene(scene_path: str) -> Scene:
+    """The scene file, a missing one a user error."""
     try:
-        scene = load_scene(scene_path)
+        return load_scene(scene_path)
     except FileNotFoundError:
         raise InvalidInputError(f"scene file {scene_path} does not exist") from None
+
+
+def _solve_scene(scene_path: str, plot: Path | None, steps: int, html: Path | None = None, cdn: bool = False) -> int:
+    """`dahm solve scene.toml [--plot out.png] [--html out.html]`: solves the
+    scene, prints the steps and the verdict, and draws the answer when asked;
+    0 when the answer is collision-free, else 1."""
+    scene = _load_scene(scene_path)
     m = scene.manipulator
     assert scene.path is not None  # load_scene sets it
+    if scene.target is None:
+        raise InvalidInputError(f"scene {scene.path} has no [target] table: nothing to solve (dahm view draws it)")
     sol = scene.solve()
     collision = Options(**scene.options).collision
     print(f"dahm solve: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, collision {collision})")
@@ -254,7 +292,46 @@ def _solve_scene(scene_path: str, plot: Path | None, steps: int) -> int:
         ax = draw(m, sol.config, scene.obstacles, scene.target, title=f"{scene.path.name}: error {sol.error:.4f}")
         save(ax, plot)
         print(f"wrote {plot}")
+    if html is not None:
+        write_html(
+            view(m, sol, scene.obstacles, target=scene.target, collision=collision, title=scene.path.name), html, cdn
+        )
     return 0 if sol.collision_free else 1
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    """`dahm view scene.toml --html out.html`: the scene as an interactive
+    page; with a target, its answer solved (the loop animated when the
+    method keeps a trace), without one the manipulator in configuration 0.
+
+    Args:
+        args: The parsed arguments of `dahm view`.
+
+    Returns:
+        0 (the page was written; whether the answer collides is on the page).
+
+    Raises:
+        InvalidInputError: for a user error (reported as one line by `main`).
+    """
+    html = _check_out_path(args.html, "--html", "scene.html")
+    scene = _load_scene(args.scene)
+    m = scene.manipulator
+    assert scene.path is not None  # load_scene sets it
+    collision = Options(**scene.options).collision
+    what: object
+    if scene.target is None:
+        what = np.zeros(m.n_modules, dtype=np.int64)
+        print(f"dahm view: {scene.path} ({m.n_modules} modules, {m.dim}D): no target, configuration 0 shown")
+    else:
+        what = sol = scene.solve()
+        verdict = "collision-free" if sol.collision_free else "collides"
+        print(
+            f"dahm view: {scene.path} ({m.n_modules} modules, {m.dim}D, method {sol.method}, collision {collision}): "
+            f"status {sol.status}, {verdict}, error {sol.error:.4f}"
+        )
+    fig = view(m, what, scene.obstacles, target=scene.target, collision=collision, title=scene.path.name)
+    write_html(fig, html, args.cdn)
+    return 0
 
 
 def _print_answer(heading: str, target: npt.NDArray[np.float64], sol: Solution, steps: int) -> None:
@@ -376,7 +453,20 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--max-loops", type=_integer(1), default=1000, help="most passes of the loop (then loop-limit)")
     s.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
     s.add_argument("--plot", metavar="PNG", help="draw the steps like the paper's Figure 4 (needs matplotlib)")
+    _html_arguments(s, "the answer as an interactive page, its trace animated (needs plotly)")
     s.set_defaults(run=cmd_solve)
+    v = sub.add_parser(
+        "view",
+        help="a scene file as an interactive page: the scene and, with a target, its answer",
+        description=(
+            "Draw a TOML scene as one interactive HTML page (plotly; pip install 'dahm[view]'): the manipulator, "
+            "its obstacles and, when the scene has a [target], its answer solved with the scene's options (the "
+            "paper's loop animated step by step). The page opens with no network unless --cdn."
+        ),
+    )
+    v.add_argument("scene", help="a TOML scene file (docs/howto/obstacles.md)")
+    _html_arguments(v, "the page to write", required=True)
+    v.set_defaults(run=cmd_view)
     i = sub.add_parser("info", help="print the paper's two manipulators")
     i.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
     i.set_defaults(run=cmd_info)
@@ -387,6 +477,16 @@ def parser() -> argparse.ArgumentParser:
     b.set_defaults(error=b.error)
     b.set_defaults(run=cmd_bench)
     return p
+
+
+def _html_arguments(p: argparse.ArgumentParser, what: str, required: bool = False) -> None:
+    """--html and --cdn."""
+    p.add_argument("--html", metavar="HTML", required=required, help=f"{what} (one self-contained file)")
+    p.add_argument(
+        "--cdn",
+        action="store_true",
+        help="load plotly.js from its CDN: a page of well under 1 MB instead of about 5 MB, which needs a network",
+    )
 
 
 def _stdout_gone() -> None:

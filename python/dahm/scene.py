@@ -8,7 +8,8 @@ manipulator, its obstacles, a target and solver options in one file
                              tables, image = "plan.png", occupancy = "grid.npy",
                              field = "p" | "s"
     [target]                 matrix = [[...]], or position = [...] with angle (2D)
-                             or rotation_vector (3D), or real = true with seed
+                             or rotation_vector (3D), or real = true with seed;
+                             optional (a scene without one is only drawn: dahm view)
     [solver]                 the keywords of dahm.solve (method, collision, ...)
 
 Paths are relative to the scene file. `load_scene` checks everything before
@@ -51,7 +52,8 @@ class Scene:
     Attributes:
         manipulator: The `dahm.Manipulator`.
         obstacles: A `dahm.Obstacles` (shapes), a `dahm.ObstacleGrid`, or None.
-        target: The (d+1, d+1) target frame.
+        target: The (d+1, d+1) target frame, or None when the file has no
+            ``[target]`` table (the scene can be drawn, not solved).
         options: The keywords of `dahm.solve` from the ``[solver]`` table, as
             given (checked with `dahm.Options` by `load_scene`).
         path: The scene file.
@@ -59,7 +61,7 @@ class Scene:
 
     manipulator: Manipulator
     obstacles: Obstacles | ObstacleGrid | None
-    target: npt.NDArray[np.float64]
+    target: npt.NDArray[np.float64] | None
     options: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
 
@@ -68,7 +70,12 @@ class Scene:
 
         Returns:
             The answer.
+
+        Raises:
+            InvalidInputError: when the scene has no target.
         """
+        if self.target is None:
+            raise InvalidInputError(f"scene {self.path}: no [target] table, so nothing to solve")
         return solve(self.manipulator, self.target, self.obstacles, **self.options)
 
 
@@ -359,9 +366,11 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
 
 def _target(
     r: _Reader, data: Table, m: Manipulator, obstacles: Obstacles | ObstacleGrid | None, collision: str
-) -> npt.NDArray[np.float64]:
+) -> npt.NDArray[np.float64] | None:
     where = "target"
-    t = r.sub(data, "target", "", required=True)
+    t = r.sub(data, "target", "")
+    if t is None:
+        return None
     if "real" in t:
         r.keys(t, where, ("real", "seed"))
         if t["real"] is not True:
@@ -401,8 +410,8 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
             it are relative to its folder.
 
     Returns:
-        The scene (manipulator, obstacles, target, options, path); its
-        ``solve()`` solves it.
+        The scene (manipulator, obstacles, target — None without a
+        ``[target]`` table —, options, path); its ``solve()`` solves it.
 
     Raises:
         FileNotFoundError: for a missing scene file.
