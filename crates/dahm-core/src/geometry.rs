@@ -5,6 +5,8 @@
 //! dimension, so that modules and the chain's self-collision test need no
 //! bound on D.
 
+use std::sync::OnceLock;
+
 use crate::error::{invalid, Result};
 use crate::frame::{Frame, Vector};
 
@@ -41,6 +43,9 @@ pub trait Geometry<const D: usize> {
 
     /// Whether two placed shapes intersect (touching counts).
     fn intersects(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> bool;
+    /// A lower bound on the distance between two placed shapes, 0 when they
+    /// intersect (or when parry cannot say).
+    fn distance(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> f64;
     /// Whether a placed shape contains a point (its boundary included).
     fn contains(pose: &Self::Pose, shape: &Self::Shape, point: &Vector<D>) -> bool;
     /// The axis-aligned bounds `(lo, hi)` of a placed shape.
@@ -116,6 +121,11 @@ macro_rules! geometry {
             fn intersects(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> bool {
                 // Every pair of the scene's shape kinds is supported by parry.
                 $parry::query::intersection_test(p1, s1.as_ref(), p2, s2.as_ref()).unwrap_or(true)
+            }
+            fn distance(p1: &Self::Pose, s1: &Self::Shape, p2: &Self::Pose, s2: &Self::Shape) -> f64 {
+                // GJK stops once its bounds agree to a relative 5e-8 and reports
+                // the upper one: shrunk by DISTANCE_SLACK it is a lower bound.
+                $parry::query::distance(p1, s1.as_ref(), p2, s2.as_ref()).map_or(0.0, |d| d * (1.0 - DISTANCE_SLACK))
             }
             fn contains(pose: &Self::Pose, shape: &Self::Shape, point: &Vector<$d>) -> bool {
                 shape.as_ref().contains_point(pose, &(*point).into())
@@ -226,6 +236,22 @@ impl Bodies {
         }
     }
 
+    /// A lower bound on the distance between body `a` of these bodies and
+    /// body `b` of `other`, placed as in [`Bodies::meet`] (0 when they meet).
+    pub fn distance<const D: usize>(&self, a: usize, other: &Bodies, b: usize, relative: &Frame<D>) -> f64 {
+        match (self, other) {
+            (Bodies::D2(x), Bodies::D2(y)) => {
+                let pose = Geo::<2>::pose(&recast_frame::<D, 2>(relative));
+                Geo::<2>::distance(&Default::default(), &x[a], &pose, &y[b])
+            }
+            (Bodies::D3(x), Bodies::D3(y)) => {
+                let pose = Geo::<3>::pose(&recast_frame::<D, 3>(relative));
+                Geo::<3>::distance(&Default::default(), &x[a], &pose, &y[b])
+            }
+            _ => unreachable!("the modules of one manipulator share its dimension"),
+        }
+    }
+
     /// Whether body `a` of these bodies meets body `b` of `other` when the
     /// second's base frame, seen from the first's, is `relative` (touching
     /// counts).
@@ -241,6 +267,52 @@ impl Bodies {
             }
             _ => unreachable!("the modules of one manipulator share its dimension"),
         }
+    }
+}
+
+/// The relative shortfall of parry's distance (its GJK's relative
+/// tolerance is sqrt(10·ε) ≈ 4.7e-8): [`Geometry::distance`] is the
+/// distance parry reports shrunk by it.
+pub const DISTANCE_SLACK: f64 = 1e-7;
+
+/// A module's shape at one instant, in its base frame: what an obstacle
+/// test needs of it (docs/algorithm.md §17.3). A configuration's outline is
+/// `Module::outline(j)`; during a switch the sweep makes its own.
+#[derive(Debug, Clone, Copy)]
+pub struct Outline<'a, const D: usize> {
+    pub(crate) centre: Vector<D>,
+    pub(crate) radius: f64,
+    pub(crate) corners: &'a [Vector<D>],
+    /// The bodies of `all` (built on first use), of which this is `index`.
+    pub(crate) bodies: &'a OnceLock<Bodies>,
+    pub(crate) all: &'a [Vec<Vector<D>>],
+    pub(crate) index: usize,
+}
+
+impl<'a, const D: usize> Outline<'a, D> {
+    /// The centre C of its bounding sphere (half its end offset, §3.3).
+    pub fn centre(&self) -> &Vector<D> {
+        &self.centre
+    }
+    /// The radius R of its bounding sphere: the largest distance from C to a corner.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+    /// Its corner points.
+    pub fn corners(&self) -> &'a [Vector<D>] {
+        self.corners
+    }
+    /// Its body, the convex hull of its corners (§13.3), as one of a set of bodies.
+    pub fn bodies(&self) -> (&'a Bodies, usize) {
+        (self.bodies.get_or_init(|| Bodies::of(self.all)), self.index)
+    }
+    /// Its body as a parry shape.
+    pub fn body(&self) -> &'a <Geo<D> as Geometry<D>>::Shape
+    where
+        Geo<D>: Geometry<D>,
+    {
+        let (bodies, j) = self.bodies();
+        Geo::<D>::body(bodies, j)
     }
 }
 

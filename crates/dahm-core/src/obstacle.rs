@@ -7,6 +7,7 @@
 //! they hold.
 
 use crate::frame::Frame;
+use crate::geometry::Outline;
 use crate::manipulator::Manipulator;
 use crate::module::Module;
 
@@ -30,6 +31,31 @@ pub trait Obstacles<const D: usize>: Sync {
     fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
         first_collision_from(self, m, config, 0, &Frame::identity())
     }
+
+    /// The clearance of a module at one instant of a switch (docs/algorithm.md
+    /// §17.3), its shape `outline` placed at `base` and grown by `growth`:
+    /// None when the grown area (a grid's test) or body (exact shapes) may
+    /// meet an obstacle; otherwise how much more it could grow and still miss
+    /// them, a lower bound looked for up to `cap` (a grid counts whole cells).
+    /// With no growth and no cap, `Some` exactly when the outline misses.
+    fn clearance(&self, base: &Frame<D>, outline: &Outline<'_, D>, growth: &Growth, cap: f64) -> Option<f64>;
+
+    /// The cell size of a grid's test, None for exact shapes: a switch test's
+    /// default margin is a quarter of it.
+    fn resolution(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// How far a module's shape at an instant of a switch may be from the shape
+/// at any other instant of its piece of the switch (docs/algorithm.md §17.2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Growth {
+    /// How much the bounding sphere must grow to hold the other instants'
+    /// spheres: its centre's motion plus its radius's change (the grid's area).
+    pub sphere: f64,
+    /// How far any point of the body can move (exact shapes).
+    pub points: f64,
 }
 
 /// The first colliding module among `from..N`, `base` being the frame of

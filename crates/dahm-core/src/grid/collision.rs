@@ -2,10 +2,11 @@
 //! area is the box around its bounding circle (sphere) in the base frame.
 
 use crate::frame::Frame;
+use crate::geometry::Outline;
 use crate::grid::{Area, ObstacleGrid};
 use crate::manipulator::Manipulator;
 use crate::module::Module;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Growth, Obstacles};
 
 impl<const D: usize> ObstacleGrid<D> {
     /// The cells covered by `module` in configuration `j` whose base frame is
@@ -51,6 +52,25 @@ impl<const D: usize> Obstacles<D> for ObstacleGrid<D> {
 
     fn extent(&self) -> Option<f64> {
         Some(self.half_size())
+    }
+
+    /// The area of the outline's sphere grown by `growth.sphere` covers no
+    /// occupied cell; the clearance is k·Δ for the most whole layers of cells
+    /// k (up to `cap`) around it that hold none either.
+    fn clearance(&self, base: &Frame<D>, outline: &Outline<'_, D>, growth: &Growth, cap: f64) -> Option<f64> {
+        let centre = base.apply(outline.centre());
+        let radius = outline.radius() + growth.sphere;
+        let free = |k: usize| {
+            let grown = radius + k as f64 * self.cell_size();
+            self.area(&centre, grown).is_none_or(|a| !self.any_occupied_in(&a))
+        };
+        // The most layers first: far from obstacles one query answers.
+        let layers = (cap / self.cell_size()).floor().clamp(0.0, self.n() as f64) as usize;
+        (0..=layers).rev().find(|&k| free(k)).map(|k| k as f64 * self.cell_size())
+    }
+
+    fn resolution(&self) -> Option<f64> {
+        Some(self.cell_size())
     }
 
     /// C*, the occupied cells covered by the union of all module areas.

@@ -2,14 +2,15 @@
 //! g_j, the centre C_j, the radius R_j, the module's mean frame [App. B],
 //! and its body (the convex hull of its corners, docs/algorithm.md §13).
 
-mod rps;
-mod vgt;
+// The assembly geometry is reused by the switching motion (crate::plan).
+pub(crate) mod rps;
+pub(crate) mod vgt;
 
 use std::sync::OnceLock;
 
 use crate::error::{invalid, Result};
 use crate::frame::{polar, Frame, Rot, Vector};
-use crate::geometry::{Bodies, Geo, Geometry};
+use crate::geometry::{Bodies, Geo, Geometry, Outline};
 
 /// How a module was built: from actuators (with the geometry that assembles
 /// it from any lengths) or from a table of configurations.
@@ -51,7 +52,9 @@ pub struct Module<const D: usize> {
 
 impl<const D: usize> Module<D> {
     /// A module given by one end frame and a set of corner points per
-    /// configuration, both in the module's base frame.
+    /// configuration, both in the module's base frame. During a switch its
+    /// end frame follows the constant-twist path and its corners move
+    /// linearly, paired by index (docs/algorithm.md §17.1).
     pub fn from_table(frames: Vec<Frame<D>>, corners: Vec<Vec<Vector<D>>>) -> Result<Self> {
         if frames.is_empty() {
             return Err(invalid!("a module needs at least one configuration"));
@@ -123,6 +126,19 @@ impl<const D: usize> Module<D> {
     /// How the module was built (its actuators' geometry and states).
     pub(crate) fn build(&self) -> &Build {
         &self.build
+    }
+
+    /// Configuration `j` as the obstacle tests see it: its bounding sphere,
+    /// corners and body.
+    pub fn outline(&self, j: usize) -> Outline<'_, D> {
+        Outline {
+            centre: self.centers[j],
+            radius: self.radii[j],
+            corners: &self.corners[j],
+            bodies: &self.bodies,
+            all: &self.corners,
+            index: j,
+        }
     }
 
     /// The bodies of every configuration, built on first use.

@@ -10,9 +10,9 @@ use crate::module::{actuator_states, Build, Module};
 
 type P = Vector<3>;
 
-const PAIRS: [(usize, usize); 3] = [(0, 1), (1, 2), (2, 0)];
+pub(crate) const PAIRS: [(usize, usize); 3] = [(0, 1), (1, 2), (2, 0)];
 
-fn radial(i: usize) -> P {
+pub(crate) fn radial(i: usize) -> P {
     let phi = 2.0 * PI * i as f64 / 3.0;
     P::new(phi.cos(), phi.sin(), 0.0)
 }
@@ -23,7 +23,7 @@ fn moving_corner(a: f64, l: f64, theta: f64, i: usize) -> P {
 }
 
 /// Solves the plate's closure `|B_i - B_k| = √3·b` for the leg angles.
-fn leg_angles(a: f64, b: f64, l: [f64; 3]) -> Result<[f64; 3]> {
+pub(crate) fn leg_angles(a: f64, b: f64, l: [f64; 3]) -> Result<[f64; 3]> {
     let corners = |t: &[f64; 3]| [0, 1, 2].map(|i| moving_corner(a, l[i], t[i], i));
     let residuals = |bs: &[P; 3]| PAIRS.map(|(i, k)| (bs[i] - bs[k]).norm_squared() - 3.0 * b * b);
     let mut theta = [PI / 2.0; 3];
@@ -60,7 +60,12 @@ fn leg_angles(a: f64, b: f64, l: [f64; 3]) -> Result<[f64; 3]> {
 
 /// The end frame and corners A1..A3, B1..B3 of one 3-RPS configuration.
 fn assemble(a: f64, b: f64, l: [f64; 3]) -> Result<(Frame<3>, Vec<P>)> {
-    let theta = leg_angles(a, b, l)?;
+    Ok(place(a, l, leg_angles(a, b, l)?))
+}
+
+/// The end frame and corners of the module whose legs have lengths `l` and
+/// angles `theta`.
+pub(crate) fn place(a: f64, l: [f64; 3], theta: [f64; 3]) -> (Frame<3>, Vec<P>) {
     let bs = [0, 1, 2].map(|i| moving_corner(a, l[i], theta[i], i));
     let centroid = (bs[0] + bs[1] + bs[2]) / 3.0;
     let z = (bs[1] - bs[0]).cross(&(bs[2] - bs[0])).normalize();
@@ -69,7 +74,7 @@ fn assemble(a: f64, b: f64, l: [f64; 3]) -> Result<(Frame<3>, Vec<P>)> {
     let r = Matrix3::from_columns(&[x, y, z]);
     let mut corners: Vec<P> = (0..3).map(|i| radial(i) * a).collect();
     corners.extend(bs);
-    Ok((Frame { r, b: centroid }, corners))
+    (Frame { r, b: centroid }, corners)
 }
 
 impl Module<3> {

@@ -20,7 +20,7 @@ fn left_intersection(p0: P, r0: f64, p1: P, r1: f64, what: &str) -> Result<P> {
 }
 
 /// The end frame and corners A, B, C, D of one VGT configuration.
-fn assemble(w: f64, ad: f64, ac: f64, bc: f64) -> Result<(Frame<2>, Vec<P>)> {
+pub(crate) fn assemble(w: f64, ad: f64, ac: f64, bc: f64) -> Result<(Frame<2>, Vec<P>)> {
     let a = P::new(-w / 2.0, 0.0);
     let b = P::new(w / 2.0, 0.0);
     let c = left_intersection(a, ac, b, bc, "ABC")?;

@@ -6,11 +6,11 @@ use crate::frame::{Frame, Vector};
 use crate::grid::{cell_count, ObstacleGrid};
 use crate::manipulator::Manipulator;
 use crate::module::Module;
-use crate::obstacle::Obstacles;
+use crate::obstacle::{Growth, Obstacles};
 
 use super::raster::{box_shape, rasterise, Cells};
-use super::shape::{ShapeSpec, Solid};
-use crate::geometry::{Geo, Geometry};
+use super::shape::{Fill, ShapeSpec, Solid};
+use crate::geometry::{Geo, Geometry, Outline};
 
 /// Obstacle shapes placed in a manipulator's base frame, in a BVH, with the
 /// grid rasterised from them. As [`Obstacles`] it is the exact test; its
@@ -121,6 +121,32 @@ where
 {
     fn collides(&self, base: &Frame<D>, module: &Module<D>, j: usize) -> bool {
         self.body_collides(base, module, j)
+    }
+
+    /// Every solid near the body is farther from it than `growth.points`; the
+    /// clearance is the least distance beyond that, up to `cap` (solids whose
+    /// bounds are farther are not measured).
+    fn clearance(&self, base: &Frame<D>, outline: &Outline<'_, D>, growth: &Growth, cap: f64) -> Option<f64> {
+        let (lo, hi) = bounds(base, outline.corners());
+        let reach = Vector::<D>::repeat(growth.points + cap.max(0.0));
+        let inside = base.apply(&outline.corners()[0]);
+        let pose = Geo::<D>::pose(base);
+        let hull = outline.body();
+        let mut least = cap;
+        let met = Geo::<D>::any_near(&self.bvh, &(lo - reach), &(hi + reach), |i| {
+            let solid = &self.solids[i];
+            // Off a mesh's surface the body may still lie inside it or hold it.
+            if solid.fill == Fill::Surface
+                && (Geo::<D>::contains(&solid.pose, &solid.shape, &inside)
+                    || Geo::<D>::contains(&pose, hull, &solid.point))
+            {
+                return true;
+            }
+            let d = Geo::<D>::distance(&pose, hull, &solid.pose, &solid.shape) - growth.points;
+            least = least.min(d);
+            !(d > 0.0)
+        });
+        (!met).then_some(least.max(0.0))
     }
 
     /// The occupied cells of the conservative grid met by the body of a
