@@ -29,6 +29,7 @@ mod manipulator;
 mod module;
 mod obstacle;
 mod paper;
+pub mod plan;
 // Wired to the switch test of plan/ once it lands (issue 17).
 #[cfg(test)]
 mod planner;
