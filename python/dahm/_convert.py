@@ -19,6 +19,20 @@ INT_LIMIT = 2**63
 
 
 def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
+    """An integer in ``[lo, hi)`` (a bool is not one).
+
+    Args:
+        value: The argument.
+        name: Its name, for the message.
+        lo: The least value.
+        hi: One more than the largest value (the default: the core's 64-bit range).
+
+    Returns:
+        The int.
+
+    Raises:
+        InvalidInputError: naming the argument and the range it wants.
+    """
     if isinstance(value, bool):
         raise InvalidInputError(f"{name} must be an integer, got {value!r}")
     try:
@@ -26,11 +40,32 @@ def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     except TypeError:
         raise InvalidInputError(f"{name} must be an integer, got {value!r}") from None
     if v < lo or v >= hi:
-        raise InvalidInputError(f"{name} must be in [{lo}, {hi}), got {v}")
+        raise InvalidInputError(f"{name} must be {_range_text(lo, hi)}, got {v}")
     return v
 
 
+def _range_text(lo: int, hi: int) -> str:
+    """How a range reads in a message: "a positive integer", "an integer from 2 to 9", ..."""
+    kind = {0: "a non-negative integer", 1: "a positive integer"}.get(lo, f"an integer of at least {lo}")
+    if hi == 2**64:
+        return f"{kind} below 2**64"
+    if hi >= INT_LIMIT:
+        return kind
+    return f"{kind} at most {hi - 1}" if lo in (0, 1) else f"an integer from {lo} to {hi - 1}"
+
+
 def as_seed(seed: Any) -> int:
+    """A seed: an integer in [0, 2**64).
+
+    Args:
+        seed: The argument.
+
+    Returns:
+        The int.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
     return as_int(seed, "seed", 0, 2**64)
 
 

@@ -30,8 +30,10 @@ __all__ = [
     "STEP_KINDS",
     "STATUSES",
     "DEFAULT_BUDGET",
+    "MAX_MODULES",
     "DEFAULT_RESTARTS",
     "BatchColumns",
+    "Plan",
     "check_targets",
     "solve_batch",
 ]
@@ -68,6 +70,7 @@ class Module:
     def mean_frame(self) -> _F64: ...
     @property
     def build(self) -> tuple[str, list[float], list[list[float]]]: ...
+    def transition(self, a: int, b: int, s: float) -> tuple[_F64, _F64]: ...
 
 @final
 class ObstacleGrid:
@@ -117,6 +120,8 @@ STATUSES: list[str]
 STEP_KINDS: list[str]
 # refine's defaults for budget=None and restarts=None.
 DEFAULT_BUDGET: int
+# The most modules a manipulator may have.
+MAX_MODULES: int
 DEFAULT_RESTARTS: int
 
 @final
@@ -214,6 +219,16 @@ class Manipulator:
         self, target: _F64, obstacles: _Obstacles | None, configs: _I64, l: float, itself: bool
     ) -> tuple[_F64, _F64, _Bool]: ...
     def real_targets(self, obstacles: _Obstacles | None, count: int, seed: int) -> tuple[_F64, _I64]: ...
+    def plan(
+        self,
+        obstacles: _Obstacles | None,
+        itself: bool,
+        start: _I64,
+        goal: _I64,
+        parallel: int,
+        limit: int,
+        margin: float | None = None,
+    ) -> Plan: ...
     def workspace(
         self,
         obstacles: _Obstacles | None,
@@ -273,3 +288,22 @@ def solve_batch(
     first: int = 0,
     progress: Callable[[int], object] | None = None,
 ) -> BatchColumns: ...
+
+@final
+class Plan:
+    @property
+    def configs(self) -> _I64: ...
+    @property
+    def steps(self) -> list[list[tuple[int, int, int]]]: ...
+    @property
+    def clearances(self) -> _F64: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def proven(self) -> bool | None: ...
+    @property
+    def strategy(self) -> str | None: ...
+    @property
+    def checks(self) -> int: ...
+    @property
+    def online_seconds(self) -> float: ...

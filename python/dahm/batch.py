@@ -368,6 +368,12 @@ def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
     """K seeds in [0, 2**64) as uint64 (default 0 … K-1)."""
     if seeds is None:
         return np.arange(k, dtype=np.uint64)
+    if not isinstance(seeds, np.ndarray):
+        # A sequence is read item by item: NumPy would turn a list mixing large and small ints into floats.
+        items = cv.as_sequence(seeds, "seeds")
+        if len(items) != k:
+            raise InvalidInputError(f"seeds must give one seed per target: {k} seeds, got {len(items)}")
+        return np.array([cv.as_int(s, f"seeds[{i}]", 0, 2**64) for i, s in enumerate(items)], dtype=np.uint64)
     a = cv.as_array(seeds, "seeds")
     if a.shape != (k,):
         raise InvalidInputError(f"seeds must give one seed per target: shape ({k},), got {a.shape}")
@@ -376,7 +382,7 @@ def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
     if a.dtype.kind == "i":
         if k and a.min() < 0:
             i = int(np.argmax(a < 0))
-            raise InvalidInputError(f"seeds[{i}] must be in [0, {2**64}), got {a[i]}")
+            raise InvalidInputError(f"seeds[{i}] must be a non-negative integer below 2**64, got {a[i]}")
         return a.astype(np.uint64)
     if a.dtype == object or k == 0:  # Python ints beyond int64, or an empty list
         return np.array([cv.as_int(s, f"seeds[{i}]", 0, 2**64) for i, s in enumerate(a)], dtype=np.uint64)

@@ -193,6 +193,29 @@ class Module:
         """(d+1, d+1): the mean frame g_mean of [3.1 (2)]."""
         return self._core.mean_frame
 
+    def transition(self, a: int, b: int, s: float) -> tuple[np.ndarray, np.ndarray]:
+        """The module during the switch from configuration `a` to `b`
+        (docs/algorithm.md §17.1): a module built from actuators moves them
+        all at once, each linearly in length, assembled at each instant by
+        the geometry that builds its states; a table module's end frame
+        follows the constant-twist path (the geodesic of SE(2)/SE(3)) and its
+        corners move linearly in its base frame.
+
+        Args:
+            a: The configuration it starts in.
+            b: The configuration it ends in.
+            s: The instant, in [0, 1] (0 is `a`, 1 is `b`, exactly).
+
+        Returns:
+            ``(frame, corners)``: its end frame (d+1, d+1) and its corner
+            points (K, d), both in its base frame.
+
+        Raises:
+            InvalidInputError: for configurations out of range or s outside [0, 1].
+            GeometryError: when the module cannot be assembled at s.
+        """
+        return self._core.transition(cv.as_int(a, "a"), cv.as_int(b, "b"), cv.as_float(s, "s"))
+
     @property
     def kind(self) -> str:
         """How the module was built: "vgt", "rps" (from actuators, which also
@@ -279,6 +302,8 @@ class Manipulator:
         modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
             raise InvalidInputError("a manipulator needs at least one module")
+        if len(modules) > _core.MAX_MODULES:
+            raise InvalidInputError(f"a manipulator may have at most {_core.MAX_MODULES} modules, got {len(modules)}")
         for i, mod in enumerate(modules):
             if not isinstance(mod, Module):
                 raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
@@ -297,7 +322,7 @@ class Manipulator:
         Returns:
             The manipulator.
         """
-        n = cv.as_int(n_modules, "n_modules", 1)
+        n = cv.as_int(n_modules, "n_modules", 1, _core.MAX_MODULES + 1)
         return cls([Module.vgt(**vgt_kw)] * n, self_gap)
 
     @classmethod
@@ -312,7 +337,7 @@ class Manipulator:
         Returns:
             The manipulator.
         """
-        n = cv.as_int(n_modules, "n_modules", 1)
+        n = cv.as_int(n_modules, "n_modules", 1, _core.MAX_MODULES + 1)
         return cls([Module.rps(**rps_kw)] * n, self_gap)
 
     def save(self, path: str | os.PathLike[str]) -> None:

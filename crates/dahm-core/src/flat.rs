@@ -9,6 +9,8 @@ use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
 use crate::module::{Build, Module};
 use crate::obstacle::{Avoid, Contact, Obstacles};
+use crate::plan::Sweeper;
+use crate::planning::{self, Plan, PlanOptions};
 use crate::problem::{Options, Solution};
 use crate::solve::{answer, solve};
 use crate::targets;
@@ -185,6 +187,22 @@ impl AnyModule {
     pub fn radii(&self) -> Vec<f64> {
         each_dim!(self, AnyModule, |m| m.radii().to_vec())
     }
+    /// The module during the switch from configuration `a` to `b` at `s` in
+    /// [0, 1] (docs/algorithm.md §17.1): its end frame (flat) and corners.
+    pub fn transition(&self, a: usize, b: usize, s: f64) -> Result<(Vec<f64>, Vec<f64>)> {
+        each_dim!(self, AnyModule, |m| {
+            let n = m.n_configs();
+            if a >= n || b >= n {
+                return Err(invalid!("a switch needs two configurations of the {n} of the module, got {a} and {b}"));
+            }
+            if !(0.0..=1.0).contains(&s) {
+                return Err(invalid!("s must be in [0, 1], got {s}"));
+            }
+            let (g, corners) = m.transition(a, b, s)?;
+            Ok((g.to_homogeneous(), corners.iter().flat_map(|p| p.iter().copied()).collect()))
+        })
+    }
+
     /// How the module was built (its actuators, or a table).
     pub fn build(&self) -> Build {
         each_dim!(self, AnyModule, |m| m.build().clone())
@@ -556,4 +574,64 @@ impl AnyManipulator {
 /// [`crate::batch::targets`] of the manipulator's dimension (`m` fixes D).
 fn batch_targets<const D: usize>(_m: &Manipulator<D>, targets: &[f64], first: usize) -> Result<Vec<Frame<D>>> {
     crate::batch::targets::<D>(targets, first)
+}
+
+/// The swept tests of one manipulator's steps (docs/algorithm.md §17.3), of
+/// either dimension: built once and kept, so that every plan of the
+/// manipulator shares its switches' certified profiles.
+pub enum AnySweeper {
+    /// In two dimensions.
+    D2(Sweeper<2>),
+    /// In three dimensions.
+    D3(Sweeper<3>),
+}
+
+/// A plan with its configurations and steps flat.
+pub type AnyPlan = Plan;
+
+impl AnyManipulator {
+    /// The swept tests of this manipulator's steps.
+    pub fn sweeper(&self) -> AnySweeper {
+        match self {
+            AnyManipulator::D2(m) => AnySweeper::D2(Sweeper::new(m)),
+            AnyManipulator::D3(m) => AnySweeper::D3(Sweeper::new(m)),
+        }
+    }
+
+    /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
+    /// avoiding the obstacles and, with `itself`, the chain itself; its
+    /// switches tested by `sweeper` (this manipulator's).
+    pub fn plan(
+        &self,
+        sweeper: &AnySweeper,
+        obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
+        start: &[i64],
+        goal: &[i64],
+        opts: &PlanOptions,
+    ) -> Result<AnyPlan> {
+        fn run<const D: usize>(
+            m: &Manipulator<D>,
+            sweeper: &Sweeper<D>,
+            obstacles: Option<&dyn Obstacles<D>>,
+            itself: bool,
+            start: &[i64],
+            goal: &[i64],
+            opts: &PlanOptions,
+        ) -> Result<Plan> {
+            let (start, goal) = (config_of(m, start)?, config_of(m, goal)?);
+            planning::plan(m, sweeper, &Avoid::new(obstacles, itself), &start, &goal, opts)
+        }
+        use AnyManipulator as M;
+        match (self, sweeper, obstacles) {
+            (M::D2(m), AnySweeper::D2(s), None) => run(m, s, None, itself, start, goal, opts),
+            (M::D2(m), AnySweeper::D2(s), Some(AnyObstacles::D2(o))) => run(m, s, Some(o), itself, start, goal, opts),
+            (M::D3(m), AnySweeper::D3(s), None) => run(m, s, None, itself, start, goal, opts),
+            (M::D3(m), AnySweeper::D3(s), Some(AnyObstacles::D3(o))) => run(m, s, Some(o), itself, start, goal, opts),
+            (m, _, Some(o)) if o.dim() != m.dim() => {
+                Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim()))
+            }
+            _ => Err(invalid!("the sweeper belongs to a manipulator of another dimension")),
+        }
+    }
 }

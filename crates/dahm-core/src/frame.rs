@@ -10,6 +10,12 @@ pub type Rot<const D: usize> = SMatrix<f64, D, D>;
 /// A point or translation of D coordinates.
 pub type Vector<const D: usize> = SVector<f64, D>;
 
+/// The largest coordinate or length dahm accepts anywhere: frames'
+/// translations, module corners, shapes, case spaces. Products of two stay
+/// far from overflow (a distance of 1e154 would square to infinity), which
+/// parry's predicates and the grid's cell arithmetic need.
+pub const MAX_LENGTH: f64 = 1e9;
+
 /// Up to this deviation from orthonormal (`max |RᵀR - I|`) a given frame is
 /// used exactly as given: rotations computed in floating point or typed to
 /// seven digits (docs/algorithm.md §1.1).
@@ -87,6 +93,9 @@ impl<const D: usize> Frame<D> {
         }
         let r = Rot::<D>::from_fn(|i, j| m[i * n + j]);
         let b = Vector::<D>::from_fn(|i, _| m[i * n + D]);
+        if b.iter().any(|v| !(v.abs() <= MAX_LENGTH)) {
+            return Err(invalid!("{what} has a translation beyond {MAX_LENGTH:e} in magnitude"));
+        }
         let off = (r.transpose() * r - Rot::<D>::identity()).abs().max();
         if !(off <= NEAR_RIGID_TOLERANCE) || determinant(&r) <= 0.0 {
             return Err(invalid!(

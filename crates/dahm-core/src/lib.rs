@@ -30,9 +30,8 @@ mod module;
 mod obstacle;
 mod paper;
 pub mod plan;
-// Wired to the switch test of plan/ once it lands (issue 17).
-#[cfg(test)]
 mod planner;
+pub mod planning;
 mod pool;
 mod problem;
 mod refine;
@@ -47,12 +46,13 @@ mod workspace;
 pub use batch::{solve_batch, Columns, WATCH_EVERY};
 pub use error::{Error, Result};
 pub use exhaustive::MAX_CONFIGURATIONS;
-pub use frame::{polar, rotation_angle, Frame, Metric};
+pub use frame::{polar, rotation_angle, Frame, Metric, MAX_LENGTH};
 pub use grid::{ObstacleGrid, Quad, MAX_CELLS};
 pub use least::TIE;
-pub use manipulator::{Manipulator, MeanMode, DEFAULT_SELF_GAP};
+pub use manipulator::{Manipulator, MeanMode, DEFAULT_SELF_GAP, MAX_MODULES};
 pub use module::{Build, Module};
 pub use obstacle::{Avoid, Contact, Met, Obstacles};
+pub use planner::Strategy;
 pub use problem::{Method, Options, Solution, Status, Step, StepKind};
 pub use refine::{DEFAULT_BUDGET, DEFAULT_RESTARTS, RESTART_STRIDE};
 pub use rng::SplitMix64;

@@ -50,6 +50,10 @@ pub struct Manipulator<const D: usize> {
     self_gap: usize,
 }
 
+/// The most modules a manipulator may have: far beyond any built one, and
+/// small enough that its tables fit in memory and a solve ends.
+pub const MAX_MODULES: usize = 1 << 16;
+
 /// The default [`Manipulator::self_gap`]: every pair of modules that are not
 /// neighbours is tested.
 pub const DEFAULT_SELF_GAP: usize = 2;
@@ -68,6 +72,9 @@ impl<const D: usize> Manipulator<D> {
     pub fn new(modules: Vec<Arc<Module<D>>>) -> Result<Self> {
         if modules.is_empty() {
             return Err(invalid!("a manipulator needs at least one module"));
+        }
+        if modules.len() > MAX_MODULES {
+            return Err(invalid!("a manipulator may have at most {MAX_MODULES} modules, got {}", modules.len()));
         }
         let offsets = |m: &Module<D>| m.frames().iter().map(|g| g.b.norm()).collect::<Vec<f64>>();
         let (l_min, l_max) = if modules.iter().all(|m| m.has_actuators()) {

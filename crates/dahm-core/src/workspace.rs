@@ -197,8 +197,11 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
         invalid!("a workspace map of n = {n} cells per axis in {D}D is too large (at most {MAX_MAP_CELLS} cells)")
     })?;
     let half_size = opts.half_size.unwrap_or_else(|| m.reach());
-    if !(half_size.is_finite() && half_size > 0.0) {
-        return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
+    if !(half_size > 0.0 && half_size <= crate::frame::MAX_LENGTH) {
+        return Err(invalid!(
+            "half_size must be a positive length at most {:e}, got {half_size:?}",
+            crate::frame::MAX_LENGTH
+        ));
     }
     let cells = Cells::<D> { n, half_size, delta: 2.0 * half_size / n as f64 };
     let count = m.modules().iter().try_fold(1u64, |a, x| a.checked_mul(x.n_configs() as u64));

@@ -15,6 +15,7 @@ mod batch;
 mod grid;
 mod model;
 mod obstacles;
+mod plan;
 mod scene;
 mod solve;
 
@@ -132,6 +133,8 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     dahm_core::interrupt::set_poll(ctrl_c_pressed);
     m.add_class::<model::Module>()?;
     m.add_class::<model::Manipulator>()?;
+    m.add_class::<plan::Plan>()?;
+    m.add("MAX_MODULES", dahm_core::MAX_MODULES)?;
     m.add_class::<grid::Grid>()?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;

@@ -1,12 +1,16 @@
 //! Modules and manipulators: their tables, forward kinematics, collision
 //! queries, real targets and batch evaluation.
 
-use dahm_core::flat::{AnyManipulator, AnyModule};
+use std::sync::OnceLock;
+
+use dahm_core::flat::{AnyManipulator, AnyModule, AnySweeper};
+use dahm_core::planning::PlanOptions;
 use dahm_core::{Build, Met, WorkspaceOptions};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::obstacles::{held, Held};
+use crate::plan::Plan;
 use crate::solve::{Options, Solution};
 use crate::{array, detached, err, flat, to_i64, ArrayPair, Watch};
 
@@ -34,6 +38,15 @@ impl Module {
     ) -> PyResult<Self> {
         let corners: Vec<Vec<f64>> = corners.iter().map(flat).collect();
         AnyModule::from_table(dim, &flat(&frames), &corners).map(Module).map_err(err)
+    }
+
+    /// The module during the switch from `a` to `b` at `s` in [0, 1]: its end
+    /// frame (d+1, d+1) and corners (K, d) in its base frame.
+    fn transition<'py>(&self, py: Python<'py>, a: usize, b: usize, s: f64) -> PyResult<ArrayPair<'py, f64, f64>> {
+        let (g, corners) = self.0.transition(a, b, s).map_err(err)?;
+        let d = self.0.dim();
+        let k = corners.len() / d;
+        Ok((array(py, g, &[d + 1, d + 1]), array(py, corners, &[k, d])))
     }
 
     /// How the module was built: `(kind, lengths, states)`, kind "vgt"
@@ -93,9 +106,10 @@ type WorkspaceMap<'py> = (Bound<'py, PyArrayDyn<u64>>, Bound<'py, PyArrayDyn<u64
 /// What `evaluate` returns: distances, penalties, self-collision verdicts.
 type Evaluated<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>);
 
-/// A chain of modules on a fixed base (docs/algorithm.md §3).
+/// A chain of modules on a fixed base (docs/algorithm.md §3), and the swept
+/// tests of its steps, built on the first plan and kept for the others.
 #[pyclass(name = "Manipulator", module = "dahm._core", frozen)]
-pub struct Manipulator(pub AnyManipulator);
+pub struct Manipulator(pub AnyManipulator, OnceLock<AnySweeper>);
 
 #[pymethods]
 impl Manipulator {
@@ -104,10 +118,35 @@ impl Manipulator {
     fn new(modules: Vec<PyRef<'_, Module>>, self_gap: Option<usize>) -> PyResult<Self> {
         let modules: Vec<AnyModule> = modules.iter().map(|m| m.0.clone()).collect();
         let m = AnyManipulator::new(&modules).map_err(err)?;
-        match self_gap {
-            Some(gap) if gap != m.self_gap() => m.with_self_gap(gap).map(Manipulator).map_err(err),
-            _ => Ok(Manipulator(m)),
-        }
+        let m = match self_gap {
+            Some(gap) if gap != m.self_gap() => m.with_self_gap(gap).map_err(err)?,
+            _ => m,
+        };
+        Ok(Manipulator(m, OnceLock::new()))
+    }
+
+    /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
+    /// the GIL released while the core searches.
+    #[pyo3(signature = (obstacles, itself, start, goal, parallel, limit, margin=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        itself: bool,
+        start: PyReadonlyArray1<'_, i64>,
+        goal: PyReadonlyArray1<'_, i64>,
+        parallel: usize,
+        limit: u64,
+        margin: Option<f64>,
+    ) -> PyResult<Plan> {
+        let (start, goal) = (start.as_slice()?.to_vec(), goal.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let opts = PlanOptions { parallel, limit, margin };
+        let sweeper = self.1.get_or_init(|| self.0.sweeper());
+        let p = detached(py, || self.0.plan(sweeper, view, itself, &start, &goal, &opts))?;
+        Ok(Plan(p))
     }
 
     #[getter]

@@ -11,7 +11,7 @@ mod surface;
 pub use surface::Quad;
 
 use crate::error::{invalid, Result};
-use crate::frame::Vector;
+use crate::frame::{Vector, MAX_LENGTH};
 
 /// Inclusive cell index ranges `[lo, hi]` along each axis.
 pub type Area<const D: usize> = [(usize, usize); D];
@@ -76,8 +76,10 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// [`ObstacleGrid::from_cells`] with summary blocks of `block` cells per axis.
     fn with_blocks(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>, block: usize) -> Result<Self> {
-        if !(half_size.is_finite() && half_size > 0.0) {
-            return Err(invalid!("half_size must be a positive finite length, got {half_size}"));
+        // Beyond MAX_LENGTH a cell's size (or a module's cell index) loses the
+        // precision that keeps the module-area test conservative.
+        if !(half_size > 0.0 && half_size <= MAX_LENGTH) {
+            return Err(invalid!("half_size must be a positive length at most {MAX_LENGTH:e}, got {half_size:?}"));
         }
         let cells = cell_count::<D>(n)?;
         let words_per_row = n.div_ceil(64);
@@ -306,8 +308,40 @@ mod tests {
             .count()
     }
 
+    /// At the limits of what is accepted (tiny and huge case spaces, coarse
+    /// and fine grids), a box around any point of a cell covers that cell:
+    /// the module-area test stays conservative.
+    #[test]
+    fn areas_cover_their_own_cells_at_the_limits() {
+        let mut rng = crate::rng::SplitMix64::new(11);
+        for &h in &[1e-9, 1e-3, 1.0, 1.5, 1e6, MAX_LENGTH] {
+            for &n in &[2usize, 32, 1024] {
+                let grid = ObstacleGrid::<2>::empty(n, h).unwrap();
+                let d = grid.cell_size();
+                assert!(d.is_finite() && d > 0.0);
+                for _ in 0..200 {
+                    let cell = [rng.below(n), rng.below(n)];
+                    // A point strictly inside the cell's half-open interval (lo, hi].
+                    let p = Vector::<2>::from_fn(|k, _| {
+                        -h + (cell[k] as f64 + 0.001 + 0.998 * rng.below(1000) as f64 / 1000.0) * d
+                    });
+                    let radius = d * rng.below(3) as f64 / 4.0;
+                    let area = grid.area(&p, radius).expect("a point of the grid covers a cell");
+                    for k in 0..2 {
+                        assert!(
+                            area[k].0 <= cell[k] && cell[k] <= area[k].1,
+                            "h {h}, n {n}, cell {cell:?}, area {area:?}"
+                        );
+                    }
+                }
+            }
+        }
+        assert!(ObstacleGrid::<2>::empty(32, 1e308).is_err());
+        assert!(ObstacleGrid::<2>::empty(32, f64::INFINITY).is_err());
+    }
+
     proptest! {
-        #[test]
+            #[test]
         fn box_queries_match_a_direct_count_3d(
             cells in prop::collection::vec(prop::bool::weighted(0.05), 10 * 10 * 10),
             a in prop::array::uniform3(0usize..10), b in prop::array::uniform3(0usize..10),

@@ -69,8 +69,8 @@ impl<const D: usize> Module<D> {
         if let Some(j) = corners.iter().position(|c| c.is_empty()) {
             return Err(invalid!("corners of configuration {j} are empty"));
         }
-        if corners.iter().flatten().any(|p| p.iter().any(|v| !v.is_finite())) {
-            return Err(invalid!("corners have non-finite coordinates"));
+        if corners.iter().flatten().any(|p| p.iter().any(|v| !(v.abs() <= crate::frame::MAX_LENGTH))) {
+            return Err(invalid!("corners must have finite coordinates of magnitude at most {:e}", crate::frame::MAX_LENGTH));
         }
         let centers: Vec<Vector<D>> = frames.iter().map(|g| g.b / 2.0).collect();
         let radii =

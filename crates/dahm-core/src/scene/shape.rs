@@ -86,10 +86,10 @@ where
     pub hi: Vector<D>,
 }
 
-/// The largest coordinate or length a shape may have: products of two stay
-/// far from overflow, which parry's predicates do not survive (found by
-/// fuzzing: a NaN cross product aborts its polygon triangulation).
-pub const MAX_LENGTH: f64 = 1e9;
+// The largest coordinate or length a shape may have: parry's predicates do
+// not survive overflowed products (found by fuzzing: a NaN cross product
+// aborts its polygon triangulation).
+use crate::frame::MAX_LENGTH;
 
 fn finite<const D: usize>(points: &[Vector<D>], what: &str) -> Result<()> {
     if points.iter().any(|p| p.iter().any(|v| !(v.abs() <= MAX_LENGTH))) {

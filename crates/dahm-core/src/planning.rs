@@ -1,0 +1,285 @@
+//! Switching plans (docs/algorithm.md §17.4): from the configuration a
+//! manipulator is in to a goal, a sequence of steps (one or several modules
+//! switching at once) whose every configuration and every motion misses the
+//! obstacles and, by default, the chain itself, for every instant of every
+//! switch ([`crate::plan::Sweeper`]).
+//!
+//! The search (`planner.rs`: direct orders, then a bidirectional best-first
+//! search over switches) finds a plan of single switches; with
+//! `parallel = k`, consecutive switches of different modules are then merged
+//! into steps of up to k modules wherever their common motion is free too.
+
+use std::time::Instant;
+
+use crate::error::{invalid, Result};
+use crate::manipulator::Manipulator;
+use crate::obstacle::{Avoid, Obstacles};
+use crate::plan::Sweeper;
+use crate::planner::{search, Found, Steps, Strategy};
+
+/// The switch tests a plan may make unless told otherwise.
+pub const DEFAULT_LIMIT: u64 = 20_000;
+
+/// What a plan is asked to do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// The most modules that may switch in one step (at least 1).
+    pub parallel: usize,
+    /// The most tests (configurations and switches) the search may make.
+    pub limit: u64,
+    /// The margin δ of the swept tests (None: the sweeper's default).
+    pub margin: Option<f64>,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions { parallel: 1, limit: DEFAULT_LIMIT, margin: None }
+    }
+}
+
+/// How a plan ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlanStatus {
+    /// A plan was found.
+    Ok,
+    /// No plan: `proven` when the search reached every configuration
+    /// reachable from one end (so none exists for single switches), else it
+    /// stopped at its limit.
+    NoPlan {
+        /// Whether it is proven that none exists.
+        proven: bool,
+    },
+}
+
+/// One step: the modules that switch together, each `(module, from, to)`,
+/// modules ascending, all moving over the same s from 0 to 1.
+pub type Step = Vec<(usize, usize, usize)>;
+
+/// A switching plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The configurations from the start to the goal (the start alone for
+    /// an empty plan or when none was found).
+    pub configs: Vec<Vec<usize>>,
+    /// The steps between consecutive configurations.
+    pub steps: Vec<Step>,
+    /// The least clearance of each step's motion (docs/algorithm.md §17.3).
+    pub clearances: Vec<f64>,
+    /// How the search ended.
+    pub status: PlanStatus,
+    /// How the plan was found (None without one).
+    pub strategy: Option<Strategy>,
+    /// The tests made: configurations and switches (and merged steps).
+    pub checks: u64,
+    /// The time the planning took, in seconds.
+    pub online_seconds: f64,
+}
+
+impl Plan {
+    /// The number of module switches (a step of k modules counts k).
+    pub fn n_switches(&self) -> usize {
+        self.steps.iter().map(Vec::len).sum()
+    }
+}
+
+/// The scene as the search sees it: free configurations, free switches.
+struct Scene<'a, 'o, const D: usize, O: ?Sized> {
+    sweeper: &'a Sweeper<D>,
+    avoid: &'a Avoid<'o, D, O>,
+    margin: Option<f64>,
+}
+
+impl<const D: usize, O: Obstacles<D> + ?Sized> Steps for Scene<'_, '_, D, O> {
+    fn free(&mut self, config: &[usize]) -> Result<bool> {
+        Ok(self.avoid.is_free(self.sweeper.manipulator(), config))
+    }
+    fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool> {
+        Ok(self.sweeper.sweep(self.avoid, config, &[(i, j)], self.margin)?.is_free())
+    }
+    fn states(&self, i: usize) -> usize {
+        self.sweeper.manipulator().modules()[i].n_configs()
+    }
+}
+
+/// A plan from `start` to `goal` (both checked, both collision-free) that
+/// avoids what `avoid` says, its switches tested by `sweeper` (built for
+/// `m`). A start or goal that collides is an error.
+pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    start: &[usize],
+    goal: &[usize],
+    opts: &PlanOptions,
+) -> Result<Plan> {
+    let began = Instant::now();
+    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
+    m.check_config(goal).map_err(|e| invalid!("goal: {e}"))?;
+    if opts.parallel < 1 {
+        return Err(invalid!("parallel must be at least 1, got {}", opts.parallel));
+    }
+    for (name, config) in [("start", start), ("goal", goal)] {
+        if let Some(c) = avoid.first_contact(m, config) {
+            let what = match c.met {
+                crate::obstacle::Met::Obstacle => "an obstacle".to_string(),
+                crate::obstacle::Met::Module(k) => format!("module {k}"),
+            };
+            return Err(invalid!("the {name} configuration collides: its module {} meets {what}", c.module));
+        }
+    }
+    let mut scene = Scene { sweeper, avoid, margin: opts.margin };
+    let (found, mut checks) = search(&mut scene, start, goal, opts.limit)?;
+    let (configs, status, strategy) = match found {
+        Found::Plan(configs, strategy) => (configs, PlanStatus::Ok, Some(strategy)),
+        Found::None { proven } => (vec![start.to_vec()], PlanStatus::NoPlan { proven }, None),
+    };
+    let (configs, steps, clearances) = merge(sweeper, avoid, configs, opts, &mut checks)?;
+    Ok(Plan { configs, steps, clearances, status, strategy, checks, online_seconds: began.elapsed().as_secs_f64() })
+}
+
+/// The configurations, steps and clearances of a plan.
+type Steps3 = (Vec<Vec<usize>>, Vec<Step>, Vec<f64>);
+
+/// The plan's single switches as steps of up to `parallel` modules: a run
+/// of consecutive switches of different modules becomes one step while its
+/// common motion is free (each merge one more test).
+fn merge<const D: usize, O: Obstacles<D> + ?Sized>(
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    configs: Vec<Vec<usize>>,
+    opts: &PlanOptions,
+    checks: &mut u64,
+) -> Result<Steps3> {
+    let switch_of = |a: &[usize], b: &[usize]| -> (usize, usize, usize) {
+        let i = (0..a.len()).find(|&i| a[i] != b[i]).expect("consecutive configurations differ in one module");
+        (i, a[i], b[i])
+    };
+    let singles: Vec<(usize, usize, usize)> = configs.windows(2).map(|w| switch_of(&w[0], &w[1])).collect();
+    let mut out_configs = vec![configs[0].clone()];
+    let (mut steps, mut clearances) = (Vec::new(), Vec::new());
+    let mut k = 0;
+    while k < singles.len() {
+        let from = out_configs.last().expect("the start").clone();
+        let mut step: Step = vec![singles[k]];
+        *checks += 1;
+        let mut sweep = sweeper.sweep(avoid, &from, &[(singles[k].0, singles[k].2)], opts.margin)?;
+        while step.len() < opts.parallel && k + step.len() < singles.len() {
+            let next = singles[k + step.len()];
+            if step.iter().any(|s| s.0 == next.0) {
+                break;
+            }
+            let mut wider = step.clone();
+            wider.push(next);
+            wider.sort_unstable();
+            let switches: Vec<(usize, usize)> = wider.iter().map(|s| (s.0, s.2)).collect();
+            *checks += 1;
+            let tried = sweeper.sweep(avoid, &from, &switches, opts.margin)?;
+            if !tried.is_free() {
+                break;
+            }
+            step = wider;
+            sweep = tried;
+        }
+        debug_assert!(sweep.is_free(), "every switch of a plan was tested free");
+        let mut to = from.clone();
+        for &(i, _, j) in &step {
+            to[i] = j;
+        }
+        k += step.len();
+        out_configs.push(to);
+        clearances.push(sweep.clearance);
+        steps.push(step);
+    }
+    Ok((out_configs, steps, clearances))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::ObstacleGrid;
+    use crate::module::Module;
+    use crate::rng::SplitMix64;
+    use crate::targets::real_targets;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    /// A goal `steps` free switches away from `start`, each with a clearance
+    /// of at least `clearance` (so a plan exists).
+    fn walk<const D: usize, O: Obstacles<D> + ?Sized>(
+        sweeper: &Sweeper<D>,
+        avoid: &Avoid<'_, D, O>,
+        start: &[usize],
+        steps: usize,
+        clearance: f64,
+        rng: &mut SplitMix64,
+    ) -> Vec<usize> {
+        let m = sweeper.manipulator();
+        let mut config = start.to_vec();
+        let mut made = 0;
+        for _ in 0..steps * 200 {
+            let i = rng.below(m.n_modules());
+            let j = rng.below(m.modules()[i].n_configs());
+            if j == config[i] {
+                continue;
+            }
+            let sweep = sweeper.sweep(avoid, &config, &[(i, j)], None).unwrap();
+            if sweep.is_free() && sweep.clearance >= clearance {
+                config[i] = j;
+                made += 1;
+                if made == steps {
+                    break;
+                }
+            }
+        }
+        config
+    }
+
+    fn check<const D: usize, O: Obstacles<D> + ?Sized>(
+        sweeper: &Sweeper<D>,
+        avoid: &Avoid<'_, D, O>,
+        p: &Plan,
+        parallel: usize,
+    ) {
+        assert_eq!(p.configs.len(), p.steps.len() + 1);
+        for (k, step) in p.steps.iter().enumerate() {
+            assert!(!step.is_empty() && step.len() <= parallel);
+            let (from, to) = (&p.configs[k], &p.configs[k + 1]);
+            let mut expected = from.clone();
+            for &(i, a, b) in step {
+                assert_eq!(from[i], a);
+                expected[i] = b;
+            }
+            assert_eq!(&expected, to);
+            let switches: Vec<(usize, usize)> = step.iter().map(|&(i, _, b)| (i, b)).collect();
+            assert!(sweeper.sweep(avoid, from, &switches, None).unwrap().is_free(), "step {k}");
+        }
+    }
+
+    #[test]
+    fn connected_pairs_are_planned_and_every_step_is_free() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 20).unwrap();
+        let grid = ObstacleGrid::<2>::p_field(80, 1.5).unwrap();
+        let sweeper = Sweeper::new(&m);
+        let avoid = Avoid::new(Some(&grid), true);
+        let mut rng = SplitMix64::new(2);
+        let mut found = 0;
+        for (k, (_, start)) in real_targets(&m, Some(&grid), 4, 9).unwrap().into_iter().enumerate() {
+            let goal = walk(&sweeper, &avoid, &start, 12, grid.cell_size(), &mut rng);
+            for parallel in [1, 3] {
+                let opts = PlanOptions { parallel, ..PlanOptions::default() };
+                let p = plan(&m, &sweeper, &avoid, &start, &goal, &opts).unwrap();
+                assert_eq!(p.status, PlanStatus::Ok, "pair {k}");
+                assert_eq!((p.configs.first(), p.configs.last()), (Some(&start), Some(&goal)));
+                check(&sweeper, &avoid, &p, parallel);
+                found += 1;
+            }
+        }
+        assert_eq!(found, 8);
+        // A start that collides is an error, start == goal an empty plan.
+        let (_, free) = real_targets(&m, Some(&grid), 1, 1).unwrap().remove(0);
+        let empty = plan(&m, &sweeper, &avoid, &free, &free, &PlanOptions::default()).unwrap();
+        assert_eq!((empty.steps.len(), empty.strategy), (0, Some(Strategy::Empty)));
+        let blocked = ObstacleGrid::<2>::new(vec![true; 80 * 80], 80, 1.5).unwrap();
+        assert!(plan(&m, &sweeper, &Avoid::new(Some(&blocked), true), &free, &free, &PlanOptions::default()).is_err());
+    }
+}

@@ -1,0 +1,171 @@
+"""Switching plans (docs/algorithm.md §17): how a discretely actuated
+manipulator gets from the configuration it is in to a goal, one switch (or
+a few modules switching together) at a time, every configuration and every
+motion collision-free for every instant of every switch — a guarantee, not
+a sample (the swept test of §17.3). The search runs in the Rust core with
+the GIL released and stops on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _convert as cv
+from . import _core
+from .grid import ObstacleGrid
+from .model import Manipulator, as_manipulator
+from .obstacles import Obstacles, core_view
+from .options import Options
+
+#: The tests (configurations and switches) a plan may make unless told otherwise.
+DEFAULT_LIMIT = 20_000
+#: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`).
+PLAN_STATUSES = ("ok", "no-plan")
+
+#: One step of a plan: the modules that switch together, each ``(module, from, to)``.
+Step = tuple[tuple[int, int, int], ...]
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A switching plan of `dahm.plan`.
+
+    Attributes:
+        configs: (S + 1, N) int64: the configurations, start first, goal last
+            (the start alone when there is no plan).
+        switches: S steps; each the modules that switch together, as
+            ``(module, from_state, to_state)`` triples, modules ascending, all
+            moving over the same s from 0 to 1 (docs/algorithm.md §17.1).
+        status: "ok", or "no-plan" when the search ended without one.
+        proven: With "no-plan": True when it is proven that no plan exists (the
+            search reached every configuration reachable from one end), False
+            when it stopped at its ``limit``; None with a plan.
+        collision_free: Whether every configuration and every switch was
+            tested free (True exactly when there is a plan).
+        clearances: (S,) float64: each step's least clearance (§17.3).
+        strategy: How the plan was found: "empty" (start is goal),
+            "tip-first" / "base-first" (the differing modules switched one at
+            a time from the tip or from the base), "search"; None without one.
+        checks: The tests made (configurations, switches, merged steps).
+        online_seconds: The time of the planning, in seconds.
+        goal: (N,) int64: the goal configuration.
+    """
+
+    configs: npt.NDArray[np.int64]
+    switches: tuple[Step, ...]
+    status: str
+    proven: bool | None
+    collision_free: bool
+    clearances: npt.NDArray[np.float64]
+    strategy: str | None
+    checks: int
+    online_seconds: float
+    goal: npt.NDArray[np.int64]
+
+    @property
+    def n_steps(self) -> int:
+        """S, the number of steps."""
+        return len(self.switches)
+
+    @property
+    def n_switches(self) -> int:
+        """The number of module switches (a step of k modules counts k)."""
+        return sum(len(step) for step in self.switches)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Plan):
+            return NotImplemented
+        return all(
+            np.array_equal(getattr(self, f.name), getattr(other, f.name))
+            for f in fields(self)
+            if f.name != "online_seconds"
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"Plan(status={self.status!r}, n_steps={self.n_steps}, n_switches={self.n_switches}, "
+            f"strategy={self.strategy!r}, checks={self.checks})"
+        )
+
+    @classmethod
+    def _from_core(cls, p: _core.Plan, goal: npt.NDArray[np.int64]) -> Plan:
+        steps = tuple(tuple((int(i), int(a), int(b)) for i, a, b in step) for step in p.steps)
+        return cls(
+            configs=p.configs,
+            switches=steps,
+            status=p.status,
+            proven=p.proven,
+            collision_free=p.status == "ok",
+            clearances=p.clearances,
+            strategy=p.strategy,
+            checks=int(p.checks),
+            online_seconds=float(p.online_seconds),
+            goal=np.array(goal, dtype=np.int64),
+        )
+
+
+def plan(
+    m: Manipulator,
+    start: Any,
+    goal: Any,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    collision: str = Options.collision,
+    parallel: int = 1,
+    limit: int = DEFAULT_LIMIT,
+    margin: float | None = None,
+    self_collision: bool = True,
+) -> Plan:
+    """A collision-free switching plan from `start` to `goal`
+    (docs/algorithm.md §17).
+
+    Direct orders are tried first (the modules that differ switched one at a
+    time, from the tip, then from the base), then a bidirectional best-first
+    search through intermediate configurations. Every switch is tested for
+    every instant (the swept test of §17.3: the motion bounded, subdivided
+    until the bound is below ``margin``, each sample tested with its area or
+    body grown by the bound).
+
+    Args:
+        m: The manipulator.
+        start: The configuration it is in (one index per module).
+        goal: The configuration to reach.
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
+        collision: "grid" (module areas on the grid) or "exact" (bodies
+            against the shapes; needs an Obstacles).
+        parallel: Up to this many modules may switch in one step (their
+            common motion is what is tested): consecutive switches of
+            different modules are merged where their common motion is free.
+        limit: The most tests (configurations and switches) the search makes.
+        margin: δ of the swept test, in length units (default a quarter of a
+            grid cell; with exact shapes a tenth of the smallest module).
+        self_collision: Whether modules at least ``m.self_gap`` apart must not
+            meet, at every instant (docs/algorithm.md §16).
+
+    Returns:
+        The plan (``status`` "ok"), or an empty one with ``status``
+        "no-plan" and ``proven`` saying whether none exists.
+
+    Raises:
+        InvalidInputError: for bad arguments, or a start or goal that collides.
+        GeometryError: when a switch cannot be assembled and certified.
+        KeyboardInterrupt: on Ctrl-C.
+    """
+    m = as_manipulator(m)
+    s = cv.as_config(start, "start", m.n_modules)
+    g = cv.as_config(goal, "goal", m.n_modules)
+    view = core_view(obstacles, collision)
+    p = m._core.plan(
+        view,
+        cv.as_bool(self_collision, "self_collision"),
+        s,
+        g,
+        cv.as_int(parallel, "parallel", 1),
+        cv.as_int(limit, "limit", 1, 2**64),
+        None if margin is None else cv.as_float(margin, "margin"),
+    )
+    return Plan._from_core(p, g)
