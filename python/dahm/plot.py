@@ -403,6 +403,8 @@ def workspace(
     axes: Sequence[Any] | None = None,
     title: str | None = None,
     path: str | os.PathLike[str] | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
 ) -> Any:
     """Pictures of a workspace map (`dahm.workspace`, docs/algorithm.md §18),
     to compare manipulators at a glance.
@@ -426,6 +428,10 @@ def workspace(
             new figure).
         title: A title before the numbers.
         path: Where to save the figure (PNG by its extension), or None.
+        vmin: The log10 share at the bottom of the colour scale (default the
+            map's least); give two maps the same `vmin` and `vmax` to compare
+            them.
+        vmax: The log10 share at its top (default the map's largest).
 
     Returns:
         The matplotlib figure.
@@ -466,7 +472,9 @@ def workspace(
             layers.append((ws.free.sum(axis=along), ws.counts.sum(axis=along)))
     values = [log_share(f if which == "free" else c, ws.total) for f, c in layers]
     finite = np.concatenate([v[np.isfinite(v)] for v in values])
-    norm = Normalize(float(finite.min()), float(finite.max())) if finite.size else Normalize(-1.0, 0.0)
+    lo = float(finite.min()) if finite.size else -1.0
+    hi = float(finite.max()) if finite.size else 0.0
+    norm = Normalize(lo if vmin is None else float(vmin), hi if vmax is None else float(vmax))
     image = None
     for ax, (shown, along), (free, counts) in zip(axes, views, layers):
         image = _map_image(ax, free, counts, ws.total, extent, which, norm, "viridis")

@@ -283,15 +283,16 @@ def _switch_shots(
     return shots
 
 
-def _plan_header(plan: Any) -> str:
+def _plan_header(plan: Any, steps: int) -> str:
+    """The plan's status, whether it is collision-free (when it says), its steps."""
     status = getattr(plan, "status", None)
     free = getattr(plan, "collision_free", None)
-    parts = ["plan"]
-    if status is not None:
-        parts.append(f"status {status}")
+    head = "plan" if status is None else f"plan: status {status}"
+    if not steps:
+        return f"{head}, no switch (its start alone)"
     if free is not None:
-        parts.append("collision-free" if free else "collides")
-    return ", ".join(parts)
+        head += ", collision-free" if free else ", not collision-free"
+    return f"{head}, {steps} switch steps"
 
 
 def _plan(
@@ -302,7 +303,7 @@ def _plan(
     k = max(1, min(samples, (max_frames - 1) // max(len(switches), 1)))
     start = Shot(poses.at_config(m, configs[0], tables), "start", "start", goal)
     shots = [start, *_switch_shots(m, configs, switches, goal, tables, k, "", "")]
-    return f"{_plan_header(plan)}, {len(switches)} switches", shots, 0, SWITCH_MS
+    return _plan_header(plan, len(switches)), shots, 0, SWITCH_MS
 
 
 def _track(

@@ -36,9 +36,12 @@ RPS_PLATES = ((0, 1, 2), (3, 4, 5))
 
 
 def _f32(parts: Sequence[_F64], d: int) -> npt.NDArray[np.float32]:
-    """Pieces of points (K_i, d) joined with one NaN row between them."""
+    """Pieces of points (K_i, d) joined with one NaN row between them; no
+    pieces are one NaN point (plotly keeps a trace with a point in the
+    legend, so that an animation's legend, and with it its plot area, stays
+    the same from frame to frame)."""
     if not parts:
-        return np.zeros((0, d), dtype=np.float32)
+        return np.full((1, d), np.nan, dtype=np.float32)
     gap = np.full((1, d), np.nan)
     joined: list[_F64] = []
     for p in parts:
@@ -131,7 +134,7 @@ def _traces_2d(
             fill="toself",
             fillcolor=style.rgba(colour, style.BODY_OPACITY),
             line=dict(width=2, color=colour),
-            hovertext=np.array(text[:-1], dtype=str),
+            hovertext=np.array(text[:-1] or [""], dtype=str),
             hoverinfo="text",
             hoveron="points",
             legendgroup=role,

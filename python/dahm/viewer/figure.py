@@ -21,16 +21,27 @@ _F64 = npt.NDArray[np.float64]
 PLAY = "play"
 #: Sliders with more steps than this hide their tick labels (the current one is shown above).
 MAX_TICK_LABELS = 24
+#: A page's script (run once the figure is drawn) that keeps an animation interrupted by pause or the
+#: slider quiet: plotly.js rejects the interrupted animation's promise with no reason and nothing catches
+#: it, which the console reports as an error. Other rejections are reported as before.
+QUIET_INTERRUPTS = (
+    "if (!window.dahmQuietInterrupts) { window.dahmQuietInterrupts = true;"
+    " window.addEventListener('unhandledrejection',"
+    " function (e) { if (e.reason === undefined) e.preventDefault(); }); }"
+)
 
 
 class Figure(go.Figure):  # type: ignore[misc]
     """A `plotly.graph_objects.Figure` as `dahm.view` makes it.
 
-    It is plotly's figure in every way but two defaults of `write_html` and
-    `to_html`: ``auto_play=False`` (a page opens on the frame shown — a
-    solution's answer, a plan's start — and plays when asked) and
-    ``animation_opts`` the pace of the figure's play button (no tweening
-    between frames). Pass either to override it.
+    It is plotly's figure in every way but the defaults of `write_html` and
+    `to_html` for an animation: ``auto_play=False`` (a page opens on the
+    frame shown — a solution's answer, a plan's start — and plays when
+    asked), ``animation_opts`` the pace of the figure's play button (no
+    tweening between frames), and a ``post_script`` (`QUIET_INTERRUPTS`,
+    before any of yours) that keeps the console quiet when pause or the
+    slider interrupts a playing animation. Pass ``auto_play`` or
+    ``animation_opts`` to override them.
     """
 
     def _page(self, args: tuple[Any, ...], kwargs: dict[str, Any], before: int) -> dict[str, Any]:
@@ -41,6 +52,9 @@ class Figure(go.Figure):  # type: ignore[misc]
             opts = play_options(self)
             if opts is not None:
                 kwargs.setdefault("animation_opts", opts)
+                theirs = kwargs.get("post_script")
+                scripts = [] if theirs is None else [theirs] if isinstance(theirs, str) else list(theirs)
+                kwargs["post_script"] = [QUIET_INTERRUPTS, *scripts]
         return kwargs
 
     def to_html(self, *args: Any, **kwargs: Any) -> str:
