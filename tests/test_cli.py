@@ -318,3 +318,61 @@ def test_cli_solves_a_scene_and_plots_it(tmp_path, capsys):
     assert "does not exist" in capsys.readouterr().err
     assert main(["solve", str(write_scene(tmp_path, BASIC_SCENE.replace("n = 40", "n = 41"), "bad.toml"))]) == 2
     assert "obstacles" in capsys.readouterr().err
+
+
+# ----------------------------------------------------- interactive pages (dahm.view)
+NO_TARGET_SCENE = BASIC_SCENE.split("[target]")[0] + '[solver]\nmethod = "paper"\ncollision = "exact"\n'
+
+
+def test_solve_html_writes_the_answer_with_its_loop(tmp_path, capsys):
+    pytest.importorskip("plotly")
+    page, small = tmp_path / "answer.html", tmp_path / "small.html"
+    assert main(["solve", "--html", str(page)]) == 0
+    out = capsys.readouterr().out
+    assert f"wrote {page}" in out
+    html = page.read_text()
+    assert len(html) > 3_000_000 and "Plotly.addFrames" in html and "inverse-kinematics" in html  # the loop, embedded
+    assert main(["solve", "--html", str(small), "--cdn"]) == 0
+    assert small.stat().st_size < 1_000_000 and "cdn.plot.ly" in small.read_text()
+    capsys.readouterr()
+    assert main(["solve", "--html", str(tmp_path / "gone" / "a.html")]) == 2
+    assert "--html: folder" in capsys.readouterr().err
+    assert main(["solve", "--html", str(tmp_path)]) == 2
+    assert "is a folder" in capsys.readouterr().err
+
+
+def test_solve_a_scene_into_a_page(tmp_path, capsys):
+    pytest.importorskip("plotly")
+    page = tmp_path / "scene.html"
+    assert main(["solve", str(write_scene(tmp_path, BASIC_SCENE)), "--html", str(page)]) == 0
+    assert page.stat().st_size > 3_000_000 and "scene.toml" in page.read_text()
+
+
+def test_view_draws_a_scene_and_its_answer(tmp_path, capsys):
+    pytest.importorskip("plotly")
+    page = tmp_path / "view.html"
+    assert main(["view", str(write_scene(tmp_path, BASIC_SCENE)), "--html", str(page)]) == 0
+    out = capsys.readouterr().out
+    assert "method paper, collision exact" in out and "status" in out and f"wrote {page}" in out
+    assert "exact test" in page.read_text() or "collides: no" in page.read_text()  # hover of the exact test
+
+
+def test_a_scene_without_a_target_is_drawn_not_solved(tmp_path, capsys):
+    pytest.importorskip("plotly")
+    scene = write_scene(tmp_path, NO_TARGET_SCENE)
+    assert dahm.load_scene(scene).target is None
+    page = tmp_path / "bare.html"
+    assert main(["view", str(scene), "--html", str(page)]) == 0
+    assert "no target, configuration 0 shown" in capsys.readouterr().out
+    assert page.stat().st_size > 3_000_000
+    assert main(["solve", str(scene)]) == 2
+    assert "no [target] table" in capsys.readouterr().err
+    with pytest.raises(dahm.InvalidInputError, match="no \\[target\\]"):
+        dahm.load_scene(scene).solve()
+
+
+def test_view_needs_a_page_and_a_scene(tmp_path, capsys):
+    assert main(["view", str(write_scene(tmp_path, BASIC_SCENE))]) == 2
+    assert "--html" in capsys.readouterr().err
+    assert main(["view", str(tmp_path / "missing.toml"), "--html", str(tmp_path / "a.html")]) == 2
+    assert "does not exist" in capsys.readouterr().err

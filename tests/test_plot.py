@@ -116,3 +116,112 @@ def test_dahm_plot_is_a_lazy_attribute():
     code = "import sys, dahm; assert 'matplotlib' not in sys.modules; dahm.plot.draw; print('ok')"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.stdout.strip() == "ok", out.stderr
+
+
+# ----------------------------------------------------------------- modules that meet each other (issue 16)
+def is_pink(c):
+    return c[0] > c[1] + 40 and c[2] > c[1] + 20
+
+
+def self_colliding(m, seed=0, tries=20000):
+    rng = np.random.default_rng(seed)
+    for _ in range(tries):
+        c = rng.integers(0, np.array(m.module_configs))
+        if m.self_collisions(c):
+            return c
+    raise AssertionError("no self-colliding configuration")
+
+
+def inside_module(m, config, i):
+    """A point of a VGT module's body away from its links: from the centre of ABC towards B."""
+    g = m.module_frames(config)[i]
+    a, b, c, _ = m.modules[i].corners[config[i]] @ g[:-1, :-1].T + g[:-1, -1]
+    centre = (a + b + c) / 3
+    return centre + 0.4 * (b - centre)
+
+
+def test_modules_that_meet_each_other_are_pink_with_a_legend_entry():
+    m = dahm.Manipulator.vgt(20)
+    config = self_colliding(m)
+    meeting = {i for pair in m.self_collisions(config) for i in pair}
+    ax = dahm.plot.draw(m, config)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == [dahm.plot.SELF_LABEL, "end frame"]
+    # A module that meets another and one that meets none, far from both (their centres).
+    hit = min(meeting)
+    free = next(i for i in range(20) if i not in meeting and all(abs(i - k) > 2 for k in meeting))
+    assert is_pink(pixel(ax, inside_module(m, config, hit)))
+    assert is_blue(pixel(ax, inside_module(m, config, free)))
+    # Without a meeting, no entry (the other tests' legends stay the frames').
+    straight = np.zeros(20, dtype=np.int64)
+    assert [t.get_text() for t in dahm.plot.draw(m, straight).get_legend().get_texts()] == ["end frame"]
+
+
+def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
+    m = dahm.Manipulator.rps(12, legs=((1 / 20, 2 / 20),) * 3)
+    config = np.array([4, 7, 2, 3, 3, 3, 1, 3, 3, 2, 6, 7])
+    meeting = {i for pair in m.self_collisions(config) for i in pair}
+    assert meeting
+    ax = dahm.plot.draw(m, config)
+    pink = mpl.colors.to_rgba(dahm.plot.SELF_COLOUR)[:3]
+    bodies = [c for c in ax.collections if hasattr(c, "get_facecolor") and len(c.get_facecolor())]
+    colours = [tuple(np.round(c.get_facecolor()[0][:3], 3)) for c in bodies]
+    assert colours.count(tuple(np.round(pink, 3))) == len(meeting)
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert dahm.plot.SELF_LABEL in labels
+    yz = ax.figure.axes[1]
+    assert dahm.plot.SELF_LABEL in [t.get_text() for t in yz.get_legend().get_texts()]
+
+
+# ----------------------------------------------------------------- workspace maps
+@pytest.fixture(scope="module")
+def small_map():
+    m = dahm.Manipulator.vgt(6)
+    grid = dahm.ObstacleGrid.s_field(n=32, half_size=m.reach)
+    return m, grid, dahm.workspace(m, grid, n=48)
+
+
+def test_a_2d_map_is_a_heat_map_with_reached_but_never_free_cells_grey(small_map):
+    m, grid, ws = small_map
+    fig = dahm.plot.workspace(ws, title="six modules")
+    ax, bar = fig.axes
+    assert "log₁₀ share" in bar.get_ylabel()
+    assert "six modules" in fig._suptitle.get_text() and "collision-free" in fig._suptitle.get_text()
+    c = ws.centers
+    densest = np.unravel_index(np.argmax(ws.free), ws.free.shape)
+    top = pixel(ax, (c[densest[0]], c[densest[1]]))
+    assert top[0] > 200 and top[1] > 180 and top[2] < 120  # viridis' yellow
+    unfree = np.argwhere((ws.counts > 0) & (ws.free == 0))
+    i, j = unfree[len(unfree) // 2]
+    assert is_grey(pixel(ax, (c[i], c[j]))) or min(pixel(ax, (c[i], c[j]))) > 190
+    never = np.argwhere(ws.counts == 0)
+    i, j = never[0]
+    assert is_white(pixel(ax, (c[i], c[j])))
+    # "all" shows every configuration: the cell of the most configurations is yellow.
+    every = dahm.plot.workspace(ws, which="all").axes[0]
+    densest = np.unravel_index(np.argmax(ws.counts), ws.counts.shape)
+    top = pixel(every, (c[densest[0]], c[densest[1]]))
+    assert top[0] > 200 and top[2] < 120
+
+
+def test_a_3d_map_is_three_projections(tmp_path):
+    ws = dahm.workspace(dahm.Manipulator.rps(4), n=24)
+    path = tmp_path / "map.png"
+    fig = dahm.plot.workspace(ws, dahm.ObstacleGrid.s_field(dim=3, n=32, half_size=0.3), path=path)
+    assert path.stat().st_size > 10_000
+    titles = [a.get_title() for a in fig.axes[:3]]
+    assert titles == ["xy: summed along z", "xz: summed along y", "yz: summed along x"]
+    assert len(fig.axes) == 4  # and one colour bar
+
+
+def test_map_picture_errors(small_map):
+    m, grid, ws = small_map
+    plt = mpl.pyplot
+    with pytest.raises(dahm.InvalidInputError, match="Workspace"):
+        dahm.plot.workspace(grid)
+    with pytest.raises(dahm.InvalidInputError, match="which"):
+        dahm.plot.workspace(ws, which="some")
+    with pytest.raises(dahm.InvalidInputError, match="1 axes"):
+        dahm.plot.workspace(ws, axes=plt.subplots(1, 2)[1])
+    with pytest.raises(dahm.InvalidInputError, match="3D"):
+        dahm.plot.workspace(ws, dahm.ObstacleGrid.s_field(dim=3, n=32))
