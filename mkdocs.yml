@@ -48,6 +48,8 @@ nav:
       - Reproduce the paper: howto/reproduce-paper.md
       - Give the obstacles: howto/obstacles.md
       - Solve many problems at once: howto/many-problems.md
+      - See it (the viewer): howto/view.md
+      - Compare two designs: howto/compare-designs.md
   - API reference:
       - The API in brief: api/index.md
       - dahm.solve: api/solve.md
@@ -72,5 +74,7 @@ nav:
       - dahm.TraceStep: api/trace_step.md
       - Errors and warnings: api/errors.md
       - dahm.METHODS: api/methods.md
+      - dahm.workspace, dahm.Workspace: api/workspace.md
+      - dahm.view: api/view.md
       - dahm.plot: api/plot.md
       - dahm.reference: api/reference.md
