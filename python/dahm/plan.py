@@ -108,6 +108,95 @@ class Plan:
         )
 
 
+@dataclass(frozen=True)
+class Hit:
+    """Where a dense re-check of a plan found a collision (`check_plan`).
+
+    Attributes:
+        step: The step's index.
+        s: The instant of its switches, in [0, 1].
+        module: The first module from the base that collides there.
+        other: The earlier module it meets, or None for an obstacle.
+    """
+
+    step: int
+    s: float
+    module: int
+    other: int | None
+
+
+def components(
+    m: Manipulator,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    collision: str = Options.collision,
+    self_collision: bool = True,
+    margin: float | None = None,
+) -> npt.NDArray[np.int64]:
+    """The connected components of the switch graph (docs/algorithm.md
+    §17.5), for small manipulators (at most 2^20 configurations): a plan of
+    single switches exists between two configurations exactly when they have
+    the same label.
+
+    Args:
+        m: The manipulator.
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
+        collision: "grid" or "exact".
+        self_collision: Whether modules that meet collide.
+        margin: δ of the swept test (default as `plan`'s).
+
+    Returns:
+        Per configuration in mixed radix (module 0 most significant), the
+        smallest configuration index of its component, or -1 when it collides.
+
+    Raises:
+        InvalidInputError: for more than 2^20 configurations or bad arguments.
+    """
+    m = as_manipulator(m)
+    view = core_view(obstacles, collision)
+    itself = cv.as_bool(self_collision, "self_collision")
+    return m._core.components(view, itself, None if margin is None else cv.as_float(margin, "margin"))
+
+
+def check_plan(
+    m: Manipulator,
+    p: Plan,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    collision: str = Options.collision,
+    self_collision: bool = True,
+    samples: int = 400,
+) -> Hit | None:
+    """Re-checks a plan independently of the swept test: every step at
+    `samples` evenly spaced instants, each switching module placed in its pose
+    at that instant, the chain tested by the ordinary zero-margin tests
+    (docs/algorithm.md §17.5). A sample is not a guarantee; it confirms one.
+
+    Args:
+        m: The manipulator.
+        p: The plan.
+        obstacles: The obstacles it was planned among.
+        collision: "grid" or "exact".
+        self_collision: Whether modules that meet collide.
+        samples: Instants per step (at least 2).
+
+    Returns:
+        The first collision found, or None.
+
+    Raises:
+        InvalidInputError: for bad arguments.
+    """
+    m = as_manipulator(m)
+    view = core_view(obstacles, collision)
+    itself = cv.as_bool(self_collision, "self_collision")
+    n = cv.as_int(samples, "samples", 2)
+    for k, step in enumerate(p.switches):
+        hit = m._core.dense_collision(view, itself, p.configs[k], [(i, b) for i, _, b in step], n)
+        if hit is not None:
+            return Hit(k, *hit)
+    return None
+
+
 def plan(
     m: Manipulator,
     start: Any,

@@ -417,6 +417,24 @@ impl AnyManipulator {
 }
 
 impl AnyManipulator {
+    /// The first of `n` evenly spaced instants of a step at which the chain
+    /// collides by the ordinary tests ([`crate::plan::dense_collision`]):
+    /// `(s, module, met)`, `met` None for an obstacle or the module met.
+    pub fn dense_collision(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
+        config: &[i64],
+        switches: &[(usize, usize)],
+        n: usize,
+    ) -> Result<Option<(f64, usize, Option<usize>)>> {
+        with_obstacles!(self, obstacles, |m, o| {
+            let config = config_of(m, config)?;
+            let hit = crate::plan::dense_collision(m, &Avoid::new(o, itself), &config, switches, n)?;
+            Ok(hit.map(|(s, i, met)| (s, i, if let crate::obstacle::Met::Module(k) = met { Some(k) } else { None })))
+        })
+    }
+
     /// The workspace map of the manipulator (docs/algorithm.md §18): avoiding
     /// the obstacles and, with `itself`, its own collisions, on `threads`
     /// threads while `watch` is called about every [`crate::WATCH_EVERY`].
@@ -595,6 +613,40 @@ impl AnyManipulator {
         match self {
             AnyManipulator::D2(m) => AnySweeper::D2(Sweeper::new(m)),
             AnyManipulator::D3(m) => AnySweeper::D3(Sweeper::new(m)),
+        }
+    }
+
+    /// The connected components of the switch graph ([`planning::components`]):
+    /// per configuration (mixed radix) its component's smallest index, -1
+    /// when it collides.
+    pub fn components(
+        &self,
+        sweeper: &AnySweeper,
+        obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
+        margin: Option<f64>,
+    ) -> Result<Vec<i64>> {
+        fn labels(found: Vec<Option<u64>>) -> Vec<i64> {
+            found.into_iter().map(|l| l.map_or(-1, |k| k as i64)).collect()
+        }
+        use AnyManipulator as M;
+        match (self, sweeper, obstacles) {
+            (M::D2(m), AnySweeper::D2(s), None) => {
+                Ok(labels(planning::components(m, s, &Avoid::<2, dyn Obstacles<2>>::new(None, itself), margin)?))
+            }
+            (M::D2(m), AnySweeper::D2(s), Some(AnyObstacles::D2(o))) => {
+                Ok(labels(planning::components(m, s, &Avoid::new(Some(o), itself), margin)?))
+            }
+            (M::D3(m), AnySweeper::D3(s), None) => {
+                Ok(labels(planning::components(m, s, &Avoid::<3, dyn Obstacles<3>>::new(None, itself), margin)?))
+            }
+            (M::D3(m), AnySweeper::D3(s), Some(AnyObstacles::D3(o))) => {
+                Ok(labels(planning::components(m, s, &Avoid::new(Some(o), itself), margin)?))
+            }
+            (m, _, Some(o)) if o.dim() != m.dim() => {
+                Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim()))
+            }
+            _ => Err(invalid!("the sweeper belongs to a manipulator of another dimension")),
         }
     }
 

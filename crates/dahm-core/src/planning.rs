@@ -255,6 +255,52 @@ mod tests {
         }
     }
 
+    /// The planner finds a plan between every two configurations of one
+    /// component of the switch graph and proves there is none between any
+    /// two of different components (a 3-module VGT among random cells).
+    #[test]
+    fn the_planner_agrees_with_the_components_of_the_switch_graph() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 3).unwrap();
+        let mut rng = SplitMix64::new(21);
+        let (mut connected, mut separated) = (0, 0);
+        for density in [0.1, 0.2] {
+            let n = 16;
+            // Random cells, none within four cells of the base (where every configuration's first
+            // modules stand: one cell there would leave nothing free).
+            let near_base = |i: usize| (i / n).abs_diff(n / 2) <= 4 && (i % n).abs_diff(n / 2) <= 4;
+            let occupancy: Vec<bool> =
+                (0..n * n).map(|i| !near_base(i) && rng.below(1000) < (density * 1000.0) as usize).collect();
+            let grid = ObstacleGrid::<2>::new(occupancy, n, m.reach()).unwrap();
+            let sweeper = Sweeper::new(&m);
+            let avoid = Avoid::new(Some(&grid), true);
+            let labels = components(&m, &sweeper, &avoid, None).unwrap();
+            let free: Vec<usize> = (0..labels.len()).filter(|&k| labels[k].is_some()).collect();
+            assert!(free.len() > 20, "{} free configurations", free.len());
+            let decode = |k: usize| vec![k / 64, k / 8 % 8, k % 8];
+            for _ in 0..60 {
+                let (a, b) = (free[rng.below(free.len())], free[rng.below(free.len())]);
+                let p = plan(
+                    &m,
+                    &sweeper,
+                    &avoid,
+                    &decode(a),
+                    &decode(b),
+                    &PlanOptions { limit: 1 << 20, ..PlanOptions::default() },
+                )
+                .unwrap();
+                if labels[a] == labels[b] {
+                    assert_eq!(p.status, PlanStatus::Ok, "{a} -> {b}");
+                    check(&sweeper, &avoid, &p, 1);
+                    connected += 1;
+                } else {
+                    assert_eq!(p.status, PlanStatus::NoPlan { proven: true }, "{a} -> {b}");
+                    separated += 1;
+                }
+            }
+        }
+        assert!(connected > 10 && separated > 10, "{connected} connected, {separated} separated pairs");
+    }
+
     #[test]
     fn connected_pairs_are_planned_and_every_step_is_free() {
         let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 20).unwrap();
@@ -282,4 +328,68 @@ mod tests {
         let blocked = ObstacleGrid::<2>::new(vec![true; 80 * 80], 80, 1.5).unwrap();
         assert!(plan(&m, &sweeper, &Avoid::new(Some(&blocked), true), &free, &free, &PlanOptions::default()).is_err());
     }
+}
+
+/// The most configurations [`components`] enumerates (2^20).
+pub const MAX_COMPONENT_CONFIGS: u64 = 1 << 20;
+
+/// The connected components of the switch graph (docs/algorithm.md §17.5):
+/// every configuration of `m` (mixed radix, module 0 most significant), and
+/// for each the smallest configuration index of its component, or None when
+/// it collides. Two free configurations one switch apart are joined when the
+/// swept test calls the switch free; so a plan of single switches exists
+/// between two configurations exactly when they share a component. For
+/// small manipulators (at most [`MAX_COMPONENT_CONFIGS`] configurations):
+/// the ground truth the planner's "proven" is checked against.
+pub fn components<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    margin: Option<f64>,
+) -> Result<Vec<Option<u64>>> {
+    let counts: Vec<u64> = m.modules().iter().map(|x| x.n_configs() as u64).collect();
+    let total = counts.iter().try_fold(1u64, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_COMPONENT_CONFIGS));
+    let Some(total) = total else {
+        return Err(invalid!("components enumerate at most {MAX_COMPONENT_CONFIGS} configurations"));
+    };
+    let decode = |mut k: u64| -> Vec<usize> {
+        let mut c = vec![0; counts.len()];
+        for (slot, &n) in c.iter_mut().zip(&counts).rev() {
+            *slot = (k % n) as usize;
+            k /= n;
+        }
+        c
+    };
+    let mut parent: Vec<u64> = (0..total).collect();
+    let free: Vec<bool> = (0..total).map(|k| avoid.is_free(m, &decode(k))).collect();
+    fn root(parent: &mut [u64], mut k: u64) -> u64 {
+        while parent[k as usize] != k {
+            parent[k as usize] = parent[parent[k as usize] as usize];
+            k = parent[k as usize];
+        }
+        k
+    }
+    // Each edge once: from a configuration to those above it in one module.
+    let mut stride = total;
+    for (i, &n) in counts.iter().enumerate() {
+        stride /= n;
+        for k in 0..total {
+            if !free[k as usize] {
+                continue;
+            }
+            crate::interrupt::check()?;
+            let config = decode(k);
+            for j in config[i] + 1..n as usize {
+                let other = k + (j - config[i]) as u64 * stride;
+                if !free[other as usize] || root(&mut parent, k) == root(&mut parent, other) {
+                    continue;
+                }
+                if sweeper.sweep(avoid, &config, &[(i, j)], margin)?.is_free() {
+                    let (a, b) = (root(&mut parent, k), root(&mut parent, other));
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+    }
+    Ok((0..total).map(|k| free[k as usize].then(|| root(&mut parent, k))).collect())
 }

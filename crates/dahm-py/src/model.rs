@@ -125,6 +125,42 @@ impl Manipulator {
         Ok(Manipulator(m, OnceLock::new()))
     }
 
+    /// The first of `n` evenly spaced instants of a step at which the chain
+    /// collides by the ordinary tests: `(s, module, met)` or None.
+    #[pyo3(signature = (obstacles, itself, config, switches, n))]
+    fn dense_collision(
+        &self,
+        py: Python<'_>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        itself: bool,
+        config: PyReadonlyArray1<'_, i64>,
+        switches: Vec<(usize, usize)>,
+        n: usize,
+    ) -> PyResult<Option<(f64, usize, Option<usize>)>> {
+        let config = config.as_slice()?.to_vec();
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        detached(py, || self.0.dense_collision(view, itself, &config, &switches, n))
+    }
+
+    /// The connected components of the switch graph: per configuration
+    /// (mixed radix) its component's smallest index, -1 when it collides.
+    #[pyo3(signature = (obstacles, itself, margin=None))]
+    fn components<'py>(
+        &self,
+        py: Python<'py>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        itself: bool,
+        margin: Option<f64>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let sweeper = self.1.get_or_init(|| self.0.sweeper());
+        let labels = detached(py, || self.0.components(sweeper, view, itself, margin))?;
+        let k = labels.len();
+        Ok(array(py, labels, &[k]))
+    }
+
     /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
     /// the GIL released while the core searches.
     #[pyo3(signature = (obstacles, itself, start, goal, parallel, limit, margin=None))]

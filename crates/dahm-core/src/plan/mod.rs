@@ -11,6 +11,7 @@
 //! swept test and the sweeper.
 
 mod cache;
+mod check;
 mod interval;
 mod profile;
 mod rps;
@@ -22,6 +23,7 @@ mod verdict;
 mod vgt;
 
 pub use crate::geometry::Outline;
+pub use check::dense_collision;
 pub use crate::obstacle::Growth;
 pub use profile::Motion;
 pub use sweep::{sweep, Sweeper, CLEARANCE_MARGINS, EXACT_MARGIN, GRID_MARGIN};

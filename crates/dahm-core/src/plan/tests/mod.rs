@@ -9,7 +9,6 @@ mod sweep;
 mod transition;
 
 use std::f64::consts::PI;
-use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Rot, Vector};
@@ -211,8 +210,7 @@ pub(super) fn uninterrupted<T>(mut f: impl FnMut() -> Result<T>) -> T {
 }
 
 /// The first of `n` evenly spaced instants of the step at which the chain
-/// collides by the ordinary zero-margin tests (each switching module at
-/// that instant made a one-configuration table module), if any.
+/// collides by the ordinary zero-margin tests ([`super::dense_collision`]).
 pub(super) fn dense_collision<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     avoid: &Avoid<'_, D, O>,
@@ -220,28 +218,5 @@ pub(super) fn dense_collision<const D: usize, O: Obstacles<D> + ?Sized>(
     switches: &[(usize, usize)],
     n: usize,
 ) -> Option<(f64, usize, Met)> {
-    let first = switches[0].0;
-    for k in 0..n {
-        let s = k as f64 / (n - 1) as f64;
-        let mut modules: Vec<Arc<Module<D>>> = m.modules().to_vec();
-        let mut c = config.to_vec();
-        for &(i, j) in switches {
-            let (frame, corners) = m.modules()[i].transition(config[i], j, s).unwrap();
-            modules[i] = Arc::new(Module::from_table(vec![frame], vec![corners]).unwrap());
-            c[i] = 0;
-        }
-        let at_s = Manipulator::new(modules).unwrap().with_self_gap(m.self_gap()).unwrap();
-        if let Some(o) = avoid.obstacles {
-            let frames = at_s.module_frames(&c);
-            if let Some(i) = (first..c.len()).find(|&i| o.collides(&frames[i], &at_s.modules()[i], c[i])) {
-                return Some((s, i, Met::Obstacle));
-            }
-        }
-        if avoid.itself {
-            if let Some((k, i)) = at_s.first_self_collision(&c) {
-                return Some((s, i, Met::Module(k)));
-            }
-        }
-    }
-    None
+    super::dense_collision(m, avoid, config, switches, n).unwrap()
 }
