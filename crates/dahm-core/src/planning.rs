@@ -193,6 +193,70 @@ fn merge<const D: usize, O: Obstacles<D> + ?Sized>(
     Ok((out_configs, steps, clearances))
 }
 
+/// The most configurations [`components`] enumerates (2^20).
+pub const MAX_COMPONENT_CONFIGS: u64 = 1 << 20;
+
+/// The connected components of the switch graph (docs/algorithm.md §17.5):
+/// every configuration of `m` (mixed radix, module 0 most significant), and
+/// for each the smallest configuration index of its component, or None when
+/// it collides. Two free configurations one switch apart are joined when the
+/// swept test calls the switch free; so a plan of single switches exists
+/// between two configurations exactly when they share a component. For
+/// small manipulators (at most [`MAX_COMPONENT_CONFIGS`] configurations):
+/// the ground truth the planner's "proven" is checked against.
+pub fn components<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    margin: Option<f64>,
+) -> Result<Vec<Option<u64>>> {
+    let counts: Vec<u64> = m.modules().iter().map(|x| x.n_configs() as u64).collect();
+    let total = counts.iter().try_fold(1u64, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_COMPONENT_CONFIGS));
+    let Some(total) = total else {
+        return Err(invalid!("components enumerate at most {MAX_COMPONENT_CONFIGS} configurations"));
+    };
+    let decode = |mut k: u64| -> Vec<usize> {
+        let mut c = vec![0; counts.len()];
+        for (slot, &n) in c.iter_mut().zip(&counts).rev() {
+            *slot = (k % n) as usize;
+            k /= n;
+        }
+        c
+    };
+    let mut parent: Vec<u64> = (0..total).collect();
+    let free: Vec<bool> = (0..total).map(|k| avoid.is_free(m, &decode(k))).collect();
+    fn root(parent: &mut [u64], mut k: u64) -> u64 {
+        while parent[k as usize] != k {
+            parent[k as usize] = parent[parent[k as usize] as usize];
+            k = parent[k as usize];
+        }
+        k
+    }
+    // Each edge once: from a configuration to those above it in one module.
+    let mut stride = total;
+    for (i, &n) in counts.iter().enumerate() {
+        stride /= n;
+        for k in 0..total {
+            if !free[k as usize] {
+                continue;
+            }
+            crate::interrupt::check()?;
+            let config = decode(k);
+            for j in config[i] + 1..n as usize {
+                let other = k + (j - config[i]) as u64 * stride;
+                if !free[other as usize] || root(&mut parent, k) == root(&mut parent, other) {
+                    continue;
+                }
+                if sweeper.sweep(avoid, &config, &[(i, j)], margin)?.is_free() {
+                    let (a, b) = (root(&mut parent, k), root(&mut parent, other));
+                    parent[a.max(b) as usize] = a.min(b);
+                }
+            }
+        }
+    }
+    Ok((0..total).map(|k| free[k as usize].then(|| root(&mut parent, k))).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -328,68 +392,4 @@ mod tests {
         let blocked = ObstacleGrid::<2>::new(vec![true; 80 * 80], 80, 1.5).unwrap();
         assert!(plan(&m, &sweeper, &Avoid::new(Some(&blocked), true), &free, &free, &PlanOptions::default()).is_err());
     }
-}
-
-/// The most configurations [`components`] enumerates (2^20).
-pub const MAX_COMPONENT_CONFIGS: u64 = 1 << 20;
-
-/// The connected components of the switch graph (docs/algorithm.md §17.5):
-/// every configuration of `m` (mixed radix, module 0 most significant), and
-/// for each the smallest configuration index of its component, or None when
-/// it collides. Two free configurations one switch apart are joined when the
-/// swept test calls the switch free; so a plan of single switches exists
-/// between two configurations exactly when they share a component. For
-/// small manipulators (at most [`MAX_COMPONENT_CONFIGS`] configurations):
-/// the ground truth the planner's "proven" is checked against.
-pub fn components<const D: usize, O: Obstacles<D> + ?Sized>(
-    m: &Manipulator<D>,
-    sweeper: &Sweeper<D>,
-    avoid: &Avoid<'_, D, O>,
-    margin: Option<f64>,
-) -> Result<Vec<Option<u64>>> {
-    let counts: Vec<u64> = m.modules().iter().map(|x| x.n_configs() as u64).collect();
-    let total = counts.iter().try_fold(1u64, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_COMPONENT_CONFIGS));
-    let Some(total) = total else {
-        return Err(invalid!("components enumerate at most {MAX_COMPONENT_CONFIGS} configurations"));
-    };
-    let decode = |mut k: u64| -> Vec<usize> {
-        let mut c = vec![0; counts.len()];
-        for (slot, &n) in c.iter_mut().zip(&counts).rev() {
-            *slot = (k % n) as usize;
-            k /= n;
-        }
-        c
-    };
-    let mut parent: Vec<u64> = (0..total).collect();
-    let free: Vec<bool> = (0..total).map(|k| avoid.is_free(m, &decode(k))).collect();
-    fn root(parent: &mut [u64], mut k: u64) -> u64 {
-        while parent[k as usize] != k {
-            parent[k as usize] = parent[parent[k as usize] as usize];
-            k = parent[k as usize];
-        }
-        k
-    }
-    // Each edge once: from a configuration to those above it in one module.
-    let mut stride = total;
-    for (i, &n) in counts.iter().enumerate() {
-        stride /= n;
-        for k in 0..total {
-            if !free[k as usize] {
-                continue;
-            }
-            crate::interrupt::check()?;
-            let config = decode(k);
-            for j in config[i] + 1..n as usize {
-                let other = k + (j - config[i]) as u64 * stride;
-                if !free[other as usize] || root(&mut parent, k) == root(&mut parent, other) {
-                    continue;
-                }
-                if sweeper.sweep(avoid, &config, &[(i, j)], margin)?.is_free() {
-                    let (a, b) = (root(&mut parent, k), root(&mut parent, other));
-                    parent[a.max(b) as usize] = a.min(b);
-                }
-            }
-        }
-    }
-    Ok((0..total).map(|k| free[k as usize].then(|| root(&mut parent, k))).collect())
 }

@@ -171,7 +171,7 @@ def run_completeness(cfg) -> dict:
                 ca, cb = (np.array(np.unravel_index(x, sizes)) for x in (a, b))
                 p = dahm.plan(m, ca, cb, g, limit=10**7)
                 same = labels[a] == labels[b]
-                ok = (p.status == "ok") if same else (p.status == "no-plan" and p.proven)
+                ok = (p.status == "ok") if same else (p.status == "no-plan" and bool(p.proven))
                 agree += ok
                 found += p.status == "ok"
                 proven += p.status == "no-plan" and bool(p.proven)
