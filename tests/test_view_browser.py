@@ -3,7 +3,8 @@ selenium, with no network. For a 2D and a 3D page of each kind (a solution
 with its trace, a plan, a workspace map): the page opens with no console
 error, the figure holds the traces the Python figure has, the screenshot is
 not blank and shows the manipulator's colour where the manipulator is, and
-pressing play or moving the slider changes the frame shown.
+pressing play or moving the slider changes the frame shown; in 2D, the
+mouse on a module shows its hover label.
 
 Skipped, saying why, where selenium, chromium or chromedriver is missing;
 with DAHM_REQUIRE_BROWSER=1 (CI sets it) they fail instead. Headless
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import shutil
 import time
 from dataclasses import dataclass
@@ -237,6 +239,8 @@ def test_the_page_opens_shows_the_figure_and_plays(browser, pages, name):
         check_map(browser, page, img)
     else:
         check_modules(browser, page, img, name)
+        if name == "2d-solution":
+            check_hover(browser, page)
         if name.endswith("solution"):
             check_play(browser, page, img, name)
         else:
@@ -274,6 +278,26 @@ def check_modules(browser, page, img, name) -> None:
     assert np.mean(free) > 0.6, f"{name}: the modules' colour is missing at {sum(not f for f in free)} modules"
     far = browser.execute_script(PROJECT, [[-1.4, -1.4] if m.dim == 2 else [-0.7, 0.7, -0.7]])[0]
     assert not near(img, far, COLOURS["free"], radius=4, tol=50)
+
+
+def check_hover(browser, page) -> None:
+    """The mouse on a module's corner shows a hover label: the module (a corner is shared with a
+    neighbour: either), its state, what it meets."""
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+
+    m, i = page.m, 10
+    g = m.module_frames(page.config)[i]
+    corner = m.modules[i].corners[page.config[i]][1] @ g[:2, :2].T + g[:2, 2]
+    ((x, y),) = browser.execute_script(PROJECT, [corner.tolist()])
+    body = browser.find_element(By.TAG_NAME, "body")
+    w, h = body.rect["width"], body.rect["height"]
+    ActionChains(browser).move_to_element_with_offset(body, int(x - w / 2), int(y - h / 2)).perform()
+    time.sleep(0.5)
+    labels = [e.text for e in browser.find_elements(By.CSS_SELECTOR, "g.hovertext")]
+    shown = [re.match(r"module (\d+)state (\d+)collides: no", t) for t in labels]
+    assert any(s and int(s[1]) in (i - 1, i, i + 1) and int(s[2]) == page.config[int(s[1])] for s in shown), labels
+    ActionChains(browser).move_by_offset(-int(x) + 5, -int(y) + 5).perform()  # away, before the screenshots
 
 
 def changed(browser, img) -> float:
