@@ -70,7 +70,10 @@ impl<const D: usize> Module<D> {
             return Err(invalid!("corners of configuration {j} are empty"));
         }
         if corners.iter().flatten().any(|p| p.iter().any(|v| !(v.abs() <= crate::frame::MAX_LENGTH))) {
-            return Err(invalid!("corners must have finite coordinates of magnitude at most {:e}", crate::frame::MAX_LENGTH));
+            return Err(invalid!(
+                "corners must have finite coordinates of magnitude at most {:e}",
+                crate::frame::MAX_LENGTH
+            ));
         }
         let centers: Vec<Vector<D>> = frames.iter().map(|g| g.b / 2.0).collect();
         let radii =

@@ -23,8 +23,8 @@ mod verdict;
 mod vgt;
 
 pub use crate::geometry::Outline;
-pub use check::dense_collision;
 pub use crate::obstacle::Growth;
+pub use check::dense_collision;
 pub use profile::Motion;
 pub use sweep::{sweep, Sweeper, CLEARANCE_MARGINS, EXACT_MARGIN, GRID_MARGIN};
 pub use verdict::{Blocked, Sweep};

@@ -45,7 +45,10 @@ where
         let half_size = half_size
             .unwrap_or_else(|| solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max));
         if !(half_size > 0.0 && half_size <= crate::frame::MAX_LENGTH) {
-            return Err(invalid!("half_size must be a positive length at most {:e}, got {half_size:?}", crate::frame::MAX_LENGTH));
+            return Err(invalid!(
+                "half_size must be a positive length at most {:e}, got {half_size:?}",
+                crate::frame::MAX_LENGTH
+            ));
         }
         let cells = Cells::new(n, half_size);
         let mut occupancy = vec![false; total];
