@@ -446,7 +446,7 @@ def test_a_3d_plan_and_its_collisions_mid_switch(rps):
     pose = poses.in_switch(m, plan.configs[0], {i: (a, b)}, 0.5, poses.Tables(m))
     chain = dahm.Manipulator([mod for mod, _ in pose.parts])
     cfg = np.array([j for _, j in pose.parts])
-    found = poses.contacts(m, pose, grid._core, True, 100.0)
+    found = poses.contacts(m, pose, grid._core, True)
     assert set(np.flatnonzero(found.obstacle)) == grid_hits(chain, cfg, grid)
     validated(fig)
 

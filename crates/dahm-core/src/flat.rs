@@ -388,6 +388,16 @@ impl AnyManipulator {
         with_obstacles!(self, obstacles, |m, o| Ok(Avoid::new(o, itself).first_contact(m, &config_of(m, config)?)))
     }
 
+    /// Whether each module of a configuration (checked) meets the obstacles,
+    /// every module tested.
+    /// Without obstacles, none meets one.
+    pub fn obstacle_contacts(&self, obstacles: Option<AnyObstacles<'_>>, config: &[i64]) -> Result<Vec<bool>> {
+        with_obstacles!(self, obstacles, |m, o| {
+            let config = config_of(m, config)?;
+            Ok(o.map_or_else(|| vec![false; config.len()], |o| crate::obstacle::obstacle_contacts(o, m, &config)))
+        })
+    }
+
     /// The pairs `(k, i)` of modules of a configuration (checked) that meet
     /// (docs/algorithm.md §16), in ascending order of `(i, k)`.
     pub fn self_collisions(&self, config: &[i64]) -> Result<Vec<(usize, usize)>> {

@@ -77,6 +77,25 @@ pub fn first_collision_from<const D: usize, O: Obstacles<D> + ?Sized>(
     None
 }
 
+/// Whether each module of a configuration meets the obstacles: every module
+/// tested, not only up to the first collision (what a picture colours).
+pub fn obstacle_contacts<const D: usize, O: Obstacles<D> + ?Sized>(
+    obstacles: &O,
+    m: &Manipulator<D>,
+    config: &[usize],
+) -> Vec<bool> {
+    let mut base = Frame::identity();
+    m.modules()
+        .iter()
+        .zip(config)
+        .map(|(module, &j)| {
+            let hit = obstacles.collides(&base, module, j);
+            base = base.compose(module.frame(j));
+            hit
+        })
+        .collect()
+}
+
 /// What the first colliding module of a configuration meets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Met {

@@ -256,6 +256,16 @@ impl Manipulator {
         }))
     }
 
+    /// Whether each module of a configuration meets the obstacles.
+    fn obstacle_contacts(
+        &self,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        config: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Vec<bool>> {
+        let o = held(obstacles)?;
+        self.0.obstacle_contacts(o.as_ref().map(Held::view), config.as_slice()?).map_err(err)
+    }
+
     /// The pairs `(k, i)` of modules of a configuration that meet.
     fn self_collisions(&self, config: PyReadonlyArray1<'_, i64>) -> PyResult<Vec<(usize, usize)>> {
         self.0.self_collisions(config.as_slice()?).map_err(err)

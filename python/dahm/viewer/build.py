@@ -366,18 +366,13 @@ def _compose(
     d, n = m.dim, m.n_modules
     kinds = [mod.kind for mod in m.modules]
     static, spans = draw.obstacle_traces(obstacles, d)
-    # Beyond every obstacle and the chain's reach: where the stand-ins of `poses.contacts` meet nothing.
-    extent = max(
-        [m.reach, obstacles.half_size if obstacles is not None else 0.0] + [float(np.abs(s).max()) for s in spans]
-    )
-    far = 4.0 * (extent + m.reach) + 1.0
     found_by_config: dict[bytes, poses.Contacts] = {}
     looks = []
     for shot in shots:
         key = None if shot.pose.config is None else shot.pose.config.tobytes()
         found = found_by_config.get(key) if key is not None else None
         if found is None:
-            found = poses.contacts(m, shot.pose, view, itself, far)
+            found = poses.contacts(m, shot.pose, view, itself)
             if key is not None:
                 found_by_config[key] = found
         looks.append(

@@ -4,11 +4,10 @@ Rust core tests it. Nothing here needs plotly.
 
 A module in a state is drawn from its own tables (`Manipulator.module_frames`,
 `Module.corners`); a module during a switch from `Module.transition`. What a
-module meets is asked of the core: the obstacles by `first_contact` (module
-after module: the chain from module k on stands on two one-point table
-modules that reach module k's base frame by way of a point far outside every
-obstacle), the chain itself by `self_collisions`. A pose during a switch is
-tested as the chain of table modules of its instant.
+module meets is asked of the core: the obstacles by `obstacle_contacts`
+(every module, not only the first collision), the chain itself by
+`self_collisions`. A pose during a switch is tested as the chain of table
+modules of its instant.
 """
 
 from __future__ import annotations
@@ -170,24 +169,7 @@ class Contacts:
         return self.obstacle[i] or bool(self.meets[i])
 
 
-def _stand_ins(frame: _F64, far: float) -> list[Module]:
-    """Two one-configuration table modules that put the next module's base
-    at `frame` and meet nothing: the first steps `far` out along x, the
-    second back to `frame`; each is a point at the centre of its module area
-    (docs/algorithm.md §3.3: half-way along its step), far outside every
-    obstacle, so neither covers a cell nor meets a shape."""
-    d = frame.shape[0] - 1
-    out = np.eye(d + 1)
-    out[0, d] = far
-    back = np.array(frame, dtype=np.float64)
-    back[0, d] -= far
-    return [
-        Module.from_table(out[None], [out[:d, d][None] / 2]),
-        Module.from_table(back[None], [back[:d, d][None] / 2]),
-    ]
-
-
-def contacts(m: Manipulator, pose: Pose, view: object, itself: bool, far: float) -> Contacts:
+def contacts(m: Manipulator, pose: Pose, view: object, itself: bool) -> Contacts:
     """What each module of a pose meets, as the core tests it.
 
     Args:
@@ -195,28 +177,14 @@ def contacts(m: Manipulator, pose: Pose, view: object, itself: bool, far: float)
         pose: The pose.
         view: The obstacles as the core takes them (`core_view`), or None.
         itself: Whether to find the modules that meet each other.
-        far: A distance from the base beyond every obstacle.
 
     Returns:
         The contacts.
     """
     n = m.n_modules
-    hit = [False] * n
-    if view is not None:
-        start = 0
-        while start < n:
-            rest = pose.parts[start:]
-            if start == 0:
-                chain, offset = (m if pose.config is not None else Manipulator([mod for mod, _ in rest])), 0
-            else:
-                chain, offset = Manipulator(_stand_ins(pose.frames[start], far) + [mod for mod, _ in rest]), 2
-            cfg = np.array([0] * offset + [j for _, j in rest], dtype=np.int64)
-            found = chain._core.first_contact(view, cfg, False)  # type: ignore[arg-type]
-            if found is None:
-                break
-            k = start + found[0] - offset
-            hit[k] = True
-            start = k + 1
+    chain = m if pose.config is not None else Manipulator([mod for mod, _ in pose.parts])
+    cfg = np.array([j for _, j in pose.parts], dtype=np.int64)
+    hit = chain._core.obstacle_contacts(view, cfg)  # type: ignore[arg-type]
     meets: list[list[int]] = [[] for _ in range(n)]
     if itself and n > m.self_gap:
         if pose.config is not None:

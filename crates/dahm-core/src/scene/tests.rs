@@ -301,12 +301,17 @@ fn exact_collision_is_the_body_against_the_shape() {
     for _ in 0..300 {
         let config: Vec<usize> = (0..10).map(|_| rng.below(8)).collect();
         let frames = m.module_frames(&config);
-        let by_hand = (0..10).find(|&i| {
-            let corners: Vec<_> = m.modules()[i].corners()[config[i]].iter().map(|p| frames[i].apply(p)).collect();
-            distance_to_convex_polygon(&c, &corners) <= r
-        });
+        let meets: Vec<bool> = (0..10)
+            .map(|i| {
+                let corners: Vec<_> = m.modules()[i].corners()[config[i]].iter().map(|p| frames[i].apply(p)).collect();
+                distance_to_convex_polygon(&c, &corners) <= r
+            })
+            .collect();
+        let by_hand = meets.iter().position(|&hit| hit);
         let exact = scene.first_collision(&m, &config);
         assert_eq!(exact, by_hand, "{config:?}");
+        // Every module, past the first collision too.
+        assert_eq!(crate::obstacle::obstacle_contacts(&scene, &m, &config), meets, "{config:?}");
         assert_eq!(scene.penalty(&m, &config) == 0.0, exact.is_none());
         // The grid is conservative and the module area holds the body.
         let grid = scene.grid().first_collision(&m, &config);
