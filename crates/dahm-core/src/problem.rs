@@ -108,6 +108,12 @@ pub struct Options {
     /// (docs/algorithm.md §16); None: the method's default
     /// ([`Method::avoids_itself_by_default`]).
     pub self_collision: Option<bool>,
+    /// Worker threads on which [`Method::Refine`] runs the independent parts
+    /// of one solve (its starts, and the searches of each round;
+    /// docs/algorithm.md §11.5): 1 runs them in turn on the calling thread,
+    /// 0 uses one per core. The answer is the same for any count; other
+    /// methods ignore it. Default 1.
+    pub threads: usize,
 }
 
 impl Default for Options {
@@ -126,6 +132,7 @@ impl Default for Options {
             budget: None,
             restarts: None,
             self_collision: None,
+            threads: 1,
         }
     }
 }

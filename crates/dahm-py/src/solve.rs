@@ -49,6 +49,7 @@ impl Options {
             budget,
             restarts,
             self_collision,
+            threads: 1,
         }))
     }
 
