@@ -1,12 +1,19 @@
-//! `method="refine"` (docs/algorithm.md §11): the paper method's answer, or
-//! a steered growth when that collides, improved by collision-aware local
-//! moves that keep the whole chain collision-free, within a fixed budget of
-//! evaluations.
+//! `method="refine"` (docs/algorithm.md §11): the paper method's answer and
+//! other starts (paper runs with other seeds, steered growths) improved by
+//! collision-aware local moves that keep the whole chain collision-free,
+//! then rounds of search that move the rest of the budget to where it helps,
+//! within a fixed budget of evaluations.
 //!
 //! One evaluation is one distance (or lower bound of a distance) to the
 //! target computed for a candidate: a configuration of the paper start's
-//! searches, a changed prefix, a table entry, or a k-d tree cell. Collision
-//! tests are not counted; each belongs to a counted candidate.
+//! searches, a changed prefix, a tail-table entry, a k-d tree cell, or a
+//! module's configuration offered by a growth. Collision tests are not
+//! counted; each belongs to a counted candidate.
+//!
+//! The run is a sequence of stages, each a set of independent jobs whose
+//! allowances are fixed before they start; the jobs of a stage may run on
+//! several threads, and their results are combined in job order, so the
+//! answer is the same for any thread count.
 
 mod chain;
 mod kdtree;
@@ -15,7 +22,7 @@ mod start;
 mod tail;
 
 use crate::error::Result;
-use crate::frame::Frame;
+use crate::frame::{Frame, Metric, Vector};
 use crate::least::TIE;
 use crate::manipulator::Manipulator;
 use crate::obstacle::{Avoid, Obstacles};
@@ -23,23 +30,12 @@ use crate::paper::paper_loop;
 use crate::problem::{Method, Options, Outcome, Status, Trace};
 use crate::rng::SplitMix64;
 
-use chain::{Budget, Chain};
-use moves::{Exhausted, Refiner};
+use chain::{left_divide, Budget, Chain};
+use moves::{Cursor, Exhausted, Refiner};
 pub use tail::TailTable;
 
 /// The default budget of evaluations of one refine solve.
 pub const DEFAULT_BUDGET: u64 = 200_000;
-
-/// The paper starts and their single-move descents may use at most
-/// 1/START_SHARE of the budget: each start's max_loops is lowered until its
-/// worst case fits in half of what is left of that share (so that a paper
-/// run caught in a cycle of escapes leaves room for the next).
-const START_SHARE: u64 = 2;
-
-/// No paper start may use more than 1/PAPER_SHARE of the starts' share: a
-/// paper run that needs more loops is most likely caught in a cycle of
-/// escapes (its answer would collide), and the next seed is a better use.
-const PAPER_SHARE: u64 = 8;
 
 /// The default number of paper starts.
 pub const DEFAULT_RESTARTS: usize = 8;
@@ -47,14 +43,327 @@ pub const DEFAULT_RESTARTS: usize = 8;
 /// Start r uses the seed `seed + RESTART_STRIDE·r` (r = 0: the caller's).
 pub const RESTART_STRIDE: u64 = 1000;
 
+/// The paper's own answer may use 1/PAPER_SHARE of the budget, or enough
+/// for FIRST_LOOPS loops if that is more (never more than the budget): a
+/// paper run that needs more loops is most likely caught in a cycle of
+/// escapes, and its answer collides.
+const PAPER_SHARE: u64 = 8;
+const FIRST_LOOPS: u64 = 32;
+
+/// The other starts may use 1/START_SHARE of what the paper's answer left.
+const START_SHARE: u64 = 2;
+
+/// The least allowance worth a job of its own (a start, or a round's search).
+const MIN_JOB: u64 = 2_000;
+
+/// The most allowance of one job of a round: longer rounds would leave the
+/// search fewer chances to move its budget where it helps.
+const MAX_JOB: u64 = 50_000;
+
+/// Rounds the search aims at, at least, with what the starts left.
+const MIN_ROUNDS: u64 = 4;
+
+/// Jobs of a round that searches on many fronts (kicks, or a hard
+/// problem's mixture), whatever the thread count.
+const ROUND_JOBS: usize = 4;
+
+/// Pair moves a descent on several threads tries side by side, per thread.
+const BATCH_PER_THREAD: usize = 4;
+
+/// Lines of search kept from round to round.
+const LINES: usize = 4;
+
 /// Prefix modules a kick moves at random.
 const KICK_MODULES: usize = 2;
 
-/// Kicks in a row without a better answer after which refine stops.
-const STALL_KICKS: usize = 8;
-
 /// Draws a kick makes before it gives up (each costs an evaluation).
 const KICK_TRIES: usize = 32;
+
+/// One kick in REGROW_EVERY regrows the chain from a random module instead.
+const REGROW_EVERY: u64 = 4;
+
+/// Growths a growth start attempts (each perturbed afresh) before it gives up.
+const GROW_ATTEMPTS: u64 = 8;
+
+/// The perturbation of a randomised growth's order: keys times `exp(±NOISE)`.
+const NOISE: f64 = 1.0;
+
+/// A problem is hard when the best answer's D is above HARD_RATIO times the
+/// D of the nearest tail after its prefix, collisions ignored (tails nearer
+/// the target exist there, and the obstacles or the chain stop them) ...
+const HARD_RATIO: f64 = 2.0;
+
+/// ... or above FAR times the spacing of the table's end frames (the prefix
+/// does not bring the target where the tails are dense) ...
+const FAR: f64 = 4.0;
+
+/// ... or when STALL_ROUNDS rounds of kicks in a row (every line settled)
+/// have not improved it.
+const STALL_ROUNDS: u32 = 2;
+
+/// The search ends, budget left or not, once it has gone on without a gain
+/// for (STALL_FACTOR - 1) times the evaluations it took to reach its best
+/// (and for at least [`DEFAULT_BUDGET`]).
+const STALL_FACTOR: u64 = 4;
+
+/// A kind of work's rate of gain counts from a prior of one unit of gain
+/// (in ln D) per PRIOR_EVALUATIONS evaluations.
+const PRIOR_EVALUATIONS: f64 = 50_000.0;
+
+/// What one solve shares with all its jobs.
+struct Context<'a, const D: usize, O: Obstacles<D> + ?Sized> {
+    m: &'a Manipulator<D>,
+    avoid: Avoid<'a, D, O>,
+    target: Frame<D>,
+    metric: Metric,
+    table: &'a TailTable<D>,
+    opts: &'a Options,
+    /// Pair moves a descent tries side by side (1: in turn).
+    batch: usize,
+}
+
+/// A collision-free configuration and its D.
+#[derive(Debug, Clone, PartialEq)]
+struct Found {
+    config: Vec<usize>,
+    value: f64,
+}
+
+/// A line of search: its incumbent and where its descent stands.
+#[derive(Debug, Clone)]
+struct Line {
+    found: Found,
+    cursor: Cursor,
+}
+
+/// What a job reports: its answer and where its descent stands, the
+/// evaluations it used, and whether it could go on no further.
+#[derive(Debug, Clone, Default)]
+struct Report {
+    found: Option<Found>,
+    cursor: Cursor,
+    used: u64,
+    stuck: bool,
+}
+
+/// How a start is made.
+#[derive(Debug, Clone)]
+enum Start {
+    /// A collision-free configuration as it is.
+    Given(Vec<usize>),
+    /// A colliding configuration grown again from its first collision (the
+    /// modules before it kept if possible).
+    Repair(Vec<usize>),
+    /// The steered growth from the base (by way of random waypoint `w`, if
+    /// given); if it finds nothing, growths perturbed afresh.
+    Grow(Option<u64>),
+    /// The paper method with a seed and the run's own collision test,
+    /// repaired if it collides.
+    Paper(u64),
+    /// The modules of one configuration up to a module, the rest from
+    /// another, repaired if that collides.
+    Cross(Vec<usize>, Vec<usize>, usize),
+}
+
+/// An independent part of the run.
+#[derive(Debug, Clone)]
+enum Job {
+    /// A start, descended by single moves.
+    Start(Start),
+    /// A line's descent (single and pair moves), resumed where it stands.
+    Descend(Line),
+    /// Iterated local search from a line's incumbent with a seed: kick,
+    /// descend by single moves, keep only a better result.
+    Kicks(Line, u64),
+}
+
+/// The kinds of work of a round.
+const DESCEND: usize = 0;
+const KICKS: usize = 1;
+const FRESH: usize = 2;
+
+impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Context<'a, D, O> {
+    fn chain(&self, config: Vec<usize>) -> Chain<'a, D, O> {
+        Chain::new(self.m, self.avoid, self.target, self.metric, config)
+    }
+
+    fn refiner(&self, chain: Chain<'a, D, O>, budget: Budget) -> Refiner<'a, D, O> {
+        Refiner::new(chain, self.table, budget, self.opts.tol)
+    }
+
+    /// Runs `job` within `allowance` evaluations.
+    fn run(&self, job: &Job, allowance: u64) -> Report {
+        let mut budget = Budget { used: 0, limit: allowance };
+        match job {
+            Job::Start(start) => {
+                let Some(chain) = self.start(start, &mut budget) else {
+                    return Report { used: budget.used, stuck: true, ..Report::default() };
+                };
+                let mut refiner = self.refiner(chain, budget);
+                // Running out of the allowance only ends this descent; the moves made stay.
+                let done = refiner.descend_singles().is_ok();
+                let cursor = Cursor::new(done);
+                Report { found: Some(found(&refiner.chain)), cursor, used: refiner.budget.used, stuck: false }
+            }
+            Job::Descend(line) => {
+                let mut refiner = self.refiner(self.chain(line.found.config.clone()), budget);
+                let mut cursor = line.cursor;
+                let _ = refiner.descend_batched(&mut cursor, self.batch);
+                Report { found: Some(found(&refiner.chain)), cursor, used: refiner.budget.used, stuck: false }
+            }
+            Job::Kicks(line, seed) => self.kicks(&line.found, *seed, budget),
+        }
+    }
+
+    /// The collision-free chain `start` makes, if it finds one within the budget.
+    fn start(&self, start: &Start, budget: &mut Budget) -> Option<Chain<'a, D, O>> {
+        match start {
+            Start::Given(config) => Some(self.chain(config.clone())),
+            Start::Repair(config) => self.repaired(self.chain(config.clone()), budget),
+            Start::Grow(waypoint_index) => {
+                let waypoint = waypoint_index.map(|w| self.waypoint(w));
+                for attempt in 0..GROW_ATTEMPTS {
+                    let mut chain = self.chain(vec![0; self.m.n_modules()]);
+                    let way = waypoint_index.map_or(0, |w| (w + 1).wrapping_mul(0xD1B5_4A32_D192_ED03));
+                    let seed = self.opts.seed ^ way ^ attempt.wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                    let mut rng = SplitMix64::new(seed);
+                    let noise = (attempt > 0).then_some((&mut rng, NOISE));
+                    let order = start::Order::Steered(start::Steer { noise, waypoint });
+                    match start::grow(&mut chain, self.table, 0, budget, order) {
+                        Ok(true) => return Some(chain),
+                        Ok(false) => {}
+                        Err(Exhausted) => return None,
+                    }
+                }
+                None
+            }
+            Start::Paper(seed) => {
+                let opts = Options { seed: *seed, ..*self.opts };
+                let share = budget.limit / 2;
+                let (config, _) = paper_start(self.m, &self.target, &self.avoid, &opts, share, budget).ok()??;
+                let chain = self.chain(config);
+                if chain.collision_free() {
+                    Some(chain)
+                } else {
+                    self.repaired(chain, budget)
+                }
+            }
+            Start::Cross(a, b, cut) => {
+                let config: Vec<usize> = a[..*cut].iter().chain(&b[*cut..]).copied().collect();
+                let chain = self.chain(config);
+                if chain.collision_free() {
+                    Some(chain)
+                } else {
+                    self.repaired(chain, budget)
+                }
+            }
+        }
+    }
+
+    /// `chain` (colliding) repaired from its first collision.
+    fn repaired(&self, mut chain: Chain<'a, D, O>, budget: &mut Budget) -> Option<Chain<'a, D, O>> {
+        let kept = self.avoid.first_contact(self.m, &chain.config).map_or(0, |c| c.kept());
+        (start::repair(&mut chain, self.table, kept, budget) == Ok(true)).then_some(chain)
+    }
+
+    /// Iterated local search from `line`: kick (a few random modules, or a
+    /// regrowth from a random module), descend by single moves, keep the
+    /// result only if better, until the budget is spent or the tolerance
+    /// reached.
+    fn kicks(&self, line: &Found, seed: u64, budget: Budget) -> Report {
+        let mut rng = SplitMix64::new(seed);
+        let mut best = self.chain(line.config.clone());
+        let mut refiner = self.refiner(best.clone(), budget);
+        let mut stuck = false;
+        let mut kicks = 0u64;
+        while !best.within(self.opts.tol) {
+            refiner.chain = best.clone();
+            kicks += 1;
+            let regrow = kicks.is_multiple_of(REGROW_EVERY);
+            let kicked = if regrow {
+                start::regrow(&mut refiner, &mut rng, NOISE)
+            } else {
+                refiner.kick(&mut rng, KICK_MODULES, KICK_TRIES)
+            };
+            match kicked {
+                Ok(true) => {}
+                Ok(false) => {
+                    // Nothing free that way: the other kind of kick, once.
+                    let other = if regrow {
+                        refiner.kick(&mut rng, KICK_MODULES, KICK_TRIES)
+                    } else {
+                        start::regrow(&mut refiner, &mut rng, NOISE)
+                    };
+                    match other {
+                        Ok(true) => {}
+                        Ok(false) => {
+                            stuck = true;
+                            break;
+                        }
+                        Err(Exhausted) => break,
+                    }
+                }
+                Err(Exhausted) => break,
+            }
+            let done = refiner.descend_singles().is_err();
+            if refiner.chain.value < best.value - TIE {
+                best = refiner.chain.clone();
+            }
+            if done {
+                break;
+            }
+        }
+        Report { found: Some(found(&best)), cursor: Cursor::new(true), used: refiner.budget.used, stuck }
+    }
+
+    /// Random waypoint `w`: the first half of the chain steered to a point
+    /// beside the straight way from the base to the target, half way along
+    /// it, in a random direction across it and a random fraction of the
+    /// first half's reach away (drawn from the seed and `w`).
+    fn waypoint(&self, w: u64) -> start::Waypoint<D> {
+        let k = self.m.n_modules() / 2;
+        let goal = self.target.b;
+        let along = if goal.norm() > 0.0 { goal / goal.norm() } else { Vector::<D>::zeros() };
+        let mut rng = SplitMix64::new(self.opts.seed ^ (w + 1).wrapping_mul(0xD1B5_4A32_D192_ED03));
+        let mut side = Vector::<D>::zeros();
+        for k in 0..D {
+            side[k] = 2.0 * unit(&mut rng) - 1.0;
+        }
+        side -= along * along.dot(&side);
+        let side = if side.norm() > 0.0 { side / side.norm() } else { side };
+        let reach = self.m.l_max() * k as f64 / self.m.n_modules().max(1) as f64;
+        start::Waypoint { position: goal * 0.5 + side * (unit(&mut rng) * reach), module: k }
+    }
+
+    /// D of the nearest tail after the prefix of `config`, collisions
+    /// ignored (its evaluations from `budget`).
+    fn nearest_tail(&self, config: &[usize], budget: &mut Budget) -> Option<f64> {
+        let chain = self.chain(config.to_vec());
+        let q = left_divide(&chain.bases[self.table.first], &self.target);
+        let mut heap = std::collections::BinaryHeap::new();
+        let budget = (&mut budget.used, budget.limit);
+        self.table
+            .tree
+            .first_accepted(&self.table.metric, &q, f64::INFINITY, &mut heap, budget, |_, _| true)
+            .ok()
+            .map(|hit| hit.1)
+    }
+}
+
+fn found<const D: usize, O: Obstacles<D> + ?Sized>(chain: &Chain<'_, D, O>) -> Found {
+    Found { config: chain.config.clone(), value: chain.value }
+}
+
+/// A uniform draw in [0, 1).
+fn unit(rng: &mut SplitMix64) -> f64 {
+    (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// What a kind of work has gained per evaluation, `(gain in ln D,
+/// evaluations)`, counted from the prior.
+fn rate(g: &(f64, u64)) -> f64 {
+    (g.0 + 1.0) / (g.1 as f64 + PRIOR_EVALUATIONS)
+}
 
 /// Solves one problem with refine; see the module documentation.
 pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
@@ -66,156 +375,266 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let avoid = *avoid;
     let metric = m.metric(opts.l);
     let table = TailTable::cached(m, metric);
-    let mut budget = Budget { used: 0, limit: opts.budget.unwrap_or(DEFAULT_BUDGET) };
+    let limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
+    let threads = match opts.threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    };
+    let batch = if threads > 1 { BATCH_PER_THREAD * threads } else { 1 };
+    let ctx = Context { m, avoid, target: *target, metric, table: &table, opts, batch };
+    let mut used = 0u64;
+    let mut best: Option<Found> = None;
+    let keep = |best: &mut Option<Found>, found: &Option<Found>| {
+        if let Some(f) = found {
+            if best.as_ref().is_none_or(|b| f.value < b.value - TIE) {
+                *best = Some(f.clone());
+            }
+        }
+    };
+    let within = |best: &Option<Found>| best.as_ref().is_some_and(|b| ctx.chain(b.config.clone()).within(opts.tol));
 
-    // The starts, within 1/START_SHARE of the budget, each paper run and
-    // each descent given at most half of what is left of that share and at
-    // most 1/PAPER_SHARE of it: the paper method's answer with
-    // the caller's seed, the steered growth from the base, then the paper
-    // method's answers with seeds seed + STRIDE·r; each descended by single
-    // moves.
-    let share_end = budget.limit / START_SHARE;
-    let half_left = |b: &Budget| share_end.saturating_sub(b.used) / 2;
-    let mut starts: Vec<Chain<'_, D, O>> = Vec::new();
-    let mut first_start: Option<(Vec<usize>, usize)> = None;
-    for r in 0..=restarts {
-        let chain = if r == 1 {
-            let mut chain = Chain::new(
-                m,
-                avoid,
-                *target,
-                metric,
-                first_start.as_ref().map_or_else(|| vec![0; m.n_modules()], |s| s.0.clone()),
-            );
-            let mut sub =
-                Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(half_left(&budget))) };
-            let grown = grow_start(&mut chain, &table, &mut sub, starts.is_empty(), None);
-            budget.used = sub.used;
-            if !grown {
-                continue;
-            }
-            chain
+    // 1. The paper's own answer: the paper method exactly as
+    // `method="paper"` runs it with these options (its collision test too),
+    // within its allowance.
+    let paper_rule = Avoid::new(avoid.obstacles, Options { method: Method::Paper, ..*opts }.avoids_itself());
+    let (ik, per_loop) = paper_cost(m, opts.iterations);
+    let first_share = (limit / PAPER_SHARE).max(ik.saturating_add(per_loop.saturating_mul(FIRST_LOOPS - 1))).min(limit);
+    let mut budget = Budget { used: 0, limit };
+    let first = paper_start(m, target, &paper_rule, opts, first_share, &mut budget)?;
+    used += budget.used;
+    let (fallback, loops) = match &first {
+        Some((config, loops)) => (Some(config.clone()), *loops),
+        None => (None, 0),
+    };
+    let mut starts = Vec::new();
+    if let Some((config, _)) = &first {
+        if ctx.chain(config.clone()).collision_free() {
+            keep(&mut best, &Some(found(&ctx.chain(config.clone()))));
+            starts.push(Start::Given(config.clone()));
         } else {
-            let seed = opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r.saturating_sub(1) as u64));
-            let share = half_left(&budget).min(share_end / PAPER_SHARE);
-            let Some((config, loops)) = paper_start(m, target, &avoid, &Options { seed, ..*opts }, share, &mut budget)?
-            else {
-                break;
-            };
-            let chain = Chain::new(m, avoid, *target, metric, config);
-            if first_start.is_none() {
-                first_start = Some((chain.config.clone(), loops));
-            }
-            if chain.collision_free() {
-                chain
-            } else {
-                // Repaired: its modules before the first collision kept, the
-                // rest grown (steered) within the start's allowance.
-                let mut chain = chain;
-                let kept = avoid.first_contact(m, &chain.config).map_or(0, |c| c.kept());
-                let from = kept.min(table.first);
-                let cap = half_left(&budget).min(share_end / PAPER_SHARE);
-                let mut sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
-                let grown = from > 0 && start::grow(&mut chain, &table, from, &mut sub, None) == Ok(true);
-                budget.used = sub.used;
-                if !grown {
-                    continue;
-                }
-                chain
-            }
-        };
-        let cap = half_left(&budget).min(share_end / PAPER_SHARE);
-        starts.push(descend_within(chain, &table, &mut budget, cap, opts.tol));
-        if starts.last().is_some_and(|c| c.within(opts.tol)) {
-            break;
+            starts.push(Start::Repair(config.clone()));
         }
     }
-    let (fallback, loops) = first_start.unwrap_or_else(|| (vec![0; m.n_modules()], 0));
-    if starts.is_empty() {
-        // No start is collision-free: the growth may use the whole budget.
-        let mut chain = Chain::new(m, avoid, *target, metric, fallback.clone());
-        // Steered first, within half of what is left; then the real
-        // targets' random growth, with the rest.
-        let mut sub = Budget { used: budget.used, limit: budget.used + (budget.limit - budget.used) / 2 };
-        let steered = grow_start(&mut chain, &table, &mut sub, true, None);
-        budget.used = sub.used;
+
+    // 2. The starts: the paper's answer descended (or repaired), the steered
+    // growth, the paper method with other seeds; each descended by single
+    // moves, within an equal share of the starts' allowance.
+    let mut lines: Vec<Line> = Vec::new();
+    if !within(&best) {
+        starts.push(Start::Grow(None));
+        for r in 1..restarts {
+            starts.push(Start::Paper(opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64))));
+        }
+        let share = (limit - used) / START_SHARE;
+        starts.truncate((share / MIN_JOB).max(1) as usize);
+        let allowance = share / starts.len() as u64;
+        let jobs: Vec<Job> = starts.into_iter().map(Job::Start).collect();
+        for r in run_jobs(&ctx, &jobs, allowance)? {
+            used += r.used;
+            keep(&mut best, &r.found);
+            if let Some(f) = r.found {
+                lines.push(Line { found: f, cursor: r.cursor });
+            }
+        }
+    }
+
+    // No collision-free start: the real targets' growth with the rest.
+    if best.is_none() {
+        let mut chain = ctx.chain(fallback.clone().unwrap_or_else(|| vec![0; m.n_modules()]));
         let mut rng = SplitMix64::new(opts.seed);
-        if !steered && !grow_start(&mut chain, &table, &mut budget, false, Some(&mut rng)) {
-            // Honest either way: the fallback (the first start, or every
-            // module in configuration 0 when the budget allowed no start) is
-            // tested, a test that costs no evaluation.
-            let free = Chain::new(m, avoid, *target, metric, fallback.clone()).collision_free();
-            crate::interrupt::check()?;
-            return Ok(outcome(fallback, if free { Status::Ok } else { Status::Collides }, loops, budget.used));
+        let mut budget = Budget { used, limit };
+        let grown = start::grow(&mut chain, &table, 0, &mut budget, start::Order::Shuffled(&mut rng)) == Ok(true);
+        used = budget.used;
+        if grown {
+            let f = found(&chain);
+            keep(&mut best, &Some(f.clone()));
+            lines.push(Line { found: f, cursor: Cursor::new(false) });
         }
-        starts.push(chain);
+    }
+    if best.is_none() {
+        // Honest either way: the fallback (the first start, or every module
+        // in configuration 0 when the budget allowed no start) is tested, a
+        // test that costs no evaluation.
+        let config = fallback.unwrap_or_else(|| vec![0; m.n_modules()]);
+        let free = ctx.chain(config.clone()).collision_free();
+        crate::interrupt::check()?;
+        return Ok(outcome(config, if free { Status::Ok } else { Status::Collides }, loops, used));
     }
 
-    // The starts from the best: descended with pair moves too, while the
-    // budget lasts.
-    let mut exhausted = budget.used >= budget.limit;
-    let mut order: Vec<usize> = (0..starts.len()).collect();
-    order.sort_by(|&a, &b| starts[a].value.total_cmp(&starts[b].value).then(a.cmp(&b)));
-    let mut best = starts[order[0]].clone();
-    let mut refiner = Refiner::new(best.clone(), &table, budget, opts.tol);
-    for &s in &order {
-        if exhausted || best.within(opts.tol) {
+    // 3. Rounds while the budget lasts. An easy problem descends its lines
+    // one after the other, best first, then kicks the best; a hard one
+    // shares each round between its lines' descents, kicks and new starts
+    // by what each kind of work has gained per evaluation so far.
+    let pairs = table.first * table.first.saturating_sub(1) / 2;
+    sort_lines(&mut lines);
+    let (mut round, mut fresh, mut stalled, mut last_gain) = (0u64, 0u64, 0u32, used);
+    let mut gains = [(0.0f64, 0u64); 3];
+    while !within(&best) && !lines.is_empty() {
+        let mut probe = Budget { used, limit };
+        let near = ctx.nearest_tail(&lines[0].found.config, &mut probe);
+        used = probe.used;
+        let value = lines[0].found.value;
+        let hard =
+            near.is_some_and(|d| value > HARD_RATIO * d) || value > FAR * table.spacing || stalled >= STALL_ROUNDS;
+        let left = limit - used;
+        let allowance = (left / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
+        if allowance == 0 {
             break;
         }
-        refiner.chain = starts[s].clone();
-        exhausted = refiner.descend(true).is_err();
-        if refiner.chain.value < best.value - TIE {
-            best = refiner.chain.clone();
-        }
-    }
-
-    // Iterated local search on the best: kick, descend, keep only a better
-    // result; it stops after STALL_KICKS kicks in a row without one.
-    let mut rng = SplitMix64::new(opts.seed);
-    let mut stalled = 0;
-    while !exhausted && !best.within(opts.tol) && stalled < STALL_KICKS {
-        refiner.chain = best.clone();
-        match refiner.kick(&mut rng, KICK_MODULES, KICK_TRIES) {
-            Ok(true) => {}
-            Ok(false) | Err(Exhausted) => break,
-        }
-        exhausted = refiner.descend(true).is_err();
-        if refiner.chain.value < best.value - TIE {
-            best = refiner.chain.clone();
-            stalled = 0;
+        let seed_of = |j: usize| {
+            opts.seed
+                ^ (round + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (j as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)
+        };
+        let open: Vec<usize> = (0..lines.len()).filter(|&l| !lines[l].cursor.settled(pairs)).collect();
+        let mut counts = [0usize; 3];
+        if !hard {
+            counts[if open.is_empty() { KICKS } else { DESCEND }] = if open.is_empty() { ROUND_JOBS } else { 1 };
         } else {
-            stalled += 1;
+            let mut kinds = [DESCEND, KICKS, FRESH];
+            kinds.sort_by(|&a, &b| rate(&gains[b]).total_cmp(&rate(&gains[a])).then(a.cmp(&b)));
+            for (r, &k) in kinds.iter().enumerate() {
+                counts[k] = if r == 0 { ROUND_JOBS + 1 - kinds.len() } else { 1 };
+            }
+            if open.len() < counts[DESCEND] {
+                counts[KICKS] += counts[DESCEND] - open.len();
+                counts[DESCEND] = open.len();
+            }
+        }
+        let mut jobs = Vec::new();
+        let mut owners = Vec::new();
+        for &l in open.iter().take(counts[DESCEND]) {
+            jobs.push(Job::Descend(lines[l].clone()));
+            owners.push(Some(l));
+        }
+        for j in 0..counts[KICKS] {
+            jobs.push(Job::Kicks(lines[0].clone(), seed_of(j)));
+            owners.push(Some(0));
+        }
+        for _ in 0..counts[FRESH] {
+            jobs.push(Job::Start(fresh_start(&ctx, &lines, restarts, fresh)));
+            owners.push(None);
+            fresh += 1;
+        }
+        // A round of fewer jobs gives each of them more.
+        let allowance = allowance * ROUND_JOBS as u64 / jobs.len() as u64;
+        let reports = run_jobs(&ctx, &jobs, allowance)?;
+        let best_before = best.as_ref().map_or(f64::INFINITY, |b| b.value);
+        let (mut spent, mut stuck) = (0, true);
+        let mut winners: Vec<Option<Line>> = vec![None; lines.len()];
+        let mut fresh_lines = Vec::new();
+        for ((job, owner), r) in jobs.iter().zip(&owners).zip(reports) {
+            let (kind, before) = match (job, owner) {
+                (Job::Descend(..), Some(l)) => (DESCEND, lines[*l].found.value),
+                (Job::Kicks(..), Some(l)) => (KICKS, lines[*l].found.value),
+                _ => (FRESH, best_before),
+            };
+            let after = r.found.as_ref().map_or(f64::INFINITY, |f| f.value);
+            gains[kind].0 += if after < before { (before / after).ln() } else { 0.0 };
+            gains[kind].1 += r.used;
+            spent += r.used;
+            stuck &= r.stuck;
+            keep(&mut best, &r.found);
+            let Some(f) = r.found else { continue };
+            let line = Line { found: f, cursor: r.cursor };
+            let Some(l) = *owner else {
+                fresh_lines.push(line);
+                continue;
+            };
+            // A descent's result (improved or not, with where it stands),
+            // or a kick's that beats it.
+            let beats = match &winners[l] {
+                None => matches!(job, Job::Descend(..)) || line.found.value < lines[l].found.value - TIE,
+                Some(w) => line.found.value < w.found.value - TIE,
+            };
+            if beats {
+                winners[l] = Some(line);
+            }
+        }
+        for (l, w) in winners.into_iter().enumerate() {
+            if let Some(w) = w {
+                lines[l] = w;
+            }
+        }
+        lines.extend(fresh_lines);
+        sort_lines(&mut lines);
+        used += spent;
+        // The search stalls when its kicks (every line settled) bring nothing.
+        let improved = best.as_ref().is_some_and(|b| b.value < best_before);
+        stalled = if improved {
+            0
+        } else if open.is_empty() {
+            stalled + 1
+        } else {
+            stalled
+        };
+        if improved {
+            last_gain = used;
+        }
+        round += 1;
+        // Nothing could move, or the search has gone on without a gain for
+        // three times as long as it took to reach its best (and at least a
+        // default budget): it has had its chances, even with budget left.
+        let quiet = used - last_gain;
+        if spent == 0 || stuck || quiet >= DEFAULT_BUDGET.max(last_gain.saturating_mul(STALL_FACTOR - 1)) {
+            break;
         }
     }
     crate::interrupt::check()?;
-    Ok(outcome(best.config, Status::Ok, loops, refiner.budget.used))
+    let best = best.expect("a collision-free answer was found");
+    Ok(outcome(best.config, Status::Ok, loops, used))
 }
 
-/// A chain descended by single moves within `cap` more evaluations (and the
-/// budget).
-fn descend_within<'a, const D: usize, O: Obstacles<D> + ?Sized>(
-    chain: Chain<'a, D, O>,
-    table: &'a TailTable<D>,
-    budget: &mut Budget,
-    cap: u64,
-    tol: Option<(f64, f64)>,
-) -> Chain<'a, D, O> {
-    let sub = Budget { used: budget.used, limit: budget.limit.min(budget.used.saturating_add(cap)) };
-    let mut refiner = Refiner::new(chain, table, sub, tol);
-    // Running out of the cap only ends this descent; the moves made stay.
-    let _ = refiner.descend(false);
-    budget.used = refiner.budget.used;
-    refiner.chain
+/// Lines from the best, each configuration once, at most [`LINES`].
+fn sort_lines(lines: &mut Vec<Line>) {
+    lines.sort_by(|a, b| a.found.value.total_cmp(&b.found.value));
+    lines.dedup_by(|a, b| a.found.config == b.found.config);
+    lines.truncate(LINES);
+}
+
+/// The `k`-th new start of a hard problem, in turn: the paper method with a
+/// further seed, a growth by way of a random waypoint, and the best line's
+/// modules up to a random module with the rest of another line's (a growth
+/// from the base, perturbed, when there is one line).
+fn fresh_start<const D: usize, O: Obstacles<D> + ?Sized>(
+    ctx: &Context<'_, D, O>,
+    lines: &[Line],
+    restarts: usize,
+    k: u64,
+) -> Start {
+    let seed = ctx.opts.seed;
+    match k % 3 {
+        0 => Start::Paper(seed.wrapping_add(RESTART_STRIDE.wrapping_mul(restarts as u64 + k / 3))),
+        1 => Start::Grow(Some(k)),
+        _ if lines.len() > 1 => {
+            let mut rng = SplitMix64::new(seed ^ (k + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+            let other = 1 + rng.below(lines.len() - 1);
+            let cut = 1 + rng.below(ctx.table.first.max(1));
+            Start::Cross(lines[0].found.config.clone(), lines[other].found.config.clone(), cut)
+        }
+        _ => Start::Grow(Some(k)),
+    }
+}
+
+/// Runs `jobs`, each within `allowance` evaluations, on the options'
+/// threads; the reports in job order.
+fn run_jobs<const D: usize, O: Obstacles<D> + ?Sized>(
+    ctx: &Context<'_, D, O>,
+    jobs: &[Job],
+    allowance: u64,
+) -> Result<Vec<Report>> {
+    crate::pool::run(jobs.len(), ctx.opts.threads, |i| ctx.run(&jobs[i], allowance), &mut |_| true)
 }
 
 fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -> Outcome {
     Outcome { config, status, loops, evaluations, trace: Trace::new(false) }
 }
 
-/// The paper method with the caller's options and seed, its max_loops
-/// lowered so that its worst case fits in `share` evaluations (none when
-/// even one loop does not fit). Returns its configuration and loops.
+/// The paper method with the caller's options and seed (and the collision
+/// test of `avoid`), its max_loops lowered so that its worst case fits in
+/// `share` evaluations (none when even its inverse kinematics does not
+/// fit). Returns its configuration and loops.
 fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
@@ -225,10 +644,13 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     budget: &mut Budget,
 ) -> Result<Option<(Vec<usize>, usize)>> {
     let (ik, per_loop) = paper_cost(m, opts.iterations);
-    if share < ik.saturating_add(per_loop) || budget.used.saturating_add(share) > budget.limit {
+    let share = share.min(budget.limit.saturating_sub(budget.used));
+    if share < ik {
         return Ok(None);
     }
-    let max_loops = opts.max_loops.min(((share - ik) / per_loop) as usize).max(1);
+    // A run of L loops escapes and reconfigures L - 1 times.
+    let loops = ((share - ik) / per_loop.max(1)).saturating_add(1);
+    let max_loops = opts.max_loops.min(usize::try_from(loops).unwrap_or(usize::MAX)).max(1);
     let paper = Options { method: Method::Paper, max_loops, trace: false, tol: None, ..*opts };
     let s = paper_loop(m, target, avoid, &paper)?;
     budget.used += s.evaluations;
@@ -242,30 +664,6 @@ fn paper_cost<const D: usize>(m: &Manipulator<D>, iterations: usize) -> (u64, u6
     let pairs = m.n_modules().div_ceil(2) as u64;
     let pair = j.saturating_mul(j);
     (pairs.saturating_mul(pair), j.saturating_add((iterations as u64).saturating_mul(pair)))
-}
-
-/// The growth from the base (steered, or shuffled by `rng`); with `repair`,
-/// first from the first collision of `chain` (the modules before it kept).
-/// Whether it found a collision-free configuration (then in `chain`) within
-/// the budget.
-fn grow_start<const D: usize, O: Obstacles<D> + ?Sized>(
-    chain: &mut Chain<'_, D, O>,
-    table: &TailTable<D>,
-    budget: &mut Budget,
-    repair: bool,
-    mut rng: Option<&mut SplitMix64>,
-) -> bool {
-    let kept = chain.avoid.first_contact(chain.m, &chain.config).map_or(0, |c| c.kept());
-    let from = if repair { kept.min(table.first) } else { 0 };
-    let attempts: &[usize] = if from > 0 { &[from, 0] } else { &[0] };
-    for &from in attempts {
-        match start::grow(chain, table, from, budget, rng.as_deref_mut()) {
-            Ok(true) => return true,
-            Ok(false) if from > 0 => continue,
-            _ => return false,
-        }
-    }
-    false
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
-//! The collision-aware local moves of refine (docs/algorithm.md §11): one or
-//! two prefix modules re-chosen together with the best collision-free tail
-//! from the table, a descent over them, and the kicks that leave a local
-//! optimum.
+//! The collision-aware local moves of refine (docs/algorithm.md §11.3): one
+//! or two prefix modules re-chosen together with the best collision-free
+//! tail from the table, a descent over them that may be left and resumed,
+//! and the kicks that leave a local optimum.
 
 use std::collections::BinaryHeap;
 
@@ -65,8 +65,13 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
         Prefix::Check(f) => (Some(f), Earlier::Staged),
     };
     let (mut blocked, mut left) = (false, tries);
-    let found =
-        table.tree.first_accepted(&query, radius, &mut scratch.heap, (&mut budget.used, budget.limit), |index, _| {
+    let found = table.tree.first_accepted(
+        &table.metric,
+        &query,
+        radius,
+        &mut scratch.heap,
+        (&mut budget.used, budget.limit),
+        |index, _| {
             if let Some(check) = check.take() {
                 if !check() {
                     blocked = true;
@@ -82,12 +87,40 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
             let free = chain.segment_free(first, chain.config.len(), head, |k| tail[k - first], earlier).is_some();
             earlier = Earlier::Staged;
             free
-        });
+        },
+    );
     match found {
         Ok(_) if blocked => Ok(None),
         Ok(hit) => Ok(Some(hit)),
         Err(Miss::None) => Ok(None),
         Err(Miss::Budget) => Err(Exhausted),
+    }
+}
+
+/// Where a resumable descent stands: the next pair move, how many pair
+/// moves in a row have failed, and whether the single moves are at rest.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Cursor {
+    /// The next pair to try.
+    pub next: usize,
+    /// Pair moves in a row that did not improve.
+    pub quiet: usize,
+    /// Whether no single move improves the incumbent.
+    pub singles_done: bool,
+    /// Whether a pair improved the incumbent since the single moves last ran.
+    pub changed: bool,
+}
+
+impl Cursor {
+    /// A descent from an incumbent whose single moves are at rest, or not.
+    pub fn new(singles_done: bool) -> Self {
+        Cursor { singles_done, ..Cursor::default() }
+    }
+
+    /// Whether the descent is at a local optimum of both neighbourhoods
+    /// (`pairs` pair moves in a row failed, single moves at rest).
+    pub fn settled(&self, pairs: usize) -> bool {
+        self.singles_done && !self.changed && self.quiet >= pairs
     }
 }
 
@@ -150,7 +183,10 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let first = self.table.first;
         let mut improved = false;
         let head = self.chain.bases[first];
-        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, SWEEP_TAIL_TRIES, Known::Chain)? {
+        // A table that holds the whole chain is searched to its end: its
+        // first query is then the exact optimum.
+        let tries = if first == 0 { usize::MAX } else { SWEEP_TAIL_TRIES };
+        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, tries, Known::Chain)? {
             self.apply(&[], index);
             improved = true;
         }
@@ -196,89 +232,202 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         Ok(improved)
     }
 
-    /// Every pair of prefix modules in turn, both changed, with the best
-    /// tail: the pair's best is kept when it improves. True if any did.
-    pub fn pair_sweep(&mut self) -> Result<bool, Exhausted> {
+    /// The number of pairs of prefix modules.
+    pub fn pairs(&self) -> usize {
         let first = self.table.first;
-        let mut improved = false;
-        let mut after = self.prefix_suffixes();
-        let m = self.chain.m;
-        let modules = m.modules();
-        for i1 in 0..first {
-            let mut middle = Frame::identity();
-            for i2 in i1 + 1..first {
-                let base = self.chain.bases[i1];
-                let (c1, c2) = (self.chain.config[i1], self.chain.config[i2]);
-                let heads: Vec<(usize, Frame<D>)> = (0..modules[i1].n_configs())
-                    .filter(|&a| a != c1)
-                    .map(|a| (a, base.compose(modules[i1].frame(a)).compose(&middle)))
-                    .collect();
-                let tails: Vec<(usize, Frame<D>)> = (0..modules[i2].n_configs())
-                    .filter(|&b| b != c2)
-                    .map(|b| (b, modules[i2].frame(b).compose(&after[i2 + 1])))
-                    .collect();
-                let mut best = None;
-                let mut radius = self.chain.value - TIE;
-                for &(a, ref x) in &heads {
-                    for &(b, ref y) in &tails {
-                        if !self.budget.spend(1) {
-                            return Err(Exhausted);
-                        }
-                        let head = x.compose(y);
-                        let chain = &self.chain;
-                        let pick = |k| {
-                            if k == i1 {
-                                a
-                            } else if k == i2 {
-                                b
-                            } else {
-                                chain.config[k]
-                            }
-                        };
-                        let prefix = || chain.segment_free(i1, first, &base, pick, Earlier::Chain).is_some();
-                        if let Some((index, d)) = best_tail(
-                            chain,
-                            self.table,
-                            &mut self.scratch,
-                            &mut self.budget,
-                            &head,
-                            radius,
-                            SWEEP_TAIL_TRIES,
-                            Prefix::Check(prefix),
-                        )? {
-                            best = Some((a, b, index));
-                            radius = d - TIE;
-                        }
-                    }
-                }
-                if let Some((a, b, index)) = best {
-                    self.apply(&[(i1, a), (i2, b)], index);
-                    after = self.prefix_suffixes();
-                    improved = true;
-                    if self.reached() {
-                        return Ok(true);
-                    }
-                }
-                middle = middle.compose(modules[i2].frame(self.chain.config[i2]));
-            }
-        }
-        Ok(improved)
+        first * first.saturating_sub(1) / 2
     }
 
-    /// Single sweeps until none improves, then (with `pairs`) a pair sweep,
-    /// until neither improves (a local optimum of both neighbourhoods) or the tolerance is
-    /// reached. Every accepted move lowers D by more than the tie margin, so
-    /// a descent never revisits a configuration.
-    pub fn descend(&mut self, pairs: bool) -> Result<(), Exhausted> {
-        loop {
-            while self.single_sweep()? {
-                if self.reached() {
-                    return Ok(());
+    /// Pair `p` of prefix modules (`i1 < i2`, in the order i1 outer, i2
+    /// inner, both ascending), both changed, every `(a, b)` with a ≠ the
+    /// current configuration of i1 and b ≠ that of i2 (a outer), with the
+    /// best tail: the pair's best is kept when it improves. True if it did.
+    pub fn pair_move(&mut self, p: usize) -> Result<bool, Exhausted> {
+        let first = self.table.first;
+        let (mut i1, mut rest) = (0, p);
+        while rest >= first - i1 - 1 {
+            rest -= first - i1 - 1;
+            i1 += 1;
+        }
+        let i2 = i1 + 1 + rest;
+        let modules = self.chain.m.modules();
+        let config = &self.chain.config;
+        let middle = (i1 + 1..i2).fold(Frame::identity(), |g, k| g.compose(modules[k].frame(config[k])));
+        let after = (i2 + 1..first).rev().fold(Frame::identity(), |g, k| modules[k].frame(config[k]).compose(&g));
+        let base = self.chain.bases[i1];
+        let (c1, c2) = (self.chain.config[i1], self.chain.config[i2]);
+        let heads: Vec<(usize, Frame<D>)> = (0..modules[i1].n_configs())
+            .filter(|&a| a != c1)
+            .map(|a| (a, base.compose(modules[i1].frame(a)).compose(&middle)))
+            .collect();
+        let tails: Vec<(usize, Frame<D>)> = (0..modules[i2].n_configs())
+            .filter(|&b| b != c2)
+            .map(|b| (b, modules[i2].frame(b).compose(&after)))
+            .collect();
+        let mut best = None;
+        let mut radius = self.chain.value - TIE;
+        for &(a, ref x) in &heads {
+            for &(b, ref y) in &tails {
+                if !self.budget.spend(1) {
+                    return Err(Exhausted);
+                }
+                let head = x.compose(y);
+                let chain = &self.chain;
+                let pick = |k| {
+                    if k == i1 {
+                        a
+                    } else if k == i2 {
+                        b
+                    } else {
+                        chain.config[k]
+                    }
+                };
+                let prefix = || chain.segment_free(i1, first, &base, pick, Earlier::Chain).is_some();
+                if let Some((index, d)) = best_tail(
+                    chain,
+                    self.table,
+                    &mut self.scratch,
+                    &mut self.budget,
+                    &head,
+                    radius,
+                    SWEEP_TAIL_TRIES,
+                    Prefix::Check(prefix),
+                )? {
+                    best = Some((a, b, index));
+                    radius = d - TIE;
                 }
             }
-            if !pairs || self.reached() || !self.pair_sweep()? || self.reached() {
+        }
+        if let Some((a, b, index)) = best {
+            self.apply(&[(i1, a), (i2, b)], index);
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// Single sweeps until none improves or the tolerance is reached.
+    pub fn descend_singles(&mut self) -> Result<(), Exhausted> {
+        while self.single_sweep()? {
+            if self.reached() {
                 return Ok(());
             }
+        }
+        Ok(())
+    }
+
+    /// A descent over single and pair moves that may be left and resumed:
+    /// single sweeps until none improves, then the pair moves from the
+    /// cursor on, in a circle, single sweeps again each time the circle
+    /// closes after a pair improved, until every pair in a row has failed
+    /// and the single moves are at rest (a local optimum of both
+    /// neighbourhoods: the cursor is then settled) or the tolerance is
+    /// reached. Every accepted move lowers D by more than the tie margin, so
+    /// a descent never revisits a configuration.
+    pub fn descend(&mut self, cursor: &mut Cursor) -> Result<(), Exhausted> {
+        let n = self.pairs();
+        loop {
+            if !cursor.singles_done {
+                self.descend_singles()?;
+                cursor.singles_done = true;
+            }
+            if cursor.quiet >= n || self.reached() {
+                return Ok(());
+            }
+            let p = cursor.next % n;
+            if self.pair_move(p)? {
+                cursor.quiet = 0;
+                cursor.changed = true;
+            } else {
+                cursor.quiet += 1;
+            }
+            cursor.next = (p + 1) % n;
+            if cursor.next == 0 && cursor.changed {
+                // A circle closed with changes: the single moves again.
+                cursor.changed = false;
+                cursor.singles_done = false;
+            }
+        }
+    }
+
+    /// [`Refiner::descend`], its pair moves tried `batch` at a time side by
+    /// side on the current thread pool, each from the incumbent as it is:
+    /// the moves are then taken in order up to the first that improves (the
+    /// others, tried from an incumbent that no longer holds, are dropped and
+    /// tried again), so the descent, its answer and its evaluations are
+    /// exactly those of the descent in turn, on any number of threads.
+    pub fn descend_batched(&mut self, cursor: &mut Cursor, batch: usize) -> Result<(), Exhausted> {
+        if batch <= 1 || cfg!(not(feature = "parallel")) {
+            return self.descend(cursor);
+        }
+        let n = self.pairs();
+        loop {
+            if !cursor.singles_done {
+                self.descend_singles()?;
+                cursor.singles_done = true;
+            }
+            if cursor.quiet >= n || self.reached() {
+                return Ok(());
+            }
+            // The next pairs, up to where the circle closes or the descent settles.
+            let next = cursor.next % n;
+            let count = batch.min(n - cursor.quiet).min(n - next);
+            let left = self.budget.limit - self.budget.used;
+            let tried = self.side_by_side(next..next + count, left);
+            for (p, (out, chain, used)) in (next..next + count).zip(tried) {
+                let improved = match out {
+                    Ok(improved) if self.budget.used + used <= self.budget.limit => {
+                        self.budget.used += used;
+                        improved
+                    }
+                    // The budget ends inside this move: as in turn.
+                    _ => self.pair_move(p)?,
+                };
+                if improved {
+                    if let Some(chain) = chain {
+                        self.chain = chain;
+                    }
+                    cursor.quiet = 0;
+                    cursor.changed = true;
+                } else {
+                    cursor.quiet += 1;
+                }
+                cursor.next = (p + 1) % n;
+                if cursor.next == 0 && cursor.changed {
+                    cursor.changed = false;
+                    cursor.singles_done = false;
+                }
+                if improved {
+                    break;
+                }
+            }
+        }
+    }
+
+    /// Pair moves `pairs`, each tried from the incumbent on a copy of it
+    /// within `limit` evaluations, on the current thread pool: whether each
+    /// improved, the chain it left if so, and the evaluations it used.
+    #[allow(clippy::type_complexity)]
+    fn side_by_side(
+        &self,
+        pairs: std::ops::Range<usize>,
+        limit: u64,
+    ) -> Vec<(Result<bool, Exhausted>, Option<Chain<'a, D, O>>, u64)> {
+        let copies: Vec<(usize, Chain<'a, D, O>)> = pairs.map(|p| (p, self.chain.clone())).collect();
+        let (table, tol) = (self.table, self.tol);
+        let one = move |(p, chain): (usize, Chain<'a, D, O>)| {
+            let mut r = Refiner::new(chain, table, Budget { used: 0, limit }, tol);
+            let out = r.pair_move(p);
+            let used = r.budget.used;
+            (out, (out == Ok(true)).then_some(r.chain), used)
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            copies.into_par_iter().with_max_len(1).map(one).collect()
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            copies.into_iter().map(one).collect()
         }
     }
 

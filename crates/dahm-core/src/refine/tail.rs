@@ -1,23 +1,32 @@
-//! The offline table of tail end frames (docs/algorithm.md §11): every
+//! The offline table of tail end frames (docs/algorithm.md §11.2): every
 //! configuration of the last t modules and the frame it spans, in a k-d tree.
 //!
 //! D is left-invariant, `D(P ∘ T, target) = D(T, P⁻¹ ∘ target)`, so the tail
 //! a prefix P needs is a nearest-neighbour query for `P⁻¹ ∘ target`.
-//! Tables are built once per tail (module frames and metric) and shared.
+//! The tree depends only on the tail modules' frames, so it is built once
+//! per tail and shared by every manipulator that ends in those modules,
+//! whatever its length or metric.
 
 use std::any::Any;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::frame::{Frame, Metric};
 use crate::manipulator::Manipulator;
-use crate::refine::kdtree::KdTree;
+use crate::refine::kdtree::{KdTree, Miss};
 
 /// The most entries a tail table holds: t is the largest number of last
-/// modules whose configuration counts multiply to at most this.
-pub const MAX_TAIL_ENTRIES: usize = 1 << 15;
+/// modules whose configuration counts multiply to at most this (six of the
+/// paper's modules of 8 configurations; about 20 MB in 2D, 40 MB in 3D).
+pub const MAX_TAIL_ENTRIES: usize = 1 << 18;
 
-/// Tables kept for reuse (the oldest is dropped beyond this).
+/// Trees kept for reuse (the oldest is dropped beyond this).
+const CACHED_TREES: usize = 4;
+
+/// Tables (a tree, a manipulator's split and metric) kept for reuse.
 const CACHED_TABLES: usize = 8;
+
+/// Entries whose distance to their nearest neighbour gives the spacing.
+const SPACING_SAMPLE: usize = 256;
 
 /// Every configuration of modules `first..N` and its frame.
 #[derive(Debug)]
@@ -27,7 +36,12 @@ pub struct TailTable<const D: usize> {
     /// Configuration counts of the tail modules.
     counts: Vec<usize>,
     /// The tail end frames, searched by distance.
-    pub tree: KdTree<D>,
+    pub tree: Arc<KdTree<D>>,
+    /// The normalised D the table is searched with.
+    pub metric: Metric,
+    /// The spacing of the table's end frames: the median, over a sample of
+    /// entries, of the D to the nearest entry with another frame.
+    pub spacing: f64,
 }
 
 impl<const D: usize> TailTable<D> {
@@ -50,35 +64,44 @@ impl<const D: usize> TailTable<D> {
 
     /// Builds the table of the last `t` modules of `m`.
     pub fn build(m: &Manipulator<D>, t: usize, metric: Metric) -> Self {
-        let n = m.n_modules();
-        let first = n - t;
-        let modules = &m.modules()[first..];
-        let counts: Vec<usize> = modules.iter().map(|x| x.n_configs()).collect();
-        let total: usize = counts.iter().product();
-        let mut frames = Vec::with_capacity(total);
-        // An odometer over the tail, the first tail module most significant.
-        let mut digits = vec![0usize; t];
-        let mut partial = vec![Frame::<D>::identity(); t + 1];
-        let mut from = 0;
-        loop {
-            for k in from..t {
-                partial[k + 1] = partial[k].compose(modules[k].frame(digits[k]));
-            }
-            frames.push(partial[t]);
-            let mut k = t;
-            loop {
-                if k == 0 {
-                    return TailTable { first, counts, tree: KdTree::build(&frames, metric) };
+        Self::with_tree(m, t, metric, Arc::new(KdTree::build(tail_frames(m, t))))
+    }
+
+    /// The table of the last `t` modules of `m` over an already built tree.
+    fn with_tree(m: &Manipulator<D>, t: usize, metric: Metric, tree: Arc<KdTree<D>>) -> Self {
+        let first = m.n_modules() - t;
+        let counts = m.modules()[first..].iter().map(|x| x.n_configs()).collect();
+        let mut table = TailTable { first, counts, tree, metric, spacing: 0.0 };
+        table.spacing = table.sampled_spacing();
+        table
+    }
+
+    /// The median, over evenly spread entries, of the D to the nearest
+    /// entry with another frame.
+    fn sampled_spacing(&self) -> f64 {
+        let mut heap = Default::default();
+        let step = (self.tree.len() / SPACING_SAMPLE).max(1);
+        let mut d: Vec<f64> = (0..self.tree.len())
+            .step_by(step)
+            .filter_map(|i| {
+                let g = self.tree.frame(i);
+                let mut used = 0;
+                let hit = self.tree.first_accepted(
+                    &self.metric,
+                    &g,
+                    f64::INFINITY,
+                    &mut heap,
+                    (&mut used, u64::MAX),
+                    |_, d| d > 0.0,
+                );
+                match hit {
+                    Ok((_, d)) => Some(d),
+                    Err(Miss::None | Miss::Budget) => None,
                 }
-                k -= 1;
-                digits[k] += 1;
-                if digits[k] < counts[k] {
-                    break;
-                }
-                digits[k] = 0;
-            }
-            from = k;
-        }
+            })
+            .collect();
+        d.sort_by(f64::total_cmp);
+        d.get(d.len() / 2).copied().unwrap_or(f64::INFINITY)
     }
 
     /// The configurations of the tail modules of entry `index`.
@@ -90,22 +113,38 @@ impl<const D: usize> TailTable<D> {
         }
     }
 
-    /// The table for `m`'s tail and `metric`, built on first use and shared
-    /// by every later solve with the same tail modules and metric.
+    /// The table for `m`'s tail and `metric`: its tree built on first use
+    /// and shared by every later solve whose manipulator ends in the same
+    /// modules (same configurations, same frames).
     pub fn cached(m: &Manipulator<D>, metric: Metric) -> Arc<Self> {
         type Cache = Mutex<Vec<(Vec<u64>, Arc<dyn Any + Send + Sync>)>>;
-        static CACHE: OnceLock<Cache> = OnceLock::new();
+        static TREES: OnceLock<Cache> = OnceLock::new();
+        static TABLES: OnceLock<Cache> = OnceLock::new();
         let t = Self::length(m);
-        let key = fingerprint(m, t, metric);
-        let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+        let frames_key = fingerprint(m, t);
+        let mut key = frames_key.clone();
+        key.extend([m.n_modules() as u64, metric.l.to_bits(), metric.scale.to_bits()]);
         // A poisoned lock only means another solve panicked mid-build: the
         // entries themselves are complete, so keep using them.
-        let mut tables = cache.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(found) = tables.iter().find(|(k, _)| *k == key).and_then(|(_, t)| t.clone().downcast::<Self>().ok())
-        {
+        let mut tables = TABLES.get_or_init(|| Mutex::new(Vec::new())).lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(found) = find::<Self>(&tables, &key) {
             return found;
         }
-        let table = Arc::new(Self::build(m, t, metric));
+        let tree = {
+            let mut trees = TREES.get_or_init(|| Mutex::new(Vec::new())).lock().unwrap_or_else(|e| e.into_inner());
+            match find::<KdTree<D>>(&trees, &frames_key) {
+                Some(tree) => tree,
+                None => {
+                    let tree = Arc::new(KdTree::build(tail_frames(m, t)));
+                    if trees.len() == CACHED_TREES {
+                        trees.remove(0);
+                    }
+                    trees.push((frames_key, tree.clone()));
+                    tree
+                }
+            }
+        };
+        let table = Arc::new(Self::with_tree(m, t, metric, tree));
         if tables.len() == CACHED_TABLES {
             tables.remove(0);
         }
@@ -114,10 +153,46 @@ impl<const D: usize> TailTable<D> {
     }
 }
 
-/// What a table depends on, exactly: the dimension, the metric and the
-/// frames of the tail modules.
-fn fingerprint<const D: usize>(m: &Manipulator<D>, t: usize, metric: Metric) -> Vec<u64> {
-    let mut key = vec![D as u64, t as u64, metric.l.to_bits(), metric.scale.to_bits()];
+/// The entry of `cache` under `key`, as a `T`.
+fn find<T: Send + Sync + 'static>(cache: &[(Vec<u64>, Arc<dyn Any + Send + Sync>)], key: &[u64]) -> Option<Arc<T>> {
+    cache.iter().find(|(k, _)| k == key).and_then(|(_, t)| t.clone().downcast::<T>().ok())
+}
+
+/// The end frame of every configuration of the last `t` modules of `m`, in
+/// the order of the entry index (the first tail module most significant).
+fn tail_frames<const D: usize>(m: &Manipulator<D>, t: usize) -> Vec<Frame<D>> {
+    let modules = &m.modules()[m.n_modules() - t..];
+    let counts: Vec<usize> = modules.iter().map(|x| x.n_configs()).collect();
+    let mut frames = Vec::with_capacity(counts.iter().product());
+    // An odometer over the tail.
+    let mut digits = vec![0usize; t];
+    let mut partial = vec![Frame::<D>::identity(); t + 1];
+    let mut from = 0;
+    loop {
+        for k in from..t {
+            partial[k + 1] = partial[k].compose(modules[k].frame(digits[k]));
+        }
+        frames.push(partial[t]);
+        let mut k = t;
+        loop {
+            if k == 0 {
+                return frames;
+            }
+            k -= 1;
+            digits[k] += 1;
+            if digits[k] < counts[k] {
+                break;
+            }
+            digits[k] = 0;
+        }
+        from = k;
+    }
+}
+
+/// What a tree depends on, exactly: the dimension and the frames of the
+/// tail modules.
+fn fingerprint<const D: usize>(m: &Manipulator<D>, t: usize) -> Vec<u64> {
+    let mut key = vec![D as u64, t as u64];
     for module in &m.modules()[m.n_modules() - t..] {
         key.push(module.n_configs() as u64);
         for g in module.frames() {
@@ -137,7 +212,7 @@ mod tests {
     #[test]
     fn entries_are_the_tail_end_frames() {
         let m = Manipulator::repeat(Module::vgt(0.05, &S, &S, &S).unwrap(), 7).unwrap();
-        assert_eq!(TailTable::length(&m), 5); // 8^5 = 32768
+        assert_eq!(TailTable::length(&m), 6); // 8^6 = 262144 = MAX_TAIL_ENTRIES
         let table = TailTable::build(&m, 3, m.metric(0.1));
         assert_eq!((table.first, table.tree.len()), (4, 512));
         let mut tail = [0; 3];
@@ -151,10 +226,23 @@ mod tests {
         let mut used = 0;
         let (index, d) = table
             .tree
-            .first_accepted(&query, f64::INFINITY, &mut Default::default(), (&mut used, u64::MAX), |_, _| true)
+            .first_accepted(
+                &table.metric,
+                &query,
+                f64::INFINITY,
+                &mut Default::default(),
+                (&mut used, u64::MAX),
+                |_, _| true,
+            )
             .unwrap();
         table.decode(index, &mut config[4..]);
         assert!(d < 1e-12 && m.metric(0.1).distance(&m.forward(&config), &target) < 1e-12);
         assert!(Arc::ptr_eq(&TailTable::cached(&m, m.metric(0.1)), &TailTable::cached(&m, m.metric(0.1))));
+        // One tree serves every manipulator ending in the same modules.
+        let longer = Manipulator::repeat(Module::vgt(0.05, &S, &S, &S).unwrap(), 9).unwrap();
+        let (a, b) = (TailTable::cached(&m, m.metric(0.1)), TailTable::cached(&longer, longer.metric(0.1)));
+        assert!(Arc::ptr_eq(&a.tree, &b.tree) && (a.first, b.first) == (1, 3));
+        // The spacing is a typical distance between neighbouring entries.
+        assert!(table.spacing > 0.0 && table.spacing < 0.1, "{}", table.spacing);
     }
 }

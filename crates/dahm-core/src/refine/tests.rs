@@ -26,18 +26,8 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
         assert!(m.self_collisions(&s.config).is_empty());
         assert!(s.evaluations <= 40_000);
         assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
-        // The first start, exactly as refine runs it.
-        let mut budget = Budget { used: 0, limit: 40_000 };
-        let (start, _) = paper_start(
-            &m,
-            &target,
-            &Avoid::new(Some(&grid), true),
-            &opts,
-            (40_000 / START_SHARE / 2).min(40_000 / START_SHARE / PAPER_SHARE),
-            &mut budget,
-        )
-        .unwrap()
-        .unwrap();
+        // The first start, exactly as refine runs it: the paper method's own answer.
+        let start = solve(&m, &target, Some(&grid), &Options { method: Method::Paper, ..opts }).unwrap().config;
         if grid.first_collision(&m, &start).is_none() && m.self_collisions(&start).is_empty() {
             let d = m.metric(0.1).distance(&m.forward(&start), &target);
             assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
@@ -120,4 +110,49 @@ fn answers_avoid_the_chain_itself_unless_told_not_to() {
         assert_eq!(without.warnings.iter().any(|w| w.contains("meets itself")), !without.self_collision_free);
     }
     assert!(differ > 0, "self-collision changed no answer ({met_without} met themselves without it)");
+}
+
+#[test]
+fn never_worse_than_the_papers_answer_and_never_over_budget_at_any_budget() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    let (ik, per_loop) = paper_cost(&m, Options::default().iterations);
+    let mut compared = 0;
+    for (k, (target, _)) in real_targets(&m, Some(&grid), 4, 29).unwrap().into_iter().enumerate() {
+        let paper =
+            solve(&m, &target, Some(&grid), &Options { method: Method::Paper, seed: k as u64, ..Options::default() })
+                .unwrap();
+        let free = paper.collision_free && paper.self_collision_free;
+        for budget in [1, 60, 700, 1_300, 2_000, 4_000, 9_000, 25_000] {
+            let s = solve(&m, &target, Some(&grid), &refine_opts(k as u64, Some(budget))).unwrap();
+            assert!(s.evaluations <= budget, "{} > {budget}", s.evaluations);
+            assert_eq!(s.status == Status::Ok, s.collision_free && s.self_collision_free);
+            // A budget that covers the paper's own run (within the share
+            // its first start may take) returns it or better.
+            let share = (budget / PAPER_SHARE).max(ik + per_loop * (FIRST_LOOPS - 1)).min(budget);
+            if free && paper.evaluations <= share {
+                assert!(s.error <= paper.error + 1e-15, "budget {budget}: {} > paper's {}", s.error, paper.error);
+                compared += 1;
+            }
+        }
+    }
+    assert!(compared > 4, "the paper's answer fitted only {compared} times");
+}
+
+#[test]
+fn the_answer_is_the_same_on_any_number_of_threads() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    for (k, (target, _)) in real_targets(&m, Some(&grid), 3, 41).unwrap().into_iter().enumerate() {
+        let one = solve(&m, &target, Some(&grid), &refine_opts(k as u64, Some(30_000))).unwrap();
+        for threads in [2, 3, 0] {
+            let many = Options { threads, ..refine_opts(k as u64, Some(30_000)) };
+            let s = solve(&m, &target, Some(&grid), &many).unwrap();
+            assert_eq!(
+                (&s.config, s.evaluations, s.loops),
+                (&one.config, one.evaluations, one.loops),
+                "{threads} threads"
+            );
+        }
+    }
 }
