@@ -403,7 +403,7 @@ def test_batch_items_keep_the_warnings_and_the_projected_target(method):
 
 def test_the_columns_are_the_fields_of_a_solution():
     names = {f.name for f in dataclasses.fields(dahm.Solution)}
-    assert set(batch_module.COLUMNS) | {"end_frame", "method"} == names
+    assert set(batch_module.COLUMNS) | {"end_frame", "method", "switches_from_start"} == names
     # The core's BatchColumns has one getter per column, of the dtype and cell shape the table says.
     m, grid, frames = small_case("paper")
     opts = dahm.Options(trace=True, tol=(0.1, 0.1))

@@ -589,9 +589,10 @@ def test_the_options_defaults_are_the_cores():
 def test_solve_and_the_reference_take_the_options_with_their_defaults():
     fields = {f.name: f.default for f in dataclasses.fields(dahm.Options)}
     params = inspect.signature(dahm.solve).parameters
-    assert list(params)[:3] == ["m", "target", "obstacles"]
-    assert {name: p.default for name, p in list(params.items())[3:]} == fields
-    assert list(fields) == list(params)[3:], "the fields are in solve's order"
+    # The problem (and where the manipulator is now, for a goal chosen with the plan in mind), then the options.
+    assert list(params)[:3] == ["m", "target", "obstacles"] and list(params)[-1] == "start"
+    assert {name: p.default for name, p in list(params.items())[3:-1]} == fields
+    assert list(fields) == list(params)[3:-1], "the fields are in solve's order"
     ref_params = inspect.signature(ref.solve).parameters
     assert {name: p.default for name, p in list(ref_params.items())[3:]} == {k: fields[k] for k in list(ref_params)[3:]}
     # The documentation (the Attributes section) states each default as it is.

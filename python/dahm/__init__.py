@@ -19,10 +19,11 @@ from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles
 from .options import METHODS, Options
-from .plan import Plan, plan
+from .plan import GOAL_SLACK, Plan, plan
 from .scene import Scene, load_scene
 from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Polygon
 from .solution import Solution, TraceStep
+from .track import Track, track
 from .viewer import view
 from .workspace import Workspace, workspace
 
@@ -47,6 +48,7 @@ __all__ = [
     "Obstacles",
     "Options",
     "Plan",
+    "Track",
     "Polygon",
     "Scene",
     "Solution",
@@ -56,6 +58,8 @@ __all__ = [
     "first_collision",
     "load_scene",
     "plan",
+    "GOAL_SLACK",
+    "track",
     "plot",
     "evaluate",
     "real_targets",

@@ -174,6 +174,22 @@ def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.N
     return g
 
 
+def as_matrices(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
+    """(K, d+1, d+1) float64 from an array or a sequence of matrices (or of
+    objects with a ``.A`` matrix); rigidity is checked by the core."""
+    if not isinstance(value, np.ndarray):
+        items = as_sequence(value, name)
+        if not items:
+            return np.zeros((0, dim + 1, dim + 1))
+        value = [getattr(t, "A", t) for t in items]
+    a = as_real(value, name)
+    if a.ndim != 3 or a.shape[1:] != (dim + 1, dim + 1):
+        raise InvalidInputError(
+            f"{name} must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}"
+        )
+    return np.ascontiguousarray(a)
+
+
 def as_pose(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
     """A pose: None (the identity), a (dim+1, dim+1) homogeneous matrix, or
     an object with such a matrix in `.A`."""

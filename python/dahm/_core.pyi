@@ -31,6 +31,7 @@ __all__ = [
     "STATUSES",
     "DEFAULT_BUDGET",
     "MAX_MODULES",
+    "GOAL_SLACK",
     "DEFAULT_RESTARTS",
     "BatchColumns",
     "Plan",
@@ -122,6 +123,7 @@ STEP_KINDS: list[str]
 DEFAULT_BUDGET: int
 # The most modules a manipulator may have.
 MAX_MODULES: int
+GOAL_SLACK: float
 DEFAULT_RESTARTS: int
 
 @final
@@ -234,6 +236,27 @@ class Manipulator:
         limit: int,
         margin: float | None = None,
     ) -> Plan: ...
+    def choose_goal(self, target: _F64, obstacles: _Obstacles | None, start: _I64, options: Options) -> Solution: ...
+    def plan_to_target(
+        self,
+        obstacles: _Obstacles | None,
+        target: _F64,
+        start: _I64,
+        options: Options,
+        parallel: int,
+        limit: int,
+        margin: float | None = None,
+    ) -> tuple[Solution, Plan]: ...
+    def track(
+        self,
+        obstacles: _Obstacles | None,
+        targets: _F64,
+        start: _I64,
+        options: Options,
+        parallel: int,
+        limit: int,
+        margin: float | None = None,
+    ) -> list[tuple[Solution, Plan]]: ...
     def workspace(
         self,
         obstacles: _Obstacles | None,

@@ -16,7 +16,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core, ga
-from .errors import DahmWarning
+from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
@@ -43,6 +43,7 @@ def solve(
     budget: int | None = Options.budget,
     restarts: int | None = Options.restarts,
     self_collision: bool | None = Options.self_collision,
+    start: Any = None,
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
@@ -114,6 +115,13 @@ def solve(
             beyond the paper, off for "paper" and inverse kinematics). With it
             on, "ok" also means the answer does not meet itself; with it off,
             an answer that does gets a warning naming the modules.
+        start: The configuration the manipulator is in (collision-free), or
+            None. Given, the goal is chosen with the plan from it in mind
+            (docs/algorithm.md §17.6): among collision-free answers of
+            comparable error (within ``tol`` when the method's answer meets
+            it, else within `dahm.GOAL_SLACK` = 1.5 times its distance), one
+            with more modules left in their start states; the solution
+            reports ``switches_from_start``. Not with "ga".
 
     Returns:
         The answer. Its status (`dahm.solution.STATUSES`, docs/algorithm.md
@@ -148,7 +156,10 @@ def solve(
         restarts=restarts,
         self_collision=self_collision,
     )
-    sol = solve_checked(m, target, obstacles, opts)
+    if start is None:
+        sol = solve_checked(m, target, obstacles, opts)
+    else:
+        sol = _solve_from(m, target, obstacles, opts, cv.as_config(start, "start", m.n_modules))
     for message in sol.warnings:
         warnings.warn(message, DahmWarning, stacklevel=2)
     return sol
@@ -170,6 +181,17 @@ def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: An
     if opts.method == "ga":
         return _solve_ga(m, target, view, opts)
     return Solution.from_core(m._core.solve(target, view, opts.core()), opts.method)
+
+
+def _solve_from(
+    m: Manipulator, target: npt.NDArray[np.float64], obstacles: Any, opts: Options, start: npt.NDArray[np.int64]
+) -> Solution:
+    """`solve` with the goal chosen toward `start` (by the core)."""
+    if opts.method == "ga":
+        raise InvalidInputError("start: the goal is chosen toward a start by the core's methods, not by 'ga'")
+    view = core_view(obstacles, opts.collision)
+    sol = Solution.from_core(m._core.choose_goal(target, view, start, opts.core()), opts.method)
+    return dataclasses.replace(sol, switches_from_start=int(np.count_nonzero(sol.config != start)))
 
 
 def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: Options) -> Solution:

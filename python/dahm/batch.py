@@ -58,10 +58,11 @@ class _Column(NamedTuple):
 
 
 # Every field of `dahm.Solution`, and how a batch keeps it: a column per field
-# (docs/algorithm.md §14) but `end_frame` (the forward kinematics of `config`)
-# and `method` (the batch's). `Batch.__getitem__`, the GA's chunks, the
-# allocation of the batch's arrays and its pickles all read this one table; the
-# check below keeps it and the fields of `Solution` one list.
+# (docs/algorithm.md §14) but `end_frame` (the forward kinematics of `config`),
+# `method` (the batch's) and `switches_from_start` (a batch has no start).
+# `Batch.__getitem__`, the GA's chunks, the allocation of the batch's arrays
+# and its pickles all read this one table; the check below keeps it and the
+# fields of `Solution` one list.
 COLUMNS: dict[str, _Column] = {
     "config": _Column("configs", np.int64, "N"),
     "error": _Column("errors", np.float64),
@@ -78,7 +79,7 @@ COLUMNS: dict[str, _Column] = {
     "warnings": _Column("warnings"),
     "self_collision_free": _Column("self_collision_free", np.bool_),
 }
-_NOT_KEPT = ("end_frame", "method")
+_NOT_KEPT = ("end_frame", "method", "switches_from_start")
 if sorted([*COLUMNS, *_NOT_KEPT]) != sorted(f.name for f in fields(Solution)):
     raise ImportError("dahm.batch.COLUMNS must name every field of dahm.Solution")
 # Column cells held coded: a status by its index in _core.STATUSES, a trace as
@@ -287,7 +288,7 @@ def solve_batch(
         raise TypeError("solve_batch() takes seeds= (one per target), not seed=")
     options.setdefault("trace", False)
     opts = Options(**options)
-    frames = _as_targets(targets, m.dim)
+    frames = cv.as_matrices(targets, "targets", m.dim)
     k = len(frames)
     _core.check_targets(m._core, frames)
     seeds = _as_seeds(seeds, k)
@@ -346,22 +347,6 @@ def solve_chunk(
     view = core_view(obstacles, opts.collision)
     columns = _core.solve_batch(m._core, targets, view, opts.core(), seeds, threads, first, progress)
     return {c.name: getattr(columns, c.name) for c in COLUMNS.values()}
-
-
-def _as_targets(targets: Any, dim: int) -> npt.NDArray[np.float64]:
-    """(K, d+1, d+1) float64 from an array or a sequence of matrices (or of
-    objects with a ``.A`` matrix); rigidity is checked by the core."""
-    if not isinstance(targets, np.ndarray):
-        items = cv.as_sequence(targets, "targets")
-        if not items:
-            return np.zeros((0, dim + 1, dim + 1))
-        targets = [getattr(t, "A", t) for t in items]
-    a = cv.as_real(targets, "targets")
-    if a.ndim != 3 or a.shape[1:] != (dim + 1, dim + 1):
-        raise InvalidInputError(
-            f"targets must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}"
-        )
-    return np.ascontiguousarray(a)
 
 
 def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:

@@ -16,13 +16,18 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
+from .errors import InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
+from .solution import Solution
 
 #: The tests (configurations and switches) a plan may make unless told otherwise.
 DEFAULT_LIMIT = 20_000
+#: How much larger than the method's distance D a goal chosen toward a start
+#: may be when no tolerance decides (docs/algorithm.md §17.6; the core's).
+GOAL_SLACK: float = _core.GOAL_SLACK
 #: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`).
 PLAN_STATUSES = ("ok", "no-plan")
 
@@ -53,6 +58,8 @@ class Plan:
         checks: The tests made (configurations, switches, merged steps).
         online_seconds: The time of the planning, in seconds.
         goal: (N,) int64: the goal configuration.
+        solution: With a target frame as the goal: the goal's answer to it
+            (chosen with the plan in mind, docs/algorithm.md §17.6); else None.
     """
 
     configs: npt.NDArray[np.int64]
@@ -65,6 +72,7 @@ class Plan:
     checks: int
     online_seconds: float
     goal: npt.NDArray[np.int64]
+    solution: Solution | None = None
 
     @property
     def n_steps(self) -> int:
@@ -79,10 +87,12 @@ class Plan:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Plan):
             return NotImplemented
+
+        def same(a: Any, b: Any) -> bool:
+            return a == b if isinstance(a, Solution) or a is None else bool(np.array_equal(a, b))
+
         return all(
-            np.array_equal(getattr(self, f.name), getattr(other, f.name))
-            for f in fields(self)
-            if f.name != "online_seconds"
+            same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self) if f.name != "online_seconds"
         )
 
     def __repr__(self) -> str:
@@ -92,7 +102,7 @@ class Plan:
         )
 
     @classmethod
-    def _from_core(cls, p: _core.Plan, goal: npt.NDArray[np.int64]) -> Plan:
+    def _from_core(cls, p: _core.Plan, goal: npt.NDArray[np.int64], solution: Solution | None = None) -> Plan:
         steps = tuple(tuple((int(i), int(a), int(b)) for i, a, b in step) for step in p.steps)
         return cls(
             configs=p.configs,
@@ -105,6 +115,7 @@ class Plan:
             checks=int(p.checks),
             online_seconds=float(p.online_seconds),
             goal=np.array(goal, dtype=np.int64),
+            solution=solution,
         )
 
 
@@ -208,9 +219,20 @@ def plan(
     limit: int = DEFAULT_LIMIT,
     margin: float | None = None,
     self_collision: bool = True,
+    method: str = "refine",
+    seed: int = Options.seed,
+    tol: tuple[float, float] | None = Options.tol,
+    budget: int | None = Options.budget,
 ) -> Plan:
     """A collision-free switching plan from `start` to `goal`
     (docs/algorithm.md §17).
+
+    `goal` is a configuration, or a target frame: then `method` answers it
+    and the goal is chosen with the plan in mind (§17.6): among
+    collision-free answers of comparable error (within ``tol`` when the
+    method's answer meets it, else within `GOAL_SLACK` times its distance D), one
+    with more modules left in their start states; when no plan reaches it,
+    the method's own answer is tried. ``Plan.solution`` is the goal's answer.
 
     Direct orders are tried first (the modules that differ switched one at a
     time, from the tip, then from the base), then a bidirectional best-first
@@ -222,7 +244,7 @@ def plan(
     Args:
         m: The manipulator.
         start: The configuration it is in (one index per module).
-        goal: The configuration to reach.
+        goal: The configuration to reach, or a (d+1, d+1) target frame.
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
         collision: "grid" (module areas on the grid) or "exact" (bodies
             against the shapes; needs an Obstacles).
@@ -234,6 +256,11 @@ def plan(
             grid cell; with exact shapes a tenth of the smallest module).
         self_collision: Whether modules at least ``m.self_gap`` apart must not
             meet, at every instant (docs/algorithm.md §16).
+        method: With a target frame: the method that answers it (one of
+            `dahm.METHODS` but "ga").
+        seed: With a target frame: the method's seed.
+        tol: With a target frame: (position, angle), as `dahm.solve`'s.
+        budget: With a target frame and "refine": its budget of evaluations.
 
     Returns:
         The plan (``status`` "ok"), or an empty one with ``status``
@@ -246,15 +273,44 @@ def plan(
     """
     m = as_manipulator(m)
     s = cv.as_config(start, "start", m.n_modules)
-    g = cv.as_config(goal, "goal", m.n_modules)
     view = core_view(obstacles, collision)
-    p = m._core.plan(
-        view,
-        cv.as_bool(self_collision, "self_collision"),
-        s,
-        g,
+    itself = cv.as_bool(self_collision, "self_collision")
+    search = (
         cv.as_int(parallel, "parallel", 1),
         cv.as_int(limit, "limit", 1, 2**64),
         None if margin is None else cv.as_float(margin, "margin"),
     )
-    return Plan._from_core(p, g)
+    if np.ndim(goal) == 2:
+        target = cv.as_matrix(goal, "goal", m.dim)
+        opts = goal_options(method, seed, tol, budget, itself, collision)
+        core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
+        solution = Solution.from_core(core_solution, opts.method)
+        return Plan._from_core(p, solution.config, solution)
+    g = cv.as_config(goal, "goal", m.n_modules)
+    return Plan._from_core(m._core.plan(view, itself, s, g, *search), g)
+
+
+def goal_options(
+    method: str, seed: int, tol: tuple[float, float] | None, budget: int | None, itself: bool, collision: str
+) -> Options:
+    """The options of the method that answers a target frame of a plan or track.
+
+    Args:
+        method: The method (not "ga": goals are chosen in the core).
+        seed: Its seed.
+        tol: (position, angle) or None.
+        budget: Refine's budget or None.
+        itself: Whether modules that meet collide.
+        collision: "grid" or "exact".
+
+    Returns:
+        The options, without a trace.
+
+    Raises:
+        InvalidInputError: for "ga" or a bad option.
+    """
+    if method == "ga":
+        raise InvalidInputError("method: goals are chosen by the core's methods, not by 'ga'")
+    return Options(
+        method=method, seed=seed, tol=tol, budget=budget, self_collision=itself, collision=collision, trace=False
+    )

@@ -226,6 +226,9 @@ class Solution:
             itself while ``self_collision`` was off says which modules meet.
         self_collision_free: Whether no two modules of the answer meet
             (docs/algorithm.md §16), reported whatever the option.
+        switches_from_start: With ``solve(..., start=...)``: the modules
+            whose state differs from the start (each switches at least once
+            on the way; a plan may switch some more than once); else None.
     """
 
     config: npt.NDArray[np.int64]
@@ -244,6 +247,7 @@ class Solution:
     target: np.ndarray | None = None
     warnings: tuple[str, ...] = ()
     self_collision_free: bool = True
+    switches_from_start: int | None = None
 
     @classmethod
     def from_core(cls, s: _core.Solution, method: str) -> Solution:

@@ -101,6 +101,35 @@ macro_rules! with_obstacles {
     };
 }
 
+/// Runs `$body` with the manipulator, its sweeper and the obstacles of one
+/// dimension (`$oo` an `Option<&dyn Obstacles<D>>`).
+macro_rules! with_sweeper {
+    ($m:expr, $sweeper:expr, $obstacles:expr, |$mm:ident, $ss:ident, $oo:ident| $body:expr) => {
+        match ($m, $sweeper, $obstacles) {
+            (AnyManipulator::D2($mm), AnySweeper::D2($ss), None) => {
+                let $oo: Option<&dyn Obstacles<2>> = None;
+                $body
+            }
+            (AnyManipulator::D2($mm), AnySweeper::D2($ss), Some(AnyObstacles::D2(o))) => {
+                let $oo = Some(o);
+                $body
+            }
+            (AnyManipulator::D3($mm), AnySweeper::D3($ss), None) => {
+                let $oo: Option<&dyn Obstacles<3>> = None;
+                $body
+            }
+            (AnyManipulator::D3($mm), AnySweeper::D3($ss), Some(AnyObstacles::D3(o))) => {
+                let $oo = Some(o);
+                $body
+            }
+            (m, _, Some(o)) if o.dim() != m.dim() => {
+                Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim()))
+            }
+            _ => Err(invalid!("the sweeper belongs to a manipulator of another dimension")),
+        }
+    };
+}
+
 fn flatten<const D: usize>(frames: impl IntoIterator<Item = Frame<D>>) -> Vec<f64> {
     frames.into_iter().flat_map(|g| g.to_homogeneous()).collect()
 }
@@ -215,12 +244,17 @@ impl AnyModule {
 }
 
 fn config_of<const D: usize>(m: &Manipulator<D>, config: &[i64]) -> Result<Vec<usize>> {
+    named_config(m, config, "config")
+}
+
+/// `config_of` for an argument of another name (its messages say `name`).
+fn named_config<const D: usize>(m: &Manipulator<D>, config: &[i64], name: &str) -> Result<Vec<usize>> {
     let config = config
         .iter()
         .enumerate()
-        .map(|(i, &j)| usize::try_from(j).map_err(|_| invalid!("config[{i}] = {j} is negative")))
+        .map(|(i, &j)| usize::try_from(j).map_err(|_| invalid!("{name}[{i}] = {j} is negative")))
         .collect::<Result<Vec<_>>>()?;
-    m.check_config(&config)?;
+    m.check_config(&config).map_err(|e| invalid!("{name}: {e}"))?;
     Ok(config)
 }
 
@@ -636,28 +670,10 @@ impl AnyManipulator {
         itself: bool,
         margin: Option<f64>,
     ) -> Result<Vec<i64>> {
-        fn labels(found: Vec<Option<u64>>) -> Vec<i64> {
-            found.into_iter().map(|l| l.map_or(-1, |k| k as i64)).collect()
-        }
-        use AnyManipulator as M;
-        match (self, sweeper, obstacles) {
-            (M::D2(m), AnySweeper::D2(s), None) => {
-                Ok(labels(planning::components(m, s, &Avoid::<2, dyn Obstacles<2>>::new(None, itself), margin)?))
-            }
-            (M::D2(m), AnySweeper::D2(s), Some(AnyObstacles::D2(o))) => {
-                Ok(labels(planning::components(m, s, &Avoid::new(Some(o), itself), margin)?))
-            }
-            (M::D3(m), AnySweeper::D3(s), None) => {
-                Ok(labels(planning::components(m, s, &Avoid::<3, dyn Obstacles<3>>::new(None, itself), margin)?))
-            }
-            (M::D3(m), AnySweeper::D3(s), Some(AnyObstacles::D3(o))) => {
-                Ok(labels(planning::components(m, s, &Avoid::new(Some(o), itself), margin)?))
-            }
-            (m, _, Some(o)) if o.dim() != m.dim() => {
-                Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim()))
-            }
-            _ => Err(invalid!("the sweeper belongs to a manipulator of another dimension")),
-        }
+        with_sweeper!(self, sweeper, obstacles, |m, s, o| {
+            let found = planning::components(m, s, &Avoid::new(o, itself), margin)?;
+            Ok(found.into_iter().map(|l| l.map_or(-1, |k| k as i64)).collect())
+        })
     }
 
     /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
@@ -672,28 +688,61 @@ impl AnyManipulator {
         goal: &[i64],
         opts: &PlanOptions,
     ) -> Result<AnyPlan> {
-        fn run<const D: usize>(
-            m: &Manipulator<D>,
-            sweeper: &Sweeper<D>,
-            obstacles: Option<&dyn Obstacles<D>>,
-            itself: bool,
-            start: &[i64],
-            goal: &[i64],
-            opts: &PlanOptions,
-        ) -> Result<Plan> {
-            let (start, goal) = (config_of(m, start)?, config_of(m, goal)?);
-            planning::plan(m, sweeper, &Avoid::new(obstacles, itself), &start, &goal, opts)
-        }
-        use AnyManipulator as M;
-        match (self, sweeper, obstacles) {
-            (M::D2(m), AnySweeper::D2(s), None) => run(m, s, None, itself, start, goal, opts),
-            (M::D2(m), AnySweeper::D2(s), Some(AnyObstacles::D2(o))) => run(m, s, Some(o), itself, start, goal, opts),
-            (M::D3(m), AnySweeper::D3(s), None) => run(m, s, None, itself, start, goal, opts),
-            (M::D3(m), AnySweeper::D3(s), Some(AnyObstacles::D3(o))) => run(m, s, Some(o), itself, start, goal, opts),
-            (m, _, Some(o)) if o.dim() != m.dim() => {
-                Err(invalid!("obstacles are {}D but the manipulator is {}D", o.dim(), m.dim()))
-            }
-            _ => Err(invalid!("the sweeper belongs to a manipulator of another dimension")),
-        }
+        with_sweeper!(self, sweeper, obstacles, |m, s, o| {
+            let (start, goal) = (named_config(m, start, "start")?, named_config(m, goal, "goal")?);
+            planning::plan(m, s, &Avoid::new(o, itself), &start, &goal, opts)
+        })
+    }
+
+    /// The goal for a flat `target` chosen toward `start`
+    /// ([`crate::goal::choose_goal`]), measured as a solve's answer.
+    pub fn choose_goal(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        target: &[f64],
+        start: &[i64],
+        opts: &Options,
+    ) -> Result<AnySolution> {
+        with_obstacles!(self, obstacles, |m, o| {
+            let target = Frame::from_homogeneous(target, "target")?;
+            let (chosen, _) = crate::goal::choose_goal(m, o, &target, &named_config(m, start, "start")?, opts)?;
+            Ok(chosen.map_frames(|g| g.to_homogeneous()))
+        })
+    }
+
+    /// A goal for a flat `target` chosen with the plan from `start` in mind,
+    /// and the plan to it ([`crate::goal::plan_to_target`]).
+    pub fn plan_to_target(
+        &self,
+        sweeper: &AnySweeper,
+        obstacles: Option<AnyObstacles<'_>>,
+        target: &[f64],
+        start: &[i64],
+        opts: &Options,
+        plan_opts: &PlanOptions,
+    ) -> Result<(AnySolution, AnyPlan)> {
+        with_sweeper!(self, sweeper, obstacles, |m, s, o| {
+            let target = Frame::from_homogeneous(target, "target")?;
+            let r = crate::goal::plan_to_target(m, s, o, &target, &named_config(m, start, "start")?, opts, plan_opts)?;
+            Ok((r.solution.map_frames(|g| g.to_homogeneous()), r.plan))
+        })
+    }
+
+    /// A track of flat `targets` from `start` ([`crate::track::track`]):
+    /// per target taken, its goal's answer and the plan to it.
+    pub fn track(
+        &self,
+        sweeper: &AnySweeper,
+        obstacles: Option<AnyObstacles<'_>>,
+        targets: &[f64],
+        start: &[i64],
+        opts: &Options,
+        plan_opts: &PlanOptions,
+    ) -> Result<Vec<(AnySolution, AnyPlan)>> {
+        with_sweeper!(self, sweeper, obstacles, |m, s, o| {
+            let targets = batch_targets(m, targets, 0)?;
+            let t = crate::track::track(m, s, o, &targets, &named_config(m, start, "start")?, opts, plan_opts)?;
+            Ok(t.legs.into_iter().map(|leg| (leg.solution.map_frames(|g| g.to_homogeneous()), leg.plan)).collect())
+        })
     }
 }

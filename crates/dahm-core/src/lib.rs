@@ -22,6 +22,7 @@ mod exhaustive;
 pub mod flat;
 pub mod frame;
 mod geometry;
+pub mod goal;
 mod grid;
 pub mod interrupt;
 mod least;
@@ -41,6 +42,7 @@ mod search;
 mod self_collision;
 mod solve;
 mod targets;
+pub mod track;
 mod workspace;
 
 pub use batch::{solve_batch, Columns, WATCH_EVERY};

@@ -76,6 +76,24 @@ pub struct Plan {
 }
 
 impl Plan {
+    /// No plan from `start`, none searched (its goal collides).
+    pub fn none(start: &[usize]) -> Self {
+        Plan {
+            configs: vec![start.to_vec()],
+            steps: Vec::new(),
+            clearances: Vec::new(),
+            status: PlanStatus::NoPlan { proven: false },
+            strategy: None,
+            checks: 0,
+            online_seconds: 0.0,
+        }
+    }
+
+    /// Whether a plan was found.
+    pub fn is_ok(&self) -> bool {
+        self.status == PlanStatus::Ok
+    }
+
     /// The number of module switches (a step of k modules counts k).
     pub fn n_switches(&self) -> usize {
         self.steps.iter().map(Vec::len).sum()
@@ -118,15 +136,8 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
     if opts.parallel < 1 {
         return Err(invalid!("parallel must be at least 1, got {}", opts.parallel));
     }
-    for (name, config) in [("start", start), ("goal", goal)] {
-        if let Some(c) = avoid.first_contact(m, config) {
-            let what = match c.met {
-                crate::obstacle::Met::Obstacle => "an obstacle".to_string(),
-                crate::obstacle::Met::Module(k) => format!("module {k}"),
-            };
-            return Err(invalid!("the {name} configuration collides: its module {} meets {what}", c.module));
-        }
-    }
+    check_free(m, avoid, "start", start)?;
+    check_free(m, avoid, "goal", goal)?;
     let mut scene = Scene { sweeper, avoid, margin: opts.margin };
     let (found, mut checks) = search(&mut scene, start, goal, opts.limit)?;
     let (configs, status, strategy) = match found {
@@ -135,6 +146,25 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
     };
     let (configs, steps, clearances) = merge(sweeper, avoid, configs, opts, &mut checks)?;
     Ok(Plan { configs, steps, clearances, status, strategy, checks, online_seconds: began.elapsed().as_secs_f64() })
+}
+
+/// An error naming what `config` (the `name` configuration) meets, if it collides.
+pub(crate) fn check_free<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    name: &str,
+    config: &[usize],
+) -> Result<()> {
+    match avoid.first_contact(m, config) {
+        None => Ok(()),
+        Some(c) => {
+            let what = match c.met {
+                crate::obstacle::Met::Obstacle => "an obstacle".to_string(),
+                crate::obstacle::Met::Module(k) => format!("module {k}"),
+            };
+            Err(invalid!("the {name} configuration collides: its module {} meets {what}", c.module))
+        }
+    }
 }
 
 /// The configurations, steps and clearances of a plan.

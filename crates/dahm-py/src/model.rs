@@ -161,6 +161,73 @@ impl Manipulator {
         Ok(array(py, labels, &[k]))
     }
 
+    /// The goal for `target` chosen toward `start` (docs/algorithm.md
+    /// §17.6), the GIL released.
+    fn choose_goal(
+        &self,
+        py: Python<'_>,
+        target: PyReadonlyArrayDyn<'_, f64>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        start: PyReadonlyArray1<'_, i64>,
+        options: &Options,
+    ) -> PyResult<Solution> {
+        let (target, start) = (flat(&target), start.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let opts = options.0;
+        let s = detached(py, || self.0.choose_goal(view, &target, &start, &opts))?;
+        Ok(Solution::new(s, self.0.dim()))
+    }
+
+    /// A goal for `target` chosen with the plan from `start` in mind and
+    /// the plan to it (docs/algorithm.md §17.6), the GIL released.
+    #[pyo3(signature = (obstacles, target, start, options, parallel, limit, margin=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan_to_target(
+        &self,
+        py: Python<'_>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        target: PyReadonlyArrayDyn<'_, f64>,
+        start: PyReadonlyArray1<'_, i64>,
+        options: &Options,
+        parallel: usize,
+        limit: u64,
+        margin: Option<f64>,
+    ) -> PyResult<(Solution, Plan)> {
+        let (target, start) = (flat(&target), start.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let (opts, plan_opts) = (options.0, PlanOptions { parallel, limit, margin });
+        let sweeper = self.1.get_or_init(|| self.0.sweeper());
+        let (s, p) = detached(py, || self.0.plan_to_target(sweeper, view, &target, &start, &opts, &plan_opts))?;
+        Ok((Solution::new(s, self.0.dim()), Plan(p)))
+    }
+
+    /// A track of `targets` from `start` (docs/algorithm.md §17.7): per
+    /// target taken, its goal's answer and the plan to it; the GIL released.
+    #[pyo3(signature = (obstacles, targets, start, options, parallel, limit, margin=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn track(
+        &self,
+        py: Python<'_>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        targets: PyReadonlyArrayDyn<'_, f64>,
+        start: PyReadonlyArray1<'_, i64>,
+        options: &Options,
+        parallel: usize,
+        limit: u64,
+        margin: Option<f64>,
+    ) -> PyResult<Vec<(Solution, Plan)>> {
+        let (targets, start) = (flat(&targets), start.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let (opts, plan_opts) = (options.0, PlanOptions { parallel, limit, margin });
+        let sweeper = self.1.get_or_init(|| self.0.sweeper());
+        let legs = detached(py, || self.0.track(sweeper, view, &targets, &start, &opts, &plan_opts))?;
+        let dim = self.0.dim();
+        Ok(legs.into_iter().map(|(s, p)| (Solution::new(s, dim), Plan(p))).collect())
+    }
+
     /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
     /// the GIL released while the core searches.
     #[pyo3(signature = (obstacles, itself, start, goal, parallel, limit, margin=None))]

@@ -1,0 +1,255 @@
+//! Choosing a goal with the plan in mind (docs/algorithm.md §17.6): among
+//! the collision-free answers of comparable error, one that fewer switches
+//! reach from the configuration the manipulator is in.
+//!
+//! Every module that differs from the start must switch at least once, so
+//! the goal keeps as many modules in their start states as it can. The
+//! method answers the problem once as posed; then again with modules 0..k
+//! held in their start states (each replaced by a one-state table of its
+//! start state, so the method moves only the tail), for the largest k found
+//! by bisection whose answer is still collision-free on the real chain and
+//! comparable: within the tolerance when one is given and the first answer
+//! meets it, otherwise within [`GOAL_SLACK`] times its distance. Modules
+//! that can go back to their start states on their own then do, in both
+//! the first answer and the held one, and the one with fewer differing
+//! modules is the goal; the start itself when it is comparable. The plan is searched to the goal so chosen, and to
+//! the method's first answer if none reaches it.
+
+use std::sync::Arc;
+
+use crate::error::{invalid, Result};
+use crate::frame::{rotation_angle, Frame, Metric};
+use crate::manipulator::Manipulator;
+use crate::module::Module;
+use crate::obstacle::{Avoid, Obstacles};
+use crate::plan::Sweeper;
+use crate::planning::{check_free, plan, Plan, PlanOptions};
+use crate::problem::{Options, Solution};
+use crate::solve::{answer, solve};
+
+/// How much larger than the method's distance D a goal chosen for fewer
+/// switches may be, when no tolerance decides.
+pub const GOAL_SLACK: f64 = 1.5;
+
+/// When a goal's error is comparable to the method's answer (module doc).
+struct Comparable<'a, const D: usize> {
+    m: &'a Manipulator<D>,
+    target: &'a Frame<D>,
+    metric: Metric,
+    tol: Option<(f64, f64)>,
+    /// Whether the tolerance decides (the answer meets it).
+    by_tolerance: bool,
+    bound: f64,
+}
+
+impl<'a, const D: usize> Comparable<'a, D> {
+    fn new(m: &'a Manipulator<D>, target: &'a Frame<D>, opts: &Options, answer: &[usize]) -> Self {
+        let mut c = Comparable { m, target, metric: m.metric(opts.l), tol: opts.tol, by_tolerance: false, bound: 0.0 };
+        c.by_tolerance = c.within(answer);
+        c.bound = GOAL_SLACK * c.distance(answer);
+        c
+    }
+
+    fn within(&self, config: &[usize]) -> bool {
+        let end = self.m.forward(config);
+        let angle = rotation_angle(&(end.r.transpose() * self.target.r));
+        self.tol.is_some_and(|(p, a)| (end.b - self.target.b).norm() <= p && angle <= a)
+    }
+
+    fn distance(&self, config: &[usize]) -> f64 {
+        self.metric.distance(&self.m.forward(config), self.target)
+    }
+
+    fn accepts(&self, config: &[usize]) -> bool {
+        if self.by_tolerance {
+            self.within(config)
+        } else {
+            self.distance(config) <= self.bound
+        }
+    }
+}
+
+/// The answer `config` moved toward `start`: modules put back in their
+/// start states, the one that costs least distance first, while the
+/// configuration stays free and comparable to `config` (module doc).
+/// `config` itself when it collides.
+pub fn toward_start<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    target: &Frame<D>,
+    opts: &Options,
+    config: &[usize],
+    start: &[usize],
+) -> Vec<usize> {
+    if !avoid.is_free(m, config) {
+        return config.to_vec();
+    }
+    revert(m, avoid, &Comparable::new(m, target, opts, config), config, start)
+}
+
+/// `config` (free and comparable) with modules put back in their `start`
+/// states one at a time, the cheapest first, while it stays so.
+fn revert<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    comparable: &Comparable<'_, D>,
+    config: &[usize],
+    start: &[usize],
+) -> Vec<usize> {
+    let mut goal = config.to_vec();
+    loop {
+        let mut best: Option<(f64, usize)> = None;
+        for i in (0..goal.len()).filter(|&i| goal[i] != start[i]) {
+            let mut c = goal.clone();
+            c[i] = start[i];
+            let d = comparable.distance(&c);
+            if comparable.accepts(&c) && best.is_none_or(|(b, _)| d < b) && avoid.is_free(m, &c) {
+                best = Some((d, i));
+            }
+        }
+        let Some((_, i)) = best else { return goal };
+        goal[i] = start[i];
+    }
+}
+
+/// The number of modules whose states differ between `a` and `b`.
+fn differing(a: &[usize], b: &[usize]) -> usize {
+    a.iter().zip(b).filter(|(x, y)| x != y).count()
+}
+
+/// A goal chosen for a target and the plan to it.
+#[derive(Debug, Clone)]
+pub struct Leg<const D: usize> {
+    /// The goal's answer to the target, measured as the method's are.
+    pub solution: Solution<Frame<D>>,
+    /// The plan from the start to `solution.config` (status no-plan when
+    /// none was found to the chosen goal or to the method's answer).
+    pub plan: Plan,
+}
+
+/// The goal for `target` chosen with the plan from `start` in mind (module
+/// doc), measured as the method's answers are (its evaluations and time
+/// those of the method's first answer), and that first answer's
+/// configuration.
+pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    obstacles: Option<&O>,
+    target: &Frame<D>,
+    start: &[usize],
+    opts: &Options,
+) -> Result<(Solution<Frame<D>>, Vec<usize>)> {
+    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
+    check_free(m, &avoid, "start", start)?;
+    let began = std::time::Instant::now();
+    let solved = solve(m, target, obstacles, opts)?;
+    let goal = goal_toward(m, &avoid, obstacles, &solved, start, opts)?;
+    let spent = (solved.evaluations, began.elapsed().as_secs_f64());
+    let chosen = answer(m, &solved.target, obstacles, opts, goal, spent)?;
+    Ok((chosen, solved.config))
+}
+
+/// The goal for `target` chosen toward `start` ([`choose_goal`]) and a plan
+/// to it (`plan_opts`); when no plan reaches that goal, the method's first
+/// answer is tried.
+pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    sweeper: &Sweeper<D>,
+    obstacles: Option<&O>,
+    target: &Frame<D>,
+    start: &[usize],
+    opts: &Options,
+    plan_opts: &PlanOptions,
+) -> Result<Leg<D>> {
+    let (chosen, first) = choose_goal(m, obstacles, target, start, opts)?;
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
+    let mut leg = Leg { plan: Plan::none(start), solution: chosen };
+    // A goal that collides (the method found no free answer) ends no plan.
+    if avoid.is_free(m, &leg.solution.config) {
+        leg.plan = plan(m, sweeper, &avoid, start, &leg.solution.config, plan_opts)?;
+    }
+    if !leg.plan.is_ok() && first != leg.solution.config && avoid.is_free(m, &first) {
+        let p = plan(m, sweeper, &avoid, start, &first, plan_opts)?;
+        if p.is_ok() {
+            let spent = (leg.solution.evaluations, leg.solution.online_seconds);
+            leg = Leg { solution: answer(m, &leg.solution.target, obstacles, opts, first, spent)?, plan: p };
+        }
+    }
+    Ok(leg)
+}
+
+/// The goal toward `start` for the method's answer `solved` (module doc):
+/// the start itself when it is comparable, else the fewer-switch of the
+/// answer and its base-held variant, each with modules put back; `solved`'s
+/// configuration when it collides.
+fn goal_toward<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    obstacles: Option<&O>,
+    solved: &Solution<Frame<D>>,
+    start: &[usize],
+    opts: &Options,
+) -> Result<Vec<usize>> {
+    if !avoid.is_free(m, &solved.config) {
+        return Ok(solved.config.clone());
+    }
+    let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
+    if comparable.accepts(start) {
+        return Ok(start.to_vec());
+    }
+    let mut goal = revert(m, avoid, &comparable, &solved.config, start);
+    let held_base = keep_base(m, avoid, &comparable, obstacles, &solved.target, start, opts)?;
+    if let Some(kept) = held_base {
+        let kept = revert(m, avoid, &comparable, &kept, start);
+        if differing(&kept, start) < differing(&goal, start) {
+            goal = kept;
+        }
+    }
+    Ok(goal)
+}
+
+/// The answer with the most base modules held in their `start` states that
+/// is free and `comparable` (module doc), by bisection on their number;
+/// None when holding even one module fails.
+fn keep_base<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    comparable: &Comparable<'_, D>,
+    obstacles: Option<&O>,
+    target: &Frame<D>,
+    start: &[usize],
+    opts: &Options,
+) -> Result<Option<Vec<usize>>> {
+    let quiet = Options { trace: false, ..*opts };
+    let (mut lo, mut hi, mut best) = (0, m.n_modules() - 1, None);
+    while lo < hi {
+        let k = (lo + hi).div_ceil(2);
+        let tail = solve(&held(m, start, k)?, target, obstacles, &quiet)?;
+        let config: Vec<usize> = (0..m.n_modules()).map(|i| if i < k { start[i] } else { tail.config[i] }).collect();
+        if comparable.accepts(&config) && avoid.is_free(m, &config) {
+            lo = k;
+            best = Some(config);
+        } else {
+            hi = k - 1;
+        }
+    }
+    Ok(best)
+}
+
+/// `m` with modules 0..k held in their `start` states: each a one-state
+/// table of its start state (the same frame and corners, so the same area).
+fn held<const D: usize>(m: &Manipulator<D>, start: &[usize], k: usize) -> Result<Manipulator<D>> {
+    let modules = m
+        .modules()
+        .iter()
+        .enumerate()
+        .map(|(i, module)| {
+            if i >= k {
+                return Ok(Arc::clone(module));
+            }
+            let j = start[i];
+            Ok(Arc::new(Module::from_table(vec![*module.frame(j)], vec![module.corners()[j].clone()])?))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Manipulator::new(modules)?.with_self_gap(m.self_gap())
+}

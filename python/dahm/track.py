@@ -1,0 +1,157 @@
+"""Tracking a path of targets (docs/algorithm.md §17.7): a configuration for
+each target frame in turn, each chosen from the one before with the plan in
+mind (few switches, comparable error), consecutive ones joined by
+collision-free switching plans. The work runs in the Rust core with the GIL
+released and stops on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _convert as cv
+from .grid import ObstacleGrid
+from .model import Manipulator, as_manipulator
+from .obstacles import Obstacles, core_view
+from .options import Options
+from .plan import DEFAULT_LIMIT, Plan, goal_options
+from .solution import Solution
+
+#: The statuses of a track: "ok" (every target planned), "no-plan".
+TRACK_STATUSES = ("ok", "no-plan")
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """A track of `dahm.track`.
+
+    It holds the targets taken, in order: all of them with status "ok";
+    with "no-plan" those up to and including the first that no plan
+    reached (its plan without steps, its configuration not reached).
+
+    Attributes:
+        configs: (K, N) int64: the configuration chosen for each target taken.
+        errors: (K,) float64: each one's distance D to its target.
+        plans: K plans, plan k from configuration k - 1 (the start for k = 0)
+            to configuration k.
+        solutions: K answers, each configuration's measures against its target.
+        status: "ok" when every target was planned, else "no-plan".
+        n_targets: The number of targets asked for.
+    """
+
+    configs: npt.NDArray[np.int64]
+    errors: npt.NDArray[np.float64]
+    plans: tuple[Plan, ...]
+    solutions: tuple[Solution, ...]
+    status: str
+    n_targets: int
+
+    @property
+    def switches_per_target(self) -> npt.NDArray[np.int64]:
+        """(K,) int64: the module switches of each target's plan."""
+        return np.array([p.n_switches for p in self.plans], dtype=np.int64)
+
+    @property
+    def reached(self) -> npt.NDArray[np.bool_] | None:
+        """(K,) bool with a tolerance: each target reached (collision-free,
+        within ``tol``) and planned; None without one."""
+        if not self.solutions or self.solutions[0].reached is None:
+            return None
+        return np.array([bool(s.reached) and p.status == "ok" for s, p in zip(self.solutions, self.plans)])
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Track):
+            return NotImplemented
+        return all(
+            np.array_equal(getattr(self, f.name), getattr(other, f.name))
+            if isinstance(getattr(self, f.name), np.ndarray)
+            else getattr(self, f.name) == getattr(other, f.name)
+            for f in fields(self)
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"Track(status={self.status!r}, targets={len(self.plans)}/{self.n_targets}, "
+            f"switches={int(self.switches_per_target.sum())})"
+        )
+
+
+def track(
+    m: Manipulator,
+    targets: Any,
+    obstacles: ObstacleGrid | Obstacles | None = None,
+    *,
+    start: Any,
+    tol: tuple[float, float] | None = Options.tol,
+    method: str = "refine",
+    seed: int = Options.seed,
+    budget: int | None = Options.budget,
+    collision: str = Options.collision,
+    parallel: int = 1,
+    limit: int = DEFAULT_LIMIT,
+    margin: float | None = None,
+    self_collision: bool = True,
+) -> Track:
+    """Configurations for a path of target frames, joined by collision-free
+    plans (docs/algorithm.md §17.7).
+
+    Each target is answered by `method` and its goal chosen toward the
+    configuration the previous target left (§17.6): among collision-free
+    answers of comparable error (within ``tol`` when the method's answer
+    meets it, else within `dahm.GOAL_SLACK` = 1.5 times its distance D), one with more modules
+    left where they are, so fewer switches. The track stops at the first
+    target that no plan reaches.
+
+    Args:
+        m: The manipulator.
+        targets: (K, d+1, d+1) target frames, in order.
+        obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
+        start: The collision-free configuration the manipulator is in.
+        tol: (position, angle) in length units and radians, or None.
+        method: The method that answers each target (not "ga").
+        seed: Its seed (the same for every target).
+        budget: "refine" only: its budget of evaluations per target.
+        collision: "grid" or "exact".
+        parallel: Up to this many modules switch in one step.
+        limit: The most tests each plan's search makes.
+        margin: δ of the swept test (`dahm.plan`'s default when None).
+        self_collision: Whether modules that meet collide (answers and plans).
+
+    Returns:
+        The track.
+
+    Raises:
+        InvalidInputError: for bad arguments or a start that collides.
+        KeyboardInterrupt: on Ctrl-C.
+    """
+    m = as_manipulator(m)
+    frames = cv.as_matrices(targets, "targets", m.dim)
+    s = cv.as_config(start, "start", m.n_modules)
+    view = core_view(obstacles, collision)
+    itself = cv.as_bool(self_collision, "self_collision")
+    opts = goal_options(method, seed, tol, budget, itself, collision)
+    legs = m._core.track(
+        view,
+        frames,
+        s,
+        opts.core(),
+        cv.as_int(parallel, "parallel", 1),
+        cv.as_int(limit, "limit", 1, 2**64),
+        None if margin is None else cv.as_float(margin, "margin"),
+    )
+    solutions = tuple(Solution.from_core(core, opts.method) for core, _ in legs)
+    plans = tuple(Plan._from_core(p, sol.config, sol) for sol, (_, p) in zip(solutions, legs))
+    ok = len(plans) == len(frames) and all(p.status == "ok" for p in plans)
+    n = m.n_modules
+    return Track(
+        configs=np.array([sol.config for sol in solutions], dtype=np.int64).reshape(-1, n),
+        errors=np.array([sol.error for sol in solutions], dtype=np.float64),
+        plans=plans,
+        solutions=solutions,
+        status="ok" if ok else "no-plan",
+        n_targets=len(frames),
+    )

@@ -1,0 +1,128 @@
+"""Goals chosen toward a start (docs/algorithm.md §17.6): `solve(start=)`,
+plans to a target frame, and tracks of targets (§17.7)."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import dahm
+from dahm.plan import check_plan
+
+TOL = (0.01, 0.05)
+
+
+@pytest.fixture(scope="module")
+def case():
+    """The paper's VGT in the S-field, a free start and a short line of targets."""
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, 12, seed=3)
+    start = next(c for c in configs if dahm.first_collision(m, c, g) is None)
+    f0, f1 = frames[2], frames[3]
+    line = np.repeat(f0[None], 8, axis=0)
+    for k, s in enumerate(np.linspace(0.0, 1.0, 8)):
+        line[k, :2, 2] = (1 - s) * f0[:2, 2] + s * f1[:2, 2]
+    return m, g, start, frames, line
+
+
+def differing(a, b):
+    return int(np.count_nonzero(np.asarray(a) != np.asarray(b)))
+
+
+def test_solve_from_a_start_keeps_modules(case):
+    m, g, start, frames, _ = case
+    for t in frames[:4]:
+        plain = dahm.solve(m, t, g, method="refine", tol=TOL)
+        kept = dahm.solve(m, t, g, method="refine", tol=TOL, start=start)
+        assert kept.switches_from_start == differing(kept.config, start)
+        # The method's own answer is the first candidate: never more switches.
+        assert kept.switches_from_start <= differing(plain.config, start)
+        assert plain.switches_from_start is None
+        if plain.reached:
+            assert kept.reached and kept.collision_free and kept.self_collision_free
+        assert dahm.solve(m, t, g, method="refine", tol=TOL, start=start) == kept
+
+
+def test_a_goal_without_tol_stays_comparable(case):
+    m, g, start, frames, _ = case
+    for method in ("paper", "refine"):
+        plain = dahm.solve(m, frames[1], g, method=method)
+        kept = dahm.solve(m, frames[1], g, method=method, start=start)
+        assert kept.collision_free == plain.collision_free
+        assert kept.error <= 1.5 * plain.error + 1e-12
+        assert kept.switches_from_start <= differing(plain.config, start)
+
+
+def test_start_is_checked(case):
+    m, g, start, frames, _ = case
+    with pytest.raises(dahm.InvalidInputError, match="ga"):
+        dahm.solve(m, frames[0], g, method="ga", start=start)
+    with pytest.raises(dahm.InvalidInputError, match="start"):
+        dahm.solve(m, frames[0], g, start=start[:-1])
+    with pytest.raises(dahm.InvalidInputError, match="start"):
+        dahm.solve(m, frames[0], g, start=np.full(m.n_modules, 8))
+
+
+def test_a_plan_to_a_target_frame(case):
+    m, g, start, _, line = case
+    p = dahm.plan(m, start, line[1], g, tol=TOL)
+    assert p.solution is not None and np.array_equal(p.goal, p.solution.config)
+    assert p.solution.collision_free
+    if p.status == "ok":
+        assert np.array_equal(p.configs[0], start) and np.array_equal(p.configs[-1], p.goal)
+        assert check_plan(m, p, g) is None
+    assert dahm.plan(m, start, line[1], g, tol=TOL) == p
+    assert pickle.loads(pickle.dumps(p)) == p
+    with pytest.raises(dahm.InvalidInputError, match="ga"):
+        dahm.plan(m, start, line[1], g, method="ga")
+
+
+def test_a_track_joins_its_legs(case):
+    m, g, start, _, line = case
+    tr = dahm.track(m, line, g, start=start, tol=TOL)
+    assert tr.status == "ok" and tr.n_targets == len(line) == len(tr.plans)
+    before = start
+    for k, (p, sol) in enumerate(zip(tr.plans, tr.solutions)):
+        assert p.status == "ok" and np.array_equal(p.configs[0], before)
+        assert np.array_equal(p.configs[-1], tr.configs[k]) and np.array_equal(sol.config, tr.configs[k])
+        assert sol.error == tr.errors[k]
+        assert check_plan(m, p, g) is None
+        before = tr.configs[k]
+    assert tr.reached is not None and tr.reached.all()
+    assert tr.switches_per_target.sum() >= sum(
+        differing(a, b) for a, b in zip(np.vstack([start[None], tr.configs])[:-1], tr.configs)
+    )
+    assert dahm.track(m, line, g, start=start, tol=TOL) == tr
+    assert pickle.loads(pickle.dumps(tr)) == tr
+
+
+def test_a_track_switches_less_than_independent_answers(case):
+    m, g, start, _, line = case
+    tr = dahm.track(m, line, g, start=start, tol=TOL)
+    before, independent = start, 0
+    for t in line:
+        sol = dahm.solve(m, t, g, method="refine", tol=TOL)
+        independent += differing(sol.config, before)
+        before = sol.config
+    kept = sum(differing(a, b) for a, b in zip(np.vstack([start[None], tr.configs])[:-1], tr.configs))
+    assert kept < independent
+
+
+def test_a_track_stops_at_its_first_unplanned_target(case):
+    m, g, start, _, line = case
+    tr = dahm.track(m, line, g, start=start, tol=TOL, limit=1)
+    assert tr.status == "no-plan" and 1 <= len(tr.plans) < len(line)
+    assert tr.plans[-1].status != "ok" and all(p.status == "ok" for p in tr.plans[:-1])
+
+
+def test_track_checks_its_arguments(case):
+    m, g, start, _, line = case
+    with pytest.raises(dahm.InvalidInputError, match="targets"):
+        dahm.track(m, line[:, :2], g, start=start)
+    with pytest.raises(dahm.InvalidInputError, match="ga"):
+        dahm.track(m, line, g, start=start, method="ga")
+    with pytest.raises(dahm.InvalidInputError, match="parallel"):
+        dahm.track(m, line, g, start=start, parallel=0)
