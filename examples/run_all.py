@@ -1,5 +1,6 @@
 """Runs every example: each Python script (with a PNG path to draw into) and
-each scene file through `dahm solve scene.toml --plot`. Exits non-zero if one
+each scene file through `dahm solve scene.toml --plot` (a scene with a
+[plan] table through `dahm plan scene.toml --plot`). Exits non-zero if one
 fails. CI runs it: `python examples/run_all.py`."""
 
 import subprocess
@@ -11,11 +12,23 @@ HERE = Path(__file__).parent
 SKIP = {"run_all.py", "make_assets.py"}
 
 
+def command(scene: Path) -> str:
+    """`plan` for a scene with a [plan] table, else `solve`."""
+    return "plan" if "\n[plan]" in scene.read_text(encoding="utf-8") else "solve"
+
+
 def main() -> int:
     failed = []
     with tempfile.TemporaryDirectory() as out:
-        runs = [[sys.executable, str(p), str(Path(out) / f"{p.stem}.png")] for p in sorted(HERE.glob("*.py")) if p.name not in SKIP]
-        runs += [[sys.executable, "-m", "dahm", "solve", str(p), "--plot", str(Path(out) / f"{p.stem}.png")] for p in sorted(HERE.glob("*.toml"))]
+        runs = [
+            [sys.executable, str(p), str(Path(out) / f"{p.stem}.png")]
+            for p in sorted(HERE.glob("*.py"))
+            if p.name not in SKIP
+        ]
+        runs += [
+            [sys.executable, "-m", "dahm", command(p), str(p), "--plot", str(Path(out) / f"{p.stem}.png")]
+            for p in sorted(HERE.glob("*.toml"))
+        ]
         for cmd in runs:
             print("$", " ".join(Path(c).name if i else "python" for i, c in enumerate(cmd)), flush=True)
             if subprocess.run(cmd).returncode != 0:

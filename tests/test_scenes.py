@@ -79,7 +79,10 @@ seed = 3
 def test_the_example_scenes_load_and_mesh_paths_are_relative(tmp_path):
     for path in sorted(EXAMPLES.glob("*.toml")):
         scene = dahm.load_scene(path)
-        assert scene.target.shape == (scene.manipulator.dim + 1,) * 2
+        if scene.plan is None or scene.target is not None:  # a track's scene has targets instead
+            assert scene.target.shape == (scene.manipulator.dim + 1,) * 2
+        else:
+            assert scene.plan.targets.shape[1:] == (scene.manipulator.dim + 1,) * 2
     mesh_scene = dahm.load_scene(EXAMPLES / "mesh_3d.toml")
     assert any(s.kind == "mesh" for s in mesh_scene.obstacles.shapes)
 

@@ -4,11 +4,13 @@ plans to a target frame, and tracks of targets (§17.7)."""
 from __future__ import annotations
 
 import pickle
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import dahm
+from dahm.cli import main
 from dahm.plan import check_plan
 
 TOL = (0.01, 0.05)
@@ -126,3 +128,95 @@ def test_track_checks_its_arguments(case):
         dahm.track(m, line, g, start=start, method="ga")
     with pytest.raises(dahm.InvalidInputError, match="parallel"):
         dahm.track(m, line, g, start=start, parallel=0)
+
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.mark.parametrize("name", ["plan_2d.toml", "plan_3d.toml"])
+def test_the_plan_examples_plan(name):
+    scene = dahm.load_scene(EXAMPLES / name)
+    done = scene.run_plan()
+    assert done.status == "ok"
+    plans = done.plans if isinstance(done, dahm.Track) else (done,)
+    for p in plans:
+        assert check_plan(scene.manipulator, p, scene.obstacles, collision="exact") is None
+
+
+def test_dahm_plan_prints_the_steps(capsys, tmp_path):
+    png = tmp_path / "plan.png"
+    assert main(["plan", "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    p = dahm.plan(*default_problem(), method="refine")
+    assert f"status ok; {p.n_steps} steps, {p.n_switches} switches" in out
+    first = p.switches[0][0]
+    assert "    1  " in out and f"{first[0] + 1}: {first[1] + 1}->{first[2] + 1}" in out
+    assert png.stat().st_size > 0
+
+
+def default_problem():
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.cli._grid("s", m, None)
+    frames, configs = dahm.real_targets(m, g, 2, 8)
+    return m, configs[0], frames[1], g
+
+
+def test_dahm_plan_prints_a_track(capsys):
+    assert main(["plan", str(EXAMPLES / "plan_2d.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "status ok; 5 of 5 targets planned" in out
+    assert len([line for line in out.splitlines() if line.strip().split()[1:2] == ["ok"]]) == 5
+
+
+def write(tmp_path, text):
+    path = tmp_path / "scene.toml"
+    path.write_text('[manipulator]\nkind = "vgt"\nmodules = 6\n' + text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("[plan]\ngoal = [0, 0, 0, 0, 0, 0]\n", "plan.start"),
+        ("[plan]\nstart = [0, 0, 0]\n", "plan.start"),
+        ("[plan]\nstart = [0, 0, 0, 0, 0, 9]\n", "plan.start"),
+        ("[plan]\nstart = { real = false }\n", "plan.start.real"),
+        ("[plan]\nstart = [0, 0, 0, 0, 0, 0]\ngoal = [0, 0, 0, 0, 0, 1]\ntargets = []\n", "plan"),
+        ("[plan]\nstart = [0, 0, 0, 0, 0, 0]\nlimit = 0\n", "plan.limit"),
+        ("[plan]\nstart = [0, 0, 0, 0, 0, 0]\nspeed = 1\n", "plan.speed"),
+        ("[solver]\niterations = 3\n[plan]\nstart = [0, 0, 0, 0, 0, 0]\n", "solver.iterations"),
+    ],
+)
+def test_plan_tables_are_checked(tmp_path, text, key):
+    with pytest.raises(dahm.InvalidInputError, match=key.replace(".", r"\.")):
+        dahm.load_scene(write(tmp_path, text))
+
+
+def test_dahm_plan_user_errors_are_one_line(tmp_path, capsys):
+    assert main(["plan", str(write(tmp_path, ""))]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dahm: error:") and "[plan]" in err and len(err.strip().splitlines()) == 1
+    path = write(tmp_path, "[plan]\nstart = [0, 0, 0, 0, 0, 0]\n")
+    assert main(["plan", str(path)]) == 2
+    assert "no goal or targets" in capsys.readouterr().err
+
+
+def test_a_plan_scene_with_a_goal_configuration(tmp_path, capsys):
+    path = write(tmp_path, "[plan]\nstart = [0, 0, 0, 0, 0, 0]\ngoal = [1, 0, 0, 0, 0, 2]\n")
+    p = dahm.load_scene(path).run_plan()
+    assert isinstance(p, dahm.Plan) and p.status == "ok" and p.solution is None
+    assert np.array_equal(p.configs[-1], [1, 0, 0, 0, 0, 2])
+    assert main(["plan", str(path)]) == 0
+    assert f"status ok; {p.n_steps} steps" in capsys.readouterr().out
+
+
+def test_tracks_and_plans_are_viewed(case, tmp_path, capsys):
+    pytest.importorskip("plotly")
+    m, g, start, _, line = case
+    tr = dahm.track(m, line[:3], g, start=start, tol=TOL)
+    assert np.array_equal(tr.targets, line[:3])
+    fig = dahm.view(m, tr, g)
+    assert len(fig.frames) > len(tr.plans)
+    page = tmp_path / "track.html"
+    assert main(["plan", str(EXAMPLES / "plan_2d.toml"), "--html", str(page), "--cdn"]) == 0
+    assert page.stat().st_size > 0 and f"wrote {page}" in capsys.readouterr().out

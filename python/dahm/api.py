@@ -21,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
-from .solution import Solution, TraceStep
+from .solution import Solution, TraceStep, from_start
 
 
 def solve(
@@ -190,8 +190,7 @@ def _solve_from(
     if opts.method == "ga":
         raise InvalidInputError("start: the goal is chosen toward a start by the core's methods, not by 'ga'")
     view = core_view(obstacles, opts.collision)
-    sol = Solution.from_core(m._core.choose_goal(target, view, start, opts.core()), opts.method)
-    return dataclasses.replace(sol, switches_from_start=int(np.count_nonzero(sol.config != start)))
+    return from_start(Solution.from_core(m._core.choose_goal(target, view, start, opts.core()), opts.method), start)
 
 
 def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: Options) -> Solution:

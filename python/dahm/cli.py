@@ -1,8 +1,9 @@
-"""The `dahm` command: `dahm solve` (the main job), `dahm view` (a scene as
-an interactive page), `dahm info`, `dahm bench`.
+"""The `dahm` command: `dahm solve` (the main job), `dahm plan` (switches
+from a start to a goal, or along targets), `dahm view` (a scene as an
+interactive page), `dahm info`, `dahm bench`.
 
 Exit status: 0 on success; 1 when `dahm solve` found no collision-free
-answer (or the output pipe was closed early); 2 for a user error, reported as
+answer or `dahm plan` no plan (or the output pipe was closed early); 2 for a user error, reported as
 one line on stderr; 130 when interrupted.
 """
 
@@ -25,8 +26,10 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
 from .options import MEANS, METHODS, Options
+from .plan import DEFAULT_LIMIT, Plan, plan
 from .scene import Scene, load_scene
 from .solution import STATUSES, Solution
+from .track import Track
 from .viewer import view
 
 # The P- and S-fields are defined for an even number of cells n >= 32 per axis (docs/algorithm.md §4);
@@ -299,10 +302,113 @@ def _solve_scene(scene_path: str, plot: Path | None, steps: int, html: Path | No
     return 0 if sol.collision_free else 1
 
 
+def cmd_plan(args: argparse.Namespace) -> int:
+    """`dahm plan`: a collision-free switching plan (docs/algorithm.md §17),
+    of a scene's ``[plan]`` table or of the default problem, printed step by
+    step; a track's targets one line each.
+
+    Args:
+        args: The parsed arguments of `dahm plan`.
+
+    Returns:
+        0 when every plan was found, else 1.
+
+    Raises:
+        InvalidInputError: for a user error (reported as one line by `main`).
+    """
+    plot = _check_out_path(args.plot, "--plot", "plan.png") if args.plot else None
+    html = _check_out_path(args.html, "--html", "plan.html") if args.html else None
+    if args.scene is not None:
+        scene = _load_scene(args.scene)
+        if scene.plan is None:
+            raise InvalidInputError(f"scene {scene.path} has no [plan] table: nothing to plan (see dahm plan --help)")
+        m, obstacles, target = scene.manipulator, scene.obstacles, scene.target
+        collision = Options(**scene.options).collision
+        done: Plan | Track = scene.run_plan()
+        print(f"dahm plan: {scene.path} ({m.n_modules} modules, {m.dim}D, collision {collision})")
+        title = str(scene.path.name if scene.path else "plan")
+    else:
+        m = _manipulator(args.manipulator, args.modules)
+        obstacles = _grid(args.field, m, args.divisions)
+        collision = "grid"
+        frames, configs = real_targets(m, obstacles, 2, args.seed)
+        target = frames[1]
+        done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)
+        field = {"p": "P-field", "s": "S-field", "none": "no obstacles"}[args.field]
+        print(
+            f"dahm plan: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}; from the real "
+            f"configuration of seed {args.seed} to the second real target of that seed, method {args.method}"
+        )
+        title = f"{m.n_modules}-module {args.manipulator.upper()}, {field}"
+    if isinstance(done, Track):
+        _print_track(done)
+    else:
+        _print_plan(done, args.steps)
+    if plot is not None:
+        from .plot import draw_plan
+
+        try:
+            draw_plan(m, done, obstacles, target if isinstance(done, Plan) else None, path=plot)
+        except OSError as e:
+            raise InvalidInputError(f"--plot: cannot write {str(plot)!r}: {e.strerror or e}") from None
+        print(f"wrote {plot}")
+    if html is not None:
+        shown = None if isinstance(done, Track) else target  # a track shows its own targets
+        write_html(view(m, done, obstacles, target=shown, collision=collision, title=title), html, args.cdn)
+    return 0 if done.status == "ok" else 1
+
+
+def _print_plan(p: Plan, limit: int) -> None:
+    """A plan's goal, its steps (states printed j + 1) and its verdict."""
+    if p.solution is not None:
+        sol = p.solution
+        verdict = "collision-free" if sol.collision_free else "collides"
+        print(
+            f"goal: status {sol.status}, {verdict}, error {sol.error:.4f} (normalised D); "
+            f"{sol.switches_from_start} modules differ from the start"
+        )
+    print(_row("configuration (module:)", np.arange(len(p.goal))))
+    print(_row("start", p.configs[0]))
+    print(_row("goal", p.goal))
+    if p.switches:
+        print()
+        print(f"{'step':>5}  {'clearance':>10}  switches (module: state from->to, printed j + 1)")
+        print(f"{'':>5}  {'beyond δ':>10}")
+        rows = [
+            f"{k:>5}  {c:>10.4f}  " + ", ".join(f"{i + 1}: {a + 1}->{b + 1}" for i, a, b in step)
+            for k, (step, c) in enumerate(zip(p.switches, p.clearances), 1)
+        ]
+        if len(rows) > limit:
+            hidden = len(rows) - limit
+            rows = [*rows[:limit], f"... {hidden} steps not shown (--steps to see more)"]
+        print("\n".join(rows))
+    print()
+    how = f"strategy {p.strategy}" if p.strategy else ("proven: none exists" if p.proven else "undecided at --limit")
+    print(
+        f"status {p.status}; {p.n_steps} steps, {p.n_switches} switches; {how}; "
+        f"{p.checks} tests; online time {p.online_seconds * 1e3:.3f} ms"
+    )
+
+
+def _print_track(t: Track) -> None:
+    """One line per target of a track, and its verdict."""
+    print(f"{'target':>6}  {'status':<9} {'error':>8}  {'differ':>6}  {'switches':>8}  {'steps':>5}")
+    for k, (sol, p) in enumerate(zip(t.solutions, t.plans), 1):
+        print(
+            f"{k:>6}  {p.status:<9} {sol.error:>8.4f}  {sol.switches_from_start:>6}  {p.n_switches:>8}  {p.n_steps:>5}"
+        )
+    print()
+    print(
+        f"status {t.status}; {len(t.plans)} of {t.n_targets} targets planned; "
+        f"{int(t.switches_per_target.sum())} switches in all"
+    )
+
+
 def cmd_view(args: argparse.Namespace) -> int:
     """`dahm view scene.toml --html out.html`: the scene as an interactive
-    page; with a target, its answer solved (the loop animated when the
-    method keeps a trace), without one the manipulator in configuration 0.
+    page; with a [plan] table, its plan or track played; else with a target,
+    its answer solved (the loop animated when the method keeps a trace),
+    without one the manipulator in configuration 0.
 
     Args:
         args: The parsed arguments of `dahm view`.
@@ -319,7 +425,10 @@ def cmd_view(args: argparse.Namespace) -> int:
     assert scene.path is not None  # load_scene sets it
     collision = Options(**scene.options).collision
     what: object
-    if scene.target is None:
+    if scene.plan is not None:
+        what = scene.run_plan()
+        print(f"dahm view: {scene.path} ({m.n_modules} modules, {m.dim}D, collision {collision}): plan {what.status}")
+    elif scene.target is None:
         what = np.zeros(m.n_modules, dtype=np.int64)
         print(f"dahm view: {scene.path} ({m.n_modules} modules, {m.dim}D): no target, configuration 0 shown")
     else:
@@ -455,6 +564,31 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--plot", metavar="PNG", help="draw the steps like the paper's Figure 4 (needs matplotlib)")
     _html_arguments(s, "the answer as an interactive page, its trace animated (needs plotly)")
     s.set_defaults(run=cmd_solve)
+    pl = sub.add_parser(
+        "plan",
+        help="a collision-free switching plan: a scene's [plan] table, or the default problem",
+        description=(
+            "Plan the switches from a start configuration to a goal (a configuration or a target frame), or "
+            "along a scene's targets (a track), every switch certified collision-free over its whole motion "
+            "(docs/algorithm.md §17). Without a scene: the paper's manipulator from a real collision-free "
+            "configuration to a real target frame, its goal chosen with the plan in mind."
+        ),
+    )
+    pl.add_argument("scene", nargs="?", help="a TOML scene file with a [plan] table (docs/howto/plan.md)")
+    pl.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS")
+    pl.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    pl.add_argument("--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or none (default s)")
+    pl.add_argument("--divisions", type=int, default=None, help="grid cells per axis, as for dahm solve")
+    pl.add_argument(
+        "--seed", type=_integer(0), default=8, help="seed of the start and of the target (default 8, a pair joined)"
+    )
+    pl.add_argument("--method", choices=[m for m in METHODS if m != "ga"], default="refine", help="answers the target")
+    pl.add_argument("--parallel", type=_integer(1), default=1, help="up to this many modules switch in one step")
+    pl.add_argument("--limit", type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search")
+    pl.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
+    pl.add_argument("--plot", metavar="PNG", help="draw the plan's configurations side by side (needs matplotlib)")
+    _html_arguments(pl, "the plan as an interactive page, its switches animated (needs plotly)")
+    pl.set_defaults(run=cmd_plan)
     v = sub.add_parser(
         "view",
         help="a scene file as an interactive page: the scene and, with a target, its answer",

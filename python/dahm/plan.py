@@ -21,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
-from .solution import Solution
+from .solution import Solution, from_start
 
 #: The tests (configurations and switches) a plan may make unless told otherwise.
 DEFAULT_LIMIT = 20_000
@@ -284,7 +284,7 @@ def plan(
         target = cv.as_matrix(goal, "goal", m.dim)
         opts = goal_options(method, seed, tol, budget, itself, collision)
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
-        solution = Solution.from_core(core_solution, opts.method)
+        solution = from_start(Solution.from_core(core_solution, opts.method), s)
         return Plan._from_core(p, solution.config, solution)
     g = cv.as_config(goal, "goal", m.n_modules)
     return Plan._from_core(m._core.plan(view, itself, s, g, *search), g)

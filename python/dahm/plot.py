@@ -367,6 +367,60 @@ def draw_steps(
     return fig
 
 
+def draw_plan(
+    m: Manipulator,
+    plan: Any,
+    obstacles: ObstacleGrid | Obstacles | None,
+    target: npt.ArrayLike | None = None,
+    path: str | os.PathLike[str] | None = None,
+    max_panels: int = 6,
+) -> Any:
+    """A plan's configurations side by side: its start, steps evenly spaced
+    and its goal; for a track, its start and the configuration of each
+    target taken (3D: yz projections; `dahm.view` animates the switches).
+
+    Args:
+        m: The manipulator.
+        plan: A `dahm.Plan` or a `dahm.Track`.
+        obstacles: As for `draw`.
+        target: The target frame of a plan, or None (a track's panels show
+            their own targets).
+        path: Where to save the figure, or None.
+        max_panels: The most panels (the first the start, the last the goal).
+
+    Returns:
+        The matplotlib figure.
+
+    Raises:
+        DahmError: without matplotlib.
+    """
+    plt = _pyplot()
+    tracked = hasattr(plan, "plans")
+    if tracked:
+        configs = [plan.plans[0].configs[0], *plan.configs] if plan.plans else []
+        targets = [None, *(s.target for s in plan.solutions)]
+        title = f"track: status {plan.status}, {len(plan.plans)} of {plan.n_targets} targets"
+    else:
+        configs, targets = list(plan.configs), [target] * len(plan.configs)
+        title = f"plan: status {plan.status}, {plan.n_steps} steps, {plan.n_switches} switches"
+    count = min(len(configs), max(2, max_panels))
+    picks = sorted({int(round(k)) for k in np.linspace(0, len(configs) - 1, count)})
+    fig, axs = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 3.6), squeeze=False)
+    for n, (ax, k) in enumerate(zip(axs[0], picks)):
+        if k == 0:
+            label = "start"
+        elif tracked:
+            label = f"target {k}"
+        else:
+            label = "goal" if k == len(configs) - 1 else f"after step {k}"
+        draw(m, configs[k], obstacles, targets[k], ax=ax, title=label, legend=n == 0)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=130)
+    return fig
+
+
 def _map_image(ax, free, counts, total, extent, which, norm, cmap):
     """One heat map of a map (or a projection of one): log share of
     configurations per cell, cells reached but never collision-free grey."""

@@ -11,6 +11,9 @@ manipulator, its obstacles, a target and solver options in one file
                              or rotation_vector (3D), or real = true with seed;
                              optional (a scene without one is only drawn: dahm view)
     [solver]                 the keywords of dahm.solve (method, collision, ...)
+    [plan]                   start = [...] or { real = true, seed = 0 }; goal = [...]
+                             (or the [target]), or targets = [pose, ...] (a track);
+                             parallel, limit, margin (dahm plan runs it)
 
 Paths are relative to the scene file. `load_scene` checks everything before
 it returns, so a malformed scene raises one `DahmError` naming the file, the
@@ -38,11 +41,38 @@ from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles, core_view
 from .options import NAMES, Options
+from .plan import DEFAULT_LIMIT, Plan, plan
 from .solution import Solution
+from .track import Track, track
 
 # A parsed TOML table: its values are whatever the file holds, checked by `_Reader`.
 Table = dict[str, Any]
 _T = TypeVar("_T")
+#: The [solver] keys a plan or track uses (to answer a target frame).
+PLAN_SOLVER_KEYS = ("method", "seed", "tol", "budget", "collision", "self_collision")
+
+
+@dataclass(frozen=True, eq=False)
+class PlanSpec:
+    """A scene's ``[plan]`` table: what `Scene.run_plan` plans.
+
+    Attributes:
+        start: (N,) int64: the configuration the manipulator is in (0-based
+            states, as `dahm.Solution.config`; the CLI prints j + 1).
+        goal: (N,) int64 goal configuration, or None (then the targets, or
+            the scene's [target], are the goal).
+        targets: (K, d+1, d+1) frames of a track, or None.
+        parallel: Up to this many modules switch in one step.
+        limit: The most tests of each plan's search.
+        margin: δ of the swept test, or None for `dahm.plan`'s default.
+    """
+
+    start: npt.NDArray[np.int64]
+    goal: npt.NDArray[np.int64] | None = None
+    targets: npt.NDArray[np.float64] | None = None
+    parallel: int = 1
+    limit: int = DEFAULT_LIMIT
+    margin: float | None = None
 
 
 @dataclass(frozen=True)
@@ -57,6 +87,7 @@ class Scene:
         options: The keywords of `dahm.solve` from the ``[solver]`` table, as
             given (checked with `dahm.Options` by `load_scene`).
         path: The scene file.
+        plan: The ``[plan]`` table, or None.
     """
 
     manipulator: Manipulator
@@ -64,6 +95,7 @@ class Scene:
     target: npt.NDArray[np.float64] | None
     options: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
+    plan: PlanSpec | None = None
 
     def solve(self) -> Solution:
         """`dahm.solve` of the scene's problem with its options.
@@ -77,6 +109,32 @@ class Scene:
         if self.target is None:
             raise InvalidInputError(f"scene {self.path}: no [target] table, so nothing to solve")
         return solve(self.manipulator, self.target, self.obstacles, **self.options)
+
+    def run_plan(self) -> Plan | Track:
+        """The scene's ``[plan]``: `dahm.track` of its targets, else
+        `dahm.plan` to its goal configuration, else to the scene's
+        [target] frame, with the [solver] options.
+
+        Returns:
+            The plan, or the track.
+
+        Raises:
+            InvalidInputError: when the scene has no [plan] table, or neither
+                a goal nor targets nor a [target].
+        """
+        spec = self.plan
+        if spec is None:
+            raise InvalidInputError(f"scene {self.path}: no [plan] table, so nothing to plan")
+        m, o, opts = self.manipulator, self.obstacles, self.options
+        search: dict[str, Any] = {"parallel": spec.parallel, "limit": spec.limit, "margin": spec.margin}
+        if spec.targets is not None:
+            return track(m, spec.targets, o, start=spec.start, **search, **opts)
+        if spec.goal is not None:
+            given = {k: v for k, v in opts.items() if k in ("collision", "self_collision")}
+            return plan(m, spec.start, spec.goal, o, **search, **given)
+        if self.target is None:
+            raise InvalidInputError(f"scene {self.path}: [plan] has no goal or targets and the scene no [target]")
+        return plan(m, spec.start, self.target, o, **search, **opts)
 
 
 class _Reader:
@@ -387,6 +445,72 @@ def _target(
     return _guard(r, where, lambda: cv.as_matrix(g, "target", m.dim))
 
 
+def _configuration(
+    r: _Reader, value: Any, where: str, m: Manipulator, obstacles: Obstacles | ObstacleGrid | None, collision: str
+) -> npt.NDArray[np.int64]:
+    """A configuration: a list of 0-based states, or { real = true, seed = k }
+    (the collision-free configuration `dahm.real_targets` draws with seed k)."""
+    if isinstance(value, dict):
+        r.keys(value, where, ("real", "seed"))
+        if value.get("real") is not True:
+            raise r.fail(f"{where}.real", "true (a random collision-free configuration)", value.get("real"))
+        seed = r.integer(value, "seed", where, 0)
+        _, configs = _guard(r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision))
+        config: npt.NDArray[np.int64] = configs[0]
+        return config
+    counts = [mod.n_configs for mod in m.modules]
+    if (
+        not isinstance(value, list)
+        or len(value) != m.n_modules
+        or any(isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < n for v, n in zip(value, counts))
+    ):
+        raise r.fail(
+            where,
+            f"a list of {m.n_modules} 0-based states (module i: 0 to its states - 1), or {{ real = true, seed = 0 }}",
+            value,
+        )
+    return _guard(r, where, lambda: cv.as_config(value, where, m.n_modules))
+
+
+def _plan(
+    r: _Reader,
+    data: Table,
+    m: Manipulator,
+    obstacles: Obstacles | ObstacleGrid | None,
+    options: dict[str, Any],
+    collision: str,
+) -> PlanSpec | None:
+    where = "plan"
+    t = r.sub(data, "plan", "")
+    if t is None:
+        return None
+    r.keys(t, where, ("start", "goal", "targets", "parallel", "limit", "margin"))
+    unused = sorted(set(options) - set(PLAN_SOLVER_KEYS))
+    if unused:
+        raise r.fail(f"solver.{unused[0]}", f"with a [plan] table, only the keys {', '.join(PLAN_SOLVER_KEYS)}")
+    if "start" not in t:
+        raise r.fail(f"{where}.start", "a list of 0-based states, or { real = true, seed = 0 }")
+    if "goal" in t and "targets" in t:
+        raise r.fail(where, "either goal (a plan) or targets (a track), not both")
+    start = _configuration(r, t["start"], f"{where}.start", m, obstacles, collision)
+    goal = None if "goal" not in t else _configuration(r, t["goal"], f"{where}.goal", m, obstacles, collision)
+    targets = None
+    if "targets" in t:
+        items = t["targets"]
+        if not isinstance(items, list) or not items:
+            raise r.fail(f"{where}.targets", "a non-empty list of pose tables", items)
+        targets = np.array([r.pose(p, f"{where}.targets[{k}]", m.dim) for k, p in enumerate(items)])
+    margin = r.number(t, "margin", where, None, positive=True)
+    return PlanSpec(
+        start=start,
+        goal=goal,
+        targets=targets,
+        parallel=r.integer(t, "parallel", where, 1, lo=1),
+        limit=r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1),
+        margin=margin,
+    )
+
+
 def _options(r: _Reader, data: Table) -> tuple[dict[str, Any], Options]:
     """The [solver] table as given, and checked as `dahm.Options` (each key
     alone first, so that the error names it)."""
@@ -411,7 +535,8 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
 
     Returns:
         The scene (manipulator, obstacles, target — None without a
-        ``[target]`` table —, options, path); its ``solve()`` solves it.
+        ``[target]`` table —, options, path, plan); its ``solve()`` solves
+        it and ``run_plan()`` plans its ``[plan]``.
 
     Raises:
         FileNotFoundError: for a missing scene file.
@@ -426,12 +551,13 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         except tomllib.TOMLDecodeError as e:
             raise InvalidInputError(f"scene {path}: not valid TOML: {e}") from None
     r = _Reader(path)
-    unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver"})
+    unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver", "plan"})
     if unknown:
-        raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver")
+        raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver, plan")
     options, checked = _options(r, data)
     m = _manipulator(r, data)
     obstacles = _obstacles(r, data, m)
     _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
     target = _target(r, data, m, obstacles, checked.collision)
-    return Scene(m, obstacles, target, options, path)
+    spec = _plan(r, data, m, obstacles, options, checked.collision)
+    return Scene(m, obstacles, target, options, path, spec)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import threading
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any, cast, overload
 
 import numpy as np
@@ -334,3 +334,8 @@ class Solution:
 def _solution(values: dict[str, Any]) -> Solution:
     """The solution of `Solution._fields` (unpickling)."""
     return Solution(**values)
+
+
+def from_start(sol: Solution, start: npt.NDArray[np.int64]) -> Solution:
+    """`sol` with ``switches_from_start``: its modules that differ from `start`."""
+    return replace(sol, switches_from_start=int(np.count_nonzero(sol.config != start)))

@@ -19,7 +19,7 @@ from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
 from .plan import DEFAULT_LIMIT, Plan, goal_options
-from .solution import Solution
+from .solution import Solution, from_start
 
 #: The statuses of a track: "ok" (every target planned), "no-plan".
 TRACK_STATUSES = ("ok", "no-plan")
@@ -35,6 +35,7 @@ class Track:
 
     Attributes:
         configs: (K, N) int64: the configuration chosen for each target taken.
+        targets: (K, d+1, d+1) float64: the targets taken, in order.
         errors: (K,) float64: each one's distance D to its target.
         plans: K plans, plan k from configuration k - 1 (the start for k = 0)
             to configuration k.
@@ -44,6 +45,7 @@ class Track:
     """
 
     configs: npt.NDArray[np.int64]
+    targets: npt.NDArray[np.float64]
     errors: npt.NDArray[np.float64]
     plans: tuple[Plan, ...]
     solutions: tuple[Solution, ...]
@@ -143,12 +145,14 @@ def track(
         cv.as_int(limit, "limit", 1, 2**64),
         None if margin is None else cv.as_float(margin, "margin"),
     )
-    solutions = tuple(Solution.from_core(core, opts.method) for core, _ in legs)
+    befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
+    solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))
     plans = tuple(Plan._from_core(p, sol.config, sol) for sol, (_, p) in zip(solutions, legs))
     ok = len(plans) == len(frames) and all(p.status == "ok" for p in plans)
     n = m.n_modules
     return Track(
         configs=np.array([sol.config for sol in solutions], dtype=np.int64).reshape(-1, n),
+        targets=frames[: len(solutions)].copy(),
         errors=np.array([sol.error for sol in solutions], dtype=np.float64),
         plans=plans,
         solutions=solutions,
