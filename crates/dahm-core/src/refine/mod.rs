@@ -18,6 +18,7 @@
 mod chain;
 mod kdtree;
 mod moves;
+mod paper_run;
 mod start;
 mod tail;
 
@@ -26,12 +27,12 @@ use crate::frame::{Frame, Metric, Vector};
 use crate::least::TIE;
 use crate::manipulator::Manipulator;
 use crate::obstacle::{Avoid, Obstacles};
-use crate::paper::paper_loop;
-use crate::problem::{Method, Options, Outcome, Status, Trace};
+use crate::problem::{Options, Outcome, Status, Trace};
 use crate::rng::SplitMix64;
 
 use chain::{left_divide, Budget, Chain};
 use moves::{Cursor, Exhausted, Refiner};
+use paper_run::paper_run;
 pub use tail::TailTable;
 
 /// The default budget of evaluations of one refine solve.
@@ -395,13 +396,16 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let within = |best: &Option<Found>| best.as_ref().is_some_and(|b| ctx.chain(b.config.clone()).within(opts.tol));
 
     // 1. The paper's own answer: the paper method exactly as
-    // `method="paper"` runs it with these options (its collision test too),
-    // within its allowance.
-    let paper_rule = Avoid::new(avoid.obstacles, Options { method: Method::Paper, ..*opts }.avoids_itself());
+    // `method="paper"` runs it with these options and refine's own
+    // collision test (the obstacles, and the chain itself unless
+    // `self_collision` is off), within its allowance. With the paper's
+    // default test (obstacles only) its answer could meet the chain itself,
+    // and refine, which cannot keep it, would lose the start it promises
+    // never to be worse than.
     let (ik, per_loop) = paper_cost(m, opts.iterations);
     let first_share = (limit / PAPER_SHARE).max(ik.saturating_add(per_loop.saturating_mul(FIRST_LOOPS - 1))).min(limit);
     let mut budget = Budget { used: 0, limit };
-    let first = paper_start(m, target, &paper_rule, opts, first_share, &mut budget)?;
+    let first = paper_start(m, target, &avoid, opts, first_share, &mut budget)?;
     used += budget.used;
     let (fallback, loops) = match &first {
         Some((config, loops)) => (Some(config.clone()), *loops),
@@ -417,11 +421,34 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
 
+    // The real targets' growth (every module in a shuffled order, no table):
+    // the cheapest way to some collision-free configuration.
+    let mut lines: Vec<Line> = Vec::new();
+    let real_growth = |used: &mut u64, best: &mut Option<Found>, lines: &mut Vec<Line>| {
+        let mut chain = ctx.chain(vec![0; m.n_modules()]);
+        let mut rng = SplitMix64::new(opts.seed);
+        let mut budget = Budget { used: *used, limit };
+        let grown = start::grow(&mut chain, &table, 0, &mut budget, start::Order::Shuffled(&mut rng)) == Ok(true);
+        *used = budget.used;
+        if grown {
+            let f = found(&chain);
+            keep(best, &Some(f.clone()));
+            lines.push(Line { found: f, cursor: Cursor::new(false) });
+        }
+    };
+    // A budget too small for the paper's run (it stopped before a step it
+    // could not afford, its answer colliding) and too small for a start of
+    // its own: a collision-free answer first, whatever its error.
+    let mut grown_first = false;
+    if best.is_none() && limit - used < START_SHARE * MIN_JOB {
+        real_growth(&mut used, &mut best, &mut lines);
+        grown_first = true;
+    }
+
     // 2. The starts: the paper's answer descended (or repaired), the steered
     // growth, the paper method with other seeds; each descended by single
     // moves, within an equal share of the starts' allowance.
-    let mut lines: Vec<Line> = Vec::new();
-    if !within(&best) {
+    if !within(&best) && limit > used {
         starts.push(Start::Grow(None));
         for r in 1..restarts {
             starts.push(Start::Paper(opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64))));
@@ -440,17 +467,8 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     }
 
     // No collision-free start: the real targets' growth with the rest.
-    if best.is_none() {
-        let mut chain = ctx.chain(fallback.clone().unwrap_or_else(|| vec![0; m.n_modules()]));
-        let mut rng = SplitMix64::new(opts.seed);
-        let mut budget = Budget { used, limit };
-        let grown = start::grow(&mut chain, &table, 0, &mut budget, start::Order::Shuffled(&mut rng)) == Ok(true);
-        used = budget.used;
-        if grown {
-            let f = found(&chain);
-            keep(&mut best, &Some(f.clone()));
-            lines.push(Line { found: f, cursor: Cursor::new(false) });
-        }
+    if best.is_none() && !grown_first {
+        real_growth(&mut used, &mut best, &mut lines);
     }
     if best.is_none() {
         // Honest either way: the fallback (the first start, or every module
@@ -631,10 +649,10 @@ fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -
     Outcome { config, status, loops, evaluations, trace: Trace::new(false) }
 }
 
-/// The paper method with the caller's options and seed (and the collision
-/// test of `avoid`), its max_loops lowered so that its worst case fits in
-/// `share` evaluations (none when even its inverse kinematics does not
-/// fit). Returns its configuration and loops.
+/// The paper method with the caller's options and seed and the collision
+/// test of `avoid`, stopped before a step that could pass `share`
+/// evaluations ([`paper_run`]; none when even its inverse kinematics could).
+/// Returns its configuration and loops.
 fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     target: &Frame<D>,
@@ -643,18 +661,7 @@ fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     share: u64,
     budget: &mut Budget,
 ) -> Result<Option<(Vec<usize>, usize)>> {
-    let (ik, per_loop) = paper_cost(m, opts.iterations);
-    let share = share.min(budget.limit.saturating_sub(budget.used));
-    if share < ik {
-        return Ok(None);
-    }
-    // A run of L loops escapes and reconfigures L - 1 times.
-    let loops = ((share - ik) / per_loop.max(1)).saturating_add(1);
-    let max_loops = opts.max_loops.min(usize::try_from(loops).unwrap_or(usize::MAX)).max(1);
-    let paper = Options { method: Method::Paper, max_loops, trace: false, tol: None, ..*opts };
-    let s = paper_loop(m, target, avoid, &paper)?;
-    budget.used += s.evaluations;
-    Ok(Some((s.config, s.loops)))
+    Ok(paper_run(m, target, avoid, opts, share, budget)?.map(|a| (a.config, a.loops)))
 }
 
 /// Upper bounds of the evaluations of the paper method's inverse kinematics

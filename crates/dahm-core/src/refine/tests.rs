@@ -1,6 +1,7 @@
 use super::*;
 use crate::grid::ObstacleGrid;
 use crate::module::Module;
+use crate::problem::Method;
 use crate::solve::solve;
 use crate::targets::real_targets;
 
@@ -26,8 +27,10 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
         assert!(m.self_collisions(&s.config).is_empty());
         assert!(s.evaluations <= 40_000);
         assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
-        // The first start, exactly as refine runs it: the paper method's own answer.
-        let start = solve(&m, &target, Some(&grid), &Options { method: Method::Paper, ..opts }).unwrap().config;
+        // The first start, exactly as refine runs it: the paper method's own
+        // answer, with refine's collision test (the chain itself too).
+        let paper = Options { method: Method::Paper, self_collision: Some(true), ..opts };
+        let start = solve(&m, &target, Some(&grid), &paper).unwrap().config;
         if grid.first_collision(&m, &start).is_none() && m.self_collisions(&start).is_empty() {
             let d = m.metric(0.1).distance(&m.forward(&start), &target);
             assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
@@ -119,9 +122,9 @@ fn never_worse_than_the_papers_answer_and_never_over_budget_at_any_budget() {
     let (ik, per_loop) = paper_cost(&m, Options::default().iterations);
     let mut compared = 0;
     for (k, (target, _)) in real_targets(&m, Some(&grid), 4, 29).unwrap().into_iter().enumerate() {
-        let paper =
-            solve(&m, &target, Some(&grid), &Options { method: Method::Paper, seed: k as u64, ..Options::default() })
-                .unwrap();
+        let same_rule =
+            Options { method: Method::Paper, seed: k as u64, self_collision: Some(true), ..Options::default() };
+        let paper = solve(&m, &target, Some(&grid), &same_rule).unwrap();
         let free = paper.collision_free && paper.self_collision_free;
         for budget in [1, 60, 700, 1_300, 2_000, 4_000, 9_000, 25_000] {
             let s = solve(&m, &target, Some(&grid), &refine_opts(k as u64, Some(budget))).unwrap();
@@ -153,6 +156,94 @@ fn the_answer_is_the_same_on_any_number_of_threads() {
                 (&one.config, one.evaluations, one.loops),
                 "{threads} threads"
             );
+        }
+    }
+}
+
+/// The paper method with refine's collision test: its answer, evaluations
+/// and whether it is collision-free (obstacles and, if `itself`, the chain).
+fn paper_with<const D: usize>(
+    m: &Manipulator<D>,
+    grid: &ObstacleGrid<D>,
+    target: &Frame<D>,
+    seed: u64,
+    itself: bool,
+) -> (f64, u64, bool) {
+    let opts = Options { method: Method::Paper, seed, self_collision: Some(itself), ..Options::default() };
+    let p = solve(m, target, Some(grid), &opts).unwrap();
+    (p.error, p.evaluations, p.collision_free && (p.self_collision_free || !itself))
+}
+
+/// Over small budgets and many real targets: wherever the paper method
+/// (with refine's collision test) answers collision-free within the
+/// budget, refine answers collision-free and no worse; and refine's
+/// status says whether its answer is free.
+fn sweep_small_budgets<const D: usize>(m: &Manipulator<D>, grid: &ObstacleGrid<D>, seed: u64, itself: bool) -> usize {
+    let mut compared = 0;
+    for (k, (target, _)) in real_targets(m, Some(grid), 20, seed).unwrap().into_iter().enumerate() {
+        let (error, cost, free) = paper_with(m, grid, &target, k as u64, itself);
+        for budget in [500, 1_000, 1_500, 2_000, 3_000, 4_000, 5_000] {
+            let opts = Options { self_collision: Some(itself), ..refine_opts(k as u64, Some(budget)) };
+            let s = solve(m, &target, Some(grid), &opts).unwrap();
+            assert!(s.evaluations <= budget, "{} > {budget}", s.evaluations);
+            let answer_free = s.collision_free && (s.self_collision_free || !itself);
+            assert_eq!(s.status == Status::Ok, answer_free, "target {k}, budget {budget}");
+            if free && budget >= cost {
+                assert_eq!(s.status, Status::Ok, "target {k}, budget {budget}: the paper's answer ({cost}) is free");
+                assert!(s.error <= error + 1e-12, "target {k}, budget {budget}: {} > the paper's {error}", s.error);
+                compared += 1;
+            }
+        }
+    }
+    compared
+}
+
+#[test]
+fn small_budgets_that_cover_the_papers_run_return_it_or_better_in_2d() {
+    let small = vgt(6);
+    let p = ObstacleGrid::<2>::p_field(40, 0.8 * small.l_max()).unwrap();
+    let chain = vgt(10);
+    let s = ObstacleGrid::<2>::s_field(40, 0.8 * chain.l_max()).unwrap();
+    let compared = sweep_small_budgets(&small, &p, 11, true)
+        + sweep_small_budgets(&chain, &s, 11, true)
+        + sweep_small_budgets(&chain, &s, 12, false);
+    assert!(compared > 100, "the paper's answer fitted only {compared} times");
+}
+
+#[test]
+fn small_budgets_that_cover_the_papers_run_return_it_or_better_in_3d() {
+    let rps = |n| Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), n).unwrap();
+    let (nine, six) = (rps(9), rps(6));
+    let p = ObstacleGrid::<3>::p_field(36, nine.l_max()).unwrap();
+    let s = ObstacleGrid::<3>::s_field(36, six.l_max()).unwrap();
+    let compared = sweep_small_budgets(&nine, &p, 11, true) + sweep_small_budgets(&six, &s, 11, true);
+    assert!(compared > 50, "the paper's answer fitted only {compared} times");
+}
+
+#[test]
+fn the_paper_run_inside_refine_is_the_paper_methods_own() {
+    let m = vgt(12);
+    let grid = ObstacleGrid::<2>::s_field(40, 0.8 * m.l_max()).unwrap();
+    for itself in [true, false] {
+        let avoid = Avoid::new(Some(&grid), itself);
+        for (k, (target, _)) in real_targets(&m, Some(&grid), 10, 3).unwrap().into_iter().enumerate() {
+            let opts =
+                Options { method: Method::Paper, seed: k as u64, self_collision: Some(itself), ..Options::default() };
+            let own = solve(&m, &target, Some(&grid), &opts).unwrap();
+            let mut budget = Budget { used: 0, limit: u64::MAX };
+            let run = paper_run(&m, &target, &avoid, &opts, u64::MAX, &mut budget).unwrap().unwrap();
+            assert_eq!((&run.config, run.loops, budget.used), (&own.config, own.loops, own.evaluations));
+            assert!(run.finished);
+            // Within exactly its own cost it is the same run; one evaluation
+            // less stops it before a step (when it has steps).
+            let mut exact = Budget { used: 0, limit: own.evaluations };
+            let again = paper_run(&m, &target, &avoid, &opts, own.evaluations, &mut exact).unwrap().unwrap();
+            assert_eq!((&again.config, exact.used), (&own.config, own.evaluations));
+            if own.loops > 1 {
+                let mut short = Budget { used: 0, limit: own.evaluations - 1 };
+                let cut = paper_run(&m, &target, &avoid, &opts, u64::MAX, &mut short).unwrap().unwrap();
+                assert!(!cut.finished && short.used < own.evaluations);
+            }
         }
     }
 }
