@@ -50,6 +50,7 @@ nav:
       - Solve many problems at once: howto/many-problems.md
       - See it (the viewer): howto/view.md
       - Compare two designs: howto/compare-designs.md
+      - Get there (plans and tracks): howto/plan.md
   - API reference:
       - The API in brief: api/index.md
       - dahm.solve: api/solve.md
@@ -76,5 +77,7 @@ nav:
       - dahm.METHODS: api/methods.md
       - dahm.workspace, dahm.Workspace: api/workspace.md
       - dahm.view: api/view.md
+      - dahm.plan, dahm.Plan: api/plan.md
+      - dahm.track, dahm.Track: api/track.md
       - dahm.plot: api/plot.md
       - dahm.reference: api/reference.md

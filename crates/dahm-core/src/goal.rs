@@ -12,7 +12,9 @@
 //! meets it, otherwise within [`GOAL_SLACK`] times its distance. Modules
 //! that can go back to their start states on their own then do, in both
 //! the first answer and the held one, and the one with fewer differing
-//! modules is the goal; the start itself when it is comparable. The plan is searched to the goal so chosen, and to
+//! modules is the goal; the start itself when it is comparable; and the
+//! start with only a short tail of modules moved (searched exhaustively)
+//! when that changes fewer. The plan is searched to the goal so chosen, and to
 //! the method's first answer if none reaches it.
 
 use std::sync::Arc;
@@ -24,12 +26,16 @@ use crate::module::Module;
 use crate::obstacle::{Avoid, Obstacles};
 use crate::plan::Sweeper;
 use crate::planning::{check_free, plan, Plan, PlanOptions};
-use crate::problem::{Options, Solution};
+use crate::problem::{Method, Options, Solution};
 use crate::solve::{answer, solve};
 
 /// How much larger than the method's distance D a goal chosen for fewer
 /// switches may be, when no tolerance decides.
 pub const GOAL_SLACK: f64 = 1.5;
+
+/// The most configurations of a tail that the goal choice searches
+/// exhaustively (the last t modules of the start moved, the rest held).
+const TAIL_CONFIGS: usize = 1 << 15;
 
 /// When a goal's error is comparable to the method's answer (module doc).
 struct Comparable<'a, const D: usize> {
@@ -205,7 +211,43 @@ fn goal_toward<const D: usize, O: Obstacles<D> + ?Sized>(
             goal = kept;
         }
     }
+    if let Some(tail) = short_tail(m, avoid, &comparable, obstacles, &solved.target, start, opts, &goal)? {
+        goal = tail;
+    }
     Ok(goal)
+}
+
+/// The start with only its last t modules moved, for the least t below the
+/// modules `goal` changes whose best free tail (searched exhaustively while
+/// it has at most [`TAIL_CONFIGS`] configurations) is comparable; None when
+/// no such t is.
+#[allow(clippy::too_many_arguments)]
+fn short_tail<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    comparable: &Comparable<'_, D>,
+    obstacles: Option<&O>,
+    target: &Frame<D>,
+    start: &[usize],
+    opts: &Options,
+    goal: &[usize],
+) -> Result<Option<Vec<usize>>> {
+    let n = m.n_modules();
+    let every =
+        Options { method: Method::Exhaustive, trace: false, self_collision: Some(opts.avoids_itself()), ..*opts };
+    let mut configs = 1usize;
+    for t in 1..differing(goal, start).min(n + 1) {
+        configs = configs.saturating_mul(m.modules()[n - t].n_configs());
+        if configs > TAIL_CONFIGS {
+            break;
+        }
+        let tail = solve(&held(m, start, n - t)?, target, obstacles, &every)?;
+        let config: Vec<usize> = (0..n).map(|i| if i < n - t { start[i] } else { tail.config[i] }).collect();
+        if comparable.accepts(&config) && avoid.is_free(m, &config) {
+            return Ok(Some(config));
+        }
+    }
+    Ok(None)
 }
 
 /// The answer with the most base modules held in their `start` states that

@@ -24,12 +24,12 @@ import sys
 import time
 from pathlib import Path
 
-from . import batch, beyond, exact, gap, paper, plans, selfcollision
+from . import batch, beyond, exact, gap, paper, plans, selfcollision, tracks
 from .common import FULL, QUICK, machine, need
 
 # The modules holding parts, in report order; each has PARTS = {name: (run, report, plot)}:
 # run(cfg) -> results, report(results, cfg) -> markdown, plot(results, path) or None.
-PART_MODULES = (paper, beyond, gap, exact, batch, selfcollision, plans)
+PART_MODULES = (paper, beyond, gap, exact, batch, selfcollision, plans, tracks)
 
 
 def parts() -> dict:
