@@ -32,12 +32,15 @@ class Obstacles:
         shapes: A sequence of shapes (`dahm.Box`, `dahm.Ball`, ...) of one dimension,
             in world coordinates.
         n: Grid divisions per axis (even; docs/algorithm.md §4).
-        half_size: h of the case space `[-h, h]^d` around the base; default the
-            largest coordinate of the shapes' bounds in the base frame (so that
-            the grid holds every shape); use the manipulator's `l_max` for the
-            paper's.
+        half_size: h of the case space `[-h, h]^d` around the base; default
+            the reach bound of `manipulator` when one is given (the grid then
+            covers everything the chain can reach), else the largest
+            coordinate of the shapes' bounds in the base frame (so that the
+            grid holds every shape).
         base: The pose of the manipulator's base in the world (default the
             identity); the grid is built in the base frame.
+        manipulator: The manipulator the obstacles are for, or None: only
+            its reach bound is read (``m.reach``), when `half_size` is None.
 
     Raises:
         InvalidInputError: for no shapes, shapes of two dimensions, or a bad
@@ -57,7 +60,9 @@ class Obstacles:
 
     __slots__ = ("_shapes", "_base", "_core", "_grid")
 
-    def __init__(self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None) -> None:
+    def __init__(
+        self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None, *, manipulator: Any = None
+    ) -> None:
         shapes = tuple(cv.as_sequence(shapes, "shapes"))
         if not shapes:
             raise InvalidInputError("shapes must hold at least one shape")
@@ -73,6 +78,8 @@ class Obstacles:
         self._base = cv.as_pose(base, "base", dim)
         self._base.flags.writeable = False
         h = None if half_size is None else cv.as_float(half_size, "half_size")
+        if h is None and manipulator is not None:
+            h = as_manipulator(manipulator).reach
         self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
         self._grid = ObstacleGrid._from_core(self._core.grid())
 

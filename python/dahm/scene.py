@@ -378,6 +378,12 @@ def _shape(r: _Reader, spec: Any, where: str, dim: int) -> sh.Shape:
     return _guard(r, where, lambda: sh.Mesh(vertices, triangles.astype(np.int64), pose))
 
 
+def _reach(m: Manipulator) -> float:
+    """The default half size of a scene's grid: the reach bound (for the
+    paper's modules L_max, which the bound equals up to rounding, is kept)."""
+    return max(m.reach, m.l_max)
+
+
 def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleGrid | None:
     where = "obstacles"
     t = r.sub(data, "obstacles", "")
@@ -399,7 +405,7 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
             image = r.file(t, "image", where)
             assert image is not None  # the key is there
             threshold = r.number(t, "threshold", where, 0.5)
-            return _guard(r, f"{where}.image", lambda: ObstacleGrid.from_image(image, h if h else m.l_max, threshold))
+            return _guard(r, f"{where}.image", lambda: ObstacleGrid.from_image(image, h if h else _reach(m), threshold))
         path = r.file(t, "occupancy", where)
         assert path is not None  # the key is there
         try:
@@ -408,18 +414,18 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
             raise r.fail(f"{where}.occupancy", "a .npy file of a bool array", str(e)) from None
         if occ.ndim != dim:
             raise r.fail(f"{where}.occupancy", f"a {dim}D bool array for a {dim}D manipulator", f"{occ.ndim}D")
-        return _guard(r, f"{where}.occupancy", lambda: ObstacleGrid(occ, h if h else m.l_max))
+        return _guard(r, f"{where}.occupancy", lambda: ObstacleGrid(occ, h if h else _reach(m)))
     n = r.integer(t, "n", where, 4 * m.n_modules, lo=2)
     if "field" in t:
         name = r.string(t, "field", where, ("p", "s"))
         make = ObstacleGrid.p_field if name == "p" else ObstacleGrid.s_field
-        return _guard(r, where, lambda: make(dim=dim, n=n, half_size=h if h else m.l_max))
+        return _guard(r, where, lambda: make(dim=dim, n=n, half_size=h if h else _reach(m)))
     specs = t["shape"]
     if not isinstance(specs, list) or not specs:
         raise r.fail(f"{where}.shape", "a non-empty list of shape tables ([[obstacles.shape]])", specs)
     items = [_shape(r, spec, f"{where}.shape[{i}]", dim) for i, spec in enumerate(specs)]
     base = r.pose(t.get("base"), f"{where}.base", dim)
-    return _guard(r, where, lambda: Obstacles(items, n, h if h else m.l_max, base))
+    return _guard(r, where, lambda: Obstacles(items, n, h if h else _reach(m), base))
 
 
 def _target(
