@@ -57,6 +57,10 @@ class Plan:
             a time from the tip or from the base), "search"; None without one.
         checks: The tests made (configurations, switches, merged steps).
         online_seconds: The time of the planning, in seconds.
+        margin: δ of the swept tests that decided the plan: the default one,
+            or, when it proved no plan, the finer one (a quarter, then a
+            sixteenth) that found one or proved none too (docs/algorithm.md
+            §17.4); the margin given, when one was.
         goal: (N,) int64: the goal configuration.
         solution: With a target frame as the goal: the goal's answer to it
             (chosen with the plan in mind, docs/algorithm.md §17.6); else None.
@@ -71,6 +75,7 @@ class Plan:
     strategy: str | None
     checks: int
     online_seconds: float
+    margin: float
     goal: npt.NDArray[np.int64]
     solution: Solution | None = None
 
@@ -114,6 +119,7 @@ class Plan:
             strategy=p.strategy,
             checks=int(p.checks),
             online_seconds=float(p.online_seconds),
+            margin=float(p.margin),
             goal=np.array(goal, dtype=np.int64),
             solution=solution,
         )
@@ -154,7 +160,8 @@ def components(
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
         collision: "grid" or "exact".
         self_collision: Whether modules that meet collide.
-        margin: δ of the swept test (default as `plan`'s).
+        margin: δ of the swept test (default the finest `plan` tries: a
+            sixteenth of its default, so that its proofs and these agree).
 
     Returns:
         Per configuration in mixed radix (module 0 most significant), the

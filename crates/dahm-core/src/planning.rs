@@ -73,6 +73,9 @@ pub struct Plan {
     pub checks: u64,
     /// The time the planning took, in seconds.
     pub online_seconds: f64,
+    /// The margin δ the swept tests used (the last one tried), 0 when none
+    /// was tested.
+    pub margin: f64,
 }
 
 impl Plan {
@@ -86,6 +89,7 @@ impl Plan {
             strategy: None,
             checks: 0,
             online_seconds: 0.0,
+            margin: 0.0,
         }
     }
 
@@ -138,14 +142,41 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
     }
     check_free(m, avoid, "start", start)?;
     check_free(m, avoid, "goal", goal)?;
-    let mut scene = Scene { sweeper, avoid, margin: opts.margin };
-    let (found, mut checks) = search(&mut scene, start, goal, opts.limit)?;
+    // A proof of no plan holds for the swept test at its margin; with the
+    // default margin, finer ones are tried before it is believed (§17.4).
+    let default = sweeper.default_margin(avoid);
+    let (mut margin, mut finer, mut checks) = (opts.margin.unwrap_or(default), 0, 0);
+    let found = loop {
+        let mut scene = Scene { sweeper, avoid, margin: Some(margin) };
+        let (found, made) = search(&mut scene, start, goal, opts.limit - checks)?;
+        checks += made;
+        if !(matches!(found, Found::None { proven: true }) && opts.margin.is_none() && finer < FINER_MARGINS) {
+            break found;
+        }
+        if checks >= opts.limit {
+            break Found::None { proven: false };
+        }
+        finer += 1;
+        margin /= MARGIN_STEP;
+    };
     let (configs, status, strategy) = match found {
         Found::Plan(configs, strategy) => (configs, PlanStatus::Ok, Some(strategy)),
         Found::None { proven } => (vec![start.to_vec()], PlanStatus::NoPlan { proven }, None),
     };
-    let (configs, steps, clearances) = merge(sweeper, avoid, configs, opts, &mut checks)?;
-    Ok(Plan { configs, steps, clearances, status, strategy, checks, online_seconds: began.elapsed().as_secs_f64() })
+    let at = PlanOptions { margin: Some(margin), ..*opts };
+    let (configs, steps, clearances) = merge(sweeper, avoid, configs, &at, &mut checks)?;
+    let online_seconds = began.elapsed().as_secs_f64();
+    Ok(Plan { configs, steps, clearances, status, strategy, checks, online_seconds, margin })
+}
+
+/// How many finer margins a plan tries after the default one proves none.
+const FINER_MARGINS: u32 = 2;
+/// Each finer margin is the one before divided by this.
+const MARGIN_STEP: f64 = 4.0;
+
+/// The default margin over the finest a plan tries.
+fn finest_margin_divisor() -> f64 {
+    MARGIN_STEP.powi(FINER_MARGINS as i32)
 }
 
 /// An error naming what `config` (the `name` configuration) meets, if it collides.
@@ -233,7 +264,8 @@ pub const MAX_COMPONENT_CONFIGS: u64 = 1 << 20;
 /// swept test calls the switch free; so a plan of single switches exists
 /// between two configurations exactly when they share a component. For
 /// small manipulators (at most [`MAX_COMPONENT_CONFIGS`] configurations):
-/// the ground truth the planner's "proven" is checked against.
+/// the ground truth the planner's "proven" is checked against. Without a
+/// margin, the finest one a plan tries before it believes a proof.
 pub fn components<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     sweeper: &Sweeper<D>,
@@ -253,6 +285,7 @@ pub fn components<const D: usize, O: Obstacles<D> + ?Sized>(
         }
         c
     };
+    let margin = margin.or_else(|| Some(sweeper.default_margin(avoid) / finest_margin_divisor()));
     let mut parent: Vec<u64> = (0..total).collect();
     let free: Vec<bool> = (0..total).map(|k| avoid.is_free(m, &decode(k))).collect();
     fn root(parent: &mut [u64], mut k: u64) -> u64 {
@@ -345,7 +378,7 @@ mod tests {
             }
             assert_eq!(&expected, to);
             let switches: Vec<(usize, usize)> = step.iter().map(|&(i, _, b)| (i, b)).collect();
-            assert!(sweeper.sweep(avoid, from, &switches, None).unwrap().is_free(), "step {k}");
+            assert!(sweeper.sweep(avoid, from, &switches, Some(p.margin)).unwrap().is_free(), "step {k}");
         }
     }
 

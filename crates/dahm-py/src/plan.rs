@@ -60,4 +60,9 @@ impl Plan {
     fn online_seconds(&self) -> f64 {
         self.0.online_seconds
     }
+    /// The margin δ of the swept tests (the last one tried).
+    #[getter]
+    fn margin(&self) -> f64 {
+        self.0.margin
+    }
 }

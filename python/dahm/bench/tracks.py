@@ -126,6 +126,7 @@ def run_track(m, g, targets: np.ndarray, start: np.ndarray, tol: tuple[float, fl
     dense = sum(check_plan(m, p, g, samples=DENSE) is not None for p in tr.plans if p.status == "ok")
     return dict(
         status=tr.status,
+        proven=bool(tr.plans[-1].proven) if tr.status != "ok" else None,
         taken=len(tr.plans),
         count=len(targets),
         errors=[float(e) for e in tr.errors],
@@ -229,11 +230,16 @@ def report(res: dict, cfg) -> str:
                 ]
             )
             share = med / med_ind if med_ind else float("nan")
+            whole = tr["taken"] == tr["count"] and tr["status"] == "ok"
+            why = (
+                "" if whole else (" (its last leg proven impossible)" if tr["proven"] else " (undecided at the limit)")
+            )
             verdicts.append(
-                f"- {label}, {kind}: {tr['taken']} of {tr['count']} targets planned; mean error {err:.2e} against "
+                f"- {label}, {kind}: {tr['taken']} of {tr['count']} targets planned{why} (goal all: {_met(whole)}); "
+                f"mean error {err:.2e} against "
                 f"{err_ind:.2e} (goal ≤ {ERROR_GOAL}×: {_met(err <= ERROR_GOAL * err_ind)}); median switches per "
                 f"target step {med:g} against {med_ind:g} for independent answers ({share:.0%}; goal ≤ "
-                f"{SWITCH_GOAL:.0%}: {_met(share <= SWITCH_GOAL)})."
+                f"{SWITCH_GOAL:.0%}: {_met(whole and share <= SWITCH_GOAL)})."
             )
     return "\n\n".join(
         [
