@@ -31,6 +31,21 @@ PAPER_N = 80
 PAPER_H = 1.5
 
 
+# Warnings (dahm.DahmWarning) a test meets on the way, by the start of their
+# message; the test configuration turns every other DahmWarning into an error.
+# A test whose point is the warning asserts it with pytest.warns instead.
+MEETS_ITSELF = "the answer meets itself"  # answers of the paper's and the IK-only methods (self_collision off)
+CASE_SPACE = "the obstacles' case space"  # small grids made on purpose
+BEYOND_REACH = "the target is"  # random targets, some out of reach
+BASE_BLOCKED = "module 0 collides in every configuration"
+
+
+def allow(*starts: str) -> pytest.MarkDecorator:
+    """A mark that lets a test meet DahmWarnings whose message starts with one of `starts`."""
+    marks = [f"ignore:{start}:dahm.errors.DahmWarning" for start in starts]
+    return pytest.mark.filterwarnings(*marks)
+
+
 @dataclass(frozen=True)
 class Pair:
     """One object in both implementations."""

@@ -14,7 +14,17 @@ import numpy as np
 import pytest
 
 import dahm
-from conftest import PAPER_CASES, assert_same_solution, field, manipulator, paper_case
+from conftest import (
+    BEYOND_REACH,
+    CASE_SPACE,
+    MEETS_ITSELF,
+    PAPER_CASES,
+    allow,
+    assert_same_solution,
+    field,
+    manipulator,
+    paper_case,
+)
 from dahm import reference as ref
 
 N_PROBLEMS = 20
@@ -130,6 +140,7 @@ OTHER_CASES = {
 
 @pytest.mark.parametrize("k", range(8))
 @pytest.mark.parametrize("case", sorted(OTHER_CASES))
+@allow(CASE_SPACE)
 def test_other_manipulators_agree(case, k):
     m_name, grid_key = OTHER_CASES[case]
     m_pair, g_pair = manipulator(m_name), field(*grid_key)
@@ -175,6 +186,7 @@ IK_MANIPULATORS = {
 @pytest.mark.parametrize("mean", ["module-means", "workspace-mean"])
 @pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration"])
 @pytest.mark.parametrize("m_name", sorted(IK_MANIPULATORS))
+@allow(MEETS_ITSELF, CASE_SPACE)
 def test_ik_methods_agree(m_name, method, mean):
     m_pair = manipulator(m_name)
     grid_key = IK_MANIPULATORS[m_name]
@@ -200,6 +212,7 @@ def test_paper_method_workspace_mean_agrees(case, k):
 
 @pytest.mark.parametrize("mean", ["module-means", "workspace-mean"])
 @pytest.mark.parametrize("m_name", ["vgt-dissimilar", "rps-dissimilar", "vgt-table"])
+@allow(CASE_SPACE)
 def test_paper_method_on_other_manipulators_workspace_mean(m_name, mean):
     m_pair = manipulator(m_name)
     grid_key = IK_MANIPULATORS[m_name]
@@ -234,6 +247,7 @@ PARAMETERS = [
 
 @pytest.mark.parametrize("case", ["vgt-S", "rps-P", "vgt-P"])
 @pytest.mark.parametrize("params", PARAMETERS, ids=lambda p: ",".join(f"{k}={v}" for k, v in p.items()))
+@allow(MEETS_ITSELF)
 def test_non_default_parameters_agree(params, case):
     m_pair, g_pair = paper_case(case)
     _, kind, dim = PAPER_CASES[case]
@@ -259,6 +273,7 @@ def test_small_loop_limits_agree(max_loops):
         assert limited > 0
 
 
+@allow(BEYOND_REACH)
 def test_arbitrary_targets_agree():
     """Targets that are not end frames of any configuration (far, rotated)."""
     rng = np.random.default_rng(8)
@@ -336,6 +351,7 @@ def test_evaluate_agrees_with_the_reference(vgt_s):
     assert np.array_equal(d0, d) and not c0.any()
 
 
+@allow(MEETS_ITSELF)
 def test_reference_accepts_the_same_objects(vgt_s):
     """dahm.reference.solve has dahm.solve's signature: it takes the very same
     manipulator and grid objects (rebuilt from their tables)."""

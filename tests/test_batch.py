@@ -21,6 +21,7 @@ import pytest
 import dahm
 import dahm.batch as batch_module
 import dahm.cli
+from conftest import MEETS_ITSELF, allow
 
 FIELDS = (
     "error",
@@ -94,6 +95,7 @@ def test_each_answer_is_the_single_solve_with_its_seed():
     assert b.reached is not None and b.reached.dtype == bool
 
 
+@allow(MEETS_ITSELF)
 def test_thread_count_and_chunking_change_nothing():
     m, grid, frames = case_2d()
     base = dahm.solve_batch(m, frames, grid, threads=1, max_loops=50)
@@ -116,6 +118,7 @@ def test_traces_on_demand():
 
 
 @pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration", "multi-module", "ga"])
+@allow(MEETS_ITSELF)
 def test_every_method(method):
     m, grid, frames = case_2d()
     k = 2 if method == "ga" else 10

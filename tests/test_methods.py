@@ -13,11 +13,16 @@ import pytest
 
 import dahm
 from conftest import (
+    BASE_BLOCKED,
+    BEYOND_REACH,
+    CASE_SPACE,
+    MEETS_ITSELF,
     RPS_PAPER,
     RPS_SMALL_PLATE,
     VGT_MIXED,
     VGT_PAPER,
     VGT_THREE,
+    allow,
     manipulator,
     module_pair,
     normalised_error,
@@ -87,7 +92,8 @@ def test_honest_status_when_the_base_module_collides():
     occ[19:21, 19:21] = True  # the cells around the base
     g = dahm.ObstacleGrid(occ, 0.5)
     target = m.forward([1, 2, 3, 4, 5, 6])
-    s = dahm.solve(m, target, g, method="refine", budget=20_000)
+    with pytest.warns(dahm.DahmWarning, match=BASE_BLOCKED):
+        s = dahm.solve(m, target, g, method="refine", budget=20_000)
     assert s.status == "collides"
     assert not s.collision_free
     assert g.first_collision(m, s.config) == 0
@@ -95,6 +101,7 @@ def test_honest_status_when_the_base_module_collides():
 
 
 @pytest.mark.parametrize("name", ["vgt1", "rps1", "vgt2"])
+@allow(BEYOND_REACH)
 def test_small_manipulators_get_the_exact_optimum(name):
     """With N modules in the tail table, refine's first query is exhaustive."""
     m = manipulator(name).rust
@@ -205,6 +212,7 @@ def test_refine_is_listed():
 
 # ----------------------------------- every method: honest statuses
 @pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration", "ga"])
+@allow(MEETS_ITSELF)
 def test_a_colliding_answer_never_reads_as_success(method):
     m = dahm.Manipulator.vgt(20)
     grid = dahm.ObstacleGrid.s_field()
@@ -316,6 +324,7 @@ def targets(m, rng, count):
 
 
 @pytest.mark.parametrize("name", sorted(SMALL))
+@allow(CASE_SPACE, BEYOND_REACH, BASE_BLOCKED)
 def test_exhaustive_equals_brute_force(name):
     m = SMALL[name]
     rng = np.random.default_rng(sum(map(ord, name)))
@@ -354,7 +363,8 @@ def test_infeasible_returns_the_optimum_without_obstacles():
     for m in (SMALL["vgt3"], SMALL["rps3"]):
         blocked = dahm.ObstacleGrid(np.ones((8,) * m.dim, dtype=bool), m.l_max)
         target = m.forward(np.ones(m.n_modules, dtype=np.int64))
-        sol = dahm.solve(m, target, blocked, method="exhaustive")
+        with pytest.warns(dahm.DahmWarning, match=BASE_BLOCKED):
+            sol = dahm.solve(m, target, blocked, method="exhaustive")
         assert sol.status == "infeasible" and not sol.collision_free
         np.testing.assert_array_equal(sol.config, brute_force(m, target, None, itself=False))
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import dahm
+from conftest import MEETS_ITSELF, allow
 from dahm.options import SELF_COLLISION_METHODS
 
 
@@ -40,6 +41,7 @@ def test_the_default_is_on_beyond_the_paper():
         dahm.Options(self_collision=1)
 
 
+@allow(MEETS_ITSELF)
 def test_the_paper_method_keeps_the_papers_answers():
     m = dahm.Manipulator.vgt(20)
     grid = dahm.ObstacleGrid.s_field()

@@ -14,7 +14,20 @@ import numpy as np
 import pytest
 
 import dahm
-from conftest import PAPER_CASES, field, interrupted_within, manipulator, normalised_error, paper_case, random_frame
+from conftest import (
+    BASE_BLOCKED,
+    BEYOND_REACH,
+    CASE_SPACE,
+    MEETS_ITSELF,
+    PAPER_CASES,
+    allow,
+    field,
+    interrupted_within,
+    manipulator,
+    normalised_error,
+    paper_case,
+    random_frame,
+)
 from dahm import reference as ref
 
 IK_METHODS = ("suthakorn", "two-by-two", "iteration")
@@ -42,6 +55,7 @@ def solution_fields(s):
 
 # ------------------------------------------------------------------ determinism
 @pytest.mark.parametrize("case", sorted(PAPER_CASES))
+@allow(MEETS_ITSELF)
 def test_same_inputs_same_solution(case):
     m, g, frames = case_targets(case, 6)
     for k, target in enumerate(frames):
@@ -79,6 +93,7 @@ def test_different_seeds_give_different_draws():
 
 # ------------------------------------------------------- what a Solution reports
 @pytest.mark.parametrize("case", sorted(PAPER_CASES))
+@allow(MEETS_ITSELF)
 def test_solution_fields_are_consistent(case):
     m, g, frames = case_targets(case, 12)
     d = m.dim
@@ -153,6 +168,7 @@ def test_without_obstacles_paper_is_ok_in_one_loop(dim):
 
 @pytest.mark.parametrize("method", IK_METHODS)
 @pytest.mark.parametrize("case", sorted(PAPER_CASES))
+@allow(MEETS_ITSELF)
 def test_ik_only_methods(case, method):
     m, g, frames = case_targets(case, 5)
     for k, target in enumerate(frames):
@@ -241,6 +257,7 @@ def check_paper_trace(m, g, s, max_loops, iterations=10):
 
 
 @pytest.mark.parametrize("case", sorted(PAPER_CASES))
+@allow(MEETS_ITSELF)
 def test_paper_trace_structure(case):
     m, g, frames = case_targets(case, 20)
     seen = set()
@@ -255,6 +272,7 @@ def test_paper_trace_structure(case):
     assert "ok" in seen
 
 
+@allow(CASE_SPACE)
 def test_paper_trace_structure_other_manipulators():
     cases = [
         ("vgt7", ("s", 2, 40, 0.5)),
@@ -281,7 +299,8 @@ def test_no_escape_when_the_base_module_collides():
     occ[19:21, 19:21] = True  # the cells around the base
     g = dahm.ObstacleGrid(occ, 0.5)
     target = m.forward([1, 2, 3, 4, 5, 6])
-    s = dahm.solve(m, target, g)
+    with pytest.warns(dahm.DahmWarning, match=BASE_BLOCKED):
+        s = dahm.solve(m, target, g)
     assert s.status == "no-escape"
     assert s.loops == 1
     assert not s.collision_free
@@ -291,6 +310,7 @@ def test_no_escape_when_the_base_module_collides():
     assert (r.status, r.loops) == (s.status, s.loops)
 
 
+@allow(MEETS_ITSELF)
 def test_max_loops_one():
     m, g, frames = case_targets("vgt-S", 20)
     for k, target in enumerate(frames):
@@ -303,6 +323,7 @@ def test_max_loops_one():
 
 # -------------------------------------------------------- quality claims [4.2]
 @pytest.mark.parametrize("case", sorted(PAPER_CASES))
+@allow(MEETS_ITSELF)
 def test_iteration_beats_suthakorn_on_real_targets(case):
     """The paper's claim: the iteration method is more accurate than Suthakorn's."""
     m, g, frames = case_targets(case, 20, seed=77)
@@ -329,6 +350,7 @@ def test_iterations_never_worsen_the_two_by_two_answer(case):
 
 # --------------------------------------------------------------- small manipulators
 @pytest.mark.parametrize("builder", ["vgt", "rps"])
+@allow(BEYOND_REACH)
 def test_single_module_manipulator(builder):
     m = getattr(dahm.Manipulator, builder)(1)
     assert m.n_modules == 1 and m.n_configs == 8
@@ -354,6 +376,7 @@ def test_single_module_manipulator(builder):
         assert (s.status == "ok") == s.collision_free
 
 
+@allow(BEYOND_REACH)
 def test_two_module_two_by_two_is_exhaustive():
     """With N = 2, two-by-two searches the single pair over all 64 configurations."""
     m = dahm.Manipulator.vgt(2)
