@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import itertools
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +15,15 @@ import dahm
 
 mpl = pytest.importorskip("matplotlib")
 mpl.use("Agg")
+import matplotlib.path  # noqa: E402
+import matplotlib.pyplot  # noqa: E402, F401
+from mpl_toolkits.mplot3d import proj3d  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    mpl.pyplot.close("all")
 
 
 def pixel(ax, xy):
@@ -57,8 +68,9 @@ def test_2d_picture_shows_shapes_cells_and_modules_where_they_are():
     far = centres[np.argmax(np.linalg.norm(centres - ball.center, axis=1))]
     assert np.linalg.norm(far - ball.center) > ball.radius + 0.3 * obs.grid.cell_size
     assert is_grey(pixel(ax, far))
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert labels == ["end frame", "target frame"]
+    assert {"module", "occupied cells", "obstacle shapes", "end frame (solid)", "target frame (dashed)"} <= set(
+        labels_of(ax)
+    )
 
 
 def test_grid_only_picture_shows_cells():
@@ -84,14 +96,14 @@ def test_3d_answers_draw_on_3d_axes_and_in_projection(tmp_path):
     ax3 = fig.add_subplot(projection="3d")
     assert dahm.plot.draw(m, config, obs, m.forward(config), ax=ax3) is ax3
     fig.savefig(tmp_path / "3d.png")
-    assert len(ax3.collections) >= 10  # the box and one body per module
+    assert len(ax3.collections) == 1  # the box and the modules' faces, sorted together
     # The default figure: the 3D panel and the yz projection.
     ax = dahm.plot.draw(m, config, obs, m.forward(config), title="t")
     assert ax.name == "3d" and len(ax.figure.axes) == 2
     yz = ax.figure.axes[1]
     assert is_red(pixel(yz, (0.4, 0.3)))  # the box, seen along x
     assert is_blue(pixel(yz, (0.0, 0.3)))  # a module
-    assert is_white(pixel(yz, (-0.4, 0.3)))
+    assert is_white(pixel(yz, (0.18, 0.1)))  # between the chain and the box
 
 
 def test_2d_manipulators_refuse_3d_axes():
@@ -110,6 +122,7 @@ def test_plot_draws_the_steps(tmp_path):
     fig = dahm.plot.draw_steps(m, sol, grid, frames[2], path=path)
     assert path.stat().st_size > 10_000
     assert len(fig.axes) == min(6, sum(s.step in ("inverse-kinematics", "reconfiguration") for s in sol.trace))
+    assert fig.legends and not any(a.get_legend() for a in fig.axes)
 
 
 def test_dahm_plot_is_a_lazy_attribute():
@@ -145,8 +158,7 @@ def test_modules_that_meet_each_other_are_pink_with_a_legend_entry():
     config = self_colliding(m)
     meeting = {i for pair in m.self_collisions(config) for i in pair}
     ax = dahm.plot.draw(m, config)
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert labels == [dahm.plot.SELF_LABEL, "end frame"]
+    assert dahm.plot.SELF_LABEL in labels_of(ax)
     # A module that meets another and one that meets none, far from both (their centres).
     hit = min(meeting)
     free = next(i for i in range(20) if i not in meeting and all(abs(i - k) > 2 for k in meeting))
@@ -154,7 +166,7 @@ def test_modules_that_meet_each_other_are_pink_with_a_legend_entry():
     assert is_blue(pixel(ax, inside_module(m, config, free)))
     # Without a meeting, no entry (the other tests' legends stay the frames').
     straight = np.zeros(20, dtype=np.int64)
-    assert [t.get_text() for t in dahm.plot.draw(m, straight).get_legend().get_texts()] == ["end frame"]
+    assert dahm.plot.SELF_LABEL not in labels_of(dahm.plot.draw(m, straight))
 
 
 def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
@@ -163,14 +175,22 @@ def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
     meeting = {i for pair in m.self_collisions(config) for i in pair}
     assert meeting
     ax = dahm.plot.draw(m, config)
-    pink = mpl.colors.to_rgba(dahm.plot.SELF_COLOUR)[:3]
-    bodies = [c for c in ax.collections if hasattr(c, "get_facecolor") and len(c.get_facecolor())]
-    colours = [tuple(np.round(c.get_facecolor()[0][:3], 3)) for c in bodies]
-    assert colours.count(tuple(np.round(pink, 3))) == len(meeting)
-    labels = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert dahm.plot.SELF_LABEL in labels
+    pink = np.array(mpl.colors.to_rgb(dahm.plot.SELF_COLOUR))
+    (bodies,) = [c for c in ax.collections if len(c.get_facecolor())]
+    tints = bodies.get_facecolor()[:, :3] / pink  # shading scales the colour
+    pinks = int(np.sum(np.ptp(tints, axis=1) < 1e-6))
+    frames = m.module_frames(config)
+    faces = [
+        len(dahm.plot._hull3_polygons(m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3]))
+        for i in meeting
+    ]
+    assert pinks == sum(faces)
+    assert dahm.plot.SELF_LABEL in labels_of(ax)
     yz = ax.figure.axes[1]
-    assert dahm.plot.SELF_LABEL in [t.get_text() for t in yz.get_legend().get_texts()]
+    buf, _ = render(yz.figure)
+    i = min(meeting)
+    ring = dahm.plot._hull2((m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3])[:, 1:])
+    assert share(buf, yz, ring, is_pink) > 0.3
 
 
 # ----------------------------------------------------------------- workspace maps
@@ -225,3 +245,425 @@ def test_map_picture_errors(small_map):
         dahm.plot.workspace(ws, axes=plt.subplots(1, 2)[1])
     with pytest.raises(dahm.InvalidInputError, match="3D"):
         dahm.plot.workspace(ws, dahm.ObstacleGrid.s_field(dim=3, n=32))
+
+
+# ----------------------------------------------------------------- pictures that show (issue 20)
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def legend_of(ax):
+    """The legend of a picture: the axes' own, else its figure's."""
+    return ax.get_legend() or ax.figure.legends[0]
+
+
+def labels_of(ax):
+    return [t.get_text() for t in legend_of(ax).get_texts()]
+
+
+def render(fig):
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(int), fig.canvas.get_renderer()
+
+
+def at(buf, xy):
+    """The colour of a buffer at display point xy (origin bottom left)."""
+    return buf[int(round(buf.shape[0] - xy[1])), int(round(xy[0]))]
+
+
+def display3(ax, p):
+    """The display point of a data point on 3D axes."""
+    x, y, _ = proj3d.proj_transform(*p, ax.get_proj())
+    return ax.transData.transform((x, y))
+
+
+def is_orange(c):
+    return c[0] > 150 and c[0] > c[1] + 40 and c[1] > c[2] + 30
+
+
+def is_gold(c):
+    return c[0] > 150 and c[1] > 130 and abs(c[0] - c[1]) < 60 and c[2] < c[1] - 80
+
+
+def is_module(c):
+    return is_blue(c) or is_orange(c) or is_gold(c) or is_pink(c)
+
+
+def overlap(a, b, tol=0.5):
+    return a.x0 < b.x1 - tol and b.x0 < a.x1 - tol and a.y0 < b.y1 - tol and b.y0 < a.y1 - tol
+
+
+def texts(fig):
+    """Every text a figure draws: titles, axis labels, the tick labels in view, legends."""
+    out = [t for t in (fig._suptitle,) if t is not None and t.get_text()]
+    for ax in fig.axes:
+        out += [t for t in (ax.title, ax._left_title, ax._right_title) if t.get_text()]
+        for axis in (ax.xaxis, ax.yaxis, *((ax.zaxis,) if ax.name == "3d" else ())):
+            lo, hi = sorted(axis.get_view_interval())
+            span = hi - lo
+            out += [axis.label] if axis.label.get_text() else []
+            out += [
+                t
+                for tick, t in zip(axis.get_majorticklocs(), axis.get_ticklabels())
+                if t.get_visible() and t.get_text() and lo - 1e-9 * span <= tick <= hi + 1e-9 * span
+            ]
+        if ax.get_legend():
+            out += list(ax.get_legend().get_texts())
+    for legend in fig.legends:
+        out += list(legend.get_texts())
+    return out
+
+
+def extents(fig):
+    """(text, display box) of every text a figure draws. (Reading an axis'
+    tick labels moves them back to their 2D places, so they are read first
+    and the figure drawn after.)"""
+    render(fig)
+    found = texts(fig)
+    _, r = render(fig)
+    return [(t, t.get_window_extent(r)) for t in found], r
+
+
+def assert_all_in_figure(fig):
+    found, r = extents(fig)
+    box = fig.bbox
+    for t, e in found:
+        assert e.x0 >= box.x0 - 1 and e.x1 <= box.x1 + 1 and e.y0 >= box.y0 - 1 and e.y1 <= box.y1 + 1, t.get_text()
+    for legend in [*fig.legends, *(a.get_legend() for a in fig.axes if a.get_legend())]:
+        e = legend.get_window_extent(r)
+        assert e.x0 >= -1 and e.x1 <= box.x1 + 1 and e.y0 >= -1 and e.y1 <= box.y1 + 1
+
+
+def tick_labels(fig, axis):
+    """The display boxes of an axis' tick labels in view (the figure drawn)."""
+    lo, hi = sorted(axis.get_view_interval())
+    span = hi - lo
+    shown = [
+        t
+        for tick, t in zip(axis.get_majorticklocs(), axis.get_ticklabels())
+        if t.get_visible() and t.get_text() and lo - 1e-9 * span <= tick <= hi + 1e-9 * span
+    ]
+    _, r = render(fig)
+    return [t.get_window_extent(r) for t in shown], r
+
+
+def share(buf, ax, polygon, test):
+    """The share of the pixels inside a polygon (data coordinates of 2D axes) that pass `test`."""
+    path = mpl.path.Path(ax.transData.transform(polygon))
+    e = path.get_extents()
+    xs, ys = np.meshgrid(np.arange(int(e.x0), int(e.x1) + 1), np.arange(int(e.y0), int(e.y1) + 1))
+    pts = np.stack([xs.ravel(), ys.ravel()], axis=1)
+    pts = pts[path.contains_points(pts + 0.5, radius=-1.5)]
+    if not len(pts):
+        return 0.0
+    colours = buf[buf.shape[0] - 1 - pts[:, 1], pts[:, 0]]
+    return float(np.mean([test(c) for c in colours]))
+
+
+def module_ring(m, config, i):
+    g = m.module_frames(config)[i]
+    return dahm.plot._hull2(m.modules[i].corners[config[i]] @ g[:-1, :-1].T + g[:-1, -1])
+
+
+def rps_steps():
+    """The default `dahm solve --manipulator rps` problem (its --plot picture)."""
+    from dahm.cli import field_size
+
+    m = dahm.Manipulator.rps(20)
+    n, h = field_size(m)
+    grid = dahm.ObstacleGrid.s_field(dim=3, n=n, half_size=h)
+    frames, _ = dahm.real_targets(m, grid, 1, 7)
+    return m, grid, frames[0], dahm.solve(m, frames[0], grid, seed=7, trace=True)
+
+
+def vgt_steps():
+    """The default `dahm solve` problem (2D)."""
+    from dahm.cli import field_size
+
+    m = dahm.Manipulator.vgt(20)
+    n, h = field_size(m)
+    grid = dahm.ObstacleGrid.s_field(n=n, half_size=h)
+    frames, _ = dahm.real_targets(m, grid, 1, 7)
+    return m, grid, frames[0], dahm.solve(m, frames[0], grid, seed=7, trace=True)
+
+
+def block_grid(m, lo, hi, n=40):
+    """An empty grid with the cells whose centres lie in the box [lo, hi] occupied."""
+    grid = dahm.ObstacleGrid.empty(dim=3, n=n, half_size=m.reach)
+    occ = np.zeros((n,) * 3, dtype=bool)
+    c = grid.cell_center(np.argwhere(~occ)).reshape(n, n, n, 3)
+    occ[np.all((c >= lo) & (c <= hi), axis=-1)] = True
+    return dahm.ObstacleGrid(occ, half_size=m.reach)
+
+
+def test_3d_steps_are_3d_panels_over_projections_on_shared_limits():
+    m, grid, target, sol = rps_steps()
+    fig = dahm.plot.draw_steps(m, sol, grid, target)
+    space = [a for a in fig.axes if a.name == "3d"]
+    plane = [a for a in fig.axes if a.name != "3d"]
+    assert len(space) == len(plane) >= 3
+    assert len({(a.get_xlim(), a.get_ylim(), a.get_zlim()) for a in space}) == 1
+    assert len({(a.get_xlim(), a.get_ylim()) for a in plane}) == 1
+    assert_all_in_figure(fig)
+
+
+def test_2d_steps_share_their_limits_including_the_last():
+    m, grid, target, sol = vgt_steps()
+    fig = dahm.plot.draw_steps(m, sol, grid, target)
+    assert len(fig.axes) == 6
+    assert len({(a.get_xlim(), a.get_ylim()) for a in fig.axes}) == 1
+    assert_all_in_figure(fig)
+
+
+def test_steps_colour_the_colliding_and_the_escaping_module():
+    m, grid, target, sol = vgt_steps()
+    fig = dahm.plot.draw_steps(m, sol, grid, target)
+    trace = sol.trace
+    panels = [k for k, s in enumerate(trace) if s.step in ("inverse-kinematics", "reconfiguration")][:5]
+    buf, _ = render(fig)
+    checked = 0
+    for ax, k in zip(fig.axes, panels):
+        config = trace[k].config
+        after = trace[k + 1] if k + 1 < len(trace) else None
+        before = trace[k - 1] if k else None
+        if after is not None and after.step == "first-collision" and after.m_col is not None:
+            assert f"collides at {after.m_col + 1}" in ax.get_title()
+            assert share(buf, ax, module_ring(m, config, after.m_col), is_orange) > 0.3
+            checked += 1
+        if before is not None and before.step == "escaping":
+            assert f"escaped at {before.m_pos + 1}" in ax.get_title()
+            assert share(buf, ax, module_ring(m, config, before.m_pos), is_gold) > 0.3
+            checked += 1
+    assert checked >= 6
+    assert {dahm.plot.COLLIDE_LABEL, dahm.plot.ESCAPE_LABEL} <= set(t.get_text() for t in fig.legends[0].get_texts())
+    last = fig.axes[-1]
+    assert "collision-free" in last.get_title()
+
+
+def test_draw_colours_the_first_colliding_module():
+    m, grid, target, sol = vgt_steps()
+    config = sol.trace[0].config  # inverse kinematics: collides
+    hit = grid.first_collision(m, config)
+    assert hit is not None
+    ax = dahm.plot.draw(m, config, grid, target)
+    buf, _ = render(ax.figure)
+    assert share(buf, ax, module_ring(m, config, hit), is_orange) > 0.3
+    assert dahm.plot.COLLIDE_LABEL in labels_of(ax)
+    ax = dahm.plot.draw(m, config, grid, target, colliding=None)
+    buf, _ = render(ax.figure)
+    assert share(buf, ax, module_ring(m, config, hit), is_orange) == 0
+    assert dahm.plot.COLLIDE_LABEL not in labels_of(ax)
+    with pytest.raises(dahm.InvalidInputError, match="colliding"):
+        dahm.plot.draw(m, config, grid, colliding=20)
+    with pytest.raises(dahm.InvalidInputError, match="escaping"):
+        dahm.plot.draw(m, config, grid, escaping=-1)
+
+
+def test_the_legend_names_each_axis_colour_the_frames_and_the_base():
+    m, grid, target, sol = vgt_steps()
+    ax = dahm.plot.draw(m, sol.config, grid, target)
+    legend = legend_of(ax)
+    colours = {t.get_text(): h for t, h in zip(legend.get_texts(), legend.legend_handles)}
+    to_rgb = mpl.colors.to_rgb
+    assert to_rgb(colours["x axis"].get_color()) == to_rgb("tab:red")
+    assert to_rgb(colours["y axis"].get_color()) == to_rgb("tab:green")
+    assert "z axis" not in colours  # 2D
+    assert {"base", "end frame (solid)", "target frame (dashed)", "occupied cells", "module"} <= set(colours)
+    m3, grid3, target3, sol3 = rps_steps()
+    labels = labels_of(dahm.plot.draw(m3, sol3.config, grid3, target3))
+    assert {"x axis", "y axis", "z axis"} <= set(labels)
+
+
+def test_the_base_is_marked():
+    m = dahm.Manipulator.vgt(20)
+    config = np.full(20, 3, dtype=np.int64)
+    ax = dahm.plot.draw(m, config)
+    assert max(pixel(ax, (0.0, 0.0))) < 60  # the black triangle over the first module
+    bases = [line for line in ax.lines if line.get_marker() == "^"]
+    assert len(bases) == 1 and list(bases[0].get_xdata()) == [0] and list(bases[0].get_ydata()) == [0]
+
+
+def test_the_floor_plan_shows_the_rooms_outer_walls():
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.from_image(EXAMPLES / "floor_plan.png", half_size=m.l_max)
+    ax = dahm.plot.draw(m, np.zeros(20, dtype=np.int64), grid)
+    idx = np.argwhere(grid.occupancy)
+    lo = idx.min(axis=0) * grid.cell_size - grid.half_size
+    hi = (idx.max(axis=0) + 1) * grid.cell_size - grid.half_size
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= lo[0] and x1 >= hi[0] and y0 <= lo[1] and y1 >= hi[1]
+    for k in (0, 1):  # the outermost wall cells on each side are drawn grey
+        for cell in (idx[np.argmin(idx[:, k])], idx[np.argmax(idx[:, k])]):
+            assert is_grey(pixel(ax, grid.cell_center(cell)))
+
+
+def test_the_floor_plan_example_draws(tmp_path):
+    out = tmp_path / "floor.png"
+    r = subprocess.run([sys.executable, str(EXAMPLES / "floor_plan.py"), str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 10_000
+
+
+def test_labels_and_legends_stay_in_the_figure():
+    scene = dahm.load_scene(EXAMPLES / "boxes_and_balls_2d.toml")
+    sol = scene.solve()
+    ax = dahm.plot.draw(scene.manipulator, sol.config, scene.obstacles, scene.target, title="boxes and balls")
+    assert_all_in_figure(ax.figure)
+    mesh = dahm.load_scene(EXAMPLES / "mesh_3d.toml")
+    ax = dahm.plot.draw(mesh.manipulator, mesh.solve().config, mesh.obstacles, mesh.target, title="mesh")
+    assert_all_in_figure(ax.figure)
+
+
+def test_a_legend_of_a_new_figure_is_outside_the_axes():
+    m, grid, target, sol = vgt_steps()
+    m3, grid3, target3, sol3 = rps_steps()
+    for ax in (dahm.plot.draw(m, sol.config, grid, target), dahm.plot.draw(m3, sol3.config, grid3, target3)):
+        fig = ax.figure
+        _, r = render(fig)
+        legend = legend_of(ax).get_window_extent(r)
+        assert not any(overlap(legend, a.get_window_extent(r)) for a in fig.axes)
+
+
+def cell_boxes(ax, grid, r):
+    """The display boxes of a 2D grid's occupied cells."""
+    idx = np.argwhere(grid.occupancy)
+    lo = idx * grid.cell_size - grid.half_size
+    a = ax.transData.transform(lo)
+    b = ax.transData.transform(lo + grid.cell_size)
+    return np.minimum(a, b), np.maximum(a, b)
+
+
+def obstacle_boxes(ax, obstacles, r):
+    """The display boxes of the cells and shapes drawn on 2D axes."""
+    grid = obstacles.grid if isinstance(obstacles, dahm.Obstacles) else obstacles
+    lo, hi = cell_boxes(ax, grid, r)
+    boxes = [mpl.transforms.Bbox([a, b]) for a, b in zip(lo, hi)]
+    return boxes + [p.get_window_extent(r) for p in ax.patches] + [c.get_window_extent(r) for c in ax.collections]
+
+
+def test_a_legend_on_given_axes_keeps_off_the_obstacles():
+    # `dahm solve`'s problem: the upper right corner, where the legend used to be, holds the top wall;
+    # the figure has room beside the axes.
+    m, grid, target, sol = vgt_steps()
+    fig = mpl.pyplot.figure(figsize=(7, 5))
+    ax = fig.add_axes((0.08, 0.1, 0.6, 0.84))
+    dahm.plot.draw(m, sol.trace[0].config, grid, target, ax=ax)
+    _, r = render(fig)
+    e = ax.get_legend().get_window_extent(r)
+    assert not any(overlap(e, b) for b in obstacle_boxes(ax, grid, r))
+    assert_all_in_figure(fig)
+    # No room beside: the emptiest corner (here the lower right: a capsule lies in the upper right).
+    scene = dahm.load_scene(EXAMPLES / "boxes_and_balls_2d.toml")
+    fig, ax = mpl.pyplot.subplots(figsize=(5, 5))
+    dahm.plot.draw(scene.manipulator, scene.solve().config, scene.obstacles, scene.target, ax=ax)
+    _, r = render(fig)
+    e = ax.get_legend().get_window_extent(r)
+    assert e.x0 > ax.bbox.x0 and e.x1 < ax.bbox.x1  # inside
+    assert not any(overlap(e, b) for b in obstacle_boxes(ax, scene.obstacles, r))
+
+
+def test_3d_cells_are_solid_shaded_voxels():
+    m = dahm.Manipulator.rps(6)
+    config = np.zeros(6, dtype=np.int64)  # straight up z
+    top = m.forward(config)[2, 3]
+    grid = block_grid(m, [0.12, -0.1, 0.1 * top], [0.3, 0.1, 0.6 * top])
+    fig = mpl.pyplot.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="3d")
+    dahm.plot.draw(m, config, grid, legend=False, ax=ax)
+    buf, _ = render(fig)
+    c = at(buf, display3(ax, (0.21, 0.0, 0.35 * top)))  # inside the block: its near face, solid grey
+    assert is_grey(c) and c[0] < 200
+    faces = [col for col in ax.collections if len(col.get_facecolor())]
+    alphas = np.concatenate([col.get_facecolor()[:, 3] for col in faces])
+    assert set(np.round(alphas, 6)) <= {0.0, 1.0}  # opaque faces (and cut-away outlines)
+    # Merged faces: far fewer polygons than the block's cell faces.
+    cells = int(grid.occupancy.sum())
+    assert sum(len(col.get_paths()) for col in faces) < cells
+
+
+def test_3d_obstacles_stay_inside_the_axes():
+    # A floor across the whole grid, far wider than the chain.
+    m = dahm.Manipulator.rps(6)
+    config = np.zeros(6, dtype=np.int64)
+    h = m.reach
+    grid = block_grid(m, [-h, -h, -0.2], [h, h, -0.05])
+    fig = mpl.pyplot.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="3d")
+    dahm.plot.draw(m, config, grid, legend=False, ax=ax)
+    ax.set_axis_off()
+    buf, _ = render(fig)
+    corners = np.array(list(itertools.product(ax.get_xlim(), ax.get_ylim(), ax.get_zlim())))
+    hull = mpl.path.Path(dahm.plot._hull2(np.array([display3(ax, p) for p in corners])))
+    ys, xs = np.nonzero(buf.min(axis=-1) < 240)
+    ink = np.stack([xs, buf.shape[0] - ys], axis=1)
+    assert len(ink) > 1000
+    assert hull.contains_points(ink, radius=3).all()  # (radius: the polygons' antialiased edges)
+
+
+def test_3d_cut_away_shows_every_module_inside_a_closed_room():
+    # The 3D S-field is a tube of walls around the chain: every view passes through a wall.
+    m, grid, target, sol = rps_steps()
+    fig = mpl.pyplot.figure(figsize=(6, 6))
+    ax = fig.add_subplot(projection="3d")
+    dahm.plot.draw(m, sol.config, grid, target, ax=ax, legend=False)
+    buf, _ = render(fig)
+    frames = m.module_frames(sol.config)
+    seen = 0
+    for i, (mod, j) in enumerate(zip(m.modules, sol.config)):
+        corners = mod.corners[j] @ frames[i][:3, :3].T + frames[i][:3, 3]
+        seen += is_module(at(buf, display3(ax, corners.mean(axis=0))))
+    assert seen >= 0.8 * m.n_modules
+
+
+def test_3d_shapes_are_merged_faces_without_diagonals():
+    m = dahm.Manipulator.rps(6)
+    config = np.zeros(6, dtype=np.int64)
+    box = dahm.Box([0.1, 0.1, 0.1], np.array([[1, 0, 0, 0.35], [0, 1, 0, 0], [0, 0, 1, 0.2], [0, 0, 0, 1.0]]))
+    obs = dahm.Obstacles([box], n=32, half_size=m.reach)
+    fig = mpl.pyplot.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="3d")
+    dahm.plot.draw(m, config, obs, legend=False, ax=ax)
+    render(fig)
+    red = mpl.colors.to_rgb(dahm.plot.SHAPE_COLOUR)
+    (col,) = [c for c in ax.collections if len(c.get_facecolor())]
+    shaded = [
+        p
+        for p, f in zip(col.get_paths(), col.get_facecolor())
+        if f[3] > 0 and np.argmax(f[:3]) == 0 and f[0] > 2 * f[2] and abs(f[0] / red[0] - f[1] / red[1]) < 0.1
+    ]
+    assert 3 <= len(shaded) <= 6  # a box's visible faces, each one quadrilateral
+    assert all(len(np.unique(np.round(p.vertices, 6), axis=0)) == 4 for p in shaded)
+
+
+def test_3d_ticks_do_not_overlap_and_labels_sit_off_them():
+    m, grid, target, sol = rps_steps()
+    for fig in (dahm.plot.draw(m, sol.config, grid, target).figure, dahm.plot.draw_steps(m, sol, grid, target)):
+        for ax in (a for a in fig.axes if a.name == "3d"):
+            for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+                boxes, r = tick_labels(fig, axis)
+                assert 2 <= len(boxes) <= 5
+                assert not any(overlap(a, b) for a, b in itertools.combinations(boxes, 2))
+                label = axis.label.get_window_extent(r)
+                assert not any(overlap(label, b) for b in boxes), axis.label.get_text()
+        # and no text of one panel runs into another's
+        found, _ = extents(fig)
+        owned = [(t.axes, e) for t, e in found if t.axes is not None]
+        for (a, ea), (b, eb) in itertools.combinations(owned, 2):
+            assert a is b or not overlap(ea, eb)
+
+
+def test_pictures_are_deterministic():
+    m, grid, target, sol = rps_steps()
+    one = render(dahm.plot.draw(m, sol.config, grid, target).figure)[0]
+    two = render(dahm.plot.draw(m, sol.config, grid, target).figure)[0]
+    assert np.array_equal(one, two)
+
+
+def test_draw_plan_shares_limits_and_draws_3d(tmp_path):
+    scene = dahm.load_scene(EXAMPLES / "plan_3d.toml")
+    done = scene.run_plan()
+    fig = dahm.plot.draw_plan(scene.manipulator, done, scene.obstacles, scene.target, path=tmp_path / "p.png")
+    space = [a for a in fig.axes if a.name == "3d"]
+    assert len(space) >= 2 and len(space) == len(fig.axes) // 2
+    assert len({(a.get_xlim(), a.get_ylim(), a.get_zlim()) for a in space}) == 1
+    assert (tmp_path / "p.png").stat().st_size > 10_000
+    assert_all_in_figure(fig)

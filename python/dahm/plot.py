@@ -2,18 +2,34 @@
 and shapes, the manipulator's modules and the end and target frames.
 
 2D answers are drawn in the plane (Figure 11), each module as the hull of
-its corners, a VGT also as its truss. 3D answers are drawn on real
-3D axes and projected on the yz-plane (Figure 12): `draw` with no `ax` makes
-both panels; with an `ax` it draws in 3D on a 3D axes (projection="3d") and
-the yz projection on a 2D one. Obstacles given as a `dahm.Obstacles` are
-drawn as their shapes over their grid's cells. Needs matplotlib
+its corners, a VGT also as its truss. 3D answers are drawn on real 3D axes
+and projected on the yz-plane (Figure 12): `draw` with no `ax` makes both
+panels; with an `ax` it draws in 3D on a 3D axes (projection="3d") and the
+yz projection on a 2D one. Obstacles given as a `dahm.Obstacles` are drawn
+as their shapes (over their grid's cells in 2D). Needs matplotlib
 (`pip install 'dahm[plot]'`).
 
-Colours (fixed, so that pictures can be checked): occupied cells grey,
-shapes red (`SHAPE_COLOUR`), modules blue (`MODULE_COLOUR`), modules that
-meet another module of the chain (docs/algorithm.md §16) pink
-(`SELF_COLOUR`, with a legend entry); the end frame's axes solid, the
-target's dashed.
+A 3D panel is meant to judge a collision: an orthographic view with equal
+scales, obstacle cells as solid shaded voxels (coplanar faces merged, cut
+at the axes' box), shapes and modules as opaque shaded faces (coplanar
+triangles merged, so no triangle diagonals), all sorted back to front
+together. Obstacle faces that would hide a module are cut away: drawn as
+their outline only, so that the chain is seen through them.
+
+Every picture shows the whole scene: the chain, the target, the base and
+the obstacles (as far as the grid reaches); panels of one figure
+(`draw_steps`, `draw_plan`) share their limits.
+
+Colours (fixed, so that pictures can be checked): occupied cells grey
+(`CELL_COLOUR`), shapes red (`SHAPE_COLOUR`), modules blue
+(`MODULE_COLOUR`); the first colliding module orange (`COLLIDE_COLOUR`), the
+module that escaping re-chose gold (`ESCAPE_COLOUR`), modules that meet
+another module of the chain (docs/algorithm.md §16) pink (`SELF_COLOUR`);
+the base a black triangle; a frame's x, y and z axes red, green and purple
+(`AXIS_COLOURS`), the end frame's solid, the target's dashed. The legend
+says all of it and stays off the obstacles: outside the axes in the
+figures made here, beside axes given by the caller when their figure has
+room there, else in their emptiest corner.
 
 `workspace` draws a workspace map (`dahm.workspace`): a heat map in 2D,
 three projections in 3D.
@@ -23,7 +39,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -36,7 +52,7 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles
-from .solution import Solution
+from .solution import Solution, TraceStep
 from .workspace import Workspace
 
 MODULE_COLOUR = "tab:blue"
@@ -45,8 +61,23 @@ CELL_COLOUR = "0.55"
 #: Modules that meet another module of the chain.
 SELF_COLOUR = "tab:pink"
 SELF_LABEL = "meets another module"
+#: The first module that collides with an obstacle.
+COLLIDE_COLOUR = "tab:orange"
+COLLIDE_LABEL = "colliding module"
+#: The module that escaping re-chose (the trace's m_pos).
+ESCAPE_COLOUR = "gold"
+ESCAPE_LABEL = "escaping module"
+#: A frame's x, y and z axes.
+AXIS_COLOURS = ("tab:red", "tab:green", "tab:purple")
+BASE_COLOUR = "black"
 #: Cells of a workspace map that some configuration reaches but none collision-free.
 UNFREE_COLOUR = "0.8"
+#: The 3D panels' view: elevation and azimuth in degrees (matplotlib's).
+VIEW = (24.0, -58.0)
+
+_TRUSS_COLOUR = "navy"
+_CELL_EDGE = "0.25"
+_CUT_EDGE = (0.25, 0.25, 0.25, 0.8)
 
 
 def _pyplot():
@@ -83,6 +114,43 @@ def _hull3_faces(points: np.ndarray) -> list[np.ndarray]:
     return [points[t] for t in hull3_triangles(points)]
 
 
+def _hull3_polygons(points: np.ndarray) -> list[np.ndarray]:
+    """The faces of the convex hull of a few 3D points with coplanar
+    triangles merged: one polygon per face, its corners in order (empty when
+    the points are collinear; a flat set is one polygon)."""
+    pts = np.asarray(points, dtype=np.float64)
+    tris = hull3_triangles(pts)
+    if not len(tris):
+        return []
+    span = float(np.ptp(pts, axis=0).max()) or 1.0
+    centre = pts.mean(axis=0)
+    planes: list[tuple[np.ndarray, float]] = []  # (outward normal, offset) of each face
+    corners: list[set[int]] = []
+    for t in tris:
+        normal = np.cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]])
+        normal = normal / np.linalg.norm(normal)
+        offset = float(normal @ pts[t[0]])
+        if offset < float(normal @ centre):
+            normal, offset = -normal, -offset
+        for face_index, (other, other_offset) in enumerate(planes):
+            if np.abs(other - normal).max() < 1e-6 and abs(other_offset - offset) < 1e-6 * span:
+                corners[face_index].update(int(i) for i in t)
+                break
+        else:
+            planes.append((normal, offset))
+            corners.append({int(i) for i in t})
+    polygons = []
+    for (normal, _), idx in zip(planes, corners):
+        face = pts[sorted(idx)]
+        c = face.mean(axis=0)
+        u = face[np.argmax(np.linalg.norm(face - c, axis=1))] - c
+        u = u / (np.linalg.norm(u) or 1.0)
+        v = np.cross(normal, u)
+        order = np.argsort(np.arctan2((face - c) @ v, (face - c) @ u))
+        polygons.append(face[order])
+    return polygons
+
+
 def _sphere(center, radius, k: int = 24) -> np.ndarray:
     """Points on a circle (2D) or sphere (3D)."""
     t = np.linspace(0, 2 * np.pi, k, endpoint=False)
@@ -90,6 +158,22 @@ def _sphere(center, radius, k: int = 24) -> np.ndarray:
         return center + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
     u, v = np.meshgrid(t, np.linspace(0, np.pi, k // 2))
     return center + radius * np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1).reshape(-1, 3)
+
+
+def _sphere_quads(center, radius, k: int = 20) -> list[np.ndarray]:
+    """A sphere as quadrilaterals (triangles at the poles)."""
+    lon = np.linspace(0, 2 * np.pi, k + 1)
+    lat = np.linspace(0, np.pi, k // 2 + 1)
+    c = np.asarray(center, dtype=np.float64)
+
+    def at(i, j):
+        return c + radius * np.array([np.cos(lon[i]) * np.sin(lat[j]), np.sin(lon[i]) * np.sin(lat[j]), np.cos(lat[j])])
+
+    quads = []
+    for i in range(k):
+        for j in range(k // 2):
+            quads.append(np.array([at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]))
+    return quads
 
 
 def _to_base(points: np.ndarray, pose: np.ndarray, base: np.ndarray | None) -> np.ndarray:
@@ -128,20 +212,6 @@ def _draw_shape_plane(ax, shape, base, axes):
         ax.add_patch(mpatches.Polygon(_hull2(_outline(shape, base)[:, axes]), closed=True, **style))
 
 
-def _draw_shape_3d(ax, shape, base):
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    if shape.kind == "mesh":
-        faces = _to_base(shape.vertices, shape.pose, base)[shape.triangles]
-    elif shape.kind in ("ball", "capsule"):
-        pts = _outline(shape, base)
-        ax.scatter(*pts.T, s=1, color=SHAPE_COLOUR, alpha=0.5)
-        return
-    else:
-        faces = _hull3_faces(_outline(shape, base))
-    ax.add_collection3d(Poly3DCollection(faces, facecolor=SHAPE_COLOUR, edgecolor="darkred", alpha=0.35, linewidth=0.3))
-
-
 def _module_corners(m: Manipulator, config) -> list[np.ndarray]:
     """Each module's corners in the base frame."""
     frames = m.module_frames(config)
@@ -150,25 +220,173 @@ def _module_corners(m: Manipulator, config) -> list[np.ndarray]:
     ]
 
 
-def _draw_frame(ax, g, axes, style, scale, label=None):
-    """The frame's axes in the drawn coordinates: solid for the end, dashed for the target."""
-    origin = g[:-1, -1][axes]
-    for n, (k, colour) in enumerate(zip(axes if len(axes) == 2 else range(3), ("tab:red", "tab:green", "tab:purple"))):
-        tip = origin + 0.08 * scale * g[:-1, k][axes]
-        ax.plot(*np.stack([origin, tip]).T, style, color=colour, linewidth=1.6, label=label if n == 0 else None)
-
-
-def _limits(points: np.ndarray, grid, m: Manipulator) -> float:
-    lim = np.abs(points).max() + 0.15 * m.l_min
-    return min(lim, grid.half_size) if grid is not None else lim
-
-
 def _meeting(m: Manipulator, config) -> set[int]:
     """The modules that meet another module of the chain (docs/algorithm.md §16)."""
     return {i for pair in m.self_collisions(config) for i in pair}
 
 
-def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, meeting=frozenset()):
+# ----------------------------------------------------------------- roles, limits and the legend
+class _Roles:
+    """Each module's colour and the roles present (for the legend)."""
+
+    def __init__(self, n: int, meeting: Iterable[int], colliding: int | None, escaping: int | None) -> None:
+        self.colours = [MODULE_COLOUR] * n
+        self.present: list[str] = []
+        meeting = set(meeting)
+        for label, colour, which in (
+            (SELF_LABEL, SELF_COLOUR, meeting),
+            (ESCAPE_LABEL, ESCAPE_COLOUR, set() if escaping is None else {escaping}),
+            (COLLIDE_LABEL, COLLIDE_COLOUR, set() if colliding is None else {colliding}),
+        ):
+            for i in which:
+                if 0 <= i < n:
+                    self.colours[i] = colour
+            if which:
+                self.present.append(label)
+
+    def raised(self, i: int) -> bool:
+        return self.colours[i] != MODULE_COLOUR
+
+
+def _first_collision(m: Manipulator, config, grid, shapes, obstacles) -> int | None:
+    """The first module that collides: with the shapes when there are any
+    (exactly: the grid is conservative), else with the grid's cells."""
+    if obstacles is None:
+        return None
+    if isinstance(obstacles, Obstacles) and shapes:
+        return obstacles.first_collision(m, config, "exact")
+    return grid.first_collision(m, config) if grid is not None else None
+
+
+def _scene_bounds(
+    m: Manipulator, configs, grid, shapes, base, targets, near: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """The box (lo, hi) that holds the scene: the chains of `configs`, the
+    base, the targets and the obstacles (shapes and occupied cells, as far
+    as the grid reaches), with a margin. With `near` (3D panels, where far
+    obstacles would shrink the chain to a speck) the cells only as far as
+    half the chain's size beyond its box (shapes, placed on purpose, whole)."""
+    pts = [np.zeros((1, m.dim))]
+    for config in configs:
+        pts.extend(_module_corners(m, config))
+        pts.append(m.module_frames(config)[:, :-1, -1])
+    for t in targets:
+        if t is not None:
+            pts.append(t[:-1, -1][None])
+    chain = np.concatenate(pts)
+    lo, hi = chain.min(axis=0), chain.max(axis=0)
+    scale = max(float((hi - lo).max()), m.l_min * 0.1, 1e-9)
+    reach_lo, reach_hi = lo - 0.5 * scale, hi + 0.5 * scale
+    lo, hi = lo - 0.1 * scale, hi + 0.1 * scale  # the frames' axes and the modules' edges
+    h = grid.half_size if grid is not None else np.inf
+    olo, ohi = np.full(m.dim, np.inf), np.full(m.dim, -np.inf)
+
+    def take(plo, phi, whole: bool) -> None:
+        nonlocal olo, ohi
+        plo, phi = np.clip(plo, -h, h), np.clip(phi, -h, h)
+        if near and not whole:
+            plo, phi = np.maximum(plo, reach_lo), np.minimum(phi, reach_hi)
+            if np.any(plo > phi):
+                return
+        olo, ohi = np.minimum(olo, plo), np.maximum(ohi, phi)
+
+    for shape in shapes:
+        p = _outline(shape, base) if shape.kind != "mesh" else _to_base(shape.vertices, shape.pose, base)
+        take(p[:, : m.dim].min(axis=0), p[:, : m.dim].max(axis=0), True)
+    if grid is not None and (m.dim == 2 or not shapes or not near) and grid.occupancy.any():
+        idx = np.argwhere(grid.occupancy)
+        take(idx.min(axis=0) * grid.cell_size - h, (idx.max(axis=0) + 1) * grid.cell_size - h, False)
+    seen = olo <= ohi
+    lo = np.where(seen, np.minimum(lo, olo - 0.02 * scale), lo)
+    hi = np.where(seen, np.maximum(hi, ohi + 0.02 * scale), hi)
+    return lo, hi
+
+
+def _legend_entries(dim: int, has_cells: bool, has_shapes: bool, roles: Sequence[str], target: bool):
+    """(handles, labels) saying what every colour and line style means."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    items: list[tuple[Any, str]] = [(Patch(facecolor=MODULE_COLOUR, edgecolor=_TRUSS_COLOUR), "module")]
+    colours = {SELF_LABEL: SELF_COLOUR, ESCAPE_LABEL: ESCAPE_COLOUR, COLLIDE_LABEL: COLLIDE_COLOUR}
+    for label in (COLLIDE_LABEL, ESCAPE_LABEL, SELF_LABEL):
+        if label in roles:
+            items.append((Patch(facecolor=colours[label], edgecolor=_TRUSS_COLOUR), label))
+    if has_cells:
+        items.append((Patch(facecolor=CELL_COLOUR, edgecolor=_CELL_EDGE), "occupied cells"))
+    if has_shapes:
+        items.append((Patch(facecolor=SHAPE_COLOUR, edgecolor="darkred"), "obstacle shapes"))
+    items.append((Line2D([], [], marker="^", color=BASE_COLOUR, linestyle="none", markersize=7), "base"))
+    items.append((Line2D([], [], color="0.2", linewidth=1.6), "end frame (solid)"))
+    if target:
+        items.append((Line2D([], [], color="0.2", linewidth=1.6, linestyle="--"), "target frame (dashed)"))
+    for k in range(dim):
+        items.append((Line2D([], [], color=AXIS_COLOURS[k], linewidth=2.2), f"{'xyz'[k]} axis"))
+    return [h for h, _ in items], [label for _, label in items]
+
+
+def _merge_entries(panels: Iterable[Any]):
+    """The legend entries of drawn panels, each label once, in order."""
+    seen: dict[str, Any] = {}
+    for ax in panels:
+        for h, label in zip(*getattr(ax, "_dahm_legend", ((), ()))):
+            seen.setdefault(label, h)
+    order = [label for label in seen]
+    fixed = ["module", COLLIDE_LABEL, ESCAPE_LABEL, SELF_LABEL, "occupied cells", "obstacle shapes", "base"]
+    fixed += ["end frame (solid)", "target frame (dashed)", "x axis", "y axis", "z axis"]
+    order.sort(key=lambda s: fixed.index(s) if s in fixed else len(fixed))
+    return [seen[label] for label in order], order
+
+
+def _ink(buf: np.ndarray, box, height: int) -> int:
+    """Pixels of a rendered buffer that are not white inside a display box."""
+    x0, x1 = max(int(box.x0), 0), min(int(np.ceil(box.x1)), buf.shape[1])
+    y0, y1 = max(int(height - box.y1), 0), min(int(np.ceil(height - box.y0)), buf.shape[0])
+    if x1 <= x0 or y1 <= y0:
+        return 0
+    return int((buf[y0:y1, x0:x1, :3].min(axis=-1) < 235).sum())
+
+
+def _legend_off_the_picture(ax, handles, labels) -> Any:
+    """An axes legend beside the axes when the figure has room for it there,
+    else in the corner of the axes where it covers the least of the picture."""
+    fig = ax.figure
+    style = dict(fontsize=7, framealpha=0.9)
+    try:
+        fig.canvas.draw()
+        buf = np.asarray(fig.canvas.buffer_rgba())
+    except (AttributeError, TypeError, ValueError):  # a canvas that cannot render to pixels
+        return ax.legend(handles, labels, loc="best", **style)
+    renderer = fig.canvas.get_renderer()
+    legend = ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, **style)
+    e = legend.get_window_extent(renderer)
+    if (
+        e.x1 <= fig.bbox.x1 - 2
+        and e.y0 >= fig.bbox.y0
+        and not any(other is not ax and e.overlaps(other.get_window_extent(renderer)) for other in fig.axes)
+    ):
+        return legend
+    best = None
+    for loc in ("upper right", "upper left", "lower left", "lower right"):
+        legend = ax.legend(handles, labels, loc=loc, **style)
+        ink = _ink(buf, legend.get_window_extent(renderer), buf.shape[0])
+        if best is None or ink < best[0]:
+            best = (ink, loc)
+    assert best is not None
+    return ax.legend(handles, labels, loc=best[1], **style)
+
+
+# ----------------------------------------------------------------- 2D panels (the plane, the yz projection)
+def _draw_frame(ax, g, axes, style, scale):
+    """The frame's axes (x, y, z in `AXIS_COLOURS`) in the drawn coordinates:
+    solid for the end, dashed for the target."""
+    origin = g[:-1, -1][axes]
+    for k in range(len(g) - 1):
+        tip = origin + 0.08 * scale * g[:-1, k][axes]
+        ax.plot(*np.stack([origin, tip]).T, style, color=AXIS_COLOURS[k], linewidth=1.6, zorder=6)
+
+
+def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, roles: _Roles, bounds):
     """The picture on 2D axes: the plane (2D) or the yz projection (3D)."""
     if grid is not None:
         occ = grid.occupancy
@@ -188,71 +406,344 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, me
     for shape in shapes:
         _draw_shape_plane(ax, shape, base, axes)
     corners = _module_corners(m, config)
-    labelled = False
     for i, c in enumerate(corners):
         ring = _hull2(c[:, axes])
-        meets = i in meeting
-        label = SELF_LABEL if meets and not labelled else None
-        labelled |= meets
-        colour = SELF_COLOUR if meets else MODULE_COLOUR
-        ax.fill(*ring.T, facecolor=colour, edgecolor="none", alpha=0.6, zorder=3.5 if meets else 3, label=label)
+        ax.fill(*ring.T, facecolor=roles.colours[i], edgecolor="none", alpha=0.6, zorder=3.5 if roles.raised(i) else 3)
         if m.dim == 2 and len(c) == 4:
             # A VGT's truss (corners A, B, C, D): AB, BC, CD, DA and the diagonal AC.
             links = c[[0, 1, 2, 3, 0, 2]]
-            ax.plot(*links.T, color="navy", linewidth=0.6, zorder=3)
+            ax.plot(*links.T, color=_TRUSS_COLOUR, linewidth=0.6, zorder=3)
     frames = m.module_frames(config)
     spine = frames[:, :-1, -1]
-    ax.plot(*spine[:, axes].T, color="navy", linewidth=0.8, marker=".", markersize=2, zorder=4)
-    _draw_frame(ax, frames[-1], axes, "-", m.l_min, "end frame")
-    shown = [spine[:, axes]]
+    ax.plot(*spine[:, axes].T, color=_TRUSS_COLOUR, linewidth=0.8, marker=".", markersize=2, zorder=4)
+    ax.plot(
+        [0], [0], marker="^", color=BASE_COLOUR, markersize=7, linestyle="none", zorder=5, clip_on=False
+    )  # the base
+    _draw_frame(ax, frames[-1], axes, "-", m.l_min)
     if target is not None:
-        _draw_frame(ax, target, axes, "--", m.l_min, "target frame")
-        shown.append(target[:-1, -1][axes][None])
-    lim = _limits(np.concatenate(shown), grid, m)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
+        _draw_frame(ax, target, axes, "--", m.l_min)
+    lo, hi = bounds
+    ax.set_xlim(lo[axes[0]], hi[axes[0]])
+    ax.set_ylim(lo[axes[1]], hi[axes[1]])
     ax.set_aspect("equal")
     ax.set_xlabel("xyz"[axes[0]])
     ax.set_ylabel("xyz"[axes[1]])
+    ax.tick_params(labelsize=8)
 
 
-def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, meeting=frozenset()):
-    """The picture on 3D axes."""
+# ----------------------------------------------------------------- 3D panels
+def _view_direction(view) -> np.ndarray:
+    """The unit vector towards the camera of an orthographic view (elev, azim)."""
+    e, a = np.radians(view[0]), np.radians(view[1])
+    return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+
+
+def _rectangles(mask: np.ndarray, cap: int) -> list[tuple[int, int, int, int]]:
+    """Greedy rectangles (i0, i1, j0, j1) covering a boolean mask, sides at most `cap`."""
+    mask = mask.copy()
+    out = []
+    n0, n1 = mask.shape
+    for i in np.flatnonzero(mask.any(axis=1)):
+        j = 0
+        while True:
+            free = np.flatnonzero(mask[i, j:])
+            if not len(free):
+                break
+            j0 = j + int(free[0])
+            j1 = j0 + 1
+            while j1 < n1 and mask[i, j1] and j1 - j0 < cap:
+                j1 += 1
+            i1 = i + 1
+            while i1 < n0 and i1 - i < cap and mask[i1, j0:j1].all():
+                i1 += 1
+            mask[i:i1, j0:j1] = False
+            out.append((int(i), int(i1), j0, j1))
+            j = j1
+    return out
+
+
+def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples):
+    """The visible faces of the occupied cells inside the box (lo, hi), as
+    (solid, cut): rectangles facing the camera, coplanar neighbours merged;
+    `cut` those that would hide a sample point of the chain."""
+    h, cs, n = grid.half_size, grid.cell_size, grid.n
+    a0 = np.clip(np.floor((lo + h) / cs).astype(int), 0, n)
+    a1 = np.clip(np.ceil((hi + h) / cs).astype(int), 0, n)
+    occ = np.asarray(grid.occupancy)[a0[0] : a1[0], a0[1] : a1[1], a0[2] : a1[2]]
+    solid: list[np.ndarray] = []
+    cut: list[np.ndarray] = []
+    if not occ.size or not occ.any():
+        return solid, cut
+    cap = max(2, int(np.ceil(max(occ.shape) / 6)))
+    for axis in range(3):
+        b, c = [k for k in range(3) if k != axis]
+        for side in (-1, 1):
+            if side * d[axis] <= 1e-9:
+                continue  # faces turned away from the camera are hidden by the cells' own faces
+            pad = np.zeros_like(occ)
+            if side > 0:
+                pad[tuple(slice(0, -1) if k == axis else slice(None) for k in range(3))] = np.take(
+                    occ, range(1, occ.shape[axis]), axis=axis
+                )
+            else:
+                pad[tuple(slice(1, None) if k == axis else slice(None) for k in range(3))] = np.take(
+                    occ, range(0, occ.shape[axis] - 1), axis=axis
+                )
+            exposed = occ & ~pad
+            for p in np.flatnonzero(exposed.any(axis=tuple(k for k in range(3) if k != axis))):
+                face = np.take(exposed, p, axis=axis)  # indexed (b, c)
+                plane = (a0[axis] + p + (1 if side > 0 else 0)) * cs - h
+                hidden = np.zeros_like(face)
+                if len(samples):
+                    t = (plane - samples[:, axis]) / d[axis]
+                    hit = samples[t > 0] + t[t > 0, None] * d
+                    ib = np.floor((hit[:, b] + h) / cs).astype(int) - a0[b]
+                    ic = np.floor((hit[:, c] + h) / cs).astype(int) - a0[c]
+                    for db, dc in itertools.product((-1, 0, 1), repeat=2):
+                        jb, jc = ib + db, ic + dc
+                        ok = (jb >= 0) & (jb < face.shape[0]) & (jc >= 0) & (jc < face.shape[1])
+                        hidden[jb[ok], jc[ok]] = True
+                for mask, out in ((face & ~hidden, solid), (face & hidden, cut)):
+                    for i0, i1, j0, j1 in _rectangles(mask, cap):
+                        quad = np.empty((4, 3))
+                        quad[:, axis] = plane
+                        for q, (u, v) in enumerate(((i0, j0), (i1, j0), (i1, j1), (i0, j1))):
+                            quad[q, b] = (a0[b] + u) * cs - h
+                            quad[q, c] = (a0[c] + v) * cs - h
+                        out.append(np.clip(quad, lo, hi))
+    return solid, cut
+
+
+def _clip_polygon(poly: np.ndarray, lo, hi) -> np.ndarray:
+    """A convex polygon clipped to the box (lo, hi) (Sutherland-Hodgman)."""
+    for axis in range(3):
+        for bound, sign in ((lo[axis], 1.0), (hi[axis], -1.0)):
+            if not len(poly):
+                return poly
+            out = []
+            for k in range(len(poly)):
+                p, q = poly[k], poly[(k + 1) % len(poly)]
+                fp, fq = sign * (p[axis] - bound), sign * (q[axis] - bound)
+                if fp >= 0:
+                    out.append(p)
+                if (fp >= 0) != (fq >= 0):
+                    out.append(p + (q - p) * (fp / (fp - fq)))
+            poly = np.array(out).reshape(-1, 3)
+    return poly
+
+
+def _shape_polygons(shape, base) -> tuple[list[np.ndarray], bool]:
+    """A 3D shape's faces and whether to draw their edges (flat faces yes,
+    curved surfaces and mesh triangles no: only their shading shows)."""
+    if shape.kind == "mesh":
+        return list(_to_base(shape.vertices, shape.pose, base)[shape.triangles]), False
+    if shape.kind == "ball":
+        return [_to_base(q, shape.pose, base) for q in _sphere_quads(shape.center, shape.radius)], False
+    if shape.kind == "capsule":
+        pts = _outline(shape, base)
+        return [pts[t] for t in hull3_triangles(pts)], False
+    return _hull3_polygons(_outline(shape, base)), True
+
+
+def _shade(colour, normals: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Flat shading (two-sided, a light above the camera) of a colour, (K, 4)."""
+    from matplotlib.colors import to_rgba
+
+    rgba = np.array(to_rgba(colour))
+    light = d + np.array([0.0, 0.0, 1.2])
+    light = light / np.linalg.norm(light)
+    norms = np.linalg.norm(normals, axis=1, keepdims=True)
+    n = normals / np.where(norms > 0, norms, 1.0)
+    n = n * np.where((n @ d) < 0, -1.0, 1.0)[:, None]
+    f = 0.55 + 0.45 * np.clip(n @ light, 0.0, 1.0)  # at most 1: the colour only darkened
+    out = np.repeat(rgba[None], len(n), axis=0)
+    out[:, :3] = rgba[:3] * f[:, None]
+    return out
+
+
+def _normal(poly: np.ndarray) -> np.ndarray:
+    """A polygon's (unnormalised) normal (Newell's method)."""
+    nxt = np.roll(poly, -1, axis=0)
+    return np.array(
+        [
+            np.sum((poly[:, 1] - nxt[:, 1]) * (poly[:, 2] + nxt[:, 2])),
+            np.sum((poly[:, 2] - nxt[:, 2]) * (poly[:, 0] + nxt[:, 0])),
+            np.sum((poly[:, 0] - nxt[:, 0]) * (poly[:, 1] + nxt[:, 1])),
+        ]
+    )
+
+
+def _hides(poly: np.ndarray, samples: np.ndarray, d: np.ndarray, u: np.ndarray, v: np.ndarray) -> bool:
+    """Whether a flat polygon lies between the camera and a sample point."""
+    from matplotlib.path import Path
+
+    if not len(samples):
+        return False
+    n = _normal(poly)
+    if abs(n @ d) < 1e-12 * max(float(np.abs(n).max()), 1e-300):
+        return False
+    inside = Path(np.stack([poly @ u, poly @ v], axis=1)).contains_points(np.stack([samples @ u, samples @ v], axis=1))
+    if not inside.any():
+        return False
+    t = ((poly[0] - samples[inside]) @ n) / (d @ n)
+    return bool((t > 1e-9).any())
+
+
+def _chain_samples(polygons: Sequence[np.ndarray]) -> np.ndarray:
+    """Points spread over the modules' faces: corners, centres and between."""
+    out = []
+    for p in polygons:
+        c = p.mean(axis=0)
+        out.extend([p, c[None], 0.5 * (p + c), 0.5 * (p + np.roll(p, -1, axis=0))])
+    return np.concatenate(out) if out else np.zeros((0, 3))
+
+
+#: The views `_choose_view` tries, the first preferred on a tie.
+_VIEWS = tuple((24.0, a) for a in (-58.0, -30.0, -122.0, -150.0, 30.0, 58.0, 122.0, 150.0))
+
+
+def _hidden(grid: ObstacleGrid | None, lo, hi, d: np.ndarray, samples: np.ndarray) -> int:
+    """How many sample points an occupied cell inside the box (lo, hi) hides
+    when seen from direction `d` (rays marched at a third of a cell)."""
+    if grid is None or not len(samples):
+        return 0
+    h, cs, n = grid.half_size, grid.cell_size, grid.n
+    occ = np.asarray(grid.occupancy)
+    step = cs / 3
+    reach = float(np.linalg.norm(hi - lo))
+    hidden = np.zeros(len(samples), dtype=bool)
+    for t in np.arange(step, reach + step, step):
+        p = samples + t * d
+        inside = np.all((p >= lo) & (p <= hi), axis=1) & ~hidden
+        if not inside.any():
+            if t > cs:
+                break
+            continue
+        idx = np.clip(np.floor((p[inside] + h) / cs).astype(int), 0, n - 1)
+        hidden[np.flatnonzero(inside)[occ[idx[:, 0], idx[:, 1], idx[:, 2]]]] = True
+    return int(hidden.sum())
+
+
+def _choose_view(m: Manipulator, configs, grid, bounds) -> tuple[float, float]:
+    """The view (of `_VIEWS`) in which the obstacles hide the least of the chains."""
+    if grid is None or grid.dim != 3 or not grid.occupancy.any():
+        return VIEW
+    samples = [
+        _chain_samples([p for c in _module_corners(m, config) for p in _hull3_polygons(c)]) for config in configs
+    ]
+    pts = np.concatenate(samples)
+    # Points off the grid's cells: the modules' own cells would hide a module that collides.
+    h, cs = grid.half_size, grid.cell_size
+    idx = np.clip(np.floor((pts + h) / cs).astype(int), 0, grid.n - 1)
+    pts = pts[~np.asarray(grid.occupancy)[idx[:, 0], idx[:, 1], idx[:, 2]]]
+    counts = [_hidden(grid, bounds[0], bounds[1], _view_direction(v), pts) for v in _VIEWS]
+    return _VIEWS[int(np.argmin(counts))]
+
+
+def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _Roles, bounds, view=VIEW):
+    """The picture on 3D axes: every face (cells, shapes, modules) in one
+    collection, sorted back to front; lines (frames, base) on top."""
+    from matplotlib.colors import to_rgba
+    from matplotlib.ticker import MaxNLocator
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+    lo, hi = bounds
+    d = _view_direction(view)
+    u = np.cross([0.0, 0.0, 1.0], d)
+    u = u / np.linalg.norm(u)
+    v = np.cross(d, u)
+    polys: list[np.ndarray] = []
+    faces: list[np.ndarray] = []
+    edges: list[Any] = []
+    widths: list[float] = []
+
+    def add(group: Sequence[np.ndarray], colour, edge, width) -> None:
+        group = [p for p in group if len(p) >= 3]
+        if not group:
+            return
+        polys.extend(group)
+        faces.append(_shade(colour, np.array([_normal(p) for p in group]), d))
+        edges.extend([edge] * len(group) if edge is not None else list(faces[-1]))
+        widths.extend([width] * len(group))
+
+    def add_cut(group: Sequence[np.ndarray]) -> None:
+        group = [p for p in group if len(p) >= 3]
+        polys.extend(group)
+        faces.append(np.zeros((len(group), 4)))
+        edges.extend([_CUT_EDGE] * len(group))
+        widths.extend([0.5] * len(group))
+
+    module_polys = []
+    for c in _module_corners(m, config):
+        module_polys.append(_hull3_polygons(c))
+    samples = _chain_samples([p for g in module_polys for p in g])
     if grid is not None and not shapes and grid.occupancy.any():
-        # Cells without shapes: the centres of occupied cells (a sample of
-        # at most 4000, evenly spread, to keep the picture light).
-        idx = np.argwhere(grid.occupancy)
-        idx = idx[:: max(1, len(idx) // 4000)]
-        ax.scatter(*grid.cell_center(idx).T, s=2, marker="s", color=CELL_COLOUR, alpha=0.3)
+        solid, cut = _voxel_faces(grid, lo, hi, d, samples)
+        add(solid, CELL_COLOUR, to_rgba(_CELL_EDGE), 0.3)
+        add_cut(cut)
     for shape in shapes:
-        _draw_shape_3d(ax, shape, base)
-    for i, c in enumerate(_module_corners(m, config)):
-        faces = _hull3_faces(c)
-        colour = SELF_COLOUR if i in meeting else MODULE_COLOUR
-        if faces:
-            ax.add_collection3d(Poly3DCollection(faces, facecolor=colour, edgecolor="navy", alpha=0.5, linewidth=0.3))
-        else:
-            ax.plot(*c.T, color=colour)
-    if meeting:
-        ax.plot([], [], [], color=SELF_COLOUR, linewidth=6, label=SELF_LABEL)  # the legend's entry
+        group, edged = _shape_polygons(shape, base)
+        group = [_clip_polygon(p, lo, hi) for p in group]
+        group = [p for p in group if len(p) >= 3]
+        hidden = [_hides(p, samples, d, u, v) for p in group]
+        add([p for p, x in zip(group, hidden) if not x], SHAPE_COLOUR, to_rgba("darkred") if edged else None, 0.4)
+        add_cut([p for p, x in zip(group, hidden) if x])
+    for i, group in enumerate(module_polys):
+        add(group, roles.colours[i], to_rgba(_TRUSS_COLOUR), 0.35)
+    if polys:
+        ax.add_collection3d(
+            Poly3DCollection(polys, facecolors=np.concatenate(faces), edgecolors=edges, linewidths=widths, zorder=1)
+        )
+    ax.computed_zorder = False
     frames = m.module_frames(config)
-    spine = frames[:, :-1, -1]
-    ax.plot(*spine.T, color="navy", linewidth=0.8)
-    _draw_frame(ax, frames[-1], [0, 1, 2], "-", m.l_min, "end frame")
-    shown = [spine]
+    _draw_frame(ax, frames[-1], [0, 1, 2], "-", m.l_min)
     if target is not None:
-        _draw_frame(ax, target, [0, 1, 2], "--", m.l_min, "target frame")
-        shown.append(target[:-1, -1][None])
-    lim = _limits(np.concatenate(shown), grid, m)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
-    ax.set_zlim(-lim, lim)
-    ax.set_box_aspect((1, 1, 1))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
+        _draw_frame(ax, target, [0, 1, 2], "--", m.l_min)
+    ax.plot([0], [0], [0], marker="^", color=BASE_COLOUR, markersize=7, linestyle="none", zorder=5)
+    ax.set_proj_type("ortho")
+    ax.view_init(elev=view[0], azim=view[1])
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(tuple(hi - lo), zoom=0.92)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
+        axis.set_pane_color((0.96, 0.96, 0.96, 1.0))
+    ax.tick_params(labelsize=7, pad=0)
+    ax.set_xlabel("x", labelpad=-2)
+    ax.set_ylabel("y", labelpad=-2)
+    ax.set_zlabel("z", labelpad=-2)
+
+
+# ----------------------------------------------------------------- the public pictures
+def _bounds(m: Manipulator, configs, grid, shapes, base, targets):
+    """The boxes of the 3D panels (obstacles near the chain) and of the plane
+    or projection panels (the whole scene), and the 3D panels' view."""
+    whole = _scene_bounds(m, configs, grid, shapes, base, targets)
+    if m.dim == 2:
+        return (whole, whole), VIEW
+    near = _scene_bounds(m, configs, grid, shapes, base, targets, near=True)
+    return (near, whole), _choose_view(m, configs, grid, near)
+
+
+def _panel(ax, m, config, grid, shapes, base, target, roles, bounds, view=VIEW):
+    """Draws one panel (3D or plane) on its box of `bounds` (3D, plane) and
+    remembers its legend entries on it."""
+    if getattr(ax, "name", "") == "3d":
+        if m.dim != 3:
+            raise InvalidInputError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
+        _draw_space(ax, m, config, grid, shapes, base, target, roles, bounds[0], view)
+    else:
+        _draw_plane(ax, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2], roles, bounds[1])
+    ax._dahm_legend = _legend_entries(m.dim, grid is not None, bool(shapes), roles.present, target is not None)
+
+
+def _module_index(value, name: str, n: int) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= int(value) < n:
+        raise InvalidInputError(f"{name} must be a module index in [0, {n}) or None, got {value!r}")
+    return int(value)
 
 
 def draw(
@@ -263,56 +754,76 @@ def draw(
     ax: Any = None,
     title: str | None = None,
     legend: bool = True,
+    *,
+    colliding: int | str | None = "first",
+    escaping: int | None = None,
 ) -> Any:
-    """Draws one configuration. Modules that meet another module of the
-    chain (docs/algorithm.md §16) are drawn in `SELF_COLOUR`, with a legend
-    entry.
+    """Draws one configuration: the first module that collides with an
+    obstacle in `COLLIDE_COLOUR`, modules that meet another module of the
+    chain (docs/algorithm.md §16) in `SELF_COLOUR`, each with a legend entry.
 
     Args:
         m: The manipulator.
         config: Its configuration (one index per module).
         obstacles: A `dahm.ObstacleGrid` (cells), a `dahm.Obstacles` (its
-            shapes over its grid's cells) or None.
+            shapes; in 2D and in projection over its grid's cells) or None.
         target: The target frame (drawn dashed), or None.
         ax: Matplotlib axes; default a new figure, for a 3D manipulator with a
             3D panel and the yz projection (the 3D axes is returned). A 3D
             manipulator is drawn in 3D on a 3D axes, projected on yz on a 2D one.
         title: The panel's title.
-        legend: Whether to label the end and target frames.
+        legend: Whether to draw the legend: outside the axes in a new
+            figure; beside given axes if their figure has room there, else
+            in their emptiest corner.
+        colliding: The module to draw as colliding (0-based), None for none,
+            or "first" (the default): the first module that collides (with
+            the shapes exactly when there are any, else with the cells).
+        escaping: The module to draw as the one escaping re-chose (0-based), or None.
 
     Returns:
         The axes drawn on.
 
     Raises:
-        InvalidInputError: for obstacles of another type, or a 2D manipulator
-            on 3D axes.
+        InvalidInputError: for obstacles of another type, a bad module
+            index, or a 2D manipulator on 3D axes.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
     config = cv.as_config(config, "config", m.n_modules)
     target = None if target is None else cv.as_matrix(target, "target", m.dim)
     grid, shapes, base = _split(obstacles)
-    meeting = _meeting(m, config)
+    if isinstance(colliding, str):
+        if colliding != "first":
+            raise InvalidInputError(f"colliding must be a module index, None or 'first', got {colliding!r}")
+        hit = _first_collision(m, config, grid, shapes, obstacles)
+    else:
+        hit = _module_index(colliding, "colliding", m.n_modules)
+    roles = _Roles(m.n_modules, _meeting(m, config), hit, _module_index(escaping, "escaping", m.n_modules))
+    bounds, view = _bounds(m, [config], grid, shapes, base, [target])
     plt = _pyplot()
-    panels = [ax]
-    if ax is None:
+    made = ax is None
+    if made:
         if m.dim == 2:
-            _, ax = plt.subplots(figsize=(5, 5))
+            fig, ax = plt.subplots(figsize=(6.8, 5.0), layout="constrained")
             panels = [ax]
         else:
-            fig = plt.figure(figsize=(10, 5))
-            panels = [fig.add_subplot(1, 2, 1, projection="3d"), fig.add_subplot(1, 2, 2)]
+            fig = plt.figure(figsize=(12.0, 5.4), layout="constrained")
+            grid_spec = fig.add_gridspec(1, 2, width_ratios=(1.25, 1.0))
+            panels = [fig.add_subplot(grid_spec[0], projection="3d"), fig.add_subplot(grid_spec[1])]
+    else:
+        panels = [ax]
     for panel in panels:
-        if getattr(panel, "name", "") == "3d":
-            if m.dim != 3:
-                raise InvalidInputError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
-            _draw_space(panel, m, config, grid, shapes, base, target, meeting)
-        else:
-            _draw_plane(panel, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2], meeting)
-        if legend:
-            panel.legend(loc="upper right", fontsize=7)
+        _panel(panel, m, config, grid, shapes, base, target, roles, bounds, view)
         if title:
             panel.set_title(title if len(panels) == 1 or panel is panels[0] else "yz projection", fontsize=9)
+    if legend:
+        handles, labels = _merge_entries(panels)
+        if made:
+            panels[0].figure.legend(handles, labels, loc="outside right upper", fontsize=8)
+        else:
+            _legend_off_the_picture(ax, handles, labels)
+    if made:
+        panels[0].figure.draw_without_rendering()  # lays out with the labels' final sizes (one pass falls short)
     return panels[0]
 
 
@@ -327,6 +838,47 @@ def save(ax: Any, path: str | os.PathLike[str], dpi: int = 130) -> None:
     ax.figure.savefig(path, dpi=dpi)
 
 
+def _strip(plt, m: Manipulator, n: int):
+    """A figure of `n` panels side by side (3D: 3D panels over yz projections)."""
+    if m.dim == 2:
+        fig = plt.figure(figsize=(3.3 * n, 4.3), layout="constrained")
+        return fig, [[fig.add_subplot(1, n, k + 1)] for k in range(n)]
+    fig = plt.figure(figsize=(3.5 * n, 7.6), layout="constrained")
+    grid_spec = fig.add_gridspec(2, n, height_ratios=(1.15, 1.0))
+    return fig, [
+        [fig.add_subplot(grid_spec[0, k], projection="3d"), fig.add_subplot(grid_spec[1, k])] for k in range(n)
+    ]
+
+
+def _finish_strip(fig, columns, title: str, path) -> None:
+    handles, labels = _merge_entries(p for col in columns for p in col)
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 7), fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.draw_without_rendering()  # lays out with the labels' final sizes (one pass falls short)
+    if path is not None:
+        fig.savefig(path, dpi=130)
+
+
+def _step_roles(trace, k: int) -> tuple[int | None, int | None]:
+    """(colliding, escaping) of the configuration after trace step k: the
+    module the next first-collision found (None when collision-free) and
+    the module the escaping before it re-chose."""
+    colliding = escaping = None
+    for s in trace[k + 1 :]:
+        if s.step in ("inverse-kinematics", "reconfiguration"):
+            break
+        if s.step == "first-collision":
+            colliding = s.m_col
+            break
+    for s in reversed(trace[:k]):
+        if s.step in ("inverse-kinematics", "reconfiguration"):
+            break
+        if s.step == "escaping":
+            escaping = s.m_pos
+            break
+    return colliding, escaping
+
+
 def draw_steps(
     m: Manipulator,
     sol: Solution,
@@ -336,7 +888,11 @@ def draw_steps(
     max_panels: int = 6,
 ) -> Any:
     """The configurations after inverse kinematics and after each
-    reconfiguration, side by side like the paper's Figure 4 (3D: yz projections).
+    reconfiguration, side by side like the paper's Figure 4, on shared
+    limits (3D: 3D panels over the yz projections). In each the module that
+    the next first-collision finds is `COLLIDE_COLOUR` and the module the
+    escaping before it re-chose `ESCAPE_COLOUR`; the titles say them (1-based,
+    as `dahm solve` prints them).
 
     Args:
         m: The manipulator.
@@ -352,18 +908,31 @@ def draw_steps(
     Raises:
         DahmError: without matplotlib.
     """
+    m = as_manipulator(m)
+    target = None if target is None else cv.as_matrix(target, "target", m.dim)
+    grid, shapes, base = _split(obstacles)
     plt = _pyplot()
-    steps = [s for s in sol.trace if s.step in ("inverse-kinematics", "reconfiguration")]
-    if len(steps) > max_panels:
-        steps = steps[: max_panels - 1] + steps[-1:]
-    fig, axs = plt.subplots(1, len(steps), figsize=(3.2 * len(steps), 3.6), squeeze=False)
-    for k, (ax, s) in enumerate(zip(axs[0], steps)):
-        label = s.step if s.m_col is None else f"{s.step} (m_col {s.m_col + 1})"
-        draw(m, s.config, obstacles, target, ax=ax, title=f"{k + 1}. {label}", legend=k == 0)
-    fig.suptitle(f"status {sol.status}, error {sol.error:.4f}, loops {sol.loops}", fontsize=10)
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=130)
+    trace = list(sol.trace)
+    picks = [k for k, s in enumerate(trace) if s.step in ("inverse-kinematics", "reconfiguration")]
+    if len(picks) > max_panels:
+        picks = picks[: max(max_panels, 2) - 1] + picks[-1:]
+    if not picks:
+        picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
+    configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
+    bounds, view = _bounds(m, configs, grid, shapes, base, [target])
+    fig, columns = _strip(plt, m, len(picks))
+    for n, (col, k, config) in enumerate(zip(columns, picks, configs)):
+        colliding, escaping = _step_roles(trace, k) if len(trace) > 1 else (None, None)
+        roles = _Roles(m.n_modules, _meeting(m, config), colliding, escaping)
+        notes = []
+        if escaping is not None:
+            notes.append(f"escaped at {escaping + 1}")
+        notes.append("collision-free" if colliding is None else f"collides at {colliding + 1}")
+        for p, panel in enumerate(col):
+            _panel(panel, m, config, grid, shapes, base, target, roles, bounds, view)
+            if p == 0:
+                panel.set_title(f"{n + 1}. {trace[k].step}\n{', '.join(notes)}", fontsize=9)
+    _finish_strip(fig, columns, f"status {sol.status}, error {sol.error:.4f}, loops {sol.loops}", path)
     return fig
 
 
@@ -375,9 +944,10 @@ def draw_plan(
     path: str | os.PathLike[str] | None = None,
     max_panels: int = 6,
 ) -> Any:
-    """A plan's configurations side by side: its start, steps evenly spaced
-    and its goal; for a track, its start and the configuration of each
-    target taken (3D: yz projections; `dahm.view` animates the switches).
+    """A plan's configurations side by side on shared limits: its start,
+    steps evenly spaced and its goal; for a track, its start and the
+    configuration of each target taken (3D: 3D panels over the yz
+    projections; `dahm.view` animates the switches).
 
     Args:
         m: The manipulator.
@@ -394,6 +964,8 @@ def draw_plan(
     Raises:
         DahmError: without matplotlib.
     """
+    m = as_manipulator(m)
+    grid, shapes, base = _split(obstacles)
     plt = _pyplot()
     tracked = hasattr(plan, "plans")
     if tracked:
@@ -401,23 +973,34 @@ def draw_plan(
         targets = [None, *(s.target for s in plan.solutions)]
         title = f"track: status {plan.status}, {len(plan.plans)} of {plan.n_targets} targets"
     else:
+        target = None if target is None else cv.as_matrix(target, "target", m.dim)
         configs, targets = list(plan.configs), [target] * len(plan.configs)
         title = f"plan: status {plan.status}, {plan.n_steps} steps, {plan.n_switches} switches"
     count = min(len(configs), max(2, max_panels))
     picks = sorted({int(round(k)) for k in np.linspace(0, len(configs) - 1, count)})
-    fig, axs = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 3.6), squeeze=False)
-    for n, (ax, k) in enumerate(zip(axs[0], picks)):
+    if not picks:
+        fig = plt.figure(figsize=(4.0, 2.0), layout="constrained")
+        fig.suptitle(title, fontsize=10)
+        if path is not None:
+            fig.savefig(path, dpi=130)
+        return fig
+    shown = [cv.as_config(configs[k], "config", m.n_modules) for k in picks]
+    bounds, view = _bounds(m, shown, grid, shapes, base, [targets[k] for k in picks])
+    fig, columns = _strip(plt, m, len(picks))
+    for col, k, config in zip(columns, picks, shown):
         if k == 0:
             label = "start"
         elif tracked:
             label = f"target {k}"
         else:
             label = "goal" if k == len(configs) - 1 else f"after step {k}"
-        draw(m, configs[k], obstacles, targets[k], ax=ax, title=label, legend=n == 0)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    if path is not None:
-        fig.savefig(path, dpi=130)
+        hit = _first_collision(m, config, grid, shapes, obstacles)
+        roles = _Roles(m.n_modules, _meeting(m, config), hit, None)
+        for p, panel in enumerate(col):
+            _panel(panel, m, config, grid, shapes, base, targets[k], roles, bounds, view)
+            if p == 0:
+                panel.set_title(label, fontsize=9)
+    _finish_strip(fig, columns, title, path)
     return fig
 
 
