@@ -144,5 +144,5 @@ def test_bad_files_are_invalid_input_naming_the_file_and_key(tmp_path):
         data = {k: f[k] for k in f.files}
     data["shape0_class"] = np.array("Cone")
     np.savez(tmp_path / "cone.npz", **data)
-    with pytest.raises(dahm.InvalidInputError, match=r"cone.npz: shape0_class is 'Cone', not a dahm shape"):
+    with pytest.raises(dahm.InvalidInputError, match=r"cone.npz: field 'shape0_class' must be one of .*got 'Cone'"):
         dahm.Obstacles.load(tmp_path / "cone.npz")

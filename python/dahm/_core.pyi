@@ -31,6 +31,7 @@ __all__ = [
     "STATUSES",
     "DEFAULT_BUDGET",
     "MAX_MODULES",
+    "MAX_CELLS",
     "GOAL_SLACK",
     "DEFAULT_RESTARTS",
     "BatchColumns",
@@ -123,6 +124,8 @@ STEP_KINDS: list[str]
 DEFAULT_BUDGET: int
 # The most modules a manipulator may have.
 MAX_MODULES: int
+# The most cells a grid may have.
+MAX_CELLS: int
 GOAL_SLACK: float
 DEFAULT_RESTARTS: int
 

@@ -15,10 +15,12 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+import zipfile
 from collections.abc import Callable, Mapping
 from typing import Any, TypeVar
 
 import numpy as np
+import numpy.typing as npt
 
 from .errors import DahmError, InvalidInputError
 
@@ -65,8 +67,203 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         raise
 
 
-def load(path: str | os.PathLike[str], kind: str, build: Callable[[dict[str, Any]], _T]) -> _T:
+#: The most bytes a file's arrays may take once read (a 1024³ grid's
+#: occupancy of a version-1 file, with room to spare): a file claiming more
+#: is refused before anything is allocated.
+MAX_BYTES = 1 << 31
+
+
+class State(dict[str, Any]):
+    """A saved object's arrays by name, read with checks that name the field.
+
+    `load` hands one to the class's ``_from_state``; a pickle's plain dict is
+    wrapped in one by `State.of`. Every accessor raises `InvalidInputError`
+    naming the field and what it wants (a missing field raises `KeyError`,
+    which `load` reports as the missing key).
+
+    Attributes:
+        version: The file's format version (`VERSION` for a pickle).
+        prefix: What the fields' names are prefixed with in the file
+            (``m3_`` for the fields of a manipulator's module 3), for messages.
+    """
+
+    version: int = VERSION
+    prefix: str = ""
+
+    def parts(self, stem: str, count: int) -> list[State]:
+        """The fields of ``count`` parts (a manipulator's modules, a set's
+        shapes), named stem + k + ``_`` + name, by name: part k's fields
+        in one pass over the state, whatever its size."""
+        out = [State() for _ in range(count)]
+        for i, part in enumerate(out):
+            part.version, part.prefix = self.version, f"{self.prefix}{stem}{i}_"
+        for key, value in self.items():
+            if key.startswith(stem) and "_" in key:
+                k, name = key[len(stem) :].split("_", 1)
+                if k.isdigit() and int(k) < count:
+                    out[int(k)][name] = value
+        return out
+
+    def _field(self, key: str) -> str:
+        return repr(self.prefix + key)
+
+    def __missing__(self, key: str) -> Any:
+        raise KeyError(self.prefix + key)
+
+    @classmethod
+    def of(cls, state: Any) -> State:
+        """``state`` as a `State` (a pickle's dict, or a `State` as it is)."""
+        if isinstance(state, State):
+            return state
+        if not isinstance(state, dict):
+            raise InvalidInputError(f"a saved state must be a dict of arrays, got {type(state).__name__}")
+        return cls(state)
+
+    def _array(self, key: str) -> np.ndarray:
+        value = self[key]
+        try:
+            a = np.asarray(value)
+        except Exception:  # noqa: BLE001 - anything that is not an array is a bad field
+            raise InvalidInputError(f"field {self._field(key)} is not an array") from None
+        if a.dtype.hasobject:
+            raise InvalidInputError(f"field {self._field(key)} holds Python objects, not numbers")
+        return a
+
+    def integer(self, key: str, lo: int = 0, hi: int = 2**63) -> int:
+        """A scalar integer in ``[lo, hi)``."""
+        a = self._array(key)
+        if a.shape != () or a.dtype.kind not in "iu":
+            raise InvalidInputError(f"field {self._field(key)} must be one integer, got {_what(a)}")
+        v = int(a)
+        if not lo <= v < hi:
+            raise InvalidInputError(f"field {self._field(key)} must be an integer from {lo} to {hi - 1}, got {v}")
+        return v
+
+    def number(self, key: str) -> float:
+        """A finite scalar number (an integer or a float, not a bool)."""
+        a = self._array(key)
+        if a.shape != () or a.dtype.kind not in "iuf":
+            raise InvalidInputError(f"field {self._field(key)} must be one number, got {_what(a)}")
+        v = float(a)
+        if not np.isfinite(v):
+            raise InvalidInputError(f"field {self._field(key)} must be a finite number, got {v}")
+        return v
+
+    def text(self, key: str, choices: tuple[str, ...] | None = None) -> str:
+        """A scalar string (one of ``choices`` when given)."""
+        a = self._array(key)
+        if a.shape != () or a.dtype.kind != "U":
+            raise InvalidInputError(f"field {self._field(key)} must be one string, got {_what(a)}")
+        v = str(a)
+        if choices is not None and v not in choices:
+            raise InvalidInputError(
+                f"field {self._field(key)} must be one of {', '.join(map(repr, choices))}, got {v!r}"
+            )
+        return v
+
+    def integers(self, key: str, ndim: int = 1, lo: int = 0, hi: int = 2**63) -> npt.NDArray[np.int64]:
+        """An int64 array of ``ndim`` dimensions, every entry in ``[lo, hi)``."""
+        a = self._array(key)
+        if a.ndim != ndim or (a.dtype.kind not in "iu" and a.size):
+            raise InvalidInputError(f"field {self._field(key)} must be a {ndim}-D array of integers, got {_what(a)}")
+        if a.size and (a.min() < lo or a.max() >= hi):
+            bad = a.min() if a.min() < lo else a.max()
+            raise InvalidInputError(f"field {self._field(key)} must hold integers from {lo} to {hi - 1}, got {bad}")
+        return np.array(a, dtype=np.int64)
+
+    def numbers(self, key: str, ndim: int) -> npt.NDArray[np.float64]:
+        """A float64 array of ``ndim`` dimensions of finite numbers (not bools)."""
+        a = self._array(key)
+        if a.ndim != ndim or (a.dtype.kind not in "iuf" and a.size):
+            raise InvalidInputError(f"field {self._field(key)} must be a {ndim}-D array of numbers, got {_what(a)}")
+        out = np.array(a, dtype=np.float64)
+        if not np.all(np.isfinite(out)):
+            raise InvalidInputError(f"field {self._field(key)} must hold finite numbers")
+        return out
+
+    def bytes_(self, key: str) -> npt.NDArray[np.uint8]:
+        """A 1-D uint8 array."""
+        a = self._array(key)
+        if a.ndim != 1 or a.dtype != np.uint8:
+            raise InvalidInputError(f"field {self._field(key)} must be a 1-D array of bytes (uint8), got {_what(a)}")
+        return a
+
+    def bools(self, key: str) -> npt.NDArray[np.bool_]:
+        """A bool array."""
+        a = self._array(key)
+        if a.dtype != np.bool_:
+            raise InvalidInputError(f"field {self._field(key)} must be a bool array, got {_what(a)}")
+        return a
+
+
+def _what(a: np.ndarray) -> str:
+    """How an array reads in a message: its dtype and shape."""
+    return f"dtype {a.dtype}, shape {a.shape}"
+
+
+def _read(name: str) -> State:
+    """The arrays of a .npz file, every failure an `InvalidInputError` that
+    names the file (never numpy's advice to load pickles)."""
+    if os.path.isdir(name):
+        raise InvalidInputError(f"{name} is a folder, not a dahm .npz file")
+    try:
+        archive = zipfile.ZipFile(name)
+    except FileNotFoundError:
+        raise
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as e:
+        why = "empty" if os.path.exists(name) and os.path.getsize(name) == 0 else "not a zip archive"
+        if isinstance(e, OSError) and not isinstance(e, zipfile.BadZipFile):
+            why = e.strerror or str(e)
+        raise InvalidInputError(f"{name} is not a dahm .npz file ({why})") from None
+    state = State()
+    with archive:
+        try:
+            members = archive.infolist()
+            total = sum(info.file_size for info in members)
+            if total > MAX_BYTES:
+                raise InvalidInputError(
+                    f"{name} holds {total} bytes of arrays, more than a dahm file may ({MAX_BYTES}); refused unread"
+                )
+            for info in members:
+                key = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+                with archive.open(info) as f:
+                    state[key] = _read_array(f, key)
+        except InvalidInputError as e:
+            raise InvalidInputError(f"{name}: {e}") from None
+        except Exception as e:  # noqa: BLE001 - a damaged member in any way is a bad file
+            raise InvalidInputError(f"{name} is not a dahm .npz file (a damaged archive: {type(e).__name__})") from None
+    return state
+
+
+def _read_array(f: Any, key: str) -> np.ndarray:
+    """One member of the archive: an .npy array of numbers, bools or text."""
+    try:
+        version = np.lib.format.read_magic(f)
+        if version == (1, 0):
+            shape, fortran, dtype = np.lib.format.read_array_header_1_0(f)
+        else:
+            shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
+    except Exception:  # noqa: BLE001
+        raise InvalidInputError(f"field {key!r} is not an .npy array") from None
+    if dtype.hasobject:
+        raise InvalidInputError(f"field {key!r} holds Python objects (a pickle), which dahm never loads")
+    count = int(np.prod(shape, dtype=object))
+    if count * dtype.itemsize > MAX_BYTES:
+        raise InvalidInputError(f"field {key!r} claims {count} entries of {dtype}, more than a dahm file may hold")
+    data = f.read(count * dtype.itemsize)
+    if len(data) != count * dtype.itemsize:
+        raise InvalidInputError(f"field {key!r} is truncated")
+    a = np.frombuffer(data, dtype=dtype, count=count)
+    return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
+
+
+def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) -> _T:
     """Reads a file written by `save` and builds its object from the state.
+
+    Nothing of the file is trusted: a file that is not a .npz archive, is
+    truncated, holds pickles or arrays too large, another kind or version,
+    or fields of the wrong type, shape or range raises an
+    `InvalidInputError` naming the file and the field.
 
     Args:
         path: The file.
@@ -83,25 +280,28 @@ def load(path: str | os.PathLike[str], kind: str, build: Callable[[dict[str, Any
         DahmError: the subclass ``build`` raised, with the path in front.
     """
     name = os.fspath(path)
+    data = _read(name)
     try:
-        with np.load(name, allow_pickle=False) as f:
-            data = {k: f[k] for k in f.files}
-    except (ValueError, OSError) as e:
-        if isinstance(e, FileNotFoundError):
-            raise
-        raise InvalidInputError(f"{name} is not a dahm .npz file: {e}") from None
-    found = str(data.pop("format", "nothing"))
+        found = data.text("format") if "format" in data else "nothing"
+    except InvalidInputError:
+        raise InvalidInputError(f"{name} is not a dahm .npz file (its format field is not a name)") from None
     if found != kind:
         raise InvalidInputError(f"{name} holds {found!r}, expected {kind!r}")
-    version = data.pop("version", None)
-    if version is None or int(version) not in READABLE:
-        readable = " and ".join(map(str, READABLE))
-        raise InvalidInputError(f"{name} has format version {version}, this dahm reads versions {readable}")
+    readable = " and ".join(map(str, READABLE))
+    try:
+        version = data.integer("version", 0) if "version" in data else None
+    except InvalidInputError:
+        version = None
+    if version not in READABLE:
+        got = "none" if "version" not in data else repr(data["version"].tolist())
+        raise InvalidInputError(f"{name} has format version {got}, this dahm reads versions {readable}")
+    del data["format"], data["version"]
+    data.version = version
     try:
         return build(data)
     except KeyError as e:
         raise InvalidInputError(f"{name} lacks the key {e.args[0]!r}") from None
     except DahmError as e:
         raise type(e)(f"{name}: {e}") from None
-    except (IndexError, ValueError, TypeError) as e:
+    except (IndexError, ValueError, TypeError, OverflowError, MemoryError) as e:
         raise InvalidInputError(f"{name}: {e}") from None

@@ -320,11 +320,21 @@ class ObstacleGrid:
     def _from_state(cls, state: dict[str, Any]) -> ObstacleGrid:
         """The grid of a `_state` (or of a file saved before occupancy was
         packed: its ``occupancy`` array)."""
-        half_size = float(state["half_size"])
-        if "occupancy" in state:
-            return cls(state["occupancy"], half_size)
-        dim, n = int(state["dim"]), int(state["n"])
-        occupancy = np.unpackbits(state["bits"], count=n**dim).astype(bool).reshape((n,) * dim)
+        s = _saved.State.of(state)
+        half_size = s.number("half_size")
+        if "occupancy" in s:
+            return cls(s.bools("occupancy"), half_size)
+        dim = s.integer("dim", 2, 4)
+        # The largest n the core takes in this dimension, checked before the bits are unpacked.
+        n = s.integer("n", 2, int(round(_core.MAX_CELLS ** (1 / dim))) + 1)
+        if n % 2:
+            raise InvalidInputError(f"field 'n' must be even, got {n}")
+        bits = s.bytes_("bits")
+        if len(bits) != -(-(n**dim) // 8):
+            raise InvalidInputError(
+                f"field 'bits' must hold {-(-(n**dim) // 8)} bytes for {n}^{dim} cells, got {len(bits)}"
+            )
+        occupancy = np.unpackbits(bits, count=n**dim).astype(bool).reshape((n,) * dim)
         return cls(occupancy, half_size)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:

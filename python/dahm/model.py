@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core, _saved
-from .errors import InvalidInputError
+from .errors import DahmError, InvalidInputError
 
 PAPER_LINK = 1 / 20
 PAPER_STATES = (1 / 20, 1.5 / 20)
@@ -244,16 +244,30 @@ class Module:
     @classmethod
     def _from_state(cls, state: dict[str, np.ndarray]) -> Module:
         """The module of a `_state` (a state without a kind is a table, as
-        files of format version 1 hold every module)."""
-        kind = str(state.get("kind", "table"))
-        if kind == "vgt":
-            (link,) = state["lengths"]
-            return cls.vgt(float(link), *(state[f"states_{i}"].tolist() for i in range(3)))
-        if kind == "rps":
-            a, b = state["lengths"]
-            return cls.rps(float(a), float(b), [state[f"states_{i}"].tolist() for i in range(3)])
-        corners = np.split(np.asarray(state["corners"]), np.cumsum(state["counts"])[:-1])
-        return cls.from_table(state["frames"], corners)
+        files of format version 1 hold every module); every field checked,
+        the error naming it."""
+        s = _saved.State.of(state)
+        kind = s.text("kind", ("vgt", "rps", "table")) if "kind" in s else "table"
+        if kind in ("vgt", "rps"):
+            lengths = s.numbers("lengths", 1)
+            want = 1 if kind == "vgt" else 2
+            if len(lengths) != want:
+                raise InvalidInputError(
+                    f"field {s._field('lengths')} of a {kind} module must hold {want} numbers, got {len(lengths)}"
+                )
+            states = [s.numbers(f"states_{i}", 1).tolist() for i in range(3)]
+            if kind == "vgt":
+                return cls.vgt(float(lengths[0]), *states)
+            return cls.rps(float(lengths[0]), float(lengths[1]), states)
+        frames = s.numbers("frames", 3)
+        points = s.numbers("corners", 2)
+        counts = s.integers("counts", 1, 1, len(points) + 1)
+        if len(counts) != len(frames) or int(counts.sum()) != len(points):
+            raise InvalidInputError(
+                f"fields {s._field('counts')} ({len(counts)} configurations, {int(counts.sum())} corners), "
+                f"{s._field('frames')} ({len(frames)}) and {s._field('corners')} ({len(points)}) do not agree"
+            )
+        return cls.from_table(frames, np.split(points, np.cumsum(counts)[:-1]))
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
         """Pickles as `_state`."""
@@ -494,21 +508,33 @@ class Manipulator:
         """The manipulator of a `_state` (positions holding one distinct
         module share one `Module`); a version-1 state (keys suffixed ``_k``,
         every module a table, the default gap) too."""
-        index = np.asarray(state["module_index"])
-        count = int(index.max(initial=-1)) + 1
-        if "m0_kind" in state or count == 0:
-            grouped: list[dict[str, np.ndarray]] = [{} for _ in range(count)]
-            for key, value in state.items():
-                if key.startswith("m") and "_" in key:
-                    k, name = key[1:].split("_", 1)
-                    if k.isdigit() and int(k) < count:
-                        grouped[int(k)][name] = value
+        s = _saved.State.of(state)
+        # At most one distinct module per position: the index is checked
+        # before anything is built, so no count in a file allocates more.
+        positions = s.integers("module_index", 1, 0, _core.MAX_MODULES)
+        if not 1 <= len(positions) <= _core.MAX_MODULES:
+            raise InvalidInputError(
+                f"field 'module_index' must give 1 to {_core.MAX_MODULES} modules, got {len(positions)}"
+            )
+        count = int(positions.max()) + 1
+        if count > len(positions) or len(np.unique(positions)) != count:
+            raise InvalidInputError(
+                f"field 'module_index' must number its {count} distinct modules 0 to {count - 1}, each used"
+            )
+        if s.version >= 2:
+            grouped = s.parts("m", count)
         else:
-            grouped = [{name: state[f"{name}_{k}"] for name in ("frames", "corners", "counts")} for k in range(count)]
-        if index.size and index.min() < 0:
-            raise InvalidInputError(f"module_index holds a negative index {int(index.min())}")
-        distinct = [Module._from_state(g) for g in grouped]
-        return cls([distinct[i] for i in index], int(state.get("self_gap", 2)))
+            grouped = [
+                _saved.State({name: s[f"{name}_{k}"] for name in ("frames", "corners", "counts")}) for k in range(count)
+            ]
+        distinct = []
+        for k, g in enumerate(grouped):
+            try:
+                distinct.append(Module._from_state(g))
+            except DahmError as e:  # a field's error names it (m3_...); the module's own names the module
+                raise (e if str(e).startswith("field ") else type(e)(f"module {k}: {e}")) from None
+        gap = s.integer("self_gap", 2, _core.MAX_MODULES + 1) if "self_gap" in s else 2
+        return cls([distinct[i] for i in positions], gap)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
         """Pickles as `_state`: 20 equal modules pickle as one."""

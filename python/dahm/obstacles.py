@@ -218,19 +218,18 @@ class Obstacles:
 
     @classmethod
     def _from_state(cls, state: dict[str, Any]) -> Obstacles:
-        """The obstacles of a `_state` (the grid rasterised again)."""
+        """The obstacles of a `_state` (the grid rasterised again); every
+        field checked, the error naming it."""
+        s = _saved.State.of(state)
+        # Every shape's fields are in the state: no more shapes than fields.
+        count = s.integer("count", 1, len(s) + 1)
         shapes = []
-        for i in range(int(state["count"])):
-            prefix = f"shape{i}_"
+        for i, g in enumerate(s.parts("shape", count)):
             try:
-                shapes.append(
-                    Shape._from_state({k[len(prefix) :]: v for k, v in state.items() if k.startswith(prefix)})
-                )
-            except KeyError as e:
-                raise KeyError(prefix + e.args[0]) from None
-            except DahmError as e:
-                raise type(e)(f"{prefix}{e}") from None
-        return cls(shapes, int(state["n"]), float(state["half_size"]), state["base"])
+                shapes.append(Shape._from_state(g))
+            except DahmError as e:  # a field's error names it (shape3_...); the shape's own names the shape
+                raise (e if str(e).startswith("field ") else type(e)(f"shape {i}: {e}")) from None
+        return cls(shapes, s.integer("n", 2), s.number("half_size"), s.numbers("base", 2))
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         """Pickles as `_state`."""

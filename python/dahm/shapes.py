@@ -92,11 +92,12 @@ class Shape:
         Raises:
             InvalidInputError: for a class name that is not a dahm shape.
         """
-        name = str(state["class"])
-        kind = _SHAPES.get(name)
-        if kind is None:
-            raise InvalidInputError(f"class is {name!r}, not a dahm shape")
-        return kind._make(state["points"], float(state["radius"]), state["triangles"], state["pose"])
+        from ._saved import State
+
+        s = State.of(state)
+        kind = _SHAPES[s.text("class", tuple(_SHAPES))]
+        triangles = s.integers("triangles", 2, 0, 2**63)
+        return kind._make(s.numbers("points", 2), s.number("radius"), triangles, s.numbers("pose", 2))
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         """Pickles as `_state`."""

@@ -220,7 +220,7 @@ pub fn check_size<const D: usize>(m: &Manipulator<D>) -> Result<()> {
             "method \"exhaustive\" is limited to MAX_CONFIGURATIONS = {MAX_CONFIGURATIONS} configurations \
              (the product of the modules' configuration counts); this manipulator has {} = {}",
             counts.join("·"),
-            m.modules().iter().map(|x| x.n_configs() as f64).product::<f64>()
+            crate::module::exact_product(m.modules().iter().map(|x| x.n_configs() as u64))
         ));
     }
     Ok(())

@@ -16,6 +16,16 @@ pub type Vector<const D: usize> = SVector<f64, D>;
 /// parry's predicates and the grid's cell arithmetic need.
 pub const MAX_LENGTH: f64 = 1e9;
 
+/// The smallest case space half size dahm accepts, and the unit below which
+/// no grid cell may shrink: cells stay normal floating-point numbers whose
+/// boundaries keep their relative precision (the grid's conservative test).
+pub const MIN_LENGTH: f64 = 1e-9;
+
+/// The largest normalised length (a length divided by L_min) dahm works
+/// with: its square, and sums of such squares, stay finite, so no distance
+/// overflows to infinity.
+pub const MAX_NORMALISED: f64 = 1e150;
+
 /// Up to this deviation from orthonormal (`max |RᵀR - I|`) a given frame is
 /// used exactly as given: rotations computed in floating point or typed to
 /// seven digits (docs/algorithm.md §1.1).
@@ -156,7 +166,16 @@ impl Metric {
     pub fn distance<const D: usize>(&self, g1: &Frame<D>, g2: &Frame<D>) -> f64 {
         let t = self.position_squared(&g1.b, &g2.b);
         let theta = rotation_angle(&(g1.r.transpose() * g2.r));
-        (t + self.l * self.l * theta * theta).sqrt()
+        let d = (t + self.l * self.l * theta * theta).sqrt();
+        if d.is_finite() {
+            d
+        } else {
+            // Squares beyond the range of f64 (lengths the checks refuse
+            // before any solve): the same D, scaled so that it does not
+            // overflow.
+            let position = (g1.b - g2.b).iter().fold(0.0f64, |a, v| a.hypot(*v));
+            (position * self.scale).hypot(self.l * theta)
+        }
     }
 
     /// The position part of D, `|b1-b2|·s`: never above D of frames at

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::error::{invalid, Result};
-use crate::frame::{Frame, Metric};
+use crate::frame::{Frame, Metric, MAX_LENGTH, MAX_NORMALISED};
 use crate::module::Module;
 
 /// How undecided modules are estimated while the others are being chosen.
@@ -93,7 +93,15 @@ impl<const D: usize> Manipulator<D> {
                 "L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"
             ));
         }
-        let reach = modules.iter().map(|m| offsets(m).into_iter().fold(0.0, f64::max)).sum();
+        let reach: f64 = modules.iter().map(|m| offsets(m).into_iter().fold(0.0, f64::max)).sum();
+        // Distances are divided by L_min: a chain far shorter in its shortest
+        // configuration than the lengths around it would square them to infinity.
+        if !((reach + MAX_LENGTH) / l_min <= MAX_NORMALISED) {
+            return Err(invalid!(
+                "L_min = {l_min:?} is too small: lengths divided by it (the reach bound {reach:?}, targets up to \
+                 {MAX_LENGTH:e}) would pass {MAX_NORMALISED:e} and distances overflow"
+            ));
+        }
         Ok(Manipulator { modules, l_min, l_max, reach, self_gap: DEFAULT_SELF_GAP })
     }
 

@@ -151,8 +151,8 @@ impl Options {
         if self.max_loops < 1 {
             return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
         }
-        if !(self.l.is_finite() && self.l >= 0.0) {
-            return Err(invalid!("L must be a finite number >= 0, got {}", self.l));
+        if !(0.0..=crate::frame::MAX_LENGTH).contains(&self.l) {
+            return Err(invalid!("L must be a length from 0 to {:e}, got {:?}", crate::frame::MAX_LENGTH, self.l));
         }
         if self.method == Method::MultiModule && !(2..=n_modules).contains(&self.k) {
             return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}", self.k));

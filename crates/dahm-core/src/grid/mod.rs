@@ -11,7 +11,7 @@ mod surface;
 pub use surface::Quad;
 
 use crate::error::{invalid, Result};
-use crate::frame::{Vector, MAX_LENGTH};
+use crate::frame::{Vector, MAX_LENGTH, MIN_LENGTH};
 
 /// Inclusive cell index ranges `[lo, hi]` along each axis.
 pub type Area<const D: usize> = [(usize, usize); D];
@@ -47,6 +47,19 @@ pub struct ObstacleGrid<const D: usize> {
 /// The most cells a grid may have (1024³): its bits then take 128 MiB.
 pub const MAX_CELLS: usize = 1 << 30;
 
+/// Checks the half size h of a case space: a length from [`MIN_LENGTH`] to
+/// [`MAX_LENGTH`], so that every cell of every accepted grid is a normal
+/// floating-point length and the grid's test stays conservative.
+pub fn check_half_size(half_size: f64) -> Result<()> {
+    if !(MIN_LENGTH..=MAX_LENGTH).contains(&half_size) {
+        return Err(invalid!(
+            "half_size must be a length from {MIN_LENGTH:e} to {MAX_LENGTH:e}, got {half_size:?} \
+             (cells smaller or larger lose the precision that keeps the grid's test conservative)"
+        ));
+    }
+    Ok(())
+}
+
 /// Checks a number of divisions per axis and returns the number of cells.
 pub fn cell_count<const D: usize>(n: usize) -> Result<usize> {
     if n == 0 || !n.is_multiple_of(2) {
@@ -77,10 +90,9 @@ impl<const D: usize> ObstacleGrid<D> {
     /// [`ObstacleGrid::from_cells`] with summary blocks of `block` cells per axis.
     fn with_blocks(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>, block: usize) -> Result<Self> {
         // Beyond MAX_LENGTH a cell's size (or a module's cell index) loses the
-        // precision that keeps the module-area test conservative.
-        if !(half_size > 0.0 && half_size <= MAX_LENGTH) {
-            return Err(invalid!("half_size must be a positive length at most {MAX_LENGTH:e}, got {half_size:?}"));
-        }
+        // precision that keeps the module-area test conservative; below
+        // MIN_LENGTH cells approach the subnormal numbers, where it loses it too.
+        check_half_size(half_size)?;
         let cells = cell_count::<D>(n)?;
         let words_per_row = n.div_ceil(64);
         let mut bits = vec![0u64; cells / n * words_per_row];

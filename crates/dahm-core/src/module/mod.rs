@@ -9,7 +9,7 @@ pub(crate) mod vgt;
 use std::sync::OnceLock;
 
 use crate::error::{invalid, Result};
-use crate::frame::{polar, Frame, Rot, Vector};
+use crate::frame::{polar, Frame, Rot, Vector, MAX_LENGTH};
 use crate::geometry::{Bodies, Geo, Geometry, Outline};
 
 /// How a module was built: from actuators (with the geometry that assembles
@@ -59,6 +59,12 @@ impl<const D: usize> Module<D> {
         if frames.is_empty() {
             return Err(invalid!("a module needs at least one configuration"));
         }
+        if frames.len() > MAX_MODULE_CONFIGS {
+            return Err(invalid!(
+                "a module may have at most {MAX_MODULE_CONFIGS} configurations, got {}",
+                frames.len()
+            ));
+        }
         if corners.len() != frames.len() {
             return Err(invalid!(
                 "corners must give one point set per configuration: {} frames but {} corner sets",
@@ -102,6 +108,18 @@ impl<const D: usize> Module<D> {
         build: Build,
         assemble: impl Fn([f64; A]) -> Result<(Frame<D>, Vec<Vector<D>>)>,
     ) -> Result<Self> {
+        // The number of configurations before any is made: a module of too
+        // many states is refused, not allocated.
+        let total =
+            actuators.iter().try_fold(1usize, |t, a| t.checked_mul(a.len()).filter(|&t| t <= MAX_MODULE_CONFIGS));
+        if total.is_none() {
+            let counts: Vec<String> = actuators.iter().map(|a| a.len().to_string()).collect();
+            return Err(invalid!(
+                "a module may have at most {MAX_MODULE_CONFIGS} configurations, its actuators' states give {} = {}",
+                counts.join("·"),
+                exact_product(actuators.iter().map(|a| a.len() as u64))
+            ));
+        }
         let (frames, corners) =
             configurations(actuators).into_iter().map(assemble).collect::<Result<Vec<_>>>()?.into_iter().unzip();
         Ok(Module { build, ..Module::from_table(frames, corners)? })
@@ -189,8 +207,8 @@ pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
     if states.is_empty() {
         return Err(invalid!("{name} needs at least one state"));
     }
-    if let Some(s) = states.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
-        return Err(invalid!("{name} states must be positive finite lengths, got {s}"));
+    if let Some(s) = states.iter().find(|s| !(s.is_finite() && **s > 0.0 && **s <= MAX_LENGTH)) {
+        return Err(invalid!("{name} states must be positive lengths at most {MAX_LENGTH:e}, got {s:?}"));
     }
     let mut sorted = states.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -198,6 +216,38 @@ pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
         return Err(invalid!("{name} has duplicate states: {states:?}"));
     }
     Ok(sorted)
+}
+
+/// The most configurations a module may have (far beyond the paper's 8):
+/// its tables, and every search over its configurations, stay small.
+pub const MAX_MODULE_CONFIGS: usize = 1 << 16;
+
+/// A product of counts, exactly, in decimal (however large: a manipulator's
+/// number of configurations is often beyond 64 bits).
+pub fn exact_product(counts: impl IntoIterator<Item = u64>) -> String {
+    // Little-endian limbs of 10^9.
+    const BASE: u128 = 1_000_000_000;
+    let mut limbs: Vec<u128> = vec![1];
+    for c in counts {
+        let mut carry = 0u128;
+        for limb in limbs.iter_mut() {
+            let v = *limb * c as u128 + carry;
+            *limb = v % BASE;
+            carry = v / BASE;
+        }
+        while carry > 0 {
+            limbs.push(carry % BASE);
+            carry /= BASE;
+        }
+        if c == 0 {
+            limbs = vec![0];
+        }
+    }
+    let mut out = limbs.last().map(|v| v.to_string()).unwrap_or_default();
+    for limb in limbs.iter().rev().skip(1) {
+        out.push_str(&format!("{limb:09}"));
+    }
+    out
 }
 
 /// Every combination of actuator states in the numbering of docs/algorithm.md §2: mixed
@@ -221,6 +271,22 @@ pub(crate) fn configurations<const A: usize>(actuators: &[Vec<f64>; A]) -> Vec<[
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn products_are_exact() {
+        assert_eq!(exact_product([8; 20]), "1152921504606846976");
+        assert_eq!(exact_product([]), "1");
+        assert_eq!(exact_product([3, 0, 5]), "0");
+        assert_eq!(exact_product([1_000_000_000, 1_000_000_000]), "1000000000000000000");
+        assert_eq!(exact_product([2; 100]), "1267650600228229401496703205376");
+    }
+
+    #[test]
+    fn too_many_configurations_are_refused_before_they_are_made() {
+        let states: Vec<f64> = (1..=100).map(|k| 1.0 + k as f64 * 1e-3).collect();
+        let e = Module::vgt(1.0, &states, &states, &states).unwrap_err().to_string();
+        assert!(e.contains("100·100·100 = 1000000"), "{e}");
+    }
 
     #[test]
     fn mixed_radix_first_actuator_most_significant() {

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
-use crate::frame::{Frame, Vector};
+use crate::frame::{Frame, Vector, MAX_LENGTH};
 use crate::module::{actuator_states, Build, Module};
 
 type P = Vector<3>;
@@ -52,7 +52,7 @@ pub(crate) fn leg_angles(a: f64, b: f64, l: [f64; 3]) -> Result<[f64; 3]> {
     let worst = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     if !(worst <= 1e-12 * b * b) || theta.iter().any(|t| t.sin() <= 0.0) {
         return Err(Error::Geometry(format!(
-            "3-RPS: the plate cannot be assembled above the base for legs {l:?} (a = {a}, b = {b})"
+            "3-RPS: the plate cannot be assembled above the base for legs {l:?} (a = {a:?}, b = {b:?})"
         )));
     }
     Ok(theta)
@@ -82,8 +82,10 @@ impl Module<3> {
     /// discrete states of legs 1, 2, 3.
     pub fn rps(a: f64, b: f64, legs: [&[f64]; 3]) -> Result<Self> {
         for (name, v) in [("a", a), ("b", b)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::Invalid(format!("3-RPS {name} must be a positive length, got {v}")));
+            if !(v.is_finite() && v > 0.0 && v <= MAX_LENGTH) {
+                return Err(Error::Invalid(format!(
+                    "3-RPS {name} must be a positive length at most {MAX_LENGTH:e}, got {v:?}"
+                )));
             }
         }
         let actuators = [

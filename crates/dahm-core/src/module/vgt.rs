@@ -1,7 +1,7 @@
 //! The planar VGT module [1], [4.1.1], as docs/algorithm.md §2 fixes it.
 
 use crate::error::{Error, Result};
-use crate::frame::{Frame, Rot, Vector};
+use crate::frame::{Frame, Rot, Vector, MAX_LENGTH};
 use crate::module::{actuator_states, Build, Module};
 
 type P = Vector<2>;
@@ -12,7 +12,9 @@ fn left_intersection(p0: P, r0: f64, p1: P, r1: f64, what: &str) -> Result<P> {
     let a = (r0 * r0 - r1 * r1 + d * d) / (2.0 * d);
     let h2 = r0 * r0 - a * a;
     if !(d > 0.0 && h2 > 0.0) {
-        return Err(Error::Geometry(format!("VGT: the lengths cannot close triangle {what} (sides {d}, {r0}, {r1})")));
+        return Err(Error::Geometry(format!(
+            "VGT: the lengths cannot close triangle {what} (sides {d:?}, {r0:?}, {r1:?})"
+        )));
     }
     let ex = (p1 - p0) / d;
     let left = P::new(-ex.y, ex.x);
@@ -34,8 +36,10 @@ impl Module<2> {
     /// A VGT module: fixed links AB, CD of length `link`; actuators AD, AC,
     /// BC with the given discrete states.
     pub fn vgt(link: f64, ad: &[f64], ac: &[f64], bc: &[f64]) -> Result<Self> {
-        if !(link.is_finite() && link > 0.0) {
-            return Err(Error::Invalid(format!("VGT link must be a positive length, got {link}")));
+        if !(link.is_finite() && link > 0.0 && link <= MAX_LENGTH) {
+            return Err(Error::Invalid(format!(
+                "VGT link must be a positive length at most {MAX_LENGTH:e}, got {link:?}"
+            )));
         }
         let actuators = [actuator_states("ad", ad)?, actuator_states("ac", ac)?, actuator_states("bc", bc)?];
         let build = Build::Vgt { link, states: actuators.clone() };
