@@ -4,18 +4,19 @@
 //!
 //! Every module that differs from the start must switch at least once, so
 //! the goal keeps as many modules in their start states as it can. The
-//! method answers the problem once as posed; then again with modules 0..k
-//! held in their start states (each replaced by a one-state table of its
-//! start state, so the method moves only the tail), for the largest k found
-//! by bisection whose answer is still collision-free on the real chain and
-//! comparable: within the tolerance when one is given and the first answer
-//! meets it, otherwise within [`GOAL_SLACK`] times its distance. Modules
-//! that can go back to their start states on their own then do, in both
-//! the first answer and the held one, and the one with fewer differing
-//! modules is the goal; the start itself when it is comparable; and the
-//! start with only a short tail of modules moved (searched exhaustively)
-//! when that changes fewer. The plan is searched to the goal so chosen, and to
-//! the method's first answer if none reaches it.
+//! method answers the problem once as posed; a goal must stay comparable
+//! to that answer: within the tolerance when one is given and the answer
+//! meets it, otherwise within [`GOAL_SLACK`] times its distance, and
+//! collision-free. The candidates: the start itself when it is comparable
+//! (then it alone); the answer with modules put back in their start states
+//! one at a time while it stays so; the answer again with modules 0..k
+//! held in their start states (each a one-state table of its start state,
+//! so the method moves only the tail), for the largest k found by bisection,
+//! modules put back likewise; the start with only its last t modules moved
+//! to their best tail, searched exhaustively, for each t that is
+//! comparable; and the answer itself. The goal is the candidate with the
+//! fewest differing modules; a plan tries the candidates in that order
+//! with short searches before the full one ([`plan_to_target`]).
 
 use std::sync::Arc;
 
@@ -144,20 +145,16 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     start: &[usize],
     opts: &Options,
 ) -> Result<(Solution<Frame<D>>, Vec<usize>)> {
-    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
-    let avoid = Avoid::new(obstacles, opts.avoids_itself());
-    check_free(m, &avoid, "start", start)?;
-    let began = std::time::Instant::now();
-    let solved = solve(m, target, obstacles, opts)?;
-    let goal = goal_toward(m, &avoid, obstacles, &solved, start, opts)?;
-    let spent = (solved.evaluations, began.elapsed().as_secs_f64());
-    let chosen = answer(m, &solved.target, obstacles, opts, goal, spent)?;
+    let (solved, goals, spent) = goals_toward(m, obstacles, target, start, opts)?;
+    let chosen = answer(m, &solved.target, obstacles, opts, goals[0].clone(), spent)?;
     Ok((chosen, solved.config))
 }
 
-/// The goal for `target` chosen toward `start` ([`choose_goal`]) and a plan
-/// to it (`plan_opts`); when no plan reaches that goal, the method's first
-/// answer is tried.
+/// The goal for `target` chosen toward `start` and a plan to it
+/// (`plan_opts`): the candidate goals ([`choose_goal`]'s first) are tried in
+/// turn, fewest differing modules first, each with a short search (half the
+/// limit shared among them, at most a sixteenth each), then the first with
+/// the rest of the limit; the plan reports every test made.
 pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     sweeper: &Sweeper<D>,
@@ -167,62 +164,96 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     opts: &Options,
     plan_opts: &PlanOptions,
 ) -> Result<Leg<D>> {
-    let (chosen, first) = choose_goal(m, obstacles, target, start, opts)?;
+    let (solved, goals, spent) = goals_toward(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
-    let mut leg = Leg { plan: Plan::none(start), solution: chosen };
+    let measured = |goal: &[usize]| answer(m, &solved.target, obstacles, opts, goal.to_vec(), spent);
     // A goal that collides (the method found no free answer) ends no plan.
-    if avoid.is_free(m, &leg.solution.config) {
-        leg.plan = plan(m, sweeper, &avoid, start, &leg.solution.config, plan_opts)?;
+    if !avoid.is_free(m, &goals[0]) {
+        return Ok(Leg { plan: Plan::none(start), solution: measured(&goals[0])? });
     }
-    if !leg.plan.is_ok() && first != leg.solution.config && avoid.is_free(m, &first) {
-        let p = plan(m, sweeper, &avoid, start, &first, plan_opts)?;
+    let (limit, mut used) = (plan_opts.limit, 0);
+    let each = (limit / 16).max(1);
+    for goal in goals.iter().filter(|_| goals.len() > 1) {
+        let short = each.min((limit / 2).saturating_sub(used));
+        if short == 0 {
+            break;
+        }
+        let mut p = plan(m, sweeper, &avoid, start, goal, &PlanOptions { limit: short, ..*plan_opts })?;
+        used += p.checks;
         if p.is_ok() {
-            let spent = (leg.solution.evaluations, leg.solution.online_seconds);
-            leg = Leg { solution: answer(m, &leg.solution.target, obstacles, opts, first, spent)?, plan: p };
+            p.checks = used;
+            return Ok(Leg { plan: p, solution: measured(goal)? });
         }
     }
-    Ok(leg)
+    let rest = PlanOptions { limit: limit.saturating_sub(used).max(1), ..*plan_opts };
+    let mut p = plan(m, sweeper, &avoid, start, &goals[0], &rest)?;
+    p.checks += used;
+    Ok(Leg { plan: p, solution: measured(&goals[0])? })
 }
 
-/// The goal toward `start` for the method's answer `solved` (module doc):
-/// the start itself when it is comparable, else the fewer-switch of the
-/// answer and its base-held variant, each with modules put back; `solved`'s
-/// configuration when it collides.
-fn goal_toward<const D: usize, O: Obstacles<D> + ?Sized>(
+/// What a goal's measures cost: the method's evaluations and the time.
+type Spent = (u64, f64);
+
+/// The method's answer to `target`, the candidate goals toward `start`
+/// (module doc; fewest differing modules first, never empty) and what they
+/// cost.
+fn goals_toward<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    obstacles: Option<&O>,
+    target: &Frame<D>,
+    start: &[usize],
+    opts: &Options,
+) -> Result<(Solution<Frame<D>>, Vec<Vec<usize>>, Spent)> {
+    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
+    check_free(m, &avoid, "start", start)?;
+    let began = std::time::Instant::now();
+    let solved = solve(m, target, obstacles, opts)?;
+    let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
+    Ok((solved.clone(), goals, (solved.evaluations, began.elapsed().as_secs_f64())))
+}
+
+/// The candidate goals toward `start` for the method's answer `solved`
+/// (module doc), fewest differing modules first (ties in the order made):
+/// the start alone when it is comparable; else the answer with modules put
+/// back, the base-held answer with modules put back, every comparable short
+/// tail, and the answer itself. `solved`'s configuration alone when it
+/// collides.
+fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     avoid: &Avoid<'_, D, O>,
     obstacles: Option<&O>,
     solved: &Solution<Frame<D>>,
     start: &[usize],
     opts: &Options,
-) -> Result<Vec<usize>> {
+) -> Result<Vec<Vec<usize>>> {
     if !avoid.is_free(m, &solved.config) {
-        return Ok(solved.config.clone());
+        return Ok(vec![solved.config.clone()]);
     }
     let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     if comparable.accepts(start) {
-        return Ok(start.to_vec());
+        return Ok(vec![start.to_vec()]);
     }
-    let mut goal = revert(m, avoid, &comparable, &solved.config, start);
-    let held_base = keep_base(m, avoid, &comparable, obstacles, &solved.target, start, opts)?;
-    if let Some(kept) = held_base {
-        let kept = revert(m, avoid, &comparable, &kept, start);
-        if differing(&kept, start) < differing(&goal, start) {
-            goal = kept;
+    let mut goals = vec![revert(m, avoid, &comparable, &solved.config, start)];
+    if let Some(kept) = keep_base(m, avoid, &comparable, obstacles, &solved.target, start, opts)? {
+        goals.push(revert(m, avoid, &comparable, &kept, start));
+    }
+    goals.extend(short_tails(m, avoid, &comparable, obstacles, &solved.target, start, opts)?);
+    goals.push(solved.config.clone());
+    let mut unique: Vec<Vec<usize>> = Vec::new();
+    for goal in goals {
+        if !unique.contains(&goal) {
+            unique.push(goal);
         }
     }
-    if let Some(tail) = short_tail(m, avoid, &comparable, obstacles, &solved.target, start, opts, &goal)? {
-        goal = tail;
-    }
-    Ok(goal)
+    unique.sort_by_key(|goal| differing(goal, start));
+    Ok(unique)
 }
 
-/// The start with only its last t modules moved, for the least t below the
-/// modules `goal` changes whose best free tail (searched exhaustively while
-/// it has at most [`TAIL_CONFIGS`] configurations) is comparable; None when
-/// no such t is.
-#[allow(clippy::too_many_arguments)]
-fn short_tail<const D: usize, O: Obstacles<D> + ?Sized>(
+/// The start with only its last t modules moved to their best free tail
+/// (searched exhaustively, t = 1, 2, … while the tail has at most
+/// [`TAIL_CONFIGS`] configurations), for every t whose tail is comparable.
+fn short_tails<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     avoid: &Avoid<'_, D, O>,
     comparable: &Comparable<'_, D>,
@@ -230,13 +261,12 @@ fn short_tail<const D: usize, O: Obstacles<D> + ?Sized>(
     target: &Frame<D>,
     start: &[usize],
     opts: &Options,
-    goal: &[usize],
-) -> Result<Option<Vec<usize>>> {
+) -> Result<Vec<Vec<usize>>> {
     let n = m.n_modules();
     let every =
         Options { method: Method::Exhaustive, trace: false, self_collision: Some(opts.avoids_itself()), ..*opts };
-    let mut configs = 1usize;
-    for t in 1..differing(goal, start).min(n + 1) {
+    let (mut configs, mut found) = (1usize, Vec::new());
+    for t in 1..=n {
         configs = configs.saturating_mul(m.modules()[n - t].n_configs());
         if configs > TAIL_CONFIGS {
             break;
@@ -244,10 +274,10 @@ fn short_tail<const D: usize, O: Obstacles<D> + ?Sized>(
         let tail = solve(&held(m, start, n - t)?, target, obstacles, &every)?;
         let config: Vec<usize> = (0..n).map(|i| if i < n - t { start[i] } else { tail.config[i] }).collect();
         if comparable.accepts(&config) && avoid.is_free(m, &config) {
-            return Ok(Some(config));
+            found.push(config);
         }
     }
-    Ok(None)
+    Ok(found)
 }
 
 /// The answer with the most base modules held in their `start` states that
