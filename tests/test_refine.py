@@ -55,3 +55,18 @@ def test_small_budgets_are_never_worse_than_a_paper_answer_they_cover(dim, n, fi
                 assert s.error <= paper.error + 1e-12, (k, budget, s.error, paper.error)
                 compared += 1
     assert compared >= 8
+
+
+def test_the_beyond_parts_report_issue_19s_goals(tmp_path):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("tqdm")
+    from dahm.cli import main
+
+    out = tmp_path / "bench"
+    argv = ["bench", "--quick", "--parts", "beyond,beyond-fresh", "--targets", "1", "--out", str(out)]
+    assert main(argv) == 0
+    beyond = (out / "beyond.md").read_text()
+    for text in ("Goals (issue 19", "worst / mean", "The limit near a target", "spacing estimate"):
+        assert text in beyond
+    assert "Goals (issue 19)" in (out / "beyond-fresh.md").read_text()
+    assert (out / "beyond.png").is_file() and (out / "beyond-budget.png").is_file()

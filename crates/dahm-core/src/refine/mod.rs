@@ -651,7 +651,7 @@ fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -
 
 /// The paper method with the caller's options and seed and the collision
 /// test of `avoid`, stopped before a step that could pass `share`
-/// evaluations ([`paper_run`]; none when even its inverse kinematics could).
+/// evaluations ([`paper_run()`]; none when even its inverse kinematics could).
 /// Returns its configuration and loops.
 fn paper_start<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,

@@ -247,3 +247,65 @@ fn the_paper_run_inside_refine_is_the_paper_methods_own() {
         }
     }
 }
+
+/// The throughput of `threads = 2` against one thread on single hard
+/// problems (the benchmark's cases and Table 2 seeds, budget 2·10⁶), the
+/// answers the same: run by hand (benches/beyond-results.md), the machine
+/// quiet, with
+/// `cargo test --release -p dahm-core refine::tests::thread_throughput -- --ignored --nocapture`.
+#[test]
+#[ignore = "a measurement: minutes, and only meaningful on a quiet machine of 2 cores or more"]
+fn thread_throughput() {
+    use std::time::Instant;
+    fn case<const D: usize>(name: &str, m: &Manipulator<D>, grid: &ObstacleGrid<D>, seed: u64) {
+        let count: usize = std::env::var("DAHM_THREAD_TARGETS").ok().and_then(|v| v.parse().ok()).unwrap_or(5);
+        let budget = Some(2_000_000);
+        let (mut per1, mut per2, mut ratios) = (0.0f64, 0.0f64, Vec::new());
+        let (mut ev1, mut ev2) = (0u64, 0u64);
+        let targets = real_targets(m, Some(grid), count, seed).unwrap();
+        // The tail table is built (and cached) before any time is taken.
+        solve(m, &targets[0].0, Some(grid), &refine_opts(0, Some(1_000))).unwrap();
+        for (k, (target, _)) in targets.into_iter().enumerate() {
+            let run = |threads: usize| {
+                let opts = Options { threads, ..refine_opts(k as u64, budget) };
+                let t = Instant::now();
+                let s = solve(m, &target, Some(grid), &opts).unwrap();
+                (s, t.elapsed().as_secs_f64())
+            };
+            // 1, 2, 2, 1: drift of the machine's load falls on both alike.
+            let (a, ta) = run(1);
+            let (b, tb) = run(2);
+            let (c, tc) = run(2);
+            let (d, td) = run(1);
+            assert_eq!((&a.config, a.evaluations), (&b.config, b.evaluations));
+            assert_eq!((&c.config, &d.config), (&b.config, &a.config));
+            let (t1, t2) = (ta + td, tb + tc);
+            per1 += t1;
+            per2 += t2;
+            ev1 += 2 * a.evaluations;
+            ev2 += 2 * b.evaluations;
+            ratios.push(t1 / t2);
+            println!(
+                "{name} target {k}: {} evaluations, 1 thread {:.3} s, 2 threads {:.3} s, {:.2}x",
+                a.evaluations,
+                t1 / 2.0,
+                t2 / 2.0,
+                t1 / t2
+            );
+        }
+        ratios.sort_by(f64::total_cmp);
+        println!(
+            "{name}: evaluations per second 1 thread {:.3e}, 2 threads {:.3e}: {:.2}x (median per problem {:.2}x)",
+            ev1 as f64 / per1,
+            ev2 as f64 / per2,
+            (ev2 as f64 / per2) / (ev1 as f64 / per1),
+            ratios[ratios.len() / 2]
+        );
+    }
+    let rps = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 20).unwrap();
+    let vgt20 = vgt(20);
+    case("2D P", &vgt20, &ObstacleGrid::<2>::p_field(80, 1.5).unwrap(), 201);
+    case("2D S", &vgt20, &ObstacleGrid::<2>::s_field(80, 1.5).unwrap(), 202);
+    case("3D P", &rps, &ObstacleGrid::<3>::p_field(80, 1.5).unwrap(), 203);
+    case("3D S", &rps, &ObstacleGrid::<3>::s_field(80, 1.5).unwrap(), 204);
+}
