@@ -15,8 +15,8 @@
 //! modules put back likewise; the start with only its last t modules moved
 //! to their best tail, searched exhaustively, for each t that is
 //! comparable; and the answer itself. The goal is the candidate with the
-//! fewest differing modules; a plan tries the candidates in that order
-//! with short searches before the full one ([`plan_to_target`]).
+//! fewest differing modules; a plan is searched to it, and to the method's
+//! own answer when none reaches it ([`plan_to_target`]).
 
 use std::sync::Arc;
 
@@ -150,11 +150,11 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     Ok((chosen, solved.config))
 }
 
-/// The goal for `target` chosen toward `start` and a plan to it
-/// (`plan_opts`): the candidate goals ([`choose_goal`]'s first) are tried in
-/// turn, fewest differing modules first, each with a short search (half the
-/// limit shared among them, at most a sixteenth each), then the first with
-/// the rest of the limit; the plan reports every test made.
+/// The goal for `target` chosen toward `start` ([`choose_goal`]) and a plan
+/// to it (`plan_opts`); when no plan reaches that goal, the method's own
+/// answer is tried. (Trying every candidate goal with short searches first
+/// was measured: no more plans found, and tracks that drifted into worse
+/// regions.)
 pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     sweeper: &Sweeper<D>,
@@ -167,28 +167,18 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     let (solved, goals, spent) = goals_toward(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let measured = |goal: &[usize]| answer(m, &solved.target, obstacles, opts, goal.to_vec(), spent);
+    let mut leg = Leg { plan: Plan::none(start), solution: measured(&goals[0])? };
     // A goal that collides (the method found no free answer) ends no plan.
-    if !avoid.is_free(m, &goals[0]) {
-        return Ok(Leg { plan: Plan::none(start), solution: measured(&goals[0])? });
+    if avoid.is_free(m, &goals[0]) {
+        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], plan_opts)?;
     }
-    let (limit, mut used) = (plan_opts.limit, 0);
-    let each = (limit / 16).max(1);
-    for goal in goals.iter().filter(|_| goals.len() > 1) {
-        let short = each.min((limit / 2).saturating_sub(used));
-        if short == 0 {
-            break;
-        }
-        let mut p = plan(m, sweeper, &avoid, start, goal, &PlanOptions { limit: short, ..*plan_opts })?;
-        used += p.checks;
+    if !leg.plan.is_ok() && solved.config != goals[0] && avoid.is_free(m, &solved.config) {
+        let p = plan(m, sweeper, &avoid, start, &solved.config, plan_opts)?;
         if p.is_ok() {
-            p.checks = used;
-            return Ok(Leg { plan: p, solution: measured(goal)? });
+            leg = Leg { plan: p, solution: measured(&solved.config)? };
         }
     }
-    let rest = PlanOptions { limit: limit.saturating_sub(used).max(1), ..*plan_opts };
-    let mut p = plan(m, sweeper, &avoid, start, &goals[0], &rest)?;
-    p.checks += used;
-    Ok(Leg { plan: p, solution: measured(&goals[0])? })
+    Ok(leg)
 }
 
 /// What a goal's measures cost: the method's evaluations and the time.
