@@ -104,7 +104,8 @@ def test_any_number_of_modules_solves(capsys, manipulator, field, modules):
     code = main(["--manipulator", manipulator, "--field", field, "--modules", str(modules), "--steps", "0"])
     out = capsys.readouterr()
     assert code in (0, 1), out.err
-    assert out.err == ""
+    # Nothing on stderr but one-line warnings (a long chain may meet itself).
+    assert all(line.startswith("dahm: warning: ") for line in out.err.splitlines()), out.err
     assert f"{modules}-module {manipulator.upper()}" in out.out
     assert "status " in out.out
 
@@ -376,3 +377,97 @@ def test_view_needs_a_page_and_a_scene(tmp_path, capsys):
     assert "--html" in capsys.readouterr().err
     assert main(["view", str(tmp_path / "missing.toml"), "--html", str(tmp_path / "a.html")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------- issue 20: the CLI's edges
+WARNED_SCENE = """
+[manipulator]
+kind = "vgt"
+modules = 20
+[obstacles]
+field = "s"
+n = 40
+half_size = 0.5
+[target]
+position = [1.0, 0.5]
+"""
+
+
+def test_a_warning_is_one_line_without_a_source_path(tmp_path):
+    path = write_scene(tmp_path, WARNED_SCENE)
+    r = run_dahm("solve", str(path))
+    assert r.returncode in (0, 1)
+    lines = r.stderr.splitlines()
+    assert lines and all(line.startswith("dahm: warning: ") for line in lines), r.stderr
+    assert ".py" not in r.stderr and "warnings.warn" not in r.stderr and "return solve(" not in r.stderr
+    assert any("does not contain the manipulator's reach" in line for line in lines)
+
+
+def test_warnings_are_one_line_only_for_the_run(tmp_path, capsys):
+    import warnings
+
+    before = warnings.showwarning
+    path = write_scene(tmp_path, WARNED_SCENE)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        main(["solve", str(path), "--steps", "0"])
+    assert "dahm: warning: the obstacles' case space" in capsys.readouterr().err
+    assert warnings.showwarning is before
+
+
+def test_a_warning_made_an_error_is_one_line(tmp_path):
+    path = write_scene(tmp_path, WARNED_SCENE)
+    r = subprocess.run(
+        [sys.executable, "-W", "error", "-m", "dahm", "solve", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("dahm: error: ")
+    assert "Traceback" not in r.stderr
+
+
+def test_a_warning_is_written_above_a_progress_bar(monkeypatch, capsys):
+    """With tqdm in use the warning goes through tqdm.write, which clears the
+    bars and draws them again below it: no bar is left broken off."""
+    written = []
+
+    class FakeTqdm:
+        @staticmethod
+        def write(text, file=None):
+            written.append(text)
+
+    monkeypatch.setitem(sys.modules, "tqdm", type(sys)("tqdm"))
+    sys.modules["tqdm"].tqdm = FakeTqdm
+    cli._warning_line(dahm.DahmWarning("two\nlines"), dahm.DahmWarning, "x.py", 1)
+    assert written == ["dahm: warning: two lines"]
+    assert capsys.readouterr().err == ""
+
+
+@pytest.mark.parametrize("command", ["solve", "plan", "view"])
+def test_a_folder_or_a_non_utf8_file_as_a_scene_is_one_line_exit_2(tmp_path, command):
+    (tmp_path / "folder.toml").mkdir()
+    (tmp_path / "latin.toml").write_bytes(b'[manipulator]\nkind = "vgt"\n# caf\xe9\n')
+    (tmp_path / "big.toml").write_text("# padding\n" * 200_000)
+    for name, says in [("folder.toml", "is a folder"), ("latin.toml", "not UTF-8"), ("big.toml", "larger than")]:
+        extra = ["--html", str(tmp_path / "out.html")] if command == "view" else []
+        r = run_dahm(command, str(tmp_path / name), *extra)
+        assert r.returncode == 2, (command, name, r.stderr)
+        assert r.stderr.count("\n") == 1 and r.stderr.startswith("dahm: error: ") and says in r.stderr, r.stderr
+        assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("command", ["solve", "plan"])
+def test_a_bad_scene_value_is_one_line_exit_2(tmp_path, capsys, command):
+    path = write_scene(tmp_path, '[manipulator]\nkind = "vgt"\nmodules = 5\n[target]\nposition = [1e300, 0]\n')
+    assert main([command, str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "target" in err and "1e9" in err
+
+
+def test_large_counts_are_printed_exactly(capsys):
+    assert main(["solve", "--method", "exhaustive", "--steps", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "= 1152921504606846976" in err and "1152921504606847000" not in err
+    assert main(["info", "--modules", "30"]) == 0
+    assert str(8**30) in capsys.readouterr().out

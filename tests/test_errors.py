@@ -820,3 +820,120 @@ def test_distance_errors_speak_of_frames():
     with pytest.raises(dahm.DahmError, match="g2 must have shape \\(3, 3\\) for a 2D frame pair") as e:
         dahm.distance(np.eye(3), np.eye(4))
     assert "manipulator" not in str(e.value)
+
+
+# ------------------------------------------------- arguments at the limits (issue 20)
+@pytest.mark.parametrize("half_size", [1e308, 1e10, 1e-10, 1e-300, 5e-324])
+def test_grids_whose_cells_lose_precision_are_refused(half_size):
+    """A grid is accepted only when its cells are finite, normal lengths."""
+    occ = np.zeros((4, 4), dtype=bool)
+    for make in (
+        lambda: dahm.ObstacleGrid(occ, half_size),
+        lambda: dahm.ObstacleGrid.s_field(2, 40, half_size),
+        lambda: dahm.ObstacleGrid.empty(3, 4, half_size),
+        lambda: dahm.Obstacles([dahm.Box([0.1, 0.1])], 16, half_size),
+    ):
+        raises(make, r"half_size must be a length from 1e-9 to 1e9")
+
+
+@pytest.mark.parametrize("scale", [1e-8, 1.0, 6e8])
+def test_the_grid_test_is_conservative_at_the_limits(scale):
+    """At the smallest and largest scales accepted, every module the exact
+    test sees meet a shape is seen by the grid test too (at or before it),
+    and a grid-mode answer the grid calls free is free exactly."""
+    s = scale
+    mod = dahm.Module.vgt(0.05 * s, (0.05 * s, 0.075 * s), (0.05 * s, 0.075 * s), (0.05 * s, 0.075 * s))
+    m = dahm.Manipulator([mod] * 10)
+    rng = np.random.default_rng(1)
+    shapes = [dahm.Ball(0.03 * s, rng.uniform(-0.6, 0.6, 2) * s) for _ in range(12)]
+    obstacles = dahm.Obstacles(shapes, n=64, manipulator=m)
+    assert obstacles.half_size >= 1e-9 and obstacles.half_size <= 1e9
+    hits = 0
+    for config in rng.integers(0, 8, (1500, 10)):
+        exact = obstacles.first_collision(m, config, collision="exact")
+        grid = obstacles.first_collision(m, config, collision="grid")
+        if exact is not None:
+            hits += 1
+            assert grid is not None and grid <= exact
+    assert hits > 100
+    frames, _ = dahm.real_targets(m, obstacles, 5, seed=2)
+    for k, target in enumerate(frames):
+        sol = dahm.solve(m, target, obstacles, collision="grid", seed=k)
+        assert math.isfinite(sol.error)
+        if sol.collision_free:
+            assert obstacles.first_collision(m, sol.config, collision="exact") is None
+
+
+def test_modules_of_too_many_configurations_are_refused_before_they_are_made():
+    states = [0.05 + k * 1e-4 for k in range(100)]
+    raises(
+        lambda: dahm.Module.vgt(0.05, states, states, states), r"at most 65536 configurations.*100·100·100 = 1000000"
+    )
+    raises(lambda: dahm.Module.rps(legs=[states] * 3), r"at most 65536 configurations")
+
+
+def test_lengths_beyond_the_limit_are_refused_with_readable_numbers():
+    message = raises(lambda: dahm.Module.vgt(1e-300, (1e-300, 2e-300), (1e-300,), (1e-300,)), r"triangle")
+    assert len(message) < 200, message  # 1e-300 is not printed as 300 digits
+    raises(lambda: dahm.Module.vgt(2e9), r"link must be a positive length at most 1e9")
+    raises(lambda: dahm.Module.vgt(ad=(0.05, 2e9)), r"ad states must be positive lengths at most 1e9")
+    raises(lambda: dahm.Module.rps(a=2e9), r"a must be a positive length at most 1e9")
+
+
+def test_distances_never_overflow():
+    """L beyond the lengths dahm takes is refused; no solve is "ok" with an
+    infinite error; a plain distance with a huge L is computed, finite."""
+    raises(lambda: dahm.solve(M2, T2, L=1e200), r"L must be a length from 0 to 1e9")
+    raises(lambda: dahm.Options(L=1e10).core().check(5), r"\bL\b")
+    half_turn = np.array([[-1.0, 0, 0], [0, -1, 0], [0, 0, 1]])
+    assert dahm.distance(np.eye(3), half_turn, L=1e200) == pytest.approx(math.pi * 1e200)
+    far = np.eye(3)
+    far[0, 2] = 1e9
+    for method in ("paper", "refine", "iteration", "two-by-two", "suthakorn"):
+        sol = dahm.solve(M2, far, method=method, L=1e9)
+        assert math.isfinite(sol.error), method
+    raises(lambda: dahm.solve(M2, np.diag([1.0, 1.0, 1.0]) + np.array([[0, 0, 1e155], [0, 0, 0], [0, 0, 0]])), "1e9")
+
+
+def test_a_manipulator_too_short_to_normalise_by_is_refused():
+    frames = np.tile(np.eye(3), (2, 1, 1))
+    frames[1, 0, 2] = 1e-150  # L_min = 1e-150: a target 1e9 away would square to infinity
+    frames[0, 0, 2] = 1e-150
+    tiny = dahm.Module.from_table(frames, [np.zeros((1, 2))] * 2)
+    raises(lambda: dahm.Manipulator([tiny]), r"L_min = 1e-150 is too small")
+
+
+def test_a_bad_configuration_index_is_named():
+    raises(lambda: M2.forward([0, 0, -1, 0, 0]), r"config\[2\] = -1 is out of range")
+    raises(lambda: M2.forward([0, 0, 0, 2**63, 0]), r"config\[3\] = 9223372036854775808 is out of range")
+    raises(lambda: M2.forward([0, 2**70, 0, 0, 0]), r"config\[1\] = 1180591620717411303424 is out of range")
+    raises(lambda: M2.module_frames([0, 9, 0, 0, 0]), r"config\[1\] = 9")
+
+
+def test_a_bad_module_count_says_what_it_wants():
+    for n in (-3, 0):
+        message = raises(lambda: dahm.Manipulator.vgt(n_modules=n), r"n_modules must be a positive integer")
+        assert "2**63" not in message and "9223372036854775807" not in message
+    raises(lambda: dahm.Manipulator.rps(2**40), r"at most 65536")
+
+
+def test_seeds_as_a_list_of_python_ints_across_the_64_bit_range():
+    targets = [T2] * 4
+    seeds = [0, 5, 2**63 + 5, 2**64 - 1]  # a mixed list that NumPy alone would make floats
+    got = dahm.solve_batch(M2, targets, seeds=seeds)
+    for k, seed in enumerate(seeds):
+        assert got.errors[k] == dahm.solve(M2, T2, seed=seed).error
+    raises(lambda: dahm.solve_batch(M2, targets, seeds=[0, 1, 2, 2**64]), r"seeds\[3\]")
+    raises(lambda: dahm.solve_batch(M2, targets, seeds=[0, 1.0, 2, 3]), r"seeds\[1\]")
+
+
+def test_thread_counts_are_limited_before_any_thread_starts():
+    raises(lambda: dahm.solve_batch(M2, [T2], threads=2**32), r"threads must be a positive integer at most 1024")
+    raises(lambda: dahm.workspace(M2, threads=2**32), r"threads")
+
+
+def test_an_unknown_keyword_is_a_type_error_in_solve_and_solve_batch():
+    with pytest.raises(TypeError, match="bogus"):
+        dahm.solve(M2, T2, bogus=1)
+    with pytest.raises(TypeError, match="bogus"):
+        dahm.solve_batch(M2, [T2], bogus=1)

@@ -5,12 +5,13 @@ pickle hold the same state."""
 from __future__ import annotations
 
 import pickle
+import time
 
 import numpy as np
 import pytest
 
 import dahm
-from conftest import cube, frame, rot3
+from conftest import cube, frame, rot3, write_scene
 
 
 def test_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
@@ -146,3 +147,167 @@ def test_bad_files_are_invalid_input_naming_the_file_and_key(tmp_path):
     np.savez(tmp_path / "cone.npz", **data)
     with pytest.raises(dahm.InvalidInputError, match=r"cone.npz: field 'shape0_class' must be one of .*got 'Cone'"):
         dahm.Obstacles.load(tmp_path / "cone.npz")
+
+
+# ------------------------------------------------ every file a user can get wrong (issue 20)
+def test_npz_files_of_another_format_are_one_invalid_input_error(tmp_path):
+    m = dahm.Manipulator.vgt(3)
+    m.save(tmp_path / "arm.npz")
+    good = (tmp_path / "arm.npz").read_bytes()
+    np.save(tmp_path / "array.npy", np.zeros(3))
+    pickled = pickle.dumps({"format": "dahm.Manipulator"})
+    cases = {"empty.npz": b"", "truncated.npz": good[: len(good) // 2], "text.npz": b"hello", "pickle.npz": pickled}
+    for name, data in cases.items():
+        (tmp_path / name).write_bytes(data)
+    cases["array.npy"] = b""
+    (tmp_path / "folder.npz").mkdir()
+    for name in [*cases, "folder.npz"]:
+        for load in (dahm.Manipulator.load, dahm.ObstacleGrid.load, dahm.Obstacles.load):
+            with pytest.raises(dahm.InvalidInputError, match=rf"{name} is (not a dahm .npz file|a folder)") as e:
+                load(tmp_path / name)
+            assert "allow_pickle" not in str(e.value)
+
+
+def _members(path):
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
+
+
+def test_a_negative_or_huge_module_index_is_refused_not_loaded(tmp_path):
+    m = dahm.Manipulator([dahm.Module.vgt(), dahm.Module.vgt(ad=(0.05, 0.06))] * 2)
+    m.save(tmp_path / "arm.npz")
+    state = _members(tmp_path / "arm.npz")
+    for index, says in [
+        ([0, 1, 0, -1], r"field 'module_index' must hold integers from 0 to 65535, got -1"),
+        ([0, 2**62], r"got 4611686018427387904"),  # refused before anything is allocated
+        ([0, 2, 0, 2], r"must number its 3 distinct modules 0 to 2, each used"),
+        ([0.0, 1.0], r"must be a 1-D array of integers"),
+        ([], r"must give 1 to 65536 modules"),
+    ]:
+        np.savez(tmp_path / "bad.npz", **{**state, "module_index": np.array(index)})
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            dahm.Manipulator.load(tmp_path / "bad.npz")
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "says"),
+    [
+        ("version", np.array("2"), r"format version '2'"),
+        ("version", np.array(2.0), r"format version 2.0"),
+        ("version", np.array([2, 2]), r"format version \[2, 2\]"),
+        ("n", np.array(2**40), r"field 'n' must be an integer from 2 to 32768"),
+        ("n", np.array(33), r"field 'n' must be even"),
+        ("dim", np.array(7), r"field 'dim'"),
+        ("half_size", np.array(np.nan), r"field 'half_size' must be a finite number"),
+        ("half_size", np.array(1e300), r"half_size must be a length"),
+        ("bits", np.zeros(3, dtype=np.uint8), r"field 'bits' must hold 128 bytes"),
+        ("bits", np.zeros(128), r"field 'bits' must be a 1-D array of bytes"),
+    ],
+)
+def test_grid_fields_of_the_wrong_type_shape_or_range_are_named(tmp_path, field, value, says):
+    dahm.ObstacleGrid.s_field(n=32).save(tmp_path / "grid.npz")
+    np.savez(tmp_path / "bad.npz", **{**_members(tmp_path / "grid.npz"), field: value})
+    with pytest.raises(dahm.InvalidInputError, match=rf"bad.npz.*{says}"):
+        dahm.ObstacleGrid.load(tmp_path / "bad.npz")
+
+
+def test_obstacle_fields_are_named(tmp_path):
+    dahm.Obstacles([dahm.Box([0.1, 0.1]), dahm.Ball(0.1, [0.5, 0])], n=16, half_size=1.0).save(tmp_path / "o.npz")
+    state = _members(tmp_path / "o.npz")
+    for field, value, says in [
+        ("count", np.array(10**9), r"field 'count' must be an integer from 1 to"),
+        ("count", np.array(3), r"lacks the key 'shape2_class'"),
+        ("shape1_radius", np.array("x"), r"field 'shape1_radius' must be one number"),
+        ("shape0_points", np.zeros((2, 2, 2)), r"field 'shape0_points' must be a 2-D array"),
+        ("base", np.eye(4), r"base"),
+    ]:
+        np.savez(tmp_path / "bad.npz", **{**state, field: value})
+        with pytest.raises(dahm.InvalidInputError, match=rf"bad.npz.*{says}"):
+            dahm.Obstacles.load(tmp_path / "bad.npz")
+
+
+def test_obstacles_of_many_shapes_load_in_linear_time(tmp_path):
+    shapes = [dahm.Ball(0.01, [0.001 * k, 0.5]) for k in range(2000)]
+    obstacles = dahm.Obstacles(shapes, n=16, half_size=1.0)
+    start = time.perf_counter()
+    again = pickle.loads(pickle.dumps(obstacles))
+    assert again.shapes == obstacles.shapes
+    assert time.perf_counter() - start < 20
+
+
+SCENE = '[manipulator]\nkind = "vgt"\nmodules = 5\n'
+
+
+@pytest.mark.parametrize(
+    ("text", "says"),
+    [
+        (
+            SCENE + "[target]\nmatrix = [[1, 0, 0], [0, 1, '0'], [0, 0, 1]]\n",
+            r"target.matrix: expected an array of numbers",
+        ),
+        (
+            SCENE + "[target]\nmatrix = [[true, 0, 0], [0, 1, 0], [0, 0, 1]]\n",
+            r"target.matrix: expected an array of numbers",
+        ),
+        (SCENE + "[target]\nposition = [inf, 0]\n", r"target.position: expected an array of finite numbers"),
+        (
+            SCENE + "[target]\nmatrix = [[2, 0, 0], [0, 1, 0], [0, 0, 1]]\n",
+            r"target: the pose is not a rigid transform",
+        ),
+        (SCENE + "[target]\nposition = [1e300, 0]\n", r"target: the pose has a translation beyond 1e9"),
+        (
+            SCENE + "[plan]\nstart = [0, 0, 0, 0, 0]\ntargets = [{ matrix = [[2, 0, 0], [0, 1, 0], [0, 0, 1]] }]\n",
+            r"plan.targets\[0\]: the pose is not a rigid transform",
+        ),
+        (SCENE + "[solver]\nmethod = 'multi-module'\nk = 50\n", r"solver: k must be in 2..=5"),
+        (SCENE + "[solver]\nL = 1e300\n", r"solver: L must be a length from 0 to 1e9"),
+        (
+            SCENE + "[obstacles]\n[[obstacles.shape]]\ntype = 'box'\nhalf_extents = ['0.1', 0.1]\n",
+            r"obstacles.shape\[0\].half_extents: expected an array of numbers",
+        ),
+        (SCENE + "[obstacles]\nfield = 's'\nn = 40\nhalf_size = 1e-300\n", r"obstacles: half_size must be a length"),
+        (
+            "[manipulator]\n[[manipulator.module]]\nkind = 'vgt'\ncount = 100000000\n",
+            r"manipulator.module\[0\].count: expected at most 65536 modules in all",
+        ),
+        ("a = " + "[" * 5000 + "]" * 5000 + "\n", r"nested too deeply"),
+        ("a = " + "{ b = " * 5000 + "1" + " }" * 5000 + "\n", r"nested too deeply"),
+    ],
+)
+def test_a_scene_is_checked_whole_at_load_naming_the_file_and_key(tmp_path, text, says):
+    path = write_scene(tmp_path, text, "bad.toml")
+    start = time.perf_counter()
+    with pytest.raises(dahm.DahmError, match=rf"scene .*bad.toml.*{says}"):
+        dahm.load_scene(path)
+    assert time.perf_counter() - start < 1.0
+
+
+def test_a_scene_that_is_a_folder_not_utf8_or_too_large_is_one_invalid_input_error(tmp_path):
+    (tmp_path / "folder.toml").mkdir()
+    with pytest.raises(dahm.InvalidInputError, match=r"folder.toml is a folder"):
+        dahm.load_scene(tmp_path / "folder.toml")
+    (tmp_path / "latin.toml").write_bytes(b'[manipulator]\nkind = "vgt"\n# caf\xe9\n')
+    with pytest.raises(dahm.InvalidInputError, match=r"latin.toml: line 3: not UTF-8 text \(byte 0xe9"):
+        dahm.load_scene(tmp_path / "latin.toml")
+    (tmp_path / "big.toml").write_text(SCENE + "# padding\n" * 200_000)
+    with pytest.raises(dahm.InvalidInputError, match=r"big.toml is larger than 1048576 bytes"):
+        dahm.load_scene(tmp_path / "big.toml")
+    with pytest.raises(FileNotFoundError):
+        dahm.load_scene(tmp_path / "none.toml")
+
+
+def test_a_long_bad_array_is_shown_shortened(tmp_path):
+    points = ", ".join(["[0.1, 0.2]"] * 2000 + ["[0.1, 'x']"])
+    path = write_scene(tmp_path, SCENE + f"[obstacles]\n[[obstacles.shape]]\ntype = 'polygon'\npoints = [{points}]\n")
+    with pytest.raises(dahm.InvalidInputError, match="points") as e:
+        dahm.load_scene(path)
+    assert len(str(e.value)) < 400
+
+
+def test_a_mesh_file_error_names_the_file(tmp_path):
+    (tmp_path / "open.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(dahm.InvalidInputError, match=r"mesh file .*open.obj: Mesh: a mesh must be closed"):
+        dahm.Mesh.load(tmp_path / "open.obj")
+    (tmp_path / "folder.stl").mkdir()
+    with pytest.raises(dahm.InvalidInputError, match=r"folder.stl is a folder"):
+        dahm.Mesh.load(tmp_path / "folder.stl")

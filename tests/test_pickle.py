@@ -4,6 +4,7 @@ unpickle to objects that give identical answers."""
 from __future__ import annotations
 
 import pickle
+import time
 
 import numpy as np
 
@@ -75,3 +76,23 @@ def test_grids_pickle_as_packed_bits():
     data = pickle.dumps(field)
     assert len(data) < 80**3 // 8 + 400
     assert np.array_equal(pickle.loads(data).occupancy, field.occupancy)
+
+
+def test_pickling_is_linear_in_the_distinct_modules():
+    """5000 distinct modules (issue 20: 75 s once) pickle and load in seconds,
+    each distinct module once; equal modules built apart pickle as one."""
+    base = dahm.Module.vgt()
+    mods = []
+    for k in range(5000):
+        frames = base.frames
+        frames[:, :2, 2] *= 1 + 1e-6 * k
+        mods.append(dahm.Module.from_table(frames, base.corners))
+    m = dahm.Manipulator(mods)
+    start = time.perf_counter()
+    again = pickle.loads(pickle.dumps(m))
+    assert time.perf_counter() - start < 30
+    assert again.n_modules == 5000 and np.array_equal(again.forward([1] * 5000), m.forward([1] * 5000))
+    twins = dahm.Manipulator([dahm.Module.vgt() for _ in range(3000)])  # equal content, distinct objects
+    state = twins._state()
+    assert sum(key.endswith("_kind") for key in state) == 1
+    assert len(pickle.dumps(twins)) < 40_000  # the index of 3000 positions, one module

@@ -227,14 +227,38 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
     (P, N) for a batch. Index ranges are checked by the core."""
     a = as_array(value, name)
     if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
+        _out_of_range(value, a.shape, name)
         raise InvalidInputError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
     if batch and (a.ndim != 2 or a.shape[1] != n_modules):
         raise InvalidInputError(f"{name} must have shape (P, {n_modules}), one row per configuration, got {a.shape}")
     if not batch and a.shape != (n_modules,):
         raise InvalidInputError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
     if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
-        raise InvalidInputError(f"{name} holds a negative or too large index")
+        flat = int(np.argmax(a < 0)) if a.min() < 0 else int(np.argmax(a > np.iinfo(np.int64).max))
+        where = ", ".join(map(str, np.unravel_index(flat, a.shape)))
+        raise InvalidInputError(
+            f"{name}[{where}] = {a.flat[flat]} is out of range: configuration indices are 0 to a module's count - 1"
+        )
     return np.array(a, dtype=np.int64)
+
+
+def _out_of_range(value: Any, shape: tuple[int, ...], name: str) -> None:
+    """For integers that NumPy could not hold as int64 (a list of Python ints
+    beyond 2**63, which it makes floats or objects): raises the error naming
+    the first one; returns for anything else."""
+    try:
+        items = np.asarray(value, dtype=object)
+    except (TypeError, ValueError):
+        return
+    integers = all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in items.flat)
+    if items.shape != shape or not integers:
+        return
+    flat = next((k for k, v in enumerate(items.flat) if not 0 <= v < 2**63), None)
+    if flat is not None:
+        where = ", ".join(map(str, np.unravel_index(flat, shape)))
+        raise InvalidInputError(
+            f"{name}[{where}] = {items.flat[flat]} is out of range: configuration indices are 0 to a module's count - 1"
+        )
 
 
 def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:

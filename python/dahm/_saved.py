@@ -210,7 +210,7 @@ def _read(name: str) -> State:
         archive = zipfile.ZipFile(name)
     except FileNotFoundError:
         raise
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as e:
+    except Exception as e:  # noqa: BLE001 - zipfile fails on a damaged archive in many ways
         why = "empty" if os.path.exists(name) and os.path.getsize(name) == 0 else "not a zip archive"
         if isinstance(e, OSError) and not isinstance(e, zipfile.BadZipFile):
             why = e.strerror or str(e)

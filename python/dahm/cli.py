@@ -13,6 +13,7 @@ import argparse
 import os
 import sys
 import textwrap
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import NoReturn
@@ -633,6 +634,29 @@ def _stdout_gone() -> None:
         pass
 
 
+def _warning_line(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: object = None,
+    line: str | None = None,
+) -> None:
+    """`warnings.showwarning` for a run of the command: one line,
+    ``dahm: warning: …``, without the source line that raised it; written
+    above any progress bar (through tqdm), so that no bar is left broken
+    off before 100 %."""
+    text = "dahm: warning: " + " ".join(str(message).split())
+    tqdm = sys.modules.get("tqdm")
+    try:
+        if tqdm is not None:
+            tqdm.tqdm.write(text, file=sys.stderr)
+        else:
+            print(text, file=sys.stderr)
+    except (OSError, ValueError):  # stderr closed: a warning is not worth failing for
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
     """Runs the `dahm` command.
 
@@ -648,6 +672,13 @@ def main(argv: list[str] | None = None) -> int:
     commands = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
         argv = ["solve", *argv]
+    with warnings.catch_warnings():  # the one-line warnings for this run only
+        warnings.showwarning = _warning_line
+        return _run(p, argv)
+
+
+def _run(p: argparse.ArgumentParser, argv: list[str]) -> int:
+    """Parses and runs a command; every user error one line and status 2."""
     try:
         args = p.parse_args(argv)
         args.argv = argv[1:]
@@ -662,6 +693,13 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:
         _stdout_gone()
         return 1
+    except Warning as w:  # a warning made an error (python -W error)
+        print(f"dahm: error: {' '.join(str(w).split())}", file=sys.stderr)
+        return 2
+    except OSError as e:  # a file the user named that cannot be read or written
+        where = f" {e.filename}" if e.filename else ""
+        print(f"dahm: error:{where} {e.strerror or e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("dahm: interrupted", file=sys.stderr)
         return 130

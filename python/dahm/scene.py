@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from . import _core
 from . import shapes as sh
 from .api import real_targets, solve
 from .errors import DahmError, InvalidInputError
@@ -144,7 +145,10 @@ class _Reader:
         self.path = path
 
     def fail(self, key: str, expected: str, got: object = None) -> InvalidInputError:
-        found = "" if got is None else f", got {got!r}"
+        shown = repr(got)
+        if len(shown) > 120:  # a long array: its start is enough to find it
+            shown = shown[:100] + " ... " + shown[-15:]
+        found = "" if got is None else f", got {shown}"
         return InvalidInputError(f"scene {self.path}: {key}: expected {expected}{found}")
 
     def keys(self, table: Table, where: str, allowed: tuple[str, ...]) -> None:
@@ -216,10 +220,14 @@ class _Reader:
             if required:
                 raise self.fail(f"{where}.{key}", f"an array of shape {_shape_text(shape)}")
             return None
+        if not _all_numbers(value):
+            raise self.fail(f"{where}.{key}", f"an array of numbers of shape {_shape_text(shape)}", value)
         try:
             a = np.array(value, dtype=np.float64)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             raise self.fail(f"{where}.{key}", f"an array of numbers of shape {_shape_text(shape)}", value) from None
+        if not np.all(np.isfinite(a)):
+            raise self.fail(f"{where}.{key}", f"an array of finite numbers of shape {_shape_text(shape)}", value)
         if a.ndim != len(shape) or any(s is not None and s != t for s, t in zip(shape, a.shape)):
             raise self.fail(f"{where}.{key}", f"an array of shape {_shape_text(shape)}", value)
         return a
@@ -260,6 +268,19 @@ class _Reader:
         return g
 
 
+def _all_numbers(value: Any) -> bool:
+    """Whether a TOML value is a number or nested lists of numbers (ints
+    and floats; not booleans or strings, which NumPy would convert)."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, list):
+            stack.extend(v)
+        elif isinstance(v, bool) or not isinstance(v, (int, float)):
+            return False
+    return True
+
+
 def _shape_text(shape: tuple[int | None, ...]) -> str:
     return "(" + ", ".join("K" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
 
@@ -271,6 +292,14 @@ def _rotation(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         return np.eye(3)
     k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / t
     return np.eye(3) + math.sin(t) * k + (1 - math.cos(t)) * k @ k
+
+
+def _rigid(g: Any, dim: int) -> npt.NDArray[np.float64]:
+    """A pose, checked by the core to be a rigid transform (finite, its
+    translation within the core's lengths), as given."""
+    matrix = cv.as_matrix(g, "the pose", dim)
+    _core.rigid_frame(dim, matrix, "the pose")
+    return matrix
 
 
 def _guard(r: _Reader, where: str, make: Callable[[], _T]) -> _T:
@@ -308,6 +337,8 @@ def _manipulator(r: _Reader, data: Table) -> Manipulator:
         if kind is None:
             raise r.fail(f"{w}.kind", "'vgt' or 'rps'")
         count = r.integer(spec, "count", w, 1, lo=1)
+        if len(modules) + count > _core.MAX_MODULES:
+            raise r.fail(f"{w}.count", f"at most {_core.MAX_MODULES} modules in all (the manipulator's limit)", count)
         if kind == "vgt":
             r.keys(spec, w, ("kind", "count", "link", "ad", "ac", "bc"))
             kw = {k: spec[k] for k in ("link", "ad", "ac", "bc") if k in spec}
@@ -448,7 +479,7 @@ def _target(
         target: npt.NDArray[np.float64] = frames[0]
         return target
     g = r.pose(t, where, m.dim)
-    return _guard(r, where, lambda: cv.as_matrix(g, "target", m.dim))
+    return _guard(r, where, lambda: _rigid(g, m.dim))
 
 
 def _configuration(
@@ -505,7 +536,12 @@ def _plan(
         items = t["targets"]
         if not isinstance(items, list) or not items:
             raise r.fail(f"{where}.targets", "a non-empty list of pose tables", items)
-        targets = np.array([r.pose(p, f"{where}.targets[{k}]", m.dim) for k, p in enumerate(items)])
+        poses = []
+        for k, p in enumerate(items):
+            w = f"{where}.targets[{k}]"
+            g = r.pose(p, w, m.dim)
+            poses.append(_guard(r, w, lambda: _rigid(g, m.dim)))
+        targets = np.array(poses)
     margin = r.number(t, "margin", where, None, positive=True)
     return PlanSpec(
         start=start,
@@ -525,6 +561,44 @@ def _options(r: _Reader, data: Table) -> tuple[dict[str, Any], Options]:
     for key, value in t.items():
         _guard(r, f"solver.{key}", lambda: Options(**{key: value}))
     return dict(t), _guard(r, "solver", lambda: Options(**t))
+
+
+#: The largest scene file read (a scene is a few tables; meshes and grids
+#: go in files of their own): a larger one is refused before it is parsed.
+MAX_SCENE_BYTES = 1 << 20
+
+
+def _parse(path: Path) -> Table:
+    """The TOML of a scene file, every way it can fail an `InvalidInputError`
+    naming the file (a missing one a `FileNotFoundError`)."""
+    if path.is_dir():
+        raise InvalidInputError(f"scene {path} is a folder, not a scene file")
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_SCENE_BYTES + 1)
+    except FileNotFoundError:
+        raise
+    except OSError as e:
+        raise InvalidInputError(f"scene {path}: cannot be read: {e.strerror or e}") from None
+    if len(raw) > MAX_SCENE_BYTES:
+        raise InvalidInputError(
+            f"scene {path} is larger than {MAX_SCENE_BYTES} bytes, the most a scene file may be "
+            "(put meshes, grids and manipulators in files of their own and name them in the scene)"
+        )
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = raw[: e.start].count(b"\n") + 1
+        raise InvalidInputError(
+            f"scene {path}: line {line}: not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start}); "
+            "TOML files are UTF-8"
+        ) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise InvalidInputError(f"scene {path}: not valid TOML: {e}") from None
+    except RecursionError:
+        raise InvalidInputError(f"scene {path}: its arrays or tables are nested too deeply") from None
 
 
 def load_scene(path: str | os.PathLike[str]) -> Scene:
@@ -551,17 +625,15 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
             `InfeasibleError` for a real target the obstacles leave no room for).
     """
     path = Path(os.fspath(path))
-    with open(path, "rb") as f:
-        try:
-            data = tomllib.load(f)
-        except tomllib.TOMLDecodeError as e:
-            raise InvalidInputError(f"scene {path}: not valid TOML: {e}") from None
+    data = _parse(path)
     r = _Reader(path)
     unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver", "plan"})
     if unknown:
         raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver, plan")
     options, checked = _options(r, data)
     m = _manipulator(r, data)
+    if checked.method != "ga":  # the values a solve checks against the manipulator (k, L, ...), now
+        _guard(r, "solver", lambda: checked.core().check(m.n_modules))
     obstacles = _obstacles(r, data, m)
     _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
     target = _target(r, data, m, obstacles, checked.collision)

@@ -351,8 +351,13 @@ class Mesh(Shape):
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"mesh file {path} does not exist")
+        if os.path.isdir(path):
+            raise InvalidInputError(f"mesh file {path} is a folder")
         vertices, triangles = _core.load_mesh_file(path)
-        return cls(vertices, triangles, pose)
+        try:
+            return cls(vertices, triangles, pose)
+        except DahmError as e:  # the file's mesh, not the caller's arrays
+            raise type(e)(f"mesh file {path}: {e}") from None
 
     @property
     def vertices(self) -> np.ndarray:

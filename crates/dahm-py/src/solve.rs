@@ -53,6 +53,12 @@ impl Options {
         }))
     }
 
+    /// Checks the values against a manipulator of `n_modules` modules, as a
+    /// solve does before any work (a scene file checks its options at load).
+    fn check(&self, n_modules: usize) -> PyResult<()> {
+        self.0.check(n_modules).map_err(err)
+    }
+
     /// The core's `Options::default()` as a dict keyed by the arguments of
     /// `Options(...)` (the method and mean by name).
     #[staticmethod]

@@ -44,12 +44,8 @@ where
             .collect::<Result<Vec<_>>>()?;
         let half_size = half_size
             .unwrap_or_else(|| solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max));
-        if !(half_size > 0.0 && half_size <= crate::frame::MAX_LENGTH) {
-            return Err(invalid!(
-                "half_size must be a positive length at most {:e}, got {half_size:?}",
-                crate::frame::MAX_LENGTH
-            ));
-        }
+        // The grid's own range, before any cell is rasterised.
+        crate::grid::check_half_size(half_size)?;
         let cells = Cells::new(n, half_size);
         let mut occupancy = vec![false; total];
         for solid in &solids {
