@@ -4,6 +4,7 @@ pickle hold the same state."""
 
 from __future__ import annotations
 
+import io
 import pickle
 import time
 
@@ -311,3 +312,38 @@ def test_a_mesh_file_error_names_the_file(tmp_path):
     (tmp_path / "folder.stl").mkdir()
     with pytest.raises(dahm.InvalidInputError, match=r"folder.stl is a folder"):
         dahm.Mesh.load(tmp_path / "folder.stl")
+
+
+def test_a_huge_image_is_refused_from_its_header(tmp_path):
+    image = pytest.importorskip("PIL.Image")
+    image.new("1", (9000, 9000)).save(tmp_path / "huge.png")
+    start = time.perf_counter()
+    with pytest.raises(dahm.InvalidInputError, match=r"huge.png has 9000x9000 pixels; at most 67108864"):
+        dahm.ObstacleGrid.from_image(tmp_path / "huge.png", 1.0)
+    assert time.perf_counter() - start < 1.0
+    (tmp_path / "folder.png").mkdir()
+    with pytest.raises(dahm.InvalidInputError, match=r"folder.png is a folder"):
+        dahm.ObstacleGrid.from_image(tmp_path / "folder.png", 1.0)
+
+
+def test_a_scene_asking_exhaustive_of_too_large_a_manipulator_fails_at_load(tmp_path):
+    path = write_scene(tmp_path, '[manipulator]\nkind = "vgt"\nmodules = 20\n[solver]\nmethod = "exhaustive"\n')
+    with pytest.raises(
+        dahm.InvalidInputError, match=r"solver.method: .*16777216 configurations and it has 1152921504606846976"
+    ):
+        dahm.load_scene(path)
+
+
+def test_a_scenes_occupancy_file_is_never_unpickled_nor_over_allocated(tmp_path):
+    path = write_scene(tmp_path, SCENE + '[obstacles]\noccupancy = "occ.npy"\n')
+    np.save(tmp_path / "occ.npy", np.zeros((40, 40), dtype=bool))
+    assert dahm.load_scene(path).obstacles.n == 40
+    np.save(tmp_path / "occ.npy", np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    with pytest.raises(dahm.InvalidInputError, match=r"obstacles.occupancy: .*never loads") as e:
+        dahm.load_scene(path)
+    assert "allow_pickle" not in str(e.value)
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "|b1", "fortran_order": False, "shape": (2**20, 2**20)})
+    (tmp_path / "occ.npy").write_bytes(header.getvalue())
+    with pytest.raises(dahm.InvalidInputError, match=r"obstacles.occupancy: .*claims 1099511627776 entries"):
+        dahm.load_scene(path)

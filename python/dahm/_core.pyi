@@ -32,6 +32,7 @@ __all__ = [
     "DEFAULT_BUDGET",
     "MAX_MODULES",
     "MAX_CELLS",
+    "MAX_CONFIGURATIONS",
     "GOAL_SLACK",
     "DEFAULT_RESTARTS",
     "BatchColumns",
@@ -126,6 +127,8 @@ DEFAULT_BUDGET: int
 MAX_MODULES: int
 # The most cells a grid may have.
 MAX_CELLS: int
+# The most configurations method "exhaustive" scans.
+MAX_CONFIGURATIONS: int
 GOAL_SLACK: float
 DEFAULT_RESTARTS: int
 

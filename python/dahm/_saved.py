@@ -235,7 +235,7 @@ def _read(name: str) -> State:
     return state
 
 
-def _read_array(f: Any, key: str) -> np.ndarray:
+def _read_array(f: Any, key: str, noun: str = "field") -> np.ndarray:
     """One member of the archive: an .npy array of numbers, bools or text."""
     try:
         version = np.lib.format.read_magic(f)
@@ -244,17 +244,38 @@ def _read_array(f: Any, key: str) -> np.ndarray:
         else:
             shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
     except Exception:  # noqa: BLE001
-        raise InvalidInputError(f"field {key!r} is not an .npy array") from None
+        raise InvalidInputError(f"{noun} {key!r} is not an .npy array") from None
     if dtype.hasobject:
-        raise InvalidInputError(f"field {key!r} holds Python objects (a pickle), which dahm never loads")
+        raise InvalidInputError(f"{noun} {key!r} holds Python objects (a pickle), which dahm never loads")
     count = int(np.prod(shape, dtype=object))
     if count * dtype.itemsize > MAX_BYTES:
-        raise InvalidInputError(f"field {key!r} claims {count} entries of {dtype}, more than a dahm file may hold")
+        raise InvalidInputError(f"{noun} {key!r} claims {count} entries of {dtype}, more than a dahm file may hold")
     data = f.read(count * dtype.itemsize)
     if len(data) != count * dtype.itemsize:
-        raise InvalidInputError(f"field {key!r} is truncated")
+        raise InvalidInputError(f"{noun} {key!r} is truncated")
     a = np.frombuffer(data, dtype=dtype, count=count)
     return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
+
+
+def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
+    """One .npy file (a scene's occupancy), read as `load` reads the arrays
+    of a .npz file: never a pickle, never more than the file holds.
+
+    Args:
+        path: The file.
+
+    Returns:
+        The array.
+
+    Raises:
+        FileNotFoundError: for a missing file.
+        InvalidInputError: for anything but an .npy array of numbers, bools or text.
+    """
+    name = os.fspath(path)
+    if os.path.isdir(name):
+        raise InvalidInputError(f"{name} is a folder, not an .npy file")
+    with open(name, "rb") as f:
+        return _read_array(f, name, "file")
 
 
 def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) -> _T:

@@ -128,17 +128,21 @@ class ObstacleGrid:
         Raises:
             FileNotFoundError: for a missing file.
             InvalidInputError: for an image that is not square, has an odd
-                size, or cannot be read.
+                size, has more than `MAX_IMAGE_PIXELS` pixels (refused from its
+                header, before it is decoded), or cannot be read.
             DahmError: without matplotlib.
         """
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
+        if os.path.isdir(path):
+            raise InvalidInputError(f"image {path} is a folder")
         threshold = cv.as_float(threshold, "threshold")
         try:
             import matplotlib.image
         except ImportError:
             raise DahmError("reading images needs matplotlib: pip install 'dahm[plot]'") from None
+        _check_image_size(path, getattr(matplotlib.image, "PIL", None))
         try:
             pixels = np.asarray(matplotlib.image.imread(path), dtype=np.float64)
         except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
@@ -347,3 +351,24 @@ class ObstacleGrid:
 
 
 _KIND = "dahm.ObstacleGrid"
+
+#: The most pixels `ObstacleGrid.from_image` reads (8192 × 8192): decoded
+#: as floats a larger image would take gigabytes before its grid is checked.
+MAX_IMAGE_PIXELS = 1 << 26
+
+
+def _check_image_size(path: str, pil: Any) -> None:
+    """Refuses an image of more than `MAX_IMAGE_PIXELS` pixels from its header,
+    before it is decoded, with Pillow (``pil``, the module matplotlib reads
+    images with; a file it cannot open is left to the reader)."""
+    if pil is None or not hasattr(pil, "Image"):
+        return
+    try:
+        with pil.Image.open(path) as image:
+            width, height = image.size
+    except Exception:  # noqa: BLE001 - not an image Pillow knows: the reader says so
+        return
+    if width * height > MAX_IMAGE_PIXELS:
+        raise InvalidInputError(
+            f"image {path} has {width}x{height} pixels; at most {MAX_IMAGE_PIXELS} (8192x8192) are read"
+        )

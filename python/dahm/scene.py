@@ -34,7 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
-from . import _core
+from . import _core, _saved
 from . import shapes as sh
 from .api import real_targets, solve
 from .errors import DahmError, InvalidInputError
@@ -440,9 +440,10 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
         path = r.file(t, "occupancy", where)
         assert path is not None  # the key is there
         try:
-            occ = np.load(path, allow_pickle=False)
-        except (ValueError, OSError) as e:
-            raise r.fail(f"{where}.occupancy", "a .npy file of a bool array", str(e)) from None
+            occ = _saved.read_npy(path)
+        except (InvalidInputError, OSError) as e:
+            why = str(e).replace(repr(str(path)), "it").replace(str(path), "it")  # the key names the file
+            raise r.fail(f"{where}.occupancy", "a .npy file of a bool array", why) from None
         if occ.ndim != dim:
             raise r.fail(f"{where}.occupancy", f"a {dim}D bool array for a {dim}D manipulator", f"{occ.ndim}D")
         return _guard(r, f"{where}.occupancy", lambda: ObstacleGrid(occ, h if h else _reach(m)))
@@ -622,7 +623,9 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
         FileNotFoundError: for a missing scene file.
         InvalidInputError: naming the file and the key, for a malformed one
             (`GeometryError` for modules that cannot be made,
-            `InfeasibleError` for a real target the obstacles leave no room for).
+            `InfeasibleError` for a real target the obstacles leave no room for);
+            naming the file for a folder, a file that is not UTF-8 text or
+            not TOML, or one larger than `MAX_SCENE_BYTES`.
     """
     path = Path(os.fspath(path))
     data = _parse(path)
@@ -634,6 +637,13 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
     m = _manipulator(r, data)
     if checked.method != "ga":  # the values a solve checks against the manipulator (k, L, ...), now
         _guard(r, "solver", lambda: checked.core().check(m.n_modules))
+    if checked.method == "exhaustive" and m.n_configs > _core.MAX_CONFIGURATIONS:
+        raise r.fail(
+            "solver.method",
+            f"a method for this manipulator: 'exhaustive' scans at most {_core.MAX_CONFIGURATIONS} "
+            f"configurations and it has {m.n_configs}",
+            "exhaustive",
+        )
     obstacles = _obstacles(r, data, m)
     _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
     target = _target(r, data, m, obstacles, checked.collision)

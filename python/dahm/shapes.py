@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
-from . import _core
+from . import _core, _saved
 from .errors import DahmError, InvalidInputError
 
 
@@ -92,9 +92,7 @@ class Shape:
         Raises:
             InvalidInputError: for a class name that is not a dahm shape.
         """
-        from ._saved import State
-
-        s = State.of(state)
+        s = _saved.State.of(state)
         kind = _SHAPES[s.text("class", tuple(_SHAPES))]
         triangles = s.integers("triangles", 2, 0, 2**63)
         return kind._make(s.numbers("points", 2), s.number("radius"), triangles, s.numbers("pose", 2))

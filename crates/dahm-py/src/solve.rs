@@ -89,6 +89,7 @@ pub fn register(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distance, m)?)?;
     m.add_function(wrap_pyfunction!(rigid_frame, m)?)?;
     m.add("MAX_CELLS", dahm_core::MAX_CELLS)?;
+    m.add("MAX_CONFIGURATIONS", dahm_core::MAX_CONFIGURATIONS)?;
     m.add("METHODS", Method::ALL.map(|x| x.name()).to_vec())?;
     m.add("MEANS", MeanMode::ALL.map(|x| x.name()).to_vec())?;
     m.add("COLLISIONS", dahm_core::scene::Collision::ALL.map(|x| x.name()).to_vec())?;
