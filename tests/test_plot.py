@@ -6,12 +6,14 @@ from __future__ import annotations
 import itertools
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import dahm
+import dahm._hull
 
 mpl = pytest.importorskip("matplotlib")
 mpl.use("Agg")
@@ -562,22 +564,23 @@ def test_a_legend_on_given_axes_keeps_off_the_obstacles():
 
 
 def test_3d_cells_are_solid_shaded_voxels():
-    m = dahm.Manipulator.rps(6)
-    config = np.zeros(6, dtype=np.int64)  # straight up z
+    m = dahm.Manipulator.rps(12)
+    config = np.zeros(12, dtype=np.int64)  # straight up z
     top = m.forward(config)[2, 3]
-    grid = block_grid(m, [0.12, -0.1, 0.1 * top], [0.3, 0.1, 0.6 * top])
+    grid = block_grid(m, [0.1, -0.06, 0.1 * top], [0.2, 0.06, 0.6 * top], n=48)
     fig = mpl.pyplot.figure(figsize=(5, 5))
     ax = fig.add_subplot(projection="3d")
     dahm.plot.draw(m, config, grid, legend=False, ax=ax)
     buf, _ = render(fig)
-    c = at(buf, display3(ax, (0.21, 0.0, 0.35 * top)))  # inside the block: its near face, solid grey
+    c = at(buf, display3(ax, (0.15, 0.0, 0.35 * top)))  # inside the block: its near face, solid grey
     assert is_grey(c) and c[0] < 200
     faces = [col for col in ax.collections if len(col.get_facecolor())]
     alphas = np.concatenate([col.get_facecolor()[:, 3] for col in faces])
     assert set(np.round(alphas, 6)) <= {0.0, 1.0}  # opaque faces (and cut-away outlines)
-    # Merged faces: far fewer polygons than the block's cell faces.
-    cells = int(grid.occupancy.sum())
-    assert sum(len(col.get_paths()) for col in faces) < cells
+    # Merged faces: far fewer polygons than the block's cells.
+    colours = np.concatenate([col.get_facecolor() for col in faces])
+    greys = int(np.sum((colours[:, 3] == 1) & (np.ptp(colours[:, :3], axis=1) < 1e-9)))
+    assert 3 <= greys < int(grid.occupancy.sum()) / 3
 
 
 def test_3d_obstacles_stay_inside_the_axes():
@@ -614,7 +617,17 @@ def test_3d_cut_away_shows_every_module_inside_a_closed_room():
     assert seen >= 0.8 * m.n_modules
 
 
-def test_3d_shapes_are_merged_faces_without_diagonals():
+def red_faces(ax):
+    """(paths, face colours, edge colours) of the shaded shape faces of a 3D panel."""
+    red = np.array(mpl.colors.to_rgb(dahm.plot.SHAPE_COLOUR))
+    (col,) = [c for c in ax.collections if len(c.get_facecolor())]
+    faces, edges = col.get_facecolor(), col.get_edgecolor()
+    tinted = (faces[:, 3] > 0) & (np.ptp(faces[:, :3] / red, axis=1) < 1e-6)
+    paths = col.get_paths()
+    return [paths[i] for i in np.flatnonzero(tinted)], faces[tinted], edges[tinted]
+
+
+def test_3d_shapes_are_shaded_faces_without_diagonals():
     m = dahm.Manipulator.rps(6)
     config = np.zeros(6, dtype=np.int64)
     box = dahm.Box([0.1, 0.1, 0.1], np.array([[1, 0, 0, 0.35], [0, 1, 0, 0], [0, 0, 1, 0.2], [0, 0, 0, 1.0]]))
@@ -623,15 +636,70 @@ def test_3d_shapes_are_merged_faces_without_diagonals():
     ax = fig.add_subplot(projection="3d")
     dahm.plot.draw(m, config, obs, legend=False, ax=ax)
     render(fig)
-    red = mpl.colors.to_rgb(dahm.plot.SHAPE_COLOUR)
-    (col,) = [c for c in ax.collections if len(c.get_facecolor())]
-    shaded = [
-        p
-        for p, f in zip(col.get_paths(), col.get_facecolor())
-        if f[3] > 0 and np.argmax(f[:3]) == 0 and f[0] > 2 * f[2] and abs(f[0] / red[0] - f[1] / red[1]) < 0.1
+    paths, faces, edges = red_faces(ax)
+    assert len(paths) >= 3
+    # A box's faces are quadrilaterals (tiles of them), with no line across a face:
+    # the tiles' edges are their faces' colour.
+    assert all(len(np.unique(np.round(p.vertices, 6), axis=0)) == 4 for p in paths)
+    assert np.allclose(faces, edges)
+    assert len({tuple(np.round(f, 4)) for f in faces}) >= 2  # shaded: faces turned differently differ
+    # A mesh (the example's bracket): its triangles without their edges.
+    scene = dahm.load_scene(EXAMPLES / "mesh_3d.toml")
+    fig = mpl.pyplot.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="3d")
+    dahm.plot.draw(scene.manipulator, scene.solve().config, scene.obstacles, scene.target, legend=False, ax=ax)
+    render(fig)
+    paths, faces, edges = red_faces(ax)
+    assert len(paths) > 12 and np.allclose(faces, edges)
+
+
+def test_3d_a_chain_in_front_of_a_large_plate_is_drawn_in_front():
+    # The mesh example's box is a plate larger than the chain, behind it in the chosen view:
+    # sorting whole faces by their centres drew the plate over the chain.
+    scene = dahm.load_scene(EXAMPLES / "mesh_3d.toml")
+    m, config = scene.manipulator, scene.solve().config
+    ax = dahm.plot.draw(m, config, scene.obstacles, scene.target)
+    buf, _ = render(ax.figure)
+    frames = m.module_frames(config)
+    seen = 0
+    for i, (mod, j) in enumerate(zip(m.modules, config)):
+        corners = mod.corners[j] @ frames[i][:3, :3].T + frames[i][:3, 3]
+        seen += is_module(at(buf, display3(ax, corners.mean(axis=0))))
+    assert seen >= 0.9 * m.n_modules
+
+
+def test_3d_balls_capsules_and_hulls_are_drawn_quickly_as_solids():
+    m = dahm.Manipulator.rps(12)
+    config = np.zeros(12, dtype=np.int64)
+    hull_pose = np.eye(4)
+    hull_pose[:3, 3] = (0.0, 0.25, 0.4)
+    shapes = [
+        dahm.Ball(0.08, [0.2, 0.0, 0.3]),
+        dahm.Capsule([-0.2, -0.2, 0.1], [-0.2, 0.2, 0.5], 0.05),
+        dahm.ConvexHull(np.random.default_rng(0).normal(size=(200, 3)) * 0.06, hull_pose),
     ]
-    assert 3 <= len(shaded) <= 6  # a box's visible faces, each one quadrilateral
-    assert all(len(np.unique(np.round(p.vertices, 6), axis=0)) == 4 for p in shaded)
+    obs = dahm.Obstacles(shapes, n=48, half_size=m.reach)
+    fig = mpl.pyplot.figure(figsize=(5, 5))
+    ax = fig.add_subplot(projection="3d")
+    start = time.perf_counter()
+    dahm.plot.draw(m, config, obs, legend=False, ax=ax)
+    buf, _ = render(fig)
+    assert time.perf_counter() - start < 10
+    for centre in ((0.2, 0.0, 0.3), (-0.2, -0.2, 0.1), (-0.2, 0.2, 0.5)):  # the ball, the capsule's ends
+        assert is_red(at(buf, display3(ax, centre)))
+
+
+def test_hulls_of_many_points_match_the_small_hull():
+    rng = np.random.default_rng(3)
+    for k in (17, 40):
+        pts = rng.normal(size=(k, 3))
+        many = {tuple(sorted(t)) for t in dahm.plot._hull3_many(pts)}
+        few = {tuple(sorted(t)) for t in dahm._hull.hull3_triangles(pts)}
+        assert many == few
+    cube = np.array(list(itertools.product((0.0, 1.0), repeat=3)))
+    inside = rng.uniform(0.1, 0.9, size=(30, 3))
+    faces = dahm.plot._hull3_polygons(np.concatenate([cube, inside]))
+    assert len(faces) == 6 and all(len(f) == 4 for f in faces)
 
 
 def test_3d_ticks_do_not_overlap_and_labels_sit_off_them():

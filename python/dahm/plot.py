@@ -119,7 +119,13 @@ def _hull3_polygons(points: np.ndarray) -> list[np.ndarray]:
     triangles merged: one polygon per face, its corners in order (empty when
     the points are collinear; a flat set is one polygon)."""
     pts = np.asarray(points, dtype=np.float64)
-    tris = hull3_triangles(pts)
+    return [pts[i] for i in _hull3_polygon_indices(pts)]
+
+
+def _hull3_polygon_indices(points: np.ndarray) -> list[np.ndarray]:
+    """`_hull3_polygons` as indices into `points`."""
+    pts = np.asarray(points, dtype=np.float64)
+    tris = hull3_triangles(pts) if len(pts) <= 16 else _hull3_many(pts)
     if not len(tris):
         return []
     span = float(np.ptp(pts, axis=0).max()) or 1.0
@@ -141,14 +147,70 @@ def _hull3_polygons(points: np.ndarray) -> list[np.ndarray]:
             corners.append({int(i) for i in t})
     polygons = []
     for (normal, _), idx in zip(planes, corners):
-        face = pts[sorted(idx)]
+        ids = np.array(sorted(idx))
+        face = pts[ids]
         c = face.mean(axis=0)
         u = face[np.argmax(np.linalg.norm(face - c, axis=1))] - c
         u = u / (np.linalg.norm(u) or 1.0)
         v = np.cross(normal, u)
-        order = np.argsort(np.arctan2((face - c) @ v, (face - c) @ u))
-        polygons.append(face[order])
+        polygons.append(ids[np.argsort(np.arctan2((face - c) @ v, (face - c) @ u))])
     return polygons
+
+
+def _hull3_many(points: np.ndarray) -> np.ndarray:
+    """The triangles of the convex hull of many 3D points (incremental:
+    `hull3_triangles` costs O(K⁴)); a flat or degenerate set falls back to it
+    on its extreme points."""
+    pts = np.asarray(points, dtype=np.float64)
+    span = float(np.ptp(pts, axis=0).max()) or 1.0
+    eps = 1e-9 * span
+    a = int(np.argmin(pts[:, 0]))
+    b = int(np.argmax(np.linalg.norm(pts - pts[a], axis=1)))
+    line = pts[b] - pts[a]
+    c = int(np.argmax(np.linalg.norm(np.cross(pts - pts[a], line), axis=1)))
+    normal = np.cross(line, pts[c] - pts[a])
+    heights = (pts - pts[a]) @ normal
+    d = int(np.argmax(np.abs(heights)))
+    if np.linalg.norm(normal) <= eps * span or abs(heights[d]) <= eps * np.linalg.norm(normal):
+        keep = np.unique([a, b, c, d])
+        return keep[hull3_triangles(pts[keep])]
+    centre = pts[[a, b, c, d]].mean(axis=0)
+    faces = []
+    for f in ((a, b, c), (a, b, d), (a, c, d), (b, c, d)):
+        n = np.cross(pts[f[1]] - pts[f[0]], pts[f[2]] - pts[f[0]])
+        faces.append(f if n @ (pts[f[0]] - centre) > 0 else (f[0], f[2], f[1]))
+    for p in range(len(pts)):
+        if p in (a, b, c, d):
+            continue
+        tri = np.array(faces)
+        n = np.cross(pts[tri[:, 1]] - pts[tri[:, 0]], pts[tri[:, 2]] - pts[tri[:, 0]])
+        seen = np.einsum("ij,ij->i", pts[p] - pts[tri[:, 0]], n) > eps * np.linalg.norm(n, axis=1)
+        if not seen.any():
+            continue
+        edges = {(int(f[k]), int(f[(k + 1) % 3])) for f in tri[seen] for k in range(3)}
+        horizon = [(u, v) for u, v in edges if (v, u) not in edges]
+        faces = [(int(f[0]), int(f[1]), int(f[2])) for f in tri[~seen]] + [(u, v, p) for u, v in horizon]
+    return np.array(faces, dtype=np.int64).reshape(-1, 3)
+
+
+def _capsule_quads(a, b, radius, k: int = 20) -> list[np.ndarray]:
+    """A capsule's surface as quadrilaterals: a hemisphere at each end and the
+    cylinder between."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    w = b - a
+    length = np.linalg.norm(w)
+    w = w / length if length > 0 else np.array([0.0, 0.0, 1.0])
+    u = np.cross(w, [1.0, 0.0, 0.0] if abs(w[0]) < 0.9 else [0.0, 1.0, 0.0])
+    u = u / np.linalg.norm(u)
+    v = np.cross(w, u)
+    lon = np.linspace(0, 2 * np.pi, k + 1)
+    rings = []
+    for centre, lats in ((b, np.linspace(0, np.pi / 2, k // 4 + 1)), (a, np.linspace(np.pi / 2, np.pi, k // 4 + 1))):
+        for t in lats:
+            rings.append(
+                centre + radius * (np.cos(t) * w + np.sin(t) * (np.cos(lon)[:, None] * u + np.sin(lon)[:, None] * v))
+            )
+    return [np.array([r0[i], r0[i + 1], r1[i + 1], r1[i]]) for r0, r1 in zip(rings[:-1], rings[1:]) for i in range(k)]
 
 
 def _sphere(center, radius, k: int = 24) -> np.ndarray:
@@ -265,7 +327,7 @@ def _scene_bounds(
     base, the targets and the obstacles (shapes and occupied cells, as far
     as the grid reaches), with a margin. With `near` (3D panels, where far
     obstacles would shrink the chain to a speck) the cells only as far as
-    half the chain's size beyond its box (shapes, placed on purpose, whole)."""
+    a quarter of the chain's size beyond its box (shapes, placed on purpose, whole)."""
     pts = [np.zeros((1, m.dim))]
     for config in configs:
         pts.extend(_module_corners(m, config))
@@ -276,7 +338,7 @@ def _scene_bounds(
     chain = np.concatenate(pts)
     lo, hi = chain.min(axis=0), chain.max(axis=0)
     scale = max(float((hi - lo).max()), m.l_min * 0.1, 1e-9)
-    reach_lo, reach_hi = lo - 0.5 * scale, hi + 0.5 * scale
+    reach_lo, reach_hi = lo - 0.25 * scale, hi + 0.25 * scale
     lo, hi = lo - 0.1 * scale, hi + 0.1 * scale  # the frames' axes and the modules' edges
     h = grid.half_size if grid is not None else np.inf
     olo, ohi = np.full(m.dim, np.inf), np.full(m.dim, -np.inf)
@@ -462,10 +524,11 @@ def _rectangles(mask: np.ndarray, cap: int) -> list[tuple[int, int, int, int]]:
     return out
 
 
-def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples):
+def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples, cap: int):
     """The visible faces of the occupied cells inside the box (lo, hi), as
-    (solid, cut): rectangles facing the camera, coplanar neighbours merged;
-    `cut` those that would hide a sample point of the chain."""
+    (solid, cut): rectangles facing the camera, coplanar neighbours merged
+    into rectangles of at most `cap` cells a side; `cut` those that would
+    hide a sample point of the chain."""
     h, cs, n = grid.half_size, grid.cell_size, grid.n
     a0 = np.clip(np.floor((lo + h) / cs).astype(int), 0, n)
     a1 = np.clip(np.ceil((hi + h) / cs).astype(int), 0, n)
@@ -474,7 +537,6 @@ def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples):
     cut: list[np.ndarray] = []
     if not occ.size or not occ.any():
         return solid, cut
-    cap = max(2, int(np.ceil(max(occ.shape) / 6)))
     for axis in range(3):
         b, c = [k for k in range(3) if k != axis]
         for side in (-1, 1):
@@ -515,8 +577,9 @@ def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples):
 
 
 def _clip_polygon(poly: np.ndarray, lo, hi) -> np.ndarray:
-    """A convex polygon clipped to the box (lo, hi) (Sutherland-Hodgman)."""
-    for axis in range(3):
+    """A convex polygon clipped to the box (lo, hi) (Sutherland-Hodgman), in 2D or 3D."""
+    dim = poly.shape[1]
+    for axis in range(dim):
         for bound, sign in ((lo[axis], 1.0), (hi[axis], -1.0)):
             if not len(poly):
                 return poly
@@ -528,25 +591,55 @@ def _clip_polygon(poly: np.ndarray, lo, hi) -> np.ndarray:
                     out.append(p)
                 if (fp >= 0) != (fq >= 0):
                     out.append(p + (q - p) * (fp / (fp - fq)))
-            poly = np.array(out).reshape(-1, 3)
+            poly = np.array(out).reshape(-1, dim)
     return poly
 
 
-def _shape_polygons(shape, base) -> tuple[list[np.ndarray], bool]:
-    """A 3D shape's faces and whether to draw their edges (flat faces yes,
-    curved surfaces and mesh triangles no: only their shading shows)."""
+def _tiles(poly: np.ndarray, size: float) -> list[np.ndarray]:
+    """A flat convex polygon cut into tiles of at most `size` a side: back to
+    front sorting goes by each polygon's centre, so a face much larger than a
+    module would be drawn over a module in front of it."""
+    if len(poly) < 3:
+        return []
+    n = _normal(poly)
+    e1 = poly[1] - poly[0]
+    if np.linalg.norm(n) == 0 or np.linalg.norm(e1) == 0:
+        return [poly]
+    e1 = e1 / np.linalg.norm(e1)
+    e2 = np.cross(n / np.linalg.norm(n), e1)
+    axes = np.stack([e1, e2])
+    uv = (poly - poly[0]) @ axes.T
+    lo, hi = uv.min(axis=0), uv.max(axis=0)
+    counts = np.maximum(1, np.ceil((hi - lo) / size - 1e-9).astype(int))
+    if counts.max() == 1:
+        return [poly]
+    step = (hi - lo) / counts
+    out = []
+    for i in range(counts[0]):
+        for j in range(counts[1]):
+            a = lo + step * (i, j)
+            piece = _clip_polygon(uv, a, a + step)
+            if len(piece) >= 3:
+                out.append(poly[0] + piece @ axes)
+    return out
+
+
+def _shape_polygons(shape, base) -> list[np.ndarray]:
+    """A 3D shape's faces: merged coplanar triangles of a hull, a mesh's
+    triangles, a ball's or capsule's quadrilaterals."""
     if shape.kind == "mesh":
-        return list(_to_base(shape.vertices, shape.pose, base)[shape.triangles]), False
+        return list(_to_base(shape.vertices, shape.pose, base)[shape.triangles])
     if shape.kind == "ball":
-        return [_to_base(q, shape.pose, base) for q in _sphere_quads(shape.center, shape.radius)], False
+        return [_to_base(q, shape.pose, base) for q in _sphere_quads(shape.center, shape.radius)]
     if shape.kind == "capsule":
-        pts = _outline(shape, base)
-        return [pts[t] for t in hull3_triangles(pts)], False
-    return _hull3_polygons(_outline(shape, base)), True
+        a, b = shape._points
+        return [_to_base(q, shape.pose, base) for q in _capsule_quads(a, b, shape.radius)]
+    return _hull3_polygons(_outline(shape, base))
 
 
-def _shade(colour, normals: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Flat shading (two-sided, a light above the camera) of a colour, (K, 4)."""
+def _shade(colour, normals: np.ndarray, d: np.ndarray, tone: float = 1.0) -> np.ndarray:
+    """Flat shading (two-sided, a light above the camera) of a colour, (K, 4),
+    scaled by `tone` (at most 1)."""
     from matplotlib.colors import to_rgba
 
     rgba = np.array(to_rgba(colour))
@@ -555,7 +648,7 @@ def _shade(colour, normals: np.ndarray, d: np.ndarray) -> np.ndarray:
     norms = np.linalg.norm(normals, axis=1, keepdims=True)
     n = normals / np.where(norms > 0, norms, 1.0)
     n = n * np.where((n @ d) < 0, -1.0, 1.0)[:, None]
-    f = 0.55 + 0.45 * np.clip(n @ light, 0.0, 1.0)  # at most 1: the colour only darkened
+    f = tone * (0.55 + 0.45 * np.clip(n @ light, 0.0, 1.0))  # at most 1: the colour only darkened
     out = np.repeat(rgba[None], len(n), axis=0)
     out[:, :3] = rgba[:3] * f[:, None]
     return out
@@ -625,7 +718,8 @@ def _hidden(grid: ObstacleGrid | None, lo, hi, d: np.ndarray, samples: np.ndarra
 
 
 def _choose_view(m: Manipulator, configs, grid, bounds) -> tuple[float, float]:
-    """The view (of `_VIEWS`) in which the obstacles hide the least of the chains."""
+    """The view (of `_VIEWS`) in which the obstacles hide the least of the
+    chains, and stand the least behind them."""
     if grid is None or grid.dim != 3 or not grid.occupancy.any():
         return VIEW
     samples = [
@@ -636,7 +730,13 @@ def _choose_view(m: Manipulator, configs, grid, bounds) -> tuple[float, float]:
     h, cs = grid.half_size, grid.cell_size
     idx = np.clip(np.floor((pts + h) / cs).astype(int), 0, grid.n - 1)
     pts = pts[~np.asarray(grid.occupancy)[idx[:, 0], idx[:, 1], idx[:, 2]]]
-    counts = [_hidden(grid, bounds[0], bounds[1], _view_direction(v), pts) for v in _VIEWS]
+    # Hidden points count most; points seen against an obstacle behind them
+    # (a near miss that would look like a contact) half as much.
+    counts = [
+        2 * _hidden(grid, bounds[0], bounds[1], _view_direction(v), pts)
+        + _hidden(grid, bounds[0], bounds[1], -_view_direction(v), pts)
+        for v in _VIEWS
+    ]
     return _VIEWS[int(np.argmin(counts))]
 
 
@@ -657,12 +757,12 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     edges: list[Any] = []
     widths: list[float] = []
 
-    def add(group: Sequence[np.ndarray], colour, edge, width) -> None:
+    def add(group: Sequence[np.ndarray], colour, edge, width, tone: float = 1.0) -> None:
         group = [p for p in group if len(p) >= 3]
         if not group:
             return
         polys.extend(group)
-        faces.append(_shade(colour, np.array([_normal(p) for p in group]), d))
+        faces.append(_shade(colour, np.array([_normal(p) for p in group]), d, tone))
         edges.extend([edge] * len(group) if edge is not None else list(faces[-1]))
         widths.extend([width] * len(group))
 
@@ -674,22 +774,33 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         widths.extend([0.5] * len(group))
 
     module_polys = []
+    plates = []  # per module: whether each face is a plate (a 3-RPS module's base or top, drawn edged)
     for c in _module_corners(m, config):
-        module_polys.append(_hull3_polygons(c))
+        faces_of = _hull3_polygon_indices(c)
+        module_polys.append([c[i] for i in faces_of])
+        half = len(c) // 2
+        plates.append([len(c) != 6 or bool(np.all(i < half) or np.all(i >= half)) for i in faces_of])
     samples = _chain_samples([p for g in module_polys for p in g])
+    sizes = [float(np.ptp(np.concatenate(g), axis=0).max()) for g in module_polys if g]
+    tile = 2.0 * float(np.median(sizes)) if sizes else float(np.max(hi - lo)) / 8
     if grid is not None and not shapes and grid.occupancy.any():
-        solid, cut = _voxel_faces(grid, lo, hi, d, samples)
+        solid, cut = _voxel_faces(grid, lo, hi, d, samples, max(1, int(round(tile / grid.cell_size))))
         add(solid, CELL_COLOUR, to_rgba(_CELL_EDGE), 0.3)
         add_cut(cut)
     for shape in shapes:
-        group, edged = _shape_polygons(shape, base)
-        group = [_clip_polygon(p, lo, hi) for p in group]
-        group = [p for p in group if len(p) >= 3]
+        # Faces tiled to the modules' size and drawn without edges (a face's
+        # tiles, like a mesh's triangles, are told apart from the next face
+        # by their shading, not by lines that would cross the face).
+        group = [t for p in _shape_polygons(shape, base) for t in _tiles(_clip_polygon(p, lo, hi), tile)]
         hidden = [_hides(p, samples, d, u, v) for p in group]
-        add([p for p, x in zip(group, hidden) if not x], SHAPE_COLOUR, to_rgba("darkred") if edged else None, 0.4)
+        add([p for p, x in zip(group, hidden) if not x], SHAPE_COLOUR, None, 0.4)
         add_cut([p for p, x in zip(group, hidden) if x])
     for i, group in enumerate(module_polys):
-        add(group, roles.colours[i], to_rgba(_TRUSS_COLOUR), 0.35)
+        # Edges on the plates only: a 3-RPS module's sides are triangles of its hull, not parts.
+        # Every other module a shade darker, so that modules can be told apart and counted.
+        tone = 1.0 if i % 2 == 0 else 0.82
+        add([p for p, plate in zip(group, plates[i]) if plate], roles.colours[i], to_rgba(_TRUSS_COLOUR), 0.5, tone)
+        add([p for p, plate in zip(group, plates[i]) if not plate], roles.colours[i], None, 0.3, tone)
     if polys:
         ax.add_collection3d(
             Poly3DCollection(polys, facecolors=np.concatenate(faces), edgecolors=edges, linewidths=widths, zorder=1)
@@ -705,7 +816,7 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(tuple(hi - lo), zoom=0.92)
+    ax.set_box_aspect(tuple(hi - lo), zoom=1.0)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
         axis.set_pane_color((0.96, 0.96, 0.96, 1.0))
@@ -843,8 +954,8 @@ def _strip(plt, m: Manipulator, n: int):
     if m.dim == 2:
         fig = plt.figure(figsize=(3.3 * n, 4.3), layout="constrained")
         return fig, [[fig.add_subplot(1, n, k + 1)] for k in range(n)]
-    fig = plt.figure(figsize=(3.5 * n, 7.6), layout="constrained")
-    grid_spec = fig.add_gridspec(2, n, height_ratios=(1.15, 1.0))
+    fig = plt.figure(figsize=(4.0 * n, 8.6), layout="constrained")
+    grid_spec = fig.add_gridspec(2, n, height_ratios=(1.3, 1.0))
     return fig, [
         [fig.add_subplot(grid_spec[0, k], projection="3d"), fig.add_subplot(grid_spec[1, k])] for k in range(n)
     ]
