@@ -735,3 +735,13 @@ def test_draw_plan_shares_limits_and_draws_3d(tmp_path):
     assert len({(a.get_xlim(), a.get_ylim(), a.get_zlim()) for a in space}) == 1
     assert (tmp_path / "p.png").stat().st_size > 10_000
     assert_all_in_figure(fig)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_single_panel_strip_keeps_its_labels_and_legend_in_the_figure(dim):
+    m, grid, target, sol = vgt_steps() if dim == 2 else rps_steps()
+    for obstacles in (None, grid):
+        fig = dahm.plot.draw_steps(m, sol, obstacles, target, max_panels=1)
+        assert len(fig.axes) == (1 if dim == 2 else 2)
+        assert "collision-free" in fig.axes[0].get_title()  # the answer
+        assert_all_in_figure(fig)

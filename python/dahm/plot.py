@@ -816,7 +816,7 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(tuple(hi - lo), zoom=1.0)
+    ax.set_box_aspect(tuple(hi - lo), zoom=0.9)  # room inside the axes for the labels
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
         axis.set_pane_color((0.96, 0.96, 0.96, 1.0))
@@ -915,10 +915,13 @@ def draw(
     made = ax is None
     if made:
         if m.dim == 2:
-            fig, ax = plt.subplots(figsize=(6.8, 5.0), layout="constrained")
+            span = bounds[1][1] - bounds[1][0]
+            aspect = float(np.clip(span[0] / span[1], 0.5, 2.0))
+            fig, ax = plt.subplots(figsize=(1.2 + 4.6 * aspect + (1.9 if legend else 0.0), 5.2), layout="constrained")
             panels = [ax]
         else:
             fig = plt.figure(figsize=(12.0, 5.4), layout="constrained")
+            fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # a 3D axes' labels can lie outside what it sees
             grid_spec = fig.add_gridspec(1, 2, width_ratios=(1.25, 1.0))
             panels = [fig.add_subplot(grid_spec[0], projection="3d"), fig.add_subplot(grid_spec[1])]
     else:
@@ -955,6 +958,7 @@ def _strip(plt, m: Manipulator, n: int):
         fig = plt.figure(figsize=(3.3 * n, 4.3), layout="constrained")
         return fig, [[fig.add_subplot(1, n, k + 1)] for k in range(n)]
     fig = plt.figure(figsize=(4.0 * n, 8.6), layout="constrained")
+    fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # a 3D axes' labels can lie outside what the layout sees
     grid_spec = fig.add_gridspec(2, n, height_ratios=(1.3, 1.0))
     return fig, [
         [fig.add_subplot(grid_spec[0, k], projection="3d"), fig.add_subplot(grid_spec[1, k])] for k in range(n)
@@ -963,7 +967,9 @@ def _strip(plt, m: Manipulator, n: int):
 
 def _finish_strip(fig, columns, title: str, path) -> None:
     handles, labels = _merge_entries(p for col in columns for p in col)
-    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 7), fontsize=8)
+    columns_fit = max(1, int(fig.get_figwidth() / 1.75))  # entries of about 1.6 inches
+    rows = -(-len(labels) // min(len(labels), columns_fit))
+    fig.legend(handles, labels, loc="outside lower center", ncols=-(-len(labels) // rows), fontsize=8)
     fig.suptitle(title, fontsize=10)
     fig.draw_without_rendering()  # lays out with the labels' final sizes (one pass falls short)
     if path is not None:
@@ -1025,8 +1031,8 @@ def draw_steps(
     plt = _pyplot()
     trace = list(sol.trace)
     picks = [k for k, s in enumerate(trace) if s.step in ("inverse-kinematics", "reconfiguration")]
-    if len(picks) > max_panels:
-        picks = picks[: max(max_panels, 2) - 1] + picks[-1:]
+    if len(picks) > max(max_panels, 1):
+        picks = picks[: max(max_panels, 1) - 1] + picks[-1:]
     if not picks:
         picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
     configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
