@@ -310,7 +310,7 @@ class Manipulator:
             self-collision.
     """
 
-    __slots__ = ("_core", "_modules")
+    __slots__ = ("_core", "_modules", "_pickled")
 
     def __init__(self, modules: Sequence[Module], self_gap: int = 2) -> None:
         modules = tuple(cv.as_sequence(modules, "modules"))
@@ -322,6 +322,7 @@ class Manipulator:
             if not isinstance(mod, Module):
                 raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
         self._modules = modules
+        self._pickled: dict[str, np.ndarray] | None = None
         self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap", 2))
 
     @classmethod
@@ -537,8 +538,12 @@ class Manipulator:
         return cls([distinct[i] for i in positions], gap)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:
-        """Pickles as `_state`: 20 equal modules pickle as one."""
-        return type(self)._from_state, (self._state(),)
+        """Pickles as `_state`: 20 equal modules pickle as one. The state is
+        made once (a manipulator does not change), so a manipulator sent with
+        every chunk of a batch costs its arrays' bytes, not their making."""
+        if self._pickled is None:
+            self._pickled = self._state()
+        return type(self)._from_state, (self._pickled,)
 
     def __repr__(self) -> str:
         return (
