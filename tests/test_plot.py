@@ -254,8 +254,9 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def legend_of(ax):
-    """The legend of a picture: the axes' own, else its figure's."""
-    return ax.get_legend() or ax.figure.legends[0]
+    """The legend of a picture: the axes' own, else one of its figure's panels, else its figure's."""
+    found = [a.get_legend() for a in [ax, *ax.figure.axes] if a.get_legend()]
+    return found[0] if found else ax.figure.legends[0]
 
 
 def labels_of(ax):

@@ -917,7 +917,7 @@ def draw(
         if m.dim == 2:
             span = bounds[1][1] - bounds[1][0]
             aspect = float(np.clip(span[0] / span[1], 0.5, 2.0))
-            fig, ax = plt.subplots(figsize=(1.2 + 4.6 * aspect + (1.9 if legend else 0.0), 5.2), layout="constrained")
+            fig, ax = plt.subplots(figsize=(1.0 + 4.3 * aspect + (1.9 if legend else 0.0), 5.2), layout="constrained")
             panels = [ax]
         else:
             fig = plt.figure(figsize=(12.0, 5.4), layout="constrained")
@@ -932,8 +932,10 @@ def draw(
             panel.set_title(title if len(panels) == 1 or panel is panels[0] else "yz projection", fontsize=9)
     if legend:
         handles, labels = _merge_entries(panels)
-        if made:
-            panels[0].figure.legend(handles, labels, loc="outside right upper", fontsize=8)
+        if made:  # beside the last panel (constrained layout makes room for it)
+            panels[-1].legend(
+                handles, labels, loc="upper left", bbox_to_anchor=(1.03, 1.0), borderaxespad=0.0, fontsize=8
+            )
         else:
             _legend_off_the_picture(ax, handles, labels)
     if made:
