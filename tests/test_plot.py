@@ -746,3 +746,35 @@ def test_a_single_panel_strip_keeps_its_labels_and_legend_in_the_figure(dim):
         assert len(fig.axes) == (1 if dim == 2 else 2)
         assert "collision-free" in fig.axes[0].get_title()  # the answer
         assert_all_in_figure(fig)
+
+
+def sphere_mesh(radius, centre, k=70):
+    """A closed triangle mesh of a sphere, about 4·k² triangles."""
+    th, ph = np.meshgrid(np.linspace(0, np.pi, k), np.linspace(0, 2 * np.pi, 2 * k, endpoint=False), indexing="ij")
+    v = radius * np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], -1).reshape(-1, 3)
+    tris = []
+    for i in range(k - 1):
+        for j in range(2 * k):
+            a, b = i * 2 * k + j, i * 2 * k + (j + 1) % (2 * k)
+            c, d = a + 2 * k, b + 2 * k
+            tris += [(a, c, b), (b, c, d)]
+    v, inv = np.unique(np.round(v, 9), axis=0, return_inverse=True)
+    tris = inv.ravel()[np.array(tris)]
+    tris = tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])]
+    pose = np.eye(4)
+    pose[:3, 3] = centre
+    return dahm.Mesh(v, tris, pose)
+
+
+def test_3d_a_fine_mesh_draws_in_seconds(recwarn):
+    m = dahm.Manipulator.rps(12)
+    config = np.zeros(12, dtype=np.int64)
+    mesh = sphere_mesh(0.15, (0.2, 0.0, 0.35))
+    assert len(mesh.triangles) > 15_000
+    obs = dahm.Obstacles([mesh], n=48, half_size=m.reach)
+    start = time.perf_counter()
+    ax = dahm.plot.draw(m, config, obs, m.forward(config))
+    buf, _ = render(ax.figure)
+    assert time.perf_counter() - start < 30
+    assert is_red(at(buf, display3(ax, (0.2, 0.0, 0.35))))
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]

@@ -624,6 +624,22 @@ def _tiles(poly: np.ndarray, size: float) -> list[np.ndarray]:
     return out
 
 
+def _fitted(polys: list[np.ndarray], lo, hi, tile: float) -> list[np.ndarray]:
+    """Polygons clipped to the box (lo, hi) and tiled to `tile`; those inside
+    it and small enough already (most of a fine mesh) pass as they are."""
+    out: list[np.ndarray] = []
+    for k in range(0, len(polys), 4096):
+        chunk = polys[k : k + 4096]
+        if len({len(p) for p in chunk}) == 1:
+            block = np.array(chunk)
+            ready = np.all((block >= lo) & (block <= hi), axis=(1, 2)) & (np.ptp(block, axis=1).max(axis=1) <= tile)
+        else:
+            ready = np.zeros(len(chunk), dtype=bool)
+        for p, ok in zip(chunk, ready):
+            out.extend([p] if ok else _tiles(_clip_polygon(p, lo, hi), tile))
+    return out
+
+
 def _shape_polygons(shape, base) -> list[np.ndarray]:
     """A 3D shape's faces: merged coplanar triangles of a hull, a mesh's
     triangles, a ball's or capsule's quadrilaterals."""
@@ -666,20 +682,60 @@ def _normal(poly: np.ndarray) -> np.ndarray:
     )
 
 
-def _hides(poly: np.ndarray, samples: np.ndarray, d: np.ndarray, u: np.ndarray, v: np.ndarray) -> bool:
-    """Whether a flat polygon lies between the camera and a sample point."""
-    from matplotlib.path import Path
+def _normals(polys: Sequence[np.ndarray]) -> np.ndarray:
+    """`_normal` of each polygon, (K, 3), polygons of one size at once."""
+    out = np.zeros((len(polys), 3))
+    sizes = np.array([len(p) for p in polys])
+    for size in np.unique(sizes):
+        idx = np.flatnonzero(sizes == size)
+        block = np.array([polys[int(i)] for i in idx])  # (K, size, 3)
+        nxt = np.roll(block, -1, axis=1)
+        out[idx] = np.stack(
+            [
+                np.sum((block[..., 1] - nxt[..., 1]) * (block[..., 2] + nxt[..., 2]), axis=1),
+                np.sum((block[..., 2] - nxt[..., 2]) * (block[..., 0] + nxt[..., 0]), axis=1),
+                np.sum((block[..., 0] - nxt[..., 0]) * (block[..., 1] + nxt[..., 1]), axis=1),
+            ],
+            axis=1,
+        )
+    return out
 
-    if not len(samples):
-        return False
-    n = _normal(poly)
-    if abs(n @ d) < 1e-12 * max(float(np.abs(n).max()), 1e-300):
-        return False
-    inside = Path(np.stack([poly @ u, poly @ v], axis=1)).contains_points(np.stack([samples @ u, samples @ v], axis=1))
-    if not inside.any():
-        return False
-    t = ((poly[0] - samples[inside]) @ n) / (d @ n)
-    return bool((t > 1e-9).any())
+
+def _hiding(polys: Sequence[np.ndarray], samples: np.ndarray, d: np.ndarray, u: np.ndarray, v: np.ndarray):
+    """Which flat convex polygons lie between the camera (direction `d`,
+    screen axes `u`, `v`) and a sample point: their fan triangles tested
+    against all points at once, in chunks."""
+    out = np.zeros(len(polys), dtype=bool)
+    if not len(samples) or not len(polys):
+        return out
+    owner = np.concatenate([np.full(max(len(p) - 2, 0), k) for k, p in enumerate(polys)]).astype(int)
+    tris = np.concatenate(
+        [np.stack([np.repeat(p[:1], len(p) - 2, 0), p[1:-1], p[2:]], axis=1) for p in polys if len(p) >= 3]
+    )
+    screen = np.stack([u, v], axis=1)
+    pts = samples @ screen  # (S, 2)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    corners = tris @ screen  # (T, 3, 2)
+    near = np.all(corners.max(axis=1) >= lo, axis=1) & np.all(corners.min(axis=1) <= hi, axis=1)
+    normals = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
+    facing = normals @ d
+    near &= np.abs(facing) > 1e-12 * np.maximum(np.linalg.norm(normals, axis=1), 1e-300)
+    idx = np.flatnonzero(near)
+    step = max(1, 2_000_000 // len(pts))
+    for k in range(0, len(idx), step):
+        i = idx[k : k + step]
+        a, b, c = corners[i, 0], corners[i, 1], corners[i, 2]  # (K, 2)
+        e0, e1 = b - a, c - a
+        det = e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]
+        det = np.where(det == 0, np.nan, det)  # seen edge on: hides nothing (NaN compares false)
+        rel = pts[None, :, :] - a[:, None, :]  # (K, S, 2)
+        s1 = (rel[..., 0] * e1[:, None, 1] - rel[..., 1] * e1[:, None, 0]) / det[:, None]
+        s2 = (e0[:, None, 0] * rel[..., 1] - e0[:, None, 1] * rel[..., 0]) / det[:, None]
+        inside = (s1 >= -1e-9) & (s2 >= -1e-9) & (s1 + s2 <= 1 + 1e-9)
+        t = (np.einsum("ij,ij->i", tris[i, 0], normals[i])[:, None] - normals[i] @ samples.T) / facing[i, None]
+        hit = np.any(inside & (t > 1e-9), axis=1)
+        np.logical_or.at(out, owner[i[hit]], True)
+    return out
 
 
 def _chain_samples(polygons: Sequence[np.ndarray]) -> np.ndarray:
@@ -754,7 +810,7 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     v = np.cross(d, u)
     polys: list[np.ndarray] = []
     faces: list[np.ndarray] = []
-    edges: list[Any] = []
+    edges: list[np.ndarray] = []
     widths: list[float] = []
 
     def add(group: Sequence[np.ndarray], colour, edge, width, tone: float = 1.0) -> None:
@@ -762,15 +818,15 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         if not group:
             return
         polys.extend(group)
-        faces.append(_shade(colour, np.array([_normal(p) for p in group]), d, tone))
-        edges.extend([edge] * len(group) if edge is not None else list(faces[-1]))
+        faces.append(_shade(colour, _normals(group), d, tone))
+        edges.append(np.repeat(np.array([edge]), len(group), axis=0) if edge is not None else faces[-1])
         widths.extend([width] * len(group))
 
     def add_cut(group: Sequence[np.ndarray]) -> None:
         group = [p for p in group if len(p) >= 3]
         polys.extend(group)
         faces.append(np.zeros((len(group), 4)))
-        edges.extend([_CUT_EDGE] * len(group))
+        edges.append(np.repeat(np.array([_CUT_EDGE]), len(group), axis=0))
         widths.extend([0.5] * len(group))
 
     module_polys = []
@@ -791,8 +847,8 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         # Faces tiled to the modules' size and drawn without edges (a face's
         # tiles, like a mesh's triangles, are told apart from the next face
         # by their shading, not by lines that would cross the face).
-        group = [t for p in _shape_polygons(shape, base) for t in _tiles(_clip_polygon(p, lo, hi), tile)]
-        hidden = [_hides(p, samples, d, u, v) for p in group]
+        group = _fitted(_shape_polygons(shape, base), lo, hi, tile)
+        hidden = _hiding(group, samples, d, u, v)
         add([p for p, x in zip(group, hidden) if not x], SHAPE_COLOUR, None, 0.4)
         add_cut([p for p, x in zip(group, hidden) if x])
     for i, group in enumerate(module_polys):
@@ -803,7 +859,9 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         add([p for p, plate in zip(group, plates[i]) if not plate], roles.colours[i], None, 0.3, tone)
     if polys:
         ax.add_collection3d(
-            Poly3DCollection(polys, facecolors=np.concatenate(faces), edgecolors=edges, linewidths=widths, zorder=1)
+            Poly3DCollection(
+                polys, facecolors=np.concatenate(faces), edgecolors=np.concatenate(edges), linewidths=widths, zorder=1
+            )
         )
     ax.computed_zorder = False
     frames = m.module_frames(config)
@@ -920,9 +978,11 @@ def draw(
             fig, ax = plt.subplots(figsize=(1.0 + 4.3 * aspect + (1.9 if legend else 0.0), 5.2), layout="constrained")
             panels = [ax]
         else:
-            fig = plt.figure(figsize=(12.0, 5.4), layout="constrained")
+            span = bounds[1][1] - bounds[1][0]
+            wide = 4.4 * float(np.clip(span[1] / span[2], 0.45, 2.0))  # the yz panel's width
+            fig = plt.figure(figsize=(6.0 + 0.9 + wide + (1.9 if legend else 0.0), 5.4), layout="constrained")
             fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # a 3D axes' labels can lie outside what it sees
-            grid_spec = fig.add_gridspec(1, 2, width_ratios=(1.25, 1.0))
+            grid_spec = fig.add_gridspec(1, 2, width_ratios=(6.0, 0.9 + wide))
             panels = [fig.add_subplot(grid_spec[0], projection="3d"), fig.add_subplot(grid_spec[1])]
     else:
         panels = [ax]
