@@ -753,13 +753,14 @@ _VIEWS = tuple((24.0, a) for a in (-58.0, -30.0, -122.0, -150.0, 30.0, 58.0, 122
 
 def _hidden(grid: ObstacleGrid | None, lo, hi, d: np.ndarray, samples: np.ndarray) -> int:
     """How many sample points an occupied cell inside the box (lo, hi) hides
-    when seen from direction `d` (rays marched at a third of a cell)."""
+    when seen from direction `d` (rays marched at a third of a cell, or in
+    600 steps)."""
     if grid is None or not len(samples):
         return 0
     h, cs, n = grid.half_size, grid.cell_size, grid.n
     occ = np.asarray(grid.occupancy)
-    step = cs / 3
     reach = float(np.linalg.norm(hi - lo))
+    step = max(cs / 3, reach / 600)  # (a fine grid: at most 600 steps a ray)
     hidden = np.zeros(len(samples), dtype=bool)
     for t in np.arange(step, reach + step, step):
         p = samples + t * d
