@@ -40,17 +40,18 @@ def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     except TypeError:
         raise InvalidInputError(f"{name} must be an integer, got {value!r}") from None
     if v < lo or v >= hi:
-        raise InvalidInputError(f"{name} must be {_range_text(lo, hi)}, got {v}")
+        raise InvalidInputError(f"{name} must be {_range_text(lo, hi, v >= hi)}, got {v}")
     return v
 
 
-def _range_text(lo: int, hi: int) -> str:
-    """How a range reads in a message: "a positive integer", "an integer from 2 to 9", ..."""
+def _range_text(lo: int, hi: int, too_large: bool = False) -> str:
+    """How a range reads in a message: "a positive integer", "an integer from
+    2 to 9", ...; the core's 64-bit bound only for a value beyond it."""
     kind = {0: "a non-negative integer", 1: "a positive integer"}.get(lo, f"an integer of at least {lo}")
     if hi == 2**64:
         return f"{kind} below 2**64"
     if hi >= INT_LIMIT:
-        return kind
+        return f"{kind} below 2**63" if too_large else kind
     return f"{kind} at most {hi - 1}" if lo in (0, 1) else f"an integer from {lo} to {hi - 1}"
 
 

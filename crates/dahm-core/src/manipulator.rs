@@ -226,6 +226,7 @@ pub fn finish_estimate<const D: usize>(g: Frame<D>, mean: MeanMode, any_undecide
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::frame::{Rot, Vector};
 
     const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
 
@@ -271,6 +272,16 @@ mod tests {
             .unzip();
         let m = Manipulator::repeat(Module::from_table(frames, corners).unwrap(), 15).unwrap();
         assert!((m.l_min() - 1.2).abs() < 1e-12 && (m.l_max() - 1.2).abs() < 1e-12 && (m.reach() - 1.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_chain_too_short_to_normalise_by_is_refused() {
+        let at = |x: f64| Frame { r: Rot::<2>::identity(), b: Vector::<2>::new(x, 0.0) };
+        let module = |x: f64| Module::from_table(vec![at(x)], vec![vec![Vector::<2>::zeros()]]).unwrap();
+        let e = Manipulator::repeat(module(1e-150), 1).unwrap_err().to_string();
+        assert!(e.contains("L_min = 1e-150 is too small"), "{e}");
+        let d = Manipulator::repeat(module(1e-100), 1).unwrap().metric(MAX_LENGTH).distance(&at(0.0), &at(MAX_LENGTH));
+        assert!(d.is_finite() && d > 1e108, "{d}");
     }
 
     #[test]

@@ -146,7 +146,7 @@ impl Options {
     /// Checks the options against a manipulator of `n_modules` modules.
     pub fn check(&self, n_modules: usize) -> Result<()> {
         if !(self.weight.is_finite() && self.weight >= 0.0) {
-            return Err(invalid!("weight must be a finite number >= 0, got {}", self.weight));
+            return Err(invalid!("weight must be a finite number >= 0, got {:?}", self.weight));
         }
         if self.max_loops < 1 {
             return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
@@ -159,7 +159,7 @@ impl Options {
         }
         if let Some((p, a)) = self.tol {
             if !(p.is_finite() && p >= 0.0 && a.is_finite() && a >= 0.0) {
-                return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p}, {a})"));
+                return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p:?}, {a:?})"));
             }
         }
         if self.restarts == Some(0) {

@@ -320,6 +320,18 @@ mod tests {
             .count()
     }
 
+    /// Half sizes whose cells are not normal lengths are refused, and the
+    /// limits themselves accepted.
+    #[test]
+    fn half_sizes_outside_the_lengths_are_refused() {
+        for h in [0.0, -1.0, 5e-324, 1e-300, 1e-10, 1.1e9, 1e308, f64::INFINITY, f64::NAN] {
+            assert!(ObstacleGrid::<2>::new(vec![false; 4], 2, h).is_err(), "{h}");
+        }
+        for h in [MIN_LENGTH, 1.0, MAX_LENGTH] {
+            assert!(ObstacleGrid::<3>::new(vec![false; 8], 2, h).is_ok(), "{h}");
+        }
+    }
+
     /// At the limits of what is accepted (tiny and huge case spaces, coarse
     /// and fine grids), a box around any point of a cell covers that cell:
     /// the module-area test stays conservative.

@@ -100,7 +100,7 @@ fn finite<const D: usize>(points: &[Vector<D>], what: &str) -> Result<()> {
 
 fn positive(value: f64, what: &str) -> Result<()> {
     if !(value > 0.0 && value <= MAX_LENGTH) {
-        return Err(invalid!("{what} must be a positive finite length at most {MAX_LENGTH:e}, got {value}"));
+        return Err(invalid!("{what} must be a positive finite length at most {MAX_LENGTH:e}, got {value:?}"));
     }
     Ok(())
 }
