@@ -190,3 +190,64 @@ def test_a_field_claiming_a_huge_array_is_refused_unread(tmp_path):
         z.writestr("extra.npy", header.getvalue())
     with pytest.raises(dahm.InvalidInputError, match="huge.npz"):
         dahm.ObstacleGrid.load(path)
+
+
+# Scenes whose values are replaced by values of every other type and range.
+SCENES = [
+    '[manipulator]\nkind = "vgt"\nmodules = 4\n[obstacles]\nn = 16\nhalf_size = 0.5\n'
+    '[[obstacles.shape]]\ntype = "box"\nhalf_extents = [0.05, 0.05]\npose = { position = [0.1, 0.2], angle = 0.1 }\n'
+    '[[obstacles.shape]]\ntype = "polygon"\npoints = [[0.3, 0.0], [0.4, 0.0], [0.35, 0.1]]\n'
+    '[target]\nposition = [0.1, 0.2]\nangle = 0.3\n[solver]\nmethod = "paper"\nseed = 3\ncollision = "exact"\n',
+    '[manipulator]\n[[manipulator.module]]\nkind = "rps"\ncount = 3\na = 0.05\nb = 0.05\n'
+    "legs = [[0.05, 0.075], [0.05, 0.075], [0.05, 0.075]]\n"
+    '[obstacles]\nfield = "p"\nn = 40\nhalf_size = 1.0\n'
+    '[target]\nreal = true\nseed = 1\n[solver]\nmethod = "refine"\nbudget = 500\n',
+    '[manipulator]\nkind = "vgt"\nmodules = 3\n[obstacles]\nfield = "p"\nn = 32\n'
+    "[plan]\nstart = [0, 0, 0]\ngoal = [1, 2, 3]\nparallel = 2\nlimit = 100\nmargin = 0.01\n",
+    '[manipulator]\nkind = "vgt"\nmodules = 3\n'
+    "[plan]\nstart = { real = true, seed = 0 }\n"
+    "targets = [{ position = [0.1, 0.1] }, { matrix = [[1, 0, 0.1], [0, 1, 0.1], [0, 0, 1]] }]\n"
+    '[solver]\nmethod = "paper"\n',
+]
+ODD_VALUES = [
+    "true",
+    '"x"',
+    '""',
+    "-1",
+    "0",
+    "2",
+    "17",
+    "1e400",
+    "-inf",
+    "nan",
+    "1e300",
+    "1e-300",
+    "18446744073709551616",
+    "9223372036854775807",
+    "[]",
+    "[[]]",
+    "[1, 2]",
+    '["a", 1]',
+    "[true, false]",
+    "{}",
+    "{ real = true }",
+    "{ real = 1, seed = -1 }",
+    "[[1, 0, 0], [0, 1, 0], [0, 0, 1]]",
+    "1979-05-27",
+]
+
+
+@FUZZ
+@given(
+    scene=st.sampled_from(range(len(SCENES))),
+    edits=st.lists(st.tuples(st.integers(0, 100), st.sampled_from(ODD_VALUES)), min_size=1, max_size=3),
+)
+def test_scene_values_of_every_type_and_range_are_dahm_errors(tmp_path, scene, edits):
+    lines = SCENES[scene].splitlines()
+    assigned = [k for k, line in enumerate(lines) if " = " in line]
+    for pick, value in edits:
+        k = assigned[pick % len(assigned)]
+        lines[k] = lines[k].split(" = ", 1)[0] + " = " + value
+    path = tmp_path / "odd.toml"
+    path.write_text("\n".join(lines) + "\n")
+    _check(dahm.load_scene, path)
