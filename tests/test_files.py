@@ -347,3 +347,15 @@ def test_a_scenes_occupancy_file_is_never_unpickled_nor_over_allocated(tmp_path)
     (tmp_path / "occ.npy").write_bytes(header.getvalue())
     with pytest.raises(dahm.InvalidInputError, match=r"obstacles.occupancy: .*claims 1099511627776 entries"):
         dahm.load_scene(path)
+
+
+def test_a_plans_limits_are_checked_at_load(tmp_path):
+    for key, value, says in [
+        ("limit", 2**70, r"plan.limit: limit must be a positive integer below 2\*\*64"),
+        ("parallel", 2**63, r"plan.parallel"),
+    ]:
+        path = write_scene(
+            tmp_path, SCENE + f"[plan]\nstart = [0, 0, 0, 0, 0]\ngoal = [1, 1, 1, 1, 1]\n{key} = {value}\n"
+        )
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            dahm.load_scene(path)

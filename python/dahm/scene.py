@@ -548,8 +548,12 @@ def _plan(
         start=start,
         goal=goal,
         targets=targets,
-        parallel=r.integer(t, "parallel", where, 1, lo=1),
-        limit=r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1),
+        parallel=_guard(
+            r, f"{where}.parallel", lambda: cv.as_int(r.integer(t, "parallel", where, 1, lo=1), "parallel", 1)
+        ),
+        limit=_guard(
+            r, f"{where}.limit", lambda: cv.as_int(r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1), "limit", 1, 2**64)
+        ),
         margin=margin,
     )
 
