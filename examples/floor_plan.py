@@ -2,6 +2,8 @@
 columns are x, rows are y from the bottom), one pixel per cell.
 
     python examples/floor_plan.py [out.png]
+
+draws the last answer over the whole plan (the outer corridor's walls too).
 """
 
 import sys

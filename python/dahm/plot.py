@@ -11,14 +11,20 @@ as their shapes (over their grid's cells in 2D). Needs matplotlib
 
 A 3D panel is meant to judge a collision: an orthographic view with equal
 scales, obstacle cells as solid shaded voxels (coplanar faces merged, cut
-at the axes' box), shapes and modules as opaque shaded faces (coplanar
-triangles merged, so no triangle diagonals), all sorted back to front
-together. Obstacle faces that would hide a module are cut away: drawn as
-their outline only, so that the chain is seen through them.
+at the axes' box), shapes and modules as opaque shaded faces (a hull's
+coplanar triangles merged; curved surfaces and meshes without edge lines,
+so no triangle diagonals), every other module a shade darker, all faces
+sorted back to front together (tiled to the modules' size, so that a large
+face cannot be drawn over a module in front of it). The view is the one of
+a few in which the obstacles hide the least of the chain; obstacle faces
+that still would hide a module are cut away, drawn as their outline only,
+so that the chain is seen through them.
 
 Every picture shows the whole scene: the chain, the target, the base and
-the obstacles (as far as the grid reaches); panels of one figure
-(`draw_steps`, `draw_plan`) share their limits.
+the obstacles (as far as the grid reaches; a 3D panel the cells up to a
+quarter of the chain's size beyond it, far ones would shrink the chain to
+a speck); panels of one figure (`draw_steps`, `draw_plan`) share their
+limits.
 
 Colours (fixed, so that pictures can be checked): occupied cells grey
 (`CELL_COLOUR`), shapes red (`SHAPE_COLOUR`), modules blue
