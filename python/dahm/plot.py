@@ -114,12 +114,6 @@ def _split(obstacles):
 _hull2 = hull2
 
 
-def _hull3_faces(points: np.ndarray) -> list[np.ndarray]:
-    """The faces of the convex hull of a few 3D points, as point triples
-    (empty when the points are collinear)."""
-    return [points[t] for t in hull3_triangles(points)]
-
-
 def _hull3_polygons(points: np.ndarray) -> list[np.ndarray]:
     """The faces of the convex hull of a few 3D points with coplanar
     triangles merged: one polygon per face, its corners in order (empty when
@@ -476,7 +470,14 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, ro
     corners = _module_corners(m, config)
     for i, c in enumerate(corners):
         ring = _hull2(c[:, axes])
-        ax.fill(*ring.T, facecolor=roles.colours[i], edgecolor="none", alpha=0.6, zorder=3.5 if roles.raised(i) else 3)
+        raised = roles.raised(i)  # a colliding, escaping or meeting module: nearly opaque, above the others
+        ax.fill(
+            *ring.T,
+            facecolor=roles.colours[i],
+            edgecolor="none",
+            alpha=0.9 if raised else 0.6,
+            zorder=3.5 if raised else 3,
+        )
         if m.dim == 2 and len(c) == 4:
             # A VGT's truss (corners A, B, C, D): AB, BC, CD, DA and the diagonal AC.
             links = c[[0, 1, 2, 3, 0, 2]]
