@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import dahm
-from conftest import BASIC_SCENE, write_scene
+from conftest import BASIC_SCENE, MEETS_ITSELF, allow, write_scene
 from dahm import cli
 from dahm.cli import main
 
@@ -100,6 +100,7 @@ def test_all_steps_print_without_an_ellipsis(capsys):
 @pytest.mark.parametrize("manipulator", ["vgt", "rps"])
 @pytest.mark.parametrize("field", ["p", "s"])
 @pytest.mark.parametrize("modules", [1, 2, 5, 7, 12, 13, 33])
+@allow(MEETS_ITSELF)
 def test_any_number_of_modules_solves(capsys, manipulator, field, modules):
     code = main(["--manipulator", manipulator, "--field", field, "--modules", str(modules), "--steps", "0"])
     out = capsys.readouterr()

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import dahm
-from conftest import W, frame, rot2, rot3
+from conftest import BEYOND_REACH, CASE_SPACE, W, allow, frame, rot2, rot3
 from dahm import DahmError
 
 M2 = dahm.Manipulator.vgt(5)
@@ -624,6 +624,7 @@ def near_frames(draw, dim):
     method=st.sampled_from(["paper", "suthakorn", "two-by-two", "iteration"]),
     obstacles=st.booleans(),
 )
+@allow(BEYOND_REACH, CASE_SPACE)
 def test_garbage_targets(target, dim, method, obstacles):
     m, g = (M2, G2) if dim == 2 else (M3, G3)
     only_dahm_errors(lambda: dahm.solve(m, target, g if obstacles else None, method=method, max_loops=20))
@@ -649,6 +650,7 @@ def mostly(valid, bad):
     L=mostly(st.floats(0.0, 10.0), st.one_of(weird_floats, st.integers(), garbage)),
     obstacles=mostly(st.sampled_from([None, G2]), st.one_of(st.just(G3), garbage)),
 )
+@allow(CASE_SPACE, BEYOND_REACH)
 def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed, L, obstacles):
     only_dahm_errors(
         lambda: dahm.solve(
@@ -681,6 +683,7 @@ def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed
     L=mostly(st.floats(0.0, 10.0), st.one_of(weird_floats, st.integers(-(10**300), 10**300))),
     obstacles=st.sampled_from([None, G2, G3, "grid", 0]),
 )
+@allow(CASE_SPACE, BEYOND_REACH)
 def test_garbage_solve_options_within_int_ranges(method, mean, iterations, max_loops, weight, seed, L, obstacles):
     only_dahm_errors(
         lambda: dahm.solve(
@@ -880,6 +883,7 @@ def test_lengths_beyond_the_limit_are_refused_with_readable_numbers():
     raises(lambda: dahm.Module.rps(a=2e9), r"a must be a positive length at most 1e9")
 
 
+@allow(BEYOND_REACH)
 def test_distances_never_overflow():
     """L beyond the lengths dahm takes is refused; no solve is "ok" with an
     infinite error; a plain distance with a huge L is computed, finite."""

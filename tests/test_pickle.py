@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 import dahm
+from conftest import MEETS_ITSELF, allow
 from dahm.model import PAPER_STATES
 
 
@@ -48,6 +49,7 @@ def test_equal_modules_pickle_once():
     assert all(same_tables(x, y) for x, y in zip(m.modules, mods))
 
 
+@allow(MEETS_ITSELF)
 def test_manipulators_give_identical_answers():
     for m, grid in (
         (dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()),

@@ -525,4 +525,4 @@ def _bar(total: int) -> Any:
         from tqdm import tqdm
     except ImportError:
         raise DahmError("progress=True needs tqdm: pip install tqdm") from None
-    return tqdm(total=total, unit="problem", delay=0.5, file=sys.stderr, dynamic_ncols=True, leave=False)
+    return tqdm(total=total, unit="problem", delay=0.5, file=sys.stderr, dynamic_ncols=True, leave=True)
