@@ -612,10 +612,11 @@ def test_the_options_defaults_are_the_cores():
 def test_solve_and_the_reference_take_the_options_with_their_defaults():
     fields = {f.name: f.default for f in dataclasses.fields(dahm.Options)}
     params = inspect.signature(dahm.solve).parameters
-    # The problem (and where the manipulator is now, for a goal chosen with the plan in mind), then the options.
-    assert list(params)[:3] == ["m", "target", "obstacles"] and list(params)[-1] == "start"
-    assert {name: p.default for name, p in list(params.items())[3:-1]} == fields
-    assert list(fields) == list(params)[3:-1], "the fields are in solve's order"
+    # The problem, the options, then where the manipulator is now (for a goal chosen with the plan in
+    # mind) and the threads of this one solve.
+    assert list(params)[:3] == ["m", "target", "obstacles"] and list(params)[-2:] == ["start", "threads"]
+    assert {name: p.default for name, p in list(params.items())[3:-2]} == fields
+    assert list(fields) == list(params)[3:-2], "the fields are in solve's order"
     ref_params = inspect.signature(ref.solve).parameters
     assert {name: p.default for name, p in list(ref_params.items())[3:]} == {k: fields[k] for k in list(ref_params)[3:]}
     # The documentation (the Attributes section) states each default as it is.
@@ -666,3 +667,15 @@ def test_an_unknown_keyword_is_a_type_error():
         dahm.solve_batch(m, [np.eye(3)], iteration=3)
     with pytest.raises(TypeError, match="seeds="):
         dahm.solve_batch(m, [np.eye(3)], seed=3)
+
+
+def test_refine_on_threads_gives_the_same_answer():
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 3, seed=19)
+    for k, target in enumerate(frames):
+        one = dahm.solve(m, target, grid, method="refine", seed=k)
+        assert dahm.solve(m, target, grid, method="refine", seed=k, threads=2) == one
+        assert dahm.solve(m, target, grid, method="refine", seed=k, threads=None) == one
+    with pytest.raises(dahm.InvalidInputError, match="threads"):
+        dahm.solve(m, frames[0], grid, threads=0)

@@ -44,6 +44,7 @@ def solve(
     restarts: int | None = Options.restarts,
     self_collision: bool | None = Options.self_collision,
     start: Any = None,
+    threads: int | None = 1,
 ) -> Solution:
     """A configuration of `m` whose end frame is near `target`; with an
     obstacle-avoiding method, one whose modules also avoid the obstacles.
@@ -122,6 +123,10 @@ def solve(
             it, else within `dahm.GOAL_SLACK` = 1.5 times its distance), one
             with more modules left in their start states; the solution
             reports ``switches_from_start``. Not with "ga".
+        threads: Worker threads for this one solve (None: one per core, at
+            most 1024): "refine" runs its independent starts and searches on
+            them (docs/algorithm.md §11.5), with the same answer for any
+            count; the other methods run on the calling thread.
 
     Returns:
         The answer. Its status (`dahm.solution.STATUSES`, docs/algorithm.md
@@ -156,16 +161,19 @@ def solve(
         restarts=restarts,
         self_collision=self_collision,
     )
+    workers = cv.as_threads(threads)
     if start is None:
-        sol = solve_checked(m, target, obstacles, opts)
+        sol = solve_checked(m, target, obstacles, opts, workers)
     else:
-        sol = _solve_from(m, target, obstacles, opts, cv.as_config(start, "start", m.n_modules))
+        sol = _solve_from(m, target, obstacles, opts, cv.as_config(start, "start", m.n_modules), workers)
     for message in sol.warnings:
         warnings.warn(message, DahmWarning, stacklevel=2)
     return sol
 
 
-def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: Any, opts: Options) -> Solution:
+def solve_checked(
+    m: Manipulator, target: npt.NDArray[np.float64], obstacles: Any, opts: Options, threads: int = 1
+) -> Solution:
     """`solve` after its arguments are checked (no warnings issued).
 
     Args:
@@ -173,6 +181,7 @@ def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: An
         target: A (d+1, d+1) float64 matrix (rigidity is checked by the core).
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None (checked here).
         opts: The options.
+        threads: The core's worker threads for this solve (0: one per core).
 
     Returns:
         The answer.
@@ -180,17 +189,23 @@ def solve_checked(m: Manipulator, target: npt.NDArray[np.float64], obstacles: An
     view = core_view(obstacles, opts.collision)
     if opts.method == "ga":
         return _solve_ga(m, target, view, opts)
-    return Solution.from_core(m._core.solve(target, view, opts.core()), opts.method)
+    return Solution.from_core(m._core.solve(target, view, opts.core().with_threads(threads)), opts.method)
 
 
 def _solve_from(
-    m: Manipulator, target: npt.NDArray[np.float64], obstacles: Any, opts: Options, start: npt.NDArray[np.int64]
+    m: Manipulator,
+    target: npt.NDArray[np.float64],
+    obstacles: Any,
+    opts: Options,
+    start: npt.NDArray[np.int64],
+    threads: int,
 ) -> Solution:
     """`solve` with the goal chosen toward `start` (by the core)."""
     if opts.method == "ga":
         raise InvalidInputError("start: the goal is chosen toward a start by the core's methods, not by 'ga'")
     view = core_view(obstacles, opts.collision)
-    return from_start(Solution.from_core(m._core.choose_goal(target, view, start, opts.core()), opts.method), start)
+    core = m._core.choose_goal(target, view, start, opts.core().with_threads(threads))
+    return from_start(Solution.from_core(core, opts.method), start)
 
 
 def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: Options) -> Solution:

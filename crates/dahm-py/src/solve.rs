@@ -53,6 +53,12 @@ impl Options {
         }))
     }
 
+    /// These options with `threads` worker threads for one solve (0: one per
+    /// core; refine runs its independent parts on them).
+    fn with_threads(&self, threads: usize) -> Self {
+        Options(dahm_core::Options { threads, ..self.0 })
+    }
+
     /// Checks the values against a manipulator of `n_modules` modules, as a
     /// solve does before any work (a scene file checks its options at load).
     fn check(&self, n_modules: usize) -> PyResult<()> {
