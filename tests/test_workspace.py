@@ -56,7 +56,15 @@ def test_without_obstacles_every_configuration_is_free_unless_it_meets_itself():
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"n": 0}, {"n": 1 << 13}, {"samples": 0}, {"half_size": -1.0}, {"threads": 0}, {"threads": 1 << 20}],
+    [
+        {"n": 0},
+        {"n": 1 << 13},
+        {"samples": 0},
+        {"half_size": -1.0},
+        {"half_size": 1e-300},
+        {"threads": 0},
+        {"threads": 1 << 20},
+    ],
 )
 def test_bad_arguments_are_named(kwargs):
     m = dahm.Manipulator.vgt(3)

@@ -197,12 +197,7 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
         invalid!("a workspace map of n = {n} cells per axis in {D}D is too large (at most {MAX_MAP_CELLS} cells)")
     })?;
     let half_size = opts.half_size.unwrap_or_else(|| m.reach());
-    if !(half_size > 0.0 && half_size <= crate::frame::MAX_LENGTH) {
-        return Err(invalid!(
-            "half_size must be a positive length at most {:e}, got {half_size:?}",
-            crate::frame::MAX_LENGTH
-        ));
-    }
+    crate::grid::check_half_size(half_size)?;
     let cells = Cells::<D> { n, half_size, delta: 2.0 * half_size / n as f64 };
     let count = m.modules().iter().try_fold(1u64, |a, x| a.checked_mul(x.n_configs() as u64));
     let exact = opts.samples.is_none() && count.is_some_and(|c| c <= MAX_ENUMERATED);
