@@ -261,8 +261,7 @@ fn short_tails<const D: usize, O: Obstacles<D> + ?Sized>(
         if configs > TAIL_CONFIGS {
             break;
         }
-        let tail = solve(&held(m, start, n - t)?, target, obstacles, &every)?;
-        let config: Vec<usize> = (0..n).map(|i| if i < n - t { start[i] } else { tail.config[i] }).collect();
+        let config = solve_held(m, start, n - t, target, obstacles, &every)?;
         if comparable.accepts(&config) && avoid.is_free(m, &config) {
             found.push(config);
         }
@@ -286,8 +285,7 @@ fn keep_base<const D: usize, O: Obstacles<D> + ?Sized>(
     let (mut lo, mut hi, mut best) = (0, m.n_modules() - 1, None);
     while lo < hi {
         let k = (lo + hi).div_ceil(2);
-        let tail = solve(&held(m, start, k)?, target, obstacles, &quiet)?;
-        let config: Vec<usize> = (0..m.n_modules()).map(|i| if i < k { start[i] } else { tail.config[i] }).collect();
+        let config = solve_held(m, start, k, target, obstacles, &quiet)?;
         if comparable.accepts(&config) && avoid.is_free(m, &config) {
             lo = k;
             best = Some(config);
@@ -296,6 +294,20 @@ fn keep_base<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
     Ok(best)
+}
+
+/// The answer of `opts`'s method to `target` with modules 0..k held in
+/// their `start` states ([`held`]): the start's base and the answer's tail.
+fn solve_held<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    start: &[usize],
+    k: usize,
+    target: &Frame<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+) -> Result<Vec<usize>> {
+    let tail = solve(&held(m, start, k)?, target, obstacles, opts)?;
+    Ok((0..m.n_modules()).map(|i| if i < k { start[i] } else { tail.config[i] }).collect())
 }
 
 /// `m` with modules 0..k held in their `start` states: each a one-state
