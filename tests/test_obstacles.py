@@ -722,3 +722,8 @@ def test_obstacles_for_a_manipulator_cover_its_reach():
     table = dahm.Module.from_table(mod.frames[::-1], mod.corners[::-1])
     chain = dahm.Manipulator([table] * 15)
     assert dahm.Obstacles([ball], n=40, manipulator=chain).half_size == chain.reach > 1.0
+
+
+def test_obstacles_for_a_manipulator_of_another_dimension_are_refused():
+    with pytest.raises(dahm.InvalidInputError, match="3D"):
+        dahm.Obstacles([dahm.Ball(0.1, [0.0, 1.0])], manipulator=dahm.Manipulator.rps(5))

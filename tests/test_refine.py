@@ -4,6 +4,7 @@ collision-free within the budget, refine answers collision-free and no worse."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import dahm
@@ -70,3 +71,11 @@ def test_the_beyond_parts_report_issue_19s_goals(tmp_path):
         assert text in beyond
     assert "Goals (issue 19)" in (out / "beyond-fresh.md").read_text()
     assert (out / "beyond.png").is_file() and (out / "beyond-budget.png").is_file()
+
+
+def test_huge_restart_counts_cost_what_the_budget_affords():
+    m = dahm.Manipulator.vgt(20)
+    target = np.eye(3)
+    target[:2, 2] = [0.15, 0.95]
+    sol = dahm.solve(m, target, method="refine", restarts=10**12, budget=20_000)
+    assert sol.evaluations <= 20_000

@@ -220,3 +220,16 @@ def test_tracks_and_plans_are_viewed(case, tmp_path, capsys):
     page = tmp_path / "track.html"
     assert main(["plan", str(EXAMPLES / "plan_2d.toml"), "--html", str(page), "--cdn"]) == 0
     assert page.stat().st_size > 0 and f"wrote {page}" in capsys.readouterr().out
+
+
+def test_a_plan_checks_the_goal_options_whatever_the_goal(case):
+    m, g, start, _, _ = case
+    for bad in ({"method": "nope"}, {"tol": (-1.0, -1.0)}, {"budget": 0}):
+        with pytest.raises(dahm.InvalidInputError):
+            dahm.plan(m, start, start, g, **bad)
+
+
+def test_dahm_plan_refuses_a_plot_it_cannot_write(capsys, tmp_path):
+    assert main(["plan", "--plot", str(tmp_path / "plan.txt")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("dahm: error: --plot:") and len(err.strip().splitlines()) == 1

@@ -191,9 +191,21 @@ def _check_out_path(path: str, option: str = "--plot", example: str = "steps.png
     return p
 
 
-def _check_plot_path(path: str) -> Path:
-    """The --plot file, checked before solving."""
-    return _check_out_path(path)
+def _check_plot_path(path: str, example: str = "steps.png") -> Path:
+    """The --plot file, checked before solving: its folder, and a format
+    matplotlib writes (by the file's extension)."""
+    p = _check_out_path(path, "--plot", example)
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError:  # drawing says what to install
+        return p
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if p.suffix.lstrip(".").lower() not in formats:
+        raise InvalidInputError(
+            f"--plot: {path!r} has no picture format matplotlib writes ({', '.join(sorted(formats))}); "
+            f"give a file name such as {example}"
+        )
+    return p
 
 
 def write_html(fig: object, path: Path, cdn: bool = False) -> None:
@@ -317,7 +329,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     Raises:
         InvalidInputError: for a user error (reported as one line by `main`).
     """
-    plot = _check_out_path(args.plot, "--plot", "plan.png") if args.plot else None
+    plot = _check_plot_path(args.plot, "plan.png") if args.plot else None
     html = _check_out_path(args.html, "--html", "plan.html") if args.html else None
     if args.scene is not None:
         scene = _load_scene(args.scene)

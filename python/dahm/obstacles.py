@@ -78,8 +78,12 @@ class Obstacles:
         self._base = cv.as_pose(base, "base", dim)
         self._base.flags.writeable = False
         h = None if half_size is None else cv.as_float(half_size, "half_size")
-        if h is None and manipulator is not None:
-            h = as_manipulator(manipulator).reach
+        if manipulator is not None:
+            chain = as_manipulator(manipulator)
+            if chain.dim != dim:
+                raise InvalidInputError(f"manipulator is {chain.dim}D, the shapes are {dim}D")
+            if h is None:
+                h = chain.reach
         self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
         self._grid = ObstacleGrid._from_core(self._core.grid())
 

@@ -287,9 +287,9 @@ def plan(
         cv.as_int(limit, "limit", 1, 2**64),
         None if margin is None else cv.as_float(margin, "margin"),
     )
+    opts = goal_options(method, seed, tol, budget, itself, collision)  # checked with any goal
     if np.ndim(goal) == 2:
         target = cv.as_matrix(goal, "goal", m.dim)
-        opts = goal_options(method, seed, tol, budget, itself, collision)
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
         solution = from_start(Solution.from_core(core_solution, opts.method), s)
         return Plan._from_core(p, solution.config, solution)

@@ -544,16 +544,13 @@ def _plan(
             poses.append(_guard(r, w, lambda: _rigid(g, m.dim)))
         targets = np.array(poses)
     margin = r.number(t, "margin", where, None, positive=True)
+    limit = r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1)  # its own message; the bound below
     return PlanSpec(
         start=start,
         goal=goal,
         targets=targets,
-        parallel=_guard(
-            r, f"{where}.parallel", lambda: cv.as_int(r.integer(t, "parallel", where, 1, lo=1), "parallel", 1)
-        ),
-        limit=_guard(
-            r, f"{where}.limit", lambda: cv.as_int(r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1), "limit", 1, 2**64)
-        ),
+        parallel=r.integer(t, "parallel", where, 1, lo=1),
+        limit=_guard(r, f"{where}.limit", lambda: cv.as_int(limit, "limit", 1, 2**64)),
         margin=margin,
     )
 

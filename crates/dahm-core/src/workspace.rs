@@ -164,6 +164,11 @@ impl Tally {
     }
 }
 
+/// The memory the tallies of one batch of units may take (64 MiB).
+const TALLY_MEMORY: usize = 64 << 20;
+/// The most units of one batch (a few per thread, for balance).
+const MAX_BATCH: usize = 256;
+
 /// The map of `m` (docs/algorithm.md §18), avoiding what `avoid` says, on
 /// `threads` worker threads (0: one per core) while the calling thread calls
 /// `watch` with the units done so far about every [`crate::WATCH_EVERY`]; a
@@ -177,20 +182,35 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
     watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Workspace> {
     let stopped = AtomicBool::new(false);
-    let mut map = |k: usize, work: &(dyn Fn(usize) -> Result<Tally> + Sync)| -> Result<Vec<Result<Tally>>> {
-        let one = |u: usize| if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { work(u) };
-        let mut go_on = |done: usize| {
-            let go = !stopped.load(Ordering::Relaxed) && watch(done);
-            if !go {
-                stopped.store(true, Ordering::Relaxed);
+    // Units run in batches that are summed before the next, so the tallies
+    // held at once stay few (memory independent of the number of samples);
+    // the sum is taken in unit order, so the map is the same on any threads.
+    let mut map = |units: usize, cells_count: usize, work: &(dyn Fn(usize) -> Result<Tally> + Sync)| -> Result<Tally> {
+        let mut sum = Tally::new(cells_count);
+        let tally_bytes = 16 * cells_count.max(1);
+        let batch = (TALLY_MEMORY / tally_bytes).clamp(1, MAX_BATCH);
+        let mut first = 0;
+        while first < units {
+            let k = batch.min(units - first);
+            let one =
+                |u: usize| if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { work(first + u) };
+            let mut go_on = |done: usize| {
+                let go = !stopped.load(Ordering::Relaxed) && watch(first + done);
+                if !go {
+                    stopped.store(true, Ordering::Relaxed);
+                }
+                go
+            };
+            let out = crate::pool::run(k, threads, one, &mut go_on)?;
+            if stopped.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted);
             }
-            go
-        };
-        let out = crate::pool::run(k, threads, one, &mut go_on)?;
-        if stopped.load(Ordering::Relaxed) {
-            return Err(Error::Interrupted);
+            for t in out {
+                sum.add(&t?);
+            }
+            first += k;
         }
-        Ok(out)
+        Ok(sum)
     };
     let n = opts.n;
     let cells_count = n.checked_pow(D as u32).filter(|&c| n >= 1 && c <= MAX_MAP_CELLS).ok_or_else(|| {
@@ -206,7 +226,7 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
         let split = split_depth(m);
         let units = m.modules()[..split].iter().map(|x| x.n_configs()).product();
         let work = |u: usize| enumerate(m, avoid, &cells, split, u, cells_count);
-        map(units, &work)?
+        map(units, cells_count, &work)?
     } else {
         let samples = opts.samples.unwrap_or(DEFAULT_SAMPLES);
         if samples == 0 {
@@ -218,12 +238,9 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
             let drawn = CHUNK.min(samples - u as u64 * CHUNK);
             sample(m, avoid, &cells, opts.seed, u as u64, drawn, cells_count)
         };
-        map(units, &work)?
+        map(units, cells_count, &work)?
     };
-    let mut all = Tally::new(cells_count);
-    for t in tallies {
-        all.add(&t?);
-    }
+    let all = tallies;
     let free = if avoid.any() { all.free } else { all.counts.clone() };
     Ok(Workspace {
         n,

@@ -449,12 +449,14 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     // growth, the paper method with other seeds; each descended by single
     // moves, within an equal share of the starts' allowance.
     if !within(&best) && limit > used {
+        let share = (limit - used) / START_SHARE;
+        // Only the starts the share affords are made (restarts may be huge).
+        let affordable = (share / MIN_JOB).max(1).min(usize::MAX as u64) as usize;
         starts.push(Start::Grow(None));
-        for r in 1..restarts {
+        for r in (1..restarts).take(affordable.saturating_sub(starts.len())) {
             starts.push(Start::Paper(opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64))));
         }
-        let share = (limit - used) / START_SHARE;
-        starts.truncate((share / MIN_JOB).max(1) as usize);
+        starts.truncate(affordable);
         let allowance = share / starts.len() as u64;
         let jobs: Vec<Job> = starts.into_iter().map(Job::Start).collect();
         for r in run_jobs(&ctx, &jobs, allowance)? {
