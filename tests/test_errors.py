@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import dahm
-from conftest import BEYOND_REACH, CASE_SPACE, W, allow, frame, rot2, rot3
+from conftest import BASE_BLOCKED, BEYOND_REACH, CASE_SPACE, MEETS_ITSELF, W, allow, frame, rot2, rot3
 from dahm import DahmError
 
 M2 = dahm.Manipulator.vgt(5)
@@ -25,6 +25,10 @@ G2 = dahm.ObstacleGrid.p_field(2, 40, 0.3)
 G3 = dahm.ObstacleGrid.s_field(3, 32, 0.25)
 T2 = M2.forward([1, 2, 3, 4, 5])
 T3 = M3.forward([1, 2, 3, 4])
+
+
+# Random problems (hypothesis) meet every warning of a suspicious problem on the way.
+pytestmark = allow(MEETS_ITSELF, CASE_SPACE, BEYOND_REACH, BASE_BLOCKED)
 
 
 def raises(fn, *patterns):
@@ -950,3 +954,9 @@ def test_an_integer_beyond_64_bits_is_told_the_bound_and_a_negative_one_is_not()
     assert "100000000000000000000000" in message
     assert "2**63" not in raises(lambda: dahm.solve(M2, T2, max_loops=0), r"max_loops must be a positive integer")
     assert "0" * 50 not in raises(lambda: dahm.Ball(1e300, [0, 0]), r"radius")
+
+
+def test_numbers_given_as_text_are_refused():
+    raises(lambda: dahm.solve(M2, T2, weight="0.5"), r"weight must be a number")
+    raises(lambda: dahm.solve(M2, T2, L=b"0.1"), r"\bL\b")
+    raises(lambda: dahm.Ball("0.1", [0.0, 1.0]), r"radius")

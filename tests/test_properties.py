@@ -17,8 +17,12 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import dahm
-from conftest import normalised_error
+from conftest import BASE_BLOCKED, BEYOND_REACH, CASE_SPACE, MEETS_ITSELF, allow, normalised_error
 from dahm import reference as ref
+
+# Random problems (hypothesis) meet every warning of a suspicious problem on the way.
+pytestmark = allow(MEETS_ITSELF, CASE_SPACE, BEYOND_REACH, BASE_BLOCKED)
+
 
 LINK = 1 / 20
 

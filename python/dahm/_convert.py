@@ -109,7 +109,8 @@ def as_bool(value: Any, name: str) -> bool:
 
 
 def as_float(value: Any, name: str, lo: float | None = None) -> float:
-    if isinstance(value, bool):
+    # float() reads text too ("0.5", b"0.1"): a number given as text is refused, as a bool is.
+    if isinstance(value, (bool, str, bytes, bytearray)):
         raise InvalidInputError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)

@@ -869,7 +869,8 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         ax.add_collection3d(
             Poly3DCollection(
                 polys, facecolors=np.concatenate(faces), edgecolors=np.concatenate(edges), linewidths=widths, zorder=1
-            )
+            ),
+            autolim=False,  # the limits are the scene's, set below
         )
     ax.computed_zorder = False
     frames = m.module_frames(config)

@@ -544,12 +544,14 @@ def _plan(
             poses.append(_guard(r, w, lambda: _rigid(g, m.dim)))
         targets = np.array(poses)
     margin = r.number(t, "margin", where, None, positive=True)
-    limit = r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1)  # its own message; the bound below
+    # Each with the reader's message (file and key once), then the bounds a plan takes.
+    limit = r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1)
+    parallel = r.integer(t, "parallel", where, 1, lo=1)
     return PlanSpec(
         start=start,
         goal=goal,
         targets=targets,
-        parallel=r.integer(t, "parallel", where, 1, lo=1),
+        parallel=_guard(r, f"{where}.parallel", lambda: cv.as_int(parallel, "parallel", 1)),
         limit=_guard(r, f"{where}.limit", lambda: cv.as_int(limit, "limit", 1, 2**64)),
         margin=margin,
     )
