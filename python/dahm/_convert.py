@@ -16,6 +16,11 @@ from .errors import InvalidInputError
 
 # The core counts in 64-bit integers.
 INT_LIMIT = 2**63
+# The most configuration indices one call takes (P configurations of N
+# modules, P·N; 2 GiB as int64): converting and checking them takes about a
+# second, which is not interruptible, so larger batches are refused before
+# any conversion (docs/algorithm.md §15.2).
+MAX_CONFIG_INDICES = 2**28
 
 
 def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
@@ -235,6 +240,11 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
         raise InvalidInputError(f"{name} must have shape (P, {n_modules}), one row per configuration, got {a.shape}")
     if not batch and a.shape != (n_modules,):
         raise InvalidInputError(f"{name} must have shape ({n_modules},), one index per module, got {a.shape}")
+    if a.size > MAX_CONFIG_INDICES:
+        raise InvalidInputError(
+            f"{name} holds {a.shape[0]} configurations of {n_modules} modules, {a.size} indices: more than the "
+            f"{MAX_CONFIG_INDICES} (2^28) one call takes; pass them in parts"
+        )
     if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
         flat = int(np.argmax(a < 0)) if a.min() < 0 else int(np.argmax(a > np.iinfo(np.int64).max))
         where = ", ".join(map(str, np.unravel_index(flat, a.shape)))

@@ -294,7 +294,8 @@ def evaluate(
     Args:
         m: The manipulator.
         target: One (d+1, d+1) rigid frame.
-        configs: A (P, N) integer array of configurations.
+        configs: A (P, N) integer array of configurations, P·N at most 2^28
+            (larger batches in parts; docs/algorithm.md §15.2).
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
         L: The length weighting the angle in D.
         collision: "grid" or "exact" (needs an Obstacles).

@@ -418,7 +418,7 @@ class _Answers:
             elif c.dtype is None:
                 column = [None] * k
             else:
-                column = np.zeros((k, *shapes[c.cell]), dtype=c.dtype)
+                column = _zeros((k, *shapes[c.cell]), np.dtype(c.dtype), c.name)
             self.columns[c.name] = column
         self.n_modules = m.n_modules
 
@@ -526,3 +526,16 @@ def _bar(total: int) -> Any:
     except ImportError:
         raise DahmError("progress=True needs tqdm: pip install tqdm") from None
     return tqdm(total=total, unit="problem", delay=0.5, file=sys.stderr, dynamic_ncols=True, leave=True)
+
+
+def _zeros(shape: tuple[int, ...], dtype: np.dtype[Any], name: str) -> npt.NDArray[Any]:
+    """A zeroed answer column, or an error saying how much memory a batch
+    too large for this machine would need (instead of NumPy's MemoryError)."""
+    try:
+        return np.zeros(shape, dtype=dtype)
+    except MemoryError:
+        size = np.prod(shape, dtype=np.float64) * dtype.itemsize / 2**30
+        raise InvalidInputError(
+            f"the batch's {name} column, shape {shape}, needs {size:.3g} GiB, more memory than could be had: "
+            "solve fewer targets at once"
+        ) from None

@@ -266,7 +266,8 @@ class Polygon(Shape):
     """A simple polygon in 2D (its edges do not cross), possibly non-convex.
 
     Args:
-        points: (K, 2), in order around it, either direction.
+        points: (K, 2), in order around it, either direction; 3 <= K <= 4096
+            (its triangulation is quadratic in K, docs/algorithm.md §15.2).
         pose: Where the shape's own coordinates stand in the world: a (d+1, d+1)
             homogeneous matrix or an object holding one in ``.A`` (default: the
             identity).

@@ -560,9 +560,9 @@ impl AnyGrid {
             .flat_map(|q| q.iter().flat_map(|p| p.iter().copied()))
             .collect())
     }
-    /// One bool per cell in C order.
-    pub fn occupancy(&self) -> Vec<bool> {
-        each_dim!(self, AnyGrid, |g| g.occupancy())
+    /// One bool per cell in C order (an error when the memory cannot be had).
+    pub fn occupancy(&self) -> Result<Vec<bool>> {
+        each_dim!(self, AnyGrid, |g| g.try_occupancy())
     }
     /// The grid as the solvers see it.
     pub fn as_obstacles(&self) -> AnyObstacles<'_> {

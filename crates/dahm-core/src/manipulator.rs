@@ -76,24 +76,33 @@ impl<const D: usize> Manipulator<D> {
         if modules.len() > MAX_MODULES {
             return Err(invalid!("a manipulator may have at most {MAX_MODULES} modules, got {}", modules.len()));
         }
-        let offsets = |m: &Module<D>| m.frames().iter().map(|g| g.b.norm()).collect::<Vec<f64>>();
+        // Each distinct module's shortest and longest end offset, computed
+        // once: a chain repeats one module up to MAX_MODULES times, each of
+        // up to MAX_MODULE_CONFIGS configurations.
+        let mut seen = std::collections::HashMap::<*const Module<D>, (f64, f64)>::new();
+        let offsets: Vec<(f64, f64)> = modules
+            .iter()
+            .map(|m| {
+                *seen.entry(Arc::as_ptr(m)).or_insert_with(|| {
+                    let norms = m.frames().iter().map(|g| g.b.norm());
+                    norms.fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(v), hi.max(v)))
+                })
+            })
+            .collect();
         let (l_min, l_max) = if modules.iter().all(|m| m.has_actuators()) {
             let length = |pick: &dyn Fn(&Module<D>) -> usize| {
                 modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b.norm()
             };
             (length(&|_| 0), length(&|m| m.n_configs() - 1))
         } else {
-            let sum = |pick: fn(f64, f64) -> f64, start: f64| {
-                modules.iter().map(|m| offsets(m).into_iter().fold(start, pick)).sum::<f64>()
-            };
-            (sum(f64::min, f64::INFINITY), sum(f64::max, 0.0))
+            (offsets.iter().map(|o| o.0).sum(), offsets.iter().map(|o| o.1).sum())
         };
         if !(l_min > 0.0) {
             return Err(invalid!(
                 "L_min is 0: the manipulator's shortest configuration ends at its base, so lengths cannot be normalised"
             ));
         }
-        let reach: f64 = modules.iter().map(|m| offsets(m).into_iter().fold(0.0, f64::max)).sum();
+        let reach: f64 = offsets.iter().map(|o| o.1).sum();
         // Distances are divided by L_min: a chain far shorter in its shortest
         // configuration than the lengths around it would square them to infinity.
         if !((reach + MAX_LENGTH) / l_min <= MAX_NORMALISED) {

@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use crate::advice::advice;
-use crate::error::Result;
+use crate::error::{invalid, Result};
 use crate::exhaustive::exhaustive;
 use crate::frame::{rotation_angle, Frame};
 use crate::manipulator::Manipulator;
@@ -13,6 +13,7 @@ use crate::obstacle::{Avoid, Obstacles};
 use crate::paper::paper_loop;
 use crate::problem::{Method, Options, Outcome, Solution, Status};
 use crate::refine::refine;
+use crate::search::MAX_SET_CANDIDATES;
 
 /// Solves one problem: a configuration whose end frame is near `target`
 /// and, unless the method is inverse kinematics only, that avoids the
@@ -24,6 +25,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
     opts: &Options,
 ) -> Result<Solution<Frame<D>>> {
     opts.check(m.n_modules())?;
+    check_sets(m, opts)?;
     let start = Instant::now();
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let outcome = match opts.method {
@@ -34,6 +36,27 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Exhaustive => exhaustive(m, target, &avoid, m.metric(opts.l))?,
     };
     Ok(measure(m, target, &avoid, opts, outcome, start.elapsed().as_secs_f64()))
+}
+
+/// Refuses a multi-module k for which even the k modules of fewest
+/// configurations make a set search too large (docs/algorithm.md §10), before
+/// any work, with a message that gives the limit (not the list of modules).
+fn check_sets<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> {
+    if opts.method != Method::MultiModule {
+        return Ok(());
+    }
+    let mut counts: Vec<usize> = m.modules().iter().map(|x| x.n_configs()).collect();
+    counts.sort_unstable();
+    let least =
+        counts.iter().take(opts.k).try_fold(1usize, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_SET_CANDIDATES));
+    if least.is_none() {
+        return Err(invalid!(
+            "k = {} pending modules: every search would scan more than {MAX_SET_CANDIDATES} combinations of their \
+             configurations; choose a smaller k",
+            opts.k
+        ));
+    }
+    Ok(())
 }
 
 /// The answer `config` gives, measured as [`solve`] measures a method's

@@ -4,7 +4,7 @@ use dahm_core::flat::AnyGrid;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::{array, err, flat};
+use crate::{array, err};
 
 /// An occupancy grid of the case space (docs/algorithm.md §4).
 #[pyclass(name = "ObstacleGrid", module = "dahm._core", frozen)]
@@ -15,7 +15,9 @@ impl Grid {
     #[new]
     fn new(occupancy: PyReadonlyArrayDyn<'_, bool>, half_size: f64) -> PyResult<Self> {
         let shape = occupancy.as_array().shape().to_vec();
-        AnyGrid::new(&shape, flat(&occupancy), half_size).map(Grid).map_err(err)
+        let what = || format!("a copy of an occupancy of shape {shape:?}");
+        let cells = dahm_core::error::collected(occupancy.as_array().iter().copied(), &what).map_err(err)?;
+        AnyGrid::new(&shape, cells, half_size).map(Grid).map_err(err)
     }
 
     #[staticmethod]
@@ -43,7 +45,7 @@ impl Grid {
         array(py, flat, &[q, 4, d])
     }
     #[getter]
-    fn occupancy<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<bool>> {
-        array(py, self.0.occupancy(), &vec![self.0.n(); self.0.dim()])
+    fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
+        Ok(array(py, self.0.occupancy().map_err(err)?, &vec![self.0.n(); self.0.dim()]))
     }
 }

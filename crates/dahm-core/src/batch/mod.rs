@@ -62,10 +62,15 @@ impl Columns {
         self.errors.is_empty()
     }
 
-    fn with_capacity(k: usize, n_modules: usize) -> Self {
-        Columns {
+    fn with_capacity(k: usize, n_modules: usize) -> Result<Self> {
+        // The one column whose size is a product (a solution's own config
+        // is counted in it): reserved without aborting.
+        let configs = k.saturating_mul(n_modules);
+        Ok(Columns {
             n_modules,
-            configs: Vec::with_capacity(k * n_modules),
+            configs: crate::error::reserve(configs, &|| {
+                format!("the configurations of {k} answers of {n_modules} modules")
+            })?,
             errors: Vec::with_capacity(k),
             position_errors: Vec::with_capacity(k),
             angle_errors: Vec::with_capacity(k),
@@ -78,7 +83,7 @@ impl Columns {
             online_seconds: Vec::with_capacity(k),
             traces: Vec::new(),
             warnings: Vec::with_capacity(k),
-        }
+        })
     }
 
     fn push<G>(&mut self, s: Solution<G>, keep_trace: bool) {
@@ -166,7 +171,7 @@ pub fn solve_batch<const D: usize, O: Obstacles<D> + ?Sized>(
         // reason to stop (a Ctrl-C it consumed) must not be lost.
         return Err(Error::Interrupted);
     }
-    let mut columns = Columns::with_capacity(targets.len(), m.n_modules());
+    let mut columns = Columns::with_capacity(targets.len(), m.n_modules())?;
     for (i, s) in solutions.into_iter().enumerate() {
         // The options were checked above, so a failure here is the problem's own.
         let s = s.map_err(|e| match e {

@@ -10,63 +10,60 @@ fn check_n<const D: usize>(n: usize) -> Result<()> {
     cell_count::<D>(n).map(|_| ())
 }
 
-/// Plus shapes every 10 cells, centred at (5 + 10a, 5 + 10b).
-fn p_field_2d(n: usize) -> Vec<bool> {
-    let mut occ = vec![false; n * n];
-    let centres: Vec<usize> = (5..=n - 2).step_by(10).collect();
-    for &x in &centres {
-        for &y in &centres {
-            for (dx, dy) in [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)] {
-                let (ix, iy) = ((x as i64 + dx) as usize, (y as i64 + dy) as usize);
-                occ[ix * n + iy] = true;
-            }
-        }
-    }
-    occ
+/// Plus shapes every 10 cells, centred at (5 + 10a, 5 + 10b): the occupied
+/// `(ix, iy)`, listed rather than held as n² bools (n = 2^15 is a legal 2D grid).
+fn p_field_2d(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
+    let centres = (5..=n - 2).step_by(10);
+    centres.clone().flat_map(move |x| {
+        centres.clone().flat_map(move |y| {
+            [(0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)]
+                .map(|(dx, dy): (i64, i64)| ((x as i64 + dx) as usize, (y as i64 + dy) as usize))
+        })
+    })
 }
 
-/// A square fence 12 cells from the base, 3 thick, open at its corners.
-fn s_field_2d(n: usize) -> Vec<bool> {
+/// A square fence 12 cells from the base, 3 thick, open at its corners: the
+/// occupied `(ix, iy)`, all within 16 cells of the centre.
+fn s_field_2d(n: usize) -> impl Iterator<Item = (usize, usize)> + Clone {
     let c = (n / 2) as i64;
-    let within = |v: i64, lo: i64, hi: i64| (c + lo..=c + hi).contains(&v);
-    let wall = |v: i64| within(v, 12, 14) || within(v, -15, -13);
-    let span = |v: i64| within(v, -15, 14);
-    let corner = |v: i64| within(v, 11, 15) || within(v, -16, -12);
-    let mut occ = vec![false; n * n];
-    for ix in 0..n as i64 {
-        for iy in 0..n as i64 {
-            let fence = (wall(ix) && span(iy)) || (wall(iy) && span(ix));
-            let opening = corner(ix) && corner(iy);
-            occ[(ix * n as i64 + iy) as usize] = fence && !opening;
-        }
-    }
-    occ
+    let within = move |v: i64, lo: i64, hi: i64| (c + lo..=c + hi).contains(&v);
+    let wall = move |v: i64| within(v, 12, 14) || within(v, -15, -13);
+    let span = move |v: i64| within(v, -15, 14);
+    let corner = move |v: i64| within(v, 11, 15) || within(v, -16, -12);
+    let window = c - 16..c + 16;
+    window.clone().flat_map(move |ix| window.clone().map(move |iy| (ix, iy))).filter_map(move |(ix, iy)| {
+        let fence = (wall(ix) && span(iy)) || (wall(iy) && span(ix));
+        let opening = corner(ix) && corner(iy);
+        (fence && !opening).then_some((ix as usize, iy as usize))
+    })
 }
 
-/// 2D fields as they are; 3D: `occ3[ix, iy, iz] = occ2[iy, iz]`.
-fn extrude<const D: usize>(occ2: Vec<bool>, n: usize) -> Vec<bool> {
-    if D == 2 {
-        return occ2;
-    }
-    (0..n).flat_map(|_| occ2.iter().copied()).collect()
+/// The linear indices of a 2D field's cells; in 3D `occ3[ix, iy, iz] = occ2[iy, iz]`.
+fn extrude<const D: usize>(
+    occ2: impl Iterator<Item = (usize, usize)> + Clone,
+    n: usize,
+) -> impl Iterator<Item = usize> {
+    let layers = if D == 2 { 1 } else { n };
+    (0..layers).flat_map(move |x| occ2.clone().map(move |(a, b)| (x * n + a) * n + b))
 }
 
 impl<const D: usize> ObstacleGrid<D> {
     /// The paper's P-field [4.1]: plus shapes every 10 cells (an easy field); in 3D extruded along x. Needs an even n >= 32.
     pub fn p_field(n: usize, half_size: f64) -> Result<Self> {
         check_n::<D>(n)?;
-        ObstacleGrid::new(extrude::<D>(p_field_2d(n), n), n, half_size)
+        ObstacleGrid::from_cells(n, half_size, extrude::<D>(p_field_2d(n), n))
     }
 
     /// The paper's S-field [4.1]: a square fence around the base, open at its corners (a hard field); in 3D extruded along x. Needs an even n >= 32.
     pub fn s_field(n: usize, half_size: f64) -> Result<Self> {
         check_n::<D>(n)?;
-        ObstacleGrid::new(extrude::<D>(s_field_2d(n), n), n, half_size)
+        ObstacleGrid::from_cells(n, half_size, extrude::<D>(s_field_2d(n), n))
     }
 
     /// A grid of `n` cells per axis with no occupied cell.
     pub fn empty(n: usize, half_size: f64) -> Result<Self> {
-        ObstacleGrid::new(vec![false; cell_count::<D>(n)?], n, half_size)
+        cell_count::<D>(n)?;
+        ObstacleGrid::from_cells(n, half_size, [])
     }
 }
 

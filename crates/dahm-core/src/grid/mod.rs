@@ -10,7 +10,7 @@ mod surface;
 
 pub use surface::Quad;
 
-use crate::error::{invalid, Result};
+use crate::error::{filled, invalid, Result};
 use crate::frame::{Vector, MAX_LENGTH, MIN_LENGTH};
 
 /// Inclusive cell index ranges `[lo, hi]` along each axis.
@@ -95,7 +95,8 @@ impl<const D: usize> ObstacleGrid<D> {
         check_half_size(half_size)?;
         let cells = cell_count::<D>(n)?;
         let words_per_row = n.div_ceil(64);
-        let mut bits = vec![0u64; cells / n * words_per_row];
+        let mut bits =
+            filled(cells / n * words_per_row, 0u64, &|| format!("a grid of n = {n} cells per axis in {D}D"))?;
         for i in occupied {
             if i >= cells {
                 return Err(invalid!("cell index {i} is outside a grid of {cells} cells"));
@@ -115,7 +116,7 @@ impl<const D: usize> ObstacleGrid<D> {
             nb,
             occupied: 0,
         };
-        grid.blocks = grid.block_table();
+        grid.blocks = grid.block_table()?;
         grid.occupied = grid.bits.iter().map(|w| w.count_ones() as usize).sum();
         Ok(grid)
     }
@@ -134,8 +135,16 @@ impl<const D: usize> ObstacleGrid<D> {
     }
     /// One bool per cell in C order.
     pub fn occupancy(&self) -> Vec<bool> {
+        self.cells().collect()
+    }
+    /// [`ObstacleGrid::occupancy`] in memory asked for without aborting
+    /// (a grid's bools take 8 times its bits).
+    pub fn try_occupancy(&self) -> Result<Vec<bool>> {
+        crate::error::collected(self.cells(), &|| format!("the occupancy of a grid of n = {} in {D}D", self.n))
+    }
+    fn cells(&self) -> impl ExactSizeIterator<Item = bool> + '_ {
         let n = self.n;
-        (0..n.pow(D as u32)).map(|i| self.bit(i / n, i % n)).collect()
+        (0..n.pow(D as u32)).map(move |i| self.bit(i / n, i % n))
     }
     /// The number of occupied cells.
     pub fn n_occupied(&self) -> usize {
@@ -265,9 +274,9 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// Counts per block, turned into prefix sums by a running sum along
     /// each axis in turn.
-    fn block_table(&self) -> Vec<u32> {
+    fn block_table(&self) -> Result<Vec<u32>> {
         let (n, side, block) = (self.n, self.nb + 1, self.block);
-        let mut table = vec![0u32; side.pow(D as u32)];
+        let mut table = filled(side.pow(D as u32), 0u32, &|| format!("the block table of a grid of n = {n} in {D}D"))?;
         for row in 0..n.pow(D as u32 - 1) {
             for w in 0..self.words_per_row {
                 let mut word = self.bits[row * self.words_per_row + w];
@@ -295,7 +304,7 @@ impl<const D: usize> ObstacleGrid<D> {
             }
             stride *= side;
         }
-        table
+        Ok(table)
     }
 }
 

@@ -47,7 +47,7 @@ where
         // The grid's own range, before any cell is rasterised.
         crate::grid::check_half_size(half_size)?;
         let cells = Cells::new(n, half_size);
-        let mut occupancy = vec![false; total];
+        let mut occupancy = crate::error::filled(total, false, &|| format!("a scene's grid of n = {n} in {D}D"))?;
         for solid in &solids {
             rasterise(&cells, solid, &mut occupancy)?;
         }

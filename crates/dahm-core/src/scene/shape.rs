@@ -183,23 +183,53 @@ pub fn inverse<const D: usize>(g: &Frame<D>) -> Frame<D> {
     Frame { r: rt, b: -(rt * g.b) }
 }
 
+/// The most corners a polygon may have: its triangulation (parry's ear
+/// clipping, quadratic in the corners and not interruptible) then takes
+/// well under a second (docs/algorithm.md §15.2).
+pub const MAX_POLYGON_POINTS: usize = 4096;
+
 /// A polygon is simple: at least 3 points, non-zero area, no two
-/// non-adjacent edges meet.
+/// non-adjacent edges meet. Edges are swept in order of their least x, so
+/// only pairs whose x ranges overlap are tested (and their boxes first).
 fn check_simple<const D: usize>(points: &[Vector<D>]) -> Result<()> {
     let k = points.len();
     if k < 3 {
         return Err(invalid!("a polygon needs at least 3 points, got {k}"));
     }
+    if k > MAX_POLYGON_POINTS {
+        return Err(invalid!("a polygon may have at most {MAX_POLYGON_POINTS} points, got {k}"));
+    }
     let p: Vec<(f64, f64)> = points.iter().map(|v| (v[0], v[1])).collect();
-    for i in 0..k {
-        for j in i + 1..k {
-            let adjacent = j == i + 1 || (i == 0 && j == k - 1);
-            if !adjacent && segments_meet(p[i], p[(i + 1) % k], p[j], p[(j + 1) % k]) {
-                return Err(invalid!("a polygon must be simple: its edges {i} and {j} cross"));
+    let edge = |i: usize| (p[i], p[(i + 1) % k]);
+    let bounds = |i: usize| {
+        let (a, b) = edge(i);
+        (a.0.min(b.0), a.0.max(b.0), a.1.min(b.1), a.1.max(b.1))
+    };
+    let mut order: Vec<usize> = (0..k).collect();
+    order.sort_by(|&a, &b| bounds(a).0.total_cmp(&bounds(b).0));
+    let mut crossing: Option<(usize, usize)> = None;
+    for (w, &i) in order.iter().enumerate() {
+        crate::interrupt::check()?;
+        let bi = bounds(i);
+        for &j in &order[w + 1..] {
+            let bj = bounds(j);
+            if bj.0 > bi.1 {
+                break;
+            }
+            let (lo, hi) = (i.min(j), i.max(j));
+            let adjacent = hi == lo + 1 || (lo == 0 && hi == k - 1);
+            let (a, b) = edge(lo);
+            let (c, d) = edge(hi);
+            if !adjacent && bj.2 <= bi.3 && bi.2 <= bj.3 && segments_meet(a, b, c, d) {
+                // The first crossing pair in index order, as a plain scan names it.
+                crossing = Some(crossing.map_or((lo, hi), |c| c.min((lo, hi))));
             }
         }
     }
-    Ok(())
+    match crossing {
+        Some((i, j)) => Err(invalid!("a polygon must be simple: its edges {i} and {j} cross")),
+        None => Ok(()),
+    }
 }
 
 fn segments_meet(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
@@ -266,4 +296,56 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
         return Err(invalid!("a mesh encloses no volume"));
     }
     Ok(if volume > 0.0 { triangles.to_vec() } else { triangles.iter().map(|&[a, b, c]| [a, c, b]).collect() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::SplitMix64;
+
+    /// Every pair of edges, as the check was first written: the reference
+    /// the sweep must agree with, crossing for crossing.
+    fn first_crossing(p: &[Vector<2>]) -> Option<(usize, usize)> {
+        let k = p.len();
+        let at = |i: usize| (p[i][0], p[i][1]);
+        (0..k).flat_map(|i| (i + 1..k).map(move |j| (i, j))).find(|&(i, j)| {
+            let adjacent = j == i + 1 || (i == 0 && j == k - 1);
+            !adjacent && segments_meet(at(i), at((i + 1) % k), at(j), at((j + 1) % k))
+        })
+    }
+
+    #[test]
+    fn the_sweep_finds_the_crossing_every_pair_finds() {
+        let mut rng = SplitMix64::new(5);
+        let (mut simple, mut crossing) = (0, 0);
+        for _ in 0..4000 {
+            let k = 3 + rng.below(8);
+            // Coordinates on a coarse lattice, so that touching and collinear edges occur.
+            let p: Vec<Vector<2>> =
+                (0..k).map(|_| Vector::<2>::new(rng.below(5) as f64, rng.below(5) as f64)).collect();
+            let want =
+                first_crossing(&p).map(|(i, j)| format!("a polygon must be simple: its edges {i} and {j} cross"));
+            let got = check_simple(&p).err().map(|e| e.to_string());
+            assert_eq!(got, want, "{p:?}");
+            if want.is_some() {
+                crossing += 1
+            } else {
+                simple += 1
+            }
+        }
+        assert!(simple > 100 && crossing > 100, "{simple} simple, {crossing} crossing");
+    }
+
+    #[test]
+    fn a_polygon_has_at_most_its_limit_of_points() {
+        let ring = |k: usize| -> Vec<Vector<2>> {
+            (0..k)
+                .map(|i| (i as f64 / k as f64) * std::f64::consts::TAU)
+                .map(|a| Vector::<2>::new(a.cos(), a.sin()))
+                .collect()
+        };
+        assert!(check_simple(&ring(MAX_POLYGON_POINTS)).is_ok());
+        let e = check_simple(&ring(MAX_POLYGON_POINTS + 1)).unwrap_err().to_string();
+        assert_eq!(e, format!("a polygon may have at most 4096 points, got {}", MAX_POLYGON_POINTS + 1));
+    }
 }

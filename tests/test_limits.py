@@ -1,0 +1,110 @@
+"""Resource limits (docs/algorithm.md §15.2): sizes a user chooses are
+checked before the memory is taken, and memory the machine cannot give is a
+`dahm.DahmError` naming what needed it, never an abort of the interpreter
+(Rust aborts on a failed allocation). The memory tests run in a child
+process whose address space is capped just above what it uses, so they meet
+the limits without allocating gigabytes."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import dahm
+
+# Raises the child's cap to its current size plus this much.
+HEADROOM = 400 * 2**20
+
+CAPPED = """
+import resource
+import dahm, numpy as np
+
+def vm_size():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmSize:"):
+            return int(line.split()[1]) * 1024
+
+cap = vm_size() + {headroom}
+resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+try:
+{body}
+except dahm.DahmError as e:
+    print("DahmError:", e)
+"""
+
+
+def capped(body: str) -> subprocess.CompletedProcess[str]:
+    """Runs `body` (Python, with dahm and np imported) in a child whose
+    address space may grow by HEADROOM only."""
+    code = CAPPED.format(headroom=HEADROOM, body=textwrap.indent(textwrap.dedent(body), "    "))
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+@pytest.mark.parametrize(
+    ("body", "needed"),
+    [
+        # A scene's 1024³ grid: its cells as bools (1 GiB) before its bits.
+        ("dahm.Obstacles([dahm.Ball(0.1, [0, 0, 0])], n=1024, half_size=1.0)", "a scene's grid of n = 1024 in 3D"),
+        # The bits fit (128 MiB); the occupancy asked for does not.
+        ("dahm.ObstacleGrid.empty(dim=3, n=1024).occupancy", "the occupancy of a grid of n = 1024 in 3D"),
+        # 2^20 answers of 65 536 modules: 512 GiB of configurations.
+        (
+            "dahm.solve_batch(dahm.Manipulator.vgt(65536), np.broadcast_to(np.eye(3), (2**20, 3, 3)), "
+            "method='suthakorn')",
+            "the batch's configs column, shape (1048576, 65536), needs 512 GiB",
+        ),
+    ],
+)
+def test_memory_the_machine_cannot_give_is_an_error_not_an_abort(body: str, needed: str) -> None:
+    run = capped(body)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("DahmError: " + needed), run.stdout
+    assert "more memory than could be had" in run.stdout
+
+
+def test_a_grid_at_its_cell_limit_needs_only_its_bits() -> None:
+    # The empty and benchmark fields at 1024³ list their occupied cells instead
+    # of holding 2^30 bools (they stayed within the child's cap above).
+    run = capped("g = dahm.ObstacleGrid.s_field(dim=3, n=1024); e = dahm.ObstacleGrid.empty(dim=3, n=1024)\nprint(g.n)")
+    assert (run.returncode, run.stdout) == (0, "1024\n"), run.stderr[-2000:]
+
+
+def test_a_multi_module_k_too_large_says_the_limit_in_a_short_message() -> None:
+    m = dahm.Manipulator.vgt(2000)
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.solve(m, np.eye(3), method="multi-module", k=2000)
+    message = str(e.value)
+    assert message == (
+        "k = 2000 pending modules: every search would scan more than 67108864 combinations of their "
+        "configurations; choose a smaller k"
+    )
+    # At the limit (8^8 = 2^24 combinations) the search runs.
+    assert dahm.solve(dahm.Manipulator.vgt(16), np.eye(3), method="multi-module", k=8).status
+
+
+def test_evaluate_refuses_a_batch_beyond_its_limit_before_converting_it() -> None:
+    m = dahm.Manipulator.vgt(20)
+    # 10^8 configurations that take no memory (a broadcast view): refused
+    # before NumPy copies or scans a single one.
+    huge = np.broadcast_to(np.zeros(20, dtype=np.int64), (10**8, 20))
+    with pytest.raises(dahm.InvalidInputError, match=r"configs holds 100000000 configurations of 20 modules"):
+        dahm.evaluate(m, np.eye(3), huge)
+    at_limit = np.broadcast_to(np.zeros(16, dtype=np.int64), (2**24, 16))
+    with pytest.raises(dahm.InvalidInputError, match="is out of range"):
+        # Accepted by the size check (2^28 indices): the core's index check runs.
+        dahm.evaluate(dahm.Manipulator.vgt(16), np.eye(3), at_limit + np.int64(8))
+
+
+def test_a_polygon_has_a_point_limit_and_one_at_it_builds() -> None:
+    def ring(k: int) -> np.ndarray:
+        a = np.linspace(0, 2 * np.pi, k, endpoint=False)
+        return np.c_[np.cos(a), np.sin(a)]
+
+    with pytest.raises(dahm.InvalidInputError, match="a polygon may have at most 4096 points, got 10000"):
+        dahm.Polygon(0.3 * ring(10_000))
+    assert dahm.Obstacles([dahm.Polygon(0.3 * ring(4096))], n=16).grid.occupancy.any()
