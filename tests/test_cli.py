@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 from pathlib import Path
@@ -472,3 +473,18 @@ def test_large_counts_are_printed_exactly(capsys):
     assert "= 1152921504606846976" in err and "1152921504606847000" not in err
     assert main(["info", "--modules", "30"]) == 0
     assert str(8**30) in capsys.readouterr().out
+
+
+def test_solve_and_plan_take_the_default_problem_options_alike() -> None:
+    # One function adds them to both commands (seeds, --plot and --html say what each makes).
+    sub = next(a for a in cli.parser()._actions if isinstance(a, argparse._SubParsersAction))
+
+    def options(command: str) -> dict[str, tuple[object, ...]]:
+        return {
+            a.dest: (a.option_strings, a.choices, a.help, getattr(a.type, "__qualname__", None), a.default)
+            for a in sub.choices[command]._actions
+            if a.dest in ("manipulator", "modules", "field", "divisions", "steps", "cdn")
+        }
+
+    assert len(options("solve")) == 6
+    assert options("solve") == options("plan")

@@ -37,6 +37,8 @@ from .viewer import view
 # the P-field repeats every 10 cells, so n/2 a multiple of 10 puts the base where the paper has it.
 MIN_FIELD_DIVISIONS = 32
 FIELD_PERIOD = 20
+# The obstacle fields of --field, as the output names them.
+FIELD_NAMES = {"p": "P-field", "s": "S-field", "none": "no obstacles"}
 
 STATUS_HELP = "\n".join(
     textwrap.fill(text, 78, initial_indent=f"  {name:<11} ", subsequent_indent=" " * 14)
@@ -264,7 +266,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         mean=args.mean,
         max_loops=args.max_loops,
     )
-    field = {"p": "P-field", "s": "S-field", "none": "no obstacles"}[args.field]
+    field = FIELD_NAMES[args.field]
     print(f"dahm solve: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}, method {args.method}")
     _print_answer(f"target ({origin}):", target, sol, args.steps)
     if plot is not None:
@@ -347,7 +349,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         frames, configs = real_targets(m, obstacles, 2, args.seed)
         target = frames[1]
         done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)
-        field = {"p": "P-field", "s": "S-field", "none": "no obstacles"}[args.field]
+        field = FIELD_NAMES[args.field]
         print(
             f"dahm plan: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}; from the real "
             f"configuration of seed {args.seed} to the second real target of that seed, method {args.method}"
@@ -529,27 +531,10 @@ def parser() -> argparse.ArgumentParser:
         epilog=SOLVE_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    s.add_argument(
-        "scene", nargs="?", help="a TOML scene file (docs/howto/obstacles.md); the other options then come from it"
-    )
-    s.add_argument(
-        "--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules"
-    )
-    s.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
-    s.add_argument(
-        "--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or no obstacles (default s)"
-    )
-    s.add_argument(
-        "--divisions",
-        type=int,
-        default=None,
-        help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: see grid below)",
-    )
-    s.add_argument(
-        "--seed",
-        type=_integer(0),
-        default=7,
-        help="seed of the target and of the solver (default 7, a problem that needs six escapes)",
+    _problem_arguments(
+        s,
+        "a TOML scene file (docs/howto/obstacles.md); the other options then come from it",
+        (7, "seed of the target and of the solver (default 7, a problem that needs six escapes)"),
     )
     s.add_argument(
         "--target",
@@ -573,9 +558,11 @@ def parser() -> argparse.ArgumentParser:
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
     s.add_argument("--max-loops", type=_integer(1), default=1000, help="most passes of the loop (then loop-limit)")
-    s.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
-    s.add_argument("--plot", metavar="PNG", help="draw the steps like the paper's Figure 4 (needs matplotlib)")
-    _html_arguments(s, "the answer as an interactive page, its trace animated (needs plotly)")
+    _output_arguments(
+        s,
+        "draw the steps like the paper's Figure 4 (needs matplotlib)",
+        "the answer as an interactive page, its trace animated (needs plotly)",
+    )
     s.set_defaults(run=cmd_solve)
     pl = sub.add_parser(
         "plan",
@@ -587,20 +574,19 @@ def parser() -> argparse.ArgumentParser:
             "configuration to a real target frame, its goal chosen with the plan in mind."
         ),
     )
-    pl.add_argument("scene", nargs="?", help="a TOML scene file with a [plan] table (docs/howto/plan.md)")
-    pl.add_argument("--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS")
-    pl.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
-    pl.add_argument("--field", choices=("p", "s", "none"), default="s", help="P-field, S-field or none (default s)")
-    pl.add_argument("--divisions", type=int, default=None, help="grid cells per axis, as for dahm solve")
-    pl.add_argument(
-        "--seed", type=_integer(0), default=8, help="seed of the start and of the target (default 8, a pair joined)"
+    _problem_arguments(
+        pl,
+        "a TOML scene file with a [plan] table (docs/howto/plan.md)",
+        (8, "seed of the start and of the target (default 8, a pair joined)"),
     )
     pl.add_argument("--method", choices=[m for m in METHODS if m != "ga"], default="refine", help="answers the target")
     pl.add_argument("--parallel", type=_integer(1), default=1, help="up to this many modules switch in one step")
     pl.add_argument("--limit", type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search")
-    pl.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
-    pl.add_argument("--plot", metavar="PNG", help="draw the plan's configurations side by side (needs matplotlib)")
-    _html_arguments(pl, "the plan as an interactive page, its switches animated (needs plotly)")
+    _output_arguments(
+        pl,
+        "draw the plan's configurations side by side (needs matplotlib)",
+        "the plan as an interactive page, its switches animated (needs plotly)",
+    )
     pl.set_defaults(run=cmd_plan)
     v = sub.add_parser(
         "view",
@@ -624,6 +610,35 @@ def parser() -> argparse.ArgumentParser:
     b.set_defaults(error=b.error)
     b.set_defaults(run=cmd_bench)
     return p
+
+
+def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, str]) -> None:
+    """The scene file and the default problem's options, which `dahm solve`
+    and `dahm plan` share: --manipulator, --modules, --field, --divisions
+    and --seed (its default and help per command)."""
+    p.add_argument("scene", nargs="?", help=scene)
+    p.add_argument(
+        "--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules"
+    )
+    p.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    p.add_argument(
+        "--field", choices=tuple(FIELD_NAMES), default="s", help="P-field, S-field or no obstacles (default s)"
+    )
+    p.add_argument(
+        "--divisions",
+        type=int,
+        default=None,
+        help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: the paper's cell "
+        "size, see dahm solve --help)",
+    )
+    p.add_argument("--seed", type=_integer(0), default=seed[0], help=seed[1])
+
+
+def _output_arguments(p: argparse.ArgumentParser, plot: str, html: str) -> None:
+    """--steps, --plot and the page options of `dahm solve` and `dahm plan`."""
+    p.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
+    p.add_argument("--plot", metavar="PNG", help=plot)
+    _html_arguments(p, html)
 
 
 def _html_arguments(p: argparse.ArgumentParser, what: str, required: bool = False) -> None:

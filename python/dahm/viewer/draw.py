@@ -230,61 +230,49 @@ def obstacle_traces(obstacles: ObstacleGrid | Obstacles | None, dim: int) -> tup
     return traces, spans
 
 
+def _filled(rings: npt.NDArray[np.float32], colour: str, alpha: float, width: float, name: str) -> Any:
+    """Closed 2D outlines (NaN-separated rings) filled in one scatter trace."""
+    return dict(
+        type="scatter",
+        x=rings[:, 0],
+        y=rings[:, 1],
+        mode="lines",
+        fill="toself",
+        fillcolor=style.rgba(colour, alpha),
+        line=dict(width=width, color=colour),
+        hoveron="fills",
+        hoverinfo="name",
+        name=name,
+    )
+
+
+def _mesh(vertices: _F64, triangles: npt.NDArray[np.int64], colour: str, opacity: float, **extra: Any) -> Any:
+    """A 3D triangle mesh trace in float32 vertices and int32 indices (half
+    the bytes the page carries)."""
+    v = vertices.astype(np.float32)
+    t = triangles.astype(np.int32)
+    mesh = dict(type="mesh3d", x=v[:, 0], y=v[:, 1], z=v[:, 2], i=t[:, 0], j=t[:, 1], k=t[:, 2])
+    return mesh | dict(color=colour, opacity=opacity, showlegend=True, **extra)
+
+
 def _cells(quads: _F64, dim: int, light: bool) -> Any:
     name = "obstacle cells (grid)"
     if dim == 2:
         rings = _f32([q[[0, 1, 2, 3, 0]] for q in quads], 2)
-        return dict(
-            type="scatter",
-            x=rings[:, 0],
-            y=rings[:, 1],
-            mode="lines",
-            fill="toself",
-            fillcolor=style.rgba(style.CELL_COLOUR, 0.35 if light else 0.85),
-            line=dict(width=0.5, color=style.CELL_COLOUR),
-            hoveron="fills",
-            hoverinfo="name",
-            name=name,
-        )
+        return _filled(rings, style.CELL_COLOUR, 0.35 if light else 0.85, 0.5, name)
     # Shared corners once: a 256³ field's few thousand quads stay one small mesh.
     corners, index = np.unique(quads.reshape(-1, 3), axis=0, return_inverse=True)
-    q = index.reshape(-1, 4).astype(np.int32)
+    q = index.reshape(-1, 4)
     tri = np.concatenate([q[:, [0, 1, 2]], q[:, [0, 2, 3]]])
-    v = corners.astype(np.float32)
-    return dict(
-        type="mesh3d",
-        x=v[:, 0],
-        y=v[:, 1],
-        z=v[:, 2],
-        i=tri[:, 0],
-        j=tri[:, 1],
-        k=tri[:, 2],
-        color=style.CELL_COLOUR,
-        opacity=0.3,
-        flatshading=True,
-        hoverinfo="name",
-        name=name,
-        showlegend=True,
-        visible="legendonly" if light else True,
-    )
+    visible = "legendonly" if light else True
+    return _mesh(corners, tri, style.CELL_COLOUR, 0.3, flatshading=True, hoverinfo="name", name=name, visible=visible)
 
 
 def _shapes(drawings: list[tuple[_F64, npt.NDArray[np.uint32]]], names: list[str], dim: int) -> Any:
     name = "obstacle shapes"
     if dim == 2:
         rings = _f32([np.concatenate([v, v[:1]]) for v, _ in drawings], 2)
-        return dict(
-            type="scatter",
-            x=rings[:, 0],
-            y=rings[:, 1],
-            mode="lines",
-            fill="toself",
-            fillcolor=style.rgba(style.SHAPE_COLOUR, 0.6),
-            line=dict(width=1, color=style.SHAPE_COLOUR),
-            hoveron="fills",
-            hoverinfo="name",
-            name=name,
-        )
+        return _filled(rings, style.SHAPE_COLOUR, 0.6, 1, name)
     vertices, triangles, text = [], [], []
     count = 0
     for (v, t), label in zip(drawings, names):
@@ -292,22 +280,15 @@ def _shapes(drawings: list[tuple[_F64, npt.NDArray[np.uint32]]], names: list[str
         triangles.append(t.astype(np.int64) + count)
         text.extend([label] * len(v))
         count += len(v)
-    v32 = np.concatenate(vertices).astype(np.float32)
-    t32 = np.concatenate(triangles).astype(np.int32)
-    return dict(
-        type="mesh3d",
-        x=v32[:, 0],
-        y=v32[:, 1],
-        z=v32[:, 2],
-        i=t32[:, 0],
-        j=t32[:, 1],
-        k=t32[:, 2],
-        color=style.SHAPE_COLOUR,
-        opacity=0.6,
-        hovertext=np.array(text, dtype=str),
+    hover = np.array(text, dtype=str)
+    return _mesh(
+        np.concatenate(vertices),
+        np.concatenate(triangles),
+        style.SHAPE_COLOUR,
+        0.6,
+        hovertext=hover,
         hoverinfo="text",
         name=name,
-        showlegend=True,
     )
 
 
