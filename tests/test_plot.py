@@ -7,6 +7,7 @@ import itertools
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -777,8 +778,30 @@ def test_3d_a_fine_mesh_draws_in_seconds(recwarn):
     buf, _ = render(ax.figure)
     assert time.perf_counter() - start < 30
     assert is_red(at(buf, display3(ax, (0.2, 0.0, 0.35))))
-    # An intermittent "overflow encountered in dot" (about one draw in ten in a long process, never
-    # under np.seterr(over="raise"), gone when the inputs are inspected) is not yet explained: it is
-    # left out here and followed in issue 20's note; any other RuntimeWarning fails.
     numeric = [str(w.message) for w in recwarn if issubclass(w.category, RuntimeWarning)]
-    assert not [text for text in numeric if text != "overflow encountered in dot"], numeric
+    assert not numeric, numeric
+
+
+def test_3d_no_uninitialised_memory_is_projected(monkeypatch):
+    # matplotlib pads a ragged list of polygons into np.empty and projects the
+    # padding too: whatever the memory held made np.dot warn of an overflow
+    # now and then. Here every np.empty holds huge values, so a projected
+    # padding warns on every draw; the picture hands matplotlib no padding to make.
+    real_empty = np.empty
+
+    def garbage(shape, dtype=float, order="C", **kw):
+        out = real_empty(shape, dtype, order, **kw)
+        if out.dtype.kind == "f":
+            out.fill(1e308)
+        return out
+
+    monkeypatch.setattr(np, "empty", garbage)
+    m = dahm.Manipulator.rps(6)
+    config = np.zeros(6, dtype=np.int64)
+    box = dahm.Box([0.1, 0.1, 0.1], np.array([[1, 0, 0, 0.3], [0, 1, 0, 0], [0, 0, 1, 0.3], [0, 0, 0, 1.0]]))
+    # A sphere's triangles and a box's quads: polygons of two sizes in one collection.
+    obs = dahm.Obstacles([box, sphere_mesh(0.1, (-0.3, 0.0, 0.3), k=12)], n=16, half_size=m.reach)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        ax = dahm.plot.draw(m, config, obs, m.forward(config))
+        render(ax.figure)

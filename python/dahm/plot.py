@@ -804,6 +804,19 @@ def _choose_view(m: Manipulator, configs, grid, bounds) -> tuple[float, float]:
     return _VIEWS[int(np.argmin(counts))]
 
 
+def _padded(polys: Sequence[np.ndarray]) -> np.ma.MaskedArray:
+    """Polygons of different sizes as one (K, V, 3) masked array, each padded
+    with its last corner and the padding masked. Given a ragged list,
+    matplotlib pads it itself into `np.empty` and projects the padding too:
+    whatever memory held there made its projection's `np.dot` warn of an
+    overflow now and then (about one draw in twenty), though the padding is
+    never drawn."""
+    size = max(len(p) for p in polys)
+    out = np.array([np.concatenate([p, np.repeat(p[-1:], size - len(p), axis=0)]) for p in polys])
+    mask = np.arange(size)[None, :, None] >= np.array([len(p) for p in polys])[:, None, None]
+    return np.ma.MaskedArray(out, mask=np.broadcast_to(mask, out.shape))
+
+
 def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _Roles, bounds, view=VIEW):
     """The picture on 3D axes: every face (cells, shapes, modules) in one
     collection, sorted back to front; lines (frames, base) on top."""
@@ -868,7 +881,11 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     if polys:
         ax.add_collection3d(
             Poly3DCollection(
-                polys, facecolors=np.concatenate(faces), edgecolors=np.concatenate(edges), linewidths=widths, zorder=1
+                _padded(polys),
+                facecolors=np.concatenate(faces),
+                edgecolors=np.concatenate(edges),
+                linewidths=widths,
+                zorder=1,
             ),
             autolim=False,  # the limits are the scene's, set below
         )
