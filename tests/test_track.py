@@ -82,6 +82,28 @@ def test_a_plan_to_a_target_frame(case):
         dahm.plan(m, start, line[1], g, method="ga")
 
 
+def test_plans_to_target_frames_found_by_the_search_toward_them(case):
+    m, g, start, frames, _ = case
+    found = []
+    for t in frames[4:11:3]:
+        plain = dahm.solve(m, t, g, method="refine")
+        p = dahm.plan(m, start, t, g)
+        assert p.solution is not None and np.array_equal(p.goal, p.solution.config)
+        if p.status == "ok":
+            # Comparable without a tolerance: within GOAL_SLACK = 1.5 of the method's own distance.
+            assert p.solution.error <= 1.5 * plain.error + 1e-12 and p.solution.collision_free
+            assert np.array_equal(p.configs[0], start) and np.array_equal(p.configs[-1], p.goal)
+            assert check_plan(m, p, g) is None
+            found.append(p.strategy)
+    assert "toward-target" in found, found
+
+
+def test_check_plan_wants_a_plan(case):
+    m, g, start, _, _ = case
+    with pytest.raises(dahm.InvalidInputError, match="dahm.Plan"):
+        check_plan(m, start, g)
+
+
 def test_a_track_joins_its_legs(case):
     m, g, start, _, line = case
     tr = dahm.track(m, line, g, start=start, tol=TOL)

@@ -54,7 +54,10 @@ class Plan:
         clearances: (S,) float64: each step's least clearance (§17.3).
         strategy: How the plan was found: "empty" (start is goal),
             "tip-first" / "base-first" (the differing modules switched one at
-            a time from the tip or from the base), "search"; None without one.
+            a time from the tip or from the base), "search" (the bidirectional
+            search), "toward-target" (with a target frame as the goal: the
+            search from the start toward it, docs/algorithm.md §17.6); None
+            without one.
         checks: The tests made (configurations, switches, merged steps).
         online_seconds: The time of the planning, in seconds.
         margin: δ of the swept tests that decided the plan: the default one,
@@ -202,9 +205,11 @@ def check_plan(
         The first collision found, or None.
 
     Raises:
-        InvalidInputError: for bad arguments.
+        InvalidInputError: for bad arguments (`p` not a Plan among them).
     """
     m = as_manipulator(m)
+    if not isinstance(p, Plan):
+        raise InvalidInputError(f"p must be a dahm.Plan (from dahm.plan or a Track's plans), got {type(p).__name__}")
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
     n = cv.as_int(samples, "samples", 2)

@@ -26,8 +26,10 @@ use crate::manipulator::Manipulator;
 use crate::module::Module;
 use crate::obstacle::{Avoid, Obstacles};
 use crate::plan::Sweeper;
-use crate::planning::{check_free, plan, Plan, PlanOptions};
+use crate::planner::Toward;
+use crate::planning::{check_free, plan, plan_toward, Plan, PlanOptions};
 use crate::problem::{Method, Options, Solution};
+use crate::refine::TailTable;
 use crate::solve::{answer, solve};
 
 /// How much larger than the method's distance D a goal chosen for fewer
@@ -145,16 +147,20 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     start: &[usize],
     opts: &Options,
 ) -> Result<(Solution<Frame<D>>, Vec<usize>)> {
-    let (solved, goals, spent) = goals_toward(m, obstacles, target, start, opts)?;
+    let (solved, spent) = solve_from(m, obstacles, target, start, opts)?;
+    let avoid = Avoid::new(obstacles, opts.avoids_itself());
+    let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
     let chosen = answer(m, &solved.target, obstacles, opts, goals[0].clone(), spent)?;
     Ok((chosen, solved.config))
 }
 
-/// The goal for `target` chosen toward `start` ([`choose_goal`]) and a plan
-/// to it (`plan_opts`); when no plan reaches that goal, the method's own
-/// answer is tried. (Trying every candidate goal with short searches first
-/// was measured: no more plans found, and tracks that drifted into worse
-/// regions.)
+/// A goal for `target` chosen with the plan from `start` in mind and the
+/// plan to it (`plan_opts`): first the search toward the target from the
+/// start ([`plan_toward`], module doc), whose goal is reached by
+/// construction; when it finds none, the goal chosen toward `start`
+/// ([`choose_goal`]), and then the method's own answer. (Trying every
+/// candidate goal with short searches first was measured: no more plans
+/// found, and tracks that drifted into worse regions.)
 pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     sweeper: &Sweeper<D>,
@@ -164,43 +170,149 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     opts: &Options,
     plan_opts: &PlanOptions,
 ) -> Result<Leg<D>> {
-    let (solved, goals, spent) = goals_toward(m, obstacles, target, start, opts)?;
+    let (solved, spent) = solve_from(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let measured = |goal: &[usize]| answer(m, &solved.target, obstacles, opts, goal.to_vec(), spent);
+    let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
+    let mut guide = TailGuide::new(m, &avoid, &comparable);
+    let first = PlanOptions { limit: (plan_opts.limit / TOWARD_SHARE).max(1), ..*plan_opts };
+    let toward = plan_toward(m, sweeper, &avoid, start, &mut guide, &first)?;
+    if toward.is_ok() {
+        let goal = toward.configs.last().expect("a plan ends at its goal").clone();
+        return Ok(Leg { solution: measured(&goal)?, plan: toward });
+    }
+    let left = PlanOptions { limit: plan_opts.limit.saturating_sub(toward.checks).max(1), ..*plan_opts };
+    let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
     let mut leg = Leg { plan: Plan::none(start), solution: measured(&goals[0])? };
     // A goal that collides (the method found no free answer) ends no plan.
     if avoid.is_free(m, &goals[0]) {
-        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], plan_opts)?;
+        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], &left)?;
     }
     if !leg.plan.is_ok() && solved.config != goals[0] && avoid.is_free(m, &solved.config) {
-        let p = plan(m, sweeper, &avoid, start, &solved.config, plan_opts)?;
+        let p = plan(m, sweeper, &avoid, start, &solved.config, &left)?;
         if p.is_ok() {
-            leg = Leg { plan: p, solution: measured(&solved.config)? };
+            leg.solution = measured(&solved.config)?;
         }
+        leg.plan = spent_too(p, &leg.plan);
     }
+    leg.plan = spent_too(leg.plan, &toward);
     Ok(leg)
+}
+
+/// The search toward the target may spend 1/TOWARD_SHARE of a plan's limit
+/// before the chosen goals are searched to with the rest.
+const TOWARD_SHARE: u64 = 2;
+
+/// `plan` reporting the tests and time of an earlier attempt too.
+fn spent_too(mut plan: Plan, earlier: &Plan) -> Plan {
+    plan.checks += earlier.checks;
+    plan.online_seconds += earlier.online_seconds;
+    plan
+}
+
+/// The most tail-table entries a reached configuration's goal is looked
+/// for among (nearest first).
+const GOAL_QUERIES: u64 = 512;
+
+/// The guide of the search toward a target (docs/algorithm.md §17.6): the
+/// search switches the modules before the tail table's (§11.2); a switch's
+/// estimate is the distance the best tail leaves after it (one
+/// nearest-neighbour query of the table, whatever the tail's collisions),
+/// and a reached configuration ends the search with its nearest tail that
+/// is free and comparable.
+struct TailGuide<'a, const D: usize, O: ?Sized> {
+    m: &'a Manipulator<D>,
+    avoid: &'a Avoid<'a, D, O>,
+    comparable: &'a Comparable<'a, D>,
+    table: Arc<TailTable<D>>,
+}
+
+impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
+    fn new(m: &'a Manipulator<D>, avoid: &'a Avoid<'a, D, O>, comparable: &'a Comparable<'a, D>) -> Self {
+        TailGuide { m, avoid, comparable, table: TailTable::cached(m, comparable.metric) }
+    }
+
+    /// What the tail must span after `prefix` (the end frame of modules
+    /// 0..first): P⁻¹ ∘ target.
+    fn query(&self, prefix: &Frame<D>) -> Frame<D> {
+        let r = prefix.r.transpose();
+        Frame { r, b: -(r * prefix.b) }.compose(self.comparable.target)
+    }
+
+    /// The distance the nearest tail leaves after `prefix`.
+    fn nearest(&self, prefix: &Frame<D>) -> f64 {
+        let (metric, q, mut used) = (&self.table.metric, self.query(prefix), 0);
+        let hit = self.table.tree.first_accepted(
+            metric,
+            &q,
+            f64::INFINITY,
+            &mut Default::default(),
+            (&mut used, u64::MAX),
+            |_, _| true,
+        );
+        hit.map_or(f64::INFINITY, |(_, d)| d)
+    }
+}
+
+impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
+    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)> {
+        let (modules, first) = (self.m.modules(), self.table.first);
+        // after[k]: the frame of modules k..first.
+        let mut after = vec![Frame::<D>::identity(); first + 1];
+        for k in (0..first).rev() {
+            after[k] = modules[k].frame(config[k]).compose(&after[k + 1]);
+        }
+        let (mut before, mut out) = (Frame::<D>::identity(), Vec::new());
+        for i in 0..first {
+            for j in (0..modules[i].n_configs()).filter(|&j| j != config[i]) {
+                let prefix = before.compose(modules[i].frame(j)).compose(&after[i + 1]);
+                out.push((i, j, self.nearest(&prefix)));
+            }
+            before = before.compose(modules[i].frame(config[i]));
+        }
+        out
+    }
+
+    fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {
+        let first = self.table.first;
+        let prefix = self.m.forward(&config[..first]);
+        let radius = if self.comparable.by_tolerance { f64::INFINITY } else { self.comparable.bound };
+        let (q, mut used, mut goal) = (self.query(&prefix), 0, config.to_vec());
+        let (table, comparable, avoid, m) = (&self.table, self.comparable, self.avoid, self.m);
+        let hit = table.tree.first_accepted(
+            &table.metric,
+            &q,
+            radius,
+            &mut Default::default(),
+            (&mut used, GOAL_QUERIES),
+            |index, _| {
+                table.decode(index, &mut goal[first..]);
+                comparable.accepts(&goal) && avoid.is_free(m, &goal)
+            },
+        );
+        hit.ok().map(|_| goal)
+    }
 }
 
 /// What a goal's measures cost: the method's evaluations and the time.
 type Spent = (u64, f64);
 
-/// The method's answer to `target`, the candidate goals toward `start`
-/// (module doc; fewest differing modules first, never empty) and what they
-/// cost.
-fn goals_toward<const D: usize, O: Obstacles<D> + ?Sized>(
+/// The method's answer to `target` from a checked, free `start`, and what
+/// it cost.
+fn solve_from<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     obstacles: Option<&O>,
     target: &Frame<D>,
     start: &[usize],
     opts: &Options,
-) -> Result<(Solution<Frame<D>>, Vec<Vec<usize>>, Spent)> {
+) -> Result<(Solution<Frame<D>>, Spent)> {
     m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     check_free(m, &avoid, "start", start)?;
     let began = std::time::Instant::now();
     let solved = solve(m, target, obstacles, opts)?;
-    let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
-    Ok((solved.clone(), goals, (solved.evaluations, began.elapsed().as_secs_f64())))
+    let spent = (solved.evaluations, began.elapsed().as_secs_f64());
+    Ok((solved, spent))
 }
 
 /// The candidate goals toward `start` for the method's answer `solved`
@@ -225,10 +337,11 @@ fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
         return Ok(vec![start.to_vec()]);
     }
     let mut goals = vec![revert(m, avoid, &comparable, &solved.config, start)];
-    if let Some(kept) = keep_base(m, avoid, &comparable, obstacles, &solved.target, start, opts)? {
+    let asked = Asked { avoid, comparable: &comparable, obstacles, start, opts };
+    if let Some(kept) = keep_base(&asked)? {
         goals.push(revert(m, avoid, &comparable, &kept, start));
     }
-    goals.extend(short_tails(m, avoid, &comparable, obstacles, &solved.target, start, opts)?);
+    goals.extend(short_tails(&asked)?);
     goals.push(solved.config.clone());
     let mut unique: Vec<Vec<usize>> = Vec::new();
     for goal in goals {
@@ -240,18 +353,23 @@ fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
     Ok(unique)
 }
 
+/// What the re-solves of the goal choice ask: what to avoid, when a goal is
+/// comparable (its manipulator and target), the obstacles, the start and
+/// the method's options.
+struct Asked<'a, const D: usize, O: ?Sized> {
+    avoid: &'a Avoid<'a, D, O>,
+    comparable: &'a Comparable<'a, D>,
+    obstacles: Option<&'a O>,
+    start: &'a [usize],
+    opts: &'a Options,
+}
+
 /// The start with only its last t modules moved to their best free tail
 /// (searched exhaustively, t = 1, 2, … while the tail has at most
 /// [`TAIL_CONFIGS`] configurations), for every t whose tail is comparable.
-fn short_tails<const D: usize, O: Obstacles<D> + ?Sized>(
-    m: &Manipulator<D>,
-    avoid: &Avoid<'_, D, O>,
-    comparable: &Comparable<'_, D>,
-    obstacles: Option<&O>,
-    target: &Frame<D>,
-    start: &[usize],
-    opts: &Options,
-) -> Result<Vec<Vec<usize>>> {
+fn short_tails<const D: usize, O: Obstacles<D> + ?Sized>(asked: &Asked<'_, D, O>) -> Result<Vec<Vec<usize>>> {
+    let Asked { avoid, comparable, obstacles, start, opts } = *asked;
+    let (m, target) = (comparable.m, comparable.target);
     let n = m.n_modules();
     let every =
         Options { method: Method::Exhaustive, trace: false, self_collision: Some(opts.avoids_itself()), ..*opts };
@@ -272,15 +390,9 @@ fn short_tails<const D: usize, O: Obstacles<D> + ?Sized>(
 /// The answer with the most base modules held in their `start` states that
 /// is free and `comparable` (module doc), by bisection on their number;
 /// None when holding even one module fails.
-fn keep_base<const D: usize, O: Obstacles<D> + ?Sized>(
-    m: &Manipulator<D>,
-    avoid: &Avoid<'_, D, O>,
-    comparable: &Comparable<'_, D>,
-    obstacles: Option<&O>,
-    target: &Frame<D>,
-    start: &[usize],
-    opts: &Options,
-) -> Result<Option<Vec<usize>>> {
+fn keep_base<const D: usize, O: Obstacles<D> + ?Sized>(asked: &Asked<'_, D, O>) -> Result<Option<Vec<usize>>> {
+    let Asked { avoid, comparable, obstacles, start, opts } = *asked;
+    let (m, target) = (comparable.m, comparable.target);
     let quiet = Options { trace: false, ..*opts };
     let (mut lo, mut hi, mut best) = (0, m.n_modules() - 1, None);
     while lo < hi {

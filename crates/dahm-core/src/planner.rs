@@ -40,6 +40,9 @@ pub enum Strategy {
     BaseFirst,
     /// The bidirectional best-first search.
     Search,
+    /// The best-first search from the start toward a target frame, its goal
+    /// the first comparable configuration it reaches ([`toward`]).
+    TowardTarget,
 }
 
 impl Strategy {
@@ -50,6 +53,7 @@ impl Strategy {
             Strategy::TipFirst => "tip-first",
             Strategy::BaseFirst => "base-first",
             Strategy::Search => "search",
+            Strategy::TowardTarget => "toward-target",
         }
     }
 }
@@ -88,6 +92,118 @@ pub fn search(steps: &mut dyn Steps, start: &[usize], goal: &[usize], limit: u64
     }
     let found = bidirectional(&mut tests, start, goal)?;
     Ok((found, tests.made))
+}
+
+/// What a search toward a target frame asks besides the scene
+/// ([`toward`]): which switches to offer, how promising each is, and where
+/// a reached configuration may end.
+pub trait Toward {
+    /// The switches worth offering from the free `config`, each `(module,
+    /// state, estimate)`: the lower the estimate of how close to the target
+    /// the switch leads, the sooner it is tested.
+    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)>;
+    /// A goal that ends the search from the reached, free `config` (free and
+    /// comparable to the target; `config` itself or a few switches away), or
+    /// None.
+    fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>>;
+}
+
+/// The most tests a search toward a target spends on joining one reached
+/// configuration to the goal it offers (a change of the tail modules).
+pub const FINISH_TESTS: u64 = 400;
+
+/// The best-first search from `start` toward a target (docs/algorithm.md
+/// §17.6): each round tests the most promising switch offered so far from
+/// any configuration reached (lazily, as the bidirectional search does), so
+/// every configuration reached is reached by tested switches; at each one
+/// `toward` may offer a goal, which a plan of direct orders or a short
+/// bidirectional search ([`FINISH_TESTS`]) joins to it. Returns the plan
+/// (its last configuration the goal) or no plan within `limit` tests, and
+/// the tests made. No plan is `proven` when the search has tested every
+/// switch offered from every configuration it reached: that proves only
+/// that the offers are exhausted, not that no plan exists.
+pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], limit: u64) -> Result<(Found, u64)> {
+    let mut tests = Tests { steps, made: 0, limit, switches: HashMap::new(), configs: HashMap::new() };
+    let mut nodes: Nodes = vec![(start.to_vec(), None, 0)];
+    let mut index: HashMap<Vec<usize>, usize> = HashMap::from([(start.to_vec(), 0)]);
+    let mut open: BinaryHeap<Reverse<Offer>> = BinaryHeap::new();
+    let (mut n, mut pushed) = (0, 0u64);
+    loop {
+        crate::interrupt::check()?;
+        if let Some(goal) = toward.goal(&nodes[n].0) {
+            if let Some(tail) = finish(&mut tests, &nodes[n].0, &goal)? {
+                let mut path = path_to(&nodes, n);
+                path.extend(tail.into_iter().skip(1));
+                return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
+            }
+        }
+        for (i, j, estimate) in toward.offers(&nodes[n].0) {
+            open.push(Reverse((estimate.max(0.0).to_bits(), pushed, n, i, j)));
+            pushed += 1;
+        }
+        n = loop {
+            let Some(Reverse((_, _, parent, i, j))) = open.pop() else {
+                return Ok((Found::None { proven: true }, tests.made));
+            };
+            let mut child = nodes[parent].0.clone();
+            child[i] = j;
+            if index.contains_key(&child) {
+                continue;
+            }
+            match tests.switch(&nodes[parent].0, i, j)? {
+                None => return Ok((Found::None { proven: false }, tests.made)),
+                Some(false) => continue,
+                Some(true) => {}
+            }
+            index.insert(child.clone(), nodes.len());
+            nodes.push((child, Some(parent), nodes[parent].2 + 1));
+            break nodes.len() - 1;
+        };
+    }
+}
+
+/// A tree of configurations: each with its parent's index (None for the
+/// root) and its depth.
+type Nodes = Vec<(Vec<usize>, Option<usize>, u32)>;
+
+/// A switch offered by the search toward a target: (the estimate's bits
+/// (estimates are not negative, so their bits order them), the order
+/// offered, the node, the module, the state), least first.
+type Offer = (u64, u64, usize, usize, usize);
+
+/// The configurations from the root to node `n` of a tree.
+fn path_to(nodes: &Nodes, mut n: usize) -> Vec<Vec<usize>> {
+    let mut path = vec![nodes[n].0.clone()];
+    while let Some(p) = nodes[n].1 {
+        path.push(nodes[p].0.clone());
+        n = p;
+    }
+    path.reverse();
+    path
+}
+
+/// A plan from `from` to `goal` by direct orders, then the bidirectional
+/// search, within [`FINISH_TESTS`] more tests (and the search's limit).
+fn finish(tests: &mut Tests<'_>, from: &[usize], goal: &[usize]) -> Result<Option<Vec<Vec<usize>>>> {
+    if from == goal {
+        return Ok(Some(vec![goal.to_vec()]));
+    }
+    let limit = tests.limit;
+    tests.limit = limit.min(tests.made + FINISH_TESTS);
+    let mut found = None;
+    for order in [Order::TipFirst, Order::BaseFirst] {
+        found = direct(tests, from, goal, order)?;
+        if found.is_some() || tests.spent() {
+            break;
+        }
+    }
+    if found.is_none() && !tests.spent() {
+        if let Found::Plan(path, _) = bidirectional(tests, from, goal)? {
+            found = Some(path);
+        }
+    }
+    tests.limit = limit;
+    Ok(found)
 }
 
 /// The tests of one search, remembered, and their count against the limit.
@@ -187,8 +303,8 @@ struct Candidate {
 
 /// One end of the bidirectional search.
 struct Side {
-    /// Configurations reached, each with its parent's index (None for the root).
-    nodes: Vec<(Vec<usize>, Option<usize>, u32)>,
+    /// Configurations reached.
+    nodes: Nodes,
     /// Reached configurations by value.
     index: HashMap<Vec<usize>, usize>,
     /// Candidate edges, least first.
@@ -227,14 +343,8 @@ impl Side {
     }
 
     /// The configurations from the root to node `n`.
-    fn path_to(&self, mut n: usize) -> Vec<Vec<usize>> {
-        let mut path = vec![self.nodes[n].0.clone()];
-        while let Some(p) = self.nodes[n].1 {
-            path.push(self.nodes[p].0.clone());
-            n = p;
-        }
-        path.reverse();
-        path
+    fn path_to(&self, n: usize) -> Vec<Vec<usize>> {
+        path_to(&self.nodes, n)
     }
 }
 
@@ -346,6 +456,43 @@ mod tests {
         assert_eq!(strategy, Strategy::Search);
         check_plan(&mut toy, &plan, &start, &goal);
         assert_eq!(plan.len(), 4, "{plan:?}");
+    }
+
+    /// A toy guide toward the configuration `aim`: every switch offered,
+    /// estimated by the modules left to change; a goal where one is left.
+    struct Aim(Vec<usize>, usize);
+
+    impl Toward for Aim {
+        fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)> {
+            let mut out = Vec::new();
+            for i in 0..config.len() {
+                for j in (0..self.1).filter(|&j| j != config[i]) {
+                    let mut c = config.to_vec();
+                    c[i] = j;
+                    out.push((i, j, hamming(&c, &self.0) as f64));
+                }
+            }
+            out
+        }
+        fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {
+            (hamming(config, &self.0) <= 1).then(|| self.0.clone())
+        }
+    }
+
+    #[test]
+    fn the_search_toward_a_target_reaches_its_goal_by_tested_switches() {
+        let mut toy = Toy { k: 3, blocked: |_| false, wall: |c, i, _| i == 0 && c[1] != 2 };
+        let (start, aim) = ([0, 0, 1], vec![1, 0, 1]);
+        let (found, _) = toward(&mut toy, &mut Aim(aim.clone(), 3), &start, 10_000).unwrap();
+        let Found::Plan(plan, strategy) = found else { panic!("no plan") };
+        assert_eq!(strategy, Strategy::TowardTarget);
+        check_plan(&mut toy, &plan, &start, &aim);
+        // Module 0 never switches: the offers run out (proven: of the offers only), or the limit stops it.
+        let mut walled = Toy { k: 3, blocked: |_| false, wall: |_, i, _| i == 0 };
+        let (found, _) = toward(&mut walled, &mut Aim(aim.clone(), 3), &start, 10_000).unwrap();
+        assert_eq!(found, Found::None { proven: true });
+        let (found, tests) = toward(&mut walled, &mut Aim(aim, 3), &start, 5).unwrap();
+        assert_eq!((found, tests), (Found::None { proven: false }, 5));
     }
 
     #[test]

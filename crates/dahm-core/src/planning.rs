@@ -15,7 +15,7 @@ use crate::error::{invalid, Result};
 use crate::manipulator::Manipulator;
 use crate::obstacle::{Avoid, Obstacles};
 use crate::plan::Sweeper;
-use crate::planner::{search, Found, Steps, Strategy};
+use crate::planner::{search, Found, Steps, Strategy, Toward};
 
 /// The switch tests a plan may make unless told otherwise.
 pub const DEFAULT_LIMIT: u64 = 20_000;
@@ -135,12 +135,8 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
     opts: &PlanOptions,
 ) -> Result<Plan> {
     let began = Instant::now();
-    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
+    check_start(m, avoid, start, opts)?;
     m.check_config(goal).map_err(|e| invalid!("goal: {e}"))?;
-    if opts.parallel < 1 {
-        return Err(invalid!("parallel must be at least 1, got {}", opts.parallel));
-    }
-    check_free(m, avoid, "start", start)?;
     check_free(m, avoid, "goal", goal)?;
     // A proof of no plan holds for the swept test at its margin; with the
     // default margin, finer ones are tried before it is believed (§17.4).
@@ -159,6 +155,69 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
         finer += 1;
         margin /= MARGIN_STEP;
     };
+    finished(sweeper, avoid, start, found, (checks, margin, began), opts)
+}
+
+/// A plan from `start` toward a target frame (docs/algorithm.md §17.6):
+/// the search of [`crate::planner::toward`], its goal the configuration
+/// `toward` offers where the search stops, every switch tested with the
+/// margin of `opts` (None: the default one). A start that collides is an
+/// error.
+pub fn plan_toward<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    start: &[usize],
+    toward: &mut dyn Toward,
+    opts: &PlanOptions,
+) -> Result<Plan> {
+    let began = Instant::now();
+    check_start(m, avoid, start, opts)?;
+    // As for a proof (§17.4): when the search has reached all it offers,
+    // finer margins are tried before it gives up.
+    let (mut margin, mut finer, mut checks) = (opts.margin.unwrap_or_else(|| sweeper.default_margin(avoid)), 0, 0);
+    let found = loop {
+        let mut scene = Scene { sweeper, avoid, margin: Some(margin) };
+        let (found, made) = crate::planner::toward(&mut scene, toward, start, opts.limit - checks)?;
+        checks += made;
+        match found {
+            Found::None { proven: true } if opts.margin.is_none() && finer < FINER_MARGINS && checks < opts.limit => {
+                finer += 1;
+                margin /= MARGIN_STEP;
+            }
+            // Exhausting the switches the search offers proves nothing about plans.
+            Found::None { .. } => break Found::None { proven: false },
+            plan => break plan,
+        }
+    };
+    finished(sweeper, avoid, start, found, (checks, margin, began), opts)
+}
+
+/// An error when `start` is not a free configuration of `m` or `opts`
+/// asks for no module per step.
+fn check_start<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    avoid: &Avoid<'_, D, O>,
+    start: &[usize],
+    opts: &PlanOptions,
+) -> Result<()> {
+    m.check_config(start).map_err(|e| invalid!("start: {e}"))?;
+    if opts.parallel < 1 {
+        return Err(invalid!("parallel must be at least 1, got {}", opts.parallel));
+    }
+    check_free(m, avoid, "start", start)
+}
+
+/// The plan a search found from `start` (its tests made so far, the margin
+/// they used, when planning began), its switches merged into steps.
+fn finished<const D: usize, O: Obstacles<D> + ?Sized>(
+    sweeper: &Sweeper<D>,
+    avoid: &Avoid<'_, D, O>,
+    start: &[usize],
+    found: Found,
+    (mut checks, margin, began): (u64, f64, Instant),
+    opts: &PlanOptions,
+) -> Result<Plan> {
     let (configs, status, strategy) = match found {
         Found::Plan(configs, strategy) => (configs, PlanStatus::Ok, Some(strategy)),
         Found::None { proven } => (vec![start.to_vec()], PlanStatus::NoPlan { proven }, None),

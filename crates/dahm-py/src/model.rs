@@ -3,7 +3,7 @@
 
 use std::sync::OnceLock;
 
-use dahm_core::flat::{AnyManipulator, AnyModule, AnySweeper};
+use dahm_core::flat::{AnyManipulator, AnyModule, AnyObstacles, AnySweeper};
 use dahm_core::planning::PlanOptions;
 use dahm_core::{Build, Met, WorkspaceOptions};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
@@ -111,6 +111,41 @@ type Evaluated<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>,
 #[pyclass(name = "Manipulator", module = "dahm._core", frozen)]
 pub struct Manipulator(pub AnyManipulator, OnceLock<AnySweeper>);
 
+/// A core call that plans to target frames: plan_to_target or track.
+type TowardCall<T> = for<'a> fn(
+    &AnyManipulator,
+    &AnySweeper,
+    Option<AnyObstacles<'a>>,
+    &[f64],
+    &[i64],
+    &dahm_core::Options,
+    &PlanOptions,
+) -> dahm_core::Result<T>;
+
+impl Manipulator {
+    /// `call` (the core's plan_to_target or track) on the target frames,
+    /// start, obstacles and options as the core takes them and the
+    /// manipulator's sweeper, the GIL released.
+    #[allow(clippy::too_many_arguments)]
+    fn toward<T: Send>(
+        &self,
+        py: Python<'_>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        targets: PyReadonlyArrayDyn<'_, f64>,
+        start: PyReadonlyArray1<'_, i64>,
+        options: &Options,
+        plan_opts: PlanOptions,
+        call: TowardCall<T>,
+    ) -> PyResult<T> {
+        let (targets, start) = (flat(&targets), start.as_slice()?.to_vec());
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let opts = options.0;
+        let sweeper = self.1.get_or_init(|| self.0.sweeper());
+        detached(py, || call(&self.0, sweeper, view, &targets, &start, &opts, &plan_opts))
+    }
+}
+
 #[pymethods]
 impl Manipulator {
     #[new]
@@ -194,12 +229,8 @@ impl Manipulator {
         limit: u64,
         margin: Option<f64>,
     ) -> PyResult<(Solution, Plan)> {
-        let (target, start) = (flat(&target), start.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        let (opts, plan_opts) = (options.0, PlanOptions { parallel, limit, margin });
-        let sweeper = self.1.get_or_init(|| self.0.sweeper());
-        let (s, p) = detached(py, || self.0.plan_to_target(sweeper, view, &target, &start, &opts, &plan_opts))?;
+        let plan_opts = PlanOptions { parallel, limit, margin };
+        let (s, p) = self.toward(py, obstacles, target, start, options, plan_opts, AnyManipulator::plan_to_target)?;
         Ok((Solution::new(s, self.0.dim()), Plan(p)))
     }
 
@@ -218,12 +249,8 @@ impl Manipulator {
         limit: u64,
         margin: Option<f64>,
     ) -> PyResult<Vec<(Solution, Plan)>> {
-        let (targets, start) = (flat(&targets), start.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        let (opts, plan_opts) = (options.0, PlanOptions { parallel, limit, margin });
-        let sweeper = self.1.get_or_init(|| self.0.sweeper());
-        let legs = detached(py, || self.0.track(sweeper, view, &targets, &start, &opts, &plan_opts))?;
+        let plan_opts = PlanOptions { parallel, limit, margin };
+        let legs = self.toward(py, obstacles, targets, start, options, plan_opts, AnyManipulator::track)?;
         let dim = self.0.dim();
         Ok(legs.into_iter().map(|(s, p)| (Solution::new(s, dim), Plan(p))).collect())
     }

@@ -45,7 +45,8 @@ impl Plan {
             PlanStatus::NoPlan { proven } => Some(proven),
         }
     }
-    /// How the plan was found ("empty", "tip-first", "base-first", "search"), or None.
+    /// How the plan was found ("empty", "tip-first", "base-first", "search",
+    /// "toward-target"), or None.
     #[getter]
     fn strategy(&self) -> Option<&'static str> {
         self.0.strategy.map(|s| s.name())

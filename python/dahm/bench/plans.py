@@ -5,6 +5,7 @@ parallel steps; every plan re-checked by dense sampling."""
 from __future__ import annotations
 
 import statistics
+from collections import Counter
 from typing import Any
 
 import numpy as np
@@ -104,6 +105,12 @@ def rec(p: dahm.Plan, differ: int, dense: Any) -> dict:
         strategy=p.strategy,
         dense=None if dense is None else [dense.step, dense.s, dense.module, dense.other],
     )
+
+
+def strategy_counts(records: list[dict]) -> str:
+    """How many of the plans `records` each strategy found, most first (ties by name)."""
+    counts = Counter(r["strategy"] for r in records)
+    return ", ".join(f"{k} {v}" for k, v in sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
 def run_pairs(cfg) -> dict:
@@ -209,7 +216,6 @@ def report(res: dict, cfg) -> str:
         t = statistics.median(r["seconds"] for r in c)
         steps1 = statistics.median(r["steps"] for r in ok) if ok else float("nan")
         steps3 = statistics.median(r["steps"] for r in case["parallel"] if r["status"] == "ok")
-        strategies = {s: sum(r["strategy"] == s for r in ok) for s in ("tip-first", "base-first", "search", "empty")}
         dense = sum(r["dense"] is not None for r in c + case["parallel"] + case["arbitrary"])
         a = case["arbitrary"]
         rows.append(
@@ -219,7 +225,7 @@ def report(res: dict, cfg) -> str:
                 f"{ratio:.2f}",
                 ms(t),
                 f"{steps1:g} / {steps3:g}",
-                ", ".join(f"{k} {v}" for k, v in strategies.items() if v),
+                strategy_counts(ok),
                 f"{sum(r['status'] == 'ok' for r in a)} / {sum(bool(r['proven']) for r in a)} / "
                 f"{sum(r['status'] != 'ok' and not r['proven'] for r in a)} of {len(a)}",
                 dense,

@@ -15,7 +15,7 @@ import dahm
 from dahm.plan import check_plan
 
 from .common import DIMS, FIELDS, case_name, grid, manipulator, md_table, ms, progress
-from .plans import DENSE, TIME_GOALS, free_starts
+from .plans import DENSE, TIME_GOALS, free_starts, rec, strategy_counts
 
 GOAL_SEEDS = {("2D", "P"): 411, ("2D", "S"): 412, ("3D", "P"): 413, ("3D", "S"): 414}
 TRACK_SEEDS = {("2D", "P"): 421, ("2D", "S"): 422, ("3D", "P"): 423, ("3D", "S"): 424}
@@ -48,22 +48,16 @@ def run_goals(m, g, count: int, seed: int) -> list[dict]:
         seconds = time.perf_counter() - t
         dense = check_plan(m, p, g, samples=DENSE) if p.status == "ok" else None
         assert p.solution is not None
-        out.append(
-            dict(
-                status=p.status,
-                proven=p.proven,
-                error=p.solution.error,
-                plain_error=plain.error,
-                plain_free=plain.collision_free,
-                differ=p.solution.switches_from_start,
-                plain_differ=int(np.sum(plain.config != starts[k])),
-                switches=p.n_switches,
-                plan_seconds=p.online_seconds,
-                seconds=seconds,
-                plain_seconds=plain.online_seconds,
-                dense=dense is not None,
-            )
+        r = rec(p, int(p.solution.switches_from_start or 0), dense)
+        r.update(
+            error=p.solution.error,
+            plain_error=plain.error,
+            plain_free=plain.collision_free,
+            plain_differ=int(np.sum(plain.config != starts[k])),
+            total_seconds=seconds,
+            plain_seconds=plain.online_seconds,
         )
+        out.append(r)
     return out
 
 
@@ -185,8 +179,8 @@ def report(res: dict, cfg) -> str:
         ratio = [r["error"] / r["plain_error"] for r in goals if r["plain_error"] > 0]
         median_ratio = statistics.median(ratio) if ratio else float("nan")
         worst_ratio = max(ratio) if ratio else float("nan")
-        t = statistics.median(r["plan_seconds"] for r in goals) if goals else float("nan")
-        dense = sum(r["dense"] for r in goals)
+        t = statistics.median(r["seconds"] for r in goals) if goals else float("nan")
+        dense = sum(r["dense"] is not None for r in goals)
         goal_rows.append(
             [
                 label,
@@ -196,7 +190,8 @@ def report(res: dict, cfg) -> str:
                 f"{median_ratio:.2f} / {worst_ratio:.2f}",
                 f"{_median(goals, 'differ'):g} / {_median(goals, 'plain_differ'):g}",
                 ms(t),
-                ms(statistics.median(r["seconds"] for r in goals)),
+                ms(statistics.median(r["total_seconds"] for r in goals)),
+                strategy_counts(ok),
                 dense,
             ]
         )
@@ -246,7 +241,9 @@ def report(res: dict, cfg) -> str:
             "## Goals chosen with the plan in mind, and tracks",
             f"Target frames: {cfg['targets']} problems per case, the start a real target's configuration that "
             "misses itself, the target an independent real target; `dahm.plan` to the frame (refine, default "
-            "options, the goal chosen toward the start, §17.6) against `dahm.solve` (refine) of the same target. "
+            "options: the search toward the target from the start, then a plan to the goal chosen toward the "
+            "start, §17.6; *strategies* says which found each plan: toward-target, or the planner's own to the "
+            "chosen goal) against `dahm.solve` (refine) of the same target. "
             "Tracks: a straight line and a circle of "
             f"{PATH_LENGTH:g}× the reach bound (length, diameter) through a real target, the end's rotation held, "
             "from that target's configuration; `dahm.track` (refine) against independent refine answers of the "
@@ -263,6 +260,7 @@ def report(res: dict, cfg) -> str:
                     "median modules differing chosen / plain",
                     "median plan time (ms)",
                     "median total (ms)",
+                    "strategies",
                     "dense collisions",
                 ],
                 goal_rows,
