@@ -122,10 +122,19 @@ impl Finished {
     }
 }
 
-/// Pools whose workers are idle, by thread count, and the process that
-/// built them.
+/// Pools whose workers are idle with their thread counts, the one handed
+/// back last at the end, and the process that built them.
 #[cfg(feature = "parallel")]
-type Idle = (u32, std::collections::HashMap<usize, Vec<rayon::ThreadPool>>);
+type Idle = (u32, Vec<(usize, rayon::ThreadPool)>);
+
+/// The most idle worker threads kept between calls: enough for a few
+/// callers' pools of one per core, so a sweep over thread counts (or one
+/// call asking for 1024) does not leave its threads alive for the process's
+/// life. Pools handed back longest ago are dropped first.
+#[cfg(feature = "parallel")]
+fn max_idle_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get()).max(4)
+}
 
 #[cfg(feature = "parallel")]
 static IDLE: Mutex<Option<Idle>> = Mutex::new(None);
@@ -151,7 +160,10 @@ struct Lease {
 impl Lease {
     fn new(threads: usize) -> Result<Lease> {
         let pid = std::process::id();
-        let idle = with_idle(pid, |idle| idle.get_mut(&threads).and_then(Vec::pop));
+        let idle = with_idle(pid, |idle| {
+            let last = idle.iter().rposition(|(t, _)| *t == threads)?;
+            Some(idle.remove(last).1)
+        });
         let pool = match idle {
             Some(p) => p,
             None => rayon::ThreadPoolBuilder::new()
@@ -177,14 +189,21 @@ impl Drop for Lease {
             std::mem::forget(pool);
             return;
         }
-        with_idle(self.pid, |idle| idle.entry(self.threads).or_default().push(pool));
+        // Dropping a rayon pool tells its threads to end without waiting for them.
+        with_idle(self.pid, |idle| {
+            idle.push((self.threads, pool));
+            let cap = max_idle_threads();
+            while idle.iter().map(|(t, _)| t).sum::<usize>() > cap {
+                idle.remove(0);
+            }
+        });
     }
 }
 
 /// Runs `f` on the idle pools of process `pid`, forgetting (never dropping)
 /// pools inherited from a parent process.
 #[cfg(feature = "parallel")]
-fn with_idle<R>(pid: u32, f: impl FnOnce(&mut std::collections::HashMap<usize, Vec<rayon::ThreadPool>>) -> R) -> R {
+fn with_idle<R>(pid: u32, f: impl FnOnce(&mut Vec<(usize, rayon::ThreadPool)>) -> R) -> R {
     let mut guard = IDLE.lock().unwrap_or_else(|e| e.into_inner());
     let (owner, idle) = guard.get_or_insert_with(|| (pid, Default::default()));
     if *owner != pid {
@@ -192,4 +211,22 @@ fn with_idle<R>(pid: u32, f: impl FnOnce(&mut std::collections::HashMap<usize, V
         *owner = pid;
     }
     f(idle)
+}
+
+#[cfg(all(test, feature = "parallel"))]
+mod tests {
+    use super::*;
+
+    fn idle_threads() -> usize {
+        with_idle(std::process::id(), |idle| idle.iter().map(|(t, _)| t).sum())
+    }
+
+    #[test]
+    fn a_sweep_over_thread_counts_keeps_a_bounded_number_of_idle_threads() {
+        for threads in 2..40 {
+            let out = run(3, threads, |i| i * 2, &mut |_| true).unwrap();
+            assert_eq!(out, vec![0, 2, 4]);
+            assert!(idle_threads() <= max_idle_threads(), "{} idle after threads={threads}", idle_threads());
+        }
+    }
 }
