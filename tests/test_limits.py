@@ -108,3 +108,21 @@ def test_a_polygon_has_a_point_limit_and_one_at_it_builds() -> None:
     with pytest.raises(dahm.InvalidInputError, match="a polygon may have at most 4096 points, got 10000"):
         dahm.Polygon(0.3 * ring(10_000))
     assert dahm.Obstacles([dahm.Polygon(0.3 * ring(4096))], n=16).grid.occupancy.any()
+
+
+def test_real_targets_refuses_a_chain_whose_growth_lists_would_not_fit() -> None:
+    # A growth keeps every module's shuffled configurations: 1025 modules of
+    # 65 536 configurations pass 2^26 in all (they took 32 GiB at 65 536
+    # modules, then an abort); 1024 of them are at the limit.
+    c = 2**16
+    angles = np.linspace(-1.0, 1.0, c)
+    frames = np.zeros((c, 3, 3))
+    frames[:, 0, 0] = frames[:, 1, 1] = np.cos(angles)
+    frames[:, 1, 0] = np.sin(angles)
+    frames[:, 0, 1] = -np.sin(angles)
+    frames[:, 0, 2] = frames[:, 2, 2] = 1.0
+    module = dahm.Module.from_table(frames, [np.array([[0, -0.1], [0, 0.1], [1, 0.1], [1, -0.1]])] * c)
+    with pytest.raises(dahm.InvalidInputError, match=r"more than 67108864 \(2\^26\) configurations in all"):
+        dahm.real_targets(dahm.Manipulator([module] * 1025), count=1)
+    frames_at_limit, _ = dahm.real_targets(dahm.Manipulator([module] * 1024), count=0)
+    assert frames_at_limit.shape == (0, 3, 3)

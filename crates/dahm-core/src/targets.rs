@@ -12,6 +12,12 @@ use crate::rng::SplitMix64;
 /// fields need thousands; a module that always collides would need 8^N.
 pub const GROWTH_BUDGET: u64 = 2_000_000;
 
+/// The most configurations, summed over the modules, that a growth holds
+/// its untried lists for (512 MiB): every module reached keeps its shuffled
+/// configurations until the growth ends, so a chain of 2^16 modules of 2^16
+/// configurations each would need 32 GiB.
+pub const MAX_GROWTH_CONFIGS: usize = 1 << 26;
+
 /// `count` configurations drawn one after another from one generator, and
 /// their end frames.
 pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
@@ -20,6 +26,14 @@ pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
     count: usize,
     seed: u64,
 ) -> Result<Vec<(Frame<D>, Vec<usize>)>> {
+    let total =
+        m.modules().iter().try_fold(0usize, |t, x| t.checked_add(x.n_configs()).filter(|&t| t <= MAX_GROWTH_CONFIGS));
+    if total.is_none() {
+        return Err(Error::Invalid(format!(
+            "real_targets: the modules have more than {MAX_GROWTH_CONFIGS} (2^26) configurations in all, more than \
+             a growth holds (docs/algorithm.md §15.2)"
+        )));
+    }
     let mut targets = Vec::new();
     targets
         .try_reserve_exact(count)
@@ -81,9 +95,16 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 reached = true;
             }
             None if i == 0 => {
-                return Err(Error::Infeasible(
-                    "real_targets: the obstacles leave no collision-free configuration (module 0 collides in every configuration)".into(),
-                ))
+                // Back at module 0 after trying every deeper choice, the whole
+                // chain was searched; on the first visit, module 0 alone failed.
+                let why = if reached {
+                    "module 0 collides in every configuration".to_string()
+                } else {
+                    format!("every configuration of the {n} modules was tried")
+                };
+                return Err(Error::Infeasible(format!(
+                    "real_targets: the obstacles leave no collision-free configuration ({why})"
+                )));
             }
             None => {
                 i -= 1;
