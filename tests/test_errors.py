@@ -960,3 +960,15 @@ def test_numbers_given_as_text_are_refused():
     raises(lambda: dahm.solve(M2, T2, weight="0.5"), r"weight must be a number")
     raises(lambda: dahm.solve(M2, T2, L=b"0.1"), r"\bL\b")
     raises(lambda: dahm.Ball("0.1", [0.0, 1.0]), r"radius")
+
+
+def test_a_bad_index_in_a_batch_names_its_row_and_column() -> None:
+    m = dahm.Manipulator.vgt(5)
+    configs = np.zeros((3, 5), dtype=np.int64)
+    configs[2, 3] = 9
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.evaluate(m, np.eye(3), configs)
+    assert str(e.value) == "configs[2][3] = 9 is out of range: module 3 has 8 configurations"
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.first_collision(m, [0, 0, 0, 0, 99])
+    assert str(e.value) == "config[4] = 99 is out of range: module 4 has 8 configurations"

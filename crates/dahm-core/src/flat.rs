@@ -254,7 +254,7 @@ fn named_config<const D: usize>(m: &Manipulator<D>, config: &[i64], name: &str) 
         .enumerate()
         .map(|(i, &j)| usize::try_from(j).map_err(|_| invalid!("{name}[{i}] = {j} is negative")))
         .collect::<Result<Vec<_>>>()?;
-    m.check_config(&config).map_err(|e| invalid!("{name}: {e}"))?;
+    m.check_named_config(&config, name)?;
     Ok(config)
 }
 
@@ -398,9 +398,10 @@ impl AnyManipulator {
                 penalties: Vec::with_capacity(rows),
                 self_collision_free: Vec::with_capacity(rows),
             };
-            for row in configs.chunks_exact(n) {
+            for (r, row) in configs.chunks_exact(n).enumerate() {
                 crate::interrupt::check()?;
-                let config = config_of(m, row)?;
+                // The row named only when it is bad (no message made per row).
+                let config = config_of(m, row).or_else(|_| named_config(m, row, &format!("configs[{r}]")))?;
                 out.distances.push(metric.distance(&m.forward(&config), &target));
                 let meeting = m.self_collisions(&config).len();
                 let obstacles = avoid.obstacles.map_or(0.0, |o| o.penalty(m, &config));
@@ -506,8 +507,11 @@ pub struct Evaluation {
 }
 
 impl AnyGrid {
-    /// `occupancy` in C order (`[ix, iy]` / `[ix, iy, iz]`) with `shape`.
-    pub fn new(shape: &[usize], occupancy: Vec<bool>, half_size: f64) -> Result<Self> {
+    /// A grid of `shape` (n per axis, 2 or 3 axes) from the C-order
+    /// (`[ix, iy]` / `[ix, iy, iz]`) indices of its occupied cells. The shape
+    /// and the cell count are checked before `occupied` is read or anything is
+    /// allocated, so a grid too large is refused at once, whatever it holds.
+    pub fn from_occupied(shape: &[usize], half_size: f64, occupied: impl IntoIterator<Item = usize>) -> Result<Self> {
         check_dim(shape.len()).map_err(|_| invalid!("occupancy must be a 2D or 3D array, got {}D", shape.len()))?;
         let n = shape[0];
         if shape.iter().any(|&s| s != n) {
@@ -517,8 +521,8 @@ impl AnyGrid {
             return Err(invalid!("occupancy must have an even, non-zero size along each axis, got shape {shape:?}"));
         }
         Ok(match shape.len() {
-            2 => AnyGrid::D2(ObstacleGrid::new(occupancy, n, half_size)?),
-            _ => AnyGrid::D3(ObstacleGrid::new(occupancy, n, half_size)?),
+            2 => AnyGrid::D2(ObstacleGrid::from_cells(n, half_size, occupied)?),
+            _ => AnyGrid::D3(ObstacleGrid::from_cells(n, half_size, occupied)?),
         })
     }
 

@@ -168,9 +168,15 @@ impl<const D: usize> Manipulator<D> {
 
     /// Checks a configuration: one valid index per module.
     pub fn check_config(&self, config: &[usize]) -> Result<()> {
+        self.check_named_config(config, "config")
+    }
+
+    /// [`Manipulator::check_config`] of an argument called `name` (its
+    /// messages say `name`, e.g. `configs[4]` for a row of a batch).
+    pub fn check_named_config(&self, config: &[usize], name: &str) -> Result<()> {
         if config.len() != self.modules.len() {
             return Err(invalid!(
-                "config must have one index per module: got {} for {} modules",
+                "{name} must have one index per module: got {} for {} modules",
                 config.len(),
                 self.modules.len()
             ));
@@ -178,7 +184,7 @@ impl<const D: usize> Manipulator<D> {
         for (i, (&j, m)) in config.iter().zip(&self.modules).enumerate() {
             if j >= m.n_configs() {
                 return Err(invalid!(
-                    "config[{i}] = {j} is out of range: module {i} has {} configurations",
+                    "{name}[{i}] = {j} is out of range: module {i} has {} configurations",
                     m.n_configs()
                 ));
             }
