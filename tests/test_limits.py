@@ -126,3 +126,12 @@ def test_real_targets_refuses_a_chain_whose_growth_lists_would_not_fit() -> None
         dahm.real_targets(dahm.Manipulator([module] * 1025), count=1)
     frames_at_limit, _ = dahm.real_targets(dahm.Manipulator([module] * 1024), count=0)
     assert frames_at_limit.shape == (0, 3, 3)
+
+
+def test_a_view_too_large_to_copy_is_an_error_naming_the_argument() -> None:
+    # 10^12 points that take 16 bytes (a broadcast view); their copy would take 15 TiB.
+    points = np.broadcast_to(np.zeros(2), (10**12, 2))
+    with pytest.raises(
+        dahm.InvalidInputError, match=r"^points: a copy of shape \(1000000000000, 2\) needs 1.49e\+04 GiB"
+    ):
+        dahm.ObstacleGrid.s_field().cell_of(points)

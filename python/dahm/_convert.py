@@ -150,13 +150,26 @@ def as_array(value: Any, name: str, dtype: npt.DTypeLike | None = None) -> np.nd
         raise InvalidInputError(f"{name} is not a rectangular array{' of numbers' if dtype else ''}: {e}") from None
 
 
+def copy_of(a: np.ndarray, name: str, dtype: npt.DTypeLike, order: Any = "K") -> np.ndarray:
+    """A new array of `a`'s elements (inputs are never aliased), or an error
+    naming the argument when the copy does not fit in memory (a broadcast
+    view can stand for far more elements than it holds)."""
+    try:
+        return np.array(a, dtype=dtype, order=order)
+    except MemoryError:
+        size = float(np.prod(a.shape, dtype=np.float64)) * np.dtype(dtype).itemsize / 2**30
+        raise InvalidInputError(
+            f"{name}: a copy of shape {a.shape} needs {size:.3g} GiB, more memory than could be had"
+        ) from None
+
+
 def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
     """A new float64 array from real numbers (bool, int or float; a complex
     or non-numeric input is an error, not silently cast)."""
     a = as_array(value, name)
     if a.dtype.kind not in "biuf":
         raise InvalidInputError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
-    return np.array(a, dtype=np.float64)
+    return copy_of(a, name, np.float64)
 
 
 def unwrap_pose(value: Any) -> Any:
@@ -251,7 +264,7 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
         raise InvalidInputError(
             f"{name}[{where}] = {a.flat[flat]} is out of range: configuration indices are 0 to a module's count - 1"
         )
-    return np.array(a, dtype=np.int64)
+    return copy_of(a, name, np.int64)
 
 
 def _out_of_range(value: Any, shape: tuple[int, ...], name: str) -> None:
