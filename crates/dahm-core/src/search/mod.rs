@@ -97,6 +97,8 @@ impl<'a, const D: usize> Search<'a, D> {
 
     /// Re-chooses module `i` alone, the others held.
     pub fn search_single(&mut self, i: usize) -> Result<()> {
+        // The products cost O(N) a call, O(N²) a sweep: long chains need Ctrl-C here.
+        crate::interrupt::check()?;
         let n = self.m.n_modules();
         let (prefix, suffix) = (self.product(0..i), self.product(i + 1..n));
         let estimated = self.undecided_besides(&[i]);
