@@ -287,12 +287,16 @@ def _out_of_range(value: Any, shape: tuple[int, ...], name: str) -> None:
 
 
 def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:
+    """A bool array of 2 or 3 axes, not copied: the core checks its size
+    before it reads a cell (a copy here of an array too large, e.g. a
+    broadcast view, would take seconds before that check) and reads any
+    strides."""
     a = as_array(value, "occupancy")
     if a.dtype != np.bool_:
         raise InvalidInputError(f"occupancy must be a bool array, got dtype {a.dtype}")
     if a.ndim not in (2, 3):
         raise InvalidInputError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
-    return np.array(a, dtype=np.bool_, order="C")
+    return a
 
 
 def as_sequence(value: Any, name: str) -> list[Any]:

@@ -1,6 +1,7 @@
 //! The obstacle grid.
 
 use dahm_core::flat::AnyGrid;
+use numpy::ndarray::{Ix2, Ix3};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
@@ -13,11 +14,21 @@ pub struct Grid(pub AnyGrid);
 #[pymethods]
 impl Grid {
     #[new]
-    fn new(occupancy: PyReadonlyArrayDyn<'_, bool>, half_size: f64) -> PyResult<Self> {
-        let shape = occupancy.as_array().shape().to_vec();
-        let what = || format!("a copy of an occupancy of shape {shape:?}");
-        let cells = dahm_core::error::collected(occupancy.as_array().iter().copied(), &what).map_err(err)?;
-        AnyGrid::new(&shape, cells, half_size).map(Grid).map_err(err)
+    fn new(py: Python<'_>, occupancy: PyReadonlyArrayDyn<'_, bool>, half_size: f64) -> PyResult<Self> {
+        let a = occupancy.as_array();
+        let shape = a.shape().to_vec();
+        // A C-ordered array is read as a slice (the common case); a strided
+        // view in C order with its number of axes fixed, which walks it
+        // several times faster than with a dynamic one.
+        if let Some(cells) = a.as_slice() {
+            return from_cells(py, &shape, half_size, cells.iter()).map(Grid);
+        }
+        match shape.len() {
+            2 => from_cells(py, &shape, half_size, a.into_dimensionality::<Ix2>().expect("2 axes").iter()),
+            3 => from_cells(py, &shape, half_size, a.into_dimensionality::<Ix3>().expect("3 axes").iter()),
+            _ => from_cells(py, &shape, half_size, a.iter()),
+        }
+        .map(Grid)
     }
 
     #[staticmethod]
@@ -47,5 +58,36 @@ impl Grid {
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
         Ok(array(py, self.0.occupancy().map_err(err)?, &vec![self.0.n(); self.0.dim()]))
+    }
+}
+
+/// How many cells are read between two polls of Ctrl-C: a legal grid has up
+/// to 2^30 cells, a few seconds' reading.
+const POLL_CELLS: usize = 1 << 22;
+
+/// The grid of `shape` whose cells, in C order, are `cells`; the core checks
+/// the shape before reading any cell (a grid too large is refused at once),
+/// and Ctrl-C stops the reading.
+fn from_cells<'a>(
+    py: Python<'_>,
+    shape: &[usize],
+    half_size: f64,
+    cells: impl Iterator<Item = &'a bool>,
+) -> PyResult<AnyGrid> {
+    let mut signalled = None;
+    let occupied = cells
+        .enumerate()
+        .take_while(|&(i, _)| {
+            if i % POLL_CELLS != 0 || i == 0 {
+                return true;
+            }
+            py.check_signals().map_err(|e| signalled = Some(e)).is_ok()
+        })
+        .filter(|&(_, &o)| o)
+        .map(|(i, _)| i);
+    let grid = AnyGrid::from_occupied(shape, half_size, occupied);
+    match signalled {
+        Some(e) => Err(e),
+        None => grid.map_err(err),
     }
 }

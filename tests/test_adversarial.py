@@ -1,0 +1,49 @@
+"""Findings of the independent adversarial run of issue 20 (/tmp/adv/report.md),
+one test each that failed before its fix."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import dahm
+
+
+def _in_child(code: str) -> subprocess.CompletedProcess[str]:
+    """Runs `code` in a fresh interpreter (for limits that must not touch this one)."""
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True, timeout=120)
+
+
+def test_a_grid_too_large_is_refused_before_any_cell_is_copied() -> None:
+    # A broadcast view of 2^31 cells takes one byte; a copy of it 2 GiB. With
+    # the address space capped 1 GiB above what the interpreter holds, any
+    # copy before the size check fails as a MemoryError (it took 35 s before).
+    r = _in_child(
+        """
+        import resource, numpy as np, dahm
+        with open("/proc/self/statm") as f:
+            held = int(f.read().split()[0]) * resource.getpagesize()
+        resource.setrlimit(resource.RLIMIT_AS, (held + 2**30, resource.RLIM_INFINITY))
+        a = np.broadcast_to(np.zeros(1, bool), (46342, 46342))
+        try:
+            dahm.ObstacleGrid(a, 1.0)
+        except dahm.DahmError as e:
+            print("refused:", e)
+        """
+    )
+    assert "refused: a grid of n = 46342 divisions per axis in 2D is too large" in r.stdout, r.stderr
+
+
+@pytest.mark.parametrize("view", [lambda z: z.T, lambda z: z[::-1], lambda z: z[:, ::2].repeat(2, axis=1)])
+def test_a_grid_from_a_strided_view_holds_its_cells_in_c_order(view) -> None:
+    z = np.zeros((64, 64), bool)
+    z[3, 5] = z[60, 1] = True
+    v = view(z)
+    np.testing.assert_array_equal(dahm.ObstacleGrid(v, 1.0).occupancy, v)
+    z3 = np.zeros((8, 8, 8), bool)
+    z3[1, 2, 3] = True
+    np.testing.assert_array_equal(dahm.ObstacleGrid(z3.transpose(2, 0, 1), 1.0).occupancy, z3.transpose(2, 0, 1))
