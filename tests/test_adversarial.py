@@ -3,6 +3,7 @@ one test each that failed before its fix."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import textwrap
@@ -47,3 +48,38 @@ def test_a_grid_from_a_strided_view_holds_its_cells_in_c_order(view) -> None:
     z3 = np.zeros((8, 8, 8), bool)
     z3[1, 2, 3] = True
     np.testing.assert_array_equal(dahm.ObstacleGrid(z3.transpose(2, 0, 1), 1.0).occupancy, z3.transpose(2, 0, 1))
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    path = tmp_path / "fifo"
+    os.mkfifo(path)
+    return path
+
+
+@pytest.mark.parametrize(
+    "load",
+    [
+        dahm.Manipulator.load,
+        dahm.ObstacleGrid.load,
+        dahm.Obstacles.load,
+        dahm.load_scene,
+        dahm.Mesh.load,
+        lambda p: dahm.ObstacleGrid.from_image(p, 1.0),
+    ],
+    ids=["manipulator", "grid", "obstacles", "scene", "mesh", "image"],
+)
+def test_loaders_refuse_a_fifo_and_a_device_before_opening_them(fifo, load) -> None:
+    # Opening a FIFO waited for a writer forever; /dev/zero was read for 10 s and called "empty".
+    with pytest.raises(dahm.InvalidInputError, match=r"fifo is not a regular file \(a FIFO\)"):
+        load(fifo)
+    with pytest.raises(dahm.InvalidInputError, match=r"/dev/zero is not a regular file \(a character device\)") as e:
+        load("/dev/zero")
+    assert "empty" not in str(e.value)
+
+
+def test_a_scene_naming_a_fifo_as_its_occupancy_is_refused(tmp_path, fifo) -> None:
+    scene = tmp_path / "s.toml"
+    scene.write_text(f'[manipulator]\nkind = "vgt"\nmodules = 4\n[obstacles]\noccupancy = "{fifo}"\nhalf_size = 1.0\n')
+    with pytest.raises(dahm.InvalidInputError, match="occupancy: expected a regular file, not a folder, FIFO or device"):
+        dahm.load_scene(scene)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 import zipfile
 from collections.abc import Callable, Mapping
@@ -201,16 +202,49 @@ def _what(a: np.ndarray) -> str:
     return f"dtype {a.dtype}, shape {a.shape}"
 
 
+def check_regular(name: str, what: str) -> None:
+    """Refuses, before it is opened, a path that is there but not a regular
+    file: a folder, a FIFO (opening one waits for a writer, forever) or a
+    device (``/dev/zero`` reads without end). A missing path passes: opening
+    it raises the `FileNotFoundError`.
+
+    Args:
+        name: The path.
+        what: What it should be, for the message ("a dahm .npz file").
+
+    Raises:
+        InvalidInputError: naming the path and what it is.
+    """
+    try:
+        mode = os.stat(name).st_mode
+    except OSError:
+        return
+    if stat.S_ISDIR(mode):
+        raise InvalidInputError(f"{name} is a folder, not {what}")
+    if not stat.S_ISREG(mode):
+        kind = next((k for k, test in _SPECIAL if test(mode)), "special file")
+        raise InvalidInputError(f"{name} is not a regular file (a {kind}), not {what}")
+
+
+#: The kinds of path that are neither folders nor regular files, by name.
+_SPECIAL = (
+    ("FIFO", stat.S_ISFIFO),
+    ("socket", stat.S_ISSOCK),
+    ("character device", stat.S_ISCHR),
+    ("block device", stat.S_ISBLK),
+)
+
+
 def _read(name: str) -> State:
     """The arrays of a .npz file, every failure an `InvalidInputError` that
     names the file (never numpy's advice to load pickles)."""
-    if os.path.isdir(name):
-        raise InvalidInputError(f"{name} is a folder, not a dahm .npz file")
+    check_regular(name, "a dahm .npz file")
     try:
         archive = zipfile.ZipFile(name)
     except FileNotFoundError:
         raise
     except Exception as e:  # noqa: BLE001 - zipfile fails on a damaged archive in many ways
+        # A regular file (checked above): its size is what it holds.
         why = "empty" if os.path.exists(name) and os.path.getsize(name) == 0 else "not a zip archive"
         if isinstance(e, OSError) and not isinstance(e, zipfile.BadZipFile):
             why = e.strerror or str(e)
@@ -272,8 +306,7 @@ def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
         InvalidInputError: for anything but an .npy array of numbers, bools or text.
     """
     name = os.fspath(path)
-    if os.path.isdir(name):
-        raise InvalidInputError(f"{name} is a folder, not an .npy file")
+    check_regular(name, "an .npy file")
     with open(name, "rb") as f:
         return _read_array(f, name, "file")
 

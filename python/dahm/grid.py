@@ -135,8 +135,7 @@ class ObstacleGrid:
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
-        if os.path.isdir(path):
-            raise InvalidInputError(f"image {path} is a folder")
+        _saved.check_regular(path, "an image file")
         threshold = cv.as_float(threshold, "threshold")
         try:
             import matplotlib.image

@@ -237,6 +237,8 @@ class _Reader:
         if value is None:
             return None
         p = Path(value) if os.path.isabs(value) else self.path.parent / value
+        if p.exists() and not p.is_file():
+            raise self.fail(f"{where}.{key}", "a regular file, not a folder, FIFO or device", value)
         if not p.is_file():
             raise self.fail(f"{where}.{key}", "an existing file (relative to the scene file)", value)
         return p
@@ -575,8 +577,7 @@ MAX_SCENE_BYTES = 1 << 20
 def _parse(path: Path) -> Table:
     """The TOML of a scene file, every way it can fail an `InvalidInputError`
     naming the file (a missing one a `FileNotFoundError`)."""
-    if path.is_dir():
-        raise InvalidInputError(f"scene {path} is a folder, not a scene file")
+    _saved.check_regular(str(path), "a scene file")
     try:
         with open(path, "rb") as f:
             raw = f.read(MAX_SCENE_BYTES + 1)

@@ -350,8 +350,7 @@ class Mesh(Shape):
         path = os.fspath(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"mesh file {path} does not exist")
-        if os.path.isdir(path):
-            raise InvalidInputError(f"mesh file {path} is a folder")
+        _saved.check_regular(path, "a mesh file")
         vertices, triangles = _core.load_mesh_file(path)
         try:
             return cls(vertices, triangles, pose)
