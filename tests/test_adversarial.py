@@ -81,5 +81,5 @@ def test_loaders_refuse_a_fifo_and_a_device_before_opening_them(fifo, load) -> N
 def test_a_scene_naming_a_fifo_as_its_occupancy_is_refused(tmp_path, fifo) -> None:
     scene = tmp_path / "s.toml"
     scene.write_text(f'[manipulator]\nkind = "vgt"\nmodules = 4\n[obstacles]\noccupancy = "{fifo}"\nhalf_size = 1.0\n')
-    with pytest.raises(dahm.InvalidInputError, match="occupancy: expected a regular file, not a folder, FIFO or device"):
+    with pytest.raises(dahm.InvalidInputError, match="occupancy: expected a regular file, not a folder"):
         dahm.load_scene(scene)

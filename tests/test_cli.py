@@ -488,3 +488,33 @@ def test_solve_and_plan_take_the_default_problem_options_alike() -> None:
 
     assert len(options("solve")) == 6
     assert options("solve") == options("plan")
+
+
+@pytest.mark.parametrize(
+    ("command", "flags"),
+    [
+        ("solve", ["--method", "refine", "--modules", "3", "--seed", "99"]),
+        ("solve", ["--target", "1", "0", "0", "--max-loops", "3", "--field", "p"]),
+        ("plan", ["--parallel", "2", "--limit", "9", "--manipulator", "rps", "--divisions", "40"]),
+    ],
+)
+def test_problem_options_with_a_scene_file_are_refused_not_dropped(tmp_path, capsys, command, flags):
+    # They were silently ignored: `--method refine` with a scene printed the scene's paper answer.
+    path = write_scene(tmp_path, BASIC_SCENE)
+    assert main([command, str(path), *flags, "--steps", "1"]) == 2
+    err = capsys.readouterr().err
+    named = ", ".join(f for f in flags if f.startswith("--"))
+    assert err.startswith(f"dahm: error: {named} cannot be combined with a scene file, which holds the problem")
+    assert err.count("\n") == 1
+
+
+def test_an_empty_plot_or_html_name_and_a_missing_bench_folder_are_exit_2(tmp_path, capsys):
+    for option in ("--plot", "--html"):
+        assert main(["solve", option, "", "--modules", "4"]) == 2
+        assert capsys.readouterr().err == f"dahm: error: {option}: an empty file name; give one such as " + (
+            "steps.png\n" if option == "--plot" else "answer.html\n"
+        )
+    out = tmp_path / "missing" / "bench"
+    assert main(["bench", "--quick", "--parts", "table2", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == f"dahm: error: --out: folder {str(out.parent)!r} does not exist\n"
+    assert not out.parent.exists()

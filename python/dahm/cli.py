@@ -185,6 +185,8 @@ def print_steps(sol: Solution, limit: int) -> None:
 
 def _check_out_path(path: str, option: str = "--plot", example: str = "steps.png") -> Path:
     """An output file (--plot, --html), checked before solving so that a typo costs no solve."""
+    if not path:
+        raise InvalidInputError(f"{option}: an empty file name; give one such as {example}")
     p = Path(path)
     if not p.parent.is_dir():
         raise InvalidInputError(f"{option}: folder {str(p.parent)!r} does not exist")
@@ -242,9 +244,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     Raises:
         InvalidInputError: for a user error (reported as one line by `main`).
     """
-    plot = _check_plot_path(args.plot) if args.plot else None
-    html = _check_out_path(args.html, "--html", "answer.html") if args.html else None
+    # `is not None`: an empty name is a bad name, not no picture.
+    plot = _check_plot_path(args.plot) if args.plot is not None else None
+    html = _check_out_path(args.html, "--html", "answer.html") if args.html is not None else None
     if args.scene is not None:
+        _refuse_problem_options(args)
         return _solve_scene(args.scene, plot, args.steps, html, args.cdn)
     m = _manipulator(args.manipulator, args.modules)
     grid = _grid(args.field, m, args.divisions)
@@ -281,6 +285,35 @@ def cmd_solve(args: argparse.Namespace) -> int:
         title = f"{m.n_modules}-module {args.manipulator.upper()}, {field}"
         write_html(view(m, sol, grid, target=target, title=title), html, args.cdn)
     return 0 if sol.collision_free else 1
+
+
+class _ProblemOption(argparse.Action):
+    """Stores an option of the default problem and notes that it was given:
+    a scene file holds its own problem and options, so these cannot be
+    combined with one (silently dropped, a user who asked for another
+    method read the scene's answer)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        setattr(namespace, self.dest, values)
+        given = getattr(namespace, "problem_options", ())
+        if option_string not in given:
+            namespace.problem_options = (*given, option_string)
+
+
+def _refuse_problem_options(args: argparse.Namespace) -> None:
+    """Refuses the default problem's options given with a scene file."""
+    given = getattr(args, "problem_options", ())
+    if given:
+        raise InvalidInputError(
+            f"{', '.join(map(str, given))} cannot be combined with a scene file, which holds the problem and "
+            "its options (edit the scene, or leave the scene out)"
+        )
 
 
 def _load_scene(scene_path: str) -> Scene:
@@ -331,9 +364,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
     Raises:
         InvalidInputError: for a user error (reported as one line by `main`).
     """
-    plot = _check_plot_path(args.plot, "plan.png") if args.plot else None
-    html = _check_out_path(args.html, "--html", "plan.html") if args.html else None
+    plot = _check_plot_path(args.plot, "plan.png") if args.plot is not None else None
+    html = _check_out_path(args.html, "--html", "plan.html") if args.html is not None else None
     if args.scene is not None:
+        _refuse_problem_options(args)
         scene = _load_scene(args.scene)
         if scene.plan is None:
             raise InvalidInputError(f"scene {scene.path} has no [plan] table: nothing to plan (see dahm plan --help)")
@@ -511,6 +545,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """
     from . import bench
 
+    if args.out is not None:
+        # Like --plot and --html: a typo in the folder is an error, not a tree of new folders.
+        _check_out_path(args.out, "--out", "dahm-bench")
     args.parts = bench.check_parts(args.parts, tuple(bench.parts()), args.error)
     return int(bench.run(args, "dahm bench " + " ".join(args.argv)))
 
@@ -533,11 +570,13 @@ def parser() -> argparse.ArgumentParser:
     )
     _problem_arguments(
         s,
-        "a TOML scene file (docs/howto/obstacles.md); the other options then come from it",
+        "a TOML scene file (docs/howto/obstacles.md), which holds the problem and its options (only --steps, "
+        "--plot, --html and --cdn go with it)",
         (7, "seed of the target and of the solver (default 7, a problem that needs six escapes)"),
     )
     s.add_argument(
         "--target",
+        action=_ProblemOption,
         type=float,
         nargs="+",
         metavar="V",
@@ -545,19 +584,39 @@ def parser() -> argparse.ArgumentParser:
     )
     s.add_argument(
         "--method",
+        action=_ProblemOption,
         choices=METHODS,
         default="paper",
         help="suthakorn, two-by-two and iteration are inverse kinematics only (obstacles reported, not avoided)",
     )
-    s.add_argument("--mean", choices=MEANS, default="module-means", help="the frame estimate of undecided modules")
-    s.add_argument("--iterations", type=_integer(0), default=10, help="reconfiguration iterations N_itr (default 10)")
+    s.add_argument(
+        "--mean",
+        action=_ProblemOption,
+        choices=MEANS,
+        default="module-means",
+        help="the frame estimate of undecided modules",
+    )
+    s.add_argument(
+        "--iterations",
+        action=_ProblemOption,
+        type=_integer(0),
+        default=10,
+        help="reconfiguration iterations N_itr (default 10)",
+    )
     s.add_argument(
         "--weight",
+        action=_ProblemOption,
         type=float,
         default=0.5,
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
-    s.add_argument("--max-loops", type=_integer(1), default=1000, help="most passes of the loop (then loop-limit)")
+    s.add_argument(
+        "--max-loops",
+        action=_ProblemOption,
+        type=_integer(1),
+        default=1000,
+        help="most passes of the loop (then loop-limit)",
+    )
     _output_arguments(
         s,
         "draw the steps like the paper's Figure 4 (needs matplotlib)",
@@ -579,9 +638,23 @@ def parser() -> argparse.ArgumentParser:
         "a TOML scene file with a [plan] table (docs/howto/plan.md)",
         (8, "seed of the start and of the target (default 8, a pair joined)"),
     )
-    pl.add_argument("--method", choices=[m for m in METHODS if m != "ga"], default="refine", help="answers the target")
-    pl.add_argument("--parallel", type=_integer(1), default=1, help="up to this many modules switch in one step")
-    pl.add_argument("--limit", type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search")
+    pl.add_argument(
+        "--method",
+        action=_ProblemOption,
+        choices=[m for m in METHODS if m != "ga"],
+        default="refine",
+        help="answers the target",
+    )
+    pl.add_argument(
+        "--parallel",
+        action=_ProblemOption,
+        type=_integer(1),
+        default=1,
+        help="up to this many modules switch in one step",
+    )
+    pl.add_argument(
+        "--limit", action=_ProblemOption, type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search"
+    )
     _output_arguments(
         pl,
         "draw the plan's configurations side by side (needs matplotlib)",
@@ -618,20 +691,31 @@ def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, 
     and --seed (its default and help per command)."""
     p.add_argument("scene", nargs="?", help=scene)
     p.add_argument(
-        "--manipulator", choices=("vgt", "rps"), default="vgt", help="the paper's 2D VGT or 3D 3-RPS modules"
+        "--manipulator",
+        action=_ProblemOption,
+        choices=("vgt", "rps"),
+        default="vgt",
+        help="the paper's 2D VGT or 3D 3-RPS modules",
     )
-    p.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
     p.add_argument(
-        "--field", choices=tuple(FIELD_NAMES), default="s", help="P-field, S-field or no obstacles (default s)"
+        "--modules", action=_ProblemOption, type=_integer(1), default=20, help="number of modules (default 20)"
+    )
+    p.add_argument(
+        "--field",
+        action=_ProblemOption,
+        choices=tuple(FIELD_NAMES),
+        default="s",
+        help="P-field, S-field or no obstacles (default s)",
     )
     p.add_argument(
         "--divisions",
+        action=_ProblemOption,
         type=int,
         default=None,
         help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: the paper's cell "
         "size, see dahm solve --help)",
     )
-    p.add_argument("--seed", type=_integer(0), default=seed[0], help=seed[1])
+    p.add_argument("--seed", action=_ProblemOption, type=_integer(0), default=seed[0], help=seed[1])
 
 
 def _output_arguments(p: argparse.ArgumentParser, plot: str, html: str) -> None:
