@@ -83,3 +83,30 @@ def test_a_scene_naming_a_fifo_as_its_occupancy_is_refused(tmp_path, fifo) -> No
     scene.write_text(f'[manipulator]\nkind = "vgt"\nmodules = 4\n[obstacles]\noccupancy = "{fifo}"\nhalf_size = 1.0\n')
     with pytest.raises(dahm.InvalidInputError, match="occupancy: expected a regular file, not a folder"):
         dahm.load_scene(scene)
+
+
+def _edited_obstacles(tmp_path, **edits):
+    ob = dahm.Obstacles([dahm.Ball(0.05, [0.1, 0.1]), dahm.Ball(0.05, [-0.1, 0.2])], n=16, half_size=0.5)
+    ob.save(tmp_path / "two.npz")
+    d = dict(np.load(tmp_path / "two.npz"))
+    d.update(edits)
+    for key in [k for k, v in edits.items() if v is None]:
+        del d[key]
+    np.savez(tmp_path / "edited.npz", **d)
+    return tmp_path / "edited.npz"
+
+
+@pytest.mark.parametrize(
+    ("edits", "says"),
+    [
+        ({"count": np.array(1)}, r"field 'shape1_class' is of part 1, beyond the 1 the file counts"),
+        ({"dim": np.array(3)}, r"field 'dim' is 3, but the shapes are 2D"),
+        ({"dim": np.array("junk")}, r"field 'dim' must be one integer"),
+        ({"dim": None}, r"lacks the key 'dim'"),  # "edited.npz lacks": no colon
+    ],
+)
+def test_an_obstacles_file_checks_dim_and_refuses_shapes_beyond_its_count(tmp_path, edits, says) -> None:
+    # A count of 1 silently dropped the second ball; dim was never read.
+    path = _edited_obstacles(tmp_path, **edits)
+    with pytest.raises(dahm.InvalidInputError, match=rf"edited.npz:? {says}"):
+        dahm.Obstacles.load(path)

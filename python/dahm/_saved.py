@@ -94,14 +94,19 @@ class State(dict[str, Any]):
     def parts(self, stem: str, count: int) -> list[State]:
         """The fields of ``count`` parts (a manipulator's modules, a set's
         shapes), named stem + k + ``_`` + name, by name: part k's fields
-        in one pass over the state, whatever its size."""
+        in one pass over the state, whatever its size. A field of a part
+        k >= count is refused: a count too small would drop a part unseen."""
         out = [State() for _ in range(count)]
         for i, part in enumerate(out):
             part.version, part.prefix = self.version, f"{self.prefix}{stem}{i}_"
         for key, value in self.items():
             if key.startswith(stem) and "_" in key:
                 k, name = key[len(stem) :].split("_", 1)
-                if k.isdigit() and int(k) < count:
+                if k.isdigit() and int(k) >= count:
+                    raise InvalidInputError(
+                        f"field {self._field(key)} is of part {k}, beyond the {count} the file counts"
+                    )
+                if k.isdigit():
                     out[int(k)][name] = value
         return out
 

@@ -233,7 +233,11 @@ class Obstacles:
                 shapes.append(Shape._from_state(g))
             except DahmError as e:  # a field's error names it (shape3_...); the shape's own names the shape
                 raise (e if str(e).startswith("field ") else type(e)(f"shape {i}: {e}")) from None
-        return cls(shapes, s.integer("n", 2), s.number("half_size"), s.numbers("base", 2))
+        dim = s.integer("dim", 2, 4)
+        obstacles = cls(shapes, s.integer("n", 2), s.number("half_size"), s.numbers("base", 2))
+        if obstacles.dim != dim:
+            raise InvalidInputError(f"field 'dim' is {dim}, but the shapes are {obstacles.dim}D")
+        return obstacles
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
         """Pickles as `_state`."""
