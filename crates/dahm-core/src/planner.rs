@@ -117,7 +117,8 @@ pub const FINISH_TESTS: u64 = 400;
 /// any configuration reached (lazily, as the bidirectional search does), so
 /// every configuration reached is reached by tested switches; at each one
 /// `toward` may offer a goal, which a plan of direct orders or a short
-/// bidirectional search ([`FINISH_TESTS`]) joins to it. Returns the plan
+/// bidirectional search ([`FINISH_TESTS`]) joins to it; the plan's
+/// detours are then cut ([`shortcut`]). Returns the plan
 /// (its last configuration the goal) or no plan within `limit` tests, and
 /// the tests made. No plan is `proven` when the search has tested every
 /// switch offered from every configuration it reached: that proves only
@@ -134,6 +135,7 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
             if let Some(tail) = finish(&mut tests, &nodes[n].0, &goal)? {
                 let mut path = path_to(&nodes, n);
                 path.extend(tail.into_iter().skip(1));
+                let path = shortcut(&mut tests, path)?;
                 return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
             }
         }
@@ -180,6 +182,31 @@ fn path_to(nodes: &Nodes, mut n: usize) -> Vec<Vec<usize>> {
     }
     path.reverse();
     path
+}
+
+/// `path` (consecutive configurations one switch apart) with detours cut:
+/// from each configuration kept, the next is the farthest later one that a
+/// single free switch reaches (a best-first search wanders; the tests are
+/// mostly remembered ones, and none is made once the limit is reached).
+fn shortcut(tests: &mut Tests<'_>, path: Vec<Vec<usize>>) -> Result<Vec<Vec<usize>>> {
+    let mut out = vec![path[0].clone()];
+    let mut k = 0;
+    while k + 1 < path.len() {
+        let mut next = k + 1;
+        for j in (k + 2..path.len()).rev() {
+            if hamming(&path[k], &path[j]) != 1 {
+                continue;
+            }
+            let i = (0..path[k].len()).find(|&i| path[k][i] != path[j][i]).expect("one module differs");
+            if tests.switch(&path[k], i, path[j][i])? == Some(true) {
+                next = j;
+                break;
+            }
+        }
+        out.push(path[next].clone());
+        k = next;
+    }
+    Ok(out)
 }
 
 /// A plan from `from` to `goal` by direct orders, then the bidirectional
