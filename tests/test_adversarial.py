@@ -4,6 +4,7 @@ one test each that failed before its fix."""
 from __future__ import annotations
 
 import os
+import pickle
 import subprocess
 import sys
 import textwrap
@@ -110,3 +111,111 @@ def test_an_obstacles_file_checks_dim_and_refuses_shapes_beyond_its_count(tmp_pa
     path = _edited_obstacles(tmp_path, **edits)
     with pytest.raises(dahm.InvalidInputError, match=rf"edited.npz:? {says}"):
         dahm.Obstacles.load(path)
+
+
+def test_solutions_batches_and_steps_hand_out_read_only_arrays() -> None:
+    # s.config[:] = 7 was allowed: status "ok" then described another configuration.
+    m = dahm.Manipulator.vgt(6)
+    g = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, g, count=3, seed=4)
+    s = dahm.solve(m, frames[0], g)
+    b = dahm.solve_batch(m, frames, g, trace=True)
+    arrays = [s.config, s.end_frame, s.target, s.trace[0].config, b.configs, b.errors, b.targets, b.status_codes]
+    arrays += [b[0].config, b[0].trace[-1].config, b.collision_free, b.loops, b.evaluations, b.online_seconds]
+    for a in arrays:
+        with pytest.raises(ValueError, match="read-only"):
+            a[...] = 0
+    given = np.zeros(6, dtype=np.int64)
+    step = dahm.TraceStep("escaping", 1, 2, given)
+    assert given.flags.writeable and not step.config.flags.writeable  # the caller's array keeps its flags
+    assert np.shares_memory(b[1].config, b.configs) and b[1] == dahm.solve(m, frames[1], g, seed=1)
+    assert pickle.loads(pickle.dumps(b)).configs.flags.writeable is False
+    assert pickle.loads(pickle.dumps(s)).config.flags.writeable is False
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [
+        (lambda: dahm.Ball(0.1, [True, False]), "center"),
+        (lambda: dahm.Box([True, True]), "half_extents"),
+        (lambda: dahm.Capsule([True, False], [0, 0], 0.1), "a"),
+        (lambda: dahm.Polygon(np.array([[0, 0], [1, 0], [0, 1]], bool)), "points"),
+        (lambda: dahm.ConvexHull(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], bool)), "points"),
+        (lambda: dahm.Module.from_table(dahm.Module.vgt().frames > 0, dahm.Module.vgt().corners), "frames"),
+        (
+            lambda: dahm.Module.from_table(dahm.Module.vgt().frames, [c > 0 for c in dahm.Module.vgt().corners]),
+            "corners",
+        ),
+        (lambda: dahm.solve(dahm.Manipulator.vgt(6), np.eye(3, dtype=bool)), "target"),
+        (lambda: dahm.Ball(0.1, [0, 0], pose=np.eye(3, dtype=bool)), "pose"),
+    ],
+)
+def test_booleans_are_refused_where_numbers_go(call, name) -> None:
+    with pytest.raises(dahm.InvalidInputError, match=rf"^{name}(\[0\])? must be numbers, got booleans$"):
+        call()
+
+
+@pytest.mark.parametrize("threshold", [1.5, 2, -1, -1e-9])
+def test_from_image_refuses_a_threshold_outside_0_1(tmp_path, threshold) -> None:
+    plt = pytest.importorskip("matplotlib.pyplot")
+    path = tmp_path / "grey.png"
+    plt.imsave(path, np.full((4, 4), 0.5), cmap="gray", vmin=0, vmax=1)
+    assert dahm.ObstacleGrid.from_image(path, 1.0, threshold=1).occupancy.all()  # the ends are grey levels
+    with pytest.raises(dahm.InvalidInputError, match=rf"threshold must be a grey level in \[0, 1\], got {threshold}"):
+        dahm.ObstacleGrid.from_image(path, 1.0, threshold=threshold)
+
+
+@pytest.fixture(scope="module")
+def drawn():
+    pytest.importorskip("matplotlib")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    m = dahm.Manipulator.vgt(6)
+    g = dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, count=2, seed=2)
+    return m, g, frames[0], dahm.solve(m, frames[0], g), dahm.plan(m, configs[0], configs[1], g)
+
+
+def test_picture_paths_are_checked_before_drawing(tmp_path, drawn) -> None:
+    import matplotlib.pyplot as plt
+
+    m, g, target, sol, _ = drawn
+    (tmp_path / "somedir").mkdir()
+    before = plt.get_fignums()
+    for path, says in [
+        (tmp_path / "x.xyz", r"path: .*x.xyz' has no picture format matplotlib writes"),  # was matplotlib's ValueError
+        (tmp_path / "somedir", r"path: .*somedir' is a folder"),  # was written beside it as somedir.png
+        (tmp_path / "no" / "x.png", r"path: folder .*no' does not exist"),
+        ("", r"path: an empty file name"),
+    ]:
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            dahm.plot.draw_steps(m, sol, g, target, path=path)
+    assert plt.get_fignums() == before  # refused before a figure was made
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["somedir"]
+    with pytest.raises(dahm.InvalidInputError, match=r"cannot save to .*somedir: it is a folder"):
+        m.save(tmp_path / "somedir")  # was written as somedir.npz beside it
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["somedir"]
+
+
+def test_plot_arguments_of_the_wrong_kind_are_named(drawn) -> None:
+    m, g, target, sol, plan = drawn
+    cases = [
+        (lambda: dahm.plot.draw_plan(m, "x", g), r"plan must be a dahm.Plan or a dahm.Track, got str"),
+        (lambda: dahm.plot.draw(m, sol.config, g, ax="x"), r"ax must be matplotlib axes, got str"),
+        (lambda: dahm.plot.draw_steps(m, "x", g, target), r"sol must be a dahm.Solution, got str"),
+        (lambda: dahm.plot.draw_steps(m, sol, g, target, max_panels=0), r"max_panels must be a positive integer"),
+        (lambda: dahm.plot.draw_steps(m, sol, g, target, max_panels=-1), r"max_panels must be a positive integer"),
+        (lambda: dahm.plot.draw_plan(m, plan, g, max_panels=1), r"max_panels must be an integer of at least 2"),
+    ]
+    ws = dahm.workspace(m, g, samples=2000, seed=1)
+    cases += [
+        (lambda: dahm.plot.workspace(ws, vmin=5, vmax=1), r"vmin must not exceed vmax: .* from 5 down to 1"),
+        (lambda: dahm.plot.workspace(ws, vmin=1), r"vmin must not exceed vmax"),
+        (lambda: dahm.plot.workspace(ws, vmin=float("nan")), r"vmin must be a finite number"),
+        (lambda: dahm.plot.workspace(ws, vmax=float("inf")), r"vmax must be a finite number"),
+        (lambda: dahm.plot.workspace(ws, axes=["x"]), r"axes\[0\] must be matplotlib axes, got str"),
+    ]
+    for call, says in cases:
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            call()

@@ -164,10 +164,13 @@ def copy_of(a: np.ndarray, name: str, dtype: npt.DTypeLike, order: Any = "K") ->
 
 
 def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
-    """A new float64 array from real numbers (bool, int or float; a complex
-    or non-numeric input is an error, not silently cast)."""
+    """A new float64 array from real numbers (int or float; a bool, complex
+    or non-numeric input is an error, not silently cast: True is no length,
+    as ``radius=True`` is none)."""
     a = as_array(value, name)
-    if a.dtype.kind not in "biuf":
+    if a.dtype.kind == "b":
+        raise InvalidInputError(f"{name} must be numbers, got booleans")
+    if a.dtype.kind not in "iuf":
         raise InvalidInputError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
     return copy_of(a, name, np.float64)
 
@@ -297,6 +300,17 @@ def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:
     if a.ndim not in (2, 3):
         raise InvalidInputError(f"occupancy must be a 2D or 3D array, got {a.ndim}D")
     return a
+
+
+def read_only(value: Any) -> Any:
+    """An array as a read-only view of it (no copy; the caller's array keeps
+    its own flags), anything else as it is: what a frozen result hands out
+    cannot be changed behind its other fields' backs."""
+    if not isinstance(value, np.ndarray):
+        return value
+    view = value.view()
+    view.flags.writeable = False
+    return view
 
 
 def as_sequence(value: Any, name: str) -> list[Any]:

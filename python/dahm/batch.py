@@ -103,7 +103,8 @@ class Batch:
     ``Solution.__eq__`` (which leaves out ``online_seconds``, a time): its end
     frame is the forward kinematics of its configuration, and its trace is
     there only if the batch was run with ``trace=True``. ``len(batch)`` is K;
-    iterating gives the solutions in order. A batch pickles.
+    iterating gives the solutions in order. A batch pickles. Its arrays
+    are read-only, as are those of the solutions it hands out.
 
     Attributes:
         method: The method that solved the problems.
@@ -158,7 +159,8 @@ class Batch:
         self._m = m
         self.method = method
         for c in COLUMNS.values():
-            setattr(self, c.attribute, columns[c.name])
+            # Read-only views: a changed row would disagree with the answer's other columns.
+            setattr(self, c.attribute, cv.read_only(columns[c.name]))
         self.wall_seconds = wall_seconds
 
     def _columns(self) -> dict[str, Any]:
@@ -205,10 +207,8 @@ class Batch:
             column = getattr(self, attribute)
             if column is None:
                 continue  # not kept: the field's default (no trace, no tolerance, no warnings)
-            cell = column[i]
-            if isinstance(cell, np.ndarray):
-                cell = cell.copy()
-            elif isinstance(cell, np.generic):
+            cell = column[i]  # a row of a read-only column is read-only: no copy needed
+            if isinstance(cell, np.generic):
                 cell = cell.item()
             values[field] = cell if decode is None else decode(cell)
         values["end_frame"] = self._m._core.forward(values["config"])  # an int64 row of the core's

@@ -10,6 +10,7 @@ from typing import Any, cast, overload
 import numpy as np
 import numpy.typing as npt
 
+from . import _convert as cv
 from . import _core
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
@@ -56,7 +57,8 @@ class TraceStep:
     """One step of the online algorithm [3.2] and the configuration after it.
 
     Items can also be read as ``step["m_col"]``. Two steps are equal when all
-    four items are (the configurations element by element).
+    four items are (the configurations element by element). The
+    configuration is read-only.
 
     Attributes:
         step: "inverse-kinematics", "first-collision", "escaping" or
@@ -70,6 +72,9 @@ class TraceStep:
     m_col: int | None
     m_pos: int | None
     config: npt.NDArray[np.int64]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "config", cv.read_only(self.config))
 
     def __getitem__(self, key: str) -> Any:
         if key not in ("step", "m_col", "m_pos", "config"):
@@ -98,7 +103,8 @@ class _TraceColumns:
     __slots__ = ("kinds", "m_col", "m_pos", "configs")
 
     def __init__(self, columns: tuple[npt.NDArray[Any], ...]) -> None:
-        self.kinds, self.m_col, self.m_pos, self.configs = columns
+        # Read-only, so that the steps' configurations (rows of `configs`) are.
+        self.kinds, self.m_col, self.m_pos, self.configs = map(cv.read_only, columns)
 
     @classmethod
     def of(cls, steps: list[TraceStep], n_modules: int) -> _TraceColumns:
@@ -192,7 +198,8 @@ class Solution:
     field but ``online_seconds`` agrees, arrays and trace element by element,
     so the same problem solved twice with the same seed compares equal (and
     ``batch[i]`` of `dahm.solve_batch` equals its single solve). Solutions
-    are not hashable (they hold arrays); they pickle. These fields are the one
+    are not hashable (they hold arrays); they pickle. Their arrays are
+    read-only (``config.copy()`` for one to edit). These fields are the one
     list of answer fields: `dahm.Batch` keeps a column for each
     (`dahm.batch.COLUMNS`).
 
@@ -248,6 +255,12 @@ class Solution:
     warnings: tuple[str, ...] = ()
     self_collision_free: bool = True
     switches_from_start: int | None = None
+
+    def __post_init__(self) -> None:
+        # The arrays read-only (views, not copies): a changed config would
+        # leave end_frame, error and status describing another answer.
+        for name in ("config", "end_frame", "target"):
+            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
 
     @classmethod
     def from_core(cls, s: _core.Solution, method: str) -> Solution:
