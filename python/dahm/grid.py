@@ -127,9 +127,10 @@ class ObstacleGrid:
 
         Raises:
             FileNotFoundError: for a missing file.
-            InvalidInputError: for an image that is not square, has an odd
-                size, has more than `MAX_IMAGE_PIXELS` pixels (refused from its
-                header, before it is decoded), or cannot be read.
+            InvalidInputError: for a threshold outside [0, 1], or an image that
+                is not square, has an odd size, has more than
+                `MAX_IMAGE_PIXELS` pixels (refused from its header, before it
+                is decoded), or cannot be read.
             DahmError: without matplotlib.
         """
         path = os.fspath(path)
@@ -137,6 +138,8 @@ class ObstacleGrid:
             raise FileNotFoundError(f"image file {path} does not exist")
         _saved.check_regular(path, "an image file")
         threshold = cv.as_float(threshold, "threshold")
+        if not 0.0 <= threshold <= 1.0:  # beyond, every pixel (or none) would be an obstacle
+            raise InvalidInputError(f"threshold must be a grey level in [0, 1], got {threshold!r}")
         try:
             import matplotlib.image
         except ImportError:
