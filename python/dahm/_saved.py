@@ -47,10 +47,13 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         state: The arrays (or scalars) to store, by name.
 
     Raises:
+        InvalidInputError: when ``path`` is a folder.
         FileNotFoundError: when the folder does not exist.
         OSError: when the file cannot be written.
     """
     final = os.fspath(path)
+    if os.path.isdir(final):  # not silently written beside it as final + ".npz"
+        raise InvalidInputError(f"cannot save to {final}: it is a folder; give a file name")
     if not final.endswith(".npz"):
         final += ".npz"
     folder = os.path.dirname(os.path.abspath(final))
@@ -66,6 +69,33 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str:
+    """A file to write, checked before any work is done for it: a name, in
+    a folder that exists, and not a folder itself (never written beside it
+    under another name).
+
+    Args:
+        path: The file.
+        name: The argument or option that gave it, for the message.
+        example: A file name to suggest.
+
+    Returns:
+        The path as a string.
+
+    Raises:
+        InvalidInputError: naming ``name`` and what is wrong.
+    """
+    p = os.fspath(path)
+    if not p:
+        raise InvalidInputError(f"{name}: an empty file name; give one such as {example}")
+    folder = os.path.dirname(p)
+    if folder and not os.path.isdir(folder):
+        raise InvalidInputError(f"{name}: folder {folder!r} does not exist")
+    if os.path.isdir(p):
+        raise InvalidInputError(f"{name}: {p!r} is a folder; give a file name such as {example}")
+    return p
 
 
 #: The most bytes a file's arrays may take once read (a 1024³ grid's

@@ -22,6 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import __version__
+from ._saved import check_out_path
 from .api import distance, real_targets, solve
 from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
@@ -185,31 +186,15 @@ def print_steps(sol: Solution, limit: int) -> None:
 
 def _check_out_path(path: str, option: str = "--plot", example: str = "steps.png") -> Path:
     """An output file (--plot, --html), checked before solving so that a typo costs no solve."""
-    if not path:
-        raise InvalidInputError(f"{option}: an empty file name; give one such as {example}")
-    p = Path(path)
-    if not p.parent.is_dir():
-        raise InvalidInputError(f"{option}: folder {str(p.parent)!r} does not exist")
-    if p.is_dir():
-        raise InvalidInputError(f"{option}: {path!r} is a folder; give a file name such as {example}")
-    return p
+    return Path(check_out_path(path, option, example))
 
 
 def _check_plot_path(path: str, example: str = "steps.png") -> Path:
     """The --plot file, checked before solving: its folder, and a format
     matplotlib writes (by the file's extension)."""
-    p = _check_out_path(path, "--plot", example)
-    try:
-        from matplotlib.backend_bases import FigureCanvasBase
-    except ImportError:  # drawing says what to install
-        return p
-    formats = FigureCanvasBase.get_supported_filetypes()
-    if p.suffix.lstrip(".").lower() not in formats:
-        raise InvalidInputError(
-            f"--plot: {path!r} has no picture format matplotlib writes ({', '.join(sorted(formats))}); "
-            f"give a file name such as {example}"
-        )
-    return p
+    from .plot import picture_path
+
+    return Path(picture_path(path, "--plot", example))
 
 
 def write_html(fig: object, path: Path, cdn: bool = False) -> None:

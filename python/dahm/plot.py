@@ -54,11 +54,14 @@ import numpy.typing as npt
 from . import _convert as cv
 from ._hull import hull2, hull3_triangles
 from ._maps import log_share, summary
+from ._saved import check_out_path
 from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles
+from .plan import Plan
 from .solution import Solution, TraceStep
+from .track import Track
 from .workspace import Workspace
 
 MODULE_COLOUR = "tab:blue"
@@ -95,6 +98,45 @@ def _pyplot():
     except ImportError:
         raise DahmError("plotting needs matplotlib: pip install 'dahm[plot]'") from None
     return plt
+
+
+def picture_path(path: str | os.PathLike[str], name: str = "path", example: str = "steps.png") -> str:
+    """A picture file to write, checked before anything is drawn: a name in
+    a folder that exists, not a folder, of a format matplotlib writes (by
+    the file's extension; `dahm solve --plot` checks its file with this).
+
+    Args:
+        path: The file.
+        name: The argument or option that gave it, for the message.
+        example: A file name to suggest.
+
+    Returns:
+        The path as a string.
+
+    Raises:
+        InvalidInputError: naming ``name`` and what is wrong.
+        DahmError: without matplotlib.
+    """
+    p = check_out_path(path, name, example)
+    _pyplot()
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if os.path.splitext(p)[1].lstrip(".").lower() not in formats:
+        raise InvalidInputError(
+            f"{name}: {p!r} has no picture format matplotlib writes ({', '.join(sorted(formats))}); "
+            f"give a file name such as {example}"
+        )
+    return p
+
+
+def _axes(ax: Any, name: str = "ax") -> Any:
+    """``ax`` if it is matplotlib axes (an error naming ``name`` otherwise)."""
+    from matplotlib.axes import Axes
+
+    if not isinstance(ax, Axes):
+        raise InvalidInputError(f"{name} must be matplotlib axes, got {type(ax).__name__}")
+    return ax
 
 
 def _split(obstacles):
@@ -980,7 +1022,8 @@ def draw(
 
     Raises:
         InvalidInputError: for obstacles of another type, a bad module
-            index, or a 2D manipulator on 3D axes.
+            index, ``ax`` that is not matplotlib axes, or a 2D manipulator on
+            3D axes.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
@@ -997,6 +1040,8 @@ def draw(
     bounds, view = _bounds(m, [config], grid, shapes, base, [target])
     plt = _pyplot()
     made = ax is None
+    if not made:
+        _axes(ax)
     if made:
         if m.dim == 2:
             span = bounds[1][1] - bounds[1][0]
@@ -1036,8 +1081,13 @@ def save(ax: Any, path: str | os.PathLike[str], dpi: int = 130) -> None:
         ax: Axes `draw` drew on.
         path: The file (PNG by its extension).
         dpi: Dots per inch.
+
+    Raises:
+        InvalidInputError: for ``ax`` that is not matplotlib axes, or a path
+            that `picture_path` refuses.
     """
-    ax.figure.savefig(path, dpi=dpi)
+    path = picture_path(path, "path", "answer.png")
+    _axes(ax).figure.savefig(path, dpi=dpi)
 
 
 def _strip(plt, m: Manipulator, n: int):
@@ -1111,16 +1161,22 @@ def draw_steps(
         The matplotlib figure.
 
     Raises:
+        InvalidInputError: for ``sol`` that is not a `dahm.Solution`,
+            ``max_panels`` < 1, or a path that `picture_path` refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
+    if not isinstance(sol, Solution):
+        raise InvalidInputError(f"sol must be a dahm.Solution, got {type(sol).__name__}")
+    max_panels = cv.as_int(max_panels, "max_panels", 1)
+    path = None if path is None else picture_path(path)
     target = None if target is None else cv.as_matrix(target, "target", m.dim)
     grid, shapes, base = _split(obstacles)
     plt = _pyplot()
     trace = list(sol.trace)
     picks = [k for k, s in enumerate(trace) if s.step in ("inverse-kinematics", "reconfiguration")]
-    if len(picks) > max(max_panels, 1):
-        picks = picks[: max(max_panels, 1) - 1] + picks[-1:]
+    if len(picks) > max_panels:
+        picks = picks[: max_panels - 1] + picks[-1:]
     if not picks:
         picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
     configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
@@ -1161,18 +1217,26 @@ def draw_plan(
         target: The target frame of a plan, or None (a track's panels show
             their own targets).
         path: Where to save the figure, or None.
-        max_panels: The most panels (the first the start, the last the goal).
+        max_panels: The most panels, at least 2 (the first the start, the
+            last the goal).
 
     Returns:
         The matplotlib figure.
 
     Raises:
+        InvalidInputError: for ``plan`` that is not a `dahm.Plan` or
+            `dahm.Track`, ``max_panels`` < 2, or a path that `picture_path`
+            refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
+    if not isinstance(plan, (Plan, Track)):
+        raise InvalidInputError(f"plan must be a dahm.Plan or a dahm.Track, got {type(plan).__name__}")
+    max_panels = cv.as_int(max_panels, "max_panels", 2)
+    path = None if path is None else picture_path(path, example="plan.png")
     grid, shapes, base = _split(obstacles)
     plt = _pyplot()
-    tracked = hasattr(plan, "plans")
+    tracked = isinstance(plan, Track)
     if tracked:
         configs = [plan.plans[0].configs[0], *plan.configs] if plan.plans else []
         targets = [None, *(s.target for s in plan.solutions)]
@@ -1181,7 +1245,7 @@ def draw_plan(
         target = None if target is None else cv.as_matrix(target, "target", m.dim)
         configs, targets = list(plan.configs), [target] * len(plan.configs)
         title = f"plan: status {plan.status}, {plan.n_steps} steps, {plan.n_switches} switches"
-    count = min(len(configs), max(2, max_panels))
+    count = min(len(configs), max_panels)
     picks = sorted({int(round(k)) for k in np.linspace(0, len(configs) - 1, count)})
     if not picks:
         fig = plt.figure(figsize=(4.0, 2.0), layout="constrained")
@@ -1280,30 +1344,21 @@ def workspace(
 
     Raises:
         InvalidInputError: for something that is not a `dahm.Workspace`, a bad
-            `which`, the wrong number of axes, or obstacles of another dimension.
+            `which`, the wrong number of axes, obstacles of another
+            dimension, a `vmin` or `vmax` not finite or `vmin` > `vmax`, or a
+            path that `picture_path` refuses.
         DahmError: without matplotlib.
     """
     if not isinstance(ws, Workspace):
         raise InvalidInputError(f"ws must be a dahm.Workspace, got {type(ws).__name__}")
     if which not in ("free", "all"):
         raise InvalidInputError(f"which must be 'free' or 'all', got {which!r}")
+    vmin = None if vmin is None else cv.as_float(vmin, "vmin")
+    vmax = None if vmax is None else cv.as_float(vmax, "vmax")
+    path = None if path is None else picture_path(path, example="workspace.png")
     grid, _, _ = _split(obstacles)
     if grid is not None and grid.dim != ws.dim:
         raise InvalidInputError(f"obstacles are {grid.dim}D, the map is {ws.dim}D")
-    plt = _pyplot()
-    from matplotlib.colors import Normalize
-
-    panels = 1 if ws.dim == 2 else 3
-    if axes is None:
-        fig, made = plt.subplots(1, panels, figsize=(5.6 * panels, 5.0), squeeze=False)
-        axes = list(made[0])
-    else:
-        axes = list(axes)
-        if len(axes) != panels:
-            raise InvalidInputError(f"axes must hold {panels} axes for a {ws.dim}D map, got {len(axes)}")
-        fig = axes[0].figure
-    h = ws.half_size
-    extent = (-h, h, -h, h)
     # (the two axes shown, the axis summed along) per panel
     views = [((0, 1), None)] if ws.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
     layers = []
@@ -1316,7 +1371,24 @@ def workspace(
     finite = np.concatenate([v[np.isfinite(v)] for v in values])
     lo = float(finite.min()) if finite.size else -1.0
     hi = float(finite.max()) if finite.size else 0.0
-    norm = Normalize(lo if vmin is None else float(vmin), hi if vmax is None else float(vmax))
+    lo, hi = lo if vmin is None else vmin, hi if vmax is None else vmax
+    if lo > hi:
+        raise InvalidInputError(f"vmin must not exceed vmax: the colour scale would run from {lo:g} down to {hi:g}")
+    plt = _pyplot()
+    from matplotlib.colors import Normalize
+
+    panels = 1 if ws.dim == 2 else 3
+    if axes is None:
+        fig, made = plt.subplots(1, panels, figsize=(5.6 * panels, 5.0), squeeze=False)
+        axes = list(made[0])
+    else:
+        axes = [_axes(ax, f"axes[{k}]") for k, ax in enumerate(cv.as_sequence(axes, "axes"))]
+        if len(axes) != panels:
+            raise InvalidInputError(f"axes must hold {panels} axes for a {ws.dim}D map, got {len(axes)}")
+        fig = axes[0].figure
+    h = ws.half_size
+    extent = (-h, h, -h, h)
+    norm = Normalize(lo, hi)
     image = None
     for ax, (shown, along), (free, counts) in zip(axes, views, layers):
         image = _map_image(ax, free, counts, ws.total, extent, which, norm, "viridis")
