@@ -184,11 +184,20 @@ fn path_to(nodes: &Nodes, mut n: usize) -> Vec<Vec<usize>> {
     path
 }
 
-/// `path` (consecutive configurations one switch apart) with detours cut:
-/// from each configuration kept, the next is the farthest later one that a
-/// single free switch reaches (a best-first search wanders; the tests are
-/// mostly remembered ones, and none is made once the limit is reached).
+/// `path` (consecutive configurations one switch apart) with detours cut
+/// (a best-first search wanders): a direct order from its start to its goal
+/// when one is free and shorter; else from each configuration kept, the
+/// next is the farthest later one that a single free switch reaches (the
+/// tests mostly remembered ones; none is made once the limit is reached).
 fn shortcut(tests: &mut Tests<'_>, path: Vec<Vec<usize>>) -> Result<Vec<Vec<usize>>> {
+    let goal = path.last().expect("a path ends at its goal").clone();
+    for order in [Order::TipFirst, Order::BaseFirst] {
+        match direct(tests, &path[0], &goal, order)? {
+            Some(straight) if straight.len() < path.len() => return Ok(straight),
+            _ if tests.spent() => break,
+            _ => {}
+        }
+    }
     let mut out = vec![path[0].clone()];
     let mut k = 0;
     while k + 1 < path.len() {
