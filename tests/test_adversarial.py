@@ -219,3 +219,46 @@ def test_plot_arguments_of_the_wrong_kind_are_named(drawn) -> None:
     for call, says in cases:
         with pytest.raises(dahm.InvalidInputError, match=says):
             call()
+
+
+def test_messages_of_the_adversarial_table(tmp_path) -> None:
+    m = dahm.Manipulator.vgt(6)
+    cases = [
+        (
+            lambda: dahm.solve(dahm.Manipulator.vgt(1), np.eye(3), method="multi-module"),
+            r"^method multi-module moves 2 or more modules at a time and needs at least 2 modules, got 1$",
+        ),
+        (lambda: m.forward([0, 0, 0, 99, 0, 0]), r"^config\[3\] = 99 is out of range: module 3 has 8 configurations$"),
+        (lambda: dahm.evaluate(m, np.eye(3), np.full((2, 6), 8)), r"^configs\[0\]\[0\] = 8 is out of range"),
+        (
+            lambda: dahm.Obstacles([dahm.Ball(0.1, [0, 0])], manipulator="m"),
+            r"^manipulator must be a dahm.Manipulator, got str$",
+        ),
+        (
+            lambda: dahm.Obstacles([dahm.Ball(1e-12, [0, 0])]),
+            r"^half_size not given, and its default .* is refused: .*got 1e-12.*; pass half_size= or manipulator=$",
+        ),
+        (lambda: dahm.view(m, "x"), r"got str$"),
+    ]
+    for call, says in cases:
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            call()
+
+
+def test_a_scene_with_a_byte_order_mark_loads(tmp_path) -> None:
+    # Windows editors write one: "not valid TOML: Invalid statement (at line 1, column 1)" before.
+    text = '[manipulator]\nkind = "vgt"\nmodules = 4\n'
+    (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert dahm.load_scene(tmp_path / "bom.toml").manipulator.n_modules == 4
+    (tmp_path / "bad.toml").write_bytes(b"\xef\xbb\xbf# caf\xe9\n" + text.encode())
+    with pytest.raises(dahm.InvalidInputError, match=r"line 1: not UTF-8 text \(byte 0xe9 at offset 8\)"):
+        dahm.load_scene(tmp_path / "bad.toml")
+
+
+def test_mesh_files_that_are_not_text_or_truncated_say_so(tmp_path) -> None:
+    (tmp_path / "latin.obj").write_bytes(b"# caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(dahm.InvalidInputError, match=r"not UTF-8 text \(byte 0xe9 at offset 5\)"):
+        dahm.Mesh.load(tmp_path / "latin.obj")  # was "read error"
+    (tmp_path / "trunc.stl").write_bytes(bytes(80) + (2**31).to_bytes(4, "little"))
+    with pytest.raises(dahm.InvalidInputError, match=r"truncated: its header claims 2147483648 triangles"):
+        dahm.Mesh.load(tmp_path / "trunc.stl")  # was "failed to fill whole buffer"

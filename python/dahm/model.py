@@ -551,11 +551,12 @@ class Manipulator:
         )
 
 
-def as_manipulator(m: object) -> Manipulator:
+def as_manipulator(m: object, name: str = "m") -> Manipulator:
     """``m``, checked to be a manipulator.
 
     Args:
         m: Anything.
+        name: The argument's name, for the message.
 
     Returns:
         ``m``.
@@ -564,7 +565,7 @@ def as_manipulator(m: object) -> Manipulator:
         InvalidInputError: when it is not a `dahm.Manipulator`.
     """
     if not isinstance(m, Manipulator):
-        raise InvalidInputError(f"m must be a dahm.Manipulator, got {type(m).__name__}")
+        raise InvalidInputError(f"{name} must be a dahm.Manipulator, got {type(m).__name__}")
     return m
 
 

@@ -79,12 +79,21 @@ class Obstacles:
         self._base.flags.writeable = False
         h = None if half_size is None else cv.as_float(half_size, "half_size")
         if manipulator is not None:
-            chain = as_manipulator(manipulator)
+            chain = as_manipulator(manipulator, "manipulator")
             if chain.dim != dim:
                 raise InvalidInputError(f"manipulator is {chain.dim}D, the shapes are {dim}D")
             if h is None:
                 h = chain.reach
-        self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
+        try:
+            self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
+        except InvalidInputError as e:
+            if h is not None or not str(e).startswith("half_size"):
+                raise
+            # The default was not the caller's number: say where it came from.
+            raise InvalidInputError(
+                f"half_size not given, and its default (the largest coordinate of the shapes' bounds in the base "
+                f"frame) is refused: {e}; pass half_size= or manipulator="
+            ) from None
         self._grid = ObstacleGrid._from_core(self._core.grid())
 
     @property

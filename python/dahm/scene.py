@@ -22,6 +22,7 @@ key and what was expected, and nothing is half-built.
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import tomllib
@@ -590,13 +591,15 @@ def _parse(path: Path) -> Table:
             f"scene {path} is larger than {MAX_SCENE_BYTES} bytes, the most a scene file may be "
             "(put meshes, grids and manipulators in files of their own and name them in the scene)"
         )
+    # A byte-order mark (which Windows editors write) is not part of the TOML; offsets stay the file's.
+    bom = len(codecs.BOM_UTF8) if raw.startswith(codecs.BOM_UTF8) else 0
     try:
-        text = raw.decode("utf-8")
+        text = raw[bom:].decode("utf-8")
     except UnicodeDecodeError as e:
-        line = raw[: e.start].count(b"\n") + 1
+        at = bom + e.start
+        line = raw[:at].count(b"\n") + 1
         raise InvalidInputError(
-            f"scene {path}: line {line}: not UTF-8 text (byte 0x{raw[e.start]:02x} at offset {e.start}); "
-            "TOML files are UTF-8"
+            f"scene {path}: line {line}: not UTF-8 text (byte 0x{raw[at]:02x} at offset {at}); TOML files are UTF-8"
         ) from None
     try:
         return tomllib.loads(text)

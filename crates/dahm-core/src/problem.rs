@@ -154,6 +154,12 @@ impl Options {
         if !(0.0..=crate::frame::MAX_LENGTH).contains(&self.l) {
             return Err(invalid!("L must be a length from 0 to {:e}, got {:?}", crate::frame::MAX_LENGTH, self.l));
         }
+        if self.method == Method::MultiModule && n_modules < 2 {
+            // No k would do: say so, not "k must be in 2..=1".
+            return Err(invalid!(
+                "method multi-module moves 2 or more modules at a time and needs at least 2 modules, got {n_modules}"
+            ));
+        }
         if self.method == Method::MultiModule && !(2..=n_modules).contains(&self.k) {
             return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}", self.k));
         }

@@ -180,9 +180,10 @@ def _configs(
 ) -> tuple[str, list[Shot], int, int]:
     a = cv.as_array(what, "what")
     if a.dtype == object or a.ndim not in (1, 2):
+        shape = f" of shape {a.shape}" if isinstance(what, np.ndarray) else ""  # not "str of shape ()"
         raise InvalidInputError(
             "what must be a configuration, a list of configurations, a dahm.Solution, a plan, a track or a "
-            f"dahm.Workspace, got {type(what).__name__}" + (f" of shape {a.shape}" if a.dtype != object else "")
+            f"dahm.Workspace, got {type(what).__name__}{shape}"
         )
     if a.ndim == 1:
         config = cv.as_config(a, "what", m.n_modules)
