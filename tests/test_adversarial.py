@@ -262,3 +262,29 @@ def test_mesh_files_that_are_not_text_or_truncated_say_so(tmp_path) -> None:
     (tmp_path / "trunc.stl").write_bytes(bytes(80) + (2**31).to_bytes(4, "little"))
     with pytest.raises(dahm.InvalidInputError, match=r"truncated: its header claims 2147483648 triangles"):
         dahm.Mesh.load(tmp_path / "trunc.stl")  # was "failed to fill whole buffer"
+
+
+@pytest.mark.parametrize("keyword", ["method", "mean", "collision", "iterations", "trace", "weight"])
+def test_messages_echo_a_long_value_shortened(keyword) -> None:
+    # method="p" * 10**6 made a message of a megabyte.
+    m = dahm.Manipulator.vgt(6)
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.solve(m, np.eye(3), **{keyword: "p" * 10**6})
+    assert len(str(e.value)) < 250 and "(1000002 characters)" in str(e.value), str(e.value)[:300]
+
+
+def test_a_scene_with_a_long_value_is_one_short_line(tmp_path) -> None:
+    path = tmp_path / "long.toml"
+    path.write_text(f'[manipulator]\nkind = "vgt"\nmodules = 4\n[solver]\nmethod = "{"p" * 500_000}"\n')
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.load_scene(path)
+    assert len(str(e.value)) < 250 + len(str(path)) and "characters)" in str(e.value)
+
+
+def test_a_dask_client_as_executor_gets_the_hint() -> None:
+    class Client:  # what matters of distributed.Client: not an Executor, but it has one
+        def get_executor(self) -> None: ...
+
+    m = dahm.Manipulator.vgt(6)
+    with pytest.raises(dahm.InvalidInputError, match=r"got Client \(use client.get_executor\(\)\)$"):
+        dahm.solve_batch(m, [np.eye(3)], executor=Client())

@@ -23,6 +23,27 @@ INT_LIMIT = 2**63
 MAX_CONFIG_INDICES = 2**28
 
 
+#: About the most characters of a caller's value that a message echoes.
+SHOWN = 80
+
+
+def shown(value: Any) -> str:
+    """``repr(value)`` for a message, its middle left out beyond about
+    `SHOWN` characters: a message stays one readable line whatever was
+    passed (``method="p" * 10**6`` made one of a megabyte).
+
+    Args:
+        value: What the caller passed.
+
+    Returns:
+        The repr, or its start and end with the length between.
+    """
+    text = repr(value)
+    if len(text) <= SHOWN:
+        return text
+    return f"{text[: SHOWN - 24]} ...({len(text)} characters)... {text[-12:]}"
+
+
 def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
     """An integer in ``[lo, hi)`` (a bool is not one).
 
@@ -39,11 +60,11 @@ def as_int(value: Any, name: str, lo: int = 0, hi: int = INT_LIMIT) -> int:
         InvalidInputError: naming the argument and the range it wants.
     """
     if isinstance(value, bool):
-        raise InvalidInputError(f"{name} must be an integer, got {value!r}")
+        raise InvalidInputError(f"{name} must be an integer, got {shown(value)}")
     try:
         v = operator.index(value)
     except TypeError:
-        raise InvalidInputError(f"{name} must be an integer, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be an integer, got {shown(value)}") from None
     if v < lo or v >= hi:
         raise InvalidInputError(f"{name} must be {_range_text(lo, hi, v >= hi)}, got {v}")
     return v
@@ -110,19 +131,20 @@ def as_bool(value: Any, name: str) -> bool:
     """
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
-    raise InvalidInputError(f"{name} must be True or False, got {value!r}")
+    raise InvalidInputError(f"{name} must be True or False, got {shown(value)}")
 
 
 def as_float(value: Any, name: str, lo: float | None = None) -> float:
     # float() reads text too ("0.5", b"0.1"): a number given as text is refused, as a bool is.
     if isinstance(value, (bool, str, bytes, bytearray)):
-        raise InvalidInputError(f"{name} must be a number, got {value!r}")
+        raise InvalidInputError(f"{name} must be a number, got {shown(value)}")
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be a number, got {shown(value)}") from None
     if not math.isfinite(v) or (lo is not None and v < lo):
-        raise InvalidInputError(f"{name} must be a finite number{f' >= {lo}' if lo is not None else ''}, got {value!r}")
+        at_least = f" >= {lo}" if lo is not None else ""
+        raise InvalidInputError(f"{name} must be a finite number{at_least}, got {shown(value)}")
     return v
 
 
@@ -132,13 +154,13 @@ def as_tol(value: Any) -> tuple[float, float] | None:
         return None
     items = as_sequence(value, "tol")
     if len(items) != 2:
-        raise InvalidInputError(f"tol must be (position, angle), got {value!r}")
+        raise InvalidInputError(f"tol must be (position, angle), got {shown(value)}")
     return as_float(items[0], "tol[0] (position)", 0.0), as_float(items[1], "tol[1] (angle)", 0.0)
 
 
 def as_name(value: Any, name: str) -> str:
     if not isinstance(value, str):
-        raise InvalidInputError(f"{name} must be a string, got {value!r}")
+        raise InvalidInputError(f"{name} must be a string, got {shown(value)}")
     return value
 
 
@@ -316,7 +338,7 @@ def read_only(value: Any) -> Any:
 def as_sequence(value: Any, name: str) -> list[Any]:
     """A list of the items of an iterable argument."""
     if isinstance(value, (str, bytes)):
-        raise InvalidInputError(f"{name} must be a sequence, got {value!r}")
+        raise InvalidInputError(f"{name} must be a sequence, got {shown(value)}")
     try:
         return list(value)
     except TypeError:

@@ -283,7 +283,7 @@ def solve_batch(
     m = as_manipulator(m)
     unknown = sorted(set(options) - set(NAMES))
     if unknown:
-        raise TypeError(f"solve_batch() got an unexpected keyword argument {unknown[0]!r}")
+        raise TypeError(f"solve_batch() got an unexpected keyword argument {cv.shown(unknown[0])}")
     if "seed" in options:
         raise TypeError("solve_batch() takes seeds= (one per target), not seed=")
     options.setdefault("trace", False)
@@ -296,9 +296,11 @@ def solve_batch(
     if chunk_size is not None:
         chunk_size = cv.as_int(chunk_size, "chunk_size", 1)
     if executor is not None and not isinstance(executor, concurrent.futures.Executor):
-        raise InvalidInputError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+        # A Dask client is not one; its executor is (the README's spelling).
+        hint = " (use client.get_executor())" if hasattr(executor, "get_executor") else ""
+        raise InvalidInputError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}{hint}")
     if not isinstance(progress, bool):
-        raise InvalidInputError(f"progress must be True or False, got {progress!r}")
+        raise InvalidInputError(f"progress must be True or False, got {cv.shown(progress)}")
     bar = _bar(k) if progress else None
     _check_obstacles(m, frames, obstacles, opts)
 

@@ -289,7 +289,8 @@ class ObstacleGrid:
         m = as_manipulator(m)
         if collision != "grid":
             raise InvalidInputError(
-                f"collision={collision!r} needs a dahm.Obstacles (shapes); an ObstacleGrid only has collision='grid'"
+                f"collision={cv.shown(collision)} needs a dahm.Obstacles (shapes); "
+                "an ObstacleGrid only has collision='grid'"
             )
         config = cv.as_config(config, "config", m.n_modules)
         contact = m._core.first_contact(self._core, config, cv.as_bool(self_collision, "self_collision"))

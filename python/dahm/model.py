@@ -21,11 +21,11 @@ PAPER_STATES = (1 / 20, 1.5 / 20)
 def _states(value: Any, name: str) -> list[float]:
     items = cv.as_sequence(value, name)
     if any(isinstance(v, (bool, np.bool_)) for v in items):
-        raise InvalidInputError(f"{name} must be a sequence of lengths, got booleans in {value!r}")
+        raise InvalidInputError(f"{name} must be a sequence of lengths, got booleans in {cv.shown(value)}")
     try:
         states = [float(v) for v in items]
     except (TypeError, ValueError, OverflowError):
-        raise InvalidInputError(f"{name} must be a sequence of lengths, got {value!r}") from None
+        raise InvalidInputError(f"{name} must be a sequence of lengths, got {cv.shown(value)}") from None
     return states
 
 

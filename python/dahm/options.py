@@ -108,13 +108,13 @@ class Options:
         method = cv.as_name(self.method, "method")
         mean = cv.as_name(self.mean, "mean")
         if method not in METHODS:
-            raise InvalidInputError(f"unknown method {method!r}: expected one of {', '.join(METHODS)}")
+            raise InvalidInputError(f"unknown method {cv.shown(method)}: expected one of {', '.join(METHODS)}")
         if mean not in MEANS:
-            raise InvalidInputError(f"unknown mean {mean!r}: expected one of {', '.join(MEANS)}")
+            raise InvalidInputError(f"unknown mean {cv.shown(mean)}: expected one of {', '.join(MEANS)}")
         if not isinstance(self.trace, bool):
-            raise InvalidInputError(f"trace must be True or False, got {self.trace!r}")
+            raise InvalidInputError(f"trace must be True or False, got {cv.shown(self.trace)}")
         if self.self_collision is not None and not isinstance(self.self_collision, bool):
-            raise InvalidInputError(f"self_collision must be True, False or None, got {self.self_collision!r}")
+            raise InvalidInputError(f"self_collision must be True, False or None, got {cv.shown(self.self_collision)}")
         checked = dict(
             iterations=cv.as_int(self.iterations, "iterations"),
             weight=cv.as_float(self.weight, "weight", 0.0),
@@ -198,5 +198,5 @@ def as_collision(value: Any) -> str:
     """
     name = cv.as_name(value, "collision")
     if name not in COLLISIONS:
-        raise InvalidInputError(f"unknown collision {name!r}: expected one of {', '.join(COLLISIONS)}")
+        raise InvalidInputError(f"unknown collision {cv.shown(name)}: expected one of {', '.join(COLLISIONS)}")
     return name

@@ -979,7 +979,7 @@ def _module_index(value, name: str, n: int) -> int | None:
     if value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 0 <= int(value) < n:
-        raise InvalidInputError(f"{name} must be a module index in [0, {n}) or None, got {value!r}")
+        raise InvalidInputError(f"{name} must be a module index in [0, {n}) or None, got {cv.shown(value)}")
     return int(value)
 
 
@@ -1032,7 +1032,7 @@ def draw(
     grid, shapes, base = _split(obstacles)
     if isinstance(colliding, str):
         if colliding != "first":
-            raise InvalidInputError(f"colliding must be a module index, None or 'first', got {colliding!r}")
+            raise InvalidInputError(f"colliding must be a module index, None or 'first', got {cv.shown(colliding)}")
         hit = _first_collision(m, config, grid, shapes, obstacles)
     else:
         hit = _module_index(colliding, "colliding", m.n_modules)
@@ -1352,7 +1352,7 @@ def workspace(
     if not isinstance(ws, Workspace):
         raise InvalidInputError(f"ws must be a dahm.Workspace, got {type(ws).__name__}")
     if which not in ("free", "all"):
-        raise InvalidInputError(f"which must be 'free' or 'all', got {which!r}")
+        raise InvalidInputError(f"which must be 'free' or 'all', got {cv.shown(which)}")
     vmin = None if vmin is None else cv.as_float(vmin, "vmin")
     vmax = None if vmax is None else cv.as_float(vmax, "vmax")
     path = None if path is None else picture_path(path, example="workspace.png")

@@ -146,10 +146,7 @@ class _Reader:
         self.path = path
 
     def fail(self, key: str, expected: str, got: object = None) -> InvalidInputError:
-        shown = repr(got)
-        if len(shown) > 120:  # a long array: its start is enough to find it
-            shown = shown[:100] + " ... " + shown[-15:]
-        found = "" if got is None else f", got {shown}"
+        found = "" if got is None else f", got {cv.shown(got)}"
         return InvalidInputError(f"scene {self.path}: {key}: expected {expected}{found}")
 
     def keys(self, table: Table, where: str, allowed: tuple[str, ...]) -> None:
