@@ -288,3 +288,20 @@ def test_a_dask_client_as_executor_gets_the_hint() -> None:
     m = dahm.Manipulator.vgt(6)
     with pytest.raises(dahm.InvalidInputError, match=r"got Client \(use client.get_executor\(\)\)$"):
         dahm.solve_batch(m, [np.eye(3)], executor=Client())
+
+
+def test_a_sampled_free_fraction_of_0_or_1_has_an_uncertainty() -> None:
+    # One sample gave 0 ± 0 (sqrt(p (1 - p) / samples) vanishes at p = 0 and 1).
+    m = dahm.Manipulator.vgt(8)
+    ob = dahm.Obstacles([dahm.Ball(0.1, [0.1, 0.3])], n=32, manipulator=m)
+    for samples in (1, 10, 1000):
+        for obstacles, p in ((ob, None), (None, 1.0)):
+            w = dahm.workspace(m, obstacles, samples=samples, seed=1)
+            assert not w.exact and (p is None or w.free_fraction == p)
+            if w.free_fraction in (0.0, 1.0):  # the Wilson interval's far end, 1 / (samples + 1)
+                assert w.free_fraction_error == pytest.approx(1 / (samples + 1))
+    # Away from the ends it is about the standard error.
+    w = dahm.workspace(m, ob, samples=20000, seed=1)
+    p = w.free_fraction
+    assert 0.05 < p < 0.95
+    assert w.free_fraction_error == pytest.approx((p * (1 - p) / 20000) ** 0.5, rel=0.02)

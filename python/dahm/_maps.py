@@ -45,7 +45,7 @@ def reachable_measure(ws: Workspace, free: bool = False) -> float:
 
 def summary(ws: Workspace) -> str:
     """One line of what the map measures: exact or sampled, the
-    collision-free share (with its standard error when sampled), the
+    collision-free share (with its uncertainty when sampled), the
     reachable area (volume) and the part of it reached collision-free.
 
     Args:

@@ -1322,7 +1322,7 @@ def workspace(
     collision-free configurations, and cells that some configuration reaches
     but none collision-free in light grey (`UNFREE_COLOUR`); white: never
     reached. The title gives the numbers: exact or sampled, the
-    collision-free share (± its standard error when sampled), the reachable
+    collision-free share (± its uncertainty when sampled), the reachable
     area (volume) and the part reached collision-free.
 
     Args:

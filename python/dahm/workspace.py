@@ -91,12 +91,19 @@ class Workspace:
 
     @property
     def free_fraction_error(self) -> float:
-        """The standard error of `free_fraction`: 0 when exact,
-        ``sqrt(p (1 - p) / samples)`` when sampled."""
+        """The uncertainty of `free_fraction`: 0 when exact; when sampled,
+        the larger distance from it to the ends of its Wilson score interval
+        at one standard error (z = 1, about 68 %). Away from 0 and 1 that is
+        about ``sqrt(p (1 - p) / samples)``, the standard error; unlike it,
+        it does not vanish at p = 0 or 1, where a few samples prove little
+        (1 / (samples + 1) there: 0.5 for one sample)."""
         if self.exact or not self.total:
             return 0.0
-        p = self.free_fraction
-        return math.sqrt(p * (1 - p) / self.total)
+        p, k = self.free_fraction, self.total
+        # Wilson: centre (p + 1/2k) / (1 + 1/k), half-width sqrt(p (1 - p) / k + 1/4k^2) / (1 + 1/k).
+        centre = (p + 0.5 / k) / (1 + 1 / k)
+        half = math.sqrt(p * (1 - p) / k + 0.25 / k**2) / (1 + 1 / k)
+        return max(p - (centre - half), centre + half - p)
 
     @property
     def reachable(self) -> npt.NDArray[np.bool_]:
