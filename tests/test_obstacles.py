@@ -727,3 +727,12 @@ def test_obstacles_for_a_manipulator_cover_its_reach():
 def test_obstacles_for_a_manipulator_of_another_dimension_are_refused():
     with pytest.raises(dahm.InvalidInputError, match="3D"):
         dahm.Obstacles([dahm.Ball(0.1, [0.0, 1.0])], manipulator=dahm.Manipulator.rps(5))
+
+
+def test_a_polygon_on_one_line_is_refused_not_an_obstacle_only_the_grid_sees():
+    # Its grid marked cells while the exact test met nothing there.
+    with pytest.raises(dahm.InvalidInputError, match="must enclose an area: its 3 points lie on one line"):
+        dahm.Polygon([(0.2, 0.0), (0.6, 0.0), (1.0, 0.0)])
+    # A bow tie has zero signed area too, and is named for its crossing.
+    with pytest.raises(dahm.InvalidInputError, match="edges 0 and 2 cross"):
+        dahm.Polygon([(0, 0), (1, 1), (1, 0), (0, 1)])

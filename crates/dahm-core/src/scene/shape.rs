@@ -226,10 +226,17 @@ fn check_simple<const D: usize>(points: &[Vector<D>]) -> Result<()> {
             }
         }
     }
-    match crossing {
-        Some((i, j)) => Err(invalid!("a polygon must be simple: its edges {i} and {j} cross")),
-        None => Ok(()),
+    if let Some((i, j)) = crossing {
+        return Err(invalid!("a polygon must be simple: its edges {i} and {j} cross"));
     }
+    // Twice the signed area (shoelace): 0 for a simple polygon only when its
+    // points lie on one line, which encloses nothing for the exact test to
+    // meet while the grid marks cells.
+    let twice_area: f64 = (0..k).map(|i| p[i].0 * p[(i + 1) % k].1 - p[(i + 1) % k].0 * p[i].1).sum();
+    if twice_area == 0.0 {
+        return Err(invalid!("a polygon must enclose an area: its {k} points lie on one line"));
+    }
+    Ok(())
 }
 
 fn segments_meet(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> bool {
@@ -323,8 +330,14 @@ mod tests {
             // Coordinates on a coarse lattice, so that touching and collinear edges occur.
             let p: Vec<Vector<2>> =
                 (0..k).map(|_| Vector::<2>::new(rng.below(5) as f64, rng.below(5) as f64)).collect();
-            let want =
-                first_crossing(&p).map(|(i, j)| format!("a polygon must be simple: its edges {i} and {j} cross"));
+            let twice_area: f64 = (0..k).map(|i| p[i][0] * p[(i + 1) % k][1] - p[(i + 1) % k][0] * p[i][1]).sum();
+            let want = match first_crossing(&p) {
+                Some((i, j)) => Some(format!("a polygon must be simple: its edges {i} and {j} cross")),
+                None if twice_area == 0.0 => {
+                    Some(format!("a polygon must enclose an area: its {k} points lie on one line"))
+                }
+                None => None,
+            };
             let got = check_simple(&p).err().map(|e| e.to_string());
             assert_eq!(got, want, "{p:?}");
             if want.is_some() {
@@ -334,6 +347,16 @@ mod tests {
             }
         }
         assert!(simple > 100 && crossing > 100, "{simple} simple, {crossing} crossing");
+    }
+
+    #[test]
+    fn a_polygon_on_one_line_is_refused() {
+        let on_line: Vec<Vector<2>> =
+            [(0.2, 0.0), (0.6, 0.0), (1.0, 0.0)].map(|(x, y)| Vector::<2>::new(x, y)).to_vec();
+        let e = check_simple(&on_line).unwrap_err().to_string();
+        assert_eq!(e, "a polygon must enclose an area: its 3 points lie on one line");
+        let thin: Vec<Vector<2>> = [(0.2, 0.0), (1.0, 0.0), (1.0, 1e-9)].map(|(x, y)| Vector::<2>::new(x, y)).to_vec();
+        assert!(check_simple(&thin).is_ok());
     }
 
     #[test]
