@@ -16,7 +16,7 @@ import textwrap
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 import numpy.typing as npt
@@ -291,6 +291,11 @@ class _ProblemOption(argparse.Action):
             namespace.problem_options = (*given, option_string)
 
 
+def _problem_option(p: argparse.ArgumentParser, name: str, **kwargs: Any) -> None:
+    """Adds an option of the default problem (refused with a scene file)."""
+    p.add_argument(name, action=_ProblemOption, **kwargs)
+
+
 def _refuse_problem_options(args: argparse.Namespace) -> None:
     """Refuses the default problem's options given with a scene file."""
     given = getattr(args, "problem_options", ())
@@ -559,45 +564,45 @@ def parser() -> argparse.ArgumentParser:
         "--plot, --html and --cdn go with it)",
         (7, "seed of the target and of the solver (default 7, a problem that needs six escapes)"),
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--target",
-        action=_ProblemOption,
         type=float,
         nargs="+",
         metavar="V",
         help="explicit target: x y theta (2D) or x y z rx ry rz (3D): lengths in the manipulator's units, radians",
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--method",
-        action=_ProblemOption,
         choices=METHODS,
         default="paper",
         help="suthakorn, two-by-two and iteration are inverse kinematics only (obstacles reported, not avoided)",
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--mean",
-        action=_ProblemOption,
         choices=MEANS,
         default="module-means",
         help="the frame estimate of undecided modules",
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--iterations",
-        action=_ProblemOption,
         type=_integer(0),
         default=10,
         help="reconfiguration iterations N_itr (default 10)",
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--weight",
-        action=_ProblemOption,
         type=float,
         default=0.5,
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
-    s.add_argument(
+    _problem_option(
+        s,
         "--max-loops",
-        action=_ProblemOption,
         type=_integer(1),
         default=1000,
         help="most passes of the loop (then loop-limit)",
@@ -623,23 +628,21 @@ def parser() -> argparse.ArgumentParser:
         "a TOML scene file with a [plan] table (docs/howto/plan.md)",
         (8, "seed of the start and of the target (default 8, a pair joined)"),
     )
-    pl.add_argument(
+    _problem_option(
+        pl,
         "--method",
-        action=_ProblemOption,
         choices=[m for m in METHODS if m != "ga"],
         default="refine",
         help="answers the target",
     )
-    pl.add_argument(
+    _problem_option(
+        pl,
         "--parallel",
-        action=_ProblemOption,
         type=_integer(1),
         default=1,
         help="up to this many modules switch in one step",
     )
-    pl.add_argument(
-        "--limit", action=_ProblemOption, type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search"
-    )
+    _problem_option(pl, "--limit", type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search")
     _output_arguments(
         pl,
         "draw the plan's configurations side by side (needs matplotlib)",
@@ -675,32 +678,30 @@ def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, 
     and `dahm plan` share: --manipulator, --modules, --field, --divisions
     and --seed (its default and help per command)."""
     p.add_argument("scene", nargs="?", help=scene)
-    p.add_argument(
+    _problem_option(
+        p,
         "--manipulator",
-        action=_ProblemOption,
         choices=("vgt", "rps"),
         default="vgt",
         help="the paper's 2D VGT or 3D 3-RPS modules",
     )
-    p.add_argument(
-        "--modules", action=_ProblemOption, type=_integer(1), default=20, help="number of modules (default 20)"
-    )
-    p.add_argument(
+    _problem_option(p, "--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    _problem_option(
+        p,
         "--field",
-        action=_ProblemOption,
         choices=tuple(FIELD_NAMES),
         default="s",
         help="P-field, S-field or no obstacles (default s)",
     )
-    p.add_argument(
+    _problem_option(
+        p,
         "--divisions",
-        action=_ProblemOption,
         type=int,
         default=None,
         help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: the paper's cell "
         "size, see dahm solve --help)",
     )
-    p.add_argument("--seed", action=_ProblemOption, type=_integer(0), default=seed[0], help=seed[1])
+    _problem_option(p, "--seed", type=_integer(0), default=seed[0], help=seed[1])
 
 
 def _output_arguments(p: argparse.ArgumentParser, plot: str, html: str) -> None:

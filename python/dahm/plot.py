@@ -104,14 +104,7 @@ def picture_path(path: str | os.PathLike[str], name: str = "path", example: str 
     """A picture file to write, checked before anything is drawn: a name in
     a folder that exists, not a folder, of a format matplotlib writes (by
     the file's extension; `dahm solve --plot` checks its file with this).
-
-    Args:
-        path: The file.
-        name: The argument or option that gave it, for the message.
-        example: A file name to suggest.
-
-    Returns:
-        The path as a string.
+    Arguments and return as for `dahm._saved.check_out_path`.
 
     Raises:
         InvalidInputError: naming ``name`` and what is wrong.
