@@ -297,8 +297,10 @@ def solve_batch(
         chunk_size = cv.as_int(chunk_size, "chunk_size", 1)
     if executor is not None and not isinstance(executor, concurrent.futures.Executor):
         # A Dask client is not one; its executor is (the README's spelling).
-        hint = " (use client.get_executor())" if hasattr(executor, "get_executor") else ""
-        raise InvalidInputError(f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}{hint}")
+        raise InvalidInputError(
+            f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}"
+            + (" (use client.get_executor())" if hasattr(executor, "get_executor") else "")
+        )
     if not isinstance(progress, bool):
         raise InvalidInputError(f"progress must be True or False, got {cv.shown(progress)}")
     bar = _bar(k) if progress else None

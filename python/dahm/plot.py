@@ -1230,7 +1230,7 @@ def draw_plan(
     grid, shapes, base = _split(obstacles)
     plt = _pyplot()
     tracked = isinstance(plan, Track)
-    if tracked:
+    if isinstance(plan, Track):  # (not `tracked`: mypy narrows only on isinstance itself)
         configs = [plan.plans[0].configs[0], *plan.configs] if plan.plans else []
         targets = [None, *(s.target for s in plan.solutions)]
         title = f"track: status {plan.status}, {len(plan.plans)} of {plan.n_targets} targets"
