@@ -1,7 +1,7 @@
 //! A scene of solids: its conservative grid, and exact collision of module
 //! bodies with the solids (docs/algorithm.md §13).
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Error, Result};
 use crate::frame::{Frame, Vector};
 use crate::grid::{cell_count, ObstacleGrid};
 use crate::manipulator::Manipulator;
@@ -40,7 +40,7 @@ where
         let solids = specs
             .iter()
             .enumerate()
-            .map(|(i, s)| s.solid(&base).map_err(|e| invalid!("shapes[{i}]: {e}")))
+            .map(|(i, s)| s.solid(&base).map_err(|e| of_shape(i, e)))
             .collect::<Result<Vec<_>>>()?;
         let half_size = half_size
             .unwrap_or_else(|| solids.iter().map(|s| s.lo.abs().max().max(s.hi.abs().max())).fold(0.0, f64::max));
@@ -167,5 +167,25 @@ where
         cells.sort_unstable();
         cells.dedup();
         (cells.len() + outside) as f64
+    }
+}
+
+/// A shape's error named by its index; a stop on Ctrl-C (checking a large
+/// polygon) stays a stop, not a bad shape.
+fn of_shape(i: usize, e: Error) -> Error {
+    match e {
+        Error::Interrupted => e,
+        e => invalid!("shapes[{i}]: {e}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_stop_while_checking_a_shape_stays_a_stop() {
+        assert_eq!(of_shape(0, Error::Interrupted), Error::Interrupted);
+        assert_eq!(of_shape(3, invalid!("a ball's radius ...")), invalid!("shapes[3]: a ball's radius ..."));
     }
 }
