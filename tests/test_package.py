@@ -107,10 +107,9 @@ def test_a_trace_is_a_list_made_when_first_read(problem):
     assert all(isinstance(s.m_col, (int, type(None))) and isinstance(s.m_pos, (int, type(None))) for s in trace)
     assert {s.step for s in trace} <= {"inverse-kinematics", "first-collision", "escaping", "reconfiguration"}
     assert np.array_equal(trace[-1].config, sol.config)  # the last step's configuration is the answer
-    # Each step has its own configuration: changing one changes no other.
-    before = [s.config.copy() for s in trace]
-    trace[0].config[0] = 99
-    assert all(np.array_equal(s.config, c) for s, c in zip(trace[1:], before[1:]))
+    # Each step has its own configuration, read-only (issue 20: a result's arrays cannot be changed).
+    assert not any(np.shares_memory(a.config, b.config) for a, b in zip(trace, trace[1:]))
+    assert not any(s.config.flags.writeable for s in trace)
     # Unread traces pickle, copy and compare as their lists.
     fresh = dahm.solve(m, frames[0], grid, seed=7)
     again = pickle.loads(pickle.dumps(fresh))
