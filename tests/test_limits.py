@@ -135,3 +135,16 @@ def test_a_view_too_large_to_copy_is_an_error_naming_the_argument() -> None:
         dahm.InvalidInputError, match=r"^points: a copy of shape \(1000000000000, 2\) needs 1.49e\+04 GiB"
     ):
         dahm.ObstacleGrid.s_field().cell_of(points)
+
+
+def test_exhaustive_on_a_long_chain_is_refused_in_one_short_sentence() -> None:
+    # 65 536 modules made a message of 190 000 characters (every count and the exact product).
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.solve(dahm.Manipulator.vgt(65536), np.eye(3), method="exhaustive")
+    assert str(e.value) == (
+        'method "exhaustive" is limited to MAX_CONFIGURATIONS = 16777216 configurations (the product of the '
+        "modules' configuration counts); this manipulator's 65536 modules have at least 10^59184"
+    )
+    # A short chain still gets the exact count.
+    with pytest.raises(dahm.InvalidInputError, match="= 1152921504606846976$"):
+        dahm.solve(dahm.Manipulator.vgt(20), np.eye(3), method="exhaustive")

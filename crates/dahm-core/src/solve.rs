@@ -7,6 +7,7 @@ use std::time::Instant;
 use crate::advice::advice;
 use crate::error::{invalid, Result};
 use crate::exhaustive::exhaustive;
+use crate::exhaustive::MAX_CONFIGURATIONS;
 use crate::frame::{rotation_angle, Frame};
 use crate::manipulator::Manipulator;
 use crate::obstacle::{Avoid, Obstacles};
@@ -26,6 +27,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
 ) -> Result<Solution<Frame<D>>> {
     opts.check(m.n_modules())?;
     check_sets(m, opts)?;
+    check_exhaustive(m, opts)?;
     let start = Instant::now();
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let outcome = match opts.method {
@@ -54,6 +56,30 @@ fn check_sets<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> 
             "k = {} pending modules: every search would scan more than {MAX_SET_CANDIDATES} combinations of their \
              configurations; choose a smaller k",
             opts.k
+        ));
+    }
+    Ok(())
+}
+
+/// Beyond this many modules, an exhaustive search too large is refused
+/// here, its count given as a power of ten: the exhaustive method's own
+/// message lists every module's count and the exact product.
+const LISTED_MODULES: usize = 32;
+
+/// Refuses method "exhaustive" on a long chain beyond its limit in one
+/// short sentence (65536 modules made a message of 190 000 characters).
+fn check_exhaustive<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> {
+    if opts.method != Method::Exhaustive || m.n_modules() <= LISTED_MODULES {
+        return Ok(());
+    }
+    let count = m.modules().iter().try_fold(1u64, |a, x| a.checked_mul(x.n_configs() as u64));
+    if count.is_none_or(|c| c > MAX_CONFIGURATIONS) {
+        let log10: f64 = m.modules().iter().map(|x| (x.n_configs() as f64).log10()).sum();
+        return Err(invalid!(
+            "method \"exhaustive\" is limited to MAX_CONFIGURATIONS = {MAX_CONFIGURATIONS} configurations (the \
+             product of the modules' configuration counts); this manipulator's {} modules have at least 10^{:.0}",
+            m.n_modules(),
+            log10.floor()
         ));
     }
     Ok(())
