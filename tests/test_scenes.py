@@ -128,3 +128,15 @@ def test_missing_files_and_bad_toml(tmp_path):
         dahm.load_scene(write_scene(tmp_path, text))
     with pytest.raises(dahm.DahmError, match="polygon"):
         dahm.load_scene(write_scene(tmp_path, BASIC_SCENE.replace('type = "ball"', 'type = "mesh"')))
+
+
+def test_an_unknown_key_of_any_length_is_named_in_one_short_line(tmp_path):
+    # A key of 200 000 characters made a message of 200 000 characters.
+    path = write_scene(tmp_path, '[manipulator]\nkind = "vgt"\nmodules = 5\n' + "x" * 200_000 + " = 1\n")
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.load_scene(path)
+    message = str(e.value)
+    assert len(message) < 300 and " characters)... " in message, message
+    assert message.startswith(f"scene {path}: manipulator.xxx") and message.endswith(
+        "one of the keys kind, modules, module, file"
+    )

@@ -147,7 +147,9 @@ class _Reader:
 
     def fail(self, key: str, expected: str, got: object = None) -> InvalidInputError:
         found = "" if got is None else f", got {cv.shown(got)}"
-        return InvalidInputError(f"scene {self.path}: {key}: expected {expected}{found}")
+        # The key's path as shown values are (without their quotes): a file's own key may be of any length.
+        path = cv.shown(key)[1:-1]
+        return InvalidInputError(f"scene {self.path}: {path}: expected {expected}{found}")
 
     def keys(self, table: Table, where: str, allowed: tuple[str, ...]) -> None:
         unknown = sorted(set(table) - set(allowed))
