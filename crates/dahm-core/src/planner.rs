@@ -41,7 +41,7 @@ pub enum Strategy {
     /// The bidirectional best-first search.
     Search,
     /// The best-first search from the start toward a target frame, its goal
-    /// the first comparable configuration it reaches ([`toward`]).
+    /// the first comparable configuration it reaches (docs/algorithm.md §17.6).
     TowardTarget,
 }
 

@@ -159,7 +159,7 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
 }
 
 /// A plan from `start` toward a target frame (docs/algorithm.md §17.6):
-/// the search of [`crate::planner::toward`], its goal the configuration
+/// the planner's search toward the target, its goal the configuration
 /// `toward` offers where the search stops, every switch tested with the
 /// margin of `opts` (None: the default one). A start that collides is an
 /// error.
