@@ -305,3 +305,42 @@ def test_a_sampled_free_fraction_of_0_or_1_has_an_uncertainty() -> None:
     p = w.free_fraction
     assert 0.05 < p < 0.95
     assert w.free_fraction_error == pytest.approx((p * (1 - p) / 20000) ** 0.5, rel=0.02)
+
+
+@pytest.fixture(scope="module")
+def planned() -> tuple[dahm.Manipulator, dahm.Plan]:
+    m = dahm.Manipulator.vgt(n_modules=6)
+    start = np.zeros(6, dtype=np.int64)
+    return m, dahm.plan(m, start, np.array([0, 0, 0, 0, 1, 3]))
+
+
+def test_check_plan_refuses_more_samples_than_it_can_take(planned) -> None:
+    # samples=2**62 ran until killed (an interruptible loop of 2^62 instants).
+    m, p = planned
+    with pytest.raises(dahm.DahmError, match=r"samples must be .*, got 4611686018427387904"):
+        dahm.check_plan(m, p, samples=2**62)
+    assert dahm.check_plan(m, p, samples=1000) is None
+
+
+def test_check_plan_names_a_plan_for_another_manipulator(planned) -> None:
+    m, p = planned
+    with pytest.raises(dahm.DahmError, match="p is a plan for 6 modules, m has 7"):
+        dahm.check_plan(dahm.Manipulator.vgt(n_modules=7), p)
+
+
+def test_plans_and_tracks_hand_out_read_only_arrays(planned) -> None:
+    m, p = planned
+    for a in (p.configs, p.clearances, p.goal):
+        with pytest.raises(ValueError, match="read-only"):
+            a.flat[0] = 1
+    t = dahm.track(m, [m.forward(p.goal)], start=p.configs[0])
+    for a in (t.configs, t.targets, t.errors):
+        with pytest.raises(ValueError, match="read-only"):
+            a.flat[0] = 1
+
+
+def test_a_tiny_margin_is_echoed_in_a_few_characters(planned) -> None:
+    # Rust's plain float format wrote 1e-300 with 300 zeros.
+    m, p = planned
+    with pytest.raises(dahm.DahmError, match=r"got 1e-300$"):
+        dahm.plan(m, p.configs[0], p.goal, margin=1e-300)

@@ -19,7 +19,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles
 from .options import METHODS, Options
-from .plan import GOAL_SLACK, Plan, plan
+from .plan import GOAL_SLACK, Plan, check_plan, plan
 from .scene import Scene, load_scene
 from .shapes import Ball, Box, Capsule, ConvexHull, Mesh, Polygon
 from .solution import Solution, TraceStep
@@ -58,6 +58,7 @@ __all__ = [
     "first_collision",
     "load_scene",
     "plan",
+    "check_plan",
     "GOAL_SLACK",
     "track",
     "plot",

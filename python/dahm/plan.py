@@ -28,6 +28,8 @@ DEFAULT_LIMIT = 20_000
 #: How much larger than the method's distance D a goal chosen toward a start
 #: may be when no tolerance decides (docs/algorithm.md §17.6; the core's).
 GOAL_SLACK: float = _core.GOAL_SLACK
+#: The most instants per step `check_plan` samples (about a second a step).
+MAX_SAMPLES = 2**20
 #: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`).
 PLAN_STATUSES = ("ok", "no-plan")
 
@@ -81,6 +83,12 @@ class Plan:
     margin: float
     goal: npt.NDArray[np.int64]
     solution: Solution | None = None
+
+    def __post_init__(self) -> None:
+        # Read-only views: a changed configuration would leave switches and
+        # status describing another plan.
+        for name in ("configs", "clearances", "goal"):
+            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
 
     @property
     def n_steps(self) -> int:
@@ -199,7 +207,7 @@ def check_plan(
         obstacles: The obstacles it was planned among.
         collision: "grid" or "exact".
         self_collision: Whether modules that meet collide.
-        samples: Instants per step (at least 2).
+        samples: Instants per step (at least 2, at most `MAX_SAMPLES`).
 
     Returns:
         The first collision found, or None.
@@ -210,9 +218,11 @@ def check_plan(
     m = as_manipulator(m)
     if not isinstance(p, Plan):
         raise InvalidInputError(f"p must be a dahm.Plan (from dahm.plan or a Track's plans), got {type(p).__name__}")
+    if p.configs.shape[1] != m.n_modules:
+        raise InvalidInputError(f"p is a plan for {p.configs.shape[1]} modules, m has {m.n_modules}")
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
-    n = cv.as_int(samples, "samples", 2)
+    n = cv.as_int(samples, "samples", 2, MAX_SAMPLES + 1)
     for k, step in enumerate(p.switches):
         hit = m._core.dense_collision(view, itself, p.configs[k], [(i, b) for i, _, b in step], n)
         if hit is not None:

@@ -52,6 +52,12 @@ class Track:
     status: str
     n_targets: int
 
+    def __post_init__(self) -> None:
+        # Read-only views: a changed row would leave plans and errors
+        # describing another track.
+        for name in ("configs", "targets", "errors"):
+            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+
     @property
     def switches_per_target(self) -> npt.NDArray[np.int64]:
         """(K,) int64: the module switches of each target's plan."""

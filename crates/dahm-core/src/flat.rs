@@ -225,7 +225,7 @@ impl AnyModule {
                 return Err(invalid!("a switch needs two configurations of the {n} of the module, got {a} and {b}"));
             }
             if !(0.0..=1.0).contains(&s) {
-                return Err(invalid!("s must be in [0, 1], got {s}"));
+                return Err(invalid!("s must be in [0, 1], got {s:?}"));
             }
             let (g, corners) = m.transition(a, b, s)?;
             Ok((g.to_homogeneous(), corners.iter().flat_map(|p| p.iter().copied()).collect()))
@@ -382,7 +382,7 @@ impl AnyManipulator {
         itself: bool,
     ) -> Result<Evaluation> {
         if !(l.is_finite() && l >= 0.0) {
-            return Err(invalid!("L must be a finite number >= 0, got {l}"));
+            return Err(invalid!("L must be a finite number >= 0, got {l:?}"));
         }
         let n = self.n_modules();
         if !configs.len().is_multiple_of(n) {
@@ -581,7 +581,7 @@ impl AnyGrid {
 pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
     check_dim(dim)?;
     if !(l.is_finite() && l >= 0.0) {
-        return Err(invalid!("L must be a finite number >= 0, got {l}"));
+        return Err(invalid!("L must be a finite number >= 0, got {l:?}"));
     }
     fn d<const D: usize>(g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
         let (a, b) = (Frame::<D>::from_homogeneous(g1, "g1")?, Frame::<D>::from_homogeneous(g2, "g2")?);

@@ -92,7 +92,7 @@ impl<const D: usize> Sweeper<D> {
         self.m.check_config(config)?;
         let margin = margin.unwrap_or_else(|| self.default_margin(avoid));
         if !(margin.is_finite() && margin >= 1e-9 * self.m.reach()) {
-            return Err(invalid!("margin must be a finite length of at least 1e-9 of the reach, got {margin}"));
+            return Err(invalid!("margin must be a finite length of at least 1e-9 of the reach, got {margin:?}"));
         }
         self.check_switches(config, switches)?;
         let mut movers = Vec::with_capacity(switches.len());

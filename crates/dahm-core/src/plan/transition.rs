@@ -65,7 +65,7 @@ impl<const D: usize> Module<D> {
     pub fn transition(&self, a: usize, b: usize, s: f64) -> Result<(Frame<D>, Vec<Vector<D>>)> {
         self.check_states(a, b)?;
         if !(0.0..=1.0).contains(&s) {
-            return Err(invalid!("s must be in [0, 1], got {s}"));
+            return Err(invalid!("s must be in [0, 1], got {s:?}"));
         }
         self.pose_at(a, b, s).map(|p| (p.frame, p.corners))
     }
