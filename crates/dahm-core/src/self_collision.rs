@@ -9,9 +9,36 @@
 //! whose spheres are apart cannot meet, so only pairs that are close pay
 //! parry's hull test. A whole chain is swept along one axis, so that a long
 //! chain pays for the pairs that are near each other, not for all N² pairs.
+//! A search that tests many candidates against the same earlier modules
+//! keeps their placed spheres ([`Manipulator::meets_placed`]), so that a
+//! pair far apart costs a comparison, not a placement.
 
 use crate::frame::{Frame, Vector};
 use crate::manipulator::Manipulator;
+
+/// A module's bounding sphere placed in the base frame of the manipulator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere<const D: usize> {
+    /// The placed centre C_j.
+    pub centre: Vector<D>,
+    /// The radius R_j.
+    pub radius: f64,
+}
+
+impl<const D: usize> Default for Sphere<D> {
+    fn default() -> Self {
+        Sphere { centre: Vector::zeros(), radius: 0.0 }
+    }
+}
+
+impl<const D: usize> Sphere<D> {
+    /// Whether the two spheres overlap (touching counts).
+    #[inline]
+    fn overlaps(&self, other: &Sphere<D>) -> bool {
+        let reach = self.radius + other.radius;
+        (self.centre - other.centre).norm_squared() <= reach * reach
+    }
+}
 
 /// A module placed in the chain: its base frame, its configuration, and its
 /// bounding sphere in the base frame of the manipulator.
@@ -19,8 +46,7 @@ use crate::manipulator::Manipulator;
 struct Placed<const D: usize> {
     base: Frame<D>,
     j: usize,
-    centre: Vector<D>,
-    radius: f64,
+    sphere: Sphere<D>,
 }
 
 /// `g⁻¹ ∘ h` for a rigid `g`.
@@ -33,20 +59,54 @@ fn relative<const D: usize>(g: &Frame<D>, h: &Frame<D>) -> Frame<D> {
 impl<const D: usize> Manipulator<D> {
     #[inline]
     fn placed(&self, i: usize, j: usize, base: &Frame<D>) -> Placed<D> {
+        Placed { base: *base, j, sphere: self.sphere(i, j, base) }
+    }
+
+    /// The bounding sphere of module `i` in configuration `j` with base frame `base`.
+    #[inline]
+    pub fn sphere(&self, i: usize, j: usize, base: &Frame<D>) -> Sphere<D> {
         let module = &self.modules()[i];
-        Placed { base: *base, j, centre: base.apply(&module.centers()[j]), radius: module.radii()[j] }
+        Sphere { centre: base.apply(&module.centers()[j]), radius: module.radii()[j] }
+    }
+
+    /// Whether module `i` in configuration `j` with base frame `base` (its
+    /// sphere `sphere`) meets a module `k <= i - self_gap`, given the placed
+    /// spheres of modules `0..` (`spheres[k]`) and `earlier(k)`, the base
+    /// frame and configuration of module k (asked only for those whose
+    /// spheres overlap module i's). The same answer as
+    /// [`Manipulator::meets_earlier`], the far modules costing a comparison.
+    #[inline]
+    pub fn meets_placed(
+        &self,
+        i: usize,
+        j: usize,
+        base: &Frame<D>,
+        sphere: &Sphere<D>,
+        spheres: &[Sphere<D>],
+        earlier: impl Fn(usize) -> (Frame<D>, usize),
+    ) -> bool {
+        let Some(last) = i.checked_sub(self.self_gap()) else { return false };
+        spheres[..=last].iter().enumerate().any(|(k, s)| {
+            s.overlaps(sphere) && {
+                let (g, jk) = earlier(k);
+                self.bodies_meet(k, jk, &g, i, j, base)
+            }
+        })
     }
 
     /// Whether modules `a` and `b` (placed) meet: their spheres overlap and
     /// their bodies intersect.
     #[inline]
     fn pair_meets(&self, a: usize, pa: &Placed<D>, b: usize, pb: &Placed<D>) -> bool {
-        let reach = pa.radius + pb.radius;
-        if (pa.centre - pb.centre).norm_squared() > reach * reach {
-            return false;
-        }
+        pa.sphere.overlaps(&pb.sphere) && self.bodies_meet(a, pa.j, &pa.base, b, pb.j, &pb.base)
+    }
+
+    /// Whether the bodies of modules `a` (configuration `ja`, base frame
+    /// `ga`) and `b` (`jb`, `gb`) intersect.
+    #[inline]
+    fn bodies_meet(&self, a: usize, ja: usize, ga: &Frame<D>, b: usize, jb: usize, gb: &Frame<D>) -> bool {
         let (ma, mb) = (&self.modules()[a], &self.modules()[b]);
-        ma.bodies().meet(pa.j, mb.bodies(), pb.j, &relative(&pa.base, &pb.base))
+        ma.bodies().meet(ja, mb.bodies(), jb, &relative(ga, gb))
     }
 
     /// The first module `k <= i - self_gap` that module `i` meets, module
@@ -85,8 +145,7 @@ impl<const D: usize> Manipulator<D> {
             open.retain(|&k| high(&placed[k], axis) >= lo);
             for &k in &open {
                 let (a, b) = (k.min(i), k.max(i));
-                let reach = placed[a].radius + placed[b].radius;
-                if b - a >= gap && (placed[a].centre - placed[b].centre).norm_squared() <= reach * reach {
+                if b - a >= gap && placed[a].sphere.overlaps(&placed[b].sphere) {
                     pairs.push((a, b));
                 }
             }
@@ -115,17 +174,17 @@ impl<const D: usize> Manipulator<D> {
 }
 
 fn low<const D: usize>(p: &Placed<D>, axis: usize) -> f64 {
-    p.centre[axis] - p.radius
+    p.sphere.centre[axis] - p.sphere.radius
 }
 
 fn high<const D: usize>(p: &Placed<D>, axis: usize) -> f64 {
-    p.centre[axis] + p.radius
+    p.sphere.centre[axis] + p.sphere.radius
 }
 
 fn spread<const D: usize>(placed: &[Placed<D>], axis: usize) -> f64 {
-    let (lo, hi) = placed
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.centre[axis]), hi.max(p.centre[axis])));
+    let (lo, hi) = placed.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        (lo.min(p.sphere.centre[axis]), hi.max(p.sphere.centre[axis]))
+    });
     hi - lo
 }
 

@@ -3,6 +3,7 @@
 //! tail from the table, a descent over them that may be left and resumed,
 //! and the kicks that leave a local optimum.
 
+use std::cell::{Cell, RefCell};
 use std::collections::BinaryHeap;
 
 use crate::frame::Frame;
@@ -22,6 +23,27 @@ pub struct Exhausted;
 pub struct Scratch {
     heap: BinaryHeap<Item>,
     tail: Vec<usize>,
+    /// The memo slots of the tail being tested.
+    slots: Vec<usize>,
+}
+
+/// What the tails tested by one query showed of the first tail modules: the
+/// tails a query tests, nearest first, mostly share their first modules,
+/// so each of those is tested once per query.
+#[derive(Default)]
+struct Memo {
+    /// Per memo slot of the table ([`TailTable::memo_slots_of`]): `2·query +
+    /// free`, what query `query` found of that tail position.
+    slots: Vec<Cell<u64>>,
+    /// The number of the current query (from 1: a slot of 0 is unknown).
+    query: u64,
+}
+
+thread_local! {
+    /// One memo per thread, not per [`Scratch`]: a search makes many
+    /// short-lived scratches, and the memo is too large to clear for each.
+    /// The answers do not depend on it (it holds only results of tests).
+    static MEMO: RefCell<Memo> = RefCell::default();
 }
 
 /// The prefix a tail query completes.
@@ -58,6 +80,17 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
     let first = table.first;
     let tail = &mut scratch.tail;
     tail.resize(chain.config.len() - first, 0);
+    // Without self-collision a query seldom tests a second tail, and the
+    // memo would cost more than it saves (2% more instructions, measured).
+    let memoised = chain.avoid.itself;
+    let mut memo = if memoised { MEMO.with(|m| m.take()) } else { Memo::default() };
+    memo.query += 1;
+    let generation = memo.query;
+    if memoised && memo.slots.len() < table.memo_slots() {
+        memo.slots.resize(table.memo_slots(), Cell::new(0));
+    }
+    let memo_slots = &memo.slots;
+    let slots = &mut scratch.slots;
     // The first tail tested stages the chain's prefix; the others find it staged.
     let (mut check, mut earlier) = match prefix {
         Prefix::Chain => (None, Earlier::Chain),
@@ -84,11 +117,33 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
             }
             left -= 1;
             table.decode(index, tail);
-            let free = chain.segment_free(first, chain.config.len(), head, |k| tail[k - first], earlier).is_some();
+            // Within this query, tail module q collides or not by the
+            // configurations of tail modules 0..=q alone.
+            if memoised {
+                table.memo_slots_of(index, slots);
+            } else {
+                slots.clear();
+            }
+            let slots = &*slots;
+            let known = |k: usize| {
+                let v = memo_slots[*slots.get(k - first)?].get();
+                (v >> 1 == generation).then_some(v & 1 == 1)
+            };
+            let learn = |k: usize, free: bool| {
+                if let Some(&s) = slots.get(k - first) {
+                    memo_slots[s].set(generation << 1 | u64::from(free));
+                }
+            };
+            let free = chain
+                .segment_free_with(first, chain.config.len(), head, |k| tail[k - first], earlier, known, learn)
+                .is_some();
             earlier = Earlier::Staged;
             free
         },
     );
+    if memoised {
+        MEMO.with(|m| m.replace(memo));
+    }
     match found {
         Ok(_) if blocked => Ok(None),
         Ok(hit) => Ok(Some(hit)),

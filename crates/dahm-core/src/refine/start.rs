@@ -158,12 +158,10 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             };
             // Tried from the back: the nearest (or the first drawn) last.
         }
-        let base = chain.bases[i];
         let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| !chain.module_collides(i, j));
         match free {
             Some(j) => {
-                chain.config[i] = j;
-                chain.bases[i + 1] = base.compose(module.frame(j));
+                chain.place(i, j);
                 i += 1;
                 reached = true;
             }

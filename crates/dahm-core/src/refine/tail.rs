@@ -28,6 +28,9 @@ const CACHED_TABLES: usize = 8;
 /// Entries whose distance to their nearest neighbour gives the spacing.
 const SPACING_SAMPLE: usize = 256;
 
+/// The most keys of one memoised tail position ([`TailTable::memo_slots_of`]).
+const MEMO_KEYS: usize = 4096;
+
 /// Every configuration of modules `first..N` and its frame.
 #[derive(Debug)]
 pub struct TailTable<const D: usize> {
@@ -42,6 +45,12 @@ pub struct TailTable<const D: usize> {
     /// The spacing of the table's end frames: the median, over a sample of
     /// entries, of the D to the nearest entry with another frame.
     pub spacing: f64,
+    /// Per memoised tail position q (the first ones, while their keys are
+    /// at most [`MEMO_KEYS`]): the offset of its keys and the divisor that
+    /// turns an entry index into its key (the configurations of tail
+    /// modules 0..=q). Whether tail module q collides depends, within one
+    /// query, only on that key.
+    memo: Vec<(usize, usize)>,
 }
 
 impl<const D: usize> TailTable<D> {
@@ -70,8 +79,18 @@ impl<const D: usize> TailTable<D> {
     /// The table of the last `t` modules of `m` over an already built tree.
     fn with_tree(m: &Manipulator<D>, t: usize, metric: Metric, tree: Arc<KdTree<D>>) -> Self {
         let first = m.n_modules() - t;
-        let counts = m.modules()[first..].iter().map(|x| x.n_configs()).collect();
-        let mut table = TailTable { first, counts, tree, metric, spacing: 0.0 };
+        let counts: Vec<usize> = m.modules()[first..].iter().map(|x| x.n_configs()).collect();
+        let mut memo = Vec::new();
+        let (mut keys, mut offset) = (1usize, 0);
+        for q in 0..counts.len() {
+            keys *= counts[q];
+            if keys > MEMO_KEYS {
+                break;
+            }
+            memo.push((offset, counts[q + 1..].iter().product()));
+            offset += keys;
+        }
+        let mut table = TailTable { first, counts, tree, metric, spacing: 0.0, memo };
         table.spacing = table.sampled_spacing();
         table
     }
@@ -102,6 +121,18 @@ impl<const D: usize> TailTable<D> {
             .collect();
         d.sort_by(f64::total_cmp);
         d.get(d.len() / 2).copied().unwrap_or(f64::INFINITY)
+    }
+
+    /// The memo slots of entry `index`, one per memoised tail position.
+    #[inline]
+    pub fn memo_slots_of(&self, index: usize, out: &mut Vec<usize>) {
+        out.clear();
+        out.extend(self.memo.iter().map(|&(offset, divisor)| offset + index / divisor));
+    }
+
+    /// The number of memo slots of all memoised positions.
+    pub fn memo_slots(&self) -> usize {
+        self.memo.last().map_or(0, |&(offset, divisor)| offset + self.tree.len() / divisor)
     }
 
     /// The configurations of the tail modules of entry `index`.

@@ -220,6 +220,75 @@ fn small_budgets_that_cover_the_papers_run_return_it_or_better_in_3d() {
     assert!(compared > 50, "the paper's answer fitted only {compared} times");
 }
 
+/// The shortcuts of the tail query (obstacles before the chain itself, the
+/// earlier modules' placed spheres kept, each first tail module tested once
+/// per query): the tail it accepts is the nearest of its tries that the
+/// whole chain's own tests, run afresh, find free.
+#[test]
+fn a_memoised_tail_query_accepts_what_the_plain_tests_accept() {
+    let m = vgt(20);
+    let grid = ObstacleGrid::<2>::s_field(80, 1.5).unwrap();
+    let metric = m.metric(0.1);
+    let table = TailTable::build(&m, TailTable::length(&m), metric);
+    let first = table.first;
+    let avoid = Avoid::new(Some(&grid), true);
+    let targets: Vec<Frame<2>> = real_targets(&m, Some(&grid), 40, 8).unwrap().into_iter().map(|t| t.0).collect();
+    let (mut queries, mut rejected) = (0, 0);
+    for &start in &targets {
+        // A collision-free chain grown to one target (placing module by
+        // module: its spheres must follow), queried for the others.
+        let mut chain = Chain::new(&m, avoid, start, metric, vec![0; 20]);
+        let mut budget = Budget { used: 0, limit: u64::MAX };
+        let order = start::Order::Steered(start::Steer::straight());
+        if queries == 400 || start::grow(&mut chain, &table, 0, &mut budget, order) != Ok(true) {
+            continue;
+        }
+        assert!(chain.collision_free() && chain.spheres_in_place());
+        let mut scratch = moves::Scratch::default();
+        for target in &targets {
+            chain.target = *target;
+            let head = chain.bases[first];
+            let hit = moves::best_tail(
+                &chain,
+                &table,
+                &mut scratch,
+                &mut budget,
+                &head,
+                f64::INFINITY,
+                64,
+                moves::Known::Chain,
+            );
+            // The same query with the library's whole-chain tests.
+            let (mut left, mut tail, mut blocked) = (64, vec![0; 20 - first], false);
+            let mut used = 0;
+            let plain = table.tree.first_accepted(
+                &table.metric,
+                &left_divide(&head, target),
+                f64::INFINITY,
+                &mut Default::default(),
+                (&mut used, u64::MAX),
+                |index, _| {
+                    if left == 0 {
+                        blocked = true;
+                        return true;
+                    }
+                    left -= 1;
+                    table.decode(index, &mut tail);
+                    let config: Vec<usize> = chain.config[..first].iter().chain(&tail).copied().collect();
+                    let free = avoid.is_free(&m, &config);
+                    rejected += usize::from(!free);
+                    free
+                },
+            );
+            let expected = plain.ok().filter(|_| !blocked).map(|p| p.0);
+            assert_eq!(hit.unwrap().map(|h| h.0), expected);
+            queries += 1;
+        }
+    }
+    // Enough tails met the chain or the obstacles for the memo to matter.
+    assert!(queries == 400 && rejected > 1000, "{queries} queries, {rejected} tails rejected");
+}
+
 #[test]
 fn the_paper_run_inside_refine_is_the_paper_methods_own() {
     let m = vgt(12);
