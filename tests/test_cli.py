@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -516,5 +517,59 @@ def test_an_empty_plot_or_html_name_and_a_missing_bench_folder_are_exit_2(tmp_pa
         )
     out = tmp_path / "missing" / "bench"
     assert main(["bench", "--quick", "--parts", "table2", "--out", str(out)]) == 2
-    assert capsys.readouterr().err == f"dahm: error: --out: folder {str(out.parent)!r} does not exist\n"
+    assert capsys.readouterr().err == (
+        f"dahm bench: error: argument --out: folder {str(out.parent)!r} does not exist (see dahm bench --help)\n"
+    )
     assert not out.parent.exists()
+
+
+@pytest.mark.parametrize("count, says", [("0", "must be >= 1, got 0"), ("-1", "must be >= 1, got -1")])
+def test_bench_targets_below_one_are_a_usage_error(capsys, count, says):
+    # 0 ended in a traceback (the median of no errors); -1 named "count", not the option.
+    assert main(["bench", "--quick", "--parts", "table2", "--targets", count]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"dahm bench: error: argument --targets: {says}") and err.count("\n") == 1, err
+
+
+def test_bench_out_must_be_a_folder(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("tqdm")
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("kept")
+    for path in (os.devnull, str(a_file)):
+        assert main(["bench", "--quick", "--parts", "table2", "--out", path]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"dahm bench: error: argument --out: {path!r} is not a folder"), err
+    assert a_file.read_text() == "kept"
+    # An existing folder is a folder: the reports go into it.
+    argv = ["bench", "--quick", "--parts", "table2", "--targets", "1", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert (tmp_path / "summary.md").is_file()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "--modules", "4", "--html"],
+        ["solve", "--modules", "4", "--plot"],
+        ["plan", "--modules", "4", "--html"],
+        ["plan", "--modules", "4", "--plot"],
+        ["view", "SCENE", "--html"],
+    ],
+    ids=["solve-html", "solve-plot", "plan-html", "plan-plot", "view-html"],
+)
+def test_a_fifo_or_device_as_output_is_refused_before_any_work(tmp_path, monkeypatch, capsys, argv):
+    # --html on a FIFO waited for a reader forever, after the solve; --plot was refused only after it.
+    def no_work(*args, **kwargs):
+        raise AssertionError("worked before checking the output file")
+
+    for name in ("solve", "plan", "view"):
+        monkeypatch.setattr(cli, name, no_work)
+    fifo = tmp_path / "out.png"
+    os.mkfifo(fifo)
+    argv = [str(write_scene(tmp_path, BASIC_SCENE)) if a == "SCENE" else a for a in argv]
+    option = argv[-1]
+    for path, kind in ((str(fifo), "FIFO"), (os.devnull, "character device")):
+        assert main([*argv, path]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"dahm: error: {option}: {path!r} is not a regular file (a {kind})"), err

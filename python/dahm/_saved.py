@@ -74,7 +74,7 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
 def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str:
     """A file to write, checked before any work is done for it: a name, in
     a folder that exists, and not a folder itself (never written beside it
-    under another name).
+    under another name), nor an existing FIFO or device.
 
     Args:
         path: The file.
@@ -95,6 +95,11 @@ def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str
         raise InvalidInputError(f"{name}: folder {folder!r} does not exist")
     if os.path.isdir(p):
         raise InvalidInputError(f"{name}: {p!r} is a folder; give a file name such as {example}")
+    if os.path.exists(p) and not os.path.isfile(p):
+        # Opening a FIFO for writing waits for a reader, forever; a device keeps nothing of the work.
+        mode = os.stat(p).st_mode
+        kind = next((k for k, test in _SPECIAL if test(mode)), "special file")
+        raise InvalidInputError(f"{name}: {p!r} is not a regular file (a {kind}); give a file name such as {example}")
     return p
 
 

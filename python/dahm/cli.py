@@ -535,9 +535,6 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """
     from . import bench
 
-    if args.out is not None:
-        # Like --plot and --html: a typo in the folder is an error, not a tree of new folders.
-        _check_out_path(args.out, "--out", "dahm-bench")
     args.parts = bench.check_parts(args.parts, tuple(bench.parts()), args.error)
     return int(bench.run(args, "dahm bench " + " ".join(args.argv)))
 

@@ -20,10 +20,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
+from ..cli import _integer
 from . import batch, beyond, exact, gap, paper, plans, selfcollision, tracks
 from .common import FULL, QUICK, machine, need
 
@@ -78,9 +80,34 @@ def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
         names: The parts' names (the default of ``--parts``).
     """
     p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (seconds)")
-    p.add_argument("--out", default=None, help="output folder (default: a new dahm-bench-<time> folder here)")
+    p.add_argument(
+        "--out", type=out_folder, default=None, help="output folder (default: a new dahm-bench-<time> folder here)"
+    )
     p.add_argument("--parts", default=",".join(names), help=f"comma-separated subset of {','.join(names)}")
-    p.add_argument("--targets", type=int, default=None, help="targets per case (overrides the default)")
+    p.add_argument("--targets", type=_integer(1), default=None, help="targets per case (overrides the default)")
+
+
+def out_folder(text: str) -> str:
+    """The argparse type of ``--out``: a new or existing folder, in a folder
+    that exists (a typo in its parent is an error, not a tree of new folders).
+
+    Args:
+        text: The option's value.
+
+    Returns:
+        The value.
+
+    Raises:
+        argparse.ArgumentTypeError: naming what is wrong.
+    """
+    if not text:
+        raise argparse.ArgumentTypeError("an empty folder name; give one such as dahm-bench")
+    if os.path.exists(text) and not os.path.isdir(text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder; give a new or existing folder such as dahm-bench")
+    parent = Path(text).parent
+    if not parent.is_dir():
+        raise argparse.ArgumentTypeError(f"folder {str(parent)!r} does not exist")
+    return text
 
 
 def check_parts(value: str, names: tuple[str, ...], error) -> list[str]:
