@@ -573,3 +573,13 @@ def test_a_fifo_or_device_as_output_is_refused_before_any_work(tmp_path, monkeyp
         assert main([*argv, path]) == 2
         err = capsys.readouterr().err
         assert err.startswith(f"dahm: error: {option}: {path!r} is not a regular file (a {kind})"), err
+
+
+@pytest.mark.parametrize("command", [["solve"], ["plan"], ["view", "--html", "scene.html"]])
+def test_an_empty_scene_name_is_named(tmp_path, monkeypatch, capsys, command):
+    # It was read as the current folder: ". is a folder, not a scene file".
+    monkeypatch.chdir(tmp_path)
+    assert main([*command, ""]) == 2
+    assert capsys.readouterr().err == (
+        "dahm: error: scene: an empty file name; give a TOML scene file such as scene.toml\n"
+    )

@@ -308,6 +308,8 @@ def _refuse_problem_options(args: argparse.Namespace) -> None:
 
 def _load_scene(scene_path: str) -> Scene:
     """The scene file, a missing one a user error."""
+    if not scene_path:  # not the current folder, as the loader reads ''
+        raise InvalidInputError("scene: an empty file name; give a TOML scene file such as scene.toml")
     try:
         return load_scene(scene_path)
     except FileNotFoundError:
