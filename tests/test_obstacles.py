@@ -710,18 +710,18 @@ def test_flat_module_bodies_collide_as_their_points_hull(corners):
         assert obs.first_collision(m, [0] * 4, collision="exact") == want
 
 
-def test_obstacles_for_a_manipulator_cover_its_reach():
+def test_obstacles_for_a_manipulator_cover_its_extent():
     m = dahm.Manipulator.vgt(10)
     ball = dahm.Ball(0.05, [0.2, 0.3])
     assert dahm.Obstacles([ball], n=40).half_size < m.reach  # sized to the shapes alone
     grid = dahm.Obstacles([ball], n=40, manipulator=m)
-    assert grid.half_size == m.reach
+    assert grid.half_size == m.extent > m.reach  # a VGT's top corners lie beside its end
     assert dahm.Obstacles([ball], n=40, half_size=2.0, manipulator=m).half_size == 2.0
-    # A chain built from tables: the reach bound, not the length of its all-first configuration.
+    # A chain built from tables: the extent bound, not the length of its all-first configuration.
     mod = dahm.Module.vgt()
     table = dahm.Module.from_table(mod.frames[::-1], mod.corners[::-1])
     chain = dahm.Manipulator([table] * 15)
-    assert dahm.Obstacles([ball], n=40, manipulator=chain).half_size == chain.reach > 1.0
+    assert dahm.Obstacles([ball], n=40, manipulator=chain).half_size == chain.extent > chain.reach > 1.0
 
 
 def test_obstacles_for_a_manipulator_of_another_dimension_are_refused():

@@ -19,10 +19,10 @@ def test_a_scene_builds_what_it_says(tmp_path):
     m = scene.manipulator
     assert m.n_modules == 10 and m.dim == 2
     obs = scene.obstacles
-    assert isinstance(obs, dahm.Obstacles) and obs.n == 40 and obs.half_size == pytest.approx(m.l_max)
+    assert isinstance(obs, dahm.Obstacles) and obs.n == 40 and obs.half_size == m.extent
     c, s = np.cos(0.5), np.sin(0.5)
     want = dahm.Obstacles(
-        [dahm.Box([0.2, 0.05], [[c, -s, 0.2], [s, c, 0.4], [0, 0, 1]]), dahm.Ball(0.1, [-0.2, 0.5])], 40, m.l_max
+        [dahm.Box([0.2, 0.05], [[c, -s, 0.2], [s, c, 0.4], [0, 0, 1]]), dahm.Ball(0.1, [-0.2, 0.5])], 40, m.extent
     )
     assert np.array_equal(obs.grid.occupancy, want.grid.occupancy)
     assert np.allclose(scene.target[:2, 2], [0.1, 0.6]) and np.isclose(

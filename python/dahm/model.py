@@ -306,6 +306,9 @@ class Manipulator:
         l_max: L_max, the chain's longest reach by the same rule.
         reach: The reach bound: how far the end origin can be from the base,
             at most (§16.5); size a grid's case space from it.
+        extent: The extent bound: how far any point of a module's body can
+            be from the base, at most (§16.5); a grid of shapes this large
+            holds every shape a body can meet.
         self_gap: The least distance between two modules tested for
             self-collision.
     """
@@ -428,6 +431,14 @@ class Manipulator:
         longest end offsets, how far the end origin can be from the base at
         most; exact for the paper's modules. Size a case space from it."""
         return self._core.reach
+
+    @property
+    def extent(self) -> float:
+        """The extent bound (docs/algorithm.md §16.5): how far any point of
+        the chain (a module's body or the end origin) can be from the base,
+        at most. A grid of shapes with this half size holds every shape a
+        body can meet (`dahm.Obstacles` sizes its grid so)."""
+        return self._core.extent
 
     @property
     def self_gap(self) -> int:

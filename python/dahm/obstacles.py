@@ -33,14 +33,15 @@ class Obstacles:
             in world coordinates.
         n: Grid divisions per axis (even; docs/algorithm.md §4).
         half_size: h of the case space `[-h, h]^d` around the base; default
-            the reach bound of `manipulator` when one is given (the grid then
-            covers everything the chain can reach), else the largest
+            the extent bound of `manipulator` when one is given (the grid then
+            holds every body the chain can take, so it misses no shape a
+            body can meet), else the largest
             coordinate of the shapes' bounds in the base frame (so that the
             grid holds every shape).
         base: The pose of the manipulator's base in the world (default the
             identity); the grid is built in the base frame.
         manipulator: The manipulator the obstacles are for, or None: only
-            its reach bound is read (``m.reach``), when `half_size` is None.
+            its extent bound is read (``m.extent``), when `half_size` is None.
 
     Raises:
         InvalidInputError: for no shapes, shapes of two dimensions, or a bad
@@ -83,7 +84,7 @@ class Obstacles:
             if chain.dim != dim:
                 raise InvalidInputError(f"manipulator is {chain.dim}D, the shapes are {dim}D")
             if h is None:
-                h = chain.reach
+                h = chain.extent
         try:
             self._core = _core.Scene(dim, [s._flat() for s in shapes], self._base, cv.as_int(n, "n"), h)
         except InvalidInputError as e:

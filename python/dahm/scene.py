@@ -459,7 +459,9 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
         raise r.fail(f"{where}.shape", "a non-empty list of shape tables ([[obstacles.shape]])", specs)
     items = [_shape(r, spec, f"{where}.shape[{i}]", dim) for i, spec in enumerate(specs)]
     base = r.pose(t.get("base"), f"{where}.base", dim)
-    return _guard(r, where, lambda: Obstacles(items, n, h if h else _reach(m), base))
+    # Shapes: by default a grid that holds every body (the extent bound), so
+    # that grid mode misses no shape a body can meet.
+    return _guard(r, where, lambda: Obstacles(items, n, h if h else m.extent, base))
 
 
 def _target(

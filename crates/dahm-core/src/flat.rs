@@ -315,6 +315,10 @@ impl AnyManipulator {
     pub fn reach(&self) -> f64 {
         each_dim!(self, AnyManipulator, |m| m.reach())
     }
+    /// The extent bound ([`Manipulator::extent`]).
+    pub fn extent(&self) -> f64 {
+        each_dim!(self, AnyManipulator, |m| m.extent())
+    }
     /// The least distance between two modules tested for self-collision.
     pub fn self_gap(&self) -> usize {
         each_dim!(self, AnyManipulator, |m| m.self_gap())

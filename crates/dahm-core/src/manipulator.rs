@@ -46,6 +46,8 @@ pub struct Manipulator<const D: usize> {
     l_max: f64,
     /// See [`Manipulator::reach`]; computed once (every solve's advice asks).
     reach: f64,
+    /// See [`Manipulator::extent`].
+    extent: f64,
     /// See [`Manipulator::self_gap`].
     self_gap: usize,
 }
@@ -76,16 +78,19 @@ impl<const D: usize> Manipulator<D> {
         if modules.len() > MAX_MODULES {
             return Err(invalid!("a manipulator may have at most {MAX_MODULES} modules, got {}", modules.len()));
         }
-        // Each distinct module's shortest and longest end offset, computed
-        // once: a chain repeats one module up to MAX_MODULES times, each of
-        // up to MAX_MODULE_CONFIGS configurations.
-        let mut seen = std::collections::HashMap::<*const Module<D>, (f64, f64)>::new();
-        let offsets: Vec<(f64, f64)> = modules
+        // Each distinct module's shortest and longest end offset and the
+        // farthest point of its bodies from its base, computed once: a chain
+        // repeats one module up to MAX_MODULES times, each of up to
+        // MAX_MODULE_CONFIGS configurations.
+        let mut seen = std::collections::HashMap::<*const Module<D>, (f64, f64, f64)>::new();
+        let offsets: Vec<(f64, f64, f64)> = modules
             .iter()
             .map(|m| {
                 *seen.entry(Arc::as_ptr(m)).or_insert_with(|| {
                     let norms = m.frames().iter().map(|g| g.b.norm());
-                    norms.fold((f64::INFINITY, 0.0), |(lo, hi), v| (lo.min(v), hi.max(v)))
+                    let (lo, hi) = norms.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+                    let body = m.centers().iter().zip(m.radii()).map(|(c, r)| c.norm() + r).fold(0.0, f64::max);
+                    (lo, hi, body)
                 })
             })
             .collect();
@@ -103,6 +108,9 @@ impl<const D: usize> Manipulator<D> {
             ));
         }
         let reach: f64 = offsets.iter().map(|o| o.1).sum();
+        // Module i's body lies within its bound of its base, which lies
+        // within the longest offsets of the modules before it.
+        let (_, extent) = offsets.iter().fold((0.0, reach), |(before, far), o| (before + o.1, far.max(before + o.2)));
         // Distances are divided by L_min: a chain far shorter in its shortest
         // configuration than the lengths around it would square them to infinity.
         if !((reach + MAX_LENGTH) / l_min <= MAX_NORMALISED) {
@@ -111,7 +119,7 @@ impl<const D: usize> Manipulator<D> {
                  {MAX_LENGTH:e}) would pass {MAX_NORMALISED:e} and distances overflow"
             ));
         }
-        Ok(Manipulator { modules, l_min, l_max, reach, self_gap: DEFAULT_SELF_GAP })
+        Ok(Manipulator { modules, l_min, l_max, reach, extent, self_gap: DEFAULT_SELF_GAP })
     }
 
     /// The same chain with pairs of modules at least `gap` apart tested for
@@ -159,6 +167,16 @@ impl<const D: usize> Manipulator<D> {
     /// modules, whose longest configurations stretch the chain straight.
     pub fn reach(&self) -> f64 {
         self.reach
+    }
+
+    /// The extent bound: how far any point of the chain (a module's body or
+    /// the end origin) can get from the base, at most: the largest, over the
+    /// modules, of the longest offsets of the modules before it plus the
+    /// farthest point of its bodies' bounding spheres, and the reach bound.
+    /// A case space of this half size holds every body the chain can take,
+    /// so a grid of shapes that size misses no shape a body can meet.
+    pub fn extent(&self) -> f64 {
+        self.extent
     }
 
     /// The normalised distance of docs/algorithm.md §6: lengths divided by L_min.

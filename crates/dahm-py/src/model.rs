@@ -304,6 +304,10 @@ impl Manipulator {
         self.0.reach()
     }
     #[getter]
+    fn extent(&self) -> f64 {
+        self.0.extent()
+    }
+    #[getter]
     fn self_gap(&self) -> usize {
         self.0.self_gap()
     }
