@@ -344,3 +344,74 @@ def test_a_tiny_margin_is_echoed_in_a_few_characters(planned) -> None:
     m, p = planned
     with pytest.raises(dahm.DahmError, match=r"got 1e-300$"):
         dahm.plan(m, p.configs[0], p.goal, margin=1e-300)
+
+
+# Adversarial run 2 (/tmp/adv2/report.md), findings 1-4, 6-10.
+
+
+def test_duplicate_states_are_named_by_the_first_repeat_not_the_list() -> None:
+    # The whole list was echoed: 600 000 characters for 100 000 states.
+    with pytest.raises(dahm.DahmError, match=r"^ad has duplicate states: 0.05 appears 100000 times$"):
+        dahm.Module.vgt(ad=[0.05] * 100000)
+    with pytest.raises(dahm.DahmError, match=r"leg 2 has duplicate states: 0.2 appears 2 times$"):
+        dahm.Module.rps(legs=[[0.1, 0.2], [0.2, 0.2, 0.3], [0.1, 0.2]])
+
+
+_CUBE_OBJ = (
+    "".join(f"v {x} {y} {z}\n" for x, y, z in ((0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)))
+    + "".join(f"v {x} {y} {z}\n" for x, y, z in ((0, 0, 1), (1, 0, 1), (1, 1, 1), (0, 1, 1)))
+    + "".join(
+        f"f {a} {b} {c}\n"
+        for a, b, c in ((1, 3, 2), (1, 4, 3), (5, 6, 7), (5, 7, 8), (1, 2, 6), (1, 6, 5))
+        + ((2, 3, 7), (2, 7, 6), (3, 4, 8), (3, 8, 7), (4, 1, 5), (4, 5, 8))
+    )
+)
+
+
+def test_an_obj_with_a_byte_order_mark_loads(tmp_path) -> None:
+    # The BOM hid the first `v` line: "face vertex index out of bounds".
+    (tmp_path / "plain.obj").write_text(_CUBE_OBJ)
+    (tmp_path / "bom.obj").write_bytes(b"\xef\xbb\xbf" + _CUBE_OBJ.encode())
+    plain, marked = dahm.Mesh.load(tmp_path / "plain.obj"), dahm.Mesh.load(tmp_path / "bom.obj")
+    assert np.array_equal(marked.vertices, plain.vertices) and len(plain.vertices) == 8
+    assert np.array_equal(marked.triangles, plain.triangles)
+
+
+def test_a_truncated_ascii_stl_is_named_ascii_not_binary(tmp_path) -> None:
+    # It was "its header claims 808333344 triangles": the text read as a binary count.
+    v = [line.split()[1:] for line in _CUBE_OBJ.splitlines() if line.startswith("v ")]
+    facets = [line.split()[1:] for line in _CUBE_OBJ.splitlines() if line.startswith("f ")]
+    lines = ["solid cube"]
+    for f in facets:
+        lines += ["facet normal 0 0 0", "outer loop", *(f"vertex {' '.join(v[int(i) - 1])}" for i in f)]
+        lines += ["endloop", "endfacet"]
+    (tmp_path / "cube.stl").write_text("\n".join([*lines, "endsolid cube", ""]))
+    assert len(dahm.Mesh.load(tmp_path / "cube.stl").triangles) == 12
+    (tmp_path / "half.stl").write_text("\n".join(lines[:40]) + "\n")
+    with pytest.raises(dahm.DahmError, match=r"half.stl is not a valid ASCII STL file: it ends after line 40 without"):
+        dahm.Mesh.load(tmp_path / "half.stl")
+    bad = lines[:30] + ["vertex 1 1 nope"] + lines[31:]
+    (tmp_path / "bad.stl").write_text("\n".join([*bad, "endsolid cube", ""]))
+    with pytest.raises(dahm.DahmError, match=r"bad.stl is not a valid ASCII STL file: line 31: "):
+        dahm.Mesh.load(tmp_path / "bad.stl")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "expected"),
+    [
+        ("v 1 0 0\n", "v 1 0\n", r'line 2: position parse error: "v 1 0"$'),
+        ("v 1 1 1\n", "v 1 1\x001\n", r'line 7: position parse error: "v 1 1\\01"$'),
+        ("f 4 5 8\n", "f 4 5 99999999999999999999\n", r'line 20: face parse error: "f 4 5 99999999999999999999"$'),
+        (
+            "f 4 5 8\n",
+            "f 4 5 " + "8" * 10**5 + "\n",
+            r'line 20: face parse error: "f 4 5 8{50,}8 \.\.\.\(100006 characters\)',
+        ),
+    ],
+)
+def test_an_obj_parse_error_names_its_line_and_echoes_it_shortened(tmp_path, old, new, expected) -> None:
+    # It said only "position parse error" / "face parse error".
+    (tmp_path / "bad.obj").write_text(_CUBE_OBJ.replace(old, new, 1))
+    with pytest.raises(dahm.DahmError, match=expected) as e:
+        dahm.Mesh.load(tmp_path / "bad.obj")
+    assert len(str(e.value).split(": line ", 1)[1]) < 130

@@ -212,8 +212,11 @@ pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
     }
     let mut sorted = states.to_vec();
     sorted.sort_by(f64::total_cmp);
-    if sorted.windows(2).any(|w| w[0] == w[1]) {
-        return Err(invalid!("{name} has duplicate states: {states:?}"));
+    // The first repeated value and its count, not the list: a list of any
+    // length is named in one short line.
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        let count = states.iter().filter(|s| **s == w[0]).count();
+        return Err(invalid!("{name} has duplicate states: {:?} appears {count} times", w[0]));
     }
     Ok(sorted)
 }
@@ -302,6 +305,10 @@ mod tests {
     fn states_are_sorted_and_checked() {
         assert_eq!(actuator_states("x", &[2.0, 1.0]).unwrap(), vec![1.0, 2.0]);
         assert!(actuator_states("x", &[1.0, 1.0]).is_err());
+        // A long list is named by its first repeated value, not echoed.
+        let many = [vec![0.5, 0.25, 0.125], vec![0.05; 100_000]].concat();
+        let e = actuator_states("ad", &many).unwrap_err().to_string();
+        assert!(e.ends_with("ad has duplicate states: 0.05 appears 100000 times"), "{e}");
         assert!(actuator_states("x", &[0.0, 1.0]).is_err());
         assert!(actuator_states("x", &[]).is_err());
         assert!(actuator_states("x", &[f64::NAN]).is_err());

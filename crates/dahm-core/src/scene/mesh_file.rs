@@ -1,6 +1,8 @@
 //! Triangle meshes from STL (the stl_io crate, ASCII and binary) and OBJ
 //! files (the tobj crate; polygon faces are triangulated).
 
+use std::fs::File;
+use std::io::{BufRead, BufReader, Cursor, ErrorKind, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use crate::error::{invalid, Result};
@@ -15,15 +17,13 @@ pub fn load_mesh(path: &Path) -> Result<MeshData> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let (vertices, triangles) = match ext.as_deref() {
         Some("stl") => {
-            let mut file = std::fs::File::open(path).map_err(|e| invalid!("cannot open mesh file {name}: {e}"))?;
-            let mesh = stl_io::read_stl(&mut file).map_err(|e| stl_error(path, &e))?;
+            let mesh = read_stl(path)?;
             let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
             let triangles = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
             (vertices, triangles)
         }
         Some("obj") => {
-            let options = tobj::LoadOptions { single_index: true, triangulate: true, ..Default::default() };
-            let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| obj_error(path, e))?;
+            let models = read_obj(path)?;
             let mut vertices: Vec<[f64; 3]> = Vec::new();
             let mut triangles = Vec::new();
             for model in &models {
@@ -42,49 +42,164 @@ pub fn load_mesh(path: &Path) -> Result<MeshData> {
     Ok((vertices, triangles))
 }
 
-/// Why an STL file could not be read. A binary file shorter than its header
-/// says (84 bytes, then 50 a triangle) is named truncated with both
-/// counts, instead of the reader's "failed to fill whole buffer".
-fn stl_error(path: &Path, e: &std::io::Error) -> crate::Error {
-    let name = path.display();
-    if e.kind() == std::io::ErrorKind::UnexpectedEof {
-        if let Some((claimed, size)) = stl_header(path) {
-            let needed = 84 + 50 * u64::from(claimed);
-            if size < needed {
-                return invalid!(
-                    "{name} is not a valid STL file: truncated: its header claims {claimed} triangles \
-                     ({needed} bytes), the file holds {size} bytes"
-                );
-            }
-        }
-    }
-    invalid!("{name} is not a valid STL file: {e}")
+fn open(path: &Path) -> Result<File> {
+    File::open(path).map_err(|e| invalid!("cannot open mesh file {}: {e}", path.display()))
 }
 
-/// Why an OBJ file could not be read: text that is not UTF-8 is named with
-/// its first bad byte (the reader says only "read error").
-fn obj_error(path: &Path, e: tobj::LoadError) -> crate::Error {
-    let name = path.display();
-    if let Ok(bytes) = std::fs::read(path) {
-        if let Err(bad) = std::str::from_utf8(&bytes) {
-            let at = bad.valid_up_to();
-            return invalid!(
-                "cannot read OBJ file {name}: not UTF-8 text (byte 0x{:02x} at offset {at}); OBJ files are text",
-                bytes[at]
-            );
-        }
-    }
-    invalid!("cannot read OBJ file {name}: {e}")
+fn read_all(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| invalid!("cannot read mesh file {}: {e}", path.display()))
 }
 
-/// The triangle count a binary STL header claims, and the file's size.
-fn stl_header(path: &Path) -> Option<(u32, u64)> {
-    use std::io::Read;
-    let mut file = std::fs::File::open(path).ok()?;
-    let size = file.metadata().ok()?.len();
-    let mut header = [0u8; 84];
-    file.read_exact(&mut header).ok()?;
-    Some((u32::from_le_bytes([header[80], header[81], header[82], header[83]]), size))
+/// An STL file, ASCII or binary. The format is chosen as the reader does
+/// (ASCII if it starts with "solid "), except that a file whose size is
+/// exactly what its binary header claims is binary whatever its first
+/// bytes (many binary writers put "solid" in the header).
+fn read_stl(path: &Path) -> Result<stl_io::IndexedMesh> {
+    let name = path.display();
+    let mut file = open(path)?;
+    let (header, size) = stl_header(path, &mut file)?;
+    let binary_size = header.get(80..84).map(|c| 84 + 50 * u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+    let ascii = header.starts_with(b"solid ") && binary_size != Some(size);
+    if header.starts_with(b"solid ") && !ascii {
+        // The reader would take it as ASCII: its first byte, in the
+        // ignored header, is changed in a copy so that it reads it as binary.
+        let mut bytes = read_all(path)?;
+        bytes[0] = b' ';
+        return stl_io::read_stl(&mut Cursor::new(bytes)).map_err(|e| invalid!("{name} is not a valid STL file: {e}"));
+    }
+    let e = match stl_io::read_stl(&mut file) {
+        Ok(mesh) => return Ok(mesh),
+        Err(e) => e,
+    };
+    if ascii {
+        let bytes = read_all(path)?;
+        let lines = line_ends(&bytes).len();
+        if e.kind() == ErrorKind::UnexpectedEof {
+            return Err(invalid!(
+                "{name} is not a valid ASCII STL file: it ends after line {lines} without \"endsolid\" ({})",
+                shortened(&e.to_string())
+            ));
+        }
+        // Any longer text fails on the same line: the shortest failing prefix ends with it.
+        let fails = |prefix: &[u8]| {
+            stl_io::read_stl(&mut Cursor::new(prefix)).is_err_and(|e| e.kind() != ErrorKind::UnexpectedEof)
+        };
+        let (line, _) = first_failing_line(&bytes, fails);
+        return Err(invalid!("{name} is not a valid ASCII STL file: line {line}: {}", shortened(&e.to_string())));
+    }
+    if let Some(needed) = binary_size.filter(|n| e.kind() == ErrorKind::UnexpectedEof && size < *n) {
+        let claimed = (needed - 84) / 50;
+        return Err(invalid!(
+            "{name} is not a valid STL file: truncated: its header claims {claimed} triangles \
+             ({needed} bytes), the file holds {size} bytes"
+        ));
+    }
+    Err(invalid!("{name} is not a valid STL file: {e}"))
+}
+
+/// The first 84 bytes of a file (fewer if it is shorter), and its size,
+/// the file left at its start.
+fn stl_header(path: &Path, file: &mut File) -> Result<(Vec<u8>, u64)> {
+    let io = |e: std::io::Error| invalid!("cannot read mesh file {}: {e}", path.display());
+    let size = file.metadata().map_err(io)?.len();
+    let mut header = Vec::with_capacity(84);
+    file.by_ref().take(84).read_to_end(&mut header).map_err(io)?;
+    file.seek(SeekFrom::Start(0)).map_err(io)?;
+    Ok((header, size))
+}
+
+/// The UTF-8 byte-order mark, which some editors write first.
+const BOM: &[u8] = b"\xef\xbb\xbf";
+
+/// An OBJ file's models, read without its materials (a mesh keeps only
+/// the geometry; a material library is not opened). A UTF-8 byte-order
+/// mark is skipped, as in scenes.
+fn read_obj(path: &Path) -> Result<Vec<tobj::Model>> {
+    let options = tobj::LoadOptions { single_index: true, triangulate: true, ..Default::default() };
+    let parse = |mut reader: &mut dyn BufRead| {
+        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed)).map(|(models, _)| models)
+    };
+    let mut reader = BufReader::new(open(path)?);
+    let starts_with_bom = reader.fill_buf().is_ok_and(|b| b.starts_with(BOM));
+    if starts_with_bom {
+        reader.consume(BOM.len());
+    }
+    let e = match parse(&mut reader) {
+        Ok(models) => return Ok(models),
+        Err(e) => e,
+    };
+    let name = path.display();
+    let bytes = read_all(path)?;
+    let text = &bytes[if starts_with_bom { BOM.len() } else { 0 }..];
+    if let Err(bad) = std::str::from_utf8(text) {
+        let at = bad.valid_up_to();
+        let line = 1 + text[..at].iter().filter(|b| **b == b'\n').count();
+        return Err(invalid!(
+            "cannot read OBJ file {name}: line {line}: not UTF-8 text (byte 0x{:02x} at offset {}); OBJ files are text",
+            text[at],
+            at + bytes.len() - text.len()
+        ));
+    }
+    use tobj::LoadError as E;
+    // These are found when a model is put together, not on one line.
+    let whole = [
+        E::FaceVertexOutOfBounds,
+        E::FaceTexCoordOutOfBounds,
+        E::FaceNormalOutOfBounds,
+        E::FaceColorOutOfBounds,
+        E::InvalidPolygon,
+    ];
+    if whole.contains(&e) {
+        return Err(invalid!("cannot read OBJ file {name}: {e}"));
+    }
+    // The reader stops at the first bad line: every longer text fails there too.
+    let (line, text_of_line) = first_failing_line(text, |prefix| parse(&mut &prefix[..]).is_err_and(|p| p == e));
+    let echo = shortened(&String::from_utf8_lossy(text_of_line));
+    Err(invalid!("cannot read OBJ file {name}: line {line}: {e}: {echo:?}"))
+}
+
+/// The end of each line of `bytes` (past its newline; the last line may
+/// have none).
+fn line_ends(bytes: &[u8]) -> Vec<usize> {
+    let mut ends: Vec<usize> = bytes.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i + 1).collect();
+    if ends.last() != Some(&bytes.len()) {
+        ends.push(bytes.len());
+    }
+    ends
+}
+
+/// The 1-based number and the text (without its line break) of the first
+/// line whose text up to it `fails`, by bisection: `fails` must hold for
+/// the whole of `bytes`, and for a prefix exactly when it holds that line.
+fn first_failing_line(bytes: &[u8], fails: impl Fn(&[u8]) -> bool) -> (usize, &[u8]) {
+    let ends = line_ends(bytes);
+    let (mut lo, mut hi) = (0, ends.len() - 1);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if fails(&bytes[..ends[mid]]) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    let start = if lo == 0 { 0 } else { ends[lo - 1] };
+    let line = &bytes[start..ends[lo]];
+    (lo + 1, line.strip_suffix(b"\n").map_or(line, |l| l.strip_suffix(b"\r").unwrap_or(l)))
+}
+
+/// At most this many characters of a file's text are echoed in a message.
+const ECHOED: usize = 80;
+
+/// `text`, its middle left out beyond [`ECHOED`] characters, with its
+/// length: a message stays one short line whatever the file holds.
+fn shortened(text: &str) -> String {
+    let n = text.chars().count();
+    if n <= ECHOED {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(ECHOED - 20).collect();
+    let tail: String = text.chars().skip(n - 12).collect();
+    format!("{head} ...({n} characters)... {tail}")
 }
 
 #[cfg(test)]
@@ -112,11 +227,91 @@ mod tests {
         );
     }
 
+    const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+        f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+
+    fn loaded(name: &str, bytes: &[u8]) -> Result<MeshData> {
+        let path = written(name, bytes);
+        let got = load_mesh(&path);
+        std::fs::remove_file(&path).unwrap();
+        got
+    }
+
+    /// The cube as an ASCII STL, one facet per triangle of `CUBE_OBJ`.
+    fn cube_stl() -> String {
+        let v: Vec<&str> = CUBE_OBJ.lines().filter_map(|l| l.strip_prefix("v ")).collect();
+        let mut text = String::from("solid cube\n");
+        for f in CUBE_OBJ.lines().filter_map(|l| l.strip_prefix("f ")) {
+            text += "facet normal 0 0 0\nouter loop\n";
+            for i in f.split(' ') {
+                text += &format!("vertex {}\n", v[i.parse::<usize>().unwrap() - 1]);
+            }
+            text += "endloop\nendfacet\n";
+        }
+        text + "endsolid cube\n"
+    }
+
+    #[test]
+    fn an_obj_with_a_byte_order_mark_loads_as_without() {
+        let plain = loaded("plain.obj", CUBE_OBJ.as_bytes()).unwrap();
+        let marked = loaded("bom.obj", &[BOM, CUBE_OBJ.as_bytes()].concat()).unwrap();
+        assert_eq!(marked, plain);
+        assert_eq!(plain.1.len(), 12);
+    }
+
+    #[test]
+    fn an_obj_parse_error_names_its_line_and_echoes_it() {
+        let bad = CUBE_OBJ.replacen("v 1 0 0\n", "v 1 0\n", 1);
+        let e = loaded("short.obj", bad.as_bytes()).unwrap_err().to_string();
+        assert!(e.ends_with("line 2: position parse error: \"v 1 0\""), "{e}");
+        let nul = CUBE_OBJ.replacen("v 1 1 1\n", "v 1 1\x001\n", 1);
+        let e = loaded("nul.obj", nul.as_bytes()).unwrap_err().to_string();
+        assert!(e.ends_with("line 7: position parse error: \"v 1 1\\01\""), "{e}");
+        let long = CUBE_OBJ.replacen("f 4 5 8\n", &format!("f 4 5 {}\n", "9".repeat(100_000)), 1);
+        let e = loaded("long.obj", long.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("line 20: face parse error: \"f 4 5 999"), "{e}");
+        assert!(e.len() < 200 && e.contains("(100006 characters)"), "{e}");
+    }
+
+    #[test]
+    fn a_truncated_ascii_stl_is_named_ascii_with_its_last_line() {
+        let text = cube_stl();
+        assert_eq!(loaded("cube.stl", text.as_bytes()).unwrap().1.len(), 12);
+        let half: String = text.lines().take(40).map(|l| format!("{l}\n")).collect();
+        let e = loaded("half.stl", half.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("is not a valid ASCII STL file: it ends after line 40 without \"endsolid\""), "{e}");
+        assert!(!e.contains("header claims"), "{e}");
+    }
+
+    #[test]
+    fn an_ascii_stl_error_names_its_line() {
+        let bad = cube_stl().replacen("vertex 1 1 1\n", "vertex 1 1 x\n", 1);
+        let line = 1 + bad.lines().position(|l| l == "vertex 1 1 x").unwrap();
+        let e = loaded("bad.stl", bad.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains(&format!("is not a valid ASCII STL file: line {line}: ")), "{e}");
+    }
+
+    #[test]
+    fn a_binary_stl_whose_header_starts_with_solid_loads() {
+        let (vertices, triangles) = loaded("cube.obj", CUBE_OBJ.as_bytes()).unwrap();
+        let mut bytes = b"solid made by a binary writer".to_vec();
+        bytes.resize(80, b' ');
+        bytes.extend((triangles.len() as u32).to_le_bytes());
+        for t in &triangles {
+            bytes.extend([0u8; 12]);
+            for i in t {
+                bytes.extend(vertices[*i as usize].iter().flat_map(|x| (*x as f32).to_le_bytes()));
+            }
+            bytes.extend([0u8; 2]);
+        }
+        assert_eq!(loaded("binary.stl", &bytes).unwrap().1.len(), 12);
+    }
+
     #[test]
     fn an_obj_that_is_not_utf8_names_its_first_bad_byte() {
         let path = written("latin.obj", b"# caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
         let e = load_mesh(&path).unwrap_err().to_string();
         std::fs::remove_file(&path).unwrap();
-        assert!(e.ends_with("not UTF-8 text (byte 0xe9 at offset 5); OBJ files are text"), "{e}");
+        assert!(e.ends_with("line 1: not UTF-8 text (byte 0xe9 at offset 5); OBJ files are text"), "{e}");
     }
 }
