@@ -583,3 +583,16 @@ def test_an_empty_scene_name_is_named(tmp_path, monkeypatch, capsys, command):
     assert capsys.readouterr().err == (
         "dahm: error: scene: an empty file name; give a TOML scene file such as scene.toml\n"
     )
+
+
+def test_multi_module_on_two_modules_says_the_default_k_and_takes_k(capsys):
+    # The CLI had no --k: "k must be in 2..=2, got 3" named an option nobody could give.
+    assert main(["solve", "--modules", "2", "--method", "multi-module", "--steps", "0"]) == 2
+    assert capsys.readouterr().err == (
+        "dahm: error: k must be in 2..=2 (the number of modules), got 3 "
+        "(multi-module's default k = 3 needs at least 3 modules)\n"
+    )
+    assert main(["solve", "--modules", "2", "--method", "multi-module", "--k", "2", "--steps", "0"]) in (0, 1)
+    assert "method multi-module" in capsys.readouterr().out
+    assert main(["solve", "--k", "1"]) == 2
+    assert "--k: must be >= 2, got 1" in capsys.readouterr().err

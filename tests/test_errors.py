@@ -889,12 +889,14 @@ def test_lengths_beyond_the_limit_are_refused_with_readable_numbers():
 
 @allow(BEYOND_REACH)
 def test_distances_never_overflow():
-    """L beyond the lengths dahm takes is refused; no solve is "ok" with an
-    infinite error; a plain distance with a huge L is computed, finite."""
+    """L beyond the lengths dahm takes is refused, by a solve and by a plain
+    distance alike (L = 1e308 made a half turn inf); no solve is "ok" with
+    an infinite error."""
     raises(lambda: dahm.solve(M2, T2, L=1e200), r"L must be a length from 0 to 1e9")
     raises(lambda: dahm.Options(L=1e10).core().check(5), r"\bL\b")
     half_turn = np.array([[-1.0, 0, 0], [0, -1, 0], [0, 0, 1]])
-    assert dahm.distance(np.eye(3), half_turn, L=1e200) == pytest.approx(math.pi * 1e200)
+    raises(lambda: dahm.distance(np.eye(3), half_turn, L=1e200), r"L must be a length from 0 to 1e9")
+    assert dahm.distance(np.eye(3), half_turn, L=1e9) == pytest.approx(math.pi * 1e9)
     far = np.eye(3)
     far[0, 2] = 1e9
     for method in ("paper", "refine", "iteration", "two-by-two", "suthakorn"):

@@ -529,6 +529,34 @@ def test_evaluate_takes_obstacles_in_either_place():
     assert np.array_equal(d1, d3) and not c3.any()
 
 
+@pytest.mark.parametrize("bad", [1e308, 1e10, -1.0, math.inf])
+def test_distance_and_evaluate_take_l_with_the_bound_of_a_solve(bad):
+    # One check for all three: a half turn weighted by L = 1e308 was inf.
+    m = dahm.Manipulator.vgt(4)
+    half_turn = m.forward([0] * 4)
+    half_turn[:2, :2] *= -1
+    message = "L must be a length from 0 to 1e9|L must be a finite number"
+    for call in (
+        lambda: dahm.solve(m, half_turn, L=bad),
+        lambda: dahm.distance(half_turn, np.eye(3), L=bad),
+        lambda: dahm.evaluate(m, half_turn, np.zeros((1, 4), int), L=bad),
+    ):
+        with pytest.raises(dahm.DahmError, match=message):
+            call()
+    at_bound = dahm.distance(half_turn, m.forward([0] * 4), L=1e9)
+    assert math.isfinite(at_bound) and at_bound == pytest.approx(math.pi * 1e9)
+
+
+def test_multi_module_with_more_pending_modules_than_the_chain_says_which_k():
+    two = dahm.Manipulator.vgt(2)
+    with pytest.raises(dahm.DahmError, match=r"got 3 \(multi-module's default k = 3 needs at least 3 modules\)$"):
+        dahm.solve(two, two.forward([1, 2]), method="multi-module")
+    assert dahm.solve(two, two.forward([1, 2]), method="multi-module", k=2).status == "ok"
+    four = dahm.Manipulator.vgt(4)
+    with pytest.raises(dahm.DahmError, match=r"^k must be in 2..=4 \(the number of modules\), got 5$"):
+        dahm.solve(four, four.forward([1] * 4), method="multi-module", k=5)
+
+
 # -------------------------------------------------------- warnings
 def test_a_grid_smaller_than_the_reach_warns():
     m = dahm.Manipulator.vgt(8)

@@ -92,7 +92,8 @@ def solve(
             "workspace-mean" (§3.5).
         max_loops: The most passes of the loop before status "loop-limit".
         L: The length weighting the angle in D (not normalised).
-        k: Pending modules per search of "multi-module" (2 <= k <= N).
+        k: Pending modules per search of "multi-module" (2 <= k <= N; a
+            2-module chain needs k=2, as the default asks for 3).
         tol: (position, angle) in length units and radians; the solution's
             ``reached`` is then whether it is collision-free and within both.
         trace: Keep the steps in `Solution.trace` (False keeps none;

@@ -254,6 +254,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         seed=args.seed,
         mean=args.mean,
         max_loops=args.max_loops,
+        k=args.k,
     )
     field = FIELD_NAMES[args.field]
     print(f"dahm solve: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}, method {args.method}")
@@ -605,6 +606,13 @@ def parser() -> argparse.ArgumentParser:
         type=_integer(1),
         default=1000,
         help="most passes of the loop (then loop-limit)",
+    )
+    _problem_option(
+        s,
+        "--k",
+        type=_integer(2),
+        default=Options.k,
+        help=f"pending modules per search of multi-module, 2 to the number of modules (default {Options.k})",
     )
     _output_arguments(
         s,

@@ -62,8 +62,9 @@ class Options:
             "loop-limit" (an int >= 1). Default `1000`.
         L: The length weighting the angle in D (a number >= 0).
             Default `0.1`.
-        k: Pending modules per search of "multi-module" (2 <= k <= N).
-            Default `3`.
+        k: Pending modules per search of "multi-module" (2 <= k <= N): a
+            chain of 2 modules needs ``k=2`` (the paper's method then), as
+            the default asks for 3. Default `3`.
         tol: None, or (position, angle) in length units and radians: an
             answer is then ``reached`` when it is collision-free and within
             both. Default `None`.

@@ -11,7 +11,7 @@ use crate::module::{Build, Module};
 use crate::obstacle::{Avoid, Contact, Obstacles};
 use crate::plan::Sweeper;
 use crate::planning::{self, Plan, PlanOptions};
-use crate::problem::{Options, Solution};
+use crate::problem::{check_l, Options, Solution};
 use crate::solve::{answer, solve};
 use crate::targets;
 use crate::workspace::{workspace, Workspace, WorkspaceOptions};
@@ -385,9 +385,7 @@ impl AnyManipulator {
         l: f64,
         itself: bool,
     ) -> Result<Evaluation> {
-        if !(l.is_finite() && l >= 0.0) {
-            return Err(invalid!("L must be a finite number >= 0, got {l:?}"));
-        }
+        check_l(l)?;
         let n = self.n_modules();
         if !configs.len().is_multiple_of(n) {
             return Err(invalid!("configs must have {n} indices per row"));
@@ -584,9 +582,7 @@ impl AnyGrid {
 /// The plain distance D of [App. A] between two flat rigid frames of `dim`.
 pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
     check_dim(dim)?;
-    if !(l.is_finite() && l >= 0.0) {
-        return Err(invalid!("L must be a finite number >= 0, got {l:?}"));
-    }
+    check_l(l)?;
     fn d<const D: usize>(g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
         let (a, b) = (Frame::<D>::from_homogeneous(g1, "g1")?, Frame::<D>::from_homogeneous(g2, "g2")?);
         Ok(crate::frame::Metric::plain(l).distance(&a, &b))

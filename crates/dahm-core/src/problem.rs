@@ -5,6 +5,16 @@
 use crate::error::{invalid, Result};
 use crate::manipulator::MeanMode;
 
+/// Checks L, the length weighting the angle in D: a length from 0 to
+/// [`MAX_LENGTH`](crate::frame::MAX_LENGTH), so that L·π, and any distance
+/// weighted by it, stays finite. A solve, `evaluate` and `distance` share it.
+pub fn check_l(l: f64) -> Result<()> {
+    if !(0.0..=crate::frame::MAX_LENGTH).contains(&l) {
+        return Err(invalid!("L must be a length from 0 to {:e}, got {l:?}", crate::frame::MAX_LENGTH));
+    }
+    Ok(())
+}
+
 /// A solution method. Its name is what `dahm.solve(method=...)` takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
@@ -151,9 +161,7 @@ impl Options {
         if self.max_loops < 1 {
             return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
         }
-        if !(0.0..=crate::frame::MAX_LENGTH).contains(&self.l) {
-            return Err(invalid!("L must be a length from 0 to {:e}, got {:?}", crate::frame::MAX_LENGTH, self.l));
-        }
+        check_l(self.l)?;
         if self.method == Method::MultiModule && n_modules < 2 {
             // No k would do: say so, not "k must be in 2..=1".
             return Err(invalid!(
@@ -161,7 +169,14 @@ impl Options {
             ));
         }
         if self.method == Method::MultiModule && !(2..=n_modules).contains(&self.k) {
-            return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}", self.k));
+            // The default k = 3 fails on a 2-module chain: say that it is the default and what it needs.
+            let default = Options::default().k;
+            let why = if self.k == default {
+                format!(" (multi-module's default k = {default} needs at least {default} modules)")
+            } else {
+                String::new()
+            };
+            return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}{why}", self.k));
         }
         if let Some((p, a)) = self.tol {
             if !(p.is_finite() && p >= 0.0 && a.is_finite() && a >= 0.0) {
