@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import itertools
+import os
 import subprocess
 import sys
 import time
@@ -248,6 +249,53 @@ def test_map_picture_errors(small_map):
         dahm.plot.workspace(ws, axes=plt.subplots(1, 2)[1])
     with pytest.raises(dahm.InvalidInputError, match="3D"):
         dahm.plot.workspace(ws, dahm.ObstacleGrid.s_field(dim=3, n=32))
+
+
+def test_draw_save_and_the_strips_check_their_arguments_like_view(tmp_path):
+    # Each came from matplotlib (a ValueError, a MemoryError for dpi=10**6), was accepted, or blocked on a FIFO.
+    m = dahm.Manipulator.vgt(6)
+    config = [1, 2, 3, 4, 5, 6]
+    sol = dahm.solve(m, m.forward(config))
+    ax = dahm.plot.draw(m, config)
+    fifo = tmp_path / "fifo.png"
+    os.mkfifo(fifo)
+    cases = [
+        (lambda: dahm.plot.draw(m, config, target=np.full((3, 3), np.nan)), "target has non-finite entries"),
+        (lambda: dahm.plot.draw(m, config, target=np.diag([2.0, 2.0, 1.0])), "target is not a rigid transform"),
+        (lambda: dahm.plot.draw_steps(m, sol, None, np.ones((3, 3))), "target must have last row"),
+        (lambda: dahm.plot.draw(m, sol), r"got a dahm.Solution \(pass sol.config, or use draw_steps\)"),
+        (lambda: dahm.plot.draw(m, config, legend="no"), "legend must be True or False"),
+        (lambda: dahm.plot.draw(m, config, title=5), "title must be a string or None"),
+        (lambda: dahm.plot.save(ax, tmp_path / "a.png", dpi=10**6), r"would be \d+x\d+ pixels \(at 1000000 dpi\)"),
+        (lambda: dahm.plot.save(ax, tmp_path / "a.png", dpi=0), "dpi must be a positive integer, got 0"),
+        (lambda: dahm.plot.save(ax, tmp_path / "a.png", dpi=float("nan")), "dpi must be an integer, got nan"),
+        (lambda: dahm.plot.save(ax, fifo), r"is not a regular file \(a FIFO\)"),
+        (lambda: dahm.plot.draw_steps(m, sol, None, None, path=fifo), r"is not a regular file \(a FIFO\)"),
+        (lambda: dahm.plot.draw_steps(m, sol, None, None, path=os.devnull), r"a character device"),
+    ]
+    for call, says in cases:
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            call()
+    assert not (tmp_path / "a.png").exists()
+    dahm.plot.save(ax, tmp_path / "a.png", dpi=60)
+    assert (tmp_path / "a.png").stat().st_size > 1000
+
+
+def test_a_strip_too_wide_to_save_is_refused_before_it_is_drawn(tmp_path, monkeypatch):
+    m = dahm.Manipulator.vgt(20)
+    grid = dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, grid, 1, seed=1)
+    sol = dahm.solve(m, frames[0], grid)
+    panels = sum(s.step in ("inverse-kinematics", "reconfiguration") for s in sol.trace)
+    assert panels * 3.3 * 130 > dahm.plot.MAX_SIDE, "the case needs a trace of more panels than fit"
+
+    def no_drawing(*args, **kwargs):
+        raise AssertionError("drew before checking the picture's size")
+
+    monkeypatch.setattr(dahm.plot, "_panel", no_drawing)
+    with pytest.raises(dahm.InvalidInputError, match="pixels .* lower max_panels"):
+        dahm.plot.draw_steps(m, sol, grid, frames[0], path=tmp_path / "steps.png", max_panels=panels)
+    assert not (tmp_path / "steps.png").exists()
 
 
 # ----------------------------------------------------------------- pictures that show (issue 20)

@@ -52,6 +52,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from . import _core
 from ._hull import hull2, hull3_triangles
 from ._maps import log_share, summary
 from ._saved import check_out_path
@@ -83,6 +84,12 @@ BASE_COLOUR = "black"
 UNFREE_COLOUR = "0.8"
 #: The 3D panels' view: elevation and azimuth in degrees (matplotlib's).
 VIEW = (24.0, -58.0)
+
+#: The most pixels a saved picture may have (8192 x 8192), and the most on
+#: one side: a larger one is refused before it is rasterised (``dpi=10**6``
+#: ran out of memory inside matplotlib).
+MAX_PIXELS = 8192 * 8192
+MAX_SIDE = 16384
 
 _TRUSS_COLOUR = "navy"
 _CELL_EDGE = "0.25"
@@ -121,6 +128,44 @@ def picture_path(path: str | os.PathLike[str], name: str = "path", example: str 
             f"give a file name such as {example}"
         )
     return p
+
+
+def _target(value: Any, dim: int) -> np.ndarray | None:
+    """The target frame to draw, or None: read as a solve reads it (finite,
+    rigid; a near-rigid one projected, docs/algorithm.md §1.1)."""
+    if value is None:
+        return None
+    return _core.rigid_frame(dim, cv.as_matrix(value, "target", dim), "target")
+
+
+def _title(value: Any) -> str | None:
+    if value is not None and not isinstance(value, str):
+        raise InvalidInputError(f"title must be a string or None, got {type(value).__name__}")
+    return value
+
+
+def _config(value: Any, m: Manipulator) -> np.ndarray:
+    """One configuration of `m`; a result object is named, with what to pass instead."""
+    hints = {Solution: "sol.config, or use draw_steps", Plan: "draw_plan", Track: "draw_plan"}
+    for kind, hint in hints.items():
+        if isinstance(value, kind):
+            raise InvalidInputError(
+                f"config must be a configuration, one index per module, got a dahm.{kind.__name__} (pass {hint})"
+            )
+    return cv.as_config(value, "config", m.n_modules)
+
+
+def _check_pixels(fig: Any, dpi: Any, lower: str = "dpi") -> int:
+    """``dpi``, checked: an integer >= 1 at which ``fig`` stays within
+    `MAX_PIXELS` and `MAX_SIDE` (``lower`` names what to lower otherwise)."""
+    dpi = cv.as_int(dpi, "dpi", 1)
+    width, height = (float(v) * dpi for v in fig.get_size_inches())
+    if width * height > MAX_PIXELS or max(width, height) > MAX_SIDE:
+        raise InvalidInputError(
+            f"the picture would be {width:.0f}x{height:.0f} pixels (at {dpi} dpi); at most {MAX_PIXELS} "
+            f"(8192x8192), and {MAX_SIDE} a side, are written: lower {lower}"
+        )
+    return dpi
 
 
 def _axes(ax: Any, name: str = "ax") -> Any:
@@ -1015,13 +1060,17 @@ def draw(
 
     Raises:
         InvalidInputError: for obstacles of another type, a bad module
-            index, ``ax`` that is not matplotlib axes, or a 2D manipulator on
-            3D axes.
+            index, a config that is not one (a `dahm.Solution` named), a
+            target that is not a rigid frame, a title not a string, a legend
+            not a bool, ``ax`` that is not matplotlib axes, or a 2D
+            manipulator on 3D axes.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
-    config = cv.as_config(config, "config", m.n_modules)
-    target = None if target is None else cv.as_matrix(target, "target", m.dim)
+    config = _config(config, m)
+    target = _target(target, m.dim)
+    title = _title(title)
+    legend = cv.as_bool(legend, "legend")
     grid, shapes, base = _split(obstacles)
     if isinstance(colliding, str):
         if colliding != "first":
@@ -1073,22 +1122,32 @@ def save(ax: Any, path: str | os.PathLike[str], dpi: int = 130) -> None:
     Args:
         ax: Axes `draw` drew on.
         path: The file (PNG by its extension).
-        dpi: Dots per inch.
+        dpi: Dots per inch, an integer >= 1; the picture at most
+            `MAX_PIXELS` pixels and `MAX_SIDE` a side.
 
     Raises:
-        InvalidInputError: for ``ax`` that is not matplotlib axes, or a path
-            that `picture_path` refuses.
+        InvalidInputError: for ``ax`` that is not matplotlib axes, a bad
+            dpi, or a path that `picture_path` refuses.
     """
+    fig = _axes(ax).figure
+    dpi = _check_pixels(fig, dpi)
     path = picture_path(path, "path", "answer.png")
-    _axes(ax).figure.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi)
 
 
-def _strip(plt, m: Manipulator, n: int):
-    """A figure of `n` panels side by side (3D: 3D panels over yz projections)."""
+def _strip(plt, m: Manipulator, n: int, path: str | None):
+    """A figure of `n` panels side by side (3D: 3D panels over yz
+    projections); one to be saved to ``path`` checked for its pixels before
+    anything is drawn."""
+    fig = plt.figure(figsize=(3.3 * n, 4.3) if m.dim == 2 else (4.0 * n, 8.6), layout="constrained")
+    if path is not None:
+        try:
+            _check_pixels(fig, 130, "max_panels")
+        except InvalidInputError:
+            plt.close(fig)
+            raise
     if m.dim == 2:
-        fig = plt.figure(figsize=(3.3 * n, 4.3), layout="constrained")
         return fig, [[fig.add_subplot(1, n, k + 1)] for k in range(n)]
-    fig = plt.figure(figsize=(4.0 * n, 8.6), layout="constrained")
     fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # a 3D axes' labels can lie outside what the layout sees
     grid_spec = fig.add_gridspec(2, n, height_ratios=(1.3, 1.0))
     return fig, [
@@ -1104,7 +1163,7 @@ def _finish_strip(fig, columns, title: str, path) -> None:
     fig.suptitle(title, fontsize=10)
     fig.draw_without_rendering()  # lays out with the labels' final sizes (one pass falls short)
     if path is not None:
-        fig.savefig(path, dpi=130)
+        fig.savefig(path, dpi=130)  # its pixels checked by _strip
 
 
 def _step_roles(trace, k: int) -> tuple[int | None, int | None]:
@@ -1163,7 +1222,7 @@ def draw_steps(
         raise InvalidInputError(f"sol must be a dahm.Solution, got {type(sol).__name__}")
     max_panels = cv.as_int(max_panels, "max_panels", 1)
     path = None if path is None else picture_path(path)
-    target = None if target is None else cv.as_matrix(target, "target", m.dim)
+    target = _target(target, m.dim)
     grid, shapes, base = _split(obstacles)
     plt = _pyplot()
     trace = list(sol.trace)
@@ -1174,7 +1233,7 @@ def draw_steps(
         picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
     configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
     bounds, view = _bounds(m, configs, grid, shapes, base, [target])
-    fig, columns = _strip(plt, m, len(picks))
+    fig, columns = _strip(plt, m, len(picks), path)
     for n, (col, k, config) in enumerate(zip(columns, picks, configs)):
         colliding, escaping = _step_roles(trace, k) if len(trace) > 1 else (None, None)
         roles = _Roles(m.n_modules, _meeting(m, config), colliding, escaping)
@@ -1235,7 +1294,7 @@ def draw_plan(
         targets = [None, *(s.target for s in plan.solutions)]
         title = f"track: status {plan.status}, {len(plan.plans)} of {plan.n_targets} targets"
     else:
-        target = None if target is None else cv.as_matrix(target, "target", m.dim)
+        target = _target(target, m.dim)
         configs, targets = list(plan.configs), [target] * len(plan.configs)
         title = f"plan: status {plan.status}, {plan.n_steps} steps, {plan.n_switches} switches"
     count = min(len(configs), max_panels)
@@ -1248,7 +1307,7 @@ def draw_plan(
         return fig
     shown = [cv.as_config(configs[k], "config", m.n_modules) for k in picks]
     bounds, view = _bounds(m, shown, grid, shapes, base, [targets[k] for k in picks])
-    fig, columns = _strip(plt, m, len(picks))
+    fig, columns = _strip(plt, m, len(picks), path)
     for col, k, config in zip(columns, picks, shown):
         if k == 0:
             label = "start"
@@ -1349,6 +1408,7 @@ def workspace(
     vmin = None if vmin is None else cv.as_float(vmin, "vmin")
     vmax = None if vmax is None else cv.as_float(vmax, "vmax")
     path = None if path is None else picture_path(path, example="workspace.png")
+    title = _title(title)
     grid, _, _ = _split(obstacles)
     if grid is not None and grid.dim != ws.dim:
         raise InvalidInputError(f"obstacles are {grid.dim}D, the map is {ws.dim}D")
