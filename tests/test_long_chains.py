@@ -18,3 +18,20 @@ target[:2, 2] = [0.3, 0.2]
 def test_a_long_chain_solve_stops_on_ctrl_c(method):
     call = f"dahm.solve(m, target, None, method={method!r}, trace=False)"
     assert interrupted_within(SETUP, call) < 5
+
+
+def test_refine_with_huge_restarts_and_budget_holds_little_memory_and_stops_on_ctrl_c():
+    # Every affordable start was made up front: restarts=10**8 with a budget
+    # of 2**62 grew 6.4 GB of starts (no Ctrl-C polled), then aborted.
+    setup = """
+    import resource, sys
+    import dahm
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    f, _ = dahm.real_targets(m, g, count=1, seed=7)
+    with open("/proc/self/statm") as fh:
+        held = int(fh.read().split()[0]) * resource.getpagesize()
+    resource.setrlimit(resource.RLIMIT_AS, (held + 2**31, resource.RLIM_INFINITY))
+    """
+    call = 'dahm.solve(m, f[0], g, method="refine", restarts=10**8, budget=2**62)'
+    assert interrupted_within(setup, call) < 5

@@ -57,6 +57,12 @@ const START_SHARE: u64 = 2;
 /// The least allowance worth a job of its own (a start, or a round's search).
 const MIN_JOB: u64 = 2_000;
 
+/// The most starts made at once, whatever `restarts` and the budget allow:
+/// each is a job held in memory until it runs (restarts = 10^8 with a
+/// budget of 2^62 made 6.4 GB of them, then aborted); the later rounds'
+/// fresh starts take their seeds past `restarts` as before.
+const MAX_STARTS: u64 = 1 << 16;
+
 /// The most allowance of one job of a round: longer rounds would leave the
 /// search fewer chances to move its budget where it helps.
 const MAX_JOB: u64 = 50_000;
@@ -451,7 +457,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     if !within(&best) && limit > used {
         let share = (limit - used) / START_SHARE;
         // Only the starts the share affords are made (restarts may be huge).
-        let affordable = (share / MIN_JOB).max(1).min(usize::MAX as u64) as usize;
+        let affordable = (share / MIN_JOB).clamp(1, MAX_STARTS) as usize;
         starts.push(Start::Grow(None));
         for r in (1..restarts).take(affordable.saturating_sub(starts.len())) {
             starts.push(Start::Paper(opts.seed.wrapping_add(RESTART_STRIDE.wrapping_mul(r as u64))));
