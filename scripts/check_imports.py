@@ -1,8 +1,8 @@
 """Checks that the modules of the Python package depend on each other in one
 direction: no circle of imports between the modules of python/dahm, and
 imports at the top of modules. An import inside a function is allowed only
-for an optional heavy dependency (`LAZY`: matplotlib, tqdm, plotly, Dask's
-distributed, and the package's own `dahm.plot`, `dahm.bench` and
+for an optional heavy dependency (`LAZY`: matplotlib, Pillow (which comes
+with it), tqdm, plotly, Dask's distributed, and the package's own `dahm.plot`, `dahm.bench` and
 `dahm.viewer` (whose drawing modules import plotly), which need them).
 Imports under ``if TYPE_CHECKING:`` count like any other. Prints each circle
 and misplaced import found and exits 1 if there is one.
@@ -18,7 +18,7 @@ from pathlib import Path
 
 # What may be imported inside a function: optional dependencies, by top-level name, and the package's
 # modules that use them.
-LAZY = ("matplotlib", "mpl_toolkits", "tqdm", "plotly", "distributed")
+LAZY = ("matplotlib", "mpl_toolkits", "PIL", "tqdm", "plotly", "distributed")
 LAZY_MODULES = ("plot", "bench", "viewer")
 
 

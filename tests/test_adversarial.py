@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 import subprocess
 import sys
 import textwrap
+import zlib
 
 import numpy as np
 import pytest
@@ -415,3 +417,68 @@ def test_an_obj_parse_error_names_its_line_and_echoes_it_shortened(tmp_path, old
     with pytest.raises(dahm.DahmError, match=expected) as e:
         dahm.Mesh.load(tmp_path / "bad.obj")
     assert len(str(e.value).split(": line ", 1)[1]) < 130
+
+
+def _png_header_only(path, width: int, height: int) -> None:
+    """A PNG whose header claims width x height grey pixels (its data a few bytes)."""
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return len(data).to_bytes(4, "big") + kind + data + (zlib.crc32(kind + data) & 0xFFFFFFFF).to_bytes(4, "big")
+
+    header = width.to_bytes(4, "big") + height.to_bytes(4, "big") + bytes([8, 0, 0, 0, 0])
+    idat = chunk(b"IDAT", zlib.compress(b"\0" * 10))
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + idat + chunk(b"IEND", b""))
+
+
+@pytest.mark.parametrize(("side", "pixels"), [(100000, "10000000000"), (10000, "10000x10000")])
+def test_an_image_claiming_too_many_pixels_is_refused_from_its_header(tmp_path, side, pixels) -> None:
+    # Beyond Pillow's own limit its error was taken for "not an image Pillow
+    # knows": matplotlib then decoded 10^10 pixels (30 s), to an empty reason.
+    pytest.importorskip("PIL")
+    _png_header_only(tmp_path / "big.png", side, side)
+    with pytest.raises(dahm.DahmError, match=rf"image .*big.png has {pixels} pixels; at most 67108864 \(8192x8192\)"):
+        dahm.ObstacleGrid.from_image(tmp_path / "big.png", 1.5)
+
+
+def test_image_grey_levels_are_scaled_by_bit_depth_not_content(tmp_path) -> None:
+    # Levels were divided by 255 when some exceeded 1: 16-bit dark pixels read
+    # as white, an 8-bit image of levels 0 and 1 as all white, and a float
+    # TIFF (through matplotlib) as all black.
+    image = pytest.importorskip("PIL.Image")
+    dark16 = np.full((80, 80), 65535, np.uint16)
+    dark16[:10, :10] = 1000
+    near_black = np.full((80, 80), 1, np.uint8)
+    near_black[:10, :10] = 0
+    floats = np.where(np.random.default_rng(0).random((80, 80)) > 0.9, 0.0, 1.0).astype(np.float32)
+    for name, pixels, dark in [
+        ("dark16.tiff", dark16, 100),
+        ("dark16.png", dark16, 100),
+        ("nearblack.bmp", near_black, 6400),
+        ("float.tiff", floats, int((floats < 0.5).sum())),
+    ]:
+        image.fromarray(pixels).save(tmp_path / name)
+        assert dahm.ObstacleGrid.from_image(tmp_path / name, 1.5).occupancy.sum() == dark, name
+    image.fromarray(floats * 255).save(tmp_path / "float255.tiff")
+    with pytest.raises(dahm.DahmError, match="float255.tiff holds floating-point grey levels from 0 to 255; they must"):
+        dahm.ObstacleGrid.from_image(tmp_path / "float255.tiff", 1.5)
+    image.fromarray(np.zeros((8, 8), np.int32)).save(tmp_path / "i32.tiff")
+    with pytest.raises(dahm.DahmError, match="i32.tiff holds 32-bit integer grey levels, of no known range"):
+        dahm.ObstacleGrid.from_image(tmp_path / "i32.tiff", 1.5)
+
+
+@pytest.mark.parametrize(
+    ("collision", "expected"),
+    [
+        ("exactt", "unknown collision 'exactt': expected one of grid, exact"),
+        ("Grid", "unknown collision 'Grid'"),
+        (None, "collision must be a string, got None"),
+        (True, "collision must be a string, got True"),
+        ("exact", "collision='exact' needs a dahm.Obstacles"),
+    ],
+)
+def test_grid_first_collision_checks_collision_as_every_entry_point(collision, expected) -> None:
+    # Anything but 'grid' was taken for 'exact': "needs a dahm.Obstacles".
+    g, m = dahm.ObstacleGrid.s_field(), dahm.Manipulator.vgt(20)
+    with pytest.raises(dahm.DahmError, match=re.escape(expected)):
+        g.first_collision(m, [0] * 20, collision)
+    assert g.first_collision(m, [0] * 20, "grid") == dahm.first_collision(m, [0] * 20, g).module == 9

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import os
+import re
+import warnings
 from typing import Any
 
 import numpy as np
@@ -12,6 +14,7 @@ from . import _convert as cv
 from . import _core, _saved
 from .errors import DahmError, InvalidInputError
 from .model import Manipulator, as_manipulator
+from .options import as_collision
 
 
 class ObstacleGrid:
@@ -115,7 +118,11 @@ class ObstacleGrid:
         in [0, 1]; transparent pixels count as white) are obstacles. The
         image's columns are x, left to right, and its rows y, bottom to top
         (the picture as it looks, y up): `occupancy[ix, iy]` is pixel
-        `(row n-1-iy, column ix)`. Needs matplotlib (to read the image).
+        `(row n-1-iy, column ix)`. Grey levels are scaled by the image's
+        bit depth (8-bit levels by 255, 16-bit by 65535; a floating-point
+        image must hold levels in [0, 1]); a colour pixel's level is the
+        mean of its red, green and blue. Needs Pillow (installed with
+        matplotlib: ``pip install 'dahm[plot]'``).
 
         Args:
             path: The image file.
@@ -130,8 +137,9 @@ class ObstacleGrid:
             InvalidInputError: for a threshold outside [0, 1], or an image that
                 is not square, has an odd size, has more than
                 `MAX_IMAGE_PIXELS` pixels (refused from its header, before it
-                is decoded), or cannot be read.
-            DahmError: without matplotlib.
+                is decoded), holds 32-bit integer levels (of no known range)
+                or floating-point levels outside [0, 1], or cannot be read.
+            DahmError: without Pillow.
         """
         path = os.fspath(path)
         if not os.path.exists(path):
@@ -139,25 +147,8 @@ class ObstacleGrid:
         _saved.check_regular(path, "an image file")
         threshold = cv.as_float(threshold, "threshold")
         if not 0.0 <= threshold <= 1.0:  # beyond, every pixel (or none) would be an obstacle
-            raise InvalidInputError(f"threshold must be a grey level in [0, 1], got {threshold!r}")
-        try:
-            import matplotlib.image
-        except ImportError:
-            raise DahmError("reading images needs matplotlib: pip install 'dahm[plot]'") from None
-        _check_image_size(path, getattr(matplotlib.image, "PIL", None))
-        try:
-            pixels = np.asarray(matplotlib.image.imread(path), dtype=np.float64)
-        except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
-            raise InvalidInputError(f"cannot read image {path}: {e}") from None
-        if pixels.max(initial=0.0) > 1.0:
-            pixels = pixels / 255.0  # 8-bit formats other than PNG
-        if pixels.ndim == 3:
-            grey = pixels[..., :3].mean(axis=2) if pixels.shape[2] >= 3 else pixels[..., 0]
-            if pixels.shape[2] in (2, 4):
-                alpha = pixels[..., -1]
-                grey = grey * alpha + (1.0 - alpha)
-        else:
-            grey = pixels
+            raise InvalidInputError(f"threshold must be a grey level in [0, 1], got {cv.shown(threshold)}")
+        grey = _grey_levels(path)
         if grey.shape[0] != grey.shape[1] or grey.shape[0] % 2:
             raise InvalidInputError(
                 f"image {path} must be square with an even side (one pixel per cell), "
@@ -287,7 +278,7 @@ class ObstacleGrid:
             InvalidInputError: for a bad configuration or collision mode.
         """
         m = as_manipulator(m)
-        if collision != "grid":
+        if as_collision(collision) != "grid":
             raise InvalidInputError(
                 f"collision={cv.shown(collision)} needs a dahm.Obstacles (shapes); "
                 "an ObstacleGrid only has collision='grid'"
@@ -360,18 +351,70 @@ _KIND = "dahm.ObstacleGrid"
 MAX_IMAGE_PIXELS = 1 << 26
 
 
-def _check_image_size(path: str, pil: Any) -> None:
-    """Refuses an image of more than `MAX_IMAGE_PIXELS` pixels from its header,
-    before it is decoded, with Pillow (``pil``, the module matplotlib reads
-    images with; a file it cannot open is left to the reader)."""
-    if pil is None or not hasattr(pil, "Image"):
-        return
+def _grey_levels(path: str) -> np.ndarray:
+    """The image's grey levels in [0, 1], (rows, columns), transparent
+    pixels white; scaled by the image's mode (its bit depth), never guessed
+    from its content (a 16-bit image's dark pixels were read as white, and
+    an 8-bit image no brighter than level 1 as all white)."""
     try:
-        with pil.Image.open(path) as image:
-            width, height = image.size
-    except Exception:  # noqa: BLE001 - not an image Pillow knows: the reader says so
-        return
-    if width * height > MAX_IMAGE_PIXELS:
-        raise InvalidInputError(
-            f"image {path} has {width}x{height} pixels; at most {MAX_IMAGE_PIXELS} (8192x8192) are read"
-        )
+        from PIL import Image
+    except ImportError:
+        raise DahmError("reading images needs Pillow (installed with matplotlib): pip install 'dahm[plot]'") from None
+    try:
+        with warnings.catch_warnings():
+            # Pillow's own size warning: the size is checked below, against a lower limit.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            image = Image.open(path)
+    except Image.DecompressionBombError as e:
+        # Beyond twice Pillow's limit its header is refused before the size is known: its message holds the count.
+        counted = re.search(r"\((\d+) pixels\)", str(e))
+        count = counted.group(1) if counted else f"more than {2 * (Image.MAX_IMAGE_PIXELS or 0)}"
+        raise _too_large(path, count) from None
+    except Exception as e:  # noqa: BLE001 - any reader failure is a bad file
+        raise InvalidInputError(f"cannot read image {path}: {_reason(e)}") from None
+    with image:
+        width, height = image.size
+        if width * height > MAX_IMAGE_PIXELS:
+            raise _too_large(path, f"{width}x{height}")
+        mode = image.mode
+        if mode == "I":
+            raise InvalidInputError(
+                f"image {path} holds 32-bit integer grey levels, of no known range; save it with 8- or 16-bit levels"
+            )
+        try:
+            as_read = mode in ("1", "L", "LA", "RGB", "RGBA", "F") or mode.startswith("I;16")
+            # Palette, CMYK, ...: as their colours.
+            pixels: np.ndarray = np.asarray(image if as_read else image.convert("RGBA"))
+        except Exception as e:  # noqa: BLE001 - a header the decoder then cannot follow
+            raise InvalidInputError(f"cannot read image {path}: {_reason(e)}") from None
+    levels: np.ndarray
+    if pixels.dtype == np.uint8:
+        levels = pixels / 255.0
+    elif pixels.dtype.kind == "u" and pixels.dtype.itemsize == 2:
+        levels = pixels / 65535.0
+    else:  # bool (mode "1") or float (mode "F")
+        levels = pixels.astype(np.float64)
+        finite = np.isfinite(levels).all()
+        if not (finite and 0.0 <= levels.min(initial=0.0) and levels.max(initial=0.0) <= 1.0):
+            low, high = (np.nanmin(levels), np.nanmax(levels)) if levels.size else (0.0, 0.0)
+            raise InvalidInputError(
+                f"image {path} holds floating-point grey levels "
+                + (f"from {low:g} to {high:g}" if finite else "that are not finite")
+                + "; they must lie in [0, 1]"
+            )
+    if levels.ndim == 2:
+        return levels
+    grey: np.ndarray = levels[..., :3].mean(axis=2) if levels.shape[2] >= 3 else levels[..., 0]
+    if levels.shape[2] in (2, 4):
+        alpha = levels[..., -1]
+        grey = grey * alpha + (1.0 - alpha)
+    return grey
+
+
+def _too_large(path: str, count: str) -> InvalidInputError:
+    return InvalidInputError(f"image {path} has {count} pixels; at most {MAX_IMAGE_PIXELS} (8192x8192) are read")
+
+
+def _reason(e: Exception) -> str:
+    """An exception's text, or its type when it has none (a reader's bare error read "cannot read image x: ")."""
+    return cv.shown(str(e))[1:-1] if str(e) else type(e).__name__
