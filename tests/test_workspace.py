@@ -3,7 +3,9 @@ from one generator, free shares with obstacles, and bad arguments."""
 
 from __future__ import annotations
 
+import copy
 import itertools
+import pickle
 
 import numpy as np
 import pytest
@@ -70,3 +72,23 @@ def test_bad_arguments_are_named(kwargs):
     m = dahm.Manipulator.vgt(3)
     with pytest.raises(dahm.InvalidInputError):
         dahm.workspace(m, **kwargs)
+
+
+def test_a_map_and_an_evaluation_hand_out_read_only_arrays():
+    # ws.free[:] = 0 left free_total and free_fraction describing another map.
+    m = dahm.Manipulator.vgt(6)
+    grid = dahm.ObstacleGrid.s_field()
+    ws = dahm.workspace(m, grid, samples=1000, seed=1)
+    copies = [pickle.loads(pickle.dumps(ws)), copy.deepcopy(ws)]
+    for w in (ws, *copies):
+        for name in ("counts", "free"):
+            with pytest.raises(ValueError, match="read-only"):
+                getattr(w, name)[...] = 0
+    assert all(int(w.free.sum()) == ws.free_total for w in (ws, *copies))
+    changed = np.array(ws.free)  # a copy to change
+    changed[...] = 0
+    assert int(ws.free.sum()) == ws.free_total > 0
+    ev = dahm.evaluate(m, m.forward([1] * 6), np.zeros((2, 6), int), grid)
+    for values in ev:
+        with pytest.raises(ValueError, match="read-only"):
+            values[...] = 0

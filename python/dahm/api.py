@@ -259,7 +259,8 @@ def real_targets(
 
 
 class Evaluation(NamedTuple):
-    """What `evaluate` measures of a batch of configurations."""
+    """What `evaluate` measures of a batch of configurations (read-only
+    arrays, as every result's are)."""
 
     #: (P,) float64: the normalised distance D of each end frame to the target.
     distance: npt.NDArray[np.float64]
@@ -319,9 +320,8 @@ def evaluate(
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
     itself = cv.as_bool(self_collision, "self_collision")
-    return Evaluation(
-        *m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0), itself)
-    )
+    measured = m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0), itself)
+    return Evaluation(*map(cv.read_only, measured))
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,8 @@ enumeration up to 2^24 configurations, sampled beyond.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -30,7 +31,8 @@ class Workspace:
     Attributes:
         counts: ``(n,) * d`` uint64, indexed ``[ix, iy(, iz)]`` (x first, as
             grids are): the configurations (or samples) whose end origin lies
-            in each cell of ``[-half_size, half_size]^d``.
+            in each cell of ``[-half_size, half_size]^d``. Read-only, as
+            ``free`` is (``np.array(ws.counts)`` is a copy to change).
         free: The same, of those that are collision-free (equal to ``counts``
             when nothing was avoided).
         total: The configurations enumerated, or the samples drawn.
@@ -47,6 +49,15 @@ class Workspace:
     outside: int
     exact: bool
     half_size: float
+
+    def __post_init__(self) -> None:
+        # Read-only views: a changed cell would leave the totals describing another map.
+        for name in ("counts", "free"):
+            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickles as its fields, so that a copy is made read-only again."""
+        return Workspace, tuple(getattr(self, f.name) for f in fields(self))
 
     @property
     def dim(self) -> int:
