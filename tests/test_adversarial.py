@@ -339,6 +339,12 @@ def test_plans_and_tracks_hand_out_read_only_arrays(planned) -> None:
     for a in (t.configs, t.targets, t.errors):
         with pytest.raises(ValueError, match="read-only"):
             a.flat[0] = 1
+    # and so do their copies
+    p2, t2 = pickle.loads(pickle.dumps((p, t)))
+    assert p2 == p and t2 == t
+    for a in (p2.configs, p2.clearances, p2.goal, t2.configs, t2.targets, t2.errors, t2.plans[0].configs):
+        with pytest.raises(ValueError, match="read-only"):
+            a.flat[0] = 1
 
 
 def test_a_tiny_margin_is_echoed_in_a_few_characters(planned) -> None:

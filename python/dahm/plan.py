@@ -90,6 +90,10 @@ class Plan:
         for name in ("configs", "clearances", "goal"):
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
+        return type(self), tuple(getattr(self, f.name) for f in fields(self))
+
     @property
     def n_steps(self) -> int:
         """S, the number of steps."""

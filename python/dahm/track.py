@@ -58,6 +58,10 @@ class Track:
         for name in ("configs", "targets", "errors"):
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
+        return type(self), tuple(getattr(self, f.name) for f in fields(self))
+
     @property
     def switches_per_target(self) -> npt.NDArray[np.int64]:
         """(K,) int64: the module switches of each target's plan."""
