@@ -488,3 +488,52 @@ def test_grid_first_collision_checks_collision_as_every_entry_point(collision, e
     with pytest.raises(dahm.DahmError, match=re.escape(expected)):
         g.first_collision(m, [0] * 20, collision)
     assert g.first_collision(m, [0] * 20, "grid") == dahm.first_collision(m, [0] * 20, g).module == 9
+
+
+def _scene(tmp_path, text: str):
+    (tmp_path / "s.toml").write_text('[manipulator]\nkind = "vgt"\nmodules = 20\n' + textwrap.dedent(text))
+    return dahm.load_scene(tmp_path / "s.toml")
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("[target]\n", r"target: expected matrix, position and/or angle, or real = true \(an empty \[target\]"),
+        (
+            "[target]\nreal = true\n[obstacles]\nbase = {}\n"
+            "[[obstacles.shape]]\ntype = 'ball'\nradius = 0.1\ncenter = [0.5, 0.5]\n",
+            r"obstacles.base: ",
+        ),
+        ("[plan]\nstart = { real = true }\ntargets = [{}]\n", r"plan.targets\[0\]: expected a table with matrix"),
+    ],
+)
+def test_an_empty_pose_table_is_refused(tmp_path, text, expected) -> None:
+    # An empty [target] was the identity frame (the base), silently solved.
+    with pytest.raises(dahm.DahmError, match=r"^scene .*s.toml: " + expected):
+        _scene(tmp_path, text)
+
+
+def test_a_pose_with_one_half_takes_the_identity_s_other(tmp_path) -> None:
+    # The documented defaults: a missing position is the origin, a missing angle 0.
+    turned = _scene(tmp_path, "[target]\nangle = 0.3\n").target
+    assert np.allclose(turned[:2, 2], 0) and np.isclose(np.arctan2(turned[1, 0], turned[0, 0]), 0.3)
+    moved = _scene(tmp_path, "[target]\nposition = [0.3, 1.0]\n").target
+    assert np.allclose(moved, [[1, 0, 0.3], [0, 1, 1.0], [0, 0, 1]])
+
+
+def test_a_scene_plan_margin_is_checked_at_load_with_the_core_s_bound(tmp_path) -> None:
+    # 1e-300 loaded, and run_plan failed without naming the file or key.
+    plan = "[target]\nposition = [0.3, 1.0]\n[plan]\nstart = { real = true }\nmargin = %r\n"
+    with pytest.raises(dahm.DahmError, match=r"s.toml: plan.margin: expected a length of at least 1e-09 of the reach"):
+        _scene(tmp_path, plan % 1e-300)
+    m = dahm.Manipulator.vgt(20)
+    low = dahm.scene.MIN_MARGIN * m.reach
+    with pytest.raises(dahm.DahmError, match="plan.margin"):
+        _scene(tmp_path, plan % (low * 0.99))
+    assert _scene(tmp_path, plan % (low * 1.01)).plan.margin == low * 1.01
+    # The same bound as the core's: just below it a plan is refused there too.
+    m = dahm.Manipulator.vgt(n_modules=6)
+    low = dahm.scene.MIN_MARGIN * m.reach
+    start, goal = np.zeros(6, dtype=np.int64), np.array([0, 0, 0, 0, 1, 3])
+    with pytest.raises(dahm.DahmError, match="margin must be a finite length of at least 1e-9 of the reach"):
+        dahm.plan(m, start, goal, margin=low * 0.99)

@@ -245,12 +245,14 @@ class _Reader:
 
     def pose(self, table: Any, where: str, dim: int) -> npt.NDArray[np.float64] | None:
         """A pose table: matrix = [[...]], or position with angle (2D) or
-        rotation_vector (3D)."""
+        rotation_vector (3D), either alone (the other the identity's: the
+        origin, no turn); not empty."""
         if table is None:
             return None
-        if not isinstance(table, dict):
-            raise self.fail(where, "a table with matrix, or position and angle / rotation_vector", table)
         turn = "angle" if dim == 2 else "rotation_vector"
+        # An empty table says nothing: a forgotten key, not the identity.
+        if not isinstance(table, dict) or not table:
+            raise self.fail(where, f"a table with matrix, or position and/or {turn}", table)
         self.keys(table, where, ("matrix", "position", turn))
         if "matrix" in table:
             if len(table) > 1:
@@ -471,6 +473,9 @@ def _target(
     t = r.sub(data, "target", "")
     if t is None:
         return None
+    if not t:
+        turn = "angle" if m.dim == 2 else "rotation_vector"
+        raise r.fail(where, f"matrix, position and/or {turn}, or real = true (an empty [target] says nothing)")
     if "real" in t:
         r.keys(t, where, ("real", "seed"))
         if t["real"] is not True:
@@ -514,6 +519,12 @@ def _configuration(
     return _guard(r, where, lambda: cv.as_config(value, where, m.n_modules))
 
 
+#: The least margin of a swept test, as a fraction of the reach: the bound
+#: the core applies when planning (plan/sweep.rs), checked at load so that
+#: the error names the file and key.
+MIN_MARGIN = 1e-9
+
+
 def _plan(
     r: _Reader,
     data: Table,
@@ -548,6 +559,12 @@ def _plan(
             poses.append(_guard(r, w, lambda: _rigid(g, m.dim)))
         targets = np.array(poses)
     margin = r.number(t, "margin", where, None, positive=True)
+    if margin is not None and not margin >= MIN_MARGIN * m.reach:
+        raise r.fail(
+            f"{where}.margin",
+            f"a length of at least {MIN_MARGIN:g} of the reach ({MIN_MARGIN * m.reach:g} here)",
+            margin,
+        )
     # Each with the reader's message (file and key once), then the bounds a plan takes.
     limit = r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1)
     parallel = r.integer(t, "parallel", where, 1, lo=1)
