@@ -537,3 +537,23 @@ def test_a_scene_plan_margin_is_checked_at_load_with_the_core_s_bound(tmp_path) 
     start, goal = np.zeros(6, dtype=np.int64), np.array([0, 0, 0, 0, 1, 3])
     with pytest.raises(dahm.DahmError, match="margin must be a finite length of at least 1e-9 of the reach"):
         dahm.plan(m, start, goal, margin=low * 0.99)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "expected"),
+    [
+        ("m0_states_0", np.full(1000, 0.05), r"module 0: ad has duplicate states: 0.05 appears 1000 times$"),
+        ("m0_kind", np.array("x" * 10**6), r"field 'm0_kind' must be one of 'vgt', 'rps', 'table', got 'xxx"),
+        ("format", np.array("y" * 10**6), r"holds 'yyy"),
+    ],
+)
+def test_a_file_s_long_values_are_echoed_shortened(tmp_path, key, value, expected) -> None:
+    # A file's list or string was echoed whole (6 000 and 10^6 characters).
+    dahm.Manipulator.vgt(n_modules=3).save(tmp_path / "m.npz")
+    with np.load(tmp_path / "m.npz") as saved:
+        state = dict(saved)
+    state[key] = value
+    np.savez(tmp_path / "edited.npz", **state)
+    with pytest.raises(dahm.DahmError, match=expected) as e:
+        dahm.Manipulator.load(tmp_path / "edited.npz")
+    assert len(str(e.value)) < 200 + len(str(tmp_path))

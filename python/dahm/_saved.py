@@ -23,6 +23,7 @@ from typing import Any, TypeVar
 import numpy as np
 import numpy.typing as npt
 
+from ._convert import shown
 from .errors import DahmError, InvalidInputError
 
 #: The format version written. Version 2 (self-collision, issue 16) keeps a
@@ -198,7 +199,7 @@ class State(dict[str, Any]):
         v = str(a)
         if choices is not None and v not in choices:
             raise InvalidInputError(
-                f"field {self._field(key)} must be one of {', '.join(map(repr, choices))}, got {v!r}"
+                f"field {self._field(key)} must be one of {', '.join(map(repr, choices))}, got {shown(v)}"
             )
         return v
 
@@ -311,6 +312,7 @@ def _read(name: str) -> State:
 
 def _read_array(f: Any, key: str, noun: str = "field") -> np.ndarray:
     """One member of the archive: an .npy array of numbers, bools or text."""
+    noun = f"{noun} {shown(key)}"  # the member's name, as the file has it
     try:
         version = np.lib.format.read_magic(f)
         if version == (1, 0):
@@ -318,15 +320,15 @@ def _read_array(f: Any, key: str, noun: str = "field") -> np.ndarray:
         else:
             shape, fortran, dtype = np.lib.format.read_array_header_2_0(f)
     except Exception:  # noqa: BLE001
-        raise InvalidInputError(f"{noun} {key!r} is not an .npy array") from None
+        raise InvalidInputError(f"{noun} is not an .npy array") from None
     if dtype.hasobject:
-        raise InvalidInputError(f"{noun} {key!r} holds Python objects (a pickle), which dahm never loads")
+        raise InvalidInputError(f"{noun} holds Python objects (a pickle), which dahm never loads")
     count = int(np.prod(shape, dtype=object))
     if count * dtype.itemsize > MAX_BYTES:
-        raise InvalidInputError(f"{noun} {key!r} claims {count} entries of {dtype}, more than a dahm file may hold")
+        raise InvalidInputError(f"{noun} claims {count} entries of {dtype}, more than a dahm file may hold")
     data = f.read(count * dtype.itemsize)
     if len(data) != count * dtype.itemsize:
-        raise InvalidInputError(f"{noun} {key!r} is truncated")
+        raise InvalidInputError(f"{noun} is truncated")
     a = np.frombuffer(data, dtype=dtype, count=count)
     return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
 
@@ -380,7 +382,7 @@ def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) 
     except InvalidInputError:
         raise InvalidInputError(f"{name} is not a dahm .npz file (its format field is not a name)") from None
     if found != kind:
-        raise InvalidInputError(f"{name} holds {found!r}, expected {kind!r}")
+        raise InvalidInputError(f"{name} holds {shown(found)}, expected {kind!r}")
     readable = " and ".join(map(str, READABLE))
     try:
         version = data.integer("version", 0) if "version" in data else None
