@@ -158,9 +158,11 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
 /// plan to it (`plan_opts`): first the search toward the target from the
 /// start ([`plan_toward`], module doc), whose goal is reached by
 /// construction; when it finds none, the goal chosen toward `start`
-/// ([`choose_goal`]), and then the method's own answer. (Trying every
-/// candidate goal with short searches first was measured: no more plans
-/// found, and tracks that drifted into worse regions.)
+/// ([`choose_goal`]), and then the method's own answer, each attempt with
+/// what the earlier ones left of `plan_opts.limit` (so the tests of all of
+/// them stay within it). (Trying every candidate goal with short searches
+/// first was measured: no more plans found, and tracks that drifted into
+/// worse regions.)
 pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     sweeper: &Sweeper<D>,
@@ -181,15 +183,17 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
         let goal = toward.configs.last().expect("a plan ends at its goal").clone();
         return Ok(Leg { solution: measured(&goal)?, plan: toward });
     }
-    let left = PlanOptions { limit: plan_opts.limit.saturating_sub(toward.checks).max(1), ..*plan_opts };
+    // Each later attempt gets what the earlier ones left of the limit.
+    let left = |spent: u64| PlanOptions { limit: plan_opts.limit.saturating_sub(spent), ..*plan_opts };
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
     let mut leg = Leg { plan: Plan::none(start), solution: measured(&goals[0])? };
     // A goal that collides (the method found no free answer) ends no plan.
-    if avoid.is_free(m, &goals[0]) {
-        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], &left)?;
+    if avoid.is_free(m, &goals[0]) && left(toward.checks).limit > 0 {
+        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], &left(toward.checks))?;
     }
-    if !leg.plan.is_ok() && solved.config != goals[0] && avoid.is_free(m, &solved.config) {
-        let p = plan(m, sweeper, &avoid, start, &solved.config, &left)?;
+    let spent = toward.checks + leg.plan.checks;
+    if !leg.plan.is_ok() && solved.config != goals[0] && avoid.is_free(m, &solved.config) && left(spent).limit > 0 {
+        let p = plan(m, sweeper, &avoid, start, &solved.config, &left(spent))?;
         if p.is_ok() {
             leg.solution = measured(&solved.config)?;
         }

@@ -115,6 +115,28 @@ mod tests {
         assert!(after < before, "{after} modules differ from the starts, {before} for the plain answers");
     }
 
+    /// A plan to a target frame makes at most `limit` tests over all its
+    /// attempts (the search toward the target, the chosen goal, the
+    /// method's answer), besides one per step of a plan found (its steps
+    /// merged).
+    #[test]
+    fn a_plan_to_a_target_keeps_within_its_limit() {
+        let (m, grid, opts) = problem();
+        let sweeper = Sweeper::new(&m);
+        let drawn = real_targets(&m, Some(&grid), 16, 6).unwrap();
+        let limit = 40;
+        let mut failed = 0;
+        for pair in drawn.chunks_exact(2) {
+            let ((target, _), (_, start)) = (&pair[0], &pair[1]);
+            let plan_opts = PlanOptions { limit, ..PlanOptions::default() };
+            let leg = plan_to_target(&m, &sweeper, Some(&grid), target, start, &opts, &plan_opts).unwrap();
+            let steps = leg.plan.steps.len() as u64;
+            assert!(leg.plan.checks <= limit + steps, "{} tests, limit {limit}, {steps} steps", leg.plan.checks);
+            failed += usize::from(!leg.plan.is_ok());
+        }
+        assert!(failed > 0, "every leg planned within {limit} tests: the limit is not exercised");
+    }
+
     /// Each leg of a track starts where the one before ended and ends at its
     /// goal's answer, which is collision-free.
     #[test]
