@@ -73,18 +73,14 @@ fn read_stl(path: &Path) -> Result<stl_io::IndexedMesh> {
     };
     if ascii {
         let bytes = read_all(path)?;
-        let lines = line_ends(&bytes).len();
         if e.kind() == ErrorKind::UnexpectedEof {
             return Err(invalid!(
-                "{name} is not a valid ASCII STL file: it ends after line {lines} without \"endsolid\" ({})",
+                "{name} is not a valid ASCII STL file: it ends after line {} without \"endsolid\" ({})",
+                line_of(&bytes, bytes.len()).0,
                 shortened(&e.to_string())
             ));
         }
-        // Any longer text fails on the same line: the shortest failing prefix ends with it.
-        let fails = |prefix: &[u8]| {
-            stl_io::read_stl(&mut Cursor::new(prefix)).is_err_and(|e| e.kind() != ErrorKind::UnexpectedEof)
-        };
-        let (line, _) = first_failing_line(&bytes, fails);
+        let (line, _) = failing_line(&bytes, |lines| drop(stl_io::read_stl(lines)));
         return Err(invalid!("{name} is not a valid ASCII STL file: line {line}: {}", shortened(&e.to_string())));
     }
     if let Some(needed) = binary_size.filter(|n| e.kind() == ErrorKind::UnexpectedEof && size < *n) {
@@ -152,39 +148,58 @@ fn read_obj(path: &Path) -> Result<Vec<tobj::Model>> {
     if whole.contains(&e) {
         return Err(invalid!("cannot read OBJ file {name}: {e}"));
     }
-    // The reader stops at the first bad line: every longer text fails there too.
-    let (line, text_of_line) = first_failing_line(text, |prefix| parse(&mut &prefix[..]).is_err_and(|p| p == e));
+    let (line, text_of_line) = failing_line(text, |lines| drop(parse(&mut BufReader::new(lines))));
     let echo = shortened(&String::from_utf8_lossy(text_of_line));
     Err(invalid!("cannot read OBJ file {name}: line {line}: {e}: {echo:?}"))
 }
 
-/// The end of each line of `bytes` (past its newline; the last line may
-/// have none).
-fn line_ends(bytes: &[u8]) -> Vec<usize> {
-    let mut ends: Vec<usize> = bytes.iter().enumerate().filter(|(_, b)| **b == b'\n').map(|(i, _)| i + 1).collect();
-    if ends.last() != Some(&bytes.len()) {
-        ends.push(bytes.len());
-    }
-    ends
+/// Text handed out at most one line a read, so that a reader that stops
+/// at a bad line (even through a `BufReader`) has read exactly through it.
+struct LineByLine<'a> {
+    text: &'a [u8],
+    at: usize,
 }
 
-/// The 1-based number and the text (without its line break) of the first
-/// line whose text up to it `fails`, by bisection: `fails` must hold for
-/// the whole of `bytes`, and for a prefix exactly when it holds that line.
-fn first_failing_line(bytes: &[u8], fails: impl Fn(&[u8]) -> bool) -> (usize, &[u8]) {
-    let ends = line_ends(bytes);
-    let (mut lo, mut hi) = (0, ends.len() - 1);
-    while lo < hi {
-        let mid = (lo + hi) / 2;
-        if fails(&bytes[..ends[mid]]) {
-            hi = mid;
-        } else {
-            lo = mid + 1;
-        }
+impl Read for LineByLine<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let rest = &self.text[self.at..];
+        let line = rest.iter().position(|b| *b == b'\n').map_or(rest.len(), |i| i + 1);
+        let n = line.min(buf.len());
+        buf[..n].copy_from_slice(&rest[..n]);
+        self.at += n;
+        Ok(n)
     }
-    let start = if lo == 0 { 0 } else { ends[lo - 1] };
-    let line = &bytes[start..ends[lo]];
-    (lo + 1, line.strip_suffix(b"\n").map_or(line, |l| l.strip_suffix(b"\r").unwrap_or(l)))
+}
+
+impl Seek for LineByLine<'_> {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        let len = self.text.len() as i64;
+        let at = match to {
+            SeekFrom::Start(n) => i64::try_from(n).unwrap_or(i64::MAX),
+            SeekFrom::End(d) => len.saturating_add(d),
+            SeekFrom::Current(d) => (self.at as i64).saturating_add(d),
+        };
+        self.at = at.clamp(0, len) as usize;
+        Ok(self.at as u64)
+    }
+}
+
+/// The 1-based number and the text (without its line break) of the line
+/// at which `parse`, a reader that stops at the first bad line, stops on
+/// `text`: one more pass, the line read last.
+fn failing_line(text: &[u8], parse: impl FnOnce(&mut LineByLine<'_>)) -> (usize, &[u8]) {
+    let mut lines = LineByLine { text, at: 0 };
+    parse(&mut lines);
+    line_of(text, lines.at)
+}
+
+/// The number and the text of the line that ends at byte `end` of `text`.
+fn line_of(text: &[u8], end: usize) -> (usize, &[u8]) {
+    let line = text[..end].strip_suffix(b"\n").unwrap_or(&text[..end]);
+    let start = line.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
+    let number = 1 + text[..start].iter().filter(|b| **b == b'\n').count();
+    let line = &line[start..];
+    (number, line.strip_suffix(b"\r").unwrap_or(line))
 }
 
 /// At most this many characters of a file's text are echoed in a message.
