@@ -468,7 +468,7 @@ def test_image_grey_levels_are_scaled_by_bit_depth_not_content(tmp_path) -> None
     with pytest.raises(dahm.DahmError, match="float255.tiff holds floating-point grey levels from 0 to 255; they must"):
         dahm.ObstacleGrid.from_image(tmp_path / "float255.tiff", 1.5)
     image.fromarray(np.zeros((8, 8), np.int32)).save(tmp_path / "i32.tiff")
-    with pytest.raises(dahm.DahmError, match="i32.tiff holds 32-bit integer grey levels, of no known range"):
+    with pytest.raises(dahm.DahmError, match=r"i32.tiff holds grey levels of type int32 \(mode I\), of no known range"):
         dahm.ObstacleGrid.from_image(tmp_path / "i32.tiff", 1.5)
 
 

@@ -137,8 +137,9 @@ class ObstacleGrid:
             InvalidInputError: for a threshold outside [0, 1], or an image that
                 is not square, has an odd size, has more than
                 `MAX_IMAGE_PIXELS` pixels (refused from its header, before it
-                is decoded), holds 32-bit integer levels (of no known range)
-                or floating-point levels outside [0, 1], or cannot be read.
+                is decoded), holds integer levels of no known range (32-bit,
+                signed) or floating-point levels outside [0, 1], or cannot be
+                read.
             DahmError: without Pillow.
         """
         path = os.fspath(path)
@@ -377,12 +378,8 @@ def _grey_levels(path: str) -> np.ndarray:
         if width * height > MAX_IMAGE_PIXELS:
             raise _too_large(path, f"{width}x{height}")
         mode = image.mode
-        if mode == "I":
-            raise InvalidInputError(
-                f"image {path} holds 32-bit integer grey levels, of no known range; save it with 8- or 16-bit levels"
-            )
         try:
-            as_read = mode in ("1", "L", "LA", "RGB", "RGBA", "F") or mode.startswith("I;16")
+            as_read = mode in ("1", "L", "LA", "RGB", "RGBA", "F") or mode.startswith("I")  # I, I;16, ...
             # Palette, CMYK, ...: as their colours.
             pixels: np.ndarray = np.asarray(image if as_read else image.convert("RGBA"))
         except Exception as e:  # noqa: BLE001 - a header the decoder then cannot follow
@@ -392,7 +389,7 @@ def _grey_levels(path: str) -> np.ndarray:
         levels = pixels / 255.0
     elif pixels.dtype.kind == "u" and pixels.dtype.itemsize == 2:
         levels = pixels / 65535.0
-    else:  # bool (mode "1") or float (mode "F")
+    elif pixels.dtype.kind in "bf":  # modes "1" and "F"
         levels = pixels.astype(np.float64)
         finite = np.isfinite(levels).all()
         if not (finite and 0.0 <= levels.min(initial=0.0) and levels.max(initial=0.0) <= 1.0):
@@ -402,6 +399,11 @@ def _grey_levels(path: str) -> np.ndarray:
                 + (f"from {low:g} to {high:g}" if finite else "that are not finite")
                 + "; they must lie in [0, 1]"
             )
+    else:  # 32-bit integers (mode "I"), signed 16-bit ones
+        raise InvalidInputError(
+            f"image {path} holds grey levels of type {pixels.dtype} (mode {mode}), of no known range; "
+            "save it with 8- or 16-bit levels"
+        )
     if levels.ndim == 2:
         return levels
     grey: np.ndarray = levels[..., :3].mean(axis=2) if levels.shape[2] >= 3 else levels[..., 0]
