@@ -58,6 +58,9 @@ def capped(body: str) -> subprocess.CompletedProcess[str]:
             "method='suthakorn')",
             "the batch's configs column, shape (1048576, 65536), needs 512 GiB",
         ),
+        # 10^6 real targets of 200 modules: 1.6 GB of configurations, past
+        # the cap but within the machine (that aborted once they were drawn).
+        ("dahm.real_targets(dahm.Manipulator.vgt(200), None, count=10**6)", "count = 1000000 real targets needs"),
     ],
 )
 def test_memory_the_machine_cannot_give_is_an_error_not_an_abort(body: str, needed: str) -> None:

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, reserve, Result};
 use crate::frame::{Frame, Vector};
 use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
@@ -364,11 +364,19 @@ impl AnyManipulator {
         count: usize,
         seed: u64,
     ) -> Result<(Vec<f64>, Vec<usize>)> {
+        let (side, n) = (self.dim() + 1, self.n_modules());
+        // Both outputs reserved before any draw: a count that does not fit
+        // is an error, not an abort halfway.
+        let what = || format!("count = {count} real targets");
+        let mut frames = reserve(count.saturating_mul(side * side), &what)?;
+        let mut configs = reserve(count.saturating_mul(n), &what)?;
         with_obstacles!(self, obstacles, |m, o| {
-            let drawn = targets::real_targets(m, o, count, seed)?;
-            let frames = flatten(drawn.iter().map(|(f, _)| *f));
-            Ok((frames, drawn.into_iter().flat_map(|(_, c)| c).collect()))
-        })
+            targets::each_real_target(m, o, count, seed, |frame, config| {
+                frames.extend(frame.to_homogeneous());
+                configs.extend(config);
+            })
+        })?;
+        Ok((frames, configs))
     }
 
     /// For a batch of configurations (flat, one row of `n_modules` each): the

@@ -1,7 +1,7 @@
 //! Real targets [2.4], [4.2]: end frames of random collision-free
 //! configurations, grown from the base with backtracking (docs/algorithm.md §8).
 
-use crate::error::{Error, Result};
+use crate::error::{reserve, Error, Result};
 use crate::frame::Frame;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
@@ -26,6 +26,20 @@ pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
     count: usize,
     seed: u64,
 ) -> Result<Vec<(Frame<D>, Vec<usize>)>> {
+    let mut targets = reserve(count, &|| format!("count = {count} real targets"))?;
+    each_real_target(m, obstacles, count, seed, |frame, config| targets.push((frame, config)))?;
+    Ok(targets)
+}
+
+/// [`real_targets`] handed one by one to `take` (end frame, configuration),
+/// so that a caller keeps them in buffers it reserved.
+pub fn each_real_target<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    obstacles: Option<&O>,
+    count: usize,
+    seed: u64,
+    mut take: impl FnMut(Frame<D>, Vec<usize>),
+) -> Result<()> {
     let total =
         m.modules().iter().try_fold(0usize, |t, x| t.checked_add(x.n_configs()).filter(|&t| t <= MAX_GROWTH_CONFIGS));
     if total.is_none() {
@@ -34,17 +48,13 @@ pub fn real_targets<const D: usize, O: Obstacles<D> + ?Sized>(
              a growth holds (docs/algorithm.md §15.2)"
         )));
     }
-    let mut targets = Vec::new();
-    targets
-        .try_reserve_exact(count)
-        .map_err(|_| Error::Invalid(format!("count = {count} real targets do not fit in memory")))?;
     let mut rng = SplitMix64::new(seed);
     for _ in 0..count {
         crate::interrupt::check()?;
         let config = grow(m, obstacles, &mut rng)?;
-        targets.push((m.forward(&config), config));
+        take(m.forward(&config), config);
     }
-    Ok(targets)
+    Ok(())
 }
 
 /// One collision-free configuration: each module reached shuffles its

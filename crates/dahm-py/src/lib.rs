@@ -127,10 +127,20 @@ pub(crate) fn to_i64(config: &[usize]) -> Vec<i64> {
     config.iter().map(|&j| j as i64).collect()
 }
 
+/// [`to_i64`] of an owned buffer, converted in its own allocation (std
+/// collects a same-sized map in place): a batch of configurations near
+/// the memory limit needs no second copy.
+pub(crate) fn into_i64(configs: Vec<usize>) -> Vec<i64> {
+    configs.into_iter().map(|j| j as i64).collect()
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     let _ = MAIN_THREAD.set(std::thread::current().id());
     dahm_core::interrupt::set_poll(ctrl_c_pressed);
+    // rust-numpy imports NumPy's C API on the first array made; done later,
+    // inside a call, a pending Ctrl-C fails that import and it panics.
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_class::<model::Module>()?;
     m.add_class::<model::Manipulator>()?;
     m.add_class::<plan::Plan>()?;

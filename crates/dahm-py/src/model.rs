@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use crate::obstacles::{held, Held};
 use crate::plan::Plan;
 use crate::solve::{Options, Solution};
-use crate::{array, detached, err, flat, to_i64, ArrayPair, Watch};
+use crate::{array, detached, err, flat, into_i64, to_i64, ArrayPair, Watch};
 
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
@@ -488,6 +488,6 @@ impl Manipulator {
         let view = o.as_ref().map(Held::view);
         let (frames, configs) = detached(py, || self.0.real_targets(view, count, seed))?;
         let d = self.0.dim() + 1;
-        Ok((array(py, frames, &[count, d, d]), array(py, to_i64(&configs), &[count, self.0.n_modules()])))
+        Ok((array(py, frames, &[count, d, d]), array(py, into_i64(configs), &[count, self.0.n_modules()])))
     }
 }
