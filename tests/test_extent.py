@@ -3,6 +3,9 @@ lies within it, so a grid of shapes that large misses no shape a body meets."""
 
 from __future__ import annotations
 
+import pickle
+import warnings
+
 import numpy as np
 import pytest
 
@@ -67,3 +70,16 @@ def test_a_reordered_table_copy_has_the_extent_of_the_module_it_copies() -> None
     order = np.random.default_rng(1).permutation(vgt.n_configs)
     copy = dahm.Module.from_table(vgt.frames[order], [vgt.corners[j] for j in order])
     assert dahm.Manipulator([copy] * 12).extent == pytest.approx(dahm.Manipulator([vgt] * 12).extent, rel=1e-12)
+
+
+def test_a_shape_wholly_outside_a_chosen_grid_is_named() -> None:
+    # Grid mode answered ok through the ball, which the exact test sees.
+    with pytest.warns(dahm.DahmWarning, match=r"shapes\[1\] lies wholly outside the grid's case space"):
+        obs = dahm.Obstacles([dahm.Ball(0.1, [0.2, 0.2]), dahm.Ball(0.1, [0.0, 1.2])], half_size=0.5)
+    # Copies do not warn again; a shape inside, or one crossing the border, does not warn.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)
+        pickle.loads(pickle.dumps(obs))
+        dahm.Obstacles(
+            [dahm.Ball(0.1, [0.0, 0.45]), dahm.Box([0.1, 0.1], [[1, 0, 0.55], [0, 1, 0], [0, 0, 1]])], half_size=0.5
+        )

@@ -5,6 +5,7 @@ with the conservative grid rasterised from them (docs/algorithm.md §13), and
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any
 
 import numpy as np
@@ -12,7 +13,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core, _saved
-from .errors import DahmError, InvalidInputError
+from .errors import DahmError, DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .options import as_collision
@@ -96,6 +97,26 @@ class Obstacles:
                 f"frame) is refused: {e}; pass half_size= or manipulator="
             ) from None
         self._grid = ObstacleGrid._from_core(self._core.grid())
+        if half_size is not None:
+            self._warn_outside()
+
+    def _warn_outside(self) -> None:
+        """Warns of each shape that lies wholly outside the case space the
+        caller chose: grid mode cannot see it, exact mode can, and an answer
+        would be free by one and collide by the other without notice."""
+        h = self._core.half_size
+        for i, (vertices, _) in enumerate(self._core.drawings()):
+            lo, hi = vertices.min(axis=0), vertices.max(axis=0)
+            # The drawing of a round shape lies within it: allow for that.
+            slack = 0.05 * float((hi - lo).max())
+            if np.any(lo - slack > h) or np.any(hi + slack < -h):
+                warnings.warn(
+                    f"shapes[{i}] lies wholly outside the grid's case space [-h, h]^{self.dim} (h = {h:.4g}): "
+                    "collision='grid' does not see it, collision='exact' does; give a larger half_size, or none "
+                    "(the default holds every shape, or with manipulator= every body)",
+                    DahmWarning,
+                    stacklevel=3,
+                )
 
     @property
     def shapes(self) -> tuple[Shape, ...]:
@@ -244,7 +265,9 @@ class Obstacles:
             except DahmError as e:  # a field's error names it (shape3_...); the shape's own names the shape
                 raise (e if str(e).startswith("field ") else type(e)(f"shape {i}: {e}")) from None
         dim = s.integer("dim", 2, 4)
-        obstacles = cls(shapes, s.integer("n", 2), s.number("half_size"), s.numbers("base", 2))
+        with warnings.catch_warnings():  # a copy: the original warned of shapes outside its grid
+            warnings.simplefilter("ignore", DahmWarning)
+            obstacles = cls(shapes, s.integer("n", 2), s.number("half_size"), s.numbers("base", 2))
         if obstacles.dim != dim:
             raise InvalidInputError(f"field 'dim' is {dim}, but the shapes are {obstacles.dim}D")
         return obstacles
