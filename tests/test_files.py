@@ -5,7 +5,9 @@ pickle hold the same state."""
 from __future__ import annotations
 
 import io
+import os
 import pickle
+import stat
 import time
 
 import numpy as np
@@ -31,6 +33,57 @@ def test_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.npz"], "no temporary file is left"
     monkeypatch.undo()
     assert dahm.Manipulator.load(path).n_modules == 3
+
+
+def test_a_saved_file_has_the_umask_s_permissions(tmp_path):
+    # It was 0600 whatever the umask (tempfile.mkstemp, renamed into place):
+    # colleagues and workers under another user could not read it.
+    m = dahm.Manipulator.vgt(3)
+    before = os.umask(0o022)
+    try:
+        for mask, mode in ((0o022, 0o644), (0o027, 0o640), (0o077, 0o600)):
+            os.umask(mask)
+            for obj in (m, dahm.ObstacleGrid.empty(2, 4, 1.0)):
+                path = tmp_path / f"{type(obj).__name__}-{mask:o}.npz"
+                obj.save(path)
+                assert stat.S_IMODE(path.stat().st_mode) == mode, (obj, oct(mask))
+    finally:
+        os.umask(before)
+
+
+def test_save_refuses_an_empty_name_and_special_files(tmp_path, monkeypatch):
+    # save("") wrote ".npz" in the current folder; save("/dev/null") wrote
+    # /dev/null.npz; a FIFO "fifo.obj" got a "fifo.obj.npz" beside it.
+    monkeypatch.chdir(tmp_path)
+    m = dahm.Manipulator.vgt(3)
+    os.mkfifo("fifo.obj")
+    os.mkfifo("pipe.npz")
+    for path, says in (
+        ("", "cannot save to an empty file name"),
+        ("/dev/null", r"cannot save to /dev/null: it is not a regular file \(a character device\)"),
+        ("fifo.obj", r"cannot save to fifo.obj: it is not a regular file \(a FIFO\)"),
+        ("pipe", r"cannot save to pipe.npz: it is not a regular file \(a FIFO\)"),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            m.save(path)
+    assert sorted(os.listdir()) == ["fifo.obj", "pipe.npz"] and not os.path.exists("/dev/null.npz")
+    with pytest.raises(dahm.InvalidInputError, match="cannot load an empty file name"):
+        dahm.Manipulator.load("")
+
+
+def test_load_finds_the_file_save_named(tmp_path, monkeypatch):
+    # save("arm") writes arm.npz; load("arm") said there was no file "arm".
+    monkeypatch.chdir(tmp_path)
+    dahm.Manipulator.vgt(4).save("arm")
+    dahm.ObstacleGrid.empty(2, 8, 1.0).save(tmp_path / "grid")
+    assert dahm.Manipulator.load("arm").n_modules == 4
+    assert dahm.ObstacleGrid.load(tmp_path / "grid").n == 8
+    # A file of the very name given is read, not its .npz namesake.
+    dahm.Manipulator.vgt(5).save("arm2.npz")
+    os.rename("arm2.npz", "arm")
+    assert dahm.Manipulator.load("arm").n_modules == 5
+    with pytest.raises(FileNotFoundError):
+        dahm.Manipulator.load("none")
 
 
 def test_shapes_and_obstacles_pickle_and_save(tmp_path):
@@ -228,7 +281,7 @@ def test_obstacle_fields_are_named(tmp_path):
 
 
 def test_obstacles_of_many_shapes_load_in_linear_time(tmp_path):
-    shapes = [dahm.Ball(0.01, [0.001 * k, 0.5]) for k in range(2000)]
+    shapes = [dahm.Ball(0.01, [0.0004 * k, 0.5]) for k in range(2000)]  # all inside the grid: none warns
     obstacles = dahm.Obstacles(shapes, n=16, half_size=1.0)
     start = time.perf_counter()
     again = pickle.loads(pickle.dumps(obstacles))
@@ -324,6 +377,19 @@ def test_a_huge_image_is_refused_from_its_header(tmp_path):
     (tmp_path / "folder.png").mkdir()
     with pytest.raises(dahm.InvalidInputError, match=r"folder.png is a folder"):
         dahm.ObstacleGrid.from_image(tmp_path / "folder.png", 1.0)
+
+
+def test_an_image_of_several_frames_is_refused_naming_them(tmp_path):
+    # An animated GIF's first frame was read without a word.
+    image = pytest.importorskip("PIL.Image")
+    black, white = image.new("L", (8, 8), 0), image.new("L", (8, 8), 255)
+    black.save(tmp_path / "anim.gif", save_all=True, append_images=[white])
+    black.save(tmp_path / "pages.tif", save_all=True, append_images=[white, white])
+    for name, frames in (("anim.gif", 2), ("pages.tif", 3)):
+        with pytest.raises(dahm.InvalidInputError, match=rf"{name} has {frames} frames \(an animation or a multi-page"):
+            dahm.ObstacleGrid.from_image(tmp_path / name, 1.0)
+    black.save(tmp_path / "still.gif")
+    assert int(dahm.ObstacleGrid.from_image(tmp_path / "still.gif", 1.0).occupancy.sum()) == 64
 
 
 def test_a_scene_asking_exhaustive_of_too_large_a_manipulator_fails_at_load(tmp_path):

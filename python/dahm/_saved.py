@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import secrets
 import stat
-import tempfile
 import zipfile
 from collections.abc import Callable, Mapping
 from typing import Any, TypeVar
@@ -40,7 +40,8 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
 
     The file is written beside its final name, then renamed over it, so a
     failed save leaves any old file as it was. Like numpy, adds `.npz` to a
-    name without it.
+    name without it (`load` finds the file by the same name). The file is
+    created as ``open`` creates one: ``0o666`` less the umask.
 
     Args:
         path: The file.
@@ -48,19 +49,26 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         state: The arrays (or scalars) to store, by name.
 
     Raises:
-        InvalidInputError: when ``path`` is a folder.
+        InvalidInputError: when ``path`` is empty, a folder, or an existing
+            FIFO, socket or device (never written beside it as path + ".npz").
         FileNotFoundError: when the folder does not exist.
         OSError: when the file cannot be written.
     """
     final = os.fspath(path)
-    if os.path.isdir(final):  # not silently written beside it as final + ".npz"
-        raise InvalidInputError(f"cannot save to {final}: it is a folder; give a file name")
+    if not final:  # not silently written as ".npz", a hidden file in the current folder
+        raise InvalidInputError("cannot save to an empty file name; give one such as arm.npz")
+    _check_file_name(final)
     if not final.endswith(".npz"):
         final += ".npz"
+        _check_file_name(final)
     folder = os.path.dirname(os.path.abspath(final))
     if not os.path.isdir(folder):
         raise FileNotFoundError(f"cannot save {final}: folder {folder} does not exist")
-    fd, temporary = tempfile.mkstemp(dir=folder, prefix=".dahm-", suffix=".npz")
+    # Created as open() creates a file (0o666 less the umask), not 0600 as by
+    # tempfile.mkstemp: a saved file is shared as any other the user writes.
+    # The random name is 128 bits: an existing one is an error, not retried.
+    temporary = os.path.join(folder, f".dahm-{secrets.token_hex(16)}.npz")
+    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
     try:
         with os.fdopen(fd, "wb") as f:
             arrays: dict[str, Any] = {name: np.asarray(value) for name, value in state.items()}
@@ -70,6 +78,17 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         with contextlib.suppress(OSError):
             os.unlink(temporary)
         raise
+
+
+def _check_file_name(name: str) -> None:
+    """Refuses an existing path that is not a regular file: a folder (never
+    written beside it as name + ".npz"), a FIFO or a device (a save replaced
+    it with a file, or wrote ``/dev/null.npz`` for ``/dev/null``)."""
+    kind = _irregular(name)
+    if kind == "folder":
+        raise InvalidInputError(f"cannot save to {name}: it is a folder; give a file name")
+    if kind:
+        raise InvalidInputError(f"cannot save to {name}: it is not a regular file (a {kind}); give a file name")
 
 
 def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str:
@@ -94,12 +113,11 @@ def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str
     folder = os.path.dirname(p)
     if folder and not os.path.isdir(folder):
         raise InvalidInputError(f"{name}: folder {folder!r} does not exist")
-    if os.path.isdir(p):
+    kind = _irregular(p)
+    if kind == "folder":
         raise InvalidInputError(f"{name}: {p!r} is a folder; give a file name such as {example}")
-    if os.path.exists(p) and not os.path.isfile(p):
+    if kind:
         # Opening a FIFO for writing waits for a reader, forever; a device keeps nothing of the work.
-        mode = os.stat(p).st_mode
-        kind = next((k for k, test in _SPECIAL if test(mode)), "special file")
         raise InvalidInputError(f"{name}: {p!r} is not a regular file (a {kind}); give a file name such as {example}")
     return p
 
@@ -256,15 +274,26 @@ def check_regular(name: str, what: str) -> None:
     Raises:
         InvalidInputError: naming the path and what it is.
     """
+    kind = _irregular(name)
+    if kind == "folder":
+        raise InvalidInputError(f"{name} is a folder, not {what}")
+    if kind:
+        raise InvalidInputError(f"{name} is not a regular file (a {kind}), not {what}")
+
+
+def _irregular(name: str) -> str | None:
+    """What an existing path is when it is no regular file: "folder",
+    "FIFO", "socket", "character device", ...; None for a regular file or
+    a path that is not there."""
     try:
         mode = os.stat(name).st_mode
     except OSError:
-        return
+        return None
+    if stat.S_ISREG(mode):
+        return None
     if stat.S_ISDIR(mode):
-        raise InvalidInputError(f"{name} is a folder, not {what}")
-    if not stat.S_ISREG(mode):
-        kind = next((k for k, test in _SPECIAL if test(mode)), "special file")
-        raise InvalidInputError(f"{name} is not a regular file (a {kind}), not {what}")
+        return "folder"
+    return next((k for k, test in _SPECIAL if test(mode)), "special file")
 
 
 #: The kinds of path that are neither folders nor regular files, by name.
@@ -356,6 +385,9 @@ def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
 def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) -> _T:
     """Reads a file written by `save` and builds its object from the state.
 
+    A name without `.npz` that names no file reads name + ".npz" when that
+    exists: the file ``save`` wrote for the same name.
+
     Nothing of the file is trusted: a file that is not a .npz archive, is
     truncated, holds pickles or arrays too large, another kind or version,
     or fields of the wrong type, shape or range raises an
@@ -371,11 +403,15 @@ def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) 
 
     Raises:
         FileNotFoundError: for a missing file.
-        InvalidInputError: for a file that is not a dahm .npz file, holds
+        InvalidInputError: for an empty name; for a file that is not a dahm .npz file, holds
             another kind or version, or lacks a key.
         DahmError: the subclass ``build`` raised, with the path in front.
     """
     name = os.fspath(path)
+    if not name:
+        raise InvalidInputError("cannot load an empty file name; give one such as arm.npz")
+    if not name.endswith(".npz") and not os.path.lexists(name) and os.path.exists(name + ".npz"):
+        name += ".npz"  # the name save wrote for it
     data = _read(name)
     try:
         found = data.text("format") if "format" in data else "nothing"

@@ -137,7 +137,8 @@ class ObstacleGrid:
             InvalidInputError: for a threshold outside [0, 1], or an image that
                 is not square, has an odd size, has more than
                 `MAX_IMAGE_PIXELS` pixels (refused from its header, before it
-                is decoded), holds integer levels of no known range (32-bit,
+                is decoded), has several frames (an animated GIF or PNG, a
+                multi-page TIFF), holds integer levels of no known range (32-bit,
                 signed) or floating-point levels outside [0, 1], or cannot be
                 read.
             DahmError: without Pillow.
@@ -212,15 +213,18 @@ class ObstacleGrid:
             )
         if i.size and (i.min() < 0 or i.max() >= self.n):
             raise InvalidInputError(f"index must lie in 0 … {self.n - 1}")
-        return -self.half_size + (i + 0.5) * self.cell_size
+        return -self.half_size + (i.astype(np.float64) + 0.5) * self.cell_size
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Writes the grid to a .npz file (versioned): what a pickle holds.
 
         Args:
-            path: The file; `.npz` is added to a name without it.
+            path: The file; `.npz` is added to a name without it. The file
+                is created as ``open`` creates one (``0o666`` less the umask).
 
         Raises:
+            InvalidInputError: for an empty name, a folder, or a FIFO or
+                device.
             FileNotFoundError: when the folder does not exist.
             OSError: when the file cannot be written (an old file stays).
         """
@@ -231,7 +235,8 @@ class ObstacleGrid:
         """Reads a file written by `save`.
 
         Args:
-            path: The file.
+            path: The file; a name without `.npz` that names no file is read
+                as name + ".npz", the file `save` wrote for it.
 
         Returns:
             The grid.
@@ -377,6 +382,15 @@ def _grey_levels(path: str) -> np.ndarray:
         width, height = image.size
         if width * height > MAX_IMAGE_PIXELS:
             raise _too_large(path, f"{width}x{height}")
+        try:
+            frames = int(getattr(image, "n_frames", 1))  # counted from the frames' headers, none decoded
+        except Exception as e:  # noqa: BLE001 - a damaged later frame
+            raise InvalidInputError(f"cannot read image {path}: {_reason(e)}") from None
+        if frames > 1:  # never the first frame taken silently
+            raise InvalidInputError(
+                f"image {path} has {frames} frames (an animation or a multi-page file); "
+                "from_image reads one picture: save the frame wanted as an image of its own"
+            )
         mode = image.mode
         try:
             as_read = mode in ("1", "L", "LA", "RGB", "RGBA", "F") or mode.startswith("I")  # I, I;16, ...
