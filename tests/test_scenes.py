@@ -140,3 +140,10 @@ def test_an_unknown_key_of_any_length_is_named_in_one_short_line(tmp_path):
     assert message.startswith(f"scene {path}: manipulator.xxx") and message.endswith(
         "one of the keys kind, modules, module, file"
     )
+
+
+def test_an_empty_scene_name_is_named(tmp_path, monkeypatch):
+    # It was read as the current folder: ". is a folder, not a scene file".
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(dahm.InvalidInputError, match=r"^an empty scene file name; give a TOML scene file"):
+        dahm.load_scene("")

@@ -294,7 +294,7 @@ def _rotation(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     t = float(np.linalg.norm(w))
     if t == 0.0:
         return np.eye(3)
-    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / t
+    k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]], dtype=np.float64) / t
     return np.eye(3) + math.sin(t) * k + (1 - math.cos(t)) * k @ k
 
 
@@ -650,9 +650,12 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
             (`GeometryError` for modules that cannot be made,
             `InfeasibleError` for a real target the obstacles leave no room for);
             naming the file for a folder, a file that is not UTF-8 text or
-            not TOML, or one larger than `MAX_SCENE_BYTES`.
+            not TOML, or one larger than `MAX_SCENE_BYTES`; for an empty name.
     """
-    path = Path(os.fspath(path))
+    name = os.fspath(path)
+    if not name:  # not the current folder, as Path("") is
+        raise InvalidInputError("an empty scene file name; give a TOML scene file such as scene.toml")
+    path = Path(name)
     data = _parse(path)
     r = _Reader(path)
     unknown = sorted(set(data) - {"manipulator", "obstacles", "target", "solver", "plan"})
