@@ -142,6 +142,8 @@ def test_3d_and_spatial_objects():
         b[6]
     with pytest.raises(TypeError):
         b["0"]
+    with pytest.raises(TypeError, match="batch indices must be integers, got bool"):
+        b[True]  # was answer 1: a bool is no index, as it is no count elsewhere
 
 
 def test_empty_batch():
@@ -160,6 +162,8 @@ def test_bad_arguments_are_named_before_any_work(monkeypatch):
         (dict(targets=np.where(np.arange(30)[:, None, None] == 4, np.nan, frames)), "targets[4] has non-finite"),
         (dict(targets=frames[:, :2]), "targets must have shape (K, 3, 3)"),
         (dict(targets="abc"), "targets must be a sequence"),
+        # NumPy's "inhomogeneous shape after 1 dimensions" was passed on.
+        (dict(targets=[frames[0], np.eye(4)]), "targets[1] has shape (4, 4), expected (3, 3) for a 2D manipulator"),
         (dict(seeds=range(29)), "seeds must give one seed per target"),
         (dict(seeds=[-1] + [0] * 29), "seeds[0] must be a non-negative integer below 2**64"),
         (dict(seeds=[0] * 29 + [2**64]), "seeds[29] must be a non-negative integer below 2**64"),
@@ -420,3 +424,44 @@ def test_the_columns_are_the_fields_of_a_solution():
                 assert isinstance(column, list) and len(column) == k, field
             else:
                 assert column.dtype == c.dtype and column.shape == (k, *cells[c.cell]), field
+
+
+def test_a_batch_built_by_hand_is_checked_column_by_column():
+    # Batch(m, "paper", {}, 0.0) and Batch(5, ...) were KeyError: 'configs'.
+    m, grid, frames = small_case("paper")
+    columns = dahm.solve_batch(m, frames, grid)._columns()
+    for args, says in (
+        ((m, "paper", {}, 0.0), r"columns lacks 'configs' and 13 more of the 14 columns"),
+        ((5, "paper", columns, 0.0), "m must be a dahm.Manipulator, got int"),
+        ((m, "nope", columns, 0.0), "unknown method 'nope'"),
+        ((m, "paper", [], 0.0), "columns must be a dict"),
+        ((m, "paper", columns | {"configs": columns["configs"][:, :3]}, 0.0), r"columns\['configs'\] must be int64"),
+        ((m, "paper", columns | {"loops": columns["loops"].astype(float)}, 0.0), r"columns\['loops'\] must be int64"),
+        ((m, "paper", columns | {"errors": None}, 0.0), r"columns\['errors'\] must be a 1-D array, got None"),
+        ((m, "paper", columns | {"loops": None}, 0.0), r"columns\['loops'\] is None; only reached and traces"),
+        ((m, "paper", columns | {"warnings": []}, 0.0), r"columns\['warnings'\] must be a list of 4 items"),
+        ((m, "paper", columns, -1.0), "wall_seconds must be a finite number >= 0"),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match=says):
+            dahm.Batch(*args)
+    assert same_columns(dahm.Batch(m, "paper", columns, 0.0), dahm.solve_batch(m, frames, grid))
+
+
+class _LosingExecutor(concurrent.futures.ThreadPoolExecutor):
+    """Its futures give None, not the submitted function's result."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        return super().submit(lambda: None)
+
+
+def test_an_executor_that_loses_the_results_is_named():
+    # Was TypeError: 'NoneType' object is not subscriptable.
+    m, grid, frames = small_case("paper")
+    with (
+        _LosingExecutor(1) as ex,
+        pytest.raises(
+            dahm.DahmError,
+            match=r"executor _LosingExecutor gave None for targets 0 … 1, not the columns solve_chunk returns",
+        ),
+    ):
+        dahm.solve_batch(m, frames, grid, executor=ex, chunk_size=2)

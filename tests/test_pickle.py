@@ -98,3 +98,63 @@ def test_pickling_is_linear_in_the_distinct_modules():
     state = twins._state()
     assert sum(key.endswith("_kind") for key in state) == 1
     assert len(pickle.dumps(twins)) < 40_000  # the index of 3000 positions, one module
+
+
+def _locked(a: np.ndarray) -> bool:
+    """Whether ``a`` refuses ``setflags(write=True)`` (every array under it read-only)."""
+    try:
+        a.setflags(write=True)
+    except ValueError:
+        return True
+    return False
+
+
+def test_result_arrays_cannot_be_made_writable_again():
+    # They were read-only views of writable arrays: setflags(write=True) made
+    # them writable, and s.config[:] = 7 left status and end_frame describing
+    # another answer (adversarial run 2, finding 29). Their pickled copies too.
+    m = dahm.Manipulator.vgt(6)
+    grid = dahm.ObstacleGrid.empty(2, 16, 1.0)
+    target = m.forward([1, 2, 0, 3, 1, 2])
+    s = dahm.solve(m, target, grid, trace=True)
+    b = dahm.solve_batch(m, [target, target], grid, trace=True)
+    p = dahm.plan(m, [0] * 6, [3] * 6, grid)
+    ws = dahm.workspace(m, grid, samples=500, seed=1)
+    ev = dahm.evaluate(m, target, np.zeros((3, 6), dtype=np.int64), grid)
+    arrays = []
+    for copied, (s_, b_, p_, ws_) in ((False, (s, b, p, ws)), (True, map(roundtrip, (s, b, p, ws)))):
+        arrays += [(f"Solution.{name} {copied}", getattr(s_, name)) for name in ("config", "end_frame", "target")] + [
+            (f"TraceStep.config {copied}", s_.trace[0].config),
+            (f"Batch.configs {copied}", b_.configs),
+            (f"Batch.collision_free {copied}", b_.collision_free),
+            (f"Batch[0].config {copied}", b_[0].config),
+            (f"Batch[0].end_frame {copied}", b_[0].end_frame),
+            (f"Batch[0].trace[0].config {copied}", b_[0].trace[0].config),
+            (f"Plan.configs {copied}", p_.configs),
+            (f"Plan.clearances {copied}", p_.clearances),
+            (f"Workspace.free {copied}", ws_.free),
+            (f"Workspace.counts {copied}", ws_.counts),
+        ]
+    arrays += [("Evaluation.distance", ev.distance), ("Evaluation.penalty", ev.penalty)]
+    for name, a in arrays:
+        assert not a.flags.writeable and _locked(a), name
+
+
+def test_a_users_array_given_to_a_result_is_copied_never_altered():
+    # Nothing a user passed is altered: an array the library did not make is
+    # copied (its flags stay, and later changes to it do not reach the result).
+    m = dahm.Manipulator.vgt(3)
+    s = dahm.solve(m, m.forward([1, 1, 1]), None)
+    mine = np.array([1, 1, 1])
+    t = dahm.Solution(mine, s.end_frame, s.error, s.collision_free, s.status, s.loops, 0.0)
+    assert mine.flags.writeable and _locked(t.config)
+    mine[0] = 2
+    assert t.config.tolist() == [1, 1, 1]
+    columns = {
+        k: np.array(v) if isinstance(v, np.ndarray) else v
+        for k, v in dahm.solve_batch(m, [m.forward([1, 1, 1])], None)._columns().items()
+    }
+    b = dahm.Batch(m, "paper", columns, 0.0)
+    assert columns["configs"].flags.writeable and _locked(b.configs)
+    columns["configs"][0, 0] = 2
+    assert b.configs.tolist() == [[1, 1, 1]]

@@ -227,7 +227,19 @@ def as_matrices(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
         if not items:
             return np.zeros((0, dim + 1, dim + 1))
         value = [getattr(t, "A", t) for t in items]
-    a = as_real(value, name)
+    try:
+        a = as_real(value, name)
+    except InvalidInputError:
+        if isinstance(value, list):  # matrices of several shapes: name the first of another shape
+            want = (dim + 1, dim + 1)
+            for i, t in enumerate(value):
+                shape = _shape(t)
+                if shape != want:
+                    got = f"shape {shape}" if shape else "no matrix shape"
+                    raise InvalidInputError(
+                        f"{name}[{i}] has {got}, expected {want} for a {dim}D manipulator"
+                    ) from None
+        raise
     if a.ndim != 3 or a.shape[1:] != (dim + 1, dim + 1):
         raise InvalidInputError(
             f"{name} must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}"
@@ -324,15 +336,48 @@ def as_occupancy(value: Any) -> npt.NDArray[np.bool_]:
     return a
 
 
-def read_only(value: Any) -> Any:
-    """An array as a read-only view of it (no copy; the caller's array keeps
-    its own flags), anything else as it is: what a frozen result hands out
-    cannot be changed behind its other fields' backs."""
+def read_only(value: Any, owned: bool = False) -> Any:
+    """An array as a read-only view that cannot be made writable again
+    (``setflags(write=True)`` raises: every array under it is read-only),
+    anything else as it is: what a frozen result hands out cannot be
+    changed behind its other fields' backs.
+
+    Args:
+        value: The array (or anything else, handed back as it is).
+        owned: Whether the library made ``value`` and nothing but the
+            result will hold it (a core call's fresh array): it is then made
+            read-only in place, not copied. Never for a caller's array.
+
+    Returns:
+        A view of ``value`` when every array under it is read-only (after
+        ``owned`` made it so), else a view of a read-only copy: a caller's
+        array is never altered, nor its flags, and later changes to it do
+        not reach the result.
+    """
     if not isinstance(value, np.ndarray):
         return value
+    if owned:
+        value.flags.writeable = False
     view = value.view()
     view.flags.writeable = False
+    if _reopenable(view):
+        copy = np.array(value)
+        copy.flags.writeable = False
+        view = copy.view()
+        view.flags.writeable = False
     return view
+
+
+def _reopenable(view: np.ndarray) -> bool:
+    """Whether a view's writes could be enabled again (some array or buffer
+    under it is writable): tried on a view of its own, so ``view`` keeps
+    its flags."""
+    probe = view.view()
+    try:
+        probe.flags.writeable = True
+    except ValueError:
+        return False
+    return True
 
 
 def as_sequence(value: Any, name: str) -> list[Any]:

@@ -321,7 +321,7 @@ def evaluate(
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
     itself = cv.as_bool(self_collision, "self_collision")
     measured = m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0), itself)
-    return Evaluation(*map(cv.read_only, measured))
+    return Evaluation(*(cv.read_only(a, owned=True) for a in measured))  # the core's fresh arrays: not copied
 
 
 @dataclass(frozen=True)

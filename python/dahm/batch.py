@@ -22,7 +22,7 @@ from .api import solve_checked
 from .errors import DahmError, InvalidInputError
 from .model import Manipulator, as_manipulator
 from .obstacles import core_view
-from .options import NAMES, Options
+from .options import METHODS, NAMES, Options
 from .solution import Solution, _TraceColumns
 
 if TYPE_CHECKING:
@@ -148,20 +148,48 @@ class Batch:
     _traces: list[tuple[npt.NDArray[Any], ...]] | None
 
     def __init__(self, m: Manipulator, method: str, columns: dict[str, Any], wall_seconds: float) -> None:
-        """Holds the columns of a batch.
+        """Holds the columns of a batch. `solve_batch` makes batches; one
+        built here has every column checked against `COLUMNS` (a name, a
+        dtype and a shape per column) and its arrays copied, as a result
+        never holds a caller's array.
 
         Args:
             m: The manipulator (for the end frames of `__getitem__`).
-            method: The method that solved the problems.
-            columns: Every column of `COLUMNS`, by name.
-            wall_seconds: The batch's wall time.
+            method: The method that solved the problems (one of `dahm.METHODS`).
+            columns: Every column of `COLUMNS`, by name: K rows each.
+            wall_seconds: The batch's wall time, >= 0.
+
+        Raises:
+            InvalidInputError: naming the argument or the column that is wrong.
         """
-        self._m = m
-        self.method = method
+        self._hold(m, method, columns, wall_seconds, owned=False)
+
+    def _hold(self, m: Any, method: Any, columns: Any, wall_seconds: Any, owned: bool) -> None:
+        """Checks and keeps the fields; ``owned``: the columns were made for
+        this batch alone (made read-only in place, not copied)."""
+        self._m = as_manipulator(m)
+        self.method = cv.as_name(method, "method")
+        if self.method not in METHODS:
+            raise InvalidInputError(f"unknown method {cv.shown(method)}: expected one of {', '.join(METHODS)}")
+        if not isinstance(columns, dict):
+            raise InvalidInputError(
+                f"columns must be a dict of the columns of dahm.batch.COLUMNS, got {type(columns).__name__}"
+            )
+        missing = [c.name for c in COLUMNS.values() if c.name not in columns]
+        if missing:
+            more = f" and {len(missing) - 1} more" if len(missing) > 1 else ""
+            raise InvalidInputError(
+                f"columns lacks {missing[0]!r}{more} of the {len(COLUMNS)} columns of dahm.batch.COLUMNS; "
+                "a batch is made by dahm.solve_batch"
+            )
+        errors = cv.as_array(columns["errors"], "columns['errors']")
+        if errors.ndim != 1:  # it gives K
+            raise InvalidInputError(f"columns['errors'] must be a 1-D array, got {cv.shown(columns['errors'])}")
+        k = len(errors)
         for c in COLUMNS.values():
             # Read-only views: a changed row would disagree with the answer's other columns.
-            setattr(self, c.attribute, cv.read_only(columns[c.name]))
-        self.wall_seconds = wall_seconds
+            setattr(self, c.attribute, cv.read_only(_column(c, columns[c.name], k, self._m), owned))
+        self.wall_seconds = cv.as_float(wall_seconds, "wall_seconds", 0.0)
 
     def _columns(self) -> dict[str, Any]:
         """Every column by name."""
@@ -192,10 +220,12 @@ class Batch:
 
         Raises:
             IndexError: out of range.
-            TypeError: for a non-integer index.
+            TypeError: for a non-integer index (a bool included).
         """
         k = len(self)
         try:
+            if isinstance(i, bool):  # b[True] is no answer 1, as True is no count elsewhere
+                raise TypeError
             i = operator.index(i)
         except TypeError:
             raise TypeError(f"batch indices must be integers, got {type(i).__name__}") from None
@@ -219,13 +249,52 @@ class Batch:
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its manipulator, method, columns and wall time."""
-        return Batch, (self._m, self.method, self._columns(), self.wall_seconds)
+        return _own_batch, (self._m, self.method, self._columns(), self.wall_seconds)
 
     def __repr__(self) -> str:
         ok = int(self.collision_free.sum())
         return (
             f"Batch(method={self.method!r}, n={len(self)}, collision_free={ok}, wall_seconds={self.wall_seconds:.3g})"
         )
+
+
+def _own_batch(m: Manipulator, method: str, columns: dict[str, Any], wall_seconds: float) -> Batch:
+    """A batch of columns made for it alone (`solve_batch`'s, a pickle's):
+    checked as `Batch` checks them, made read-only in place, not copied."""
+    b = Batch.__new__(Batch)
+    b._hold(m, method, columns, wall_seconds, owned=True)
+    return b
+
+
+#: The columns a batch may hold as None: not kept (no tolerance, no trace).
+_OPTIONAL = ("reached", "traces")
+
+
+def _shape(c: _Column, k: int, m: Manipulator) -> tuple[int, ...]:
+    """The shape of array column ``c`` of ``k`` problems of ``m``."""
+    return (k, *{"": (), "N": (m.n_modules,), "frame": (m.dim + 1, m.dim + 1)}[c.cell])
+
+
+def _column(c: _Column, value: Any, k: int, m: Manipulator) -> Any:
+    """Column ``c`` of a batch of ``k`` problems, checked: an array of its
+    dtype and shape, or a list of k values; or None where it may be."""
+    name = f"columns[{c.name!r}]"
+    if value is None:
+        if c.name not in _OPTIONAL:
+            raise InvalidInputError(f"{name} is None; only {' and '.join(_OPTIONAL)} may be (not kept)")
+        return None
+    if c.dtype is None:
+        if not isinstance(value, list) or len(value) != k:
+            got = f"{len(value)} items" if isinstance(value, list) else type(value).__name__
+            raise InvalidInputError(f"{name} must be a list of {k} items, one per problem, got {got}")
+        return list(value)  # the batch's own list, as its arrays are its own
+    shape = _shape(c, k, m)
+    a = cv.as_array(value, name)
+    if a.dtype != np.dtype(c.dtype) or a.shape != shape:
+        raise InvalidInputError(
+            f"{name} must be {np.dtype(c.dtype)} of shape {shape}, got {a.dtype} of shape {a.shape}"
+        )
+    return a
 
 
 def solve_batch(
@@ -317,7 +386,7 @@ def solve_batch(
     finally:
         if bar is not None:
             bar.close()
-    return Batch(m, opts.method, out.columns, time.perf_counter() - start)
+    return _own_batch(m, opts.method, out.columns, time.perf_counter() - start)
 
 
 def solve_chunk(
@@ -412,7 +481,6 @@ class _Answers:
     chunk (or solution by solution, for the GA)."""
 
     def __init__(self, k: int, m: Manipulator, opts: Options) -> None:
-        shapes = {"": (), "N": (m.n_modules,), "frame": (m.dim + 1, m.dim + 1)}
         kept = {"reached": opts.tol is not None, "trace": opts.trace}
         self.columns: dict[str, Any] = {}
         for field, c in COLUMNS.items():
@@ -422,7 +490,7 @@ class _Answers:
             elif c.dtype is None:
                 column = [None] * k
             else:
-                column = _zeros((k, *shapes[c.cell]), np.dtype(c.dtype), c.name)
+                column = _zeros(_shape(c, k, m), np.dtype(c.dtype), c.name)
             self.columns[c.name] = column
         self.n_modules = m.n_modules
 
@@ -514,14 +582,32 @@ def _run_executor(executor: concurrent.futures.Executor, job: _Job, out: _Answer
             f = executor.submit(solve_chunk, *job.chunk(first, last))
             futures[f] = first
         for f in concurrent.futures.as_completed(futures):
-            chunk = f.result()
-            out.put(futures[f], chunk)
+            first = futures[f]
+            chunk = _checked_chunk(f.result(), executor, first, min(k, first + size))
+            out.put(first, chunk)
             if bar is not None:
                 bar.update(len(chunk[COLUMNS["error"].name]))
     except BaseException:
         for f in futures:
             f.cancel()
         raise
+
+
+def _checked_chunk(chunk: Any, executor: concurrent.futures.Executor, first: int, last: int) -> dict[str, Any]:
+    """What an executor's future gave for targets ``first … last - 1``,
+    checked to be what `solve_chunk` returns for them (an executor that
+    does not hand back its function's result is named, not NumPy's error)."""
+    name = type(executor).__name__
+    targets = f"targets {first} … {last - 1}" if last - first > 1 else f"target {first}"
+    if not isinstance(chunk, dict) or any(c.name not in chunk for c in COLUMNS.values()):
+        raise DahmError(
+            f"executor {name} gave {'None' if chunk is None else type(chunk).__name__} for {targets}, not the "
+            "columns solve_chunk returns: its futures must give the submitted function's result"
+        )
+    n = len(chunk[COLUMNS["error"].name])
+    if n != last - first:
+        raise DahmError(f"executor {name} gave {n} answers for the {last - first} {targets}")
+    return chunk
 
 
 def _bar(total: int) -> Any:

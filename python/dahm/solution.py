@@ -76,6 +76,10 @@ class TraceStep:
     def __post_init__(self) -> None:
         object.__setattr__(self, "config", cv.read_only(self.config))
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
+        return TraceStep, (self.step, self.m_col, self.m_pos, self.config)
+
     def __getitem__(self, key: str) -> Any:
         if key not in ("step", "m_col", "m_pos", "config"):
             raise KeyError(key)

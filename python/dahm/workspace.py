@@ -173,4 +173,6 @@ def workspace(
     counts, free, total, free_total, outside, exact, h = m._core.workspace(
         view, itself, cells, h, k, cv.as_seed(seed), threads_
     )
+    # The core's fresh maps (up to 2^24 cells each) made read-only in place, so that Workspace need not copy them.
+    counts, free = cv.read_only(counts, owned=True), cv.read_only(free, owned=True)
     return Workspace(counts, free, int(total), int(free_total), int(outside), bool(exact), float(h))
