@@ -121,6 +121,7 @@ def test_result_arrays_cannot_be_made_writable_again():
     p = dahm.plan(m, [0] * 6, [3] * 6, grid)
     ws = dahm.workspace(m, grid, samples=500, seed=1)
     ev = dahm.evaluate(m, target, np.zeros((3, 6), dtype=np.int64), grid)
+    t = dahm.track(m, [target], grid, start=[0] * 6)
     arrays = []
     for copied, (s_, b_, p_, ws_) in ((False, (s, b, p, ws)), (True, map(roundtrip, (s, b, p, ws)))):
         arrays += [(f"Solution.{name} {copied}", getattr(s_, name)) for name in ("config", "end_frame", "target")] + [
@@ -136,6 +137,11 @@ def test_result_arrays_cannot_be_made_writable_again():
             (f"Workspace.counts {copied}", ws_.counts),
         ]
     arrays += [("Evaluation.distance", ev.distance), ("Evaluation.penalty", ev.penalty)]
+    arrays += [
+        (f"Track.{name} {copied}", getattr(t_, name))
+        for t_, copied in ((t, False), (roundtrip(t), True))
+        for name in ("configs", "targets", "errors")
+    ]
     for name, a in arrays:
         assert not a.flags.writeable and _locked(a), name
 
