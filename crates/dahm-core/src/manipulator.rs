@@ -111,6 +111,15 @@ impl<const D: usize> Manipulator<D> {
         // Module i's body lies within its bound of its base, which lies
         // within the longest offsets of the modules before it.
         let (_, extent) = offsets.iter().fold((0.0, reach), |(before, far), o| (before + o.1, far.max(before + o.2)));
+        // Targets, grids and case spaces accept lengths up to MAX_LENGTH: a
+        // chain that can reach beyond it could not be given its own end
+        // frames as targets nor a grid around its bodies.
+        if !(extent <= MAX_LENGTH) {
+            return Err(invalid!(
+                "the manipulator is too large: its modules' bodies and end can reach {extent:e} from the base \
+                 (reach bound {reach:e}), beyond the {MAX_LENGTH:e} that targets and grids accept"
+            ));
+        }
         // Distances are divided by L_min: a chain far shorter in its shortest
         // configuration than the lengths around it would square them to infinity.
         if !((reach + MAX_LENGTH) / l_min <= MAX_NORMALISED) {
@@ -315,6 +324,16 @@ mod tests {
         assert!(e.contains("L_min = 1e-150 is too small"), "{e}");
         let d = Manipulator::repeat(module(1e-100), 1).unwrap().metric(MAX_LENGTH).distance(&at(0.0), &at(MAX_LENGTH));
         assert!(d.is_finite() && d > 1e108, "{d}");
+    }
+
+    #[test]
+    fn a_chain_reaching_beyond_the_length_bound_is_refused() {
+        let at = |x: f64| Frame { r: Rot::<2>::identity(), b: Vector::<2>::new(0.0, x) };
+        let link = Module::from_table(vec![at(1e8)], vec![vec![Vector::<2>::zeros()]]).unwrap();
+        // Ten links reach 1e9 exactly: their end frame is still a target.
+        assert_eq!(Manipulator::repeat(link.clone(), 10).unwrap().extent(), MAX_LENGTH);
+        let e = Manipulator::repeat(link, 100).unwrap_err().to_string();
+        assert!(e.contains("reach 1e10") && e.contains("reach bound 1e10") && e.contains("1e9"), "{e}");
     }
 
     #[test]
