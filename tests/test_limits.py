@@ -151,3 +151,18 @@ def test_exhaustive_on_a_long_chain_is_refused_in_one_short_sentence() -> None:
     # A short chain still gets the exact count.
     with pytest.raises(dahm.InvalidInputError, match="= 1152921504606846976$"):
         dahm.solve(dahm.Manipulator.vgt(20), np.eye(3), method="exhaustive")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_a_plan_search_that_outgrows_memory_is_an_error_not_an_abort() -> None:
+    # limit=2**62 let the search grow until an allocation failed and the
+    # interpreter aborted; 150 MB of room is spent in about 10 s.
+    code = CAPPED.replace("{headroom}", str(150 * 2**20)).replace(
+        "{body}",
+        "    m = dahm.Manipulator.vgt(20); g = dahm.ObstacleGrid.s_field()\n"
+        "    f, c = dahm.real_targets(m, g, count=40, seed=3)\n"
+        "    dahm.plan(m, c[0], c[1], g, limit=2**62)",
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("DahmError: the plan's search ran out of memory after"), run.stdout

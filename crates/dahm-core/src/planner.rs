@@ -15,7 +15,37 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
+
+/// Room for `more` entries in a search's growing structures, or an error:
+/// a search given a huge limit grows until memory runs out, and a failed
+/// allocation aborts the process (the interpreter with it).
+trait Room {
+    fn room(&mut self, more: usize) -> std::result::Result<(), std::collections::TryReserveError>;
+}
+
+impl<T> Room for Vec<T> {
+    fn room(&mut self, more: usize) -> std::result::Result<(), std::collections::TryReserveError> {
+        self.try_reserve(more)
+    }
+}
+
+impl<T: Ord> Room for BinaryHeap<T> {
+    fn room(&mut self, more: usize) -> std::result::Result<(), std::collections::TryReserveError> {
+        self.try_reserve(more)
+    }
+}
+
+impl<K: Eq + std::hash::Hash, V> Room for HashMap<K, V> {
+    fn room(&mut self, more: usize) -> std::result::Result<(), std::collections::TryReserveError> {
+        self.try_reserve(more)
+    }
+}
+
+/// The error of a search that ran out of memory after `made` tests.
+fn out_of_memory(made: u64) -> Error {
+    Error::Invalid(format!("the plan's search ran out of memory after {made} tests; give a smaller limit"))
+}
 
 /// What the search asks of the scene: whether a configuration is
 /// collision-free and whether switching one module is, at every instant.
@@ -140,6 +170,7 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
             }
         }
         for (i, j, estimate) in toward.offers(&nodes[n].0) {
+            open.room(1).map_err(|_| out_of_memory(tests.made))?;
             open.push(Reverse((estimate.max(0.0).to_bits(), pushed, n, i, j)));
             pushed += 1;
         }
@@ -157,6 +188,7 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
                 Some(false) => continue,
                 Some(true) => {}
             }
+            index.room(1).and(nodes.room(1)).map_err(|_| out_of_memory(tests.made))?;
             index.insert(child.clone(), nodes.len());
             nodes.push((child, Some(parent), nodes[parent].2 + 1));
             break nodes.len() - 1;
@@ -265,6 +297,7 @@ impl Tests<'_> {
         if self.spent() {
             return Ok(None);
         }
+        self.configs.room(1).map_err(|_| out_of_memory(self.made))?;
         self.made += 1;
         let free = self.steps.free(config)?;
         self.configs.insert(config.to_vec(), free);
@@ -284,6 +317,7 @@ impl Tests<'_> {
         match self.free(&to)? {
             None => return Ok(None),
             Some(false) => {
+                self.switches.room(1).map_err(|_| out_of_memory(self.made))?;
                 self.switches.insert(key, false);
                 return Ok(Some(false));
             }
@@ -292,6 +326,7 @@ impl Tests<'_> {
         if self.spent() {
             return Ok(None);
         }
+        self.switches.room(1).map_err(|_| out_of_memory(self.made))?;
         self.made += 1;
         let free = self.steps.switch_free(from, i, j)?;
         self.switches.insert(key, free);
@@ -356,7 +391,9 @@ impl Side {
     }
 
     /// Offers every switch of node `n` (one module to another state).
-    fn expand(&mut self, steps: &dyn Steps, n: usize, other_end: &[usize]) {
+    fn expand(&mut self, steps: &dyn Steps, n: usize, other_end: &[usize], made: u64) -> Result<()> {
+        let offers = (0..self.nodes[n].0.len()).map(|i| steps.states(i) - 1).sum();
+        self.open.room(offers).map_err(|_| out_of_memory(made))?;
         let (config, _, g) = &self.nodes[n];
         let h = hamming(config, other_end);
         for i in 0..config.len() {
@@ -376,6 +413,7 @@ impl Side {
                 self.pushed += 1;
             }
         }
+        Ok(())
     }
 
     /// The configurations from the root to node `n`.
@@ -395,8 +433,8 @@ fn hamming(a: &[usize], b: &[usize]) -> u32 {
 fn bidirectional(tests: &mut Tests<'_>, start: &[usize], goal: &[usize]) -> Result<Found> {
     let mut sides = [Side::new(start), Side::new(goal)];
     let ends = [goal.to_vec(), start.to_vec()];
-    sides[0].expand(tests.steps, 0, &ends[0]);
-    sides[1].expand(tests.steps, 0, &ends[1]);
+    sides[0].expand(tests.steps, 0, &ends[0], 0)?;
+    sides[1].expand(tests.steps, 0, &ends[1], 0)?;
     loop {
         crate::interrupt::check()?;
         // An exhausted side proves there is no plan: it reached every configuration it can.
@@ -419,6 +457,7 @@ fn bidirectional(tests: &mut Tests<'_>, start: &[usize], goal: &[usize]) -> Resu
         }
         let g = sides[s].nodes[parent].2 + 1;
         let n = sides[s].nodes.len();
+        sides[s].nodes.room(1).and(sides[s].index.room(1)).map_err(|_| out_of_memory(tests.made))?;
         sides[s].nodes.push((child.clone(), Some(parent), g));
         sides[s].index.insert(child.clone(), n);
         if let Some(&m) = sides[1 - s].index.get(&child) {
@@ -432,7 +471,7 @@ fn bidirectional(tests: &mut Tests<'_>, start: &[usize], goal: &[usize]) -> Resu
             forward.extend(backward);
             return Ok(Found::Plan(forward, Strategy::Search));
         }
-        sides[s].expand(tests.steps, n, &ends[s]);
+        sides[s].expand(tests.steps, n, &ends[s], tests.made)?;
     }
 }
 
