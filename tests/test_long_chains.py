@@ -35,3 +35,31 @@ def test_refine_with_huge_restarts_and_budget_holds_little_memory_and_stops_on_c
     """
     call = 'dahm.solve(m, f[0], g, method="refine", restarts=10**8, budget=2**62)'
     assert interrupted_within(setup, call) < 5
+
+
+# A 65536-module chain folded onto itself: its whole-chain self-collision
+# tests compare millions of close pairs (self_collisions ran > 90 s, and
+# these calls answered Ctrl-C 9-16 s late or not at all).
+FOLDED = """
+import sys
+import numpy as np
+import dahm
+m = dahm.Manipulator.vgt(65536)
+c = np.zeros(65536, int)
+c[::7] = 3
+c2 = c.copy()
+c2[5] = 1
+"""
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        "m.self_collisions(c)",
+        "dahm.first_collision(m, c, None, self_collision=True)",
+        "dahm.plan(m, c, c2, None)",
+        "dahm.view(m, c)",
+    ],
+)
+def test_a_folded_long_chain_self_collision_test_stops_on_ctrl_c(call):
+    assert interrupted_within(FOLDED, call) < 5

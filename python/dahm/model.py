@@ -293,7 +293,9 @@ class Manipulator:
 
     Raises:
         InvalidInputError: for no modules, something that is not a `Module`,
-            or a gap below 2.
+            a gap below 2, or a chain whose bodies or end can get farther
+            than 1e9 from the base (`extent`; targets and grids accept no
+            longer lengths).
 
     Attributes:
         dim: 2 or 3.
@@ -483,10 +485,13 @@ class Manipulator:
 
         Returns:
             The pairs ``(k, i)``, ``k < i``, in ascending order; empty when
-            the chain misses itself.
+            the chain misses itself. A long chain folded onto itself may
+            have millions (each module meeting the hundreds beside it) and
+            take minutes; Ctrl-C stops the test.
 
         Raises:
             InvalidInputError: for a configuration of the wrong shape or range.
+            KeyboardInterrupt: on Ctrl-C.
         """
         pairs = self._core.self_collisions(cv.as_config(config, "config", self.n_modules))
         return sorted((int(k), int(i)) for k, i in pairs)

@@ -312,7 +312,7 @@ mod tests {
                 c
             })
             .filter(|c| o.is_none_or(|g| g.first_collision(m, c).is_none()))
-            .filter(|c| !itself || m.self_collisions(c).is_empty())
+            .filter(|c| !itself || m.self_collisions(c).unwrap().is_empty())
             .map(|c| {
                 let d = metric.distance(&m.forward(&c), t);
                 (c, d)
@@ -419,7 +419,7 @@ mod tests {
             let (t, _) = real_targets(&m, None::<&ObstacleGrid<2>>, 1, seed).unwrap().remove(0);
             let with = exhaustive(&m, &t, &Avoid::new(None::<&ObstacleGrid<2>>, true), m.metric(0.1)).unwrap();
             let without = exhaustive(&m, &t, &Avoid::new(None::<&ObstacleGrid<2>>, false), m.metric(0.1)).unwrap();
-            assert!(m.self_collisions(&with.config).is_empty());
+            assert!(m.self_collisions(&with.config).unwrap().is_empty());
             differ += usize::from(with.config != without.config);
         }
         assert!(differ > 0, "self-collision never mattered");

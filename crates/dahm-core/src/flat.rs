@@ -413,7 +413,7 @@ impl AnyManipulator {
                 // The row named only when it is bad (no message made per row).
                 let config = config_of(m, row).or_else(|_| named_config(m, row, &format!("configs[{r}]")))?;
                 out.distances.push(metric.distance(&m.forward(&config), &target));
-                let meeting = m.self_collisions(&config).len();
+                let meeting = m.self_collisions(&config)?.len();
                 let obstacles = avoid.obstacles.map_or(0.0, |o| o.penalty(m, &config));
                 out.penalties.push(obstacles + if itself { meeting as f64 } else { 0.0 });
                 out.self_collision_free.push(meeting == 0);
@@ -430,7 +430,7 @@ impl AnyManipulator {
         config: &[i64],
         itself: bool,
     ) -> Result<Option<Contact>> {
-        with_obstacles!(self, obstacles, |m, o| Ok(Avoid::new(o, itself).first_contact(m, &config_of(m, config)?)))
+        with_obstacles!(self, obstacles, |m, o| Avoid::new(o, itself).first_contact(m, &config_of(m, config)?))
     }
 
     /// Whether each module of a configuration (checked) meets the obstacles,
@@ -446,13 +446,13 @@ impl AnyManipulator {
     /// The pairs `(k, i)` of modules of a configuration (checked) that meet
     /// (docs/algorithm.md §16), in ascending order of `(i, k)`.
     pub fn self_collisions(&self, config: &[i64]) -> Result<Vec<(usize, usize)>> {
-        each_dim!(self, AnyManipulator, |m| Ok(m.self_collisions(&config_of(m, config)?)))
+        each_dim!(self, AnyManipulator, |m| m.self_collisions(&config_of(m, config)?))
     }
 
     /// The obstacles' penalty of a configuration (C* for a grid), plus with
     /// `itself` one per pair of modules that meet.
     pub fn penalty(&self, obstacles: Option<AnyObstacles<'_>>, config: &[i64], itself: bool) -> Result<f64> {
-        with_obstacles!(self, obstacles, |m, o| Ok(Avoid::new(o, itself).penalty(m, &config_of(m, config)?)))
+        with_obstacles!(self, obstacles, |m, o| Avoid::new(o, itself).penalty(m, &config_of(m, config)?))
     }
 
     /// The answer `config` (checked) gives to the problem of `target`, as

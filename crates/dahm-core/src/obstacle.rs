@@ -6,10 +6,12 @@
 //! both implement it, so solver, escaping, targets and batch never care which
 //! they hold.
 
+use crate::error::Result;
 use crate::frame::Frame;
 use crate::geometry::Outline;
 use crate::manipulator::Manipulator;
 use crate::module::Module;
+use crate::self_collision::unchecked;
 
 /// Obstacles a manipulator must not touch.
 pub trait Obstacles<const D: usize>: Sync {
@@ -177,26 +179,40 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Avoid<'a, D, O> {
     }
 
     /// The first colliding module from the base: the first that meets an
-    /// obstacle or (with `itself`) an earlier module.
+    /// obstacle or (with `itself`) an earlier module. Not stopped by Ctrl-C:
+    /// for searches that check between their tests.
     pub fn first_collision(&self, m: &Manipulator<D>, config: &[usize]) -> Option<usize> {
-        self.first_contact(m, config).map(|c| c.module)
+        let Ok(contact) = self.contact(m, config, unchecked);
+        contact.map(|c| c.module)
     }
 
-    /// The first collision and what it meets.
-    pub fn first_contact(&self, m: &Manipulator<D>, config: &[usize]) -> Option<Contact> {
+    /// The first collision and what it meets; `Err(Interrupted)` on Ctrl-C
+    /// (a long chain's self-collision test checks).
+    pub fn first_contact(&self, m: &Manipulator<D>, config: &[usize]) -> Result<Option<Contact>> {
+        self.contact(m, config, crate::interrupt::check)
+    }
+
+    /// [`Avoid::first_contact`], the self-collision test calling `check`.
+    fn contact<E>(
+        &self,
+        m: &Manipulator<D>,
+        config: &[usize],
+        check: impl FnMut() -> std::result::Result<(), E>,
+    ) -> std::result::Result<Option<Contact>, E> {
         let obstacle = self.obstacles.and_then(|o| o.first_collision(m, config));
         // Modules after the first obstacle collision cannot come first.
-        let itself = if self.itself && obstacle != Some(0) { m.first_self_collision(config) } else { None };
+        let itself = if self.itself && obstacle != Some(0) { m.first_meeting(config, check)? } else { None };
         let at_obstacle = |module| Contact { module, met: Met::Obstacle };
-        match (obstacle, itself) {
+        Ok(match (obstacle, itself) {
             (Some(a), Some((k, b))) if b < a => Some(Contact { module: b, met: Met::Module(k) }),
             (Some(a), _) => Some(at_obstacle(a)),
             (None, Some((k, b))) => Some(Contact { module: b, met: Met::Module(k) }),
             (None, None) => None,
-        }
+        })
     }
 
-    /// Whether no module collides.
+    /// Whether no module collides (not stopped by Ctrl-C, as
+    /// [`Avoid::first_collision`]).
     pub fn is_free(&self, m: &Manipulator<D>, config: &[usize]) -> bool {
         self.first_collision(m, config).is_none()
     }
@@ -204,9 +220,9 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Avoid<'a, D, O> {
     /// How much a configuration collides: the obstacles' penalty, plus (with
     /// `itself`) one for each pair of modules that meet; 0 exactly when no
     /// module collides.
-    pub fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> f64 {
+    pub fn penalty(&self, m: &Manipulator<D>, config: &[usize]) -> Result<f64> {
         let obstacles = self.obstacles.map_or(0.0, |o| o.penalty(m, config));
-        let itself = if self.itself { m.self_collisions(config).len() as f64 } else { 0.0 };
-        obstacles + itself
+        let itself = if self.itself { m.self_collisions(config)?.len() as f64 } else { 0.0 };
+        Ok(obstacles + itself)
     }
 }

@@ -245,7 +245,7 @@ pub(crate) fn check_free<const D: usize, O: Obstacles<D> + ?Sized>(
     name: &str,
     config: &[usize],
 ) -> Result<()> {
-    match avoid.first_contact(m, config) {
+    match avoid.first_contact(m, config)? {
         None => Ok(()),
         Some(c) => {
             let what = match c.met {

@@ -12,9 +12,26 @@
 //! A search that tests many candidates against the same earlier modules
 //! keeps their placed spheres ([`Manipulator::meets_placed`]), so that a
 //! pair far apart costs a comparison, not a placement.
+//!
+//! A whole chain's sweep may compare millions of pairs (a chain of 65536
+//! modules folded onto itself): the whole-chain tests check for Ctrl-C every
+//! [`SPHERES_PER_CHECK`] sphere comparisons and [`BODIES_PER_CHECK`] body
+//! tests. The per-candidate tests of the searches
+//! ([`Manipulator::meets_placed`], [`Manipulator::meets_earlier`]) and
+//! [`Manipulator::first_meeting`] without a check do not: their callers check.
 
+use std::convert::Infallible;
+
+use crate::error::Error;
 use crate::frame::{Frame, Vector};
+use crate::interrupt;
 use crate::manipulator::Manipulator;
+
+/// Sphere comparisons (a nanosecond each) of a sweep between two checks.
+const SPHERES_PER_CHECK: usize = 1 << 12;
+
+/// Body tests (parry's hull test, about a microsecond) between two checks.
+const BODIES_PER_CHECK: usize = 1 << 6;
 
 /// A module's bounding sphere placed in the base frame of the manipulator.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -131,7 +148,12 @@ impl<const D: usize> Manipulator<D> {
     /// The placed modules of `config` and the pairs `(k, i)`, `k + self_gap
     /// <= i`, whose spheres overlap, in ascending order of `(i, k)`: a sweep
     /// along the axis on which the spheres spread most.
-    fn close_pairs(&self, config: &[usize]) -> (Vec<Placed<D>>, Vec<(usize, usize)>) {
+    #[allow(clippy::type_complexity)]
+    fn close_pairs<E>(
+        &self,
+        config: &[usize],
+        check: &mut impl FnMut() -> Result<(), E>,
+    ) -> Result<(Vec<Placed<D>>, Vec<(usize, usize)>), E> {
         let frames = self.module_frames(config);
         let placed: Vec<Placed<D>> = (0..config.len()).map(|i| self.placed(i, config[i], &frames[i])).collect();
         let axis = (0..D).max_by(|&a, &b| spread(&placed, a).total_cmp(&spread(&placed, b))).expect("a dimension");
@@ -140,7 +162,13 @@ impl<const D: usize> Manipulator<D> {
         let gap = self.self_gap();
         let mut pairs = Vec::new();
         let mut open: Vec<usize> = Vec::new();
+        let mut compared = 0;
         for &i in &order {
+            compared += open.len();
+            if compared >= SPHERES_PER_CHECK {
+                compared = 0;
+                check()?;
+            }
             let lo = low(&placed[i], axis);
             open.retain(|&k| high(&placed[k], axis) >= lo);
             for &k in &open {
@@ -152,25 +180,59 @@ impl<const D: usize> Manipulator<D> {
             open.push(i);
         }
         pairs.sort_unstable_by_key(|&(k, i)| (i, k));
-        (placed, pairs)
+        Ok((placed, pairs))
     }
 
     /// Every pair `(k, i)`, `k + self_gap <= i`, of modules of `config` that
-    /// meet, in ascending order of `(i, k)`.
-    pub fn self_collisions(&self, config: &[usize]) -> Vec<(usize, usize)> {
-        let (placed, mut pairs) = self.close_pairs(config);
-        pairs.retain(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i]));
-        pairs
+    /// meet, in ascending order of `(i, k)`. A long chain folded onto itself
+    /// may have millions (each module meeting the hundreds beside it);
+    /// `Err(Interrupted)` on Ctrl-C.
+    pub fn self_collisions(&self, config: &[usize]) -> Result<Vec<(usize, usize)>, Error> {
+        let (placed, pairs) = self.close_pairs(config, &mut interrupt::check)?;
+        let mut meeting = Vec::new();
+        for (n, &(k, i)) in pairs.iter().enumerate() {
+            if n % BODIES_PER_CHECK == 0 {
+                interrupt::check()?;
+            }
+            if self.pair_meets(k, &placed[k], i, &placed[i]) {
+                meeting.push((k, i));
+            }
+        }
+        Ok(meeting)
     }
 
     /// The first module from the base that meets an earlier module (at
     /// least `self_gap` before it), if any, as `(k, i)`: module i meets
-    /// module k (the first it meets). The bodies of the close pairs are
-    /// tested in that order until one meets.
-    pub fn first_self_collision(&self, config: &[usize]) -> Option<(usize, usize)> {
-        let (placed, pairs) = self.close_pairs(config);
-        pairs.into_iter().find(|&(k, i)| self.pair_meets(k, &placed[k], i, &placed[i]))
+    /// module k (the first it meets). `Err(Interrupted)` on Ctrl-C.
+    pub fn first_self_collision(&self, config: &[usize]) -> Result<Option<(usize, usize)>, Error> {
+        self.first_meeting(config, interrupt::check)
     }
+
+    /// [`Manipulator::first_self_collision`], `check()` called between units
+    /// of work (a stop ends the test with its error): the bodies of the
+    /// close pairs are tested in order until one meets. With a check that
+    /// never stops, for searches that check between their tests.
+    pub fn first_meeting<E>(
+        &self,
+        config: &[usize],
+        mut check: impl FnMut() -> Result<(), E>,
+    ) -> Result<Option<(usize, usize)>, E> {
+        let (placed, pairs) = self.close_pairs(config, &mut check)?;
+        for (n, &(k, i)) in pairs.iter().enumerate() {
+            if n % BODIES_PER_CHECK == 0 {
+                check()?;
+            }
+            if self.pair_meets(k, &placed[k], i, &placed[i]) {
+                return Ok(Some((k, i)));
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// The check of a test that is never stopped.
+pub(crate) fn unchecked() -> Result<(), Infallible> {
+    Ok(())
 }
 
 fn low<const D: usize>(p: &Placed<D>, axis: usize) -> f64 {
@@ -244,11 +306,11 @@ mod tests {
         let mut met = (0, 0);
         for _ in 0..200 {
             let c = random_config(&m2, &mut rng);
-            let pairs = m2.self_collisions(&c);
+            let pairs = m2.self_collisions(&c).unwrap();
             assert_eq!(pairs, brute_force(&m2, &c), "{c:?}");
             met.0 += usize::from(!pairs.is_empty());
             let c = random_config(&m3, &mut rng);
-            let pairs = m3.self_collisions(&c);
+            let pairs = m3.self_collisions(&c).unwrap();
             assert_eq!(pairs, brute_force(&m3, &c), "{c:?}");
             met.1 += usize::from(!pairs.is_empty());
         }
@@ -263,12 +325,12 @@ mod tests {
         for _ in 0..200 {
             let c = random_config(&m, &mut rng);
             let frames = m.module_frames(&c);
-            let pairs = m.self_collisions(&c);
+            let pairs = m.self_collisions(&c).unwrap();
             for i in 0..c.len() {
                 let expected = pairs.iter().filter(|p| p.1 == i).map(|p| p.0).min();
                 assert_eq!(m.meets_earlier(i, c[i], &frames[i], |k| (frames[k], c[k])), expected);
             }
-            assert_eq!(m.first_self_collision(&c), pairs.first().copied());
+            assert_eq!(m.first_self_collision(&c).unwrap(), pairs.first().copied());
         }
     }
 
@@ -276,10 +338,10 @@ mod tests {
     fn straight_chains_and_neighbours_never_count() {
         for m in [vgt(40)] {
             for j in 0..8 {
-                assert!(m.self_collisions(&vec![j; 40]).is_empty() || j != 0 && j != 7, "config {j}");
+                assert!(m.self_collisions(&vec![j; 40]).unwrap().is_empty() || j != 0 && j != 7, "config {j}");
             }
         }
-        assert!(rps(40).self_collisions(&[0; 40]).is_empty());
+        assert!(rps(40).self_collisions(&[0; 40]).unwrap().is_empty());
         // Neighbours share a face: counted only when the gap allows it.
         let m = vgt(3);
         let touching = Manipulator::new(m.modules().to_vec()).unwrap().with_self_gap(1);

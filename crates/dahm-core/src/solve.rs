@@ -37,7 +37,7 @@ pub fn solve<const D: usize, O: Obstacles<D> + ?Sized>(
         Method::Refine => refine(m, target, &avoid, opts)?,
         Method::Exhaustive => exhaustive(m, target, &avoid, m.metric(opts.l))?,
     };
-    Ok(measure(m, target, &avoid, opts, outcome, start.elapsed().as_secs_f64()))
+    measure(m, target, &avoid, opts, outcome, start.elapsed().as_secs_f64())
 }
 
 /// Refuses a multi-module k for which even the k modules of fewest
@@ -100,7 +100,7 @@ pub fn answer<const D: usize, O: Obstacles<D> + ?Sized>(
     m.check_config(&config)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let outcome = Outcome { config, status: Status::Ok, loops: 0, evaluations, trace: Default::default() };
-    Ok(measure(m, target, &avoid, opts, outcome, seconds))
+    measure(m, target, &avoid, opts, outcome, seconds)
 }
 
 /// The most pairs of meeting modules a warning names.
@@ -114,11 +114,11 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
     opts: &Options,
     outcome: Outcome,
     seconds: f64,
-) -> Solution<Frame<D>> {
+) -> Result<Solution<Frame<D>>> {
     let config = outcome.config;
     let end_frame = m.forward(&config);
     let collision_free = avoid.obstacles.is_none_or(|g| g.first_collision(m, &config).is_none());
-    let meeting = m.self_collisions(&config);
+    let meeting = m.self_collisions(&config)?;
     let self_collision_free = meeting.is_empty();
     let free = collision_free && (self_collision_free || !avoid.itself);
     // A status never reads as success for an answer that collides.
@@ -137,7 +137,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
             if more > 0 { format!(" and {more} more pairs") } else { String::new() }
         ));
     }
-    Solution {
+    Ok(Solution {
         error: m.metric(opts.l).distance(&end_frame, target),
         position_error,
         angle_error,
@@ -153,7 +153,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         online_seconds: seconds,
         trace: outcome.trace.into_steps(),
         warnings,
-    }
+    })
 }
 
 #[cfg(test)]
@@ -221,7 +221,7 @@ mod tests {
                 let on =
                     Options { method, seed: k as u64, max_loops: 60, self_collision: Some(true), ..Options::default() };
                 let s = solve(&m, &target, Some(&grid), &on).unwrap();
-                assert_eq!(s.self_collision_free, m.self_collisions(&s.config).is_empty());
+                assert_eq!(s.self_collision_free, m.self_collisions(&s.config).unwrap().is_empty());
                 if s.status == Status::Ok {
                     assert!(s.collision_free && s.self_collision_free, "{method:?} {k}");
                     ok += 1;

@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use crate::obstacles::{held, Held};
 use crate::plan::Plan;
 use crate::solve::{Options, Solution};
-use crate::{array, detached, err, flat, into_i64, to_i64, ArrayPair, Watch};
+use crate::{array, detached, err, flat, into_i64, ArrayPair, Watch};
 
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
@@ -336,15 +336,19 @@ impl Manipulator {
     }
 
     /// The first collision of a configuration: `(module, met)`, `met` None
-    /// for an obstacle or the index of the earlier module it meets.
+    /// for an obstacle or the index of the earlier module it meets (the GIL
+    /// released: a long chain's self-collision test takes seconds).
     fn first_contact(
         &self,
+        py: Python<'_>,
         obstacles: Option<&Bound<'_, PyAny>>,
         config: PyReadonlyArray1<'_, i64>,
         itself: bool,
     ) -> PyResult<Option<(usize, Option<usize>)>> {
         let o = held(obstacles)?;
-        let contact = self.0.first_contact(o.as_ref().map(Held::view), config.as_slice()?, itself).map_err(err)?;
+        let view = o.as_ref().map(Held::view);
+        let config = config.as_slice()?;
+        let contact = detached(py, || self.0.first_contact(view, config, itself))?;
         Ok(contact.map(|c| {
             let met = match c.met {
                 Met::Obstacle => None,
@@ -364,21 +368,26 @@ impl Manipulator {
         self.0.obstacle_contacts(o.as_ref().map(Held::view), config.as_slice()?).map_err(err)
     }
 
-    /// The pairs `(k, i)` of modules of a configuration that meet.
-    fn self_collisions(&self, config: PyReadonlyArray1<'_, i64>) -> PyResult<Vec<(usize, usize)>> {
-        self.0.self_collisions(config.as_slice()?).map_err(err)
+    /// The pairs `(k, i)` of modules of a configuration that meet, the GIL
+    /// released.
+    fn self_collisions(&self, py: Python<'_>, config: PyReadonlyArray1<'_, i64>) -> PyResult<Vec<(usize, usize)>> {
+        let config = config.as_slice()?;
+        detached(py, || self.0.self_collisions(config))
     }
 
     /// The obstacles' penalty of a configuration (C* for a grid), plus with
     /// `itself` one per pair of modules that meet.
     fn penalty(
         &self,
+        py: Python<'_>,
         obstacles: Option<&Bound<'_, PyAny>>,
         config: PyReadonlyArray1<'_, i64>,
         itself: bool,
     ) -> PyResult<f64> {
         let o = held(obstacles)?;
-        self.0.penalty(o.as_ref().map(Held::view), config.as_slice()?, itself).map_err(err)
+        let view = o.as_ref().map(Held::view);
+        let config = config.as_slice()?;
+        detached(py, || self.0.penalty(view, config, itself))
     }
 
     /// The answer `config` gives, measured as the core measures a method's

@@ -50,7 +50,7 @@ pub fn dense_collision<const D: usize, O: Obstacles<D> + ?Sized>(
             }
         }
         if avoid.itself {
-            if let Some((k, i)) = at_s.first_self_collision(&c) {
+            if let Some((k, i)) = at_s.first_self_collision(&c)? {
                 return Ok(Some((s, i, Met::Module(k))));
             }
         }

@@ -109,7 +109,7 @@ impl<const D: usize> Sweeper<D> {
         if !avoid.any() {
             return Ok(Sweep { blocked: None, samples: 0, clearance: cap, margin });
         }
-        if let Some(c) = avoid.first_contact(&self.m, config) {
+        if let Some(c) = avoid.first_contact(&self.m, config)? {
             let blocked = Blocked::Collides { s: 0.0, module: c.module, met: c.met, certain: true };
             return Ok(Sweep { blocked: Some(blocked), samples: 1, clearance: 0.0, margin });
         }

@@ -269,7 +269,8 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Context<'a, D, O> {
 
     /// `chain` (colliding) repaired from its first collision.
     fn repaired(&self, mut chain: Chain<'a, D, O>, budget: &mut Budget) -> Option<Chain<'a, D, O>> {
-        let kept = self.avoid.first_contact(self.m, &chain.config).map_or(0, |c| c.kept());
+        // Ctrl-C ends the repair as a spent budget does (the caller reports it).
+        let kept = self.avoid.first_contact(self.m, &chain.config).ok()?.map_or(0, |c| c.kept());
         (start::repair(&mut chain, self.table, kept, budget) == Ok(true)).then_some(chain)
     }
 

@@ -24,14 +24,14 @@ fn collision_free_within_budget_deterministic_and_never_worse_than_the_paper_sta
         let s = solve(&m, &target, Some(&grid), &opts).unwrap();
         assert_eq!((s.status, s.collision_free, s.self_collision_free), (Status::Ok, true, true));
         assert_eq!(grid.first_collision(&m, &s.config), None);
-        assert!(m.self_collisions(&s.config).is_empty());
+        assert!(m.self_collisions(&s.config).unwrap().is_empty());
         assert!(s.evaluations <= 40_000);
         assert_eq!(solve(&m, &target, Some(&grid), &opts).unwrap().config, s.config);
         // The first start, exactly as refine runs it: the paper method's own
         // answer, with refine's collision test (the chain itself too).
         let paper = Options { method: Method::Paper, self_collision: Some(true), ..opts };
         let start = solve(&m, &target, Some(&grid), &paper).unwrap().config;
-        if grid.first_collision(&m, &start).is_none() && m.self_collisions(&start).is_empty() {
+        if grid.first_collision(&m, &start).is_none() && m.self_collisions(&start).unwrap().is_empty() {
             let d = m.metric(0.1).distance(&m.forward(&start), &target);
             assert!(s.error <= d + 1e-12, "{} > {d}", s.error);
         }
@@ -103,10 +103,10 @@ fn answers_avoid_the_chain_itself_unless_told_not_to() {
     let (mut met_without, mut differ) = (0, 0);
     for (k, (target, _)) in real_targets(&m, Some(&grid), 12, 5).unwrap().into_iter().enumerate() {
         let with = solve(&m, &target, Some(&grid), &refine_opts(k as u64, Some(40_000))).unwrap();
-        assert!(with.self_collision_free && m.self_collisions(&with.config).is_empty());
+        assert!(with.self_collision_free && m.self_collisions(&with.config).unwrap().is_empty());
         let off = Options { self_collision: Some(false), ..refine_opts(k as u64, Some(40_000)) };
         let without = solve(&m, &target, Some(&grid), &off).unwrap();
-        assert_eq!(without.self_collision_free, m.self_collisions(&without.config).is_empty());
+        assert_eq!(without.self_collision_free, m.self_collisions(&without.config).unwrap().is_empty());
         met_without += usize::from(!without.self_collision_free);
         differ += usize::from(with.config != without.config);
         // Off, an answer that meets itself says so.

@@ -169,7 +169,7 @@ fn folded_steps<const D: usize>(m: &Manipulator<D>, rng: &mut SplitMix64, longes
     let mut out = Vec::new();
     while out.len() < count {
         let c = runs(m, rng, longest);
-        let meets = m.first_self_collision(&c);
+        let meets = m.first_self_collision(&c).unwrap();
         if out.len() % 2 == 0 && meets.is_none() {
             let step = random_step(m, rng, &c, 4);
             out.push((c, step));
@@ -184,7 +184,7 @@ fn folded_steps<const D: usize>(m: &Manipulator<D>, rng: &mut SplitMix64, longes
             let mut step: Vec<(usize, usize)> =
                 changed.iter().filter(|&&j| start[j] != c[j]).map(|&j| (j, c[j])).collect();
             step.sort_unstable();
-            if !step.is_empty() && m.first_self_collision(&start).is_none() {
+            if !step.is_empty() && m.first_self_collision(&start).unwrap().is_none() {
                 out.push((start, step));
             }
         }
