@@ -11,6 +11,7 @@ shape raises `dahm.DahmError` naming the argument.
 
 from __future__ import annotations
 
+import errno
 import os
 from typing import Any, cast
 
@@ -57,7 +58,7 @@ class Shape:
 
     def _flat(self) -> _core._ShapeArgs:
         """(kind, points, radius, triangles, pose) as the core takes them."""
-        return (self.kind, self._points, self._radius, [int(i) for i in self._triangles.ravel()], self._pose)
+        return (self.kind, self._points, self._radius, self._triangles.ravel().tolist(), self._pose)
 
     @property
     def dim(self) -> int:
@@ -332,9 +333,10 @@ class Mesh(Shape):
         self._init(v, 0.0, np.array(t, dtype=np.int64), pose)
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str], pose: Any = None) -> Mesh:
+    def load(cls, path: str | bytes | os.PathLike[str] | os.PathLike[bytes], pose: Any = None) -> Mesh:
         """A mesh from an STL (ASCII or binary) or OBJ file (chosen by the
         extension); OBJ polygon faces are triangulated and all objects merged.
+        A file may hold at most 2^20 (1 048 576) triangles.
 
         Args:
             path: The file.
@@ -344,11 +346,17 @@ class Mesh(Shape):
             The mesh.
 
         Raises:
-            FileNotFoundError: for a missing file.
-            InvalidInputError: for a file that is not a closed mesh.
+            FileNotFoundError: for a missing file (or a link's missing target).
+            InvalidInputError: for a path that is not a str, bytes or
+                os.PathLike, a loop of symbolic links, or a file that is not
+                a closed mesh of at most 2^20 triangles.
         """
-        path = os.fspath(path)
+        try:
+            path = os.fsdecode(path)
+        except TypeError:
+            raise InvalidInputError(f"path must be a str, bytes or os.PathLike, got {type(path).__name__}") from None
         if not os.path.exists(path):
+            _check_link(path)
             raise FileNotFoundError(f"mesh file {path} does not exist")
         _saved.check_regular(path, "a mesh file")
         vertices, triangles = _core.load_mesh_file(path)
@@ -370,6 +378,20 @@ class Mesh(Shape):
     @classmethod
     def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Mesh:
         return cls(points, triangles, pose)
+
+
+def _check_link(path: str) -> None:
+    """Says why a path that is a symbolic link leads to no file: a loop of
+    links, or a target that is missing (nothing for any other path)."""
+    try:
+        os.stat(path)
+    except OSError as e:
+        if e.errno == errno.ELOOP:
+            raise InvalidInputError(f"mesh file {path} is a loop of symbolic links; it cannot be resolved") from None
+        if os.path.islink(path):
+            raise FileNotFoundError(
+                f"mesh file {path} is a symbolic link to {os.readlink(path)}, which does not exist"
+            ) from None
 
 
 # The shapes by class name, for `Shape._from_state`.

@@ -1,11 +1,19 @@
 //! Triangle meshes from STL (the stl_io crate, ASCII and binary) and OBJ
-//! files (the tobj crate; polygon faces are triangulated).
+//! files (the tobj crate; polygon faces are triangulated), at most
+//! [`MAX_MESH_TRIANGLES`] triangles, Ctrl-C polled while they are read.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Cursor, ErrorKind, Read, Seek, SeekFrom};
 use std::path::Path;
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, Error, Result};
+
+/// The most triangles a mesh file may hold: a mesh of 2^20 triangles loads
+/// and is checked in about 3 s at 0.8 GB (a binary STL of 50 MB); twice
+/// as many took twice the time and memory. A binary STL is refused by its
+/// header's count before it is read, a text file as soon as the count
+/// passes the limit.
+pub const MAX_MESH_TRIANGLES: usize = 1 << 20;
 
 /// A mesh's vertices and its triangles (indices into the vertices).
 pub type MeshData = (Vec<[f64; 3]>, Vec<[u32; 3]>);
@@ -16,17 +24,13 @@ pub fn load_mesh(path: &Path) -> Result<MeshData> {
     let name = path.display();
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     let (vertices, triangles) = match ext.as_deref() {
-        Some("stl") => {
-            let mesh = read_stl(path)?;
-            let vertices = mesh.vertices.iter().map(|v| v.0.map(f64::from)).collect();
-            let triangles = mesh.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect();
-            (vertices, triangles)
-        }
+        Some("stl") => read_stl(path)?,
         Some("obj") => {
             let models = read_obj(path)?;
             let mut vertices: Vec<[f64; 3]> = Vec::new();
             let mut triangles = Vec::new();
             for model in &models {
+                crate::interrupt::check()?;
                 let offset = vertices.len() as u32;
                 vertices.extend(model.mesh.positions.chunks_exact(3).map(|p| [p[0], p[1], p[2]]));
                 triangles
@@ -54,20 +58,37 @@ fn read_all(path: &Path) -> Result<Vec<u8>> {
 /// (ASCII if it starts with "solid "), except that a file whose size is
 /// exactly what its binary header claims is binary whatever its first
 /// bytes (many binary writers put "solid" in the header).
-fn read_stl(path: &Path) -> Result<stl_io::IndexedMesh> {
+fn read_stl(path: &Path) -> Result<MeshData> {
     let name = path.display();
     let mut file = open(path)?;
     let (header, size) = stl_header(path, &mut file)?;
     let binary_size = header.get(80..84).map(|c| 84 + 50 * u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
     let ascii = header.starts_with(b"solid ") && binary_size != Some(size);
+    if let Some(needed) = binary_size.filter(|_| !ascii) {
+        let claimed = (needed - 84) / 50;
+        if claimed > MAX_MESH_TRIANGLES as u64 {
+            return Err(invalid!(
+                "mesh file {name} holds {claimed} triangles by its header; a mesh may have at most {MAX_MESH_TRIANGLES}"
+            ));
+        }
+        // The format has nothing after the triangles: more bytes mean a
+        // wrong count (the reader would stop at the count, silently).
+        if size > needed {
+            return Err(invalid!(
+                "{name} is not a valid STL file: its header claims {claimed} triangles ({needed} bytes), \
+                 the file holds {size} bytes"
+            ));
+        }
+    }
     if header.starts_with(b"solid ") && !ascii {
         // The reader would take it as ASCII: its first byte, in the
         // ignored header, is changed in a copy so that it reads it as binary.
         let mut bytes = read_all(path)?;
         bytes[0] = b' ';
-        return stl_io::read_stl(&mut Cursor::new(bytes)).map_err(|e| invalid!("{name} is not a valid STL file: {e}"));
+        return stl_triangles(path, &mut Cursor::new(bytes))?
+            .map_err(|e| invalid!("{name} is not a valid STL file: {e}"));
     }
-    let e = match stl_io::read_stl(&mut file) {
+    let e = match stl_triangles(path, &mut file)? {
         Ok(mesh) => return Ok(mesh),
         Err(e) => e,
     };
@@ -80,7 +101,8 @@ fn read_stl(path: &Path) -> Result<stl_io::IndexedMesh> {
                 shortened(&e.to_string())
             ));
         }
-        let (line, _) = failing_line(&bytes, |lines| drop(stl_io::read_stl(lines)));
+        let (line, _) = failing_line(&bytes, |lines| drop(stl_triangles(path, lines)));
+        crate::interrupt::check()?;
         return Err(invalid!("{name} is not a valid ASCII STL file: line {line}: {}", shortened(&e.to_string())));
     }
     if let Some(needed) = binary_size.filter(|n| e.kind() == ErrorKind::UnexpectedEof && size < *n) {
@@ -91,6 +113,40 @@ fn read_stl(path: &Path) -> Result<stl_io::IndexedMesh> {
         ));
     }
     Err(invalid!("{name} is not a valid STL file: {e}"))
+}
+
+/// The triangles an STL reader gives, equal vertices merged (as stl_io
+/// does), Ctrl-C polled between triangles and their count held to
+/// [`MAX_MESH_TRIANGLES`]; the inner error is the reader's.
+fn stl_triangles(path: &Path, read: &mut (impl Read + Seek)) -> Result<std::io::Result<MeshData>> {
+    let triangles_read = match stl_io::create_stl_reader(read) {
+        Ok(reader) => reader,
+        Err(e) => return Ok(Err(e)),
+    };
+    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
+    let mut index = std::collections::HashMap::new();
+    for triangle in triangles_read {
+        crate::interrupt::check()?;
+        let triangle = match triangle {
+            Ok(t) => t,
+            Err(e) => return Ok(Err(e)),
+        };
+        if triangles.len() == MAX_MESH_TRIANGLES {
+            return Err(too_many(path));
+        }
+        triangles.push(triangle.vertices.map(|v| {
+            // Bit patterns: f32 has no Eq, and equal bits are one vertex.
+            *index.entry(v.0.map(f32::to_bits)).or_insert_with(|| {
+                vertices.push(v.0.map(f64::from));
+                vertices.len() as u32 - 1
+            })
+        }));
+    }
+    Ok(Ok((vertices, triangles)))
+}
+
+fn too_many(path: &Path) -> Error {
+    invalid!("mesh file {} holds more than {MAX_MESH_TRIANGLES} triangles, the most a mesh may have", path.display())
 }
 
 /// The first 84 bytes of a file (fewer if it is shorter), and its size,
@@ -111,8 +167,10 @@ const BOM: &[u8] = b"\xef\xbb\xbf";
 /// the geometry; a material library is not opened). A UTF-8 byte-order
 /// mark is skipped, as in scenes.
 fn read_obj(path: &Path) -> Result<Vec<tobj::Model>> {
+    count_obj_triangles(path)?;
     let options = tobj::LoadOptions { single_index: true, triangulate: true, ..Default::default() };
-    let parse = |mut reader: &mut dyn BufRead| {
+    let parse = |reader: &mut dyn BufRead| {
+        let mut reader = Polled(reader);
         tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed)).map(|(models, _)| models)
     };
     let mut reader = BufReader::new(open(path)?);
@@ -122,6 +180,7 @@ fn read_obj(path: &Path) -> Result<Vec<tobj::Model>> {
     }
     let e = match parse(&mut reader) {
         Ok(models) => return Ok(models),
+        Err(_) if crate::interrupt::requested() => return Err(Error::Interrupted),
         Err(e) => e,
     };
     let name = path.display();
@@ -149,8 +208,58 @@ fn read_obj(path: &Path) -> Result<Vec<tobj::Model>> {
         return Err(invalid!("cannot read OBJ file {name}: {e}"));
     }
     let (line, text_of_line) = failing_line(text, |lines| drop(parse(&mut BufReader::new(lines))));
+    crate::interrupt::check()?;
     let echo = shortened(&String::from_utf8_lossy(text_of_line));
     Err(invalid!("cannot read OBJ file {name}: line {line}: {e}: {echo:?}"))
+}
+
+/// Refuses an OBJ file as soon as its faces make more than
+/// [`MAX_MESH_TRIANGLES`] triangles (a face of k corners makes k - 2), in
+/// one pass before it is parsed.
+fn count_obj_triangles(path: &Path) -> Result<()> {
+    let mut reader = BufReader::new(open(path)?);
+    let (mut line, mut triangles) = (Vec::new(), 0usize);
+    loop {
+        crate::interrupt::check()?;
+        line.clear();
+        let n = reader
+            .read_until(b'\n', &mut line)
+            .map_err(|e| invalid!("cannot read mesh file {}: {e}", path.display()))?;
+        if n == 0 {
+            return Ok(());
+        }
+        let mut words = line.split(|b| b.is_ascii_whitespace()).filter(|w| !w.is_empty());
+        if words.next() == Some(b"f") {
+            triangles += words.count().saturating_sub(2);
+            if triangles > MAX_MESH_TRIANGLES {
+                return Err(too_many(path));
+            }
+        }
+    }
+}
+
+/// A reader that polls Ctrl-C at each refill and fails once a stop is
+/// requested (tobj reads the whole file in one call).
+struct Polled<'a>(&'a mut dyn BufRead);
+
+impl Read for Polled<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let available = self.fill_buf()?;
+        let n = available.len().min(buf.len());
+        buf[..n].copy_from_slice(&available[..n]);
+        self.consume(n);
+        Ok(n)
+    }
+}
+
+impl BufRead for Polled<'_> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        crate::interrupt::check().map_err(|_| std::io::Error::other("interrupted"))?;
+        self.0.fill_buf()
+    }
+    fn consume(&mut self, n: usize) {
+        self.0.consume(n)
+    }
 }
 
 /// Text handed out at most one line a read, so that a reader that stops
@@ -227,19 +336,61 @@ mod tests {
         path
     }
 
+    /// A binary STL of `count` triangles by its header, `records` zero
+    /// triangles after it and `extra` bytes after those.
+    fn binary(count: u32, records: usize, extra: usize) -> Vec<u8> {
+        let mut bytes = vec![0u8; 80];
+        bytes.extend(count.to_le_bytes());
+        bytes.resize(84 + 50 * records + extra, 0);
+        bytes
+    }
+
     #[test]
     fn a_truncated_stl_says_what_its_header_claims() {
-        let mut bytes = vec![0u8; 84];
-        bytes[80..84].copy_from_slice(&(1u32 << 31).to_le_bytes());
-        let path = written("trunc.stl", &bytes);
-        let e = load_mesh(&path).unwrap_err().to_string();
-        std::fs::remove_file(&path).unwrap();
+        let e = loaded("trunc.stl", &binary(1000, 0, 0)).unwrap_err().to_string();
         assert!(
-            e.ends_with(
-                "truncated: its header claims 2147483648 triangles (107374182484 bytes), the file holds 84 bytes"
-            ),
+            e.ends_with("truncated: its header claims 1000 triangles (50084 bytes), the file holds 84 bytes"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn an_stl_with_more_bytes_than_its_header_claims_is_refused() {
+        for (records, extra) in [(12, 0), (3, 1)] {
+            let e = loaded("long.stl", &binary(3, records, extra)).unwrap_err().to_string();
+            let size = 84 + 50 * records + extra;
+            assert!(
+                e.ends_with(&format!("its header claims 3 triangles (234 bytes), the file holds {size} bytes")),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_mesh_file_of_more_triangles_than_the_limit_is_refused() {
+        let e = loaded("huge.stl", &binary(u32::MAX, 0, 0)).unwrap_err().to_string();
+        assert!(e.ends_with("holds 4294967295 triangles by its header; a mesh may have at most 1048576"), "{e}");
+        let most = MAX_MESH_TRIANGLES as u32;
+        assert_eq!(loaded("most.stl", &binary(most, most as usize, 0)).unwrap().1.len(), MAX_MESH_TRIANGLES);
+        // A text file is refused as it passes the limit: one facet more.
+        let facet = "facet normal 0 0 0\nouter loop\nvertex 0 0 0\nvertex 0 0 0\nvertex 0 0 0\nendloop\nendfacet\n";
+        let text = format!("solid big\n{}endsolid big\n", facet.repeat(MAX_MESH_TRIANGLES + 1));
+        let path = Path::new("big.stl");
+        let e = stl_triangles(path, &mut Cursor::new(text.as_bytes())).unwrap_err().to_string();
+        assert_eq!(e, "mesh file big.stl holds more than 1048576 triangles, the most a mesh may have");
+        let at_limit = text.replacen(facet, "", 1);
+        assert_eq!(
+            stl_triangles(path, &mut Cursor::new(at_limit.as_bytes())).unwrap().unwrap().1.len(),
+            MAX_MESH_TRIANGLES
+        );
+        // An OBJ face of k corners makes k - 2 triangles.
+        let face = |k: usize| (1..=k).map(|i| format!(" {i}")).collect::<String>();
+        let obj = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf{}\n", face(MAX_MESH_TRIANGLES + 3));
+        let e = loaded("big.obj", obj.as_bytes()).unwrap_err().to_string();
+        assert!(e.ends_with("big.obj holds more than 1048576 triangles, the most a mesh may have"), "{e}");
+        let obj = format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf{}\n", face(MAX_MESH_TRIANGLES + 2));
+        let e = loaded("limit.obj", obj.as_bytes()).unwrap_err().to_string();
+        assert!(e.contains("cannot read OBJ file") && !e.contains("more than"), "{e}");
     }
 
     const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\

@@ -200,6 +200,15 @@ fn check_simple<const D: usize>(points: &[Vector<D>]) -> Result<()> {
         return Err(invalid!("a polygon may have at most {MAX_POLYGON_POINTS} points, got {k}"));
     }
     let p: Vec<(f64, f64)> = points.iter().map(|v| (v[0], v[1])).collect();
+    // A repeated corner makes a zero-length edge, which the sweep would
+    // report as two edges crossing.
+    if let Some(i) = (0..k).find(|&i| p[i] == p[(i + 1) % k]) {
+        return Err(invalid!(
+            "a polygon must be simple: its points {} and {} are equal",
+            i.min((i + 1) % k),
+            i.max((i + 1) % k)
+        ));
+    }
     let edge = |i: usize| (p[i], p[(i + 1) % k]);
     let bounds = |i: usize| {
         let (a, b) = edge(i);
@@ -268,6 +277,7 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
     });
     let mut same = vec![0usize; vertices.len()];
     for w in 0..order.len() {
+        crate::interrupt::check()?;
         same[order[w]] =
             if w > 0 && vertices[order[w]] == vertices[order[w - 1]] { same[order[w - 1]] } else { order[w] };
     }
@@ -275,6 +285,7 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
     // its two directions.
     let mut edges = std::collections::HashMap::<(usize, usize), (u32, i32)>::new();
     for t in triangles {
+        crate::interrupt::check()?;
         let v = t.map(|i| same[i as usize]);
         if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
             return Err(invalid!("a mesh triangle {t:?} is degenerate (two equal vertices)"));
@@ -292,13 +303,13 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
         ));
     }
     // The signed volume tells the orientation; inward meshes are flipped.
-    let volume: f64 = triangles
-        .iter()
-        .map(|t| {
-            let [a, b, c] = t.map(|i| vertices[i as usize]);
-            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])
-        })
-        .sum();
+    let mut volume = 0.0;
+    for t in triangles {
+        crate::interrupt::check()?;
+        let [a, b, c] = t.map(|i| vertices[i as usize]);
+        volume += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+            + a[2] * (b[0] * c[1] - b[1] * c[0]);
+    }
     if volume == 0.0 {
         return Err(invalid!("a mesh encloses no volume"));
     }
@@ -331,7 +342,13 @@ mod tests {
             let p: Vec<Vector<2>> =
                 (0..k).map(|_| Vector::<2>::new(rng.below(5) as f64, rng.below(5) as f64)).collect();
             let twice_area: f64 = (0..k).map(|i| p[i][0] * p[(i + 1) % k][1] - p[(i + 1) % k][0] * p[i][1]).sum();
+            let repeated = (0..k).find(|&i| p[i] == p[(i + 1) % k]);
             let want = match first_crossing(&p) {
+                _ if repeated.is_some() => {
+                    let i = repeated.unwrap();
+                    let (a, b) = (i.min((i + 1) % k), i.max((i + 1) % k));
+                    Some(format!("a polygon must be simple: its points {a} and {b} are equal"))
+                }
                 Some((i, j)) => Some(format!("a polygon must be simple: its edges {i} and {j} cross")),
                 None if twice_area == 0.0 => {
                     Some(format!("a polygon must enclose an area: its {k} points lie on one line"))
@@ -347,6 +364,15 @@ mod tests {
             }
         }
         assert!(simple > 100 && crossing > 100, "{simple} simple, {crossing} crossing");
+    }
+
+    #[test]
+    fn a_repeated_point_is_named_not_a_crossing() {
+        let p = |c: &[(f64, f64)]| -> Vec<Vector<2>> { c.iter().map(|&(x, y)| Vector::<2>::new(x, y)).collect() };
+        let e = check_simple(&p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 0.0), (1.0, 1.0)])).unwrap_err().to_string();
+        assert_eq!(e, "a polygon must be simple: its points 1 and 2 are equal");
+        let e = check_simple(&p(&[(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 0.0)])).unwrap_err().to_string();
+        assert_eq!(e, "a polygon must be simple: its points 0 and 3 are equal");
     }
 
     #[test]
