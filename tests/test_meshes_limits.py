@@ -4,6 +4,7 @@ headers that disagree with their files, and paths given as bytes or links."""
 
 import os
 import struct
+import textwrap
 
 import numpy as np
 import pytest
@@ -87,26 +88,40 @@ def test_a_polygon_with_a_repeated_point_names_the_points():
         dahm.Polygon([[0, 0], [1, 0], [1, 0], [1, 1]])
 
 
+# A closed torus of 2^20 triangles, the limit, as arrays and as a binary STL.
+TORUS = f"""
+import struct, sys
+import numpy as np
+import dahm
+a, b = 512, 1024
+i, j = (k.ravel() for k in np.meshgrid(np.arange(a), np.arange(b), indexing="ij"))
+u, w = 2 * np.pi * i / a, 2 * np.pi * j / b
+r = 0.3 + 0.1 * np.cos(w)
+points = np.stack([r * np.cos(u), r * np.sin(u), 0.1 * np.sin(w)], -1)
+at = lambda i, j: (i % a) * b + j % b
+t = np.concatenate([np.stack([at(i, j), at(i + 1, j), at(i + 1, j + 1)], -1),
+                    np.stack([at(i, j), at(i + 1, j + 1), at(i, j + 1)], -1)])
+assert len(t) == {LIMIT}
+"""
+
+
 def test_a_mesh_file_at_the_limit_loads_and_stops_on_ctrl_c(tmp_path):
-    # A closed torus of 2^20 triangles (takes about 3 s): Ctrl-C was not
-    # polled while the file was parsed and checked (4 M triangles ignored it
-    # for more than 20 s).
-    setup = f"""
-    import struct, sys
-    import numpy as np
-    import dahm
-    a, b = 512, 1024
-    i, j = (k.ravel() for k in np.meshgrid(np.arange(a), np.arange(b), indexing="ij"))
-    u, w = 2 * np.pi * i / a, 2 * np.pi * j / b
-    r = 0.3 + 0.1 * np.cos(w)
-    points = np.stack([r * np.cos(u), r * np.sin(u), 0.1 * np.sin(w)], -1)
-    at = lambda i, j: (i % a) * b + j % b
-    t = np.concatenate([np.stack([at(i, j), at(i + 1, j), at(i + 1, j + 1)], -1),
-                        np.stack([at(i, j), at(i + 1, j + 1), at(i, j + 1)], -1)])
+    # It loads in about 3 s; the SIGINT comes 0.5 s in, as it is read or checked.
+    path = tmp_path / "torus.stl"
+    setup = TORUS + textwrap.dedent(f"""
     records = np.zeros(len(t), dtype=[("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")])
     records["v"] = points[t]
-    path = {str(tmp_path / "torus.stl")!r}
+    path = {str(path)!r}
     open(path, "wb").write(b"\\0" * 80 + struct.pack("<I", len(t)) + records.tobytes())
-    assert len(t) == {LIMIT}
-    """
+    assert len(dahm.Mesh.load(path).triangles) == {LIMIT}
+    """)
     assert interrupted_within(setup, "dahm.Mesh.load(path)") < 1.5
+
+
+def test_the_closedness_check_of_a_large_mesh_stops_on_ctrl_c():
+    # The SIGINT comes while the core checks the mesh for closedness, which
+    # did not poll (a 2^20-triangle mesh answered it about 2.5 s late). The
+    # core is called directly: through dahm.Mesh the SIGINT would come while
+    # Python still hands the triangles over.
+    setup = TORUS + "flat = ('mesh', points, 0.0, t.ravel().tolist(), np.eye(4))\n"
+    assert interrupted_within(setup, "dahm._core.Scene(3, [flat], np.eye(4), 2, 1.0)") < 1.5
