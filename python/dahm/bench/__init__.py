@@ -79,7 +79,9 @@ def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
         p: The parser to add them to.
         names: The parts' names (the default of ``--parts``).
     """
-    p.add_argument("--quick", action="store_true", help="about 10 targets per case, fewer points (seconds)")
+    p.add_argument(
+        "--quick", action="store_true", help="about 10 targets per case, fewer points (a few minutes on 2 cores)"
+    )
     p.add_argument(
         "--out", type=out_folder, default=None, help="output folder (default: a new dahm-bench-<time> folder here)"
     )
