@@ -261,9 +261,13 @@ def test_mesh_files_that_are_not_text_or_truncated_say_so(tmp_path) -> None:
     (tmp_path / "latin.obj").write_bytes(b"# caf\xe9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     with pytest.raises(dahm.InvalidInputError, match=r"not UTF-8 text \(byte 0xe9 at offset 5\)"):
         dahm.Mesh.load(tmp_path / "latin.obj")  # was "read error"
-    (tmp_path / "trunc.stl").write_bytes(bytes(80) + (2**31).to_bytes(4, "little"))
-    with pytest.raises(dahm.InvalidInputError, match=r"truncated: its header claims 2147483648 triangles"):
+    (tmp_path / "trunc.stl").write_bytes(bytes(80) + (1000).to_bytes(4, "little"))
+    with pytest.raises(dahm.InvalidInputError, match=r"truncated: its header claims 1000 triangles"):
         dahm.Mesh.load(tmp_path / "trunc.stl")  # was "failed to fill whole buffer"
+    # A count beyond the mesh limit is refused by it, before any size is compared.
+    (tmp_path / "huge.stl").write_bytes(bytes(80) + (2**31).to_bytes(4, "little"))
+    with pytest.raises(dahm.InvalidInputError, match=r"holds 2147483648 triangles by its header; a mesh may have at"):
+        dahm.Mesh.load(tmp_path / "huge.stl")
 
 
 @pytest.mark.parametrize("keyword", ["method", "mean", "collision", "iterations", "trace", "weight"])
