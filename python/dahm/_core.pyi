@@ -34,6 +34,7 @@ __all__ = [
     "MAX_CELLS",
     "MAX_CONFIGURATIONS",
     "GOAL_SLACK",
+    "MIN_MARGIN",
     "DEFAULT_RESTARTS",
     "BatchColumns",
     "Plan",
@@ -130,6 +131,8 @@ MAX_CELLS: int
 # The most configurations method "exhaustive" scans.
 MAX_CONFIGURATIONS: int
 GOAL_SLACK: float
+# The least margin of a swept test, as a fraction of the reach bound.
+MIN_MARGIN: float
 DEFAULT_RESTARTS: int
 
 @final

@@ -519,10 +519,9 @@ def _configuration(
     return _guard(r, where, lambda: cv.as_config(value, where, m.n_modules))
 
 
-#: The least margin of a swept test, as a fraction of the reach: the bound
-#: the core applies when planning (plan/sweep.rs), checked at load so that
-#: the error names the file and key.
-MIN_MARGIN = 1e-9
+#: The least margin of a swept test, as a fraction of the reach: the core's
+#: bound, checked at load so that the error names the file and key.
+MIN_MARGIN: float = _core.MIN_MARGIN
 
 
 def _plan(

@@ -146,6 +146,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<plan::Plan>()?;
     m.add("MAX_MODULES", dahm_core::MAX_MODULES)?;
     m.add("GOAL_SLACK", dahm_core::goal::GOAL_SLACK)?;
+    m.add("MIN_MARGIN", dahm_core::plan::MIN_MARGIN)?;
     m.add_class::<grid::Grid>()?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;

@@ -25,6 +25,10 @@ pub const EXACT_MARGIN: f64 = 0.1;
 /// The default margin with a grid, as a fraction of its cell.
 pub const GRID_MARGIN: f64 = 0.25;
 
+/// The least margin a swept test takes, as a fraction of the reach bound:
+/// finer ones would subdivide the switch past the precision of its poses.
+pub const MIN_MARGIN: f64 = 1e-9;
+
 /// Swept tests of one manipulator's steps, sharing between calls each
 /// switch's certified profile and the poses sampled (docs/algorithm.md
 /// §17.3). Deterministic and safe to share between threads.
@@ -91,8 +95,10 @@ impl<const D: usize> Sweeper<D> {
         crate::interrupt::check()?;
         self.m.check_config(config)?;
         let margin = margin.unwrap_or_else(|| self.default_margin(avoid));
-        if !(margin.is_finite() && margin >= 1e-9 * self.m.reach()) {
-            return Err(invalid!("margin must be a finite length of at least 1e-9 of the reach, got {margin:?}"));
+        if !(margin.is_finite() && margin >= MIN_MARGIN * self.m.reach()) {
+            return Err(invalid!(
+                "margin must be a finite length of at least {MIN_MARGIN:e} of the reach, got {margin:?}"
+            ));
         }
         self.check_switches(config, switches)?;
         let mut movers = Vec::with_capacity(switches.len());
