@@ -38,6 +38,7 @@ MEETS_ITSELF = "the answer meets itself"  # answers of the paper's and the IK-on
 CASE_SPACE = "the obstacles' case space"  # small grids made on purpose
 BEYOND_REACH = "the target is"  # random targets, some out of reach
 BASE_BLOCKED = "module 0 collides in every configuration"
+IGNORED_OPTION = r"\w+ is ignored by method"  # random options given to a method that does not read them
 
 
 def allow(*starts: str) -> pytest.MarkDecorator:

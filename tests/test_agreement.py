@@ -26,6 +26,7 @@ from conftest import (
     paper_case,
 )
 from dahm import reference as ref
+from dahm.options import read_by
 
 N_PROBLEMS = 20
 
@@ -252,10 +253,9 @@ def test_non_default_parameters_agree(params, case):
     m_pair, g_pair = paper_case(case)
     _, kind, dim = PAPER_CASES[case]
     frames, _ = targets(m_pair.name, (kind, dim), N_PROBLEMS, 2024)
-    kw = dict(params)
-    kw.setdefault("seed", 7)
+    kw = read_by(params.get("method", "paper"), {"seed": 7, "max_loops": 30, **params})
     for target in frames[:2]:
-        a, b = solve_both(m_pair, target, g_pair, max_loops=30, **kw)
+        a, b = solve_both(m_pair, target, g_pair, **kw)
         assert_same_solution(a, b)
 
 

@@ -22,6 +22,7 @@ import dahm
 import dahm.batch as batch_module
 import dahm.cli
 from conftest import MEETS_ITSELF, allow
+from dahm.options import read_by
 
 FIELDS = (
     "error",
@@ -122,7 +123,7 @@ def test_traces_on_demand():
 def test_every_method(method):
     m, grid, frames = case_2d()
     k = 2 if method == "ga" else 10
-    options = dict(method=method, iterations=3, max_loops=20, k=3)
+    options = dict(method=method, **read_by(method, dict(iterations=3, max_loops=20, k=3)))
     b = dahm.solve_batch(m, frames[:k], grid, seeds=range(100, 100 + k), threads=2, trace=True, **options)
     assert_batch_is_solves(b, m, frames[:k], grid, range(100, 100 + k), trace=True, **options)
     assert b.method == method
@@ -378,7 +379,7 @@ def small_case(method: str):
 def test_batch_items_equal_the_single_solves(method):
     m, grid, frames = small_case(method)
     seeds = np.array([5, 9, 13, 2**64 - 1], dtype=np.uint64)
-    options = dict(method=method, trace=True, tol=(0.02, 0.05), max_loops=30, budget=3000)
+    options = dict(method=method, **read_by(method, dict(trace=True, tol=(0.02, 0.05), max_loops=30, budget=3000)))
     b = dahm.solve_batch(m, frames, grid, seeds=seeds, threads=2, chunk_size=3, **options)
     for i, target in enumerate(frames):
         with warnings.catch_warnings():
@@ -396,7 +397,7 @@ def test_batch_items_keep_the_warnings_and_the_projected_target(method):
     far = np.eye(3)
     far[:2, 2] = [5.0, 0.0]
     typed = np.array([[0.866, -0.5, 0.1], [0.5, 0.866, 0.3], [0.0, 0.0, 1.0]])  # near-rigid: projected
-    options = dict(method=method, trace=True, budget=2000)
+    options = dict(method=method, **read_by(method, dict(trace=True, budget=2000)))
     b = dahm.solve_batch(m, [far, typed], threads=1, **options)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dahm.DahmWarning)

@@ -16,8 +16,20 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import dahm
-from conftest import BASE_BLOCKED, BEYOND_REACH, CASE_SPACE, MEETS_ITSELF, W, allow, frame, rot2, rot3
+from conftest import (
+    BASE_BLOCKED,
+    BEYOND_REACH,
+    CASE_SPACE,
+    IGNORED_OPTION,
+    MEETS_ITSELF,
+    W,
+    allow,
+    frame,
+    rot2,
+    rot3,
+)
 from dahm import DahmError
+from dahm.options import read_by
 
 M2 = dahm.Manipulator.vgt(5)
 M3 = dahm.Manipulator.rps(4)
@@ -631,7 +643,8 @@ def near_frames(draw, dim):
 @allow(BEYOND_REACH, CASE_SPACE)
 def test_garbage_targets(target, dim, method, obstacles):
     m, g = (M2, G2) if dim == 2 else (M3, G3)
-    only_dahm_errors(lambda: dahm.solve(m, target, g if obstacles else None, method=method, max_loops=20))
+    options = read_by(method, {"max_loops": 20})
+    only_dahm_errors(lambda: dahm.solve(m, target, g if obstacles else None, method=method, **options))
 
 
 def mostly(valid, bad):
@@ -654,7 +667,7 @@ def mostly(valid, bad):
     L=mostly(st.floats(0.0, 10.0), st.one_of(weird_floats, st.integers(), garbage)),
     obstacles=mostly(st.sampled_from([None, G2]), st.one_of(st.just(G3), garbage)),
 )
-@allow(CASE_SPACE, BEYOND_REACH)
+@allow(CASE_SPACE, BEYOND_REACH, IGNORED_OPTION)
 def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed, L, obstacles):
     only_dahm_errors(
         lambda: dahm.solve(
@@ -687,7 +700,7 @@ def test_garbage_solve_options(method, mean, iterations, max_loops, weight, seed
     L=mostly(st.floats(0.0, 10.0), st.one_of(weird_floats, st.integers(-(10**300), 10**300))),
     obstacles=st.sampled_from([None, G2, G3, "grid", 0]),
 )
-@allow(CASE_SPACE, BEYOND_REACH)
+@allow(CASE_SPACE, BEYOND_REACH, IGNORED_OPTION)
 def test_garbage_solve_options_within_int_ranges(method, mean, iterations, max_loops, weight, seed, L, obstacles):
     only_dahm_errors(
         lambda: dahm.solve(

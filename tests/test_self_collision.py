@@ -11,7 +11,7 @@ import pytest
 
 import dahm
 from conftest import MEETS_ITSELF, allow
-from dahm.options import SELF_COLLISION_METHODS
+from dahm.options import SELF_COLLISION_METHODS, read_by
 
 
 def folded(m: dahm.Manipulator, rng: np.random.Generator) -> np.ndarray:
@@ -59,7 +59,7 @@ def test_answers_that_avoid_themselves_never_meet_themselves():
     frames, _ = dahm.real_targets(m, grid, 12, seed=5)
     for k, target in enumerate(frames):
         for method in ("refine", "multi-module", "ga"):
-            s = dahm.solve(m, target, grid, method=method, seed=k, max_loops=100)
+            s = dahm.solve(m, target, grid, method=method, **read_by(method, dict(seed=k, max_loops=100)))
             assert s.self_collision_free == (dahm.first_collision(m, s.config, self_collision=True) is None)
             if s.status == "ok":
                 assert s.collision_free and s.self_collision_free, (method, k)

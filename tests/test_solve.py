@@ -29,6 +29,7 @@ from conftest import (
     random_frame,
 )
 from dahm import reference as ref
+from dahm.options import read_by
 
 IK_METHODS = ("suthakorn", "two-by-two", "iteration")
 STEPS = ("inverse-kinematics", "first-collision", "escaping", "reconfiguration")
@@ -60,8 +61,9 @@ def test_same_inputs_same_solution(case):
     m, g, frames = case_targets(case, 6)
     for k, target in enumerate(frames):
         for method in IK_METHODS + ("paper",):
-            a = dahm.solve(m, target, g, method=method, seed=k, max_loops=200)
-            b = dahm.solve(m, target, g, method=method, seed=k, max_loops=200)
+            options = read_by(method, dict(seed=k, max_loops=200))
+            a = dahm.solve(m, target, g, method=method, **options)
+            b = dahm.solve(m, target, g, method=method, **options)
             assert solution_fields(a) == solution_fields(b)
 
 
@@ -101,7 +103,7 @@ def test_solution_fields_are_consistent(case):
     for k, target in enumerate(frames):
         for method in IK_METHODS + ("paper",):
             for L in (0.1, 0.4):
-                s = dahm.solve(m, target, g, method=method, seed=k, L=L, max_loops=200)
+                s = dahm.solve(m, target, g, method=method, **read_by(method, dict(seed=k, L=L, max_loops=200)))
                 assert s.method == method
                 assert s.config.shape == (m.n_modules,)
                 assert np.issubdtype(s.config.dtype, np.integer)

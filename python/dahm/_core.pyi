@@ -27,6 +27,8 @@ __all__ = [
     "MEANS",
     "COLLISIONS",
     "SELF_COLLISION_METHODS",
+    "METHOD_OPTIONS",
+    "OPTIONS_READ_BY_ALL",
     "STEP_KINDS",
     "STATUSES",
     "DEFAULT_BUDGET",
@@ -120,6 +122,9 @@ MEANS: list[str]
 COLLISIONS: list[str]
 # The methods that avoid the chain's collision with itself unless told otherwise.
 SELF_COLLISION_METHODS: list[str]
+# The options each method reads (by the core's field names), and those every method reads.
+METHOD_OPTIONS: dict[str, list[str]]
+OPTIONS_READ_BY_ALL: list[str]
 STATUSES: list[str]
 STEP_KINDS: list[str]
 # refine's defaults for budget=None and restarts=None.

@@ -20,7 +20,7 @@ from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
-from .options import Options
+from .options import Options, ignored
 from .solution import Solution, TraceStep, from_start
 
 
@@ -54,7 +54,9 @@ def solve(
     compared and reported (`Solution.error`) is D of docs/algorithm.md §1
     with lengths divided by the manipulator's L_min. The defaults are those
     of `dahm.Options` (the Rust core's); a warning (`dahm.DahmWarning`) is
-    issued for each sentence of `Solution.warnings`.
+    issued for each sentence of `Solution.warnings`, and for each option
+    given a value other than its default that the method ignores
+    (`dahm.options.METHOD_OPTIONS` lists what each method reads).
 
     The methods (`dahm.METHODS`):
 
@@ -163,6 +165,8 @@ def solve(
         self_collision=self_collision,
     )
     workers = cv.as_threads(threads)
+    for message in ignored(opts, workers):
+        warnings.warn(message, DahmWarning, stacklevel=2)
     if start is None:
         sol = solve_checked(m, target, obstacles, opts, workers)
     else:

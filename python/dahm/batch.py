@@ -9,6 +9,7 @@ import concurrent.futures
 import operator
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, NamedTuple, cast
@@ -19,10 +20,10 @@ import numpy.typing as npt
 from . import _convert as cv
 from . import _core
 from .api import solve_checked
-from .errors import DahmError, InvalidInputError
+from .errors import DahmError, DahmWarning, InvalidInputError
 from .model import Manipulator, as_manipulator
 from .obstacles import core_view
-from .options import METHODS, NAMES, Options
+from .options import METHODS, NAMES, Options, ignored
 from .solution import Solution, _TraceColumns
 
 if TYPE_CHECKING:
@@ -357,6 +358,8 @@ def solve_batch(
         raise TypeError("solve_batch() takes seeds= (one per target), not seed=")
     options.setdefault("trace", False)
     opts = Options(**options)
+    for message in ignored(opts):  # threads here are the batch's, which every method uses
+        warnings.warn(message, DahmWarning, stacklevel=2)
     frames = cv.as_matrices(targets, "targets", m.dim)
     k = len(frames)
     _core.check_targets(m._core, frames)

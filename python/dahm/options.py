@@ -28,6 +28,32 @@ COLLISIONS: tuple[str, ...] = tuple(_core.COLLISIONS)
 #: (docs/algorithm.md §16.3): those beyond the paper, the GA included.
 SELF_COLLISION_METHODS: tuple[str, ...] = (*_core.SELF_COLLISION_METHODS, "ga")
 
+#: The options each method reads beyond `READ_BY_ALL`, by their names in
+#: `dahm.solve` (``threads`` its worker threads for one solve); it ignores the
+#: others. The core keeps the same list for its methods (``Method::options``,
+#: exported as ``_core.METHOD_OPTIONS``; a test compares the two); "ga" is
+#: the NumPy GA's (python/dahm/ga.py): D's L, the weight W of F and its seed.
+METHOD_OPTIONS: dict[str, tuple[str, ...]] = {
+    "suthakorn": ("L", "mean"),
+    "two-by-two": ("L", "mean", "seed"),
+    "iteration": ("L", "mean", "seed", "iterations"),
+    "paper": ("L", "mean", "seed", "iterations", "weight", "max_loops"),
+    "multi-module": ("L", "mean", "seed", "iterations", "weight", "max_loops", "k"),
+    "refine": ("L", "mean", "seed", "iterations", "weight", "max_loops", "budget", "restarts", "threads"),
+    "exhaustive": ("L",),
+    "ga": ("L", "seed", "weight"),
+}
+#: The options every method reads: the method; the tolerance, collision mode
+#: and self-collision setting, which decide how any answer is measured; and
+#: trace (a solution keeps the steps its method has: refine and exhaustive
+#: have none, so ``trace=False`` asks nothing of them they do not do).
+READ_BY_ALL: tuple[str, ...] = ("method", "tol", "collision", "self_collision", "trace")
+#: The options `ignored` does not flag though a method may not read them: a
+#: seed names a run of any method (`dahm.solve_batch` gives every problem
+#: one, and its answer i is ``dahm.solve(..., seed=seeds[i])``); a method
+#: without random draws gives the same answer for every seed.
+NOT_FLAGGED: tuple[str, ...] = ("seed",)
+
 # The core's defaults, read once. The core calls L `l`; the collision mode is
 # not a core option (it goes with the obstacles), and "grid" is the paper's.
 _CORE: dict[str, Any] = _core.Options.defaults()
@@ -183,6 +209,54 @@ class Options:
 
 #: The option names, in the order of `dahm.solve`'s signature.
 NAMES: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Options))
+_DEFAULTS: dict[str, Any] = {f.name: f.default for f in dataclasses.fields(Options)}
+
+
+def ignored(opts: Options, threads: int = 1) -> list[str]:
+    """The options set to other than their default that ``opts.method``
+    ignores (`METHOD_OPTIONS`; the seed is not flagged, `NOT_FLAGGED`),
+    each as a warning's sentence.
+
+    Args:
+        opts: The options.
+        threads: The worker threads asked for one solve (1, the default, is
+            not flagged; 0 means one per core).
+
+    Returns:
+        One sentence per ignored option, e.g. "budget is ignored by method
+        'ga' (read by refine)", in the order of `NAMES`.
+    """
+    reads = METHOD_OPTIONS[opts.method]
+    given = [n for n in NAMES if n not in READ_BY_ALL + NOT_FLAGGED and getattr(opts, n) != _DEFAULTS[n]]
+    given += ["threads"] if threads != 1 else []
+    return [_ignored(name, opts.method) for name in given if name not in reads]
+
+
+def read_by(method: str, options: dict[str, Any]) -> dict[str, Any]:
+    """The options of ``options`` that ``method`` reads (`METHOD_OPTIONS`),
+    with those every method reads and the seed: what to pass each method of
+    a loop over methods that share one dict of options, so that none warns.
+
+    Args:
+        method: One of `METHODS`.
+        options: Options by name, as `dahm.solve` takes them.
+
+    Returns:
+        A new dict.
+
+    Raises:
+        InvalidInputError: for an unknown method.
+    """
+    if method not in METHOD_OPTIONS:
+        raise InvalidInputError(f"unknown method {cv.shown(method)}: expected one of {', '.join(METHODS)}")
+    kept = (*METHOD_OPTIONS[method], *READ_BY_ALL, *NOT_FLAGGED)
+    return {name: value for name, value in options.items() if name in kept}
+
+
+def _ignored(name: str, method: str) -> str:
+    """The sentence for option ``name`` that ``method`` ignores."""
+    readers = [m for m in METHODS if name in METHOD_OPTIONS[m]]
+    return f"{name} is ignored by method {method!r} (read by {', '.join(readers)})"
 
 
 def as_collision(value: Any) -> str:

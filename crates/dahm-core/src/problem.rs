@@ -75,6 +75,25 @@ impl Method {
         !(self.ik_only() || self == Method::Paper)
     }
 
+    /// The options the method reads, by the names of [`Options`]'s fields,
+    /// beyond [`Options::READ_BY_ALL`]; it ignores the others (a test checks
+    /// that changing one leaves its answer as it was). The Python layer keeps
+    /// the same list (python/dahm/options.py, compared by a test) to warn of
+    /// an option given to a method that ignores it.
+    pub fn options(self) -> &'static [&'static str] {
+        match self {
+            Method::Suthakorn => &["l", "mean"],
+            Method::TwoByTwo => &["l", "mean", "seed"],
+            Method::Iteration => &["l", "mean", "seed", "iterations"],
+            Method::Paper => &["l", "mean", "seed", "iterations", "weight", "max_loops"],
+            Method::MultiModule => &["l", "mean", "seed", "iterations", "weight", "max_loops", "k"],
+            Method::Refine => {
+                &["l", "mean", "seed", "iterations", "weight", "max_loops", "budget", "restarts", "threads"]
+            }
+            Method::Exhaustive => &["l"],
+        }
+    }
+
     /// The method of a name.
     pub fn parse(name: &str) -> Result<Self> {
         Method::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| {
@@ -148,6 +167,12 @@ impl Default for Options {
 }
 
 impl Options {
+    /// The options every method reads: the method, the tolerance and the
+    /// self-collision setting decide how any answer is measured, and a
+    /// solution keeps the steps its method has (none for refine and
+    /// exhaustive, so `trace = false` asks nothing of them they do not do).
+    pub const READ_BY_ALL: [&'static str; 4] = ["method", "tol", "self_collision", "trace"];
+
     /// Whether the solve avoids the chain's collision with itself.
     pub fn avoids_itself(&self) -> bool {
         self.self_collision.unwrap_or_else(|| self.method.avoids_itself_by_default())

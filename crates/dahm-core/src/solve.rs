@@ -262,6 +262,76 @@ mod tests {
         }
     }
 
+    /// Options with `name` set to a value other than its default, for every
+    /// option of [`Options`] (the destructuring fails to build when one is added).
+    fn changed(name: &str) -> Options {
+        let Options {
+            method: _,
+            iterations: _,
+            weight: _,
+            seed: _,
+            mean: _,
+            max_loops: _,
+            l: _,
+            k: _,
+            trace: _,
+            tol: _,
+            budget: _,
+            restarts: _,
+            self_collision: _,
+            threads: _,
+        } = Options::default();
+        let d = Options::default();
+        match name {
+            "iterations" => Options { iterations: 0, ..d },
+            "weight" => Options { weight: 20.0, ..d },
+            "seed" => Options { seed: 7, ..d },
+            "mean" => Options { mean: crate::MeanMode::WorkspaceMean, ..d },
+            "max_loops" => Options { max_loops: 2, ..d },
+            "l" => Options { l: 3.0, ..d },
+            "k" => Options { k: 2, ..d },
+            "budget" => Options { budget: Some(300), ..d },
+            "restarts" => Options { restarts: Some(1), ..d },
+            "threads" => Options { threads: 2, ..d },
+            _ => panic!("no changed value for option {name}"),
+        }
+    }
+
+    /// The options a method may read (all but those read by every method).
+    const OPTIONS: [&str; 10] =
+        ["iterations", "weight", "seed", "mean", "max_loops", "l", "k", "budget", "restarts", "threads"];
+
+    /// Solutions of a few problems that collide at first (IK answers to
+    /// reachable frames, in an S-field), with the time left out.
+    fn answers(m: &Manipulator<2>, grid: &ObstacleGrid<2>, opts: Options) -> Vec<Solution<Frame<2>>> {
+        let targets = real_targets(m, None::<&ObstacleGrid<2>>, 6, 5).unwrap();
+        targets
+            .iter()
+            .map(|(t, _)| Solution { online_seconds: 0.0, ..solve(m, t, Some(grid), &opts).unwrap() })
+            .collect()
+    }
+
+    #[test]
+    fn a_method_ignores_the_options_it_does_not_list_and_reads_those_it_does() {
+        let m = vgt(6);
+        let grid = ObstacleGrid::<2>::s_field(40, m.l_max()).unwrap();
+        for method in Method::ALL {
+            let reads = method.options();
+            assert!(reads.iter().all(|o| OPTIONS.contains(o)), "{method:?} lists an unknown option");
+            let base = answers(&m, &grid, Options { method, ..Options::default() });
+            for name in OPTIONS {
+                let opts = Options { method, ..changed(name) };
+                let other = answers(&m, &grid, opts);
+                if !reads.contains(&name) {
+                    assert_eq!(other, base, "{method:?} does not list {name}, yet {name} changed an answer");
+                } else if name != "threads" {
+                    // threads is read but never changes an answer (docs/algorithm.md §11.5).
+                    assert_ne!(other, base, "{method:?} lists {name}, yet no answer changed with it");
+                }
+            }
+        }
+    }
+
     #[test]
     fn bad_options_are_errors() {
         let m = vgt(3);

@@ -103,6 +103,12 @@ pub fn register(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
         "SELF_COLLISION_METHODS",
         Method::ALL.into_iter().filter(|x| x.avoids_itself_by_default()).map(|x| x.name()).collect::<Vec<_>>(),
     )?;
+    let reads = PyDict::new(m.py());
+    for x in Method::ALL {
+        reads.set_item(x.name(), x.options().to_vec())?;
+    }
+    m.add("METHOD_OPTIONS", reads)?;
+    m.add("OPTIONS_READ_BY_ALL", dahm_core::Options::READ_BY_ALL.to_vec())?;
     m.add("STEP_KINDS", dahm_core::StepKind::ALL.map(|x| x.name()).to_vec())?;
     m.add("STATUSES", dahm_core::Status::ALL.map(|s| s.name()).to_vec())?;
     m.add("DEFAULT_BUDGET", dahm_core::DEFAULT_BUDGET)?;
