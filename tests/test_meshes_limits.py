@@ -119,9 +119,10 @@ def test_a_mesh_file_at_the_limit_loads_and_stops_on_ctrl_c(tmp_path):
 
 
 def test_the_closedness_check_of_a_large_mesh_stops_on_ctrl_c():
-    # The SIGINT comes while the core checks the mesh for closedness, which
-    # did not poll (a 2^20-triangle mesh answered it about 2.5 s late). The
-    # core is called directly: through dahm.Mesh the SIGINT would come while
-    # Python still hands the triangles over.
+    # The SIGINT comes while the core checks the mesh for closedness or
+    # parry builds it (neither polled at first: a 2^20-triangle mesh
+    # answered about 2.5 s late). The core is called directly: through
+    # dahm.Mesh the SIGINT would come while Python still hands the triangles
+    # over.
     setup = TORUS + "flat = ('mesh', points, 0.0, t.ravel().tolist(), np.eye(4))\n"
     assert interrupted_within(setup, "dahm._core.Scene(3, [flat], np.eye(4), 2, 1.0)") < 1.5

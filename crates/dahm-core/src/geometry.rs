@@ -183,8 +183,9 @@ geometry!(3, parry3d_f64, nalgebra::UnitQuaternion<f64>, {
     fn mesh(vertices: &[Vector<3>], triangles: &[[u32; 3]]) -> Result<Self::Shape> {
         use parry3d_f64::shape::{TriMesh, TriMeshFlags};
         let pts = vertices.iter().map(|&p| p.into()).collect();
-        let flags = TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
-        TriMesh::with_flags(pts, triangles.to_vec(), flags)
+        let (triangles, flags) = (triangles.to_vec(), TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES);
+        // parry's build takes seconds at the triangle limit and never polls.
+        crate::interrupt::unpolled(move || TriMesh::with_flags(pts, triangles, flags))?
             .map(Self::Shape::new)
             .map_err(|e| invalid!("the mesh is not a valid triangle mesh: {e}"))
     }

@@ -64,6 +64,35 @@ pub fn check() -> Result<()> {
     Ok(())
 }
 
+/// Runs `work`, a library call that never checks for a stop, on a thread of
+/// its own while this one waits for it, polling every [`WAIT_POLL`]. On a
+/// stop this returns at once; the work finishes unseen and its result is
+/// dropped. A panic of the work is resumed here, as if it had run inline.
+pub fn unpolled<T: Send + 'static>(work: impl FnOnce() -> T + Send + 'static) -> Result<T> {
+    let (done, result) = std::sync::mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        let _ = done.send(work());
+    });
+    loop {
+        match result.recv_timeout(WAIT_POLL) {
+            Ok(value) => return Ok(value),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => match worker.join() {
+                Err(panic) => std::panic::resume_unwind(panic),
+                Ok(()) => unreachable!("the worker sends its result before it ends"),
+            },
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if requested() || POLL.get().is_some_and(|poll| poll()) {
+                    request();
+                    return Err(Error::Interrupted);
+                }
+            }
+        }
+    }
+}
+
+/// How often [`unpolled`] looks for a stop while it waits.
+pub const WAIT_POLL: std::time::Duration = std::time::Duration::from_millis(20);
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -76,5 +105,12 @@ mod tests {
         assert_eq!(check(), Err(Error::Interrupted));
         clear();
         assert!(check().is_ok());
+    }
+
+    #[test]
+    fn unpolled_work_returns_its_value_or_resumes_its_panic() {
+        assert_eq!(unpolled(|| 6 * 7), Ok(42));
+        let panicked = std::panic::catch_unwind(|| unpolled(|| -> u8 { panic!("inside") }));
+        assert_eq!(panicked.unwrap_err().downcast_ref::<&str>(), Some(&"inside"));
     }
 }
