@@ -188,16 +188,11 @@ impl<const D: usize> Manipulator<D> {
     /// may have millions (each module meeting the hundreds beside it);
     /// `Err(Interrupted)` on Ctrl-C.
     pub fn self_collisions(&self, config: &[usize]) -> Result<Vec<(usize, usize)>, Error> {
-        let (placed, pairs) = self.close_pairs(config, &mut interrupt::check)?;
         let mut meeting = Vec::new();
-        for (n, &(k, i)) in pairs.iter().enumerate() {
-            if n % BODIES_PER_CHECK == 0 {
-                interrupt::check()?;
-            }
-            if self.pair_meets(k, &placed[k], i, &placed[i]) {
-                meeting.push((k, i));
-            }
-        }
+        self.each_meeting(config, &mut interrupt::check, |pair| {
+            meeting.push(pair);
+            true
+        })?;
         Ok(meeting)
     }
 
@@ -217,16 +212,33 @@ impl<const D: usize> Manipulator<D> {
         config: &[usize],
         mut check: impl FnMut() -> Result<(), E>,
     ) -> Result<Option<(usize, usize)>, E> {
-        let (placed, pairs) = self.close_pairs(config, &mut check)?;
+        let mut first = None;
+        self.each_meeting(config, &mut check, |pair| {
+            first = Some(pair);
+            false
+        })?;
+        Ok(first)
+    }
+
+    /// Hands `found` each pair of modules that meet, in ascending order of
+    /// `(i, k)`, while it returns true; the bodies of the close pairs are
+    /// tested in that order, `check()` called between units of work.
+    fn each_meeting<E>(
+        &self,
+        config: &[usize],
+        check: &mut impl FnMut() -> Result<(), E>,
+        mut found: impl FnMut((usize, usize)) -> bool,
+    ) -> Result<(), E> {
+        let (placed, pairs) = self.close_pairs(config, check)?;
         for (n, &(k, i)) in pairs.iter().enumerate() {
             if n % BODIES_PER_CHECK == 0 {
                 check()?;
             }
-            if self.pair_meets(k, &placed[k], i, &placed[i]) {
-                return Ok(Some((k, i)));
+            if self.pair_meets(k, &placed[k], i, &placed[i]) && !found((k, i)) {
+                break;
             }
         }
-        Ok(None)
+        Ok(())
     }
 }
 
