@@ -56,7 +56,7 @@ def capped(body: str) -> subprocess.CompletedProcess[str]:
         (
             "dahm.solve_batch(dahm.Manipulator.vgt(65536), np.broadcast_to(np.eye(3), (2**20, 3, 3)), "
             "method='suthakorn')",
-            "the batch's configs column, shape (1048576, 65536), needs 512 GiB",
+            "targets: the batch's configs column, shape (1048576, 65536), needs 512 GiB",
         ),
         # 10^6 real targets of 200 modules: 1.6 GB of configurations, past
         # the cap but within the machine (that aborted once they were drawn).
@@ -68,6 +68,33 @@ def test_memory_the_machine_cannot_give_is_an_error_not_an_abort(body: str, need
     assert run.returncode == 0, run.stderr[-2000:]
     assert run.stdout.startswith("DahmError: " + needed), run.stdout
     assert "more memory than could be had" in run.stdout
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+@pytest.mark.parametrize("headroom_mib", [1000, 1600])
+def test_a_batch_beyond_the_process_memory_is_refused_before_its_targets_are_copied(headroom_mib: int) -> None:
+    # Adversarial run 2, finding 31: 10^7 targets (a broadcast view) under a
+    # cap that holds one copy of them. They were copied twice (NumPy's
+    # MemoryError at 1000 MiB) or once more by the bindings (a Rust abort at
+    # 1600 MiB), then checked one by one, before the answers' columns were
+    # found not to fit; the columns now come first, and the check copies nothing.
+    body = (
+        "m = dahm.Manipulator.vgt(20); f = m.forward([0] * 20)\n"
+        "dahm.solve_batch(m, np.broadcast_to(f, (10**7, 3, 3)), None, threads=1, chunk_size=1)"
+    )
+    code = CAPPED.format(headroom=headroom_mib * 2**20, body=textwrap.indent(body, "    "))
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("DahmError: targets: the batch's "), run.stdout
+    assert "more memory than could be had: solve fewer targets at once" in run.stdout
+
+
+def test_targets_checked_a_block_at_a_time_are_named_by_their_index_in_the_batch() -> None:
+    m = dahm.Manipulator.vgt(3)
+    targets = np.repeat(m.forward([0, 0, 0])[None], 9000, axis=0)
+    targets[8500, 0, 0] = 3.0  # in the third block of 4096
+    with pytest.raises(dahm.InvalidInputError, match=r"^targets\[8500\]"):
+        dahm.solve_batch(m, targets, threads=1)
 
 
 def test_a_grid_at_its_cell_limit_needs_only_its_bits() -> None:

@@ -189,12 +189,17 @@ def as_real(value: Any, name: str) -> npt.NDArray[np.float64]:
     """A new float64 array from real numbers (int or float; a bool, complex
     or non-numeric input is an error, not silently cast: True is no length,
     as ``radius=True`` is none)."""
+    return copy_of(_real(value, name), name, np.float64)
+
+
+def _real(value: Any, name: str) -> np.ndarray:
+    """`value` as an array of real numbers, not copied when it is one."""
     a = as_array(value, name)
     if a.dtype.kind == "b":
         raise InvalidInputError(f"{name} must be numbers, got booleans")
     if a.dtype.kind not in "iuf":
         raise InvalidInputError(f"{name} must be an array of real numbers, got dtype {a.dtype}")
-    return copy_of(a, name, np.float64)
+    return a
 
 
 def unwrap_pose(value: Any) -> Any:
@@ -221,14 +226,22 @@ def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.N
 
 def as_matrices(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
     """(K, d+1, d+1) float64 from an array or a sequence of matrices (or of
-    objects with a ``.A`` matrix); rigidity is checked by the core."""
+    objects with a ``.A`` matrix), a new C-contiguous array; rigidity is
+    checked by the core."""
+    return copy_of(matrices_view(value, name, dim), name, np.float64, order="C")
+
+
+def matrices_view(value: Any, name: str, dim: int) -> np.ndarray:
+    """`as_matrices` before its copy: an array of real numbers of shape (K,
+    d+1, d+1), the caller's own when it is one (a broadcast view of 10^8
+    targets is checked, and counted, without taking their memory)."""
     if not isinstance(value, np.ndarray):
         items = as_sequence(value, name)
         if not items:
             return np.zeros((0, dim + 1, dim + 1))
         value = [getattr(t, "A", t) for t in items]
     try:
-        a = as_real(value, name)
+        a = _real(value, name)
     except InvalidInputError:
         if isinstance(value, list):  # matrices of several shapes: name the first of another shape
             want = (dim + 1, dim + 1)
@@ -244,7 +257,7 @@ def as_matrices(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
         raise InvalidInputError(
             f"{name} must have shape (K, {dim + 1}, {dim + 1}) for a {dim}D manipulator, got {a.shape}"
         )
-    return np.ascontiguousarray(a)
+    return a
 
 
 def as_pose(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:

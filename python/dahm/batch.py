@@ -360,8 +360,12 @@ def solve_batch(
     opts = Options(**options)
     for message in ignored(opts):  # threads here are the batch's, which every method uses
         warnings.warn(message, DahmWarning, stacklevel=2)
-    frames = cv.as_matrices(targets, "targets", m.dim)
-    k = len(frames)
+    given = cv.matrices_view(targets, "targets", m.dim)
+    k = len(given)
+    # The answers' columns first: a batch too large for the memory the
+    # process may have is refused before the targets are copied and checked.
+    out = _Answers(k, m, opts)
+    frames = cv.copy_of(given, "targets", np.float64, order="C")
     _core.check_targets(m._core, frames)
     seeds = _as_seeds(seeds, k)
     threads = cv.as_threads(threads)
@@ -379,7 +383,6 @@ def solve_batch(
     _check_obstacles(m, frames, obstacles, opts)
 
     start = time.perf_counter()
-    out = _Answers(k, m, opts)
     job = _Job(m, frames, obstacles, opts, seeds, threads, chunk_size)
     try:
         if executor is None:
@@ -428,7 +431,13 @@ def solve_chunk(
 def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
     """K seeds in [0, 2**64) as uint64 (default 0 … K-1)."""
     if seeds is None:
-        return np.arange(k, dtype=np.uint64)
+        try:
+            return np.arange(k, dtype=np.uint64)
+        except MemoryError:
+            raise InvalidInputError(
+                f"seeds: the default range({k}) needs {k * 8 / 2**30:.3g} GiB, more memory than could be had: "
+                "solve fewer targets at once"
+            ) from None
     if not isinstance(seeds, np.ndarray):
         # A sequence is read item by item: NumPy would turn a list mixing large and small ints into floats.
         items = cv.as_sequence(seeds, "seeds")
@@ -629,6 +638,6 @@ def _zeros(shape: tuple[int, ...], dtype: np.dtype[Any], name: str) -> npt.NDArr
     except MemoryError:
         size = np.prod(shape, dtype=np.float64) * dtype.itemsize / 2**30
         raise InvalidInputError(
-            f"the batch's {name} column, shape {shape}, needs {size:.3g} GiB, more memory than could be had: "
-            "solve fewer targets at once"
+            f"targets: the batch's {name} column, shape {shape}, needs {size:.3g} GiB, more memory than could be "
+            "had: solve fewer targets at once"
         ) from None

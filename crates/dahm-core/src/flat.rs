@@ -620,7 +620,7 @@ impl AnyManipulator {
     /// Checks `K` flat targets of a batch (docs/algorithm.md §14) without
     /// solving them; a bad one is named `targets[i]`. Returns K.
     pub fn check_targets(&self, targets: &[f64]) -> Result<usize> {
-        each_dim!(self, AnyManipulator, |m| Ok(batch_targets(m, targets, 0)?.len()))
+        each_dim!(self, AnyManipulator, |m| count_targets(m, targets))
     }
 
     /// Solves target `i` of the flat `targets` with the seed `seeds[i]` on
@@ -648,6 +648,21 @@ impl AnyManipulator {
 /// [`crate::batch::targets`] of the manipulator's dimension (`m` fixes D).
 fn batch_targets<const D: usize>(_m: &Manipulator<D>, targets: &[f64], first: usize) -> Result<Vec<Frame<D>>> {
     crate::batch::targets::<D>(targets, first)
+}
+
+/// Targets [`count_targets`] reads as frames at a time.
+const CHECKED_TARGETS: usize = 4096;
+
+/// The number of flat targets, each checked as [`batch_targets`] reads it,
+/// a block at a time: nothing of the batch's size is kept, and Ctrl-C is
+/// answered between blocks (10^7 targets take seconds).
+fn count_targets<const D: usize>(m: &Manipulator<D>, targets: &[f64]) -> Result<usize> {
+    let mut count = 0;
+    for block in targets.chunks(CHECKED_TARGETS * (D + 1) * (D + 1)) {
+        crate::interrupt::check()?;
+        count += batch_targets(m, block, count)?.len();
+    }
+    Ok(count)
 }
 
 /// The swept tests of one manipulator's steps (docs/algorithm.md §17.3), of

@@ -8,13 +8,15 @@ use pyo3::prelude::*;
 use crate::model::Manipulator;
 use crate::obstacles::{held, Held};
 use crate::solve::{trace_columns, Options, TraceColumns};
-use crate::{array, detached, flat, to_i64, Watch};
+use crate::{array, detached, elements, flat, to_i64, Watch};
 
 /// Checks `(K, d+1, d+1)` targets as rigid frames, naming a bad one
-/// `targets[i]`, without solving anything. Returns K.
+/// `targets[i]`, without solving anything. Returns K. A C-contiguous array
+/// is read in place with the GIL released: the caller's own copy
+/// (`dahm.solve_batch`'s), which nothing else writes.
 #[pyfunction]
 fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_, f64>) -> PyResult<usize> {
-    let targets = flat(&targets);
+    let targets = elements(&targets);
     detached(py, || m.0.check_targets(&targets))
 }
 

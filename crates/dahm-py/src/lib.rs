@@ -8,6 +8,7 @@ use numpy::ndarray::{Array, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
+use std::borrow::Cow;
 use std::sync::OnceLock;
 use std::thread::ThreadId;
 
@@ -120,6 +121,12 @@ pub(crate) fn array<'py, T: numpy::Element>(
 /// A NumPy array's elements in C order.
 pub(crate) fn flat<T: numpy::Element + Copy>(a: &PyReadonlyArrayDyn<'_, T>) -> Vec<T> {
     a.as_array().iter().copied().collect()
+}
+
+/// The elements of `a` in C order: borrowed when it is C-contiguous (a
+/// batch's targets are checked without a copy of their size), else copied.
+pub(crate) fn elements<'a, T: numpy::Element + Copy>(a: &'a PyReadonlyArrayDyn<'_, T>) -> Cow<'a, [T]> {
+    a.as_slice().map_or_else(|_| Cow::Owned(flat(a)), Cow::Borrowed)
 }
 
 /// 0-based configuration indices as NumPy's int64.

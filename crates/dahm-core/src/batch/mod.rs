@@ -7,7 +7,7 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::error::{invalid, Error, Result};
+use crate::error::{invalid, reserve, Error, Result};
 use crate::frame::Frame;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
@@ -108,16 +108,18 @@ impl Columns {
 }
 
 /// Reads `K` flat row-major `(D+1)²` matrices as rigid frames; a bad one is
-/// named `targets[first + i]`, its index in the caller's whole batch.
+/// named `targets[first + i]`, its index in the caller's whole batch. The
+/// frames are reserved without aborting (K is the caller's).
 pub fn targets<const D: usize>(flat: &[f64], first: usize) -> Result<Vec<Frame<D>>> {
     let n = (D + 1) * (D + 1);
     if !flat.len().is_multiple_of(n) {
         return Err(invalid!("targets must be an array of {}x{} matrices", D + 1, D + 1));
     }
-    flat.chunks_exact(n)
-        .enumerate()
-        .map(|(i, g)| Frame::<D>::from_homogeneous(g, &format!("targets[{}]", first + i)))
-        .collect()
+    let mut frames = reserve(flat.len() / n, &|| format!("{} targets as frames", flat.len() / n))?;
+    for (i, g) in flat.chunks_exact(n).enumerate() {
+        frames.push(Frame::<D>::from_homogeneous(g, &format!("targets[{}]", first + i))?);
+    }
+    Ok(frames)
 }
 
 /// Solves problem `i` for every `targets[i]` with the seed `seeds[i]` and
