@@ -208,8 +208,8 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Context<'a, D, O> {
                 };
                 let mut refiner = self.refiner(chain, budget);
                 // Running out of the allowance only ends this descent; the moves made stay.
-                let done = refiner.descend_singles().is_ok();
-                let cursor = Cursor::new(done);
+                let mut cursor = Cursor::new(false);
+                let _ = refiner.descend_singles(&mut cursor);
                 Report { found: Some(found(&refiner.chain)), cursor, used: refiner.budget.used, stuck: false }
             }
             Job::Descend(line) => {
@@ -313,7 +313,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Context<'a, D, O> {
                 }
                 Err(Exhausted) => break,
             }
-            let done = refiner.descend_singles().is_err();
+            let done = refiner.descend_singles(&mut Cursor::new(false)).is_err();
             if refiner.chain.value < best.value - TIE {
                 best = refiner.chain.clone();
             }

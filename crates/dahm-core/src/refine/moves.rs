@@ -152,8 +152,9 @@ pub fn best_tail<const D: usize, O: Obstacles<D> + ?Sized, F: FnOnce() -> bool>(
     }
 }
 
-/// Where a resumable descent stands: the next pair move, how many pair
-/// moves in a row have failed, and whether the single moves are at rest.
+/// Where a resumable descent stands: the next single and pair moves, how
+/// many of each in a row have failed, and whether the single moves are at
+/// rest.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Cursor {
     /// The next pair to try.
@@ -164,6 +165,10 @@ pub struct Cursor {
     pub singles_done: bool,
     /// Whether a pair improved the incumbent since the single moves last ran.
     pub changed: bool,
+    /// The next single move ([`Refiner::single_move`]).
+    pub single: usize,
+    /// Single moves in a row that did not improve.
+    pub single_quiet: usize,
 }
 
 impl Cursor {
@@ -222,69 +227,62 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         self.chain.update_from(from);
     }
 
-    /// `after[i]`: the product of the prefix modules `i..first`.
-    fn prefix_suffixes(&self) -> Vec<Frame<D>> {
-        let first = self.table.first;
-        let mut after = vec![Frame::identity(); first + 1];
-        for i in (0..first).rev() {
-            after[i] = self.chain.m.modules()[i].frame(self.chain.config[i]).compose(&after[i + 1]);
-        }
-        after
+    /// The product of the prefix modules `from..first` as they stand.
+    fn prefix_after(&self, from: usize) -> Frame<D> {
+        let (modules, config) = (self.chain.m.modules(), &self.chain.config);
+        (from..self.table.first).rev().fold(Frame::identity(), |g, k| modules[k].frame(config[k]).compose(&g))
     }
 
-    /// The tail alone, then each prefix module in turn with the best tail:
-    /// its best configuration is kept when it improves. True if any did.
-    pub fn single_sweep(&mut self) -> Result<bool, Exhausted> {
+    /// Single move `p`: the tail alone (p = 0), or prefix module p - 1 in
+    /// every other configuration, each with the best tail; the best is
+    /// kept when it improves. True if it did.
+    pub fn single_move(&mut self, p: usize) -> Result<bool, Exhausted> {
         let first = self.table.first;
-        let mut improved = false;
-        let head = self.chain.bases[first];
-        // A table that holds the whole chain is searched to its end: its
-        // first query is then the exact optimum.
-        let tries = if first == 0 { usize::MAX } else { SWEEP_TAIL_TRIES };
-        if let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, tries, Known::Chain)? {
+        if p == 0 {
+            let head = self.chain.bases[first];
+            // A table that holds the whole chain is searched to its end: its
+            // first query is then the exact optimum.
+            let tries = if first == 0 { usize::MAX } else { SWEEP_TAIL_TRIES };
+            let Some((index, _)) = self.tail_query(&head, self.chain.value - TIE, tries, Known::Chain)? else {
+                return Ok(false);
+            };
             self.apply(&[], index);
-            improved = true;
+            return Ok(true);
         }
-        let after = self.prefix_suffixes();
-        for i in 0..first {
-            let mut best = None;
-            let mut radius = self.chain.value - TIE;
-            let base = self.chain.bases[i];
-            for j in 0..self.chain.m.modules()[i].n_configs() {
-                if j == self.chain.config[i] {
-                    continue;
-                }
-                if !self.budget.spend(1) {
-                    return Err(Exhausted);
-                }
-                let module = &self.chain.m.modules()[i];
-                let head = base.compose(module.frame(j)).compose(&after[i + 1]);
-                let chain = &self.chain;
-                let pick = |k| if k == i { j } else { chain.config[k] };
-                let prefix = || chain.segment_free(i, first, &base, pick, Earlier::Chain).is_some();
-                if let Some((index, d)) = best_tail(
-                    chain,
-                    self.table,
-                    &mut self.scratch,
-                    &mut self.budget,
-                    &head,
-                    radius,
-                    SWEEP_TAIL_TRIES,
-                    Prefix::Check(prefix),
-                )? {
-                    best = Some((j, index));
-                    radius = d - TIE;
-                }
+        let i = p - 1;
+        let modules = self.chain.m.modules();
+        let after = self.prefix_after(i + 1);
+        let mut best = None;
+        let mut radius = self.chain.value - TIE;
+        let base = self.chain.bases[i];
+        for j in 0..modules[i].n_configs() {
+            if j == self.chain.config[i] {
+                continue;
             }
-            if let Some((j, index)) = best {
-                self.apply(&[(i, j)], index);
-                improved = true;
-                if self.reached() {
-                    return Ok(true);
-                }
+            if !self.budget.spend(1) {
+                return Err(Exhausted);
+            }
+            let head = base.compose(modules[i].frame(j)).compose(&after);
+            let chain = &self.chain;
+            let pick = |k| if k == i { j } else { chain.config[k] };
+            let prefix = || chain.segment_free(i, first, &base, pick, Earlier::Chain).is_some();
+            if let Some((index, d)) = best_tail(
+                chain,
+                self.table,
+                &mut self.scratch,
+                &mut self.budget,
+                &head,
+                radius,
+                SWEEP_TAIL_TRIES,
+                Prefix::Check(prefix),
+            )? {
+                best = Some((j, index));
+                radius = d - TIE;
             }
         }
-        Ok(improved)
+        let Some((j, index)) = best else { return Ok(false) };
+        self.apply(&[(i, j)], index);
+        Ok(true)
     }
 
     /// The number of pairs of prefix modules.
@@ -308,7 +306,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let modules = self.chain.m.modules();
         let config = &self.chain.config;
         let middle = (i1 + 1..i2).fold(Frame::identity(), |g, k| g.compose(modules[k].frame(config[k])));
-        let after = (i2 + 1..first).rev().fold(Frame::identity(), |g, k| modules[k].frame(config[k]).compose(&g));
+        let after = self.prefix_after(i2 + 1);
         let base = self.chain.bases[i1];
         let (c1, c2) = (self.chain.config[i1], self.chain.config[i2]);
         let heads: Vec<(usize, Frame<D>)> = (0..modules[i1].n_configs())
@@ -360,19 +358,31 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         Ok(false)
     }
 
-    /// Single sweeps until none improves or the tolerance is reached.
-    pub fn descend_singles(&mut self) -> Result<(), Exhausted> {
-        while self.single_sweep()? {
+    /// The single moves from the cursor on, in a circle (the tail alone,
+    /// then each prefix module in turn), until every one in a row has failed
+    /// (the single moves are then at rest) or the tolerance is reached. A
+    /// move the budget cuts short is the first tried when the descent
+    /// resumes: far from the target one circle costs more than a job's
+    /// allowance, and a descent that began its circle again at each resume
+    /// would only ever try its first modules.
+    pub fn descend_singles(&mut self, cursor: &mut Cursor) -> Result<(), Exhausted> {
+        let n = self.table.first + 1;
+        while cursor.single_quiet < n {
             if self.reached() {
                 return Ok(());
             }
+            let p = cursor.single % n;
+            let improved = self.single_move(p)?;
+            cursor.single = (p + 1) % n;
+            cursor.single_quiet = if improved { 0 } else { cursor.single_quiet + 1 };
         }
+        cursor.singles_done = true;
         Ok(())
     }
 
     /// A descent over single and pair moves that may be left and resumed:
-    /// single sweeps until none improves, then the pair moves from the
-    /// cursor on, in a circle, single sweeps again each time the circle
+    /// the single moves until they are at rest, then the pair moves from the
+    /// cursor on, in a circle, the single moves again each time the circle
     /// closes after a pair improved, until every pair in a row has failed
     /// and the single moves are at rest (a local optimum of both
     /// neighbourhoods: the cursor is then settled) or the tolerance is
@@ -382,8 +392,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let n = self.pairs();
         loop {
             if !cursor.singles_done {
-                self.descend_singles()?;
-                cursor.singles_done = true;
+                self.descend_singles(cursor)?;
             }
             if cursor.quiet >= n || self.reached() {
                 return Ok(());
@@ -400,6 +409,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 // A circle closed with changes: the single moves again.
                 cursor.changed = false;
                 cursor.singles_done = false;
+                cursor.single_quiet = 0;
             }
         }
     }
@@ -417,8 +427,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         let n = self.pairs();
         loop {
             if !cursor.singles_done {
-                self.descend_singles()?;
-                cursor.singles_done = true;
+                self.descend_singles(cursor)?;
             }
             if cursor.quiet >= n || self.reached() {
                 return Ok(());
@@ -450,6 +459,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 if cursor.next == 0 && cursor.changed {
                     cursor.changed = false;
                     cursor.singles_done = false;
+                    cursor.single_quiet = 0;
                 }
                 if improved {
                     break;
@@ -517,7 +527,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
     }
 }
 
-/// Tails a sweep's query tries (nearest first) before it takes the prefix
+/// Tails a single or pair move's query tries (nearest first) before it takes the prefix
 /// as blocked: far from the target many tails are below the radius.
 const SWEEP_TAIL_TRIES: usize = 64;
 
