@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import dahm
+from conftest import BASIC_SCENE
 
 
 def _in_child(code: str) -> subprocess.CompletedProcess[str]:
@@ -198,6 +199,38 @@ def test_picture_paths_are_checked_before_drawing(tmp_path, drawn) -> None:
     with pytest.raises(dahm.InvalidInputError, match=r"cannot save to .*somedir: it is a folder"):
         m.save(tmp_path / "somedir")  # was written as somedir.npz beside it
     assert sorted(p.name for p in tmp_path.iterdir()) == ["somedir"]
+
+
+def test_file_names_are_taken_as_open_takes_them(tmp_path, drawn) -> None:
+    # Adversarial run 2, finding 24: a bytes path was a TypeError ('bytes' object is not an instance of 'str').
+    Image = pytest.importorskip("PIL.Image")
+    m, g, target, sol, _ = drawn
+    for kind, name in ((str, "s"), (os.fsencode, "b"), (lambda p: p, "p")):  # str, bytes, os.PathLike
+        as_given = lambda file: kind(tmp_path / f"{name}-{file}")  # noqa: E731
+        m.save(as_given("arm.npz"))
+        assert np.array_equal(dahm.Manipulator.load(as_given("arm.npz")).forward(sol.config), m.forward(sol.config))
+        g.save(as_given("grid.npz"))
+        assert np.array_equal(dahm.ObstacleGrid.load(as_given("grid.npz")).occupancy, g.occupancy)
+        dahm.plot.draw_steps(m, sol, g, target, path=as_given("steps.png"))
+        dahm.plot.save(dahm.plot.draw(m, sol.config, g, target), as_given("answer.png"))
+        Image.fromarray(np.zeros((16, 16), dtype=np.uint8)).save(tmp_path / f"{name}-cells.png")
+        assert dahm.ObstacleGrid.from_image(as_given("cells.png"), 1.0).occupancy.all()
+        (tmp_path / f"{name}-scene.toml").write_text(BASIC_SCENE)
+        assert dahm.load_scene(as_given("scene.toml")).manipulator.n_modules == 10
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        f"{name}-{file}"
+        for name in "sbp"
+        for file in ("arm.npz", "grid.npz", "steps.png", "answer.png", "cells.png", "scene.toml")
+    )
+    for call in (
+        lambda: m.save(5),
+        lambda: dahm.Manipulator.load(5),
+        lambda: dahm.load_scene(5),
+        lambda: dahm.ObstacleGrid.from_image(5, 1.0),
+        lambda: dahm.plot.draw_steps(m, sol, g, target, path=5),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match=r"must be a str, bytes or os.PathLike, got int"):
+            call()
 
 
 def test_plot_arguments_of_the_wrong_kind_are_named(drawn) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import operator
+import os
 from collections.abc import Sequence
 from typing import Any
 
@@ -114,6 +115,26 @@ def as_threads(value: Any) -> int:
         InvalidInputError: for anything else.
     """
     return 0 if value is None else as_int(value, "threads", 1, MAX_THREADS + 1)
+
+
+def as_path(value: Any, name: str = "path") -> str:
+    """A file name as a str: a str, bytes or os.PathLike, decoded as
+    ``open()`` takes them (`os.fsdecode`).
+
+    Args:
+        value: The argument.
+        name: Its name, for the message.
+
+    Returns:
+        The name.
+
+    Raises:
+        InvalidInputError: for anything else.
+    """
+    try:
+        return os.fsdecode(value)
+    except TypeError:
+        raise InvalidInputError(f"{name} must be a str, bytes or os.PathLike, got {type(value).__name__}") from None
 
 
 def as_bool(value: Any, name: str) -> bool:

@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from ._convert import shown
+from ._convert import as_path, shown
 from .errors import DahmError, InvalidInputError
 
 #: The format version written. Version 2 (self-collision, issue 16) keeps a
@@ -35,7 +35,7 @@ READABLE = (1, 2)
 _T = TypeVar("_T")
 
 
-def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> None:
+def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, state: Mapping[str, Any]) -> None:
     """Writes ``state`` to a .npz file whole or not at all.
 
     The file is written beside its final name, then renamed over it, so a
@@ -54,7 +54,7 @@ def save(path: str | os.PathLike[str], kind: str, state: Mapping[str, Any]) -> N
         FileNotFoundError: when the folder does not exist.
         OSError: when the file cannot be written.
     """
-    final = os.fspath(path)
+    final = as_path(path)
     if not final:  # not silently written as ".npz", a hidden file in the current folder
         raise InvalidInputError("cannot save to an empty file name; give one such as arm.npz")
     _check_file_name(final)
@@ -91,7 +91,7 @@ def _check_file_name(name: str) -> None:
         raise InvalidInputError(f"cannot save to {name}: it is not a regular file (a {kind}); give a file name")
 
 
-def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str:
+def check_out_path(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], name: str, example: str) -> str:
     """A file to write, checked before any work is done for it: a name, in
     a folder that exists, and not a folder itself (never written beside it
     under another name), nor an existing FIFO or device.
@@ -107,7 +107,7 @@ def check_out_path(path: str | os.PathLike[str], name: str, example: str) -> str
     Raises:
         InvalidInputError: naming ``name`` and what is wrong.
     """
-    p = os.fspath(path)
+    p = as_path(path, name)
     if not p:
         raise InvalidInputError(f"{name}: an empty file name; give one such as {example}")
     folder = os.path.dirname(p)
@@ -362,7 +362,7 @@ def _read_array(f: Any, key: str, noun: str = "field") -> np.ndarray:
     return a.reshape(shape[::-1]).T if fortran else a.reshape(shape)
 
 
-def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
+def read_npy(path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> np.ndarray:
     """One .npy file (a scene's occupancy), read as `load` reads the arrays
     of a .npz file: never a pickle, never more than the file holds.
 
@@ -376,13 +376,13 @@ def read_npy(path: str | os.PathLike[str]) -> np.ndarray:
         FileNotFoundError: for a missing file.
         InvalidInputError: for anything but an .npy array of numbers, bools or text.
     """
-    name = os.fspath(path)
+    name = as_path(path)
     check_regular(name, "an .npy file")
     with open(name, "rb") as f:
         return _read_array(f, name, "file")
 
 
-def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) -> _T:
+def load(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, build: Callable[[State], _T]) -> _T:
     """Reads a file written by `save` and builds its object from the state.
 
     A name without `.npz` that names no file reads name + ".npz" when that
@@ -407,7 +407,7 @@ def load(path: str | os.PathLike[str], kind: str, build: Callable[[State], _T]) 
             another kind or version, or lacks a key.
         DahmError: the subclass ``build`` raised, with the path in front.
     """
-    name = os.fspath(path)
+    name = as_path(path)
     if not name:
         raise InvalidInputError("cannot load an empty file name; give one such as arm.npz")
     if not name.endswith(".npz") and not os.path.lexists(name) and os.path.exists(name + ".npz"):

@@ -112,7 +112,9 @@ class ObstacleGrid:
         return cls._field("empty", dim, n, half_size)
 
     @classmethod
-    def from_image(cls, path: str | os.PathLike[str], half_size: float, threshold: float = 0.5) -> ObstacleGrid:
+    def from_image(
+        cls, path: str | bytes | os.PathLike[str] | os.PathLike[bytes], half_size: float, threshold: float = 0.5
+    ) -> ObstacleGrid:
         """A 2D grid from a square image (PNG) of an even number of pixels a
         side, one pixel per cell: dark pixels (grey level below `threshold`,
         in [0, 1]; transparent pixels count as white) are obstacles. The
@@ -143,7 +145,7 @@ class ObstacleGrid:
                 read.
             DahmError: without Pillow.
         """
-        path = os.fspath(path)
+        path = cv.as_path(path)
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
         _saved.check_regular(path, "an image file")
@@ -215,7 +217,7 @@ class ObstacleGrid:
             raise InvalidInputError(f"index must lie in 0 … {self.n - 1}")
         return -self.half_size + (i.astype(np.float64) + 0.5) * self.cell_size
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> None:
         """Writes the grid to a .npz file (versioned): what a pickle holds.
 
         Args:
@@ -231,7 +233,7 @@ class ObstacleGrid:
         _saved.save(path, _KIND, self._state())
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> ObstacleGrid:
+    def load(cls, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> ObstacleGrid:
         """Reads a file written by `save`.
 
         Args:

@@ -360,7 +360,7 @@ class Manipulator:
         n = cv.as_int(n_modules, "n_modules", 1, _core.MAX_MODULES + 1)
         return cls([Module.rps(**rps_kw)] * n, self_gap)
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> None:
         """Writes the modules' offline tables to a .npz file (versioned).
 
         The file holds what a pickle holds: each distinct module's frames
@@ -377,7 +377,7 @@ class Manipulator:
         _saved.save(path, _KIND, self._state())
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> Manipulator:
+    def load(cls, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> Manipulator:
         """Reads a file written by `save`.
 
         Args:

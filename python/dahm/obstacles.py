@@ -208,7 +208,7 @@ class Obstacles:
         itself = cv.as_bool(self_collision, "self_collision")
         return float(m._core.penalty(self._view(collision), config, itself))
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> None:
         """Writes the shapes, base and grid size to a .npz file (versioned):
         what a pickle holds. The grid is built again on `load`.
 
@@ -222,7 +222,7 @@ class Obstacles:
         _saved.save(path, _KIND, self._state())
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> Obstacles:
+    def load(cls, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> Obstacles:
         """Reads a file written by `save`.
 
         Args:

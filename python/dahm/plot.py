@@ -107,7 +107,9 @@ def _pyplot():
     return plt
 
 
-def picture_path(path: str | os.PathLike[str], name: str = "path", example: str = "steps.png") -> str:
+def picture_path(
+    path: str | bytes | os.PathLike[str] | os.PathLike[bytes], name: str = "path", example: str = "steps.png"
+) -> str:
     """A picture file to write, checked before anything is drawn: a name in
     a folder that exists, not a folder, of a format matplotlib writes (by
     the file's extension; `dahm solve --plot` checks its file with this).
@@ -1116,7 +1118,7 @@ def draw(
     return panels[0]
 
 
-def save(ax: Any, path: str | os.PathLike[str], dpi: int = 130) -> None:
+def save(ax: Any, path: str | bytes | os.PathLike[str] | os.PathLike[bytes], dpi: int = 130) -> None:
     """Saves the figure of `ax`.
 
     Args:
@@ -1191,7 +1193,7 @@ def draw_steps(
     sol: Solution,
     obstacles: ObstacleGrid | Obstacles | None,
     target: npt.ArrayLike | None,
-    path: str | os.PathLike[str] | None = None,
+    path: str | bytes | os.PathLike[str] | os.PathLike[bytes] | None = None,
     max_panels: int = 6,
 ) -> Any:
     """The configurations after inverse kinematics and after each
@@ -1254,7 +1256,7 @@ def draw_plan(
     plan: Any,
     obstacles: ObstacleGrid | Obstacles | None,
     target: npt.ArrayLike | None = None,
-    path: str | os.PathLike[str] | None = None,
+    path: str | bytes | os.PathLike[str] | os.PathLike[bytes] | None = None,
     max_panels: int = 6,
 ) -> Any:
     """A plan's configurations side by side on shared limits: its start,
@@ -1360,7 +1362,7 @@ def workspace(
     which: str = "free",
     axes: Sequence[Any] | None = None,
     title: str | None = None,
-    path: str | os.PathLike[str] | None = None,
+    path: str | bytes | os.PathLike[str] | os.PathLike[bytes] | None = None,
     vmin: float | None = None,
     vmax: float | None = None,
 ) -> Any:

@@ -626,7 +626,7 @@ def _parse(path: Path) -> Table:
         raise InvalidInputError(f"scene {path}: its arrays or tables are nested too deeply") from None
 
 
-def load_scene(path: str | os.PathLike[str]) -> Scene:
+def load_scene(path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> Scene:
     """Reads a TOML scene file (see the module docstring and
     docs/howto/obstacles.md).
 
@@ -651,7 +651,7 @@ def load_scene(path: str | os.PathLike[str]) -> Scene:
             naming the file for a folder, a file that is not UTF-8 text or
             not TOML, or one larger than `MAX_SCENE_BYTES`; for an empty name.
     """
-    name = os.fspath(path)
+    name = cv.as_path(path)
     if not name:  # not the current folder, as Path("") is
         raise InvalidInputError("an empty scene file name; give a TOML scene file such as scene.toml")
     path = Path(name)

@@ -351,10 +351,7 @@ class Mesh(Shape):
                 os.PathLike, a loop of symbolic links, or a file that is not
                 a closed mesh of at most 2^20 triangles.
         """
-        try:
-            path = os.fsdecode(path)
-        except TypeError:
-            raise InvalidInputError(f"path must be a str, bytes or os.PathLike, got {type(path).__name__}") from None
+        path = cv.as_path(path)
         if not os.path.exists(path):
             _check_link(path)
             raise FileNotFoundError(f"mesh file {path} does not exist")
