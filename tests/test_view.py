@@ -11,6 +11,7 @@ import math
 import re
 import subprocess
 import sys
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -605,6 +606,39 @@ def test_plans_and_tracks_that_do_not_join_are_errors(vgt):
     swapped = FakeTrack(track.configs[::-1], track.targets[::-1], track.errors, track.plans)
     with pytest.raises(dahm.InvalidInputError, match="must end at"):
         dahm.view(m, swapped)
+    # A plan that found none may only end a track (dahm.track stops there).
+    stuck = FakePlan(track.plans[0].configs[:1], (), status="no-plan", collision_free=False)
+    with pytest.raises(
+        dahm.InvalidInputError, match=r"track.plans\[0\] has status no-plan but is not the track's last"
+    ):
+        dahm.view(m, FakeTrack(track.configs, track.targets, track.errors, (stuck, *track.plans[1:])))
+
+
+def test_a_no_plan_track_plays_up_to_the_target_it_did_not_reach():
+    """A track that stopped at a target no plan reached (a normal result of
+    dahm.track: its last plan has no step and does not end at its
+    configuration) is played up to where the manipulator stays, that target
+    marked not reached; the messages name the track, not `what`."""
+    m, g = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, count=2, seed=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)  # the refine answers' own notes
+        tr = dahm.track(m, frames, g, start=configs[0])
+    assert tr.status == "no-plan" and tr.plans[-1].status == "no-plan"
+    assert not np.array_equal(tr.plans[-1].configs[-1], tr.configs[-1])  # what the viewer refused
+    fig = dahm.view(m, tr, g)
+    titles = [f.layout.title.text for f in fig.frames]
+    n = len(tr.plans)
+    assert f"target {n} of {n} not reached" in fig.layout.title.text
+    assert "NOT REACHED" in titles[-1] and not any("NOT REACHED" in t for t in titles[:-1])
+    stays = tr.plans[-1].configs[-1]
+    states = {}  # the last frame: the manipulator where it stays, not the configuration not reached
+    for t in frame_traces(fig, -1):
+        if t.name in LABELS.values():
+            for s in filter(None, t.hovertext):
+                states[int(s.split("</b>")[0].split()[-1])] = int(s.split("state ")[1].split("<")[0])
+    assert states == {i: int(j) for i, j in enumerate(stays)}
+    assert len(fig.frames) == 1 + 8 * sum(p.n_steps for p in tr.plans) + 1
 
 
 # ----------------------------------------------------------------- the how-to pages

@@ -19,6 +19,7 @@ import os
 import re
 import shutil
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -325,3 +326,27 @@ def check_slider(browser, page, img, name) -> None:
     assert active > len(page.fig.frames) // 2, f"{name}: the slider did not move"
     assert title(browser) != before and "switch" in title(browser)
     assert changed(browser, img) > 0.001, f"{name}: the picture did not change"
+
+
+def test_the_page_of_a_track_that_stopped_plays_to_the_target_not_reached(browser, tmp_path):
+    """A `no-plan` track from dahm.track: the page opens with no console error and its slider's far end
+    shows the target no plan reached, marked so."""
+    m, grid = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, grid, 2, seed=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)  # the refine answers' own notes
+        track = dahm.track(m, frames, grid, start=configs[0])
+    assert track.status == "no-plan"
+    fig = dahm.view(m, track, grid, samples=3)
+    page = Page(tmp_path / "2d-track.html", fig, m, track.plans[0].configs[0])
+    fig.write_html(page.path)
+    open_page(browser, page)
+    assert severe(browser) == []
+    img = screenshot(browser)
+    check_modules(browser, page, img, "2d-track")
+    assert "NOT REACHED" not in title(browser)
+    click_slider(browser, 0.999)
+    time.sleep(0.8)
+    assert "NOT REACHED" in title(browser) and "not reached" in title(browser)
+    assert changed(browser, img) > 0.001
+    assert severe(browser) == []

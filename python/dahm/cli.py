@@ -441,7 +441,7 @@ def _print_track(t: Track) -> None:
         )
     print()
     print(
-        f"status {t.status}; {len(t.plans)} of {t.n_targets} targets planned; "
+        f"status {t.status}; {sum(p.status == 'ok' for p in t.plans)} of {t.n_targets} targets planned; "
         f"{int(t.switches_per_target.sum())} switches in all"
     )
 

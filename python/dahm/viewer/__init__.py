@@ -81,7 +81,10 @@ def view(
       `Module.transition`;
     - a track (``configs`` (K, N), ``targets`` (K, d+1, d+1), ``errors``
       (K,), ``plans``: K plans, plan k ending at ``configs[k]``): its plans
-      one after another, each shown with its target;
+      one after another, each shown with its target; a ``no-plan`` track's
+      last plan (status "no-plan", which need not end at its configuration)
+      is played up to where the manipulator stays, its target marked not
+      reached;
     - a `dahm.Workspace`: the map — a heat map (2D) or isosurfaces (3D) of
       the log share of configurations ending in each cell, collision-free
       ones (with buttons to switch to all), cells reached but never

@@ -144,7 +144,7 @@ def _solution(
     m: Manipulator, sol: Solution, goal: _F64 | None, tables: poses.Tables, max_frames: int
 ) -> tuple[str, list[Shot], int, int]:
     goal = goal if goal is not None else (None if sol.target is None else cv.as_matrix(sol.target, "target", m.dim))
-    config = cv.as_config(sol.config, "what.config", m.n_modules)
+    config = cv.as_config(sol.config, "solution.config", m.n_modules)
     verdict = "collision-free" if sol.collision_free else "collides"
     if not sol.self_collision_free:
         verdict += ", meets itself"
@@ -152,7 +152,9 @@ def _solution(
     steps = sol.trace
     if not steps:
         return header, [Shot(poses.at_config(m, config, tables), "the answer", "answer", goal)], 0, STEP_MS
-    configs = cv.as_config(np.array([s.config for s in steps]), "what.trace configurations", m.n_modules, batch=True)
+    configs = cv.as_config(
+        np.array([s.config for s in steps]), "solution.trace configurations", m.n_modules, batch=True
+    )
     kept = _kept(len(steps), max_frames)
     errors = _errors(m, goal, configs[kept])
     shots = []
@@ -299,8 +301,8 @@ def _plan_header(plan: Any, steps: int) -> str:
 def _plan(
     m: Manipulator, plan: Any, goal: _F64 | None, tables: poses.Tables, samples: int, max_frames: int
 ) -> tuple[str, list[Shot], int, int]:
-    configs = _plan_configs(m, plan, "what")
-    switches = _switches(plan, configs, "what")
+    configs = _plan_configs(m, plan, "plan")
+    switches = _switches(plan, configs, "plan")
     k = max(1, min(samples, (max_frames - 1) // max(len(switches), 1)))
     start = Shot(poses.at_config(m, configs[0], tables), "start", "start", goal)
     shots = [start, *_switch_shots(m, configs, switches, goal, tables, k, "", "")]
@@ -312,43 +314,61 @@ def _track(
 ) -> tuple[str, list[Shot], int, int]:
     for name in ("configs", "targets", "plans"):
         if not _has(track, name):
-            raise InvalidInputError(f"what must have configs, targets and plans (a track): no {name}")
-    configs = cv.as_config(track.configs, "what.configs", m.n_modules, batch=True)
-    targets = cv.as_real(track.targets, "what.targets")
+            raise InvalidInputError(f"a track must have configs, targets and plans: no {name}")
+    configs = cv.as_config(track.configs, "track.configs", m.n_modules, batch=True)
+    targets = cv.as_real(track.targets, "track.targets")
     plans = list(track.plans)
     count = len(configs)
     if targets.shape != (count, m.dim + 1, m.dim + 1):
         raise InvalidInputError(
-            f"what.targets must have shape ({count}, {m.dim + 1}, {m.dim + 1}), one per configuration, "
+            f"track.targets must have shape ({count}, {m.dim + 1}, {m.dim + 1}), one per configuration, "
             f"got {targets.shape}"
         )
     if len(plans) != count:
-        raise InvalidInputError(f"what has {count} configurations and {len(plans)} plans: expected one plan each")
+        raise InvalidInputError(f"the track has {count} configurations and {len(plans)} plans: expected one plan each")
     errors = getattr(track, "errors", None)
-    errors = None if errors is None else cv.as_real(errors, "what.errors").reshape(-1)
+    errors = None if errors is None else cv.as_real(errors, "track.errors").reshape(-1)
     if errors is not None and len(errors) != count:
-        raise InvalidInputError(f"what.errors must hold {count} errors, got {len(errors)}")
+        raise InvalidInputError(f"track.errors must hold {count} errors, got {len(errors)}")
     parts = []
+    missed = None  # the target no plan reached: a "no-plan" track's last
     for p, plan in enumerate(plans):
-        where = f"what.plans[{p}]"
+        where = f"track.plans[{p}]"
         pc = _plan_configs(m, plan, where)
-        if not np.array_equal(pc[-1], configs[p]):
-            raise InvalidInputError(f"{where} must end at what.configs[{p}]")
+        if getattr(plan, "status", "ok") == "no-plan":
+            if p != count - 1:
+                raise InvalidInputError(
+                    f"{where} has status no-plan but is not the track's last: a track stops at the first "
+                    "target no plan reached"
+                )
+            missed = p
+        elif not np.array_equal(pc[-1], configs[p]):
+            raise InvalidInputError(f"{where} must end at track.configs[{p}]")
         if p and not np.array_equal(pc[0], configs[p - 1]):
-            raise InvalidInputError(f"{where} must start at what.configs[{p - 1}], where the plan before it ends")
+            raise InvalidInputError(f"{where} must start at track.configs[{p - 1}], where the plan before it ends")
         parts.append((pc, _switches(plan, pc, where)))
     total = sum(len(sw) for _, sw in parts)
     k = max(1, min(samples, (max_frames - 1) // max(total, 1)))
-    goals = [cv.as_matrix(t, f"what.targets[{p}]", m.dim) for p, t in enumerate(targets)]
+    goals = [cv.as_matrix(t, f"track.targets[{p}]", m.dim) for p, t in enumerate(targets)]
     first = parts[0][0][0] if parts else configs[0]
     start_goal = goals[0] if goals else None
     shots = [Shot(poses.at_config(m, first, tables), "start", "start", start_goal)]
     for p, (pc, sw) in enumerate(parts):
-        prefix = f"target {p + 1}/{count}" + ("" if errors is None else f" (error {errors[p]:.4f})") + " · "
+        prefix = f"target {p + 1}/{count}"
+        if p == missed:
+            prefix += " NOT REACHED (no plan to its configuration)"
+        elif errors is not None:
+            prefix += f" (error {errors[p]:.4f})"
+        prefix += " · "
         shots.extend(_switch_shots(m, pc, sw, goals[p], tables, k, prefix, f"{p + 1}:"))
-        if not sw:  # a target reached without a switch: one still shot of it
+        if p == missed:  # where the manipulator stays, with the target it did not reach
+            shots.append(Shot(poses.at_config(m, pc[-1], tables), prefix + "stays here", f"{p + 1}:", goals[p]))
+        elif not sw:  # a target reached without a switch: one still shot of it
             shots.append(Shot(poses.at_config(m, pc[-1], tables), prefix + "no switch", f"{p + 1}:", goals[p]))
-    return f"track of {count} targets, {total} switches", shots, 0, SWITCH_MS
+    header = f"track of {count} targets, {total} switches"
+    if missed is not None:
+        header = f"track: status no-plan, target {missed + 1} of {count} not reached, {total} switches"
+    return header, shots, 0, SWITCH_MS
 
 
 def _compose(
