@@ -3,6 +3,7 @@ one test each that failed before its fix."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import pickle
 import re
@@ -16,6 +17,7 @@ import pytest
 
 import dahm
 from conftest import BASIC_SCENE
+from dahm.plan import Hit, fingerprint
 
 
 def _in_child(code: str) -> subprocess.CompletedProcess[str]:
@@ -594,3 +596,31 @@ def test_a_file_s_long_values_are_echoed_shortened(tmp_path, key, value, expecte
     with pytest.raises(dahm.DahmError, match=expected) as e:
         dahm.Manipulator.load(tmp_path / "edited.npz")
     assert len(str(e.value)) < 200 + len(str(tmp_path))
+
+
+def test_check_plan_refuses_a_plan_made_for_another_manipulator_of_as_many_modules() -> None:
+    # Adversarial run 2: check_plan took any manipulator of the plan's module count.
+    m = dahm.Manipulator.vgt(6)
+    g = dahm.ObstacleGrid.s_field()
+    _, configs = dahm.real_targets(m, g, count=2, seed=2)
+    p = dahm.plan(m, configs[0], configs[1], g)
+    assert p.status == "ok"
+    same = [dahm.Manipulator.vgt(6), pickle.loads(pickle.dumps(m)), dahm.Manipulator(m.modules, self_gap=3)]
+    for chain in same:  # the same chain, however made (self_gap decides what is checked, not the chain)
+        assert dahm.check_plan(chain, p, g) is None
+    assert pickle.loads(pickle.dumps(p)).made_for == p.made_for == fingerprint(m)
+    longer = dahm.Module.vgt(link=0.06)
+    others = [
+        dahm.Manipulator([longer] * 6),  # other lengths
+        dahm.Manipulator([*m.modules[:5], longer]),  # one module other
+        dahm.Manipulator([longer, *m.modules[:5]]),  # one module other, at the base
+    ]
+    for chain in others:
+        with pytest.raises(dahm.InvalidInputError, match="p is a plan for another manipulator of 6 modules"):
+            dahm.check_plan(chain, p, g)
+    by_hand = dataclasses.replace(p, made_for=None)  # no fingerprint: checked against any chain of its count
+    assert isinstance(dahm.check_plan(others[0], by_hand, g), (Hit, type(None)))
+    with pytest.raises(dahm.InvalidInputError, match="made_for must be a fingerprint"):
+        dataclasses.replace(p, made_for=5)
+    track = dahm.track(m, [m.forward(configs[1])], g, start=configs[0])
+    assert all(leg.made_for == p.made_for for leg in track.plans)

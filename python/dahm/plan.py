@@ -8,6 +8,7 @@ the GIL released and stops on Ctrl-C.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -69,6 +70,9 @@ class Plan:
         goal: (N,) int64: the goal configuration.
         solution: With a target frame as the goal: the goal's answer to it
             (chosen with the plan in mind, docs/algorithm.md §17.6); else None.
+        made_for: The `fingerprint` of the manipulator the plan was made for,
+            which `check_plan` compares; None when unknown (a plan built by
+            hand).
     """
 
     configs: npt.NDArray[np.int64]
@@ -83,12 +87,15 @@ class Plan:
     margin: float
     goal: npt.NDArray[np.int64]
     solution: Solution | None = None
+    made_for: str | None = None
 
     def __post_init__(self) -> None:
         # Read-only views: a changed configuration would leave switches and
         # status describing another plan.
         for name in ("configs", "clearances", "goal"):
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+        if self.made_for is not None and not isinstance(self.made_for, str):
+            raise InvalidInputError(f"made_for must be a fingerprint (a str) or None, got {cv.shown(self.made_for)}")
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
@@ -122,7 +129,9 @@ class Plan:
         )
 
     @classmethod
-    def _from_core(cls, p: _core.Plan, goal: npt.NDArray[np.int64], solution: Solution | None = None) -> Plan:
+    def _from_core(
+        cls, p: _core.Plan, goal: npt.NDArray[np.int64], made_for: str, solution: Solution | None = None
+    ) -> Plan:
         steps = tuple(tuple((int(i), int(a), int(b)) for i, a, b in step) for step in p.steps)
         return cls(
             configs=p.configs,
@@ -137,7 +146,30 @@ class Plan:
             margin=float(p.margin),
             goal=np.array(goal, dtype=np.int64),
             solution=solution,
+            made_for=made_for,
         )
+
+
+def fingerprint(m: Manipulator) -> str:
+    """A digest of the chain `m` is: each distinct module's build (or
+    tables) and which module is at each position, as `Manipulator.save`
+    writes them; not ``self_gap``, which decides what a plan is checked for,
+    not what its configurations mean. Equal chains, however made (again, or
+    loaded, or unpickled), have the same fingerprint; a plan records its
+    manipulator's (`Plan.made_for`).
+
+    Args:
+        m: The manipulator.
+
+    Returns:
+        32 hexadecimal digits.
+    """
+    digest = hashlib.blake2b(digest_size=16)
+    for name, a in sorted(as_manipulator(m)._state().items()):
+        if name != "self_gap":
+            digest.update(f"{name}:{a.dtype.str}:{a.shape};".encode())
+            digest.update(np.ascontiguousarray(a).tobytes())
+    return digest.hexdigest()
 
 
 @dataclass(frozen=True)
@@ -217,13 +249,21 @@ def check_plan(
         The first collision found, or None.
 
     Raises:
-        InvalidInputError: for bad arguments (`p` not a Plan among them).
+        InvalidInputError: for bad arguments (`p` not a Plan among them), or
+            a plan made for another manipulator: another module count, or
+            the same count of other modules (by `fingerprint`; a plan built
+            by hand, ``made_for=None``, is checked against any of its count).
     """
     m = as_manipulator(m)
     if not isinstance(p, Plan):
         raise InvalidInputError(f"p must be a dahm.Plan (from dahm.plan or a Track's plans), got {type(p).__name__}")
     if p.configs.shape[1] != m.n_modules:
         raise InvalidInputError(f"p is a plan for {p.configs.shape[1]} modules, m has {m.n_modules}")
+    if p.made_for is not None and p.made_for != fingerprint(m):
+        raise InvalidInputError(
+            f"p is a plan for another manipulator of {m.n_modules} modules (other modules, or in another order): "
+            "check it with the manipulator it was made for"
+        )
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
     n = cv.as_int(samples, "samples", 2, MAX_SAMPLES + 1)
@@ -311,9 +351,9 @@ def plan(
         target = cv.as_matrix(goal, "goal", m.dim)
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
         solution = from_start(Solution.from_core(core_solution, opts.method), s)
-        return Plan._from_core(p, solution.config, solution)
+        return Plan._from_core(p, solution.config, fingerprint(m), solution)
     g = cv.as_config(goal, "goal", m.n_modules)
-    return Plan._from_core(m._core.plan(view, itself, s, g, *search), g)
+    return Plan._from_core(m._core.plan(view, itself, s, g, *search), g, fingerprint(m))
 
 
 def goal_options(

@@ -18,7 +18,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options
-from .plan import DEFAULT_LIMIT, Plan, goal_options
+from .plan import DEFAULT_LIMIT, Plan, fingerprint, goal_options
 from .solution import Solution, from_start
 
 #: The statuses of a track: "ok" (every target planned), "no-plan".
@@ -157,7 +157,8 @@ def track(
     )
     befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
     solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))
-    plans = tuple(Plan._from_core(p, sol.config, sol) for sol, (_, p) in zip(solutions, legs))
+    made_for = fingerprint(m)
+    plans = tuple(Plan._from_core(p, sol.config, made_for, sol) for sol, (_, p) in zip(solutions, legs))
     ok = len(plans) == len(frames) and all(p.status == "ok" for p in plans)
     n = m.n_modules
     return Track(
