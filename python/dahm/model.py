@@ -29,6 +29,24 @@ def _states(value: Any, name: str) -> list[float]:
     return states
 
 
+def _corner_points(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
+    """One configuration's corners as a (K, d) array; a ragged list names its
+    first point of another length (NumPy's own text says "inhomogeneous shape")."""
+    try:
+        return cv.as_float_array(value, name, 2)
+    except InvalidInputError:
+        for k, point in enumerate(value if isinstance(value, (list, tuple)) else ()):
+            if not (isinstance(point, (list, tuple)) or (isinstance(point, np.ndarray) and point.ndim)):
+                raise InvalidInputError(
+                    f"{name}[{k}] must be a point of {dim} coordinates, got {cv.shown(point)}"
+                ) from None
+            if len(point) != dim:
+                raise InvalidInputError(
+                    f"{name}[{k}] has {len(point)} coordinate{'' if len(point) == 1 else 's'}, expected {dim}"
+                ) from None
+        raise
+
+
 class Module:
     """One module: per configuration its end frame and corner points, and the
     offline tables of [3.1] (centres, radii, mean frame).
@@ -152,7 +170,7 @@ class Module:
             raise InvalidInputError(f"frames must have shape (J, 3, 3) or (J, 4, 4), got {table.shape}")
         dim = table.shape[1] - 1
         items = cv.as_sequence(corners, "corners")
-        points = [cv.as_float_array(c, f"corners[{j}]", 2) for j, c in enumerate(items)]
+        points = [_corner_points(c, f"corners[{j}]", dim) for j, c in enumerate(items)]
         for j, c in enumerate(points):
             if c.shape[1] != dim:
                 raise InvalidInputError(f"corners[{j}] must have shape (K, {dim}), got {c.shape}")
