@@ -103,6 +103,20 @@ def test_the_gas_list_is_true(problem):
         assert [dahm.solve(m, t, g, method="ga", **{name: value}) for t in frames] != plain, name
 
 
+def test_plans_and_tracks_to_a_target_frame_warn_of_a_budget_their_method_ignores(problem):
+    m, g, frames = problem
+    _, configs = dahm.real_targets(m, g, 1, seed=4)
+    with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper' \(read by refine\)$") as record:
+        dahm.plan(m, configs[0], frames[0], g, method="paper", budget=50)
+    assert record[0].filename == __file__  # the caller's line
+    with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper'") as record:
+        dahm.track(m, frames[:1], g, start=configs[0], method="paper", budget=50)
+    assert record[0].filename == __file__
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message=".*is ignored by method")
+        dahm.plan(m, configs[0], frames[0], g, budget=50)  # refine, the default, reads it
+
+
 def test_the_cli_warns_of_an_ignored_option_in_one_line():
     r = subprocess.run(
         [sys.executable, "-m", "dahm", "solve", "--method", "ga", "--k", "5", "--modules", "6"],

@@ -9,6 +9,7 @@ the GIL released and stops on Ctrl-C.
 from __future__ import annotations
 
 import hashlib
+import warnings
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -17,11 +18,11 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
-from .errors import InvalidInputError
+from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
-from .options import Options
+from .options import Options, ignored
 from .solution import Solution, from_start
 
 #: The tests (configurations and switches) a plan may make unless told otherwise.
@@ -370,13 +371,17 @@ def goal_options(
         collision: "grid" or "exact".
 
     Returns:
-        The options, without a trace.
+        The options, without a trace; a `DahmWarning` for an option the
+        method ignores (as `dahm.solve` gives).
 
     Raises:
         InvalidInputError: for "ga" or a bad option.
     """
     if method == "ga":
         raise InvalidInputError("method: goals are chosen by the core's methods, not by 'ga'")
-    return Options(
+    opts = Options(
         method=method, seed=seed, tol=tol, budget=budget, self_collision=itself, collision=collision, trace=False
     )
+    for message in ignored(opts):  # a budget for another method than refine
+        warnings.warn(message, DahmWarning, stacklevel=3)  # at the caller of plan or track
+    return opts
