@@ -74,6 +74,13 @@ class Plan:
         made_for: The `fingerprint` of the manipulator the plan was made for,
             which `check_plan` compares; None when unknown (a plan built by
             hand).
+
+    Raises:
+        InvalidInputError: when the parts contradict each other: step k's
+            triples are not exactly the modules where ``configs[k]`` and
+            ``configs[k + 1]`` differ with those states (named by its step),
+            the counts of steps and configurations disagree, or an "ok"
+            plan's ``configs[-1]`` is not its goal.
     """
 
     configs: npt.NDArray[np.int64]
@@ -97,6 +104,44 @@ class Plan:
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
         if self.made_for is not None and not isinstance(self.made_for, str):
             raise InvalidInputError(f"made_for must be a fingerprint (a str) or None, got {cv.shown(self.made_for)}")
+        self._check_structure()
+
+    def _check_structure(self) -> None:
+        """Refuses a plan whose parts contradict each other (a hand-built or
+        edited one): `check_plan` samples the steps the switches describe
+        from the configurations, so each must say the same."""
+        configs, goal = np.asarray(self.configs), np.asarray(self.goal)
+        if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
+            raise InvalidInputError(f"configs must be an (S + 1, N) integer array, got shape {configs.shape}")
+        if self.status not in PLAN_STATUSES:
+            raise InvalidInputError(f"status must be one of {', '.join(PLAN_STATUSES)}, got {cv.shown(self.status)}")
+        if len(self.switches) != configs.shape[0] - 1:
+            raise InvalidInputError(
+                f"a plan of {configs.shape[0]} configurations has {configs.shape[0] - 1} steps, "
+                f"switches has {len(self.switches)}"
+            )
+        if goal.shape != configs.shape[1:]:
+            raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
+        if self.status == "ok" and not np.array_equal(goal, configs[-1]):
+            raise InvalidInputError("an ok plan ends at its goal: configs[-1] differs from goal")
+        for k, step in enumerate(self.switches):
+            before, after = configs[k], configs[k + 1]
+            expected = [(int(i), int(before[i]), int(after[i])) for i in np.flatnonzero(before != after)]
+            try:
+                given = [(int(i), int(a), int(b)) for i, a, b in step]
+            except (TypeError, ValueError):
+                raise InvalidInputError(
+                    f"switches[{k}] (step {k}) must be (module, from_state, to_state) triples, got {cv.shown(step)}"
+                ) from None
+            if not given and not expected:
+                raise InvalidInputError(
+                    f"switches[{k}] (step {k}) switches no module: configs[{k}] and configs[{k + 1}] are equal"
+                )
+            if given != expected:
+                raise InvalidInputError(
+                    f"switches[{k}] (step {k}) is {cv.shown(given)}, but configs[{k}] and configs[{k + 1}] "
+                    f"differ in {cv.shown(expected)} (module, from_state, to_state), modules ascending"
+                )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
@@ -178,7 +223,8 @@ class Hit:
     """Where a dense re-check of a plan found a collision (`check_plan`).
 
     Attributes:
-        step: The step's index.
+        step: The step's index (0, at s = 0, for a start that collides, also
+            in a plan of no steps).
         s: The instant of its switches, in [0, 1].
         module: The first module from the base that collides there.
         other: The earlier module it meets, or None for an obstacle.
@@ -236,7 +282,10 @@ def check_plan(
     """Re-checks a plan independently of the swept test: every step at
     `samples` evenly spaced instants, each switching module placed in its pose
     at that instant, the chain tested by the ordinary zero-margin tests
-    (docs/algorithm.md §17.5). A sample is not a guarantee; it confirms one.
+    (docs/algorithm.md §17.5), after the start (``configs[0]``, the one
+    configuration of a plan of no steps) by the same tests. A sample is not
+    a guarantee; it confirms one. That the switches are those of the
+    configurations is checked when a `Plan` is made.
 
     Args:
         m: The manipulator.
@@ -252,8 +301,10 @@ def check_plan(
     Raises:
         InvalidInputError: for bad arguments (`p` not a Plan among them), or
             a plan made for another manipulator: another module count, or
-            the same count of other modules (by `fingerprint`; a plan built
-            by hand, ``made_for=None``, is checked against any of its count).
+            the same count of other modules (by `fingerprint`, which tells
+            other dimensions too; a plan built by hand, ``made_for=None``, is
+            checked against any of its count, and of its dimension when it
+            has a ``solution``), or states the modules do not have.
     """
     m = as_manipulator(m)
     if not isinstance(p, Plan):
@@ -265,9 +316,16 @@ def check_plan(
             f"p is a plan for another manipulator of {m.n_modules} modules (other modules, or in another order): "
             "check it with the manipulator it was made for"
         )
+    if p.solution is not None and p.solution.end_frame.shape[0] - 1 != m.dim:
+        raise InvalidInputError(f"p is a plan for a {p.solution.end_frame.shape[0] - 1}D chain, m is {m.dim}D")
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
     n = cv.as_int(samples, "samples", 2, MAX_SAMPLES + 1)
+    # The steps' samples test the modules from the first that moves on; the
+    # start is tested whole, so a plan of no steps is tested too.
+    contact = m._core.first_contact(view, p.configs[0], itself)
+    if contact is not None:
+        return Hit(0, 0.0, *contact)
     for k, step in enumerate(p.switches):
         hit = m._core.dense_collision(view, itself, p.configs[k], [(i, b) for i, _, b in step], n)
         if hit is not None:

@@ -1,0 +1,84 @@
+"""check_plan and Plan do not trust a plan's structure (issue 20, adversarial run 3, finding 4)."""
+
+from __future__ import annotations
+
+import dataclasses
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+
+import dahm
+from dahm.plan import Hit
+
+
+@pytest.fixture(scope="module")
+def case():
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)
+        _, c = dahm.real_targets(m, g, count=10, seed=3)
+    p1 = next(p for p in (dahm.plan(m, c[0], c[j], g) for j in range(1, 10)) if p.status == "ok" and p.n_steps > 1)
+    return m, g, c, p1
+
+
+def test_a_plan_of_no_steps_is_tested(case):
+    m, g, c, _ = case
+    empty = dahm.plan(m, c[0], c[0], g)
+    assert empty.n_steps == 0 and dahm.check_plan(m, empty, g) is None
+    bad = np.zeros(20, np.int64)
+    contact = dahm.first_collision(m, bad, g)
+    assert contact is not None
+    hit = dahm.check_plan(m, dataclasses.replace(empty, configs=bad[None], goal=bad), g)
+    assert hit == Hit(0, 0.0, contact.module, contact.other)
+
+
+def test_a_start_that_meets_itself_is_found_when_asked():
+    m = dahm.Manipulator.vgt(10)
+    folded = np.ones(10, np.int64)
+    contact = dahm.first_collision(m, folded, None)
+    assert contact is not None and contact.other is not None
+    p = dahm.Plan(folded[None], (), "ok", None, True, np.zeros(0), "empty", 0, 0.0, 0.1, folded)
+    assert dahm.check_plan(m, p, None) == Hit(0, 0.0, contact.module, contact.other)
+    assert dahm.check_plan(m, p, None, self_collision=False) is None
+
+
+def test_switches_that_contradict_the_configurations_are_refused(case):
+    m, g, _, p1 = case
+    ((i, a, b),) = p1.switches[1]
+    other = next(s for s in range(8) if s not in (a, b))
+    for wrong in (((i, a, other),), ((i, other, b),), ((i + 1 if i < 19 else i - 1, a, b),), ()):
+        sw = list(p1.switches)
+        sw[1] = wrong
+        with pytest.raises(dahm.InvalidInputError, match=r"switches\[1\] \(step 1\)"):
+            dataclasses.replace(p1, switches=tuple(sw))
+    with pytest.raises(dahm.InvalidInputError, match="steps"):
+        dataclasses.replace(p1, switches=p1.switches[:-1])
+    with pytest.raises(dahm.InvalidInputError, match="goal"):
+        dataclasses.replace(p1, goal=p1.configs[0])
+    # A no-plan plan keeps the goal it did not reach (as a track's last leg does).
+    stuck = dataclasses.replace(p1, configs=p1.configs[:1], switches=(), status="no-plan", proven=False)
+    assert dahm.check_plan(m, stuck, g) is None
+
+
+def test_a_plan_for_another_dimension_is_refused(case):
+    m, g, c, p1 = case
+    rps = dahm.Manipulator.rps(20)
+    with pytest.raises(dahm.InvalidInputError, match="another manipulator"):
+        dahm.check_plan(rps, p1, None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)
+        to_frame = dahm.plan(m, c[0], m.forward(c[1]), g)
+    with pytest.raises(dahm.InvalidInputError, match="2D chain, m is 3D"):
+        dahm.check_plan(rps, dataclasses.replace(to_frame, made_for=None), None)
+
+
+def test_the_planners_own_plans_and_their_pickles_pass(case):
+    m, g, _, p1 = case
+    assert dahm.check_plan(m, p1, g) is None
+    assert pickle.loads(pickle.dumps(p1)) == p1
+    tr = dahm.track(m, [m.forward(p1.goal)], g, start=p1.configs[0])
+    for leg in tr.plans:
+        assert pickle.loads(pickle.dumps(leg)) == leg
