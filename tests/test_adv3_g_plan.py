@@ -82,3 +82,17 @@ def test_the_planners_own_plans_and_their_pickles_pass(case):
     tr = dahm.track(m, [m.forward(p1.goal)], g, start=p1.configs[0])
     for leg in tr.plans:
         assert pickle.loads(pickle.dumps(leg)) == leg
+
+
+def test_options_a_configuration_goal_ignores_warn(case):
+    m, g, c, _ = case
+    with pytest.warns(dahm.DahmWarning) as record:
+        p = dahm.plan(m, c[0], c[1], g, tol=(0.1, 0.1), budget=5, method="paper", seed=7)
+    assert [str(w.message) for w in record] == [
+        f"{name} is ignored with a configuration as the goal (read with a target frame)"
+        for name in ("method", "seed", "tol", "budget")
+    ]
+    assert record[0].filename == __file__  # at the caller's line
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)
+        assert dahm.plan(m, c[0], c[1], g, method="refine", tol=None) == p  # the defaults, and the same plan

@@ -386,6 +386,9 @@ def plan(
         seed: With a target frame: the method's seed.
         tol: With a target frame: (position, angle), as `dahm.solve`'s.
         budget: With a target frame and "refine": its budget of evaluations.
+            (With a configuration goal no method runs: `method`, `seed`,
+            `tol` and `budget` set to other than their defaults each give a
+            `DahmWarning` that they are ignored.)
 
     Returns:
         The plan (``status`` "ok"), or an empty one with ``status``
@@ -405,8 +408,9 @@ def plan(
         cv.as_int(limit, "limit", 1, 2**64),
         None if margin is None else cv.as_float(margin, "margin"),
     )
-    opts = goal_options(method, seed, tol, budget, itself, collision)  # checked with any goal
-    if np.ndim(goal) == 2:
+    to_frame = np.ndim(goal) == 2
+    opts = goal_options(method, seed, tol, budget, itself, collision, to_frame)  # checked with any goal
+    if to_frame:
         target = cv.as_matrix(goal, "goal", m.dim)
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
         solution = from_start(Solution.from_core(core_solution, opts.method), s)
@@ -415,8 +419,18 @@ def plan(
     return Plan._from_core(m._core.plan(view, itself, s, g, *search), g, fingerprint(m))
 
 
+#: The options of `plan` read only with a target frame as the goal, and their defaults.
+GOAL_OPTIONS: dict[str, Any] = {"method": "refine", "seed": Options.seed, "tol": Options.tol, "budget": Options.budget}
+
+
 def goal_options(
-    method: str, seed: int, tol: tuple[float, float] | None, budget: int | None, itself: bool, collision: str
+    method: str,
+    seed: int,
+    tol: tuple[float, float] | None,
+    budget: int | None,
+    itself: bool,
+    collision: str,
+    to_frame: bool = True,
 ) -> Options:
     """The options of the method that answers a target frame of a plan or track.
 
@@ -427,10 +441,14 @@ def goal_options(
         budget: Refine's budget or None.
         itself: Whether modules that meet collide.
         collision: "grid" or "exact".
+        to_frame: Whether the goal is a target frame; with a configuration
+            no method runs, so each of `GOAL_OPTIONS` not at its default is
+            ignored.
 
     Returns:
         The options, without a trace; a `DahmWarning` for an option the
-        method ignores (as `dahm.solve` gives).
+        method ignores (as `dahm.solve` gives), or that a configuration goal
+        ignores.
 
     Raises:
         InvalidInputError: for "ga" or a bad option.
@@ -440,6 +458,15 @@ def goal_options(
     opts = Options(
         method=method, seed=seed, tol=tol, budget=budget, self_collision=itself, collision=collision, trace=False
     )
-    for message in ignored(opts):  # a budget for another method than refine
+    messages = (
+        ignored(opts)  # a budget for another method than refine
+        if to_frame
+        else [
+            f"{name} is ignored with a configuration as the goal (read with a target frame)"
+            for name, default in GOAL_OPTIONS.items()
+            if getattr(opts, name) != default
+        ]
+    )
+    for message in messages:
         warnings.warn(message, DahmWarning, stacklevel=3)  # at the caller of plan or track
     return opts
