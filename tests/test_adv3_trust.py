@@ -53,3 +53,16 @@ def test_ragged_corners_name_the_point(corners, says):
 def test_ragged_corners_in_3d_name_the_point():
     with pytest.raises(dahm.InvalidInputError, match=r"^corners\[1\]\[0\] has 2 coordinates, expected 3$"):
         dahm.Module.from_table([np.eye(4)] * 2, [np.zeros((4, 3)), [[0, 0], [0, 0, 1], [1, 0, 0], [0, 1, 0]]])
+
+
+def test_multi_module_on_modules_of_many_configurations_does_not_advise_a_smaller_k():
+    """k = 2 is the least k; on modules of 64000 configurations no k runs,
+    and the message says so and names the methods that do."""
+    wide = np.linspace(0.05, 0.075, 40)
+    m = dahm.Manipulator([dahm.Module.vgt(ad=wide, ac=wide, bc=wide)] * 4)
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.solve(m, m.forward([1, 2, 3, 4]), method="multi-module", k=2)
+    assert str(e.value) == (
+        'method "multi-module" cannot run on modules of this many configurations: the two of fewest (64000 and '
+        '64000) make more than 67108864 combinations for one search; use method "paper" or "refine"'
+    )

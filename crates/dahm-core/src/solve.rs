@@ -49,9 +49,19 @@ fn check_sets<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> 
     }
     let mut counts: Vec<usize> = m.modules().iter().map(|x| x.n_configs()).collect();
     counts.sort_unstable();
-    let least =
-        counts.iter().take(opts.k).try_fold(1usize, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_SET_CANDIDATES));
-    if least.is_none() {
+    let within = |k: usize| {
+        counts.iter().take(k).try_fold(1usize, |a, &c| a.checked_mul(c).filter(|&t| t <= MAX_SET_CANDIDATES))
+    };
+    // k is at least 2: when even two modules are too many, no k helps.
+    if counts.len() >= 2 && within(2).is_none() {
+        return Err(invalid!(
+            "method \"multi-module\" cannot run on modules of this many configurations: the two of fewest ({} and \
+             {}) make more than {MAX_SET_CANDIDATES} combinations for one search; use method \"paper\" or \"refine\"",
+            counts[0],
+            counts[1]
+        ));
+    }
+    if within(opts.k).is_none() {
         return Err(invalid!(
             "k = {} pending modules: every search would scan more than {MAX_SET_CANDIDATES} combinations of their \
              configurations; choose a smaller k",
@@ -235,6 +245,21 @@ mod tests {
         }
         assert!(ok > 30, "{ok} ok answers");
         assert!(met_off > 0, "no paper answer met itself: the test shows nothing");
+    }
+
+    #[test]
+    fn multi_module_on_modules_too_large_for_any_k_says_so() {
+        // 40^3 = 64000 configurations a module: two make 4.1e9 combinations, so k = 2 (the least) is refused,
+        // by a message that does not advise a smaller k.
+        let lengths: Vec<f64> = (0..40).map(|i| 0.05 + 0.025 * i as f64 / 39.0).collect();
+        let big = Module::vgt(1.0 / 20.0, &lengths, &lengths, &lengths).unwrap();
+        let m = Manipulator::repeat(big, 3).unwrap();
+        let target = m.forward(&[1, 2, 3]);
+        let opts = Options { method: Method::MultiModule, k: 2, ..Options::default() };
+        let e = solve(&m, &target, None::<&ObstacleGrid<2>>, &opts).unwrap_err().to_string();
+        assert!(e.contains("cannot run on modules of this many configurations"), "{e}");
+        assert!(e.contains("(64000 and 64000)") && e.contains("\"paper\" or \"refine\""), "{e}");
+        assert!(!e.contains("smaller k"), "{e}");
     }
 
     #[test]
