@@ -143,7 +143,7 @@ def test_3d_and_spatial_objects():
         b[6]
     with pytest.raises(TypeError):
         b["0"]
-    with pytest.raises(TypeError, match="batch indices must be integers, got bool"):
+    with pytest.raises(TypeError, match="batch indices must be integers or slices, got bool"):
         b[True]  # was answer 1: a bool is no index, as it is no count elsewhere
 
 

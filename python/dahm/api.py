@@ -21,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import Options, ignored
-from .solution import Solution, TraceStep, from_start
+from .solution import Solution, TraceStep, _same, from_start
 
 
 def solve(
@@ -264,7 +264,9 @@ def real_targets(
 
 class Evaluation(NamedTuple):
     """What `evaluate` measures of a batch of configurations (read-only
-    arrays, as every result's are)."""
+    arrays, as every result's are). Two evaluations are equal when their
+    three arrays are, element by element (NaN equal to NaN); an evaluation
+    is not equal to a plain tuple."""
 
     #: (P,) float64: the normalised distance D of each end frame to the target.
     distance: npt.NDArray[np.float64]
@@ -273,6 +275,17 @@ class Evaluation(NamedTuple):
     penalty: npt.NDArray[np.float64]
     #: (P,) bool: whether no two modules of each configuration meet.
     self_collision_free: npt.NDArray[np.bool_]
+
+    def __eq__(self, other: object) -> bool:
+        # A tuple's == would compare the arrays, whose truth NumPy refuses
+        # (so a plain tuple, which would answer for us, is unequal here).
+        if not isinstance(other, Evaluation):
+            return False if isinstance(other, tuple) else NotImplemented
+        return all(map(_same, self, other))
+
+    def __ne__(self, other: object) -> bool:
+        same = self.__eq__(other)
+        return same if same is NotImplemented else not same
 
 
 def evaluate(

@@ -12,7 +12,7 @@ import time
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, NamedTuple, cast
+from typing import TYPE_CHECKING, Any, NamedTuple, cast, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -24,7 +24,8 @@ from .errors import DahmError, DahmWarning, InvalidInputError
 from .model import Manipulator, as_manipulator
 from .obstacles import core_view
 from .options import METHODS, NAMES, Options, ignored
-from .solution import Solution, _TraceColumns
+from .plan import fingerprint
+from .solution import Solution, _same, _TraceColumns
 
 if TYPE_CHECKING:
     from .grid import ObstacleGrid
@@ -104,8 +105,16 @@ class Batch:
     ``Solution.__eq__`` (which leaves out ``online_seconds``, a time): its end
     frame is the forward kinematics of its configuration, and its trace is
     there only if the batch was run with ``trace=True``. ``len(batch)`` is K;
-    iterating gives the solutions in order. A batch pickles. Its arrays
-    are read-only, as are those of the solutions it hands out.
+    iterating gives the solutions in order, and a slice ``batch[i:j]`` the
+    list of those solutions (a list, not a batch: the wall time is the whole
+    batch's). A batch pickles. Its arrays are read-only, as are those of the
+    solutions it hands out.
+
+    Two batches are equal when their answers are, as ``Solution.__eq__``
+    compares them: the same method, the same chain (by
+    `dahm.plan.fingerprint`, which decides the end frames) and every column
+    equal (NaN equal to NaN), leaving out the times (``online_seconds`` and
+    ``wall_seconds``).
 
     Attributes:
         method: The method that solved the problems.
@@ -210,26 +219,35 @@ class Batch:
     def __len__(self) -> int:
         return len(self.errors)
 
-    def __getitem__(self, i: int) -> Solution:
-        """The `dahm.Solution` of problem ``i``.
+    @overload
+    def __getitem__(self, i: int) -> Solution: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Solution]: ...
+
+    def __getitem__(self, i: int | slice) -> Solution | list[Solution]:
+        """The `dahm.Solution` of problem ``i``, or the list of those of a slice.
 
         Args:
-            i: An int; negative counts from the end.
+            i: An int (negative counts from the end), or a slice.
 
         Returns:
-            The solution, every field read from the columns.
+            The solution, every field read from the columns; for a slice, the
+            list of its solutions in the slice's order.
 
         Raises:
             IndexError: out of range.
             TypeError: for a non-integer index (a bool included).
         """
         k = len(self)
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(k))]
         try:
             if isinstance(i, bool):  # b[True] is no answer 1, as True is no count elsewhere
                 raise TypeError
             i = operator.index(i)
         except TypeError:
-            raise TypeError(f"batch indices must be integers, got {type(i).__name__}") from None
+            raise TypeError(f"batch indices must be integers or slices, got {type(i).__name__}") from None
         if not -k <= i < k:
             raise IndexError(f"batch index {i} out of range for {k} answers")
         i %= k
@@ -248,6 +266,19 @@ class Batch:
     def __iter__(self) -> Iterator[Solution]:
         return (self[i] for i in range(len(self)))
 
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Batch):
+            return NotImplemented
+        if self.method != other.method or len(self) != len(other) or fingerprint(self._m) != fingerprint(other._m):
+            return False
+        return all(
+            _same_cells(getattr(self, c.attribute), getattr(other, c.attribute))
+            for name, c in COLUMNS.items()
+            if name != "online_seconds"
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # equal batches are not the same object
+
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its manipulator, method, columns and wall time."""
         return _own_batch, (self._m, self.method, self._columns(), self.wall_seconds)
@@ -265,6 +296,14 @@ def _own_batch(m: Manipulator, method: str, columns: dict[str, Any], wall_second
     b = Batch.__new__(Batch)
     b._hold(m, method, columns, wall_seconds, owned=True)
     return b
+
+
+def _same_cells(a: Any, b: Any) -> bool:
+    """Column equality: lists and tuples item by item, the rest (arrays
+    included) as `Solution` compares its fields."""
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(map(_same_cells, a, b))
+    return _same(a, b)
 
 
 #: The columns a batch may hold as None: not kept (no tolerance, no trace).

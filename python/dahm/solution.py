@@ -44,9 +44,11 @@ def pose_errors(end_frame: npt.NDArray[np.float64], target: npt.NDArray[np.float
 
 def _same(a: object, b: object) -> bool:
     """Field equality: arrays element by element (shape and values), floats
-    with NaN equal to NaN (an unset error is NaN), the rest with ``==``."""
+    with NaN equal to NaN (an unset error is NaN; in arrays too), the rest
+    with ``==``."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return np.array_equal(np.asarray(a), np.asarray(b))
+        a, b = np.asarray(a), np.asarray(b)
+        return bool(np.array_equal(a, b, equal_nan=a.dtype.kind == b.dtype.kind == "f"))
     if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
         return True
     return bool(a == b)
