@@ -142,7 +142,10 @@ def test_divisions_are_checked(capsys):
         (["--target", "1", "2"], "--target takes 3 numbers"),
         (["--weight", "-1"], "weight must be a finite number >= 0"),
         (["--bogus"], "unrecognized arguments: --bogus"),
-        (["bench", "--parts", "nope"], "unknown part(s) nope"),
+        (["bench", "--parts", "nope"], "argument --parts: unknown part(s) nope"),
+        (["bench", "--parts", ""], "argument --parts: no part given"),
+        (["bench", "--parts", " , "], "argument --parts: no part given"),
+        (["bench", "--parts", "table2,fig9,table2"], "argument --parts: table2 named more than once"),
     ],
 )
 def test_user_errors_are_one_line(capsys, argv, says):

@@ -118,15 +118,21 @@ def check_parts(value: str, names: tuple[str, ...], error) -> list[str]:
     Args:
         value: The comma-separated names.
         names: The known parts.
-        error: Called with a message for an unknown part (the parser's ``error``).
+        error: Called with a message for no part, an unknown part or one
+            named twice (the parser's ``error``, which exits 2).
 
     Returns:
         The chosen parts, in the order given.
     """
     chosen = [s.strip() for s in value.split(",") if s.strip()]
+    if not chosen:  # an empty run would write a summary of nothing and succeed
+        error(f"argument --parts: no part given: choose from {', '.join(names)}")
     bad = [s for s in chosen if s not in names]
     if bad:
-        error(f"unknown part(s) {', '.join(bad)}: choose from {', '.join(names)}")
+        error(f"argument --parts: unknown part(s) {', '.join(bad)}: choose from {', '.join(names)}")
+    twice = sorted({s for s in chosen if chosen.count(s) > 1}, key=chosen.index)
+    if twice:
+        error(f"argument --parts: {', '.join(twice)} named more than once (each part runs once)")
     return chosen
 
 
