@@ -233,6 +233,31 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
         (from..self.table.first).rev().fold(Frame::identity(), |g, k| modules[k].frame(config[k]).compose(&g))
     }
 
+    /// [`best_tail`] after a changed prefix ending at `head`, at most
+    /// [`SWEEP_TAIL_TRIES`] tails: prefix modules `from..first` in
+    /// configurations `pick(chain, k)`, tested once some tail is below `radius`.
+    fn offer(
+        &mut self,
+        head: &Frame<D>,
+        radius: f64,
+        from: usize,
+        pick: impl Fn(&Chain<'a, D, O>, usize) -> usize,
+    ) -> Result<Option<(usize, f64)>, Exhausted> {
+        let (chain, first) = (&self.chain, self.table.first);
+        let base = chain.bases[from];
+        let prefix = || chain.segment_free(from, first, &base, |k| pick(chain, k), Earlier::Chain).is_some();
+        best_tail(
+            chain,
+            self.table,
+            &mut self.scratch,
+            &mut self.budget,
+            head,
+            radius,
+            SWEEP_TAIL_TRIES,
+            Prefix::Check(prefix),
+        )
+    }
+
     /// Single move `p`: the tail alone (p = 0), or prefix module p - 1 in
     /// every other configuration, each with the best tail; the best is
     /// kept when it improves. True if it did.
@@ -263,19 +288,8 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 return Err(Exhausted);
             }
             let head = base.compose(modules[i].frame(j)).compose(&after);
-            let chain = &self.chain;
-            let pick = |k| if k == i { j } else { chain.config[k] };
-            let prefix = || chain.segment_free(i, first, &base, pick, Earlier::Chain).is_some();
-            if let Some((index, d)) = best_tail(
-                chain,
-                self.table,
-                &mut self.scratch,
-                &mut self.budget,
-                &head,
-                radius,
-                SWEEP_TAIL_TRIES,
-                Prefix::Check(prefix),
-            )? {
+            let pick = |chain: &Chain<'a, D, O>, k| if k == i { j } else { chain.config[k] };
+            if let Some((index, d)) = self.offer(&head, radius, i, pick)? {
                 best = Some((j, index));
                 radius = d - TIE;
             }
@@ -325,8 +339,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                     return Err(Exhausted);
                 }
                 let head = x.compose(y);
-                let chain = &self.chain;
-                let pick = |k| {
+                let pick = |chain: &Chain<'a, D, O>, k| {
                     if k == i1 {
                         a
                     } else if k == i2 {
@@ -335,17 +348,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                         chain.config[k]
                     }
                 };
-                let prefix = || chain.segment_free(i1, first, &base, pick, Earlier::Chain).is_some();
-                if let Some((index, d)) = best_tail(
-                    chain,
-                    self.table,
-                    &mut self.scratch,
-                    &mut self.budget,
-                    &head,
-                    radius,
-                    SWEEP_TAIL_TRIES,
-                    Prefix::Check(prefix),
-                )? {
+                if let Some((index, d)) = self.offer(&head, radius, i1, pick)? {
                     best = Some((a, b, index));
                     radius = d - TIE;
                 }
