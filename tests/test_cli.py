@@ -12,7 +12,7 @@ import pytest
 
 import dahm
 from conftest import BASIC_SCENE, MEETS_ITSELF, allow, write_scene
-from dahm import cli
+from dahm import _core, cli
 from dahm.cli import main
 
 
@@ -140,7 +140,13 @@ def test_divisions_are_checked(capsys):
         (["--steps", "-1"], "--steps: must be >= 0"),
         (["--method", "nope"], "--method: invalid choice"),
         (["--target", "1", "2"], "--target takes 3 numbers"),
-        (["--weight", "-1"], "weight must be a finite number >= 0"),
+        (["--weight", "-1"], "argument --weight: must be a finite number >= 0.0, got -1"),
+        (["--weight", "inf"], "argument --weight: must be a finite number >= 0.0, got inf"),
+        (["--modules", "70000"], f"argument --modules: must be a positive integer at most {_core.MAX_MODULES}"),
+        (["info", "--modules", "70000"], f"argument --modules: must be a positive integer at most {_core.MAX_MODULES}"),
+        (["--max-loops", str(2**63)], "argument --max-loops: must be a positive integer below 2**63"),
+        (["--cdn"], "--cdn goes with --html"),
+        (["plan", "--cdn"], "--cdn goes with --html"),
         (["--bogus"], "unrecognized arguments: --bogus"),
         (["bench", "--parts", "nope"], "argument --parts: unknown part(s) nope"),
         (["bench", "--parts", ""], "argument --parts: no part given"),

@@ -10,6 +10,7 @@ one line on stderr; 130 when interrupted.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 import textwrap
@@ -22,6 +23,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import __version__
+from . import _convert as cv
+from ._core import MAX_MODULES
 from ._saved import check_out_path
 from .api import distance, real_targets, solve
 from .errors import DahmError, InvalidInputError
@@ -77,8 +80,9 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _integer(lo: int) -> Callable[[str], int]:
-    """An argparse type: an integer >= lo."""
+def _integer(lo: int, hi: int | None = None) -> Callable[[str], int]:
+    """An argparse type: an integer >= lo (and below hi, the library's bound,
+    so that the message names the flag, not the library's argument)."""
 
     def parse(text: str) -> int:
         try:
@@ -87,6 +91,23 @@ def _integer(lo: int) -> Callable[[str], int]:
             raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
         if value < lo:
             raise argparse.ArgumentTypeError(f"must be >= {lo}, got {value}")
+        if hi is not None and value >= hi:
+            raise argparse.ArgumentTypeError(f"must be {cv._range_text(lo, hi, True)}, got {value}")
+        return value
+
+    return parse
+
+
+def _number(lo: float) -> Callable[[str], float]:
+    """An argparse type: a finite number >= lo (checked here for the same reason)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(value) or value < lo:
+            raise argparse.ArgumentTypeError(f"must be a finite number >= {lo}, got {text}")
         return value
 
     return parse
@@ -231,7 +252,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     """
     # `is not None`: an empty name is a bad name, not no picture.
     plot = _check_plot_path(args.plot) if args.plot is not None else None
-    html = _check_out_path(args.html, "--html", "answer.html") if args.html is not None else None
+    html = _page_path(args, "answer.html")
     if args.scene is not None:
         _refuse_problem_options(args)
         return _solve_scene(args.scene, plot, args.steps, html, args.cdn)
@@ -358,7 +379,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         InvalidInputError: for a user error (reported as one line by `main`).
     """
     plot = _check_plot_path(args.plot, "plan.png") if args.plot is not None else None
-    html = _check_out_path(args.html, "--html", "plan.html") if args.html is not None else None
+    html = _page_path(args, "plan.html")
     if args.scene is not None:
         _refuse_problem_options(args)
         scene = _load_scene(args.scene)
@@ -589,21 +610,21 @@ def parser() -> argparse.ArgumentParser:
     _problem_option(
         s,
         "--iterations",
-        type=_integer(0),
+        type=_integer(0, cv.INT_LIMIT),
         default=10,
         help="reconfiguration iterations N_itr (default 10)",
     )
     _problem_option(
         s,
         "--weight",
-        type=float,
+        type=_number(0.0),
         default=0.5,
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
     _problem_option(
         s,
         "--max-loops",
-        type=_integer(1),
+        type=_integer(1, cv.INT_LIMIT),
         default=1000,
         help="most passes of the loop (then loop-limit)",
     )
@@ -669,7 +690,7 @@ def parser() -> argparse.ArgumentParser:
     _html_arguments(v, "the page to write", required=True)
     v.set_defaults(run=cmd_view)
     i = sub.add_parser("info", help="print the paper's two manipulators")
-    i.add_argument("--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    i.add_argument("--modules", type=_integer(1, MAX_MODULES + 1), default=20, help="number of modules (default 20)")
     i.set_defaults(run=cmd_info)
     b = sub.add_parser("bench", help="the paper's Table 2 and Figures 9-10, speed, and the methods beyond the paper")
     from . import bench
@@ -692,7 +713,9 @@ def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, 
         default="vgt",
         help="the paper's 2D VGT or 3D 3-RPS modules",
     )
-    _problem_option(p, "--modules", type=_integer(1), default=20, help="number of modules (default 20)")
+    _problem_option(
+        p, "--modules", type=_integer(1, MAX_MODULES + 1), default=20, help="number of modules (default 20)"
+    )
     _problem_option(
         p,
         "--field",
@@ -726,6 +749,18 @@ def _html_arguments(p: argparse.ArgumentParser, what: str, required: bool = Fals
         action="store_true",
         help="load plotly.js from its CDN: a page of well under 1 MB instead of about 5 MB, which needs a network",
     )
+
+
+def _page_path(args: argparse.Namespace, example: str) -> str | None:
+    """The checked --html page of `dahm solve` or `dahm plan`, or None
+    without one; --cdn alone is refused (it only decides how a page loads)."""
+    if args.html is None:
+        if args.cdn:
+            raise InvalidInputError(
+                "--cdn goes with --html (it decides how the page loads plotly.js): add --html PAGE or drop --cdn"
+            )
+        return None
+    return _check_out_path(args.html, "--html", example)
 
 
 def _stdout_gone() -> None:
