@@ -751,7 +751,7 @@ def _html_arguments(p: argparse.ArgumentParser, what: str, required: bool = Fals
     )
 
 
-def _page_path(args: argparse.Namespace, example: str) -> str | None:
+def _page_path(args: argparse.Namespace, example: str) -> Path | None:
     """The checked --html page of `dahm solve` or `dahm plan`, or None
     without one; --cdn alone is refused (it only decides how a page loads)."""
     if args.html is None:
