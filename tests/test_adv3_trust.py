@@ -4,6 +4,8 @@ stopped, and messages that say what is wrong in the user's terms."""
 
 from __future__ import annotations
 
+import pickle
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -66,3 +68,44 @@ def test_multi_module_on_modules_of_many_configurations_does_not_advise_a_smalle
         'method "multi-module" cannot run on modules of this many configurations: the two of fewest (64000 and '
         '64000) make more than 67108864 combinations for one search; use method "paper" or "refine"'
     )
+
+
+def test_a_shape_partly_outside_a_chosen_grid_is_named():
+    """Grid mode does not see the part of a shape beyond an explicit
+    half_size (exact mode does): a real configuration meets the box in exact
+    mode and is free in grid mode. Shapes that cross the border warn, one
+    at the border or inside does not, nor shapes beyond the default grid of
+    a manipulator's extent (no body reaches them)."""
+    m = dahm.Manipulator.vgt(20)
+    pose = [[1, 0, 0], [0, 1, 0.45], [0, 0, 1]]
+    with pytest.warns(dahm.DahmWarning, match=r"^shapes\[0\] lies partly outside .*\(h = 0\.5; the shape reaches 0\.6"):
+        obs = dahm.Obstacles([dahm.Box([0.6, 0.05], pose)], half_size=0.5)
+    frames, configs = dahm.real_targets(m, None, count=200, seed=1)
+    split = [c for c in configs if obs.first_collision(m, c, "exact") is not None and obs.first_collision(m, c) is None]
+    assert split, "no configuration that the grid misses: the warning would be idle"
+    with pytest.warns(dahm.DahmWarning) as caught:
+        dahm.Obstacles(
+            [dahm.Ball(0.1, [0.0, 0.45]), dahm.Box([0.1, 0.1], [[1, 0, -0.55], [0, 1, 0], [0, 0, 1]])], half_size=0.5
+        )
+    assert sorted(str(w.message).split(" lies")[0] for w in caught) == ["shapes[0]", "shapes[1]"]
+    assert all("partly outside" in str(w.message) for w in caught)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)
+        dahm.Obstacles([dahm.Box([0.5, 0.05], pose)], half_size=0.5)  # its sides at x = ±h exactly
+        dahm.Obstacles([dahm.Box([3.0, 0.05], pose)], manipulator=m)
+        pickle.loads(pickle.dumps(obs))
+
+
+def test_a_scene_with_no_half_size_does_not_warn_of_shapes_beyond_the_reach(tmp_path):
+    scene = tmp_path / "far.toml"
+    scene.write_text(
+        '[manipulator]\nkind = "vgt"\nmodules = 4\n\n[obstacles]\n\n[[obstacles.shape]]\ntype = "box"\n'
+        "half_extents = [5.0, 0.05]\npose = { position = [0.0, 0.5] }\n"
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)
+        s = dahm.load_scene(scene)
+    assert s.obstacles.half_size == pytest.approx(s.manipulator.extent)
+    scene.write_text(scene.read_text().replace("[obstacles]\n", "[obstacles]\nhalf_size = 1.0\n"))
+    with pytest.warns(dahm.DahmWarning, match=r"shapes\[0\] lies partly outside"):
+        dahm.load_scene(scene)

@@ -76,10 +76,10 @@ def test_a_shape_wholly_outside_a_chosen_grid_is_named() -> None:
     # Grid mode answered ok through the ball, which the exact test sees.
     with pytest.warns(dahm.DahmWarning, match=r"shapes\[1\] lies wholly outside the grid's case space"):
         obs = dahm.Obstacles([dahm.Ball(0.1, [0.2, 0.2]), dahm.Ball(0.1, [0.0, 1.2])], half_size=0.5)
-    # Copies do not warn again; a shape inside, or one crossing the border, does not warn.
+    # Copies do not warn again; a shape inside does not warn (one crossing the border does: test_adv3_trust.py).
     with warnings.catch_warnings():
         warnings.simplefilter("error", dahm.DahmWarning)
         pickle.loads(pickle.dumps(obs))
         dahm.Obstacles(
-            [dahm.Ball(0.1, [0.0, 0.45]), dahm.Box([0.1, 0.1], [[1, 0, 0.55], [0, 1, 0], [0, 0, 1]])], half_size=0.5
+            [dahm.Ball(0.1, [0.0, 0.35]), dahm.Box([0.1, 0.1], [[1, 0, 0.35], [0, 1, 0], [0, 0, 1]])], half_size=0.5
         )

@@ -101,10 +101,13 @@ class Obstacles:
             self._warn_outside()
 
     def _warn_outside(self) -> None:
-        """Warns of each shape that lies wholly outside the case space the
-        caller chose: grid mode cannot see it, exact mode can, and an answer
-        would be free by one and collide by the other without notice."""
+        """Warns of each shape that leaves the case space the caller chose,
+        wholly or partly: grid mode does not see what lies outside, exact
+        mode does, and an answer would be free by one and collide by the
+        other without notice."""
         h = self._core.half_size
+        rounding = 1e-9 * max(h, 1.0)  # a shape's side at h exactly is inside
+        advice = "give a larger half_size, or none (the default holds every shape, or with manipulator= every body)"
         for i, (vertices, _) in enumerate(self._core.drawings()):
             lo, hi = vertices.min(axis=0), vertices.max(axis=0)
             # The drawing of a round shape lies within it: allow for that.
@@ -112,8 +115,16 @@ class Obstacles:
             if np.any(lo - slack > h) or np.any(hi + slack < -h):
                 warnings.warn(
                     f"shapes[{i}] lies wholly outside the grid's case space [-h, h]^{self.dim} (h = {h:.4g}): "
-                    "collision='grid' does not see it, collision='exact' does; give a larger half_size, or none "
-                    "(the default holds every shape, or with manipulator= every body)",
+                    f"collision='grid' does not see it, collision='exact' does; {advice}",
+                    DahmWarning,
+                    stacklevel=3,
+                )
+            elif np.any(hi > h + rounding) or np.any(lo < -h - rounding):
+                reach = float(np.max(np.abs([lo, hi])))
+                warnings.warn(
+                    f"shapes[{i}] lies partly outside the grid's case space [-h, h]^{self.dim} (h = {h:.4g}; the "
+                    f"shape reaches {reach:.4g} in the base frame): collision='grid' does not see the part "
+                    f"outside, collision='exact' does; {advice}",
                     DahmWarning,
                     stacklevel=3,
                 )

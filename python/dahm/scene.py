@@ -462,8 +462,9 @@ def _obstacles(r: _Reader, data: Table, m: Manipulator) -> Obstacles | ObstacleG
     items = [_shape(r, spec, f"{where}.shape[{i}]", dim) for i, spec in enumerate(specs)]
     base = r.pose(t.get("base"), f"{where}.base", dim)
     # Shapes: by default a grid that holds every body (the extent bound), so
-    # that grid mode misses no shape a body can meet.
-    return _guard(r, where, lambda: Obstacles(items, n, h if h else m.extent, base))
+    # that grid mode misses no shape a body can meet (and no warning of the
+    # parts of shapes beyond it, which no body reaches).
+    return _guard(r, where, lambda: Obstacles(items, n, h if h else None, base, manipulator=m))
 
 
 def _target(
