@@ -96,3 +96,11 @@ def test_options_a_configuration_goal_ignores_warn(case):
     with warnings.catch_warnings():
         warnings.simplefilter("error", dahm.DahmWarning)
         assert dahm.plan(m, c[0], c[1], g, method="refine", tol=None) == p  # the defaults, and the same plan
+
+
+def test_states_a_module_does_not_have_are_named():
+    m = dahm.Manipulator.vgt(3)
+    c = np.array([[0, 0, 0], [0, 0, 9]])
+    p = dahm.Plan(c, (((2, 0, 9),),), "ok", None, True, np.zeros(1), "tip-first", 0, 0.0, 0.1, c[-1])
+    with pytest.raises(dahm.InvalidInputError, match=r"p\.configs\[1\]\[2\] = 9 is out of range: module 2 has 8"):
+        dahm.check_plan(m, p, None)

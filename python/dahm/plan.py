@@ -316,6 +316,13 @@ def check_plan(
             f"p is a plan for another manipulator of {m.n_modules} modules (other modules, or in another order): "
             "check it with the manipulator it was made for"
         )
+    outside = np.argwhere((p.configs < 0) | (p.configs >= np.array(m.module_configs)))
+    if len(outside):
+        k, i = (int(v) for v in outside[0])
+        raise InvalidInputError(
+            f"p.configs[{k}][{i}] = {p.configs[k, i]} is out of range: module {i} has {m.module_configs[i]} "
+            "configurations (a plan for another manipulator?)"
+        )
     if p.solution is not None and p.solution.end_frame.shape[0] - 1 != m.dim:
         raise InvalidInputError(f"p is a plan for a {p.solution.end_frame.shape[0] - 1}D chain, m is {m.dim}D")
     view = core_view(obstacles, collision)
