@@ -109,3 +109,24 @@ def test_a_scene_with_no_half_size_does_not_warn_of_shapes_beyond_the_reach(tmp_
     scene.write_text(scene.read_text().replace("[obstacles]\n", "[obstacles]\nhalf_size = 1.0\n"))
     with pytest.warns(dahm.DahmWarning, match=r"shapes\[0\] lies partly outside"):
         dahm.load_scene(scene)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "key"), [([0] * 10, [1] * 10, "plan.goal"), ([1] * 10, [0] * 10, "plan.start")]
+)
+def test_a_scene_plan_from_or_to_a_colliding_configuration_names_the_scene_and_key(tmp_path, capsys, start, goal, key):
+    """The core's "the goal configuration collides: ..." named neither the
+    scene nor its key; dahm plan and dahm view say both (exit 2)."""
+    scene = tmp_path / "meets.toml"
+    scene.write_text(f'[manipulator]\nkind = "vgt"\nmodules = 10\n\n[plan]\nstart = {start}\ngoal = {goal}\n')
+    which = key.split(".")[1]
+    says = f"scene {scene}: {key}: the {which} configuration collides: its module 9 meets module 0"
+    with pytest.raises(dahm.InvalidInputError) as e:
+        dahm.load_scene(scene).run_plan()
+    assert str(e.value) == says
+    assert main(["plan", str(scene)]) == 2
+    assert capsys.readouterr().err == f"dahm: error: {says}\n"
+    if key == "plan.goal":
+        pytest.importorskip("plotly")
+        assert main(["view", str(scene), "--html", str(tmp_path / "v.html")]) == 2
+        assert capsys.readouterr().err == f"dahm: error: {says}\n"

@@ -679,11 +679,12 @@ def parser() -> argparse.ArgumentParser:
     pl.set_defaults(run=cmd_plan)
     v = sub.add_parser(
         "view",
-        help="a scene file as an interactive page: the scene and, with a target, its answer",
+        help="a scene file as an interactive page: the scene and its plan, or with a target its answer",
         description=(
             "Draw a TOML scene as one interactive HTML page (plotly; pip install 'dahm[view]'): the manipulator, "
-            "its obstacles and, when the scene has a [target], its answer solved with the scene's options (the "
-            "paper's loop animated step by step). The page opens with no network unless --cdn."
+            "its obstacles and, when the scene has a [plan], its plan or track, planned first and then played; "
+            "else, when it has a [target], its answer solved with the scene's options (the paper's loop animated "
+            "step by step). The page opens with no network unless --cdn."
         ),
     )
     v.add_argument("scene", help="a TOML scene file (docs/howto/obstacles.md)")

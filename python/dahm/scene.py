@@ -122,11 +122,23 @@ class Scene:
 
         Raises:
             InvalidInputError: when the scene has no [plan] table, or neither
-                a goal nor targets nor a [target].
+                a goal nor targets nor a [target]; for a start or goal that
+                collides (naming the scene and plan.start or plan.goal).
         """
         spec = self.plan
         if spec is None:
             raise InvalidInputError(f"scene {self.path}: no [plan] table, so nothing to plan")
+        if spec.targets is None and spec.goal is None and self.target is None:
+            raise InvalidInputError(f"scene {self.path}: [plan] has no goal or targets and the scene no [target]")
+        try:
+            return self._run_plan(spec)
+        except DahmError as e:
+            # "the goal configuration collides: ..." names the scene's key: plan.goal (or plan.start).
+            text = str(e)
+            key = next((k for k in ("start", "goal") if text.startswith(f"the {k} configuration ")), None)
+            raise type(e)(f"scene {self.path}: {'plan.' + key if key else '[plan]'}: {text}") from None
+
+    def _run_plan(self, spec: PlanSpec) -> Plan | Track:
         m, o, opts = self.manipulator, self.obstacles, self.options
         search: dict[str, Any] = {"parallel": spec.parallel, "limit": spec.limit, "margin": spec.margin}
         if spec.targets is not None:
@@ -134,8 +146,7 @@ class Scene:
         if spec.goal is not None:
             given = {k: v for k, v in opts.items() if k in ("collision", "self_collision")}
             return plan(m, spec.start, spec.goal, o, **search, **given)
-        if self.target is None:
-            raise InvalidInputError(f"scene {self.path}: [plan] has no goal or targets and the scene no [target]")
+        assert self.target is not None  # run_plan checked
         return plan(m, spec.start, self.target, o, **search, **opts)
 
 
