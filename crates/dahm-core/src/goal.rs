@@ -18,7 +18,9 @@
 //! fewest differing modules; a plan is searched to it, and to the method's
 //! own answer when none reaches it ([`plan_to_target`]).
 
-use std::sync::Arc;
+use std::any::Any;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use crate::error::{invalid, Result};
 use crate::frame::{rotation_angle, Frame, Metric};
@@ -26,7 +28,7 @@ use crate::manipulator::Manipulator;
 use crate::module::Module;
 use crate::obstacle::{Avoid, Obstacles};
 use crate::plan::Sweeper;
-use crate::planner::Toward;
+use crate::planner::{Estimate, Toward};
 use crate::planning::{check_free, plan, plan_toward, Plan, PlanOptions};
 use crate::problem::{Method, Options, Solution};
 use crate::refine::TailTable;
@@ -222,18 +224,22 @@ const GOAL_QUERIES: u64 = 512;
 /// search switches the modules before the tail table's (§11.2); a switch's
 /// estimate is the distance the best tail leaves after it (one
 /// nearest-neighbour query of the table, whatever the tail's collisions),
-/// and a reached configuration ends the search with its nearest tail that
-/// is free and comparable.
+/// ranked first by the turns left to the lattice when the chain's turns
+/// make one ([`Lattice`]); a reached configuration ends the search with its
+/// nearest tail that is free and comparable.
 struct TailGuide<'a, const D: usize, O: ?Sized> {
     m: &'a Manipulator<D>,
     avoid: &'a Avoid<'a, D, O>,
     comparable: &'a Comparable<'a, D>,
     table: Arc<TailTable<D>>,
+    lattice: Option<Lattice<D>>,
 }
 
 impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
     fn new(m: &'a Manipulator<D>, avoid: &'a Avoid<'a, D, O>, comparable: &'a Comparable<'a, D>) -> Self {
-        TailGuide { m, avoid, comparable, table: TailTable::cached(m, comparable.metric) }
+        let table = TailTable::cached(m, comparable.metric);
+        let lattice = Lattice::of(m, &table, comparable);
+        TailGuide { m, avoid, comparable, table, lattice }
     }
 
     /// What the tail must span after `prefix` (the end frame of modules
@@ -256,21 +262,38 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
         );
         hit.map_or(f64::INFINITY, |(_, d)| d)
     }
+
+    /// The estimate of a prefix ending at `prefix`, its turns `class`:
+    /// without a lattice, the nearest tail's distance at rank 0; with one,
+    /// the class's rank (the turns it lacks), then at rank 0 the distance
+    /// of the nearest tail that completes the turn, above it the nearest
+    /// tail's.
+    fn estimate(&self, prefix: &Frame<D>, class: &Class) -> Estimate {
+        let Some(lattice) = &self.lattice else { return (0, self.nearest(prefix)) };
+        match lattice.ranks.get(class) {
+            Some(0) => {
+                (0, lattice.nearest(&self.table.metric, &self.query(prefix)).unwrap_or_else(|| self.nearest(prefix)))
+            }
+            rank => (rank.copied().unwrap_or(u32::MAX), self.nearest(prefix)),
+        }
+    }
 }
 
 impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
-    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)> {
+    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)> {
         let (modules, first) = (self.m.modules(), self.table.first);
         // after[k]: the frame of modules k..first.
         let mut after = vec![Frame::<D>::identity(); first + 1];
         for k in (0..first).rev() {
             after[k] = modules[k].frame(config[k]).compose(&after[k + 1]);
         }
+        let class = self.lattice.as_ref().map_or([0; GENERATORS], |l| l.class_of(&config[..first]));
         let (mut before, mut out) = (Frame::<D>::identity(), Vec::new());
         for i in 0..first {
             for j in (0..modules[i].n_configs()).filter(|&j| j != config[i]) {
                 let prefix = before.compose(modules[i].frame(j)).compose(&after[i + 1]);
-                out.push((i, j, self.nearest(&prefix)));
+                let switched = self.lattice.as_ref().map_or(class, |l| l.switched(&class, i, config[i], j));
+                out.push((i, j, self.estimate(&prefix, &switched)));
             }
             before = before.compose(modules[i].frame(config[i]));
         }
@@ -295,6 +318,210 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
             },
         );
         hit.ok().map(|_| goal)
+    }
+}
+
+/// The most distinct turn sizes (the lattice's generators) of a chain whose
+/// turns are treated as a lattice.
+const GENERATORS: usize = 3;
+
+/// The most classes of turns a part of the chain (the prefix, the tail) may
+/// make for a lattice: the ranks cost their product (a longer chain is
+/// searched without one).
+const MAX_CLASSES: usize = 1 << 12;
+
+/// Two turns closer than this (radians) are the same.
+const SAME_TURN: f64 = 1e-9;
+
+/// A class of turns: how many times each generator is turned (signed).
+type Class = [i32; GENERATORS];
+
+/// The turns of a planar chain whose modules turn by 0 or ± one of a few
+/// sizes (the VGT's 0, ±29.12°, ±37.18°), and what they imply for the
+/// search toward a target (docs/algorithm.md §17.6). A chain's turn is then
+/// a point of the lattice the sizes make (a class: how often each is
+/// turned), and a prefix's end can be completed to the target only by a
+/// tail whose turn is within the comparable angle of the turn left to make;
+/// the nearest tail's distance does not see it (it stays at the smallest
+/// miss of a nearby lattice point, whatever the prefix).
+struct Lattice<const D: usize> {
+    /// Per module and state: its turn's class.
+    steps: Vec<Vec<Class>>,
+    /// Per class a prefix can make: its L1 distance, in turns, to the
+    /// nearest class that some tail completes to a comparable turn.
+    ranks: HashMap<Class, u32>,
+    turns: Arc<Turns<D>>,
+    /// The largest turn error of a comparable configuration.
+    slack: f64,
+}
+
+/// Per turn of a tail table's tails: the turn and its tails' end frames,
+/// sorted by their first coordinate.
+type Turns<const D: usize> = Vec<(f64, Vec<Frame<D>>)>;
+
+/// The turns of `table`, made on first use and kept for the last few
+/// tables (every leg of a track asks for the same one).
+fn tail_turns<const D: usize>(table: &Arc<TailTable<D>>) -> Arc<Turns<D>> {
+    type Cache = Mutex<Vec<(Arc<dyn Any + Send + Sync>, Arc<dyn Any + Send + Sync>)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    // A poisoned lock only means a panic elsewhere: the entries are complete.
+    let mut cache = CACHE.get_or_init(|| Mutex::new(Vec::new())).lock().unwrap_or_else(|e| e.into_inner());
+    let key: Arc<dyn Any + Send + Sync> = table.clone();
+    if let Some((_, turns)) = cache.iter().find(|(k, _)| Arc::ptr_eq(k, &key)) {
+        if let Ok(turns) = turns.clone().downcast::<Turns<D>>() {
+            return turns;
+        }
+    }
+    let mut frames: Vec<(f64, Frame<D>)> =
+        (0..table.tree.len()).map(|p| table.tree.frame(p)).map(|g| (turn(&g), g)).collect();
+    frames.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut turns: Turns<D> = Vec::new();
+    for (t, g) in frames {
+        match turns.last_mut() {
+            Some((at, tails)) if t - *at <= SAME_TURN => tails.push(g),
+            _ => turns.push((t, vec![g])),
+        }
+    }
+    for (_, tails) in &mut turns {
+        tails.sort_by(|a, b| a.b[0].total_cmp(&b.b[0]));
+    }
+    let turns = Arc::new(turns);
+    if cache.len() == CACHED_TURNS {
+        cache.remove(0);
+    }
+    cache.push((key, turns.clone()));
+    turns
+}
+
+/// How many tail tables' turns are kept.
+const CACHED_TURNS: usize = 4;
+
+/// The signed rotation angle of a planar frame.
+fn turn<const D: usize>(g: &Frame<D>) -> f64 {
+    g.r[(1, 0)].atan2(g.r[(0, 0)])
+}
+
+/// `angle` wrapped to [-π, π).
+fn wrapped(angle: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    (angle + PI).rem_euclid(TAU) - PI
+}
+
+fn add(a: &Class, b: &Class) -> Class {
+    std::array::from_fn(|k| a[k] + b[k])
+}
+
+impl<const D: usize> Lattice<D> {
+    /// The lattice of `m`'s turns for the search toward `comparable`'s
+    /// target with `table`'s tail; None in 3-D, when the modules turn by
+    /// more than [`GENERATORS`] sizes or make too many classes, or when no
+    /// class of the chain makes a comparable turn.
+    fn of(m: &Manipulator<D>, table: &Arc<TailTable<D>>, comparable: &Comparable<'_, D>) -> Option<Self> {
+        if D != 2 {
+            return None;
+        }
+        let mut sizes: Vec<f64> = Vec::new();
+        for module in m.modules() {
+            for j in 0..module.n_configs() {
+                let t = turn(module.frame(j)).abs();
+                if t > SAME_TURN && !sizes.iter().any(|s| (s - t).abs() <= SAME_TURN) {
+                    sizes.push(t);
+                }
+            }
+        }
+        if sizes.len() > GENERATORS {
+            return None;
+        }
+        let steps: Vec<Vec<Class>> = m
+            .modules()
+            .iter()
+            .map(|module| {
+                (0..module.n_configs())
+                    .map(|j| {
+                        let t = turn(module.frame(j));
+                        std::array::from_fn(|k| match sizes.get(k) {
+                            Some(s) if (t.abs() - s).abs() <= SAME_TURN => t.signum() as i32,
+                            _ => 0,
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        let angle = |c: &Class| c.iter().zip(&sizes).map(|(&n, s)| f64::from(n) * s).sum::<f64>();
+        let slack = match (comparable.by_tolerance, comparable.tol) {
+            (true, Some((_, a))) => a,
+            _ => comparable.bound / table.metric.l,
+        };
+        let first = table.first;
+        let (prefixes, tails) = (Self::sums(&steps[..first])?, Self::sums(&steps[first..])?);
+        let want = turn(comparable.target);
+        let completed: Vec<Class> = prefixes
+            .iter()
+            .filter(|p| tails.iter().any(|t| wrapped(angle(&add(p, t)) - want).abs() <= slack))
+            .copied()
+            .collect();
+        if completed.is_empty() {
+            return None;
+        }
+        let ranks = prefixes
+            .iter()
+            .map(|p| {
+                let far = completed.iter().map(|c| c.iter().zip(p).map(|(a, b)| a.abs_diff(*b)).sum::<u32>());
+                (*p, far.min().expect("not empty"))
+            })
+            .collect();
+        let turns = tail_turns(table);
+        Some(Lattice { steps, ranks, turns, slack })
+    }
+
+    /// The classes the modules of `steps` make together; None when more
+    /// than [`MAX_CLASSES`].
+    fn sums(steps: &[Vec<Class>]) -> Option<Vec<Class>> {
+        let mut classes: std::collections::BTreeSet<Class> = [[0; GENERATORS]].into();
+        for states in steps {
+            classes = classes.iter().flat_map(|c| states.iter().map(move |s| add(c, s))).collect();
+            if classes.len() > MAX_CLASSES {
+                return None;
+            }
+        }
+        Some(classes.into_iter().collect())
+    }
+
+    /// The class of the prefix `config`.
+    fn class_of(&self, config: &[usize]) -> Class {
+        config.iter().zip(&self.steps).fold([0; GENERATORS], |c, (&j, states)| add(&c, &states[j]))
+    }
+
+    /// `class` with module `i` switched from state `from` to `to`.
+    fn switched(&self, class: &Class, i: usize, from: usize, to: usize) -> Class {
+        std::array::from_fn(|k| class[k] - self.steps[i][from][k] + self.steps[i][to][k])
+    }
+
+    /// The least distance to `q` of a tail whose turn is within the slack
+    /// of `q`'s, None when no tail's is.
+    fn nearest(&self, metric: &Metric, q: &Frame<D>) -> Option<f64> {
+        let want = turn(q);
+        let mut best: Option<f64> = None;
+        for (_, tails) in self.turns.iter().filter(|(angle, _)| wrapped(angle - want).abs() <= self.slack) {
+            // Outward from q's first coordinate, each side until that
+            // coordinate's difference alone (a lower bound of D) passes the best.
+            let at = tails.partition_point(|g| g.b[0] < q.b[0]);
+            let mut d = best.unwrap_or(f64::INFINITY);
+            for g in &tails[at..] {
+                if metric.scale * (g.b[0] - q.b[0]) >= d {
+                    break;
+                }
+                d = d.min(metric.distance(g, q));
+            }
+            for g in tails[..at].iter().rev() {
+                if metric.scale * (q.b[0] - g.b[0]) >= d {
+                    break;
+                }
+                d = d.min(metric.distance(g, q));
+            }
+            best = Some(d);
+        }
+        best
     }
 }
 
@@ -442,4 +669,57 @@ fn held<const D: usize>(m: &Manipulator<D>, start: &[usize], k: usize) -> Result
         })
         .collect::<Result<Vec<_>>>()?;
     Manipulator::new(modules)?.with_self_gap(m.self_gap())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::ObstacleGrid;
+    use crate::targets::real_targets;
+
+    const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    /// The lattice of a VGT chain: a configuration's own prefix completes its
+    /// own turn (rank 0); a prefix has rank 0 exactly when some tail's turn
+    /// completes it, and then its estimate is the least D to a tail of such
+    /// a turn (against a scan of the whole table), never below the nearest
+    /// tail's.
+    #[test]
+    fn the_lattice_ranks_prefixes_by_the_turns_they_lack() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 16).unwrap();
+        let grid = ObstacleGrid::<2>::p_field(40, 0.8).unwrap();
+        let avoid = Avoid::new(Some(&grid), true);
+        let (mut completed, mut lacking) = (0, 0);
+        for (k, (target, config)) in real_targets(&m, Some(&grid), 4, 3).unwrap().iter().enumerate() {
+            let comparable =
+                Comparable { m: &m, target, metric: m.metric(0.1), tol: None, by_tolerance: false, bound: 1e-3 };
+            let guide = TailGuide::new(&m, &avoid, &comparable);
+            let lattice = guide.lattice.as_ref().expect("a VGT chain's turns make a lattice");
+            let first = guide.table.first;
+            assert_eq!(lattice.ranks[&lattice.class_of(&config[..first])], 0);
+            for p in 0..40 {
+                // The first 8 hold every module in one state (the extreme turns).
+                let prefix: Vec<usize> =
+                    (0..first).map(|i| if p < 8 { p } else { (p * 5 + i * (k + 3) + p / 8) % 8 }).collect();
+                let end = m.forward(&prefix);
+                let q = guide.query(&end);
+                let restricted = lattice.nearest(&guide.table.metric, &q);
+                let rank = lattice.ranks[&lattice.class_of(&prefix)];
+                assert_eq!(rank == 0, restricted.is_some(), "prefix {prefix:?}, rank {rank}");
+                let Some(d) = restricted else {
+                    lacking += 1;
+                    continue;
+                };
+                completed += 1;
+                let scan = (0..guide.table.tree.len())
+                    .map(|e| guide.table.tree.frame(e))
+                    .filter(|g| wrapped(turn(g) - turn(&q)).abs() <= lattice.slack)
+                    .map(|g| guide.table.metric.distance(&g, &q))
+                    .fold(f64::INFINITY, f64::min);
+                assert!((d - scan).abs() <= 1e-12, "{d} against {scan}");
+                assert!(d >= guide.nearest(&end) - 1e-12);
+            }
+        }
+        assert!(completed > 0 && lacking > 0, "{completed} prefixes completed, {lacking} lacking");
+    }
 }

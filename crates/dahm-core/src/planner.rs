@@ -131,12 +131,16 @@ pub trait Toward {
     /// The switches worth offering from the free `config`, each `(module,
     /// state, estimate)`: the lower the estimate of how close to the target
     /// the switch leads, the sooner it is tested.
-    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)>;
+    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)>;
     /// A goal that ends the search from the reached, free `config` (free and
     /// comparable to the target; `config` itself or a few switches away), or
     /// None.
     fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>>;
 }
+
+/// How close to a target a switch leads: a rank, then a distance (not
+/// negative), the lower rank first, the lower distance within a rank.
+pub type Estimate = (u32, f64);
 
 /// The most tests a search toward a target spends on joining one reached
 /// configuration to the goal it offers (a change of the tail modules).
@@ -169,13 +173,13 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
                 return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
             }
         }
-        for (i, j, estimate) in toward.offers(&nodes[n].0) {
+        for (i, j, (rank, distance)) in toward.offers(&nodes[n].0) {
             open.room(1).map_err(|_| out_of_memory(tests.made))?;
-            open.push(Reverse((estimate.max(0.0).to_bits(), pushed, n, i, j)));
+            open.push(Reverse((rank, distance.max(0.0).to_bits(), pushed, n, i, j)));
             pushed += 1;
         }
         n = loop {
-            let Some(Reverse((_, _, parent, i, j))) = open.pop() else {
+            let Some(Reverse((_, _, _, parent, i, j))) = open.pop() else {
                 return Ok((Found::None { proven: true }, tests.made));
             };
             let mut child = nodes[parent].0.clone();
@@ -200,10 +204,10 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
 /// root) and its depth.
 type Nodes = Vec<(Vec<usize>, Option<usize>, u32)>;
 
-/// A switch offered by the search toward a target: (the estimate's bits
-/// (estimates are not negative, so their bits order them), the order
-/// offered, the node, the module, the state), least first.
-type Offer = (u64, u64, usize, usize, usize);
+/// A switch offered by the search toward a target: (the estimate's rank,
+/// its distance's bits (distances are not negative, so their bits order
+/// them), the order offered, the node, the module, the state), least first.
+type Offer = (u32, u64, u64, usize, usize, usize);
 
 /// The configurations from the root to node `n` of a tree.
 fn path_to(nodes: &Nodes, mut n: usize) -> Vec<Vec<usize>> {
@@ -538,13 +542,13 @@ mod tests {
     struct Aim(Vec<usize>, usize);
 
     impl Toward for Aim {
-        fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, f64)> {
+        fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)> {
             let mut out = Vec::new();
             for i in 0..config.len() {
                 for j in (0..self.1).filter(|&j| j != config[i]) {
                     let mut c = config.to_vec();
                     c[i] = j;
-                    out.push((i, j, hamming(&c, &self.0) as f64));
+                    out.push((i, j, (0, hamming(&c, &self.0) as f64)));
                 }
             }
             out
