@@ -39,6 +39,7 @@ CASE_SPACE = "the obstacles' case space"  # small grids made on purpose
 BEYOND_REACH = "the target is"  # random targets, some out of reach
 BASE_BLOCKED = "module 0 collides in every configuration"
 IGNORED_OPTION = r"\w+ is ignored by method"  # random options given to a method that does not read them
+NOT_REFINED = "refine's budget of"  # budgets too small for one of refine's searches, on purpose
 
 
 def allow(*starts: str) -> pytest.MarkDecorator:

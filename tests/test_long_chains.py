@@ -63,3 +63,10 @@ c2[5] = 1
 )
 def test_a_folded_long_chain_self_collision_test_stops_on_ctrl_c(call):
     assert interrupted_within(FOLDED, call) < 5
+
+
+def test_refine_on_a_folded_long_chain_stops_on_ctrl_c():
+    # Refine's whole-chain tests of a folded chain each take a second or more
+    # against itself; they answered Ctrl-C 2-4 s late before they checked.
+    call = "dahm.solve(m, m.forward(c), None, method='refine', self_collision=True)"
+    assert interrupted_within(FOLDED, call) < 1.5

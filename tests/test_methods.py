@@ -17,6 +17,7 @@ from conftest import (
     BEYOND_REACH,
     CASE_SPACE,
     MEETS_ITSELF,
+    NOT_REFINED,
     RPS_PAPER,
     RPS_SMALL_PLATE,
     VGT_MIXED,
@@ -53,6 +54,7 @@ def test_ok_answers_are_collision_free_and_never_worse_than_the_paper_start(case
             assert s.error <= paper.error + 1e-12
 
 
+@allow(NOT_REFINED)
 def test_deterministic_for_a_seed_and_budget():
     m_pair, g_pair = paper_case("rps-S")
     m, g = m_pair.rust, g_pair.rust
@@ -65,6 +67,7 @@ def test_deterministic_for_a_seed_and_budget():
 
 
 @pytest.mark.parametrize("budget", [1, 10, 700, 5_000, 33_333])
+@allow(NOT_REFINED)
 def test_never_exceeds_the_budget(budget):
     m_pair, g_pair = paper_case("vgt-S")
     m, g = m_pair.rust, g_pair.rust

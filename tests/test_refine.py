@@ -79,3 +79,18 @@ def test_huge_restart_counts_cost_what_the_budget_affords():
     target[:2, 2] = [0.15, 0.95]
     sol = dahm.solve(m, target, method="refine", restarts=10**12, budget=20_000)
     assert sol.evaluations <= 20_000
+
+
+def test_a_budget_that_pays_for_no_search_says_the_answer_is_not_refined():
+    # Modules of 64000 configurations: one search costs more than the
+    # default budget, and the answer (every module in configuration 0) is
+    # collision-free but was never searched.
+    grid = np.linspace(0.05, 0.075, 40)
+    m = dahm.Manipulator([dahm.Module.vgt(ad=grid, ac=grid, bc=grid)] * 64)
+    target = m.forward(np.arange(64) % 7)
+    with pytest.warns(dahm.DahmWarning, match="not refined; pass a larger budget"):
+        s = dahm.solve(m, target, None, method="refine")
+    assert s.status == "ok" and (s.config == 0).all() and len(s.warnings) == 1
+    # A budget that pays for a search gets a refined answer, and no warning.
+    s = dahm.solve(m, target, None, method="refine", budget=10**7)
+    assert s.error < 0.05 and s.warnings == ()

@@ -276,7 +276,7 @@ pub fn exhaustive<const D: usize, O: Obstacles<D> + ?Sized>(
             (free, Status::Infeasible)
         }
     };
-    Ok(Outcome { config, status, loops: 0, evaluations: nodes, trace: Trace::default() })
+    Ok(Outcome { config, status, loops: 0, evaluations: nodes, trace: Trace::default(), warnings: Vec::new() })
 }
 
 #[cfg(test)]

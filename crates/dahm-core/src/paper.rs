@@ -53,7 +53,7 @@ pub(crate) fn paper_loop<const D: usize, O: Obstacles<D> + ?Sized>(
             previous = Some((m_col, m_pos));
         }
     }
-    Ok(Outcome { config: search.config(), status, loops, evaluations: search.evaluations, trace })
+    Ok(Outcome { config: search.config(), status, loops, evaluations: search.evaluations, trace, warnings: Vec::new() })
 }
 
 /// Pending modules per search: k for MultiModule, 2 (the paper's pairs) otherwise.

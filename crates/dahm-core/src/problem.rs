@@ -341,6 +341,9 @@ pub struct Outcome {
     pub evaluations: u64,
     /// The steps, when kept.
     pub trace: Trace,
+    /// What the method itself has to say about its answer (added to the
+    /// answer's warnings).
+    pub warnings: Vec<String>,
 }
 
 /// An answer; `G` is how the end frame is held (a [`crate::Frame`] in the core, a

@@ -109,7 +109,8 @@ pub fn answer<const D: usize, O: Obstacles<D> + ?Sized>(
     opts.check(m.n_modules())?;
     m.check_config(&config)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
-    let outcome = Outcome { config, status: Status::Ok, loops: 0, evaluations, trace: Default::default() };
+    let outcome =
+        Outcome { config, status: Status::Ok, loops: 0, evaluations, trace: Default::default(), warnings: Vec::new() };
     measure(m, target, &avoid, opts, outcome, seconds)
 }
 
@@ -147,6 +148,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
             if more > 0 { format!(" and {more} more pairs") } else { String::new() }
         ));
     }
+    warnings.extend(outcome.warnings);
     Ok(Solution {
         error: m.metric(opts.l).distance(&end_frame, target),
         position_error,

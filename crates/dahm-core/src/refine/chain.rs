@@ -217,6 +217,12 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Chain<'a, D, O> {
         match staged.as_mut() {
             Some(s) => {
                 for k in from..to {
+                    // A long chain folded onto itself takes seconds here; a
+                    // stop reads as a collision, and the caller's next check
+                    // ends the run.
+                    if crate::interrupt::check().is_err() {
+                        return None;
+                    }
                     let (base, j) = (s.bases[k], s.config[k]);
                     s.spheres[k] = self.m.sphere(k, j, &base);
                     if known(k).is_some() {

@@ -483,10 +483,22 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         // Honest either way: the fallback (the first start, or every module
         // in configuration 0 when the budget allowed no start) is tested, a
         // test that costs no evaluation.
+        let searched = if fallback.is_some() { "the paper method's answer" } else { "every module in configuration 0" };
         let config = fallback.unwrap_or_else(|| vec![0; m.n_modules()]);
         let free = ctx.chain(config.clone()).collision_free();
         crate::interrupt::check()?;
-        return Ok(outcome(config, if free { Status::Ok } else { Status::Collides }, loops, used));
+        let mut answer = outcome(config, if free { Status::Ok } else { Status::Collides }, loops, used);
+        if free {
+            // An `ok` a user must not take for a refined answer (modules of
+            // many configurations can make one search cost the budget).
+            let most = m.modules().iter().map(|x| x.n_configs()).max().unwrap_or(1);
+            answer.warnings.push(format!(
+                "refine's budget of {limit} evaluations ran out before its searches found a collision-free \
+                 configuration (its modules have up to {most} configurations each): the answer is {searched}, \
+                 collision-free but not refined; pass a larger budget"
+            ));
+        }
+        return Ok(answer);
     }
 
     // 3. Rounds while the budget lasts. An easy problem descends its lines
@@ -655,7 +667,7 @@ fn run_jobs<const D: usize, O: Obstacles<D> + ?Sized>(
 }
 
 fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -> Outcome {
-    Outcome { config, status, loops, evaluations, trace: Trace::new(false) }
+    Outcome { config, status, loops, evaluations, trace: Trace::new(false), warnings: Vec::new() }
 }
 
 /// The paper method with the caller's options and seed and the collision
