@@ -508,11 +508,19 @@ class Manipulator:
             take minutes; Ctrl-C stops the test.
 
         Raises:
-            InvalidInputError: for a configuration of the wrong shape or range.
+            InvalidInputError: for a configuration of the wrong shape or range,
+                or when the pairs do not fit in memory.
             KeyboardInterrupt: on Ctrl-C.
         """
         pairs = self._core.self_collisions(cv.as_config(config, "config", self.n_modules))
-        return sorted((int(k), int(i)) for k, i in pairs)
+        try:
+            k, i = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))].T
+            return list(zip(k.tolist(), i.tolist()))
+        except MemoryError:
+            raise InvalidInputError(
+                f"the {len(pairs)} pairs of modules that meet need more memory than could be had as a list of "
+                "Python tuples"
+            ) from None
 
     def _state(self) -> dict[str, np.ndarray]:
         """The manipulator as arrays: each distinct module's state once (equal

@@ -403,10 +403,11 @@ impl AnyManipulator {
             let metric = m.metric(l);
             let avoid = Avoid::new(o, itself);
             let rows = configs.len() / n;
+            let what = || format!("configs: a column of answers for {rows} configurations");
             let mut out = Evaluation {
-                distances: Vec::with_capacity(rows),
-                penalties: Vec::with_capacity(rows),
-                self_collision_free: Vec::with_capacity(rows),
+                distances: crate::error::reserve(rows, &what)?,
+                penalties: crate::error::reserve(rows, &what)?,
+                self_collision_free: crate::error::reserve(rows, &what)?,
             };
             for (r, row) in configs.chunks_exact(n).enumerate() {
                 crate::interrupt::check()?;

@@ -22,7 +22,7 @@
 
 use std::convert::Infallible;
 
-use crate::error::Error;
+use crate::error::{invalid, Error};
 use crate::frame::{Frame, Vector};
 use crate::interrupt;
 use crate::manipulator::Manipulator;
@@ -147,13 +147,15 @@ impl<const D: usize> Manipulator<D> {
 
     /// The placed modules of `config` and the pairs `(k, i)`, `k + self_gap
     /// <= i`, whose spheres overlap, in ascending order of `(i, k)`: a sweep
-    /// along the axis on which the spheres spread most.
+    /// along the axis on which the spheres spread most. No pairs (`None`)
+    /// when their list cannot be had: a folded chain of 65536 modules has
+    /// tens of millions, and an allocation that fails must not abort.
     #[allow(clippy::type_complexity)]
     fn close_pairs<E>(
         &self,
         config: &[usize],
         check: &mut impl FnMut() -> Result<(), E>,
-    ) -> Result<(Vec<Placed<D>>, Vec<(usize, usize)>), E> {
+    ) -> Result<(Vec<Placed<D>>, Option<Vec<(usize, usize)>>), E> {
         let frames = self.module_frames(config);
         let placed: Vec<Placed<D>> = (0..config.len()).map(|i| self.placed(i, config[i], &frames[i])).collect();
         let axis = (0..D).max_by(|&a, &b| spread(&placed, a).total_cmp(&spread(&placed, b))).expect("a dimension");
@@ -174,25 +176,41 @@ impl<const D: usize> Manipulator<D> {
             for &k in &open {
                 let (a, b) = (k.min(i), k.max(i));
                 if b - a >= gap && placed[a].sphere.overlaps(&placed[b].sphere) {
+                    if !grown(&mut pairs) {
+                        return Ok((placed, None));
+                    }
                     pairs.push((a, b));
                 }
             }
             open.push(i);
         }
         pairs.sort_unstable_by_key(|&(k, i)| (i, k));
-        Ok((placed, pairs))
+        Ok((placed, Some(pairs)))
     }
 
     /// Every pair `(k, i)`, `k + self_gap <= i`, of modules of `config` that
     /// meet, in ascending order of `(i, k)`. A long chain folded onto itself
     /// may have millions (each module meeting the hundreds beside it);
-    /// `Err(Interrupted)` on Ctrl-C.
+    /// `Err(Interrupted)` on Ctrl-C, an `Invalid` error naming the pairs when
+    /// their list does not fit in memory.
     pub fn self_collisions(&self, config: &[usize]) -> Result<Vec<(usize, usize)>, Error> {
         let mut meeting = Vec::new();
+        let mut full = false;
         self.each_meeting(config, &mut interrupt::check, |pair| {
-            meeting.push(pair);
-            true
+            full = !grown(&mut meeting);
+            if !full {
+                meeting.push(pair);
+            }
+            !full
         })?;
+        if full {
+            return Err(invalid!(
+                "the pairs of modules that meet in this configuration of {} modules ({} found so far) need more \
+                 memory than could be had",
+                config.len(),
+                meeting.len()
+            ));
+        }
         Ok(meeting)
     }
 
@@ -222,7 +240,9 @@ impl<const D: usize> Manipulator<D> {
 
     /// Hands `found` each pair of modules that meet, in ascending order of
     /// `(i, k)`, while it returns true; the bodies of the close pairs are
-    /// tested in that order, `check()` called between units of work.
+    /// tested in that order, `check()` called between units of work. When
+    /// the close pairs do not fit in memory, every pair is compared in that
+    /// order instead (N² sphere comparisons, no list).
     fn each_meeting<E>(
         &self,
         config: &[usize],
@@ -230,6 +250,7 @@ impl<const D: usize> Manipulator<D> {
         mut found: impl FnMut((usize, usize)) -> bool,
     ) -> Result<(), E> {
         let (placed, pairs) = self.close_pairs(config, check)?;
+        let Some(pairs) = pairs else { return self.each_meeting_unlisted(&placed, check, found) };
         for (n, &(k, i)) in pairs.iter().enumerate() {
             if n % BODIES_PER_CHECK == 0 {
                 check()?;
@@ -240,6 +261,41 @@ impl<const D: usize> Manipulator<D> {
         }
         Ok(())
     }
+
+    /// [`Manipulator::each_meeting`] without the list of close pairs: every
+    /// pair `(k, i)` compared in ascending order of `(i, k)`.
+    fn each_meeting_unlisted<E>(
+        &self,
+        placed: &[Placed<D>],
+        check: &mut impl FnMut() -> Result<(), E>,
+        mut found: impl FnMut((usize, usize)) -> bool,
+    ) -> Result<(), E> {
+        let gap = self.self_gap();
+        let mut work = 0;
+        for i in gap..placed.len() {
+            for k in 0..=i - gap {
+                work += 1;
+                if placed[k].sphere.overlaps(&placed[i].sphere) {
+                    // A body test costs as much as many sphere comparisons.
+                    work += SPHERES_PER_CHECK / BODIES_PER_CHECK;
+                    if self.pair_meets(k, &placed[k], i, &placed[i]) && !found((k, i)) {
+                        return Ok(());
+                    }
+                }
+                if work >= SPHERES_PER_CHECK {
+                    work = 0;
+                    check()?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Whether `v` has room for one more element, grown (doubled) without
+/// aborting when it has none.
+fn grown<T>(v: &mut Vec<T>) -> bool {
+    v.len() < v.capacity() || v.try_reserve(v.len().max(64)).is_ok()
 }
 
 /// The check of a test that is never stopped.
@@ -361,5 +417,27 @@ mod tests {
         let a = Arc::new(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap());
         let far = Manipulator::new(vec![a; 6]).unwrap().with_self_gap(4).unwrap();
         assert_eq!(far.self_gap(), 4);
+    }
+
+    #[test]
+    fn without_the_list_of_close_pairs_the_same_pairs_meet_in_the_same_order() {
+        // The path taken when the close pairs do not fit in memory.
+        let mut rng = SplitMix64::new(11);
+        let (m, folded) = (vgt(60), (0..60).map(|i| if i % 7 == 0 { 3 } else { 0 }).collect::<Vec<usize>>());
+        for c in std::iter::once(folded).chain((0..100).map(|_| random_config(&m, &mut rng))) {
+            let (placed, _) = m.close_pairs(&c, &mut unchecked).unwrap();
+            let mut unlisted = Vec::new();
+            let Ok(()) = m.each_meeting_unlisted(&placed, &mut unchecked, |p| {
+                unlisted.push(p);
+                true
+            });
+            assert_eq!(unlisted, m.self_collisions(&c).unwrap());
+            let mut first = None;
+            let Ok(()) = m.each_meeting_unlisted(&placed, &mut unchecked, |p| {
+                first = Some(p);
+                false
+            });
+            assert_eq!(first, m.first_self_collision(&c).unwrap());
+        }
     }
 }

@@ -11,6 +11,7 @@
 //! depends only on the seed and the number of samples, never on the threads.
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 use crate::error::{invalid, Error, Result};
 use crate::frame::{Frame, Vector};
@@ -123,6 +124,7 @@ impl<const D: usize> Cells<D> {
 /// Counts gathered by one unit of work.
 pub(crate) struct Tally {
     counts: Vec<u64>,
+    /// Empty when nothing is avoided (every configuration is free).
     free: Vec<u64>,
     total: u64,
     free_total: u64,
@@ -130,20 +132,26 @@ pub(crate) struct Tally {
 }
 
 impl Tally {
-    fn new(cells: usize) -> Self {
-        Tally { counts: vec![0; cells], free: vec![0; cells], total: 0, free_total: 0, outside: 0 }
+    /// Zero counts of `cells` cells, and free counts `with_free`; `None`
+    /// when the memory cannot be had.
+    fn new(cells: usize, with_free: bool) -> Option<Self> {
+        let zeros = |len| crate::error::filled(len, 0u64, &String::new).ok();
+        let (counts, free) = (zeros(cells)?, zeros(if with_free { cells } else { 0 })?);
+        Some(Tally { counts, free, total: 0, free_total: 0, outside: 0 })
     }
 
-    fn add(&mut self, other: &Tally) {
-        for (a, b) in self.counts.iter_mut().zip(&other.counts) {
-            *a += b;
+    /// Adds `other` to these counts and sets it back to zero, in one pass
+    /// (its memory is the next unit's).
+    fn take(&mut self, other: &mut Tally) {
+        for (a, b) in self.counts.iter_mut().zip(&mut other.counts) {
+            *a += std::mem::take(b);
         }
-        for (a, b) in self.free.iter_mut().zip(&other.free) {
-            *a += b;
+        for (a, b) in self.free.iter_mut().zip(&mut other.free) {
+            *a += std::mem::take(b);
         }
-        self.total += other.total;
-        self.free_total += other.free_total;
-        self.outside += other.outside;
+        self.total += std::mem::take(&mut other.total);
+        self.free_total += std::mem::take(&mut other.free_total);
+        self.outside += std::mem::take(&mut other.outside);
     }
 
     #[inline]
@@ -156,7 +164,9 @@ impl Tally {
             Some(c) => {
                 self.counts[c] += weight;
                 if free {
-                    self.free[c] += weight;
+                    if let Some(f) = self.free.get_mut(c) {
+                        *f += weight;
+                    }
                 }
             }
             None => self.outside += weight,
@@ -182,36 +192,56 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
     watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Workspace> {
     let stopped = AtomicBool::new(false);
+    let with_free = avoid.any();
     // Units run in batches that are summed before the next, so the tallies
     // held at once stay few (memory independent of the number of samples);
-    // the sum is taken in unit order, so the map is the same on any threads.
-    let mut map = |units: usize, cells_count: usize, work: &(dyn Fn(usize) -> Result<Tally> + Sync)| -> Result<Tally> {
-        let mut sum = Tally::new(cells_count);
-        let tally_bytes = 16 * cells_count.max(1);
-        let batch = (TALLY_MEMORY / tally_bytes).clamp(1, MAX_BATCH);
-        let mut first = 0;
-        while first < units {
-            let k = batch.min(units - first);
-            let one =
-                |u: usize| if stopped.load(Ordering::Relaxed) { Err(Error::Interrupted) } else { work(first + u) };
-            let mut go_on = |done: usize| {
-                let go = !stopped.load(Ordering::Relaxed) && watch(first + done);
-                if !go {
-                    stopped.store(true, Ordering::Relaxed);
+    // every tally is reserved before the first batch starts, so a map too
+    // large for the memory is refused here, not aborted in a worker. The
+    // counts are integers: their sum does not depend on the threads.
+    let mut map =
+        |units: usize, cells_count: usize, work: &(dyn Fn(usize, &mut Tally) -> Result<()> + Sync)| -> Result<Tally> {
+            let tally_bytes = 8 * cells_count.max(1) * if with_free { 2 } else { 1 };
+            let batch = (TALLY_MEMORY / tally_bytes).clamp(1, MAX_BATCH).min(units.max(1));
+            let tallies = || (0..=batch).map(|_| Tally::new(cells_count, with_free)).collect::<Option<Vec<_>>>();
+            let mut slots = tallies().ok_or_else(|| {
+                let maps = (batch + 1) * if with_free { 2 } else { 1 };
+                invalid!(
+                "a workspace map of {n}^{D} cells needs {} bytes ({maps} maps of {cells_count} counts: the sum and \
+                 one per unit of work held at once), more memory than could be had; choose a smaller n",
+                (batch + 1) * tally_bytes,
+                n = opts.n
+            )
+            })?;
+            let mut sum = slots.pop().expect("the sum's tally");
+            let slots: Vec<Mutex<Tally>> = slots.into_iter().map(Mutex::new).collect();
+            let mut first = 0;
+            while first < units {
+                let k = batch.min(units - first);
+                let one = |u: usize| {
+                    if stopped.load(Ordering::Relaxed) {
+                        return Err(Error::Interrupted);
+                    }
+                    work(first + u, &mut slots[u].lock().unwrap_or_else(|e| e.into_inner()))
+                };
+                let mut go_on = |done: usize| {
+                    let go = !stopped.load(Ordering::Relaxed) && watch(first + done);
+                    if !go {
+                        stopped.store(true, Ordering::Relaxed);
+                    }
+                    go
+                };
+                let out = crate::pool::run(k, threads, one, &mut go_on)?;
+                if stopped.load(Ordering::Relaxed) {
+                    return Err(Error::Interrupted);
                 }
-                go
-            };
-            let out = crate::pool::run(k, threads, one, &mut go_on)?;
-            if stopped.load(Ordering::Relaxed) {
-                return Err(Error::Interrupted);
+                for (done, slot) in out.into_iter().zip(&slots) {
+                    done?;
+                    sum.take(&mut slot.lock().unwrap_or_else(|e| e.into_inner()));
+                }
+                first += k;
             }
-            for t in out {
-                sum.add(&t?);
-            }
-            first += k;
-        }
-        Ok(sum)
-    };
+            Ok(sum)
+        };
     let n = opts.n;
     let cells_count = n.checked_pow(D as u32).filter(|&c| n >= 1 && c <= MAX_MAP_CELLS).ok_or_else(|| {
         invalid!("a workspace map of n = {n} cells per axis in {D}D is too large (at most {MAX_MAP_CELLS} cells)")
@@ -225,7 +255,7 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
         // One unit per configuration of the first module (or of the first two).
         let split = split_depth(m);
         let units = m.modules()[..split].iter().map(|x| x.n_configs()).product();
-        let work = |u: usize| enumerate(m, avoid, &cells, split, u, cells_count);
+        let work = |u: usize, tally: &mut Tally| enumerate(m, avoid, &cells, split, u, tally);
         map(units, cells_count, &work)?
     } else {
         let samples = opts.samples.unwrap_or(DEFAULT_SAMPLES);
@@ -234,14 +264,19 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
         }
         let units =
             usize::try_from(samples.div_ceil(CHUNK)).map_err(|_| invalid!("samples = {samples} is too many"))?;
-        let work = |u: usize| {
+        let work = |u: usize, tally: &mut Tally| {
             let drawn = CHUNK.min(samples - u as u64 * CHUNK);
-            sample(m, avoid, &cells, opts.seed, u as u64, drawn, cells_count)
+            sample(m, avoid, &cells, opts.seed, u as u64, drawn, tally)
         };
         map(units, cells_count, &work)?
     };
     let all = tallies;
-    let free = if avoid.any() { all.free } else { all.counts.clone() };
+    let free = if with_free {
+        all.free
+    } else {
+        let what = || format!("the free counts of a workspace map of {n}^{D} cells");
+        crate::error::collected(all.counts.iter().copied(), &what)?
+    };
     Ok(Workspace {
         n,
         half_size,
@@ -272,10 +307,9 @@ fn enumerate<const D: usize, O: Obstacles<D> + ?Sized>(
     cells: &Cells<D>,
     split: usize,
     u: usize,
-    cells_count: usize,
-) -> Result<Tally> {
+    tally: &mut Tally,
+) -> Result<()> {
     let n = m.n_modules();
-    let mut tally = Tally::new(cells_count);
     let mut config = vec![0; n];
     let mut rest = u;
     for i in (0..split).rev() {
@@ -290,8 +324,7 @@ fn enumerate<const D: usize, O: Obstacles<D> + ?Sized>(
         free = free && !avoid.module_collides(m, i, config[i], &bases[i], |k| (bases[k], config[k]));
         bases[i + 1] = bases[i].compose(m.modules()[i].frame(config[i]));
     }
-    walk(m, avoid, cells, split, free, &mut config, &mut bases, &mut tally)?;
-    Ok(tally)
+    walk(m, avoid, cells, split, free, &mut config, &mut bases, tally)
 }
 
 /// The depth-first walk from module `i`: every configuration is visited
@@ -336,9 +369,8 @@ fn sample<const D: usize, O: Obstacles<D> + ?Sized>(
     seed: u64,
     u: u64,
     drawn: u64,
-    cells_count: usize,
-) -> Result<Tally> {
-    let mut tally = Tally::new(cells_count);
+    tally: &mut Tally,
+) -> Result<()> {
     // Chunk u starts where u·CHUNK draws of one sequence would have left the
     // state of SplitMix64 (a counter): the chunks are disjoint runs of it.
     let skipped = u.wrapping_mul(CHUNK).wrapping_mul(m.n_modules() as u64);
@@ -352,7 +384,7 @@ fn sample<const D: usize, O: Obstacles<D> + ?Sized>(
         let free = !avoid.any() || avoid.is_free(m, &config);
         tally.count(cells.index(&m.forward(&config).b), 1, free);
     }
-    Ok(tally)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use crate::model::Manipulator;
 use crate::obstacles::{held, Held};
 use crate::solve::{trace_columns, Options, TraceColumns};
-use crate::{array, detached, elements, flat, to_i64, Watch};
+use crate::{array, detached, elements, to_i64, Watch};
 
 /// Checks `(K, d+1, d+1)` targets as rigid frames, naming a bad one
 /// `targets[i]`, without solving anything. Returns K. A C-contiguous array
@@ -16,7 +16,7 @@ use crate::{array, detached, elements, flat, to_i64, Watch};
 /// (`dahm.solve_batch`'s), which nothing else writes.
 #[pyfunction]
 fn check_targets(py: Python<'_>, m: &Manipulator, targets: PyReadonlyArrayDyn<'_, f64>) -> PyResult<usize> {
-    let targets = elements(&targets);
+    let targets = elements(&targets, "targets")?;
     detached(py, || m.0.check_targets(&targets))
 }
 
@@ -43,7 +43,7 @@ fn solve_batch<'py>(
     first: usize,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<BatchColumns> {
-    let (targets, seeds) = (flat(&targets), seeds.as_array().to_vec());
+    let (targets, seeds) = (elements(&targets, "targets")?, elements(&seeds, "seeds")?);
     let o = held(obstacles)?;
     let view = o.as_ref().map(Held::view);
     let opts = options.0;
@@ -51,21 +51,25 @@ fn solve_batch<'py>(
     let mut watch = Watch::new(progress);
     let c = detached(py, || {
         let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut |done| watch.call(done))?;
-        Ok((c, steered(dim, &targets)))
+        Ok((c, steered(dim, &targets)?))
     });
     let (c, targets) = watch.finish(c)?;
     Ok(BatchColumns { c, targets, dim, keep_trace: opts.trace, has_tol: opts.tol.is_some() })
 }
 
 /// The targets the core steered to, flat: each checked target read as the
-/// core reads it (`Frame::from_homogeneous`: a near-rigid one projected).
-fn steered(dim: usize, targets: &[f64]) -> Vec<f64> {
-    fn read<const D: usize>(targets: &[f64]) -> Vec<f64> {
+/// core reads it (`Frame::from_homogeneous`: a near-rigid one projected),
+/// in memory reserved without aborting.
+fn steered(dim: usize, targets: &[f64]) -> dahm_core::Result<Vec<f64>> {
+    fn read<const D: usize>(targets: &[f64]) -> dahm_core::Result<Vec<f64>> {
         let n = (D + 1) * (D + 1);
-        targets
-            .chunks_exact(n)
-            .flat_map(|g| Frame::<D>::from_homogeneous(g, "target").expect("the core checked it").to_homogeneous())
-            .collect()
+        let mut out = dahm_core::error::reserve(targets.len(), &|| "targets: the steered targets".to_string())?;
+        out.extend(
+            targets
+                .chunks_exact(n)
+                .flat_map(|g| Frame::<D>::from_homogeneous(g, "target").expect("the core checked it").to_homogeneous()),
+        );
+        Ok(out)
     }
     if dim == 2 {
         read::<2>(targets)

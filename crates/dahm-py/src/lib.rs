@@ -4,8 +4,8 @@
 //! Argument types and shapes are checked by the Python layer (python/dahm);
 //! values are checked by the core. No algorithm lives here.
 
-use numpy::ndarray::{Array, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArrayDyn};
+use numpy::ndarray::{Array, Dimension, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use std::borrow::Cow;
@@ -124,9 +124,20 @@ pub(crate) fn flat<T: numpy::Element + Copy>(a: &PyReadonlyArrayDyn<'_, T>) -> V
 }
 
 /// The elements of `a` in C order: borrowed when it is C-contiguous (a
-/// batch's targets are checked without a copy of their size), else copied.
-pub(crate) fn elements<'a, T: numpy::Element + Copy>(a: &'a PyReadonlyArrayDyn<'_, T>) -> Cow<'a, [T]> {
-    a.as_slice().map_or_else(|_| Cow::Owned(flat(a)), Cow::Borrowed)
+/// batch's targets, the Python layer's own copy, are read without a copy of
+/// their size), else copied into memory asked of the allocator without
+/// aborting: an array too large is an error naming `name`.
+pub(crate) fn elements<'a, T: numpy::Element + Copy, D: Dimension>(
+    a: &'a PyReadonlyArray<'_, T, D>,
+    name: &str,
+) -> PyResult<Cow<'a, [T]>> {
+    // as_slice also borrows a Fortran-ordered array, in its memory order.
+    if a.is_c_contiguous() {
+        return Ok(Cow::Borrowed(a.as_slice()?));
+    }
+    let view = a.as_array();
+    let what = || format!("{name}: a copy of {} elements", view.len());
+    dahm_core::error::collected(view.iter().copied(), &what).map(Cow::Owned).map_err(err)
 }
 
 /// 0-based configuration indices as NumPy's int64.

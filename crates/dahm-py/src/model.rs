@@ -12,7 +12,7 @@ use pyo3::prelude::*;
 use crate::obstacles::{held, Held};
 use crate::plan::Plan;
 use crate::solve::{Options, Solution};
-use crate::{array, detached, err, flat, into_i64, ArrayPair, Watch};
+use crate::{array, detached, elements, err, flat, into_i64, ArrayPair, Watch};
 
 /// One module and its offline tables (docs/algorithm.md §2, §3).
 #[pyclass(name = "Module", module = "dahm._core", frozen)]
@@ -137,7 +137,7 @@ impl Manipulator {
         plan_opts: PlanOptions,
         call: TowardCall<T>,
     ) -> PyResult<T> {
-        let (targets, start) = (flat(&targets), start.as_slice()?.to_vec());
+        let (targets, start) = (elements(&targets, "targets")?, start.as_slice()?.to_vec());
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         let opts = options.0;
@@ -368,11 +368,25 @@ impl Manipulator {
         self.0.obstacle_contacts(o.as_ref().map(Held::view), config.as_slice()?).map_err(err)
     }
 
-    /// The pairs `(k, i)` of modules of a configuration that meet, the GIL
-    /// released.
-    fn self_collisions(&self, py: Python<'_>, config: PyReadonlyArray1<'_, i64>) -> PyResult<Vec<(usize, usize)>> {
+    /// The pairs `(k, i)` of modules of a configuration that meet, a `(P,
+    /// 2)` int64 array in ascending order of `(i, k)` (one allocation, asked
+    /// of the allocator without aborting: a folded chain has millions), the
+    /// GIL released.
+    fn self_collisions<'py>(
+        &self,
+        py: Python<'py>,
+        config: PyReadonlyArray1<'_, i64>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
         let config = config.as_slice()?;
-        detached(py, || self.0.self_collisions(config))
+        let pairs = detached(py, || {
+            let pairs = self.0.self_collisions(config)?;
+            let what = || format!("the {} pairs of modules that meet", pairs.len());
+            let mut flat = dahm_core::error::reserve(2 * pairs.len(), &what)?;
+            flat.extend(pairs.iter().flat_map(|&(k, i)| [k as i64, i as i64]));
+            Ok(flat)
+        })?;
+        let rows = pairs.len() / 2;
+        Ok(array(py, pairs, &[rows, 2]))
     }
 
     /// The obstacles' penalty of a configuration (C* for a grid), plus with
@@ -438,7 +452,7 @@ impl Manipulator {
         l: f64,
         itself: bool,
     ) -> PyResult<Evaluated<'py>> {
-        let (target, configs) = (flat(&target), flat(&configs));
+        let (target, configs) = (flat(&target), elements(&configs, "configs")?);
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         let e = detached(py, || self.0.evaluate(&target, view, &configs, l, itself))?;
