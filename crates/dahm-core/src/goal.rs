@@ -31,7 +31,7 @@ use crate::plan::Sweeper;
 use crate::planner::{Estimate, Toward};
 use crate::planning::{check_free, plan, plan_toward, Plan, PlanOptions};
 use crate::problem::{Method, Options, Solution};
-use crate::refine::TailTable;
+use crate::refine::{KdTree, TailTable};
 use crate::solve::{answer, solve};
 
 /// How much larger than the method's distance D a goal chosen for fewer
@@ -355,9 +355,9 @@ struct Lattice<const D: usize> {
     slack: f64,
 }
 
-/// Per turn of a tail table's tails: the turn and its tails' end frames,
-/// sorted by their first coordinate.
-type Turns<const D: usize> = Vec<(f64, Vec<Frame<D>>)>;
+/// Per turn of a tail table's tails: the turn and its tails' end frames, in
+/// a tree for nearest queries.
+type Turns<const D: usize> = Vec<(f64, KdTree<D>)>;
 
 /// The turns of `table`, made on first use and kept for the last few
 /// tables (every leg of a track asks for the same one).
@@ -375,17 +375,14 @@ fn tail_turns<const D: usize>(table: &Arc<TailTable<D>>) -> Arc<Turns<D>> {
     let mut frames: Vec<(f64, Frame<D>)> =
         (0..table.tree.len()).map(|p| table.tree.frame(p)).map(|g| (turn(&g), g)).collect();
     frames.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut turns: Turns<D> = Vec::new();
+    let mut groups: Vec<(f64, Vec<Frame<D>>)> = Vec::new();
     for (t, g) in frames {
-        match turns.last_mut() {
+        match groups.last_mut() {
             Some((at, tails)) if t - *at <= SAME_TURN => tails.push(g),
-            _ => turns.push((t, vec![g])),
+            _ => groups.push((t, vec![g])),
         }
     }
-    for (_, tails) in &mut turns {
-        tails.sort_by(|a, b| a.b[0].total_cmp(&b.b[0]));
-    }
-    let turns = Arc::new(turns);
+    let turns: Arc<Turns<D>> = Arc::new(groups.into_iter().map(|(t, tails)| (t, KdTree::build(tails))).collect());
     if cache.len() == CACHED_TURNS {
         cache.remove(0);
     }
@@ -501,25 +498,12 @@ impl<const D: usize> Lattice<D> {
     /// of `q`'s, None when no tail's is.
     fn nearest(&self, metric: &Metric, q: &Frame<D>) -> Option<f64> {
         let want = turn(q);
-        let mut best: Option<f64> = None;
+        let (mut best, mut heap) = (None, Default::default());
         for (_, tails) in self.turns.iter().filter(|(angle, _)| wrapped(angle - want).abs() <= self.slack) {
-            // Outward from q's first coordinate, each side until that
-            // coordinate's difference alone (a lower bound of D) passes the best.
-            let at = tails.partition_point(|g| g.b[0] < q.b[0]);
-            let mut d = best.unwrap_or(f64::INFINITY);
-            for g in &tails[at..] {
-                if metric.scale * (g.b[0] - q.b[0]) >= d {
-                    break;
-                }
-                d = d.min(metric.distance(g, q));
-            }
-            for g in tails[..at].iter().rev() {
-                if metric.scale * (q.b[0] - g.b[0]) >= d {
-                    break;
-                }
-                d = d.min(metric.distance(g, q));
-            }
-            best = Some(d);
+            // Only a tail nearer than the best of the turns before counts.
+            let (radius, mut used) = (best.unwrap_or(f64::INFINITY), 0);
+            let hit = tails.first_accepted(metric, q, radius, &mut heap, (&mut used, u64::MAX), |_, _| true);
+            best = Some(hit.map_or(radius, |(_, d)| d));
         }
         best
     }

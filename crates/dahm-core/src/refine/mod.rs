@@ -31,6 +31,7 @@ use crate::problem::{Options, Outcome, Status, Trace};
 use crate::rng::SplitMix64;
 
 use chain::{left_divide, Budget, Chain};
+pub(crate) use kdtree::KdTree;
 use moves::{Cursor, Exhausted, Refiner};
 use paper_run::paper_run;
 pub use tail::TailTable;
