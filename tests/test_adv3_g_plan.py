@@ -63,6 +63,25 @@ def test_switches_that_contradict_the_configurations_are_refused(case):
     assert dahm.check_plan(m, stuck, g) is None
 
 
+def test_a_plan_keeps_the_switches_it_checked(case):
+    # adversarial run 4, N1: the caller's list was kept, and an edit after
+    # the check described a step the configurations do not make.
+    m, g, _, p1 = case
+    steps = [list(step) for step in p1.switches]
+    q = dataclasses.replace(p1, switches=steps)
+    ((i, a, b),) = steps[0]
+    steps[0][0] = (i, a, next(s for s in range(8) if s not in (a, b)))
+    assert q.switches == p1.switches and all(type(step) is tuple for step in q.switches)
+    assert dahm.check_plan(m, q, g) is None
+    # Module numbers and states are integers (a float was truncated), and
+    # the switches a sequence.
+    floats = [((i + 0.5, a, b),), *p1.switches[1:]]
+    with pytest.raises(dahm.InvalidInputError, match=r"switches\[0\] \(step 0\) must be"):
+        dataclasses.replace(p1, switches=floats)
+    with pytest.raises(dahm.InvalidInputError, match="switches must be a sequence of steps, got 5"):
+        dataclasses.replace(p1, switches=5)
+
+
 def test_a_plan_for_another_dimension_is_refused(case):
     m, g, c, p1 = case
     rps = dahm.Manipulator.rps(20)

@@ -9,6 +9,7 @@ the GIL released and stops on Ctrl-C.
 from __future__ import annotations
 
 import hashlib
+import operator
 import warnings
 from dataclasses import dataclass, fields
 from typing import Any
@@ -104,13 +105,18 @@ class Plan:
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
         if self.made_for is not None and not isinstance(self.made_for, str):
             raise InvalidInputError(f"made_for must be a fingerprint (a str) or None, got {cv.shown(self.made_for)}")
-        self._check_structure()
+        # The checked triples are kept, as tuples: an edit of the caller's
+        # list after the check would describe another plan.
+        object.__setattr__(self, "switches", self._checked_switches())
 
-    def _check_structure(self) -> None:
+    def _checked_switches(self) -> tuple[Step, ...]:
         """Refuses a plan whose parts contradict each other (a hand-built or
         edited one): `check_plan` samples the steps the switches describe
-        from the configurations, so each must say the same."""
+        from the configurations, so each must say the same. Returns the
+        switches as tuples of integer triples."""
         configs, goal = np.asarray(self.configs), np.asarray(self.goal)
+        if isinstance(self.switches, (str, bytes)) or not hasattr(self.switches, "__len__"):
+            raise InvalidInputError(f"switches must be a sequence of steps, got {cv.shown(self.switches)}")
         if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
             raise InvalidInputError(f"configs must be an (S + 1, N) integer array, got shape {configs.shape}")
         if self.status not in PLAN_STATUSES:
@@ -124,11 +130,12 @@ class Plan:
             raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
         if self.status == "ok" and not np.array_equal(goal, configs[-1]):
             raise InvalidInputError("an ok plan ends at its goal: configs[-1] differs from goal")
+        steps = []
         for k, step in enumerate(self.switches):
             before, after = configs[k], configs[k + 1]
             expected = [(int(i), int(before[i]), int(after[i])) for i in np.flatnonzero(before != after)]
             try:
-                given = [(int(i), int(a), int(b)) for i, a, b in step]
+                given = [(operator.index(i), operator.index(a), operator.index(b)) for i, a, b in step]
             except (TypeError, ValueError):
                 raise InvalidInputError(
                     f"switches[{k}] (step {k}) must be (module, from_state, to_state) triples, got {cv.shown(step)}"
@@ -142,6 +149,8 @@ class Plan:
                     f"switches[{k}] (step {k}) is {cv.shown(given)}, but configs[{k}] and configs[{k + 1}] "
                     f"differ in {cv.shown(expected)} (module, from_state, to_state), modules ascending"
                 )
+            steps.append(tuple(given))
+        return tuple(steps)
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
