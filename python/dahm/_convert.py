@@ -129,12 +129,36 @@ def as_path(value: Any, name: str = "path") -> str:
         The name.
 
     Raises:
-        InvalidInputError: for anything else.
+        InvalidInputError: for anything else, or a name holding a NUL
+            character (which no file name can hold: ``open`` raised a bare
+            ValueError naming no argument).
     """
     try:
-        return os.fsdecode(value)
+        text = os.fsdecode(value)
     except TypeError:
         raise InvalidInputError(f"{name} must be a str, bytes or os.PathLike, got {type(value).__name__}") from None
+    if "\0" in text:
+        raise InvalidInputError(f"{name} contains a NUL character, which no file name can hold: {shown(text)}")
+    return text
+
+
+def as_load_path(value: Any, example: str) -> str:
+    """A file to read: `as_path`, not empty (read as the current folder).
+
+    Args:
+        value: The argument (``path``).
+        example: A file name to suggest.
+
+    Returns:
+        The name.
+
+    Raises:
+        InvalidInputError: for what `as_path` refuses and an empty name.
+    """
+    text = as_path(value)
+    if not text:
+        raise InvalidInputError(f"cannot load an empty file name; give one such as {example}")
+    return text
 
 
 def as_bool(value: Any, name: str) -> bool:

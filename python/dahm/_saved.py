@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from ._convert import as_path, shown
+from ._convert import as_load_path, as_path, shown
 from .errors import DahmError, InvalidInputError
 
 #: The format version written. Version 2 (self-collision, issue 16) keeps a
@@ -407,9 +407,7 @@ def load(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, b
             another kind or version, or lacks a key.
         DahmError: the subclass ``build`` raised, with the path in front.
     """
-    name = as_path(path)
-    if not name:
-        raise InvalidInputError("cannot load an empty file name; give one such as arm.npz")
+    name = as_load_path(path, "arm.npz")
     if not name.endswith(".npz") and not os.path.lexists(name) and os.path.exists(name + ".npz"):
         name += ".npz"  # the name save wrote for it
     data = _read(name)

@@ -136,7 +136,8 @@ class ObstacleGrid:
 
         Raises:
             FileNotFoundError: for a missing file.
-            InvalidInputError: for a threshold outside [0, 1], or an image that
+            InvalidInputError: for an empty name or one holding a NUL, a
+                threshold outside [0, 1], or an image that
                 is not square, has an odd size, has more than
                 `MAX_IMAGE_PIXELS` pixels (refused from its header, before it
                 is decoded), has several frames (an animated GIF or PNG, a
@@ -145,7 +146,7 @@ class ObstacleGrid:
                 read.
             DahmError: without Pillow.
         """
-        path = cv.as_path(path)
+        path = cv.as_load_path(path, "map.png")
         if not os.path.exists(path):
             raise FileNotFoundError(f"image file {path} does not exist")
         _saved.check_regular(path, "an image file")

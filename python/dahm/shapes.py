@@ -348,10 +348,10 @@ class Mesh(Shape):
         Raises:
             FileNotFoundError: for a missing file (or a link's missing target).
             InvalidInputError: for a path that is not a str, bytes or
-                os.PathLike, a loop of symbolic links, or a file that is not
-                a closed mesh of at most 2^20 triangles.
+                os.PathLike, is empty or holds a NUL, a loop of symbolic links,
+                or a file that is not a closed mesh of at most 2^20 triangles.
         """
-        path = cv.as_path(path)
+        path = cv.as_load_path(path, "part.stl")
         if not os.path.exists(path):
             _check_link(path)
             raise FileNotFoundError(f"mesh file {path} does not exist")

@@ -1,0 +1,41 @@
+"""Edge cases of adversarial run 4 (issue 20): file names, CLI warnings, scenes."""
+
+from __future__ import annotations
+
+import pytest
+
+import dahm
+
+
+@pytest.mark.parametrize("name", ["a\0b.npz", b"a\0b.npz"])
+def test_a_nul_in_a_file_name_is_a_dahm_error_naming_the_argument(tmp_path, monkeypatch, name):
+    # open() raised a bare ValueError "embedded null byte" naming no argument.
+    monkeypatch.chdir(tmp_path)
+    m = dahm.Manipulator.vgt(3)
+    calls = (
+        lambda: m.save(name),
+        lambda: dahm.Manipulator.load(name),
+        lambda: dahm.ObstacleGrid.s_field().save(name),
+        lambda: dahm.ObstacleGrid.load(name),
+        lambda: dahm.Obstacles.load(name),
+        lambda: dahm.load_scene(name),
+        lambda: dahm.Mesh.load(name),
+        lambda: dahm.ObstacleGrid.from_image(name, 1.0),
+    )
+    for call in calls:
+        with pytest.raises(dahm.InvalidInputError, match=r"^path contains a NUL character"):
+            call()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_empty_name_reads_as_for_the_other_loaders():
+    # Mesh.load("") and from_image("") said "mesh file  does not exist".
+    for call, example in (
+        (lambda: dahm.Mesh.load(""), "part.stl"),
+        (lambda: dahm.ObstacleGrid.from_image("", 1.0), "map.png"),
+        (lambda: dahm.Obstacles.load(""), "arm.npz"),
+    ):
+        with pytest.raises(
+            dahm.InvalidInputError, match=rf"^cannot load an empty file name; give one such as {example}$"
+        ):
+            call()
