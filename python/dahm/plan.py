@@ -80,8 +80,11 @@ class Plan:
         InvalidInputError: when the parts contradict each other: step k's
             triples are not exactly the modules where ``configs[k]`` and
             ``configs[k + 1]`` differ with those states (named by its step),
-            the counts of steps and configurations disagree, or an "ok"
-            plan's ``configs[-1]`` is not its goal.
+            the counts of steps and configurations disagree, an "ok"
+            plan's ``configs[-1]`` is not its goal, or the status and
+            ``proven``, ``collision_free`` or the steps disagree as the
+            planner never gives them (a "no-plan" plan with steps), or
+            ``clearances`` is not one per step.
     """
 
     configs: npt.NDArray[np.int64]
@@ -118,7 +121,9 @@ class Plan:
         if isinstance(self.switches, (str, bytes)) or not hasattr(self.switches, "__len__"):
             raise InvalidInputError(f"switches must be a sequence of steps, got {cv.shown(self.switches)}")
         if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
-            raise InvalidInputError(f"configs must be an (S + 1, N) integer array, got shape {configs.shape}")
+            raise InvalidInputError(
+                f"configs must be an (S + 1, N) integer array, got shape {configs.shape} of {configs.dtype}"
+            )
         if self.status not in PLAN_STATUSES:
             raise InvalidInputError(f"status must be one of {', '.join(PLAN_STATUSES)}, got {cv.shown(self.status)}")
         if len(self.switches) != configs.shape[0] - 1:
@@ -126,6 +131,7 @@ class Plan:
                 f"a plan of {configs.shape[0]} configurations has {configs.shape[0] - 1} steps, "
                 f"switches has {len(self.switches)}"
             )
+        self._check_flags(configs.shape[0] - 1)
         if goal.shape != configs.shape[1:]:
             raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
         if self.status == "ok" and not np.array_equal(goal, configs[-1]):
@@ -135,7 +141,7 @@ class Plan:
             before, after = configs[k], configs[k + 1]
             expected = [(int(i), int(before[i]), int(after[i])) for i in np.flatnonzero(before != after)]
             try:
-                given = [(operator.index(i), operator.index(a), operator.index(b)) for i, a, b in step]
+                given = [(_index(i), _index(a), _index(b)) for i, a, b in step]
             except (TypeError, ValueError):
                 raise InvalidInputError(
                     f"switches[{k}] (step {k}) must be (module, from_state, to_state) triples, got {cv.shown(step)}"
@@ -151,6 +157,34 @@ class Plan:
                 )
             steps.append(tuple(given))
         return tuple(steps)
+
+    def _check_flags(self, steps: int) -> None:
+        """Refuses a status, flags or clearances the planner never gives
+        with them: a no-plan plan is its start alone (no step), not
+        collision-free, ``proven`` True or False; an ok plan is
+        collision-free, ``proven`` None; one clearance per step."""
+        ok = self.status == "ok"
+        if not ok and steps:
+            raise InvalidInputError(
+                f"a no-plan plan is its start alone, no step: configs has {steps + 1} configurations "
+                f"and switches {steps} steps"
+            )
+        if not isinstance(self.collision_free, (bool, np.bool_)) or bool(self.collision_free) != ok:
+            raise InvalidInputError(
+                f"collision_free must be {ok} with status {self.status!r} (True exactly when there is a plan), "
+                f"got {cv.shown(self.collision_free)}"
+            )
+        if ok and self.proven is not None:
+            raise InvalidInputError(f"proven must be None with status 'ok', got {cv.shown(self.proven)}")
+        if not ok and not isinstance(self.proven, (bool, np.bool_)):
+            raise InvalidInputError(
+                f"proven must be True or False with status 'no-plan' (whether no plan exists), "
+                f"got {cv.shown(self.proven)}"
+            )
+        if np.shape(self.clearances) != (steps,):
+            raise InvalidInputError(
+                f"clearances must hold one clearance per step, shape ({steps},), got shape {np.shape(self.clearances)}"
+            )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
@@ -203,6 +237,14 @@ class Plan:
             solution=solution,
             made_for=made_for,
         )
+
+
+def _index(value: Any) -> int:
+    """An integer of a switch triple: `operator.index` (10.5 is not one), and
+    not a bool (as `dahm`'s integer arguments)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError("a bool is not a module or a state")
+    return operator.index(value)
 
 
 def fingerprint(m: Manipulator) -> str:
