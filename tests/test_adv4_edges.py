@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
+
 import pytest
 
 import dahm
+from dahm.cli import main
 
 
 @pytest.mark.parametrize("name", ["a\0b.npz", b"a\0b.npz"])
@@ -39,3 +42,20 @@ def test_an_empty_name_reads_as_for_the_other_loaders():
             dahm.InvalidInputError, match=rf"^cannot load an empty file name; give one such as {example}$"
         ):
             call()
+
+
+def test_cli_warnings_name_the_flags_not_the_python_options(capsys):
+    # "max_loops is ignored by method 'ga'" named no option of the command.
+    args = ["solve", "--method", "ga", "--max-loops", "3", "--iterations", "3", "--modules", "4", "--steps", "0"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(args) in (0, 1)
+    err = capsys.readouterr().err.splitlines()
+    assert [line.split(" is ignored")[0] for line in err] == [
+        "dahm: warning: --iterations",
+        "dahm: warning: --max-loops",
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)
+        assert main(args) == 2
+    assert capsys.readouterr().err.startswith("dahm: error: --iterations is ignored by method 'ga'")

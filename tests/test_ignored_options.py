@@ -124,4 +124,4 @@ def test_the_cli_warns_of_an_ignored_option_in_one_line():
         text=True,
         timeout=300,
     )
-    assert "dahm: warning: k is ignored by method 'ga' (read by multi-module)" in r.stderr.splitlines(), r.stderr
+    assert "dahm: warning: --k is ignored by method 'ga' (read by multi-module)" in r.stderr.splitlines(), r.stderr

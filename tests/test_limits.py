@@ -162,7 +162,8 @@ def test_a_view_too_large_to_copy_is_an_error_naming_the_argument() -> None:
     # 10^12 points that take 16 bytes (a broadcast view); their copy would take 15 TiB.
     points = np.broadcast_to(np.zeros(2), (10**12, 2))
     with pytest.raises(
-        dahm.InvalidInputError, match=r"^points: a copy of shape \(1000000000000, 2\) needs 1.49e\+04 GiB"
+        dahm.InvalidInputError,
+        match=r"^points: a copy of 2000000000000 elements needs 16000000000000 bytes, more memory",
     ):
         dahm.ObstacleGrid.s_field().cell_of(points)
 

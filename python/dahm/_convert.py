@@ -220,13 +220,15 @@ def as_array(value: Any, name: str, dtype: npt.DTypeLike | None = None) -> np.nd
 def copy_of(a: np.ndarray, name: str, dtype: npt.DTypeLike, order: Any = "K") -> np.ndarray:
     """A new array of `a`'s elements (inputs are never aliased), or an error
     naming the argument when the copy does not fit in memory (a broadcast
-    view can stand for far more elements than it holds)."""
+    view can stand for far more elements than it holds); worded as the
+    bindings' own refusal of a copy (``elements``), so that one input says
+    the same whichever of the two refuses it."""
     try:
         return np.array(a, dtype=dtype, order=order)
     except MemoryError:
-        size = float(np.prod(a.shape, dtype=np.float64)) * np.dtype(dtype).itemsize / 2**30
+        n = math.prod(a.shape)
         raise InvalidInputError(
-            f"{name}: a copy of shape {a.shape} needs {size:.3g} GiB, more memory than could be had"
+            f"{name}: a copy of {n} elements needs {n * np.dtype(dtype).itemsize} bytes, more memory than could be had"
         ) from None
 
 

@@ -10,12 +10,13 @@ one line on stderr; 130 when interrupted.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import sys
 import textwrap
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -27,7 +28,7 @@ from . import _convert as cv
 from ._core import MAX_MODULES
 from ._saved import check_out_path
 from .api import distance, real_targets, solve
-from .errors import DahmError, InvalidInputError
+from .errors import DahmError, DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
 from .options import MEANS, METHODS, Options
@@ -265,18 +266,19 @@ def cmd_solve(args: argparse.Namespace) -> int:
         frames, configs = real_targets(m, grid, 1, args.seed)
         target = frames[0]
         origin = f"real target, seed {args.seed}: configuration {' '.join(str(j + 1) for j in configs[0])}"
-    sol = solve(
-        m,
-        target,
-        grid,
-        method=args.method,
-        iterations=args.iterations,
-        weight=args.weight,
-        seed=args.seed,
-        mean=args.mean,
-        max_loops=args.max_loops,
-        k=args.k,
-    )
+    with _named_as_flags(args.flags):
+        sol = solve(
+            m,
+            target,
+            grid,
+            method=args.method,
+            iterations=args.iterations,
+            weight=args.weight,
+            seed=args.seed,
+            mean=args.mean,
+            max_loops=args.max_loops,
+            k=args.k,
+        )
     field = FIELD_NAMES[args.field]
     print(f"dahm solve: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}, method {args.method}")
     _print_answer(f"target ({origin}):", target, sol, args.steps)
@@ -311,6 +313,39 @@ class _ProblemOption(argparse.Action):
         given = getattr(namespace, "problem_options", ())
         if option_string not in given:
             namespace.problem_options = (*given, option_string)
+
+
+@contextlib.contextmanager
+def _named_as_flags(flags: dict[str, str]) -> Iterator[None]:
+    """The ignored-option warnings of a call name the flags that gave the
+    options (``--max-loops``), not the names they were passed to `solve` by
+    (``max_loops``), also as an error (``python -W error``).
+
+    Args:
+        flags: The flag of each option, by its name (the argparse ``dest``).
+    """
+
+    def renamed(text: str) -> str:
+        name, _, rest = text.partition(" ")
+        return f"{flags[name]} {rest}" if name in flags and rest.startswith("is ignored") else text
+
+    show = warnings.showwarning
+
+    def line(message: Warning | str, category: type[Warning], *where: Any) -> None:
+        show(renamed(str(message)) if issubclass(category, DahmWarning) else message, category, *where)
+
+    warnings.showwarning = line
+    try:
+        yield
+    except DahmWarning as w:
+        raise type(w)(renamed(str(w))) from None
+    finally:
+        warnings.showwarning = show
+
+
+def _flags(p: argparse.ArgumentParser) -> dict[str, str]:
+    """The flag of each of ``p``'s problem options, by its ``dest``."""
+    return {a.dest: a.option_strings[0] for a in p._actions if isinstance(a, _ProblemOption)}
 
 
 def _problem_option(p: argparse.ArgumentParser, name: str, **kwargs: Any) -> None:
@@ -640,7 +675,7 @@ def parser() -> argparse.ArgumentParser:
         "draw the steps like the paper's Figure 4 (needs matplotlib)",
         "the answer as an interactive page, its trace animated (needs plotly)",
     )
-    s.set_defaults(run=cmd_solve)
+    s.set_defaults(run=cmd_solve, flags=_flags(s))
     pl = sub.add_parser(
         "plan",
         help="a collision-free switching plan: a scene's [plan] table, or the default problem",
