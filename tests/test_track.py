@@ -3,6 +3,7 @@ plans to a target frame, and tracks of targets (§17.7)."""
 
 from __future__ import annotations
 
+import dataclasses
 import pickle
 from pathlib import Path
 
@@ -140,6 +141,40 @@ def test_a_track_stops_at_its_first_unplanned_target(case):
     tr = dahm.track(m, line, g, start=start, tol=TOL, limit=1)
     assert tr.status == "no-plan" and 1 <= len(tr.plans) < len(line)
     assert tr.plans[-1].status != "ok" and all(p.status == "ok" for p in tr.plans[:-1])
+
+
+def test_a_track_refuses_parts_that_contradict_each_other(case):
+    # adversarial run 4, N7: these constructed, pickled and drew.
+    m, g, start, _, line = case
+    tr = dahm.track(m, line[:3], g, start=start, tol=TOL)
+    stuck = dahm.track(m, line, g, start=start, tol=TOL, limit=1)
+    for made in (tr, stuck):  # dahm.track's own, ok and no-plan
+        assert pickle.loads(pickle.dumps(made)) == made == dataclasses.replace(made)
+    assert not np.array_equal(tr.configs[0], tr.configs[1])
+    with pytest.raises(dahm.InvalidInputError, match=r"plans\[0\] must end at configs\[0\]"):
+        dataclasses.replace(tr, plans=(tr.plans[1], tr.plans[0], tr.plans[2]))
+    with pytest.raises(dahm.InvalidInputError, match="status must be one of ok, no-plan, got 'bogus'"):
+        dataclasses.replace(tr, status="bogus")
+    with pytest.raises(dahm.InvalidInputError, match="status must be ok: 3 of 3 targets taken"):
+        dataclasses.replace(tr, status="no-plan")
+    with pytest.raises(dahm.InvalidInputError, match="configs holds 3 and plans 1: one of each per target taken"):
+        dataclasses.replace(tr, plans=tr.plans[:1])
+    with pytest.raises(dahm.InvalidInputError, match=r"plans\[0\] must be a dahm.Plan, got int"):
+        dataclasses.replace(tr, plans=(1, 2, 3))
+    first = tr.plans[0]
+    unplanned = dataclasses.replace(
+        first,
+        configs=first.configs[:1],
+        switches=(),
+        status="no-plan",
+        proven=False,
+        collision_free=False,
+        clearances=(),
+    )
+    with pytest.raises(dahm.InvalidInputError, match=r"plans\[0\] has status no-plan but is not the last"):
+        dataclasses.replace(tr, plans=(unplanned, *tr.plans[1:]))
+    with pytest.raises(dahm.InvalidInputError, match="status must be no-plan: .* not every plan ok"):
+        dataclasses.replace(stuck, status="ok")
 
 
 def test_track_checks_its_arguments(case):

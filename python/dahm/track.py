@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from .errors import InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
@@ -42,6 +43,14 @@ class Track:
         solutions: K answers, each configuration's measures against its target.
         status: "ok" when every target was planned, else "no-plan".
         n_targets: The number of targets asked for.
+
+    Raises:
+        InvalidInputError: when the parts contradict each other (a hand-built
+            or edited track), naming the field: plan k does not start where
+            plan k - 1 ends or, "ok", does not end at ``configs[k]``; a
+            "no-plan" plan is not the last; the counts of plans,
+            configurations, targets, errors and answers disagree; or the
+            status is not the one they make.
     """
 
     configs: npt.NDArray[np.int64]
@@ -57,6 +66,59 @@ class Track:
         # describing another track.
         for name in ("configs", "targets", "errors"):
             object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+        self._check()
+
+    def _check(self) -> None:
+        """Refuses a track whose parts contradict each other (a hand-built or
+        edited one), as `dahm.view` would: its plans as `dahm.track` makes
+        them, each from where the one before ends, a "no-plan" one only last,
+        one plan, answer, configuration, target and error per target taken.
+        Stores plans and solutions as tuples."""
+        for name, kind in (("plans", Plan), ("solutions", Solution)):
+            items = getattr(self, name)
+            if isinstance(items, (str, bytes)) or not hasattr(items, "__len__"):
+                raise InvalidInputError(f"{name} must be a sequence of dahm.{kind.__name__}s, got {cv.shown(items)}")
+            items = tuple(items)
+            wrong = next((k for k, item in enumerate(items) if not isinstance(item, kind)), None)
+            if wrong is not None:
+                raise InvalidInputError(
+                    f"{name}[{wrong}] must be a dahm.{kind.__name__}, got {type(items[wrong]).__name__}"
+                )
+            object.__setattr__(self, name, items)
+        if self.status not in TRACK_STATUSES:
+            raise InvalidInputError(f"status must be one of {', '.join(TRACK_STATUSES)}, got {cv.shown(self.status)}")
+        count = len(self.plans)
+        n_targets = cv.as_int(self.n_targets, "n_targets", count)
+        configs = np.asarray(self.configs)
+        if configs.ndim != 2 or configs.dtype.kind not in "iu":
+            raise InvalidInputError(
+                f"configs must be a (K, N) integer array, got shape {configs.shape} of {configs.dtype}"
+            )
+        for name in ("configs", "targets", "errors", "solutions"):
+            if len(getattr(self, name)) != count:
+                raise InvalidInputError(
+                    f"{name} holds {len(getattr(self, name))} and plans {count}: one of each per target taken"
+                )
+        for k, p in enumerate(self.plans):
+            if p.configs.shape[1] != configs.shape[1]:
+                raise InvalidInputError(
+                    f"plans[{k}] is a plan for {p.configs.shape[1]} modules, configs has {configs.shape[1]}"
+                )
+            if k and not np.array_equal(p.configs[0], configs[k - 1]):
+                raise InvalidInputError(f"plans[{k}] must start at configs[{k - 1}], where plans[{k - 1}] ends")
+            if p.status == "ok" and not np.array_equal(p.configs[-1], configs[k]):
+                raise InvalidInputError(f"plans[{k}] must end at configs[{k}]")
+            if p.status != "ok" and k != count - 1:
+                raise InvalidInputError(
+                    f"plans[{k}] has status no-plan but is not the last: a track stops at the first target no "
+                    "plan reached"
+                )
+        ok = count == n_targets and all(p.status == "ok" for p in self.plans)
+        if self.status != ("ok" if ok else "no-plan"):
+            raise InvalidInputError(
+                f"status must be {'ok' if ok else 'no-plan'}: {count} of {n_targets} targets taken, "
+                f"{'every' if ok else 'not every'} plan ok"
+            )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
