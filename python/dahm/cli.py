@@ -18,7 +18,7 @@ import textwrap
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO
 
 import numpy as np
 import numpy.typing as npt
@@ -331,10 +331,18 @@ def _named_as_flags(flags: dict[str, str]) -> Iterator[None]:
 
     show = warnings.showwarning
 
-    def line(message: Warning | str, category: type[Warning], *where: Any) -> None:
-        show(renamed(str(message)) if issubclass(category, DahmWarning) else message, category, *where)
+    def show_renamed(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        text = renamed(str(message)) if issubclass(category, DahmWarning) else message
+        show(text, category, filename, lineno, file, line)
 
-    warnings.showwarning = line
+    warnings.showwarning = show_renamed
     try:
         yield
     except DahmWarning as w:
