@@ -7,6 +7,7 @@ import warnings
 import pytest
 
 import dahm
+from conftest import write_scene
 from dahm.cli import main
 
 
@@ -59,3 +60,34 @@ def test_cli_warnings_name_the_flags_not_the_python_options(capsys):
         warnings.simplefilter("error", dahm.DahmWarning)
         assert main(args) == 2
     assert capsys.readouterr().err.startswith("dahm: error: --iterations is ignored by method 'ga'")
+
+
+CONFIGURATION_GOAL = """
+[manipulator]
+kind = "vgt"
+modules = 10
+[solver]
+method = "paper"
+tol = [0.1, 0.1]
+budget = 7
+seed = 4
+[plan]
+start = [0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+goal = [1, 2, 1, 2, 1, 2, 1, 2, 1, 2]
+"""
+KEYS = ("method", "seed", "tol", "budget")  # the [solver] keys a configuration goal ignores
+
+
+def test_a_scene_warns_of_solver_options_a_configuration_goal_ignores(tmp_path, capsys):
+    # The scene dropped [solver] method, tol, budget and seed without a word; dahm.plan warns of each.
+    path = write_scene(tmp_path, CONFIGURATION_GOAL)
+    with pytest.warns(dahm.DahmWarning) as record:
+        done = dahm.load_scene(path).run_plan()
+    said = [str(w.message) for w in record]
+    assert said == [f"{k} is ignored with a configuration as the goal (read with a target frame)" for k in KEYS]
+    assert done.status == "ok"
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["plan", str(path), "--steps", "0"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == [f"dahm: warning: {message}" for message in said]

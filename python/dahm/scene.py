@@ -143,11 +143,10 @@ class Scene:
         search: dict[str, Any] = {"parallel": spec.parallel, "limit": spec.limit, "margin": spec.margin}
         if spec.targets is not None:
             return track(m, spec.targets, o, start=spec.start, **search, **opts)
-        if spec.goal is not None:
-            given = {k: v for k, v in opts.items() if k in ("collision", "self_collision")}
-            return plan(m, spec.start, spec.goal, o, **search, **given)
-        assert self.target is not None  # run_plan checked
-        return plan(m, spec.start, self.target, o, **search, **opts)
+        goal = spec.goal if spec.goal is not None else self.target
+        assert goal is not None  # run_plan checked
+        # All the options, so that plan warns of those a configuration goal ignores (method, seed, tol, budget).
+        return plan(m, spec.start, goal, o, **search, **opts)
 
 
 class _Reader:
