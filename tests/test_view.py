@@ -614,6 +614,39 @@ def test_plans_and_tracks_that_do_not_join_are_errors(vgt):
         dahm.view(m, FakeTrack(track.configs, track.targets, track.errors, (stuck, *track.plans[1:])))
 
 
+def test_a_plan_or_track_for_another_manipulator_is_refused(vgt, tmp_path):
+    """As check_plan refuses it (adversarial run 4, N9): view and draw_plan drew
+    a plan's motion on a chain it was never tested on."""
+    mpl = pytest.importorskip("matplotlib")
+    mpl.use("Agg")
+    import dahm.plot
+
+    m, grid, frames, configs, _ = vgt
+    p = dahm.plan(m, configs[0], configs[1], grid)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", dahm.DahmWarning)  # the refine answers' own notes
+        tr = dahm.track(m, frames[1:2], grid, start=configs[0])
+    other = dahm.Manipulator([dahm.Module.vgt(ad=np.linspace(0.05, 0.075, 3))] * 20)  # every state of p in range
+    with pytest.raises(dahm.InvalidInputError, match="p is a plan for another manipulator"):
+        dahm.check_plan(other, p, grid)
+    for what, name in ((p, "plan"), (tr, "track.plans[0]")):
+        with pytest.raises(
+            dahm.InvalidInputError, match=rf"^{re.escape(name)} is a plan for another manipulator .*: view"
+        ):
+            dahm.view(other, what, grid)
+    for what, name in ((p, "plan"), (tr, "plan.plans[0]")):
+        with pytest.raises(
+            dahm.InvalidInputError, match=rf"^{re.escape(name)} is a plan for another manipulator .*: draw"
+        ):
+            dahm.plot.draw_plan(other, what, grid, path=tmp_path / "other.png")
+    assert not (tmp_path / "other.png").exists()
+    same = dahm.Manipulator.vgt(20, self_gap=3)  # self_gap is not in the fingerprint
+    for what in (p, tr):
+        assert isinstance(dahm.view(same, what, grid), go.Figure)
+        dahm.plot.draw_plan(same, what, grid)
+    mpl.pyplot.close("all")
+
+
 def test_a_no_plan_track_plays_up_to_the_target_it_did_not_reach():
     """A track that stopped at a target no plan reached (a normal result of
     dahm.track: its last plan has no step and does not end at its

@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import operator
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -118,8 +119,9 @@ class Plan:
         from the configurations, so each must say the same. Returns the
         switches as tuples of integer triples."""
         configs, goal = np.asarray(self.configs), np.asarray(self.goal)
-        if isinstance(self.switches, (str, bytes)) or not hasattr(self.switches, "__len__"):
-            raise InvalidInputError(f"switches must be a sequence of steps, got {cv.shown(self.switches)}")
+        given: Any = self.switches  # whatever the caller passed, not yet the annotated tuple
+        if isinstance(given, (str, bytes)) or not hasattr(given, "__len__"):
+            raise InvalidInputError(f"switches must be a sequence of steps, got {cv.shown(given)}")
         if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
             raise InvalidInputError(
                 f"configs must be an (S + 1, N) integer array, got shape {configs.shape} of {configs.dtype}"
@@ -269,6 +271,33 @@ def fingerprint(m: Manipulator) -> str:
     return digest.hexdigest()
 
 
+def check_made_for(m: Manipulator, plans: Iterable[tuple[str, Plan]], use: str) -> None:
+    """Refuses plans made for another manipulator than `m`: of another module
+    count, or whose ``made_for`` is not ``fingerprint(m)`` (a plan built by
+    hand, ``made_for=None``, goes with any of its count).
+
+    Args:
+        m: The manipulator.
+        plans: Each plan with its name for the message.
+        use: What is done with them ("check", "view", "draw"), for the message.
+
+    Raises:
+        InvalidInputError: naming the first such plan.
+    """
+    digest = None
+    for name, p in plans:
+        if p.configs.shape[1] != m.n_modules:
+            raise InvalidInputError(f"{name} is a plan for {p.configs.shape[1]} modules, m has {m.n_modules}")
+        if p.made_for is None:
+            continue
+        digest = digest or fingerprint(m)
+        if p.made_for != digest:
+            raise InvalidInputError(
+                f"{name} is a plan for another manipulator of {m.n_modules} modules (other modules, or in another "
+                f"order): {use} it with the manipulator it was made for"
+            )
+
+
 @dataclass(frozen=True)
 class Hit:
     """Where a dense re-check of a plan found a collision (`check_plan`).
@@ -360,13 +389,7 @@ def check_plan(
     m = as_manipulator(m)
     if not isinstance(p, Plan):
         raise InvalidInputError(f"p must be a dahm.Plan (from dahm.plan or a Track's plans), got {type(p).__name__}")
-    if p.configs.shape[1] != m.n_modules:
-        raise InvalidInputError(f"p is a plan for {p.configs.shape[1]} modules, m has {m.n_modules}")
-    if p.made_for is not None and p.made_for != fingerprint(m):
-        raise InvalidInputError(
-            f"p is a plan for another manipulator of {m.n_modules} modules (other modules, or in another order): "
-            "check it with the manipulator it was made for"
-        )
+    check_made_for(m, [("p", p)], "check")
     outside = np.argwhere((p.configs < 0) | (p.configs >= np.array(m.module_configs)))
     if len(outside):
         k, i = (int(v) for v in outside[0])

@@ -60,7 +60,7 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles
-from .plan import Plan
+from .plan import Plan, check_made_for
 from .solution import Solution, TraceStep
 from .track import Track
 from .workspace import Workspace
@@ -1279,13 +1279,16 @@ def draw_plan(
 
     Raises:
         InvalidInputError: for ``plan`` that is not a `dahm.Plan` or
-            `dahm.Track`, ``max_panels`` < 2, or a path that `picture_path`
+            `dahm.Track`, or made for another manipulator (as `dahm.check_plan`
+            refuses it), ``max_panels`` < 2, or a path that `picture_path`
             refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
     if not isinstance(plan, (Plan, Track)):
         raise InvalidInputError(f"plan must be a dahm.Plan or a dahm.Track, got {type(plan).__name__}")
+    named = [(f"plan.plans[{k}]", p) for k, p in enumerate(plan.plans)] if isinstance(plan, Track) else [("plan", plan)]
+    check_made_for(m, named, "draw")
     max_panels = cv.as_int(max_panels, "max_panels", 2)
     path = None if path is None else picture_path(path, example="plan.png")
     grid, shapes, base = _split(obstacles)

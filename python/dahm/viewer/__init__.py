@@ -123,7 +123,8 @@ def view(
         InvalidInputError: naming the argument, for what cannot be shown
             (another type, a configuration of the wrong length or range, a
             plan whose switches do not join its configurations, a track
-            whose plans do not join, a map or obstacles of another
+            whose plans do not join, a `dahm.Plan` (or a track's) made for
+            another manipulator (as `dahm.check_plan` refuses it), a map or obstacles of another
             dimension, collision="exact" without shapes).
     """
     _require_plotly()

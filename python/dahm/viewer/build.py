@@ -31,6 +31,7 @@ from ..grid import ObstacleGrid
 from ..model import Manipulator, as_manipulator
 from ..obstacles import Obstacles, core_view
 from ..options import as_collision
+from ..plan import Plan, check_made_for
 from ..solution import Solution
 from ..workspace import Workspace
 from . import draw, poses, workspace_map
@@ -303,6 +304,7 @@ def _plan(
 ) -> tuple[str, list[Shot], int, int]:
     configs = _plan_configs(m, plan, "plan")
     switches = _switches(plan, configs, "plan")
+    check_made_for(m, [("plan", plan)] if isinstance(plan, Plan) else [], "view")
     k = max(1, min(samples, (max_frames - 1) // max(len(switches), 1)))
     start = Shot(poses.at_config(m, configs[0], tables), "start", "start", goal)
     shots = [start, *_switch_shots(m, configs, switches, goal, tables, k, "", "")]
@@ -347,6 +349,7 @@ def _track(
         if p and not np.array_equal(pc[0], configs[p - 1]):
             raise InvalidInputError(f"{where} must start at track.configs[{p - 1}], where the plan before it ends")
         parts.append((pc, _switches(plan, pc, where)))
+    check_made_for(m, [(f"track.plans[{p}]", plan) for p, plan in enumerate(plans) if isinstance(plan, Plan)], "view")
     total = sum(len(sw) for _, sw in parts)
     k = max(1, min(samples, (max_frames - 1) // max(total, 1)))
     goals = [cv.as_matrix(t, f"track.targets[{p}]", m.dim) for p, t in enumerate(targets)]
