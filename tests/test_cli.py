@@ -12,6 +12,7 @@ import pytest
 
 import dahm
 from conftest import BASIC_SCENE, MEETS_ITSELF, allow, write_scene
+from dahm import _convert as cv
 from dahm import _core, cli
 from dahm.cli import main
 
@@ -135,16 +136,23 @@ def test_divisions_are_checked(capsys):
 @pytest.mark.parametrize(
     "argv, says",
     [
-        (["--modules", "0"], "--modules: must be >= 1"),
-        (["--modules", "five"], "--modules: expected an integer"),
-        (["--steps", "-1"], "--steps: must be >= 0"),
+        (["--modules", "0"], f"--modules must be a positive integer at most {_core.MAX_MODULES}, got 0"),
+        (["--modules", "five"], "--modules must be an integer, got 'five'"),
+        (["--steps", "-1"], "--steps must be a non-negative integer, got -1"),
+        (["--seed", str(2**64)], f"--seed must be a non-negative integer below 2**64, got {2**64}"),
+        (["plan", "--parallel", "0"], "--parallel must be a positive integer, got 0"),
         (["--method", "nope"], "--method: invalid choice"),
         (["--target", "1", "2"], "--target takes 3 numbers"),
-        (["--weight", "-1"], "argument --weight: must be a finite number >= 0.0, got -1"),
-        (["--weight", "inf"], "argument --weight: must be a finite number >= 0.0, got inf"),
-        (["--modules", "70000"], f"argument --modules: must be a positive integer at most {_core.MAX_MODULES}"),
-        (["info", "--modules", "70000"], f"argument --modules: must be a positive integer at most {_core.MAX_MODULES}"),
-        (["--max-loops", str(2**63)], "argument --max-loops: must be a positive integer below 2**63"),
+        (["--weight", "-1"], "--weight must be a finite number >= 0.0, got -1.0"),
+        (["--weight", "inf"], "--weight must be a finite number >= 0.0, got inf"),
+        (["--weight", "heavy"], "--weight must be a number, got 'heavy'"),
+        (["--modules", "70000"], f"--modules must be a positive integer at most {_core.MAX_MODULES}, got 70000"),
+        (
+            ["info", "--modules", "70000"],
+            f"dahm info: error: --modules must be a positive integer at most {_core.MAX_MODULES}, got 70000 "
+            "(see dahm info --help)",
+        ),
+        (["--max-loops", str(2**63)], f"--max-loops must be a positive integer below 2**63, got {2**63}"),
         (["--cdn"], "--cdn goes with --html"),
         (["plan", "--cdn"], "--cdn goes with --html"),
         (["--bogus"], "unrecognized arguments: --bogus"),
@@ -159,6 +167,33 @@ def test_user_errors_are_one_line(capsys, argv, says):
     err = capsys.readouterr().err
     assert says in err
     assert len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize("text", ["0", "10", "-3", str(2**70), "five", "1.5", ""])
+def test_integer_flags_are_checked_by_the_library_with_its_message(text):
+    # The flags' types re-implemented the library's range checks and their wording; now they call them.
+    parse = cli._integer("--count", 1, 10)
+    with pytest.raises(argparse.ArgumentError) as flag:
+        parse(text)
+    with pytest.raises(dahm.InvalidInputError) as library:
+        cv.as_int(int(text) if text.lstrip("-").isdigit() else text, "--count", 1, 10)
+    assert str(flag.value) == str(library.value)
+    assert parse("9") == 9
+
+
+@pytest.mark.parametrize("text", ["-0.5", "inf", "nan", "1e400", "heavy", "0x1"])
+def test_number_flags_are_checked_by_the_library_with_its_message(text):
+    parse = cli._number("--weight", 0.0)
+    with pytest.raises(argparse.ArgumentError) as flag:
+        parse(text)
+    with pytest.raises(dahm.InvalidInputError) as library:
+        try:
+            value: float | str = float(text)
+        except ValueError:
+            value = text
+        cv.as_float(value, "--weight", 0.0)
+    assert str(flag.value) == str(library.value)
+    assert parse("0.25") == 0.25
 
 
 def test_plot_into_a_missing_folder_is_a_one_line_error(tmp_path, capsys):
@@ -532,12 +567,13 @@ def test_an_empty_plot_or_html_name_and_a_missing_bench_folder_are_exit_2(tmp_pa
     assert not out.parent.exists()
 
 
-@pytest.mark.parametrize("count, says", [("0", "must be >= 1, got 0"), ("-1", "must be >= 1, got -1")])
-def test_bench_targets_below_one_are_a_usage_error(capsys, count, says):
+@pytest.mark.parametrize("count", ["0", "-1"])
+def test_bench_targets_below_one_are_a_usage_error(capsys, count):
     # 0 ended in a traceback (the median of no errors); -1 named "count", not the option.
     assert main(["bench", "--quick", "--parts", "table2", "--targets", count]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith(f"dahm bench: error: argument --targets: {says}") and err.count("\n") == 1, err
+    assert capsys.readouterr().err == (
+        f"dahm bench: error: --targets must be a positive integer, got {count} (see dahm bench --help)\n"
+    )
 
 
 def test_bench_out_must_be_a_folder(tmp_path, capsys):
@@ -604,4 +640,4 @@ def test_multi_module_on_two_modules_says_the_default_k_and_takes_k(capsys):
     assert main(["solve", "--modules", "2", "--method", "multi-module", "--k", "2", "--steps", "0"]) in (0, 1)
     assert "method multi-module" in capsys.readouterr().out
     assert main(["solve", "--k", "1"]) == 2
-    assert "--k: must be >= 2, got 1" in capsys.readouterr().err
+    assert "--k must be an integer of at least 2, got 1" in capsys.readouterr().err

@@ -11,14 +11,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import os
 import sys
 import textwrap
 import warnings
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, NoReturn, TextIO
+from typing import Any, NoReturn, TextIO, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -81,37 +80,46 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _integer(lo: int, hi: int | None = None) -> Callable[[str], int]:
-    """An argparse type: an integer >= lo (and below hi, the library's bound,
-    so that the message names the flag, not the library's argument)."""
+def _integer(flag: str, lo: int, hi: int = cv.INT_LIMIT) -> Callable[[str], int]:
+    """An argparse type: an integer in ``[lo, hi)`` (the library's bound by
+    default), checked by `_convert.as_int` as the library checks it, its
+    message naming ``flag``."""
 
     def parse(text: str) -> int:
         try:
-            value = int(text)
+            value: int | str = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if value < lo:
-            raise argparse.ArgumentTypeError(f"must be >= {lo}, got {value}")
-        if hi is not None and value >= hi:
-            raise argparse.ArgumentTypeError(f"must be {cv._range_text(lo, hi, True)}, got {value}")
-        return value
+            value = text  # as_int refuses text: "--modules must be an integer, got 'five'"
+        return _checked(lambda: cv.as_int(value, flag, lo, hi))
 
     return parse
 
 
-def _number(lo: float) -> Callable[[str], float]:
-    """An argparse type: a finite number >= lo (checked here for the same reason)."""
+def _number(flag: str, lo: float) -> Callable[[str], float]:
+    """An argparse type: a finite number >= lo, checked by `_convert.as_float`."""
 
     def parse(text: str) -> float:
         try:
-            value = float(text)
+            value: float | str = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not math.isfinite(value) or value < lo:
-            raise argparse.ArgumentTypeError(f"must be a finite number >= {lo}, got {text}")
-        return value
+            value = text  # as_float refuses text: "--weight must be a number, got 'heavy'"
+        return _checked(lambda: cv.as_float(value, flag, lo))
 
     return parse
+
+
+_V = TypeVar("_V")
+
+
+def _checked(check: Callable[[], _V]) -> _V:
+    """A library check of a flag's value, its `InvalidInputError` a usage
+    error. An `argparse.ArgumentError` without an argument, not an
+    `argparse.ArgumentTypeError`: argparse would put "argument --modules:"
+    before a message that names the flag already."""
+    try:
+        return check()
+    except InvalidInputError as e:
+        raise argparse.ArgumentError(None, str(e)) from None
 
 
 def _manipulator(kind: str, n: int) -> Manipulator:
@@ -653,28 +661,28 @@ def parser() -> argparse.ArgumentParser:
     _problem_option(
         s,
         "--iterations",
-        type=_integer(0, cv.INT_LIMIT),
+        type=_integer("--iterations", 0),
         default=10,
         help="reconfiguration iterations N_itr (default 10)",
     )
     _problem_option(
         s,
         "--weight",
-        type=_number(0.0),
+        type=_number("--weight", 0.0),
         default=0.5,
         help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
     )
     _problem_option(
         s,
         "--max-loops",
-        type=_integer(1, cv.INT_LIMIT),
+        type=_integer("--max-loops", 1),
         default=1000,
         help="most passes of the loop (then loop-limit)",
     )
     _problem_option(
         s,
         "--k",
-        type=_integer(2),
+        type=_integer("--k", 2),
         default=Options.k,
         help=f"pending modules per search of multi-module, 2 to the number of modules (default {Options.k})",
     )
@@ -709,11 +717,13 @@ def parser() -> argparse.ArgumentParser:
     _problem_option(
         pl,
         "--parallel",
-        type=_integer(1),
+        type=_integer("--parallel", 1),
         default=1,
         help="up to this many modules switch in one step",
     )
-    _problem_option(pl, "--limit", type=_integer(1), default=DEFAULT_LIMIT, help="the most tests of the search")
+    _problem_option(
+        pl, "--limit", type=_integer("--limit", 1, 2**64), default=DEFAULT_LIMIT, help="the most tests of the search"
+    )
     _output_arguments(
         pl,
         "draw the plan's configurations side by side (needs matplotlib)",
@@ -734,7 +744,9 @@ def parser() -> argparse.ArgumentParser:
     _html_arguments(v, "the page to write", required=True)
     v.set_defaults(run=cmd_view)
     i = sub.add_parser("info", help="print the paper's two manipulators")
-    i.add_argument("--modules", type=_integer(1, MAX_MODULES + 1), default=20, help="number of modules (default 20)")
+    i.add_argument(
+        "--modules", type=_integer("--modules", 1, MAX_MODULES + 1), default=20, help="number of modules (default 20)"
+    )
     i.set_defaults(run=cmd_info)
     b = sub.add_parser("bench", help="the paper's Table 2 and Figures 9-10, speed, and the methods beyond the paper")
     from . import bench
@@ -758,7 +770,11 @@ def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, 
         help="the paper's 2D VGT or 3D 3-RPS modules",
     )
     _problem_option(
-        p, "--modules", type=_integer(1, MAX_MODULES + 1), default=20, help="number of modules (default 20)"
+        p,
+        "--modules",
+        type=_integer("--modules", 1, MAX_MODULES + 1),
+        default=20,
+        help="number of modules (default 20)",
     )
     _problem_option(
         p,
@@ -775,12 +791,14 @@ def _problem_arguments(p: argparse.ArgumentParser, scene: str, seed: tuple[int, 
         help=f"grid cells per axis over [-L_max, L_max], even, >= {MIN_FIELD_DIVISIONS} (default: the paper's cell "
         "size, see dahm solve --help)",
     )
-    _problem_option(p, "--seed", type=_integer(0), default=seed[0], help=seed[1])
+    _problem_option(p, "--seed", type=_integer("--seed", 0, 2**64), default=seed[0], help=seed[1])
 
 
 def _output_arguments(p: argparse.ArgumentParser, plot: str, html: str) -> None:
     """--steps, --plot and the page options of `dahm solve` and `dahm plan`."""
-    p.add_argument("--steps", type=_integer(0), default=40, help="most steps of the table to print (default 40)")
+    p.add_argument(
+        "--steps", type=_integer("--steps", 0), default=40, help="most steps of the table to print (default 40)"
+    )
     p.add_argument("--plot", metavar="PNG", help=plot)
     _html_arguments(p, html)
 

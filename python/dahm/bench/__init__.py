@@ -86,7 +86,9 @@ def add_arguments(p: argparse.ArgumentParser, names: tuple[str, ...]) -> None:
         "--out", type=out_folder, default=None, help="output folder (default: a new dahm-bench-<time> folder here)"
     )
     p.add_argument("--parts", default=",".join(names), help=f"comma-separated subset of {','.join(names)}")
-    p.add_argument("--targets", type=_integer(1), default=None, help="targets per case (overrides the default)")
+    p.add_argument(
+        "--targets", type=_integer("--targets", 1), default=None, help="targets per case (overrides the default)"
+    )
 
 
 def out_folder(text: str) -> str:
