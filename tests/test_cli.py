@@ -6,6 +6,7 @@ import argparse
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,7 @@ from conftest import BASIC_SCENE, MEETS_ITSELF, allow, write_scene
 from dahm import _convert as cv
 from dahm import _core, cli
 from dahm.cli import main
+from dahm.options import METHOD_OPTIONS, NAMES, NOT_FLAGGED, READ_BY_ALL, named_as
 
 
 def run_dahm(*args: str, **kw: object) -> subprocess.CompletedProcess[str]:
@@ -641,3 +643,53 @@ def test_multi_module_on_two_modules_says_the_default_k_and_takes_k(capsys):
     assert "method multi-module" in capsys.readouterr().out
     assert main(["solve", "--k", "1"]) == 2
     assert "--k must be an integer of at least 2, got 1" in capsys.readouterr().err
+
+
+def _ignorable_flags() -> list[tuple[str, str, str, str]]:
+    """(command, flag, value, method) for every flag of `dahm solve` and
+    `dahm plan` whose option some method of the command ignores: the flag,
+    a value other than its default and the first such method."""
+    sub = next(a for a in cli.parser()._actions if isinstance(a, argparse._SubParsersAction))
+    flaggable = set(NAMES) - set(READ_BY_ALL) - set(NOT_FLAGGED)
+    cases = []
+    for command in ("solve", "plan"):
+        actions = {a.dest: a for a in sub.choices[command]._actions}
+        methods = actions["method"].choices
+        for dest, flag in sub.choices[command].get_default("flags").items():
+            if dest not in flaggable:
+                continue
+            a = actions[dest]
+            value = next(c for c in a.choices if c != a.default) if a.choices else str(a.default + 1)
+            cases.append((command, flag, value, next(m for m in methods if dest not in METHOD_OPTIONS[m])))
+    return cases
+
+
+def test_every_ignored_option_warning_of_the_cli_names_its_flag(capsys):
+    # The library's warnings named the Python option (max_loops) and the CLI rewrote their text
+    # afterwards; now the CLI gives the library its flags' names and the warning is worded with them.
+    cases = _ignorable_flags()
+    assert {flag for _, flag, _, _ in cases} >= {"--max-loops", "--iterations", "--weight", "--k", "--mean"}
+    for command, flag, value, method in cases:
+        argv = [command, "--method", method, flag, value, "--modules", "6", "--steps", "0"]
+        with warnings.catch_warnings():
+            warnings.simplefilter("always")
+            assert main(argv) in (0, 1), argv
+        said = f"{flag} is ignored by method {method!r} (read by "
+        assert capsys.readouterr().err.startswith(f"dahm: warning: {said}"), argv
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", dahm.DahmWarning)  # python -W error
+            assert main(argv) == 2, argv
+        assert capsys.readouterr().err.startswith(f"dahm: error: {said}"), argv
+    # The names are the CLI's for its run only: the library's own call names the option.
+    with pytest.warns(dahm.DahmWarning, match=r"^max_loops is ignored by method 'suthakorn'"):
+        dahm.solve(dahm.Manipulator.vgt(3), dahm.Manipulator.vgt(3).forward([0, 0, 0]), method="suthakorn", max_loops=3)
+
+
+def test_option_names_are_shown_as_given_within_the_block_only():
+    m = dahm.Manipulator.vgt(3)
+    with named_as({"budget": "--budget"}), pytest.warns(dahm.DahmWarning, match=r"^--budget is ignored by method"):
+        dahm.solve(m, m.forward([1, 0, 0]), method="paper", budget=9)
+    with pytest.raises(RuntimeError), named_as({"budget": "--budget"}):
+        raise RuntimeError
+    with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper' \(read by refine\)$"):
+        dahm.solve(m, m.forward([1, 0, 0]), method="paper", budget=9)

@@ -10,14 +10,13 @@ one line on stderr; 130 when interrupted.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import sys
 import textwrap
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NoReturn, TextIO, TypeVar
+from typing import Any, NoReturn, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -27,10 +26,10 @@ from . import _convert as cv
 from ._core import MAX_MODULES
 from ._saved import check_out_path
 from .api import distance, real_targets, solve
-from .errors import DahmError, DahmWarning, InvalidInputError
+from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
-from .options import MEANS, METHODS, Options
+from .options import MEANS, METHODS, Options, named_as
 from .plan import DEFAULT_LIMIT, Plan, plan
 from .scene import Scene, load_scene
 from .solution import STATUSES, Solution
@@ -274,7 +273,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         frames, configs = real_targets(m, grid, 1, args.seed)
         target = frames[0]
         origin = f"real target, seed {args.seed}: configuration {' '.join(str(j + 1) for j in configs[0])}"
-    with _named_as_flags(args.flags):
+    with named_as(args.flags):
         sol = solve(
             m,
             target,
@@ -323,44 +322,10 @@ class _ProblemOption(argparse.Action):
             namespace.problem_options = (*given, option_string)
 
 
-@contextlib.contextmanager
-def _named_as_flags(flags: dict[str, str]) -> Iterator[None]:
-    """The ignored-option warnings of a call name the flags that gave the
-    options (``--max-loops``), not the names they were passed to `solve` by
-    (``max_loops``), also as an error (``python -W error``).
-
-    Args:
-        flags: The flag of each option, by its name (the argparse ``dest``).
-    """
-
-    def renamed(text: str) -> str:
-        name, _, rest = text.partition(" ")
-        return f"{flags[name]} {rest}" if name in flags and rest.startswith("is ignored") else text
-
-    show = warnings.showwarning
-
-    def show_renamed(
-        message: Warning | str,
-        category: type[Warning],
-        filename: str,
-        lineno: int,
-        file: TextIO | None = None,
-        line: str | None = None,
-    ) -> None:
-        text = renamed(str(message)) if issubclass(category, DahmWarning) else message
-        show(text, category, filename, lineno, file, line)
-
-    warnings.showwarning = show_renamed
-    try:
-        yield
-    except DahmWarning as w:
-        raise type(w)(renamed(str(w))) from None
-    finally:
-        warnings.showwarning = show
-
-
 def _flags(p: argparse.ArgumentParser) -> dict[str, str]:
-    """The flag of each of ``p``'s problem options, by its ``dest``."""
+    """The flag of each of ``p``'s problem options, by its ``dest`` (the
+    option's name in `dahm.solve` and `dahm.plan`): the names the library's
+    warnings use for them in a run of the command (`options.named_as`)."""
     return {a.dest: a.option_strings[0] for a in p._actions if isinstance(a, _ProblemOption)}
 
 
@@ -447,7 +412,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         collision = "grid"
         frames, configs = real_targets(m, obstacles, 2, args.seed)
         target = frames[1]
-        done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)
+        with named_as(args.flags):
+            done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)
         field = FIELD_NAMES[args.field]
         print(
             f"dahm plan: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}; from the real "
@@ -729,7 +695,7 @@ def parser() -> argparse.ArgumentParser:
         "draw the plan's configurations side by side (needs matplotlib)",
         "the plan as an interactive page, its switches animated (needs plotly)",
     )
-    pl.set_defaults(run=cmd_plan)
+    pl.set_defaults(run=cmd_plan, flags=_flags(pl))
     v = sub.add_parser(
         "view",
         help="a scene file as an interactive page: the scene and its plan, or with a target its answer",

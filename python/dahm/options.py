@@ -7,8 +7,12 @@ cannot disagree about them; `dahm.solve`, `dahm.solve_batch`, scene files
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+from collections.abc import Iterator, Mapping
+from contextvars import ContextVar
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 from . import _convert as cv
@@ -256,7 +260,43 @@ def read_by(method: str, options: dict[str, Any]) -> dict[str, Any]:
 def _ignored(name: str, method: str) -> str:
     """The sentence for option ``name`` that ``method`` ignores."""
     readers = [m for m in METHODS if name in METHOD_OPTIONS[m]]
-    return f"{name} is ignored by method {method!r} (read by {', '.join(readers)})"
+    return f"{shown_name(name)} is ignored by method {method!r} (read by {', '.join(readers)})"
+
+
+# How the option warnings name each option in this context: a caller that took
+# the options under names of its own (the CLI's flags, a scene's [solver]
+# keys) sets them around its calls with `named_as`, so that the warning is
+# worded with them where it is made (rewriting its text afterwards broke with
+# any change of wording). A context variable, not an argument of dahm.solve,
+# dahm.plan, ...: the names are the caller's business, not the library's API.
+_NAMES_SHOWN: ContextVar[Mapping[str, str]] = ContextVar("dahm_option_names", default=MappingProxyType({}))
+
+
+@contextlib.contextmanager
+def named_as(names: Mapping[str, str]) -> Iterator[None]:
+    """Within the block, the warnings of this thread (or task) name option
+    ``name`` as ``names[name]`` (an option not in ``names`` by its own name).
+
+    Args:
+        names: The name to show, by option name (`NAMES`, ``threads``).
+    """
+    token = _NAMES_SHOWN.set(names)
+    try:
+        yield
+    finally:
+        _NAMES_SHOWN.reset(token)
+
+
+def shown_name(name: str) -> str:
+    """How a warning names option ``name`` here (see `named_as`).
+
+    Args:
+        name: The option's name in `dahm.solve`.
+
+    Returns:
+        The caller's name for it, or ``name``.
+    """
+    return _NAMES_SHOWN.get().get(name, name)
 
 
 def as_collision(value: Any) -> str:

@@ -24,7 +24,7 @@ from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
-from .options import Options, ignored
+from .options import Options, ignored, shown_name
 from .solution import Solution, from_start
 
 #: The tests (configurations and switches) a plan may make unless told otherwise.
@@ -543,7 +543,7 @@ def goal_options(
         ignored(opts)  # a budget for another method than refine
         if to_frame
         else [
-            f"{name} is ignored with a configuration as the goal (read with a target frame)"
+            f"{shown_name(name)} is ignored with a configuration as the goal (read with a target frame)"
             for name, default in GOAL_OPTIONS.items()
             if getattr(opts, name) != default
         ]
