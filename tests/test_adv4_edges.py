@@ -84,7 +84,9 @@ def test_a_scene_warns_of_solver_options_a_configuration_goal_ignores(tmp_path, 
     with pytest.warns(dahm.DahmWarning) as record:
         done = dahm.load_scene(path).run_plan()
     said = [str(w.message) for w in record]
-    assert said == [f"{k} is ignored with a configuration as the goal (read with a target frame)" for k in KEYS]
+    assert said == [
+        f"scene {path}: solver.{k} is ignored with a configuration as the goal (read with a target frame)" for k in KEYS
+    ]
     assert done.status == "ok"
     with warnings.catch_warnings():
         warnings.simplefilter("always")

@@ -3,6 +3,8 @@ and malformed scenes as DahmErrors naming the file and the key."""
 
 from __future__ import annotations
 
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +12,7 @@ import pytest
 
 import dahm
 from conftest import BASIC_SCENE, write_scene
+from dahm.cli import main
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
@@ -147,3 +150,50 @@ def test_an_empty_scene_name_is_named(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(dahm.InvalidInputError, match=r"^an empty scene file name; give a TOML scene file"):
         dahm.load_scene("")
+
+
+IGNORED_BUDGET = """
+[manipulator]
+kind = "vgt"
+modules = 6
+[target]
+real = true
+seed = 2
+[solver]
+method = "paper"
+budget = 50
+"""
+CONFIGURATION_GOAL = """
+[manipulator]
+kind = "vgt"
+modules = 4
+[solver]
+method = "paper"
+budget = 7
+[plan]
+start = [0, 0, 0, 0]
+goal = [1, 2, 1, 2]
+"""
+
+
+def test_a_scene_warns_of_an_option_by_its_file_and_key(tmp_path, capsys):
+    # The warnings named the Python option ("budget is ignored ..."), the scene's errors file and key.
+    path = write_scene(tmp_path, IGNORED_BUDGET)
+    scene = dahm.load_scene(path)
+    said = rf"^scene {re.escape(str(path))}: solver\.budget is ignored by method 'paper' \(read by refine\)$"
+    with pytest.warns(dahm.DahmWarning, match=said):
+        scene.solve()
+    plan_path = write_scene(tmp_path, CONFIGURATION_GOAL, "plan.toml")
+    with pytest.warns(dahm.DahmWarning) as record:
+        dahm.load_scene(plan_path).run_plan()
+    assert [str(w.message) for w in record] == [
+        f"scene {plan_path}: solver.{key} is ignored with a configuration as the goal (read with a target frame)"
+        for key in ("method", "budget")
+    ]
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        assert main(["solve", str(path), "--steps", "0"]) in (0, 1)
+    assert f"dahm: warning: scene {path}: solver.budget is ignored by method 'paper'" in capsys.readouterr().err
+    # Outside the scene's run the library names its own options.
+    with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper'"):
+        dahm.solve(scene.manipulator, scene.target, method="paper", budget=50)

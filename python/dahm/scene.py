@@ -42,7 +42,7 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles, core_view
-from .options import NAMES, Options
+from .options import NAMES, Options, named_as
 from .plan import DEFAULT_LIMIT, Plan, plan
 from .solution import Solution
 from .track import Track, track
@@ -110,7 +110,13 @@ class Scene:
         """
         if self.target is None:
             raise InvalidInputError(f"scene {self.path}: no [target] table, so nothing to solve")
-        return solve(self.manipulator, self.target, self.obstacles, **self.options)
+        with named_as(self._keys()):
+            return solve(self.manipulator, self.target, self.obstacles, **self.options)
+
+    def _keys(self) -> dict[str, str]:
+        """How the option warnings of a run of the scene name its options:
+        by file and key, as its errors do ("scene s.toml: solver.budget")."""
+        return {name: f"scene {self.path}: solver.{name}" for name in NAMES}
 
     def run_plan(self) -> Plan | Track:
         """The scene's ``[plan]``: `dahm.track` of its targets, else
@@ -131,7 +137,8 @@ class Scene:
         if spec.targets is None and spec.goal is None and self.target is None:
             raise InvalidInputError(f"scene {self.path}: [plan] has no goal or targets and the scene no [target]")
         try:
-            return self._run_plan(spec)
+            with named_as(self._keys()):
+                return self._run_plan(spec)
         except DahmError as e:
             # "the goal configuration collides: ..." names the scene's key: plan.goal (or plan.start).
             text = str(e)
