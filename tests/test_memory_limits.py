@@ -92,19 +92,25 @@ def test_the_pairs_of_a_folded_chain_that_do_not_fit_in_the_core_are_an_error() 
 
 
 WORKSPACE = """
-w = dahm.workspace(dahm.Manipulator.vgt(20), None, n=4096, samples=1000, threads=2)
+w = dahm.workspace(dahm.Manipulator.vgt(20), None, n=4096, samples=10_000, threads={threads})
 print(w.total, int(w.counts.sum()) + w.outside, w.counts.shape)
 """
 
 
 def test_a_workspace_map_that_does_not_fit_is_refused_before_the_workers_start() -> None:
-    # 2^24 cells: the sum's and one unit's counts and free counts, 128 MiB each.
-    out = under(400, WORKSPACE)
+    # 2^24 cells: counts and free counts, 128 MiB each, for each of the two
+    # threads that three units of samples keep busy.
+    out = under(400, WORKSPACE.format(threads=2))
     assert out == (
-        "DahmError: a workspace map of 4096^2 cells needs 536870912 bytes (4 maps of 16777216 counts: the sum "
-        "and one per unit of work held at once), more memory than could be had; choose a smaller n\n"
+        "DahmError: a workspace map of 4096^2 cells needs 536870912 bytes (counts and free counts of 16777216 "
+        "cells for each of 2 worker threads), more memory than could be had; choose a smaller n or fewer threads\n"
     )
 
 
+def test_a_workspace_map_holds_one_tally_per_thread() -> None:
+    # What two threads could not have, one thread has: its tally alone.
+    assert under(400, WORKSPACE.format(threads=1)) == "10000 10000 (4096, 4096)\n"
+
+
 def test_a_workspace_map_that_fits_is_made_on_two_threads() -> None:
-    assert under(700, WORKSPACE) == "1000 1000 (4096, 4096)\n"
+    assert under(700, WORKSPACE.format(threads=2)) == "10000 10000 (4096, 4096)\n"

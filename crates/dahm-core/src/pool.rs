@@ -36,6 +36,18 @@ fn in_turn<T>(k: usize, f: impl Fn(usize) -> T, watch: &mut dyn FnMut(usize) -> 
         .collect()
 }
 
+/// The worker threads that `threads` asks for (0: one per core), so that
+/// callers can hold one buffer per worker.
+pub(crate) fn workers(threads: usize) -> usize {
+    if !cfg!(feature = "parallel") {
+        return 1;
+    }
+    match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    }
+}
+
 /// `f(0) … f(k-1)` in index order, computed on a pool of `threads` threads
 /// (0: one per core) while the calling thread watches.
 #[cfg(feature = "parallel")]
@@ -47,7 +59,7 @@ pub(crate) fn run<T: Send>(
 ) -> Result<Vec<T>> {
     use rayon::prelude::*;
     use std::sync::atomic::AtomicUsize;
-    let threads = if threads == 0 { std::thread::available_parallelism().map_or(1, |n| n.get()) } else { threads };
+    let threads = workers(threads);
     if threads == 1 {
         // On the calling thread: a pool thread would only add a wake-up.
         return Ok(in_turn(k, f, watch));

@@ -140,18 +140,17 @@ impl Tally {
         Some(Tally { counts, free, total: 0, free_total: 0, outside: 0 })
     }
 
-    /// Adds `other` to these counts and sets it back to zero, in one pass
-    /// (its memory is the next unit's).
-    fn take(&mut self, other: &mut Tally) {
-        for (a, b) in self.counts.iter_mut().zip(&mut other.counts) {
-            *a += std::mem::take(b);
+    /// Adds `other`'s counts to these.
+    fn add(&mut self, other: &Tally) {
+        for (a, b) in self.counts.iter_mut().zip(&other.counts) {
+            *a += b;
         }
-        for (a, b) in self.free.iter_mut().zip(&mut other.free) {
-            *a += std::mem::take(b);
+        for (a, b) in self.free.iter_mut().zip(&other.free) {
+            *a += b;
         }
-        self.total += std::mem::take(&mut other.total);
-        self.free_total += std::mem::take(&mut other.free_total);
-        self.outside += std::mem::take(&mut other.outside);
+        self.total += other.total;
+        self.free_total += other.free_total;
+        self.outside += other.outside;
     }
 
     #[inline]
@@ -174,11 +173,6 @@ impl Tally {
     }
 }
 
-/// The memory the tallies of one batch of units may take (64 MiB).
-const TALLY_MEMORY: usize = 64 << 20;
-/// The most units of one batch (a few per thread, for balance).
-const MAX_BATCH: usize = 256;
-
 /// The map of `m` (docs/algorithm.md §18), avoiding what `avoid` says, on
 /// `threads` worker threads (0: one per core) while the calling thread calls
 /// `watch` with the units done so far about every [`crate::WATCH_EVERY`]; a
@@ -193,52 +187,54 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
 ) -> Result<Workspace> {
     let stopped = AtomicBool::new(false);
     let with_free = avoid.any();
-    // Units run in batches that are summed before the next, so the tallies
-    // held at once stay few (memory independent of the number of samples);
-    // every tally is reserved before the first batch starts, so a map too
-    // large for the memory is refused here, not aborted in a worker. The
-    // counts are integers: their sum does not depend on the threads.
+    // One tally per worker thread, reserved before the work starts so that a
+    // map too large for the memory is refused here, not aborted in a worker;
+    // a unit counts into whichever tally is free. The counts are integers:
+    // their sum does not depend on which thread counted what.
     let mut map =
         |units: usize, cells_count: usize, work: &(dyn Fn(usize, &mut Tally) -> Result<()> + Sync)| -> Result<Tally> {
-            let tally_bytes = 8 * cells_count.max(1) * if with_free { 2 } else { 1 };
-            let batch = (TALLY_MEMORY / tally_bytes).clamp(1, MAX_BATCH).min(units.max(1));
-            let tallies = || (0..=batch).map(|_| Tally::new(cells_count, with_free)).collect::<Option<Vec<_>>>();
-            let mut slots = tallies().ok_or_else(|| {
-                let maps = (batch + 1) * if with_free { 2 } else { 1 };
+            let workers = crate::pool::workers(threads).clamp(1, units.max(1));
+            let tallies = (0..workers).map(|_| Tally::new(cells_count, with_free)).collect::<Option<Vec<_>>>();
+            let tallies = tallies.ok_or_else(|| {
+                let maps = if with_free { "counts and free counts" } else { "counts" };
                 invalid!(
-                "a workspace map of {n}^{D} cells needs {} bytes ({maps} maps of {cells_count} counts: the sum and \
-                 one per unit of work held at once), more memory than could be had; choose a smaller n",
-                (batch + 1) * tally_bytes,
-                n = opts.n
-            )
+                    "a workspace map of {n}^{D} cells needs {} bytes ({maps} of {cells_count} cells for each of \
+                     {workers} worker threads), more memory than could be had; choose a smaller n{}",
+                    workers * 8 * cells_count * if with_free { 2 } else { 1 },
+                    if workers > 1 { " or fewer threads" } else { "" },
+                    n = opts.n
+                )
             })?;
-            let mut sum = slots.pop().expect("the sum's tally");
-            let slots: Vec<Mutex<Tally>> = slots.into_iter().map(Mutex::new).collect();
-            let mut first = 0;
-            while first < units {
-                let k = batch.min(units - first);
-                let one = |u: usize| {
-                    if stopped.load(Ordering::Relaxed) {
-                        return Err(Error::Interrupted);
-                    }
-                    work(first + u, &mut slots[u].lock().unwrap_or_else(|e| e.into_inner()))
-                };
-                let mut go_on = |done: usize| {
-                    let go = !stopped.load(Ordering::Relaxed) && watch(first + done);
-                    if !go {
-                        stopped.store(true, Ordering::Relaxed);
-                    }
-                    go
-                };
-                let out = crate::pool::run(k, threads, one, &mut go_on)?;
+            let slots: Vec<Mutex<Tally>> = tallies.into_iter().map(Mutex::new).collect();
+            let one = |u: usize| {
                 if stopped.load(Ordering::Relaxed) {
                     return Err(Error::Interrupted);
                 }
-                for (done, slot) in out.into_iter().zip(&slots) {
-                    done?;
-                    sum.take(&mut slot.lock().unwrap_or_else(|e| e.into_inner()));
+                // At most `workers` units run at once, so one tally is free;
+                // waiting on one is only a fallback.
+                let mut slot = slots.iter().find_map(|s| s.try_lock().ok());
+                let mut tally = match slot.take() {
+                    Some(t) => t,
+                    None => slots[u % slots.len()].lock().unwrap_or_else(|e| e.into_inner()),
+                };
+                work(u, &mut tally)
+            };
+            let mut go_on = |done: usize| {
+                let go = !stopped.load(Ordering::Relaxed) && watch(done);
+                if !go {
+                    stopped.store(true, Ordering::Relaxed);
                 }
-                first += k;
+                go
+            };
+            let out = crate::pool::run(units, threads, one, &mut go_on)?;
+            if stopped.load(Ordering::Relaxed) {
+                return Err(Error::Interrupted);
+            }
+            out.into_iter().collect::<Result<Vec<()>>>()?;
+            let mut slots = slots.into_iter().map(|s| s.into_inner().unwrap_or_else(|e| e.into_inner()));
+            let mut sum = slots.next().expect("one tally at least");
+            for t in slots {
+                sum.add(&t);
             }
             Ok(sum)
         };
