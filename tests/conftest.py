@@ -345,12 +345,30 @@ def interrupted_within(setup: str, long_call: str) -> float:
     return time.perf_counter() - sent
 
 
-@pytest.fixture(scope="module")
-def vgt_s():
+@pytest.fixture(scope="session")
+def vgt_s_targets():
+    """A factory of real targets of the paper's problem, the 20-module VGT in
+    the S-field: ``vgt_s_targets(count, seed)`` is (m, grid, frames, configs),
+    `dahm.real_targets`' count targets of that seed. Each (count, seed) is
+    made once for the session and its arrays are read-only, as tests share
+    them; each test file asks for its own count and seed, since its asserts
+    depend on its targets."""
     m = dahm.Manipulator.vgt(20)
     grid = dahm.ObstacleGrid.s_field()
-    frames, configs = dahm.real_targets(m, grid, 5, seed=21)
-    return m, grid, frames, configs
+
+    @functools.cache
+    def make(count: int, seed: int):
+        frames, configs = dahm.real_targets(m, grid, count, seed=seed)
+        frames.setflags(write=False)
+        configs.setflags(write=False)
+        return m, grid, frames, configs
+
+    return make
+
+
+@pytest.fixture(scope="module")
+def vgt_s(vgt_s_targets):
+    return vgt_s_targets(5, 21)
 
 
 # ---------------------------------------------------------- shapes

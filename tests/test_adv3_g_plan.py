@@ -14,12 +14,8 @@ from dahm.plan import Hit
 
 
 @pytest.fixture(scope="module")
-def case():
-    m = dahm.Manipulator.vgt(20)
-    g = dahm.ObstacleGrid.s_field()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", dahm.DahmWarning)
-        _, c = dahm.real_targets(m, g, count=10, seed=3)
+def case(vgt_s_targets):
+    m, g, _, c = vgt_s_targets(10, 3)
     p1 = next(p for p in (dahm.plan(m, c[0], c[j], g) for j in range(1, 10)) if p.status == "ok" and p.n_steps > 1)
     return m, g, c, p1
 

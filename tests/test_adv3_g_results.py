@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import pickle
-import warnings
 
 import numpy as np
 import pytest
@@ -12,13 +11,8 @@ import dahm
 
 
 @pytest.fixture(scope="module")
-def case():
-    m = dahm.Manipulator.vgt(20)
-    g = dahm.ObstacleGrid.s_field()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", dahm.DahmWarning)
-        f, c = dahm.real_targets(m, g, count=4, seed=3)
-    return m, g, f, c
+def case(vgt_s_targets):
+    return vgt_s_targets(4, 3)  # the asserts below count on these 4 targets
 
 
 def test_batches_with_the_same_answers_are_equal(case):
