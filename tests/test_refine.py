@@ -94,3 +94,59 @@ def test_a_budget_that_pays_for_no_search_says_the_answer_is_not_refined():
     # A budget that pays for a search gets a refined answer, and no warning.
     s = dahm.solve(m, target, None, method="refine", budget=10**7)
     assert s.error < 0.05 and s.warnings == ()
+
+
+def test_configuration_0_is_compared_so_a_larger_budget_never_loses_it():
+    # The target of configuration 0 itself (adversarial run 4, N10): a budget
+    # that paid for no search returned it exact with a "pass a larger budget"
+    # notice, and budgets of 200 and 1000 returned searched answers of error
+    # 0.071 and 0.0029. Configuration 0 is now evaluated and kept when better.
+    m = dahm.Manipulator.vgt(20)
+    target = m.forward(np.zeros(20, int))
+    for budget in (1, 100, 200, 1000, None):
+        s = dahm.solve(m, target, None, method="refine", budget=budget)
+        assert s.status == "ok" and s.error == 0.0 and s.warnings == (), budget
+        assert 1 <= s.evaluations <= (budget or 200_000)
+
+
+def test_an_unsearched_answer_says_so_whether_it_collides_or_not():
+    # adversarial run 4, N4: a budget that pays for no search over the S-field
+    # returned the colliding configuration 0 (or the paper's colliding answer)
+    # with status "collides" and no notice.
+    m = dahm.Manipulator.vgt(20)
+    target = m.forward(np.arange(20) % 8)
+    g = dahm.ObstacleGrid.s_field()
+    assert dahm.first_collision(m, np.zeros(20, int), g) is not None
+    for budget, what in (
+        (1, "every module in configuration 0"),
+        (100, "every module in configuration 0"),
+        (700, "the paper method's answer"),
+    ):
+        with pytest.warns(dahm.DahmWarning, match="colliding and not refined; pass a larger budget"):
+            s = dahm.solve(m, target, g, method="refine", budget=budget)
+        assert s.status == "collides" and len(s.warnings) == 1
+        assert what in s.warnings[0]
+        evaluations = "1 evaluation ran" if budget == 1 else f"{budget} evaluations ran"
+        assert f"refine's budget of {evaluations} out before any of its searches gave an answer" in s.warnings[0]
+    b = dahm.solve_batch(m, np.stack([target, target]), g, method="refine", budget=100)
+    assert list(b.statuses) == ["collides", "collides"]
+    assert all(len(w) == 1 and "colliding and not refined" in w[0] for w in b.warnings)
+    # Without obstacles every configuration is free: the notice does not say
+    # the searches failed to find one.
+    s = dahm.solve(m, target, None, method="refine", budget=100)
+    assert s.status == "ok" and (s.config == 0).all() and len(s.warnings) == 1
+    assert "collision-free but not refined; pass a larger budget" in s.warnings[0]
+    assert "found a collision-free" not in s.warnings[0]
+
+
+def test_searches_stopped_by_the_obstacles_say_so_without_asking_for_budget():
+    m = dahm.Manipulator.vgt(20)
+    target = m.forward(np.arange(20) % 8)
+    occupancy = np.ones((40, 40), bool)
+    occupancy[19:21, 19:21] = False  # free only around the base
+    g = dahm.ObstacleGrid(occupancy, 2.0)
+    s = dahm.solve(m, target, g, method="refine", budget=100_000)
+    assert s.status == "collides" and s.evaluations < 100_000 and len(s.warnings) == 1
+    assert s.warnings[0].startswith("refine's searches found no collision-free configuration, ")
+    assert f"{100_000 - s.evaluations} of its budget of 100000 evaluations left" in s.warnings[0]
+    assert "pass a larger budget" not in s.warnings[0]

@@ -429,6 +429,26 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
 
+    // Every module in configuration 0, the answer of last resort, is
+    // evaluated (one evaluation) and, if free, returned when nothing else
+    // does better (at once when it is exact or within tol): without this a
+    // budget that pays for no search returned it exact while a larger one
+    // returned a worse searched answer. Kept aside, not in `best`, so that
+    // the steps for a collision-free answer (the real targets' growth) and
+    // the starts run as before.
+    let mut spare: Option<Found> = None;
+    if !within(&best) && used < limit {
+        used += 1;
+        let chain = ctx.chain(vec![0; m.n_modules()]);
+        if chain.collision_free() && best.as_ref().is_none_or(|b| chain.value < b.value - TIE) {
+            if chain.within(opts.tol) || chain.value == 0.0 {
+                crate::interrupt::check()?;
+                return Ok(outcome(chain.config, Status::Ok, loops, used));
+            }
+            spare = Some(found(&chain));
+        }
+    }
+
     // The real targets' growth (every module in a shuffled order, no table):
     // the cheapest way to some collision-free configuration.
     let mut lines: Vec<Line> = Vec::new();
@@ -481,25 +501,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         real_growth(&mut used, &mut best, &mut lines);
     }
     if best.is_none() {
-        // Honest either way: the fallback (the first start, or every module
-        // in configuration 0 when the budget allowed no start) is tested, a
-        // test that costs no evaluation.
-        let searched = if fallback.is_some() { "the paper method's answer" } else { "every module in configuration 0" };
-        let config = fallback.unwrap_or_else(|| vec![0; m.n_modules()]);
-        let free = ctx.chain(config.clone()).collision_free();
-        crate::interrupt::check()?;
-        let mut answer = outcome(config, if free { Status::Ok } else { Status::Collides }, loops, used);
-        if free {
-            // An `ok` a user must not take for a refined answer (modules of
-            // many configurations can make one search cost the budget).
-            let most = m.modules().iter().map(|x| x.n_configs()).max().unwrap_or(1);
-            answer.warnings.push(format!(
-                "refine's budget of {limit} evaluations ran out before its searches found a collision-free \
-                 configuration (its modules have up to {most} configurations each): the answer is {searched}, \
-                 collision-free but not refined; pass a larger budget"
-            ));
-        }
-        return Ok(answer);
+        return unrefined(&ctx, fallback, spare, loops, used, limit);
     }
 
     // 3. Rounds while the budget lasts. An easy problem descends its lines
@@ -622,8 +624,59 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
     crate::interrupt::check()?;
-    let best = best.expect("a collision-free answer was found");
+    let mut best = best.expect("a collision-free answer was found");
+    if let Some(s) = spare {
+        if s.value < best.value - TIE {
+            best = s;
+        }
+    }
     Ok(outcome(best.config, Status::Ok, loops, used))
+}
+
+/// The answer when no search found a collision-free configuration: the
+/// configuration 0 evaluated if it is free, else the paper's answer (every
+/// module in configuration 0 when there was none), with status `collides` if
+/// it collides, and always a notice that it was not refined (nothing else
+/// would tell the user that the answer was never searched: modules of many
+/// configurations can make one search cost the budget).
+fn unrefined<const D: usize, O: Obstacles<D> + ?Sized>(
+    ctx: &Context<'_, D, O>,
+    fallback: Option<Vec<usize>>,
+    spare: Option<Found>,
+    loops: usize,
+    used: u64,
+    limit: u64,
+) -> Result<Outcome> {
+    let m = ctx.m;
+    let (config, what) = match (spare, fallback) {
+        (Some(s), _) => (s.config, "every module in configuration 0"),
+        (None, Some(config)) => (config, "the paper method's answer"),
+        (None, None) => (vec![0; m.n_modules()], "every module in configuration 0"),
+    };
+    // The collision test costs no evaluation.
+    let free = ctx.chain(config.clone()).collision_free();
+    crate::interrupt::check()?;
+    let mut answer = outcome(config, if free { Status::Ok } else { Status::Collides }, loops, used);
+    let most = m.modules().iter().map(|x| x.n_configs()).max().unwrap_or(1);
+    let plural = if limit == 1 { "evaluation" } else { "evaluations" };
+    // A search grows every module once at least: less than that left, the
+    // budget ran out; more, the searches gave up (the obstacles stopped them).
+    let growth: u64 = m.modules().iter().map(|x| x.n_configs() as u64).sum();
+    let left = limit - used;
+    let state = if free { "collision-free but" } else { "colliding and" };
+    answer.warnings.push(if left < growth {
+        format!(
+            "refine's budget of {limit} {plural} ran out before any of its searches gave an answer (its modules \
+             have up to {most} configurations each): the answer is {what}, {state} not refined; pass a larger \
+             budget"
+        )
+    } else {
+        format!(
+            "refine's searches found no collision-free configuration, {left} of its budget of {limit} {plural} \
+             left: the answer is {what}, {state} not refined"
+        )
+    });
+    Ok(answer)
 }
 
 /// Lines from the best, each configuration once, at most [`LINES`].
