@@ -428,6 +428,26 @@ def read_only(value: Any, owned: bool = False) -> Any:
     return view
 
 
+def held(value: Any, name: str, kind: str, ndim: int) -> np.ndarray:
+    """A frozen result's array field: `value` (an array or a nested list) as
+    a read-only array of `ndim` axes, of integers (`kind` "i": any integer
+    dtype, kept) or of real numbers ("f": as float64), that nothing the
+    caller holds can change (`read_only`; anything but the caller's array
+    itself is copied). Ragged, non-numeric, booleans or other axes: an
+    InvalidInputError naming `name`."""
+    a = as_array(value, name)
+    empty_list = a.size == 0 and not isinstance(value, np.ndarray)  # [] is float64: no dtype was given
+    if a.ndim != ndim or (a.dtype.kind not in ("iu" if kind == "i" else "iuf") and not empty_list):
+        what = "integers" if kind == "i" else "real numbers"
+        raise InvalidInputError(f"{name} must be a {ndim}-D array of {what}, got shape {a.shape} of {a.dtype}")
+    want = np.dtype(np.float64) if kind == "f" else a.dtype if a.dtype.kind in "iu" else np.dtype(np.int64)
+    if a is value and a.dtype == want:
+        kept: np.ndarray = read_only(a)
+        return kept
+    owned: np.ndarray = read_only(copy_of(a, name, want), owned=True)
+    return owned
+
+
 def _reopenable(view: np.ndarray) -> bool:
     """Whether a view's writes could be enabled again (some array or buffer
     under it is writable): tried on a view of its own, so ``view`` keeps

@@ -103,10 +103,10 @@ class Plan:
     made_for: str | None = None
 
     def __post_init__(self) -> None:
-        # Read-only views: a changed configuration would leave switches and
+        # Read-only arrays (a list converted): a changed configuration would leave switches and
         # status describing another plan.
-        for name in ("configs", "clearances", "goal"):
-            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+        for name, kind, ndim in (("configs", "i", 2), ("clearances", "f", 1), ("goal", "i", 1)):
+            object.__setattr__(self, name, cv.held(getattr(self, name), name, kind, ndim))
         if self.made_for is not None and not isinstance(self.made_for, str):
             raise InvalidInputError(f"made_for must be a fingerprint (a str) or None, got {cv.shown(self.made_for)}")
         # The checked triples are kept, as tuples: an edit of the caller's

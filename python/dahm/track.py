@@ -62,10 +62,10 @@ class Track:
     n_targets: int
 
     def __post_init__(self) -> None:
-        # Read-only views: a changed row would leave plans and errors
+        # Read-only arrays (a list converted): a changed row would leave plans and errors
         # describing another track.
-        for name in ("configs", "targets", "errors"):
-            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+        for name, kind, ndim in (("configs", "i", 2), ("targets", "f", 3), ("errors", "f", 1)):
+            object.__setattr__(self, name, cv.held(getattr(self, name), name, kind, ndim))
         self._check()
 
     def _check(self) -> None:
