@@ -83,3 +83,42 @@ def test_a_track_of_lists_holds_arrays_of_its_own(made):
         dataclasses.replace(tr, targets=np.zeros((2, 3)))
     with pytest.raises(dahm.InvalidInputError, match="^errors must be a 1-D array of real numbers, got .* of <U"):
         dataclasses.replace(tr, errors=["small"] * len(errors))
+
+
+@pytest.fixture(scope="module")
+def answers():
+    """A free answer of a VGT (no obstacles) and a colliding one (inverse kinematics in the S-field)."""
+    m, g = dahm.Manipulator.vgt(8), dahm.ObstacleGrid.s_field()
+    free = dahm.solve(m, m.forward(np.zeros(8, dtype=np.int64)), method="paper", tol=(1.0, 1.0))
+    frames, _ = dahm.real_targets(m, g, 20, seed=1)
+    hit = next(s for s in (dahm.solve(m, t, g, method="iteration") for t in frames) if not s.collision_free)
+    assert free.status == "ok" and free.reached and hit.status == "collides"
+    return free, hit
+
+
+def test_a_solution_refuses_contradicting_parts(answers):
+    # review 5, finding 19: these were accepted, and dahm.view printed them as given.
+    free, hit = answers
+    for sol in answers:
+        assert dataclasses.replace(sol) == sol
+    with pytest.raises(dahm.InvalidInputError, match="^status must be one of ok, collides, .* got 'bogus'"):
+        dataclasses.replace(free, status="bogus")
+    with pytest.raises(dahm.InvalidInputError, match="^status 'ok' is for a collision-free answer"):
+        dataclasses.replace(hit, status="ok")
+    with pytest.raises(dahm.InvalidInputError, match="^status 'loop-limit' is for an answer that collides"):
+        dataclasses.replace(free, status="loop-limit", reached=None)
+    with pytest.raises(dahm.InvalidInputError, match="^reached is True only for an 'ok' answer"):
+        dataclasses.replace(hit, reached=True)
+    with pytest.raises(dahm.InvalidInputError, match="^collision_free must be True or False, got 'yes'"):
+        dataclasses.replace(free, collision_free="yes")
+    with pytest.raises(dahm.InvalidInputError, match="^reached must be True, False or None, got 1"):
+        dataclasses.replace(free, reached=1)
+    with pytest.raises(dahm.InvalidInputError, match="^config must be a 1-D array of integers"):
+        dataclasses.replace(free, config=free.config.astype(float))
+    with pytest.raises(dahm.InvalidInputError, match="^end_frame is not a rectangular array"):
+        dataclasses.replace(free, end_frame=[[1.0, 0.0], [0.0]])
+    # An answer that meets itself is "collides" when the solve avoided that, "ok" when it did not.
+    assert dataclasses.replace(free, status="collides", self_collision_free=False, reached=None).status == "collides"
+    assert dataclasses.replace(free, self_collision_free=False).status == "ok"
+    listed = dataclasses.replace(free, config=free.config.tolist(), end_frame=free.end_frame.tolist())
+    assert listed == free and not listed.config.flags.writeable

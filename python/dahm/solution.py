@@ -12,6 +12,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
+from .errors import InvalidInputError
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
 STATUSES = {
@@ -242,6 +243,14 @@ class Solution:
         switches_from_start: With ``solve(..., start=...)``: the modules
             whose state differs from the start (each switches at least once
             on the way; a plan may switch some more than once); else None.
+
+    Raises:
+        InvalidInputError: when the parts contradict each other (a hand-built
+            or edited solution), naming the field: an array not of its kind
+            (``config`` integers, ``end_frame`` and ``target`` real), a status
+            not in ``STATUSES``, "ok" for an answer that collides with the
+            obstacles, another status for one that is free of both kinds of
+            collision, or ``reached`` True with a status other than "ok".
     """
 
     config: npt.NDArray[np.int64]
@@ -263,10 +272,37 @@ class Solution:
     switches_from_start: int | None = None
 
     def __post_init__(self) -> None:
-        # The arrays read-only (views, not copies): a changed config would
-        # leave end_frame, error and status describing another answer.
-        for name in ("config", "end_frame", "target"):
-            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+        # The arrays read-only (views of read-only arrays, not copies): a
+        # changed config would leave end_frame, error and status describing
+        # another answer.
+        object.__setattr__(self, "config", cv.held(self.config, "config", "i", 1))
+        object.__setattr__(self, "end_frame", cv.held(self.end_frame, "end_frame", "f", 2))
+        if self.target is not None:
+            object.__setattr__(self, "target", cv.held(self.target, "target", "f", 2))
+        self._check_flags()
+
+    def _check_flags(self) -> None:
+        """Refuses a status or verdicts no solve gives together (a hand-built
+        or edited solution): "ok" is for a collision-free answer, any other
+        status for one that collides (with the obstacles, or with itself when
+        the solve avoided that); ``reached`` is True only for an "ok" one."""
+        if self.status not in STATUSES:
+            raise InvalidInputError(f"status must be one of {', '.join(STATUSES)}, got {cv.shown(self.status)}")
+        for name in ("collision_free", "self_collision_free"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise InvalidInputError(f"{name} must be True or False, got {cv.shown(getattr(self, name))}")
+        if self.reached is not None and not isinstance(self.reached, (bool, np.bool_)):
+            raise InvalidInputError(f"reached must be True, False or None, got {cv.shown(self.reached)}")
+        ok = self.status == "ok"
+        if ok and not self.collision_free:
+            raise InvalidInputError("status 'ok' is for a collision-free answer, but collision_free is False")
+        if not ok and self.collision_free and self.self_collision_free:
+            raise InvalidInputError(
+                f"status {self.status!r} is for an answer that collides, but collision_free and "
+                "self_collision_free are both True"
+            )
+        if self.reached and not ok:
+            raise InvalidInputError(f"reached is True only for an 'ok' answer, got status {self.status!r}")
 
     @classmethod
     def from_core(cls, s: _core.Solution, method: str) -> Solution:
