@@ -122,3 +122,24 @@ def test_a_solution_refuses_contradicting_parts(answers):
     assert dataclasses.replace(free, self_collision_free=False).status == "ok"
     listed = dataclasses.replace(free, config=free.config.tolist(), end_frame=free.end_frame.tolist())
     assert listed == free and not listed.config.flags.writeable
+
+
+def test_the_cli_reads_its_defaults_from_the_library(monkeypatch):
+    # review 5, finding 3: dahm solve/plan wrote Options' defaults again ("paper", 10, 0.5, ...).
+    import dahm.cli as cli
+    import dahm.options as options
+
+    changed = {"method": "refine", "mean": "workspace-mean", "iterations": 3, "weight": 0.25, "max_loops": 7}
+    for name, value in changed.items():
+        monkeypatch.setattr(options.Options, name, value)
+    monkeypatch.setattr(cli, "GOAL_METHOD", "paper")
+    solve_args = cli.parser().parse_args(["solve"])
+    assert {name: getattr(solve_args, name) for name in changed} == changed
+    help_text = cli.parser()._subparsers._group_actions[0].choices["solve"].format_help()
+    assert "(default 3)" in help_text and "(default 0.25)" in help_text and "default 7" in help_text
+    plan_args = cli.parser().parse_args(["plan"])
+    assert plan_args.method == "paper"
+    with pytest.raises(SystemExit):
+        cli.parser().parse_args(["plan", "--method", "ga"])
+    assert dahm.plan.__kwdefaults__["method"] == dahm.track.__kwdefaults__["method"] == options.GOAL_METHOD
+

@@ -24,12 +24,13 @@ import numpy.typing as npt
 from . import __version__
 from . import _convert as cv
 from ._core import MAX_MODULES
+from ._core import METHODS as CORE_METHODS
 from ._saved import check_out_path
 from .api import distance, real_targets, solve
 from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
-from .options import MEANS, METHODS, Options, named_as
+from .options import GOAL_METHOD, MEANS, METHODS, Options, named_as
 from .plan import DEFAULT_LIMIT, Plan, plan
 from .scene import Scene, load_scene
 from .solution import STATUSES, Solution
@@ -614,36 +615,36 @@ def parser() -> argparse.ArgumentParser:
         s,
         "--method",
         choices=METHODS,
-        default="paper",
+        default=Options.method,
         help="suthakorn, two-by-two and iteration are inverse kinematics only (obstacles reported, not avoided)",
     )
     _problem_option(
         s,
         "--mean",
         choices=MEANS,
-        default="module-means",
+        default=Options.mean,
         help="the frame estimate of undecided modules",
     )
     _problem_option(
         s,
         "--iterations",
         type=_integer("--iterations", 0),
-        default=10,
-        help="reconfiguration iterations N_itr (default 10)",
+        default=Options.iterations,
+        help=f"reconfiguration iterations N_itr (default {Options.iterations})",
     )
     _problem_option(
         s,
         "--weight",
         type=_number("--weight", 0.0),
-        default=0.5,
-        help="W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default 0.5)",
+        default=Options.weight,
+        help=f"W >= 0 in escaping's E = D + W·COL and the GA's F = D + W·C* (default {Options.weight})",
     )
     _problem_option(
         s,
         "--max-loops",
         type=_integer("--max-loops", 1),
-        default=1000,
-        help="most passes of the loop (then loop-limit)",
+        default=Options.max_loops,
+        help=f"most passes of the loop (then loop-limit; default {Options.max_loops})",
     )
     _problem_option(
         s,
@@ -676,8 +677,8 @@ def parser() -> argparse.ArgumentParser:
     _problem_option(
         pl,
         "--method",
-        choices=[m for m in METHODS if m != "ga"],
-        default="refine",
+        choices=CORE_METHODS,
+        default=GOAL_METHOD,
         help="answers the target",
     )
     _problem_option(

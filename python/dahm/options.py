@@ -23,6 +23,10 @@ from .errors import InvalidInputError
 #: iteration, paper, multi-module, refine, exhaustive), then the NumPy GA
 #: baseline "ga" (docs/algorithm.md §6, §7, §10–§12).
 METHODS: tuple[str, ...] = (*_core.METHODS, "ga")
+#: The method that answers a target frame given as the goal of a plan or as
+#: a track's targets (`dahm.plan`, `dahm.track`, ``dahm plan``;
+#: docs/algorithm.md §17.6): one of the core's methods (not "ga").
+GOAL_METHOD: str = "refine"
 #: The frame estimates of undecided modules (docs/algorithm.md §3.5), as the core names them.
 MEANS: tuple[str, ...] = tuple(_core.MEANS)
 #: The collision modes (docs/algorithm.md §13): "grid", the paper's module-area

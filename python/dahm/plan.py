@@ -24,7 +24,7 @@ from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
-from .options import Options, ignored, shown_name
+from .options import GOAL_METHOD, Options, ignored, shown_name
 from .solution import Solution, from_start
 
 #: The tests (configurations and switches) a plan may make unless told otherwise.
@@ -425,7 +425,7 @@ def plan(
     limit: int = DEFAULT_LIMIT,
     margin: float | None = None,
     self_collision: bool = True,
-    method: str = "refine",
+    method: str = GOAL_METHOD,
     seed: int = Options.seed,
     tol: tuple[float, float] | None = Options.tol,
     budget: int | None = Options.budget,
@@ -501,7 +501,12 @@ def plan(
 
 
 #: The options of `plan` read only with a target frame as the goal, and their defaults.
-GOAL_OPTIONS: dict[str, Any] = {"method": "refine", "seed": Options.seed, "tol": Options.tol, "budget": Options.budget}
+GOAL_OPTIONS: dict[str, Any] = {
+    "method": GOAL_METHOD,
+    "seed": Options.seed,
+    "tol": Options.tol,
+    "budget": Options.budget,
+}
 
 
 def goal_options(

@@ -18,7 +18,7 @@ from .errors import InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
-from .options import Options
+from .options import GOAL_METHOD, Options
 from .plan import DEFAULT_LIMIT, Plan, fingerprint, goal_options
 from .solution import Solution, from_start
 
@@ -161,7 +161,7 @@ def track(
     *,
     start: Any,
     tol: tuple[float, float] | None = Options.tol,
-    method: str = "refine",
+    method: str = GOAL_METHOD,
     seed: int = Options.seed,
     budget: int | None = Options.budget,
     collision: str = Options.collision,
