@@ -1,5 +1,5 @@
 """Options a method ignores (issue 20, adversarial run 2 finding 23): one list
-per language of what each method reads, the two compared, and a `DahmWarning`
+of what each method reads (the core's, and the GA's), and a `DahmWarning`
 naming the option and the method when one it ignores is given."""
 
 from __future__ import annotations
@@ -12,19 +12,15 @@ import numpy as np
 import pytest
 
 import dahm
-from dahm import _core
 from dahm.options import METHOD_OPTIONS, METHODS, NAMES, READ_BY_ALL
 
-# The core calls L `l`; every other option has the same name in both.
-CORE_NAME = {"L": "l"}
 
-
-def test_the_python_list_is_the_cores_for_every_core_method():
+def test_every_method_has_a_list_of_options_of_dahm_solve():
+    # The core's methods' lists are the core's (renamed to Python's names); each names an option.
     assert set(METHOD_OPTIONS) == set(METHODS)
-    for method in _core.METHODS:
-        assert [CORE_NAME.get(o, o) for o in METHOD_OPTIONS[method]] == _core.METHOD_OPTIONS[method], method
-    # The collision mode is not a core option: it goes with the obstacles.
-    assert [o for o in READ_BY_ALL if o != "collision"] == sorted(_core.OPTIONS_READ_BY_ALL, key=READ_BY_ALL.index)
+    for method, reads in METHOD_OPTIONS.items():
+        assert set(reads) <= {*NAMES, "threads"} and not set(reads) & set(READ_BY_ALL), (method, reads)
+    assert len(set(READ_BY_ALL)) == len(READ_BY_ALL) and set(READ_BY_ALL) <= set(NAMES)
     # Every option is read by all or by a method's list; threads is solve's own argument.
     listed = {o for reads in METHOD_OPTIONS.values() for o in reads}
     assert listed | set(READ_BY_ALL) == {*NAMES, "threads"}

@@ -36,26 +36,23 @@ COLLISIONS: tuple[str, ...] = tuple(_core.COLLISIONS)
 #: (docs/algorithm.md §16.3): those beyond the paper, the GA included.
 SELF_COLLISION_METHODS: tuple[str, ...] = (*_core.SELF_COLLISION_METHODS, "ga")
 
+# The core calls L `l`; every other option has the same name in both.
+_PY_NAME = {"l": "L"}
 #: The options each method reads beyond `READ_BY_ALL`, by their names in
 #: `dahm.solve` (``threads`` its worker threads for one solve); it ignores the
-#: others. The core keeps the same list for its methods (``Method::options``,
-#: exported as ``_core.METHOD_OPTIONS``; a test compares the two); "ga" is
-#: the NumPy GA's (python/dahm/ga.py): D's L, the weight W of F and its seed.
+#: others. The core's methods' lists are the core's (``Method::options``,
+#: ``_core.METHOD_OPTIONS``); "ga" is the NumPy GA's (python/dahm/ga.py):
+#: D's L, the weight W of F and its seed.
 METHOD_OPTIONS: dict[str, tuple[str, ...]] = {
-    "suthakorn": ("L", "mean"),
-    "two-by-two": ("L", "mean", "seed"),
-    "iteration": ("L", "mean", "seed", "iterations"),
-    "paper": ("L", "mean", "seed", "iterations", "weight", "max_loops"),
-    "multi-module": ("L", "mean", "seed", "iterations", "weight", "max_loops", "k"),
-    "refine": ("L", "mean", "seed", "iterations", "weight", "max_loops", "budget", "restarts", "threads"),
-    "exhaustive": ("L",),
+    **{method: tuple(_PY_NAME.get(o, o) for o in reads) for method, reads in _core.METHOD_OPTIONS.items()},
     "ga": ("L", "seed", "weight"),
 }
-#: The options every method reads: the method; the tolerance, collision mode
-#: and self-collision setting, which decide how any answer is measured; and
-#: trace (a solution keeps the steps its method has: refine and exhaustive
-#: have none, so ``trace=False`` asks nothing of them they do not do).
-READ_BY_ALL: tuple[str, ...] = ("method", "tol", "collision", "self_collision", "trace")
+#: The options every method reads: the core's (the method; the tolerance and
+#: self-collision setting, which decide how any answer is measured; and
+#: trace: a solution keeps the steps its method has, refine and exhaustive
+#: have none, so ``trace=False`` asks nothing of them they do not do), and the
+#: collision mode, which is not a core option (it goes with the obstacles).
+READ_BY_ALL: tuple[str, ...] = (*_core.OPTIONS_READ_BY_ALL, "collision")
 #: The options `ignored` does not flag though a method may not read them: a
 #: seed names a run of any method (`dahm.solve_batch` gives every problem
 #: one, and its answer i is ``dahm.solve(..., seed=seeds[i])``); a method
