@@ -143,3 +143,17 @@ def test_the_cli_reads_its_defaults_from_the_library(monkeypatch):
         cli.parser().parse_args(["plan", "--method", "ga"])
     assert dahm.plan.__kwdefaults__["method"] == dahm.track.__kwdefaults__["method"] == options.GOAL_METHOD
 
+
+def test_self_gap_default_and_least_are_the_cores():
+    # review 5, finding 9: Python wrote the default 2 again and refused a gap below 2 itself.
+    from dahm import _core
+
+    m = dahm.Manipulator.vgt(4)
+    assert m.self_gap == _core.DEFAULT_SELF_GAP == dahm.Manipulator(m.modules).self_gap
+    for gap in (0, 1):
+        with pytest.raises(dahm.InvalidInputError, match=rf"^self_gap must be at least 2 \(modules next to .*got {gap}$"):
+            dahm.Manipulator(m.modules, self_gap=gap)
+    for bad in (-1, 2.5, "2"):
+        with pytest.raises(dahm.InvalidInputError, match="^self_gap must be"):
+            dahm.Manipulator.vgt(4, self_gap=bad)
+    assert dahm.Manipulator.rps(4, self_gap=3).self_gap == 3

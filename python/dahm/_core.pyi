@@ -33,6 +33,7 @@ __all__ = [
     "STATUSES",
     "DEFAULT_BUDGET",
     "MAX_MODULES",
+    "DEFAULT_SELF_GAP",
     "MAX_CELLS",
     "MAX_CONFIGURATIONS",
     "GOAL_SLACK",
@@ -131,6 +132,8 @@ STEP_KINDS: list[str]
 DEFAULT_BUDGET: int
 # The most modules a manipulator may have.
 MAX_MODULES: int
+# The least distance, in modules, between two modules tested for self-collision unless told otherwise.
+DEFAULT_SELF_GAP: int
 # The most cells a grid may have.
 MAX_CELLS: int
 # The most configurations method "exhaustive" scans.

@@ -335,7 +335,7 @@ class Manipulator:
 
     __slots__ = ("_core", "_modules", "_pickled")
 
-    def __init__(self, modules: Sequence[Module], self_gap: int = 2) -> None:
+    def __init__(self, modules: Sequence[Module], self_gap: int = _core.DEFAULT_SELF_GAP) -> None:
         modules = tuple(cv.as_sequence(modules, "modules"))
         if not modules:
             raise InvalidInputError("a manipulator needs at least one module")
@@ -346,10 +346,10 @@ class Manipulator:
                 raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
         self._modules = modules
         self._pickled: dict[str, np.ndarray] | None = None
-        self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap", 2))
+        self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap"))  # the core refuses a gap below 2
 
     @classmethod
-    def vgt(cls, n_modules: int = 20, *, self_gap: int = 2, **vgt_kw: Any) -> Manipulator:
+    def vgt(cls, n_modules: int = 20, *, self_gap: int = _core.DEFAULT_SELF_GAP, **vgt_kw: Any) -> Manipulator:
         """The paper's 2D case study: `n_modules` equal VGT modules.
 
         Args:
@@ -364,7 +364,7 @@ class Manipulator:
         return cls([Module.vgt(**vgt_kw)] * n, self_gap)
 
     @classmethod
-    def rps(cls, n_modules: int = 20, *, self_gap: int = 2, **rps_kw: Any) -> Manipulator:
+    def rps(cls, n_modules: int = 20, *, self_gap: int = _core.DEFAULT_SELF_GAP, **rps_kw: Any) -> Manipulator:
         """The paper's 3D case study: `n_modules` equal 3-RPS modules.
 
         Args:
@@ -576,7 +576,7 @@ class Manipulator:
                 distinct.append(Module._from_state(g))
             except DahmError as e:  # a field's error names it (m3_...); the module's own names the module
                 raise (e if str(e).startswith("field ") else type(e)(f"module {k}: {e}")) from None
-        gap = s.integer("self_gap", 2, _core.MAX_MODULES + 1) if "self_gap" in s else 2
+        gap = s.integer("self_gap", 0, _core.MAX_MODULES + 1) if "self_gap" in s else _core.DEFAULT_SELF_GAP
         return cls([distinct[i] for i in positions], gap)
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, np.ndarray]]]:

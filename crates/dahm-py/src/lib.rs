@@ -163,6 +163,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<model::Manipulator>()?;
     m.add_class::<plan::Plan>()?;
     m.add("MAX_MODULES", dahm_core::MAX_MODULES)?;
+    m.add("DEFAULT_SELF_GAP", dahm_core::DEFAULT_SELF_GAP)?;
     m.add("GOAL_SLACK", dahm_core::goal::GOAL_SLACK)?;
     m.add("MIN_MARGIN", dahm_core::plan::MIN_MARGIN)?;
     m.add_class::<grid::Grid>()?;
