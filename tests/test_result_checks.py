@@ -151,9 +151,26 @@ def test_self_gap_default_and_least_are_the_cores():
     m = dahm.Manipulator.vgt(4)
     assert m.self_gap == _core.DEFAULT_SELF_GAP == dahm.Manipulator(m.modules).self_gap
     for gap in (0, 1):
-        with pytest.raises(dahm.InvalidInputError, match=rf"^self_gap must be at least 2 \(modules next to .*got {gap}$"):
+        with pytest.raises(
+            dahm.InvalidInputError, match=rf"^self_gap must be at least 2 \(modules next to .*got {gap}$"
+        ):
             dahm.Manipulator(m.modules, self_gap=gap)
     for bad in (-1, 2.5, "2"):
         with pytest.raises(dahm.InvalidInputError, match="^self_gap must be"):
             dahm.Manipulator.vgt(4, self_gap=bad)
     assert dahm.Manipulator.rps(4, self_gap=3).self_gap == 3
+
+
+def test_a_trace_step_reads_its_fields_from_one_list():
+    # review 5, finding 10: the four names were written in __reduce__, __getitem__ and to_dict.
+    import pickle
+
+    step = dahm.TraceStep("escaping", 2, 0, [1, 0, 3])
+    names = [f.name for f in dataclasses.fields(dahm.TraceStep)]
+    assert list(step.to_dict()) == names and [step[n] for n in names] == [getattr(step, n) for n in names]
+    assert pickle.loads(pickle.dumps(step)) == step == dahm.TraceStep(**step.to_dict())
+    with pytest.raises(KeyError):
+        step["__class__"]
+    assert isinstance(step.config, np.ndarray) and not step.config.flags.writeable  # the list converted
+    with pytest.raises(dahm.InvalidInputError, match="^config must be a 1-D array of integers"):
+        dahm.TraceStep("escaping", 2, 0, [0.5])

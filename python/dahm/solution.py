@@ -77,21 +77,21 @@ class TraceStep:
     config: npt.NDArray[np.int64]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "config", cv.read_only(self.config))
+        object.__setattr__(self, "config", cv.held(self.config, "config", "i", 1))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
-        return TraceStep, (self.step, self.m_col, self.m_pos, self.config)
+        return TraceStep, tuple(getattr(self, name) for name in _STEP_FIELDS)
 
     def __getitem__(self, key: str) -> Any:
-        if key not in ("step", "m_col", "m_pos", "config"):
+        if key not in _STEP_FIELDS:
             raise KeyError(key)
         return getattr(self, key)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, TraceStep):
             return NotImplemented
-        return all(_same(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+        return all(_same(getattr(self, name), getattr(other, name)) for name in _STEP_FIELDS)
 
     def to_dict(self) -> dict[str, Any]:
         """The step as a dict.
@@ -100,7 +100,11 @@ class TraceStep:
             ``step``, ``m_col``, ``m_pos`` (str, int or None) and ``config`` (a
             new int64 array).
         """
-        return {"step": self.step, "m_col": self.m_col, "m_pos": self.m_pos, "config": np.array(self.config)}
+        return {name: np.array(self.config) if name == "config" else getattr(self, name) for name in _STEP_FIELDS}
+
+
+# The four fields, in order: one list for pickling, items and to_dict.
+_STEP_FIELDS: tuple[str, ...] = tuple(f.name for f in fields(TraceStep))
 
 
 class _TraceColumns:
