@@ -220,13 +220,6 @@ impl AnyModule {
     /// [0, 1] (docs/algorithm.md §17.1): its end frame (flat) and corners.
     pub fn transition(&self, a: usize, b: usize, s: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         each_dim!(self, AnyModule, |m| {
-            let n = m.n_configs();
-            if a >= n || b >= n {
-                return Err(invalid!("a switch needs two configurations of the {n} of the module, got {a} and {b}"));
-            }
-            if !(0.0..=1.0).contains(&s) {
-                return Err(invalid!("s must be in [0, 1], got {s:?}"));
-            }
             let (g, corners) = m.transition(a, b, s)?;
             Ok((g.to_homogeneous(), corners.iter().flat_map(|p| p.iter().copied()).collect()))
         })
@@ -575,6 +568,30 @@ impl AnyGrid {
             .flat_map(|q| q.iter().flat_map(|p| p.iter().copied()))
             .collect())
     }
+    /// The faces a 3D picture draws (`ObstacleGrid::seen_faces`), as flat
+    /// quads (solid, cut); `lo`, `hi`, `direction` 3 numbers, `samples` 3 a point.
+    pub fn seen_faces(
+        &self,
+        lo: &[f64],
+        hi: &[f64],
+        cap: usize,
+        direction: &[f64],
+        samples: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        let AnyGrid::D3(g) = self else {
+            return Err(invalid!("seen faces are drawn of a 3D grid; this grid is {}D", self.dim()));
+        };
+        let one = |v: &[f64], what: &str| match points::<3>(v, what)?.as_slice() {
+            [p] => Ok(*p),
+            _ => Err(invalid!("{what} must be one point of 3 coordinates")),
+        };
+        let samples = points::<3>(samples, "samples")?;
+        let (solid, cut) = g.seen_faces(one(lo, "lo")?, one(hi, "hi")?, cap, one(direction, "direction")?, &samples)?;
+        let flat = |quads: Vec<crate::grid::Quad<3>>| {
+            quads.iter().flat_map(|q| q.iter().flat_map(|p| p.iter().copied())).collect()
+        };
+        Ok((flat(solid), flat(cut)))
+    }
     /// One bool per cell in C order (an error when the memory cannot be had).
     pub fn occupancy(&self) -> Result<Vec<bool>> {
         each_dim!(self, AnyGrid, |g| g.try_occupancy())
@@ -600,6 +617,29 @@ pub fn distance(dim: usize, g1: &[f64], g2: &[f64], l: f64) -> Result<f64> {
         2 => d::<2>(g1, g2, l),
         _ => d::<3>(g1, g2, l),
     }
+}
+
+/// A flat `(d+1)²` matrix read as a rigid frame the way the core reads a
+/// target (a near-rigid one projected onto the nearest rigid transform,
+/// docs/algorithm.md §1.1), flat; `what` names it in the error.
+pub fn rigid_frame(dim: usize, g: &[f64], what: &str) -> Result<Vec<f64>> {
+    check_dim(dim)?;
+    match dim {
+        2 => Ok(Frame::<2>::from_homogeneous(g, what)?.to_homogeneous()),
+        _ => Ok(Frame::<3>::from_homogeneous(g, what)?.to_homogeneous()),
+    }
+}
+
+/// The flat targets of a batch as the core steers to them: each read by
+/// [`rigid_frame`] (`targets[i]` in the error), in memory reserved without
+/// aborting.
+pub fn steered(dim: usize, targets: &[f64]) -> Result<Vec<f64>> {
+    check_dim(dim)?;
+    let mut out = reserve(targets.len(), &|| "targets: the steered targets".to_string())?;
+    for (i, g) in targets.chunks_exact((dim + 1) * (dim + 1)).enumerate() {
+        out.extend(rigid_frame(dim, g, &format!("targets[{i}]"))?);
+    }
+    Ok(out)
 }
 
 /// [`AnyManipulator::measure`] in dimension D: `spent` is the method's

@@ -1,7 +1,7 @@
 //! Many problems in one call (docs/algorithm.md §14): the core's batch
 //! columns as NumPy arrays, the GIL released while the worker threads solve.
 
-use dahm_core::{Columns, Frame};
+use dahm_core::Columns;
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
@@ -51,31 +51,10 @@ fn solve_batch<'py>(
     let mut watch = Watch::new(progress);
     let c = detached(py, || {
         let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut |done| watch.call(done))?;
-        Ok((c, steered(dim, &targets)?))
+        Ok((c, dahm_core::flat::steered(dim, &targets)?))
     });
     let (c, targets) = watch.finish(c)?;
     Ok(BatchColumns { c, targets, dim, keep_trace: opts.trace, has_tol: opts.tol.is_some() })
-}
-
-/// The targets the core steered to, flat: each checked target read as the
-/// core reads it (`Frame::from_homogeneous`: a near-rigid one projected),
-/// in memory reserved without aborting.
-fn steered(dim: usize, targets: &[f64]) -> dahm_core::Result<Vec<f64>> {
-    fn read<const D: usize>(targets: &[f64]) -> dahm_core::Result<Vec<f64>> {
-        let n = (D + 1) * (D + 1);
-        let mut out = dahm_core::error::reserve(targets.len(), &|| "targets: the steered targets".to_string())?;
-        out.extend(
-            targets
-                .chunks_exact(n)
-                .flat_map(|g| Frame::<D>::from_homogeneous(g, "target").expect("the core checked it").to_homogeneous()),
-        );
-        Ok(out)
-    }
-    if dim == 2 {
-        read::<2>(targets)
-    } else {
-        read::<3>(targets)
-    }
 }
 
 /// The answers of one batch call, a column per `dahm.Solution` field

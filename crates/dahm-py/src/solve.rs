@@ -1,7 +1,6 @@
 //! Solve options in, typed solutions out.
 
 use dahm_core::flat::AnySolution;
-use dahm_core::Frame;
 use dahm_core::{MeanMode, Method};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
@@ -218,13 +217,8 @@ pub fn rigid_frame<'py>(
     g: PyReadonlyArrayDyn<'_, f64>,
     what: &str,
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let g = flat(&g);
-    let frame = match dim {
-        2 => Frame::<2>::from_homogeneous(&g, what).map(|f| f.to_homogeneous()),
-        3 => Frame::<3>::from_homogeneous(&g, what).map(|f| f.to_homogeneous()),
-        _ => return Err(err(dahm_core::Error::Invalid(format!("dim must be 2 or 3, got {dim}")))),
-    };
-    Ok(array(py, frame.map_err(err)?, &[dim + 1, dim + 1]))
+    let frame = dahm_core::flat::rigid_frame(dim, &flat(&g), what).map_err(err)?;
+    Ok(array(py, frame, &[dim + 1, dim + 1]))
 }
 
 /// A trace's steps as its four columns (see `Solution.trace_columns`).
