@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Every static check CI runs, in one command (from anywhere in the checkout):
 #   bash scripts/lint.sh
-# (cargo fmt, clippy, rustdoc with warnings denied, the core's one-direction layering check, ruff, mypy, the
-# extension's stub against the extension, and the Python package's import check)
+# (cargo fmt, clippy, rustdoc with warnings denied, the core's one-direction layering check, the list of panic
+# sites, ruff, mypy, the extension's stub against the extension, and the Python package's import check)
 # Needs cargo with rustfmt and clippy, and ruff and mypy (pip install -e '.[dev]', which also builds the
 # extension that stubtest imports).
 # Runs them all, then exits non-zero if any failed, naming them.
@@ -19,6 +19,8 @@ check cargo fmt --all --check
 check cargo clippy --workspace --all-targets --quiet -- -D warnings
 check env RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 check python3 scripts/check_layers.py
+# Every panic site of the Rust code outside tests is named, with why it cannot fire, in docs/algorithm.md §15.4.
+check python3 scripts/check_panics.py
 check ruff check python tests
 check ruff format --check python tests
 check mypy
