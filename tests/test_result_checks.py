@@ -174,3 +174,14 @@ def test_a_trace_step_reads_its_fields_from_one_list():
     assert isinstance(step.config, np.ndarray) and not step.config.flags.writeable  # the list converted
     with pytest.raises(dahm.InvalidInputError, match="^config must be a 1-D array of integers"):
         dahm.TraceStep("escaping", 2, 0, [0.5])
+
+
+def test_the_benches_read_the_cores_budget_and_write_one_status_cell():
+    # review 5, findings 11 and 22: beyond.py wrote refine's default budget again; three tables wrote the cell.
+    from dahm import _core
+    from dahm.bench import beyond, exact, paper
+    from dahm.bench.common import status_cell
+
+    assert beyond.DEFAULT_BUDGET == _core.DEFAULT_BUDGET
+    assert status_cell({"loop-limit": 2, "ok": 5, "collides": 9}) == "5 / 0 / 2"
+    assert paper.status_cell is exact.status_cell is status_cell

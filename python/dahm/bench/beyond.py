@@ -32,7 +32,7 @@ from .common import (
 
 RESTARTS = 16  # "restarts": the best of this many paper runs
 MULTI_K = 3
-DEFAULT_BUDGET = 200_000  # refine's default
+DEFAULT_BUDGET = dahm._core.DEFAULT_BUDGET  # refine's default
 TEN_X = 10 * DEFAULT_BUDGET
 FULL_BUDGETS = (
     2_000,

@@ -239,6 +239,18 @@ def md_table(headers: list[str], rows: list[list]) -> str:
     return "\n".join(out)
 
 
+def status_cell(statuses: dict[str, int]) -> str:
+    """The paper loop's statuses as one table cell, "ok / no-escape / loop-limit".
+
+    Args:
+        statuses: Counts by status (a `summary`'s "status").
+
+    Returns:
+        The three counts, 0 for a status not counted.
+    """
+    return " / ".join(str(statuses.get(name, 0)) for name in ("ok", "no-escape", "loop-limit"))
+
+
 def ms(seconds: float) -> str:
     """Milliseconds, three significant digits.
 

@@ -36,6 +36,7 @@ from .common import (
     num,
     progress,
     record,
+    status_cell,
     summary,
 )
 
@@ -390,7 +391,7 @@ def report_exact(res: dict) -> str:
                     f"{num(s['error'])} ± {num(s['error_se'])} ({s['n_acc']})",
                     s["unacceptable"],
                     sum(r["exactly_free"] for r in recs),
-                    f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
+                    status_cell(st),
                     ms(s["time_median"]),
                     f"{sum(same)} of {len(same)}" if same else "–",
                 ]

@@ -36,6 +36,7 @@ from .common import (
     num,
     progress,
     record,
+    status_cell,
     summary,
     timed_offline,
 )
@@ -269,11 +270,7 @@ def report_table2(res: dict) -> str:
             s = summary(c[method])
             p = PAPER_TABLE2[(dim, field, method)]
             st = s["status"]
-            status = (
-                f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}"
-                if method == "paper"
-                else "– (GA)"
-            )
+            status = status_cell(st) if method == "paper" else "– (GA)"
             rows.append(
                 [
                     case_name(dim, field) + f" (seed {c['seed']})",
@@ -441,7 +438,7 @@ def report_fig10(res: dict) -> str:
                     s["n"],
                     f"{num(s['error'])} ± {num(s['error_se'])} (n={s['n_acc']})",
                     s["unacceptable"],
-                    f"{st.get('ok', 0)} / {st.get('no-escape', 0)} / {st.get('loop-limit', 0)}",
+                    status_cell(st),
                     ms(s["time"]),
                     ms(s["time_median"]),
                     f"{s['loops']:.1f}",
