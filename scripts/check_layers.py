@@ -15,7 +15,7 @@ import re
 import sys
 from pathlib import Path
 
-from check_panics import sources
+from check_panics import report, sources
 
 PATH = re.compile(r"\b(crate|super)((?:::[a-z_][a-z0-9_]*)+)")
 CHILD = re.compile(r"^\s*(?:pub(?:\(crate\))? )?use ([a-z_][a-z0-9_]*)::", re.M)
@@ -134,20 +134,16 @@ def main() -> int:
     root = Path(__file__).parent.parent
     src = Path(sys.argv[1]) if len(sys.argv) > 1 else root / "crates/dahm-core/src"
     graph = edges(src)
-    found = cycles(graph)
-    for component in found:
-        names = [str(f.relative_to(src)) for f in component]
-        print(f"files that depend on each other: {', '.join(names)}")
+    problems = []
+    for component in cycles(graph):
+        problems.append(f"files that depend on each other: {', '.join(str(f.relative_to(src)) for f in component)}")
         for f in component:
             inside = sorted(str(g.relative_to(src)) for g in graph[f] if g in component)
-            print(f"  {f.relative_to(src)} -> {', '.join(inside)}")
-    problems = out_of_order(src, graph, rows(root / "docs/algorithm.md"))
-    for p in problems:
-        print(p)
-    if found or problems:
-        return 1
-    print(f"layers: {len(graph)} files, no circle of dependencies, in the order of docs/algorithm.md §9")
-    return 0
+            problems.append(f"  {f.relative_to(src)} -> {', '.join(inside)}")
+    problems += out_of_order(src, graph, rows(root / "docs/algorithm.md"))
+    return report(
+        problems, f"layers: {len(graph)} files, no circle of dependencies, in the order of docs/algorithm.md §9"
+    )
 
 
 if __name__ == "__main__":

@@ -151,21 +151,22 @@ def named() -> set[tuple[str, str]]:
     return pairs
 
 
+def report(problems: list[str], passed: str) -> int:
+    """Prints the problems found, or `passed` when there is none; the exit status."""
+    print("\n".join(problems) if problems else passed)
+    return 1 if problems else 0
+
+
 def main() -> int:
     found, rows = sites(), named()
     if "--list" in sys.argv:
         for (f, s), lines in sorted(found.items()):
             print(f"{f}:{','.join(map(str, lines))}: {s}")
-    missing = sorted(set(found) - rows)
-    stale = sorted(rows - set(found))
-    for f, s in missing:
-        print(f"{f}:{found[f, s][0]}: a panic site docs/algorithm.md §15.4 does not name: `{s}`")
-    for f, s in stale:
-        print(f"docs/algorithm.md §15.4 names a panic site that is not in {f}: `{s}`")
-    if missing or stale:
-        return 1
-    print(f"panics: {len(found)} sites, each named in docs/algorithm.md §15.4")
-    return 0
+    problems = [
+        f"{f}:{found[f, s][0]}: a panic site docs/algorithm.md §15.4 does not name: `{s}`"
+        for f, s in sorted(set(found) - rows)
+    ] + [f"docs/algorithm.md §15.4 names a panic site that is not in {f}: `{s}`" for f, s in sorted(rows - set(found))]
+    return report(problems, f"panics: {len(found)} sites, each named in docs/algorithm.md §15.4")
 
 
 if __name__ == "__main__":
