@@ -346,7 +346,8 @@ class Manipulator:
                 raise InvalidInputError(f"modules[{i}] must be a dahm.Module, got {type(mod).__name__}")
         self._modules = modules
         self._pickled: dict[str, np.ndarray] | None = None
-        self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap"))  # the core refuses a gap below 2
+        # The type checked here, the value by the core (it refuses a gap below 2).
+        self._core = _core.Manipulator([mod._core for mod in modules], cv.as_int(self_gap, "self_gap"))
 
     @classmethod
     def vgt(cls, n_modules: int = 20, *, self_gap: int = _core.DEFAULT_SELF_GAP, **vgt_kw: Any) -> Manipulator:
