@@ -3,7 +3,8 @@
 `.unwrap()`, `unreachable!`, `panic!`, `todo!`, `unimplemented!` and
 `assert!` (not `debug_assert!`). A site is its file and its text: the
 message of an `expect`/`unreachable!`/`panic!`/`assert!`, else its line
-(whitespace collapsed), so moving lines changes nothing. §15.4's table
+(whitespace collapsed), so moving lines changes nothing; the sites of
+one text in one file are one. §15.4's table
 names sites in rows `| files | texts | why |`, each file and text in
 backquotes: every text in every file of its row. Prints the sites the
 table misses and the rows naming no site; exits 1 if there is one.
