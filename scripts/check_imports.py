@@ -16,6 +16,8 @@ import ast
 import sys
 from pathlib import Path
 
+from _graph import cycles  # scripts/_graph.py, beside this file
+
 # What may be imported inside a function: optional dependencies, by top-level name, and the package's
 # modules that use them.
 LAZY = ("matplotlib", "mpl_toolkits", "PIL", "tqdm", "plotly", "distributed")
@@ -86,36 +88,8 @@ def check(root: Path) -> list[str]:
                     problems.append(f"{file}:{node.lineno}: import inside a function (only {', '.join(LAZY)} may be)")
                 continue
             edges[name].update(t for t in targets if t != name)
-    # Circles: the strongly connected components of more than one module (Tarjan).
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on_stack: set[str] = set()
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on_stack.add(v)
-        for w in sorted(edges[v]):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on_stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                on_stack.discard(w)
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                problems.append("import circle: " + " <-> ".join(sorted(component)))
-
-    for v in sorted(modules):
-        if v not in index:
-            visit(v)
+    # Circles: the strongly connected components of more than one module.
+    problems += ["import circle: " + " <-> ".join(component) for component in cycles(edges)]
     return problems
 
 
