@@ -16,7 +16,9 @@ import ast
 import sys
 from pathlib import Path
 
-from _graph import cycles  # scripts/_graph.py, beside this file
+# scripts/_graph.py, beside this file, however this file is run or loaded (tests load it by path).
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _graph import cycles  # noqa: E402
 
 # What may be imported inside a function: optional dependencies, by top-level name, and the package's
 # modules that use them.
