@@ -185,3 +185,24 @@ def test_the_benches_read_the_cores_budget_and_write_one_status_cell():
     assert beyond.DEFAULT_BUDGET == _core.DEFAULT_BUDGET
     assert status_cell({"loop-limit": 2, "ok": 5, "collides": 9}) == "5 / 0 / 2"
     assert paper.status_cell is exact.status_cell is status_cell
+
+
+def test_the_first_collision_queries_are_one_with_their_documented_defaults():
+    # review 5, finding 18: three bodies; the obstacles' methods default to their own test (self_collision off).
+    m = dahm.Manipulator.vgt(20)
+    rng = np.random.default_rng(0)
+    folded = next(c for c in (rng.integers(0, m.module_configs) for _ in range(5000)) if dahm.first_collision(m, c))
+    contact = dahm.first_collision(m, folded)
+    assert contact.other is not None  # no obstacles: the chain meets itself
+    corner = np.eye(3)
+    corner[:2, 2] = 0.95 * m.reach  # beyond the reach: nothing meets it
+    far = dahm.Obstacles([dahm.Box([0.01, 0.01], corner)], 40, m.reach)
+    for obstacles in (dahm.ObstacleGrid.empty(2, 40, m.reach), far):
+        assert obstacles.first_collision(m, folded) is None
+        assert obstacles.first_collision(m, folded, self_collision=True) == contact.module
+        assert dahm.first_collision(m, folded, obstacles) == contact
+        with pytest.raises(dahm.InvalidInputError, match="^config must have shape"):
+            obstacles.first_collision(m, folded[:-1])
+    assert far.first_collision(m, folded, "exact", self_collision=True) == contact.module
+    g = dahm.ObstacleGrid.s_field()
+    assert g.first_collision(m, folded) == dahm.first_collision(m, folded, g, self_collision=False).module

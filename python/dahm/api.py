@@ -18,7 +18,7 @@ from . import _convert as cv
 from . import _core, ga
 from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
-from .model import Manipulator, as_manipulator
+from .model import Manipulator, as_manipulator, first_contact
 from .obstacles import Obstacles, core_view
 from .options import Options, ignored
 from .solution import Solution, TraceStep, _same, from_start
@@ -377,6 +377,8 @@ def first_collision(
         collision: "grid" or "exact" (needs an Obstacles).
         self_collision: Whether a module that meets a module at least
             ``m.self_gap`` before it collides (docs/algorithm.md §16).
+            Default True, as for the methods beyond the paper's (§16.3);
+            the obstacles' own ``first_collision`` default to False.
 
     Returns:
         The first collision, or None when no module collides.
@@ -384,10 +386,7 @@ def first_collision(
     Raises:
         InvalidInputError: naming the argument, for bad input.
     """
-    m = as_manipulator(m)
-    rows = cv.as_config(config, "config", m.n_modules)
-    itself = cv.as_bool(self_collision, "self_collision")
-    contact = m._core.first_contact(core_view(obstacles, collision), rows, itself)
+    contact = first_contact(m, config, core_view(obstacles, collision), self_collision)
     return None if contact is None else Contact(*contact)
 
 

@@ -13,8 +13,8 @@ import numpy.typing as npt
 from . import _convert as cv
 from . import _core, _saved
 from .errors import DahmError, InvalidInputError
-from .model import Manipulator, as_manipulator
-from .options import as_collision
+from .model import Manipulator, as_manipulator, first_contact
+from .options import Options, as_collision
 
 
 class ObstacleGrid:
@@ -266,7 +266,7 @@ class ObstacleGrid:
         return self._core.half_size
 
     def first_collision(
-        self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid", *, self_collision: bool = False
+        self, m: Manipulator, config: npt.ArrayLike, collision: str = Options.collision, *, self_collision: bool = False
     ) -> int | None:
         """The first module from the base whose area covers an occupied cell
         (with ``self_collision``, or that meets an earlier module;
@@ -279,6 +279,8 @@ class ObstacleGrid:
                 (`dahm.Obstacles.first_collision`).
             self_collision: Whether a module that meets a module at least
                 ``m.self_gap`` before it collides (docs/algorithm.md §16).
+                Default False: the grid's own test, the paper's (§4.3);
+                `dahm.first_collision` defaults to True (§16.3).
 
         Returns:
             The module's 0-based index, or None when no module collides.
@@ -286,14 +288,12 @@ class ObstacleGrid:
         Raises:
             InvalidInputError: for a bad configuration or collision mode.
         """
-        m = as_manipulator(m)
         if as_collision(collision) != "grid":
             raise InvalidInputError(
                 f"collision={cv.shown(collision)} needs a dahm.Obstacles (shapes); "
                 "an ObstacleGrid only has collision='grid'"
             )
-        config = cv.as_config(config, "config", m.n_modules)
-        contact = m._core.first_contact(self._core, config, cv.as_bool(self_collision, "self_collision"))
+        contact = first_contact(m, config, self._core, self_collision)
         return None if contact is None else contact[0]
 
     def collision_cells(self, m: Manipulator, config: npt.ArrayLike) -> int:

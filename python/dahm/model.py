@@ -612,6 +612,20 @@ def as_manipulator(m: object, name: str = "m") -> Manipulator:
     return m
 
 
+def first_contact(m: object, config: Any, view: Any, self_collision: Any) -> tuple[int, int | None] | None:
+    """The one first-collision query behind `dahm.first_collision` and the
+    obstacles' ``first_collision``: the first module from the base of
+    ``config`` that collides with ``view`` (core obstacles, or None) or, with
+    ``self_collision``, meets an earlier module, and that module (None for an
+    obstacle); None when none collides. Checks every argument but ``view``."""
+    m = as_manipulator(m)
+    rows = cv.as_config(config, "config", m.n_modules)
+    contact: tuple[int, int | None] | None = m._core.first_contact(
+        view, rows, cv.as_bool(self_collision, "self_collision")
+    )
+    return contact
+
+
 # Pickling and .npz files (docs/algorithm.md §14): a table module travels as
 # its tables, a module built from actuators as its actuators (assembled again
 # by the same code, so the same tables bit for bit, and the motion of its

@@ -15,8 +15,8 @@ from . import _convert as cv
 from . import _core, _saved
 from .errors import DahmError, DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
-from .model import Manipulator, as_manipulator
-from .options import as_collision
+from .model import Manipulator, as_manipulator, first_contact
+from .options import Options, as_collision
 from .shapes import Shape
 
 
@@ -170,7 +170,7 @@ class Obstacles:
         return self._core.within(as_collision(collision))
 
     def first_collision(
-        self, m: Manipulator, config: npt.ArrayLike, collision: str = "grid", *, self_collision: bool = False
+        self, m: Manipulator, config: npt.ArrayLike, collision: str = Options.collision, *, self_collision: bool = False
     ) -> int | None:
         """The first module from the base that collides (with
         ``self_collision``, or that meets an earlier module;
@@ -183,6 +183,8 @@ class Obstacles:
                 `grid`) or "exact" (its body meets a shape).
             self_collision: Whether a module that meets a module at least
                 ``m.self_gap`` before it collides (docs/algorithm.md §16).
+                Default False: the obstacles' own test (§4.3, §13);
+                `dahm.first_collision` defaults to True (§16.3).
 
         Returns:
             The module's 0-based index, or None when no module collides.
@@ -190,9 +192,7 @@ class Obstacles:
         Raises:
             InvalidInputError: for a bad configuration or collision mode.
         """
-        m = as_manipulator(m)
-        config = cv.as_config(config, "config", m.n_modules)
-        contact = m._core.first_contact(self._view(collision), config, cv.as_bool(self_collision, "self_collision"))
+        contact = first_contact(m, config, self._view(collision), self_collision)
         return None if contact is None else contact[0]
 
     def penalty(
