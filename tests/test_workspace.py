@@ -34,6 +34,7 @@ def test_an_exact_map_counts_every_configuration():
     assert np.array_equal(w.counts, counts) and np.array_equal(w.free, free)
     assert w.free_total == int(free.sum()) and 0 < w.free_fraction < 1 and w.free_fraction_error == 0
     assert np.isclose(w.density.sum(), 1.0) and np.all(w.free <= w.counts)
+    assert np.array_equal(w.density, counts / 8**4) and np.array_equal(w.free_density, free / 8**4)
 
 
 def test_a_sampled_map_is_the_same_on_any_number_of_threads():

@@ -24,25 +24,6 @@ STATUSES = {
 }
 
 
-def pose_errors(end_frame: npt.NDArray[np.float64], target: npt.NDArray[np.float64]) -> tuple[float, float]:
-    """The two parts of the distance between an end frame and a target.
-
-    Args:
-        end_frame: A (d+1, d+1) rigid frame.
-        target: A rigid frame of the same dimension.
-
-    Returns:
-        (position error, angle error): the distance between the two origins
-        (length units) and the rotation angle between the two frames (radians).
-    """
-    dim = end_frame.shape[0] - 1
-    rotations = [np.array(g, dtype=np.float64) for g in (end_frame, target)]
-    for g in rotations:
-        g[:dim, dim] = 0.0
-    angle = _core.distance(dim, rotations[0], rotations[1], 1.0)
-    return float(np.linalg.norm(end_frame[:dim, dim] - target[:dim, dim])), float(angle)
-
-
 def _same(a: object, b: object) -> bool:
     """Field equality: arrays element by element (shape and values), floats
     with NaN equal to NaN (an unset error is NaN; in arrays too), the rest
