@@ -13,7 +13,9 @@ can tell bad input from a problem without an answer:
   collision-free configuration for `dahm.real_targets`).
 
 `DahmError` itself is raised only for what is none of these: a missing
-optional dependency (matplotlib, tqdm). A stop on Ctrl-C raises
+optional dependency (matplotlib, tqdm, plotly, Pillow), an executor of
+`dahm.solve_batch` that returns the wrong answers, and the exact-collision
+bench's boxes that do not rasterise to its field. A stop on Ctrl-C raises
 `KeyboardInterrupt`, not a `DahmError`.
 """
 
