@@ -93,6 +93,9 @@ class ObstacleGrid:
     @property
     def occupancy(self) -> _Bool: ...
     def surface(self) -> _F64: ...
+    def seen_faces(
+        self, lo: list[float], hi: list[float], cap: int, direction: list[float], samples: _F64
+    ) -> tuple[_F64, _F64]: ...
 
 @final
 class Scene:

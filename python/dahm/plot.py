@@ -589,80 +589,14 @@ def _view_direction(view) -> np.ndarray:
     return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 
 
-def _rectangles(mask: np.ndarray, cap: int) -> list[tuple[int, int, int, int]]:
-    """Greedy rectangles (i0, i1, j0, j1) covering a boolean mask, sides at most `cap`."""
-    mask = mask.copy()
-    out = []
-    n0, n1 = mask.shape
-    for i in np.flatnonzero(mask.any(axis=1)):
-        j = 0
-        while True:
-            free = np.flatnonzero(mask[i, j:])
-            if not len(free):
-                break
-            j0 = j + int(free[0])
-            j1 = j0 + 1
-            while j1 < n1 and mask[i, j1] and j1 - j0 < cap:
-                j1 += 1
-            i1 = i + 1
-            while i1 < n0 and i1 - i < cap and mask[i1, j0:j1].all():
-                i1 += 1
-            mask[i:i1, j0:j1] = False
-            out.append((int(i), int(i1), j0, j1))
-            j = j1
-    return out
-
-
-def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples, cap: int):
+def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples, cap: int) -> tuple[np.ndarray, np.ndarray]:
     """The visible faces of the occupied cells inside the box (lo, hi), as
-    (solid, cut): rectangles facing the camera, coplanar neighbours merged
-    into rectangles of at most `cap` cells a side; `cut` those that would
-    hide a sample point of the chain."""
-    h, cs, n = grid.half_size, grid.cell_size, grid.n
-    a0 = np.clip(np.floor((lo + h) / cs).astype(int), 0, n)
-    a1 = np.clip(np.ceil((hi + h) / cs).astype(int), 0, n)
-    occ = np.asarray(grid.occupancy)[a0[0] : a1[0], a0[1] : a1[1], a0[2] : a1[2]]
-    solid: list[np.ndarray] = []
-    cut: list[np.ndarray] = []
-    if not occ.size or not occ.any():
-        return solid, cut
-    for axis in range(3):
-        b, c = [k for k in range(3) if k != axis]
-        for side in (-1, 1):
-            if side * d[axis] <= 1e-9:
-                continue  # faces turned away from the camera are hidden by the cells' own faces
-            pad = np.zeros_like(occ)
-            if side > 0:
-                pad[tuple(slice(0, -1) if k == axis else slice(None) for k in range(3))] = np.take(
-                    occ, range(1, occ.shape[axis]), axis=axis
-                )
-            else:
-                pad[tuple(slice(1, None) if k == axis else slice(None) for k in range(3))] = np.take(
-                    occ, range(0, occ.shape[axis] - 1), axis=axis
-                )
-            exposed = occ & ~pad
-            for p in np.flatnonzero(exposed.any(axis=tuple(k for k in range(3) if k != axis))):
-                face = np.take(exposed, p, axis=axis)  # indexed (b, c)
-                plane = (a0[axis] + p + (1 if side > 0 else 0)) * cs - h
-                hidden = np.zeros_like(face)
-                if len(samples):
-                    t = (plane - samples[:, axis]) / d[axis]
-                    hit = samples[t > 0] + t[t > 0, None] * d
-                    ib = np.floor((hit[:, b] + h) / cs).astype(int) - a0[b]
-                    ic = np.floor((hit[:, c] + h) / cs).astype(int) - a0[c]
-                    for db, dc in itertools.product((-1, 0, 1), repeat=2):
-                        jb, jc = ib + db, ic + dc
-                        ok = (jb >= 0) & (jb < face.shape[0]) & (jc >= 0) & (jc < face.shape[1])
-                        hidden[jb[ok], jc[ok]] = True
-                for mask, out in ((face & ~hidden, solid), (face & hidden, cut)):
-                    for i0, i1, j0, j1 in _rectangles(mask, cap):
-                        quad = np.empty((4, 3))
-                        quad[:, axis] = plane
-                        for q, (u, v) in enumerate(((i0, j0), (i1, j0), (i1, j1), (i0, j1))):
-                            quad[q, b] = (a0[b] + u) * cs - h
-                            quad[q, c] = (a0[c] + v) * cs - h
-                        out.append(np.clip(quad, lo, hi))
-    return solid, cut
+    (solid, cut) quads (K, 4, 3): the core's faces turned towards the camera,
+    coplanar neighbours merged into rectangles of at most `cap` cells a
+    side; `cut` those that would hide a sample point of the chain."""
+    samples = np.asarray(samples, dtype=np.float64).reshape(-1, 3)
+    box = [np.asarray(x, dtype=np.float64).tolist() for x in (lo, hi, d)]
+    return grid._core.seen_faces(box[0], box[1], cap, box[2], samples)
 
 
 def _clip_polygon(poly: np.ndarray, lo, hi) -> np.ndarray:

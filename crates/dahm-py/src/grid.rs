@@ -5,7 +5,7 @@ use numpy::ndarray::{Ix2, Ix3};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::{array, err};
+use crate::{array, detached, err, flat};
 
 /// An occupancy grid of the case space (docs/algorithm.md §4).
 #[pyclass(name = "ObstacleGrid", module = "dahm._core", frozen)]
@@ -54,6 +54,27 @@ impl Grid {
         let d = self.0.dim();
         let q = flat.len() / (4 * d);
         array(py, flat, &[q, 4, d])
+    }
+    /// The faces a 3D picture draws within the box (lo, hi), turned towards
+    /// `direction`, merged into rectangles of at most `cap` cells a side:
+    /// (solid (Q, 4, 3), cut (C, 4, 3)), cut those that would hide one of
+    /// `samples` (S, 3).
+    fn seen_faces<'py>(
+        &self,
+        py: Python<'py>,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        cap: usize,
+        direction: Vec<f64>,
+        samples: PyReadonlyArrayDyn<'_, f64>,
+    ) -> PyResult<crate::ArrayPair<'py, f64, f64>> {
+        let samples = flat(&samples);
+        let (solid, cut) = detached(py, || self.0.seen_faces(&lo, &hi, cap, &direction, &samples))?;
+        let quads = |v: Vec<f64>| {
+            let q = v.len() / 12;
+            array(py, v, &[q, 4, 3])
+        };
+        Ok((quads(solid), quads(cut)))
     }
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
