@@ -15,6 +15,7 @@ import re
 import sys
 from pathlib import Path
 
+from _graph import cycles
 from check_panics import report, sources
 
 PATH = re.compile(r"\b(crate|super)((?:::[a-z_][a-z0-9_]*)+)")
@@ -55,42 +56,6 @@ def edges(src: Path) -> dict[Path, set[Path]]:
             if child is not None:
                 graph[f].add(child)
     return graph
-
-
-def cycles(graph: dict[Path, set[Path]]) -> list[list[Path]]:
-    """One circle per strongly connected component of more than one file (Tarjan)."""
-    index: dict[Path, int] = {}
-    low: dict[Path, int] = {}
-    stack: list[Path] = []
-    on: set[Path] = set()
-    found: list[list[Path]] = []
-
-    def visit(v: Path) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on.add(v)
-        for w in sorted(graph[v]):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                found.append(sorted(component))
-
-    sys.setrecursionlimit(10000)
-    for v in sorted(graph):
-        if v not in index:
-            visit(v)
-    return found
 
 
 def rows(doc: Path) -> dict[str, int]:
