@@ -588,13 +588,16 @@ def test_plans_and_tracks_that_do_not_join_are_errors(vgt):
     plan = make_plan(configs[0], configs[1])
     (i, a, b), *_ = plan.switches[0]
     wrong = FakePlan(plan.configs, ((((i, b, a),),) + plan.switches[1:]))
-    with pytest.raises(dahm.InvalidInputError, match=r"switches\[0\]: module \d+ switches"):
+    with pytest.raises(
+        dahm.InvalidInputError,
+        match=r"plan\.switches\[0\] \(step 0\) is .*, but plan\.configs\[0\] and plan\.configs\[1\] differ",
+    ):
         dahm.view(m, wrong)
-    with pytest.raises(dahm.InvalidInputError, match="one switch fewer"):
+    with pytest.raises(dahm.InvalidInputError, match=r"plan of \d+ configurations has \d+ steps, plan\.switches has"):
         dahm.view(m, FakePlan(plan.configs, plan.switches[:-1]))
     silent = plan.configs.copy()
     silent[1, (i + 5) % 20] = (silent[1, (i + 5) % 20] + 1) % 8
-    with pytest.raises(dahm.InvalidInputError, match="do not switch"):
+    with pytest.raises(dahm.InvalidInputError, match=r"plan\.switches\[0\] \(step 0\) is .*, modules ascending"):
         dahm.view(m, FakePlan(silent, plan.switches))
     with pytest.raises(dahm.InvalidInputError, match="triples"):
         dahm.view(m, FakePlan(plan.configs, (((1, 2),),) + plan.switches[1:]))

@@ -9,7 +9,6 @@ the GIL released and stops on Ctrl-C.
 from __future__ import annotations
 
 import hashlib
-import operator
 import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass, fields
@@ -20,6 +19,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
+from ._switches import Step, checked_switches
 from .errors import DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
@@ -36,9 +36,6 @@ GOAL_SLACK: float = _core.GOAL_SLACK
 MAX_SAMPLES = 2**20
 #: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`).
 PLAN_STATUSES = ("ok", "no-plan")
-
-#: One step of a plan: the modules that switch together, each ``(module, from, to)``.
-Step = tuple[tuple[int, int, int], ...]
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,45 +117,18 @@ class Plan:
         switches as tuples of integer triples."""
         configs, goal = np.asarray(self.configs), np.asarray(self.goal)
         given: Any = self.switches  # whatever the caller passed, not yet the annotated tuple
-        if isinstance(given, (str, bytes)) or not hasattr(given, "__len__"):
-            raise InvalidInputError(f"switches must be a sequence of steps, got {cv.shown(given)}")
         if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
             raise InvalidInputError(
                 f"configs must be an (S + 1, N) integer array, got shape {configs.shape} of {configs.dtype}"
             )
         if self.status not in PLAN_STATUSES:
             raise InvalidInputError(f"status must be one of {', '.join(PLAN_STATUSES)}, got {cv.shown(self.status)}")
-        if len(self.switches) != configs.shape[0] - 1:
-            raise InvalidInputError(
-                f"a plan of {configs.shape[0]} configurations has {configs.shape[0] - 1} steps, "
-                f"switches has {len(self.switches)}"
-            )
         self._check_flags(configs.shape[0] - 1)
         if goal.shape != configs.shape[1:]:
             raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
         if self.status == "ok" and not np.array_equal(goal, configs[-1]):
             raise InvalidInputError("an ok plan ends at its goal: configs[-1] differs from goal")
-        steps = []
-        for k, step in enumerate(self.switches):
-            before, after = configs[k], configs[k + 1]
-            expected = [(int(i), int(before[i]), int(after[i])) for i in np.flatnonzero(before != after)]
-            try:
-                given = [(_index(i), _index(a), _index(b)) for i, a, b in step]
-            except (TypeError, ValueError):
-                raise InvalidInputError(
-                    f"switches[{k}] (step {k}) must be (module, from_state, to_state) triples, got {cv.shown(step)}"
-                ) from None
-            if not given and not expected:
-                raise InvalidInputError(
-                    f"switches[{k}] (step {k}) switches no module: configs[{k}] and configs[{k + 1}] are equal"
-                )
-            if given != expected:
-                raise InvalidInputError(
-                    f"switches[{k}] (step {k}) is {cv.shown(given)}, but configs[{k}] and configs[{k + 1}] "
-                    f"differ in {cv.shown(expected)} (module, from_state, to_state), modules ascending"
-                )
-            steps.append(tuple(given))
-        return tuple(steps)
+        return checked_switches(configs, given)
 
     def _check_flags(self, steps: int) -> None:
         """Refuses a status, flags or clearances the planner never gives
@@ -239,14 +209,6 @@ class Plan:
             solution=solution,
             made_for=made_for,
         )
-
-
-def _index(value: Any) -> int:
-    """An integer of a switch triple: `operator.index` (10.5 is not one), and
-    not a bool (as `dahm`'s integer arguments)."""
-    if isinstance(value, (bool, np.bool_)):
-        raise TypeError("a bool is not a module or a state")
-    return operator.index(value)
 
 
 def fingerprint(m: Manipulator) -> str:

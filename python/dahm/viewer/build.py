@@ -25,6 +25,7 @@ import numpy.typing as npt
 
 from .. import _convert as cv
 from .._maps import summary
+from .._switches import checked_switches
 from ..api import evaluate
 from ..errors import InvalidInputError
 from ..grid import ObstacleGrid
@@ -206,43 +207,11 @@ def _configs(
 
 
 def _switches(plan: Any, configs: _I64, where: str) -> list[dict[int, tuple[int, int]]]:
-    """A plan's switches as ``{module: (from, to)}``, checked against its configurations."""
-    try:
-        steps = list(plan.switches)
-    except TypeError:
-        raise InvalidInputError(f"{where}.switches must be a sequence of steps") from None
-    if len(steps) != len(configs) - 1:
-        raise InvalidInputError(
-            f"{where} has {len(configs)} configurations and {len(steps)} switches: expected one switch fewer"
-        )
-    out = []
-    n = configs.shape[1]
-    for s, step in enumerate(steps):
-        name = f"{where}.switches[{s}]"
-        moves: dict[int, tuple[int, int]] = {}
-        try:
-            triples = [tuple(int(v) for v in t) for t in step]
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"{name} must hold (module, from, to) triples of integers") from None
-        for t in triples:
-            if len(t) != 3:
-                raise InvalidInputError(f"{name} must hold (module, from, to) triples, got {t}")
-            i, a, b = t
-            if not 0 <= i < n or i in moves:
-                raise InvalidInputError(f"{name}: module {i} is out of range or named twice")
-            if configs[s, i] != a or configs[s + 1, i] != b:
-                raise InvalidInputError(
-                    f"{name}: module {i} switches {a}→{b}, but the plan's configurations {s} and {s + 1} "
-                    f"hold {configs[s, i]} and {configs[s + 1, i]}"
-                )
-            moves[i] = (a, b)
-        still = np.ones(n, dtype=bool)
-        still[list(moves)] = False
-        if np.any(configs[s, still] != configs[s + 1, still]):
-            changed = [int(i) for i in np.flatnonzero(still & (configs[s] != configs[s + 1]))]
-            raise InvalidInputError(f"{name}: modules {changed} change between configurations but do not switch")
-        out.append(moves)
-    return out
+    """A plan's switches as ``{module: (from, to)}``, checked against its
+    configurations as `dahm.Plan` checks them."""
+    return [
+        {i: (a, b) for i, a, b in step} for step in checked_switches(configs, getattr(plan, "switches", None), where)
+    ]
 
 
 def _plan_configs(m: Manipulator, plan: Any, where: str) -> _I64:
@@ -272,7 +241,7 @@ def _switch_shots(
         which = ", ".join(f"module {i} {a}→{b}" for i, (a, b) in sorted(moves.items()))
         for q in range(1, k + 1):
             t = q / k
-            text = f"{prefix}switch {s + 1}/{len(switches)}: {which or 'nothing'} · s = {t:.2f}"
+            text = f"{prefix}switch {s + 1}/{len(switches)}: {which} · s = {t:.2f}"
             if errors is not None:
                 text += f" · error after it {errors[s + 1]:.4f}"
             shots.append(
