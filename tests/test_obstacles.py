@@ -545,9 +545,9 @@ def test_bad_shapes_are_errors_naming_the_problem():
 # ----------------------------------------------------------------- exact collision
 def convex_distance(p, corners):
     """Distance from p to the convex hull of 2D corners (0 inside)."""
-    from dahm.plot import _hull2
+    from dahm._hull import hull2
 
-    ring = _hull2(corners)
+    ring = hull2(corners)
     edges = np.roll(ring, -1, axis=0) - ring
     if np.all(edges[:, 0] * (p[1] - ring[:, 1]) - edges[:, 1] * (p[0] - ring[:, 0]) >= 0):
         return 0.0

@@ -185,7 +185,7 @@ def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
     pinks = int(np.sum(np.ptp(tints, axis=1) < 1e-6))
     frames = m.module_frames(config)
     faces = [
-        len(dahm.plot._hull3_polygons(m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3]))
+        len(dahm.plot._hull_faces(m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3]))
         for i in meeting
     ]
     assert pinks == sum(faces)
@@ -193,7 +193,7 @@ def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
     yz = ax.figure.axes[1]
     buf, _ = render(yz.figure)
     i = min(meeting)
-    ring = dahm.plot._hull2((m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3])[:, 1:])
+    ring = dahm._hull.hull2((m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3])[:, 1:])
     assert share(buf, yz, ring, is_pink) > 0.3
 
 
@@ -413,7 +413,7 @@ def share(buf, ax, polygon, test):
 
 def module_ring(m, config, i):
     g = m.module_frames(config)[i]
-    return dahm.plot._hull2(m.modules[i].corners[config[i]] @ g[:-1, :-1].T + g[:-1, -1])
+    return dahm._hull.hull2(m.modules[i].corners[config[i]] @ g[:-1, :-1].T + g[:-1, -1])
 
 
 def rps_steps():
@@ -645,7 +645,7 @@ def test_3d_obstacles_stay_inside_the_axes():
     ax.set_axis_off()
     buf, _ = render(fig)
     corners = np.array(list(itertools.product(ax.get_xlim(), ax.get_ylim(), ax.get_zlim())))
-    hull = mpl.path.Path(dahm.plot._hull2(np.array([display3(ax, p) for p in corners])))
+    hull = mpl.path.Path(dahm._hull.hull2(np.array([display3(ax, p) for p in corners])))
     ys, xs = np.nonzero(buf.min(axis=-1) < 240)
     ink = np.stack([xs, buf.shape[0] - ys], axis=1)
     assert len(ink) > 1000
@@ -739,17 +739,23 @@ def test_3d_balls_capsules_and_hulls_are_drawn_quickly_as_solids():
         assert is_red(at(buf, display3(ax, centre)))
 
 
-def test_hulls_of_many_points_match_the_small_hull():
+def test_convex_shapes_are_drawn_as_the_cores_triangles_merged_into_faces():
+    # The core's drawing of a hull of a cube's corners and points inside it: 12 triangles, 6 square faces.
     rng = np.random.default_rng(3)
-    for k in (17, 40):
-        pts = rng.normal(size=(k, 3))
-        many = {tuple(sorted(t)) for t in dahm.plot._hull3_many(pts)}
-        few = {tuple(sorted(t)) for t in dahm._hull.hull3_triangles(pts)}
-        assert many == few
-    cube = np.array(list(itertools.product((0.0, 1.0), repeat=3)))
-    inside = rng.uniform(0.1, 0.9, size=(30, 3))
-    faces = dahm.plot._hull3_polygons(np.concatenate([cube, inside]))
-    assert len(faces) == 6 and all(len(f) == 4 for f in faces)
+    cube = np.array(list(itertools.product((-0.1, 0.1), repeat=3)))
+    hull = dahm.ConvexHull(np.concatenate([cube, rng.uniform(-0.09, 0.09, size=(30, 3))]))
+    ball = dahm.Ball(0.1, [0.3, 0.0, 0.0])
+    (vertices, triangles), (bv, bt) = dahm.Obstacles([hull, ball], n=16, half_size=1.0)._core.drawings()
+    faces = dahm.plot._faces(vertices, triangles)
+    assert len(triangles) == 12 and len(faces) == 6 and all(len(f) == 4 for f in faces)
+    for f in faces:  # corners in order around the face: its polygon has the face's area
+        p = vertices[f]
+        area = 0.5 * np.linalg.norm(np.sum(np.cross(p, np.roll(p, -1, axis=0)), axis=0))
+        assert area == pytest.approx(0.04)
+    # A ball's quadrilaterals are two coplanar triangles each: merged, triangles only at the poles.
+    faces = dahm.plot._faces(bv, bt)
+    assert len(bt) / 2 < len(faces) < len(bt)
+    assert {len(f) for f in faces} == {3, 4}
 
 
 def test_3d_ticks_do_not_overlap_and_labels_sit_off_them():

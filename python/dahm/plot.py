@@ -43,7 +43,6 @@ three projections in 3D.
 
 from __future__ import annotations
 
-import itertools
 import os
 from collections.abc import Iterable, Sequence
 from typing import Any
@@ -180,180 +179,80 @@ def _axes(ax: Any, name: str = "ax") -> Any:
 
 
 def _split(obstacles):
-    """(grid, shapes, base) of the obstacles argument."""
+    """(grid, shapes, drawings) of the obstacles argument: each shape's
+    drawing by the core, in the base frame (`Obstacles`' ``_core.drawings``,
+    as the viewer draws them)."""
     if obstacles is None:
-        return None, (), None
+        return None, (), []
     if isinstance(obstacles, Obstacles):
-        return obstacles.grid, obstacles.shapes, obstacles.base
+        return obstacles.grid, obstacles.shapes, obstacles._core.drawings()
     if isinstance(obstacles, ObstacleGrid):
-        return obstacles, (), None
+        return obstacles, (), []
     raise InvalidInputError(
         f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}"
     )
 
 
-# The hull of 2D points (kept under this name: tests and callers use it).
-_hull2 = hull2
+#: A generic direction: coplanar triangles of a flat set (no inside to face
+#: away from) are turned to the side of it.
+_SIDE = np.array([0.8017, 0.5345, 0.2673])
 
 
-def _hull3_polygons(points: np.ndarray) -> list[np.ndarray]:
-    """The faces of the convex hull of a few 3D points with coplanar
-    triangles merged: one polygon per face, its corners in order (empty when
-    the points are collinear; a flat set is one polygon)."""
+def _faces(points: np.ndarray, triangles: np.ndarray) -> list[np.ndarray]:
+    """The faces of a convex surface (`triangles` into `points`) with
+    coplanar triangles merged (shaded and sorted as one, no diagonal across
+    them): one index array per face, its corners in order around it."""
     pts = np.asarray(points, dtype=np.float64)
-    return [pts[i] for i in _hull3_polygon_indices(pts)]
-
-
-def _hull3_polygon_indices(points: np.ndarray) -> list[np.ndarray]:
-    """`_hull3_polygons` as indices into `points`."""
-    pts = np.asarray(points, dtype=np.float64)
-    tris = hull3_triangles(pts) if len(pts) <= 16 else _hull3_many(pts)
+    tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    normals = np.cross(pts[tris[:, 1]] - pts[tris[:, 0]], pts[tris[:, 2]] - pts[tris[:, 0]])
+    length = np.linalg.norm(normals, axis=1)
+    keep = length > 0
+    tris, normals = tris[keep], normals[keep] / length[keep, None]
     if not len(tris):
         return []
     span = float(np.ptp(pts, axis=0).max()) or 1.0
-    centre = pts.mean(axis=0)
-    planes: list[tuple[np.ndarray, float]] = []  # (outward normal, offset) of each face
-    corners: list[set[int]] = []
-    for t in tris:
-        normal = np.cross(pts[t[1]] - pts[t[0]], pts[t[2]] - pts[t[0]])
-        normal = normal / np.linalg.norm(normal)
-        offset = float(normal @ pts[t[0]])
-        if offset < float(normal @ centre):
-            normal, offset = -normal, -offset
-        for face_index, (other, other_offset) in enumerate(planes):
-            if np.abs(other - normal).max() < 1e-6 and abs(other_offset - offset) < 1e-6 * span:
-                corners[face_index].update(int(i) for i in t)
-                break
-        else:
-            planes.append((normal, offset))
-            corners.append({int(i) for i in t})
-    polygons = []
-    for (normal, _), idx in zip(planes, corners):
-        ids = np.array(sorted(idx))
-        face = pts[ids]
-        c = face.mean(axis=0)
-        u = face[np.argmax(np.linalg.norm(face - c, axis=1))] - c
-        u = u / (np.linalg.norm(u) or 1.0)
-        v = np.cross(normal, u)
-        polygons.append(ids[np.argsort(np.arctan2((face - c) @ v, (face - c) @ u))])
-    return polygons
+    offsets = np.einsum("ij,ij->i", normals, pts[tris[:, 0]])
+    depth = offsets - normals @ pts.mean(axis=0)  # > 0 when the normal points outwards
+    flip = np.where(np.abs(depth) > 1e-9 * span, depth < 0, normals @ _SIDE < 0)
+    normals[flip], offsets[flip] = -normals[flip], -offsets[flip]
+    key = np.round(np.column_stack([normals, offsets / span]) * 1e6).astype(np.int64)
+    _, plane = np.unique(key, axis=0, return_inverse=True)
+    plane = plane.reshape(-1)
+    # Each face's corners once, ordered by their angle about the face's centre.
+    pairs = np.unique(np.repeat(plane, 3) * len(pts) + tris.reshape(-1))
+    face, corner = pairs // len(pts), pairs % len(pts)
+    count = np.bincount(face)
+    centre = np.stack([np.bincount(face, pts[corner, k]) for k in range(3)], axis=1) / count[:, None]
+    n = np.zeros((len(count), 3))
+    n[plane] = normals
+    rel = pts[corner] - centre[face]
+    first = np.concatenate([[0], np.cumsum(count)[:-1]])
+    u = rel[first] / np.maximum(np.linalg.norm(rel[first], axis=1, keepdims=True), 1e-300)
+    w = np.cross(n, u)
+    angle = np.arctan2(np.einsum("ij,ij->i", rel, w[face]), np.einsum("ij,ij->i", rel, u[face]))
+    order = np.lexsort((angle, face))
+    return np.split(corner[order], np.cumsum(count)[:-1])
 
 
-def _hull3_many(points: np.ndarray) -> np.ndarray:
-    """The triangles of the convex hull of many 3D points (incremental:
-    `hull3_triangles` costs O(K⁴)); a flat or degenerate set falls back to it
-    on its extreme points."""
-    pts = np.asarray(points, dtype=np.float64)
-    span = float(np.ptp(pts, axis=0).max()) or 1.0
-    eps = 1e-9 * span
-    a = int(np.argmin(pts[:, 0]))
-    b = int(np.argmax(np.linalg.norm(pts - pts[a], axis=1)))
-    line = pts[b] - pts[a]
-    c = int(np.argmax(np.linalg.norm(np.cross(pts - pts[a], line), axis=1)))
-    normal = np.cross(line, pts[c] - pts[a])
-    heights = (pts - pts[a]) @ normal
-    d = int(np.argmax(np.abs(heights)))
-    if np.linalg.norm(normal) <= eps * span or abs(heights[d]) <= eps * np.linalg.norm(normal):
-        keep = np.unique([a, b, c, d])
-        return keep[hull3_triangles(pts[keep])]
-    centre = pts[[a, b, c, d]].mean(axis=0)
-    faces = []
-    for f in ((a, b, c), (a, b, d), (a, c, d), (b, c, d)):
-        n = np.cross(pts[f[1]] - pts[f[0]], pts[f[2]] - pts[f[0]])
-        faces.append(f if n @ (pts[f[0]] - centre) > 0 else (f[0], f[2], f[1]))
-    for p in range(len(pts)):
-        if p in (a, b, c, d):
-            continue
-        tri = np.array(faces)
-        n = np.cross(pts[tri[:, 1]] - pts[tri[:, 0]], pts[tri[:, 2]] - pts[tri[:, 0]])
-        seen = np.einsum("ij,ij->i", pts[p] - pts[tri[:, 0]], n) > eps * np.linalg.norm(n, axis=1)
-        if not seen.any():
-            continue
-        edges = {(int(f[k]), int(f[(k + 1) % 3])) for f in tri[seen] for k in range(3)}
-        horizon = [(u, v) for u, v in edges if (v, u) not in edges]
-        faces = [(int(f[0]), int(f[1]), int(f[2])) for f in tri[~seen]] + [(u, v, p) for u, v in horizon]
-    return np.array(faces, dtype=np.int64).reshape(-1, 3)
+def _hull_faces(points: np.ndarray) -> list[np.ndarray]:
+    """`_faces` of the convex hull of a module's few corners."""
+    return _faces(points, hull3_triangles(np.asarray(points, dtype=np.float64)))
 
 
-def _capsule_quads(a, b, radius, k: int = 20) -> list[np.ndarray]:
-    """A capsule's surface as quadrilaterals: a hemisphere at each end and the
-    cylinder between."""
-    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
-    w = b - a
-    length = np.linalg.norm(w)
-    w = w / length if length > 0 else np.array([0.0, 0.0, 1.0])
-    u = np.cross(w, [1.0, 0.0, 0.0] if abs(w[0]) < 0.9 else [0.0, 1.0, 0.0])
-    u = u / np.linalg.norm(u)
-    v = np.cross(w, u)
-    lon = np.linspace(0, 2 * np.pi, k + 1)
-    rings = []
-    for centre, lats in ((b, np.linspace(0, np.pi / 2, k // 4 + 1)), (a, np.linspace(np.pi / 2, np.pi, k // 4 + 1))):
-        for t in lats:
-            rings.append(
-                centre + radius * (np.cos(t) * w + np.sin(t) * (np.cos(lon)[:, None] * u + np.sin(lon)[:, None] * v))
-            )
-    return [np.array([r0[i], r0[i + 1], r1[i + 1], r1[i]]) for r0, r1 in zip(rings[:-1], rings[1:]) for i in range(k)]
-
-
-def _sphere(center, radius, k: int = 24) -> np.ndarray:
-    """Points on a circle (2D) or sphere (3D)."""
-    t = np.linspace(0, 2 * np.pi, k, endpoint=False)
-    if len(center) == 2:
-        return center + radius * np.stack([np.cos(t), np.sin(t)], axis=1)
-    u, v = np.meshgrid(t, np.linspace(0, np.pi, k // 2))
-    return center + radius * np.stack([np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)], axis=-1).reshape(-1, 3)
-
-
-def _sphere_quads(center, radius, k: int = 20) -> list[np.ndarray]:
-    """A sphere as quadrilaterals (triangles at the poles)."""
-    lon = np.linspace(0, 2 * np.pi, k + 1)
-    lat = np.linspace(0, np.pi, k // 2 + 1)
-    c = np.asarray(center, dtype=np.float64)
-
-    def at(i, j):
-        return c + radius * np.array([np.cos(lon[i]) * np.sin(lat[j]), np.sin(lon[i]) * np.sin(lat[j]), np.cos(lat[j])])
-
-    quads = []
-    for i in range(k):
-        for j in range(k // 2):
-            quads.append(np.array([at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]))
-    return quads
-
-
-def _to_base(points: np.ndarray, pose: np.ndarray, base: np.ndarray | None) -> np.ndarray:
-    """Shape coordinates → world (by the shape's pose) → the base frame."""
-    g = pose if base is None else np.linalg.inv(base) @ pose
-    return points @ g[:-1, :-1].T + g[:-1, -1]
-
-
-def _outline(shape, base) -> np.ndarray:
-    """Points whose convex hull is the shape (hull-like shapes), in the base frame."""
-    kind = shape.kind
-    if kind == "box":
-        h = shape.half_extents
-        local = np.array(list(itertools.product(*[(-x, x) for x in h])))
-    elif kind == "ball":
-        local = _sphere(shape.center, shape.radius)
-    elif kind == "capsule":
-        local = np.concatenate([_sphere(p, shape.radius) for p in shape._points])
-    else:
-        local = shape._points
-    return _to_base(local, shape.pose, base)
-
-
-def _draw_shape_plane(ax, shape, base, axes):
-    """A shape on 2D axes: itself in 2D, its projection on `axes` in 3D."""
+def _draw_shape_plane(ax, shape, drawing, axes):
+    """A shape on 2D axes: its outline in 2D, its projection on `axes` in 3D."""
     import matplotlib.patches as mpatches
     from matplotlib.collections import PolyCollection
 
+    vertices, triangles = drawing
     style = dict(facecolor=SHAPE_COLOUR, edgecolor="darkred", alpha=0.55, linewidth=0.8, zorder=2)
-    if shape.kind == "polygon":
-        ax.add_patch(mpatches.Polygon(_to_base(shape._points, shape.pose, base), closed=True, **style))
+    if vertices.shape[1] == 2:
+        ax.add_patch(mpatches.Polygon(vertices, closed=True, **style))
     elif shape.kind == "mesh":
-        tris = _to_base(shape.vertices, shape.pose, base)[shape.triangles][:, :, axes]
+        tris = vertices[triangles][:, :, axes]
         ax.add_collection(PolyCollection(tris, facecolor=SHAPE_COLOUR, edgecolor="none", alpha=0.55, zorder=2))
     else:
-        ax.add_patch(mpatches.Polygon(_hull2(_outline(shape, base)[:, axes]), closed=True, **style))
+        ax.add_patch(mpatches.Polygon(hull2(vertices[:, axes]), closed=True, **style))
 
 
 def _module_corners(m: Manipulator, config) -> list[np.ndarray]:
@@ -403,7 +302,7 @@ def _first_collision(m: Manipulator, config, grid, shapes, obstacles) -> int | N
 
 
 def _scene_bounds(
-    m: Manipulator, configs, grid, shapes, base, targets, near: bool = False
+    m: Manipulator, configs, grid, shapes, drawings, targets, near: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """The box (lo, hi) that holds the scene: the chains of `configs`, the
     base, the targets and the obstacles (shapes and occupied cells, as far
@@ -434,9 +333,9 @@ def _scene_bounds(
                 return
         olo, ohi = np.minimum(olo, plo), np.maximum(ohi, phi)
 
-    for shape in shapes:
-        p = _outline(shape, base) if shape.kind != "mesh" else _to_base(shape.vertices, shape.pose, base)
-        take(p[:, : m.dim].min(axis=0), p[:, : m.dim].max(axis=0), True)
+    for vertices, _ in drawings:
+        if len(vertices):
+            take(vertices.min(axis=0), vertices.max(axis=0), True)
     if grid is not None and (m.dim == 2 or not shapes or not near) and grid.occupancy.any():
         idx = np.argwhere(grid.occupancy)
         take(idx.min(axis=0) * grid.cell_size - h, (idx.max(axis=0) + 1) * grid.cell_size - h, False)
@@ -530,7 +429,7 @@ def _draw_frame(ax, g, axes, style, scale):
         ax.plot(*np.stack([origin, tip]).T, style, color=AXIS_COLOURS[k], linewidth=1.6, zorder=6)
 
 
-def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, roles: _Roles, bounds):
+def _draw_plane(ax, m: Manipulator, config, grid, shapes, drawings, target, axes, roles: _Roles, bounds):
     """The picture on 2D axes: the plane (2D) or the yz projection (3D)."""
     if grid is not None:
         occ = grid.occupancy
@@ -547,11 +446,11 @@ def _draw_plane(ax, m: Manipulator, config, grid, shapes, base, target, axes, ro
             interpolation="nearest",
             zorder=1,
         )
-    for shape in shapes:
-        _draw_shape_plane(ax, shape, base, axes)
+    for shape, drawing in zip(shapes, drawings):
+        _draw_shape_plane(ax, shape, drawing, axes)
     corners = _module_corners(m, config)
     for i, c in enumerate(corners):
-        ring = _hull2(c[:, axes])
+        ring = hull2(c[:, axes])
         raised = roles.raised(i)  # a colliding, escaping or meeting module: nearly opaque, above the others
         ax.fill(
             *ring.T,
@@ -589,14 +488,15 @@ def _view_direction(view) -> np.ndarray:
     return np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
 
 
-def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples, cap: int) -> tuple[np.ndarray, np.ndarray]:
+def _voxel_faces(grid: ObstacleGrid, lo, hi, d, samples, cap: int) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """The visible faces of the occupied cells inside the box (lo, hi), as
     (solid, cut) quads (K, 4, 3): the core's faces turned towards the camera,
     coplanar neighbours merged into rectangles of at most `cap` cells a
     side; `cut` those that would hide a sample point of the chain."""
     samples = np.asarray(samples, dtype=np.float64).reshape(-1, 3)
     box = [np.asarray(x, dtype=np.float64).tolist() for x in (lo, hi, d)]
-    return grid._core.seen_faces(box[0], box[1], cap, box[2], samples)
+    solid, cut = grid._core.seen_faces(box[0], box[1], cap, box[2], samples)
+    return list(solid), list(cut)
 
 
 def _clip_polygon(poly: np.ndarray, lo, hi) -> np.ndarray:
@@ -663,17 +563,13 @@ def _fitted(polys: list[np.ndarray], lo, hi, tile: float) -> list[np.ndarray]:
     return out
 
 
-def _shape_polygons(shape, base) -> list[np.ndarray]:
-    """A 3D shape's faces: merged coplanar triangles of a hull, a mesh's
-    triangles, a ball's or capsule's quadrilaterals."""
+def _shape_polygons(shape, drawing) -> list[np.ndarray]:
+    """A 3D shape's faces: a mesh's triangles, a convex shape's with
+    coplanar triangles merged."""
+    vertices, triangles = drawing
     if shape.kind == "mesh":
-        return list(_to_base(shape.vertices, shape.pose, base)[shape.triangles])
-    if shape.kind == "ball":
-        return [_to_base(q, shape.pose, base) for q in _sphere_quads(shape.center, shape.radius)]
-    if shape.kind == "capsule":
-        a, b = shape._points
-        return [_to_base(q, shape.pose, base) for q in _capsule_quads(a, b, shape.radius)]
-    return _hull3_polygons(_outline(shape, base))
+        return list(vertices[triangles])
+    return [vertices[i] for i in _faces(vertices, triangles)]
 
 
 def _shade(colour, normals: np.ndarray, d: np.ndarray, tone: float = 1.0) -> np.ndarray:
@@ -803,7 +699,8 @@ def _choose_view(m: Manipulator, configs, grid, bounds) -> tuple[float, float]:
     if grid is None or grid.dim != 3 or not grid.occupancy.any():
         return VIEW
     samples = [
-        _chain_samples([p for c in _module_corners(m, config) for p in _hull3_polygons(c)]) for config in configs
+        _chain_samples([p for c in _module_corners(m, config) for p in (c[i] for i in _hull_faces(c))])
+        for config in configs
     ]
     pts = np.concatenate(samples)
     # Points off the grid's cells: the modules' own cells would hide a module that collides.
@@ -833,7 +730,7 @@ def _padded(polys: Sequence[np.ndarray]) -> np.ma.MaskedArray:
     return np.ma.MaskedArray(out, mask=np.broadcast_to(mask, out.shape))
 
 
-def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _Roles, bounds, view=VIEW):
+def _draw_space(ax, m: Manipulator, config, grid, shapes, drawings, target, roles: _Roles, bounds, view=VIEW):
     """The picture on 3D axes: every face (cells, shapes, modules) in one
     collection, sorted back to front; lines (frames, base) on top."""
     from matplotlib.colors import to_rgba
@@ -869,7 +766,7 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
     module_polys = []
     plates = []  # per module: whether each face is a plate (a 3-RPS module's base or top, drawn edged)
     for c in _module_corners(m, config):
-        faces_of = _hull3_polygon_indices(c)
+        faces_of = _hull_faces(c)
         module_polys.append([c[i] for i in faces_of])
         half = len(c) // 2
         plates.append([len(c) != 6 or bool(np.all(i < half) or np.all(i >= half)) for i in faces_of])
@@ -880,11 +777,11 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
         solid, cut = _voxel_faces(grid, lo, hi, d, samples, max(1, int(round(tile / grid.cell_size))))
         add(solid, CELL_COLOUR, to_rgba(_CELL_EDGE), 0.3)
         add_cut(cut)
-    for shape in shapes:
+    for shape, drawing in zip(shapes, drawings):
         # Faces tiled to the modules' size and drawn without edges (a face's
         # tiles, like a mesh's triangles, are told apart from the next face
         # by their shading, not by lines that would cross the face).
-        group = _fitted(_shape_polygons(shape, base), lo, hi, tile)
+        group = _fitted(_shape_polygons(shape, drawing), lo, hi, tile)
         hidden = _hiding(group, samples, d, u, v)
         add([p for p, x in zip(group, hidden) if not x], SHAPE_COLOUR, None, 0.4)
         add_cut([p for p, x in zip(group, hidden) if x])
@@ -927,25 +824,25 @@ def _draw_space(ax, m: Manipulator, config, grid, shapes, base, target, roles: _
 
 
 # ----------------------------------------------------------------- the public pictures
-def _bounds(m: Manipulator, configs, grid, shapes, base, targets):
+def _bounds(m: Manipulator, configs, grid, shapes, drawings, targets):
     """The boxes of the 3D panels (obstacles near the chain) and of the plane
     or projection panels (the whole scene), and the 3D panels' view."""
-    whole = _scene_bounds(m, configs, grid, shapes, base, targets)
+    whole = _scene_bounds(m, configs, grid, shapes, drawings, targets)
     if m.dim == 2:
         return (whole, whole), VIEW
-    near = _scene_bounds(m, configs, grid, shapes, base, targets, near=True)
+    near = _scene_bounds(m, configs, grid, shapes, drawings, targets, near=True)
     return (near, whole), _choose_view(m, configs, grid, near)
 
 
-def _panel(ax, m, config, grid, shapes, base, target, roles, bounds, view=VIEW):
+def _panel(ax, m, config, grid, shapes, drawings, target, roles, bounds, view=VIEW):
     """Draws one panel (3D or plane) on its box of `bounds` (3D, plane) and
     remembers its legend entries on it."""
     if getattr(ax, "name", "") == "3d":
         if m.dim != 3:
             raise InvalidInputError("a 2D manipulator is drawn on 2D axes, not on a 3D one")
-        _draw_space(ax, m, config, grid, shapes, base, target, roles, bounds[0], view)
+        _draw_space(ax, m, config, grid, shapes, drawings, target, roles, bounds[0], view)
     else:
-        _draw_plane(ax, m, config, grid, shapes, base, target, [0, 1] if m.dim == 2 else [1, 2], roles, bounds[1])
+        _draw_plane(ax, m, config, grid, shapes, drawings, target, [0, 1] if m.dim == 2 else [1, 2], roles, bounds[1])
     ax._dahm_legend = _legend_entries(m.dim, grid is not None, bool(shapes), roles.present, target is not None)
 
 
@@ -1007,7 +904,7 @@ def draw(
     target = _target(target, m.dim)
     title = _title(title)
     legend = cv.as_bool(legend, "legend")
-    grid, shapes, base = _split(obstacles)
+    grid, shapes, drawings = _split(obstacles)
     if isinstance(colliding, str):
         if colliding != "first":
             raise InvalidInputError(f"colliding must be a module index, None or 'first', got {cv.shown(colliding)}")
@@ -1015,7 +912,7 @@ def draw(
     else:
         hit = _module_index(colliding, "colliding", m.n_modules)
     roles = _Roles(m.n_modules, _meeting(m, config), hit, _module_index(escaping, "escaping", m.n_modules))
-    bounds, view = _bounds(m, [config], grid, shapes, base, [target])
+    bounds, view = _bounds(m, [config], grid, shapes, drawings, [target])
     plt = _pyplot()
     made = ax is None
     if not made:
@@ -1036,7 +933,7 @@ def draw(
     else:
         panels = [ax]
     for panel in panels:
-        _panel(panel, m, config, grid, shapes, base, target, roles, bounds, view)
+        _panel(panel, m, config, grid, shapes, drawings, target, roles, bounds, view)
         if title:
             panel.set_title(title if len(panels) == 1 or panel is panels[0] else "yz projection", fontsize=9)
     if legend:
@@ -1159,7 +1056,7 @@ def draw_steps(
     max_panels = cv.as_int(max_panels, "max_panels", 1)
     path = None if path is None else picture_path(path)
     target = _target(target, m.dim)
-    grid, shapes, base = _split(obstacles)
+    grid, shapes, drawings = _split(obstacles)
     plt = _pyplot()
     trace = list(sol.trace)
     picks = [k for k, s in enumerate(trace) if s.step in ("inverse-kinematics", "reconfiguration")]
@@ -1168,7 +1065,7 @@ def draw_steps(
     if not picks:
         picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
     configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
-    bounds, view = _bounds(m, configs, grid, shapes, base, [target])
+    bounds, view = _bounds(m, configs, grid, shapes, drawings, [target])
     fig, columns = _strip(plt, m, len(picks), path)
     for n, (col, k, config) in enumerate(zip(columns, picks, configs)):
         colliding, escaping = _step_roles(trace, k) if len(trace) > 1 else (None, None)
@@ -1178,7 +1075,7 @@ def draw_steps(
             notes.append(f"escaped at {escaping + 1}")
         notes.append("collision-free" if colliding is None else f"collides at {colliding + 1}")
         for p, panel in enumerate(col):
-            _panel(panel, m, config, grid, shapes, base, target, roles, bounds, view)
+            _panel(panel, m, config, grid, shapes, drawings, target, roles, bounds, view)
             if p == 0:
                 panel.set_title(f"{n + 1}. {trace[k].step}\n{', '.join(notes)}", fontsize=9)
     _finish_strip(fig, columns, f"status {sol.status}, error {sol.error:.4f}, loops {sol.loops}", path)
@@ -1225,7 +1122,7 @@ def draw_plan(
     check_made_for(m, named, "draw")
     max_panels = cv.as_int(max_panels, "max_panels", 2)
     path = None if path is None else picture_path(path, example="plan.png")
-    grid, shapes, base = _split(obstacles)
+    grid, shapes, drawings = _split(obstacles)
     plt = _pyplot()
     tracked = isinstance(plan, Track)
     if isinstance(plan, Track):  # (not `tracked`: mypy narrows only on isinstance itself)
@@ -1245,7 +1142,7 @@ def draw_plan(
             fig.savefig(path, dpi=130)
         return fig
     shown = [cv.as_config(configs[k], "config", m.n_modules) for k in picks]
-    bounds, view = _bounds(m, shown, grid, shapes, base, [targets[k] for k in picks])
+    bounds, view = _bounds(m, shown, grid, shapes, drawings, [targets[k] for k in picks])
     fig, columns = _strip(plt, m, len(picks), path)
     for col, k, config in zip(columns, picks, shown):
         if k == 0:
@@ -1257,7 +1154,7 @@ def draw_plan(
         hit = _first_collision(m, config, grid, shapes, obstacles)
         roles = _Roles(m.n_modules, _meeting(m, config), hit, None)
         for p, panel in enumerate(col):
-            _panel(panel, m, config, grid, shapes, base, targets[k], roles, bounds, view)
+            _panel(panel, m, config, grid, shapes, drawings, targets[k], roles, bounds, view)
             if p == 0:
                 panel.set_title(label, fontsize=9)
     _finish_strip(fig, columns, title, path)
