@@ -150,3 +150,19 @@ def test_searches_stopped_by_the_obstacles_say_so_without_asking_for_budget():
     assert s.warnings[0].startswith("refine's searches found no collision-free configuration, ")
     assert f"{100_000 - s.evaluations} of its budget of 100000 evaluations left" in s.warnings[0]
     assert "pass a larger budget" not in s.warnings[0]
+
+
+def test_a_far_answer_gets_more_of_the_default_budget_and_a_given_budget_stays():
+    # Issue 19: Table 2 2D P-field target 71, whose every start lies in a poor
+    # basin, answered 1.3e-2 at the default budget (36 times the case's mean).
+    from dahm.bench.common import TABLE2_SEEDS, grid, manipulator
+
+    m, g = manipulator("2D"), grid("2D", "P")
+    frames, _ = dahm.real_targets(m, g, 72, TABLE2_SEEDS[("2D", "P")])
+    given = dahm.solve(m, frames[71], g, method="refine", seed=71, budget=dahm._core.DEFAULT_BUDGET)
+    default = dahm.solve(m, frames[71], g, method="refine", seed=71)
+    assert given.evaluations <= dahm._core.DEFAULT_BUDGET < default.evaluations <= 4 * dahm._core.DEFAULT_BUDGET
+    assert default.status == "ok" and default.error < given.error / 1.5
+    # A near answer costs the default budget, no more.
+    near = dahm.solve(m, frames[0], g, method="refine", seed=0)
+    assert near.evaluations <= dahm._core.DEFAULT_BUDGET

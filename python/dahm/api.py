@@ -106,7 +106,8 @@ def solve(
             decides first collision, escaping's COL, the GA's penalty and
             ``collision_free``.
         budget: "refine" only: the most evaluations it may spend (an int >= 1;
-            None: the core's ``DEFAULT_BUDGET``, 200 000). One evaluation is
+            None: the core's ``DEFAULT_BUDGET``, 200 000), extended to at most
+            four times it while the answer is far (§11.4). One evaluation is
             one distance, or lower bound of a distance, to the target computed
             for a candidate (§11); the answer depends only on the inputs, the
             seed and the budget, never on the machine.

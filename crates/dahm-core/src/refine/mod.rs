@@ -114,6 +114,15 @@ const STALL_ROUNDS: u32 = 2;
 /// (and for at least [`DEFAULT_BUDGET`]).
 const STALL_FACTOR: u64 = 4;
 
+/// Without a budget given, a problem whose best answer is still more than
+/// EXTEND_FAR times the table's distinct spacing when the default budget is
+/// nearly spent gets [`DEFAULT_BUDGET`] more, again while it stays that far,
+/// to EXTEND_TIMES times it in all: the few problems whose every start lies
+/// in a poor basin get the evaluations that reach a better one, the others
+/// cost what they did.
+const EXTEND_FAR: f64 = 2.0;
+const EXTEND_TIMES: u64 = 4;
+
 /// A kind of work's rate of gain counts from a prior of one unit of gain
 /// (in ln D) per PRIOR_EVALUATIONS evaluations.
 const PRIOR_EVALUATIONS: f64 = 50_000.0;
@@ -384,7 +393,8 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let avoid = *avoid;
     let metric = m.metric(opts.l);
     let table = TailTable::cached(m, metric);
-    let limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
+    let mut limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
+    let cap = if opts.budget.is_none() { DEFAULT_BUDGET.saturating_mul(EXTEND_TIMES) } else { limit };
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
     let threads = match opts.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -519,6 +529,9 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         let value = lines[0].found.value;
         let hard =
             near.is_some_and(|d| value > HARD_RATIO * d) || value > FAR * table.spacing || stalled >= STALL_ROUNDS;
+        if value > EXTEND_FAR * table.distinct_spacing && limit - used < ROUND_JOBS as u64 * MIN_JOB && limit < cap {
+            limit += DEFAULT_BUDGET;
+        }
         let left = limit - used;
         let allowance = (left / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
         if allowance == 0 {

@@ -28,6 +28,9 @@ const CACHED_TABLES: usize = 8;
 /// Entries whose distance to their nearest neighbour gives the spacing.
 const SPACING_SAMPLE: usize = 256;
 
+/// End frames nearer than this are the same frame for [`TailTable::distinct_spacing`].
+const SAME_FRAME: f64 = 1e-9;
+
 /// The most keys of one memoised tail position ([`TailTable::memo_slots_of`]).
 const MEMO_KEYS: usize = 4096;
 
@@ -45,6 +48,10 @@ pub struct TailTable<const D: usize> {
     /// The spacing of the table's end frames: the median, over a sample of
     /// entries, of the D to the nearest entry with another frame.
     pub spacing: f64,
+    /// The same median, of the D to the nearest entry further than
+    /// [`SAME_FRAME`]: a 2D table holds many tails whose end frames differ
+    /// only by rounding (about 1e-16), which make `spacing` that small.
+    pub distinct_spacing: f64,
     /// Per memoised tail position q (the first ones, while their keys are
     /// at most [`MEMO_KEYS`]): the offset of its keys and the divisor that
     /// turns an entry index into its key (the configurations of tail
@@ -90,14 +97,15 @@ impl<const D: usize> TailTable<D> {
             memo.push((offset, counts[q + 1..].iter().product()));
             offset += keys;
         }
-        let mut table = TailTable { first, counts, tree, metric, spacing: 0.0, memo };
-        table.spacing = table.sampled_spacing();
+        let mut table = TailTable { first, counts, tree, metric, spacing: 0.0, distinct_spacing: 0.0, memo };
+        table.spacing = table.sampled_spacing(0.0);
+        table.distinct_spacing = table.sampled_spacing(SAME_FRAME);
         table
     }
 
     /// The median, over evenly spread entries, of the D to the nearest
-    /// entry with another frame.
-    fn sampled_spacing(&self) -> f64 {
+    /// entry further than `least`.
+    fn sampled_spacing(&self, least: f64) -> f64 {
         let mut heap = Default::default();
         let step = (self.tree.len() / SPACING_SAMPLE).max(1);
         let mut d: Vec<f64> = (0..self.tree.len())
@@ -111,7 +119,7 @@ impl<const D: usize> TailTable<D> {
                     f64::INFINITY,
                     &mut heap,
                     (&mut used, u64::MAX),
-                    |_, d| d > 0.0,
+                    |_, d| d > least,
                 );
                 match hit {
                     Ok((_, d)) => Some(d),
@@ -275,5 +283,6 @@ mod tests {
         assert!(Arc::ptr_eq(&a.tree, &b.tree) && (a.first, b.first) == (1, 3));
         // The spacing is a typical distance between neighbouring entries.
         assert!(table.spacing > 0.0 && table.spacing < 0.1, "{}", table.spacing);
+        assert!(table.distinct_spacing >= table.spacing && table.distinct_spacing > SAME_FRAME);
     }
 }
