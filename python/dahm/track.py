@@ -88,6 +88,11 @@ class Track:
         if self.status not in TRACK_STATUSES:
             raise InvalidInputError(f"status must be one of {', '.join(TRACK_STATUSES)}, got {cv.shown(self.status)}")
         count = len(self.plans)
+        if not count:  # dahm.track takes its first target at least, its plan the start alone when none reaches it
+            raise InvalidInputError(
+                "plans must hold one plan at least: a track takes its first target (with a no-plan plan, its "
+                "start alone, when no plan reaches it)"
+            )
         n_targets = cv.as_int(self.n_targets, "n_targets", count)
         configs = np.asarray(self.configs)
         if configs.ndim != 2 or configs.dtype.kind not in "iu":
@@ -199,11 +204,14 @@ def track(
         The track.
 
     Raises:
-        InvalidInputError: for bad arguments or a start that collides.
+        InvalidInputError: for bad arguments (no target among them) or a
+            start that collides.
         KeyboardInterrupt: on Ctrl-C.
     """
     m = as_manipulator(m)
     frames = cv.as_matrices(targets, "targets", m.dim)
+    if not len(frames):
+        raise InvalidInputError("targets must hold one target frame at least: a track is a path of targets, got none")
     s = cv.as_config(start, "start", m.n_modules)
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")

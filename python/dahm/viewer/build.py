@@ -290,6 +290,10 @@ def _track(
     targets = cv.as_real(track.targets, "track.targets")
     plans = list(track.plans)
     count = len(configs)
+    if not count:  # no start either: a track's start is its first plan's
+        raise InvalidInputError(
+            "track.configs is empty: a track takes one target at least, its start is its first plan's"
+        )
     if targets.shape != (count, m.dim + 1, m.dim + 1):
         raise InvalidInputError(
             f"track.targets must have shape ({count}, {m.dim + 1}, {m.dim + 1}), one per configuration, "
@@ -322,9 +326,8 @@ def _track(
     total = sum(len(sw) for _, sw in parts)
     k = max(1, min(samples, (max_frames - 1) // max(total, 1)))
     goals = [cv.as_matrix(t, f"track.targets[{p}]", m.dim) for p, t in enumerate(targets)]
-    first = parts[0][0][0] if parts else configs[0]
-    start_goal = goals[0] if goals else None
-    shots = [Shot(poses.at_config(m, first, tables), "start", "start", start_goal)]
+    first = parts[0][0][0]
+    shots = [Shot(poses.at_config(m, first, tables), "start", "start", goals[0])]
     for p, (pc, sw) in enumerate(parts):
         prefix = f"target {p + 1}/{count}"
         if p == missed:
