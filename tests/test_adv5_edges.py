@@ -49,3 +49,33 @@ def test_the_viewer_refuses_a_track_without_configurations(case):
     empty = SimpleNamespace(configs=np.zeros((0, 20), np.int64), targets=np.zeros((0, 3, 3)), plans=[])
     with pytest.raises(dahm.InvalidInputError, match="track.configs is empty"):
         dahm.view(m, empty, g)
+
+
+def _duck_plan(n_modules, steps):
+    """A plan of `steps` switches of module 0 between its configurations 0 and 1."""
+    configs = np.zeros((steps + 1, n_modules), np.int64)
+    configs[1::2, 0] = 1
+    switches = [((0, int(configs[s, 0]), int(configs[s + 1, 0])),) for s in range(steps)]
+    return SimpleNamespace(configs=configs, switches=switches)
+
+
+def test_the_viewer_refuses_animations_a_page_cannot_hold():
+    # E14: samples=10000, max_frames=10**6 on a 19-step plan ran 82 s to 2.3 GB, then MemoryError.
+    pytest.importorskip("plotly")
+    m20, m64 = dahm.Manipulator.vgt(20), dahm.Manipulator.vgt(64)
+    with pytest.raises(dahm.InvalidInputError, match=r"max_frames must be .*5000.*got 1000000"):
+        dahm.view(m20, _duck_plan(20, 19), samples=10_000, max_frames=10**6)
+    # 49 instants of 100 switches: 4901 frames of 64 modules.
+    with pytest.raises(
+        dahm.InvalidInputError, match="the plan would take 4901 frames of 64 modules.*smaller max_frames or samples"
+    ):
+        dahm.view(m64, _duck_plan(64, 100), samples=50, max_frames=5000)
+    # One instant a switch is the least: a plan of 6000 switches cannot be shown whole.
+    with pytest.raises(
+        dahm.InvalidInputError, match="6001 frames of 20 modules.*6000 switches, one frame each at least"
+    ):
+        dahm.view(m20, _duck_plan(20, 6000), max_frames=400)
+    with pytest.raises(dahm.InvalidInputError, match="the list would take 3000 frames of 64 modules"):
+        dahm.view(m64, np.zeros((3000, 64), np.int64), max_frames=3000)
+    # Within the bounds it draws: 2 instants of 3 switches and the start.
+    assert len(dahm.view(m64, _duck_plan(64, 3), samples=2).frames) == 7

@@ -107,10 +107,14 @@ def view(
         self_collision: Whether to mark modules that meet each other
             (docs/algorithm.md §16), whatever the solve avoided.
         samples: Instants drawn of each switch of a plan or track (at least 1).
-        max_frames: The most frames of an animation: a longer trace or list
-            keeps its first three quarters and its last quarter of them (the
-            title says which steps are left out), a plan fewer instants per
-            switch (at least one).
+        max_frames: The most frames of an animation, at most 5000 (about six
+            minutes of a plan's switches): a longer trace or list keeps its
+            first three quarters and its last quarter of them (the title says
+            which steps are left out), a plan fewer instants per switch (at
+            least one). An animation of more than 100 000 module drawings
+            (5000 frames of 20 modules, a page of about 70 MB; each takes
+            about 0.7 kB of the page and 10 kB of memory while built) is
+            refused before it is built.
         title: A title put before what the figure shows.
 
     Returns:
@@ -125,7 +129,8 @@ def view(
             plan whose switches do not join its configurations, a track
             whose plans do not join, a `dahm.Plan` (or a track's) made for
             another manipulator (as `dahm.check_plan` refuses it), a map or obstacles of another
-            dimension, collision="exact" without shapes).
+            dimension, collision="exact" without shapes, an animation of more
+            module drawings than a page holds).
     """
     _require_plotly()
     from .build import figure

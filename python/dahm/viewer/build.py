@@ -47,6 +47,10 @@ LEGEND_ORDER = ("free", "obstacle", "self", "first-collision", "escaping", "swit
 STEP_MS, SWITCH_MS, LIST_MS = 700, 70, 600
 #: The axes of the end and target frames, as a share of L_min.
 AXIS_LENGTH = 0.12
+#: The most frames of an animation, and of module drawings in all its frames: a module drawn in
+#: one frame takes about 0.7 kB of the page and 10 kB of memory while it is built (vgt(20), 2000
+#: frames: a 29 MB page, 440 MB), so 5000 frames of 20 modules are a page of about 70 MB.
+MAX_FRAMES, MAX_DRAWN = 5000, 100_000
 
 
 @dataclass
@@ -93,7 +97,7 @@ def figure(
     view = core_view(obstacles, test)
     itself = cv.as_bool(self_collision, "self_collision")
     samples = cv.as_int(samples, "samples", 1, 10_001)
-    max_frames = cv.as_int(max_frames, "max_frames", 2)
+    max_frames = cv.as_int(max_frames, "max_frames", 2, MAX_FRAMES + 1)
     goal = None if target is None else cv.as_matrix(target, "target", m.dim)
     if title is not None and not isinstance(title, str):
         raise InvalidInputError(f"title must be a string or None, got {type(title).__name__}")
@@ -117,6 +121,15 @@ def figure(
 
 def _has(what: Any, name: str) -> bool:
     return not isinstance(what, (np.ndarray, list, tuple)) and hasattr(what, name)
+
+
+def _room(m: Manipulator, frames: int, what: str, hint: str) -> None:
+    """Refuses, before it is built, an animation of more module drawings than a page holds."""
+    if frames * m.n_modules > MAX_DRAWN:
+        raise InvalidInputError(
+            f"{what} would take {frames} frames of {m.n_modules} modules, more than the {MAX_DRAWN} module "
+            f"drawings a page holds (about 0.7 kB of page each): {hint}"
+        )
 
 
 def _kept(count: int, most: int) -> list[int]:
@@ -158,6 +171,7 @@ def _solution(
         np.array([s.config for s in steps]), "solution.trace configurations", m.n_modules, batch=True
     )
     kept = _kept(len(steps), max_frames)
+    _room(m, len(kept), "the trace", "give a smaller max_frames")
     errors = _errors(m, goal, configs[kept])
     shots = []
     for n, k in enumerate(kept):
@@ -198,6 +212,7 @@ def _configs(
     if not len(configs):
         raise InvalidInputError("what holds no configuration")
     kept = _kept(len(configs), max_frames)
+    _room(m, len(kept), "the list", "give a smaller max_frames")
     errors = _errors(m, goal, configs[kept])
     shots = []
     for n, k in enumerate(kept):
@@ -256,6 +271,13 @@ def _switch_shots(
     return shots
 
 
+def _fewer(k: int, switches: int) -> str:
+    """How to draw fewer frames of `switches` switches drawn in `k` instants each."""
+    if k > 1:
+        return "give a smaller max_frames or samples"
+    return f"it has {switches} switches, one frame each at least: view a part of its configurations as a list"
+
+
 def _plan_header(plan: Any, steps: int) -> str:
     """The plan's status, whether it is collision-free (when it says), its steps."""
     status = getattr(plan, "status", None)
@@ -275,6 +297,7 @@ def _plan(
     switches = _switches(plan, configs, "plan")
     check_made_for(m, [("plan", plan)] if isinstance(plan, Plan) else [], "view")
     k = max(1, min(samples, (max_frames - 1) // max(len(switches), 1)))
+    _room(m, 1 + k * len(switches), "the plan", _fewer(k, len(switches)))
     start = Shot(poses.at_config(m, configs[0], tables), "start", "start", goal)
     shots = [start, *_switch_shots(m, configs, switches, goal, tables, k, "", "")]
     return _plan_header(plan, len(switches)), shots, 0, SWITCH_MS
@@ -325,6 +348,8 @@ def _track(
     check_made_for(m, [(f"track.plans[{p}]", plan) for p, plan in enumerate(plans) if isinstance(plan, Plan)], "view")
     total = sum(len(sw) for _, sw in parts)
     k = max(1, min(samples, (max_frames - 1) // max(total, 1)))
+    stills = sum(1 for p, (_, sw) in enumerate(parts) if p == missed or not sw)
+    _room(m, 1 + k * total + stills, "the track", _fewer(k, total))
     goals = [cv.as_matrix(t, f"track.targets[{p}]", m.dim) for p, t in enumerate(targets)]
     first = parts[0][0][0]
     shots = [Shot(poses.at_config(m, first, tables), "start", "start", goals[0])]
