@@ -776,7 +776,8 @@ def _html_arguments(p: argparse.ArgumentParser, what: str, required: bool = Fals
     p.add_argument(
         "--cdn",
         action="store_true",
-        help="load plotly.js from its CDN: a page of well under 1 MB instead of about 5 MB, which needs a network",
+        help="load plotly.js from its CDN, a page that needs a network: this leaves plotly.js's 4.8 MB out, "
+        "not the frames (examples/plan_2d.toml still takes 5.5 MB)",
     )
 
 

@@ -47,8 +47,9 @@ def view(
 ) -> Figure:
     """An interactive picture of a manipulator and what it does, as a plotly
     figure: it shows in Jupyter, and ``.write_html(path)`` writes one page
-    that opens with no network (plotly.js embedded; ``include_plotlyjs="cdn"``
-    for a small page that loads it from its CDN).
+    that opens with no network (plotly.js embedded, 4.8 MB;
+    ``include_plotlyjs="cdn"`` for a page 4.8 MB smaller that loads it from
+    its CDN: the frames are the rest).
 
     What is drawn (colours in `dahm.viewer.COLOURS`): the modules — in 2D the
     trusses as the paper draws them (a VGT's links AB, BC, CD, DA and AC as
