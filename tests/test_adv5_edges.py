@@ -4,6 +4,7 @@ naming the argument, before any work or numpy error."""
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 from types import SimpleNamespace
 
 import numpy as np
@@ -79,3 +80,18 @@ def test_the_viewer_refuses_animations_a_page_cannot_hold():
         dahm.view(m64, np.zeros((3000, 64), np.int64), max_frames=3000)
     # Within the bounds it draws: 2 instants of 3 switches and the start.
     assert len(dahm.view(m64, _duck_plan(64, 3), samples=2).frames) == 7
+
+
+def test_pictures_of_a_solution_refuse_another_chain(case):
+    # E6: draw_steps drew a 2D answer on a 3D chain; view blamed a target never given.
+    m, g, _, frames = case
+    sol = dahm.solve(m, frames[0], g)
+    for other, text in (
+        (dahm.Manipulator.rps(20), r"a solution for a 2D manipulator \(its end frame has shape \(3, 3\)\), m is 3D"),
+        (dahm.Manipulator.vgt(19), "a solution for 20 modules, m has 19"),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match="sol is " + text):
+            dahm.plot.draw_steps(other, sol, None, None)
+        if importlib.util.find_spec("plotly"):
+            with pytest.raises(dahm.InvalidInputError, match="what is " + text):
+                dahm.view(other, sol)

@@ -62,6 +62,7 @@ from .obstacles import Obstacles
 from .plan import Plan, check_made_for
 from .solution import Solution, TraceStep
 from .track import Track
+from .viewer.poses import check_solution
 from .workspace import Workspace
 
 MODULE_COLOUR = "tab:blue"
@@ -1046,13 +1047,14 @@ def draw_steps(
         The matplotlib figure.
 
     Raises:
-        InvalidInputError: for ``sol`` that is not a `dahm.Solution`,
-            ``max_panels`` < 1, or a path that `picture_path` refuses.
+        InvalidInputError: for ``sol`` that is not a `dahm.Solution` or is
+            one of another dimension or module count, ``max_panels`` < 1, or a path that `picture_path` refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
     if not isinstance(sol, Solution):
         raise InvalidInputError(f"sol must be a dahm.Solution, got {type(sol).__name__}")
+    check_solution(m, sol, "sol")
     max_panels = cv.as_int(max_panels, "max_panels", 1)
     path = None if path is None else picture_path(path)
     target = _target(target, m.dim)

@@ -158,6 +158,7 @@ def _skipped(kept: list[int], k: int) -> str:
 def _solution(
     m: Manipulator, sol: Solution, goal: _F64 | None, tables: poses.Tables, max_frames: int
 ) -> tuple[str, list[Shot], int, int]:
+    poses.check_solution(m, sol, "what")
     goal = goal if goal is not None else (None if sol.target is None else cv.as_matrix(sol.target, "target", m.dim))
     config = cv.as_config(sol.config, "solution.config", m.n_modules)
     verdict = "collision-free" if sol.collision_free else "collides"

@@ -14,15 +14,30 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from ..errors import InvalidInputError
 from ..model import Manipulator, Module
 from .style import ROLES
 
 _F64 = npt.NDArray[np.float64]
 _I64 = npt.NDArray[np.int64]
+
+
+def check_solution(m: Manipulator, sol: Any, name: str) -> None:
+    """Refuses a solution made for a manipulator of another dimension (its end
+    frame's shape) or module count, naming the argument (`dahm.view`'s and
+    `dahm.plot`'s pictures of it would be of another chain)."""
+    shape = np.shape(sol.end_frame)
+    if shape != (m.dim + 1, m.dim + 1):
+        raise InvalidInputError(
+            f"{name} is a solution for a {shape[0] - 1}D manipulator (its end frame has shape {shape}), m is {m.dim}D"
+        )
+    if np.shape(sol.config) != (m.n_modules,):
+        raise InvalidInputError(f"{name} is a solution for {np.size(sol.config)} modules, m has {m.n_modules}")
 
 
 class Tables:
