@@ -95,3 +95,25 @@ def test_pictures_of_a_solution_refuse_another_chain(case):
         if importlib.util.find_spec("plotly"):
             with pytest.raises(dahm.InvalidInputError, match="what is " + text):
                 dahm.view(other, sol)
+
+
+def test_a_workspace_refuses_parts_that_contradict_each_other():
+    # E5: these constructed, and view / plot.workspace then failed with numpy errors.
+    ws = dahm.workspace(dahm.Manipulator.vgt(4), None, n=16, half_size=0.1)
+    assert ws.outside > 0 and dataclasses.replace(ws).total == ws.total
+    bad = {
+        "free must have the shape of counts": dict(free=np.zeros((4, 4), np.uint64)),
+        r"free must not exceed counts: cell \(\d+, \d+\)": dict(free=ws.counts + 5),
+        "total must be the configurations in the cells and outside them": dict(total=ws.total + 1),
+        "total must be a non-negative integer, got -5": dict(total=-5),
+        "free_total must be the": dict(free_total=ws.free_total + ws.outside + 1),
+        "counts must be counts of configurations": dict(counts=np.full((16, 16), -1), free=np.zeros((16, 16), int)),
+        "counts must be a 2-D array of integers": dict(counts=ws.counts.astype(float)),
+        "counts must have n cells along every axis": dict(counts=ws.counts[:8], free=ws.free[:8]),
+        "counts must have one axis per dimension": dict(counts=ws.counts.ravel(), free=ws.free.ravel()),
+        "half_size must be a finite number": dict(half_size=float("nan")),
+        "half_size must be a positive number": dict(half_size=-1.0),
+    }
+    for text, change in bad.items():
+        with pytest.raises(dahm.InvalidInputError, match=text):
+            dataclasses.replace(ws, **change)

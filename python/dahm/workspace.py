@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from .errors import InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
@@ -40,6 +41,13 @@ class Workspace:
         outside: End origins outside the mapped cube (in ``total``, in no cell).
         exact: Whether every configuration was enumerated (else sampled).
         half_size: h: the map covers ``[-h, h]^d``.
+
+    Raises:
+        InvalidInputError: naming the field, for a map whose parts contradict
+            each other (a hand-built or edited one): counts and free not both
+            ``(n,) * d`` of counts >= 0, a free count above its cell's count,
+            totals other than the cells' sums (with ``outside``), a half size
+            that is not a finite positive number.
     """
 
     counts: npt.NDArray[np.uint64]
@@ -52,8 +60,43 @@ class Workspace:
 
     def __post_init__(self) -> None:
         # Read-only views: a changed cell would leave the totals describing another map.
+        dim = np.ndim(self.counts)
+        if dim not in (2, 3):
+            raise InvalidInputError(
+                f"counts must have one axis per dimension, 2 or 3, got shape {np.shape(self.counts)}"
+            )
         for name in ("counts", "free"):
-            object.__setattr__(self, name, cv.read_only(getattr(self, name)))
+            a = cv.held(getattr(self, name), name, "i", dim)
+            if a.dtype.kind == "i" and (a < 0).any():
+                raise InvalidInputError(f"{name} must be counts of configurations (>= 0), got {a.min()}")
+            object.__setattr__(self, name, a)
+        counts, free = self.counts, self.free
+        if len(set(counts.shape)) != 1 or not counts.size:
+            raise InvalidInputError(f"counts must have n cells along every axis (n >= 1), got shape {counts.shape}")
+        if free.shape != counts.shape:
+            raise InvalidInputError(f"free must have the shape of counts, {counts.shape}, got {free.shape}")
+        if (free > counts).any():
+            cell = tuple(int(i) for i in np.argwhere(free > counts)[0])
+            raise InvalidInputError(f"free must not exceed counts: cell {cell} has {free[cell]} free of {counts[cell]}")
+        for name in ("total", "free_total", "outside"):
+            object.__setattr__(self, name, cv.as_int(getattr(self, name), name))
+        object.__setattr__(self, "exact", cv.as_bool(self.exact, "exact"))
+        h = cv.as_float(self.half_size, "half_size")
+        if h <= 0:
+            raise InvalidInputError(f"half_size must be a positive number, got {h}")
+        object.__setattr__(self, "half_size", h)
+        in_cells, free_in_cells = int(counts.sum(dtype=np.uint64)), int(free.sum(dtype=np.uint64))
+        if self.total != in_cells + self.outside:
+            raise InvalidInputError(
+                f"total must be the configurations in the cells and outside them, {in_cells} + {self.outside}, "
+                f"got {self.total}"
+            )
+        # The free ones outside the cube are in free_total and in no cell.
+        if not free_in_cells <= self.free_total <= free_in_cells + self.outside:
+            raise InvalidInputError(
+                f"free_total must be the {free_in_cells} free configurations in the cells and up to the "
+                f"{self.outside} outside them, got {self.free_total}"
+            )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is made read-only again."""
