@@ -117,3 +117,13 @@ def test_a_workspace_refuses_parts_that_contradict_each_other():
     for text, change in bad.items():
         with pytest.raises(dahm.InvalidInputError, match=text):
             dataclasses.replace(ws, **change)
+
+
+def test_the_viewer_refuses_an_exact_map_of_another_manipulator():
+    # E5: view(vgt(20), <map of vgt(4)>) titled it 'workspace of 20 modules (1.15e+18 configurations)'.
+    pytest.importorskip("plotly")
+    ws = dahm.workspace(dahm.Manipulator.vgt(4), None, n=16)
+    assert ws.exact
+    with pytest.raises(dahm.InvalidInputError, match="enumerates 4096 configurations, m has 32768"):
+        dahm.view(dahm.Manipulator.vgt(5), ws)
+    assert "workspace of 4 modules (4.1e+03 configurations)" in dahm.view(dahm.Manipulator.vgt(4), ws).layout.title.text

@@ -129,9 +129,10 @@ def view(
             (another type, a configuration of the wrong length or range, a
             plan whose switches do not join its configurations, a track
             whose plans do not join, a `dahm.Plan` (or a track's) made for
-            another manipulator (as `dahm.check_plan` refuses it), a map or obstacles of another
-            dimension, collision="exact" without shapes, an animation of more
-            module drawings than a page holds).
+            another manipulator (as `dahm.check_plan` refuses it), a map or
+            obstacles of another dimension, an exact map of another number
+            of configurations, collision="exact" without shapes, an
+            animation of more module drawings than a page holds).
     """
     _require_plotly()
     from .build import figure

@@ -444,6 +444,11 @@ def _workspace_figure(
 ) -> Figure:
     if ws.dim != m.dim:
         raise InvalidInputError(f"the workspace map is {ws.dim}D, the manipulator is {m.dim}D")
+    if ws.exact and ws.total != m.n_configs:  # a sampled map cannot tell
+        raise InvalidInputError(
+            f"the workspace map enumerates {ws.total} configurations, m has {m.n_configs}: a map of another "
+            "manipulator (the title would describe m)"
+        )
     d = m.dim
     maps, buttons = workspace_map.traces(ws)
     static, spans = draw.obstacle_traces(obstacles, d)
