@@ -280,7 +280,7 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
 }
 
 impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
-    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)> {
+    fn offers(&mut self, config: &[usize]) -> Result<Vec<(usize, usize, Estimate)>> {
         let (modules, first) = (self.m.modules(), self.table.first);
         // after[k]: the frame of modules k..first.
         let mut after = vec![Frame::<D>::identity(); first + 1];
@@ -291,13 +291,16 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
         let (mut before, mut out) = (Frame::<D>::identity(), Vec::new());
         for i in 0..first {
             for j in (0..modules[i].n_configs()).filter(|&j| j != config[i]) {
+                // One nearest-tail query each: 64 modules of 8000 states make
+                // half a million a call, seconds, so Ctrl-C is looked for here.
+                crate::interrupt::check()?;
                 let prefix = before.compose(modules[i].frame(j)).compose(&after[i + 1]);
                 let switched = self.lattice.as_ref().map_or(class, |l| l.switched(&class, i, config[i], j));
                 out.push((i, j, self.estimate(&prefix, &switched)));
             }
             before = before.compose(modules[i].frame(config[i]));
         }
-        out
+        Ok(out)
     }
 
     fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {

@@ -130,8 +130,10 @@ pub fn search(steps: &mut dyn Steps, start: &[usize], goal: &[usize], limit: u64
 pub trait Toward {
     /// The switches worth offering from the free `config`, each `(module,
     /// state, estimate)`: the lower the estimate of how close to the target
-    /// the switch leads, the sooner it is tested.
-    fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)>;
+    /// the switch leads, the sooner it is tested. Offers are not tests: on
+    /// long chains of large modules one call may take seconds, so it checks
+    /// for a stop (`Err(Interrupted)`) as it goes.
+    fn offers(&mut self, config: &[usize]) -> Result<Vec<(usize, usize, Estimate)>>;
     /// A goal that ends the search from the reached, free `config` (free and
     /// comparable to the target; `config` itself or a few switches away), or
     /// None.
@@ -173,7 +175,7 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
                 return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
             }
         }
-        for (i, j, (rank, distance)) in toward.offers(&nodes[n].0) {
+        for (i, j, (rank, distance)) in toward.offers(&nodes[n].0)? {
             open.room(1).map_err(|_| out_of_memory(tests.made))?;
             open.push(Reverse((rank, distance.max(0.0).to_bits(), pushed, n, i, j)));
             pushed += 1;
@@ -542,7 +544,7 @@ mod tests {
     struct Aim(Vec<usize>, usize);
 
     impl Toward for Aim {
-        fn offers(&mut self, config: &[usize]) -> Vec<(usize, usize, Estimate)> {
+        fn offers(&mut self, config: &[usize]) -> Result<Vec<(usize, usize, Estimate)>> {
             let mut out = Vec::new();
             for i in 0..config.len() {
                 for j in (0..self.1).filter(|&j| j != config[i]) {
@@ -551,7 +553,7 @@ mod tests {
                     out.push((i, j, (0, hamming(&c, &self.0) as f64)));
                 }
             }
-            out
+            Ok(out)
         }
         fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {
             (hamming(config, &self.0) <= 1).then(|| self.0.clone())
