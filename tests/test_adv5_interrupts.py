@@ -1,5 +1,10 @@
 """Stops asked for from outside during long core work (adversarial run 5):
-Ctrl-C during a plan's search toward a target frame (E11)."""
+Ctrl-C during a plan's search toward a target frame (E11), and the
+exception of the caller's own signal handler (E9)."""
+
+import signal
+
+import pytest
 
 import dahm
 from conftest import interrupted_within
@@ -20,3 +25,54 @@ def test_a_plan_toward_a_frame_on_a_long_chain_of_large_modules_stops_on_ctrl_c(
     """
     call = "dahm.plan(m, configs[0], frames[1], None, limit=100)"
     assert interrupted_within(setup, call) < 5
+
+
+class Deadline(Exception):
+    pass
+
+
+@pytest.fixture
+def alarm_raises_deadline():
+    """SIGALRM raises Deadline("my deadline") for the test's duration."""
+
+    def on_alarm(signum, frame):
+        raise Deadline("my deadline")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.mark.parametrize("goal", ["configuration", "frame"])
+def test_the_callers_own_signal_handler_exception_comes_out_of_plan(alarm_raises_deadline, goal):
+    # It came out as KeyboardInterrupt("interrupted"): the core's poll kept
+    # only that a handler raised, not what. With so small a margin the plan
+    # takes far longer than the alarm's second (its tests grow as 1/margin).
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, count=2, seed=3)
+    to = configs[1] if goal == "configuration" else frames[1]
+    signal.alarm(1)
+    with pytest.raises(Deadline, match="my deadline"):
+        dahm.plan(m, configs[0], to, g, margin=1e-7)
+
+
+def test_ctrl_c_after_a_handler_exception_is_a_keyboard_interrupt_again(alarm_raises_deadline):
+    # The kept exception is raised once: a later stop is the later signal's.
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    _, configs = dahm.real_targets(m, g, count=2, seed=3)
+    signal.alarm(1)
+    with pytest.raises(Deadline):
+        dahm.plan(m, configs[0], configs[1], g, margin=1e-7)
+    previous = signal.signal(signal.SIGALRM, signal.default_int_handler)
+    try:
+        signal.alarm(1)
+        with pytest.raises(KeyboardInterrupt):
+            dahm.plan(m, configs[0], configs[1], g, margin=1e-7)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray, PyReadonlyArrayDyn, PyUnty
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use std::borrow::Cow;
-use std::sync::OnceLock;
+use std::sync::{Mutex, OnceLock};
 use std::thread::ThreadId;
 
 mod batch;
@@ -26,35 +26,54 @@ pyo3::import_exception!(dahm.errors, InfeasibleError);
 
 /// A core error as the `dahm.DahmError` of its kind: `Invalid` as
 /// `dahm.InvalidInputError`, `Geometry` as `dahm.GeometryError`,
-/// `Infeasible` as `dahm.InfeasibleError`; a stop on Ctrl-C as
-/// `KeyboardInterrupt`. The message is the core's.
+/// `Infeasible` as `dahm.InfeasibleError`; a stop as the exception of the
+/// signal handler that asked for it ([`ctrl_c_pressed`]: Ctrl-C's
+/// `KeyboardInterrupt`, or the caller's own, such as a `TimeoutError` from
+/// a `SIGALRM` handler). The message is the core's.
 pub(crate) fn err(e: dahm_core::Error) -> PyErr {
     use dahm_core::Error;
     match e {
         Error::Invalid(message) => InvalidInputError::new_err(message),
         Error::Geometry(message) => GeometryError::new_err(message),
         Error::Infeasible(message) => InfeasibleError::new_err(message),
-        Error::Interrupted => PyKeyboardInterrupt::new_err("interrupted"),
+        Error::Interrupted => signalled().take().unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted")),
     }
 }
 
 /// The thread that imported the module: Python delivers signals there.
 static MAIN_THREAD: OnceLock<ThreadId> = OnceLock::new();
 
+/// The exception a signal handler raised during the core's poll, kept to be
+/// raised when the call returns (as [`Watch`] keeps its own).
+static SIGNALLED: Mutex<Option<PyErr>> = Mutex::new(None);
+
+fn signalled() -> std::sync::MutexGuard<'static, Option<PyErr>> {
+    // A panic while holding it leaves an Option, still whole.
+    SIGNALLED.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// The core's interrupt poll: on the main thread, take the GIL for a moment
-/// and let Python run its signal handlers; a raised KeyboardInterrupt stops
-/// the work (it is raised again when the call returns).
+/// and let Python run its signal handlers; an exception one raises (Ctrl-C's
+/// KeyboardInterrupt, or the caller's own) stops the work and is raised
+/// again when the call returns ([`err`]).
 fn ctrl_c_pressed() -> bool {
     if MAIN_THREAD.get() != Some(&std::thread::current().id()) {
         return false;
     }
-    Python::attach(|py| py.check_signals().is_err())
+    Python::attach(|py| match py.check_signals() {
+        Ok(()) => false,
+        Err(e) => {
+            *signalled() = Some(e);
+            true
+        }
+    })
 }
 
 /// Runs core work with the GIL released; Ctrl-C stops it within
 /// milliseconds (the core polls between units of work).
 pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> dahm_core::Result<T>) -> PyResult<T> {
     dahm_core::interrupt::clear();
+    signalled().take();
     py.detach(work).map_err(err)
 }
 
