@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.util
+import pickle
 from types import SimpleNamespace
 
 import numpy as np
@@ -127,3 +128,11 @@ def test_the_viewer_refuses_an_exact_map_of_another_manipulator():
     with pytest.raises(dahm.InvalidInputError, match="enumerates 4096 configurations, m has 32768"):
         dahm.view(dahm.Manipulator.vgt(5), ws)
     assert "workspace of 4 modules (4.1e+03 configurations)" in dahm.view(dahm.Manipulator.vgt(4), ws).layout.title.text
+
+
+def test_equal_workspace_maps_compare_equal():
+    # E5: eq=False made a map unequal to its pickled copy and to the same map on 2 threads.
+    m = dahm.Manipulator.vgt(4)
+    ws = dahm.workspace(m, None, n=16, threads=1)
+    assert ws == pickle.loads(pickle.dumps(ws)) == dahm.workspace(m, None, n=16, threads=2)
+    assert ws != dahm.workspace(m, None, n=16, half_size=0.1) and ws != dahm.workspace(m, None, n=8)

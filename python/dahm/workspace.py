@@ -102,6 +102,12 @@ class Workspace:
         """Pickles as its fields, so that a copy is made read-only again."""
         return Workspace, tuple(getattr(self, f.name) for f in fields(self))
 
+    def __eq__(self, other: object) -> bool:
+        """Equal maps compare equal (a pickled copy, one made on another number of threads)."""
+        if not isinstance(other, Workspace):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name)) for f in fields(self))
+
     @property
     def dim(self) -> int:
         """2 or 3."""
