@@ -26,3 +26,28 @@ def test_a_chain_blocked_further_up_is_searched_whole_not_blamed_on_module_0():
         dahm.real_targets(m, obstacles, count=1)
     assert "every configuration of the 4 modules was tried" in str(caught.value)
     assert "module 0 collides" not in str(caught.value)
+
+
+def test_real_targets_that_miss_themselves_when_asked():
+    m, grid = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, grid, 200, seed=1)
+    meeting = ~dahm.evaluate(m, frames[0], configs, None).self_collision_free
+    assert meeting.any()  # the paper's targets: the chain may pass through itself
+    frames, configs = dahm.real_targets(m, grid, 200, seed=1, self_collision=True)
+    evaluation = dahm.evaluate(m, frames[0], configs, grid, self_collision=True)
+    assert evaluation.self_collision_free.all() and (evaluation.penalty == 0).all()
+    ends = np.array([m.forward(c) for c in configs])
+    np.testing.assert_allclose(frames, ends)
+
+
+def test_a_long_chain_folded_by_the_s_field_still_gets_starts_that_miss_themselves():
+    # 98 of 100 of its paper targets meet themselves; a growth stepping back one module at a time
+    # out of a fold did not end within its budget.
+    m = dahm.Manipulator.vgt(60)
+    frames, configs = dahm.real_targets(m, dahm.ObstacleGrid.s_field(), 5, seed=0, self_collision=True)
+    assert dahm.evaluate(m, frames[0], configs, None).self_collision_free.all()
+
+
+def test_real_targets_reads_self_collision_as_a_bool():
+    with pytest.raises(dahm.DahmError, match="self_collision"):
+        dahm.real_targets(dahm.Manipulator.vgt(3), None, 1, self_collision="yes")

@@ -240,6 +240,7 @@ def real_targets(
     seed: int = 0,
     *,
     collision: str = Options.collision,
+    self_collision: bool = False,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
     """Real targets (docs/algorithm.md §8): end frames of random
     collision-free configurations, drawn from one generator.
@@ -250,6 +251,10 @@ def real_targets(
         count: The number of targets.
         seed: The seed of the draws.
         collision: "grid" or "exact" (free bodies; needs an Obstacles).
+        self_collision: Whether every configuration must also miss itself
+            (no two modules ``self_gap`` or more apart meet, §16), as a
+            start a built manipulator is in must. Off by default: the
+            paper's real targets, whose chain may pass through itself.
 
     Returns:
         ``(frames, configs)``: a (count, d+1, d+1) float64 array of end
@@ -260,7 +265,8 @@ def real_targets(
         InfeasibleError: when the obstacles leave no collision-free configuration.
     """
     m = as_manipulator(m)
-    return m._core.real_targets(core_view(obstacles, collision), cv.as_int(count, "count"), cv.as_seed(seed))
+    itself = cv.as_bool(self_collision, "self_collision")
+    return m._core.real_targets(core_view(obstacles, collision), itself, cv.as_int(count, "count"), cv.as_seed(seed))
 
 
 class Evaluation(NamedTuple):

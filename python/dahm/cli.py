@@ -411,7 +411,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
         m = _manipulator(args.manipulator, args.modules)
         obstacles = _grid(args.field, m, args.divisions)
         collision = "grid"
-        frames, configs = real_targets(m, obstacles, 2, args.seed)
+        # A start a built manipulator can be in: it misses itself, as the plan's motion must.
+        frames, configs = real_targets(m, obstacles, 2, args.seed, self_collision=True)
         target = frames[1]
         with named_as(args.flags):
             done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)

@@ -511,16 +511,25 @@ def _target(
 
 
 def _configuration(
-    r: _Reader, value: Any, where: str, m: Manipulator, obstacles: Obstacles | ObstacleGrid | None, collision: str
+    r: _Reader,
+    value: Any,
+    where: str,
+    m: Manipulator,
+    obstacles: Obstacles | ObstacleGrid | None,
+    collision: str,
+    itself: bool,
 ) -> npt.NDArray[np.int64]:
     """A configuration: a list of 0-based states, or { real = true, seed = k }
-    (the collision-free configuration `dahm.real_targets` draws with seed k)."""
+    (the collision-free configuration `dahm.real_targets` draws with seed k,
+    missing itself too when the plan avoids that)."""
     if isinstance(value, dict):
         r.keys(value, where, ("real", "seed"))
         if value.get("real") is not True:
             raise r.fail(f"{where}.real", "true (a random collision-free configuration)", value.get("real"))
         seed = r.integer(value, "seed", where, 0)
-        _, configs = _guard(r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision))
+        _, configs = _guard(
+            r, where, lambda: real_targets(m, obstacles, 1, seed, collision=collision, self_collision=itself)
+        )
         config: npt.NDArray[np.int64] = configs[0]
         return config
     counts = [mod.n_configs for mod in m.modules]
@@ -562,8 +571,10 @@ def _plan(
         raise r.fail(f"{where}.start", "a list of 0-based states, or { real = true, seed = 0 }")
     if "goal" in t and "targets" in t:
         raise r.fail(where, "either goal (a plan) or targets (a track), not both")
-    start = _configuration(r, t["start"], f"{where}.start", m, obstacles, collision)
-    goal = None if "goal" not in t else _configuration(r, t["goal"], f"{where}.goal", m, obstacles, collision)
+    # Plans avoid the chain itself unless the scene turns it off, so a drawn start or goal does too.
+    itself = bool(options.get("self_collision", True))
+    start = _configuration(r, t["start"], f"{where}.start", m, obstacles, collision, itself)
+    goal = None if "goal" not in t else _configuration(r, t["goal"], f"{where}.goal", m, obstacles, collision, itself)
     targets = None
     if "targets" in t:
         items = t["targets"]

@@ -350,10 +350,12 @@ impl AnyManipulator {
         with_obstacles!(self, obstacles, |m, o| solve_d(m, o, target, opts))
     }
 
-    /// `count` real targets: flat frames and configurations, one per row.
+    /// `count` real targets: flat frames and configurations, one per row;
+    /// with `itself`, configurations that also miss themselves.
     pub fn real_targets(
         &self,
         obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
         count: usize,
         seed: u64,
     ) -> Result<(Vec<f64>, Vec<usize>)> {
@@ -364,7 +366,7 @@ impl AnyManipulator {
         let mut frames = reserve(count.saturating_mul(side * side), &what)?;
         let mut configs = reserve(count.saturating_mul(n), &what)?;
         with_obstacles!(self, obstacles, |m, o| {
-            targets::each_real_target(m, o, count, seed, |frame, config| {
+            targets::each_real_target(m, o, itself, count, seed, |frame, config| {
                 frames.extend(frame.to_homogeneous());
                 configs.extend(config);
             })

@@ -504,12 +504,13 @@ impl Manipulator {
         &self,
         py: Python<'py>,
         obstacles: Option<&Bound<'py, PyAny>>,
+        itself: bool,
         count: usize,
         seed: u64,
     ) -> PyResult<ArrayPair<'py, f64, i64>> {
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
-        let (frames, configs) = detached(py, || self.0.real_targets(view, count, seed))?;
+        let (frames, configs) = detached(py, || self.0.real_targets(view, itself, count, seed))?;
         let d = self.0.dim() + 1;
         Ok((array(py, frames, &[count, d, d]), array(py, into_i64(configs), &[count, self.0.n_modules()])))
     }
