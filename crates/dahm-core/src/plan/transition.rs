@@ -54,7 +54,7 @@ impl<const D: usize> Module<D> {
     fn check_states(&self, a: usize, b: usize) -> Result<()> {
         let n = self.n_configs();
         if a >= n || b >= n {
-            return Err(invalid!("a switch between configurations {a} and {b} of a module with {n}"));
+            return Err(invalid!("a switch needs two configurations of the {n} of the module, got {a} and {b}"));
         }
         Ok(())
     }

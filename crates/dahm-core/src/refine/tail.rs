@@ -49,7 +49,7 @@ pub struct TailTable<const D: usize> {
     /// entries, of the D to the nearest entry with another frame.
     pub spacing: f64,
     /// The same median, of the D to the nearest entry further than
-    /// [`SAME_FRAME`]: a 2D table holds many tails whose end frames differ
+    /// 1e-9 (`SAME_FRAME`): a 2D table holds many tails whose end frames differ
     /// only by rounding (about 1e-16), which make `spacing` that small.
     pub distinct_spacing: f64,
     /// Per memoised tail position q (the first ones, while their keys are
