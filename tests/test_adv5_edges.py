@@ -15,10 +15,8 @@ import dahm
 
 
 @pytest.fixture(scope="module")
-def case():
-    m = dahm.Manipulator.vgt(20)
-    g = dahm.ObstacleGrid.s_field()
-    frames, configs = dahm.real_targets(m, g, 4, seed=3)
+def case(vgt_s_targets):
+    m, g, frames, configs = vgt_s_targets(4, 3)
     start = next(c for c in configs if dahm.first_collision(m, c, g) is None)
     return m, g, start, frames
 
