@@ -4,27 +4,26 @@ exception of the caller's own signal handler (E9)."""
 
 import signal
 
+import numpy as np
 import pytest
 
 import dahm
-from conftest import interrupted_within
 
 
-def test_a_plan_toward_a_frame_on_a_long_chain_of_large_modules_stops_on_ctrl_c():
-    # Each configuration the search toward the frame reaches is offered
-    # every switch of its 63 prefix modules of 8000 states, one tail-table
-    # query each: SIGINT at 3 s was honoured at 171 s before the offers
-    # checked for a stop.
-    setup = """
-    import sys
-    import numpy as np
-    import dahm
+def test_a_plan_to_a_frame_on_a_chain_of_too_many_switches_goes_to_the_chosen_goal():
+    # Each configuration the search toward the frame reaches is offered every
+    # switch of its prefix modules, one tail-table query each, which the limit
+    # does not count: 64 modules of 8000 states took 12.9 s with limit=2 and
+    # 121 s with limit=10 (and ignored Ctrl-C for minutes before the offers
+    # polled for it). With more than 2^16 switches a configuration the search
+    # toward the target is skipped, and the plan is the planner's own to the
+    # goal chosen toward the start.
     s = np.linspace(0.05, 0.075, 20)
     m = dahm.Manipulator([dahm.Module.vgt(ad=s, ac=s, bc=s)] * 64)
     frames, configs = dahm.real_targets(m, None, 2, seed=1)
-    """
-    call = "dahm.plan(m, configs[0], frames[1], None, limit=100)"
-    assert interrupted_within(setup, call) < 5
+    p = dahm.plan(m, configs[0], frames[1], None, limit=10)
+    assert p.status == "ok" and p.strategy != "toward-target"
+    assert dahm.check_plan(m, p, None) is None
 
 
 class Deadline(Exception):

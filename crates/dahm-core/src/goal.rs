@@ -180,7 +180,11 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     let mut guide = TailGuide::new(m, &avoid, &comparable);
     let first = PlanOptions { limit: (plan_opts.limit / TOWARD_SHARE).max(1), ..*plan_opts };
-    let toward = plan_toward(m, sweeper, &avoid, start, &mut guide, &first)?;
+    let toward = if guide.offers_per_configuration() <= MAX_TOWARD_OFFERS {
+        plan_toward(m, sweeper, &avoid, start, &mut guide, &first)?
+    } else {
+        Plan::none(start)
+    };
     if toward.is_ok() {
         let goal = toward.configs.last().expect("a plan ends at its goal").clone();
         return Ok(Leg { solution: measured(&goal)?, plan: toward });
@@ -208,6 +212,12 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
 /// The search toward the target may spend 1/TOWARD_SHARE of a plan's limit
 /// before the chosen goals are searched to with the rest.
 const TOWARD_SHARE: u64 = 2;
+
+/// The most switches (one tail-table query each) the search toward the
+/// target ranks at a configuration it reaches; a chain with more goes
+/// straight to the chosen goals. The queries are not tests, so the limit
+/// does not bound them: 64 modules of 8000 states made 12-15 s a test.
+const MAX_TOWARD_OFFERS: usize = 1 << 16;
 
 /// `plan` reporting the tests and time of an earlier attempt too.
 fn spent_too(mut plan: Plan, earlier: &Plan) -> Plan {
@@ -240,6 +250,11 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
         let table = TailTable::cached(m, comparable.metric);
         let lattice = Lattice::of(m, &table, comparable);
         TailGuide { m, avoid, comparable, table, lattice }
+    }
+
+    /// The switches [`Toward::offers`] ranks at each configuration.
+    fn offers_per_configuration(&self) -> usize {
+        self.m.modules()[..self.table.first].iter().map(|x| x.n_configs() - 1).sum()
     }
 
     /// What the tail must span after `prefix` (the end frame of modules
