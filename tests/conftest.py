@@ -24,6 +24,12 @@ import pytest
 import dahm
 from dahm import reference as ref
 
+# A run started in the background (`nohup pytest &`, a CI job) may inherit SIGINT
+# ignored, and every child Python the Ctrl-C tests start would ignore it too; a
+# handler of our own makes the children start with the default disposition.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
 W = 1 / 20  # the paper's link length
 PAPER_STATES = (1 / 20, 1.5 / 20)
 THREE_STATES = (1 / 20, 1.25 / 20, 1.5 / 20)

@@ -154,7 +154,7 @@ def test_a_plans_status_flags_and_clearances_must_agree(case):
     with pytest.raises(dahm.InvalidInputError, match=r"clearances must hold one clearance per step, shape \(19,\)"):
         dataclasses.replace(p1, clearances=np.zeros(1))
     with pytest.raises(
-        dahm.InvalidInputError, match=r"configs must be .* integer array, got shape \(20, 20\) of float64"
+        dahm.InvalidInputError, match=r"configs must be a 2-D array of integers, got shape \(20, 20\) of float64"
     ):
         dataclasses.replace(p1, configs=p1.configs.astype(float))
     # A bool is not a state (True passed as 1).

@@ -95,8 +95,12 @@ def test_honest_status_when_the_base_module_collides():
     occ[19:21, 19:21] = True  # the cells around the base
     g = dahm.ObstacleGrid(occ, 0.5)
     target = m.forward([1, 2, 3, 4, 5, 6])
-    with pytest.warns(dahm.DahmWarning, match=BASE_BLOCKED):
+    with pytest.warns(dahm.DahmWarning) as caught:
         s = dahm.solve(m, target, g, method="refine", budget=20_000)
+    said = [str(w.message) for w in caught]
+    assert any(BASE_BLOCKED in x for x in said), said
+    # The answer was never searched (nothing was free to search from): refine says so.
+    assert any(x.startswith("refine's searches found no collision-free configuration") for x in said), said
     assert s.status == "collides"
     assert not s.collision_free
     assert g.first_collision(m, s.config) == 0
