@@ -396,10 +396,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
     let cap = if opts.budget.is_none() { DEFAULT_BUDGET.saturating_mul(EXTEND_TIMES) } else { limit };
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
-    let threads = match opts.threads {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        t => t,
-    };
+    let threads = crate::pool::workers(opts.threads);
     let batch = if threads > 1 { BATCH_PER_THREAD * threads } else { 1 };
     let ctx = Context { m, avoid, target: *target, metric, table: &table, opts, batch };
     let mut used = 0u64;
