@@ -134,3 +134,55 @@ def test_equal_workspace_maps_compare_equal():
     ws = dahm.workspace(m, None, n=16, threads=1)
     assert ws == pickle.loads(pickle.dumps(ws)) == dahm.workspace(m, None, n=16, threads=2)
     assert ws != dahm.workspace(m, None, n=16, half_size=0.1) and ws != dahm.workspace(m, None, n=8)
+
+
+def test_a_track_refuses_fields_that_contradict_each_other(vgt_s_targets):
+    # E4: zeroed errors, reversed answers and another plan's goal constructed; the viewer printed the edited errors.
+    m, g, frames, configs = vgt_s_targets(10, 3)
+    tr = dahm.track(m, frames[3:6], g, start=configs[3], tol=(0.05, 0.2))
+    # The last target unplanned: its plan's goal (not reached) is its configuration still.
+    assert [p.status for p in tr.plans] == ["ok", "ok", "no-plan"]
+    assert not np.array_equal(tr.solutions[0].config, tr.solutions[2].config)
+    assert tr == pickle.loads(pickle.dumps(tr))
+    other = dataclasses.replace(tr.plans[1], solution=None)
+    edited = dataclasses.replace(tr.solutions[1], loops=tr.solutions[1].loops + 1)
+    bad = {
+        r"errors\[\d\] = 0.0 differs from solutions\[\d\].error": dict(errors=np.zeros(3)),
+        r"configs\[0\] differs from solutions\[0\].config": dict(solutions=tr.solutions[::-1]),
+        r"targets must have shape \(K, 3, 3\), as solutions\[0\].end_frame, got \(3, 4, 4\)": dict(
+            targets=np.tile(np.eye(4), (3, 1, 1))
+        ),
+        "targets has non-finite entries": dict(targets=np.where(np.eye(3, dtype=bool), np.nan, tr.targets)),
+        r"plans\[1\].solution differs from solutions\[1\]": dict(
+            plans=(tr.plans[0], dataclasses.replace(tr.plans[1], solution=edited), tr.plans[2])
+        ),
+        r"plans\[2\].goal differs from configs\[2\]": dict(
+            plans=(*tr.plans[:2], dataclasses.replace(tr.plans[2], goal=tr.plans[1].goal, solution=None))
+        ),
+    }
+    for text, change in bad.items():
+        with pytest.raises(dahm.InvalidInputError, match=text):
+            dataclasses.replace(tr, **change)
+    # A plan built by hand (no solution) is accepted where it goes.
+    assert dataclasses.replace(tr, plans=(tr.plans[0], other, tr.plans[2])).plans[1].solution is None
+
+
+def test_a_plan_refuses_a_solution_of_another_goal(vgt_s_targets):
+    # E4 and E3: a plan's solution could be another goal's answer, or 5; NaN margins and negative checks constructed.
+    m, g, frames, configs = vgt_s_targets(10, 3)
+    p = dahm.plan(m, configs[3], frames[4], g, tol=(0.05, 0.2))
+    assert p.status == "ok" and p.n_steps > 0
+    other = dahm.solve(m, frames[5], g)
+    assert not np.array_equal(other.config, p.goal)
+    bad = {
+        "solution.config differs from goal": dict(solution=other),
+        "solution must be a dahm.Solution or None, got int": dict(solution=5),
+        "margin must be a finite number": dict(margin=float("nan")),
+        r"margin must be a finite number >= 0.0, got -1.0": dict(margin=-1.0),
+        "checks must be": dict(checks=-5),
+        r"clearances must be finite and >= 0": dict(clearances=np.full(p.n_steps, -1.0)),
+    }
+    for text, change in bad.items():
+        with pytest.raises(dahm.InvalidInputError, match=text):
+            dataclasses.replace(p, **change)
+    assert dataclasses.replace(p, solution=None).solution is None

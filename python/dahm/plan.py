@@ -81,8 +81,10 @@ class Plan:
             the counts of steps and configurations disagree, an "ok"
             plan's ``configs[-1]`` is not its goal, or the status and
             ``proven``, ``collision_free`` or the steps disagree as the
-            planner never gives them (a "no-plan" plan with steps), or
-            ``clearances`` is not one per step.
+            planner never gives them (a "no-plan" plan with steps),
+            ``clearances`` is not one finite distance >= 0 per step,
+            ``checks`` is not a count, ``margin`` not a length >= 0, or
+            ``solution`` is not a `Solution` whose ``config`` is the goal.
     """
 
     configs: npt.NDArray[np.int64]
@@ -106,6 +108,8 @@ class Plan:
             object.__setattr__(self, name, cv.held(getattr(self, name), name, kind, ndim))
         if self.made_for is not None and not isinstance(self.made_for, str):
             raise InvalidInputError(f"made_for must be a fingerprint (a str) or None, got {cv.shown(self.made_for)}")
+        if self.solution is not None and not isinstance(self.solution, Solution):
+            raise InvalidInputError(f"solution must be a dahm.Solution or None, got {type(self.solution).__name__}")
         # The checked triples are kept, as tuples: an edit of the caller's
         # list after the check would describe another plan.
         object.__setattr__(self, "switches", self._checked_switches())
@@ -128,6 +132,10 @@ class Plan:
             raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
         if self.status == "ok" and not np.array_equal(goal, configs[-1]):
             raise InvalidInputError("an ok plan ends at its goal: configs[-1] differs from goal")
+        if self.solution is not None and not np.array_equal(self.solution.config, goal):
+            raise InvalidInputError(
+                "solution is the goal's answer to the target frame: solution.config differs from goal"
+            )
         return checked_switches(configs, given)
 
     def _check_flags(self, steps: int) -> None:
@@ -157,6 +165,14 @@ class Plan:
             raise InvalidInputError(
                 f"clearances must hold one clearance per step, shape ({steps},), got shape {np.shape(self.clearances)}"
             )
+        bad = np.flatnonzero(~(np.isfinite(self.clearances) & (self.clearances >= 0)))
+        if len(bad):
+            k = int(bad[0])
+            raise InvalidInputError(
+                f"clearances must be finite and >= 0 (distances), got clearances[{k}] = {float(self.clearances[k])}"
+            )
+        cv.as_int(self.checks, "checks")
+        cv.as_float(self.margin, "margin", 0.0)  # 0 when nothing was tested
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""

@@ -49,8 +49,10 @@ class Track:
             or edited track), naming the field: plan k does not start where
             plan k - 1 ends or, "ok", does not end at ``configs[k]``; a
             "no-plan" plan is not the last; the counts of plans,
-            configurations, targets, errors and answers disagree; or the
-            status is not the one they make.
+            configurations, targets, errors and answers disagree; an answer
+            is not of its configuration, error and target's dimension, or
+            not its plan's (a plan's goal is its configuration); the targets
+            are not finite; or the status is not the one they make.
     """
 
     configs: npt.NDArray[np.int64]
@@ -118,12 +120,40 @@ class Track:
                     f"plans[{k}] has status no-plan but is not the last: a track stops at the first target no "
                     "plan reached"
                 )
+        self._check_answers(configs)
         ok = count == n_targets and all(p.status == "ok" for p in self.plans)
         if self.status != ("ok" if ok else "no-plan"):
             raise InvalidInputError(
                 f"status must be {'ok' if ok else 'no-plan'}: {count} of {n_targets} targets taken, "
                 f"{'every' if ok else 'not every'} plan ok"
             )
+
+    def _check_answers(self, configs: np.ndarray) -> None:
+        """Refuses answers, targets, errors or plans' goals that disagree
+        (one count each already checked), as `dahm.track` never gives them:
+        ``solutions[k]`` answers ``targets[k]`` (a frame of its dimension)
+        with ``configs[k]`` at distance ``errors[k]``, and plan k's goal is
+        ``configs[k]``, its ``solution`` (when it has one) ``solutions[k]``."""
+        targets = self.targets
+        for k, sol in enumerate(self.solutions):
+            if targets.shape[1:] != sol.end_frame.shape:
+                raise InvalidInputError(
+                    f"targets must have shape (K, {sol.end_frame.shape[0]}, {sol.end_frame.shape[1]}), as "
+                    f"solutions[{k}].end_frame, got {targets.shape}"
+                )
+            if not np.array_equal(sol.config, configs[k]):
+                raise InvalidInputError(f"configs[{k}] differs from solutions[{k}].config, its answer")
+            if not np.array_equal(sol.error, self.errors[k], equal_nan=True):
+                raise InvalidInputError(
+                    f"errors[{k}] = {float(self.errors[k])!r} differs from solutions[{k}].error = {float(sol.error)!r}"
+                )
+        if not np.all(np.isfinite(targets)):
+            raise InvalidInputError("targets has non-finite entries")
+        for k, p in enumerate(self.plans):
+            if not np.array_equal(p.goal, configs[k]):
+                raise InvalidInputError(f"plans[{k}].goal differs from configs[{k}], the configuration it plans to")
+            if p.solution is not None and p.solution != self.solutions[k]:
+                raise InvalidInputError(f"plans[{k}].solution differs from solutions[{k}]: one answer per target")
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
