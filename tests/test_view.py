@@ -445,8 +445,13 @@ def test_a_3d_plan_and_its_collisions_mid_switch(rps):
 
     (i, a, b), *_ = plan.switches[0]
     pose = poses.in_switch(m, plan.configs[0], {i: (a, b)}, 0.5, poses.Tables(m))
-    chain = dahm.Manipulator([mod for mod, _ in pose.parts])
-    cfg = np.array([j for _, j in pose.parts])
+    g, local = m.modules[i].transition(a, b, 0.5)
+    modules = list(m.modules)
+    modules[i] = dahm.Module.from_table(g[None], [local])
+    chain = dahm.Manipulator(modules)
+    cfg = plan.configs[0].copy()
+    cfg[i] = 0
+    np.testing.assert_allclose(pose.frames, chain.module_frames(cfg), atol=1e-12)
     found = poses.contacts(m, pose, grid._core, True)
     assert set(np.flatnonzero(found.obstacle)) == grid_hits(chain, cfg, grid)
     validated(fig)

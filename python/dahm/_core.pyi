@@ -250,6 +250,9 @@ class Manipulator:
     def dense_collision(
         self, obstacles: _Obstacles | None, itself: bool, config: _I64, switches: list[tuple[int, int]], n: int
     ) -> tuple[float, int, int | None] | None: ...
+    def instant(
+        self, obstacles: _Obstacles | None, itself: bool, config: _I64, switches: list[tuple[int, int]], s: float
+    ) -> tuple[_F64, list[_F64], list[bool], list[tuple[int, int]]]: ...
     def plan(
         self,
         obstacles: _Obstacles | None,

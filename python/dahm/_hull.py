@@ -25,11 +25,14 @@ def hull2(points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     pts = np.unique(np.asarray(points, dtype=np.float64), axis=0)
     if len(pts) < 3:
         return pts
+    # A point on an edge but for rounding is no corner: otherwise whether it
+    # is one would depend on how the points were placed (1e-16 apart).
+    flat = 1e-12 * float(np.ptp(pts, axis=0).max()) ** 2
 
     def half(seq: npt.NDArray[np.float64]) -> list[npt.NDArray[np.float64]]:
         out: list[npt.NDArray[np.float64]] = []
         for p in seq:
-            while len(out) >= 2 and _cross2(out[-1] - out[-2], p - out[-2]) <= 0:
+            while len(out) >= 2 and _cross2(out[-1] - out[-2], p - out[-2]) <= flat:
                 out.pop()
             out.append(p)
         return out[:-1]

@@ -134,6 +134,11 @@ fn flatten<const D: usize>(frames: impl IntoIterator<Item = Frame<D>>) -> Vec<f6
     frames.into_iter().flat_map(|g| g.to_homogeneous()).collect()
 }
 
+/// Points as one flat list.
+fn flat_points<const D: usize>(points: &[Vector<D>]) -> Vec<f64> {
+    points.iter().flat_map(|p| p.iter().copied()).collect()
+}
+
 fn points<const D: usize>(flat: &[f64], what: &str) -> Result<Vec<Vector<D>>> {
     if !flat.len().is_multiple_of(D) {
         return Err(invalid!("{what} must have {D} coordinates per point"));
@@ -202,11 +207,7 @@ impl AnyModule {
     }
     /// The corner points of each configuration, flat.
     pub fn corners(&self) -> Vec<Vec<f64>> {
-        each_dim!(self, AnyModule, |m| m
-            .corners()
-            .iter()
-            .map(|c| c.iter().flat_map(|p| p.iter().copied()).collect())
-            .collect())
+        each_dim!(self, AnyModule, |m| m.corners().iter().map(|c| flat_points(c)).collect())
     }
     /// The centres, J flat points.
     pub fn centers(&self) -> Vec<f64> {
@@ -221,7 +222,7 @@ impl AnyModule {
     pub fn transition(&self, a: usize, b: usize, s: f64) -> Result<(Vec<f64>, Vec<f64>)> {
         each_dim!(self, AnyModule, |m| {
             let (g, corners) = m.transition(a, b, s)?;
-            Ok((g.to_homogeneous(), corners.iter().flat_map(|p| p.iter().copied()).collect()))
+            Ok((g.to_homogeneous(), flat_points(&corners)))
         })
     }
 
@@ -486,6 +487,27 @@ impl AnyManipulator {
         })
     }
 
+    /// The chain at instant `s` of a step ([`crate::plan::instant`]): its
+    /// frames and corners flat, what each module meets.
+    pub fn instant(
+        &self,
+        obstacles: Option<AnyObstacles<'_>>,
+        itself: bool,
+        config: &[i64],
+        switches: &[(usize, usize)],
+        s: f64,
+    ) -> Result<AnyInstant> {
+        with_obstacles!(self, obstacles, |m, o| {
+            let at = crate::plan::instant(m, &Avoid::new(o, itself), &config_of(m, config)?, switches, s)?;
+            Ok(AnyInstant {
+                frames: flatten(at.frames),
+                corners: at.corners.iter().map(|c| flat_points(c)).collect(),
+                obstacle: at.obstacle,
+                meeting: at.meeting,
+            })
+        })
+    }
+
     /// The workspace map of the manipulator (docs/algorithm.md §18): avoiding
     /// the obstacles and, with `itself`, its own collisions, on `threads`
     /// threads while `watch` is called about every [`crate::WATCH_EVERY`].
@@ -499,6 +521,19 @@ impl AnyManipulator {
     ) -> Result<Workspace> {
         with_obstacles!(self, obstacles, |m, o| workspace(m, &Avoid::new(o, itself), opts, threads, watch))
     }
+}
+
+/// [`crate::plan::Instant`] with flat frames and corners.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnyInstant {
+    /// N + 1 flat `(d+1)²` matrices: each module's base frame, then the end frame.
+    pub frames: Vec<f64>,
+    /// Each module's corner points in its own base frame, flat.
+    pub corners: Vec<Vec<f64>>,
+    /// Whether each module meets the obstacles.
+    pub obstacle: Vec<bool>,
+    /// The pairs `(k, i)` of modules that meet, with `itself`.
+    pub meeting: Vec<(usize, usize)>,
 }
 
 /// What [`AnyManipulator::evaluate`] measures of a batch of configurations.

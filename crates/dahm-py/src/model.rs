@@ -103,6 +103,9 @@ impl Module {
 /// What `workspace` returns: counts, free counts, totals, exactness, half size.
 type WorkspaceMap<'py> = (Bound<'py, PyArrayDyn<u64>>, Bound<'py, PyArrayDyn<u64>>, u64, u64, u64, bool, f64);
 
+/// What `instant` returns: frames, corners per module, obstacle contacts, meeting pairs.
+type Instant<'py> = (Bound<'py, PyArrayDyn<f64>>, Vec<Bound<'py, PyArrayDyn<f64>>>, Vec<bool>, Vec<(usize, usize)>);
+
 /// What `evaluate` returns: distances, penalties, self-collision verdicts.
 type Evaluated<'py> = (Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<f64>>, Bound<'py, PyArrayDyn<bool>>);
 
@@ -176,6 +179,32 @@ impl Manipulator {
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         detached(py, || self.0.dense_collision(view, itself, &config, &switches, n))
+    }
+
+    /// The chain at instant `s` of a step: each module's base frame, then the
+    /// end frame (N+1, d+1, d+1); each module's corners (K, d) in its base
+    /// frame; whether each meets the obstacles; the pairs (k, i) that meet.
+    #[pyo3(signature = (obstacles, itself, config, switches, s))]
+    fn instant<'py>(
+        &self,
+        py: Python<'py>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+        itself: bool,
+        config: PyReadonlyArray1<'_, i64>,
+        switches: Vec<(usize, usize)>,
+        s: f64,
+    ) -> PyResult<Instant<'py>> {
+        let config = config.as_slice()?.to_vec();
+        let o = held(obstacles)?;
+        let view = o.as_ref().map(Held::view);
+        let at = detached(py, || self.0.instant(view, itself, &config, &switches, s))?;
+        let d = self.0.dim();
+        let frames = array(py, at.frames, &[self.0.n_modules() + 1, d + 1, d + 1]);
+        let corners = at.corners.into_iter().map(|c| {
+            let k = c.len() / d;
+            array(py, c, &[k, d])
+        });
+        Ok((frames, corners.collect(), at.obstacle, at.meeting))
     }
 
     /// The connected components of the switch graph: per configuration

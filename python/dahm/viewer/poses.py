@@ -3,11 +3,10 @@ them half-way through a switch) and what each of its modules meets, as the
 Rust core tests it. Nothing here needs plotly.
 
 A module in a state is drawn from its own tables (`Manipulator.module_frames`,
-`Module.corners`); a module during a switch from `Module.transition`. What a
-module meets is asked of the core: the obstacles by `obstacle_contacts`
-(every module, not only the first collision), the chain itself by
-`self_collisions`. A pose during a switch is tested as the chain of table
-modules of its instant.
+`Module.corners`), a pose during a switch from the core's chain at that
+instant of the step (`instant`, the chain its dense check tests). What the
+modules meet is asked of that chain too: every module against the obstacles
+(not only the first collision), and the pairs of modules that meet.
 """
 
 from __future__ import annotations
@@ -20,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..errors import InvalidInputError
-from ..model import Manipulator, Module
+from ..model import Manipulator
 from .style import ROLES
 
 _F64 = npt.NDArray[np.float64]
@@ -77,20 +76,20 @@ class Pose:
             manipulator's base frame.
         local: The same corners in each module's own base frame.
         states: Each module's state as shown: ``"3"``, or ``"3→5"`` during a switch.
-        parts: Each module as the core can test it: (module, configuration);
-            a module during a switch is a one-configuration table module of
-            its instant.
         config: The configuration, when every module is in a state (else None).
         moving: The modules during a switch.
+        step: The pose as the core takes it: a configuration, the switches
+            ``(module, to)`` of a step from it (none for a configuration)
+            and the instant.
     """
 
     frames: _F64
     corners: list[_F64]
     local: list[_F64]
     states: list[str]
-    parts: list[tuple[Module, int]]
     config: _I64 | None
     moving: frozenset[int]
+    step: tuple[_I64, list[tuple[int, int]], float]
 
 
 def _placed(corners: _F64, g: _F64) -> _F64:
@@ -120,8 +119,8 @@ def at_config(m: Manipulator, config: _I64, tables: Tables, moves: Mapping[int, 
     local = [tables.corners(i, j) for i, j in enumerate(cfg)]
     corners = [_placed(c, g) for c, g in zip(local, frames)]
     states = [f"{moves[i][0]}→{moves[i][1]}" if i in moves else str(j) for i, j in enumerate(cfg)]
-    parts = [(mod, j) for mod, j in zip(m.modules, cfg)]
-    return Pose(frames, corners, local, states, parts, np.array(config, dtype=np.int64), frozenset(moves))
+    config = np.array(config, dtype=np.int64)
+    return Pose(frames, corners, local, states, config, frozenset(moves), (config, [], 0.0))
 
 
 def in_switch(m: Manipulator, config: _I64, moves: Mapping[int, tuple[int, int]], s: float, tables: Tables) -> Pose:
@@ -144,27 +143,12 @@ def in_switch(m: Manipulator, config: _I64, moves: Mapping[int, tuple[int, int]]
         for i, (_, b) in moves.items():
             after[i] = b
         return at_config(m, after, tables, moves)
-    d = m.dim
-    frames = np.empty((m.n_modules + 1, d + 1, d + 1))
-    frames[0] = np.eye(d + 1)
-    corners: list[_F64] = []
-    locals_: list[_F64] = []
-    states: list[str] = []
-    parts: list[tuple[Module, int]] = []
-    for i, (mod, j) in enumerate(zip(m.modules, (int(j) for j in config))):
-        if i in moves:
-            a, b = moves[i]
-            g, local = mod.transition(a, b, s)
-            parts.append((Module.from_table(g[None], [local]), 0))
-            states.append(f"{a}→{b}")
-        else:
-            g, local = tables.frame(i, j), tables.corners(i, j)
-            parts.append((mod, j))
-            states.append(str(j))
-        locals_.append(local)
-        corners.append(_placed(local, frames[i]))
-        frames[i + 1] = frames[i] @ g
-    return Pose(frames, corners, locals_, states, parts, None, frozenset(moves))
+    start = np.ascontiguousarray(config, dtype=np.int64)
+    step = (start, [(i, b) for i, (_, b) in moves.items()], s)
+    frames, local, _, _ = m._core.instant(None, False, *step)
+    corners = [_placed(c, g) for c, g in zip(local, frames)]
+    states = [f"{moves[i][0]}→{moves[i][1]}" if i in moves else str(j) for i, j in enumerate(config)]
+    return Pose(frames, corners, local, states, None, frozenset(moves), step)
 
 
 @dataclass(frozen=True)
@@ -196,20 +180,11 @@ def contacts(m: Manipulator, pose: Pose, view: object, itself: bool) -> Contacts
     Returns:
         The contacts.
     """
-    n = m.n_modules
-    chain = m if pose.config is not None else Manipulator([mod for mod, _ in pose.parts])
-    cfg = np.array([j for _, j in pose.parts], dtype=np.int64)
-    hit = chain._core.obstacle_contacts(view, cfg)  # type: ignore[arg-type]
-    meets: list[list[int]] = [[] for _ in range(n)]
-    if itself and n > m.self_gap:
-        if pose.config is not None:
-            pairs = m.self_collisions(pose.config)
-        else:
-            chain = Manipulator([mod for mod, _ in pose.parts], m.self_gap)
-            pairs = chain.self_collisions(np.array([j for _, j in pose.parts], dtype=np.int64))
-        for k, i in pairs:
-            meets[k].append(i)
-            meets[i].append(k)
+    _, _, hit, pairs = m._core.instant(view, itself, *pose.step)  # type: ignore[arg-type]
+    meets: list[list[int]] = [[] for _ in range(m.n_modules)]
+    for k, i in pairs:
+        meets[k].append(i)
+        meets[i].append(k)
     return Contacts(tuple(hit), tuple(tuple(sorted(x)) for x in meets))
 
 
