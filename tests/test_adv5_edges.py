@@ -1,4 +1,4 @@
-"""Edge cases of adversarial run 5 (E2, E14, E6, E5): refused with a message
+"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7): refused with a message
 naming the argument, before any work or numpy error."""
 
 from __future__ import annotations
@@ -186,3 +186,29 @@ def test_a_plan_refuses_a_solution_of_another_goal(vgt_s_targets):
         with pytest.raises(dahm.InvalidInputError, match=text):
             dataclasses.replace(p, **change)
     assert dataclasses.replace(p, solution=None).solution is None
+
+
+def test_messages_name_the_argument_and_row(case):
+    # E7: a bad row of a list was 'config[7] = 9', a plan's goal frame 'target ...', a duck plan's state 8 a
+    # switch's complaint, and a 2D track on a 3D chain 'track.targets must have shape (2, 4, 4)'.
+    m, g, start, frames = case
+    bad = np.array([start, start, start])
+    bad[2, 7] = 9
+    p = dahm.plan(m, start, start, g)  # no step: its one configuration may be edited alone
+    with pytest.raises(dahm.InvalidInputError, match=r"^p.configs\[0\]\[7\] = 9 is out of range: module 7 has 8"):
+        dahm.check_plan(m, dataclasses.replace(p, configs=bad[2:], goal=bad[2]), g)
+    with pytest.raises(dahm.InvalidInputError, match=r"^goal must have last row"):
+        dahm.plan(m, start, 2 * np.eye(3), g)
+    with pytest.raises(dahm.InvalidInputError, match=r"^goal has non-finite entries"):
+        dahm.plan(m, start, np.full((3, 3), np.nan), g)
+    if importlib.util.find_spec("plotly") is None:
+        return
+    with pytest.raises(dahm.InvalidInputError, match=r"^what\[2\]\[7\] = 9 is out of range: module 7 has 8"):
+        dahm.view(m, bad, g)
+    duck = np.array([start, start])
+    duck[1, 19] = 8
+    with pytest.raises(dahm.InvalidInputError, match=r"^plan.configs\[1\]\[19\] = 8 is out of range"):
+        dahm.view(m, SimpleNamespace(configs=duck, switches=[[(19, int(start[19]), 8)]]), g)
+    tr = dahm.track(m, frames[:1], g, start=start, limit=1)
+    with pytest.raises(dahm.InvalidInputError, match=r"^track is a track for a 2D manipulator .*, m is 3D"):
+        dahm.view(dahm.Manipulator.rps(20), tr)

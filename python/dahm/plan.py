@@ -368,13 +368,7 @@ def check_plan(
     if not isinstance(p, Plan):
         raise InvalidInputError(f"p must be a dahm.Plan (from dahm.plan or a Track's plans), got {type(p).__name__}")
     check_made_for(m, [("p", p)], "check")
-    outside = np.argwhere((p.configs < 0) | (p.configs >= np.array(m.module_configs)))
-    if len(outside):
-        k, i = (int(v) for v in outside[0])
-        raise InvalidInputError(
-            f"p.configs[{k}][{i}] = {p.configs[k, i]} is out of range: module {i} has {m.module_configs[i]} "
-            "configurations (a plan for another manipulator?)"
-        )
+    m._core.check_configs(cv.as_config(p.configs, "p.configs", m.n_modules, batch=True), "p.configs")
     if p.solution is not None and p.solution.end_frame.shape[0] - 1 != m.dim:
         raise InvalidInputError(f"p is a plan for a {p.solution.end_frame.shape[0] - 1}D chain, m is {m.dim}D")
     view = core_view(obstacles, collision)
@@ -471,6 +465,7 @@ def plan(
     opts = goal_options(method, seed, tol, budget, itself, collision, to_frame)  # checked with any goal
     if to_frame:
         target = cv.as_matrix(goal, "goal", m.dim)
+        _core.rigid_frame(m.dim, target, "goal")  # the core's check, naming the argument (it reads a "target")
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
         solution = from_start(Solution.from_core(core_solution, opts.method), s)
         return Plan._from_core(p, solution.config, fingerprint(m), solution)

@@ -341,6 +341,22 @@ impl AnyManipulator {
         each_dim!(self, AnyManipulator, |m| Ok(m.forward(&config_of(m, config)?).to_homogeneous()))
     }
 
+    /// Checks flat `configs`, rows of one index per module, each as a
+    /// configuration of this manipulator: row `r` is named `{name}[{r}]` in
+    /// the message, so a list of configurations names the one out of range.
+    pub fn check_configs(&self, configs: &[i64], name: &str) -> Result<()> {
+        let n = self.n_modules();
+        if !configs.len().is_multiple_of(n) {
+            return Err(invalid!("{name} must have {n} indices per row"));
+        }
+        each_dim!(self, AnyManipulator, |m| {
+            for (r, row) in configs.chunks(n).enumerate() {
+                named_config(m, row, &format!("{name}[{r}]"))?;
+            }
+            Ok(())
+        })
+    }
+
     /// The base frame and each module's end frame, N + 1 flat matrices.
     pub fn module_frames(&self, config: &[i64]) -> Result<Vec<f64>> {
         each_dim!(self, AnyManipulator, |m| Ok(flatten(m.module_frames(&config_of(m, config)?))))

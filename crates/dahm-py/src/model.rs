@@ -354,6 +354,12 @@ impl Manipulator {
         Ok(array(py, self.0.forward(config.as_slice()?).map_err(err)?, &[d, d]))
     }
 
+    /// Checks every row of `configs` (P rows of one index per module) as a
+    /// configuration of this manipulator, naming row r `{name}[{r}]`.
+    fn check_configs(&self, configs: PyReadonlyArrayDyn<'_, i64>, name: &str) -> PyResult<()> {
+        self.0.check_configs(&elements(&configs, name)?, name).map_err(err)
+    }
+
     fn module_frames<'py>(
         &self,
         py: Python<'py>,

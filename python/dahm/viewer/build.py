@@ -212,6 +212,7 @@ def _configs(
     configs = cv.as_config(a, "what", m.n_modules, batch=True)
     if not len(configs):
         raise InvalidInputError("what holds no configuration")
+    m._core.check_configs(configs, "what")  # each row, named (a pose's check says "config")
     kept = _kept(len(configs), max_frames)
     _room(m, len(kept), "the list", "give a smaller max_frames")
     errors = _errors(m, goal, configs[kept])
@@ -236,7 +237,7 @@ def _plan_configs(m: Manipulator, plan: Any, where: str) -> _I64:
     configs = cv.as_config(plan.configs, f"{where}.configs", m.n_modules, batch=True)
     if not len(configs):
         raise InvalidInputError(f"{where}.configs holds no configuration")
-    m.module_frames(configs[0])  # the indices' range
+    m._core.check_configs(configs, f"{where}.configs")  # every row's range, before a switch between them
     return configs
 
 
@@ -317,6 +318,11 @@ def _track(
     if not count:  # no start either: a track's start is its first plan's
         raise InvalidInputError(
             "track.configs is empty: a track takes one target at least, its start is its first plan's"
+        )
+    d = targets.shape[-1] - 1 if targets.ndim == 3 and targets.shape[1] == targets.shape[2] else m.dim
+    if d != m.dim:
+        raise InvalidInputError(
+            f"track is a track for a {d}D manipulator (its targets are {d + 1}x{d + 1}), m is {m.dim}D"
         )
     if targets.shape != (count, m.dim + 1, m.dim + 1):
         raise InvalidInputError(
