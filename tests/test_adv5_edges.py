@@ -1,9 +1,10 @@
-"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7): refused with a message
+"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7) and review 5 (5): refused with a message
 naming the argument, before any work or numpy error."""
 
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import importlib.util
 import pickle
 from types import SimpleNamespace
@@ -212,3 +213,29 @@ def test_messages_name_the_argument_and_row(case):
     tr = dahm.track(m, frames[:1], g, start=start, limit=1)
     with pytest.raises(dahm.InvalidInputError, match=r"^track is a track for a 2D manipulator .*, m is 3D"):
         dahm.view(dahm.Manipulator.rps(20), tr)
+
+
+def test_plan_statuses_and_strategies_are_the_cores(vgt_s_targets):
+    # Review finding 5: the names were restated in plan.py, track.py and the bindings; strategy was never checked.
+    from dahm import _core
+
+    plan_module, track_module = (importlib.import_module(f"dahm.{name}") for name in ("plan", "track"))
+
+    assert plan_module.PLAN_STATUSES == tuple(_core.PLAN_STATUSES) == ("ok", "no-plan")
+    assert track_module.TRACK_STATUSES == plan_module.PLAN_STATUSES
+    assert plan_module.PLAN_STRATEGIES == tuple(_core.PLAN_STRATEGIES)
+    assert set(plan_module.PLAN_STRATEGIES) == {"empty", "tip-first", "base-first", "search", "toward-target"}
+    m, g, frames, configs = vgt_s_targets(10, 3)
+    p = dahm.plan(m, configs[3], frames[4], g, tol=(0.05, 0.2))
+    assert p.status == "ok" and p.strategy in plan_module.PLAN_STRATEGIES
+    with pytest.raises(
+        dahm.InvalidInputError, match=r"strategy must be one of empty, .* with status 'ok', got 'bogus'"
+    ):
+        dataclasses.replace(p, strategy="bogus")
+    with pytest.raises(dahm.InvalidInputError, match=r"strategy must be one of .*, got None"):
+        dataclasses.replace(p, strategy=None)
+    none = dahm.plan(m, configs[3], configs[3], g, limit=1)
+    with pytest.raises(dahm.InvalidInputError, match="strategy must be None with status 'no-plan', got 'search'"):
+        dataclasses.replace(
+            none, status="no-plan", proven=False, collision_free=False, strategy="search", solution=None
+        )

@@ -170,6 +170,7 @@ def test_a_track_refuses_parts_that_contradict_each_other(case):
         proven=False,
         collision_free=False,
         clearances=(),
+        strategy=None,
     )
     with pytest.raises(dahm.InvalidInputError, match=r"plans\[0\] has status no-plan but is not the last"):
         dataclasses.replace(tr, plans=(unplanned, *tr.plans[1:]))

@@ -38,6 +38,8 @@ __all__ = [
     "MAX_CONFIGURATIONS",
     "GOAL_SLACK",
     "MIN_MARGIN",
+    "PLAN_STATUSES",
+    "PLAN_STRATEGIES",
     "DEFAULT_RESTARTS",
     "BatchColumns",
     "Plan",
@@ -144,6 +146,9 @@ MAX_CONFIGURATIONS: int
 GOAL_SLACK: float
 # The least margin of a swept test, as a fraction of the reach bound.
 MIN_MARGIN: float
+# A plan's statuses and strategies, as Plan.status and Plan.strategy name them.
+PLAN_STATUSES: list[str]
+PLAN_STRATEGIES: list[str]
 DEFAULT_RESTARTS: int
 
 @final

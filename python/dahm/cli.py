@@ -31,7 +31,7 @@ from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator
 from .options import GOAL_METHOD, MEANS, METHODS, Options, named_as
-from .plan import DEFAULT_LIMIT, Plan, plan
+from .plan import DEFAULT_LIMIT, OK, Plan, plan
 from .scene import Scene, load_scene
 from .solution import STATUSES, Solution
 from .track import Track
@@ -437,7 +437,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if html is not None:
         shown = None if isinstance(done, Track) else target  # a track shows its own targets
         write_html(view(m, done, obstacles, target=shown, collision=collision, title=title), html, args.cdn)
-    return 0 if done.status == "ok" else 1
+    return 0 if done.status == OK else 1
 
 
 def _print_plan(p: Plan, limit: int) -> None:

@@ -34,8 +34,11 @@ DEFAULT_LIMIT = 20_000
 GOAL_SLACK: float = _core.GOAL_SLACK
 #: The most instants per step `check_plan` samples (about a second a step).
 MAX_SAMPLES = 2**20
-#: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`).
-PLAN_STATUSES = ("ok", "no-plan")
+#: The statuses of a plan: "ok", or "no-plan" (see `Plan.proven`); the core's.
+PLAN_STATUSES: tuple[str, ...] = tuple(_core.PLAN_STATUSES)
+OK, NO_PLAN = PLAN_STATUSES
+#: How a plan may be found (`Plan.strategy`); the core's.
+PLAN_STRATEGIES: tuple[str, ...] = tuple(_core.PLAN_STRATEGIES)
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,7 +133,7 @@ class Plan:
         self._check_flags(configs.shape[0] - 1)
         if goal.shape != configs.shape[1:]:
             raise InvalidInputError(f"goal has shape {goal.shape}, the configurations {configs.shape[1:]}")
-        if self.status == "ok" and not np.array_equal(goal, configs[-1]):
+        if self.status == OK and not np.array_equal(goal, configs[-1]):
             raise InvalidInputError("an ok plan ends at its goal: configs[-1] differs from goal")
         if self.solution is not None and not np.array_equal(self.solution.config, goal):
             raise InvalidInputError(
@@ -143,7 +146,14 @@ class Plan:
         with them: a no-plan plan is its start alone (no step), not
         collision-free, ``proven`` True or False; an ok plan is
         collision-free, ``proven`` None; one clearance per step."""
-        ok = self.status == "ok"
+        ok = self.status == OK
+        if ok and self.strategy not in PLAN_STRATEGIES:
+            raise InvalidInputError(
+                f"strategy must be one of {', '.join(PLAN_STRATEGIES)} with status {OK!r}, "
+                f"got {cv.shown(self.strategy)}"
+            )
+        if not ok and self.strategy is not None:
+            raise InvalidInputError(f"strategy must be None with status {NO_PLAN!r}, got {cv.shown(self.strategy)}")
         if not ok and steps:
             raise InvalidInputError(
                 f"a no-plan plan is its start alone, no step: configs has {steps + 1} configurations "
@@ -155,10 +165,10 @@ class Plan:
                 f"got {cv.shown(self.collision_free)}"
             )
         if ok and self.proven is not None:
-            raise InvalidInputError(f"proven must be None with status 'ok', got {cv.shown(self.proven)}")
+            raise InvalidInputError(f"proven must be None with status {OK!r}, got {cv.shown(self.proven)}")
         if not ok and not isinstance(self.proven, (bool, np.bool_)):
             raise InvalidInputError(
-                f"proven must be True or False with status 'no-plan' (whether no plan exists), "
+                f"proven must be True or False with status {NO_PLAN!r} (whether no plan exists), "
                 f"got {cv.shown(self.proven)}"
             )
         if np.shape(self.clearances) != (steps,):
@@ -215,7 +225,7 @@ class Plan:
             switches=steps,
             status=p.status,
             proven=p.proven,
-            collision_free=p.status == "ok",
+            collision_free=p.status == OK,
             clearances=p.clearances,
             strategy=p.strategy,
             checks=int(p.checks),

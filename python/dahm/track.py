@@ -19,11 +19,19 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import GOAL_METHOD, Options
-from .plan import DEFAULT_LIMIT, Plan, fingerprint, goal_options
+from .plan import (
+    DEFAULT_LIMIT,
+    NO_PLAN,
+    OK,
+    PLAN_STATUSES,
+    Plan,
+    fingerprint,
+    goal_options,
+)
 from .solution import Solution, from_start
 
-#: The statuses of a track: "ok" (every target planned), "no-plan".
-TRACK_STATUSES = ("ok", "no-plan")
+#: The statuses of a track: "ok" (every target planned), "no-plan"; a plan's.
+TRACK_STATUSES = PLAN_STATUSES
 
 
 @dataclass(frozen=True, eq=False)
@@ -113,18 +121,18 @@ class Track:
                 )
             if k and not np.array_equal(p.configs[0], configs[k - 1]):
                 raise InvalidInputError(f"plans[{k}] must start at configs[{k - 1}], where plans[{k - 1}] ends")
-            if p.status == "ok" and not np.array_equal(p.configs[-1], configs[k]):
+            if p.status == OK and not np.array_equal(p.configs[-1], configs[k]):
                 raise InvalidInputError(f"plans[{k}] must end at configs[{k}]")
-            if p.status != "ok" and k != count - 1:
+            if p.status != OK and k != count - 1:
                 raise InvalidInputError(
                     f"plans[{k}] has status no-plan but is not the last: a track stops at the first target no "
                     "plan reached"
                 )
         self._check_answers(configs)
-        ok = count == n_targets and all(p.status == "ok" for p in self.plans)
-        if self.status != ("ok" if ok else "no-plan"):
+        ok = count == n_targets and all(p.status == OK for p in self.plans)
+        if self.status != (OK if ok else NO_PLAN):
             raise InvalidInputError(
-                f"status must be {'ok' if ok else 'no-plan'}: {count} of {n_targets} targets taken, "
+                f"status must be {OK if ok else NO_PLAN}: {count} of {n_targets} targets taken, "
                 f"{'every' if ok else 'not every'} plan ok"
             )
 
@@ -170,7 +178,7 @@ class Track:
         within ``tol``) and planned; None without one."""
         if not self.solutions or self.solutions[0].reached is None:
             return None
-        return np.array([bool(s.reached) and p.status == "ok" for s, p in zip(self.solutions, self.plans)])
+        return np.array([bool(s.reached) and p.status == OK for s, p in zip(self.solutions, self.plans)])
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Track):
@@ -259,7 +267,7 @@ def track(
     solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))
     made_for = fingerprint(m)
     plans = tuple(Plan._from_core(p, sol.config, made_for, sol) for sol, (_, p) in zip(solutions, legs))
-    ok = len(plans) == len(frames) and all(p.status == "ok" for p in plans)
+    ok = len(plans) == len(frames) and all(p.status == OK for p in plans)
     n = m.n_modules
     return Track(
         configs=np.array([sol.config for sol in solutions], dtype=np.int64).reshape(-1, n),
@@ -267,6 +275,6 @@ def track(
         errors=np.array([sol.error for sol in solutions], dtype=np.float64),
         plans=plans,
         solutions=solutions,
-        status="ok" if ok else "no-plan",
+        status=OK if ok else NO_PLAN,
         n_targets=len(frames),
     )

@@ -76,6 +76,10 @@ pub enum Strategy {
 }
 
 impl Strategy {
+    /// Every strategy, in the order of their names.
+    pub const ALL: [Strategy; 5] =
+        [Strategy::Empty, Strategy::TipFirst, Strategy::BaseFirst, Strategy::Search, Strategy::TowardTarget];
+
     /// The name a plan reports.
     pub fn name(self) -> &'static str {
         match self {

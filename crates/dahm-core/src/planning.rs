@@ -51,6 +51,19 @@ pub enum PlanStatus {
     },
 }
 
+impl PlanStatus {
+    /// The names a plan's status takes, as [`PlanStatus::name`] gives them.
+    pub const NAMES: [&'static str; 2] = ["ok", "no-plan"];
+
+    /// The name a plan reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanStatus::Ok => Self::NAMES[0],
+            PlanStatus::NoPlan { .. } => Self::NAMES[1],
+        }
+    }
+}
+
 /// One step: the modules that switch together, each `(module, from, to)`,
 /// modules ascending, all moving over the same s from 0 to 1.
 pub type Step = Vec<(usize, usize, usize)>;

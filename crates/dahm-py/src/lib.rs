@@ -185,6 +185,8 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add("DEFAULT_SELF_GAP", dahm_core::DEFAULT_SELF_GAP)?;
     m.add("GOAL_SLACK", dahm_core::goal::GOAL_SLACK)?;
     m.add("MIN_MARGIN", dahm_core::plan::MIN_MARGIN)?;
+    m.add("PLAN_STATUSES", dahm_core::planning::PlanStatus::NAMES.to_vec())?;
+    m.add("PLAN_STRATEGIES", dahm_core::Strategy::ALL.map(|x| x.name()).to_vec())?;
     m.add_class::<grid::Grid>()?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;

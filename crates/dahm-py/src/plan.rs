@@ -32,10 +32,7 @@ impl Plan {
     /// "ok" or "no-plan".
     #[getter]
     fn status(&self) -> &'static str {
-        match self.0.status {
-            PlanStatus::Ok => "ok",
-            PlanStatus::NoPlan { .. } => "no-plan",
-        }
+        self.0.status.name()
     }
     /// With no plan: whether none exists (proven), or the search stopped at its limit.
     #[getter]
