@@ -1,4 +1,4 @@
-"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7) and review 5 (5): refused with a message
+"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7) and review 5 (4, 5, 7, 8): refused with a message
 naming the argument, before any work or numpy error."""
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import dahm
+from conftest import write_scene
 
 
 @pytest.fixture(scope="module")
@@ -239,3 +240,33 @@ def test_plan_statuses_and_strategies_are_the_cores(vgt_s_targets):
         dataclasses.replace(
             none, status="no-plan", proven=False, collision_free=False, strategy="search", solution=None
         )
+
+
+def test_the_plan_search_options_and_the_solver_values_are_the_cores(tmp_path):
+    # Review findings 4, 7, 8: DEFAULT_LIMIT restated the core's, Options re-checked the core's bounds in other
+    # words (which Python callers never saw), the scene restated exhaustive's size check.
+    from dahm import _core
+
+    plan_module = importlib.import_module("dahm.plan")
+    assert plan_module.SEARCH_DEFAULTS == _core.PLAN_DEFAULTS == {"parallel": 1, "limit": 20_000, "margin": None}
+    assert plan_module.DEFAULT_LIMIT == _core.PLAN_DEFAULTS["limit"]
+    for kw, text in (
+        (dict(max_loops=0), "max_loops must be at least 1, got 0"),
+        (dict(weight=-1.0), "weight must be a finite number >= 0, got -1.0"),
+        (dict(method="ga", weight=-1.0), "weight must be a finite number >= 0, got -1.0"),
+        (dict(tol=(-1.0, 0.1)), r"tol must be two finite numbers >= 0 \(position, angle\), got \(-1.0, 0.1\)"),
+        (dict(budget=0), "budget must be at least 1 evaluation, got 0"),
+        (dict(restarts=0), "restarts must be at least 1, got 0"),
+        (dict(L=1e10), "L must be a length from 0 to 1e9"),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match=f"^{text}"):
+            dahm.Options(**kw)
+    path = write_scene(tmp_path, '[manipulator]\nkind = "vgt"\nmodules = 20\n[solver]\nmethod = "exhaustive"\n')
+    with pytest.raises(dahm.InvalidInputError, match=r"solver: method \"exhaustive\" is limited to MAX_CONFIG"):
+        dahm.load_scene(path)
+    for key, value, text in (("limit", 0, "limit must be a positive integer"), ("parallel", 1.5, "an integer")):
+        path = write_scene(
+            tmp_path, f'[manipulator]\nkind = "vgt"\nmodules = 4\n[plan]\nstart = [0, 0, 0, 0]\n{key} = {value}\n'
+        )
+        with pytest.raises(dahm.InvalidInputError, match=f"plan.{key}: .*{text}"):
+            dahm.load_scene(path)

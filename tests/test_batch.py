@@ -174,7 +174,7 @@ def test_bad_arguments_are_named_before_any_work(monkeypatch):
         (dict(executor=object()), "executor must be a concurrent.futures.Executor"),
         (dict(progress=1), "progress must be True or False"),
         (dict(method="nope"), "unknown method 'nope'"),
-        (dict(max_loops=0), "max_loops must be a positive integer"),
+        (dict(max_loops=0), "max_loops must be at least 1, got 0"),
         (dict(k=30, method="multi-module"), "k must be in 2..=20"),
         (dict(obstacles="grid"), "obstacles must be"),
         (dict(obstacles=dahm.ObstacleGrid.p_field(dim=3, n=32)), "obstacles are 3D but the manipulator is 2D"),

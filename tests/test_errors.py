@@ -964,10 +964,10 @@ def test_an_unknown_keyword_is_a_type_error_in_solve_and_solve_batch():
 
 def test_an_integer_beyond_64_bits_is_told_the_bound_and_a_negative_one_is_not():
     message = raises(
-        lambda: dahm.solve(M2, T2, max_loops=10**23), r"max_loops must be a positive integer below 2\*\*63"
+        lambda: dahm.solve(M2, T2, max_loops=10**23), r"max_loops must be a non-negative integer below 2\*\*63"
     )
     assert "100000000000000000000000" in message
-    assert "2**63" not in raises(lambda: dahm.solve(M2, T2, max_loops=0), r"max_loops must be a positive integer")
+    assert "2**63" not in raises(lambda: dahm.solve(M2, T2, max_loops=0), r"max_loops must be at least 1, got 0")
     assert "0" * 50 not in raises(lambda: dahm.Ball(1e300, [0, 0]), r"radius")
 
 

@@ -314,7 +314,7 @@ SCENE = '[manipulator]\nkind = "vgt"\nmodules = 5\n'
             r"plan.targets\[0\]: the pose is not a rigid transform",
         ),
         (SCENE + "[solver]\nmethod = 'multi-module'\nk = 50\n", r"solver: k must be in 2..=5"),
-        (SCENE + "[solver]\nL = 1e300\n", r"solver: L must be a length from 0 to 1e9"),
+        (SCENE + "[solver]\nL = 1e300\n", r"solver.L: L must be a length from 0 to 1e9"),
         (
             SCENE + "[obstacles]\n[[obstacles.shape]]\ntype = 'box'\nhalf_extents = ['0.1', 0.1]\n",
             r"obstacles.shape\[0\].half_extents: expected an array of numbers",
@@ -395,7 +395,8 @@ def test_an_image_of_several_frames_is_refused_naming_them(tmp_path):
 def test_a_scene_asking_exhaustive_of_too_large_a_manipulator_fails_at_load(tmp_path):
     path = write_scene(tmp_path, '[manipulator]\nkind = "vgt"\nmodules = 20\n[solver]\nmethod = "exhaustive"\n')
     with pytest.raises(
-        dahm.InvalidInputError, match=r"solver.method: .*16777216 configurations and it has 1152921504606846976"
+        dahm.InvalidInputError,
+        match=r"solver: method \"exhaustive\" is limited to MAX_CONFIGURATIONS = 16777216 .* = 1152921504606846976$",
     ):
         dahm.load_scene(path)
 

@@ -194,13 +194,13 @@ def as_float(value: Any, name: str, lo: float | None = None) -> float:
 
 
 def as_tol(value: Any) -> tuple[float, float] | None:
-    """None, or (position, angle): two finite numbers >= 0."""
+    """None, or (position, angle): two finite numbers (their bounds are the core's)."""
     if value is None:
         return None
     items = as_sequence(value, "tol")
     if len(items) != 2:
         raise InvalidInputError(f"tol must be (position, angle), got {shown(value)}")
-    return as_float(items[0], "tol[0] (position)", 0.0), as_float(items[1], "tol[1] (angle)", 0.0)
+    return as_float(items[0], "tol[0] (position)"), as_float(items[1], "tol[1] (angle)")
 
 
 def as_name(value: Any, name: str) -> str:

@@ -40,6 +40,7 @@ __all__ = [
     "MIN_MARGIN",
     "PLAN_STATUSES",
     "PLAN_STRATEGIES",
+    "PLAN_DEFAULTS",
     "DEFAULT_RESTARTS",
     "BatchColumns",
     "Plan",
@@ -149,6 +150,8 @@ MIN_MARGIN: float
 # A plan's statuses and strategies, as Plan.status and Plan.strategy name them.
 PLAN_STATUSES: list[str]
 PLAN_STRATEGIES: list[str]
+# The plan search's defaults: parallel, limit, margin (None: the sweeper's).
+PLAN_DEFAULTS: dict[str, Any]
 DEFAULT_RESTARTS: int
 
 @final
@@ -171,7 +174,8 @@ class Options:
         self_collision: bool | None,
     ) -> Options: ...
     def with_threads(self, threads: int) -> Options: ...
-    def check(self, n_modules: int) -> None: ...
+    def check(self, m: Manipulator) -> None: ...
+    def check_values(self) -> None: ...
     @staticmethod
     def defaults() -> dict[str, Any]: ...
 

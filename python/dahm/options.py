@@ -147,20 +147,24 @@ class Options:
             raise InvalidInputError(f"trace must be True or False, got {cv.shown(self.trace)}")
         if self.self_collision is not None and not isinstance(self.self_collision, bool):
             raise InvalidInputError(f"self_collision must be True, False or None, got {cv.shown(self.self_collision)}")
+        # The types here (integers, finite numbers, in the core's integer
+        # ranges); the values' bounds are the core's (Options::check_values).
         checked = dict(
             iterations=cv.as_int(self.iterations, "iterations"),
-            weight=cv.as_float(self.weight, "weight", 0.0),
+            weight=cv.as_float(self.weight, "weight"),
             seed=cv.as_seed(self.seed),
-            max_loops=cv.as_int(self.max_loops, "max_loops", 1),
-            L=cv.as_float(self.L, "L", 0.0),
+            max_loops=cv.as_int(self.max_loops, "max_loops"),
+            L=cv.as_float(self.L, "L"),
             k=cv.as_int(self.k, "k"),
             tol=cv.as_tol(self.tol),
             collision=as_collision(self.collision),
-            budget=None if self.budget is None else cv.as_int(self.budget, "budget", 1, 2**64),
-            restarts=None if self.restarts is None else cv.as_int(self.restarts, "restarts", 1),
+            budget=None if self.budget is None else cv.as_int(self.budget, "budget", 0, 2**64),
+            restarts=None if self.restarts is None else cv.as_int(self.restarts, "restarts"),
         )
         for name, value in checked.items():
             object.__setattr__(self, name, value)
+        # The GA's values are checked as the core's: the check needs no method.
+        (self if method != "ga" else dataclasses.replace(self, method=_CORE["method"])).core().check_values()
 
     def replace(self, **changes: Any) -> Options:
         """A copy with some options changed, checked again.

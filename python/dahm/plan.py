@@ -27,8 +27,12 @@ from .obstacles import Obstacles, core_view
 from .options import GOAL_METHOD, Options, ignored, shown_name
 from .solution import Solution, from_start
 
+#: The plan search's options, by their names in `plan` and `track`, with
+#: their defaults (the core's ``PlanOptions::default()``; margin None: a
+#: quarter of a grid cell, with exact shapes a tenth of the smallest module).
+SEARCH_DEFAULTS: dict[str, Any] = dict(_core.PLAN_DEFAULTS)
 #: The tests (configurations and switches) a plan may make unless told otherwise.
-DEFAULT_LIMIT = 20_000
+DEFAULT_LIMIT: int = SEARCH_DEFAULTS["limit"]
 #: How much larger than the method's distance D a goal chosen toward a start
 #: may be when no tolerance decides (docs/algorithm.md §17.6; the core's).
 GOAL_SLACK: float = _core.GOAL_SLACK
@@ -403,9 +407,9 @@ def plan(
     obstacles: ObstacleGrid | Obstacles | None = None,
     *,
     collision: str = Options.collision,
-    parallel: int = 1,
+    parallel: int = SEARCH_DEFAULTS["parallel"],
     limit: int = DEFAULT_LIMIT,
-    margin: float | None = None,
+    margin: float | None = SEARCH_DEFAULTS["margin"],
     self_collision: bool = True,
     method: str = GOAL_METHOD,
     seed: int = Options.seed,
@@ -466,11 +470,7 @@ def plan(
     s = cv.as_config(start, "start", m.n_modules)
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
-    search = (
-        cv.as_int(parallel, "parallel", 1),
-        cv.as_int(limit, "limit", 1, 2**64),
-        None if margin is None else cv.as_float(margin, "margin"),
-    )
+    search = search_options(parallel, limit, margin)
     to_frame = np.ndim(goal) == 2
     opts = goal_options(method, seed, tol, budget, itself, collision, to_frame)  # checked with any goal
     if to_frame:
@@ -481,6 +481,30 @@ def plan(
         return Plan._from_core(p, solution.config, fingerprint(m), solution)
     g = cv.as_config(goal, "goal", m.n_modules)
     return Plan._from_core(m._core.plan(view, itself, s, g, *search), g, fingerprint(m))
+
+
+def search_options(parallel: Any, limit: Any, margin: Any) -> tuple[int, int, float | None]:
+    """The plan search's options (`SEARCH_DEFAULTS`) as the core takes
+    them, checked (`plan`, `track` and a scene's ``[plan]`` table read them
+    here): the margin's least length, which depends on the manipulator, is
+    the core's to check.
+
+    Args:
+        parallel: Up to this many modules switch in one step (>= 1).
+        limit: The most tests of a search, in [1, 2**64).
+        margin: δ of the swept test, a number, or None for the default.
+
+    Returns:
+        ``(parallel, limit, margin)``.
+
+    Raises:
+        InvalidInputError: naming the first bad option.
+    """
+    return (
+        cv.as_int(parallel, "parallel", 1),
+        cv.as_int(limit, "limit", 1, 2**64),
+        None if margin is None else cv.as_float(margin, "margin"),
+    )
 
 
 #: The options of `plan` read only with a target frame as the goal, and their defaults.

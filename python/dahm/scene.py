@@ -43,7 +43,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, Module
 from .obstacles import Obstacles, core_view
 from .options import NAMES, Options, named_as
-from .plan import DEFAULT_LIMIT, Plan, plan
+from .plan import DEFAULT_LIMIT, SEARCH_DEFAULTS, Plan, plan, search_options
 from .solution import Solution
 from .track import Track, track
 
@@ -72,9 +72,9 @@ class PlanSpec:
     start: npt.NDArray[np.int64]
     goal: npt.NDArray[np.int64] | None = None
     targets: npt.NDArray[np.float64] | None = None
-    parallel: int = 1
+    parallel: int = SEARCH_DEFAULTS["parallel"]
     limit: int = DEFAULT_LIMIT
-    margin: float | None = None
+    margin: float | None = SEARCH_DEFAULTS["margin"]
 
 
 @dataclass(frozen=True)
@@ -593,17 +593,12 @@ def _plan(
             f"a length of at least {MIN_MARGIN:g} of the reach ({MIN_MARGIN * m.reach:g} here)",
             margin,
         )
-    # Each with the reader's message (file and key once), then the bounds a plan takes.
-    limit = r.integer(t, "limit", where, DEFAULT_LIMIT, lo=1)
-    parallel = r.integer(t, "parallel", where, 1, lo=1)
-    return PlanSpec(
-        start=start,
-        goal=goal,
-        targets=targets,
-        parallel=_guard(r, f"{where}.parallel", lambda: cv.as_int(parallel, "parallel", 1)),
-        limit=_guard(r, f"{where}.limit", lambda: cv.as_int(limit, "limit", 1, 2**64)),
-        margin=margin,
-    )
+    # Integers (not floats, not booleans) with the reader's message, then checked as a plan checks them.
+    given = {key: r.integer(t, key, where, default) for key, default in SEARCH_DEFAULTS.items() if key != "margin"}
+    for key, value in given.items():
+        _guard(r, f"{where}.{key}", lambda: search_options(**{**SEARCH_DEFAULTS, key: value}))
+    parallel, limit, _ = search_options(**given, margin=margin)
+    return PlanSpec(start=start, goal=goal, targets=targets, parallel=parallel, limit=limit, margin=margin)
 
 
 def _options(r: _Reader, data: Table) -> tuple[dict[str, Any], Options]:
@@ -691,15 +686,8 @@ def load_scene(path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> Sce
         raise r.fail(unknown[0], "one of the tables manipulator, obstacles, target, solver, plan")
     options, checked = _options(r, data)
     m = _manipulator(r, data)
-    if checked.method != "ga":  # the values a solve checks against the manipulator (k, L, ...), now
-        _guard(r, "solver", lambda: checked.core().check(m.n_modules))
-    if checked.method == "exhaustive" and m.n_configs > _core.MAX_CONFIGURATIONS:
-        raise r.fail(
-            "solver.method",
-            f"a method for this manipulator: 'exhaustive' scans at most {_core.MAX_CONFIGURATIONS} "
-            f"configurations and it has {m.n_configs}",
-            "exhaustive",
-        )
+    if checked.method != "ga":  # what a solve checks against the manipulator (k, exhaustive's size), now
+        _guard(r, "solver", lambda: checked.core().check(m._core))
     obstacles = _obstacles(r, data, m)
     _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
     target = _target(r, data, m, obstacles, checked.collision)

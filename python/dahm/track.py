@@ -24,9 +24,11 @@ from .plan import (
     NO_PLAN,
     OK,
     PLAN_STATUSES,
+    SEARCH_DEFAULTS,
     Plan,
     fingerprint,
     goal_options,
+    search_options,
 )
 from .solution import Solution, from_start
 
@@ -208,9 +210,9 @@ def track(
     seed: int = Options.seed,
     budget: int | None = Options.budget,
     collision: str = Options.collision,
-    parallel: int = 1,
+    parallel: int = SEARCH_DEFAULTS["parallel"],
     limit: int = DEFAULT_LIMIT,
-    margin: float | None = None,
+    margin: float | None = SEARCH_DEFAULTS["margin"],
     self_collision: bool = True,
 ) -> Track:
     """Configurations for a path of target frames, joined by collision-free
@@ -259,9 +261,7 @@ def track(
         frames,
         s,
         opts.core(),
-        cv.as_int(parallel, "parallel", 1),
-        cv.as_int(limit, "limit", 1, 2**64),
-        None if margin is None else cv.as_float(margin, "margin"),
+        *search_options(parallel, limit, margin),
     )
     befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
     solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))

@@ -357,6 +357,16 @@ impl AnyManipulator {
         })
     }
 
+    /// Checks solver options for this manipulator, as a solve does before
+    /// any work: [`Options::check`], and the exhaustive method's size limit.
+    pub fn check_options(&self, opts: &Options) -> Result<()> {
+        opts.check(self.n_modules())?;
+        if opts.method == crate::Method::Exhaustive {
+            each_dim!(self, AnyManipulator, |m| crate::exhaustive::check_size(m))?;
+        }
+        Ok(())
+    }
+
     /// The base frame and each module's end frame, N + 1 flat matrices.
     pub fn module_frames(&self, config: &[i64]) -> Result<Vec<f64>> {
         each_dim!(self, AnyManipulator, |m| Ok(flatten(m.module_frames(&config_of(m, config)?))))

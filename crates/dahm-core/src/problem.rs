@@ -180,13 +180,7 @@ impl Options {
 
     /// Checks the options against a manipulator of `n_modules` modules.
     pub fn check(&self, n_modules: usize) -> Result<()> {
-        if !(self.weight.is_finite() && self.weight >= 0.0) {
-            return Err(invalid!("weight must be a finite number >= 0, got {:?}", self.weight));
-        }
-        if self.max_loops < 1 {
-            return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
-        }
-        check_l(self.l)?;
+        self.check_values()?;
         if self.method == Method::MultiModule && n_modules < 2 {
             // No k would do: say so, not "k must be in 2..=1".
             return Err(invalid!(
@@ -203,6 +197,18 @@ impl Options {
             };
             return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}{why}", self.k));
         }
+        Ok(())
+    }
+
+    /// Checks the values that need no manipulator (all but `k`'s range).
+    pub fn check_values(&self) -> Result<()> {
+        if !(self.weight.is_finite() && self.weight >= 0.0) {
+            return Err(invalid!("weight must be a finite number >= 0, got {:?}", self.weight));
+        }
+        if self.max_loops < 1 {
+            return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
+        }
+        check_l(self.l)?;
         if let Some((p, a)) = self.tol {
             if !(p.is_finite() && p >= 0.0 && a.is_finite() && a >= 0.0) {
                 return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p:?}, {a:?})"));

@@ -187,6 +187,12 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add("MIN_MARGIN", dahm_core::plan::MIN_MARGIN)?;
     m.add("PLAN_STATUSES", dahm_core::planning::PlanStatus::NAMES.to_vec())?;
     m.add("PLAN_STRATEGIES", dahm_core::Strategy::ALL.map(|x| x.name()).to_vec())?;
+    let search = dahm_core::planning::PlanOptions::default();
+    let defaults = pyo3::types::PyDict::new(m.py());
+    defaults.set_item("parallel", search.parallel)?;
+    defaults.set_item("limit", search.limit)?;
+    defaults.set_item("margin", search.margin)?;
+    m.add("PLAN_DEFAULTS", defaults)?;
     m.add_class::<grid::Grid>()?;
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;

@@ -58,10 +58,16 @@ impl Options {
         Options(dahm_core::Options { threads, ..self.0 })
     }
 
-    /// Checks the values against a manipulator of `n_modules` modules, as a
-    /// solve does before any work (a scene file checks its options at load).
-    fn check(&self, n_modules: usize) -> PyResult<()> {
-        self.0.check(n_modules).map_err(err)
+    /// Checks the values against manipulator `m`, as a solve does before
+    /// any work (a scene file checks its options at load).
+    fn check(&self, m: &crate::model::Manipulator) -> PyResult<()> {
+        m.0.check_options(&self.0).map_err(err)
+    }
+
+    /// Checks the values that need no manipulator (all but `k`'s range and
+    /// the exhaustive method's size limit).
+    fn check_values(&self) -> PyResult<()> {
+        self.0.check_values().map_err(err)
     }
 
     /// The core's `Options::default()` as a dict keyed by the arguments of
