@@ -1,4 +1,4 @@
-"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7) and review 5 (4, 5, 7, 8): refused with a message
+"""Edge cases of adversarial run 5 (E2, E14, E6, E5): refused with a message
 naming the argument, before any work or numpy error."""
 
 from __future__ import annotations
@@ -270,3 +270,23 @@ def test_the_plan_search_options_and_the_solver_values_are_the_cores(tmp_path):
         )
         with pytest.raises(dahm.InvalidInputError, match=f"plan.{key}: .*{text}"):
             dahm.load_scene(path)
+
+
+def test_warnings_made_in_rust_name_the_callers_options(vgt_s_targets):
+    # adv4 N6: "pass a larger budget" and "(self_collision was off ...)" named Python's options under the CLI
+    # and a scene, whose own warnings say --k or 'scene s.toml: solver.k'.
+    from dahm.options import named_as
+
+    m = dahm.Manipulator.vgt(4)
+    target = m.forward([1, 2, 3, 4])
+    with named_as({"budget": "--budget"}), pytest.warns(dahm.DahmWarning, match="pass a larger --budget$"):
+        s = dahm.solve(m, target, None, method="refine", budget=1)
+    assert s.warnings[0].endswith("pass a larger --budget")
+    with pytest.warns(dahm.DahmWarning, match="not refined; pass a larger budget$"):
+        assert dahm.solve(m, target, None, method="refine", budget=1).warnings[0].endswith("a larger budget")
+    batch = dahm.solve_batch(m, [target], None, method="refine", budget=1)
+    assert batch.warnings[0][0].endswith("pass a larger budget") and "`" not in batch[0].warnings[0]
+    m20, g, frames, _ = vgt_s_targets(60, 1)
+    with named_as({"self_collision": "solver.self_collision"}):
+        with pytest.warns(dahm.DahmWarning, match=r"\(solver.self_collision was off; a built manipulator"):
+            dahm.solve(m20, frames[3], g, method="paper")

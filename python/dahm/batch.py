@@ -23,7 +23,7 @@ from .api import solve_checked
 from .errors import DahmError, DahmWarning, InvalidInputError
 from .model import Manipulator, as_manipulator
 from .obstacles import core_view
-from .options import METHODS, NAMES, Options, ignored
+from .options import METHODS, NAMES, Options, ignored, named_in
 from .plan import fingerprint
 from .solution import Solution, _same, _TraceColumns
 
@@ -464,7 +464,9 @@ def solve_chunk(
         return _ga_chunk(m, targets, obstacles, opts, seeds, progress)
     view = core_view(obstacles, opts.collision)
     columns = _core.solve_batch(m._core, targets, view, opts.core(), seeds, threads, first, progress)
-    return {c.name: getattr(columns, c.name) for c in COLUMNS.values()}
+    out = {c.name: getattr(columns, c.name) for c in COLUMNS.values()}
+    out["warnings"] = [ws and [named_in(w) for w in ws] for ws in out["warnings"]]  # the options named here
+    return out
 
 
 def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import re
 from collections.abc import Iterator, Mapping
 from contextvars import ContextVar
 from dataclasses import dataclass
@@ -302,6 +303,26 @@ def shown_name(name: str) -> str:
         The caller's name for it, or ``name``.
     """
     return _NAMES_SHOWN.get().get(name, name)
+
+
+# An option named in a sentence of the core (a solution's warnings): its name
+# in Options (the core's `l` is L) between backquotes.
+_CORE_OPTION = re.compile(r"`(\w+)`")
+
+
+def named_in(sentence: str) -> str:
+    """A sentence of the core with each option it names shown as
+    `shown_name` shows it here: the core marks an option as `` `budget` ``,
+    so that a caller's names (the CLI's flags, a scene's keys) reach the
+    warnings made in Rust as they reach those made in Python.
+
+    Args:
+        sentence: The core's text.
+
+    Returns:
+        The text with each marked option named, without the marks.
+    """
+    return _CORE_OPTION.sub(lambda mo: shown_name(_PY_NAME.get(mo[1], mo[1])), sentence)
 
 
 def as_collision(value: Any) -> str:

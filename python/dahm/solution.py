@@ -13,6 +13,7 @@ import numpy.typing as npt
 from . import _convert as cv
 from . import _core
 from .errors import InvalidInputError
+from .options import named_in
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
 STATUSES = {
@@ -316,7 +317,7 @@ class Solution:
             reached=s.reached,
             evaluations=s.evaluations,
             target=s.target,
-            warnings=tuple(s.warnings),
+            warnings=tuple(named_in(w) for w in s.warnings),
             self_collision_free=s.self_collision_free,
         )
 

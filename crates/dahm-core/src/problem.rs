@@ -386,7 +386,9 @@ pub struct Solution<G> {
     pub online_seconds: f64,
     /// The steps of the paper's loop, when kept (empty otherwise).
     pub trace: Vec<Step>,
-    /// What is suspicious about the problem (docs/algorithm.md §15.3).
+    /// What is suspicious about the problem (docs/algorithm.md §15.3). An
+    /// option a sentence names is in backquotes (`` `budget` ``), its name
+    /// in [`Options`], so a caller can show its own name for it.
     pub warnings: Vec<String>,
 }
 

@@ -142,7 +142,7 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(
         let named: Vec<String> = meeting.iter().take(NAMED_PAIRS).map(|(k, i)| format!("{k} and {i}")).collect();
         let more = meeting.len().saturating_sub(NAMED_PAIRS);
         warnings.push(format!(
-            "the answer meets itself: modules {}{} intersect (self_collision was off; a built manipulator \
+            "the answer meets itself: modules {}{} intersect (`self_collision` was off; a built manipulator \
              cannot take this configuration)",
             named.join(", "),
             if more > 0 { format!(" and {more} more pairs") } else { String::new() }

@@ -678,7 +678,7 @@ fn unrefined<const D: usize, O: Obstacles<D> + ?Sized>(
         format!(
             "refine's budget of {limit} {plural} ran out before any of its searches gave an answer (its modules \
              have up to {most} configurations each): the answer is {what}, {state} not refined; pass a larger \
-             budget"
+             `budget`"
         )
     } else {
         format!(
