@@ -185,7 +185,7 @@ def test_3d_modules_that_meet_each_other_are_pink_in_3d_and_in_projection():
     pinks = int(np.sum(np.ptp(tints, axis=1) < 1e-6))
     frames = m.module_frames(config)
     faces = [
-        len(dahm.plot._hull_faces(m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3]))
+        len(dahm.plot.geometry._hull_faces(m.modules[i].corners[config[i]] @ frames[i][:3, :3].T + frames[i][:3, 3]))
         for i in meeting
     ]
     assert pinks == sum(faces)
@@ -292,7 +292,7 @@ def test_a_strip_too_wide_to_save_is_refused_before_it_is_drawn(tmp_path, monkey
     def no_drawing(*args, **kwargs):
         raise AssertionError("drew before checking the picture's size")
 
-    monkeypatch.setattr(dahm.plot, "_panel", no_drawing)
+    monkeypatch.setattr(dahm.plot.steps, "_panel", no_drawing)
     with pytest.raises(dahm.InvalidInputError, match="pixels .* lower max_panels"):
         dahm.plot.draw_steps(m, sol, grid, frames[0], path=tmp_path / "steps.png", max_panels=panels)
     assert not (tmp_path / "steps.png").exists()
@@ -746,14 +746,14 @@ def test_convex_shapes_are_drawn_as_the_cores_triangles_merged_into_faces():
     hull = dahm.ConvexHull(np.concatenate([cube, rng.uniform(-0.09, 0.09, size=(30, 3))]))
     ball = dahm.Ball(0.1, [0.3, 0.0, 0.0])
     (vertices, triangles), (bv, bt) = dahm.Obstacles([hull, ball], n=16, half_size=1.0)._core.drawings()
-    faces = dahm.plot._faces(vertices, triangles)
+    faces = dahm.plot.geometry._faces(vertices, triangles)
     assert len(triangles) == 12 and len(faces) == 6 and all(len(f) == 4 for f in faces)
     for f in faces:  # corners in order around the face: its polygon has the face's area
         p = vertices[f]
         area = 0.5 * np.linalg.norm(np.sum(np.cross(p, np.roll(p, -1, axis=0)), axis=0))
         assert area == pytest.approx(0.04)
     # A ball's quadrilaterals are two coplanar triangles each: merged, triangles only at the poles.
-    faces = dahm.plot._faces(bv, bt)
+    faces = dahm.plot.geometry._faces(bv, bt)
     assert len(bt) / 2 < len(faces) < len(bt)
     assert {len(f) for f in faces} == {3, 4}
 
