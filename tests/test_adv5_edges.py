@@ -1,5 +1,7 @@
-"""Edge cases of adversarial run 5 (E2, E14, E6, E5): refused with a message
-naming the argument, before any work or numpy error."""
+"""Edge cases of adversarial run 5 (E2, E14, E6, E5, E4, E7), review 5
+(findings 4, 5, 7, 8) and adversarial run 4 (N6): refused with a message
+naming the argument, before any work or numpy error; the core's lists and
+checks read, not restated."""
 
 from __future__ import annotations
 
@@ -290,3 +292,20 @@ def test_warnings_made_in_rust_name_the_callers_options(vgt_s_targets):
     with named_as({"self_collision": "solver.self_collision"}):
         with pytest.warns(dahm.DahmWarning, match=r"\(solver.self_collision was off; a built manipulator"):
             dahm.solve(m20, frames[3], g, method="paper")
+
+
+def test_cli_range_errors_name_the_flag_as_typed(capsys):
+    # adv4 N6: 'dahm plan --limit 2**64' said 'dahm: error: limit must be ...', and a grid too large for the
+    # core named no flag at all.
+    from dahm.cli import main
+
+    for argv, said in (
+        (["plan", "--limit", str(2**64)], "dahm plan: error: --limit must be a positive integer below 2**64"),
+        (["plan", "--seed", str(2**64)], "dahm plan: error: --seed must be a non-negative integer below 2**64"),
+        (["plan", "--parallel", "0"], "dahm plan: error: --parallel must be a positive integer, got 0"),
+        (["solve", "--seed", "-1"], "dahm solve: error: --seed must be a non-negative integer"),
+        (["plan", "--divisions", "1000000"], "dahm: error: --divisions 1000000: a grid of n = 1000000 divisions"),
+    ):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(said) and err.count("\n") == 1, (argv, err)

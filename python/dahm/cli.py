@@ -160,7 +160,12 @@ def _grid(field: str, m: Manipulator, divisions: int | None) -> ObstacleGrid | N
     else:
         n, half_size = divisions, m.l_max
     make = ObstacleGrid.p_field if field == "p" else ObstacleGrid.s_field
-    return make(dim=m.dim, n=n, half_size=half_size)
+    try:
+        return make(dim=m.dim, n=n, half_size=half_size)
+    except InvalidInputError as e:  # the grid's own words, with the flag that asked for it
+        if divisions is None:
+            raise
+        raise InvalidInputError(f"--divisions {divisions}: {e}") from None
 
 
 def _pose(values: list[float], dim: int) -> npt.NDArray[np.float64]:
