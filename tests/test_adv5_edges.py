@@ -309,3 +309,22 @@ def test_cli_range_errors_name_the_flag_as_typed(capsys):
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert err.startswith(said) and err.count("\n") == 1, (argv, err)
+
+
+def test_a_margin_is_checked_by_the_core_before_any_test(tmp_path):
+    # Review 5 finding 4: the scene restated the core's margin rule in its own words, and a plan or track that
+    # tested nothing (start == goal) took margin=1e-300 without a word.
+    m = dahm.Manipulator.vgt(6)
+    start = np.zeros(6, np.int64)
+    for call in (
+        lambda: dahm.plan(m, start, start, margin=1e-300),
+        lambda: dahm.track(m, m.forward(start)[None], start=start, margin=-1.0),
+    ):
+        with pytest.raises(dahm.InvalidInputError, match="^margin must be a finite length of at least 1e-9 of the"):
+            call()
+    assert dahm.plan(m, start, start, margin=0.01).status == "ok"
+    scene = '[manipulator]\nkind = "vgt"\nmodules = 6\n[plan]\nstart = [0, 0, 0, 0, 0, 0]\ngoal = [0, 0, 0, 0, 0, 1]\n'
+    path = write_scene(tmp_path, scene + "margin = 0.0\n")
+    with pytest.raises(dahm.InvalidInputError, match=r"plan.margin: margin must be a finite length of at least 1e-9"):
+        dahm.load_scene(path)
+    assert dahm.load_scene(write_scene(tmp_path, scene + "margin = 0.01\n")).plan.margin == 0.01

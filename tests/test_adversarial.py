@@ -563,16 +563,19 @@ def test_a_pose_with_one_half_takes_the_identity_s_other(tmp_path) -> None:
 def test_a_scene_plan_margin_is_checked_at_load_with_the_core_s_bound(tmp_path) -> None:
     # 1e-300 loaded, and run_plan failed without naming the file or key.
     plan = "[target]\nposition = [0.3, 1.0]\n[plan]\nstart = { real = true }\nmargin = %r\n"
-    with pytest.raises(dahm.DahmError, match=r"s.toml: plan.margin: expected a length of at least 1e-09 of the reach"):
+    with pytest.raises(
+        dahm.DahmError,
+        match=r"s.toml: plan.margin: margin must be a finite length of at least 1e-9 of the reach, got 1e-300",
+    ):
         _scene(tmp_path, plan % 1e-300)
     m = dahm.Manipulator.vgt(20)
-    low = dahm.scene.MIN_MARGIN * m.reach
+    low = dahm._core.MIN_MARGIN * m.reach
     with pytest.raises(dahm.DahmError, match="plan.margin"):
         _scene(tmp_path, plan % (low * 0.99))
     assert _scene(tmp_path, plan % (low * 1.01)).plan.margin == low * 1.01
     # The same bound as the core's: just below it a plan is refused there too.
     m = dahm.Manipulator.vgt(n_modules=6)
-    low = dahm.scene.MIN_MARGIN * m.reach
+    low = dahm._core.MIN_MARGIN * m.reach
     start, goal = np.zeros(6, dtype=np.int64), np.array([0, 0, 0, 0, 1, 3])
     with pytest.raises(dahm.DahmError, match="margin must be a finite length of at least 1e-9 of the reach"):
         dahm.plan(m, start, goal, margin=low * 0.99)

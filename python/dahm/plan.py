@@ -470,7 +470,7 @@ def plan(
     s = cv.as_config(start, "start", m.n_modules)
     view = core_view(obstacles, collision)
     itself = cv.as_bool(self_collision, "self_collision")
-    search = search_options(parallel, limit, margin)
+    search = search_options(m, parallel, limit, margin)
     to_frame = np.ndim(goal) == 2
     opts = goal_options(method, seed, tol, budget, itself, collision, to_frame)  # checked with any goal
     if to_frame:
@@ -483,13 +483,14 @@ def plan(
     return Plan._from_core(m._core.plan(view, itself, s, g, *search), g, fingerprint(m))
 
 
-def search_options(parallel: Any, limit: Any, margin: Any) -> tuple[int, int, float | None]:
+def search_options(m: Manipulator, parallel: Any, limit: Any, margin: Any) -> tuple[int, int, float | None]:
     """The plan search's options (`SEARCH_DEFAULTS`) as the core takes
-    them, checked (`plan`, `track` and a scene's ``[plan]`` table read them
-    here): the margin's least length, which depends on the manipulator, is
-    the core's to check.
+    them, checked for `m` before any test (`plan`, `track` and a scene's
+    ``[plan]`` table read them here; a plan that tests nothing checks its
+    margin too): the margin's least length is the core's check.
 
     Args:
+        m: The manipulator.
         parallel: Up to this many modules switch in one step (>= 1).
         limit: The most tests of a search, in [1, 2**64).
         margin: δ of the swept test, a number, or None for the default.
@@ -500,11 +501,12 @@ def search_options(parallel: Any, limit: Any, margin: Any) -> tuple[int, int, fl
     Raises:
         InvalidInputError: naming the first bad option.
     """
-    return (
-        cv.as_int(parallel, "parallel", 1),
-        cv.as_int(limit, "limit", 1, 2**64),
-        None if margin is None else cv.as_float(margin, "margin"),
-    )
+    checked = (cv.as_int(parallel, "parallel", 1), cv.as_int(limit, "limit", 1, 2**64))
+    if margin is None:
+        return (*checked, None)
+    delta = cv.as_float(margin, "margin")
+    m._core.check_margin(delta)
+    return (*checked, delta)
 
 
 #: The options of `plan` read only with a target frame as the goal, and their defaults.

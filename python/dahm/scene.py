@@ -546,11 +546,6 @@ def _configuration(
     return _guard(r, where, lambda: cv.as_config(value, where, m.n_modules))
 
 
-#: The least margin of a swept test, as a fraction of the reach: the core's
-#: bound, checked at load so that the error names the file and key.
-MIN_MARGIN: float = _core.MIN_MARGIN
-
-
 def _plan(
     r: _Reader,
     data: Table,
@@ -586,18 +581,13 @@ def _plan(
             g = r.pose(p, w, m.dim)
             poses.append(_guard(r, w, lambda: _rigid(g, m.dim)))
         targets = np.array(poses)
-    margin = r.number(t, "margin", where, None, positive=True)
-    if margin is not None and not margin >= MIN_MARGIN * m.reach:
-        raise r.fail(
-            f"{where}.margin",
-            f"a length of at least {MIN_MARGIN:g} of the reach ({MIN_MARGIN * m.reach:g} here)",
-            margin,
-        )
-    # Integers (not floats, not booleans) with the reader's message, then checked as a plan checks them.
+    # Numbers (not booleans, not text) with the reader's message, then each checked as a plan checks it (the
+    # margin's least length the core's, for this manipulator), naming its key.
     given = {key: r.integer(t, key, where, default) for key, default in SEARCH_DEFAULTS.items() if key != "margin"}
+    given["margin"] = r.number(t, "margin", where, None)
     for key, value in given.items():
-        _guard(r, f"{where}.{key}", lambda: search_options(**{**SEARCH_DEFAULTS, key: value}))
-    parallel, limit, _ = search_options(**given, margin=margin)
+        _guard(r, f"{where}.{key}", lambda: search_options(m, **{**SEARCH_DEFAULTS, key: value}))
+    parallel, limit, margin = search_options(m, **given)
     return PlanSpec(start=start, goal=goal, targets=targets, parallel=parallel, limit=limit, margin=margin)
 
 

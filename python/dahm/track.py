@@ -261,7 +261,7 @@ def track(
         frames,
         s,
         opts.core(),
-        *search_options(parallel, limit, margin),
+        *search_options(m, parallel, limit, margin),
     )
     befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
     solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))

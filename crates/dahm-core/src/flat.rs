@@ -357,6 +357,12 @@ impl AnyManipulator {
         })
     }
 
+    /// Checks a swept test's margin for this manipulator
+    /// ([`crate::plan::check_margin`]), as a plan does before any test.
+    pub fn check_margin(&self, margin: f64) -> Result<()> {
+        crate::plan::check_margin(margin, self.reach())
+    }
+
     /// Checks solver options for this manipulator, as a solve does before
     /// any work: [`Options::check`], and the exhaustive method's size limit.
     pub fn check_options(&self, opts: &Options) -> Result<()> {

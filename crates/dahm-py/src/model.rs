@@ -360,6 +360,11 @@ impl Manipulator {
         self.0.check_configs(&elements(&configs, name)?, name).map_err(err)
     }
 
+    /// Checks a swept test's margin for this manipulator, as a plan does.
+    fn check_margin(&self, margin: f64) -> PyResult<()> {
+        self.0.check_margin(margin).map_err(err)
+    }
+
     fn module_frames<'py>(
         &self,
         py: Python<'py>,

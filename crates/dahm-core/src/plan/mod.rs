@@ -26,7 +26,7 @@ pub use crate::geometry::Outline;
 pub use crate::obstacle::Growth;
 pub use check::{dense_collision, instant, Instant};
 pub use profile::Motion;
-pub use sweep::{sweep, Sweeper, CLEARANCE_MARGINS, EXACT_MARGIN, GRID_MARGIN, MIN_MARGIN};
+pub use sweep::{check_margin, sweep, Sweeper, CLEARANCE_MARGINS, EXACT_MARGIN, GRID_MARGIN, MIN_MARGIN};
 pub use verdict::{Blocked, Sweep};
 
 #[cfg(test)]

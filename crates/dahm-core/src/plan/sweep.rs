@@ -29,6 +29,15 @@ pub const GRID_MARGIN: f64 = 0.25;
 /// finer ones would subdivide the switch past the precision of its poses.
 pub const MIN_MARGIN: f64 = 1e-9;
 
+/// Checks a swept test's margin for a manipulator of reach bound `reach`
+/// (at least [`MIN_MARGIN`] of it, finite).
+pub fn check_margin(margin: f64, reach: f64) -> Result<()> {
+    if !(margin.is_finite() && margin >= MIN_MARGIN * reach) {
+        return Err(invalid!("margin must be a finite length of at least {MIN_MARGIN:e} of the reach, got {margin:?}"));
+    }
+    Ok(())
+}
+
 /// Swept tests of one manipulator's steps, sharing between calls each
 /// switch's certified profile and the poses sampled (docs/algorithm.md
 /// §17.3). Deterministic and safe to share between threads.
@@ -95,11 +104,7 @@ impl<const D: usize> Sweeper<D> {
         crate::interrupt::check()?;
         self.m.check_config(config)?;
         let margin = margin.unwrap_or_else(|| self.default_margin(avoid));
-        if !(margin.is_finite() && margin >= MIN_MARGIN * self.m.reach()) {
-            return Err(invalid!(
-                "margin must be a finite length of at least {MIN_MARGIN:e} of the reach, got {margin:?}"
-            ));
-        }
+        check_margin(margin, self.m.reach())?;
         self.check_switches(config, switches)?;
         let mut movers = Vec::with_capacity(switches.len());
         for &(i, j) in switches {
