@@ -56,7 +56,14 @@ def test_switches_that_contradict_the_configurations_are_refused(case):
         dataclasses.replace(p1, goal=p1.configs[0])
     # A no-plan plan keeps the goal it did not reach (as a track's last leg does).
     stuck = dataclasses.replace(
-        p1, configs=p1.configs[:1], switches=(), status="no-plan", proven=False, collision_free=False, clearances=()
+        p1,
+        configs=p1.configs[:1],
+        switches=(),
+        status="no-plan",
+        proven=False,
+        collision_free=False,
+        clearances=(),
+        strategy=None,
     )
     assert dahm.check_plan(m, stuck, g) is None
 
@@ -144,7 +151,7 @@ def test_a_plans_status_flags_and_clearances_must_agree(case):
         dataclasses.replace(p1, proven=True, collision_free=False)
     with pytest.raises(dahm.InvalidInputError, match="proven must be None with status 'ok', got True"):
         dataclasses.replace(p1, proven=True)
-    start = dict(configs=p1.configs[:1], switches=(), status="no-plan", clearances=np.zeros(0))
+    start = dict(configs=p1.configs[:1], switches=(), status="no-plan", clearances=np.zeros(0), strategy=None)
     stuck = dataclasses.replace(p1, **start, proven=False, collision_free=False)
     assert stuck.status == "no-plan"
     with pytest.raises(dahm.InvalidInputError, match="collision_free must be False with status 'no-plan'"):

@@ -148,16 +148,10 @@ class Plan:
     def _check_flags(self, steps: int) -> None:
         """Refuses a status, flags or clearances the planner never gives
         with them: a no-plan plan is its start alone (no step), not
-        collision-free, ``proven`` True or False; an ok plan is
-        collision-free, ``proven`` None; one clearance per step."""
+        collision-free, ``proven`` True or False, no strategy; an ok plan
+        is collision-free, ``proven`` None, one of `PLAN_STRATEGIES`; one
+        clearance per step."""
         ok = self.status == OK
-        if ok and self.strategy not in PLAN_STRATEGIES:
-            raise InvalidInputError(
-                f"strategy must be one of {', '.join(PLAN_STRATEGIES)} with status {OK!r}, "
-                f"got {cv.shown(self.strategy)}"
-            )
-        if not ok and self.strategy is not None:
-            raise InvalidInputError(f"strategy must be None with status {NO_PLAN!r}, got {cv.shown(self.strategy)}")
         if not ok and steps:
             raise InvalidInputError(
                 f"a no-plan plan is its start alone, no step: configs has {steps + 1} configurations "
@@ -185,6 +179,13 @@ class Plan:
             raise InvalidInputError(
                 f"clearances must be finite and >= 0 (distances), got clearances[{k}] = {float(self.clearances[k])}"
             )
+        if ok and self.strategy not in PLAN_STRATEGIES:
+            raise InvalidInputError(
+                f"strategy must be one of {', '.join(PLAN_STRATEGIES)} with status {OK!r}, "
+                f"got {cv.shown(self.strategy)}"
+            )
+        if not ok and self.strategy is not None:
+            raise InvalidInputError(f"strategy must be None with status {NO_PLAN!r}, got {cv.shown(self.strategy)}")
         cv.as_int(self.checks, "checks")
         cv.as_float(self.margin, "margin", 0.0)  # 0 when nothing was tested
 
