@@ -55,16 +55,8 @@ def test_switches_that_contradict_the_configurations_are_refused(case):
     with pytest.raises(dahm.InvalidInputError, match="goal"):
         dataclasses.replace(p1, goal=p1.configs[0])
     # A no-plan plan keeps the goal it did not reach (as a track's last leg does).
-    stuck = dataclasses.replace(
-        p1,
-        configs=p1.configs[:1],
-        switches=(),
-        status="no-plan",
-        proven=False,
-        collision_free=False,
-        clearances=(),
-        strategy=None,
-    )
+    alone = dict(configs=p1.configs[:1], switches=(), clearances=(), strategy=None)
+    stuck = dataclasses.replace(p1, **alone, status="no-plan", proven=False, collision_free=False)
     assert dahm.check_plan(m, stuck, g) is None
 
 
