@@ -73,16 +73,18 @@ def test_multi_module_on_modules_of_many_configurations_does_not_advise_a_smalle
 def test_a_shape_partly_outside_a_chosen_grid_is_named():
     """Grid mode does not see the part of a shape beyond an explicit
     half_size (exact mode does): a real configuration meets the box in exact
-    mode and is free in grid mode. Shapes that cross the border warn, one
-    at the border or inside does not, nor shapes beyond the default grid of
-    a manipulator's extent (no body reaches them)."""
+    mode, and grid mode refuses the manipulator that reaches it. Shapes
+    that cross the border warn, one at the border or inside does not, nor
+    shapes beyond the default grid of a manipulator's extent (no body
+    reaches them)."""
     m = dahm.Manipulator.vgt(20)
     pose = [[1, 0, 0], [0, 1, 0.45], [0, 0, 1]]
     with pytest.warns(dahm.DahmWarning, match=r"^shapes\[0\] lies partly outside .*\(h = 0\.5; the shape reaches 0\.6"):
         obs = dahm.Obstacles([dahm.Box([0.6, 0.05], pose)], half_size=0.5)
     frames, configs = dahm.real_targets(m, None, count=200, seed=1)
-    split = [c for c in configs if obs.first_collision(m, c, "exact") is not None and obs.first_collision(m, c) is None]
-    assert split, "no configuration that the grid misses: the warning would be idle"
+    assert any(obs.first_collision(m, c, "exact") is not None for c in configs)
+    with pytest.raises(dahm.InvalidInputError, match=r"leaves out part of shapes\[0\]"):
+        obs.first_collision(m, configs[0])  # grid mode would count the part outside free (tests/test_adv6_py.py)
     with pytest.warns(dahm.DahmWarning) as caught:
         dahm.Obstacles(
             [dahm.Ball(0.1, [0.0, 0.45]), dahm.Box([0.1, 0.1], [[1, 0, -0.55], [0, 1, 0], [0, 0, 1]])], half_size=0.5

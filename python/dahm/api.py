@@ -192,7 +192,7 @@ def solve_checked(
     Returns:
         The answer.
     """
-    view = core_view(obstacles, opts.collision)
+    view = core_view(obstacles, opts.collision, m)
     if opts.method == "ga":
         return _solve_ga(m, target, view, opts)
     return Solution.from_core(m._core.solve(target, view, opts.core().with_threads(threads)), opts.method)
@@ -209,7 +209,7 @@ def _solve_from(
     """`solve` with the goal chosen toward `start` (by the core)."""
     if opts.method == "ga":
         raise InvalidInputError("start: the goal is chosen toward a start by the core's methods, not by 'ga'")
-    view = core_view(obstacles, opts.collision)
+    view = core_view(obstacles, opts.collision, m)
     core = m._core.choose_goal(target, view, start, opts.core().with_threads(threads))
     return from_start(Solution.from_core(core, opts.method), start)
 
@@ -266,7 +266,7 @@ def real_targets(
     """
     m = as_manipulator(m)
     itself = cv.as_bool(self_collision, "self_collision")
-    return m._core.real_targets(core_view(obstacles, collision), itself, cv.as_int(count, "count"), cv.as_seed(seed))
+    return m._core.real_targets(core_view(obstacles, collision, m), itself, cv.as_int(count, "count"), cv.as_seed(seed))
 
 
 class Evaluation(NamedTuple):
@@ -344,7 +344,7 @@ def evaluate(
     target = cv.as_matrix(target, "target", m.dim)
     rows = cv.as_config(configs, "configs", m.n_modules, batch=True)
     itself = cv.as_bool(self_collision, "self_collision")
-    measured = m._core.evaluate(target, core_view(obstacles, collision), rows, cv.as_float(L, "L", 0.0), itself)
+    measured = m._core.evaluate(target, core_view(obstacles, collision, m), rows, cv.as_float(L, "L", 0.0), itself)
     return Evaluation(*(cv.read_only(a, owned=True) for a in measured))  # the core's fresh arrays: not copied
 
 
@@ -393,7 +393,7 @@ def first_collision(
     Raises:
         InvalidInputError: naming the argument, for bad input.
     """
-    contact = first_contact(m, config, core_view(obstacles, collision), self_collision)
+    contact = first_contact(m, config, core_view(obstacles, collision, m), self_collision)
     return None if contact is None else Contact(*contact)
 
 

@@ -462,7 +462,7 @@ def solve_chunk(
     """
     if opts.method == "ga":
         return _ga_chunk(m, targets, obstacles, opts, seeds, progress)
-    view = core_view(obstacles, opts.collision)
+    view = core_view(obstacles, opts.collision, m)
     columns = _core.solve_batch(m._core, targets, view, opts.core(), seeds, threads, first, progress)
     out = {c.name: getattr(columns, c.name) for c in COLUMNS.values()}
     out["warnings"] = [ws and [named_in(w) for w in ws] for ws in out["warnings"]]  # the options named here
@@ -503,7 +503,7 @@ def _as_seeds(seeds: npt.ArrayLike | None, k: int) -> npt.NDArray[np.uint64]:
 def _check_obstacles(m: Manipulator, frames: npt.NDArray[np.float64], obstacles: Any, opts: Options) -> None:
     """The obstacles' type and dimension and the options' values, checked
     by the core on zero problems, so that nothing fails after work began."""
-    view = core_view(obstacles, opts.collision)
+    view = core_view(obstacles, opts.collision, m)
     if opts.method == "ga":
         if len(frames):
             m._core.evaluate(frames[0], view, np.zeros((0, m.n_modules), dtype=np.int64), opts.L, opts.avoids_itself)

@@ -29,6 +29,15 @@ class Obstacles:
     its corners) meets a shape. Building the grid stops on Ctrl-C. Picklable;
     `save` / `load` keep it in a .npz file.
 
+    The grid covers the case space `[-h, h]^d` only. Grid mode (every call
+    that takes obstacles: solve, plan, check_plan, workspace, evaluate,
+    first_collision, real_targets, view, ...) refuses, with an
+    `InvalidInputError`, a manipulator whose bodies can reach a part of a
+    shape outside it (as one longer than the chain given as `manipulator=`
+    can): the grid would count that part free and answer "collision-free"
+    through the shape. The grid is not made again behind the caller's back;
+    build the obstacles for that manipulator, or use ``collision="exact"``.
+
     Args:
         shapes: A sequence of shapes (`dahm.Box`, `dahm.Ball`, ...) of one dimension,
             in world coordinates.
@@ -60,7 +69,7 @@ class Obstacles:
         half_size: h of the case space.
     """
 
-    __slots__ = ("_shapes", "_base", "_core", "_grid")
+    __slots__ = ("_shapes", "_base", "_core", "_grid", "_lo", "_hi")
 
     def __init__(
         self, shapes: Any, n: int = 80, half_size: float | None = None, base: Any = None, *, manipulator: Any = None
@@ -97,25 +106,28 @@ class Obstacles:
                 f"frame) is refused: {e}; pass half_size= or manipulator="
             ) from None
         self._grid = ObstacleGrid._from_core(self._core.grid())
+        # Each shape's bounds in the base frame, for the rule of `_view`.
+        to_base = np.linalg.inv(self._base)
+        bounds = [s._bounds(to_base) for s in shapes]
+        self._lo = np.array([lo for lo, _ in bounds])
+        self._hi = np.array([hi for _, hi in bounds])
         if half_size is not None:
             self._warn_outside()
 
     def _warn_outside(self) -> None:
         """Warns of each shape that leaves the case space the caller chose,
-        wholly or partly: grid mode does not see what lies outside, exact
-        mode does, and an answer would be free by one and collide by the
-        other without notice."""
+        wholly or partly: grid mode does not see what lies outside (and
+        refuses a manipulator that reaches it, `_check_grid_holds`), exact
+        mode does."""
         h = self._core.half_size
         rounding = 1e-9 * max(h, 1.0)  # a shape's side at h exactly is inside
         advice = "give a larger half_size, or none (the default holds every shape, or with manipulator= every body)"
-        for i, (vertices, _) in enumerate(self._core.drawings()):
-            lo, hi = vertices.min(axis=0), vertices.max(axis=0)
-            # The drawing of a round shape lies within it: allow for that.
-            slack = 0.05 * float((hi - lo).max())
-            if np.any(lo - slack > h) or np.any(hi + slack < -h):
+        grid = "collision='grid' does not see {} and refuses a manipulator that reaches it, collision='exact' does"
+        for i, (lo, hi) in enumerate(zip(self._lo, self._hi)):
+            if np.any(lo > h) or np.any(hi < -h):
                 warnings.warn(
                     f"shapes[{i}] lies wholly outside the grid's case space [-h, h]^{self.dim} (h = {h:.4g}): "
-                    f"collision='grid' does not see it, collision='exact' does; {advice}",
+                    f"{grid.format('it')}; {advice}",
                     DahmWarning,
                     stacklevel=3,
                 )
@@ -123,8 +135,7 @@ class Obstacles:
                 reach = float(np.max(np.abs([lo, hi])))
                 warnings.warn(
                     f"shapes[{i}] lies partly outside the grid's case space [-h, h]^{self.dim} (h = {h:.4g}; the "
-                    f"shape reaches {reach:.4g} in the base frame): collision='grid' does not see the part "
-                    f"outside, collision='exact' does; {advice}",
+                    f"shape reaches {reach:.4g} in the base frame): {grid.format('the part outside')}; {advice}",
                     DahmWarning,
                     stacklevel=3,
                 )
@@ -165,9 +176,38 @@ class Obstacles:
         """h of the case space `[-h, h]^d` around the base."""
         return self._core.half_size
 
-    def _view(self, collision: str) -> _core.SceneIn:
-        """The core obstacles for one collision mode."""
-        return self._core.within(as_collision(collision))
+    def _view(self, collision: str, m: Manipulator) -> _core.SceneIn:
+        """The core obstacles for one collision mode, for `m`: the one place
+        where shapes meet a manipulator, so every entry point keeps its rule
+        (`_check_grid_holds`)."""
+        mode = as_collision(collision)
+        if mode == "grid":
+            self._check_grid_holds(as_manipulator(m))
+        return self._core.within(mode)
+
+    def _check_grid_holds(self, m: Manipulator) -> None:
+        """Refuses grid mode for a manipulator whose bodies can reach a part
+        of a shape outside the grid's case space: the grid counts that part
+        free, so an answer would be "collision-free" through a shape that
+        collision="exact" sees. The grid stays the caller's (it is not made
+        again for `m`): the error says how to make one that fits."""
+        h, e = self.half_size, m.extent
+        rounding = 1e-9 * max(h, 1.0)
+        if e <= h + rounding:
+            return  # every body m can take lies in the grid
+        # The part of each shape's bounds that a body of m can reach.
+        lo, hi = np.maximum(self._lo, -e), np.minimum(self._hi, e)
+        reached = np.all(lo <= hi, axis=1)
+        beyond = reached & (np.any(lo < -h - rounding, axis=1) | np.any(hi > h + rounding, axis=1))
+        if beyond.any():
+            i = int(np.argmax(beyond))
+            raise InvalidInputError(
+                f"obstacles: their grid's case space [-h, h]^{self.dim} (h = {h:.4g}) leaves out part of "
+                f"shapes[{i}], which the manipulator's bodies can reach (its extent bound is {e:.4g}): "
+                f"collision='grid' would count that part free. Build the obstacles for this manipulator "
+                f"(dahm.Obstacles(shapes, manipulator=m), or half_size of at least {e:.4g}), or pass "
+                f"collision='exact'"
+            )
 
     def first_collision(
         self, m: Manipulator, config: npt.ArrayLike, collision: str = Options.collision, *, self_collision: bool = False
@@ -192,7 +232,7 @@ class Obstacles:
         Raises:
             InvalidInputError: for a bad configuration or collision mode.
         """
-        contact = first_contact(m, config, self._view(collision), self_collision)
+        contact = first_contact(m, config, self._view(collision, m), self_collision)
         return None if contact is None else contact[0]
 
     def penalty(
@@ -217,7 +257,7 @@ class Obstacles:
         m = as_manipulator(m)
         config = cv.as_config(config, "config", m.n_modules)
         itself = cv.as_bool(self_collision, "self_collision")
-        return float(m._core.penalty(self._view(collision), config, itself))
+        return float(m._core.penalty(self._view(collision, m), config, itself))
 
     def save(self, path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> None:
         """Writes the shapes, base and grid size to a .npz file (versioned):
@@ -294,18 +334,26 @@ class Obstacles:
 _KIND = "dahm.Obstacles"
 
 
-def core_view(obstacles: object, collision: str = "grid") -> _core._Obstacles | None:
-    """The obstacles as the core's solvers take them, in a collision mode.
+def core_view(obstacles: object, collision: str, m: Manipulator) -> _core._Obstacles | None:
+    """The obstacles as the core's solvers take them, in a collision mode,
+    for the manipulator `m`: every entry point that hands obstacles to the
+    core calls this, so each keeps one rule. A `dahm.Obstacles` in grid mode
+    is refused when `m`'s bodies can reach a part of a shape outside its
+    grid's case space (the grid would count it free; an `ObstacleGrid`'s
+    outside is free by definition).
 
     Args:
         obstacles: A `dahm.ObstacleGrid`, a `dahm.Obstacles` or None.
         collision: "grid" or "exact" (which needs a `dahm.Obstacles`).
+        m: The manipulator the obstacles are used with.
 
     Returns:
         The core's grid, its scene in the collision mode, or None.
 
     Raises:
-        InvalidInputError: for obstacles of another type, or "exact" without shapes.
+        InvalidInputError: for obstacles of another type, "exact" without
+            shapes, or shapes in grid mode that the grid leaves out within
+            `m`'s reach.
     """
     collision = as_collision(collision)
     if obstacles is None:
@@ -313,7 +361,7 @@ def core_view(obstacles: object, collision: str = "grid") -> _core._Obstacles | 
             raise InvalidInputError("collision='exact' needs obstacles: a dahm.Obstacles of shapes")
         return None
     if isinstance(obstacles, Obstacles):
-        return obstacles._view(collision)
+        return obstacles._view(collision, m)
     if not isinstance(obstacles, ObstacleGrid):
         raise InvalidInputError(
             f"obstacles must be a dahm.ObstacleGrid, a dahm.Obstacles or None, got {type(obstacles).__name__}"

@@ -338,7 +338,7 @@ def components(
         InvalidInputError: for more than 2^20 configurations or bad arguments.
     """
     m = as_manipulator(m)
-    view = core_view(obstacles, collision)
+    view = core_view(obstacles, collision, m)
     itself = cv.as_bool(self_collision, "self_collision")
     return m._core.components(view, itself, None if margin is None else cv.as_float(margin, "margin"))
 
@@ -386,7 +386,7 @@ def check_plan(
     m._core.check_configs(cv.as_config(p.configs, "p.configs", m.n_modules, batch=True), "p.configs")
     if p.solution is not None and p.solution.end_frame.shape[0] - 1 != m.dim:
         raise InvalidInputError(f"p is a plan for a {p.solution.end_frame.shape[0] - 1}D chain, m is {m.dim}D")
-    view = core_view(obstacles, collision)
+    view = core_view(obstacles, collision, m)
     itself = cv.as_bool(self_collision, "self_collision")
     n = cv.as_int(samples, "samples", 2, MAX_SAMPLES + 1)
     # The steps' samples test the modules from the first that moves on; the
@@ -469,7 +469,7 @@ def plan(
     """
     m = as_manipulator(m)
     s = cv.as_config(start, "start", m.n_modules)
-    view = core_view(obstacles, collision)
+    view = core_view(obstacles, collision, m)
     itself = cv.as_bool(self_collision, "self_collision")
     search = search_options(m, parallel, limit, margin)
     to_frame = np.ndim(goal) == 2

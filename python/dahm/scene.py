@@ -679,7 +679,7 @@ def load_scene(path: str | bytes | os.PathLike[str] | os.PathLike[bytes]) -> Sce
     if checked.method != "ga":  # what a solve checks against the manipulator (k, exhaustive's size), now
         _guard(r, "solver", lambda: checked.core().check(m._core))
     obstacles = _obstacles(r, data, m)
-    _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision))
+    _guard(r, "solver.collision", lambda: core_view(obstacles, checked.collision, m))
     target = _target(r, data, m, obstacles, checked.collision)
     spec = _plan(r, data, m, obstacles, options, checked.collision)
     return Scene(m, obstacles, target, options, path, spec)

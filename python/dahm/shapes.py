@@ -56,6 +56,19 @@ class Shape:
         except DahmError as e:
             raise type(e)(f"{type(self).__name__}: {str(e).split(': ', 1)[-1]}") from None
 
+    def _span(self) -> npt.NDArray[np.float64]:
+        """Points of the shape's own coordinates whose convex hull, grown by
+        the radius, holds the shape (a box: its corners)."""
+        return self._points
+
+    def _bounds(self, to_frame: npt.NDArray[np.float64]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """The shape's axis-aligned bounds (lo, hi) in the frame the pose
+        `to_frame` maps world coordinates into."""
+        d = self.dim
+        place = to_frame @ self._pose
+        points = self._span() @ place[:d, :d].T + place[:d, d]
+        return points.min(axis=0) - self._radius, points.max(axis=0) + self._radius
+
     def _flat(self) -> _core._ShapeArgs:
         """(kind, points, radius, triangles, pose) as the core takes them."""
         return (self.kind, self._points, self._radius, self._triangles.ravel().tolist(), self._pose)
@@ -144,6 +157,12 @@ class Box(Shape):
     def half_extents(self) -> np.ndarray:
         """The d half side lengths."""
         return cast("npt.NDArray[np.float64]", self._points[0])
+
+    def _span(self) -> npt.NDArray[np.float64]:
+        """The box's 2^d corners."""
+        half = self._points[0]
+        signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * len(half))).reshape(len(half), -1).T
+        return cast("npt.NDArray[np.float64]", signs * half)
 
     @classmethod
     def _make(cls, points: np.ndarray, radius: float, triangles: np.ndarray, pose: np.ndarray) -> Box:

@@ -253,7 +253,7 @@ def track(
     if not len(frames):
         raise InvalidInputError("targets must hold one target frame at least: a track is a path of targets, got none")
     s = cv.as_config(start, "start", m.n_modules)
-    view = core_view(obstacles, collision)
+    view = core_view(obstacles, collision, m)
     itself = cv.as_bool(self_collision, "self_collision")
     opts = goal_options(method, seed, tol, budget, itself, collision)
     legs = m._core.track(

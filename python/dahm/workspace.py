@@ -218,7 +218,7 @@ def workspace(
     k = None if samples is None else cv.as_int(samples, "samples", 1, 2**64)
     threads_ = cv.as_threads(threads)
     itself = cv.as_bool(self_collision, "self_collision")
-    view = core_view(obstacles, collision)
+    view = core_view(obstacles, collision, m)
     counts, free, total, free_total, outside, exact, h = m._core.workspace(
         view, itself, cells, h, k, cv.as_seed(seed), threads_
     )

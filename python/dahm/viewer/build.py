@@ -94,7 +94,7 @@ def figure(
     if obstacles is not None and obstacles.dim != m.dim:
         raise InvalidInputError(f"obstacles are {obstacles.dim}D, the manipulator is {m.dim}D")
     test = as_collision(collision)
-    view = core_view(obstacles, test)
+    view = core_view(obstacles, test, m)
     itself = cv.as_bool(self_collision, "self_collision")
     samples = cv.as_int(samples, "samples", 1, 10_001)
     max_frames = cv.as_int(max_frames, "max_frames", 2, MAX_FRAMES + 1)

@@ -1,0 +1,85 @@
+"""Edge cases of adversarial run 6 in the Python layer (F16, F10, F6, F4,
+F8's viewer part): no grid that misses a shape within a manipulator's reach,
+no wrapped total, no picture or page beyond what it can hold, no count too
+big to print."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import numpy as np
+import pytest
+
+import dahm
+
+
+@pytest.fixture(scope="module")
+def sized_for_a_short_chain():
+    """F16: obstacles sized for vgt(4) (grid h = 0.32), a ball at 0.9 that
+    vgt(20) reaches, and a configuration of vgt(20) inside the ball."""
+    m4, m20 = dahm.Manipulator.vgt(4), dahm.Manipulator.vgt(20)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", dahm.DahmWarning)  # no body of vgt(4) reaches the ball: nothing to say
+        obs = dahm.Obstacles([dahm.Ball(0.15, [0.0, 0.9])], manipulator=m4)
+    frames, configs = dahm.real_targets(m20, None, 200, seed=1)
+    hits = [dahm.first_collision(m20, c, obs, collision="exact", self_collision=False) for c in configs]
+    inside = next(c for c, hit in zip(configs, hits) if hit is not None)
+    free = next(c for c, hit in zip(configs, hits) if hit is None)
+    return m4, m20, obs, frames, inside, free
+
+
+def test_grid_mode_refuses_a_grid_that_leaves_out_a_shape_the_chain_reaches(sized_for_a_short_chain):
+    # The grid counted the ball free: plan was ok and collision-free from inside it, check_plan, workspace,
+    # first_collision, evaluate and real_targets said free; only solve warned.
+    m4, m20, obs, frames, inside, free = sized_for_a_short_chain
+    match = r"^obstacles: their grid's case space \[-h, h\]\^2 \(h = 0\.3211\) leaves out part of shapes\[0\], .*1\.521"
+    ok_plan = dahm.plan(m20, free, free, obs, collision="exact", self_collision=False, limit=10)
+    calls = {
+        "first_collision": lambda: dahm.first_collision(m20, inside, obs, self_collision=False),
+        "Obstacles.first_collision": lambda: obs.first_collision(m20, inside),
+        "Obstacles.penalty": lambda: obs.penalty(m20, inside),
+        "evaluate": lambda: dahm.evaluate(m20, frames[0], inside[None], obs),
+        "real_targets": lambda: dahm.real_targets(m20, obs, 2, seed=2),
+        "solve": lambda: dahm.solve(m20, frames[0], obs, method="suthakorn"),
+        "solve start=": lambda: dahm.solve(m20, frames[0], obs, start=inside),
+        "solve_batch": lambda: dahm.solve_batch(m20, frames[:2], obs, method="suthakorn"),
+        "plan": lambda: dahm.plan(m20, inside, inside, obs, self_collision=False, limit=10),
+        "check_plan": lambda: dahm.check_plan(m20, ok_plan, obs, self_collision=False),
+        "track": lambda: dahm.track(m20, frames[:1], obs, start=inside, self_collision=False, limit=10),
+        "workspace": lambda: dahm.workspace(m20, obs, n=8, samples=100, self_collision=False),
+        "view": lambda: dahm.view(m20, inside, obs),
+    }
+    missed = {}
+    for name, call in calls.items():
+        try:
+            call()
+            missed[name] = "no error"
+        except dahm.InvalidInputError as e:
+            if not re.match(match, str(e)):
+                missed[name] = str(e)
+    assert not missed
+    # Exact mode sees the ball; the chain the grid was made for, and a grid that holds the ball, are accepted.
+    assert dahm.first_collision(m20, inside, obs, collision="exact", self_collision=False) is not None
+    assert dahm.workspace(m4, obs, n=8, samples=100).free_fraction > 0
+    refit = dahm.Obstacles(obs.shapes, manipulator=m20)
+    assert dahm.first_collision(m20, inside, refit, self_collision=False) is not None
+
+
+def test_grid_mode_accepts_a_small_grid_that_holds_every_shape():
+    # Outside a grid that holds every shape nothing is there: a longer chain may reach past it.
+    m4, m20 = dahm.Manipulator.vgt(4), dahm.Manipulator.vgt(20)
+    rotated = np.array([[np.cos(0.7), -np.sin(0.7), 0.1], [np.sin(0.7), np.cos(0.7), 0.15], [0, 0, 1]])
+    shapes = [dahm.Ball(0.05, [0.0, 0.25]), dahm.Box([0.05, 0.02], rotated)]
+    for obs in (dahm.Obstacles(shapes, manipulator=m4), dahm.Obstacles(shapes)):  # h from m4, or from the shapes
+        assert obs.half_size < m20.extent
+        assert dahm.first_collision(m20, [0] * 20, obs) is None
+    # A box whose corner (not its centre or sides' midpoints) leaves the grid is refused: its bounds are exact.
+    corner = dahm.Box(
+        [0.2, 0.2],
+        [[np.cos(np.pi / 4), -np.sin(np.pi / 4), 0.0], [np.sin(np.pi / 4), np.cos(np.pi / 4), 0.0], [0, 0, 1]],
+    )
+    with pytest.warns(dahm.DahmWarning, match=r"shapes\[0\] lies partly outside .*refuses a manipulator"):
+        obs = dahm.Obstacles([corner], half_size=0.25)
+    with pytest.raises(dahm.InvalidInputError, match=r"leaves out part of shapes\[0\]"):
+        dahm.first_collision(m20, [0] * 20, obs)
