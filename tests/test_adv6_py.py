@@ -83,3 +83,20 @@ def test_grid_mode_accepts_a_small_grid_that_holds_every_shape():
         obs = dahm.Obstacles([corner], half_size=0.25)
     with pytest.raises(dahm.InvalidInputError, match=r"leaves out part of shapes\[0\]"):
         dahm.first_collision(m20, [0] * 20, obs)
+
+
+def test_a_map_s_totals_are_checked_without_wrapping():
+    # F10: counts summed in uint64 wrapped: two cells of 2^63 with total 0 constructed (density 9e18).
+    huge = np.zeros((4, 4), np.uint64)
+    huge[0, :2] = 2**63
+    with pytest.raises(dahm.InvalidInputError, match=r"total must be .* 18446744073709551616 \+ 0, got 0"):
+        dahm.Workspace(huge, np.zeros_like(huge), 0, 0, 0, True, 1.0)
+    signed = np.zeros((4, 4), np.int64)
+    signed[0, :] = 2**62
+    with pytest.raises(dahm.InvalidInputError, match=r"total must be .* 18446744073709551616 \+ 0, got 0"):
+        dahm.Workspace(signed, np.zeros_like(signed), 0, 0, 0, True, 1.0)
+    big = huge // 4  # 2^61 a cell: summed 2^62, below the totals' bound of 2^63
+    with pytest.raises(dahm.InvalidInputError, match=r"free_total must be the 4611686018427387904 free"):
+        dahm.Workspace(big, big, 2**62, 0, 0, True, 1.0)
+    ws = dahm.Workspace(big, big, 2**62, 2**62, 0, True, 1.0)
+    assert ws.density.max() == 0.5 and ws.free_fraction == 1.0

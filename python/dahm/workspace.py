@@ -85,7 +85,7 @@ class Workspace:
         if h <= 0:
             raise InvalidInputError(f"half_size must be a positive number, got {h}")
         object.__setattr__(self, "half_size", h)
-        in_cells, free_in_cells = int(counts.sum(dtype=np.uint64)), int(free.sum(dtype=np.uint64))
+        in_cells, free_in_cells = _exact_sum(counts), _exact_sum(free)
         if self.total != in_cells + self.outside:
             raise InvalidInputError(
                 f"total must be the configurations in the cells and outside them, {in_cells} + {self.outside}, "
@@ -169,6 +169,15 @@ class Workspace:
     def reachable(self) -> npt.NDArray[np.bool_]:
         """The cells some configuration (or sample) ends in."""
         return self.counts > 0
+
+
+def _exact_sum(a: npt.NDArray[Any]) -> int:
+    """The sum of non-negative integer counts, exact: numpy's uint64 sum
+    wraps past 2^64 (two cells of 2^63 summed to 0), so a float sum first
+    says whether it can; only then are the cells summed as Python ints."""
+    if float(a.sum(dtype=np.float64)) < 2.0**62:  # far below 2^64: the integer sum cannot wrap
+        return int(a.sum(dtype=np.uint64))
+    return int(a.sum(dtype=object))
 
 
 def workspace(
