@@ -281,21 +281,40 @@ def test_draw_save_and_the_strips_check_their_arguments_like_view(tmp_path):
     assert (tmp_path / "a.png").stat().st_size > 1000
 
 
-def test_a_strip_too_wide_to_save_is_refused_before_it_is_drawn(tmp_path, monkeypatch):
+def test_more_panels_than_a_strip_holds_are_refused_before_any_is_drawn(tmp_path, monkeypatch):
+    # max_panels took any integer below 2**63: 200 panels drew for 88 s and 469 MB (adversarial run 6, F6).
     m = dahm.Manipulator.vgt(20)
     grid = dahm.ObstacleGrid.s_field()
-    frames, _ = dahm.real_targets(m, grid, 1, seed=1)
+    frames, configs = dahm.real_targets(m, grid, 2, seed=1)
     sol = dahm.solve(m, frames[0], grid)
     panels = sum(s.step in ("inverse-kinematics", "reconfiguration") for s in sol.trace)
-    assert panels * 3.3 * 130 > dahm.plot.MAX_SIDE, "the case needs a trace of more panels than fit"
+    assert panels > dahm.plot.MAX_PANELS, "the case needs a trace of more panels than the cap"
+    plan = dahm.plan(m, configs[0], configs[1], grid)
 
     def no_drawing(*args, **kwargs):
-        raise AssertionError("drew before checking the picture's size")
+        raise AssertionError("drew before checking max_panels")
 
     monkeypatch.setattr(dahm.plot.steps, "_panel", no_drawing)
-    with pytest.raises(dahm.InvalidInputError, match="pixels .* lower max_panels"):
-        dahm.plot.draw_steps(m, sol, grid, frames[0], path=tmp_path / "steps.png", max_panels=panels)
-    assert not (tmp_path / "steps.png").exists()
+    monkeypatch.setattr(dahm.plot.plans, "_panel", no_drawing)
+    says = r"^max_panels must be at most 24 \(MAX_PANELS: panels side by side in one figure\), got 25"
+    with pytest.raises(dahm.InvalidInputError, match=says):
+        dahm.plot.draw_steps(m, sol, grid, frames[0], path=tmp_path / "steps.png", max_panels=25)
+    with pytest.raises(dahm.InvalidInputError, match=says.replace("25", "1000000000")):
+        dahm.plot.draw_plan(m, plan, grid, path=tmp_path / "plan.png", max_panels=10**9)
+    assert not (tmp_path / "steps.png").exists() and not (tmp_path / "plan.png").exists()
+
+
+def test_the_widest_strip_is_saved_within_the_pixel_limits():
+    # With at most MAX_PANELS panels a strip needs no pixel check of its own: its 130 dpi picture fits.
+    plt = pytest.importorskip("matplotlib.pyplot")
+    for m in (dahm.Manipulator.vgt(2), dahm.Manipulator.rps(2)):
+        fig, columns = dahm.plot.panels._strip(plt, m, dahm.plot.MAX_PANELS)
+        try:
+            width, height = fig.get_size_inches() * 130
+            assert len(columns) == dahm.plot.MAX_PANELS
+            assert max(width, height) <= dahm.plot.MAX_SIDE and width * height <= dahm.plot.MAX_PIXELS
+        finally:
+            plt.close(fig)
 
 
 # ----------------------------------------------------------------- pictures that show (issue 20)

@@ -57,6 +57,7 @@ from .style import UNFREE_COLOUR
 from .style import VIEW
 from .inputs import MAX_PIXELS
 from .inputs import MAX_SIDE
+from .inputs import MAX_PANELS
 from .inputs import picture_path
 from .picture import draw
 from .picture import save
@@ -80,6 +81,7 @@ __all__ = [
     "VIEW",
     "MAX_PIXELS",
     "MAX_SIDE",
+    "MAX_PANELS",
     "picture_path",
     "draw",
     "save",

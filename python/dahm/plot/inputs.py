@@ -24,6 +24,12 @@ from ..track import Track
 #: ran out of memory inside matplotlib).
 MAX_PIXELS = 8192 * 8192
 MAX_SIDE = 16384
+#: The most panels of a strip (`draw_steps`, `draw_plan`): 24 side by side
+#: are a figure 79 inches wide in 2D (96 in 3D), 10 296 (12 480) pixels at
+#: the 130 dpi it is saved at, within `MAX_SIDE`; more are too many to read
+#: side by side, and each costs about 0.4 s and 2 MB to draw (200 took 88 s
+#: and 469 MB).
+MAX_PANELS = 24
 
 
 def _pyplot():
@@ -85,6 +91,17 @@ def _config(value: Any, m: Manipulator) -> np.ndarray:
                 f"config must be a configuration, one index per module, got a dahm.{kind.__name__} (pass {hint})"
             )
     return cv.as_config(value, "config", m.n_modules)
+
+
+def _max_panels(value: Any, least: int) -> int:
+    """``max_panels``, checked: an integer from ``least`` to `MAX_PANELS`."""
+    n = cv.as_int(value, "max_panels", least)
+    if n > MAX_PANELS:
+        raise InvalidInputError(
+            f"max_panels must be at most {MAX_PANELS} (MAX_PANELS: panels side by side in one figure), got {n}; "
+            f"draw a part of the steps, or view them with dahm.view"
+        )
+    return n
 
 
 def _check_pixels(fig: Any, dpi: Any, lower: str = "dpi") -> int:

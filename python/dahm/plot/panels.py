@@ -8,7 +8,6 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..model import Manipulator
 from .chain import _module_corners
-from .inputs import _check_pixels
 from .legend import _legend_entries, _merge_entries
 from .panels2d import _draw_plane
 from .panels3d import _choose_view, _draw_space
@@ -81,17 +80,11 @@ def _panel(ax, m, config, grid, shapes, drawings, target, roles, bounds, view=VI
     ax._dahm_legend = _legend_entries(m.dim, grid is not None, bool(shapes), roles.present, target is not None)
 
 
-def _strip(plt, m: Manipulator, n: int, path: str | None):
+def _strip(plt, m: Manipulator, n: int):
     """A figure of `n` panels side by side (3D: 3D panels over yz
-    projections); one to be saved to ``path`` checked for its pixels before
-    anything is drawn."""
+    projections); at most `MAX_PANELS`, whose strip is saved at 130 dpi
+    within `MAX_SIDE` and `MAX_PIXELS` (tests/test_plot.py)."""
     fig = plt.figure(figsize=(3.3 * n, 4.3) if m.dim == 2 else (4.0 * n, 8.6), layout="constrained")
-    if path is not None:
-        try:
-            _check_pixels(fig, 130, "max_panels")
-        except InvalidInputError:
-            plt.close(fig)
-            raise
     if m.dim == 2:
         return fig, [[fig.add_subplot(1, n, k + 1)] for k in range(n)]
     fig.get_layout_engine().set(w_pad=0.12, h_pad=0.08)  # a 3D axes' labels can lie outside what the layout sees
@@ -109,4 +102,4 @@ def _finish_strip(fig, columns, title: str, path) -> None:
     fig.suptitle(title, fontsize=10)
     fig.draw_without_rendering()  # lays out with the labels' final sizes (one pass falls short)
     if path is not None:
-        fig.savefig(path, dpi=130)  # its pixels checked by _strip
+        fig.savefig(path, dpi=130)  # within MAX_SIDE: at most MAX_PANELS panels

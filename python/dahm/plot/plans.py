@@ -16,7 +16,7 @@ from ..obstacles import Obstacles
 from ..plan import Plan, check_made_for
 from ..track import Track
 from .chain import _first_collision, _meeting, _Roles
-from .inputs import _pyplot, _split, _target, picture_path
+from .inputs import _max_panels, _pyplot, _split, _target, picture_path
 from .panels import _bounds, _finish_strip, _panel, _strip
 
 
@@ -40,8 +40,8 @@ def draw_plan(
         target: The target frame of a plan, or None (a track's panels show
             their own targets).
         path: Where to save the figure, or None.
-        max_panels: The most panels, at least 2 (the first the start, the
-            last the goal).
+        max_panels: The most panels, 2 to `MAX_PANELS` (24; the first the
+            start, the last the goal).
 
     Returns:
         The matplotlib figure.
@@ -49,8 +49,8 @@ def draw_plan(
     Raises:
         InvalidInputError: for ``plan`` that is not a `dahm.Plan` or
             `dahm.Track`, or made for another manipulator (as `dahm.check_plan`
-            refuses it), ``max_panels`` < 2, or a path that `picture_path`
-            refuses.
+            refuses it), ``max_panels`` < 2 or above `MAX_PANELS`, or a path
+            that `picture_path` refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
@@ -58,7 +58,7 @@ def draw_plan(
         raise InvalidInputError(f"plan must be a dahm.Plan or a dahm.Track, got {type(plan).__name__}")
     named = [(f"plan.plans[{k}]", p) for k, p in enumerate(plan.plans)] if isinstance(plan, Track) else [("plan", plan)]
     check_made_for(m, named, "draw")
-    max_panels = cv.as_int(max_panels, "max_panels", 2)
+    max_panels = _max_panels(max_panels, 2)
     path = None if path is None else picture_path(path, example="plan.png")
     grid, shapes, drawings = _split(obstacles)
     plt = _pyplot()
@@ -81,7 +81,7 @@ def draw_plan(
         return fig
     shown = [cv.as_config(configs[k], "config", m.n_modules) for k in picks]
     bounds, view = _bounds(m, shown, grid, shapes, drawings, [targets[k] for k in picks])
-    fig, columns = _strip(plt, m, len(picks), path)
+    fig, columns = _strip(plt, m, len(picks))
     for col, k, config in zip(columns, picks, shown):
         if k == 0:
             label = "start"

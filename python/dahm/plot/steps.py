@@ -17,7 +17,7 @@ from ..obstacles import Obstacles
 from ..solution import Solution, TraceStep
 from ..viewer.poses import check_solution
 from .chain import _meeting, _Roles
-from .inputs import _pyplot, _split, _target, picture_path
+from .inputs import _max_panels, _pyplot, _split, _target, picture_path
 from .panels import _bounds, _finish_strip, _panel, _strip
 
 
@@ -62,21 +62,23 @@ def draw_steps(
         obstacles: As for `draw`.
         target: The target frame, or None.
         path: Where to save the figure, or None.
-        max_panels: The most panels (the last one the answer).
+        max_panels: The most panels (the last one the answer), 1 to
+            `MAX_PANELS` (24).
 
     Returns:
         The matplotlib figure.
 
     Raises:
         InvalidInputError: for ``sol`` that is not a `dahm.Solution` or is
-            one of another dimension or module count, ``max_panels`` < 1, or a path that `picture_path` refuses.
+            one of another dimension or module count, ``max_panels`` < 1 or
+            above `MAX_PANELS`, or a path that `picture_path` refuses.
         DahmError: without matplotlib.
     """
     m = as_manipulator(m)
     if not isinstance(sol, Solution):
         raise InvalidInputError(f"sol must be a dahm.Solution, got {type(sol).__name__}")
     check_solution(m, sol, "sol")
-    max_panels = cv.as_int(max_panels, "max_panels", 1)
+    max_panels = _max_panels(max_panels, 1)
     path = None if path is None else picture_path(path)
     target = _target(target, m.dim)
     grid, shapes, drawings = _split(obstacles)
@@ -89,7 +91,7 @@ def draw_steps(
         picks, trace = [0], [TraceStep("answer", None, None, np.asarray(sol.config))]
     configs = [cv.as_config(trace[k].config, "config", m.n_modules) for k in picks]
     bounds, view = _bounds(m, configs, grid, shapes, drawings, [target])
-    fig, columns = _strip(plt, m, len(picks), path)
+    fig, columns = _strip(plt, m, len(picks))
     for n, (col, k, config) in enumerate(zip(columns, picks, configs)):
         colliding, escaping = _step_roles(trace, k) if len(trace) > 1 else (None, None)
         roles = _Roles(m.n_modules, _meeting(m, config), colliding, escaping)
