@@ -100,3 +100,39 @@ def test_a_map_s_totals_are_checked_without_wrapping():
         dahm.Workspace(big, big, 2**62, 0, 0, True, 1.0)
     ws = dahm.Workspace(big, big, 2**62, 2**62, 0, True, 1.0)
     assert ws.density.max() == 0.5 and ws.free_fraction == 1.0
+
+
+@pytest.fixture(scope="module")
+def fine_map():
+    """A 2D map of 1030 cells a side: drawn in blocks of 3 x 3 (344 a side)."""
+    return dahm.workspace(dahm.Manipulator.vgt(4), None, n=1030, samples=20_000)
+
+
+def test_a_fine_2d_map_is_viewed_in_blocks_and_says_so(fine_map):
+    # F4: dahm.view drew a 4096² map cell by cell, a 235 MB page using 1.6 GB.
+    pytest.importorskip("plotly")
+    fig = dahm.view(dahm.Manipulator.vgt(4), fine_map)
+    heat = fig.data[0]
+    assert len(heat.x) == len(heat.y) == 344 and np.shape(heat.z) == (344, 344)
+    assert "drawn in blocks of 3×3 cells (344 a side of the map's 1030)" in fig.layout.title.text
+    shares = 10.0 ** np.asarray(heat.z, dtype=np.float64)
+    assert np.nansum(shares) == pytest.approx(1.0, rel=1e-5)  # every sample in some block, none lost
+    assert heat.x[0] == pytest.approx(-fine_map.half_size + 1.5 * fine_map.cell_size, rel=1e-6)
+    small = dahm.workspace(dahm.Manipulator.vgt(4), None, n=512, samples=1000)
+    fig = dahm.view(dahm.Manipulator.vgt(4), small)
+    assert len(fig.data[0].x) == 512 and "blocks" not in fig.layout.title.text
+
+
+def test_a_fine_2d_map_is_drawn_in_blocks_and_says_so(fine_map):
+    # The same for dahm.plot.workspace: a 4096² map took 18 s and 2.2 GB cell by cell.
+    plt = pytest.importorskip("matplotlib.pyplot")
+    fig = dahm.plot.workspace(fine_map)
+    try:
+        drawn = fig.axes[0].images[0]
+        assert drawn.get_array().shape == (344, 344)
+        assert np.nansum(10.0 ** drawn.get_array().filled(np.nan)) == pytest.approx(1.0, rel=1e-9)
+        h = fine_map.half_size
+        assert drawn.get_extent()[:2] == pytest.approx([-h, -h + 344 * 3 * fine_map.cell_size])
+        assert "drawn in blocks of 3×3 cells" in fig._suptitle.get_text()
+    finally:
+        plt.close(fig)

@@ -171,6 +171,28 @@ class Workspace:
         return self.counts > 0
 
 
+def _coarse(ws: Workspace, cap: int) -> tuple[int, npt.NDArray[Any], npt.NDArray[Any], str]:
+    """The map as a picture of at most `cap` cells a side draws it: the
+    block side f (the least that brings n to `cap`), the free and all counts
+    summed in blocks of f cells a side (padded with empty cells at the high
+    end to a multiple of f: block k spans ``-h + k f Δ`` to ``-h + (k + 1) f Δ``),
+    and the sentence that says so (empty when f is 1)."""
+    f = -(-ws.n // cap)
+    if f == 1:
+        return 1, ws.free, ws.counts, ""
+    m = -(-ws.n // f)
+    d = ws.dim
+
+    def blocks(a: npt.NDArray[Any]) -> npt.NDArray[Any]:
+        padded = np.zeros((m * f,) * d, dtype=a.dtype)
+        padded[(slice(0, ws.n),) * d] = a
+        summed: npt.NDArray[Any] = padded.reshape((m, f) * d).sum(axis=tuple(range(1, 2 * d, 2)))
+        return summed
+
+    side = "×".join([str(f)] * d)
+    return f, blocks(ws.free), blocks(ws.counts), f"drawn in blocks of {side} cells ({m} a side of the map's {ws.n})"
+
+
 def _exact_sum(a: npt.NDArray[Any]) -> int:
     """The sum of non-negative integer counts, exact: numpy's uint64 sum
     wraps past 2^64 (two cells of 2^63 summed to 0), so a float sum first

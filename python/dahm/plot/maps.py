@@ -14,9 +14,14 @@ from .._maps import log_share, summary
 from ..errors import InvalidInputError
 from ..grid import ObstacleGrid
 from ..obstacles import Obstacles
-from ..workspace import Workspace
+from ..workspace import Workspace, _coarse
 from .inputs import _axes, _pyplot, _split, _title, picture_path
 from .style import UNFREE_COLOUR
+
+#: Most cells a side a map's picture draws: finer maps are summed in blocks of f cells a side, f the
+#: least integer that brings them to this, and the title says so (a panel is 728 pixels wide at the
+#: 130 dpi it is saved at; a 4096² map took 18 s and 2.2 GB cell by cell).
+MAX_IMAGE_CELLS = 512
 
 
 def _map_image(ax, free, counts, total, extent, which, norm, cmap):
@@ -69,7 +74,9 @@ def workspace(
     but none collision-free in light grey (`UNFREE_COLOUR`); white: never
     reached. The title gives the numbers: exact or sampled, the
     collision-free share (± its uncertainty when sampled), the reachable
-    area (volume) and the part reached collision-free.
+    area (volume) and the part reached collision-free. A map of more than
+    `MAX_IMAGE_CELLS` (512) cells a side is drawn in blocks of f × f cells
+    (their shares summed), and the title says so.
 
     Args:
         ws: The map.
@@ -108,12 +115,13 @@ def workspace(
         raise InvalidInputError(f"obstacles are {grid.dim}D, the map is {ws.dim}D")
     # (the two axes shown, the axis summed along) per panel
     views = [((0, 1), None)] if ws.dim == 2 else [((0, 1), 2), ((0, 2), 1), ((1, 2), 0)]
+    f, free_counts, counts, note = _coarse(ws, MAX_IMAGE_CELLS)
     layers = []
     for _, along in views:
         if along is None:
-            layers.append((ws.free, ws.counts))
+            layers.append((free_counts, counts))
         else:
-            layers.append((ws.free.sum(axis=along), ws.counts.sum(axis=along)))
+            layers.append((free_counts.sum(axis=along), counts.sum(axis=along)))
     values = [log_share(f if which == "free" else c, ws.total) for f, c in layers]
     finite = np.concatenate([v[np.isfinite(v)] for v in values])
     lo = float(finite.min()) if finite.size else -1.0
@@ -134,7 +142,8 @@ def workspace(
             raise InvalidInputError(f"axes must hold {panels} axes for a {ws.dim}D map, got {len(axes)}")
         fig = axes[0].figure
     h = ws.half_size
-    extent = (-h, h, -h, h)
+    far = -h + ws.cell_size * f * counts.shape[0]  # h, or beyond it where the last blocks are padded
+    extent = (-h, far, -h, far)
     norm = Normalize(lo, hi)
     image = None
     for ax, (shown, along), (free, counts) in zip(axes, views, layers):
@@ -164,7 +173,7 @@ def workspace(
             ax.set_title(f"{'xyz'[shown[0]]}{'xyz'[shown[1]]}: summed along {'xyz'[along]}", fontsize=9)
     what = "collision-free configurations" if which == "free" else "configurations"
     fig.colorbar(image, ax=axes, shrink=0.85, label=f"log₁₀ share of {what}")
-    heading = summary(ws)
+    heading = "\n".join(filter(None, [summary(ws), note]))
     fig.suptitle(f"{title}\n{heading}" if title else heading, fontsize=9)
     if path is not None:
         fig.savefig(path, dpi=130)

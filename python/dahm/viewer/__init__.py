@@ -89,7 +89,8 @@ def view(
     - a `dahm.Workspace`: the map — a heat map (2D) or isosurfaces (3D) of
       the log share of configurations ending in each cell, collision-free
       ones (with buttons to switch to all), cells reached but never
-      collision-free in grey.
+      collision-free in grey; a map finer than 512 cells a side (2D) or 32
+      (3D) is drawn in blocks of cells summed, and the title says so.
 
     Animations have a slider and buttons: play (from the frame shown),
     pause, and from the start; a page opens on the frame shown (pass ``auto_play=True``

@@ -466,10 +466,9 @@ def _workspace_figure(
         points.append(goal[:d, d][None])
     header = f"workspace of {m.n_modules} modules ({m.n_configs:.3g} configurations)"
     text = f"{title} — {header}" if title else header
+    numbers = "<br>".join(filter(None, [summary(ws), workspace_map.note(ws)]))
     layout = base_layout(
-        d,
-        Bounds.of(points, d, margin=0.02),
-        f"{text}<br><span style='font-size:12px'>{summary(ws)}</span>",
+        d, Bounds.of(points, d, margin=0.02), f"{text}<br><span style='font-size:12px'>{numbers}</span>"
     )
     fig = Figure(data=data, layout=layout)
     if d == 2:

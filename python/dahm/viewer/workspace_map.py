@@ -13,26 +13,23 @@ import numpy.typing as npt
 import plotly.graph_objects as go
 
 from .._maps import log_share
-from ..workspace import Workspace
+from ..workspace import Workspace, _coarse
 
 #: Most cells per axis a 3D map is drawn with: finer maps are summed in blocks of f³ cells, f the
 #: least integer that brings them to this (a 48³ map is drawn as 24³; each volume trace holds four
 #: arrays of one value per cell, so a page grows with its cube).
 MAX_VOLUME_CELLS = 32
+#: Most cells per axis a 2D map is drawn with, likewise in blocks of f² cells: a 512² heat map is
+#: about 4 MB of page and more cells than its plot has pixels (a 4096² map made a 235 MB page).
+MAX_HEAT_CELLS = 512
 #: Cells reached, but never collision-free.
 UNFREE_COLOUR = "#c8c8c8"
 
 
-def _blocks(a: npt.NDArray[Any], f: int) -> npt.NDArray[Any]:
-    """Sums of f × f × f blocks (the array padded with zeros to a multiple of f)."""
-    if f == 1:
-        return a
-    n = a.shape[0]
-    m = -(-n // f)
-    padded = np.zeros((m * f,) * 3, dtype=a.dtype)
-    padded[:n, :n, :n] = a
-    summed: npt.NDArray[Any] = padded.reshape(m, f, m, f, m, f).sum(axis=(1, 3, 5))
-    return summed
+def note(ws: Workspace) -> str:
+    """What the picture of `ws` says of its cells: how they are merged in
+    blocks (empty when drawn cell by cell)."""
+    return _coarse(ws, MAX_HEAT_CELLS if ws.dim == 2 else MAX_VOLUME_CELLS)[3]
 
 
 def traces(ws: Workspace) -> tuple[list[Any], list[dict[str, Any]] | None]:
@@ -66,10 +63,17 @@ def _colourbar(title: str) -> dict[str, Any]:
     return dict(title=dict(text=title, side="right"), x=1.02, len=0.75)
 
 
+def _centres(ws: Workspace, f: int, m: int) -> npt.NDArray[np.float64]:
+    """The centres of m blocks of f cells a side along an axis (`_coarse`)."""
+    centres: npt.NDArray[np.float64] = -ws.half_size + ws.cell_size * f * (np.arange(m) + 0.5)
+    return centres
+
+
 def _heat_maps(ws: Workspace, avoided: bool) -> list[Any]:
-    c = ws.centers.astype(np.float32)
-    free = log_share(ws.free, ws.total)
-    unfree = np.where((ws.counts > 0) & (ws.free == 0), 1.0, np.nan)
+    f, free_counts, counts, _ = _coarse(ws, MAX_HEAT_CELLS)
+    c = _centres(ws, f, counts.shape[0]).astype(np.float32)
+    free = log_share(free_counts, ws.total)
+    unfree = np.where((counts > 0) & (free_counts == 0), 1.0, np.nan)
     finite = free[np.isfinite(free)]
     lo = float(finite.min()) if finite.size else -1.0
     hi = float(finite.max()) if finite.size else 0.0
@@ -95,7 +99,7 @@ def _heat_maps(ws: Workspace, avoided: bool) -> list[Any]:
         ),
     ]
     if avoided:
-        every = log_share(ws.counts, ws.total)
+        every = log_share(counts, ws.total)
         finite = every[np.isfinite(every)]
         out.append(
             go.Heatmap(
@@ -111,11 +115,8 @@ def _heat_maps(ws: Workspace, avoided: bool) -> list[Any]:
 
 
 def _volumes(ws: Workspace, avoided: bool) -> list[Any]:
-    f = -(-ws.n // MAX_VOLUME_CELLS)
-    counts, free = _blocks(ws.counts, f), _blocks(ws.free, f)
-    m = counts.shape[0]
-    size = ws.cell_size * f
-    centre = -ws.half_size + size * (np.arange(m) + 0.5)
+    f, free, counts, _ = _coarse(ws, MAX_VOLUME_CELLS)
+    centre = _centres(ws, f, counts.shape[0])
     x, y, z = (a.ravel().astype(np.float32) for a in np.meshgrid(centre, centre, centre, indexing="ij"))
     grid = dict(x=x, y=y, z=z)
 
