@@ -4,6 +4,9 @@ collision-free within the budget, refine answers collision-free and no worse."""
 
 from __future__ import annotations
 
+import signal
+import time
+
 import numpy as np
 import pytest
 
@@ -166,3 +169,26 @@ def test_a_far_answer_gets_more_of_the_default_budget_and_a_given_budget_stays()
     # A near answer costs the default budget, no more.
     near = dahm.solve(m, frames[0], g, method="refine", seed=0)
     assert near.evaluations <= dahm._core.DEFAULT_BUDGET
+
+
+def test_ctrl_c_stops_a_growth_over_modules_of_many_configurations():
+    # 64 table modules of 64000 configurations in an S-field: the paper's
+    # answer collides and the starts grow. The growth checked for a stop
+    # once per module (the budget's check) while it ordered and tested up to
+    # 64000 configurations of it, and the poll comes every 1024 checks, so
+    # the interrupt came 15-20 s late (adversarial run 5, E10); it now checks
+    # for each configuration.
+    s = np.linspace(0.05, 0.075, 40)
+    m = dahm.Manipulator([dahm.Module.vgt(ad=s, ac=s, bc=s)] * 64)
+    g = dahm.ObstacleGrid.s_field(half_size=m.l_max)
+    frames, _ = dahm.real_targets(m, None, 2, seed=1)
+    previous = signal.signal(signal.SIGALRM, signal.default_int_handler)
+    try:
+        start = time.perf_counter()
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        with pytest.raises(KeyboardInterrupt):
+            dahm.solve(m, frames[1], g, method="refine", budget=10**9)
+        assert time.perf_counter() - start < 5.0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)

@@ -145,7 +145,11 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                             chain.metric.distance(&base.compose(module.frame(j)).compose(&means[i + 1]), &chain.target)
                         }
                     };
-                    let mut keyed: Vec<(f64, usize)> = (0..count).map(|j| (key(j), j)).collect();
+                    let mut keyed: Vec<(f64, usize)> = Vec::with_capacity(count);
+                    for j in 0..count {
+                        stop_polled()?;
+                        keyed.push((key(j), j));
+                    }
                     if let Some((rng, a)) = steer.noise.as_mut() {
                         for k in keyed.iter_mut() {
                             let u = (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
@@ -158,7 +162,14 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             };
             // Tried from the back: the nearest (or the first drawn) last.
         }
-        let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| !chain.module_collides(i, j));
+        let mut free = None;
+        while let Some(j) = untried[i].pop() {
+            stop_polled()?;
+            if !chain.module_collides(i, j) {
+                free = Some(j);
+                break;
+            }
+        }
         match free {
             Some(j) => {
                 chain.place(i, j);
@@ -176,6 +187,17 @@ pub fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             }
         }
     }
+}
+
+/// Ends the growth as a spent budget does when a stop was requested (the
+/// caller reports it, docs/algorithm.md §15.1). Checked for each
+/// configuration a growth orders or tests, not only once per module (the
+/// budget's check): the poll comes every [`crate::interrupt::POLL_EVERY`]
+/// checks, and with modules of 8000–64000 configurations one check per
+/// module answered Ctrl-C seconds late.
+#[inline]
+fn stop_polled() -> Result<(), Exhausted> {
+    crate::interrupt::check().map_err(|_| Exhausted)
 }
 
 /// Repairs a colliding `chain` whose modules before `kept` are to be kept if
