@@ -393,7 +393,7 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let avoid = *avoid;
     let metric = m.metric(opts.l);
     let table = TailTable::cached(m, metric);
-    let mut limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
+    let limit = opts.budget.unwrap_or(DEFAULT_BUDGET);
     let cap = if opts.budget.is_none() { DEFAULT_BUDGET.saturating_mul(EXTEND_TIMES) } else { limit };
     let restarts = opts.restarts.unwrap_or(DEFAULT_RESTARTS);
     let threads = crate::pool::workers(opts.threads);
@@ -401,13 +401,6 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     let ctx = Context { m, avoid, target: *target, metric, table: &table, opts, batch };
     let mut used = 0u64;
     let mut best: Option<Found> = None;
-    let keep = |best: &mut Option<Found>, found: &Option<Found>| {
-        if let Some(f) = found {
-            if best.as_ref().is_none_or(|b| f.value < b.value - TIE) {
-                *best = Some(f.clone());
-            }
-        }
-    };
     let within = |best: &Option<Found>| best.as_ref().is_some_and(|b| ctx.chain(b.config.clone()).within(opts.tol));
 
     // 1. The paper's own answer: the paper method exactly as
@@ -515,124 +508,10 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
     // one after the other, best first, then kicks the best; a hard one
     // shares each round between its lines' descents, kicks and new starts
     // by what each kind of work has gained per evaluation so far.
-    let pairs = table.first * table.first.saturating_sub(1) / 2;
     sort_lines(&mut lines);
-    let (mut round, mut fresh, mut stalled, mut last_gain) = (0u64, 0u64, 0u32, used);
-    let mut gains = [(0.0f64, 0u64); 3];
-    while !within(&best) && !lines.is_empty() {
-        let mut probe = Budget { used, limit };
-        let near = ctx.nearest_tail(&lines[0].found.config, &mut probe);
-        used = probe.used;
-        let value = lines[0].found.value;
-        let hard =
-            near.is_some_and(|d| value > HARD_RATIO * d) || value > FAR * table.spacing || stalled >= STALL_ROUNDS;
-        if value > EXTEND_FAR * table.distinct_spacing && limit - used < ROUND_JOBS as u64 * MIN_JOB && limit < cap {
-            limit += DEFAULT_BUDGET;
-        }
-        let left = limit - used;
-        let allowance = (left / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
-        if allowance == 0 {
-            break;
-        }
-        let seed_of = |j: usize| {
-            opts.seed
-                ^ (round + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-                ^ (j as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)
-        };
-        let open: Vec<usize> = (0..lines.len()).filter(|&l| !lines[l].cursor.settled(pairs)).collect();
-        let mut counts = [0usize; 3];
-        if !hard {
-            counts[if open.is_empty() { KICKS } else { DESCEND }] = if open.is_empty() { ROUND_JOBS } else { 1 };
-        } else {
-            let mut kinds = [DESCEND, KICKS, FRESH];
-            kinds.sort_by(|&a, &b| rate(&gains[b]).total_cmp(&rate(&gains[a])).then(a.cmp(&b)));
-            for (r, &k) in kinds.iter().enumerate() {
-                counts[k] = if r == 0 { ROUND_JOBS + 1 - kinds.len() } else { 1 };
-            }
-            if open.len() < counts[DESCEND] {
-                counts[KICKS] += counts[DESCEND] - open.len();
-                counts[DESCEND] = open.len();
-            }
-        }
-        let mut jobs = Vec::new();
-        let mut owners = Vec::new();
-        for &l in open.iter().take(counts[DESCEND]) {
-            jobs.push(Job::Descend(lines[l].clone()));
-            owners.push(Some(l));
-        }
-        for j in 0..counts[KICKS] {
-            jobs.push(Job::Kicks(lines[0].clone(), seed_of(j)));
-            owners.push(Some(0));
-        }
-        for _ in 0..counts[FRESH] {
-            jobs.push(Job::Start(fresh_start(&ctx, &lines, restarts, fresh)));
-            owners.push(None);
-            fresh += 1;
-        }
-        // A round of fewer jobs gives each of them more.
-        let allowance = allowance * ROUND_JOBS as u64 / jobs.len() as u64;
-        let reports = run_jobs(&ctx, &jobs, allowance)?;
-        let best_before = best.as_ref().map_or(f64::INFINITY, |b| b.value);
-        let (mut spent, mut stuck) = (0, true);
-        let mut winners: Vec<Option<Line>> = vec![None; lines.len()];
-        let mut fresh_lines = Vec::new();
-        for ((job, owner), r) in jobs.iter().zip(&owners).zip(reports) {
-            let (kind, before) = match (job, owner) {
-                (Job::Descend(..), Some(l)) => (DESCEND, lines[*l].found.value),
-                (Job::Kicks(..), Some(l)) => (KICKS, lines[*l].found.value),
-                _ => (FRESH, best_before),
-            };
-            let after = r.found.as_ref().map_or(f64::INFINITY, |f| f.value);
-            gains[kind].0 += if after < before { (before / after).ln() } else { 0.0 };
-            gains[kind].1 += r.used;
-            spent += r.used;
-            stuck &= r.stuck;
-            keep(&mut best, &r.found);
-            let Some(f) = r.found else { continue };
-            let line = Line { found: f, cursor: r.cursor };
-            let Some(l) = *owner else {
-                fresh_lines.push(line);
-                continue;
-            };
-            // A descent's result (improved or not, with where it stands),
-            // or a kick's that beats it.
-            let beats = match &winners[l] {
-                None => matches!(job, Job::Descend(..)) || line.found.value < lines[l].found.value - TIE,
-                Some(w) => line.found.value < w.found.value - TIE,
-            };
-            if beats {
-                winners[l] = Some(line);
-            }
-        }
-        for (l, w) in winners.into_iter().enumerate() {
-            if let Some(w) = w {
-                lines[l] = w;
-            }
-        }
-        lines.extend(fresh_lines);
-        sort_lines(&mut lines);
-        used += spent;
-        // The search stalls when its kicks (every line settled) bring nothing.
-        let improved = best.as_ref().is_some_and(|b| b.value < best_before);
-        stalled = if improved {
-            0
-        } else if open.is_empty() {
-            stalled + 1
-        } else {
-            stalled
-        };
-        if improved {
-            last_gain = used;
-        }
-        round += 1;
-        // Nothing could move, or the search has gone on without a gain for
-        // three times as long as it took to reach its best (and at least a
-        // default budget): it has had its chances, even with budget left.
-        let quiet = used - last_gain;
-        if spent == 0 || stuck || quiet >= DEFAULT_BUDGET.max(last_gain.saturating_mul(STALL_FACTOR - 1)) {
-            break;
-        }
-    }
+    let mut search = Search { lines, best, used, limit, cap, restarts, gains: [(0.0, 0); 3], fresh: 0, round: 0 };
+    search.rounds(&ctx)?;
+    let Search { best, used, .. } = search;
     crate::interrupt::check()?;
     let mut best = best.expect("a collision-free answer was found");
     if let Some(s) = spare {
@@ -641,6 +520,184 @@ pub fn refine<const D: usize, O: Obstacles<D> + ?Sized>(
         }
     }
     Ok(outcome(best.config, Status::Ok, loops, used))
+}
+
+/// `found` in place of `best` if it is better.
+fn keep(best: &mut Option<Found>, found: &Option<Found>) {
+    if let Some(f) = found {
+        if best.as_ref().is_none_or(|b| f.value < b.value - TIE) {
+            *best = Some(f.clone());
+        }
+    }
+}
+
+/// The rounds' state (§11.4 step 4): the lines, the best answer, the
+/// budget, and what each kind of work has gained.
+struct Search {
+    lines: Vec<Line>,
+    best: Option<Found>,
+    used: u64,
+    limit: u64,
+    /// The most the budget may be extended to (the limit when one was given).
+    cap: u64,
+    restarts: usize,
+    /// Per kind of work, `(gain in ln D, evaluations)`.
+    gains: [(f64, u64); 3],
+    /// New starts made so far.
+    fresh: u64,
+    round: u64,
+}
+
+impl Search {
+    /// Rounds until the budget is spent, the tolerance reached, nothing can
+    /// move or the search has stalled for long.
+    fn rounds<const D: usize, O: Obstacles<D> + ?Sized>(&mut self, ctx: &Context<'_, D, O>) -> Result<()> {
+        let table = ctx.table;
+        let pairs = table.first * table.first.saturating_sub(1) / 2;
+        let (mut stalled, mut last_gain) = (0u32, self.used);
+        while !self.best.as_ref().is_some_and(|b| ctx.chain(b.config.clone()).within(ctx.opts.tol))
+            && !self.lines.is_empty()
+        {
+            let mut probe = Budget { used: self.used, limit: self.limit };
+            let near = ctx.nearest_tail(&self.lines[0].found.config, &mut probe);
+            self.used = probe.used;
+            let value = self.lines[0].found.value;
+            let hard =
+                near.is_some_and(|d| value > HARD_RATIO * d) || value > FAR * table.spacing || stalled >= STALL_ROUNDS;
+            if value > EXTEND_FAR * table.distinct_spacing
+                && self.limit - self.used < ROUND_JOBS as u64 * MIN_JOB
+                && self.limit < self.cap
+            {
+                self.limit += DEFAULT_BUDGET;
+            }
+            let left = self.limit - self.used;
+            let allowance =
+                (left / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
+            if allowance == 0 {
+                break;
+            }
+            let open: Vec<usize> = (0..self.lines.len()).filter(|&l| !self.lines[l].cursor.settled(pairs)).collect();
+            let (jobs, owners) = self.jobs(ctx, hard, &open);
+            // A round of fewer jobs gives each of them more.
+            let allowance = allowance * ROUND_JOBS as u64 / jobs.len() as u64;
+            let reports = run_jobs(ctx, &jobs, allowance)?;
+            let best_before = self.best.as_ref().map_or(f64::INFINITY, |b| b.value);
+            let (spent, stuck) = self.take(&jobs, &owners, reports, best_before);
+            self.used += spent;
+            // The search stalls when its kicks (every line settled) bring nothing.
+            let improved = self.best.as_ref().is_some_and(|b| b.value < best_before);
+            stalled = if improved {
+                0
+            } else if open.is_empty() {
+                stalled + 1
+            } else {
+                stalled
+            };
+            if improved {
+                last_gain = self.used;
+            }
+            self.round += 1;
+            // Nothing could move, or the search has gone on without a gain for
+            // three times as long as it took to reach its best (and at least a
+            // default budget): it has had its chances, even with budget left.
+            let quiet = self.used - last_gain;
+            if spent == 0 || stuck || quiet >= DEFAULT_BUDGET.max(last_gain.saturating_mul(STALL_FACTOR - 1)) {
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// The jobs of a round and the line each works on (none for a new
+    /// start): an easy problem's one descent of the first open line (or,
+    /// every line settled, kicks from the best), a hard problem's mixture
+    /// of descents, kicks and new starts by what each kind has gained.
+    fn jobs<const D: usize, O: Obstacles<D> + ?Sized>(
+        &mut self,
+        ctx: &Context<'_, D, O>,
+        hard: bool,
+        open: &[usize],
+    ) -> (Vec<Job>, Vec<Option<usize>>) {
+        let mut counts = [0usize; 3];
+        if !hard {
+            counts[if open.is_empty() { KICKS } else { DESCEND }] = if open.is_empty() { ROUND_JOBS } else { 1 };
+        } else {
+            let mut kinds = [DESCEND, KICKS, FRESH];
+            kinds.sort_by(|&a, &b| rate(&self.gains[b]).total_cmp(&rate(&self.gains[a])).then(a.cmp(&b)));
+            for (r, &k) in kinds.iter().enumerate() {
+                counts[k] = if r == 0 { ROUND_JOBS + 1 - kinds.len() } else { 1 };
+            }
+            if open.len() < counts[DESCEND] {
+                counts[KICKS] += counts[DESCEND] - open.len();
+                counts[DESCEND] = open.len();
+            }
+        }
+        let seed_of = |j: usize| {
+            ctx.opts.seed
+                ^ (self.round + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (j as u64 + 1).wrapping_mul(0xD1B5_4A32_D192_ED03)
+        };
+        let mut jobs = Vec::new();
+        let mut owners = Vec::new();
+        for &l in open.iter().take(counts[DESCEND]) {
+            jobs.push(Job::Descend(self.lines[l].clone()));
+            owners.push(Some(l));
+        }
+        for j in 0..counts[KICKS] {
+            jobs.push(Job::Kicks(self.lines[0].clone(), seed_of(j)));
+            owners.push(Some(0));
+        }
+        for _ in 0..counts[FRESH] {
+            jobs.push(Job::Start(fresh_start(ctx, &self.lines, self.restarts, self.fresh)));
+            owners.push(None);
+            self.fresh += 1;
+        }
+        (jobs, owners)
+    }
+
+    /// Takes a round's reports in job order: the gains of each kind, the
+    /// best answer, per line its descent's result (improved or not, with
+    /// where it stands) or a kick's that beats it, and the new starts as
+    /// lines. Returns the evaluations spent and whether no job could move.
+    fn take(&mut self, jobs: &[Job], owners: &[Option<usize>], reports: Vec<Report>, best_before: f64) -> (u64, bool) {
+        let (mut spent, mut stuck) = (0, true);
+        let mut winners: Vec<Option<Line>> = vec![None; self.lines.len()];
+        let mut fresh_lines = Vec::new();
+        for ((job, owner), r) in jobs.iter().zip(owners).zip(reports) {
+            let (kind, before) = match (job, owner) {
+                (Job::Descend(..), Some(l)) => (DESCEND, self.lines[*l].found.value),
+                (Job::Kicks(..), Some(l)) => (KICKS, self.lines[*l].found.value),
+                _ => (FRESH, best_before),
+            };
+            let after = r.found.as_ref().map_or(f64::INFINITY, |f| f.value);
+            self.gains[kind].0 += if after < before { (before / after).ln() } else { 0.0 };
+            self.gains[kind].1 += r.used;
+            spent += r.used;
+            stuck &= r.stuck;
+            keep(&mut self.best, &r.found);
+            let Some(f) = r.found else { continue };
+            let line = Line { found: f, cursor: r.cursor };
+            let Some(l) = *owner else {
+                fresh_lines.push(line);
+                continue;
+            };
+            let beats = match &winners[l] {
+                None => matches!(job, Job::Descend(..)) || line.found.value < self.lines[l].found.value - TIE,
+                Some(w) => line.found.value < w.found.value - TIE,
+            };
+            if beats {
+                winners[l] = Some(line);
+            }
+        }
+        for (l, w) in winners.into_iter().enumerate() {
+            if let Some(w) = w {
+                self.lines[l] = w;
+            }
+        }
+        self.lines.extend(fresh_lines);
+        sort_lines(&mut self.lines);
+        (spent, stuck)
+    }
 }
 
 /// The answer when no search found a collision-free configuration: the

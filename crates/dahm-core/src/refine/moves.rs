@@ -177,6 +177,24 @@ impl Cursor {
         Cursor { singles_done, ..Cursor::default() }
     }
 
+    /// Records that pair `p` of `n` was tried (and whether it improved) and
+    /// moves on to the next; when the circle closes after a change, the
+    /// single moves are to run again.
+    fn pair_tried(&mut self, p: usize, n: usize, improved: bool) {
+        if improved {
+            self.quiet = 0;
+            self.changed = true;
+        } else {
+            self.quiet += 1;
+        }
+        self.next = (p + 1) % n;
+        if self.next == 0 && self.changed {
+            self.changed = false;
+            self.singles_done = false;
+            self.single_quiet = 0;
+        }
+    }
+
     /// Whether the descent is at a local optimum of both neighbourhoods
     /// (`pairs` pair moves in a row failed, single moves at rest).
     pub fn settled(&self, pairs: usize) -> bool {
@@ -401,19 +419,8 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                 return Ok(());
             }
             let p = cursor.next % n;
-            if self.pair_move(p)? {
-                cursor.quiet = 0;
-                cursor.changed = true;
-            } else {
-                cursor.quiet += 1;
-            }
-            cursor.next = (p + 1) % n;
-            if cursor.next == 0 && cursor.changed {
-                // A circle closed with changes: the single moves again.
-                cursor.changed = false;
-                cursor.singles_done = false;
-                cursor.single_quiet = 0;
-            }
+            let improved = self.pair_move(p)?;
+            cursor.pair_tried(p, n, improved);
         }
     }
 
@@ -449,21 +456,10 @@ impl<'a, const D: usize, O: Obstacles<D> + ?Sized> Refiner<'a, D, O> {
                     // The budget ends inside this move: as in turn.
                     _ => self.pair_move(p)?,
                 };
-                if improved {
-                    if let Some(chain) = chain {
-                        self.chain = chain;
-                    }
-                    cursor.quiet = 0;
-                    cursor.changed = true;
-                } else {
-                    cursor.quiet += 1;
+                if let (true, Some(chain)) = (improved, chain) {
+                    self.chain = chain;
                 }
-                cursor.next = (p + 1) % n;
-                if cursor.next == 0 && cursor.changed {
-                    cursor.changed = false;
-                    cursor.singles_done = false;
-                    cursor.single_quiet = 0;
-                }
+                cursor.pair_tried(p, n, improved);
                 if improved {
                     break;
                 }
