@@ -129,7 +129,7 @@ def test_the_viewer_refuses_an_exact_map_of_another_manipulator():
     assert ws.exact
     with pytest.raises(dahm.InvalidInputError, match="enumerates 4096 configurations, m has 32768"):
         dahm.view(dahm.Manipulator.vgt(5), ws)
-    assert "workspace of 4 modules (4.1e+03 configurations)" in dahm.view(dahm.Manipulator.vgt(4), ws).layout.title.text
+    assert "workspace of 4 modules (4096 configurations)" in dahm.view(dahm.Manipulator.vgt(4), ws).layout.title.text
 
 
 def test_equal_workspace_maps_compare_equal():
@@ -190,6 +190,10 @@ def test_a_plan_refuses_a_solution_of_another_goal(vgt_s_targets):
         with pytest.raises(dahm.InvalidInputError, match=text):
             dataclasses.replace(p, **change)
     assert dataclasses.replace(p, solution=None).solution is None
+    with pytest.raises(
+        dahm.InvalidInputError, match=r"configs must be an \(S \+ 1, N\) integer array, got shape \(1, 0\)"
+    ):
+        dataclasses.replace(p, configs=np.zeros((1, 0), np.int64), switches=(), goal=np.zeros(0, np.int64))
 
 
 def test_messages_name_the_argument_and_row(case):

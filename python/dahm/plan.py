@@ -128,7 +128,7 @@ class Plan:
         switches as tuples of integer triples."""
         configs, goal = np.asarray(self.configs), np.asarray(self.goal)
         given: Any = self.switches  # whatever the caller passed, not yet the annotated tuple
-        if configs.ndim != 2 or configs.shape[0] < 1 or configs.dtype.kind not in "iu":
+        if configs.ndim != 2 or min(configs.shape) < 1 or configs.dtype.kind not in "iu":  # a chain has a module
             raise InvalidInputError(
                 f"configs must be an (S + 1, N) integer array, got shape {configs.shape} of {configs.dtype}"
             )
