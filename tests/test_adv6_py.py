@@ -136,3 +136,20 @@ def test_a_fine_2d_map_is_drawn_in_blocks_and_says_so(fine_map):
         assert "drawn in blocks of 3×3 cells" in fig._suptitle.get_text()
     finally:
         plt.close(fig)
+
+
+def test_configuration_counts_of_any_size_are_written_exactly_enough():
+    # F8 (viewer): view(vgt(342), ws) raised OverflowError (8^342 > 1.8e308 as a float), and the made-for
+    # message of vgt(5000) ValueError (Python's 4300-digit limit on str of an int).
+    from dahm.model import count_text
+
+    assert [count_text(n) for n in (0, 4096, 10**15 - 1)] == ["0", "4096", "999999999999999"]
+    assert count_text(8**342) == "7.19e+308" and count_text(8**65536) == "8.04e+59184"
+    assert count_text(9995 * 10**400) == "1.00e+404" and count_text(10**15) == "1.00e+15"
+    pytest.importorskip("plotly")
+    m = dahm.Manipulator.vgt(342)
+    fig = dahm.view(m, dahm.workspace(m, None, n=16, samples=100))
+    assert fig.layout.title.text.startswith("workspace of 342 modules (7.19e+308 configurations)")
+    exact = dahm.workspace(dahm.Manipulator.vgt(4), None, n=16)
+    with pytest.raises(dahm.InvalidInputError, match=r"enumerates 4096 configurations, m has 2\.82e\+4515: a map"):
+        dahm.view(dahm.Manipulator.vgt(5000), exact)

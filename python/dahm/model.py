@@ -631,3 +631,32 @@ def first_contact(m: object, config: Any, view: Any, self_collision: Any) -> tup
 # by the same code, so the same tables bit for bit, and the motion of its
 # switches kept); both come back to identical answers.
 _KIND = "dahm.Manipulator"
+
+
+def count_text(n: int) -> str:
+    """A count of configurations as text, at any size: exact below 10^15,
+    else three significant digits and a power of ten from integer
+    arithmetic ("7.19e+308" for 8^342). Neither a float (which overflows
+    past 1.8e308) nor ``str`` (which Python refuses past 4300 digits) is
+    asked for the whole count; `dahm info` and scene messages can share it.
+
+    Args:
+        n: A count, >= 0.
+
+    Returns:
+        The text.
+    """
+    if n < 10**15:
+        return str(n)
+    e = int(math.log10(n))  # math.log10 takes an int of any size; the float may be one off
+    while 10**e > n:
+        e -= 1
+    while 10 ** (e + 1) <= n:
+        e += 1
+    unit = 10 ** (e - 2)
+    lead, rest = divmod(n, unit)  # the three leading digits, rounded half up
+    if 2 * rest >= unit:
+        lead += 1
+    if lead == 1000:
+        lead, e = 100, e + 1
+    return f"{lead // 100}.{lead % 100:02d}e+{e}"

@@ -29,7 +29,7 @@ from .._switches import checked_switches
 from ..api import evaluate
 from ..errors import InvalidInputError
 from ..grid import ObstacleGrid
-from ..model import Manipulator, as_manipulator
+from ..model import Manipulator, as_manipulator, count_text
 from ..obstacles import Obstacles, core_view
 from ..options import as_collision
 from ..plan import Plan, check_made_for
@@ -452,8 +452,8 @@ def _workspace_figure(
         raise InvalidInputError(f"the workspace map is {ws.dim}D, the manipulator is {m.dim}D")
     if ws.exact and ws.total != m.n_configs:  # a sampled map cannot tell
         raise InvalidInputError(
-            f"the workspace map enumerates {ws.total} configurations, m has {m.n_configs}: a map of another "
-            "manipulator (the title would describe m)"
+            f"the workspace map enumerates {ws.total} configurations, m has {count_text(m.n_configs)}: a map of "
+            "another manipulator (the title would describe m)"
         )
     d = m.dim
     maps, buttons = workspace_map.traces(ws)
@@ -464,7 +464,7 @@ def _workspace_figure(
     if goal is not None:
         data.extend(draw.frame_traces(goal, "target", length, d))
         points.append(goal[:d, d][None])
-    header = f"workspace of {m.n_modules} modules ({m.n_configs:.3g} configurations)"
+    header = f"workspace of {m.n_modules} modules ({count_text(m.n_configs)} configurations)"
     text = f"{title} — {header}" if title else header
     numbers = "<br>".join(filter(None, [summary(ws), workspace_map.note(ws)]))
     layout = base_layout(
