@@ -2,7 +2,9 @@
 //! core's loops check between units of work (one relaxed atomic load), and
 //! an optional poll — the Python bindings install one that looks for Ctrl-C —
 //! called every [`POLL_EVERY`] checks of a thread. SIGINT is process-wide,
-//! so one flag for all work in flight is what a user means.
+//! so one flag for all work in flight is what a user means; a stop meant for
+//! one call only (a caller's own signal handler's exception, which Python
+//! raises in its main thread alone) stops the polling thread's work.
 
 use std::cell::Cell;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -11,7 +13,18 @@ use std::sync::OnceLock;
 use crate::error::{Error, Result};
 
 static REQUESTED: AtomicBool = AtomicBool::new(false);
-static POLL: OnceLock<fn() -> bool> = OnceLock::new();
+static POLL: OnceLock<fn() -> Poll> = OnceLock::new();
+
+/// What a poll found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Poll {
+    /// Nothing: the work goes on.
+    Go,
+    /// Stop all work in flight (Ctrl-C).
+    StopAll,
+    /// Stop the polling thread's work only, until its next [`clear`].
+    StopThread,
+}
 
 /// Checks of one thread between two polls: a poll may take a microsecond
 /// (the bindings take the GIL), a check a nanosecond.
@@ -19,11 +32,12 @@ pub const POLL_EVERY: u32 = 1024;
 
 thread_local! {
     static TICKS: Cell<u32> = const { Cell::new(0) };
+    static THREAD_STOPPED: Cell<bool> = const { Cell::new(false) };
 }
 
-/// Installs the poll (once per process): it returns true when the work
-/// should stop.
-pub fn set_poll(poll: fn() -> bool) {
+/// Installs the poll (once per process): what it finds decides which work
+/// stops.
+pub fn set_poll(poll: fn() -> Poll) {
     let _ = POLL.set(poll);
 }
 
@@ -32,15 +46,31 @@ pub fn request() {
     REQUESTED.store(true, Ordering::Relaxed);
 }
 
-/// Withdraws a request (before new work starts).
+/// Withdraws a request, and this thread's own stop (before new work starts).
 pub fn clear() {
     REQUESTED.store(false, Ordering::Relaxed);
+    THREAD_STOPPED.with(|t| t.set(false));
 }
 
-/// Whether a stop was requested.
+/// Whether a stop was requested (of all work, or of this thread's).
 #[inline]
 pub fn requested() -> bool {
-    REQUESTED.load(Ordering::Relaxed)
+    REQUESTED.load(Ordering::Relaxed) || THREAD_STOPPED.with(Cell::get)
+}
+
+/// Carries out what a poll found; true when this thread's work stops.
+fn stops(found: Poll) -> bool {
+    match found {
+        Poll::Go => false,
+        Poll::StopAll => {
+            request();
+            true
+        }
+        Poll::StopThread => {
+            THREAD_STOPPED.with(|t| t.set(true));
+            true
+        }
+    }
 }
 
 /// `Err(Error::Interrupted)` once a stop was requested (or the poll asks
@@ -56,8 +86,7 @@ pub fn check() -> Result<()> {
             t.set(v);
             v % POLL_EVERY == 0
         });
-        if due && poll() {
-            request();
+        if due && stops(poll()) {
             return Err(Error::Interrupted);
         }
     }
@@ -81,8 +110,7 @@ pub fn unpolled<T: Send + 'static>(work: impl FnOnce() -> T + Send + 'static) ->
                 Ok(()) => unreachable!("the worker sends its result before it ends"),
             },
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                if requested() || POLL.get().is_some_and(|poll| poll()) {
-                    request();
+                if requested() || POLL.get().is_some_and(|poll| stops(poll())) {
                     return Err(Error::Interrupted);
                 }
             }
@@ -103,6 +131,16 @@ mod tests {
         assert!(check().is_ok());
         request();
         assert_eq!(check(), Err(Error::Interrupted));
+        clear();
+        assert!(check().is_ok());
+    }
+
+    #[test]
+    fn a_thread_stop_stops_that_thread_only_until_cleared() {
+        clear();
+        assert!(stops(Poll::StopThread));
+        assert_eq!(check(), Err(Error::Interrupted));
+        assert!(std::thread::spawn(|| check().is_ok() && !requested()).join().unwrap());
         clear();
         assert!(check().is_ok());
     }

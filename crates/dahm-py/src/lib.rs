@@ -4,6 +4,7 @@
 //! Argument types and shapes are checked by the Python layer (python/dahm);
 //! values are checked by the core. No algorithm lives here.
 
+use dahm_core::interrupt::Poll;
 use numpy::ndarray::{Array, Dimension, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyReadonlyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyKeyboardInterrupt;
@@ -36,15 +37,23 @@ pub(crate) fn err(e: dahm_core::Error) -> PyErr {
         Error::Invalid(message) => InvalidInputError::new_err(message),
         Error::Geometry(message) => GeometryError::new_err(message),
         Error::Infeasible(message) => InfeasibleError::new_err(message),
-        Error::Interrupted => signalled().take().unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted")),
+        Error::Interrupted => {
+            let kept = if on_main_thread() { signalled().take() } else { None };
+            kept.unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted"))
+        }
     }
 }
 
 /// The thread that imported the module: Python delivers signals there.
 static MAIN_THREAD: OnceLock<ThreadId> = OnceLock::new();
 
-/// The exception a signal handler raised during the core's poll, kept to be
-/// raised when the call returns (as [`Watch`] keeps its own).
+fn on_main_thread() -> bool {
+    MAIN_THREAD.get() == Some(&std::thread::current().id())
+}
+
+/// The exception a signal handler raised during the core's poll on the main
+/// thread, kept to be raised when the main thread's call returns (as
+/// [`Watch`] keeps its own); no other thread's call sees it.
 static SIGNALLED: Mutex<Option<PyErr>> = Mutex::new(None);
 
 fn signalled() -> std::sync::MutexGuard<'static, Option<PyErr>> {
@@ -53,18 +62,25 @@ fn signalled() -> std::sync::MutexGuard<'static, Option<PyErr>> {
 }
 
 /// The core's interrupt poll: on the main thread, take the GIL for a moment
-/// and let Python run its signal handlers; an exception one raises (Ctrl-C's
-/// KeyboardInterrupt, or the caller's own) stops the work and is raised
-/// again when the call returns ([`err`]).
-fn ctrl_c_pressed() -> bool {
-    if MAIN_THREAD.get() != Some(&std::thread::current().id()) {
-        return false;
+/// and let Python run its signal handlers; an exception one raises stops the
+/// work and is raised again when the call returns ([`err`]). Ctrl-C's
+/// KeyboardInterrupt stops all work in flight; the caller's own (such as a
+/// `TimeoutError` from a `SIGALRM` handler) is meant for the main thread's
+/// call, as Python raises it there alone, and stops that call's work only.
+fn ctrl_c_pressed() -> Poll {
+    if !on_main_thread() {
+        return Poll::Go;
     }
     Python::attach(|py| match py.check_signals() {
-        Ok(()) => false,
+        Ok(()) => Poll::Go,
         Err(e) => {
+            let all = e.is_instance_of::<PyKeyboardInterrupt>(py);
             *signalled() = Some(e);
-            true
+            if all {
+                Poll::StopAll
+            } else {
+                Poll::StopThread
+            }
         }
     })
 }
@@ -73,7 +89,9 @@ fn ctrl_c_pressed() -> bool {
 /// milliseconds (the core polls between units of work).
 pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> dahm_core::Result<T>) -> PyResult<T> {
     dahm_core::interrupt::clear();
-    signalled().take();
+    if on_main_thread() {
+        signalled().take();
+    }
     py.detach(work).map_err(err)
 }
 
