@@ -114,8 +114,8 @@ def test_traces_on_demand():
     assert_batch_is_solves(b, m, frames[:8], grid, range(8), trace=True, max_loops=50)
     assert all(len(s.trace) >= 2 for s in b)
     default = dahm.solve_batch(m, frames[:3], grid)
-    assert not default.has_trace and default[0].trace == []
-    assert dahm.solve(m, frames[0], grid, trace=False).trace == []
+    assert not default.has_trace and default[0].trace == ()
+    assert dahm.solve(m, frames[0], grid, trace=False).trace == ()
 
 
 @pytest.mark.parametrize("method", ["suthakorn", "two-by-two", "iteration", "multi-module", "ga"])

@@ -82,7 +82,7 @@ def test_different_solutions_compare_unequal(problem, sol):
     changed = sol.config.copy()
     changed[3] = (changed[3] + 1) % 8
     assert dataclasses.replace(sol, config=changed) != sol
-    assert dataclasses.replace(sol, config=sol.config[:-1]) != sol  # shapes differ: unequal, no error
+    assert dataclasses.replace(sol, config=sol.config[:-1], trace=()) != sol  # shapes differ: unequal, no error
     assert dataclasses.replace(sol, trace=sol.trace[:-1]) != sol
     assert sol != "a solution" and sol != sol.to_dict()
 
@@ -97,12 +97,12 @@ def test_equality_compares_the_trace_configurations(sol):
     assert TraceStep(last.step, last.m_col, last.m_pos, last.config.copy()) == last
 
 
-def test_a_trace_is_a_list_made_when_first_read(problem):
+def test_a_trace_is_a_tuple_made_when_first_read(problem):
     m, frames, grid = problem
     sol = dahm.solve(m, frames[0], grid, seed=7)
     assert type(sol.__dict__["_trace"]).__name__ == "_TraceColumns"  # no step objects yet
     trace = sol.trace
-    assert isinstance(trace, list) and sol.trace is trace and len(trace) > 3
+    assert isinstance(trace, tuple) and sol.trace is trace and len(trace) > 3
     assert trace[0].step == "inverse-kinematics" and trace[0].m_col is None
     assert all(isinstance(s.m_col, (int, type(None))) and isinstance(s.m_pos, (int, type(None))) for s in trace)
     assert {s.step for s in trace} <= {"inverse-kinematics", "first-collision", "escaping", "reconfiguration"}
@@ -110,12 +110,12 @@ def test_a_trace_is_a_list_made_when_first_read(problem):
     # Each step has its own configuration, read-only (issue 20: a result's arrays cannot be changed).
     assert not any(np.shares_memory(a.config, b.config) for a, b in zip(trace, trace[1:]))
     assert not any(s.config.flags.writeable for s in trace)
-    # Unread traces pickle, copy and compare as their lists.
+    # Unread traces pickle, copy and compare as their tuples.
     fresh = dahm.solve(m, frames[0], grid, seed=7)
     again = pickle.loads(pickle.dumps(fresh))
-    assert isinstance(again.trace, list) and again == dahm.solve(m, frames[0], grid, seed=7)
+    assert isinstance(again.trace, tuple) and again == dahm.solve(m, frames[0], grid, seed=7)
     assert copy.deepcopy(dahm.solve(m, frames[0], grid, seed=7)) == fresh
-    assert Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1).trace == []
+    assert Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1).trace == ()
 
 
 def test_trace_field_edge_cases(problem):
@@ -123,8 +123,8 @@ def test_trace_field_edge_cases(problem):
 
     m, frames, grid = problem
     made = Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1, trace=(s for s in []))
-    assert made.trace == [] and isinstance(made.trace, list)
-    # Concurrent first reads all get the one list.
+    assert made.trace == ()
+    # Concurrent first reads all get the one tuple.
     sol = dahm.solve(m, frames[0], grid, seed=7)
     seen = []
     readers = [threading.Thread(target=lambda: seen.append(sol.trace)) for _ in range(8)]

@@ -473,7 +473,7 @@ def test_pose_errors_and_reached():
     assert sol.angle_error == pytest.approx(min(angle, 2 * np.pi - angle), abs=1e-12)
     assert sol.reached == (sol.position_error <= 1e-3 and sol.angle_error <= 1e-3)
     assert dahm.solve(m, target).reached is None
-    assert dahm.solve(m, target, trace=False).trace == []
+    assert dahm.solve(m, target, trace=False).trace == ()
     with pytest.raises(dahm.DahmError, match="tol"):
         dahm.solve(m, target, tol=(1.0, float("nan")))
 

@@ -229,7 +229,7 @@ def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: 
     measured = opts.replace(method="paper", self_collision=itself, trace=False).core()
     core = m._core.measure(target, view, config, measured, ga.EVALUATIONS, time.perf_counter() - start)
     sol = Solution.from_core(core, "ga")
-    trace = [TraceStep("inverse-kinematics", None, None, config.copy())] if opts.trace else []
+    trace = (TraceStep("inverse-kinematics", None, None, config.copy()),) if opts.trace else ()
     return dataclasses.replace(sol, trace=trace)
 
 

@@ -13,7 +13,7 @@ import numpy.typing as npt
 from . import _convert as cv
 from . import _core
 from .errors import InvalidInputError
-from .options import named_in
+from .options import METHODS, named_in
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
 STATUSES = {
@@ -60,6 +60,12 @@ class TraceStep:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "config", cv.held(self.config, "config", "i", 1))
+        if not isinstance(self.step, str) or self.step not in _core.STEP_KINDS:
+            raise InvalidInputError(f"step must be one of {', '.join(_core.STEP_KINDS)}, got {cv.shown(self.step)}")
+        for name in ("m_col", "m_pos"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, cv.as_int(value, name, 0, len(self.config)))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""
@@ -117,13 +123,13 @@ class _TraceColumns:
         """The four arrays."""
         return self.kinds, self.m_col, self.m_pos, self.configs
 
-    def steps(self) -> list[TraceStep]:
+    def steps(self) -> tuple[TraceStep, ...]:
         """The steps; each configuration is its own row of one array."""
         names = _core.STEP_KINDS
-        return [
+        return tuple(
             TraceStep(names[k], None if c < 0 else c, None if p < 0 else p, row)
             for k, c, p, row in zip(self.kinds.tolist(), self.m_col.tolist(), self.m_pos.tolist(), self.configs)
-        ]
+        )
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickles as the four arrays: the steps are still made on first read."""
@@ -131,10 +137,11 @@ class _TraceColumns:
 
 
 class _TraceField:
-    """`Solution.trace`, a list of steps. A core solution hands over the
-    trace's four arrays and the list is made on first read, so a solve whose
+    """`Solution.trace`, a tuple of steps. A core solution hands over the
+    trace's four arrays and the tuple is made on first read, so a solve whose
     trace is never read (a loop-limit run keeps thousands of steps) costs no
-    step objects."""
+    step objects. Any other trace is copied into a tuple of checked
+    `TraceStep` objects: a caller's later edits to its list do not show."""
 
     def __set_name__(self, owner: type, name: str) -> None:
         self.name, self.slot = name, "_" + name
@@ -143,9 +150,9 @@ class _TraceField:
     def __get__(self, obj: None, owner: type | None = None) -> tuple[()]: ...
 
     @overload
-    def __get__(self, obj: object, owner: type | None = None) -> list[TraceStep]: ...
+    def __get__(self, obj: object, owner: type | None = None) -> tuple[TraceStep, ...]: ...
 
-    def __get__(self, obj: object, owner: type | None = None) -> list[TraceStep] | tuple[()]:
+    def __get__(self, obj: object, owner: type | None = None) -> tuple[TraceStep, ...]:
         if obj is None:
             return ()  # the field's default: no steps (a new list for each solution)
         held = obj.__dict__
@@ -155,17 +162,23 @@ class _TraceField:
             raise AttributeError(f"{type(obj).__name__!r} object has no attribute {self.name!r}")
         if isinstance(value, _TraceColumns):
             with _FIRST_READ:
-                # Another thread may have made the list meanwhile: all readers get one list.
+                # Another thread may have made the tuple meanwhile: all readers get one tuple.
                 value = held[self.slot]
                 if isinstance(value, _TraceColumns):
                     value = held[self.slot] = value.steps()
-        return cast("list[TraceStep]", value)
+        return cast("tuple[TraceStep, ...]", value)
 
     def __set__(self, obj: object, value: Any) -> None:
-        obj.__dict__[self.slot] = value if isinstance(value, (list, _TraceColumns)) else list(value)
+        if not isinstance(value, _TraceColumns):
+            steps = tuple(cv.as_sequence(value, "trace"))
+            for k, step in enumerate(steps):
+                if not isinstance(step, TraceStep):
+                    raise InvalidInputError(f"trace[{k}] must be a dahm.TraceStep, got {type(step).__name__}")
+            value = steps
+        obj.__dict__[self.slot] = value
 
     @staticmethod
-    def held(obj: object) -> list[TraceStep] | _TraceColumns:
+    def held(obj: object) -> tuple[TraceStep, ...] | _TraceColumns:
         """The trace as held: the list, or the columns not yet read."""
         value = obj.__dict__.get("_trace")
         if isinstance(value, _TraceColumns):
@@ -208,8 +221,9 @@ class Solution:
             does not meet itself).
         loops: The passes of the loop (first-collision checks).
         online_seconds: The time of the solve, in seconds.
-        trace: The steps, `TraceStep` objects (empty with ``trace=False``); a
-            solve's steps are made when ``trace`` is first read.
+        trace: The steps, a tuple of `TraceStep` objects (empty with
+            ``trace=False``; the solution's own copy of any sequence given);
+            a solve's steps are made when ``trace`` is first read.
         method: The method that produced the answer.
         position_error: The distance between the end and target origins, in
             length units (D's position part, unnormalised).
@@ -233,7 +247,11 @@ class Solution:
     Raises:
         InvalidInputError: when the parts contradict each other (a hand-built
             or edited solution), naming the field: an array not of its kind
-            (``config`` integers, ``end_frame`` and ``target`` real), a status
+            (``config`` integers, ``end_frame`` and ``target`` real and of
+            one (d+1, d+1) shape), a trace item not a `TraceStep` of the
+            config's modules, an error or time not a number >= 0 (inf
+            allowed), a count not an int >= 0, a method not in
+            `dahm.METHODS`, warnings not strings, a status
             not in ``STATUSES``, "ok" for an answer that collides with the
             obstacles, another status for one that is free of both kinds of
             collision, or ``reached`` True with a status other than "ok".
@@ -246,7 +264,7 @@ class Solution:
     status: str
     loops: int
     online_seconds: float
-    trace: list[TraceStep] = _TraceField()  # type: ignore[assignment]
+    trace: tuple[TraceStep, ...] = _TraceField()  # type: ignore[assignment]
     method: str = "paper"
     position_error: float = float("nan")
     angle_error: float = float("nan")
@@ -266,6 +284,45 @@ class Solution:
         if self.target is not None:
             object.__setattr__(self, "target", cv.held(self.target, "target", "f", 2))
         self._check_flags()
+        self._check_fields()
+
+    def _check_fields(self) -> None:
+        """Refuses measures, counts, names and shapes no solve gives (a
+        hand-built or edited solution), naming the field: a repr, a view or a
+        picture of one would fail on it or show it unsaid."""
+        frame = self.end_frame.shape
+        if frame not in ((3, 3), (4, 4)):
+            raise InvalidInputError(f"end_frame must be a 3x3 (2D) or 4x4 (3D) frame, got shape {frame}")
+        if not np.isfinite(self.end_frame).all():
+            raise InvalidInputError("end_frame has non-finite entries")
+        if self.target is not None and self.target.shape != frame:
+            raise InvalidInputError(f"target must have the end frame's shape {frame}, got {self.target.shape}")
+        # An unset position or angle error (a hand-built solution's default) is NaN.
+        for name, unset in (("error", False), ("position_error", True), ("angle_error", True)):
+            object.__setattr__(self, name, _measure(getattr(self, name), name, unset))
+        object.__setattr__(self, "online_seconds", _measure(self.online_seconds, "online_seconds", False))
+        for name in ("loops", "evaluations"):
+            object.__setattr__(self, name, cv.as_int(getattr(self, name), name))
+        n = len(self.config)
+        if n == 0:
+            raise InvalidInputError("config must hold one configuration per module, got none")
+        if self.switches_from_start is not None:
+            object.__setattr__(
+                self, "switches_from_start", cv.as_int(self.switches_from_start, "switches_from_start", 0, n + 1)
+            )
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {cv.shown(self.method)}")
+        if not isinstance(self.warnings, (tuple, list)) or not all(isinstance(w, str) for w in self.warnings):
+            raise InvalidInputError(f"warnings must be a tuple of str, got {cv.shown(self.warnings)}")
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+        held = _TraceField.held(self)
+        if isinstance(held, _TraceColumns):
+            if held.configs.shape[1:] != (n,):
+                raise InvalidInputError(f"trace configurations have {held.configs.shape[1:]} modules, config {n}")
+            return
+        for k, step in enumerate(held):
+            if len(step.config) != n:
+                raise InvalidInputError(f"trace[{k}].config has {len(step.config)} modules, config has {n}")
 
     def _check_flags(self) -> None:
         """Refuses a status or verdicts no solve gives together (a hand-built
@@ -370,6 +427,18 @@ class Solution:
                 value = value.item()
             d[f.name] = value
         return d
+
+
+def _measure(value: Any, name: str, unset: bool) -> float:
+    """A distance, angle or time: a real number >= 0, inf allowed (NaN too when `unset`)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInputError(f"{name} must be a number, got {cv.shown(value)}")
+    v = float(value)
+    if math.isnan(v) and unset:
+        return v
+    if not v >= 0:
+        raise InvalidInputError(f"{name} must be >= 0 (or inf), got {cv.shown(value)}")
+    return v
 
 
 def _solution(values: dict[str, Any]) -> Solution:

@@ -1,0 +1,99 @@
+"""Findings of adversarial run 6 in the Python API (F2, F12, F8, F11, F7,
+F17): a Solution owns and checks its fields, plans issue their goal's
+warnings, counts of any size become text, the CLI's advice names its own
+flags, a goal's method says what chose it, models compare by value."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import dahm
+from dahm import TraceStep
+
+replace = dataclasses.replace
+
+
+@pytest.fixture(scope="module")
+def paper(vgt_s_targets):
+    m, g, frames, _ = vgt_s_targets(3, 1)
+    return m, g, frames, dahm.solve(m, frames[0], g)
+
+
+def test_a_solution_owns_a_checked_copy_of_its_trace(paper):
+    # F2: the caller's list was held as given (its later edits showed) and its items never checked.
+    _, _, _, s = paper
+    steps = list(s.trace)
+    assert len(steps) > 2
+    q = replace(s, trace=steps)
+    steps.append("junk")
+    steps[0] = steps[1]
+    assert len(q.trace) == len(s.trace) and q == s and isinstance(q.trace, tuple)
+    with pytest.raises(dahm.DahmError, match=r"trace\[1\] must be a dahm.TraceStep, got str"):
+        replace(s, trace=[s.trace[0], "b"])
+    with pytest.raises(dahm.DahmError, match="trace must be a sequence, got int"):
+        replace(s, trace=5)
+    short = TraceStep("escaping", 1, 2, s.config[:3])
+    with pytest.raises(dahm.DahmError, match=r"trace\[0\].config has 3 modules, config has 20"):
+        replace(s, trace=[short])
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"step": "bogus"}, "step must be one of inverse-kinematics"),
+        ({"step": 5}, "step must be one of"),
+        ({"m_col": "a"}, "m_col must be an integer, got 'a'"),
+        ({"m_col": 20}, "m_col must be a non-negative integer at most 19, got 20"),
+        ({"m_pos": -1}, "m_pos must be a non-negative integer at most 19, got -1"),
+        ({"m_pos": 2.5}, "m_pos must be an integer, got 2.5"),
+    ],
+)
+def test_a_trace_step_checks_its_fields(paper, fields, message):
+    _, _, _, s = paper
+    step = s.trace[-1]
+    with pytest.raises(dahm.DahmError, match=message):
+        replace(step, **fields)
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"error": "x"}, "error must be a number, got 'x'"),
+        ({"error": math.nan}, "error must be >= 0"),
+        ({"error": -1.0}, "error must be >= 0"),
+        ({"position_error": "a"}, "position_error must be a number"),
+        ({"angle_error": -0.5}, "angle_error must be >= 0"),
+        ({"online_seconds": "a"}, "online_seconds must be a number"),
+        ({"loops": -3}, "loops must be a non-negative integer, got -3"),
+        ({"loops": "a"}, "loops must be an integer, got 'a'"),
+        ({"evaluations": -1}, "evaluations must be a non-negative integer"),
+        ({"switches_from_start": "a"}, "switches_from_start must be an integer"),
+        ({"switches_from_start": 21}, "switches_from_start must be a non-negative integer at most 20"),
+        ({"method": 5}, "method must be one of suthakorn, .*, ga, got 5"),
+        ({"method": "bogus"}, "method must be one of"),
+        ({"warnings": 5}, "warnings must be a tuple of str, got 5"),
+        ({"warnings": ("a", 5)}, "warnings must be a tuple of str"),
+        ({"end_frame": np.zeros((2, 5))}, r"end_frame must be a 3x3 \(2D\) or 4x4 \(3D\) frame, got shape \(2, 5\)"),
+        ({"end_frame": np.full((3, 3), np.nan)}, "end_frame has non-finite entries"),
+        ({"target": np.eye(2)}, r"target must have the end frame's shape \(3, 3\), got \(2, 2\)"),
+        ({"config": np.zeros(0, np.int64), "trace": ()}, "config must hold one configuration per module"),
+    ],
+)
+def test_a_solution_checks_its_scalar_fields(paper, fields, message):
+    # F2: these constructed, and error="x" then broke repr, dahm.view and draw_steps.
+    _, _, _, s = paper
+    with pytest.raises(dahm.DahmError, match=message):
+        replace(s, **fields)
+
+
+def test_a_solution_takes_what_solves_give(paper):
+    _, _, _, s = paper
+    far = replace(s, error=math.inf, position_error=math.inf, warnings=["w"], loops=np.int64(3))
+    assert far.warnings == ("w",) and far.loops == 3 and type(far.loops) is int
+    assert "error=inf" in repr(far)
+    made = dahm.Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1)
+    assert math.isnan(made.position_error) and made.trace == ()
