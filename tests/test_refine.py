@@ -142,6 +142,31 @@ def test_an_unsearched_answer_says_so_whether_it_collides_or_not():
     assert "found a collision-free" not in s.warnings[0]
 
 
+def test_an_answer_chosen_toward_a_start_keeps_the_not_refined_notice():
+    # Adversarial run 6, F15: with start= the goal is chosen among answers
+    # comparable to refine's, and the notice that refine's answer was never
+    # searched was dropped; here the start itself (D 0.52, where D 0 exists).
+    lengths = np.linspace(0.05, 0.075, 40)
+    big = dahm.Module.vgt(ad=lengths, ac=lengths, bc=lengths)
+    m = dahm.Manipulator([big] * 6)
+    f, c = dahm.real_targets(m, None, 2, seed=1, self_collision=True)
+    alone = dahm.solve(m, f[1], None, method="refine")
+    s = dahm.solve(m, f[1], None, method="refine", start=c[0])
+    assert (s.config == c[0]).all() and s.error > 0.5 and len(alone.warnings) == 1
+    assert s.warnings == (
+        f"this answer was chosen toward start among answers comparable to the method's; of that: {alone.warnings[0]}",
+    )
+    # A colliding answer is the goal itself: the notice as refine gave it.
+    m = dahm.Manipulator.vgt(20)
+    g = dahm.ObstacleGrid.s_field()
+    f, c = dahm.real_targets(m, g, 2, seed=2, self_collision=True)
+    for budget in (1, 100, 1000):
+        alone = dahm.solve(m, f[1], g, method="refine", budget=budget)
+        s = dahm.solve(m, f[1], g, method="refine", start=c[0], budget=budget)
+        assert len(alone.warnings) == 1 and "not refined" in alone.warnings[0]
+        assert s.warnings == alone.warnings
+
+
 def test_searches_stopped_by_the_obstacles_say_so_without_asking_for_budget():
     m = dahm.Manipulator.vgt(20)
     target = m.forward(np.arange(20) % 8)

@@ -152,7 +152,17 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     let (solved, spent) = solve_from(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
-    let chosen = answer(m, &solved.target, obstacles, opts, goals[0].clone(), spent)?;
+    let mut chosen = answer(m, &solved.target, obstacles, opts, goals[0].clone(), spent)?;
+    // The method's own notices (e.g. an answer never searched) hold for a
+    // goal comparable to its answer; the measure's are the goal's own.
+    let measured = answer(m, &solved.target, obstacles, opts, solved.config.clone(), spent)?.warnings;
+    for notice in solved.warnings.iter().filter(|w| !measured.contains(w)) {
+        chosen.warnings.push(if goals[0] == solved.config {
+            notice.clone()
+        } else {
+            format!("this answer was chosen toward `start` among answers comparable to the method's; of that: {notice}")
+        });
+    }
     Ok((chosen, solved.config))
 }
 
