@@ -97,3 +97,30 @@ def test_a_solution_takes_what_solves_give(paper):
     assert "error=inf" in repr(far)
     made = dahm.Solution(np.zeros(2, np.int64), np.eye(3), 0.5, True, "ok", 1, 0.1)
     assert math.isnan(made.position_error) and made.trace == ()
+
+
+@pytest.fixture(scope="module")
+def beyond(paper):
+    m, g, _, _ = paper
+    start = dahm.real_targets(m, g, 1, seed=3, self_collision=True)[1][0]
+    far = np.eye(3)
+    far[0, 2] = 100.0
+    return m, g, start, far
+
+
+def test_a_plan_to_a_frame_issues_its_goals_warnings(beyond):
+    # F12: a target beyond reach gave an ok plan with no DahmWarning; the sentence sat in solution.warnings.
+    m, g, start, far = beyond
+    with pytest.warns(dahm.DahmWarning, match="beyond the manipulator's reach") as seen:
+        p = dahm.plan(m, start, far, g, limit=200)
+    # The sentences solve issues (through Solution.from_core's named_in, so named_as names their options).
+    assert p.solution.warnings and [str(w.message) for w in seen] == list(p.solution.warnings)
+
+
+def test_a_track_issues_each_goals_warnings_naming_the_target(beyond):
+    m, g, start, far = beyond
+    with pytest.warns(dahm.DahmWarning) as seen:
+        tr = dahm.track(m, np.stack([far, far]), g, start=start, limit=200)
+    said = [str(w.message) for w in seen]
+    assert said == [f"targets[{k}]: {w}" for k in (0, 1) for w in tr.solutions[k].warnings]
+    assert said[-1].startswith("targets[1]: the target is 100.0000 from the base, beyond")

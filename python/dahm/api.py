@@ -21,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator, first_contact
 from .obstacles import Obstacles, core_view
 from .options import Options, ignored
-from .solution import Solution, TraceStep, _same, from_start
+from .solution import Solution, TraceStep, _same, from_start, issue_warnings
 
 
 def solve(
@@ -172,8 +172,7 @@ def solve(
         sol = solve_checked(m, target, obstacles, opts, workers)
     else:
         sol = _solve_from(m, target, obstacles, opts, cv.as_config(start, "start", m.n_modules), workers)
-    for message in sol.warnings:
-        warnings.warn(message, DahmWarning, stacklevel=2)
+    issue_warnings(sol)
     return sol
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import threading
+import warnings
 from dataclasses import dataclass, fields, replace
 from typing import Any, cast, overload
 
@@ -12,7 +13,7 @@ import numpy.typing as npt
 
 from . import _convert as cv
 from . import _core
-from .errors import InvalidInputError
+from .errors import DahmWarning, InvalidInputError
 from .options import METHODS, named_in
 
 # The values of Solution.status and what they mean (docs/algorithm.md §6).
@@ -444,6 +445,20 @@ def _measure(value: Any, name: str, unset: bool) -> float:
 def _solution(values: dict[str, Any]) -> Solution:
     """The solution of `Solution._fields` (unpickling)."""
     return Solution(**values)
+
+
+def issue_warnings(sol: Solution, where: str = "", stacklevel: int = 3) -> None:
+    """Issues each sentence of ``sol.warnings`` as a `DahmWarning` (what
+    `dahm.solve`, `dahm.plan` and `dahm.track` do with their answers).
+
+    Args:
+        sol: The answer.
+        where: Put before each sentence (a track's "targets[k]: ").
+        stacklevel: As `warnings.warn`'s; the default points at the caller
+            of the function that calls this one.
+    """
+    for message in sol.warnings:
+        warnings.warn(where + message, DahmWarning, stacklevel=stacklevel)
 
 
 def from_start(sol: Solution, start: npt.NDArray[np.int64]) -> Solution:

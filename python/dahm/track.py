@@ -30,7 +30,7 @@ from .plan import (
     goal_options,
     search_options,
 )
-from .solution import Solution, from_start
+from .solution import Solution, from_start, issue_warnings
 
 #: The statuses of a track: "ok" (every target planned), "no-plan"; a plan's.
 TRACK_STATUSES = PLAN_STATUSES
@@ -265,6 +265,8 @@ def track(
     )
     befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
     solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))
+    for k, sol in enumerate(solutions):
+        issue_warnings(sol, f"targets[{k}]: ")  # as dahm.solve does
     made_for = fingerprint(m)
     plans = tuple(Plan._from_core(p, sol.config, made_for, sol) for sol, (_, p) in zip(solutions, legs))
     ok = len(plans) == len(frames) and all(p.status == OK for p in plans)
