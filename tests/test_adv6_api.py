@@ -124,3 +124,15 @@ def test_a_track_issues_each_goals_warnings_naming_the_target(beyond):
     said = [str(w.message) for w in seen]
     assert said == [f"targets[{k}]: {w}" for k in (0, 1) for w in tr.solutions[k].warnings]
     assert said[-1].startswith("targets[1]: the target is 100.0000 from the base, beyond")
+
+
+def test_dahm_info_writes_counts_past_pythons_digit_limit(capsys):
+    # F8: `dahm info --modules 5000` printed a traceback (str of 8^5000 passes Python's 4300-digit limit).
+    from dahm.cli import main
+
+    assert main(["info", "--modules", "5000"]) == 0
+    out = capsys.readouterr().out
+    assert "5000-module VGT (2D) manipulator: L_min = 250, L_max = 375, 2.82e+4515 configurations" in out
+    assert "3-RPS (3D) manipulator" in out
+    assert main(["info", "--modules", "4"]) == 0
+    assert ", 4096 configurations" in capsys.readouterr().out  # exact below 10^15

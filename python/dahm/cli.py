@@ -29,7 +29,7 @@ from ._saved import check_out_path
 from .api import distance, real_targets, solve
 from .errors import DahmError, InvalidInputError
 from .grid import ObstacleGrid
-from .model import Manipulator
+from .model import Manipulator, count_text
 from .options import GOAL_METHOD, MEANS, METHODS, Options, named_as
 from .plan import DEFAULT_LIMIT, OK, Plan, plan
 from .scene import Scene, load_scene
@@ -558,7 +558,7 @@ def cmd_info(args: argparse.Namespace) -> int:
         mod = m.modules[0]
         print(
             f"{m.n_modules}-module {'VGT (2D)' if kind == 'vgt' else '3-RPS (3D)'} manipulator: "
-            f"L_min = {m.l_min:.6g}, L_max = {m.l_max:.6g}, {m.n_configs} configurations"
+            f"L_min = {m.l_min:.6g}, L_max = {m.l_max:.6g}, {count_text(m.n_configs)} configurations"
         )
         axes = "x y" if m.dim == 2 else "x y z"
         print(f"  module configurations (j + 1; end origin {axes}; rotation angle; radius):")
