@@ -519,7 +519,9 @@ def test_large_counts_are_printed_exactly(capsys):
     err = capsys.readouterr().err
     assert "= 1152921504606846976" in err and "1152921504606847000" not in err
     assert main(["info", "--modules", "30"]) == 0
-    assert str(8**30) in capsys.readouterr().out
+    # info writes counts as the viewer does (model.count_text): exact below 10^15, else three digits.
+    assert f", {dahm.model.count_text(8**30)} configurations" in capsys.readouterr().out
+    assert dahm.model.count_text(8**30) == "1.24e+27"
 
 
 def test_solve_and_plan_take_the_default_problem_options_alike() -> None:
