@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+import warnings
 
 import numpy as np
 import pytest
@@ -136,3 +138,27 @@ def test_dahm_info_writes_counts_past_pythons_digit_limit(capsys):
     assert "3-RPS (3D) manipulator" in out
     assert main(["info", "--modules", "4"]) == 0
     assert ", 4096 configurations" in capsys.readouterr().out  # exact below 10^15
+
+
+def test_dahm_plan_html_of_a_plan_too_long_to_animate_writes_a_list_page(tmp_path, capsys):
+    # F11: the plan was found, then exit 2 with advice ('view a part of its configurations as a list')
+    # for which the CLI has no flag.
+    from dahm.cli import main
+
+    n = 320  # one frame a switch: (1 + 320 + 1) frames of 320 modules > the viewer's 100000 module drawings
+    scene = tmp_path / "long.toml"
+    scene.write_text(
+        f'[manipulator]\nkind = "vgt"\nmodules = {n}\n[solver]\nself_collision = false\n'
+        f"[plan]\nstart = {[0] * n}\ngoal = {[1] * n}\n"
+    )
+    page = tmp_path / "plan.html"
+    with warnings.catch_warnings():
+        warnings.simplefilter(
+            "always", dahm.DahmWarning
+        )  # the command writes it as a line (the suite makes warnings errors)
+        assert main(["plan", str(scene), "--html", str(page), "--cdn", "--steps", "6"]) == 0
+    err = capsys.readouterr().err
+    assert "the plan's 321 configurations of 320 modules" in err and "the page shows 6 of them as a list" in err
+    assert "--steps sets how many" in err and page.stat().st_size > 0
+    frames = re.findall(r'"name":"(\d+)"', page.read_text())  # the list's frames, one a kept configuration
+    assert sorted(set(frames), key=int) == [str(k) for k in range(6)]

@@ -27,7 +27,7 @@ from ._core import MAX_MODULES
 from ._core import METHODS as CORE_METHODS
 from ._saved import check_out_path
 from .api import distance, real_targets, solve
-from .errors import DahmError, InvalidInputError
+from .errors import DahmError, DahmWarning, InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, count_text
 from .options import GOAL_METHOD, MEANS, METHODS, Options, named_as
@@ -441,8 +441,34 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"wrote {plot}")
     if html is not None:
         shown = None if isinstance(done, Track) else target  # a track shows its own targets
-        write_html(view(m, done, obstacles, target=shown, collision=collision, title=title), html, args.cdn)
+        write_html(_plan_page(m, done, obstacles, shown, collision, title, args.steps), html, args.cdn)
     return 0 if done.status == OK else 1
+
+
+def _plan_page(
+    m: Manipulator, done: Plan | Track, obstacles: Any, shown: Any, collision: str, title: str, steps: int
+) -> Any:
+    """The page of `dahm plan --html`: the plan's motion, or, when even one
+    frame a switch is more module drawings than a page holds, its
+    configurations as a list (as many as the step table prints, ``--steps``,
+    its first three quarters and last quarter), with a warning saying so:
+    the plan was found, and the page is what it can show of it."""
+    from .viewer.build import MAX_DRAWN
+
+    plans = done.plans if isinstance(done, Track) else (done,)
+    frames = 1 + sum(p.n_switches for p in plans) + len(plans)  # the viewer's least: one a switch, a still a plan
+    if frames * m.n_modules <= MAX_DRAWN:
+        return view(m, done, obstacles, target=shown, collision=collision, title=title)
+    configs = np.concatenate([plans[0].configs[:1], *(p.configs[1:] for p in plans)])
+    most = min(MAX_DRAWN // m.n_modules, max(steps, 2))
+    warnings.warn(
+        f"--html: the plan's {len(configs)} configurations of {m.n_modules} modules, one frame a switch, are more "
+        f"than the {MAX_DRAWN} module drawings a page holds: the page shows {min(most, len(configs))} of them as "
+        "a list, without the motion between (--steps sets how many; --plot draws a part of the steps)",
+        DahmWarning,
+        stacklevel=2,
+    )
+    return view(m, configs, obstacles, target=shown, collision=collision, title=title, max_frames=most)
 
 
 def _print_plan(p: Plan, limit: int) -> None:
