@@ -146,7 +146,8 @@ def test_a_track_stops_at_its_first_unplanned_target(case):
 def test_a_track_refuses_parts_that_contradict_each_other(case):
     # adversarial run 4, N7: these constructed, pickled and drew.
     m, g, start, _, line = case
-    tr = dahm.track(m, line[:3], g, start=start, tol=TOL)
+    # Targets far apart, so that consecutive goals differ (near ones may share one).
+    tr = dahm.track(m, line[[0, -1, len(line) // 2]], g, start=start, tol=TOL)
     stuck = dahm.track(m, line, g, start=start, tol=TOL, limit=1)
     for made in (tr, stuck):  # dahm.track's own, ok and no-plan
         assert pickle.loads(pickle.dumps(made)) == made == dataclasses.replace(made)

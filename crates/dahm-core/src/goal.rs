@@ -236,30 +236,56 @@ fn spent_too(mut plan: Plan, earlier: &Plan) -> Plan {
     plan
 }
 
-/// The most tail-table entries a reached configuration's goal is looked
-/// for among (nearest first).
+/// The most tail-table evaluations (bounds and distances) one query for a
+/// reached configuration's goal makes (nearest entries first).
 const GOAL_QUERIES: u64 = 512;
+
+/// The most states of the modules just before the tail table's that a
+/// reached configuration's goals also change: each is one more query of the
+/// table, and together they offer that many times the table's tails.
+const GOAL_COMBOS: usize = 64;
+
+/// The most tail-table evaluations of all the goal queries for one reached
+/// configuration (each entry within reach may cost a collision test).
+const GOAL_EVALUATIONS: u64 = 4 * GOAL_QUERIES;
 
 /// The guide of the search toward a target (docs/algorithm.md §17.6): the
 /// search switches the modules before the tail table's (§11.2); a switch's
 /// estimate is the distance the best tail leaves after it (one
 /// nearest-neighbour query of the table, whatever the tail's collisions),
 /// ranked first by the turns left to the lattice when the chain's turns
-/// make one ([`Lattice`]); a reached configuration ends the search with its
-/// nearest tail that is free and comparable.
+/// make one ([`Lattice`]); a reached configuration offers as goals, for
+/// each state of the few modules before the table's (`deep..first`, at most
+/// [`GOAL_COMBOS`] states), its nearest tail that is free and comparable,
+/// those that change the fewest modules first.
 struct TailGuide<'a, const D: usize, O: ?Sized> {
     m: &'a Manipulator<D>,
     avoid: &'a Avoid<'a, D, O>,
     comparable: &'a Comparable<'a, D>,
     table: Arc<TailTable<D>>,
     lattice: Option<Lattice<D>>,
+    /// The first module a goal may change.
+    deep: usize,
+    /// No tail further than this (in D) is comparable.
+    radius: f64,
 }
 
 impl<'a, const D: usize, O: Obstacles<D> + ?Sized> TailGuide<'a, D, O> {
     fn new(m: &'a Manipulator<D>, avoid: &'a Avoid<'a, D, O>, comparable: &'a Comparable<'a, D>) -> Self {
         let table = TailTable::cached(m, comparable.metric);
         let lattice = Lattice::of(m, &table, comparable);
-        TailGuide { m, avoid, comparable, table, lattice }
+        let (mut deep, mut combos) = (table.first, 1);
+        while deep > 0 && combos * m.modules()[deep - 1].n_configs() <= GOAL_COMBOS {
+            deep -= 1;
+            combos *= m.modules()[deep].n_configs();
+        }
+        // Within the tolerance, D is at most that of its position and angle together.
+        let metric = comparable.metric;
+        let radius = match (comparable.by_tolerance, comparable.tol) {
+            (true, Some((p, a))) => (p * metric.scale).hypot(metric.l * a) * (1.0 + 1e-9),
+            _ => comparable.bound,
+        };
+        TailGuide { m, avoid, comparable, table, lattice, deep, radius }
     }
 
     /// The switches [`Toward::offers`] ranks at each configuration.
@@ -328,24 +354,51 @@ impl<const D: usize, O: Obstacles<D> + ?Sized> Toward for TailGuide<'_, D, O> {
         Ok(out)
     }
 
-    fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {
-        let first = self.table.first;
-        let prefix = self.m.forward(&config[..first]);
-        let radius = if self.comparable.by_tolerance { f64::INFINITY } else { self.comparable.bound };
-        let (q, mut used, mut goal) = (self.query(&prefix), 0, config.to_vec());
+    fn goals(&mut self, config: &[usize]) -> Result<Vec<Vec<usize>>> {
+        let (modules, first, deep) = (self.m.modules(), self.table.first, self.deep);
+        let base = self.m.forward(&config[..deep]);
         let (table, comparable, avoid, m) = (&self.table, self.comparable, self.avoid, self.m);
-        let hit = table.tree.first_accepted(
-            &table.metric,
-            &q,
-            radius,
-            &mut Default::default(),
-            (&mut used, GOAL_QUERIES),
-            |index, _| {
-                table.decode(index, &mut goal[first..]);
-                comparable.accepts(&goal) && avoid.is_free(m, &goal)
-            },
-        );
-        hit.ok().map(|_| goal)
+        // No switch at all (the table may hold other tails of the same end frame).
+        if comparable.accepts(config) && avoid.is_free(m, config) {
+            return Ok(vec![config.to_vec()]);
+        }
+        let counts: Vec<usize> = modules[deep..first].iter().map(|x| x.n_configs()).collect();
+        let combos: usize = counts.iter().product();
+        let own = config[deep..first].iter().zip(&counts).fold(0, |a, (&j, &n)| a * n + j);
+        // Per state of modules deep..first, the configuration's own first:
+        // the nearest free, comparable tail, with the modules it changes and
+        // its D; all of them within GOAL_EVALUATIONS.
+        let (mut found, mut goal, mut heap, mut used) = (Vec::new(), config.to_vec(), Default::default(), 0);
+        for c in 0..combos {
+            crate::interrupt::check()?;
+            let mut index = (own + c) % combos;
+            for (k, &n) in counts.iter().enumerate().rev() {
+                goal[deep + k] = index % n;
+                index /= n;
+            }
+            let prefix = (deep..first).fold(base, |p, k| p.compose(modules[k].frame(goal[k])));
+            let limit = (used + GOAL_QUERIES).min(GOAL_EVALUATIONS);
+            let hit = table.tree.first_accepted(
+                &table.metric,
+                &self.query(&prefix),
+                self.radius,
+                &mut heap,
+                (&mut used, limit),
+                |index, _| {
+                    table.decode(index, &mut goal[first..]);
+                    comparable.accepts(&goal) && avoid.is_free(m, &goal)
+                },
+            );
+            if let Ok((_, d)) = hit {
+                found.push((differing(&goal, config), d, goal.clone()));
+            }
+            if used >= GOAL_EVALUATIONS {
+                break;
+            }
+        }
+        // Fewest switches first, then the nearest; ties in the order made.
+        found.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        Ok(found.into_iter().map(|(_, _, g)| g).collect())
     }
 }
 
@@ -690,6 +743,43 @@ mod tests {
     use crate::targets::real_targets;
 
     const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
+
+    /// A reached configuration's goals are free and comparable and change
+    /// only modules from `deep` on, the fewest first: the configuration
+    /// alone when it is comparable, and with a loose bound goals that also
+    /// change modules before the tail table's.
+    #[test]
+    fn goals_change_distal_modules_the_fewest_first() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 16).unwrap();
+        let grid = ObstacleGrid::<2>::p_field(40, 0.8).unwrap();
+        let avoid = Avoid::new(Some(&grid), false);
+        let drawn = real_targets(&m, Some(&grid), 6, 4).unwrap();
+        let (mut offered, mut deeper) = (0, 0);
+        for (k, (target, own)) in drawn.iter().enumerate() {
+            let config = &drawn[(k + 1) % drawn.len()].1;
+            for (reached, bound) in [(own, 1e-3), (config, 1e-3), (config, 1.0)] {
+                let comparable =
+                    Comparable { m: &m, target, metric: m.metric(0.1), tol: None, by_tolerance: false, bound };
+                let mut guide = TailGuide::new(&m, &avoid, &comparable);
+                let (deep, first) = (guide.deep, guide.table.first);
+                assert!(deep < first, "modules {deep}..{first} before the table's");
+                let goals = guide.goals(reached).unwrap();
+                if reached == own {
+                    assert_eq!(goals, vec![own.clone()], "target {k}: its own configuration alone");
+                }
+                for w in goals.windows(2) {
+                    assert!(differing(&w[0], reached) <= differing(&w[1], reached));
+                }
+                for goal in &goals {
+                    assert!(comparable.accepts(goal) && avoid.is_free(&m, goal));
+                    assert_eq!(goal[..deep], reached[..deep]);
+                }
+                offered += goals.len();
+                deeper += goals.iter().filter(|g| g[deep..first] != reached[deep..first]).count();
+            }
+        }
+        assert!(deeper > 0 && offered > deeper, "{offered} goals, {deeper} change the modules before the table's");
+    }
 
     /// The lattice of a VGT chain: a configuration's own prefix completes its
     /// own turn (rank 0); a prefix has rank 0 exactly when some tail's turn

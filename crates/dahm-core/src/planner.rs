@@ -13,7 +13,7 @@
 //! is remembered.
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, HashSet};
 
 use crate::error::{Error, Result};
 
@@ -42,6 +42,12 @@ impl<K: Eq + std::hash::Hash, V> Room for HashMap<K, V> {
     }
 }
 
+impl<K: Eq + std::hash::Hash> Room for HashSet<K> {
+    fn room(&mut self, more: usize) -> std::result::Result<(), std::collections::TryReserveError> {
+        self.try_reserve(more)
+    }
+}
+
 /// The error of a search that ran out of memory after `made` tests.
 fn out_of_memory(made: u64) -> Error {
     Error::Invalid(format!("the plan's search ran out of memory after {made} tests; give a smaller limit"))
@@ -50,8 +56,11 @@ fn out_of_memory(made: u64) -> Error {
 /// What the search asks of the scene: whether a configuration is
 /// collision-free and whether switching one module is, at every instant.
 pub trait Steps {
-    /// Whether `config` is collision-free.
-    fn free(&mut self, config: &[usize]) -> Result<bool>;
+    /// The first module of `config` from the base that collides, None when
+    /// `config` is collision-free. Whether module k collides must depend on
+    /// the states of modules 0..=k alone (a module's pose and area do), so
+    /// that every configuration with those states collides too.
+    fn collision(&mut self, config: &[usize]) -> Result<Option<usize>>;
     /// Whether switching module `i` of `config` to state `j` is collision-free
     /// at every instant (`config` itself being free).
     fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool>;
@@ -113,7 +122,7 @@ pub const HEURISTIC_WEIGHT: u32 = 2;
 /// The search: direct orders, then the bidirectional search, within `limit`
 /// tests (configurations and switches). Returns what it found and the tests made.
 pub fn search(steps: &mut dyn Steps, start: &[usize], goal: &[usize], limit: u64) -> Result<(Found, u64)> {
-    let mut tests = Tests { steps, made: 0, limit, switches: HashMap::new(), configs: HashMap::new() };
+    let mut tests = Tests::new(steps, limit);
     if start == goal {
         return Ok((Found::Plan(vec![start.to_vec()], Strategy::Empty), 0));
     }
@@ -138,10 +147,11 @@ pub trait Toward {
     /// long chains of large modules one call may take seconds, so it checks
     /// for a stop (`Err(Interrupted)`) as it goes.
     fn offers(&mut self, config: &[usize]) -> Result<Vec<(usize, usize, Estimate)>>;
-    /// A goal that ends the search from the reached, free `config` (free and
-    /// comparable to the target; `config` itself or a few switches away), or
-    /// None.
-    fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>>;
+    /// Goals that end the search from the reached, free `config` (free and
+    /// comparable to the target; `config` itself or a few switches away),
+    /// the most promising first; none when there is none. Like the offers,
+    /// not tests: it checks for a stop as it goes.
+    fn goals(&mut self, config: &[usize]) -> Result<Vec<Vec<usize>>>;
 }
 
 /// How close to a target a switch leads: a rank, then a distance (not
@@ -149,34 +159,42 @@ pub trait Toward {
 pub type Estimate = (u32, f64);
 
 /// The most tests a search toward a target spends on joining one reached
-/// configuration to the goal it offers (a change of the tail modules).
+/// configuration to one goal it offers (a change of the distal modules).
 pub const FINISH_TESTS: u64 = 400;
+
+/// The most goals offered at one reached configuration that the search
+/// tries to join, in the order offered.
+pub const GOAL_TRIES: usize = 3;
 
 /// The best-first search from `start` toward a target (docs/algorithm.md
 /// §17.6): each round tests the most promising switch offered so far from
 /// any configuration reached (lazily, as the bidirectional search does), so
 /// every configuration reached is reached by tested switches; at each one
-/// `toward` may offer a goal, which a plan of direct orders or a short
-/// bidirectional search ([`FINISH_TESTS`]) joins to it; the plan's
+/// `toward` may offer goals, of which the first [`GOAL_TRIES`] are tried in
+/// turn: a plan of direct orders or a short bidirectional search
+/// ([`FINISH_TESTS`]) joins the configuration to it; the plan's
 /// detours are then cut ([`shortcut`]). Returns the plan
 /// (its last configuration the goal) or no plan within `limit` tests, and
 /// the tests made. No plan is `proven` when the search has tested every
 /// switch offered from every configuration it reached: that proves only
 /// that the offers are exhausted, not that no plan exists.
 pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], limit: u64) -> Result<(Found, u64)> {
-    let mut tests = Tests { steps, made: 0, limit, switches: HashMap::new(), configs: HashMap::new() };
+    let mut tests = Tests::new(steps, limit);
     let mut nodes: Nodes = vec![(start.to_vec(), None, 0)];
     let mut index: HashMap<Vec<usize>, usize> = HashMap::from([(start.to_vec(), 0)]);
     let mut open: BinaryHeap<Reverse<Offer>> = BinaryHeap::new();
     let (mut n, mut pushed) = (0, 0u64);
     loop {
         crate::interrupt::check()?;
-        if let Some(goal) = toward.goal(&nodes[n].0) {
+        for goal in toward.goals(&nodes[n].0)?.into_iter().take(GOAL_TRIES) {
             if let Some(tail) = finish(&mut tests, &nodes[n].0, &goal)? {
                 let mut path = path_to(&nodes, n);
                 path.extend(tail.into_iter().skip(1));
                 let path = shortcut(&mut tests, path)?;
                 return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
+            }
+            if tests.spent() {
+                return Ok((Found::None { proven: false }, tests.made));
             }
         }
         for (i, j, (rank, distance)) in toward.offers(&nodes[n].0)? {
@@ -292,26 +310,47 @@ struct Tests<'a> {
     /// Per unordered edge (the smaller configuration first) whether it is free.
     switches: HashMap<(Vec<usize>, usize, usize), bool>,
     configs: HashMap<Vec<usize>, bool>,
+    /// The states of modules 0..=k of every configuration tested whose first
+    /// colliding module is k: a configuration that begins so collides, no
+    /// test needed (docs/algorithm.md §17.4).
+    colliding: HashSet<Vec<usize>>,
+    /// Whether `colliding` holds a prefix of each length.
+    lengths: Vec<bool>,
 }
 
-impl Tests<'_> {
+impl<'a> Tests<'a> {
+    fn new(steps: &'a mut dyn Steps, limit: u64) -> Self {
+        let (switches, configs, colliding) = (HashMap::new(), HashMap::new(), HashSet::new());
+        Tests { steps, made: 0, limit, switches, configs, colliding, lengths: Vec::new() }
+    }
+
     fn spent(&self) -> bool {
         self.made >= self.limit
     }
 
-    /// Whether `config` is free (None once the limit is reached).
+    /// Whether `config` is free (None once the limit is reached): a test,
+    /// unless remembered or known to collide by a colliding prefix.
     fn free(&mut self, config: &[usize]) -> Result<Option<bool>> {
         if let Some(&free) = self.configs.get(config) {
             return Ok(Some(free));
         }
+        let known = |l: usize| self.lengths.get(l) == Some(&true) && self.colliding.contains(&config[..l]);
+        if (1..=config.len()).any(known) {
+            return Ok(Some(false));
+        }
         if self.spent() {
             return Ok(None);
         }
-        self.configs.room(1).map_err(|_| out_of_memory(self.made))?;
+        self.configs.room(1).and(self.colliding.room(1)).map_err(|_| out_of_memory(self.made))?;
         self.made += 1;
-        let free = self.steps.free(config)?;
-        self.configs.insert(config.to_vec(), free);
-        Ok(Some(free))
+        let collision = self.steps.collision(config)?;
+        if let Some(k) = collision {
+            self.colliding.insert(config[..=k].to_vec());
+            self.lengths.resize(self.lengths.len().max(k + 2), false);
+            self.lengths[k + 1] = true;
+        }
+        self.configs.insert(config.to_vec(), collision.is_none());
+        Ok(Some(collision.is_none()))
     }
 
     /// Whether the switch of module `i` of `from` to state `j` is free, and
@@ -490,16 +529,19 @@ mod tests {
     use super::*;
 
     /// A toy scene: modules of `k` states; a configuration is free unless
-    /// `blocked` says so, a switch unless `wall` says so.
+    /// `blocked` names its first colliding module, a switch unless `wall`
+    /// says so; the configurations tested are kept.
     struct Toy {
         k: usize,
-        blocked: fn(&[usize]) -> bool,
+        blocked: fn(&[usize]) -> Option<usize>,
         wall: fn(&[usize], usize, usize) -> bool,
+        tested: Vec<Vec<usize>>,
     }
 
     impl Steps for Toy {
-        fn free(&mut self, config: &[usize]) -> Result<bool> {
-            Ok(!(self.blocked)(config))
+        fn collision(&mut self, config: &[usize]) -> Result<Option<usize>> {
+            self.tested.push(config.to_vec());
+            Ok((self.blocked)(config))
         }
         fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool> {
             Ok(!(self.wall)(config, i, j))
@@ -514,13 +556,13 @@ mod tests {
         for w in plan.windows(2) {
             let i: Vec<usize> = (0..w[0].len()).filter(|&i| w[0][i] != w[1][i]).collect();
             assert_eq!(i.len(), 1, "{w:?}");
-            assert!(toy.free(&w[1]).unwrap() && toy.switch_free(&w[0], i[0], w[1][i[0]]).unwrap());
+            assert!(toy.collision(&w[1]).unwrap().is_none() && toy.switch_free(&w[0], i[0], w[1][i[0]]).unwrap());
         }
     }
 
     #[test]
     fn direct_orders_come_first() {
-        let mut toy = Toy { k: 3, blocked: |_| false, wall: |_, _, _| false };
+        let mut toy = Toy { k: 3, blocked: |_| None, wall: |_, _, _| false, tested: vec![] };
         let (found, tests) = search(&mut toy, &[0, 0, 0], &[2, 1, 0], 1000).unwrap();
         assert_eq!(found, Found::Plan(vec![vec![0, 0, 0], vec![0, 1, 0], vec![2, 1, 0]], Strategy::TipFirst));
         assert_eq!(tests, 4);
@@ -531,10 +573,32 @@ mod tests {
         );
     }
 
+    /// A configuration that begins as one that collided (up to its first
+    /// colliding module) is known to collide: no test is made for it, and
+    /// the search still finds its plan, or proves there is none.
+    #[test]
+    fn a_colliding_prefix_is_tested_once() {
+        // Module 0 in state 1 collides, whatever the rest; module 1 may
+        // change only while module 2 is in state 3.
+        let blocked = |c: &[usize]| (c[0] == 1).then_some(0);
+        let mut toy = Toy { k: 4, blocked, wall: |c, i, _| i == 1 && c[2] != 3, tested: vec![] };
+        let (start, goal) = ([0, 0, 0], [2, 2, 0]);
+        let (found, _) = search(&mut toy, &start, &goal, 100_000).unwrap();
+        let Found::Plan(plan, _) = found else { panic!("no plan") };
+        check_plan(&mut toy, &plan, &start, &goal);
+        assert_eq!(toy.tested.iter().filter(|c| c[0] == 1).count(), 1, "{:?}", toy.tested);
+        // Module 0 never switches: the other configurations of module 0 in
+        // state 1 are offered again and again, never tested; still a proof.
+        let mut toy = Toy { k: 4, blocked, wall: |_, i, _| i == 0, tested: vec![] };
+        let (found, _) = search(&mut toy, &start, &[2, 2, 3], 100_000).unwrap();
+        assert_eq!(found, Found::None { proven: true });
+        assert!(toy.tested.iter().filter(|c| c[0] == 1).count() <= 1, "{:?}", toy.tested);
+    }
+
     #[test]
     fn detours_through_other_states() {
         // Module 0 may only change while module 1 is in state 2: no direct order works.
-        let mut toy = Toy { k: 3, blocked: |_| false, wall: |c, i, _| i == 0 && c[1] != 2 };
+        let mut toy = Toy { k: 3, blocked: |_| None, wall: |c, i, _| i == 0 && c[1] != 2, tested: vec![] };
         let (start, goal) = ([0, 0, 1], [1, 0, 1]);
         let (found, _) = search(&mut toy, &start, &goal, 10_000).unwrap();
         let Found::Plan(plan, strategy) = found else { panic!("no plan") };
@@ -559,21 +623,21 @@ mod tests {
             }
             Ok(out)
         }
-        fn goal(&mut self, config: &[usize]) -> Option<Vec<usize>> {
-            (hamming(config, &self.0) <= 1).then(|| self.0.clone())
+        fn goals(&mut self, config: &[usize]) -> Result<Vec<Vec<usize>>> {
+            Ok((hamming(config, &self.0) <= 1).then(|| self.0.clone()).into_iter().collect())
         }
     }
 
     #[test]
     fn the_search_toward_a_target_reaches_its_goal_by_tested_switches() {
-        let mut toy = Toy { k: 3, blocked: |_| false, wall: |c, i, _| i == 0 && c[1] != 2 };
+        let mut toy = Toy { k: 3, blocked: |_| None, wall: |c, i, _| i == 0 && c[1] != 2, tested: vec![] };
         let (start, aim) = ([0, 0, 1], vec![1, 0, 1]);
         let (found, _) = toward(&mut toy, &mut Aim(aim.clone(), 3), &start, 10_000).unwrap();
         let Found::Plan(plan, strategy) = found else { panic!("no plan") };
         assert_eq!(strategy, Strategy::TowardTarget);
         check_plan(&mut toy, &plan, &start, &aim);
         // Module 0 never switches: the offers run out (proven: of the offers only), or the limit stops it.
-        let mut walled = Toy { k: 3, blocked: |_| false, wall: |_, i, _| i == 0 };
+        let mut walled = Toy { k: 3, blocked: |_| None, wall: |_, i, _| i == 0, tested: vec![] };
         let (found, _) = toward(&mut walled, &mut Aim(aim.clone(), 3), &start, 10_000).unwrap();
         assert_eq!(found, Found::None { proven: true });
         let (found, tests) = toward(&mut walled, &mut Aim(aim, 3), &start, 5).unwrap();
@@ -583,7 +647,7 @@ mod tests {
     #[test]
     fn a_separated_goal_is_proven_unreachable_or_stops_at_the_limit() {
         // Module 0 never switches: configurations with another module 0 are out of reach.
-        let mut toy = Toy { k: 4, blocked: |_| false, wall: |_, i, _| i == 0 };
+        let mut toy = Toy { k: 4, blocked: |_| None, wall: |_, i, _| i == 0, tested: vec![] };
         let (found, _) = search(&mut toy, &[0, 0, 0], &[1, 2, 3], 1_000_000).unwrap();
         assert_eq!(found, Found::None { proven: true });
         let (found, tests) = search(&mut toy, &[0, 0, 0], &[1, 2, 3], 20).unwrap();

@@ -125,8 +125,8 @@ struct Scene<'a, 'o, const D: usize, O: ?Sized> {
 }
 
 impl<const D: usize, O: Obstacles<D> + ?Sized> Steps for Scene<'_, '_, D, O> {
-    fn free(&mut self, config: &[usize]) -> Result<bool> {
-        Ok(self.avoid.is_free(self.sweeper.manipulator(), config))
+    fn collision(&mut self, config: &[usize]) -> Result<Option<usize>> {
+        Ok(self.avoid.first_collision(self.sweeper.manipulator(), config))
     }
     fn switch_free(&mut self, config: &[usize], i: usize, j: usize) -> Result<bool> {
         Ok(self.sweeper.sweep(self.avoid, config, &[(i, j)], self.margin)?.is_free())
