@@ -8,7 +8,9 @@
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use crate::error::{invalid, Result};
+#[cfg(feature = "parallel")]
+use crate::error::invalid;
+use crate::error::{reserve, Result};
 #[cfg(feature = "parallel")]
 use std::sync::atomic::Ordering;
 
@@ -17,27 +19,37 @@ use std::sync::atomic::Ordering;
 /// to cost nothing.
 pub const WATCH_EVERY: Duration = Duration::from_millis(50);
 
-/// `f(0) … f(k-1)` in index order on the calling thread, calling `watch`
-/// first and then between two calls once [`WATCH_EVERY`] has passed. A false
-/// watch stops nothing here: `f` sees it (through the caller's flag) and
-/// returns early.
-fn in_turn<T>(k: usize, f: impl Fn(usize) -> T, watch: &mut dyn FnMut(usize) -> bool) -> Vec<T> {
+/// `f(0) … f(k-1)` in index order on the calling thread until one returns
+/// false, calling `watch` first and then between two calls once
+/// [`WATCH_EVERY`] has passed. A false watch stops nothing here: `f` sees
+/// it (through the caller's flag) and returns early.
+fn in_turn(k: usize, mut f: impl FnMut(usize) -> bool, watch: &mut dyn FnMut(usize) -> bool) {
     watch(0);
     let mut last = Instant::now();
-    (0..k)
-        .map(|i| {
-            let out = f(i);
-            if last.elapsed() >= WATCH_EVERY {
-                watch(i + 1);
-                last = Instant::now();
-            }
-            out
-        })
-        .collect()
+    for i in 0..k {
+        if !f(i) {
+            return;
+        }
+        if last.elapsed() >= WATCH_EVERY {
+            watch(i + 1);
+            last = Instant::now();
+        }
+    }
 }
 
-/// The worker threads that `threads` asks for (0: one per core), so that
-/// callers can hold one buffer per worker.
+/// The most worker threads a call starts, 4 × max(cores, 4), and the most
+/// idle ones kept between calls (the pools handed back longest ago are
+/// dropped first), so that any call's pool is kept for the next while a
+/// sweep over thread counts does not leave its threads alive for the
+/// process's life. More threads than that on CPU-bound work would only add
+/// their start (1024 of them took seconds a call) and their buffers; the
+/// answers do not depend on the count.
+pub(crate) fn max_threads() -> usize {
+    4 * std::thread::available_parallelism().map_or(1, |n| n.get()).max(4)
+}
+
+/// The worker threads that `threads` asks for (0: one per core), at most
+/// [`max_threads`], so that callers can hold one buffer per worker.
 pub(crate) fn workers(threads: usize) -> usize {
     if !cfg!(feature = "parallel") {
         return 1;
@@ -46,35 +58,47 @@ pub(crate) fn workers(threads: usize) -> usize {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         t => t,
     }
+    .min(max_threads())
+}
+
+/// The worker threads of a call of `k` units: [`workers`], and never more
+/// than there are units (a thread without one would only be started).
+pub(crate) fn workers_for(threads: usize, k: usize) -> usize {
+    workers(threads).clamp(1, k.max(1))
 }
 
 /// `f(0) … f(k-1)` in index order, computed on a pool of `threads` threads
-/// (0: one per core) while the calling thread watches.
-#[cfg(feature = "parallel")]
+/// (0: one per core; see [`workers_for`]) while the calling thread watches.
+/// The `k` results are reserved before any work: a `k` the memory cannot
+/// hold is an error, not an abort.
 pub(crate) fn run<T: Send>(
     k: usize,
     threads: usize,
     f: impl Fn(usize) -> T + Sync + Send,
     watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<Vec<T>> {
-    use rayon::prelude::*;
-    use std::sync::atomic::AtomicUsize;
-    let threads = workers(threads);
+    let mut out = reserve(k, &|| format!("the results of {k} units of work"))?;
+    let threads = workers_for(threads, k);
     if threads == 1 {
         // On the calling thread: a pool thread would only add a wake-up.
-        return Ok(in_turn(k, f, watch));
+        in_turn(
+            k,
+            |i| {
+                out.push(f(i));
+                true
+            },
+            watch,
+        );
+        return Ok(out);
     }
-    watch(0);
-    let done = AtomicUsize::new(0);
-    let finished = Finished::default();
-    let out = Mutex::new(Vec::new());
-    let lease = Lease::new(threads)?;
-    lease.pool().in_place_scope(|s| {
-        s.spawn(|_| {
-            let _signal = finished.on_drop();
-            // Split down to single problems: a block left whole would be
+    #[cfg(feature = "parallel")]
+    watched(
+        threads,
+        |done| {
+            use rayon::prelude::*;
+            // Split down to single units: a block left whole would be
             // solved by one thread while the others wait.
-            let all: Vec<T> = (0..k)
+            (0..k)
                 .into_par_iter()
                 .with_max_len(1)
                 .map(|i| {
@@ -82,25 +106,83 @@ pub(crate) fn run<T: Send>(
                     done.fetch_add(1, Ordering::Relaxed);
                     x
                 })
-                .collect();
-            *out.lock().unwrap_or_else(|e| e.into_inner()) = all;
+                .collect_into_vec(&mut out);
+        },
+        watch,
+    )?;
+    Ok(out)
+}
+
+/// `f(0) … f(k-1)` as [`run`] computes them, keeping no result, until one
+/// fails: the units not yet started are then skipped, and the error is
+/// that of the lowest unit that failed (callers whose units fail only when
+/// stopped, as a workspace map's, get the same answer on any number of
+/// threads). Its memory does not grow with `k`, so a `k` the user sets
+/// without bound (a workspace's samples) needs no limit.
+pub(crate) fn each(
+    k: usize,
+    threads: usize,
+    f: impl Fn(usize) -> Result<()> + Sync + Send,
+    watch: &mut dyn FnMut(usize) -> bool,
+) -> Result<()> {
+    let first: std::sync::Mutex<Option<(usize, crate::error::Error)>> = Default::default();
+    let keep = |i: usize| {
+        let Err(e) = f(i) else { return true };
+        let mut first = first.lock().unwrap_or_else(|e| e.into_inner());
+        if first.as_ref().is_none_or(|(j, _)| i < *j) {
+            *first = Some((i, e));
+        }
+        false
+    };
+    let threads = workers_for(threads, k);
+    if threads == 1 {
+        in_turn(k, keep, watch);
+    } else {
+        #[cfg(feature = "parallel")]
+        watched(
+            threads,
+            |done| {
+                use rayon::prelude::*;
+                // try_for_each stops splitting and starting units at the first Err.
+                let _ = (0..k).into_par_iter().with_max_len(1).try_for_each(|i| {
+                    let go_on = keep(i);
+                    done.fetch_add(1, Ordering::Relaxed);
+                    if go_on {
+                        Ok(())
+                    } else {
+                        Err(())
+                    }
+                });
+            },
+            watch,
+        )?;
+    }
+    first.into_inner().unwrap_or_else(|e| e.into_inner()).map_or(Ok(()), |(_, e)| Err(e))
+}
+
+/// `job` on a leased pool of `threads` threads while the calling thread
+/// hands `job`'s count of units done to `watch` every [`WATCH_EVERY`],
+/// first before any.
+#[cfg(feature = "parallel")]
+fn watched(
+    threads: usize,
+    job: impl FnOnce(&std::sync::atomic::AtomicUsize) + Send,
+    watch: &mut dyn FnMut(usize) -> bool,
+) -> Result<()> {
+    watch(0);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let finished = Finished::default();
+    let lease = Lease::new(threads)?;
+    lease.pool().in_place_scope(|s| {
+        s.spawn(|_| {
+            let _signal = finished.on_drop();
+            job(&done);
         });
         while !finished.wait(WATCH_EVERY) {
             watch(done.load(Ordering::Relaxed));
         }
     });
-    Ok(out.into_inner().unwrap_or_else(|e| e.into_inner()))
-}
-
-/// Without rayon: in turn, on the calling thread.
-#[cfg(not(feature = "parallel"))]
-pub(crate) fn run<T: Send>(
-    k: usize,
-    _threads: usize,
-    f: impl Fn(usize) -> T + Sync + Send,
-    watch: &mut dyn FnMut(usize) -> bool,
-) -> Result<Vec<T>> {
-    Ok(in_turn(k, f, watch))
+    Ok(())
 }
 
 /// The end of the workers' job, signalled to the watching thread.
@@ -138,15 +220,6 @@ impl Finished {
 /// back last at the end, and the process that built them.
 #[cfg(feature = "parallel")]
 type Idle = (u32, Vec<(usize, rayon::ThreadPool)>);
-
-/// The most idle worker threads kept between calls: enough for a few
-/// callers' pools of one per core, so a sweep over thread counts (or one
-/// call asking for 1024) does not leave its threads alive for the process's
-/// life. Pools handed back longest ago are dropped first.
-#[cfg(feature = "parallel")]
-fn max_idle_threads() -> usize {
-    4 * std::thread::available_parallelism().map_or(1, |n| n.get()).max(4)
-}
 
 #[cfg(feature = "parallel")]
 static IDLE: Mutex<Option<Idle>> = Mutex::new(None);
@@ -204,7 +277,7 @@ impl Drop for Lease {
         // Dropping a rayon pool tells its threads to end without waiting for them.
         with_idle(self.pid, |idle| {
             idle.push((self.threads, pool));
-            let cap = max_idle_threads();
+            let cap = max_threads();
             while idle.iter().map(|(t, _)| t).sum::<usize>() > cap {
                 idle.remove(0);
             }
@@ -228,6 +301,7 @@ fn with_idle<R>(pid: u32, f: impl FnOnce(&mut Vec<(usize, rayon::ThreadPool)>) -
 #[cfg(all(test, feature = "parallel"))]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     fn idle_threads() -> usize {
         with_idle(std::process::id(), |idle| idle.iter().map(|(t, _)| t).sum())
@@ -235,10 +309,55 @@ mod tests {
 
     #[test]
     fn a_sweep_over_thread_counts_keeps_a_bounded_number_of_idle_threads() {
-        for threads in 2..40 {
-            let out = run(3, threads, |i| i * 2, &mut |_| true).unwrap();
-            assert_eq!(out, vec![0, 2, 4]);
-            assert!(idle_threads() <= max_idle_threads(), "{} idle after threads={threads}", idle_threads());
+        for threads in (2..40).chain([1024]) {
+            let out = run(64, threads, |i| i * 2, &mut |_| true).unwrap();
+            assert_eq!(out, (0..64).map(|i| i * 2).collect::<Vec<_>>());
+            assert!(idle_threads() <= max_threads(), "{} idle after threads={threads}", idle_threads());
         }
+    }
+
+    #[test]
+    fn a_call_starts_no_more_threads_than_units_or_the_cap() {
+        assert_eq!(workers_for(1024, 3), 3);
+        assert_eq!(workers_for(1024, 0), 1);
+        assert_eq!(workers(1024), max_threads());
+        assert_eq!(workers_for(2, 1 << 40), 2);
+        // The pool a call of 1024 threads leased is the cap's, kept idle.
+        run(1 << 12, 1024, |i| i, &mut |_| true).unwrap();
+        let kept = with_idle(std::process::id(), |idle| idle.iter().any(|(t, _)| *t == max_threads()));
+        assert!(kept);
+    }
+
+    #[test]
+    fn results_the_memory_cannot_hold_are_an_error_not_an_abort() {
+        for threads in [1, 2] {
+            let e = run(usize::MAX / 2, threads, |i| i, &mut |_| true).unwrap_err();
+            assert!(
+                e.to_string().starts_with(&format!("the results of {} units of work needs", usize::MAX / 2)),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn each_keeps_no_result_and_stops_at_an_error() {
+        for threads in [1, 2, 5] {
+            let f = |i: usize| if i == 3 { Err(Error::Invalid(format!("unit {i}"))) } else { Ok(()) };
+            assert_eq!(each(100, threads, f, &mut |_| true), Err(Error::Invalid("unit 3".to_string())));
+            assert_eq!(each(100, threads, |_| Ok(()), &mut |_| true), Ok(()));
+        }
+        // Units beyond any memory of one result each: the work stops on its flag.
+        let stop = std::sync::atomic::AtomicBool::new(false);
+        let f = |i: usize| {
+            if i > 1000 {
+                stop.store(true, Ordering::Relaxed);
+            }
+            if stop.load(Ordering::Relaxed) {
+                Err(Error::Interrupted)
+            } else {
+                Ok(())
+            }
+        };
+        assert_eq!(each(usize::MAX / 2, 2, f, &mut |_| true), Err(Error::Interrupted));
     }
 }

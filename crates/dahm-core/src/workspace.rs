@@ -193,7 +193,7 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
     // their sum does not depend on which thread counted what.
     let mut map =
         |units: usize, cells_count: usize, work: &(dyn Fn(usize, &mut Tally) -> Result<()> + Sync)| -> Result<Tally> {
-            let workers = crate::pool::workers(threads).clamp(1, units.max(1));
+            let workers = crate::pool::workers_for(threads, units);
             let tallies = (0..workers).map(|_| Tally::new(cells_count, with_free)).collect::<Option<Vec<_>>>();
             let tallies = tallies.ok_or_else(|| {
                 let maps = if with_free { "counts and free counts" } else { "counts" };
@@ -226,11 +226,13 @@ pub fn workspace<const D: usize, O: Obstacles<D> + ?Sized>(
                 }
                 go
             };
-            let out = crate::pool::run(units, threads, one, &mut go_on)?;
+            // Each unit's counts go into a tally as it ends, so nothing is
+            // kept per unit: any number of samples runs in this memory.
+            let out = crate::pool::each(units, threads, one, &mut go_on);
             if stopped.load(Ordering::Relaxed) {
                 return Err(Error::Interrupted);
             }
-            out.into_iter().collect::<Result<Vec<()>>>()?;
+            out?;
             let mut slots = slots.into_iter().map(|s| s.into_inner().unwrap_or_else(|e| e.into_inner()));
             let mut sum = slots.next().expect("one tally at least");
             for t in slots {
@@ -453,6 +455,23 @@ mod tests {
         assert_eq!(stopped, Err(Error::Interrupted));
         let (p, e) = (sampled.free_fraction(), sampled.free_fraction_error());
         assert!(e > 0.0 && (p - exact.free_fraction()).abs() < 4.0 * e, "{p} ± {e} vs {}", exact.free_fraction());
+    }
+
+    #[test]
+    fn any_number_of_samples_runs_in_bounded_memory_and_stops_when_asked() {
+        // 2^60 samples once kept a result per unit of 4096: 9 PB, an abort.
+        let m = vgt(3);
+        let nothing = Avoid::new(None::<&ObstacleGrid<2>>, false);
+        for samples in [1 << 60, u64::MAX] {
+            for threads in [1, 2] {
+                let mut calls = 0;
+                let stopped = workspace(&m, &nothing, &opts(8, Some(samples)), threads, &mut |_| {
+                    calls += 1;
+                    calls < 3
+                });
+                assert_eq!(stopped, Err(Error::Interrupted));
+            }
+        }
     }
 
     #[test]
