@@ -123,26 +123,45 @@ fn stl_triangles(path: &Path, read: &mut (impl Read + Seek)) -> Result<std::io::
         Ok(reader) => reader,
         Err(e) => return Ok(Err(e)),
     };
-    let (mut vertices, mut triangles) = (Vec::new(), Vec::new());
-    let mut index = std::collections::HashMap::new();
+    let mut corners = Vec::new();
     for triangle in triangles_read {
         crate::interrupt::check()?;
         let triangle = match triangle {
             Ok(t) => t,
             Err(e) => return Ok(Err(e)),
         };
-        if triangles.len() == MAX_MESH_TRIANGLES {
+        if corners.len() == 3 * MAX_MESH_TRIANGLES {
             return Err(too_many(path));
         }
-        triangles.push(triangle.vertices.map(|v| {
-            // Bit patterns: f32 has no Eq, and equal bits are one vertex.
-            *index.entry(v.0.map(f32::to_bits)).or_insert_with(|| {
-                vertices.push(v.0.map(f64::from));
-                vertices.len() as u32 - 1
-            })
-        }));
+        // Bit patterns: f32 has no Eq, and equal bits are one vertex.
+        corners.extend(triangle.vertices.map(|v| v.0.map(f32::to_bits)));
     }
-    Ok(Ok((vertices, triangles)))
+    Ok(Ok(merged(&corners)))
+}
+
+/// Triangles of `corners` (three a triangle), corners of equal bits one
+/// vertex, numbered in the order they first appear. A sort, not a hash map:
+/// the million triangles of the largest file merge in a fraction of a second.
+fn merged(corners: &[[u32; 3]]) -> MeshData {
+    let mut order: Vec<([u32; 3], u32)> = corners.iter().copied().zip(0..).collect();
+    order.sort_unstable();
+    // Each corner's first corner of the same bits.
+    let mut first = vec![0u32; corners.len()];
+    for w in 0..order.len() {
+        let (bits, c) = order[w];
+        first[c as usize] = if w > 0 && order[w - 1].0 == bits { first[order[w - 1].1 as usize] } else { c };
+    }
+    let (mut vertices, mut id) = (Vec::new(), vec![0u32; corners.len()]);
+    for (c, bits) in corners.iter().enumerate() {
+        let f = first[c] as usize;
+        id[c] = if f == c {
+            vertices.push(bits.map(|b| f64::from(f32::from_bits(b))));
+            vertices.len() as u32 - 1
+        } else {
+            id[f]
+        };
+    }
+    (vertices, id.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect())
 }
 
 fn too_many(path: &Path) -> Error {
@@ -343,6 +362,17 @@ mod tests {
         bytes.extend(count.to_le_bytes());
         bytes.resize(84 + 50 * records + extra, 0);
         bytes
+    }
+
+    #[test]
+    fn equal_corners_are_one_vertex_numbered_as_they_first_appear() {
+        let c = |x: f32, y: f32| [x.to_bits(), y.to_bits(), 0];
+        let corners = [c(1.0, 0.0), c(0.0, 0.0), c(2.0, 0.0), c(0.0, 0.0), c(3.0, 0.0), c(1.0, 0.0), c(-0.0, 0.0)];
+        let (vertices, triangles) = merged(&corners[..6]);
+        assert_eq!(vertices, vec![[1.0, 0.0, 0.0], [0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0]]);
+        assert_eq!(triangles, vec![[0, 1, 2], [1, 3, 0]]);
+        // -0 and 0 differ in bits: the mesh check merges equal coordinates.
+        assert_eq!(merged(&[corners[1], corners[6], corners[0]]).0.len(), 3);
     }
 
     #[test]

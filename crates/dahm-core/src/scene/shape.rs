@@ -1,7 +1,7 @@
 //! The obstacle shapes a user gives, and the solids they become in the
 //! manipulator's base frame (docs/algorithm.md §13).
 
-use crate::error::{invalid, Result};
+use crate::error::{invalid, reserve, Result};
 use crate::frame::{Frame, Vector};
 
 use crate::geometry::{Geo, Geometry};
@@ -262,6 +262,17 @@ fn segments_meet(a: (f64, f64), b: (f64, f64), c: (f64, f64), d: (f64, f64)) -> 
 
 /// Checks that a mesh is closed (every edge shared by exactly two triangles,
 /// in opposite directions) and returns its triangles oriented outwards.
+/// A coordinate's bits ordered as the numbers are, -0 and 0 as one: equal
+/// keys are equal coordinates (no NaN: the vertices are checked finite).
+fn ordered_bits(x: f64) -> u64 {
+    let b = (x + 0.0).to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
 fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
     if triangles.is_empty() {
         return Err(invalid!("a mesh needs at least one triangle"));
@@ -269,35 +280,42 @@ fn closed_outward<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]
     if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
         return Err(invalid!("a mesh triangle {t:?} refers to a vertex beyond the {} given", vertices.len()));
     }
-    // Vertices with equal coordinates are one vertex (STL repeats them).
-    let mut order: Vec<usize> = (0..vertices.len()).collect();
-    order.sort_by(|&a, &b| {
-        let pairs = vertices[a].iter().zip(vertices[b].iter());
-        pairs.map(|(x, y)| x.total_cmp(y)).find(|o| o.is_ne()).unwrap_or(std::cmp::Ordering::Equal)
-    });
-    let mut same = vec![0usize; vertices.len()];
-    for w in 0..order.len() {
-        crate::interrupt::check()?;
-        same[order[w]] =
-            if w > 0 && vertices[order[w]] == vertices[order[w - 1]] { same[order[w - 1]] } else { order[w] };
+    // Vertices with equal coordinates are one vertex (STL repeats them):
+    // each stands for the lowest-numbered vertex of its coordinates. Sorts of
+    // integer keys, not hash maps: a million triangles are checked in well
+    // under a second, before any parry structure is built (§15.2).
+    let what = || format!("the check of a mesh of {} triangles", triangles.len());
+    let mut keys = reserve::<([u64; D], u32)>(vertices.len(), &what)?;
+    keys.extend(vertices.iter().zip(0u32..).map(|(v, i)| (std::array::from_fn(|k| ordered_bits(v[k])), i)));
+    keys.sort_unstable();
+    let mut same = crate::error::filled(vertices.len(), 0u32, &what)?;
+    for w in 0..keys.len() {
+        same[keys[w].1 as usize] =
+            if w > 0 && keys[w].0 == keys[w - 1].0 { same[keys[w - 1].1 as usize] } else { keys[w].1 };
     }
-    // Per undirected edge: how many triangles use it, and the balance of
-    // its two directions.
-    let mut edges = std::collections::HashMap::<(usize, usize), (u32, i32)>::new();
+    drop(keys);
+    crate::interrupt::check()?;
+    // Per undirected edge (its two ends, the lower first) the direction it
+    // is used in; a closed, consistently oriented mesh uses each edge twice,
+    // once each way.
+    let mut edges = reserve::<(u64, bool)>(3 * triangles.len(), &what)?;
     for t in triangles {
-        crate::interrupt::check()?;
         let v = t.map(|i| same[i as usize]);
         if v[0] == v[1] || v[1] == v[2] || v[0] == v[2] {
             return Err(invalid!("a mesh triangle {t:?} is degenerate (two equal vertices)"));
         }
         for k in 0..3 {
             let (a, b) = (v[k], v[(k + 1) % 3]);
-            let e = edges.entry((a.min(b), a.max(b))).or_default();
-            e.0 += 1;
-            e.1 += if a < b { 1 } else { -1 };
+            edges.push(((u64::from(a.min(b)) << 32) | u64::from(a.max(b)), a < b));
         }
     }
-    if edges.values().any(|&(count, balance)| count != 2 || balance != 0) {
+    edges.sort_unstable();
+    crate::interrupt::check()?;
+    let paired = |w: &[(u64, bool)]| w[0].0 == w[1].0 && w[0].1 != w[1].1;
+    let closed = edges.len() % 2 == 0
+        && edges.chunks_exact(2).all(paired)
+        && edges.windows(3).step_by(2).all(|w| w[1].0 != w[2].0);
+    if !closed {
         return Err(invalid!(
             "a mesh must be closed and consistently oriented (every edge shared by two triangles in opposite directions)"
         ));
@@ -364,6 +382,35 @@ mod tests {
             }
         }
         assert!(simple > 100 && crossing > 100, "{simple} simple, {crossing} crossing");
+    }
+
+    fn tetrahedron() -> (Vec<Vector<3>>, Vec<[u32; 3]>) {
+        let v = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        (v.iter().map(|p| Vector::<3>::from(*p)).collect(), vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+    }
+
+    #[test]
+    fn a_mesh_is_closed_and_oriented_by_its_merged_edges() {
+        let (v, t) = tetrahedron();
+        assert_eq!(closed_outward(&v, &t), Ok(t.clone()));
+        // Inward: flipped back.
+        let inward: Vec<_> = t.iter().map(|&[a, b, c]| [a, c, b]).collect();
+        assert_eq!(closed_outward(&v, &inward), Ok(t.clone()));
+        // STL's way: every triangle its own corners, some zeros negative; equal
+        // coordinates are one vertex.
+        let own: Vec<Vector<3>> = (t.iter().enumerate())
+            .flat_map(|(k, f)| f.map(|i| v[i as usize].map(|x| if k % 2 == 1 && x == 0.0 { -0.0 } else { x })))
+            .collect();
+        let own_t: Vec<[u32; 3]> = (0..4).map(|k| [3 * k, 3 * k + 1, 3 * k + 2]).collect();
+        assert!(own.iter().any(|p| p.iter().any(|x| x.is_sign_negative() && *x == 0.0)));
+        assert_eq!(closed_outward(&own, &own_t), Ok(own_t.clone()));
+        let open = "a mesh must be closed and consistently oriented";
+        let refused = |t: &[[u32; 3]]| closed_outward(&v, t).unwrap_err().to_string();
+        // A face missing, a face turned, every face twice (each edge four times).
+        assert!(refused(&t[1..]).starts_with(open));
+        assert!(refused(&[t[0], [0, 3, 1], t[2], t[3]]).starts_with(open));
+        assert!(refused(&[t.clone(), t.clone()].concat()).starts_with(open));
+        assert_eq!(refused(&[t[0], [1, 1, 3]]), "a mesh triangle [1, 1, 3] is degenerate (two equal vertices)");
     }
 
     #[test]
