@@ -75,7 +75,7 @@ def test_a_trace_step_checks_its_fields(paper, fields, message):
         ({"evaluations": -1}, "evaluations must be a non-negative integer"),
         ({"switches_from_start": "a"}, "switches_from_start must be an integer"),
         ({"switches_from_start": 21}, "switches_from_start must be a non-negative integer at most 20"),
-        ({"method": 5}, "method must be one of suthakorn, .*, ga, got 5"),
+        ({"method": 5}, "method must be one of suthakorn, .*, ga, toward-target, got 5"),
         ({"method": "bogus"}, "method must be one of"),
         ({"warnings": 5}, "warnings must be a tuple of str, got 5"),
         ({"warnings": ("a", 5)}, "warnings must be a tuple of str"),
@@ -162,3 +162,18 @@ def test_dahm_plan_html_of_a_plan_too_long_to_animate_writes_a_list_page(tmp_pat
     assert "--steps sets how many" in err and page.stat().st_size > 0
     frames = re.findall(r'"name":"(\d+)"', page.read_text())  # the list's frames, one a kept configuration
     assert sorted(set(frames), key=int) == [str(k) for k in range(6)]
+
+
+def test_a_goal_the_search_toward_the_target_chose_says_so():
+    # F7: the tail table's goal was labelled with the caller's method (suthakorn, paper, ... all gave it).
+    m, g = dahm.Manipulator.vgt(8), dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, 6, seed=4, self_collision=True)
+    for method in ("suthakorn", "paper"):
+        p = dahm.plan(m, configs[0], frames[1], g, method=method, limit=3000)
+        assert p.strategy == "toward-target" and p.solution.method == "toward-target"
+    tr = dahm.track(m, frames[1:3], g, start=configs[0], limit=3000)
+    assert [s.method for s in tr.solutions] == [
+        "toward-target" if p.strategy == "toward-target" else dahm.options.GOAL_METHOD for p in tr.plans
+    ]
+    # A plan to a configuration goal, or the method's own answer, keeps the method's name.
+    assert dahm.solve(m, frames[1], g, method="paper", start=configs[0]).method == "paper"

@@ -25,7 +25,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import GOAL_METHOD, Options, ignored, shown_name
-from .solution import Solution, from_start, issue_warnings
+from .solution import Solution, from_start, goal_method, issue_warnings
 
 #: The plan search's options, by their names in `plan` and `track`, with
 #: their defaults (the core's ``PlanOptions::default()``; margin None: a
@@ -478,7 +478,7 @@ def plan(
         target = cv.as_matrix(goal, "goal", m.dim)
         _core.rigid_frame(m.dim, target, "goal")  # the core's check, naming the argument (it reads a "target")
         core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
-        solution = from_start(Solution.from_core(core_solution, opts.method), s)
+        solution = from_start(Solution.from_core(core_solution, goal_method(p.strategy, opts.method)), s)
         issue_warnings(solution)  # as dahm.solve does: a target beyond reach is said
         return Plan._from_core(p, solution.config, fingerprint(m), solution)
     g = cv.as_config(goal, "goal", m.n_modules)

@@ -26,6 +26,23 @@ STATUSES = {
 }
 
 
+#: The `Solution.method` of a plan's goal that the search toward the target
+#: chose (docs/algorithm.md §17.6): among answers as good as the named
+#: method's, one a plan reaches; not that method's own answer.
+TOWARD_TARGET = "toward-target"
+
+#: What `Solution.method` may say: one of `dahm.METHODS`, or `TOWARD_TARGET`.
+ANSWERED_BY: tuple[str, ...] = (*METHODS, TOWARD_TARGET)
+
+
+def goal_method(strategy: str | None, method: str) -> str:
+    """The `Solution.method` of a plan's goal: `TOWARD_TARGET` when the plan
+    is the search toward the target's (its strategy says so, the goal its
+    last configuration), else `method`, whose answer (or a configuration
+    chosen from its answers) the plan reaches."""
+    return TOWARD_TARGET if strategy == TOWARD_TARGET else method
+
+
 def _same(a: object, b: object) -> bool:
     """Field equality: arrays element by element (shape and values), floats
     with NaN equal to NaN (an unset error is NaN; in arrays too), the rest
@@ -225,7 +242,10 @@ class Solution:
         trace: The steps, a tuple of `TraceStep` objects (empty with
             ``trace=False``; the solution's own copy of any sequence given);
             a solve's steps are made when ``trace`` is first read.
-        method: The method that produced the answer.
+        method: The method that produced the answer: one of
+            `dahm.METHODS`, or "toward-target" for a plan's goal that the
+            search toward the target chose (docs/algorithm.md §17.6), among
+            answers as good as those of the method the plan was given.
         position_error: The distance between the end and target origins, in
             length units (D's position part, unnormalised).
         angle_error: The rotation angle between the end and target frames, in
@@ -252,7 +272,7 @@ class Solution:
             one (d+1, d+1) shape), a trace item not a `TraceStep` of the
             config's modules, an error or time not a number >= 0 (inf
             allowed), a count not an int >= 0, a method not in
-            `dahm.METHODS`, warnings not strings, a status
+            `dahm.METHODS` (or "toward-target"), warnings not strings, a status
             not in ``STATUSES``, "ok" for an answer that collides with the
             obstacles, another status for one that is free of both kinds of
             collision, or ``reached`` True with a status other than "ok".
@@ -311,8 +331,8 @@ class Solution:
             object.__setattr__(
                 self, "switches_from_start", cv.as_int(self.switches_from_start, "switches_from_start", 0, n + 1)
             )
-        if not isinstance(self.method, str) or self.method not in METHODS:
-            raise InvalidInputError(f"method must be one of {', '.join(METHODS)}, got {cv.shown(self.method)}")
+        if not isinstance(self.method, str) or self.method not in ANSWERED_BY:
+            raise InvalidInputError(f"method must be one of {', '.join(ANSWERED_BY)}, got {cv.shown(self.method)}")
         if not isinstance(self.warnings, (tuple, list)) or not all(isinstance(w, str) for w in self.warnings):
             raise InvalidInputError(f"warnings must be a tuple of str, got {cv.shown(self.warnings)}")
         object.__setattr__(self, "warnings", tuple(self.warnings))

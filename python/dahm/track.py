@@ -30,7 +30,7 @@ from .plan import (
     goal_options,
     search_options,
 )
-from .solution import Solution, from_start, issue_warnings
+from .solution import Solution, from_start, goal_method, issue_warnings
 
 #: The statuses of a track: "ok" (every target planned), "no-plan"; a plan's.
 TRACK_STATUSES = PLAN_STATUSES
@@ -263,8 +263,9 @@ def track(
         opts.core(),
         *search_options(m, parallel, limit, margin),
     )
-    befores = [s, *(Solution.from_core(core, opts.method).config for core, _ in legs[:-1])]
-    solutions = tuple(from_start(Solution.from_core(core, opts.method), b) for (core, _), b in zip(legs, befores))
+    answers = [Solution.from_core(core, goal_method(p.strategy, opts.method)) for core, p in legs]
+    befores = [s, *(a.config for a in answers[:-1])]
+    solutions = tuple(from_start(a, b) for a, b in zip(answers, befores))
     for k, sol in enumerate(solutions):
         issue_warnings(sol, f"targets[{k}]: ")  # as dahm.solve does
     made_for = fingerprint(m)
