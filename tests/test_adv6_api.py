@@ -177,3 +177,27 @@ def test_a_goal_the_search_toward_the_target_chose_says_so():
     ]
     # A plan to a configuration goal, or the method's own answer, keeps the method's name.
     assert dahm.solve(m, frames[1], g, method="paper", start=configs[0]).method == "paper"
+
+
+def test_models_compare_by_value(tmp_path):
+    # F17: grids, manipulators, modules and obstacles were unequal to their pickled copies (Ball, Plan were equal).
+    import copy
+    import pickle
+
+    grid = dahm.ObstacleGrid.s_field()
+    shapes = dahm.Obstacles([dahm.Ball(0.15, [0.0, 0.9])])
+    made = [grid, dahm.Manipulator.vgt(20), dahm.Manipulator.rps(3), dahm.Module.vgt(), shapes]
+    for x in made:
+        for y in (pickle.loads(pickle.dumps(x)), copy.deepcopy(x)):
+            assert x == y and hash(x) == hash(y) and {x: 1}[y] == 1
+    grid.save(tmp_path / "g.npz")
+    assert dahm.ObstacleGrid.load(tmp_path / "g.npz") == grid
+    # Unequal where any part differs.
+    assert dahm.Manipulator.vgt(20) != dahm.Manipulator.vgt(19)
+    assert dahm.Manipulator.vgt(20) != dahm.Manipulator.vgt(20, self_gap=3)
+    assert dahm.ObstacleGrid(grid.occupancy, grid.half_size * 2) != grid
+    flipped = grid.occupancy.copy()
+    flipped[0, 0] = not flipped[0, 0]
+    assert dahm.ObstacleGrid(flipped, grid.half_size) != grid
+    assert dahm.Obstacles([dahm.Ball(0.15, [0.0, 0.8])]) != shapes
+    assert dahm.Module.vgt() != dahm.Manipulator.vgt(1) and grid != shapes and grid != "grid"

@@ -7,7 +7,8 @@ state: a dict of arrays made by its ``_state()`` and read back by its
 ``_from_state()``. Pickling (``__reduce__``) and ``save`` / ``load`` both
 go through that pair, so a pickle and a file hold the same arrays and
 rebuild the object the same way. This module only writes and reads the
-container; it knows nothing of the classes.
+container, and gives the classes their equality by state (`ByState`);
+it knows nothing else of them.
 """
 
 from __future__ import annotations
@@ -33,6 +34,31 @@ VERSION = 2
 #: The versions read.
 READABLE = (1, 2)
 _T = TypeVar("_T")
+
+
+class ByState:
+    """Equality by value for a class that saves: two objects are equal when
+    they are of one type and their ``_state()`` holds the same arrays and
+    numbers, so a pickled, loaded or deep-copied object equals its original
+    (as shapes and results do). The hash is of the state's numbers and
+    names (its 0-d entries), which equal objects share."""
+
+    __slots__ = ()
+
+    def _state(self) -> Mapping[str, Any]:
+        raise NotImplementedError
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if type(self) is not type(other):
+            return NotImplemented
+        mine, theirs = self._state(), other._state()
+        return mine.keys() == theirs.keys() and all(np.array_equal(mine[k], theirs[k]) for k in mine)
+
+    def __hash__(self) -> int:
+        state = self._state()
+        return hash((type(self).__name__, *(np.asarray(v).item() for _, v in sorted(state.items()) if np.ndim(v) == 0)))
 
 
 def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, state: Mapping[str, Any]) -> None:

@@ -17,14 +17,15 @@ from .model import Manipulator, as_manipulator, first_contact
 from .options import Options, as_collision
 
 
-class ObstacleGrid:
+class ObstacleGrid(_saved.ByState):
     """Occupancy of the case space `[-h, h]^d`, indexed `[ix, iy(, iz)]`
     (x first), `n` cells per axis with n even, cell size `Δ = 2h / n`
     (docs/algorithm.md §4). Cell `i` along an axis spans the half-open
     interval `(-h + iΔ, -h + (i+1)Δ]`, so the base (the origin) is the upper
     corner of cell `n/2 - 1`; n must be even for the base to sit on cell
     boundaries. Grids are immutable and pickle as their occupancy bits;
-    `save` / `load` keep them in a .npz file.
+    `save` / `load` keep them in a .npz file. Grids compare (and hash) by value:
+    one equals its pickled or loaded copy.
 
     Args:
         occupancy: A bool array (n, n) or (n, n, n), n even.

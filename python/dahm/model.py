@@ -47,13 +47,13 @@ def _corner_points(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
         raise
 
 
-class Module:
+class Module(_saved.ByState):
     """One module: per configuration its end frame and corner points, and the
     offline tables of [3.1] (centres, radii, mean frame).
 
     Build one with `vgt`, `rps` or `from_table`; the constructor takes the
     core's module and is not for direct use. Modules are immutable, compare
-    by identity and pickle as their tables.
+    (and hash) by value, as their saved state, and pickle as their tables.
 
     Attributes:
         dim: 2 or 3.
@@ -295,11 +295,12 @@ class Module:
         return f"Module(kind={self.kind!r}, dim={self.dim}, n_configs={self.n_configs})"
 
 
-class Manipulator:
+class Manipulator(_saved.ByState):
     """A chain of modules of one dimension on a fixed base (docs/algorithm.md §3).
 
     The base frame is the identity; the end frame of a configuration is
-    g(1) ∘ … ∘ g(N). Manipulators are immutable and pickle as their distinct
+    g(1) ∘ … ∘ g(N). Manipulators are immutable, compare (and hash) by value,
+    as their saved state, and pickle as their distinct
     modules' tables; `save` / `load` keep them in a .npz file.
 
     Args:

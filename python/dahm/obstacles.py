@@ -20,7 +20,7 @@ from .options import Options, as_collision
 from .shapes import Shape
 
 
-class Obstacles:
+class Obstacles(_saved.ByState):
     """A set of shapes around a manipulator, with its conservative grid.
 
     `grid` is an `ObstacleGrid` whose cell is occupied exactly when its closed
@@ -37,6 +37,9 @@ class Obstacles:
     can): the grid would count that part free and answer "collision-free"
     through the shape. The grid is not made again behind the caller's back;
     build the obstacles for that manipulator, or use ``collision="exact"``.
+
+    Obstacles compare (and hash) by value, as their shapes, grid size and
+    base: one equals its pickled or loaded copy.
 
     Args:
         shapes: A sequence of shapes (`dahm.Box`, `dahm.Ball`, ...) of one dimension,
