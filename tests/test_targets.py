@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import dahm
+from conftest import interrupted_within
 
 
 def test_a_blocked_base_module_is_named():
@@ -51,3 +52,18 @@ def test_a_long_chain_folded_by_the_s_field_still_gets_starts_that_miss_themselv
 def test_real_targets_reads_self_collision_as_a_bool():
     with pytest.raises(dahm.DahmError, match="self_collision"):
         dahm.real_targets(dahm.Manipulator.vgt(3), None, 1, self_collision="yes")
+
+
+def test_a_long_chain_without_obstacles_gets_a_configuration_that_misses_itself():
+    # Without obstacles free configurations abound, but a long 2D chain folds into itself: the
+    # growth that started again from the base after a stall exhausted its budget at 800 modules.
+    m = dahm.Manipulator.vgt(1000)
+    frames, configs = dahm.real_targets(m, None, 2, seed=8, self_collision=True)
+    assert dahm.evaluate(m, frames[0], configs, None).self_collision_free.all()
+
+
+def test_the_growth_that_misses_itself_stops_on_ctrl_c():
+    # 10 000 modules exhaust the growth's budget after seconds; every module check polls.
+    setup = "import sys, dahm\nm = dahm.Manipulator.vgt(10000)\n"
+    call = "dahm.real_targets(m, None, 1, seed=8, self_collision=True)"
+    assert interrupted_within(setup, call) < 1.5

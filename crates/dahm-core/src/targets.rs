@@ -23,12 +23,16 @@ pub const GROWTH_BUDGET: u64 = 2_000_000;
 /// configurations each would need 32 GiB.
 pub const MAX_GROWTH_CONFIGS: usize = 1 << 26;
 
-/// Module checks per configuration of the chain (summed over its modules)
-/// after which a growth that avoids the chain itself starts again from the
-/// base, with the draws that follow: a long chain folds into itself, and
-/// stepping back one module at a time out of a fold made deep below the
-/// last module would search its whole subtree.
-const RESTART_CHECKS_PER_CONFIG: u64 = 16;
+/// Module checks per configuration of the modules being re-drawn after
+/// which a growth that avoids the chain itself, having reached no module
+/// deeper than before, steps back further (§8): a long chain folds into
+/// itself, and stepping back one module at a time out of a fold made far
+/// below the module that fails would search the fold's whole subtree.
+const STALL_CHECKS_PER_CONFIG: u64 = 1;
+
+/// How many modules below the deepest one reached the first step back over
+/// a fold re-draws; each further stall doubles it.
+const FIRST_STEP_BACK: usize = 8;
 
 /// `count` configurations drawn one after another from one generator, and
 /// their end frames: the paper's real targets (the chain may meet itself).
@@ -74,10 +78,12 @@ pub fn each_real_target<const D: usize, O: Obstacles<D> + ?Sized>(
 
 /// One collision-free configuration: each module reached shuffles its
 /// configurations afresh and takes the first untried one whose own area is
-/// free (and, with `itself`, that meets no earlier module, the growth
-/// starting again from the base after [`RESTART_CHECKS_PER_CONFIG`] checks
-/// per configuration); a module with none left sends the growth one module
-/// back.
+/// free (and, with `itself`, that meets no earlier module); a module with
+/// none left sends the growth one module back. With `itself`, a growth
+/// that reaches no deeper module within [`STALL_CHECKS_PER_CONFIG`] checks
+/// per configuration re-drawn steps back over the last [`FIRST_STEP_BACK`]
+/// modules below the deepest one reached, twice as many at each further
+/// stall, the whole chain at most.
 fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     obstacles: Option<&O>,
@@ -93,13 +99,18 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut i = 0;
     let mut reached = true;
     let mut checks = 0u64;
-    let configs: u64 = m.modules().iter().map(|x| x.n_configs() as u64).sum();
-    let per_attempt = if itself { RESTART_CHECKS_PER_CONFIG.saturating_mul(configs) } else { u64::MAX };
-    let mut next_poll = 0u64;
-    let mut attempt_began = 0u64;
+    // The stall rule's state: the deepest module reached, when, and how far back the next step back goes.
+    let (mut deepest, mut deepest_at, mut back) = (0usize, 0u64, FIRST_STEP_BACK);
+    let mut stall = stall_checks(m, deepest, back);
     loop {
-        if checks - attempt_began > per_attempt {
-            (i, reached, attempt_began) = (0, true, checks);
+        if itself && checks - deepest_at > stall {
+            (i, reached) = (deepest.saturating_sub(back), true);
+            (deepest_at, back) = (checks, back.saturating_mul(2));
+            if i == 0 {
+                // Stepped back to the base: a fresh attempt, with its own deepest module.
+                (deepest, back) = (0, FIRST_STEP_BACK);
+            }
+            stall = stall_checks(m, deepest, back);
         }
         let module = &m.modules()[i];
         if reached {
@@ -109,39 +120,50 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             untried[i] = order;
         }
         if checks > GROWTH_BUDGET {
-            let (what, why) = if itself {
-                ("that misses itself and the obstacles", "the obstacles and the chain's own folds")
-            } else {
-                ("that is collision-free", "the obstacles")
-            };
             return Err(Error::Infeasible(format!(
                 "real_targets: the growth's budget of {GROWTH_BUDGET} module checks ran out before a configuration \
-                 {what} was found; {why} leave little or nothing free"
+                 {} was found: {}",
+                what_is_free(obstacles.is_some(), itself),
+                what_leaves(obstacles.is_some(), itself)
             )));
         }
-        // By checks, not steps: one step of a module of 64000 configurations may scan them all.
-        if checks >= next_poll {
-            crate::interrupt::check()?;
-            next_poll = checks + 4096;
-        }
+        let (mut placed_sphere, mut stopped) = (None, false);
+        // Polled at every module check: one step of a module of 64000 configurations may scan them all.
         let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| {
             checks += 1;
-            let meets_itself = || {
+            if crate::interrupt::check().is_err() {
+                stopped = true;
+                return true;
+            }
+            if obstacles.is_some_and(|g| g.collides(&bases[i], module, j)) {
+                return false;
+            }
+            if itself {
                 let sphere = m.sphere(i, j, &bases[i]);
-                m.meets_placed(i, j, &bases[i], &sphere, &spheres, |k| (bases[k], config[k]))
-            };
-            !obstacles.is_some_and(|g| g.collides(&bases[i], module, j)) && (!itself || !meets_itself())
+                if m.meets_placed(i, j, &bases[i], &sphere, &spheres, |k| (bases[k], config[k])) {
+                    return false;
+                }
+                placed_sphere = Some(sphere);
+            }
+            true
         });
+        if stopped {
+            return Err(Error::Interrupted);
+        }
         match free {
             Some(j) => {
-                if itself {
-                    spheres[i] = m.sphere(i, j, &bases[i]);
+                if let Some(sphere) = placed_sphere {
+                    spheres[i] = sphere;
                 }
                 config[i] = j;
                 bases[i + 1] = bases[i].compose(module.frame(j));
                 i += 1;
                 if i == n {
                     return Ok(config);
+                }
+                if i > deepest {
+                    (deepest, deepest_at, back) = (i, checks, FIRST_STEP_BACK);
+                    stall = stall_checks(m, deepest, back);
                 }
                 reached = true;
             }
@@ -153,8 +175,10 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 } else {
                     format!("every configuration of the {n} modules was tried")
                 };
+                // Module 0 meets only obstacles, so only they can leave nothing free here.
                 return Err(Error::Infeasible(format!(
-                    "real_targets: the obstacles leave no collision-free configuration ({why})"
+                    "real_targets: the obstacles leave no configuration {} ({why})",
+                    what_is_free(true, itself)
                 )));
             }
             None => {
@@ -162,5 +186,38 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 reached = false;
             }
         }
+    }
+}
+
+/// The checks a stall may make while the `back` modules below the deepest
+/// one reached (and it) are re-drawn.
+fn stall_checks<const D: usize>(m: &Manipulator<D>, deepest: usize, back: usize) -> u64 {
+    let to = deepest.min(m.n_modules() - 1);
+    let configs: u64 =
+        m.modules()[deepest.saturating_sub(back).min(to)..=to].iter().map(|x| x.n_configs() as u64).sum();
+    STALL_CHECKS_PER_CONFIG.saturating_mul(configs)
+}
+
+/// What the configuration sought must miss, for the errors.
+fn what_is_free(obstacles: bool, itself: bool) -> &'static str {
+    match (obstacles, itself) {
+        (true, true) => "that misses itself and the obstacles",
+        (false, true) => "that misses itself",
+        _ => "that is collision-free",
+    }
+}
+
+/// Why the budget ran out, for the errors.
+fn what_leaves(obstacles: bool, itself: bool) -> &'static str {
+    match (obstacles, itself) {
+        (true, true) => {
+            "the obstacles leave little free, or the growth could not step back out of the chain's folds \
+                         into itself (long 2D chains fold often, docs/algorithm.md §8)"
+        }
+        (false, true) => {
+            "the growth could not step back out of the chain's folds into itself (long 2D chains fold \
+                          often, docs/algorithm.md §8)"
+        }
+        _ => "the obstacles leave little or nothing free",
     }
 }
