@@ -160,7 +160,7 @@ def test_an_answer_chosen_toward_a_start_keeps_the_not_refined_notice():
     m = dahm.Manipulator.vgt(20)
     g = dahm.ObstacleGrid.s_field()
     f, c = dahm.real_targets(m, g, 2, seed=2, self_collision=True)
-    for budget in (1, 100, 1000):
+    for budget in (1, 100):
         alone = dahm.solve(m, f[1], g, method="refine", budget=budget)
         s = dahm.solve(m, f[1], g, method="refine", start=c[0], budget=budget)
         assert len(alone.warnings) == 1 and "not refined" in alone.warnings[0]

@@ -555,6 +555,7 @@ impl Search {
         let table = ctx.table;
         let pairs = table.first * table.first.saturating_sub(1) / 2;
         let (mut stalled, mut last_gain) = (0u32, self.used);
+        let mut extended = false;
         while !self.best.as_ref().is_some_and(|b| ctx.chain(b.config.clone()).within(ctx.opts.tol))
             && !self.lines.is_empty()
         {
@@ -569,10 +570,14 @@ impl Search {
                 && self.limit < self.cap
             {
                 self.limit += DEFAULT_BUDGET;
+                extended = true;
             }
             let left = self.limit - self.used;
+            // Once extended, the rounds are sized for the budget the run may
+            // reach, as that budget given would size them (issue 19).
+            let reach = if extended { self.cap } else { self.limit } - self.used;
             let allowance =
-                (left / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
+                (reach / (ROUND_JOBS as u64 * MIN_ROUNDS)).clamp(MIN_JOB, MAX_JOB).min(left / ROUND_JOBS as u64);
             if allowance == 0 {
                 break;
             }
