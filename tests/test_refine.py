@@ -196,6 +196,17 @@ def test_a_far_answer_gets_more_of_the_default_budget_and_a_given_budget_stays()
     assert near.evaluations <= dahm._core.DEFAULT_BUDGET
 
 
+def test_an_extended_run_sizes_its_rounds_for_the_budget_it_reaches():
+    # Issue 19: the self-collision page's problem 238 (2D S-field) answered
+    # 0.0759 after its default budget's extensions to 800000, with the round
+    # sizes of 200000, where budget=400000 given answers 3.8e-4.
+    m, g = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
+    frames, _ = dahm.real_targets(m, g, 239, seed=202)
+    s = dahm.solve(m, frames[238], g, method="refine", seed=238, self_collision=True)
+    assert dahm._core.DEFAULT_BUDGET < s.evaluations <= 4 * dahm._core.DEFAULT_BUDGET
+    assert s.status == "ok" and s.error < 0.01
+
+
 def test_ctrl_c_stops_a_growth_over_modules_of_many_configurations():
     # 64 table modules of 64000 configurations in an S-field: the paper's
     # answer collides and the starts grow. The growth checked for a stop
