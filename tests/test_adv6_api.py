@@ -201,3 +201,13 @@ def test_models_compare_by_value(tmp_path):
     assert dahm.ObstacleGrid(flipped, grid.half_size) != grid
     assert dahm.Obstacles([dahm.Ball(0.15, [0.0, 0.8])]) != shapes
     assert dahm.Module.vgt() != dahm.Manipulator.vgt(1) and grid != shapes and grid != "grid"
+
+
+def test_a_scene_of_a_long_chain_refuses_exhaustive_in_one_short_sentence(tmp_path):
+    # F8: load_scene of a 5000-module exhaustive scene raised a bare ValueError (str of 8^5000), then
+    # a DahmError of 14 701 characters listing every module's count and the exact product.
+    scene = tmp_path / "exh.toml"
+    scene.write_text('[manipulator]\nkind = "vgt"\nmodules = 5000\n[solver]\nmethod = "exhaustive"\n')
+    with pytest.raises(dahm.DahmError) as e:
+        dahm.load_scene(scene)
+    assert "this manipulator's 5000 modules have at least 10^4515" in str(e.value) and len(str(e.value)) < 300

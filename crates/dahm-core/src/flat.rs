@@ -368,6 +368,8 @@ impl AnyManipulator {
     pub fn check_options(&self, opts: &Options) -> Result<()> {
         opts.check(self.n_modules())?;
         if opts.method == crate::Method::Exhaustive {
+            // A long chain's refusal in one short sentence first, as a solve gives it.
+            each_dim!(self, AnyManipulator, |m| crate::solve::check_exhaustive(m, opts))?;
             each_dim!(self, AnyManipulator, |m| crate::exhaustive::check_size(m))?;
         }
         Ok(())

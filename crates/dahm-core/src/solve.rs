@@ -78,7 +78,7 @@ const LISTED_MODULES: usize = 32;
 
 /// Refuses method "exhaustive" on a long chain beyond its limit in one
 /// short sentence (65536 modules made a message of 190 000 characters).
-fn check_exhaustive<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> {
+pub(crate) fn check_exhaustive<const D: usize>(m: &Manipulator<D>, opts: &Options) -> Result<()> {
     if opts.method != Method::Exhaustive || m.n_modules() <= LISTED_MODULES {
         return Ok(());
     }
