@@ -503,12 +503,14 @@ impl<const D: usize> Lattice<D> {
             for j in 0..module.n_configs() {
                 let t = turn(module.frame(j)).abs();
                 if t > SAME_TURN && !sizes.iter().any(|s| (s - t).abs() <= SAME_TURN) {
+                    // Given up at once: modules of many states may turn by as many sizes, and each
+                    // new one is compared with all before it (64000 states: 10 s, Ctrl-C unheard).
+                    if sizes.len() == GENERATORS {
+                        return None;
+                    }
                     sizes.push(t);
                 }
             }
-        }
-        if sizes.len() > GENERATORS {
-            return None;
         }
         let steps: Vec<Vec<Class>> = m
             .modules()
@@ -786,6 +788,18 @@ mod tests {
     /// completes it, and then its estimate is the least D to a tail of such
     /// a turn (against a scan of the whole table), never below the nearest
     /// tail's.
+    #[test]
+    fn modules_turning_by_more_sizes_than_the_generators_make_no_lattice() {
+        // 8000 states turning by thousands of sizes: given up at the fourth (adversarial run 6, F19).
+        let lengths: Vec<f64> = (0..20).map(|k| 0.05 + 0.025 * k as f64 / 19.0).collect();
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &lengths, &lengths, &lengths).unwrap(), 4).unwrap();
+        let avoid = Avoid::new(None::<&ObstacleGrid<2>>, true);
+        let target = m.forward(&[1, 2, 3, 4]);
+        let comparable =
+            Comparable { m: &m, target: &target, metric: m.metric(0.1), tol: None, by_tolerance: false, bound: 1e-3 };
+        assert!(TailGuide::new(&m, &avoid, &comparable).lattice.is_none());
+    }
+
     #[test]
     fn the_lattice_ranks_prefixes_by_the_turns_they_lack() {
         let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 16).unwrap();
