@@ -211,3 +211,14 @@ def test_a_scene_of_a_long_chain_refuses_exhaustive_in_one_short_sentence(tmp_pa
     with pytest.raises(dahm.DahmError) as e:
         dahm.load_scene(scene)
     assert "this manipulator's 5000 modules have at least 10^4515" in str(e.value) and len(str(e.value)) < 300
+
+
+def test_a_plan_checks_its_time():
+    # adv6 F3's leftover: Plan(online_seconds="a") or -1 constructed (checks, margin, strategy were checked).
+    m4 = dahm.Manipulator.vgt(4)
+    _, c = dahm.real_targets(m4, None, 2, seed=1, self_collision=True)
+    p = dahm.plan(m4, c[0], c[1], None)
+    for bad, message in (("a", "online_seconds must be a number, got 'a'"), (-1.0, "online_seconds must be >= 0")):
+        with pytest.raises(dahm.DahmError, match=message):
+            replace(p, online_seconds=bad)
+    assert replace(p, online_seconds=2) == p  # the time is not part of a plan's value

@@ -25,7 +25,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
 from .obstacles import Obstacles, core_view
 from .options import GOAL_METHOD, Options, ignored, shown_name
-from .solution import Solution, from_start, goal_method, issue_warnings
+from .solution import Solution, from_start, goal_method, issue_warnings, measure
 
 #: The plan search's options, by their names in `plan` and `track`, with
 #: their defaults (the core's ``PlanOptions::default()``; margin None: a
@@ -188,6 +188,7 @@ class Plan:
             raise InvalidInputError(f"strategy must be None with status {NO_PLAN!r}, got {cv.shown(self.strategy)}")
         cv.as_int(self.checks, "checks")
         cv.as_float(self.margin, "margin", 0.0)  # 0 when nothing was tested
+        measure(self.online_seconds, "online_seconds")
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickles as its fields, so that a copy is built (and read-only) as the original was."""

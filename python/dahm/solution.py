@@ -320,8 +320,8 @@ class Solution:
             raise InvalidInputError(f"target must have the end frame's shape {frame}, got {self.target.shape}")
         # An unset position or angle error (a hand-built solution's default) is NaN.
         for name, unset in (("error", False), ("position_error", True), ("angle_error", True)):
-            object.__setattr__(self, name, _measure(getattr(self, name), name, unset))
-        object.__setattr__(self, "online_seconds", _measure(self.online_seconds, "online_seconds", False))
+            object.__setattr__(self, name, measure(getattr(self, name), name, unset))
+        object.__setattr__(self, "online_seconds", measure(self.online_seconds, "online_seconds", False))
         for name in ("loops", "evaluations"):
             object.__setattr__(self, name, cv.as_int(getattr(self, name), name))
         n = len(self.config)
@@ -450,7 +450,7 @@ class Solution:
         return d
 
 
-def _measure(value: Any, name: str, unset: bool) -> float:
+def measure(value: Any, name: str, unset: bool = False) -> float:
     """A distance, angle or time: a real number >= 0, inf allowed (NaN too when `unset`)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InvalidInputError(f"{name} must be a number, got {cv.shown(value)}")
