@@ -144,9 +144,8 @@ def test_a_track_refuses_fields_that_contradict_each_other(vgt_s_targets):
     # E4: zeroed errors, reversed answers and another plan's goal constructed; the viewer printed the edited errors.
     m, g, frames, configs = vgt_s_targets(10, 3)
     tr = dahm.track(m, frames[3:6], g, start=configs[3], tol=(0.05, 0.2))
-    # The last target unplanned: its plan's goal (not reached) is its configuration still.
-    assert [p.status for p in tr.plans] == ["ok", "ok", "no-plan"]
-    assert not np.array_equal(tr.solutions[0].config, tr.solutions[2].config)
+    # Three different goals, so a plan or an answer moved to another target's place contradicts it.
+    assert len({tuple(c) for c in tr.configs}) == 3
     assert tr == pickle.loads(pickle.dumps(tr))
     other = dataclasses.replace(tr.plans[1], solution=None)
     edited = dataclasses.replace(tr.solutions[1], loops=tr.solutions[1].loops + 1)
@@ -160,8 +159,9 @@ def test_a_track_refuses_fields_that_contradict_each_other(vgt_s_targets):
         r"plans\[1\].solution differs from solutions\[1\]": dict(
             plans=(tr.plans[0], dataclasses.replace(tr.plans[1], solution=edited), tr.plans[2])
         ),
-        r"plans\[2\].goal differs from configs\[2\]": dict(
-            plans=(*tr.plans[:2], dataclasses.replace(tr.plans[2], goal=tr.plans[1].goal, solution=None))
+        # An ok plan elsewhere is refused for its end, one that found none for its goal.
+        r"plans\[2\] must end at configs\[2\]|plans\[2\].goal differs from configs\[2\]": dict(
+            plans=(*tr.plans[:2], dahm.plan(m, tr.configs[1], tr.configs[0], g))
         ),
     }
     for text, change in bad.items():

@@ -501,7 +501,7 @@ def test_a_rigid_target_is_used_as_given():
 def test_real_targets_give_up_when_nothing_is_free():
     m = dahm.Manipulator.vgt(4)
     grid = dahm.ObstacleGrid(np.ones((32, 32), dtype=bool), m.l_max)
-    with pytest.raises(dahm.DahmError, match="real_targets.*no collision-free"):
+    with pytest.raises(dahm.DahmError, match="real_targets.*no configuration that is collision-free"):
         dahm.real_targets(m, grid, 1, 0)
 
 

@@ -216,7 +216,7 @@ def test_dahm_plan_prints_the_steps(capsys, tmp_path):
 def default_problem():
     m = dahm.Manipulator.vgt(20)
     g = dahm.cli._grid("s", m, None)
-    frames, configs = dahm.real_targets(m, g, 2, 8)
+    frames, configs = dahm.real_targets(m, g, 2, 8, self_collision=True)  # as the CLI draws its start
     return m, configs[0], frames[1], g
 
 
