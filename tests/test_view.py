@@ -661,11 +661,12 @@ def test_a_no_plan_track_plays_up_to_the_target_it_did_not_reach():
     configuration) is played up to where the manipulator stays, that target
     marked not reached; the messages name the track, not `what`."""
     m, g = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
-    frames, configs = dahm.real_targets(m, g, count=2, seed=3)
+    frames, configs = dahm.real_targets(m, g, count=3, seed=5)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", dahm.DahmWarning)  # the refine answers' own notes
-        tr = dahm.track(m, frames, g, start=configs[0])
-    assert tr.status == "no-plan" and tr.plans[-1].status == "no-plan"
+        tr = dahm.track(m, frames[1:], g, start=configs[0])
+    # The first target reached by a plan of steps, the second by none.
+    assert tr.status == "no-plan" and tr.plans[0].n_steps > 0 and tr.plans[-1].status == "no-plan"
     assert not np.array_equal(tr.plans[-1].configs[-1], tr.configs[-1])  # what the viewer refused
     fig = dahm.view(m, tr, g)
     titles = [f.layout.title.text for f in fig.frames]
