@@ -75,7 +75,7 @@ def test_a_trace_step_checks_its_fields(paper, fields, message):
         ({"evaluations": -1}, "evaluations must be a non-negative integer"),
         ({"switches_from_start": "a"}, "switches_from_start must be an integer"),
         ({"switches_from_start": 21}, "switches_from_start must be a non-negative integer at most 20"),
-        ({"method": 5}, "method must be one of suthakorn, .*, ga, toward-target, got 5"),
+        ({"method": 5}, "method must be one of suthakorn, .*, ga, toward-target, start, .*, short-tail, got 5"),
         ({"method": "bogus"}, "method must be one of"),
         ({"warnings": 5}, "warnings must be a tuple of str, got 5"),
         ({"warnings": ("a", 5)}, "warnings must be a tuple of str"),
@@ -172,11 +172,40 @@ def test_a_goal_the_search_toward_the_target_chose_says_so():
         p = dahm.plan(m, configs[0], frames[1], g, method=method, limit=3000)
         assert p.strategy == "toward-target" and p.solution.method == "toward-target"
     tr = dahm.track(m, frames[1:3], g, start=configs[0], limit=3000)
-    assert [s.method for s in tr.solutions] == [
-        "toward-target" if p.strategy == "toward-target" else dahm.options.GOAL_METHOD for p in tr.plans
-    ]
-    # A plan to a configuration goal, or the method's own answer, keeps the method's name.
+    for p, s in zip(tr.plans, tr.solutions):
+        assert (s.method == "toward-target") == (p.strategy == "toward-target")
+    # The method's own answer keeps the method's name.
     assert dahm.solve(m, frames[1], g, method="paper", start=configs[0]).method == "paper"
+
+
+def test_a_goal_chosen_toward_the_start_says_where_it_came_from():
+    # F7's remainder: when the search toward the target finds no plan, the goal may be the start, the answer with
+    # modules put back, the base-held answer or a short tail; these were labelled with the method's name.
+    m, g = dahm.Manipulator.vgt(8), dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, 6, seed=4, self_collision=True)
+    assert dahm.solution.GOAL_ORIGINS == ("method", "toward-target", "start", "put-back", "held-base", "short-tail")
+    own = dahm.solve(m, frames[5], g, method="suthakorn")
+    p = dahm.plan(m, configs[0], frames[5], g, method="suthakorn", limit=20)  # too few tests for the toward search
+    assert p.status == "ok" and p.strategy == "tip-first" and not np.array_equal(p.goal, own.config)
+    assert p.solution.method == "held-base"
+    p = dahm.plan(m, configs[0], frames[2], g, method="paper", limit=2)
+    assert p.status == "no-plan" and p.solution.method == "put-back"
+    # dahm.solve with start= labels its goals the same way: the method's name exactly for its own answer.
+    seen = set()
+    for k, method in [(1, "paper"), (1, "suthakorn"), (3, "paper"), (4, "paper"), (4, "refine")]:
+        own = dahm.solve(m, frames[k], g, method=method)
+        s = dahm.solve(m, frames[k], g, method=method, start=configs[0])
+        assert (s.method == method) == np.array_equal(s.config, own.config), (k, method, s.method)
+        seen.add(s.method)
+    assert seen == {"paper", "put-back", "held-base", "short-tail"}
+    # The start's own end frame: the start is comparable, so it is the goal.
+    s = dahm.solve(m, frames[0], g, method="suthakorn", start=configs[0])
+    own = dahm.solve(m, frames[0], g, method="suthakorn")
+    assert np.array_equal(s.config, configs[0]) and not np.array_equal(own.config, configs[0])
+    assert s.method == "start"
+    # A track labels each leg's goal the same way.
+    tr = dahm.track(m, frames[[5]], g, start=configs[0], method="suthakorn", limit=20)
+    assert tr.plans[0].strategy == "tip-first" and tr.solutions[0].method == "held-base"
 
 
 def test_models_compare_by_value(tmp_path):

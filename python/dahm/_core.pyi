@@ -40,6 +40,7 @@ __all__ = [
     "MIN_MARGIN",
     "PLAN_STATUSES",
     "PLAN_STRATEGIES",
+    "GOAL_ORIGINS",
     "PLAN_DEFAULTS",
     "DEFAULT_RESTARTS",
     "BatchColumns",
@@ -150,6 +151,8 @@ MIN_MARGIN: float
 # A plan's statuses and strategies, as Plan.status and Plan.strategy name them.
 PLAN_STATUSES: list[str]
 PLAN_STRATEGIES: list[str]
+# Where a goal chosen toward a start came from ("method": the method's own answer).
+GOAL_ORIGINS: list[str]
 # The plan search's defaults: parallel, limit, margin (None: the sweeper's).
 PLAN_DEFAULTS: dict[str, Any]
 DEFAULT_RESTARTS: int
@@ -274,7 +277,10 @@ class Manipulator:
         limit: int,
         margin: float | None = None,
     ) -> Plan: ...
-    def choose_goal(self, target: _F64, obstacles: _Obstacles | None, start: _I64, options: Options) -> Solution: ...
+    # The goal and its origin, one of GOAL_ORIGINS.
+    def choose_goal(
+        self, target: _F64, obstacles: _Obstacles | None, start: _I64, options: Options
+    ) -> tuple[Solution, str]: ...
     def plan_to_target(
         self,
         obstacles: _Obstacles | None,
@@ -284,7 +290,7 @@ class Manipulator:
         parallel: int,
         limit: int,
         margin: float | None = None,
-    ) -> tuple[Solution, Plan]: ...
+    ) -> tuple[Solution, Plan, str]: ...
     def track(
         self,
         obstacles: _Obstacles | None,
@@ -294,7 +300,7 @@ class Manipulator:
         parallel: int,
         limit: int,
         margin: float | None = None,
-    ) -> list[tuple[Solution, Plan]]: ...
+    ) -> list[tuple[Solution, Plan, str]]: ...
     def workspace(
         self,
         obstacles: _Obstacles | None,

@@ -21,7 +21,7 @@ from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator, first_contact
 from .obstacles import Obstacles, core_view
 from .options import Options, ignored
-from .solution import Solution, TraceStep, _same, from_start, issue_warnings
+from .solution import Solution, TraceStep, _same, from_start, goal_method, issue_warnings
 
 
 def solve(
@@ -209,8 +209,8 @@ def _solve_from(
     if opts.method == "ga":
         raise InvalidInputError("start: the goal is chosen toward a start by the core's methods, not by 'ga'")
     view = core_view(obstacles, opts.collision, m)
-    core = m._core.choose_goal(target, view, start, opts.core().with_threads(threads))
-    return from_start(Solution.from_core(core, opts.method), start)
+    core, origin = m._core.choose_goal(target, view, start, opts.core().with_threads(threads))
+    return from_start(Solution.from_core(core, goal_method(origin, opts.method)), start)
 
 
 def _solve_ga(m: Manipulator, target: npt.NDArray[np.float64], view: Any, opts: Options) -> Solution:

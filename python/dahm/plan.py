@@ -478,8 +478,8 @@ def plan(
     if to_frame:
         target = cv.as_matrix(goal, "goal", m.dim)
         _core.rigid_frame(m.dim, target, "goal")  # the core's check, naming the argument (it reads a "target")
-        core_solution, p = m._core.plan_to_target(view, target, s, opts.core(), *search)
-        solution = from_start(Solution.from_core(core_solution, goal_method(p.strategy, opts.method)), s)
+        core_solution, p, origin = m._core.plan_to_target(view, target, s, opts.core(), *search)
+        solution = from_start(Solution.from_core(core_solution, goal_method(origin, opts.method)), s)
         issue_warnings(solution)  # as dahm.solve does: a target beyond reach is said
         return Plan._from_core(p, solution.config, fingerprint(m), solution)
     g = cv.as_config(goal, "goal", m.n_modules)

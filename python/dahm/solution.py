@@ -26,21 +26,25 @@ STATUSES = {
 }
 
 
-#: The `Solution.method` of a plan's goal that the search toward the target
-#: chose (docs/algorithm.md §17.6): among answers as good as the named
-#: method's, one a plan reaches; not that method's own answer.
-TOWARD_TARGET = "toward-target"
+#: Where a goal chosen toward a start came from (the core's list,
+#: docs/algorithm.md §17.6): "method", the named method's own answer; or,
+#: among answers as good as it, "toward-target" (the search toward the
+#: target's last configuration), "start", "put-back" (the answer with
+#: modules put back in their start states), "held-base" (the answer with
+#: base modules held in their start states) or "short-tail" (the start with
+#: only its last modules moved).
+GOAL_ORIGINS: tuple[str, ...] = tuple(_core.GOAL_ORIGINS)
+METHOD_ANSWER, TOWARD_TARGET = GOAL_ORIGINS[:2]
 
-#: What `Solution.method` may say: one of `dahm.METHODS`, or `TOWARD_TARGET`.
-ANSWERED_BY: tuple[str, ...] = (*METHODS, TOWARD_TARGET)
+#: What `Solution.method` may say: one of `dahm.METHODS`, or a goal's origin
+#: other than the method's answer.
+ANSWERED_BY: tuple[str, ...] = (*METHODS, *GOAL_ORIGINS[1:])
 
 
-def goal_method(strategy: str | None, method: str) -> str:
-    """The `Solution.method` of a plan's goal: `TOWARD_TARGET` when the plan
-    is the search toward the target's (its strategy says so, the goal its
-    last configuration), else `method`, whose answer (or a configuration
-    chosen from its answers) the plan reaches."""
-    return TOWARD_TARGET if strategy == TOWARD_TARGET else method
+def goal_method(origin: str, method: str) -> str:
+    """The `Solution.method` of a goal chosen toward a start: `method` for
+    its own answer, else the goal's origin (one of `GOAL_ORIGINS`)."""
+    return method if origin == METHOD_ANSWER else origin
 
 
 def _same(a: object, b: object) -> bool:
@@ -243,9 +247,11 @@ class Solution:
             ``trace=False``; the solution's own copy of any sequence given);
             a solve's steps are made when ``trace`` is first read.
         method: The method that produced the answer: one of
-            `dahm.METHODS`, or "toward-target" for a plan's goal that the
-            search toward the target chose (docs/algorithm.md §17.6), among
-            answers as good as those of the method the plan was given.
+            `dahm.METHODS`, or for a goal chosen toward a start (a plan's
+            or track's to a frame, a solve's with ``start``) that is not the
+            method's own answer, what chose it among answers as good as the
+            method's (docs/algorithm.md §17.6): "toward-target", "start",
+            "put-back", "held-base" or "short-tail" (`GOAL_ORIGINS`).
         position_error: The distance between the end and target origins, in
             length units (D's position part, unnormalised).
         angle_error: The rotation angle between the end and target frames, in
@@ -272,7 +278,7 @@ class Solution:
             one (d+1, d+1) shape), a trace item not a `TraceStep` of the
             config's modules, an error or time not a number >= 0 (inf
             allowed), a count not an int >= 0, a method not in
-            `dahm.METHODS` (or "toward-target"), warnings not strings, a status
+            `dahm.METHODS` (or a goal's origin), warnings not strings, a status
             not in ``STATUSES``, "ok" for an answer that collides with the
             obstacles, another status for one that is free of both kinds of
             collision, or ``reached`` True with a status other than "ok".

@@ -263,13 +263,13 @@ def track(
         opts.core(),
         *search_options(m, parallel, limit, margin),
     )
-    answers = [Solution.from_core(core, goal_method(p.strategy, opts.method)) for core, p in legs]
+    answers = [Solution.from_core(core, goal_method(origin, opts.method)) for core, _, origin in legs]
     befores = [s, *(a.config for a in answers[:-1])]
     solutions = tuple(from_start(a, b) for a, b in zip(answers, befores))
     for k, sol in enumerate(solutions):
         issue_warnings(sol, f"targets[{k}]: ")  # as dahm.solve does
     made_for = fingerprint(m)
-    plans = tuple(Plan._from_core(p, sol.config, made_for, sol) for sol, (_, p) in zip(solutions, legs))
+    plans = tuple(Plan._from_core(p, sol.config, made_for, sol) for sol, (_, p, _) in zip(solutions, legs))
     ok = len(plans) == len(frames) and all(p.status == OK for p in plans)
     n = m.n_modules
     return Track(

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use crate::error::{invalid, reserve, Result};
 use crate::frame::{Frame, Vector};
+use crate::goal::GoalOrigin;
 use crate::grid::ObstacleGrid;
 use crate::manipulator::Manipulator;
 use crate::module::{Build, Module};
@@ -790,6 +791,9 @@ pub enum AnySweeper {
 /// A plan with its configurations and steps flat.
 pub type AnyPlan = Plan;
 
+/// A goal's flat answer, the plan to it and where the goal came from.
+pub type FlatLeg = (AnySolution, AnyPlan, GoalOrigin);
+
 impl AnyManipulator {
     /// The swept tests of this manipulator's steps.
     pub fn sweeper(&self) -> AnySweeper {
@@ -834,23 +838,25 @@ impl AnyManipulator {
     }
 
     /// The goal for a flat `target` chosen toward `start`
-    /// ([`crate::goal::choose_goal`]), measured as a solve's answer.
+    /// ([`crate::goal::choose_goal`]), measured as a solve's answer, and
+    /// where it came from.
     pub fn choose_goal(
         &self,
         obstacles: Option<AnyObstacles<'_>>,
         target: &[f64],
         start: &[i64],
         opts: &Options,
-    ) -> Result<AnySolution> {
+    ) -> Result<(AnySolution, GoalOrigin)> {
         with_obstacles!(self, obstacles, |m, o| {
             let target = Frame::from_homogeneous(target, "target")?;
-            let (chosen, _) = crate::goal::choose_goal(m, o, &target, &named_config(m, start, "start")?, opts)?;
-            Ok(chosen.map_frames(|g| g.to_homogeneous()))
+            let (chosen, origin, _) = crate::goal::choose_goal(m, o, &target, &named_config(m, start, "start")?, opts)?;
+            Ok((chosen.map_frames(|g| g.to_homogeneous()), origin))
         })
     }
 
     /// A goal for a flat `target` chosen with the plan from `start` in mind,
-    /// and the plan to it ([`crate::goal::plan_to_target`]).
+    /// the plan to it and where the goal came from
+    /// ([`crate::goal::plan_to_target`]).
     pub fn plan_to_target(
         &self,
         sweeper: &AnySweeper,
@@ -859,16 +865,17 @@ impl AnyManipulator {
         start: &[i64],
         opts: &Options,
         plan_opts: &PlanOptions,
-    ) -> Result<(AnySolution, AnyPlan)> {
+    ) -> Result<FlatLeg> {
         with_sweeper!(self, sweeper, obstacles, |m, s, o| {
             let target = Frame::from_homogeneous(target, "target")?;
             let r = crate::goal::plan_to_target(m, s, o, &target, &named_config(m, start, "start")?, opts, plan_opts)?;
-            Ok((r.solution.map_frames(|g| g.to_homogeneous()), r.plan))
+            Ok((r.solution.map_frames(|g| g.to_homogeneous()), r.plan, r.origin))
         })
     }
 
     /// A track of flat `targets` from `start` ([`crate::track::track`]):
-    /// per target taken, its goal's answer and the plan to it.
+    /// per target taken, its goal's answer, the plan to it and where the
+    /// goal came from.
     pub fn track(
         &self,
         sweeper: &AnySweeper,
@@ -877,11 +884,13 @@ impl AnyManipulator {
         start: &[i64],
         opts: &Options,
         plan_opts: &PlanOptions,
-    ) -> Result<Vec<(AnySolution, AnyPlan)>> {
+    ) -> Result<Vec<FlatLeg>> {
         with_sweeper!(self, sweeper, obstacles, |m, s, o| {
             let targets = batch_targets(m, targets, 0)?;
             let t = crate::track::track(m, s, o, &targets, &named_config(m, start, "start")?, opts, plan_opts)?;
-            Ok(t.legs.into_iter().map(|leg| (leg.solution.map_frames(|g| g.to_homogeneous()), leg.plan)).collect())
+            let flat =
+                |leg: crate::goal::Leg<_>| (leg.solution.map_frames(|g| g.to_homogeneous()), leg.plan, leg.origin);
+            Ok(t.legs.into_iter().map(flat).collect())
         })
     }
 }

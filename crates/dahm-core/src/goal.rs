@@ -128,11 +128,53 @@ fn differing(a: &[usize], b: &[usize]) -> usize {
     a.iter().zip(b).filter(|(x, y)| x != y).count()
 }
 
+/// Where a plan's goal came from (module doc): the method's own answer or
+/// another configuration of comparable error, so that its solution is
+/// labelled with what produced it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalOrigin {
+    /// The method's own answer.
+    Method,
+    /// The last configuration of the search toward the target.
+    TowardTarget,
+    /// The start, comparable to the method's answer.
+    Start,
+    /// The method's answer with modules put back in their start states.
+    PutBack,
+    /// The method's answer with base modules held in their start states
+    /// (then modules put back).
+    HeldBase,
+    /// The start with only its last modules moved to their best tail.
+    ShortTail,
+}
+
+impl GoalOrigin {
+    /// Every origin, in the order of [`GoalOrigin::NAMES`].
+    pub const ALL: [GoalOrigin; 6] = [
+        GoalOrigin::Method,
+        GoalOrigin::TowardTarget,
+        GoalOrigin::Start,
+        GoalOrigin::PutBack,
+        GoalOrigin::HeldBase,
+        GoalOrigin::ShortTail,
+    ];
+
+    /// The origins' names ("method" for the method's own answer).
+    pub const NAMES: [&'static str; 6] = ["method", "toward-target", "start", "put-back", "held-base", "short-tail"];
+
+    /// The name the bindings report.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
 /// A goal chosen for a target and the plan to it.
 #[derive(Debug, Clone)]
 pub struct Leg<const D: usize> {
     /// The goal's answer to the target, measured as the method's are.
     pub solution: Solution<Frame<D>>,
+    /// Where the goal came from.
+    pub origin: GoalOrigin,
     /// The plan from the start to `solution.config` (status no-plan when
     /// none was found to the chosen goal or to the method's answer).
     pub plan: Plan,
@@ -140,30 +182,31 @@ pub struct Leg<const D: usize> {
 
 /// The goal for `target` chosen with the plan from `start` in mind (module
 /// doc), measured as the method's answers are (its evaluations and time
-/// those of the method's first answer), and that first answer's
-/// configuration.
+/// those of the method's first answer), where it came from, and that first
+/// answer's configuration.
 pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     obstacles: Option<&O>,
     target: &Frame<D>,
     start: &[usize],
     opts: &Options,
-) -> Result<(Solution<Frame<D>>, Vec<usize>)> {
+) -> Result<(Solution<Frame<D>>, GoalOrigin, Vec<usize>)> {
     let (solved, spent) = solve_from(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
-    let mut chosen = answer(m, &solved.target, obstacles, opts, goals[0].clone(), spent)?;
+    let (goal, origin) = goals[0].clone();
+    let mut chosen = answer(m, &solved.target, obstacles, opts, goal, spent)?;
     // The method's own notices (e.g. an answer never searched) hold for a
     // goal comparable to its answer; the measure's are the goal's own.
     let measured = answer(m, &solved.target, obstacles, opts, solved.config.clone(), spent)?.warnings;
     for notice in solved.warnings.iter().filter(|w| !measured.contains(w)) {
-        chosen.warnings.push(if goals[0] == solved.config {
+        chosen.warnings.push(if origin == GoalOrigin::Method {
             notice.clone()
         } else {
             format!("this answer was chosen toward `start` among answers comparable to the method's; of that: {notice}")
         });
     }
-    Ok((chosen, solved.config))
+    Ok((chosen, origin, solved.config))
 }
 
 /// A goal for `target` chosen with the plan from `start` in mind and the
@@ -197,21 +240,22 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     };
     if toward.is_ok() {
         let goal = toward.configs.last().expect("a plan ends at its goal").clone();
-        return Ok(Leg { solution: measured(&goal)?, plan: toward });
+        return Ok(Leg { solution: measured(&goal)?, origin: GoalOrigin::TowardTarget, plan: toward });
     }
     // Each later attempt gets what the earlier ones left of the limit.
     let left = |spent: u64| PlanOptions { limit: plan_opts.limit.saturating_sub(spent), ..*plan_opts };
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
-    let mut leg = Leg { plan: Plan::none(start), solution: measured(&goals[0])? };
+    let (goal, origin) = &goals[0];
+    let mut leg = Leg { plan: Plan::none(start), solution: measured(goal)?, origin: *origin };
     // A goal that collides (the method found no free answer) ends no plan.
-    if avoid.is_free(m, &goals[0]) && left(toward.checks).limit > 0 {
-        leg.plan = plan(m, sweeper, &avoid, start, &goals[0], &left(toward.checks))?;
+    if avoid.is_free(m, goal) && left(toward.checks).limit > 0 {
+        leg.plan = plan(m, sweeper, &avoid, start, goal, &left(toward.checks))?;
     }
     let spent = toward.checks + leg.plan.checks;
-    if !leg.plan.is_ok() && solved.config != goals[0] && avoid.is_free(m, &solved.config) && left(spent).limit > 0 {
+    if !leg.plan.is_ok() && solved.config != *goal && avoid.is_free(m, &solved.config) && left(spent).limit > 0 {
         let p = plan(m, sweeper, &avoid, start, &solved.config, &left(spent))?;
         if p.is_ok() {
-            leg.solution = measured(&solved.config)?;
+            (leg.solution, leg.origin) = (measured(&solved.config)?, GoalOrigin::Method);
         }
         leg.plan = spent_too(p, &leg.plan);
     }
@@ -614,7 +658,8 @@ fn solve_from<const D: usize, O: Obstacles<D> + ?Sized>(
 }
 
 /// The candidate goals toward `start` for the method's answer `solved`
-/// (module doc), fewest differing modules first (ties in the order made):
+/// (module doc) and where each came from (the method's when it is its
+/// answer), fewest differing modules first (ties in the order made):
 /// the start alone when it is comparable; else the answer with modules put
 /// back, the base-held answer with modules put back, every comparable short
 /// tail, and the answer itself. `solved`'s configuration alone when it
@@ -626,28 +671,31 @@ fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
     solved: &Solution<Frame<D>>,
     start: &[usize],
     opts: &Options,
-) -> Result<Vec<Vec<usize>>> {
+) -> Result<Vec<(Vec<usize>, GoalOrigin)>> {
     if !avoid.is_free(m, &solved.config) {
-        return Ok(vec![solved.config.clone()]);
+        return Ok(vec![(solved.config.clone(), GoalOrigin::Method)]);
     }
     let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     if comparable.accepts(start) {
-        return Ok(vec![start.to_vec()]);
+        let origin = if *start == solved.config { GoalOrigin::Method } else { GoalOrigin::Start };
+        return Ok(vec![(start.to_vec(), origin)]);
     }
-    let mut goals = vec![revert(m, avoid, &comparable, &solved.config, start)];
+    let mut goals = vec![(revert(m, avoid, &comparable, &solved.config, start), GoalOrigin::PutBack)];
     let asked = Asked { avoid, comparable: &comparable, obstacles, start, opts };
     if let Some(kept) = keep_base(&asked)? {
-        goals.push(revert(m, avoid, &comparable, &kept, start));
+        goals.push((revert(m, avoid, &comparable, &kept, start), GoalOrigin::HeldBase));
     }
-    goals.extend(short_tails(&asked)?);
-    goals.push(solved.config.clone());
-    let mut unique: Vec<Vec<usize>> = Vec::new();
-    for goal in goals {
-        if !unique.contains(&goal) {
-            unique.push(goal);
+    goals.extend(short_tails(&asked)?.into_iter().map(|tail| (tail, GoalOrigin::ShortTail)));
+    goals.push((solved.config.clone(), GoalOrigin::Method));
+    let mut unique: Vec<(Vec<usize>, GoalOrigin)> = Vec::new();
+    for (goal, origin) in goals {
+        // A candidate that is the answer itself (nothing put back) is the method's.
+        let origin = if goal == solved.config { GoalOrigin::Method } else { origin };
+        if !unique.iter().any(|(g, _)| *g == goal) {
+            unique.push((goal, origin));
         }
     }
-    unique.sort_by_key(|goal| differing(goal, start));
+    unique.sort_by_key(|(goal, _)| differing(goal, start));
     Ok(unique)
 }
 
@@ -781,6 +829,29 @@ mod tests {
             }
         }
         assert!(deeper > 0 && offered > deeper, "{offered} goals, {deeper} change the modules before the table's");
+    }
+
+    /// A chosen goal's origin is the method's exactly when it is the
+    /// method's answer, the start's exactly when it is the start (and not
+    /// the answer), and the goals of a P-field problem show more than
+    /// one origin.
+    #[test]
+    fn a_goal_says_where_it_came_from() {
+        let m = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 8).unwrap();
+        let grid = ObstacleGrid::<2>::p_field(40, 0.8).unwrap();
+        let opts = Options { method: Method::Paper, ..Options::default() };
+        let drawn = real_targets(&m, Some(&grid), 6, 4).unwrap();
+        let start = &drawn[0].1;
+        let mut seen = Vec::new();
+        for (target, _) in &drawn {
+            let (chosen, origin, answer) = choose_goal(&m, Some(&grid), target, start, &opts).unwrap();
+            assert_eq!(origin == GoalOrigin::Method, chosen.config == answer, "{origin:?}");
+            assert_eq!(origin == GoalOrigin::Start, chosen.config == *start && answer != *start, "{origin:?}");
+            seen.push(origin.name());
+        }
+        seen.dedup();
+        assert!(seen.len() > 1 && seen.contains(&"start"), "{seen:?}");
+        assert_eq!(GoalOrigin::ALL.map(GoalOrigin::name), GoalOrigin::NAMES);
     }
 
     /// The lattice of a VGT chain: a configuration's own prefix completes its

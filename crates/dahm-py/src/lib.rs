@@ -205,6 +205,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add("MIN_MARGIN", dahm_core::plan::MIN_MARGIN)?;
     m.add("PLAN_STATUSES", dahm_core::planning::PlanStatus::NAMES.to_vec())?;
     m.add("PLAN_STRATEGIES", dahm_core::Strategy::ALL.map(|x| x.name()).to_vec())?;
+    m.add("GOAL_ORIGINS", dahm_core::goal::GoalOrigin::NAMES.to_vec())?;
     let search = dahm_core::planning::PlanOptions::default();
     let defaults = pyo3::types::PyDict::new(m.py());
     defaults.set_item("parallel", search.parallel)?;

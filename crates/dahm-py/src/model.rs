@@ -226,7 +226,7 @@ impl Manipulator {
     }
 
     /// The goal for `target` chosen toward `start` (docs/algorithm.md
-    /// §17.6), the GIL released.
+    /// §17.6) and where it came from (one of GOAL_ORIGINS), the GIL released.
     fn choose_goal(
         &self,
         py: Python<'_>,
@@ -234,17 +234,18 @@ impl Manipulator {
         obstacles: Option<&Bound<'_, PyAny>>,
         start: PyReadonlyArray1<'_, i64>,
         options: &Options,
-    ) -> PyResult<Solution> {
+    ) -> PyResult<(Solution, &'static str)> {
         let (target, start) = (flat(&target), start.as_slice()?.to_vec());
         let o = held(obstacles)?;
         let view = o.as_ref().map(Held::view);
         let opts = options.0;
-        let s = detached(py, || self.0.choose_goal(view, &target, &start, &opts))?;
-        Ok(Solution::new(s, self.0.dim()))
+        let (s, origin) = detached(py, || self.0.choose_goal(view, &target, &start, &opts))?;
+        Ok((Solution::new(s, self.0.dim()), origin.name()))
     }
 
-    /// A goal for `target` chosen with the plan from `start` in mind and
-    /// the plan to it (docs/algorithm.md §17.6), the GIL released.
+    /// A goal for `target` chosen with the plan from `start` in mind, the
+    /// plan to it and where the goal came from (docs/algorithm.md §17.6),
+    /// the GIL released.
     #[pyo3(signature = (obstacles, target, start, options, parallel, limit, margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn plan_to_target(
@@ -257,14 +258,16 @@ impl Manipulator {
         parallel: usize,
         limit: u64,
         margin: Option<f64>,
-    ) -> PyResult<(Solution, Plan)> {
+    ) -> PyResult<(Solution, Plan, &'static str)> {
         let plan_opts = PlanOptions { parallel, limit, margin };
-        let (s, p) = self.toward(py, obstacles, target, start, options, plan_opts, AnyManipulator::plan_to_target)?;
-        Ok((Solution::new(s, self.0.dim()), Plan(p)))
+        let (s, p, o) =
+            self.toward(py, obstacles, target, start, options, plan_opts, AnyManipulator::plan_to_target)?;
+        Ok((Solution::new(s, self.0.dim()), Plan(p), o.name()))
     }
 
     /// A track of `targets` from `start` (docs/algorithm.md §17.7): per
-    /// target taken, its goal's answer and the plan to it; the GIL released.
+    /// target taken, its goal's answer, the plan to it and where the goal
+    /// came from; the GIL released.
     #[pyo3(signature = (obstacles, targets, start, options, parallel, limit, margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn track(
@@ -277,11 +280,11 @@ impl Manipulator {
         parallel: usize,
         limit: u64,
         margin: Option<f64>,
-    ) -> PyResult<Vec<(Solution, Plan)>> {
+    ) -> PyResult<Vec<(Solution, Plan, &'static str)>> {
         let plan_opts = PlanOptions { parallel, limit, margin };
         let legs = self.toward(py, obstacles, targets, start, options, plan_opts, AnyManipulator::track)?;
         let dim = self.0.dim();
-        Ok(legs.into_iter().map(|(s, p)| (Solution::new(s, dim), Plan(p))).collect())
+        Ok(legs.into_iter().map(|(s, p, o)| (Solution::new(s, dim), Plan(p), o.name())).collect())
     }
 
     /// A switching plan from `start` to `goal` (docs/algorithm.md §17.4),
