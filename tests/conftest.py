@@ -434,3 +434,22 @@ method = "paper"
 collision = "exact"
 seed = 4
 """
+
+
+class Deadline(Exception):
+    """The exception of the test's own SIGALRM handler."""
+
+
+@pytest.fixture
+def alarm_raises_deadline():
+    """SIGALRM raises Deadline("my deadline") for the test's duration."""
+
+    def on_alarm(signum, frame):
+        raise Deadline("my deadline")
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

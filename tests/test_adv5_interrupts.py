@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import dahm
+from conftest import Deadline
 
 
 def test_a_plan_to_a_frame_on_a_chain_of_too_many_switches_goes_to_the_chosen_goal():
@@ -24,25 +25,6 @@ def test_a_plan_to_a_frame_on_a_chain_of_too_many_switches_goes_to_the_chosen_go
     p = dahm.plan(m, configs[0], frames[1], None, limit=10)
     assert p.status == "ok" and p.strategy != "toward-target"
     assert dahm.check_plan(m, p, None) is None
-
-
-class Deadline(Exception):
-    pass
-
-
-@pytest.fixture
-def alarm_raises_deadline():
-    """SIGALRM raises Deadline("my deadline") for the test's duration."""
-
-    def on_alarm(signum, frame):
-        raise Deadline("my deadline")
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.mark.parametrize("goal", ["configuration", "frame"])

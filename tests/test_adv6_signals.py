@@ -8,21 +8,7 @@ import threading
 import pytest
 
 import dahm
-
-
-class Deadline(Exception):
-    pass
-
-
-@pytest.fixture
-def alarm_raises_deadline():
-    def on_alarm(signum, frame):
-        raise Deadline("main's deadline")
-
-    previous = signal.signal(signal.SIGALRM, on_alarm)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
+from conftest import Deadline
 
 
 def test_the_main_threads_deadline_stops_its_call_and_no_other_threads(alarm_raises_deadline):
@@ -44,7 +30,7 @@ def test_the_main_threads_deadline_stops_its_call_and_no_other_threads(alarm_rai
     worker.start()
     signal.alarm(1)
     try:
-        with pytest.raises(Deadline, match="main's deadline"):
+        with pytest.raises(Deadline, match="my deadline"):
             dahm.plan(m, configs[0], configs[1], grid, margin=1e-7)
     finally:
         done.set()
