@@ -207,13 +207,16 @@ def test_an_extended_run_sizes_its_rounds_for_the_budget_it_reaches():
     assert s.status == "ok" and s.error < 0.01
 
 
-def test_ctrl_c_stops_a_growth_over_modules_of_many_configurations():
+@pytest.mark.parametrize("threads", [1, 2])
+def test_ctrl_c_stops_a_growth_over_modules_of_many_configurations(threads):
     # 64 table modules of 64000 configurations in an S-field: the paper's
     # answer collides and the starts grow. The growth checked for a stop
     # once per module (the budget's check) while it ordered and tested up to
     # 64000 configurations of it, and the poll comes every 1024 checks, so
     # the interrupt came 15-20 s late (adversarial run 5, E10); it now checks
-    # for each configuration.
+    # for each configuration. On 2 threads the calling thread waits on the
+    # workers, whose checks never poll: it came 8-12 s late until the waiting
+    # thread looked for a stop (adversarial run 6's re-run).
     s = np.linspace(0.05, 0.075, 40)
     m = dahm.Manipulator([dahm.Module.vgt(ad=s, ac=s, bc=s)] * 64)
     g = dahm.ObstacleGrid.s_field(half_size=m.l_max)
@@ -223,7 +226,7 @@ def test_ctrl_c_stops_a_growth_over_modules_of_many_configurations():
         start = time.perf_counter()
         signal.setitimer(signal.ITIMER_REAL, 0.5)
         with pytest.raises(KeyboardInterrupt):
-            dahm.solve(m, frames[1], g, method="refine", budget=10**9)
+            dahm.solve(m, frames[1], g, method="refine", budget=10**9, threads=threads)
         assert time.perf_counter() - start < 5.0
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)

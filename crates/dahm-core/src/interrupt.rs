@@ -58,6 +58,23 @@ pub fn requested() -> bool {
     REQUESTED.load(Ordering::Relaxed) || THREAD_STOPPED.with(Cell::get)
 }
 
+/// For a thread that waits while workers do its call's work: polls at once
+/// (it wakes seldom, so no count of checks), and any stop found stops all
+/// work in flight, as the workers have no flag of the call's own; whether
+/// the work goes on.
+pub fn watching() -> bool {
+    if requested() {
+        return false;
+    }
+    match POLL.get().map(|poll| poll()) {
+        Some(Poll::StopAll | Poll::StopThread) => {
+            request();
+            false
+        }
+        _ => true,
+    }
+}
+
 /// Carries out what a poll found; true when this thread's work stops.
 fn stops(found: Poll) -> bool {
     match found {

@@ -789,7 +789,10 @@ fn run_jobs<const D: usize, O: Obstacles<D> + ?Sized>(
     jobs: &[Job],
     allowance: u64,
 ) -> Result<Vec<Report>> {
-    crate::pool::run(jobs.len(), ctx.opts.threads, |i| ctx.run(&jobs[i], allowance), &mut |_| true)
+    // The calling thread, waiting on the workers, looks for a stop: their own checks never poll.
+    crate::pool::run(jobs.len(), ctx.opts.threads, |i| ctx.run(&jobs[i], allowance), &mut |_| {
+        crate::interrupt::watching()
+    })
 }
 
 fn outcome(config: Vec<usize>, status: Status, loops: usize, evaluations: u64) -> Outcome {
