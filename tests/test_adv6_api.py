@@ -251,3 +251,16 @@ def test_a_plan_checks_its_time():
         with pytest.raises(dahm.DahmError, match=message):
             replace(p, online_seconds=bad)
     assert replace(p, online_seconds=2) == p  # the time is not part of a plan's value
+
+
+def test_a_plan_to_a_frame_that_stays_at_the_start_is_empty_and_its_goal_the_start():
+    # The search toward the target took the start itself (a target far beyond reach, every answer as far):
+    # the plan of no step said strategy 'toward-target', and its goal was labelled as the search's own.
+    m, g = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.s_field()
+    _, configs = dahm.real_targets(m, g, 2, seed=3, self_collision=True)
+    far = np.eye(3)
+    far[0, 2] = 100.0
+    with pytest.warns(dahm.DahmWarning, match="beyond the manipulator's reach"):
+        p = dahm.plan(m, configs[0], far, g, limit=200)
+    assert p.status == "ok" and p.n_steps == 0 and p.strategy == "empty"
+    assert np.array_equal(p.goal, configs[0]) and p.solution.method == "start"

@@ -240,7 +240,15 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     };
     if toward.is_ok() {
         let goal = toward.configs.last().expect("a plan ends at its goal").clone();
-        return Ok(Leg { solution: measured(&goal)?, origin: GoalOrigin::TowardTarget, plan: toward });
+        // The search's goal may be the method's answer or the start itself (no step), named as such.
+        let origin = if goal == solved.config {
+            GoalOrigin::Method
+        } else if goal == start {
+            GoalOrigin::Start
+        } else {
+            GoalOrigin::TowardTarget
+        };
+        return Ok(Leg { solution: measured(&goal)?, origin, plan: toward });
     }
     // Each later attempt gets what the earlier ones left of the limit.
     let left = |spent: u64| PlanOptions { limit: plan_opts.limit.saturating_sub(spent), ..*plan_opts };

@@ -191,7 +191,9 @@ pub fn toward(steps: &mut dyn Steps, toward: &mut dyn Toward, start: &[usize], l
                 let mut path = path_to(&nodes, n);
                 path.extend(tail.into_iter().skip(1));
                 let path = shortcut(&mut tests, path)?;
-                return Ok((Found::Plan(path, Strategy::TowardTarget), tests.made));
+                // The start itself good enough: no step, as any empty plan.
+                let strategy = if path.len() == 1 { Strategy::Empty } else { Strategy::TowardTarget };
+                return Ok((Found::Plan(path, strategy), tests.made));
             }
             if tests.spent() {
                 return Ok((Found::None { proven: false }, tests.made));
