@@ -156,15 +156,19 @@ def test_an_answer_chosen_toward_a_start_keeps_the_not_refined_notice():
     assert s.warnings == (
         f"this answer was chosen toward start among answers comparable to the method's; of that: {alone.warnings[0]}",
     )
-    # A colliding answer is the goal itself: the notice as refine gave it.
+    # A colliding answer (never searched, at these budgets) farther from the
+    # target than the free start gives way to the start (it was the goal
+    # itself: D 1.565 colliding, where the start is free at 0.801).
     m = dahm.Manipulator.vgt(20)
     g = dahm.ObstacleGrid.s_field()
     f, c = dahm.real_targets(m, g, 2, seed=2, self_collision=True)
     for budget in (1, 100):
         alone = dahm.solve(m, f[1], g, method="refine", budget=budget)
         s = dahm.solve(m, f[1], g, method="refine", start=c[0], budget=budget)
-        assert len(alone.warnings) == 1 and "not refined" in alone.warnings[0]
-        assert s.warnings == alone.warnings
+        assert len(alone.warnings) == 1 and "not refined" in alone.warnings[0] and not alone.collision_free
+        assert (s.config == c[0]).all() and s.collision_free and s.error < alone.error and s.method == "start"
+        chosen = "this answer was chosen toward start among answers comparable to the method's; of that: "
+        assert s.warnings == (chosen + alone.warnings[0],)
 
 
 def test_searches_stopped_by_the_obstacles_say_so_without_asking_for_budget():

@@ -670,8 +670,8 @@ fn solve_from<const D: usize, O: Obstacles<D> + ?Sized>(
 /// answer), fewest differing modules first (ties in the order made):
 /// the start alone when it is comparable; else the answer with modules put
 /// back, the base-held answer with modules put back, every comparable short
-/// tail, and the answer itself. `solved`'s configuration alone when it
-/// collides.
+/// tail, and the answer itself. When `solved`'s configuration collides,
+/// it alone, or the (free) start alone when that is nearer the target.
 fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
     m: &Manipulator<D>,
     avoid: &Avoid<'_, D, O>,
@@ -680,10 +680,14 @@ fn candidates<const D: usize, O: Obstacles<D> + ?Sized>(
     start: &[usize],
     opts: &Options,
 ) -> Result<Vec<(Vec<usize>, GoalOrigin)>> {
+    let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     if !avoid.is_free(m, &solved.config) {
+        // The start, free, dominates a colliding answer farther from the target.
+        if comparable.distance(start) < comparable.distance(&solved.config) {
+            return Ok(vec![(start.to_vec(), GoalOrigin::Start)]);
+        }
         return Ok(vec![(solved.config.clone(), GoalOrigin::Method)]);
     }
-    let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     if comparable.accepts(start) {
         let origin = if *start == solved.config { GoalOrigin::Method } else { GoalOrigin::Start };
         return Ok(vec![(start.to_vec(), origin)]);
