@@ -127,8 +127,8 @@ def test_a_scene_plan_from_or_to_a_colliding_configuration_names_the_scene_and_k
         dahm.load_scene(scene).run_plan()
     assert str(e.value) == says
     assert main(["plan", str(scene)]) == 2
-    assert capsys.readouterr().err == f"dahm: error: {says}\n"
+    assert capsys.readouterr().err == f"dahm plan: error: {says}\n"
     if key == "plan.goal":
         pytest.importorskip("plotly")
         assert main(["view", str(scene), "--html", str(tmp_path / "v.html")]) == 2
-        assert capsys.readouterr().err == f"dahm: error: {says}\n"
+        assert capsys.readouterr().err == f"dahm view: error: {says}\n"

@@ -59,7 +59,7 @@ def test_cli_warnings_name_the_flags_not_the_python_options(capsys):
     with warnings.catch_warnings():
         warnings.simplefilter("error", dahm.DahmWarning)
         assert main(args) == 2
-    assert capsys.readouterr().err.startswith("dahm: error: --iterations is ignored by method 'ga'")
+    assert capsys.readouterr().err.startswith("dahm solve: error: --iterations is ignored by method 'ga'")
 
 
 CONFIGURATION_GOAL = """

@@ -308,7 +308,7 @@ def test_cli_range_errors_name_the_flag_as_typed(capsys):
         (["plan", "--seed", str(2**64)], "dahm plan: error: --seed must be a non-negative integer below 2**64"),
         (["plan", "--parallel", "0"], "dahm plan: error: --parallel must be a positive integer, got 0"),
         (["solve", "--seed", "-1"], "dahm solve: error: --seed must be a non-negative integer"),
-        (["plan", "--divisions", "1000000"], "dahm: error: --divisions 1000000: a grid of n = 1000000 divisions"),
+        (["plan", "--divisions", "1000000"], "dahm plan: error: --divisions 1000000: a grid of n = 1000000 divisions"),
     ):
         assert main(argv) == 2
         err = capsys.readouterr().err

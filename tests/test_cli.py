@@ -202,7 +202,7 @@ def test_plot_into_a_missing_folder_is_a_one_line_error(tmp_path, capsys):
     path = tmp_path / "no-such-folder" / "steps.png"
     assert main(["--plot", str(path)]) == 2
     err = capsys.readouterr().err
-    assert err.strip() == f"dahm: error: --plot: folder {str(path.parent)!r} does not exist"
+    assert err.strip() == f"dahm solve: error: --plot: folder {str(path.parent)!r} does not exist"
     assert not path.parent.exists()
 
 
@@ -472,7 +472,7 @@ def test_a_warning_made_an_error_is_one_line(tmp_path):
         text=True,
         timeout=300,
     )
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("dahm: error: ")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("dahm solve: error: ")
     assert "Traceback" not in r.stderr
 
 
@@ -502,7 +502,9 @@ def test_a_folder_or_a_non_utf8_file_as_a_scene_is_one_line_exit_2(tmp_path, com
         extra = ["--html", str(tmp_path / "out.html")] if command == "view" else []
         r = run_dahm(command, str(tmp_path / name), *extra)
         assert r.returncode == 2, (command, name, r.stderr)
-        assert r.stderr.count("\n") == 1 and r.stderr.startswith("dahm: error: ") and says in r.stderr, r.stderr
+        assert r.stderr.count("\n") == 1 and r.stderr.startswith(f"dahm {command}: error: ") and says in r.stderr, (
+            r.stderr
+        )
         assert "Traceback" not in r.stderr
 
 
@@ -553,14 +555,16 @@ def test_problem_options_with_a_scene_file_are_refused_not_dropped(tmp_path, cap
     assert main([command, str(path), *flags, "--steps", "1"]) == 2
     err = capsys.readouterr().err
     named = ", ".join(f for f in flags if f.startswith("--"))
-    assert err.startswith(f"dahm: error: {named} cannot be combined with a scene file, which holds the problem")
+    assert err.startswith(
+        f"dahm {command}: error: {named} cannot be combined with a scene file, which holds the problem"
+    )
     assert err.count("\n") == 1
 
 
 def test_an_empty_plot_or_html_name_and_a_missing_bench_folder_are_exit_2(tmp_path, capsys):
     for option in ("--plot", "--html"):
         assert main(["solve", option, "", "--modules", "4"]) == 2
-        assert capsys.readouterr().err == f"dahm: error: {option}: an empty file name; give one such as " + (
+        assert capsys.readouterr().err == f"dahm solve: error: {option}: an empty file name; give one such as " + (
             "steps.png\n" if option == "--plot" else "answer.html\n"
         )
     out = tmp_path / "missing" / "bench"
@@ -621,7 +625,7 @@ def test_a_fifo_or_device_as_output_is_refused_before_any_work(tmp_path, monkeyp
     for path, kind in ((str(fifo), "FIFO"), (os.devnull, "character device")):
         assert main([*argv, path]) == 2
         err = capsys.readouterr().err
-        assert err.startswith(f"dahm: error: {option}: {path!r} is not a regular file (a {kind})"), err
+        assert err.startswith(f"dahm {argv[0]}: error: {option}: {path!r} is not a regular file (a {kind})"), err
 
 
 @pytest.mark.parametrize("command", [["solve"], ["plan"], ["view", "--html", "scene.html"]])
@@ -630,7 +634,7 @@ def test_an_empty_scene_name_is_named(tmp_path, monkeypatch, capsys, command):
     monkeypatch.chdir(tmp_path)
     assert main([*command, ""]) == 2
     assert capsys.readouterr().err == (
-        "dahm: error: scene: an empty file name; give a TOML scene file such as scene.toml\n"
+        f"dahm {command[0]}: error: scene: an empty file name; give a TOML scene file such as scene.toml\n"
     )
 
 
@@ -638,7 +642,7 @@ def test_multi_module_on_two_modules_says_the_default_k_and_takes_k(capsys):
     # The CLI had no --k: "k must be in 2..=2, got 3" named an option nobody could give.
     assert main(["solve", "--modules", "2", "--method", "multi-module", "--steps", "0"]) == 2
     assert capsys.readouterr().err == (
-        "dahm: error: k must be in 2..=2 (the number of modules), got 3 "
+        "dahm solve: error: k must be in 2..=2 (the number of modules), got 3 "
         "(multi-module's default k = 3 needs at least 3 modules)\n"
     )
     assert main(["solve", "--modules", "2", "--method", "multi-module", "--k", "2", "--steps", "0"]) in (0, 1)
@@ -681,7 +685,7 @@ def test_every_ignored_option_warning_of_the_cli_names_its_flag(capsys):
         with warnings.catch_warnings():
             warnings.simplefilter("error", dahm.DahmWarning)  # python -W error
             assert main(argv) == 2, argv
-        assert capsys.readouterr().err.startswith(f"dahm: error: {said}"), argv
+        assert capsys.readouterr().err.startswith(f"dahm {command}: error: {said}"), argv
     # The names are the CLI's for its run only: the library's own call names the option.
     with pytest.warns(dahm.DahmWarning, match=r"^max_loops is ignored by method 'suthakorn'"):
         dahm.solve(dahm.Manipulator.vgt(3), dahm.Manipulator.vgt(3).forward([0, 0, 0]), method="suthakorn", max_loops=3)
@@ -695,3 +699,21 @@ def test_option_names_are_shown_as_given_within_the_block_only():
         raise RuntimeError
     with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper' \(read by refine\)$"):
         dahm.solve(m, m.forward([1, 0, 0]), method="paper", budget=9)
+
+
+@pytest.mark.parametrize(
+    ("argv", "said"),
+    [
+        (["plan", "--divisions", "33"], "dahm plan: error: --divisions must be an even number >= 32"),
+        (["solve", "--divisions", "30"], "dahm solve: error: --divisions must be an even number >= 32"),
+        (["--divisions", "30"], "dahm solve: error: --divisions must be an even number >= 32"),
+        (["plan", "no-such.toml"], "dahm plan: error: scene file no-such.toml does not exist"),
+        (["view", "no-such.toml", "--html", "v.html"], "dahm view: error: scene file no-such.toml does not exist"),
+    ],
+)
+def test_every_subcommand_names_itself_in_its_errors(tmp_path, monkeypatch, capsys, argv, said):
+    # The library's errors were printed 'dahm: error: ...' where argparse's said 'dahm plan: error: ...'.
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(said) and err.count("\n") == 1, err

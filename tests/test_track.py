@@ -254,7 +254,7 @@ def test_plan_tables_are_checked(tmp_path, text, key):
 def test_dahm_plan_user_errors_are_one_line(tmp_path, capsys):
     assert main(["plan", str(write(tmp_path, ""))]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("dahm: error:") and "[plan]" in err and len(err.strip().splitlines()) == 1
+    assert err.startswith("dahm plan: error:") and "[plan]" in err and len(err.strip().splitlines()) == 1
     path = write(tmp_path, "[plan]\nstart = [0, 0, 0, 0, 0, 0]\n")
     assert main(["plan", str(path)]) == 2
     assert "no goal or targets" in capsys.readouterr().err
@@ -291,4 +291,4 @@ def test_a_plan_checks_the_goal_options_whatever_the_goal(case):
 def test_dahm_plan_refuses_a_plot_it_cannot_write(capsys, tmp_path):
     assert main(["plan", "--plot", str(tmp_path / "plan.txt")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("dahm: error: --plot:") and len(err.strip().splitlines()) == 1
+    assert err.startswith("dahm plan: error: --plot:") and len(err.strip().splitlines()) == 1

@@ -879,9 +879,13 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(p: argparse.ArgumentParser, argv: list[str]) -> int:
-    """Parses and runs a command; every user error one line and status 2."""
+    """Parses and runs a command; every user error one line and status 2,
+    named by its subcommand (``dahm plan: error: …``) as argparse names its
+    usage errors."""
+    prog = p.prog
     try:
         args = p.parse_args(argv)
+        prog = f"{p.prog} {args.command}"
         args.argv = argv[1:]
         code = int(args.run(args))
         sys.stdout.flush()  # a closed pipe shows here, not at exit
@@ -889,17 +893,17 @@ def _run(p: argparse.ArgumentParser, argv: list[str]) -> int:
     except SystemExit as e:  # --help, --version, or a usage error already printed as one line
         return e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
     except DahmError as e:
-        print(f"dahm: error: {e}", file=sys.stderr)
+        print(f"{prog}: error: {e}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         _stdout_gone()
         return 1
     except Warning as w:  # a warning made an error (python -W error)
-        print(f"dahm: error: {' '.join(str(w).split())}", file=sys.stderr)
+        print(f"{prog}: error: {' '.join(str(w).split())}", file=sys.stderr)
         return 2
     except OSError as e:  # a file the user named that cannot be read or written
         where = f" {e.filename}" if e.filename else ""
-        print(f"dahm: error:{where} {e.strerror or e}", file=sys.stderr)
+        print(f"{prog}: error:{where} {e.strerror or e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("dahm: interrupted", file=sys.stderr)
