@@ -642,7 +642,7 @@ def test_multi_module_on_two_modules_says_the_default_k_and_takes_k(capsys):
     # The CLI had no --k: "k must be in 2..=2, got 3" named an option nobody could give.
     assert main(["solve", "--modules", "2", "--method", "multi-module", "--steps", "0"]) == 2
     assert capsys.readouterr().err == (
-        "dahm solve: error: k must be in 2..=2 (the number of modules), got 3 "
+        "dahm solve: error: --k must be in 2..=2 (the number of modules), got 3 "
         "(multi-module's default k = 3 needs at least 3 modules)\n"
     )
     assert main(["solve", "--modules", "2", "--method", "multi-module", "--k", "2", "--steps", "0"]) in (0, 1)
@@ -717,3 +717,24 @@ def test_every_subcommand_names_itself_in_its_errors(tmp_path, monkeypatch, caps
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.startswith(said) and err.count("\n") == 1, err
+
+
+def test_the_cores_errors_name_the_flags_of_the_command(capsys):
+    # The core's option checks named the Python option ("k must be in 2..=20 ..."), where the user typed --k;
+    # they mark it (`k`), and under the CLI each marked option that is a flag of the command is named so.
+    assert main(["solve", "--method", "multi-module", "--k", "50", "--steps", "0"]) == 2
+    assert capsys.readouterr().err == "dahm solve: error: --k must be in 2..=20 (the number of modules), got 50\n"
+    # dahm plan has no --k: the option keeps its own name, without the marks.
+    assert main(["plan", "--method", "multi-module", "--modules", "2"]) == 2
+    assert capsys.readouterr().err.startswith("dahm plan: error: k must be in 2..=2 (the number of modules), got 3 ")
+
+
+def test_the_cores_marked_options_read_as_the_library_names_them_outside_the_cli():
+    m = dahm.Manipulator.vgt(4)
+    target = m.forward([1, 2, 3, 4])
+    with pytest.raises(dahm.InvalidInputError, match=r"^k must be in 2\.\.=4 \(the number of modules\), got 9$"):
+        dahm.solve(m, target, method="multi-module", k=9)
+    with pytest.raises(dahm.InvalidInputError, match=r"^L must be a length from 0 to 1e9, got 1e\+?300$"):
+        dahm.solve(m, target, L=1e300)
+    with named_as({"L": "--length"}), pytest.raises(dahm.InvalidInputError, match=r"^--length must be a length"):
+        dahm.solve(m, target, L=1e300)

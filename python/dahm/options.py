@@ -280,8 +280,9 @@ _NAMES_SHOWN: ContextVar[Mapping[str, str]] = ContextVar("dahm_option_names", de
 
 @contextlib.contextmanager
 def named_as(names: Mapping[str, str]) -> Iterator[None]:
-    """Within the block, the warnings of this thread (or task) name option
-    ``name`` as ``names[name]`` (an option not in ``names`` by its own name).
+    """Within the block, the warnings of this thread (or task), and the
+    errors of the core it raises, name option ``name`` as ``names[name]``
+    (an option not in ``names`` by its own name).
 
     Args:
         names: The name to show, by option name (`NAMES`, ``threads``).
@@ -305,8 +306,9 @@ def shown_name(name: str) -> str:
     return _NAMES_SHOWN.get().get(name, name)
 
 
-# An option named in a sentence of the core (a solution's warnings): its name
-# in Options (the core's `l` is L) between backquotes.
+# An option named in a sentence of the core (a solution's warnings, an error's
+# message, which the bindings name with named_in): its name in Options (the
+# core's `l` is L) between backquotes.
 _CORE_OPTION = re.compile(r"`(\w+)`")
 
 

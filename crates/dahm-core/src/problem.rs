@@ -10,7 +10,7 @@ use crate::manipulator::MeanMode;
 /// weighted by it, stays finite. A solve, `evaluate` and `distance` share it.
 pub fn check_l(l: f64) -> Result<()> {
     if !(0.0..=crate::frame::MAX_LENGTH).contains(&l) {
-        return Err(invalid!("L must be a length from 0 to {:e}, got {l:?}", crate::frame::MAX_LENGTH));
+        return Err(invalid!("`l` must be a length from 0 to {:e}, got {l:?}", crate::frame::MAX_LENGTH));
     }
     Ok(())
 }
@@ -179,6 +179,9 @@ impl Options {
     }
 
     /// Checks the options against a manipulator of `n_modules` modules.
+    /// Its messages, and [`check_values`](Self::check_values)' and
+    /// [`check_l`]'s, mark the option they name in backquotes (`` `k` ``),
+    /// as the warnings do, so that a caller can name it in its own words.
     pub fn check(&self, n_modules: usize) -> Result<()> {
         self.check_values()?;
         if self.method == Method::MultiModule && n_modules < 2 {
@@ -195,7 +198,7 @@ impl Options {
             } else {
                 String::new()
             };
-            return Err(invalid!("k must be in 2..={n_modules} (the number of modules), got {}{why}", self.k));
+            return Err(invalid!("`k` must be in 2..={n_modules} (the number of modules), got {}{why}", self.k));
         }
         Ok(())
     }
@@ -203,22 +206,22 @@ impl Options {
     /// Checks the values that need no manipulator (all but `k`'s range).
     pub fn check_values(&self) -> Result<()> {
         if !(self.weight.is_finite() && self.weight >= 0.0) {
-            return Err(invalid!("weight must be a finite number >= 0, got {:?}", self.weight));
+            return Err(invalid!("`weight` must be a finite number >= 0, got {:?}", self.weight));
         }
         if self.max_loops < 1 {
-            return Err(invalid!("max_loops must be at least 1, got {}", self.max_loops));
+            return Err(invalid!("`max_loops` must be at least 1, got {}", self.max_loops));
         }
         check_l(self.l)?;
         if let Some((p, a)) = self.tol {
             if !(p.is_finite() && p >= 0.0 && a.is_finite() && a >= 0.0) {
-                return Err(invalid!("tol must be two finite numbers >= 0 (position, angle), got ({p:?}, {a:?})"));
+                return Err(invalid!("`tol` must be two finite numbers >= 0 (position, angle), got ({p:?}, {a:?})"));
             }
         }
         if self.restarts == Some(0) {
-            return Err(invalid!("restarts must be at least 1, got 0"));
+            return Err(invalid!("`restarts` must be at least 1, got 0"));
         }
         if self.budget == Some(0) {
-            return Err(invalid!("budget must be at least 1 evaluation, got 0"));
+            return Err(invalid!("`budget` must be at least 1 evaluation, got 0"));
         }
         Ok(())
     }

@@ -30,17 +30,34 @@ pyo3::import_exception!(dahm.errors, InfeasibleError);
 /// `Infeasible` as `dahm.InfeasibleError`; a stop as the exception of the
 /// signal handler that asked for it ([`ctrl_c_pressed`]: Ctrl-C's
 /// `KeyboardInterrupt`, or the caller's own, such as a `TimeoutError` from
-/// a `SIGALRM` handler). The message is the core's.
+/// a `SIGALRM` handler). The message is the core's, each option it marks
+/// (`` `k` ``) named as the caller names it ([`Named`]).
 pub(crate) fn err(e: dahm_core::Error) -> PyErr {
     use dahm_core::Error;
     match e {
-        Error::Invalid(message) => InvalidInputError::new_err(message),
-        Error::Geometry(message) => GeometryError::new_err(message),
-        Error::Infeasible(message) => InfeasibleError::new_err(message),
+        Error::Invalid(message) => InvalidInputError::new_err(Named(message)),
+        Error::Geometry(message) => GeometryError::new_err(Named(message)),
+        Error::Infeasible(message) => InfeasibleError::new_err(Named(message)),
         Error::Interrupted => {
             let kept = if on_main_thread() { signalled().take() } else { None };
             kept.unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted"))
         }
+    }
+}
+
+/// A core message whose marked options are named by `dahm.options.named_in`
+/// when the exception reaches Python: on the calling thread, so with the
+/// names its caller set there (`options.named_as`: the CLI's flags), as the
+/// core's warnings are named; without marks, or should that fail, as it is.
+struct Named(String);
+
+impl pyo3::PyErrArguments for Named {
+    fn arguments(self, py: Python<'_>) -> Py<PyAny> {
+        let named = || -> PyResult<String> {
+            py.import("dahm.options")?.getattr("named_in")?.call1((self.0.as_str(),))?.extract()
+        };
+        let text = if self.0.contains('`') { named().unwrap_or(self.0) } else { self.0 };
+        pyo3::types::PyString::new(py, &text).into_any().unbind()
     }
 }
 
@@ -216,6 +233,7 @@ fn _core(m: &Bound<'_, pyo3::types::PyModule>) -> PyResult<()> {
     m.add_class::<scene::Scene>()?;
     m.add_class::<scene::SceneIn>()?;
     m.add_function(wrap_pyfunction!(scene::load_mesh_file, m)?)?;
+    m.add_function(wrap_pyfunction!(scene::check_shape, m)?)?;
     solve::register(m)?;
     batch::register(m)?;
     Ok(())
