@@ -19,6 +19,7 @@ __all__ = [
     "Scene",
     "SceneIn",
     "load_mesh_file",
+    "check_shape",
     "Options",
     "Solution",
     "distance",
@@ -120,6 +121,7 @@ class Scene:
 class SceneIn: ...
 
 def load_mesh_file(path: str) -> tuple[_F64, _I64]: ...
+def check_shape(dim: int, shape: _ShapeArgs) -> None: ...
 
 # What the solvers accept as obstacles (a Scene alone is tested on its grid).
 _Obstacles = ObstacleGrid | Scene | SceneIn

@@ -50,9 +50,9 @@ class Shape:
         self._pose = cv.as_pose(pose, "pose", points.shape[1])
         for a in (self._points, self._triangles, self._pose):
             a.flags.writeable = False
-        # The core checks the geometry (a tiny scene of this shape alone).
+        # The core checks the geometry as a scene of it would.
         try:
-            _core.Scene(self.dim, [self._flat()], np.eye(self.dim + 1), 2, 1.0)
+            _core.check_shape(self.dim, self._flat())
         except DahmError as e:
             raise type(e)(f"{type(self).__name__}: {str(e).split(': ', 1)[-1]}") from None
 
@@ -377,7 +377,12 @@ class Mesh(Shape):
         _saved.check_regular(path, "a mesh file")
         vertices, triangles = _core.load_mesh_file(path)
         try:
-            return cls(vertices, triangles, pose)
+            # The reader's arrays are new and well formed (float64 (V, 3),
+            # int64 (T, 3)): kept as they are, not copied again, so that a
+            # file of a million triangles is refused or taken within a second.
+            mesh = cls.__new__(cls)
+            mesh._init(vertices, 0.0, triangles, pose)
+            return mesh
         except DahmError as e:  # the file's mesh, not the caller's arrays
             raise type(e)(f"mesh file {path}: {e}") from None
 

@@ -11,6 +11,24 @@ use crate::{array, detached, err, flat};
 /// One shape as flat arrays: (kind, points (K, d), radius, triangles (T, 3), pose).
 type ShapeArgs<'py> = (String, PyReadonlyArrayDyn<'py, f64>, f64, Vec<u32>, PyReadonlyArrayDyn<'py, f64>);
 
+fn flat_shape((kind, points, radius, triangles, pose): &ShapeArgs<'_>) -> FlatShape {
+    FlatShape {
+        kind: kind.clone(),
+        points: flat(points),
+        radius: *radius,
+        triangles: triangles.clone(),
+        pose: flat(pose),
+    }
+}
+
+/// Checks one shape of `dim` as a scene of it would (what a shape's
+/// constructor refuses), without building the scene.
+#[pyfunction]
+pub fn check_shape(py: Python<'_>, dim: usize, shape: ShapeArgs<'_>) -> PyResult<()> {
+    let shape = flat_shape(&shape);
+    detached(py, || AnyScene::check_shape(dim, &shape))
+}
+
 /// Obstacle shapes placed in a manipulator's base frame, with their grid.
 #[pyclass(name = "Scene", module = "dahm._core", frozen)]
 pub struct Scene(pub AnyScene);
@@ -27,16 +45,7 @@ impl Scene {
         n: usize,
         half_size: Option<f64>,
     ) -> PyResult<Self> {
-        let shapes: Vec<FlatShape> = shapes
-            .iter()
-            .map(|(kind, points, radius, triangles, pose)| FlatShape {
-                kind: kind.clone(),
-                points: flat(points),
-                radius: *radius,
-                triangles: triangles.clone(),
-                pose: flat(pose),
-            })
-            .collect();
+        let shapes: Vec<FlatShape> = shapes.iter().map(flat_shape).collect();
         let base = flat(&base);
         detached(py, || AnyScene::new(dim, &shapes, &base, n, half_size)).map(Scene)
     }

@@ -172,7 +172,7 @@ where
 
 /// A shape's error named by its index; a stop on Ctrl-C (checking a large
 /// polygon) stays a stop, not a bad shape.
-fn of_shape(i: usize, e: Error) -> Error {
+pub(super) fn of_shape(i: usize, e: Error) -> Error {
     match e {
         Error::Interrupted => e,
         e => invalid!("shapes[{i}]: {e}"),

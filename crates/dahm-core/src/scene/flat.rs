@@ -119,6 +119,17 @@ impl AnyScene {
         }
     }
 
+    /// Checks one flat shape of `dim` as a scene of it would, without
+    /// building what a scene keeps (a mesh's parry structure, the grid).
+    pub fn check_shape(dim: usize, shape: &FlatShape) -> Result<()> {
+        let checked = match dim {
+            2 => spec::<2>(shape, 0)?.check(),
+            3 => spec::<3>(shape, 0)?.check(),
+            _ => return Err(invalid!("dim must be 2 or 3, got {dim}")),
+        };
+        checked.map_err(|e| super::exact::of_shape(0, e))
+    }
+
     /// 2 or 3.
     pub fn dim(&self) -> usize {
         match self {

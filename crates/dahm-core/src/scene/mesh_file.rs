@@ -8,9 +8,10 @@ use std::path::Path;
 
 use crate::error::{invalid, Error, Result};
 
-/// The most triangles a mesh file may hold: a mesh of 2^20 triangles loads
-/// and is checked in about 3 s at 0.8 GB (a binary STL of 50 MB); twice
-/// as many took twice the time and memory. A binary STL is refused by its
+/// The most triangles a mesh file may hold: a binary STL of 2^20 triangles
+/// (50 MB) is read and checked in 1.3-1.6 s on two busy cores, and the
+/// parry structure of a scene that holds it takes 6-7 s more at 0.8 GB;
+/// twice as many took twice the time and memory. A binary STL is refused by its
 /// header's count before it is read, a text file as soon as the count
 /// passes the limit.
 pub const MAX_MESH_TRIANGLES: usize = 1 << 20;

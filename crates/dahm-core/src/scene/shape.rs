@@ -153,13 +153,29 @@ where
                 (Geo::<D>::polygon(points)?, Fill::Solid, false, points[0])
             }
             Kind::Mesh { vertices, triangles } => {
-                finite(vertices, "a mesh's vertices")?;
-                let triangles = closed_outward(vertices, triangles)?;
+                let triangles = checked_mesh(vertices, triangles)?;
                 (Geo::<D>::mesh(vertices, &triangles)?, Fill::Surface, false, vertices[triangles[0][0] as usize])
             }
         };
         Ok(place(shape, pose, fill, convex, point, &in_base))
     }
+
+    /// Checks the shape as [`solid`](Self::solid) does, without building a
+    /// 3D mesh's parry structure (seconds at the triangle limit): parry's
+    /// build refuses only an empty mesh, which the checks already refuse.
+    pub fn check(&self) -> Result<()> {
+        match &self.kind {
+            Kind::Mesh { vertices, triangles } if D == 3 => checked_mesh(vertices, triangles).map(drop),
+            _ => self.solid(&Frame::identity()).map(drop),
+        }
+    }
+}
+
+/// A mesh's triangles oriented outwards, once its vertices are finite and
+/// it is closed.
+fn checked_mesh<const D: usize>(vertices: &[Vector<D>], triangles: &[[u32; 3]]) -> Result<Vec<[u32; 3]>> {
+    finite(vertices, "a mesh's vertices")?;
+    closed_outward(vertices, triangles)
 }
 
 fn place<const D: usize>(
@@ -411,6 +427,32 @@ mod tests {
         assert!(refused(&[t[0], [0, 3, 1], t[2], t[3]]).starts_with(open));
         assert!(refused(&[t.clone(), t.clone()].concat()).starts_with(open));
         assert_eq!(refused(&[t[0], [1, 1, 3]]), "a mesh triangle [1, 1, 3] is degenerate (two equal vertices)");
+    }
+
+    #[test]
+    fn a_check_refuses_what_placing_refuses() {
+        let (v, t) = tetrahedron();
+        let at = |kind: Kind<3>| ShapeSpec { kind, pose: Frame::identity() };
+        let far = Frame { r: Frame::<3>::identity().r, b: Vector::<3>::new(3.0, -1.0, 2.0) };
+        let mut spiked = v.clone();
+        spiked[2][1] = f64::NAN;
+        let shapes = [
+            at(Kind::Mesh { vertices: v.clone(), triangles: t.clone() }),
+            at(Kind::Mesh { vertices: v.clone(), triangles: t[1..].to_vec() }),
+            at(Kind::Mesh { vertices: v.clone(), triangles: vec![] }),
+            at(Kind::Mesh { vertices: v.clone(), triangles: vec![[0, 1, 7]] }),
+            at(Kind::Mesh { vertices: spiked, triangles: t.clone() }),
+            at(Kind::Box { half: Vector::<3>::new(1.0, 0.0, 1.0) }),
+            at(Kind::Ball { center: Vector::<3>::zeros(), radius: -1.0 }),
+            at(Kind::ConvexHull { points: v[..3].to_vec() }),
+            at(Kind::ConvexHull { points: v.clone() }),
+            at(Kind::Polygon { points: v.clone() }),
+        ];
+        for s in &shapes {
+            let placed = s.solid(&far).map(drop).map_err(|e| e.to_string());
+            assert_eq!(s.check().map_err(|e| e.to_string()), placed, "{:?}", s.kind);
+        }
+        assert_eq!(shapes.iter().filter(|s| s.check().is_ok()).count(), 2);
     }
 
     #[test]
