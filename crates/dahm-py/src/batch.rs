@@ -6,7 +6,7 @@ use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::model::Manipulator;
-use crate::obstacles::{held, Held};
+use crate::obstacles::detached_on;
 use crate::solve::{trace_columns, Options, TraceColumns};
 use crate::{array, detached, elements, to_i64, Watch};
 
@@ -44,12 +44,10 @@ fn solve_batch<'py>(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<BatchColumns> {
     let (targets, seeds) = (elements(&targets, "targets")?, elements(&seeds, "seeds")?);
-    let o = held(obstacles)?;
-    let view = o.as_ref().map(Held::view);
     let opts = options.0;
     let dim = m.0.dim();
     let mut watch = Watch::new(progress);
-    let c = detached(py, || {
+    let c = detached_on(py, obstacles, |view| {
         let c = m.0.solve_batch(&targets, &seeds, view, &opts, threads, first, &mut |done| watch.call(done))?;
         Ok((c, dahm_core::flat::steered(dim, &targets)?))
     });

@@ -9,7 +9,7 @@ use dahm_core::{Build, Met, WorkspaceOptions};
 use numpy::{PyArrayDyn, PyReadonlyArray1, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::obstacles::{held, Held};
+use crate::obstacles::{detached_on, held, Held};
 use crate::plan::Plan;
 use crate::solve::{Options, Solution};
 use crate::{array, detached, elements, err, flat, into_i64, ArrayPair, Watch};
@@ -141,11 +141,9 @@ impl Manipulator {
         call: TowardCall<T>,
     ) -> PyResult<T> {
         let (targets, start) = (elements(&targets, "targets")?, start.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = options.0;
         let sweeper = self.1.get_or_init(|| self.0.sweeper());
-        detached(py, || call(&self.0, sweeper, view, &targets, &start, &opts, &plan_opts))
+        detached_on(py, obstacles, |view| call(&self.0, sweeper, view, &targets, &start, &opts, &plan_opts))
     }
 }
 
@@ -176,9 +174,7 @@ impl Manipulator {
         n: usize,
     ) -> PyResult<Option<(f64, usize, Option<usize>)>> {
         let config = config.as_slice()?.to_vec();
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        detached(py, || self.0.dense_collision(view, itself, &config, &switches, n))
+        detached_on(py, obstacles, |view| self.0.dense_collision(view, itself, &config, &switches, n))
     }
 
     /// The chain at instant `s` of a step: each module's base frame, then the
@@ -195,9 +191,7 @@ impl Manipulator {
         s: f64,
     ) -> PyResult<Instant<'py>> {
         let config = config.as_slice()?.to_vec();
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        let at = detached(py, || self.0.instant(view, itself, &config, &switches, s))?;
+        let at = detached_on(py, obstacles, |view| self.0.instant(view, itself, &config, &switches, s))?;
         let d = self.0.dim();
         let frames = array(py, at.frames, &[self.0.n_modules() + 1, d + 1, d + 1]);
         let corners = at.corners.into_iter().map(|c| {
@@ -217,10 +211,8 @@ impl Manipulator {
         itself: bool,
         margin: Option<f64>,
     ) -> PyResult<Bound<'py, PyArrayDyn<i64>>> {
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let sweeper = self.1.get_or_init(|| self.0.sweeper());
-        let labels = detached(py, || self.0.components(sweeper, view, itself, margin))?;
+        let labels = detached_on(py, obstacles, |view| self.0.components(sweeper, view, itself, margin))?;
         let k = labels.len();
         Ok(array(py, labels, &[k]))
     }
@@ -236,10 +228,8 @@ impl Manipulator {
         options: &Options,
     ) -> PyResult<(Solution, &'static str)> {
         let (target, start) = (flat(&target), start.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = options.0;
-        let (s, origin) = detached(py, || self.0.choose_goal(view, &target, &start, &opts))?;
+        let (s, origin) = detached_on(py, obstacles, |view| self.0.choose_goal(view, &target, &start, &opts))?;
         Ok((Solution::new(s, self.0.dim()), origin.name()))
     }
 
@@ -303,11 +293,9 @@ impl Manipulator {
         margin: Option<f64>,
     ) -> PyResult<Plan> {
         let (start, goal) = (start.as_slice()?.to_vec(), goal.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = PlanOptions { parallel, limit, margin };
         let sweeper = self.1.get_or_init(|| self.0.sweeper());
-        let p = detached(py, || self.0.plan(sweeper, view, itself, &start, &goal, &opts))?;
+        let p = detached_on(py, obstacles, |view| self.0.plan(sweeper, view, itself, &start, &goal, &opts))?;
         Ok(Plan(p))
     }
 
@@ -388,10 +376,8 @@ impl Manipulator {
         config: PyReadonlyArray1<'_, i64>,
         itself: bool,
     ) -> PyResult<Option<(usize, Option<usize>)>> {
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let config = config.as_slice()?;
-        let contact = detached(py, || self.0.first_contact(view, config, itself))?;
+        let contact = detached_on(py, obstacles, |view| self.0.first_contact(view, config, itself))?;
         Ok(contact.map(|c| {
             let met = match c.met {
                 Met::Obstacle => None,
@@ -441,10 +427,8 @@ impl Manipulator {
         config: PyReadonlyArray1<'_, i64>,
         itself: bool,
     ) -> PyResult<f64> {
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let config = config.as_slice()?;
-        detached(py, || self.0.penalty(view, config, itself))
+        detached_on(py, obstacles, |view| self.0.penalty(view, config, itself))
     }
 
     /// The answer `config` gives, measured as the core measures a method's
@@ -461,10 +445,8 @@ impl Manipulator {
         seconds: f64,
     ) -> PyResult<Solution> {
         let (target, config) = (flat(&target), config.as_slice()?.to_vec());
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = options.0;
-        let s = detached(py, || self.0.measure(&target, view, &config, &opts, evaluations, seconds))?;
+        let s = detached_on(py, obstacles, |view| self.0.measure(&target, view, &config, &opts, evaluations, seconds))?;
         Ok(Solution::new(s, self.0.dim()))
     }
 
@@ -477,10 +459,8 @@ impl Manipulator {
         options: &Options,
     ) -> PyResult<Solution> {
         let target = flat(&target);
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = options.0;
-        let s = detached(py, || self.0.solve(&target, view, &opts))?;
+        let s = detached_on(py, obstacles, |view| self.0.solve(&target, view, &opts))?;
         Ok(Solution::new(s, self.0.dim()))
     }
 
@@ -496,9 +476,7 @@ impl Manipulator {
         itself: bool,
     ) -> PyResult<Evaluated<'py>> {
         let (target, configs) = (flat(&target), elements(&configs, "configs")?);
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        let e = detached(py, || self.0.evaluate(&target, view, &configs, l, itself))?;
+        let e = detached_on(py, obstacles, |view| self.0.evaluate(&target, view, &configs, l, itself))?;
         let rows = e.distances.len();
         Ok((
             array(py, e.distances, &[rows]),
@@ -525,11 +503,11 @@ impl Manipulator {
         threads: usize,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<WorkspaceMap<'py>> {
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
         let opts = WorkspaceOptions { n, half_size, samples, seed };
         let mut watch = Watch::new(progress);
-        let w = detached(py, || self.0.workspace(view, itself, &opts, threads, &mut |done| watch.call(done)));
+        let w = detached_on(py, obstacles, |view| {
+            self.0.workspace(view, itself, &opts, threads, &mut |done| watch.call(done))
+        });
         let w = watch.finish(w)?;
         let shape = vec![w.n; self.0.dim()];
         Ok((
@@ -551,9 +529,7 @@ impl Manipulator {
         count: usize,
         seed: u64,
     ) -> PyResult<ArrayPair<'py, f64, i64>> {
-        let o = held(obstacles)?;
-        let view = o.as_ref().map(Held::view);
-        let (frames, configs) = detached(py, || self.0.real_targets(view, itself, count, seed))?;
+        let (frames, configs) = detached_on(py, obstacles, |view| self.0.real_targets(view, itself, count, seed))?;
         let d = self.0.dim() + 1;
         Ok((array(py, frames, &[count, d, d]), array(py, into_i64(configs), &[count, self.0.n_modules()])))
     }

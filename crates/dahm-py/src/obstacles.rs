@@ -5,6 +5,7 @@ use dahm_core::scene::Collision;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
+use crate::detached;
 use crate::grid::Grid;
 use crate::scene::{Scene, SceneIn};
 
@@ -44,4 +45,16 @@ impl<'py> Held<'py> {
 /// `Held::of` for an optional argument.
 pub fn held<'py>(obj: Option<&Bound<'py, PyAny>>) -> PyResult<Option<Held<'py>>> {
     obj.map(Held::of).transpose()
+}
+
+/// `work` on the obstacles `obj` (if any) as the core takes them, the GIL
+/// released ([`detached`]).
+pub fn detached_on<T: Send>(
+    py: Python<'_>,
+    obj: Option<&Bound<'_, PyAny>>,
+    work: impl Send + for<'a> FnOnce(Option<AnyObstacles<'a>>) -> dahm_core::Result<T>,
+) -> PyResult<T> {
+    let o = held(obj)?;
+    let view = o.as_ref().map(Held::view);
+    detached(py, || work(view))
 }
