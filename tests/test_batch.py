@@ -21,7 +21,7 @@ import pytest
 import dahm
 import dahm.batch as batch_module
 import dahm.cli
-from conftest import MEETS_ITSELF, allow
+from conftest import MEETS_ITSELF, Deadline, allow
 from dahm.options import read_by
 
 FIELDS = (
@@ -349,6 +349,22 @@ def test_ctrl_c_stops_a_long_batch():
     assert out.strip() == "interrupted", err
     # The core looks for Ctrl-C every ~50 ms; a few seconds allow for a loaded machine.
     assert waited < 5.0, waited
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_a_signal_handlers_exception_stops_a_batch_within_a_second(alarm_raises_deadline, threads):
+    # The batch's watch looks for signals as every wait on workers does (interrupt::watching): the
+    # handler's own exception comes out of the call, which stops, on the calling thread or waiting on 2.
+    m, g = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.p_field()
+    frames, _ = dahm.real_targets(m, g, 100, seed=1)
+    targets = np.tile(frames, (2000, 1, 1))  # 2·10^5 problems: a minute of work at least
+    start = time.perf_counter()
+    signal.setitimer(signal.ITIMER_REAL, 0.5)
+    with pytest.raises(Deadline, match="my deadline"):
+        dahm.solve_batch(m, targets, g, threads=threads)
+    assert time.perf_counter() - start < 1.5
+    # The next call starts afresh.
+    assert len(dahm.solve_batch(m, frames[:3], g, threads=threads)) == 3
 
 
 def test_dask_local_cluster_gives_the_local_answers():

@@ -69,8 +69,8 @@ fn on_main_thread() -> bool {
 }
 
 /// The exception a signal handler raised during the core's poll on the main
-/// thread, kept to be raised when the main thread's call returns (as
-/// [`Watch`] keeps its own); no other thread's call sees it.
+/// thread (also a [`Watch`]'s), kept to be raised when the main thread's
+/// call returns; no other thread's call sees it.
 static SIGNALLED: Mutex<Option<PyErr>> = Mutex::new(None);
 
 fn signalled() -> std::sync::MutexGuard<'static, Option<PyErr>> {
@@ -113,10 +113,12 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> da
 }
 
 /// The calling thread's watch over core work on worker threads: Python's
-/// signal handlers (Ctrl-C raises KeyboardInterrupt), then the caller's
-/// progress callback, about every 50 ms. An exception from either stops the
-/// work and is raised again by [`Watch::finish`]; one from a signal handler
-/// (or a KeyboardInterrupt) stops the work in flight too.
+/// signal handlers (Ctrl-C raises KeyboardInterrupt), looked for as every
+/// wait on workers does ([`dahm_core::interrupt::watching`]), then the
+/// caller's progress callback, about every 50 ms. A handler's exception
+/// stops all work in flight and is raised again by [`err`]; one from the
+/// callback stops the work not yet started (a KeyboardInterrupt the work in
+/// flight too) and is raised again by [`Watch::finish`].
 pub(crate) struct Watch {
     progress: Option<Py<PyAny>>,
     failure: Option<PyErr>,
@@ -129,23 +131,19 @@ impl Watch {
 
     /// Called with the units of work done so far; false stops the work.
     pub(crate) fn call(&mut self, done: usize) -> bool {
-        Python::attach(|py| {
-            let signalled = py.check_signals();
-            let stop_all = signalled.is_err();
-            let outcome = signalled.and_then(|()| match &self.progress {
-                Some(p) => p.call1(py, (done,)).map(drop),
-                None => Ok(()),
-            });
-            match outcome {
-                Ok(()) => true,
-                Err(e) => {
-                    if stop_all || e.is_instance_of::<PyKeyboardInterrupt>(py) {
-                        // The work in flight stops too, not only the work not yet started.
-                        dahm_core::interrupt::request();
-                    }
-                    self.failure = Some(e);
-                    false
+        if !dahm_core::interrupt::watching() {
+            return false;
+        }
+        let Some(progress) = &self.progress else { return true };
+        Python::attach(|py| match progress.call1(py, (done,)) {
+            Ok(_) => true,
+            Err(e) => {
+                if e.is_instance_of::<PyKeyboardInterrupt>(py) {
+                    // The work in flight stops too, not only the work not yet started.
+                    dahm_core::interrupt::request();
                 }
+                self.failure = Some(e);
+                false
             }
         })
     }
