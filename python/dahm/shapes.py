@@ -122,7 +122,8 @@ class Shape:
         return all(np.array_equal(mine[k], theirs[k]) for k in mine)
 
     def __hash__(self) -> int:
-        return hash((type(self).__name__, self._points.tobytes()))
+        # + 0.0 makes -0.0 0.0: equal points (array_equal) hash alike.
+        return hash((type(self).__name__, (self._points + 0.0).tobytes()))
 
     def __repr__(self) -> str:
         return f"dahm.{type(self).__name__}(dim={self.dim})"
