@@ -262,7 +262,7 @@ def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.N
     rigidity is checked by the core. `of` names what fixes the dimension in
     the error message ("for a 2D manipulator")."""
     # Several poses (a list of matrices, or an SE2/SE3 whose .A holds k > 1) are not one: never take the first.
-    shape = _shape(getattr(value, "A", value))
+    shape = shape_of(getattr(value, "A", value))
     if len(shape) == 3 and shape[0] > 1 and shape[1:] == (dim + 1, dim + 1):
         raise InvalidInputError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(unwrap_pose(value), name)
@@ -293,7 +293,7 @@ def matrices_view(value: Any, name: str, dim: int) -> np.ndarray:
         if isinstance(value, list):  # matrices of several shapes: name the first of another shape
             want = (dim + 1, dim + 1)
             for i, t in enumerate(value):
-                shape = _shape(t)
+                shape = shape_of(t)
                 if shape != want:
                     got = f"shape {shape}" if shape else "no matrix shape"
                     raise InvalidInputError(
@@ -324,7 +324,7 @@ def as_points(value: Any, name: str, dims: Sequence[int] = (2, 3)) -> npt.NDArra
     return a
 
 
-def _shape(value: npt.ArrayLike) -> tuple[int, ...]:
+def shape_of(value: npt.ArrayLike) -> tuple[int, ...]:
     """np.shape, or () for what has none (ragged or not array-like)."""
     try:
         return tuple(int(k) for k in np.shape(value))

@@ -473,7 +473,7 @@ def plan(
     view = core_view(obstacles, collision, m)
     itself = cv.as_bool(self_collision, "self_collision")
     search = search_options(m, parallel, limit, margin)
-    to_frame = np.ndim(goal) == 2
+    to_frame = len(cv.shape_of(goal)) == 2  # a ragged goal is then refused as a configuration
     opts = goal_options(method, seed, tol, budget, itself, collision, to_frame)  # checked with any goal
     if to_frame:
         target = cv.as_matrix(goal, "goal", m.dim)
@@ -551,7 +551,7 @@ def goal_options(
     Raises:
         InvalidInputError: for "ga" or a bad option.
     """
-    if method == "ga":
+    if isinstance(method, str) and method == "ga":
         raise InvalidInputError("method: goals are chosen by the core's methods, not by 'ga'")
     opts = Options(
         method=method, seed=seed, tol=tol, budget=budget, self_collision=itself, collision=collision, trace=False

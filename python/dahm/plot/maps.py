@@ -104,7 +104,7 @@ def workspace(
     """
     if not isinstance(ws, Workspace):
         raise InvalidInputError(f"ws must be a dahm.Workspace, got {type(ws).__name__}")
-    if which not in ("free", "all"):
+    if not isinstance(which, str) or which not in ("free", "all"):
         raise InvalidInputError(f"which must be 'free' or 'all', got {cv.shown(which)}")
     vmin = None if vmin is None else cv.as_float(vmin, "vmin")
     vmax = None if vmax is None else cv.as_float(vmax, "vmax")
