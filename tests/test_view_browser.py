@@ -350,3 +350,20 @@ def test_the_page_of_a_track_that_stopped_plays_to_the_target_not_reached(browse
     assert "NOT REACHED" in title(browser) and "not reached" in title(browser)
     assert changed(browser, img) > 0.001
     assert severe(browser) == []
+
+
+def test_a_title_is_shown_as_typed_not_read_as_markup(browser, tmp_path):
+    """Adversarial run 7, G4: a scene file named '<b>B....toml' bolded the page's title (plotly reads
+    <, > and & in titles as markup)."""
+    from selenium.webdriver.common.by import By
+
+    m = dahm.Manipulator.vgt(4)
+    typed = "<b>B<img src=x> & co.toml"
+    fig = dahm.view(m, np.zeros(4, dtype=int), title=typed)
+    page = Page(tmp_path / "title.html", fig, m, np.zeros(4, dtype=int))
+    fig.write_html(page.path)
+    open_page(browser, page)
+    assert severe(browser) == []
+    shown = browser.find_element(By.CSS_SELECTOR, "g.g-gtitle text")
+    assert shown.text.startswith(typed)
+    assert shown.find_elements(By.CSS_SELECTOR, "tspan[style*='bold']") == []

@@ -117,7 +117,8 @@ def view(
             (5000 frames of 20 modules, a page of about 70 MB; each takes
             about 0.7 kB of the page and 10 kB of memory while built) is
             refused before it is built.
-        title: A title put before what the figure shows.
+        title: A title put before what the figure shows, as plain text
+            (``<``, ``>`` and ``&`` are shown, not read as markup).
 
     Returns:
         A `plotly.graph_objects.Figure` (`dahm.viewer.figure.Figure`, whose

@@ -16,6 +16,7 @@ animation. Imports plotly: imported only when a picture is drawn.
 
 from __future__ import annotations
 
+import html
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -101,6 +102,8 @@ def figure(
     goal = None if target is None else cv.as_matrix(target, "target", m.dim)
     if title is not None and not isinstance(title, str):
         raise InvalidInputError(f"title must be a string or None, got {type(title).__name__}")
+    # Plain text: plotly reads <, > and & in titles as markup (a file name's <b> bolded the page).
+    title = None if title is None else html.escape(title, quote=False)
     if isinstance(what, Workspace):
         return _workspace_figure(m, what, obstacles, goal, title)
     tables = poses.Tables(m)
