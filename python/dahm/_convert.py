@@ -267,7 +267,8 @@ def as_matrix(value: Any, name: str, dim: int, of: str = "manipulator") -> npt.N
         raise InvalidInputError(f"{name} must be one pose, a ({dim + 1}, {dim + 1}) matrix, got {shape[0]} poses")
     g = as_real(unwrap_pose(value), name)
     if g.shape != (dim + 1, dim + 1):
-        raise InvalidInputError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D {of}, got {g.shape}")
+        hint = " (a position alone is no pose: give the homogeneous matrix)" if g.shape == (dim,) else ""
+        raise InvalidInputError(f"{name} must have shape ({dim + 1}, {dim + 1}) for a {dim}D {of}, got {g.shape}{hint}")
     return g
 
 
@@ -307,12 +308,12 @@ def matrices_view(value: Any, name: str, dim: int) -> np.ndarray:
     return a
 
 
-def as_pose(value: Any, name: str, dim: int) -> npt.NDArray[np.float64]:
+def as_pose(value: Any, name: str, dim: int, of: str) -> npt.NDArray[np.float64]:
     """A pose: None (the identity), a (dim+1, dim+1) homogeneous matrix, or
-    an object with such a matrix in `.A`."""
+    an object with such a matrix in `.A`; `of` as for `as_matrix`."""
     if value is None:
         return np.eye(dim + 1)
-    return as_matrix(value, name, dim)
+    return as_matrix(value, name, dim, of)
 
 
 def as_points(value: Any, name: str, dims: Sequence[int] = (2, 3)) -> npt.NDArray[np.float64]:

@@ -89,7 +89,7 @@ class Obstacles(_saved.ByState):
                 )
         dim = shapes[0].dim
         self._shapes: tuple[Shape, ...] = shapes
-        self._base = cv.as_pose(base, "base", dim)
+        self._base = cv.as_pose(base, "base", dim, f"scene (its shapes are {dim}D)")
         self._base.flags.writeable = False
         h = None if half_size is None else cv.as_float(half_size, "half_size")
         if manipulator is not None:

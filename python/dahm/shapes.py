@@ -47,7 +47,7 @@ class Shape:
         self._points = points
         self._radius = float(radius)
         self._triangles = np.zeros((0, 3), dtype=np.int64) if triangles is None else triangles
-        self._pose = cv.as_pose(pose, "pose", points.shape[1])
+        self._pose = cv.as_pose(pose, "pose", points.shape[1], f"shape (its points are {points.shape[1]}D)")
         for a in (self._points, self._triangles, self._pose):
             a.flags.writeable = False
         # The core checks the geometry as a scene of it would.

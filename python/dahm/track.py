@@ -194,7 +194,8 @@ class Track:
 
     def __repr__(self) -> str:
         return (
-            f"Track(status={self.status!r}, targets={len(self.plans)}/{self.n_targets}, "
+            # Targets planned (ok), not plans tried: a track whose one plan failed planned none.
+            f"Track(status={self.status!r}, planned={sum(p.status == OK for p in self.plans)}/{self.n_targets}, "
             f"switches={int(self.switches_per_target.sum())})"
         )
 
