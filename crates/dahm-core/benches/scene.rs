@@ -1,14 +1,17 @@
 //! Criterion benches of scenes of shapes (docs/algorithm.md §13): one
 //! module collision query with the grid test and with the exact test, on the
-//! paper's fields given as boxes; and conservative rasterisation on 256³.
+//! paper's fields given as boxes; conservative rasterisation on 256³; and
+//! the swept test of one switch (§17.3), grid and exact, with a fresh
+//! sweeper (cold) and with its cache warm.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use dahm_core::frame::{Rot, Vector};
+use dahm_core::plan::Sweeper;
 use dahm_core::scene::{Kind, Scene, ShapeSpec};
-use dahm_core::{Frame, Manipulator, Module, ObstacleGrid, Obstacles, SplitMix64};
+use dahm_core::{real_targets, Avoid, Frame, Manipulator, Module, ObstacleGrid, Obstacles, SplitMix64};
 
 const S: [f64; 2] = [1.0 / 20.0, 1.5 / 20.0];
 
@@ -80,6 +83,42 @@ where
     });
 }
 
+/// The swept test of single switches (a random module to a random state)
+/// from 100 free configurations, self-collision on (as plans test them):
+/// per 100 switches with a fresh sweeper (certifying each switch, placing
+/// and hulling its poses), and with one whose cache is warm.
+fn bench_sweeps<const D: usize>(c: &mut Criterion, name: &str, m: &Manipulator<D>, field: &str, grid: ObstacleGrid<D>)
+where
+    dahm_core::scene::Geo<D>: dahm_core::scene::Geometry<D>,
+{
+    let scene = Scene::new(field_boxes(&grid), Frame::identity(), grid.n(), Some(grid.half_size())).unwrap();
+    let mut rng = SplitMix64::new(8);
+    let steps: Vec<(Vec<usize>, usize, usize)> = real_targets(m, Some(&grid), 100, 3)
+        .unwrap()
+        .into_iter()
+        .map(|(_, c)| {
+            let i = rng.below(m.n_modules());
+            let j = (c[i] + 1 + rng.below(7)) % 8;
+            (c, i, j)
+        })
+        .collect();
+    let mut g = c.benchmark_group(format!("sweep 100 switches {name} {field}-field"));
+    g.sample_size(10);
+    let run = |sweeper: &Sweeper<D>, avoid: &Avoid<'_, D, dyn Obstacles<D>>| {
+        for (config, i, j) in &steps {
+            black_box(sweeper.sweep(avoid, config, &[(*i, *j)], None).unwrap());
+        }
+    };
+    for (kind, o) in [("grid", &grid as &dyn Obstacles<D>), ("exact", &scene as &dyn Obstacles<D>)] {
+        let avoid = Avoid::new(Some(o), true);
+        g.bench_function(format!("{kind}, cold"), |b| b.iter(|| run(&Sweeper::new(m), &avoid)));
+        let warm = Sweeper::new(m);
+        run(&warm, &avoid);
+        g.bench_function(format!("{kind}, warm"), |b| b.iter(|| run(&warm, &avoid)));
+    }
+    g.finish();
+}
+
 fn scenes(c: &mut Criterion) {
     let vgt = Manipulator::repeat(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap(), 20).unwrap();
     let rps = Manipulator::repeat(Module::rps(0.05, 0.05, [&S, &S, &S]).unwrap(), 20).unwrap();
@@ -87,6 +126,10 @@ fn scenes(c: &mut Criterion) {
     bench_queries(c, "2D", &vgt, "S", ObstacleGrid::<2>::s_field(80, 1.5).unwrap());
     bench_queries(c, "3D", &rps, "P", ObstacleGrid::<3>::p_field(80, 1.5).unwrap());
     bench_queries(c, "3D", &rps, "S", ObstacleGrid::<3>::s_field(80, 1.5).unwrap());
+    bench_sweeps(c, "2D", &vgt, "P", ObstacleGrid::<2>::p_field(80, 1.5).unwrap());
+    bench_sweeps(c, "2D", &vgt, "S", ObstacleGrid::<2>::s_field(80, 1.5).unwrap());
+    bench_sweeps(c, "3D", &rps, "P", ObstacleGrid::<3>::p_field(80, 1.5).unwrap());
+    bench_sweeps(c, "3D", &rps, "S", ObstacleGrid::<3>::s_field(80, 1.5).unwrap());
 
     let ball = ShapeSpec {
         kind: Kind::Ball { center: Vector::<3>::new(0.3, 0.3, 0.3), radius: 0.35 },

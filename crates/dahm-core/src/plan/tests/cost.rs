@@ -1,8 +1,8 @@
-//! What a swept test costs on the paper's 20-module manipulators and fields
-//! (grid and exact): run once in release and reported in docs/algorithm.md
-//! §17.3 (`cargo test --release -p dahm-core sweep_cost -- --ignored --nocapture`).
-
-use std::time::Instant;
+//! How many samples a swept test takes on the paper's 20-module
+//! manipulators and fields (grid and exact), and how many switches are free:
+//! reported in docs/algorithm.md §17.3 (`cargo test --release -p dahm-core
+//! sweep_cost -- --ignored --nocapture`). What a test costs in time is the
+//! scene bench's (`cargo bench -p dahm-core --bench scene -- sweep`).
 
 use super::*;
 use crate::plan::Sweeper;
@@ -44,7 +44,8 @@ fn field_boxes<const D: usize>(grid: &ObstacleGrid<D>) -> Vec<ShapeSpec<D>> {
 }
 
 /// Sweeps single switches (a random module to a random state) from free
-/// configurations, twice with one sweeper (cold, then with its cache warm).
+/// configurations, twice with one sweeper (cold, then with its cache warm):
+/// the warm pass answers as the cold one did.
 fn measure<const D: usize, O: Obstacles<D> + ?Sized>(name: &str, m: &Manipulator<D>, o: &O, itself: bool) {
     let avoid = Avoid::new(Some(o), itself);
     let mut rng = SplitMix64::new(8);
@@ -58,25 +59,23 @@ fn measure<const D: usize, O: Obstacles<D> + ?Sized>(name: &str, m: &Manipulator
         })
         .collect();
     let sweeper = Sweeper::new(m);
-    for pass in ["cold", "warm"] {
-        let (mut samples, mut free, mut free_samples) = (0, 0, 0);
-        let t = Instant::now();
-        for (c, step) in &steps {
-            let answer = sweeper.sweep(&avoid, c, step, None).unwrap();
-            samples += answer.samples;
-            if answer.is_free() {
-                free += 1;
-                free_samples += answer.samples;
-            }
-        }
-        let us = t.elapsed().as_secs_f64() * 1e6 / steps.len() as f64;
-        println!(
-            "{name:<28} self={itself:<5} {pass}: {us:8.1} µs/switch, {:6.1} samples/switch ({:.1} when free), {free}/{} free",
-            samples as f64 / steps.len() as f64,
-            free_samples as f64 / free.max(1) as f64,
-            steps.len()
-        );
-    }
+    let pass = || -> Vec<(bool, usize)> {
+        steps
+            .iter()
+            .map(|(c, step)| sweeper.sweep(&avoid, c, step, None).unwrap())
+            .map(|a| (a.is_free(), a.samples))
+            .collect()
+    };
+    let cold = pass();
+    assert_eq!(pass(), cold, "{name}: the warm cache answers as the cold pass");
+    let samples: usize = cold.iter().map(|a| a.1).sum();
+    let (free, free_samples) = cold.iter().filter(|a| a.0).fold((0, 0), |(n, s), a| (n + 1, s + a.1));
+    println!(
+        "{name:<28} self={itself:<5} {:6.1} samples/switch ({:.1} when free), {free}/{} free",
+        samples as f64 / steps.len() as f64,
+        free_samples as f64 / free.max(1) as f64,
+        steps.len()
+    );
 }
 
 #[test]
