@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import warnings
+import weakref
 from typing import Any
 
 import numpy as np
@@ -25,7 +26,7 @@ class ObstacleGrid(_saved.ByState):
     corner of cell `n/2 - 1`; n must be even for the base to sit on cell
     boundaries. Grids are immutable and pickle as their occupancy bits;
     `save` / `load` keep them in a .npz file. Grids compare (and hash) by value:
-    one equals its pickled or loaded copy.
+    one equals its pickled or loaded copy; neither unpacks the cells.
 
     Args:
         occupancy: A bool array (n, n) or (n, n, n), n even.
@@ -43,7 +44,10 @@ class ObstacleGrid(_saved.ByState):
         occupancy: The bool occupancy, read-only.
     """
 
-    __slots__ = ("_core",)
+    # _occupancy: a weak reference to the occupancy array last read, so that
+    # reads while one is held give that array, and a grid keeps no bools
+    # (8 times its bits) of its own.
+    __slots__ = ("_core", "_occupancy")
 
     @classmethod
     def _from_core(cls, core: _core.ObstacleGrid) -> ObstacleGrid:
@@ -165,9 +169,14 @@ class ObstacleGrid(_saved.ByState):
     @property
     def occupancy(self) -> np.ndarray:
         """The bool occupancy, read-only (a grid does not change: build a new
-        one from an edited copy, `grid.occupancy.copy()`)."""
-        occ = self._core.occupancy
-        occ.flags.writeable = False
+        one from an edited copy, `grid.occupancy.copy()`). While one read's
+        array is held, every read gives that array."""
+        held = getattr(self, "_occupancy", None)
+        occ = None if held is None else held()
+        if occ is None:
+            occ = self._core.occupancy
+            occ.flags.writeable = False
+            self._occupancy = weakref.ref(occ)
         return occ
 
     @property
@@ -349,9 +358,23 @@ class ObstacleGrid(_saved.ByState):
         """Pickles as `_state`: 8 cells a byte."""
         return type(self)._from_state, (self._state(),)
 
+    def __eq__(self, other: object) -> bool:
+        """By value, as `_state` compares, from the core's bits."""
+        if self is other:
+            return True
+        if type(self) is not type(other):
+            return NotImplemented
+        assert isinstance(other, ObstacleGrid)
+        return self.half_size == other.half_size and self._core.same_cells(other._core)
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, self.dim, self.n, self.half_size, self._core.n_occupied))
+
     def __repr__(self) -> str:
-        occupied = int(self.occupancy.sum())
-        return f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, occupied={occupied})"
+        return (
+            f"ObstacleGrid(dim={self.dim}, n={self.n}, half_size={self.half_size:.6g}, "
+            f"occupied={self._core.n_occupied})"
+        )
 
 
 _KIND = "dahm.ObstacleGrid"

@@ -664,9 +664,23 @@ impl AnyGrid {
         };
         Ok((flat(solid), flat(cut)))
     }
-    /// One bool per cell in C order (an error when the memory cannot be had).
+    /// One bool per cell in C order (an error when the memory cannot be had,
+    /// or on a stop request).
     pub fn occupancy(&self) -> Result<Vec<bool>> {
         each_dim!(self, AnyGrid, |g| g.try_occupancy())
+    }
+    /// The number of occupied cells.
+    pub fn n_occupied(&self) -> usize {
+        each_dim!(self, AnyGrid, |g| g.n_occupied())
+    }
+    /// Whether two grids have the same dimension, n and occupied cells
+    /// (their half sizes aside).
+    pub fn same_cells(&self, other: &AnyGrid) -> bool {
+        match (self, other) {
+            (AnyGrid::D2(a), AnyGrid::D2(b)) => a.same_cells(b),
+            (AnyGrid::D3(a), AnyGrid::D3(b)) => a.same_cells(b),
+            _ => false,
+        }
     }
     /// The grid as the solvers see it.
     pub fn as_obstacles(&self) -> AnyObstacles<'_> {

@@ -76,9 +76,20 @@ impl Grid {
         };
         Ok((quads(solid), quads(cut)))
     }
+    /// The bools of the cells, unpacked with the GIL released (Ctrl-C heard
+    /// between rows); the array takes the core's buffer, not a copy.
     #[getter]
     fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
-        Ok(array(py, self.0.occupancy().map_err(err)?, &vec![self.0.n(); self.0.dim()]))
+        let cells = detached(py, || self.0.occupancy())?;
+        Ok(array(py, cells, &vec![self.0.n(); self.0.dim()]))
+    }
+    #[getter]
+    fn n_occupied(&self) -> usize {
+        self.0.n_occupied()
+    }
+    /// Whether `other` has the same dimension, n and occupied cells.
+    fn same_cells(&self, other: &Grid) -> bool {
+        self.0.same_cells(&other.0)
     }
 }
 

@@ -44,6 +44,21 @@ pub struct ObstacleGrid<const D: usize> {
     occupied: usize,
 }
 
+/// The 8 cells of each byte of a row's bits, lowest bit first.
+const BYTE_CELLS: [[bool; 8]; 256] = {
+    let mut table = [[false; 8]; 256];
+    let mut byte = 0;
+    while byte < 256 {
+        let mut k = 0;
+        while k < 8 {
+            table[byte][k] = byte >> k & 1 == 1;
+            k += 1;
+        }
+        byte += 1;
+    }
+    table
+};
+
 /// The most cells a grid may have (1024³): its bits then take 128 MiB.
 pub const MAX_CELLS: usize = 1 << 30;
 
@@ -135,16 +150,39 @@ impl<const D: usize> ObstacleGrid<D> {
     }
     /// One bool per cell in C order.
     pub fn occupancy(&self) -> Vec<bool> {
-        self.cells().collect()
+        let mut cells = Vec::with_capacity(self.n.pow(D as u32));
+        (0..self.rows()).for_each(|row| self.push_row(row, &mut cells));
+        cells
     }
     /// [`ObstacleGrid::occupancy`] in memory asked for without aborting
-    /// (a grid's bools take 8 times its bits).
+    /// (a grid's bools take 8 times its bits), stopped between rows by a
+    /// stop request (Ctrl-C): 2^30 cells take a second or so.
     pub fn try_occupancy(&self) -> Result<Vec<bool>> {
-        crate::error::collected(self.cells(), &|| format!("the occupancy of a grid of n = {} in {D}D", self.n))
+        let what = || format!("the occupancy of a grid of n = {} in {D}D", self.n);
+        let mut cells = crate::error::reserve(self.n.pow(D as u32), &what)?;
+        for row in 0..self.rows() {
+            crate::interrupt::check()?;
+            self.push_row(row, &mut cells);
+        }
+        Ok(cells)
     }
-    fn cells(&self) -> impl ExactSizeIterator<Item = bool> + '_ {
-        let n = self.n;
-        (0..n.pow(D as u32)).map(move |i| self.bit(i / n, i % n))
+    /// Whether two grids of one dimension have the same n and the same
+    /// occupied cells (their half sizes aside), from their bits.
+    pub fn same_cells(&self, other: &Self) -> bool {
+        // Bits beyond n in a row's last word are never set: equal cells are equal words.
+        self.n == other.n && self.bits == other.bits
+    }
+    fn rows(&self) -> usize {
+        self.n.pow(D as u32 - 1)
+    }
+    /// Appends a row's cells (along the last axis) to `cells`, 8 a byte of its bits.
+    fn push_row(&self, row: usize, cells: &mut Vec<bool>) {
+        let words = &self.bits[row * self.words_per_row..][..self.words_per_row];
+        let eight = |k: usize| &BYTE_CELLS[(words[k / 8] >> (8 * (k % 8))) as u8 as usize];
+        (0..self.n / 8).for_each(|k| cells.extend_from_slice(eight(k)));
+        if !self.n.is_multiple_of(8) {
+            cells.extend_from_slice(&eight(self.n / 8)[..self.n % 8]);
+        }
     }
     /// The number of occupied cells.
     pub fn n_occupied(&self) -> usize {
@@ -339,6 +377,25 @@ mod tests {
         for h in [MIN_LENGTH, 1.0, MAX_LENGTH] {
             assert!(ObstacleGrid::<3>::new(vec![false; 8], 2, h).is_ok(), "{h}");
         }
+    }
+
+    /// A grid's cells read back whole, for rows of a multiple of 8 cells, of
+    /// 64, and of neither (a last byte or word partly used); grids of the
+    /// same cells are the same, one cell apart they are not.
+    #[test]
+    fn occupancy_reads_back_and_compares_by_cells() {
+        let mut rng = crate::rng::SplitMix64::new(3);
+        for n in [2usize, 6, 8, 34, 64, 130] {
+            let cells: Vec<bool> = (0..n * n).map(|_| rng.below(3) == 0).collect();
+            let g = ObstacleGrid::<2>::new(cells.clone(), n, 1.0).unwrap();
+            assert_eq!(g.occupancy(), cells);
+            assert!(g.same_cells(&ObstacleGrid::<2>::new(cells.clone(), n, 2.0).unwrap()));
+            let mut flipped = cells.clone();
+            flipped[n * n - 1] ^= true;
+            assert!(!g.same_cells(&ObstacleGrid::<2>::new(flipped, n, 1.0).unwrap()));
+        }
+        let a = ObstacleGrid::<2>::empty(8, 1.0).unwrap();
+        assert!(!a.same_cells(&ObstacleGrid::<2>::empty(10, 1.0).unwrap()));
     }
 
     /// At the limits of what is accepted (tiny and huge case spaces, coarse
