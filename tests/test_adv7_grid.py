@@ -1,6 +1,10 @@
-"""Adversarial run 7, G3: every read of a 1024³ grid's ``occupancy`` rebuilt
-1 GB of bools cell by cell (5-6 s, deaf to Ctrl-C), and repr, == and hash
-each read it."""
+"""Adversarial run 7, G3 and G6: a large grid's occupancy and a large
+evaluate batch, heard by Ctrl-C and read once.
+
+G3: every read of a 1024³ grid's ``occupancy`` rebuilt 1 GB of bools cell by
+cell (5-6 s, deaf to Ctrl-C), and repr, == and hash each read it. G6:
+``evaluate`` at its cap ran whole-array min, max and copy over the indices
+before the core saw them, deaf to Ctrl-C for seconds."""
 
 from __future__ import annotations
 
@@ -66,3 +70,38 @@ def test_ctrl_c_stops_reading_a_large_occupancy() -> None:
     # reading (a read held by no one is not kept) until the signal.
     setup = "import sys, dahm\ng = dahm.ObstacleGrid.s_field(dim=3, n=1024)\n"
     assert interrupted_within(setup, "while True: g.occupancy") < 1.5
+
+
+def test_ctrl_c_stops_a_large_evaluate_in_its_checks() -> None:
+    # 2^27 indices (a broadcast view, no memory of its own): whole-array min,
+    # max and copy before the core took seconds, deaf to Ctrl-C.
+    setup = (
+        "import sys, dahm, numpy as np\n"
+        "m = dahm.Manipulator.vgt(8)\n"
+        "target = m.forward(np.zeros(8, int))\n"
+        "configs = np.broadcast_to(np.arange(8) % 3, (2**24, 8))\n"
+    )
+    assert interrupted_within(setup, "while True: dahm.evaluate(m, target, configs)") < 1.0
+
+
+def test_out_of_range_indices_are_named_from_any_block() -> None:
+    m = dahm.Manipulator.vgt(8)
+    configs = np.zeros((2**18, 8), np.int64)  # more than one block of indices
+    configs[2**17 + 3, 5] = -4
+    with pytest.raises(dahm.DahmError, match=r"configs\[131075, 5\] = -4 is out of range"):
+        dahm.evaluate(m, m.forward(np.zeros(8, int)), configs)
+    huge = configs.astype(np.uint64)
+    huge[2**17 + 3, 5] = 2**63
+    with pytest.raises(dahm.DahmError, match=r"configs\[131075, 5\] = 9223372036854775808 is out of range"):
+        dahm.evaluate(m, m.forward(np.zeros(8, int)), huge)
+    assert np.array_equal(configs[2**17 + 3], [0, 0, 0, 0, 0, -4, 0, 0])  # not altered
+
+
+def test_a_broadcast_batch_takes_one_copy() -> None:
+    # 256 MiB of indices from a view of none: copied once in C order (the
+    # binding reads it in place), where the Python layer's copy in the
+    # view's layout was copied again by the binding and did not fit.
+    from test_memory_limits import CONFIGS, under
+
+    out = under(400, CONFIGS.format(configs="np.broadcast_to(np.zeros(32, np.int64), (2**20, 32))"))
+    assert out == "(1048576,)\n"

@@ -47,9 +47,9 @@ def test_evaluate_reads_a_contiguous_batch_in_place() -> None:
 
 
 def test_evaluate_names_configs_when_its_copy_does_not_fit() -> None:
-    # A broadcast view costs nothing, but the Python layer's copy keeps its
-    # (Fortran) layout, so the binding copies it once more into C order.
-    out = under(400, CONFIGS.format(configs="np.broadcast_to(np.zeros(32, np.int64), (2**20, 32))"))
+    # A broadcast view costs nothing; the Python layer's one copy (in C
+    # order, which the binding reads in place) of 256 MiB does not fit.
+    out = under(200, CONFIGS.format(configs="np.broadcast_to(np.zeros(32, np.int64), (2**20, 32))"))
     assert out == (
         "DahmError: configs: a copy of 33554432 elements needs 268435456 bytes, more memory than could be had\n"
     )

@@ -18,10 +18,11 @@ from .errors import InvalidInputError
 # The core counts in 64-bit integers.
 INT_LIMIT = 2**63
 # The most configuration indices one call takes (P configurations of N
-# modules, P·N; 2 GiB as int64): converting and checking them takes about a
-# second, which is not interruptible, so larger batches are refused before
-# any conversion (docs/algorithm.md §15.2).
+# modules, P·N; 2 GiB as int64): their copy alone takes a second or more,
+# so larger batches are refused before any conversion (docs/algorithm.md §15.2).
 MAX_CONFIG_INDICES = 2**28
+# Indices converted and checked at a time (8 MiB), Ctrl-C heard between.
+CONFIG_BLOCK = 2**20
 
 
 #: About the most characters of a caller's value that a message echoes.
@@ -356,13 +357,27 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
             f"{name} holds {a.shape[0]} configurations of {n_modules} modules, {a.size} indices: more than the "
             f"{MAX_CONFIG_INDICES} (2^28) one call takes; pass them in parts"
         )
-    if a.size and (a.min() < 0 or a.max() > np.iinfo(np.int64).max):
-        flat = int(np.argmax(a < 0)) if a.min() < 0 else int(np.argmax(a > np.iinfo(np.int64).max))
-        where = ", ".join(map(str, np.unravel_index(flat, a.shape)))
+    try:  # C order, which the bindings read in place (no second copy)
+        out = np.empty(a.shape, np.int64)
+    except MemoryError:
         raise InvalidInputError(
-            f"{name}[{where}] = {a.flat[flat]} is out of range: configuration indices are 0 to a module's count - 1"
-        )
-    return copy_of(a, name, np.int64)
+            f"{name}: a copy of {a.size} elements needs {8 * a.size} bytes, more memory than could be had"
+        ) from None
+    # Copied and checked a block of rows at a time, in one pass: Python hears
+    # Ctrl-C between blocks (whole-array min, max and copy of 2^28 indices
+    # took seconds, deaf). An index of 2^63 or more (uint64) copies as negative.
+    rows, copied = (a, out) if batch else (a[np.newaxis], out[np.newaxis])
+    step = max(1, CONFIG_BLOCK // max(1, n_modules))
+    for lo in range(0, len(rows), step):
+        block = copied[lo : lo + step]
+        block[...] = rows[lo : lo + step]
+        if block.size and block.min() < 0:
+            flat = int(np.argmax(a < 0)) if a.min() < 0 else int(np.argmax(a > np.iinfo(np.int64).max))
+            where = ", ".join(map(str, np.unravel_index(flat, a.shape)))
+            raise InvalidInputError(
+                f"{name}[{where}] = {a.flat[flat]} is out of range: configuration indices are 0 to a module's count - 1"
+            )
+    return out
 
 
 def _out_of_range(value: Any, shape: tuple[int, ...], name: str) -> None:
