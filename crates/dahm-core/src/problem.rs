@@ -180,7 +180,7 @@ impl Options {
 
     /// Checks the options against a manipulator of `n_modules` modules.
     /// Its messages, and [`check_values`](Self::check_values)' and
-    /// [`check_l`]'s, mark the option they name in backquotes (`` `k` ``),
+    /// `check_l`'s, mark the option they name in backquotes (`` `k` ``),
     /// as the warnings do, so that a caller can name it in its own words.
     pub fn check(&self, n_modules: usize) -> Result<()> {
         self.check_values()?;
