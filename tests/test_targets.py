@@ -67,3 +67,16 @@ def test_the_growth_that_misses_itself_stops_on_ctrl_c():
     setup = "import sys, dahm\nm = dahm.Manipulator.vgt(10000)\n"
     call = "dahm.real_targets(m, None, 1, seed=8, self_collision=True)"
     assert interrupted_within(setup, call) < 1.5
+
+
+@pytest.mark.parametrize("seed", [4, 19, 32])
+def test_one_ball_beside_modules_of_many_configurations_is_not_infeasible(seed):
+    # Adversarial run 5, E12: the growth ran out of its 2e6 checks stepping back one module at a
+    # time out of the ball's shadow (64 000 checks a step), so a nearly empty space read as
+    # infeasible for 16 of 100 seeds. Past that budget it now steps back over stalls.
+    s = np.linspace(0.05, 0.075, 40)
+    m = dahm.Manipulator([dahm.Module.vgt(ad=s, ac=s, bc=s)] * 64)
+    obstacles = dahm.Obstacles([dahm.Ball(0.3, [0.5, 1.0])], n=64, manipulator=m)
+    frames, configs = dahm.real_targets(m, obstacles, 1, seed=seed)
+    assert (dahm.evaluate(m, frames[0], configs, obstacles).penalty == 0).all()
+    np.testing.assert_allclose(frames[0], m.forward(configs[0]))

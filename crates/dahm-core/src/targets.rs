@@ -17,6 +17,21 @@ use crate::self_collision::Sphere;
 /// budget ran out rather than that nothing is free.
 pub const GROWTH_BUDGET: u64 = 2_000_000;
 
+/// The module checks, per configuration of the chain's modules (summed),
+/// that a growth may make beyond [`GROWTH_BUDGET`], stepping back over
+/// stalls whether or not it avoids itself (§8), and at least
+/// [`GROWTH_BUDGET`] more: a region it cannot leave one module at a time
+/// spent the whole budget of growths over modules of many configurations
+/// or over thousands of modules with room to spare (one ball beside 64
+/// modules of 64 000: 16 of 100 seeds; 5000 VGT modules avoiding
+/// themselves without obstacles: 5 of 8).
+pub const EXTENSION_PER_CONFIG: u64 = 16;
+
+/// The most modules a step back past [`GROWTH_BUDGET`] re-draws: the
+/// doubling stops there rather than reach the base and start afresh, as a
+/// chain of thousands of modules then folds again before its end.
+const MAX_STEP_BACK: usize = 1024;
+
 /// The most configurations, summed over the modules, that a growth holds
 /// its untried lists for (512 MiB): every module reached keeps its shuffled
 /// configurations until the growth ends, so a chain of 2^16 modules of 2^16
@@ -102,10 +117,15 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     // The stall rule's state: the deepest module reached, when, and how far back the next step back goes.
     let (mut deepest, mut deepest_at, mut back) = (0usize, 0u64, FIRST_STEP_BACK);
     let mut stall = stall_checks(m, deepest, back);
+    // Past GROWTH_BUDGET the growth goes on with the stall rule whether or not it avoids itself.
+    let (mut budget, mut extended) = (GROWTH_BUDGET, false);
     loop {
-        if itself && checks - deepest_at > stall {
+        if (itself || extended) && checks - deepest_at > stall {
             (i, reached) = (deepest.saturating_sub(back), true);
             (deepest_at, back) = (checks, back.saturating_mul(2));
+            if extended {
+                back = back.min(MAX_STEP_BACK);
+            }
             if i == 0 {
                 // Stepped back to the base: a fresh attempt, with its own deepest module.
                 (deepest, back) = (0, FIRST_STEP_BACK);
@@ -119,9 +139,17 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             order.reverse(); // popped from the back, so tried in shuffled order
             untried[i] = order;
         }
-        if checks > GROWTH_BUDGET {
+        if checks > budget && !extended {
+            // Where the paper's growth gave up (so that every growth ending within it draws as
+            // before): a stall here is a region the growth cannot leave one module at a time, not
+            // a lack of room, so it goes on, stepping back over stalls as a growth avoiding itself does.
+            (budget, extended) = (extended_budget(m), true);
+            (deepest_at, back) = (checks, FIRST_STEP_BACK);
+            stall = stall_checks(m, deepest, back);
+        }
+        if checks > budget {
             return Err(Error::Infeasible(format!(
-                "real_targets: the growth's budget of {GROWTH_BUDGET} module checks ran out before a configuration \
+                "real_targets: the growth's budget of {budget} module checks ran out before a configuration \
                  {} was found: {}",
                 what_is_free(obstacles.is_some(), itself),
                 what_leaves(obstacles.is_some(), itself)
@@ -187,6 +215,12 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             }
         }
     }
+}
+
+/// The most module checks of a growth once [`GROWTH_BUDGET`] ran out.
+fn extended_budget<const D: usize>(m: &Manipulator<D>) -> u64 {
+    let configs: u64 = m.modules().iter().map(|x| x.n_configs() as u64).sum();
+    GROWTH_BUDGET.saturating_add(EXTENSION_PER_CONFIG.saturating_mul(configs).max(GROWTH_BUDGET))
 }
 
 /// The checks a stall may make while the `back` modules below the deepest
