@@ -2,7 +2,8 @@
 evaluate batch, heard by Ctrl-C and read once.
 
 G3: every read of a 1024³ grid's ``occupancy`` rebuilt 1 GB of bools cell by
-cell (5-6 s, deaf to Ctrl-C), and repr, == and hash each read it. G6:
+cell (5-6 s, deaf to Ctrl-C), and repr, == and hash each read it; the
+viewer's faces of a large grid were as deaf. G6:
 ``evaluate`` at its cap ran whole-array min, max and copy over the indices
 before the core saw them, deaf to Ctrl-C for seconds."""
 
@@ -70,6 +71,14 @@ def test_ctrl_c_stops_reading_a_large_occupancy() -> None:
     # reading (a read held by no one is not kept) until the signal.
     setup = "import sys, dahm\ng = dahm.ObstacleGrid.s_field(dim=3, n=1024)\n"
     assert interrupted_within(setup, "while True: g.occupancy") < 1.5
+
+
+def test_ctrl_c_stops_drawing_a_large_grid() -> None:
+    # The faces of a 512³ grid (the viewer's first step) took 4-5 s with the
+    # GIL held, deaf to Ctrl-C.
+    pytest.importorskip("plotly")
+    setup = "import sys, dahm, numpy as np\nm = dahm.Manipulator.rps(10)\ng = dahm.ObstacleGrid.s_field(dim=3, n=512)\n"
+    assert interrupted_within(setup, "while True: dahm.view(m, np.zeros(10, int), g)") < 1.5
 
 
 def test_ctrl_c_stops_a_large_evaluate_in_its_checks() -> None:

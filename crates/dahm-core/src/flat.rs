@@ -632,13 +632,13 @@ impl AnyGrid {
         each_dim!(self, AnyGrid, |g| g.half_size())
     }
     /// The occupied cells as few rectangles (`ObstacleGrid::surface`): Q
-    /// quads of four flat corner points each.
-    pub fn surface(&self) -> Vec<f64> {
-        each_dim!(self, AnyGrid, |g| g
-            .surface()
+    /// quads of four flat corner points each (an error on a stop request).
+    pub fn surface(&self) -> Result<Vec<f64>> {
+        each_dim!(self, AnyGrid, |g| Ok(g
+            .surface()?
             .iter()
             .flat_map(|q| q.iter().flat_map(|p| p.iter().copied()))
-            .collect())
+            .collect()))
     }
     /// The faces a 3D picture draws (`ObstacleGrid::seen_faces`), as flat
     /// quads (solid, cut); `lo`, `hi`, `direction` 3 numbers, `samples` 3 a point.

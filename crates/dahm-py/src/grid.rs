@@ -48,12 +48,13 @@ impl Grid {
     fn half_size(&self) -> f64 {
         self.0.half_size()
     }
-    /// The occupied cells as few rectangles to draw: (Q, 4, d) corners.
-    fn surface<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let flat = self.0.surface();
+    /// The occupied cells as few rectangles to draw: (Q, 4, d) corners,
+    /// found with the GIL released (Ctrl-C heard).
+    fn surface<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let flat = detached(py, || self.0.surface())?;
         let d = self.0.dim();
         let q = flat.len() / (4 * d);
-        array(py, flat, &[q, 4, d])
+        Ok(array(py, flat, &[q, 4, d]))
     }
     /// The faces a 3D picture draws within the box (lo, hi), turned towards
     /// `direction`, merged into rectangles of at most `cap` cells a side:

@@ -16,10 +16,12 @@ pub type Quad<const D: usize> = [Vector<D>; 4];
 
 /// Covers the true entries of a `rows × cols` mask with maximal rectangles
 /// of at most `cap` entries a side, greedily (the first true entry,
-/// extended along the row, then down): `(row, col, height, width)` each.
-fn rectangles(mask: &mut [bool], rows: usize, cols: usize, cap: usize) -> Vec<(usize, usize, usize, usize)> {
+/// extended along the row, then down): `(row, col, height, width)` each;
+/// a stop request (Ctrl-C) is checked every row.
+fn rectangles(mask: &mut [bool], rows: usize, cols: usize, cap: usize) -> Result<Vec<(usize, usize, usize, usize)>> {
     let mut out = Vec::new();
     for r in 0..rows {
+        crate::interrupt::check()?;
         let mut c = 0;
         while c < cols {
             if !mask[r * cols + c] {
@@ -43,7 +45,7 @@ fn rectangles(mask: &mut [bool], rows: usize, cols: usize, cap: usize) -> Vec<(u
             c += w;
         }
     }
-    out
+    Ok(out)
 }
 
 /// The part of a grid drawn: the cells meeting the box `[lo, hi]`, their
@@ -82,17 +84,19 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// The drawing of the occupied cells: in 2D rectangles covering them, in
     /// 3D rectangles covering the faces between an occupied cell and a free
-    /// one (or the outside), in the case space's coordinates.
-    pub fn surface(&self) -> Vec<Quad<D>> {
+    /// one (or the outside), in the case space's coordinates; stopped by a
+    /// stop request (Ctrl-C: a 1024³ grid's faces take seconds).
+    pub fn surface(&self) -> Result<Vec<Quad<D>>> {
         let h = self.half_size();
         let whole = Window { lo: Vector::repeat(-h), hi: Vector::repeat(h), cap: usize::MAX };
-        self.faces(&whole, None).0
+        Ok(self.faces(&whole, None)?.0)
     }
 
     /// The quads of `window` (cells outside it count as free), as (solid,
     /// cut): without a view all solid; with one only the 3D faces turned
-    /// towards it, those near a sample's ray cut.
-    fn faces(&self, window: &Window<D>, view: Option<&View<'_>>) -> (Vec<Quad<D>>, Vec<Quad<D>>) {
+    /// towards it, those near a sample's ray cut. A stop request is checked
+    /// every row of cells.
+    fn faces(&self, window: &Window<D>, view: Option<&View<'_>>) -> Result<(Vec<Quad<D>>, Vec<Quad<D>>)> {
         let (n, cs) = (self.n() as f64, self.cell_size());
         let mut a0 = [0usize; 3];
         let mut a1 = [0usize; 3];
@@ -104,9 +108,12 @@ impl<const D: usize> ObstacleGrid<D> {
         let clip = |c: [f64; 3]| Vector::<D>::from_fn(|k, _| c[k].clamp(window.lo[k], window.hi[k]));
         if D == 2 {
             let (rows, cols) = (a1[0].saturating_sub(a0[0]), a1[1].saturating_sub(a0[1]));
-            let mut mask: Vec<bool> =
-                (0..rows * cols).map(|i| self.occupied_at([a0[0] + i / cols, a0[1] + i % cols, 0])).collect();
-            let quads = rectangles(&mut mask, rows, cols, window.cap)
+            let mut mask = Vec::with_capacity(rows * cols);
+            for r in 0..rows {
+                crate::interrupt::check()?;
+                mask.extend((0..cols).map(|c| self.occupied_at([a0[0] + r, a0[1] + c, 0])));
+            }
+            let quads = rectangles(&mut mask, rows, cols, window.cap)?
                 .into_iter()
                 .map(|(r, c, h, w)| {
                     let (x0, x1) = (self.boundary(a0[0] + r), self.boundary(a0[0] + r + h));
@@ -114,7 +121,7 @@ impl<const D: usize> ObstacleGrid<D> {
                     [clip([x0, y0, 0.0]), clip([x1, y0, 0.0]), clip([x1, y1, 0.0]), clip([x0, y1, 0.0])]
                 })
                 .collect();
-            return (quads, Vec::new());
+            return Ok((quads, Vec::new()));
         }
         let (mut solid, mut cut) = (Vec::new(), Vec::new());
         for axis in 0..3 {
@@ -139,6 +146,7 @@ impl<const D: usize> ObstacleGrid<D> {
                     }
                     let mut any = false;
                     for a in 0..rows {
+                        crate::interrupt::check()?;
                         for b in 0..cols {
                             let cell = |t: usize| {
                                 let mut idx = [0; 3];
@@ -161,7 +169,7 @@ impl<const D: usize> ObstacleGrid<D> {
                         for ((p, f), x) in part.iter_mut().zip(&face).zip(&hidden) {
                             *p = *f && *x == is_cut;
                         }
-                        for (a, b, h, w) in rectangles(&mut part, rows, cols, window.cap) {
+                        for (a, b, h, w) in rectangles(&mut part, rows, cols, window.cap)? {
                             let corner = |da: usize, db: usize| {
                                 let mut c = [0.0; 3];
                                 c[axis] = plane;
@@ -175,7 +183,7 @@ impl<const D: usize> ObstacleGrid<D> {
                 }
             }
         }
-        (solid, cut)
+        Ok((solid, cut))
     }
 
     /// Marks in `hidden` (the `size` cells of a face plane from cell `first`
@@ -241,7 +249,7 @@ impl ObstacleGrid<3> {
             return Err(invalid!("samples must be finite points"));
         }
         let view = View { direction: direction.normalize(), samples };
-        Ok(self.faces(&Window { lo, hi, cap }, Some(&view)))
+        self.faces(&Window { lo, hi, cap }, Some(&view))
     }
 }
 
@@ -255,7 +263,7 @@ mod tests {
         let occupied = |i: usize, j: usize, k: usize| (2..5).contains(&i) && (1..4).contains(&j) && (3..7).contains(&k);
         let occ3: Vec<bool> = (0..n * n * n).map(|c| occupied(c / (n * n), c / n % n, c % n)).collect();
         let grid = ObstacleGrid::<3>::new(occ3, n, 1.0).unwrap();
-        let faces = grid.surface();
+        let faces = grid.surface().unwrap();
         assert_eq!(faces.len(), 6);
         let area: f64 = faces
             .iter()
@@ -268,7 +276,7 @@ mod tests {
         assert!((area - 2.0 * d * d * (3.0 * 3.0 + 3.0 * 4.0 + 3.0 * 4.0)).abs() < 1e-12);
         let occ2: Vec<bool> = (0..n * n).map(|c| occupied(c / n, c % n, 4)).collect();
         let flat = ObstacleGrid::<2>::new(occ2, n, 1.0).unwrap();
-        assert_eq!(flat.surface().len(), 1);
+        assert_eq!(flat.surface().unwrap().len(), 1);
     }
 
     #[test]
@@ -299,9 +307,9 @@ mod tests {
     #[test]
     fn the_benchmark_fields_draw_as_few_faces() {
         let s = ObstacleGrid::<3>::s_field(80, 1.5).unwrap();
-        let faces = s.surface();
+        let faces = s.surface().unwrap();
         // The fence extruded along x: its outline of 2D edges, each one face.
         assert!(faces.len() < 200, "{}", faces.len());
-        assert!(!ObstacleGrid::<2>::p_field(80, 1.5).unwrap().surface().is_empty());
+        assert!(!ObstacleGrid::<2>::p_field(80, 1.5).unwrap().surface().unwrap().is_empty());
     }
 }
