@@ -133,10 +133,23 @@ impl<const D: usize> ObstacleGrid<D> {
             let mut face = vec![false; rows * cols];
             let mut hidden = vec![false; rows * cols];
             let mut part = vec![false; rows * cols];
+            // The cells of the slices either side of plane k (below: k-1, above: k),
+            // each slice read once and kept for the next plane (free outside the window).
+            let (mut below, mut above) = (vec![false; rows * cols], vec![false; rows * cols]);
             for k in a0[axis]..=a1[axis] {
                 let plane = self.boundary(k);
                 if let Some(view) = view {
                     self.mark_hidden(&mut hidden, view, axis, plane, [a0[u], a0[v]], [rows, cols]);
+                }
+                for a in 0..rows {
+                    crate::interrupt::check()?;
+                    for b in 0..cols {
+                        let mut idx = [0; 3];
+                        idx[axis] = k;
+                        idx[u] = a0[u] + a;
+                        idx[v] = a0[v] + b;
+                        above[a * cols + b] = k < a1[axis] && self.occupied_at(idx);
+                    }
                 }
                 // side false: the face's cell is below k (k-1 occupied, k free), its normal +axis.
                 for side in [false, true] {
@@ -145,22 +158,9 @@ impl<const D: usize> ObstacleGrid<D> {
                         continue;
                     }
                     let mut any = false;
-                    for a in 0..rows {
-                        crate::interrupt::check()?;
-                        for b in 0..cols {
-                            let cell = |t: usize| {
-                                let mut idx = [0; 3];
-                                idx[axis] = t;
-                                idx[u] = a0[u] + a;
-                                idx[v] = a0[v] + b;
-                                self.occupied_at(idx)
-                            };
-                            let below = k > a0[axis] && cell(k - 1);
-                            let above = k < a1[axis] && cell(k);
-                            let on = if side { above && !below } else { below && !above };
-                            face[a * cols + b] = on;
-                            any |= on;
-                        }
+                    for ((f, &lo), &hi) in face.iter_mut().zip(&below).zip(&above) {
+                        *f = if side { hi && !lo } else { lo && !hi };
+                        any |= *f;
                     }
                     if !any {
                         continue;
@@ -181,6 +181,7 @@ impl<const D: usize> ObstacleGrid<D> {
                         }
                     }
                 }
+                std::mem::swap(&mut below, &mut above);
             }
         }
         Ok((solid, cut))
