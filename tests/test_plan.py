@@ -133,14 +133,15 @@ def test_plans_among_shapes_in_exact_mode():
 
 def test_a_proof_at_the_default_margin_is_tried_again_finer():
     """Near the S-field's fence the default margin (a quarter cell) can wall a
-    configuration in; a plan is then looked for with finer margins."""
+    configuration in; a plan is then looked for with finer margins (and
+    the same margin given proves nothing, adversarial run 7, G7)."""
     m = dahm.Manipulator.vgt(20)
     g = dahm.ObstacleGrid.s_field()
     start = np.array([4, 7, 7, 1, 2, 1, 5, 3, 4, 1, 3, 1, 5, 1, 4, 0, 3, 3, 2, 0])
     goal = start.copy()
     goal[17:19] = [0, 3]
     coarse = dahm.plan(m, start, goal, g, margin=g.cell_size / 4)
-    assert (coarse.status, coarse.proven, coarse.margin) == ("no-plan", True, g.cell_size / 4)
+    assert (coarse.status, coarse.proven, coarse.margin) == ("no-plan", False, g.cell_size / 4)
     p = dahm.plan(m, start, goal, g)
     assert p.status == "ok" and p.margin < g.cell_size / 4
     assert check_plan(m, p, g) is None

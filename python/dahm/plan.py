@@ -56,9 +56,16 @@ class Plan:
             ``(module, from_state, to_state)`` triples, modules ascending, all
             moving over the same s from 0 to 1 (docs/algorithm.md §17.1).
         status: "ok", or "no-plan" when the search ended without one.
-        proven: With "no-plan": True when it is proven that no plan exists (the
-            search reached every configuration reachable from one end), False
-            when it stopped at its ``limit``; None with a plan.
+        proven: With "no-plan": True when the search reached every
+            configuration reachable from one end through switches that the
+            swept test at ``margin`` calls free, and ``margin`` is at most the
+            finest the default path tries (a sixteenth of the default): then
+            no plan exists in the switch graph as that test decides it (what
+            `components` at that margin show), though one may pass a switch
+            the test refuses, free by less than the margin (docs/algorithm.md
+            §17.3-17.4). False when the search stopped at its ``limit``, or
+            reached every configuration at a larger margin given; None with
+            a plan.
         collision_free: Whether every configuration and every switch was
             tested free (True exactly when there is a plan).
         clearances: (S,) float64: each step's least clearance (§17.3).
@@ -447,7 +454,9 @@ def plan(
             different modules are merged where their common motion is free.
         limit: The most tests (configurations and switches) the search makes.
         margin: δ of the swept test, in length units (default a quarter of a
-            grid cell; with exact shapes a tenth of the smallest module).
+            grid cell; with exact shapes a tenth of the smallest module; when
+            it proves no plan, the search runs again with a quarter of it,
+            then a sixteenth). A margin given is the only one tried.
         self_collision: Whether modules at least ``m.self_gap`` apart must not
             meet, at every instant (docs/algorithm.md §16).
         method: With a target frame: the method that answers it (one of
@@ -461,7 +470,9 @@ def plan(
 
     Returns:
         The plan (``status`` "ok"), or an empty one with ``status``
-        "no-plan" and ``proven`` saying whether none exists.
+        "no-plan" and ``proven`` saying whether none exists in the switch
+        graph as the swept test at the finest margin decides it (see
+        `Plan.proven`: a margin given above that proves nothing).
 
     Raises:
         InvalidInputError: for bad arguments, or a start or goal that collides.

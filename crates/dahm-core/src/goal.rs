@@ -195,18 +195,37 @@ pub fn choose_goal<const D: usize, O: Obstacles<D> + ?Sized>(
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
     let (goal, origin) = goals[0].clone();
-    let mut chosen = answer(m, &solved.target, obstacles, opts, goal, spent)?;
-    // The method's own notices (e.g. an answer never searched) hold for a
-    // goal comparable to its answer; the measure's are the goal's own.
+    let chosen = answer(m, &solved.target, obstacles, opts, goal, spent)?;
+    let own = method_notices(m, obstacles, opts, &solved, spent)?;
+    Ok((noticed(chosen, origin, &own), origin, solved.config))
+}
+
+/// The notices of the method's answer `solved` that are its own (e.g. an
+/// answer never searched), not the measure's (which every goal's answer
+/// makes of itself).
+fn method_notices<const D: usize, O: Obstacles<D> + ?Sized>(
+    m: &Manipulator<D>,
+    obstacles: Option<&O>,
+    opts: &Options,
+    solved: &Solution<Frame<D>>,
+    spent: Spent,
+) -> Result<Vec<String>> {
     let measured = answer(m, &solved.target, obstacles, opts, solved.config.clone(), spent)?.warnings;
-    for notice in solved.warnings.iter().filter(|w| !measured.contains(w)) {
+    Ok(solved.warnings.iter().filter(|w| !measured.contains(w)).cloned().collect())
+}
+
+/// A goal's answer `chosen` (from `origin`) with the method's own notices
+/// ([`method_notices`]): they hold for a goal comparable to its answer, so
+/// every goal says them, as `solve` with a start does.
+fn noticed<const D: usize>(mut chosen: Solution<Frame<D>>, origin: GoalOrigin, own: &[String]) -> Solution<Frame<D>> {
+    for notice in own {
         chosen.warnings.push(if origin == GoalOrigin::Method {
             notice.clone()
         } else {
             format!("this answer was chosen toward `start` among answers comparable to the method's; of that: {notice}")
         });
     }
-    Ok((chosen, origin, solved.config))
+    chosen
 }
 
 /// A goal for `target` chosen with the plan from `start` in mind and the
@@ -229,7 +248,11 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
 ) -> Result<Leg<D>> {
     let (solved, spent) = solve_from(m, obstacles, target, start, opts)?;
     let avoid = Avoid::new(obstacles, opts.avoids_itself());
-    let measured = |goal: &[usize]| answer(m, &solved.target, obstacles, opts, goal.to_vec(), spent);
+    // Every goal, wherever it came from, says the method's own notices.
+    let own = method_notices(m, obstacles, opts, &solved, spent)?;
+    let measured = |goal: &[usize], origin| -> Result<Solution<Frame<D>>> {
+        Ok(noticed(answer(m, &solved.target, obstacles, opts, goal.to_vec(), spent)?, origin, &own))
+    };
     let comparable = Comparable::new(m, &solved.target, opts, &solved.config);
     let mut guide = TailGuide::new(m, &avoid, &comparable);
     let first = PlanOptions { limit: (plan_opts.limit / TOWARD_SHARE).max(1), ..*plan_opts };
@@ -248,13 +271,13 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
         } else {
             GoalOrigin::TowardTarget
         };
-        return Ok(Leg { solution: measured(&goal)?, origin, plan: toward });
+        return Ok(Leg { solution: measured(&goal, origin)?, origin, plan: toward });
     }
     // Each later attempt gets what the earlier ones left of the limit.
     let left = |spent: u64| PlanOptions { limit: plan_opts.limit.saturating_sub(spent), ..*plan_opts };
     let goals = candidates(m, &avoid, obstacles, &solved, start, opts)?;
     let (goal, origin) = &goals[0];
-    let mut leg = Leg { plan: Plan::none(start), solution: measured(goal)?, origin: *origin };
+    let mut leg = Leg { plan: Plan::none(start), solution: measured(goal, *origin)?, origin: *origin };
     // A goal that collides (the method found no free answer) ends no plan.
     if avoid.is_free(m, goal) && left(toward.checks).limit > 0 {
         leg.plan = plan(m, sweeper, &avoid, start, goal, &left(toward.checks))?;
@@ -263,7 +286,7 @@ pub fn plan_to_target<const D: usize, O: Obstacles<D> + ?Sized>(
     if !leg.plan.is_ok() && solved.config != *goal && avoid.is_free(m, &solved.config) && left(spent).limit > 0 {
         let p = plan(m, sweeper, &avoid, start, &solved.config, &left(spent))?;
         if p.is_ok() {
-            (leg.solution, leg.origin) = (measured(&solved.config)?, GoalOrigin::Method);
+            (leg.solution, leg.origin) = (measured(&solved.config, GoalOrigin::Method)?, GoalOrigin::Method);
         }
         leg.plan = spent_too(p, &leg.plan);
     }

@@ -43,10 +43,13 @@ pub enum PlanStatus {
     /// A plan was found.
     Ok,
     /// No plan: `proven` when the search reached every configuration
-    /// reachable from one end (so none exists for single switches), else it
-    /// stopped at its limit.
+    /// reachable from one end at a margin at most the finest the default
+    /// path tries (so none exists for single switches as the swept test at
+    /// that margin decides them), else it stopped at its limit or reached
+    /// them all at a larger margin given (docs/algorithm.md §17.4).
     NoPlan {
-        /// Whether it is proven that none exists.
+        /// Whether it is proven that none exists in the switch graph as the
+        /// swept test at the plan's margin decides it.
         proven: bool,
     },
 }
@@ -151,16 +154,22 @@ pub fn plan<const D: usize, O: Obstacles<D> + ?Sized>(
     check_start(m, avoid, start, opts)?;
     m.check_config(goal).map_err(|e| invalid!("goal: {e}"))?;
     check_free(m, avoid, "goal", goal)?;
-    // A proof of no plan holds for the swept test at its margin; with the
-    // default margin, finer ones are tried before it is believed (§17.4).
+    // A proof of no plan holds for the swept test at its margin, which may
+    // refuse a switch free by less (§17.3): with the default margin, finer
+    // ones are tried before it is believed; a given margin's proof is
+    // believed only at the finest of those or below (§17.4).
     let default = sweeper.default_margin(avoid);
+    let finest = default / finest_margin_divisor();
     let (mut margin, mut finer, mut checks) = (opts.margin.unwrap_or(default), 0, 0);
     let found = loop {
         let mut scene = Scene { sweeper, avoid, margin: Some(margin) };
         let (found, made) = search(&mut scene, start, goal, opts.limit - checks)?;
         checks += made;
-        if !(matches!(found, Found::None { proven: true }) && opts.margin.is_none() && finer < FINER_MARGINS) {
+        if !matches!(found, Found::None { proven: true }) {
             break found;
+        }
+        if opts.margin.is_some() || finer == FINER_MARGINS {
+            break Found::None { proven: margin <= finest };
         }
         if checks >= opts.limit {
             break Found::None { proven: false };
