@@ -20,7 +20,9 @@
 //! ([`Manipulator::meets_placed`], [`Manipulator::meets_earlier`]) and
 //! [`Manipulator::first_meeting`] without a check do not: their callers check.
 
+use std::collections::HashMap;
 use std::convert::Infallible;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::error::{invalid, Error};
 use crate::frame::{Frame, Vector};
@@ -105,6 +107,34 @@ impl<const D: usize> Manipulator<D> {
         let Some(last) = i.checked_sub(self.self_gap()) else { return false };
         spheres[..=last].iter().enumerate().any(|(k, s)| {
             s.overlaps(sphere) && {
+                let (g, jk) = earlier(k);
+                self.bodies_meet(k, jk, &g, i, j, base)
+            }
+        })
+    }
+
+    /// [`Manipulator::meets_placed`] with the spheres of modules `0..` also
+    /// held in `index` (those of modules `0..i` at least): the same answer,
+    /// only the modules whose spheres lie in the grid cells around module
+    /// i's compared. A query the grid cannot bound compares them all.
+    #[allow(clippy::too_many_arguments)]
+    pub fn meets_indexed(
+        &self,
+        i: usize,
+        j: usize,
+        base: &Frame<D>,
+        sphere: &Sphere<D>,
+        spheres: &[Sphere<D>],
+        index: &PlacedIndex<D>,
+        earlier: impl Fn(usize) -> (Frame<D>, usize),
+    ) -> bool {
+        let Some(last) = i.checked_sub(self.self_gap()) else { return false };
+        let Some(cells) = index.cells_near(sphere) else {
+            return self.meets_placed(i, j, base, sphere, spheres, earlier);
+        };
+        cells.flat_map(|cell| index.cells.get(&cell).into_iter().flatten()).any(|&k| {
+            let k = k as usize;
+            k <= last && spheres[k].overlaps(sphere) && {
                 let (g, jk) = earlier(k);
                 self.bodies_meet(k, jk, &g, i, j, base)
             }
@@ -292,6 +322,103 @@ impl<const D: usize> Manipulator<D> {
     }
 }
 
+/// The placed modules `0..len` of a growth in a uniform grid, each by the
+/// cell of its sphere's centre (cells as wide as the largest sphere's
+/// diameter), so that a module's test meets only the spheres in the cells
+/// around its own, not every placed module's (§16): a growth of thousands
+/// of modules made millions of tests, each comparing thousands of spheres.
+/// Modules are added and removed at the end, as the growth places them and
+/// steps back.
+#[derive(Debug)]
+pub struct PlacedIndex<const D: usize> {
+    /// The cell width, and the largest radius of a module.
+    width: f64,
+    reach: f64,
+    /// The modules in each cell, in ascending order (a removed module is the last of its cell).
+    cells: HashMap<[i64; D], Vec<u32>, BuildHasherDefault<CellHasher>>,
+    /// The cell of each module held.
+    held: Vec<[i64; D]>,
+}
+
+/// A grid query spans at most this many cells along an axis (3 unless
+/// rounding adds one): wider, the coordinates are too large for the grid.
+const MOST_CELLS_PER_AXIS: i64 = 4;
+
+impl<const D: usize> PlacedIndex<D> {
+    /// An empty index for the modules of `m`; `None` when their spheres
+    /// give no usable cell width (all radii zero or not finite).
+    pub fn new(m: &Manipulator<D>) -> Option<Self> {
+        let reach = m.modules().iter().flat_map(|module| module.radii().iter().copied()).fold(0.0, f64::max);
+        let width = 2.0 * reach;
+        (width > 0.0 && width.is_finite()).then(|| PlacedIndex {
+            width,
+            reach,
+            cells: HashMap::default(),
+            held: Vec::new(),
+        })
+    }
+
+    /// Holds modules `0..len` only.
+    pub fn truncate(&mut self, len: usize) {
+        while self.held.len() > len {
+            let cell = self.held.pop().expect("a held module");
+            self.cells.get_mut(&cell).expect("its cell").pop();
+        }
+    }
+
+    /// Adds module `len()` with its placed sphere.
+    pub fn push(&mut self, sphere: &Sphere<D>) {
+        let cell = self.cell(&sphere.centre);
+        self.cells.entry(cell).or_default().push(self.held.len() as u32);
+        self.held.push(cell);
+    }
+
+    fn cell(&self, at: &Vector<D>) -> [i64; D] {
+        std::array::from_fn(|a| (at[a] / self.width).floor() as i64)
+    }
+
+    /// The cells holding every centre of a sphere that may overlap
+    /// `sphere`, or `None` when they cannot be bounded.
+    fn cells_near(&self, sphere: &Sphere<D>) -> Option<impl Iterator<Item = [i64; D]>> {
+        // A margin far above rounding in the sums and in `overlaps`.
+        let scale = sphere.centre.amax() + self.width;
+        let half = sphere.radius + self.reach + 1e-9 * scale;
+        let lo = self.cell(&sphere.centre.add_scalar(-half));
+        let hi = self.cell(&sphere.centre.add_scalar(half));
+        let spans: [i64; D] = std::array::from_fn(|a| hi[a].saturating_sub(lo[a]) + 1);
+        if !spans.iter().all(|&s| (1..=MOST_CELLS_PER_AXIS).contains(&s)) {
+            return None;
+        }
+        let count = spans.iter().product::<i64>();
+        Some((0..count).map(move |mut n| {
+            std::array::from_fn(|a| {
+                let c = lo[a] + n % spans[a];
+                n /= spans[a];
+                c
+            })
+        }))
+    }
+}
+
+/// A hasher for grid cells (a multiply and a rotate per 8 bytes): the
+/// default hasher costs more than the few sphere comparisons a cell saves.
+#[derive(Debug, Default)]
+pub struct CellHasher(u64);
+
+impl Hasher for CellHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(word)).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+    }
+}
+
 /// Whether `v` has room for one more element, grown (doubled) without
 /// aborting when it has none.
 fn grown<T>(v: &mut Vec<T>) -> bool {
@@ -417,6 +544,58 @@ mod tests {
         let a = Arc::new(Module::vgt(1.0 / 20.0, &S, &S, &S).unwrap());
         let far = Manipulator::new(vec![a; 6]).unwrap().with_self_gap(4).unwrap();
         assert_eq!(far.self_gap(), 4);
+    }
+
+    /// Grows `config` module by module as a growth does (stepping back at
+    /// random), testing every module in each configuration with and
+    /// without the grid; returns how many tests met.
+    fn grid_agrees<const D: usize>(m: &Manipulator<D>, config: &[usize], rng: &mut SplitMix64) -> usize {
+        let frames = m.module_frames(config);
+        let spheres: Vec<Sphere<D>> = (0..config.len()).map(|i| m.sphere(i, config[i], &frames[i])).collect();
+        let mut index = PlacedIndex::new(m).expect("a cell width");
+        let (mut i, mut met) = (0, 0);
+        while i < config.len() {
+            index.truncate(i);
+            for j in 0..m.modules()[i].n_configs() {
+                let sphere = m.sphere(i, j, &frames[i]);
+                let earlier = |k: usize| (frames[k], config[k]);
+                let expected = m.meets_placed(i, j, &frames[i], &sphere, &spheres, earlier);
+                assert_eq!(m.meets_indexed(i, j, &frames[i], &sphere, &spheres, &index, earlier), expected, "{i} {j}");
+                met += usize::from(expected);
+            }
+            index.push(&spheres[i]);
+            i = if i > 10 && rng.below(20) == 0 { i - 1 - rng.below(10) } else { i + 1 };
+        }
+        met
+    }
+
+    #[test]
+    fn the_grid_of_placed_modules_gives_the_same_answers() {
+        let mut rng = SplitMix64::new(21);
+        let (m2, m3) = (vgt(400), rps(400));
+        let mut met = (0, 0);
+        for _ in 0..10 {
+            let c = random_config(&m2, &mut rng);
+            met.0 += grid_agrees(&m2, &c, &mut rng);
+            let c = random_config(&m3, &mut rng);
+            met.1 += grid_agrees(&m3, &c, &mut rng);
+        }
+        // Folded chains meet themselves often: both answers are tested.
+        assert!(met.0 > 1000 && met.1 > 1000, "{met:?}");
+        // A chain far from the origin (large coordinates) gives them too.
+        let far = vgt(300);
+        let c = random_config(&far, &mut rng);
+        let frames = far.module_frames(&c);
+        let shift = Frame { r: frames[0].r, b: Vector::from_element(1e7) };
+        let moved: Vec<Frame<2>> = frames.iter().map(|f| shift.compose(f)).collect();
+        let spheres: Vec<Sphere<2>> = (0..c.len()).map(|i| far.sphere(i, c[i], &moved[i])).collect();
+        let mut index = PlacedIndex::new(&far).expect("a cell width");
+        for i in 0..c.len() {
+            let earlier = |k: usize| (moved[k], c[k]);
+            let expected = far.meets_placed(i, c[i], &moved[i], &spheres[i], &spheres, earlier);
+            assert_eq!(far.meets_indexed(i, c[i], &moved[i], &spheres[i], &spheres, &index, earlier), expected);
+            index.push(&spheres[i]);
+        }
     }
 
     #[test]

@@ -7,7 +7,7 @@ use crate::frame::Frame;
 use crate::manipulator::Manipulator;
 use crate::obstacle::Obstacles;
 use crate::rng::SplitMix64;
-use crate::self_collision::Sphere;
+use crate::self_collision::{PlacedIndex, Sphere};
 
 /// The most module-area checks one configuration's growth may make before
 /// it gives up: ordinary fields need thousands; a module that always
@@ -48,6 +48,11 @@ const STALL_CHECKS_PER_CONFIG: u64 = 1;
 /// How many modules below the deepest one reached the first step back over
 /// a fold re-draws; each further stall doubles it.
 const FIRST_STEP_BACK: usize = 8;
+
+/// The fewest modules of a chain whose growth, avoiding itself, keeps its
+/// placed modules in a grid ([`PlacedIndex`]): below, comparing every
+/// placed sphere costs less than the grid's lookups.
+const INDEXED_FROM: usize = 256;
 
 /// `count` configurations drawn one after another from one generator, and
 /// their end frames: the paper's real targets (the chain may meet itself).
@@ -110,6 +115,8 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     let mut bases = vec![Frame::identity(); n + 1];
     // The placed modules' bounding spheres, so that a far module costs one comparison.
     let mut spheres = vec![Sphere::default(); if itself { n } else { 0 }];
+    // On long chains, also a grid of them, so that a module's test compares only the spheres near it.
+    let mut index = if itself && n >= INDEXED_FROM { PlacedIndex::new(m) } else { None };
     let mut config = vec![0; n];
     let mut i = 0;
     let mut reached = true;
@@ -156,6 +163,9 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             )));
         }
         let (mut placed_sphere, mut stopped) = (None, false);
+        if let Some(index) = index.as_mut() {
+            index.truncate(i);
+        }
         // Polled at every module check: one step of a module of 64000 configurations may scan them all.
         let free = std::iter::from_fn(|| untried[i].pop()).find(|&j| {
             checks += 1;
@@ -168,7 +178,12 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             }
             if itself {
                 let sphere = m.sphere(i, j, &bases[i]);
-                if m.meets_placed(i, j, &bases[i], &sphere, &spheres, |k| (bases[k], config[k])) {
+                let earlier = |k| (bases[k], config[k]);
+                let meets = match &index {
+                    Some(index) => m.meets_indexed(i, j, &bases[i], &sphere, &spheres, index, earlier),
+                    None => m.meets_placed(i, j, &bases[i], &sphere, &spheres, earlier),
+                };
+                if meets {
                     return false;
                 }
                 placed_sphere = Some(sphere);
@@ -182,6 +197,9 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             Some(j) => {
                 if let Some(sphere) = placed_sphere {
                     spheres[i] = sphere;
+                    if let Some(index) = index.as_mut() {
+                        index.push(&sphere);
+                    }
                 }
                 config[i] = j;
                 bases[i + 1] = bases[i].compose(module.frame(j));
