@@ -62,6 +62,14 @@ def test_a_long_chain_without_obstacles_gets_a_configuration_that_misses_itself(
     assert dahm.evaluate(m, frames[0], configs, None).self_collision_free.all()
 
 
+def test_five_thousand_modules_that_fold_again_and_again_get_a_configuration():
+    # Issue 20: seed 7 ran out of 4e6 checks (10 s), each comparing thousands of placed modules;
+    # on the grid of placed modules a check costs a third, and the growth may make 1e7 more.
+    m = dahm.Manipulator.vgt(5000)
+    frames, configs = dahm.real_targets(m, None, 1, seed=7, self_collision=True)
+    assert dahm.evaluate(m, frames[0], configs, None).self_collision_free.all()
+
+
 def test_the_growth_that_misses_itself_stops_on_ctrl_c():
     # 10 000 modules exhaust the growth's budget after seconds; every module check polls.
     setup = "import sys, dahm\nm = dahm.Manipulator.vgt(10000)\n"

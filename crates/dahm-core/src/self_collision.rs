@@ -571,15 +571,11 @@ mod tests {
 
     #[test]
     fn the_grid_of_placed_modules_gives_the_same_answers() {
-        let mut rng = SplitMix64::new(21);
-        let (m2, m3) = (vgt(400), rps(400));
-        let mut met = (0, 0);
-        for _ in 0..10 {
-            let c = random_config(&m2, &mut rng);
-            met.0 += grid_agrees(&m2, &c, &mut rng);
-            let c = random_config(&m3, &mut rng);
-            met.1 += grid_agrees(&m3, &c, &mut rng);
-        }
+        let (m2, m3, mut rng) = (vgt(400), rps(400), SplitMix64::new(21));
+        let met: (usize, usize) = (0..10).fold((0, 0), |(a, b), _| {
+            let a = a + grid_agrees(&m2, &random_config(&m2, &mut rng), &mut rng);
+            (a, b + grid_agrees(&m3, &random_config(&m3, &mut rng), &mut rng))
+        });
         // Folded chains meet themselves often: both answers are tested.
         assert!(met.0 > 1000 && met.1 > 1000, "{met:?}");
         // A chain far from the origin (large coordinates) gives them too.

@@ -27,6 +27,15 @@ pub const GROWTH_BUDGET: u64 = 2_000_000;
 /// themselves without obstacles: 5 of 8).
 pub const EXTENSION_PER_CONFIG: u64 = 16;
 
+/// The module checks per module that a growth avoiding itself on the grid
+/// of placed modules ([`PlacedIndex`]) may make beyond [`GROWTH_BUDGET`]
+/// (the most of the extensions): its checks cost a third of those that
+/// compared every placed module, so its budget runs out in about the time
+/// theirs did (5000 VGT modules: 1e7 more checks, 12 s), and a chain of
+/// thousands of modules folds into itself again and again (5000 VGT
+/// modules, seed 7: 4e6 checks were too few).
+const EXTENSION_PER_MODULE: u64 = 2000;
+
 /// The most modules a step back past [`GROWTH_BUDGET`] re-draws: the
 /// doubling stops there rather than reach the base and start afresh, as a
 /// chain of thousands of modules then folds again before its end.
@@ -150,7 +159,7 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
             // Where the paper's growth gave up (so that every growth ending within it draws as
             // before): a stall here is a region the growth cannot leave one module at a time, not
             // a lack of room, so it goes on, stepping back over stalls as a growth avoiding itself does.
-            (budget, extended) = (extended_budget(m), true);
+            (budget, extended) = (extended_budget(m, index.is_some()), true);
             (deepest_at, back) = (checks, FIRST_STEP_BACK);
             stall = stall_checks(m, deepest, back);
         }
@@ -235,10 +244,13 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
     }
 }
 
-/// The most module checks of a growth once [`GROWTH_BUDGET`] ran out.
-fn extended_budget<const D: usize>(m: &Manipulator<D>) -> u64 {
+/// The most module checks of a growth once [`GROWTH_BUDGET`] ran out; a
+/// growth testing itself on the grid of placed modules has at least
+/// [`EXTENSION_PER_MODULE`] more per module.
+fn extended_budget<const D: usize>(m: &Manipulator<D>, indexed: bool) -> u64 {
     let configs: u64 = m.modules().iter().map(|x| x.n_configs() as u64).sum();
-    GROWTH_BUDGET.saturating_add(EXTENSION_PER_CONFIG.saturating_mul(configs).max(GROWTH_BUDGET))
+    let modules = if indexed { EXTENSION_PER_MODULE.saturating_mul(m.n_modules() as u64) } else { 0 };
+    GROWTH_BUDGET.saturating_add(EXTENSION_PER_CONFIG.saturating_mul(configs).max(GROWTH_BUDGET).max(modules))
 }
 
 /// The checks a stall may make while the `back` modules below the deepest
