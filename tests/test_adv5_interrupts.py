@@ -22,7 +22,9 @@ def test_a_plan_to_a_frame_on_a_chain_of_too_many_switches_goes_to_the_chosen_go
     s = np.linspace(0.05, 0.075, 20)
     m = dahm.Manipulator([dahm.Module.vgt(ad=s, ac=s, bc=s)] * 64)
     frames, configs = dahm.real_targets(m, None, 2, seed=1)
-    p = dahm.plan(m, configs[0], frames[1], None, limit=10)
+    # Refine's budget does not reach an answer on these modules, and the plan says so (adversarial run 7, G2).
+    with pytest.warns(dahm.DahmWarning, match="refine's budget of 200000 evaluations ran out"):
+        p = dahm.plan(m, configs[0], frames[1], None, limit=10)
     assert p.status == "ok" and p.strategy != "toward-target"
     assert dahm.check_plan(m, p, None) is None
 
