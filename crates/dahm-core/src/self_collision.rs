@@ -113,28 +113,23 @@ impl<const D: usize> Manipulator<D> {
         })
     }
 
-    /// [`Manipulator::meets_placed`] with the spheres of modules `0..` also
-    /// held in `index` (those of modules `0..i` at least): the same answer,
-    /// only the modules whose spheres lie in the grid cells around module
-    /// i's compared. A query the grid cannot bound compares them all.
-    #[allow(clippy::too_many_arguments)]
+    /// [`Manipulator::meets_placed`] for `at = (i, j, base, sphere)`, with
+    /// the placed spheres of modules `0..i` held in `index`: the same answer, only the modules in the grid
+    /// cells around module i's compared (all when the grid cannot bound them).
     pub fn meets_indexed(
         &self,
-        i: usize,
-        j: usize,
-        base: &Frame<D>,
-        sphere: &Sphere<D>,
-        spheres: &[Sphere<D>],
+        at: (usize, usize, &Frame<D>, &Sphere<D>),
         index: &PlacedIndex<D>,
         earlier: impl Fn(usize) -> (Frame<D>, usize),
     ) -> bool {
+        let (i, j, base, sphere) = at;
         let Some(last) = i.checked_sub(self.self_gap()) else { return false };
         let Some(cells) = index.cells_near(sphere) else {
-            return self.meets_placed(i, j, base, sphere, spheres, earlier);
+            return self.meets_placed(i, j, base, sphere, &index.spheres, earlier);
         };
         cells.flat_map(|cell| index.cells.get(&cell).into_iter().flatten()).any(|&k| {
             let k = k as usize;
-            k <= last && spheres[k].overlaps(sphere) && {
+            k <= last && index.spheres[k].overlaps(sphere) && {
                 let (g, jk) = earlier(k);
                 self.bodies_meet(k, jk, &g, i, j, base)
             }
@@ -336,8 +331,9 @@ pub struct PlacedIndex<const D: usize> {
     reach: f64,
     /// The modules in each cell, in ascending order (a removed module is the last of its cell).
     cells: HashMap<[i64; D], Vec<u32>, BuildHasherDefault<CellHasher>>,
-    /// The cell of each module held.
+    /// The cell and the sphere of each module held.
     held: Vec<[i64; D]>,
+    spheres: Vec<Sphere<D>>,
 }
 
 /// A grid query spans at most this many cells along an axis (3 unless
@@ -355,6 +351,7 @@ impl<const D: usize> PlacedIndex<D> {
             reach,
             cells: HashMap::default(),
             held: Vec::new(),
+            spheres: Vec::new(),
         })
     }
 
@@ -363,6 +360,7 @@ impl<const D: usize> PlacedIndex<D> {
         while self.held.len() > len {
             let cell = self.held.pop().expect("a held module");
             self.cells.get_mut(&cell).expect("its cell").pop();
+            self.spheres.pop();
         }
     }
 
@@ -371,6 +369,7 @@ impl<const D: usize> PlacedIndex<D> {
         let cell = self.cell(&sphere.centre);
         self.cells.entry(cell).or_default().push(self.held.len() as u32);
         self.held.push(cell);
+        self.spheres.push(*sphere);
     }
 
     fn cell(&self, at: &Vector<D>) -> [i64; D] {
@@ -560,7 +559,7 @@ mod tests {
                 let sphere = m.sphere(i, j, &frames[i]);
                 let earlier = |k: usize| (frames[k], config[k]);
                 let expected = m.meets_placed(i, j, &frames[i], &sphere, &spheres, earlier);
-                assert_eq!(m.meets_indexed(i, j, &frames[i], &sphere, &spheres, &index, earlier), expected, "{i} {j}");
+                assert_eq!(m.meets_indexed((i, j, &frames[i], &sphere), &index, earlier), expected, "{i} {j}");
                 met += usize::from(expected);
             }
             index.push(&spheres[i]);
@@ -589,7 +588,7 @@ mod tests {
         for i in 0..c.len() {
             let earlier = |k: usize| (moved[k], c[k]);
             let expected = far.meets_placed(i, c[i], &moved[i], &spheres[i], &spheres, earlier);
-            assert_eq!(far.meets_indexed(i, c[i], &moved[i], &spheres[i], &spheres, &index, earlier), expected);
+            assert_eq!(far.meets_indexed((i, c[i], &moved[i], &spheres[i]), &index, earlier), expected);
             index.push(&spheres[i]);
         }
     }

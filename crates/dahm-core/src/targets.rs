@@ -189,7 +189,7 @@ fn grow<const D: usize, O: Obstacles<D> + ?Sized>(
                 let sphere = m.sphere(i, j, &bases[i]);
                 let earlier = |k| (bases[k], config[k]);
                 let meets = match &index {
-                    Some(index) => m.meets_indexed(i, j, &bases[i], &sphere, &spheres, index, earlier),
+                    Some(index) => m.meets_indexed((i, j, &bases[i], &sphere), index, earlier),
                     None => m.meets_placed(i, j, &bases[i], &sphere, &spheres, earlier),
                 };
                 if meets {
