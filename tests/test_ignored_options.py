@@ -108,9 +108,10 @@ def test_plans_and_tracks_to_a_target_frame_warn_of_a_budget_their_method_ignore
     with pytest.warns(dahm.DahmWarning, match=r"^budget is ignored by method 'paper'") as record:
         dahm.track(m, frames[:1], g, start=configs[0], method="paper", budget=50)
     assert record[0].filename == __file__
-    with warnings.catch_warnings():
-        warnings.filterwarnings("error", message=".*is ignored by method")
-        dahm.plan(m, configs[0], frames[0], g, budget=50)  # refine, the default, reads it
+    # Refine, the default, reads it (and says that 50 evaluations gave no answer: adversarial run 7, G2).
+    with pytest.warns(dahm.DahmWarning, match="refine's budget of 50 evaluations ran out") as record:
+        dahm.plan(m, configs[0], frames[0], g, budget=50)
+    assert not [w for w in record if "is ignored by method" in str(w.message)]
 
 
 def test_the_cli_warns_of_an_ignored_option_in_one_line():

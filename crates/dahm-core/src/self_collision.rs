@@ -357,10 +357,14 @@ impl<const D: usize> PlacedIndex<D> {
 
     /// Holds modules `0..len` only.
     pub fn truncate(&mut self, len: usize) {
-        while self.held.len() > len {
-            let cell = self.held.pop().expect("a held module");
-            self.cells.get_mut(&cell).expect("its cell").pop();
-            self.spheres.pop();
+        // The dropped modules are the last of each of their cells.
+        if self.held.len() > len {
+            for cell in self.held.drain(len..) {
+                if let Some(filed) = self.cells.get_mut(&cell) {
+                    filed.pop();
+                }
+            }
+            self.spheres.truncate(len);
         }
     }
 
