@@ -20,9 +20,9 @@
 //! ([`Manipulator::meets_placed`], [`Manipulator::meets_earlier`]) and
 //! [`Manipulator::first_meeting`] without a check do not: their callers check.
 
-use std::collections::HashMap;
 use std::convert::Infallible;
-use std::hash::{BuildHasherDefault, Hasher};
+
+use rustc_hash::FxHashMap;
 
 use crate::error::{invalid, Error};
 use crate::frame::{Frame, Vector};
@@ -330,7 +330,9 @@ pub struct PlacedIndex<const D: usize> {
     width: f64,
     reach: f64,
     /// The modules in each cell, in ascending order (a removed module is the last of its cell).
-    cells: HashMap<[i64; D], Vec<u32>, BuildHasherDefault<CellHasher>>,
+    /// (Fx hashing: the default hasher costs more than the few sphere
+    /// comparisons a cell saves.)
+    cells: FxHashMap<[i64; D], Vec<u32>>,
     /// The cell and the sphere of each module held.
     held: Vec<[i64; D]>,
     spheres: Vec<Sphere<D>>,
@@ -349,7 +351,7 @@ impl<const D: usize> PlacedIndex<D> {
         (width > 0.0 && width.is_finite()).then(|| PlacedIndex {
             width,
             reach,
-            cells: HashMap::default(),
+            cells: FxHashMap::default(),
             held: Vec::new(),
             spheres: Vec::new(),
         })
@@ -400,25 +402,6 @@ impl<const D: usize> PlacedIndex<D> {
                 c
             })
         }))
-    }
-}
-
-/// A hasher for grid cells (a multiply and a rotate per 8 bytes): the
-/// default hasher costs more than the few sphere comparisons a cell saves.
-#[derive(Debug, Default)]
-pub struct CellHasher(u64);
-
-impl Hasher for CellHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.0 = (self.0.rotate_left(5) ^ u64::from_le_bytes(word)).wrapping_mul(0x517c_c1b7_2722_0a95);
-        }
     }
 }
 
