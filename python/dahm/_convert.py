@@ -345,7 +345,8 @@ def as_config(value: Any, name: str, n_modules: int, batch: bool = False) -> npt
     """An int64 array of one configuration index per module: shape (N,), or
     (P, N) for a batch. Index ranges are checked by the core."""
     a = as_array(value, name)
-    if a.dtype == object or not (np.issubdtype(a.dtype, np.integer) or a.size == 0):
+    # kind, not issubdtype: NumPy files timedelta64 under the signed integers.
+    if a.dtype.kind not in "iu" and a.size != 0:
         _out_of_range(value, a.shape, name)
         raise InvalidInputError(f"{name} must be an array of integer configuration indices, got dtype {a.dtype}")
     if batch and (a.ndim != 2 or a.shape[1] != n_modules):

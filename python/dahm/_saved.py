@@ -14,6 +14,7 @@ it knows nothing else of them.
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import secrets
 import stat
@@ -78,7 +79,8 @@ def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, s
         InvalidInputError: when ``path`` is empty, a folder, or an existing
             FIFO, socket or device (never written beside it as path + ".npz").
         FileNotFoundError: when the folder does not exist.
-        OSError: when the file cannot be written.
+        OSError: when the file cannot be written (a read-only file is not
+            replaced).
     """
     final = as_path(path)
     if not final:  # not silently written as ".npz", a hidden file in the current folder
@@ -93,8 +95,15 @@ def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, s
     # Created as open() creates a file (0o666 less the umask), not 0600 as by
     # tempfile.mkstemp: a saved file is shared as any other the user writes.
     # The random name is 128 bits: an existing one is an error, not retried.
+    # Replacing needs only the folder's write bit: a file the user made
+    # read-only is refused, as open() would refuse it.
+    if os.path.exists(final) and not os.access(final, os.W_OK):
+        raise OSError(errno.EACCES, "Permission denied (the file is read-only)", final)
     temporary = os.path.join(folder, f".dahm-{secrets.token_hex(16)}.npz")
-    fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    try:
+        fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    except OSError as e:  # named by the file asked for, not by the temporary's hidden name
+        raise OSError(e.errno, e.strerror, final) from e
     try:
         with os.fdopen(fd, "wb") as f:
             arrays: dict[str, Any] = {name: np.asarray(value) for name, value in state.items()}

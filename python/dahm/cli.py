@@ -410,6 +410,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         m, obstacles, target = scene.manipulator, scene.obstacles, scene.target
         collision = Options(**scene.options).collision
         done: Plan | Track = scene.run_plan()
+        search = (scene.plan.limit, "plan.limit", "plan.margin")
         print(f"dahm plan: {scene.path} ({m.n_modules} modules, {m.dim}D, collision {collision})")
         title = str(scene.path.name if scene.path else "plan")
     else:
@@ -421,6 +422,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         target = frames[1]
         with named_as(args.flags):
             done = plan(m, configs[0], target, obstacles, method=args.method, parallel=args.parallel, limit=args.limit)
+        search = (args.limit, "--limit", "margin")
         field = FIELD_NAMES[args.field]
         print(
             f"dahm plan: {m.n_modules}-module {args.manipulator.upper()} manipulator, {field}; from the real "
@@ -430,7 +432,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if isinstance(done, Track):
         _print_track(done)
     else:
-        _print_plan(done, args.steps)
+        _print_plan(done, args.steps, search)
     if plot is not None:
         from .plot import draw_plan
 
@@ -471,7 +473,16 @@ def _plan_page(
     return view(m, configs, obstacles, target=shown, collision=collision, title=title, max_frames=most)
 
 
-def _print_plan(p: Plan, limit: int) -> None:
+def _undecided(p: Plan, limit: int, limit_key: str, margin_key: str) -> str:
+    """Why a plan's "no-plan" proves nothing (`Plan.proven` False): the
+    search's limit ran out, or it reached every configuration at a margin
+    above the finest."""
+    if p.checks >= limit:
+        return f"undecided: the search stopped at its limit of {limit} tests ({limit_key})"
+    return f"undecided: no plan at the margin {p.margin:.3g} given ({margin_key}), and only the finest proves none"
+
+
+def _print_plan(p: Plan, limit: int, search: tuple[int, str, str]) -> None:
     """A plan's goal, its steps (states printed j + 1) and its verdict."""
     if p.solution is not None:
         sol = p.solution
@@ -496,7 +507,7 @@ def _print_plan(p: Plan, limit: int) -> None:
             rows = [*rows[:limit], f"... {hidden} steps not shown (--steps to see more)"]
         print("\n".join(rows))
     print()
-    how = f"strategy {p.strategy}" if p.strategy else ("proven: none exists" if p.proven else "undecided at --limit")
+    how = f"strategy {p.strategy}" if p.strategy else ("proven: none exists" if p.proven else _undecided(p, *search))
     print(
         f"status {p.status}; {p.n_steps} steps, {p.n_switches} switches; {how}; "
         f"{p.checks} tests; online time {p.online_seconds * 1e3:.3f} ms"
@@ -870,12 +881,17 @@ def main(argv: list[str] | None = None) -> int:
     """
     argv = sys.argv[1:] if argv is None else list(argv)
     p = parser()
-    commands = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices
+    commands = _commands(p)
     if not argv or (argv[0] not in commands and argv[0] not in ("-h", "--help", "--version")):
         argv = ["solve", *argv]
     with warnings.catch_warnings():  # the one-line warnings for this run only
         warnings.showwarning = _warning_line
         return _run(p, argv)
+
+
+def _commands(p: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
+    """The subcommands' parsers, by name."""
+    return next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices
 
 
 def _run(p: argparse.ArgumentParser, argv: list[str]) -> int:
@@ -884,8 +900,10 @@ def _run(p: argparse.ArgumentParser, argv: list[str]) -> int:
     usage errors."""
     prog = p.prog
     try:
-        args = p.parse_args(argv)
+        args, unknown = p.parse_known_args(argv)
         prog = f"{p.prog} {args.command}"
+        if unknown:  # argparse would report them from the top parser, under `dahm --help`
+            _commands(p)[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
         args.argv = argv[1:]
         code = int(args.run(args))
         sys.stdout.flush()  # a closed pipe shows here, not at exit

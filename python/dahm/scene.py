@@ -27,7 +27,7 @@ import math
 import os
 import tomllib
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Literal, TypeVar, overload
 
@@ -44,12 +44,28 @@ from .model import Manipulator, Module
 from .obstacles import Obstacles, core_view
 from .options import NAMES, Options, named_as
 from .plan import DEFAULT_LIMIT, SEARCH_DEFAULTS, Plan, plan, search_options
-from .solution import Solution
+from .solution import Solution, _same
 from .track import Track, track
 
 # A parsed TOML table: its values are whatever the file holds, checked by `_Reader`.
 Table = dict[str, Any]
 _T = TypeVar("_T")
+
+
+def _equal(a: Any, b: Any) -> bool:
+    """Value equality through dicts and lists (a scene's options), arrays as `Solution` compares them."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return type(a) is type(b) and len(a) == len(b) and all(map(_equal, a, b))
+    return _same(a, b)
+
+
+def _fields_equal(a: Any, b: Any) -> bool:
+    """A scene's or a plan table's ``==``: field by field, by value."""
+    return all(_equal(getattr(a, f.name), getattr(b, f.name)) for f in fields(a))
+
+
 #: The [solver] keys a plan or track uses (to answer a target frame).
 PLAN_SOLVER_KEYS = ("method", "seed", "tol", "budget", "collision", "self_collision")
 
@@ -76,8 +92,13 @@ class PlanSpec:
     limit: int = DEFAULT_LIMIT
     margin: float | None = SEARCH_DEFAULTS["margin"]
 
+    def __eq__(self, other: object) -> bool:
+        return _fields_equal(self, other) if isinstance(other, PlanSpec) else NotImplemented
 
-@dataclass(frozen=True)
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays
+
+
+@dataclass(frozen=True, eq=False)
 class Scene:
     """What a scene file holds (`dahm.load_scene` reads one).
 
@@ -98,6 +119,11 @@ class Scene:
     options: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
     plan: PlanSpec | None = None
+
+    def __eq__(self, other: object) -> bool:
+        return _fields_equal(self, other) if isinstance(other, Scene) else NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]  # it holds arrays and a dict
 
     def solve(self) -> Solution:
         """`dahm.solve` of the scene's problem with its options.

@@ -344,7 +344,7 @@ class Mesh(Shape):
     def __init__(self, vertices: npt.ArrayLike, triangles: npt.ArrayLike, pose: Any = None) -> None:
         v = cv.as_points(vertices, "vertices", (3,))
         t = cv.as_array(triangles, "triangles")
-        if t.ndim != 2 or t.shape[1] != 3 or t.shape[0] == 0 or not np.issubdtype(t.dtype, np.integer):
+        if t.ndim != 2 or t.shape[1] != 3 or t.shape[0] == 0 or t.dtype.kind not in "iu":
             raise InvalidInputError(
                 f"triangles must be a (T, 3) array of vertex indices, got shape {t.shape}, dtype {t.dtype}"
             )
