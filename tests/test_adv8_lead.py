@@ -106,3 +106,21 @@ def test_timedelta_configurations_are_refused(dtype):
             call()
     with pytest.raises(dahm.DahmError, match="vertex indices"):
         dahm.Mesh(np.eye(3), np.zeros((1, 3), dtype=dtype))
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "1e300"])
+def test_target_flag_errors_name_the_flag(value):
+    # H6: the frame's own check said "target has non-finite entries", naming no flag.
+    r = _dahm("solve", "--target", "0.1", value, "0.2")
+    assert r.returncode == 2 and r.stderr.startswith("dahm solve: error: --target has"), r.stderr
+
+
+def test_too_many_states_in_an_array_are_refused_by_their_count():
+    # H7: 2^21 states went through Python one by one (5 s) before the core counted them.
+    # That it is refused by the core's count, not after a conversion, is what the message shows.
+    ad = np.linspace(0.05, 0.075, 2**21)
+    with pytest.raises(dahm.DahmError, match="at most 65536 configurations"):
+        dahm.Module.vgt(ad=ad)
+    assert dahm.Module.vgt(ad=np.array([0.05, 0.075])) == dahm.Module.vgt(ad=[0.05, 0.075])
+    with pytest.raises(dahm.DahmError, match="got NaN"):
+        dahm.Module.vgt(ad=np.array([0.05, np.nan]))

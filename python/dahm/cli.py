@@ -21,7 +21,7 @@ from typing import Any, NoReturn, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from . import __version__
+from . import __version__, _core
 from . import _convert as cv
 from ._core import MAX_MODULES
 from ._core import METHODS as CORE_METHODS
@@ -184,6 +184,7 @@ def _pose(values: list[float], dim: int) -> npt.NDArray[np.float64]:
         k = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]]) / (t if t else 1.0)
         g[:3, :3] = np.eye(3) + np.sin(t) * k + (1 - np.cos(t)) * k @ k
         g[:3, 3] = values[:3]
+    _core.rigid_frame(dim, g, "--target")  # the core's check of a target, naming the flag
     return g
 
 
