@@ -20,7 +20,8 @@ PAPER_STATES = (1 / 20, 1.5 / 20)
 
 def _states(value: Any, name: str) -> list[float]:
     if isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype.kind in "iuf":
-        return list(value.astype(float).tolist())  # at once: too many states is refused by their count, not item by item
+        # At once: too many states is refused by the core's count, not after an item-by-item check.
+        return list(value.astype(float).tolist())
     items = cv.as_sequence(value, name)
     if any(isinstance(v, (bool, np.bool_)) for v in items):
         raise InvalidInputError(f"{name} must be a sequence of lengths, got booleans in {cv.shown(value)}")
