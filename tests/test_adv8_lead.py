@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import os
 import pickle
 import subprocess
@@ -124,3 +125,16 @@ def test_too_many_states_in_an_array_are_refused_by_their_count():
     assert dahm.Module.vgt(ad=np.array([0.05, 0.075])) == dahm.Module.vgt(ad=[0.05, 0.075])
     with pytest.raises(dahm.DahmError, match="got NaN"):
         dahm.Module.vgt(ad=np.array([0.05, np.nan]))
+
+
+def test_a_track_whose_targets_are_not_its_answers_targets_is_refused():
+    # H9: only the frames' shape was compared, so a track drawn at moved targets kept its errors.
+    m = dahm.Manipulator.vgt(6)
+    g = dahm.ObstacleGrid.s_field()
+    frames, configs = dahm.real_targets(m, g, count=3, seed=1)
+    t = dahm.track(m, frames, g, start=configs[0])
+    assert dataclasses.replace(t, targets=frames[: len(t.solutions)].copy()) == t
+    moved = frames[: len(t.solutions)].copy()
+    moved[0, :2, 2] += 0.3
+    with pytest.raises(dahm.DahmError, match=r"targets\[0\] is not solutions\[0\].target"):
+        dataclasses.replace(t, targets=moved)

@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _convert as cv
+from . import _core
 from .errors import InvalidInputError
 from .grid import ObstacleGrid
 from .model import Manipulator, as_manipulator
@@ -153,6 +154,11 @@ class Track:
                 )
             if not np.array_equal(sol.config, configs[k]):
                 raise InvalidInputError(f"configs[{k}] differs from solutions[{k}].config, its answer")
+            # The target as the core reads it (a near-rigid one projected), as the answer holds it.
+            if sol.target is not None and not np.array_equal(
+                _core.rigid_frame(sol.end_frame.shape[0] - 1, targets[k], f"targets[{k}]"), sol.target
+            ):
+                raise InvalidInputError(f"targets[{k}] is not solutions[{k}].target, the target it answers")
             if not np.array_equal(sol.error, self.errors[k], equal_nan=True):
                 raise InvalidInputError(
                     f"errors[{k}] = {float(self.errors[k])!r} differs from solutions[{k}].error = {float(sol.error)!r}"
