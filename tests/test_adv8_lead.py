@@ -138,3 +138,13 @@ def test_a_track_whose_targets_are_not_its_answers_targets_is_refused():
     moved[0, :2, 2] += 0.3
     with pytest.raises(dahm.DahmError, match=r"targets\[0\] is not solutions\[0\].target"):
         dataclasses.replace(t, targets=moved)
+
+
+@pytest.mark.skipif(os.name != "posix", reason="symbolic links")
+def test_a_save_through_a_symbolic_link_writes_the_file_it_names(tmp_path):
+    # H3: os.replace put a new file in the link's place; the file it named kept its old content.
+    real, link = tmp_path / "real.npz", tmp_path / "link.npz"
+    dahm.Manipulator.vgt(3).save(real)
+    link.symlink_to(real.name)
+    dahm.Manipulator.vgt(5).save(link)
+    assert link.is_symlink() and dahm.Manipulator.load(real).n_modules == 5

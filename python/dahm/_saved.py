@@ -89,16 +89,17 @@ def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, s
     if not final.endswith(".npz"):
         final += ".npz"
         _check_file_name(final)
-    folder = os.path.dirname(os.path.abspath(final))
+    written = os.path.realpath(final)  # through a symbolic link, as open() writes: the link stays a link
+    folder = os.path.dirname(written)
     if not os.path.isdir(folder):
         raise FileNotFoundError(f"cannot save {final}: folder {folder} does not exist")
+    # Replacing needs only the folder's write bit: a file the user made
+    # read-only is refused, as open() would refuse it.
+    if os.path.exists(written) and not os.access(written, os.W_OK):
+        raise OSError(errno.EACCES, "Permission denied (the file is read-only)", final)
     # Created as open() creates a file (0o666 less the umask), not 0600 as by
     # tempfile.mkstemp: a saved file is shared as any other the user writes.
     # The random name is 128 bits: an existing one is an error, not retried.
-    # Replacing needs only the folder's write bit: a file the user made
-    # read-only is refused, as open() would refuse it.
-    if os.path.exists(final) and not os.access(final, os.W_OK):
-        raise OSError(errno.EACCES, "Permission denied (the file is read-only)", final)
     temporary = os.path.join(folder, f".dahm-{secrets.token_hex(16)}.npz")
     try:
         fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
@@ -108,7 +109,7 @@ def save(path: str | bytes | os.PathLike[str] | os.PathLike[bytes], kind: str, s
         with os.fdopen(fd, "wb") as f:
             arrays: dict[str, Any] = {name: np.asarray(value) for name, value in state.items()}
             np.savez_compressed(f, **{"format": np.array(kind), "version": np.array(VERSION), **arrays})
-        os.replace(temporary, final)
+        os.replace(temporary, written)
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(temporary)
