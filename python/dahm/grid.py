@@ -324,25 +324,30 @@ class ObstacleGrid(_saved.ByState):
 
     def _state(self) -> dict[str, Any]:
         """The grid as an array and numbers (what pickles and .npz files
-        hold): its occupancy packed 8 cells a byte (C order), dim, n and
-        half_size."""
-        return {
-            "dim": self.dim,
-            "n": self.n,
-            "half_size": self.half_size,
-            "bits": np.packbits(self.occupancy, axis=None),
-        }
+        hold): its occupancy packed 8 cells a byte (C order, NumPy's
+        ``packbits``) by the core from its own bits, dim, n and half_size."""
+        return {"dim": self.dim, "n": self.n, "half_size": self.half_size, "bits": self._core.packed()}
 
     @classmethod
     def _from_state(cls, state: dict[str, Any]) -> ObstacleGrid:
         """The grid of a `_state` (or of a file saved before occupancy was
-        packed: its ``occupancy`` array)."""
+        packed: its ``occupancy`` array); a pickle's state that lacks a
+        key is an `InvalidInputError` naming it (`load` names the file's)."""
         s = _saved.State.of(state)
+        try:
+            return cls._from_fields(s)
+        except KeyError as e:
+            if isinstance(state, _saved.State):
+                raise
+            raise InvalidInputError(f"a pickled {_KIND} lacks the key {e.args[0]!r}") from None
+
+    @classmethod
+    def _from_fields(cls, s: _saved.State) -> ObstacleGrid:
         half_size = s.number("half_size")
         if "occupancy" in s:
             return cls(s.bools("occupancy"), half_size)
         dim = s.integer("dim", 2, 4)
-        # The largest n the core takes in this dimension, checked before the bits are unpacked.
+        # The largest n the core takes in this dimension, checked before the core reads the bits.
         n = s.integer("n", 2, int(round(_core.MAX_CELLS ** (1 / dim))) + 1)
         if n % 2:
             raise InvalidInputError(f"field 'n' must be even, got {n}")
@@ -351,11 +356,10 @@ class ObstacleGrid(_saved.ByState):
             raise InvalidInputError(
                 f"field 'bits' must hold {-(-(n**dim) // 8)} bytes for {n}^{dim} cells, got {len(bits)}"
             )
-        occupancy = np.unpackbits(bits, count=n**dim).astype(bool).reshape((n,) * dim)
-        return cls(occupancy, half_size)
+        return cls._from_core(_core.ObstacleGrid.from_packed(dim, n, half_size, bits))
 
     def __reduce__(self) -> tuple[Any, tuple[dict[str, Any]]]:
-        """Pickles as `_state`: 8 cells a byte."""
+        """Pickles as `_state`: 8 cells a byte, never unpacked to bools."""
         return type(self)._from_state, (self._state(),)
 
     def __eq__(self, other: object) -> bool:

@@ -602,6 +602,21 @@ impl AnyGrid {
         })
     }
 
+    /// The grid of `dim` axes and n cells per axis whose cells are packed 8
+    /// a byte (`ObstacleGrid::from_packed`).
+    pub fn from_packed(dim: usize, n: usize, half_size: f64, packed: &[u8]) -> Result<Self> {
+        check_dim(dim)?;
+        Ok(match dim {
+            2 => AnyGrid::D2(ObstacleGrid::from_packed(n, half_size, packed)?),
+            _ => AnyGrid::D3(ObstacleGrid::from_packed(n, half_size, packed)?),
+        })
+    }
+
+    /// The cells packed 8 a byte (`ObstacleGrid::packed`).
+    pub fn packed(&self) -> Result<Vec<u8>> {
+        each_dim!(self, AnyGrid, |g| g.packed())
+    }
+
     /// A benchmark field by name: "p", "s" or "empty".
     pub fn field(name: &str, dim: usize, n: usize, half_size: f64) -> Result<Self> {
         check_dim(dim)?;

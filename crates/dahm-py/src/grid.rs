@@ -5,7 +5,7 @@ use numpy::ndarray::{Ix2, Ix3};
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
-use crate::{array, detached, err, flat};
+use crate::{array, detached, elements, err, flat};
 
 /// An occupancy grid of the case space (docs/algorithm.md §4).
 #[pyclass(name = "ObstacleGrid", module = "dahm._core", frozen)]
@@ -83,6 +83,26 @@ impl Grid {
     fn occupancy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
         let cells = detached(py, || self.0.occupancy())?;
         Ok(array(py, cells, &vec![self.0.n(); self.0.dim()]))
+    }
+    /// The cells packed 8 a byte in C order (NumPy's `packbits`), packed
+    /// by the core with the GIL released: what pickles and .npz files hold.
+    fn packed<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
+        let bytes = detached(py, || self.0.packed())?;
+        let len = bytes.len();
+        Ok(array(py, bytes, &[len]))
+    }
+    /// The grid of `dim` axes, `n` cells per axis and half size
+    /// `half_size` whose cells `packed` holds, read with the GIL released.
+    #[staticmethod]
+    fn from_packed(
+        py: Python<'_>,
+        dim: usize,
+        n: usize,
+        half_size: f64,
+        packed: PyReadonlyArrayDyn<'_, u8>,
+    ) -> PyResult<Self> {
+        let bytes = elements(&packed, "packed")?;
+        detached(py, || AnyGrid::from_packed(dim, n, half_size, &bytes)).map(Grid)
     }
     #[getter]
     fn n_occupied(&self) -> usize {

@@ -6,6 +6,7 @@
 
 mod benchmark_fields;
 mod collision;
+mod packed;
 mod surface;
 
 pub use surface::Quad;
@@ -98,8 +99,17 @@ impl<const D: usize> ObstacleGrid<D> {
 
     /// A grid from the linear (C order) indices of its occupied cells.
     pub fn from_cells(n: usize, half_size: f64, occupied: impl IntoIterator<Item = usize>) -> Result<Self> {
-        let block = if (n + 1).pow(D as u32) <= CELL_SUMMARY_LIMIT { 1 } else { BLOCK };
-        Self::with_blocks(n, half_size, occupied, block)
+        Self::with_blocks(n, half_size, occupied, Self::block_for(n))
+    }
+
+    /// The summary block side for n cells per axis: one cell while the
+    /// summary fits [`CELL_SUMMARY_LIMIT`].
+    fn block_for(n: usize) -> usize {
+        if (n + 1).pow(D as u32) <= CELL_SUMMARY_LIMIT {
+            1
+        } else {
+            BLOCK
+        }
     }
 
     /// [`ObstacleGrid::from_cells`] with summary blocks of `block` cells per axis.
@@ -119,6 +129,13 @@ impl<const D: usize> ObstacleGrid<D> {
             let (row, t) = (i / n, i % n);
             bits[row * words_per_row + t / 64] |= 1 << (t % 64);
         }
+        Self::with_bits(n, half_size, bits, block)
+    }
+
+    /// The grid of rows of bits (each padded to whole words, no bit set
+    /// beyond n) for an n and a half size already checked.
+    fn with_bits(n: usize, half_size: f64, bits: Vec<u64>, block: usize) -> Result<Self> {
+        let words_per_row = n.div_ceil(64);
         let nb = n.div_ceil(block);
         let mut grid = ObstacleGrid {
             n,
@@ -315,29 +332,32 @@ impl<const D: usize> ObstacleGrid<D> {
     fn block_table(&self) -> Result<Vec<u32>> {
         let (n, side, block) = (self.n, self.nb + 1, self.block);
         let mut table = filled(side.pow(D as u32), 0u32, &|| format!("the block table of a grid of n = {n} in {D}D"))?;
-        for row in 0..n.pow(D as u32 - 1) {
-            for w in 0..self.words_per_row {
-                let mut word = self.bits[row * self.words_per_row + w];
+        for (row, words) in self.bits.chunks_exact(self.words_per_row).enumerate() {
+            // The blocks of the row's leading indices; its cell t adds t / block + 1.
+            let (mut rest, mut first, mut stride) = (row, 0, side);
+            for _ in 0..D - 1 {
+                first += (rest % n / block + 1) * stride;
+                rest /= n;
+                stride *= side;
+            }
+            for (w, &word) in words.iter().enumerate() {
+                let mut word = word;
                 while word != 0 {
                     let t = w * 64 + word.trailing_zeros() as usize;
                     word &= word - 1;
-                    // The block of cell (row's leading indices, t).
-                    let (mut rest, mut index, mut stride) = (row, t / block + 1, side);
-                    for _ in 0..D - 1 {
-                        index += (rest % n / block + 1) * stride;
-                        rest /= n;
-                        stride *= side;
-                    }
-                    table[index] += 1;
+                    table[first + t / block + 1] += 1;
                 }
             }
         }
-        // Axis strides: the last axis has stride 1 in this layout.
+        // Axis strides: the last axis has stride 1 in this layout. Each run of
+        // `side` entries along the axis is summed in place, skipping its first
+        // (the shifted zero); no division per entry (two per entry took a
+        // second on 4097² entries, as long as the rest of a grid's build).
         let mut stride = 1;
         for _ in 0..D {
-            for i in 0..table.len() {
-                if (i / stride) % side != 0 {
-                    table[i] += table[i - stride];
+            for run in table.chunks_exact_mut(stride * side) {
+                for i in stride..run.len() {
+                    run[i] += run[i - stride];
                 }
             }
             stride *= side;
