@@ -106,10 +106,18 @@ fn ctrl_c_pressed() -> Poll {
 /// milliseconds (the core polls between units of work).
 pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl Send + FnOnce() -> dahm_core::Result<T>) -> PyResult<T> {
     dahm_core::interrupt::clear();
-    if on_main_thread() {
+    let main = on_main_thread();
+    if main {
         signalled().take();
     }
-    py.detach(work).map_err(err)
+    let result = py.detach(work).map_err(err);
+    // A handler's exception during the call is the call's even when its work
+    // ended anyway: another thread's call, starting, withdrew the stop before
+    // the workers saw it (a deadline was lost, docs/algorithm.md §15.1).
+    match if main { signalled().take() } else { None } {
+        Some(e) => Err(e),
+        None => result,
+    }
 }
 
 /// The calling thread's watch over core work on worker threads: Python's
