@@ -893,11 +893,18 @@ def test_modules_of_too_many_configurations_are_refused_before_they_are_made():
 
 
 def test_lengths_beyond_the_limit_are_refused_with_readable_numbers():
-    message = raises(lambda: dahm.Module.vgt(1e-300, (1e-300, 2e-300), (1e-300,), (1e-300,)), r"triangle")
+    message = raises(lambda: dahm.Module.vgt(1e-300, (1e-300, 2e-300), (1e-300,), (1e-300,)), r"link must be a length")
     assert len(message) < 200, message  # 1e-300 is not printed as 300 digits
-    raises(lambda: dahm.Module.vgt(2e9), r"link must be a positive length at most 1e9")
-    raises(lambda: dahm.Module.vgt(ad=(0.05, 2e9)), r"ad states must be positive lengths at most 1e9")
-    raises(lambda: dahm.Module.rps(a=2e9), r"a must be a positive length at most 1e9")
+    raises(lambda: dahm.Module.vgt(2e9), r"link must be a length from 1e-100 to 1e9, got 2000000000.0")
+    raises(lambda: dahm.Module.vgt(ad=(0.05, 2e9)), r"ad states must be lengths from 1e-100 to 1e9")
+    raises(lambda: dahm.Module.rps(a=2e9), r"a must be a length from 1e-100 to 1e9")
+    # Adversarial run 8, H8: at 1e-170 squares underflowed, and closing triangles were called open ("sides 0.0").
+    raises(lambda: dahm.Module.vgt(1e-170, (1e-170, 1.5e-170), (1e-170, 1.5e-170), (1e-170, 1.5e-170)), r"1e-170")
+    raises(
+        lambda: dahm.Module.rps(legs=[(5e-101, 1e-9)] * 3),
+        r"leg 1 states must be lengths from 1e-100 to 1e9, got 5e-101",
+    )
+    assert dahm.Module.vgt(1e-100, (1e-100, 1.5e-100), (1e-100, 1.5e-100), (1e-100, 1.5e-100)).n_configs == 8
 
 
 @allow(BEYOND_REACH)

@@ -203,12 +203,23 @@ impl<const D: usize> Module<D> {
 }
 
 /// Checks and sorts the discrete states of one actuator (docs/algorithm.md §2).
+/// The shortest length a module is built of (a VGT's link, an actuator's
+/// state, a 3-RPS radius): far below any chain whose distances stay finite
+/// (L_min, §15.3), far above 1e-154, where the squares of its assembly
+/// underflow and triangles that close would seem not to.
+pub const MIN_MODULE_LENGTH: f64 = 1e-100;
+
+/// Whether a module may be built of length `v` (from [`MIN_MODULE_LENGTH`] to [`MAX_LENGTH`]).
+pub(crate) fn is_module_length(v: f64) -> bool {
+    (MIN_MODULE_LENGTH..=MAX_LENGTH).contains(&v)
+}
+
 pub(crate) fn actuator_states(name: &str, states: &[f64]) -> Result<Vec<f64>> {
     if states.is_empty() {
         return Err(invalid!("{name} needs at least one state"));
     }
-    if let Some(s) = states.iter().find(|s| !(s.is_finite() && **s > 0.0 && **s <= MAX_LENGTH)) {
-        return Err(invalid!("{name} states must be positive lengths at most {MAX_LENGTH:e}, got {s:?}"));
+    if let Some(s) = states.iter().find(|s| !is_module_length(**s)) {
+        return Err(invalid!("{name} states must be lengths from {MIN_MODULE_LENGTH:e} to {MAX_LENGTH:e}, got {s:?}"));
     }
     let mut sorted = states.to_vec();
     sorted.sort_by(f64::total_cmp);

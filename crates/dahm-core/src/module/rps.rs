@@ -6,7 +6,7 @@ use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Vector, MAX_LENGTH};
-use crate::module::{actuator_states, Build, Module};
+use crate::module::{actuator_states, is_module_length, Build, Module, MIN_MODULE_LENGTH};
 
 type P = Vector<3>;
 
@@ -82,9 +82,9 @@ impl Module<3> {
     /// discrete states of legs 1, 2, 3.
     pub fn rps(a: f64, b: f64, legs: [&[f64]; 3]) -> Result<Self> {
         for (name, v) in [("a", a), ("b", b)] {
-            if !(v.is_finite() && v > 0.0 && v <= MAX_LENGTH) {
+            if !is_module_length(v) {
                 return Err(Error::Invalid(format!(
-                    "3-RPS {name} must be a positive length at most {MAX_LENGTH:e}, got {v:?}"
+                    "3-RPS {name} must be a length from {MIN_MODULE_LENGTH:e} to {MAX_LENGTH:e}, got {v:?}"
                 )));
             }
         }

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::frame::{Frame, Rot, Vector, MAX_LENGTH};
-use crate::module::{actuator_states, Build, Module};
+use crate::module::{actuator_states, is_module_length, Build, Module, MIN_MODULE_LENGTH};
 
 type P = Vector<2>;
 
@@ -36,9 +36,9 @@ impl Module<2> {
     /// A VGT module: fixed links AB, CD of length `link`; actuators AD, AC,
     /// BC with the given discrete states.
     pub fn vgt(link: f64, ad: &[f64], ac: &[f64], bc: &[f64]) -> Result<Self> {
-        if !(link.is_finite() && link > 0.0 && link <= MAX_LENGTH) {
+        if !is_module_length(link) {
             return Err(Error::Invalid(format!(
-                "VGT link must be a positive length at most {MAX_LENGTH:e}, got {link:?}"
+                "VGT link must be a length from {MIN_MODULE_LENGTH:e} to {MAX_LENGTH:e}, got {link:?}"
             )));
         }
         let actuators = [actuator_states("ad", ad)?, actuator_states("ac", ac)?, actuator_states("bc", bc)?];
