@@ -126,11 +126,12 @@ def test_a_deadline_on_worker_threads_is_raised_while_another_thread_starts_call
 
     worker = threading.Thread(target=other)
     worker.start()
-    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    # Refine's budget makes the call last about a second (4 times the deadline) on two threads.
+    signal.setitimer(signal.ITIMER_REAL, 0.2)
     try:
         with pytest.raises(Deadline, match="my deadline"):
             if call == "refine":
-                dahm.solve(m, frames[0], grid, method="refine", budget=2_000_000, threads=2)
+                dahm.solve(m, frames[0], grid, method="refine", budget=20_000_000, threads=2)
             else:
                 dahm.solve_batch(m, frames, grid, method="refine", budget=2_000_000, threads=2)
     finally:
