@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::error::{invalid, Result};
-use crate::frame::{Frame, Metric, MAX_LENGTH, MAX_NORMALISED};
+use crate::frame::{Frame, Metric, Vector, MAX_LENGTH, MAX_NORMALISED};
 use crate::module::Module;
 
 /// How undecided modules are estimated while the others are being chosen.
@@ -87,7 +87,7 @@ impl<const D: usize> Manipulator<D> {
             .iter()
             .map(|m| {
                 *seen.entry(Arc::as_ptr(m)).or_insert_with(|| {
-                    let norms = m.frames().iter().map(|g| g.b.norm());
+                    let norms = m.frames().iter().map(|g| length_of(&g.b));
                     let (lo, hi) = norms.fold((f64::INFINITY, 0.0_f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
                     let body = m.centers().iter().zip(m.radii()).map(|(c, r)| c.norm() + r).fold(0.0, f64::max);
                     (lo, hi, body)
@@ -96,7 +96,7 @@ impl<const D: usize> Manipulator<D> {
             .collect();
         let (l_min, l_max) = if modules.iter().all(|m| m.has_actuators()) {
             let length = |pick: &dyn Fn(&Module<D>) -> usize| {
-                modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b.norm()
+                length_of(&modules.iter().fold(Frame::<D>::identity(), |g, m| g.compose(m.frame(pick(m)))).b)
             };
             (length(&|_| 0), length(&|m| m.n_configs() - 1))
         } else {
@@ -265,6 +265,19 @@ pub fn finish_estimate<const D: usize>(g: Frame<D>, mean: MeanMode, any_undecide
     }
 }
 
+/// |v|, also where its square underflows (below ~1e-154 |v|² is 0, and a
+/// chain of tiny modules would seem to end at its base); elsewhere exactly
+/// nalgebra's norm, so every ordinary chain's L_min is as it was.
+fn length_of<const D: usize>(v: &Vector<D>) -> f64 {
+    let n = v.norm();
+    let s = v.amax();
+    if n > 1e-150 || s == 0.0 {
+        n
+    } else {
+        s * (v / s).norm()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -322,6 +335,9 @@ mod tests {
         let module = |x: f64| Module::from_table(vec![at(x)], vec![vec![Vector::<2>::zeros()]]).unwrap();
         let e = Manipulator::repeat(module(1e-150), 1).unwrap_err().to_string();
         assert!(e.contains("L_min = 1e-150 is too small"), "{e}");
+        // Below ~1e-154 a translation's square underflows: still refused for being short, not as ending at the base.
+        let e = Manipulator::repeat(module(1e-300), 300).unwrap_err().to_string();
+        assert!(e.starts_with("L_min = 2.99") && e.contains("e-298 is too small"), "{e}");
         let d = Manipulator::repeat(module(1e-100), 1).unwrap().metric(MAX_LENGTH).distance(&at(0.0), &at(MAX_LENGTH));
         assert!(d.is_finite() && d > 1e108, "{d}");
     }
