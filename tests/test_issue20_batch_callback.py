@@ -1,8 +1,8 @@
 """A caller's code that raises while a batch runs on worker threads (issue 20):
 a progress callback or its tqdm bar. Its exception reaches the caller as
-itself once the problems in flight end (no problem starts after it), the
-workers stop without an abort or a hang, no partial batch is returned, and
-calls of other threads go on unharmed (docs/algorithm.md §15.1)."""
+itself at once (the problems in flight stop too, on their call's own stop),
+the workers stop without an abort or a hang, no partial batch is returned,
+and calls of other threads go on unharmed (docs/algorithm.md §15.1)."""
 
 import threading
 import time
@@ -24,10 +24,12 @@ class _Broke(Exception):
     pass
 
 
-@pytest.mark.parametrize("threads", [2, 3])
+@pytest.mark.parametrize("threads", [2])
 def test_a_callback_raising_mid_batch_stops_it_with_its_own_exception(threads):
     m, grid, frames = _case()
-    opts = dahm.Options(method="refine", trace=False)
+    # Problems of about a second each, so that stopping those in flight shows.
+    frames = frames[:6]
+    opts = dahm.Options(method="refine", trace=False, budget=20_000_000)
     seeds = np.arange(len(frames), dtype=np.uint64)
     started = time.perf_counter()
     whole = batch_module.solve_chunk(m, frames, grid, opts, seeds, threads, 0)
@@ -45,8 +47,8 @@ def test_a_callback_raising_mid_batch_stops_it_with_its_own_exception(threads):
         batch_module.solve_chunk(m, frames, grid, opts, seeds, threads, 0, fail)
     late = time.perf_counter() - raised[0]
     assert e.value.__traceback__ is not None and len(raised) == 1  # raised once, never called again
-    # The problems in flight end (one a worker at most), none starts after it.
-    assert late < longest * 2 + 0.5 and late < full, (late, longest, full)
+    # The problems in flight stop too (their call's own stop), none starts after it.
+    assert late < min(0.3, longest / 2), (late, longest, full)
     # The workers are left in order: the same answers again.
     again = batch_module.solve_chunk(m, frames, grid, opts, seeds, threads, 0)
     assert np.array_equal(again["configs"], whole["configs"])
@@ -115,14 +117,14 @@ def test_a_deadline_on_worker_threads_is_raised_while_another_thread_starts_call
     m, grid, frames = _case()
     small, small_grid = dahm.Manipulator.vgt(20), dahm.ObstacleGrid.p_field()
     target, _ = dahm.real_targets(small, small_grid, 1, seed=0)
-    done = threading.Event()
+    done, failures = threading.Event(), []
 
     def other():
         while not done.is_set():
             try:
                 dahm.solve(small, target[0], small_grid)
-            except BaseException:  # noqa: BLE001, S110 - a stop it did not ask for is not this test's
-                pass
+            except BaseException as e:  # noqa: BLE001 - any exception here is the failure
+                failures.append(repr(e))
 
     worker = threading.Thread(target=other)
     worker.start()
@@ -138,3 +140,5 @@ def test_a_deadline_on_worker_threads_is_raised_while_another_thread_starts_call
         signal.setitimer(signal.ITIMER_REAL, 0)
         done.set()
         worker.join()
+    # The deadline stopped the main thread's call only: no KeyboardInterrupt nobody pressed.
+    assert failures == []

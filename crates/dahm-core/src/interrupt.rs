@@ -6,9 +6,9 @@
 //! one call only (a caller's own signal handler's exception, which Python
 //! raises in its main thread alone) stops the polling thread's work.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use crate::error::{Error, Result};
 
@@ -33,6 +33,24 @@ pub const POLL_EVERY: u32 = 1024;
 thread_local! {
     static TICKS: Cell<u32> = const { Cell::new(0) };
     static THREAD_STOPPED: Cell<bool> = const { Cell::new(false) };
+    /// The stop of the call whose unit of work this worker thread runs
+    /// ([`within`]): its watch's, which no other call sets or withdraws.
+    static CALL_STOPPED: RefCell<Option<Arc<AtomicBool>>> = const { RefCell::new(None) };
+}
+
+/// Runs `work` (a unit of one call's work on a worker thread) with `stop`,
+/// the call's own stop, seen by its checks.
+pub fn within<T>(stop: &Arc<AtomicBool>, work: impl FnOnce() -> T) -> T {
+    /// Puts the outer stop back also when `work` unwinds: a worker thread
+    /// is reused by later calls, which must not see this call's stop.
+    struct Restore(Option<Arc<AtomicBool>>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            CALL_STOPPED.set(self.0.take());
+        }
+    }
+    let _restore = Restore(CALL_STOPPED.replace(Some(Arc::clone(stop))));
+    work()
 }
 
 /// Installs the poll (once per process): what it finds decides which work
@@ -55,24 +73,22 @@ pub fn clear() {
 /// Whether a stop was requested (of all work, or of this thread's).
 #[inline]
 pub fn requested() -> bool {
-    REQUESTED.load(Ordering::Relaxed) || THREAD_STOPPED.with(Cell::get)
+    REQUESTED.load(Ordering::Relaxed)
+        || THREAD_STOPPED.with(Cell::get)
+        || CALL_STOPPED.with_borrow(|s| s.as_ref().is_some_and(|s| s.load(Ordering::Relaxed)))
 }
 
 /// For a thread that waits while workers do its call's work: polls at once
-/// (it wakes seldom, so no count of checks), and any stop found stops all
-/// work in flight, as the workers have no flag of the call's own; whether
-/// the work goes on.
+/// (it wakes seldom, so no count of checks); whether the work goes on. A
+/// stop of all work (Ctrl-C) is requested of all; one of this thread's
+/// (its caller's own handler) stops this thread's work, and the pool that
+/// called the watch stops the call's workers (their call's stop), no other
+/// call's.
 pub fn watching() -> bool {
     if requested() {
         return false;
     }
-    match POLL.get().map(|poll| poll()) {
-        Some(Poll::StopAll | Poll::StopThread) => {
-            request();
-            false
-        }
-        _ => true,
-    }
+    !POLL.get().is_some_and(|poll| stops(poll()))
 }
 
 /// Carries out what a poll found; true when this thread's work stops.

@@ -94,7 +94,7 @@ pub(crate) fn run<T: Send>(
     #[cfg(feature = "parallel")]
     watched(
         threads,
-        |done| {
+        |done, stop| {
             use rayon::prelude::*;
             // Split down to single units: a block left whole would be
             // solved by one thread while the others wait.
@@ -102,7 +102,7 @@ pub(crate) fn run<T: Send>(
                 .into_par_iter()
                 .with_max_len(1)
                 .map(|i| {
-                    let x = f(i);
+                    let x = crate::interrupt::within(stop, || f(i));
                     done.fetch_add(1, Ordering::Relaxed);
                     x
                 })
@@ -141,11 +141,11 @@ pub(crate) fn each(
         #[cfg(feature = "parallel")]
         watched(
             threads,
-            |done| {
+            |done, stop| {
                 use rayon::prelude::*;
                 // try_for_each stops splitting and starting units at the first Err.
                 let _ = (0..k).into_par_iter().with_max_len(1).try_for_each(|i| {
-                    let go_on = keep(i);
+                    let go_on = crate::interrupt::within(stop, || keep(i));
                     done.fetch_add(1, Ordering::Relaxed);
                     if go_on {
                         Ok(())
@@ -162,24 +162,29 @@ pub(crate) fn each(
 
 /// `job` on a leased pool of `threads` threads while the calling thread
 /// hands `job`'s count of units done to `watch` every [`WATCH_EVERY`],
-/// first before any.
+/// first before any. A false watch sets the call's own stop, which `job`
+/// runs its units [`crate::interrupt::within`]: the units in flight stop
+/// too, and no other call's (a process-wide request was withdrawn by any
+/// other thread's call as it started, and stopped that call's work too).
 #[cfg(feature = "parallel")]
 fn watched(
     threads: usize,
-    job: impl FnOnce(&std::sync::atomic::AtomicUsize) + Send,
+    job: impl FnOnce(&std::sync::atomic::AtomicUsize, &std::sync::Arc<std::sync::atomic::AtomicBool>) + Send,
     watch: &mut dyn FnMut(usize) -> bool,
 ) -> Result<()> {
-    watch(0);
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(!watch(0)));
     let done = std::sync::atomic::AtomicUsize::new(0);
     let finished = Finished::default();
     let lease = Lease::new(threads)?;
     lease.pool().in_place_scope(|s| {
         s.spawn(|_| {
             let _signal = finished.on_drop();
-            job(&done);
+            job(&done, &stop);
         });
         while !finished.wait(WATCH_EVERY) {
-            watch(done.load(Ordering::Relaxed));
+            if !watch(done.load(Ordering::Relaxed)) {
+                stop.store(true, Ordering::Relaxed);
+            }
         }
     });
     Ok(())
