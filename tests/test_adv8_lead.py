@@ -148,3 +148,11 @@ def test_a_save_through_a_symbolic_link_writes_the_file_it_names(tmp_path):
     link.symlink_to(real.name)
     dahm.Manipulator.vgt(5).save(link)
     assert link.is_symlink() and dahm.Manipulator.load(real).n_modules == 5
+
+
+def test_timedelta_cell_indices_are_refused():
+    # H5's class: a grid's cell centres took timedelta64 indices as integers.
+    g = dahm.ObstacleGrid.s_field(dim=2, n=32)
+    assert g.cell_center(np.array([0, 1])).shape == (2,)
+    with pytest.raises(dahm.DahmError, match="integer cell indices"):
+        g.cell_center(np.array([0, 1], dtype="m8[s]"))

@@ -220,7 +220,7 @@ class ObstacleGrid(_saved.ByState):
             InvalidInputError: for indices outside 0 … n-1.
         """
         i = cv.as_array(index, "index")
-        if i.ndim == 0 or i.shape[-1] != self.dim or not np.issubdtype(i.dtype, np.integer):
+        if i.ndim == 0 or i.shape[-1] != self.dim or i.dtype.kind not in "iu":
             raise InvalidInputError(
                 f"index must be integer cell indices with {self.dim} per cell, got shape {i.shape}, dtype {i.dtype}"
             )
