@@ -146,6 +146,8 @@ class Track:
         with ``configs[k]`` at distance ``errors[k]``, and plan k's goal is
         ``configs[k]``, its ``solution`` (when it has one) ``solutions[k]``."""
         targets = self.targets
+        if not np.all(np.isfinite(targets)):
+            raise InvalidInputError("targets has non-finite entries")
         for k, sol in enumerate(self.solutions):
             if targets.shape[1:] != sol.end_frame.shape:
                 raise InvalidInputError(
@@ -163,8 +165,6 @@ class Track:
                 raise InvalidInputError(
                     f"errors[{k}] = {float(self.errors[k])!r} differs from solutions[{k}].error = {float(sol.error)!r}"
                 )
-        if not np.all(np.isfinite(targets)):
-            raise InvalidInputError("targets has non-finite entries")
         for k, p in enumerate(self.plans):
             if not np.array_equal(p.goal, configs[k]):
                 raise InvalidInputError(f"plans[{k}].goal differs from configs[{k}], the configuration it plans to")
